@@ -1,0 +1,115 @@
+//! A robot as zmpath uses it: the URDF plus a small sidecar YAML holding what URDF
+//! cannot (support polygon, tool link, seed posture, allowed contacts, spindle data).
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::collision::CollisionModel;
+use crate::error::ModelError;
+use crate::model::Robot;
+use crate::{joint_vector, JointVector};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Sidecar {
+    name: String,
+    urdf: PathBuf,
+    tool_link: String,
+    support_polygon: Vec<[f64; 2]>,
+    home_q: Vec<f64>,
+    #[serde(default)]
+    collision_ignore: Vec<[String; 2]>,
+    spindle_sign: f64,
+    disc_diameter_m: f64,
+}
+
+/// URDF model, collision geometry and sidecar data of one robot.
+pub struct RobotDescription {
+    /// The sidecar file this came from.
+    pub path: PathBuf,
+    pub urdf_path: PathBuf,
+    pub display_name: String,
+    pub robot: Robot,
+    pub collision: CollisionModel,
+    /// Convex support polygon in S (x, y), counter-clockwise.
+    pub support_polygon: Vec<[f64; 2]>,
+    /// Collision-free seed posture for IK.
+    pub home_q: JointVector,
+    /// +1 or −1: sign of the spindle's reaction torque about the tool axis.
+    pub spindle_sign: f64,
+    pub disc_diameter_m: f64,
+}
+
+impl RobotDescription {
+    /// Loads a sidecar YAML (`robots/v1.yaml`) and the URDF it names.
+    pub fn load(path: &Path) -> Result<Self, ModelError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        let sc: Sidecar = serde_yaml_ng::from_str(&text).map_err(|e| ModelError::Parse {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&sc.urdf);
+        let robot = Robot::from_urdf_file(&urdf_path, &sc.tool_link)?;
+        let ignore: Vec<(String, String)> = sc.collision_ignore.iter().map(|[a, b]| (a.clone(), b.clone())).collect();
+        let collision = CollisionModel::new(&robot, &ignore).map_err(|e| match e {
+            ModelError::Invalid { element, reason, .. } => ModelError::Invalid { file: file.clone(), element, reason },
+            other => other,
+        })?;
+        validate_polygon(&sc.support_polygon).map_err(|r| ModelError::invalid(&file, "support_polygon", r))?;
+        if sc.home_q.len() != robot.dof() || sc.home_q.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::invalid(
+                &file,
+                "home_q",
+                format!("needs {} finite values (one per movable joint), got {:?}", robot.dof(), sc.home_q),
+            ));
+        }
+        let home_q = joint_vector(&sc.home_q);
+        if let Some(i) = robot.limit_violation(&home_q, 0.0) {
+            return Err(ModelError::invalid(
+                &file,
+                "home_q",
+                format!("value {} of joint '{}' is outside its limits", home_q[i], robot.joints[robot.dof_joint[i]].name),
+            ));
+        }
+        if sc.spindle_sign != 1.0 && sc.spindle_sign != -1.0 {
+            return Err(ModelError::invalid(&file, "spindle_sign", format!("must be 1 or -1, got {}", sc.spindle_sign)));
+        }
+        if !(sc.disc_diameter_m.is_finite() && sc.disc_diameter_m > 0.0) {
+            return Err(ModelError::invalid(&file, "disc_diameter_m", format!("must be positive, got {}", sc.disc_diameter_m)));
+        }
+        Ok(RobotDescription {
+            path: path.to_path_buf(),
+            urdf_path,
+            display_name: sc.name,
+            robot,
+            collision,
+            support_polygon: sc.support_polygon,
+            home_q,
+            spindle_sign: sc.spindle_sign,
+            disc_diameter_m: sc.disc_diameter_m,
+        })
+    }
+}
+
+/// At least three finite vertices, convex, counter-clockwise.
+fn validate_polygon(p: &[[f64; 2]]) -> Result<(), String> {
+    if p.len() < 3 {
+        return Err(format!("needs at least 3 vertices, got {}", p.len()));
+    }
+    if p.iter().flatten().any(|v| !v.is_finite()) {
+        return Err("has a non-finite coordinate".into());
+    }
+    for i in 0..p.len() {
+        let (a, b, c) = (p[i], p[(i + 1) % p.len()], p[(i + 2) % p.len()]);
+        let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+        if cross <= 0.0 {
+            return Err(format!("must be convex and counter-clockwise; the turn at vertex {} is not", (i + 1) % p.len() + 1));
+        }
+    }
+    Ok(())
+}

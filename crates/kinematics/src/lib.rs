@@ -1,0 +1,54 @@
+//! Serial-chain robot kinematics for zmpath.
+//!
+//! The design follows Pinocchio: an immutable [`Robot`] (what the robot *is*, loaded once
+//! from URDF) and a reusable [`KinState`] workspace (scratch buffers of one evaluation).
+//! Algorithms are free functions that write into the workspace and never allocate, so they
+//! are safe to call from the planner's hot loops and many threads can share one `Robot`.
+//!
+//! All quantities are SI and expressed in the URDF root frame, which zmpath requires to be
+//! S: the support-polygon centre on the ground, x forward, y left, z up.
+
+pub mod collision;
+pub mod description;
+pub mod error;
+pub mod fk;
+pub mod ik;
+pub mod indices;
+pub mod jacobian;
+pub mod model;
+mod urdf;
+
+pub use collision::{CollisionModel, CollisionHit, Plane};
+pub use description::RobotDescription;
+pub use error::ModelError;
+pub use fk::{forward_kinematics, motion, total_com, KinState};
+pub use ik::{solve_ik, CollisionScene, IkError, IkOptions, IkSolution, IkTarget, NullSpaceObjective, PostureObjective};
+pub use indices::{manipulability_5dof, task_jacobian_5dof, TaskIndices, TaskJacobian};
+pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian};
+pub use model::{Body, ChainJoint, JointKind, Robot};
+
+/// Largest number of movable joints a model may have. Fixed so that joint vectors and
+/// Jacobians are stack-allocated nalgebra types.
+pub const MAX_DOF: usize = 8;
+
+/// Joint-space vector; entries past [`Robot::dof`] are zero.
+pub type JointVector = nalgebra::SVector<f64, MAX_DOF>;
+/// 6×MAX_DOF geometric Jacobian: rows 0–2 linear velocity, rows 3–5 angular velocity.
+pub type Jacobian6 = nalgebra::SMatrix<f64, 6, MAX_DOF>;
+/// 3×MAX_DOF positional Jacobian of a point (e.g. a link CoM).
+pub type Jacobian3 = nalgebra::SMatrix<f64, 3, MAX_DOF>;
+
+/// Copies a joint slice into a [`JointVector`] (zero-padded).
+///
+/// ```
+/// let q = kinematics::joint_vector(&[0.1, 0.2]);
+/// assert_eq!(q[1], 0.2);
+/// assert_eq!(q[7], 0.0);
+/// ```
+pub fn joint_vector(values: &[f64]) -> JointVector {
+    let mut q = JointVector::zeros();
+    for (dst, src) in q.iter_mut().zip(values) {
+        *dst = *src;
+    }
+    q
+}

@@ -1,0 +1,132 @@
+//! The immutable robot model: a serial chain of rigid bodies joined by 1-DoF or fixed joints.
+
+use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
+
+use crate::error::ModelError;
+use crate::JointVector;
+
+/// Kind of the joint between a body and its parent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    Fixed,
+    Revolute,
+    /// Revolute without position limits.
+    Continuous,
+    Prismatic,
+}
+
+/// The joint that attaches `bodies[k + 1]` to `bodies[k]`.
+#[derive(Debug, Clone)]
+pub struct ChainJoint {
+    pub name: String,
+    pub kind: JointKind,
+    /// Pose of the child frame in the parent frame at q = 0.
+    pub origin: Isometry3<f64>,
+    /// Motion axis in the child frame (unit).
+    pub axis: Unit<Vector3<f64>>,
+    /// Index into the joint vector, `None` for fixed joints.
+    pub dof_index: Option<usize>,
+}
+
+/// One rigid body (URDF link) with its inertial data, expressed in the link frame.
+#[derive(Debug, Clone)]
+pub struct Body {
+    pub name: String,
+    pub mass: f64,
+    /// CoM in the link frame.
+    pub com_local: Vector3<f64>,
+    /// Inertia about the CoM, in link-frame axes.
+    pub inertia_local: Matrix3<f64>,
+    /// Collision primitives in the link frame.
+    pub collision: Vec<CollisionPrimitive>,
+}
+
+/// A convex collision primitive as URDF describes it.
+#[derive(Debug, Clone)]
+pub struct CollisionPrimitive {
+    pub origin: Isometry3<f64>,
+    pub geometry: Primitive,
+}
+
+/// URDF geometry kinds zmpath can collide.
+#[derive(Debug, Clone, Copy)]
+pub enum Primitive {
+    Box { size: Vector3<f64> },
+    /// Axis along the primitive's local z, as in URDF.
+    Cylinder { radius: f64, length: f64 },
+    /// Axis along the primitive's local z.
+    Capsule { radius: f64, length: f64 },
+    Sphere { radius: f64 },
+}
+
+/// A serial-chain robot: `bodies[0]` is the root (the mobile base, frame S); `joints[k]`
+/// connects `bodies[k]` to `bodies[k + 1]`.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    pub name: String,
+    /// Where the model came from (for messages).
+    pub source: String,
+    pub bodies: Vec<Body>,
+    pub joints: Vec<ChainJoint>,
+    /// For each degree of freedom, the index into `joints`.
+    pub dof_joint: Vec<usize>,
+    pub lower: JointVector,
+    pub upper: JointVector,
+    /// Speed limits (rad/s or m/s), +inf where none is given.
+    pub velocity_limit: JointVector,
+    /// Index of the tool body in `bodies`.
+    pub tool_body: usize,
+    /// Rigid group of each body: bodies joined only by fixed joints share a group.
+    pub rigid_group: Vec<usize>,
+}
+
+impl Robot {
+    /// Loads a serial-chain URDF file; `tool_link` names the tool frame's link.
+    pub fn from_urdf_file(path: &std::path::Path, tool_link: &str) -> Result<Robot, ModelError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        Self::from_urdf_str(&text, &file, tool_link)
+    }
+
+    /// Loads a serial-chain URDF from text; `source` names it in error messages.
+    pub fn from_urdf_str(text: &str, source: &str, tool_link: &str) -> Result<Robot, ModelError> {
+        crate::urdf::build(text, source, tool_link)
+    }
+
+    /// Number of movable joints.
+    pub fn dof(&self) -> usize {
+        self.dof_joint.len()
+    }
+
+    /// Names of the movable joints in chain (URDF) order.
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.dof_joint.iter().map(|&j| self.joints[j].name.as_str())
+    }
+
+    /// Total mass of all bodies.
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.mass).sum()
+    }
+
+    /// Index of the body with this name.
+    pub fn body_index(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// The joint vector clamped into the position limits.
+    pub fn clamp_to_limits(&self, q: &JointVector) -> JointVector {
+        let mut out = *q;
+        for i in 0..self.dof() {
+            out[i] = out[i].clamp(self.lower[i], self.upper[i]);
+        }
+        out
+    }
+
+    /// Index of the first joint outside its limits (with tolerance `tol`).
+    pub fn limit_violation(&self, q: &JointVector, tol: f64) -> Option<usize> {
+        (0..self.dof()).find(|&i| q[i] < self.lower[i] - tol || q[i] > self.upper[i] + tol)
+    }
+}
