@@ -1,1 +1,33 @@
-fn main(){}
+//! Kinematics hot-loop costs: FK + CoMs, tool Jacobian, warm IK, collision check.
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use kinematics::{forward_kinematics, solve_ik, tool_jacobian, IkOptions, IkTarget, Jacobian6, KinState, RobotDescription};
+use nalgebra::{Unit, Vector3};
+
+fn bench(c: &mut Criterion) {
+    for name in ["v1", "v2"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{name}.yaml"));
+        let d = RobotDescription::load(&path).expect("robot loads");
+        let r = &d.robot;
+        let mut ws = KinState::new(r);
+        let q = d.home_q;
+        c.bench_function(&format!("{name}/fk_all_coms"), |b| b.iter(|| forward_kinematics(r, &mut ws, black_box(&q))));
+        forward_kinematics(r, &mut ws, &q);
+        let mut j = Jacobian6::zeros();
+        c.bench_function(&format!("{name}/tool_jacobian"), |b| b.iter(|| tool_jacobian(r, black_box(&ws), &mut j)));
+        c.bench_function(&format!("{name}/collision_check"), |b| {
+            b.iter(|| black_box(d.collision.check(r, &ws, &[], None)))
+        });
+        let pose = *ws.tool_pose(r);
+        let target = IkTarget {
+            position: pose.translation.vector + Vector3::new(0.0, 0.001, 0.0),
+            axis: Unit::new_normalize(pose.rotation * Vector3::z()),
+        };
+        let opts = IkOptions::default();
+        c.bench_function(&format!("{name}/ik_warm_1mm"), |b| {
+            b.iter(|| solve_ik(r, &mut ws, black_box(&target), &q, &opts, None, None).expect("solvable"))
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -102,7 +102,7 @@
     <axis xyz="0 0 1"/>
     <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
   </joint>
-  <!-- MDH frame 3: segment d4 = 0.6 along x3 -->
+  <!-- MDH frame 3: segment d4 = 0.6 along x3 (collision starts 0.06 out of the j3 housing, which the shoulder box covers) -->
   <link name="upper_arm">
     <inertial>
       <origin xyz="0.3 0 0" rpy="0 0 0"/>
@@ -110,13 +110,13 @@
       <inertia ixx="0.006075" ixy="0" ixz="0" iyy="0.183037" iyz="0" izz="0.183037"/>
     </inertial>
     <visual>
-      <origin xyz="0.3 0 0" rpy="0 1.570796 0"/>
-      <geometry><cylinder radius="0.045" length="0.6"/></geometry>
+      <origin xyz="0.33 0 0" rpy="0 1.570796 0"/>
+      <geometry><cylinder radius="0.045" length="0.54"/></geometry>
       <material name="orange"/>
     </visual>
     <collision>
-      <origin xyz="0.3 0 0" rpy="0 1.570796 0"/>
-      <geometry><cylinder radius="0.045" length="0.6"/></geometry>
+      <origin xyz="0.33 0 0" rpy="0 1.570796 0"/>
+      <geometry><cylinder radius="0.045" length="0.54"/></geometry>
     </collision>
   </link>
   <!-- MDH j4: alpha 0, d 0.6, r 0 - elbow -->

@@ -1,0 +1,104 @@
+//! Support polygon, signed stability percentages and critical lines.
+
+use nalgebra::Vector2;
+
+/// Convex support polygon in S, with S strictly inside.
+///
+/// Each edge e has an outward unit normal nₑ and distance hₑ > 0 from S. The margin of a
+/// point z to edge e is (hₑ − nₑ·z)/hₑ · 100 %: 100 % at S, 0 % on the edge, negative
+/// outside. Edges facing mostly ±x are *longitudinal*, the others *lateral*; S_long and
+/// S_lat are the minima over each family. For the l × w rectangle centred on S this is
+/// exactly thesis eq. 4.3 with signed distances: S_long = (l/2 − |x|)/(l/2) · 100.
+#[derive(Debug, Clone)]
+pub struct SupportPolygon {
+    pub vertices: Vec<Vector2<f64>>,
+    /// (outward normal, distance from S, is_longitudinal) per edge.
+    pub edges: Vec<(Vector2<f64>, f64, bool)>,
+}
+
+/// Signed stability percentages of one ZMP.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Margins {
+    pub s_long: f64,
+    pub s_lat: f64,
+}
+
+impl Margins {
+    pub fn min(&self) -> f64 {
+        self.s_long.min(self.s_lat)
+    }
+    /// Component-wise minimum.
+    pub fn worst(&self, other: &Margins) -> Margins {
+        Margins {
+            s_long: self.s_long.min(other.s_long),
+            s_lat: self.s_lat.min(other.s_lat),
+        }
+    }
+    /// Margins that mean "tipped" (used for lift-off).
+    pub const LIFT_OFF: Margins = Margins {
+        s_long: f64::NEG_INFINITY,
+        s_lat: f64::NEG_INFINITY,
+    };
+}
+
+impl SupportPolygon {
+    /// From counter-clockwise convex vertices; errors if S is not strictly inside.
+    pub fn new(vertices: &[[f64; 2]]) -> Result<Self, String> {
+        if vertices.len() < 3 {
+            return Err("support polygon needs at least 3 vertices".into());
+        }
+        let v: Vec<Vector2<f64>> = vertices.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+        let mut edges = Vec::with_capacity(v.len());
+        for i in 0..v.len() {
+            let (a, b) = (v[i], v[(i + 1) % v.len()]);
+            let t = b - a;
+            let len = t.norm();
+            if !(len > 0.0) {
+                return Err(format!("support polygon edge {} has zero length", i + 1));
+            }
+            // Counter-clockwise: the outward normal is the edge direction turned clockwise.
+            let n = Vector2::new(t.y, -t.x) / len;
+            let h = n.dot(&a);
+            if !(h > 0.0) {
+                return Err("the support polygon must contain S (its centre) strictly inside".into());
+            }
+            edges.push((n, h, n.x.abs() >= n.y.abs()));
+        }
+        Ok(SupportPolygon { vertices: v, edges })
+    }
+
+    /// The l × w rectangle centred on S.
+    pub fn rectangle(length: f64, width: f64) -> Self {
+        let (a, b) = (length / 2.0, width / 2.0);
+        Self::new(&[[a, -b], [a, b], [-a, b], [-a, -b]]).expect("a rectangle centred on S is valid")
+    }
+
+    /// Signed margins of a ZMP.
+    pub fn margins(&self, zmp: &Vector2<f64>) -> Margins {
+        let mut m = Margins {
+            s_long: f64::INFINITY,
+            s_lat: f64::INFINITY,
+        };
+        for &(n, h, longitudinal) in &self.edges {
+            let s = (h - n.dot(zmp)) / h * 100.0;
+            if longitudinal {
+                m.s_long = m.s_long.min(s);
+            } else {
+                m.s_lat = m.s_lat.min(s);
+            }
+        }
+        m
+    }
+
+    /// Signed distance (m) from the ZMP to the nearest edge line, positive inside.
+    pub fn signed_distance(&self, zmp: &Vector2<f64>) -> f64 {
+        self.edges.iter().map(|&(n, h, _)| h - n.dot(zmp)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Vertices of the critical polygon at λ % (where the margin equals λ): the polygon
+    /// scaled about S by (1 − λ/100).
+    pub fn critical_polygon(&self, lambda_percent: f64) -> Vec<Vector2<f64>> {
+        let k = 1.0 - lambda_percent / 100.0;
+        self.vertices.iter().map(|v| v * k).collect()
+    }
+}

@@ -1,0 +1,106 @@
+//! The ZMP condition along a path as linear rows a·s̈ + b·ṡ² + c ≤ 0 (spec §7).
+//!
+//! Along a joint path q(s): q̇ = q′ṡ and q̈ = q′s̈ + q″ṡ². Every CoM acceleration and every
+//! L̇ is linear in q̈ plus quadratic in q̇, so each ZMP sum is affine in (s̈, ṡ²):
+//! T(s̈, ṡ²) = T(q̇=0, q̈=q′)·s̈ + [T(q̇=q′, q̈=q″) − T₀]·ṡ² + T₀ with T₀ = T(0, 0), as long as
+//! the wrench is fixed (it depends only on the direction of motion). Nothing is neglected.
+
+use kinematics::{motion, JointVector, KinState, Robot};
+
+use crate::polygon::SupportPolygon;
+use crate::wrench::Wrench;
+use crate::zmp::{zmp_terms, ZmpTerms};
+
+/// One constraint a·s̈ + b·ṡ² + c ≤ 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LinearRow {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+impl LinearRow {
+    pub fn value(&self, sdd: f64, sd2: f64) -> f64 {
+        self.a * sdd + self.b * sd2 + self.c
+    }
+}
+
+/// Most rows one evaluation can give: one per polygon edge plus N > 0.
+pub const MAX_ROWS: usize = 17;
+
+/// Fixed-capacity set of rows (no allocation).
+#[derive(Debug, Clone, Copy)]
+pub struct ZmpRows {
+    pub rows: [LinearRow; MAX_ROWS],
+    pub len: usize,
+    /// The affine ZMP sums themselves: coefficient of s̈, of ṡ², and constant.
+    pub terms_sdd: ZmpTerms,
+    pub terms_sd2: ZmpTerms,
+    pub terms_const: ZmpTerms,
+}
+
+impl ZmpRows {
+    pub fn as_slice(&self) -> &[LinearRow] {
+        &self.rows[..self.len]
+    }
+
+    /// ZMP sums at (s̈, ṡ²).
+    pub fn terms_at(&self, sdd: f64, sd2: f64) -> ZmpTerms {
+        let (a, b, c) = (&self.terms_sdd, &self.terms_sd2, &self.terms_const);
+        ZmpTerms {
+            n: a.n * sdd + b.n * sd2 + c.n,
+            num_x: a.num_x * sdd + b.num_x * sd2 + c.num_x,
+            num_y: a.num_y * sdd + b.num_y * sd2 + c.num_y,
+        }
+    }
+}
+
+/// Rows of "ZMP inside the λ % critical polygon and N ≥ `min_normal_n`" at one path point
+/// with joint-path derivatives `dq` = q′(s), `ddq` = q″(s) and a fixed wrench. The polygon
+/// must have at most `MAX_ROWS − 1` edges.
+#[allow(clippy::too_many_arguments)]
+pub fn zmp_rows(
+    robot: &Robot,
+    ws: &mut KinState,
+    q: &JointVector,
+    dq: &JointVector,
+    ddq: &JointVector,
+    wrench: &Wrench,
+    polygon: &SupportPolygon,
+    lambda_percent: f64,
+    min_normal_n: f64,
+) -> ZmpRows {
+    let zero = JointVector::zeros();
+    motion(robot, ws, q, &zero, &zero);
+    let t0 = zmp_terms(robot, ws, wrench);
+    motion(robot, ws, q, &zero, dq);
+    let ta = zmp_terms(robot, ws, wrench).sub(&t0);
+    motion(robot, ws, q, dq, ddq);
+    let tb = zmp_terms(robot, ws, wrench).sub(&t0);
+
+    let mut out = ZmpRows {
+        rows: [LinearRow::default(); MAX_ROWS],
+        len: 0,
+        terms_sdd: ta,
+        terms_sd2: tb,
+        terms_const: t0,
+    };
+    let k = 1.0 - lambda_percent / 100.0;
+    // nₑ·num − k·hₑ·N ≤ 0  ⇔  nₑ·zmp ≤ k·hₑ when N > 0.
+    let row = |t: &ZmpTerms, n: &nalgebra::Vector2<f64>, h: f64| n.x * t.num_x + n.y * t.num_y - k * h * t.n;
+    for (n, h, _) in polygon.edges.iter().take(MAX_ROWS - 1) {
+        out.rows[out.len] = LinearRow {
+            a: row(&ta, n, *h),
+            b: row(&tb, n, *h),
+            c: row(&t0, n, *h),
+        };
+        out.len += 1;
+    }
+    out.rows[out.len] = LinearRow {
+        a: -ta.n,
+        b: -tb.n,
+        c: min_normal_n - t0.n,
+    };
+    out.len += 1;
+    out
+}

@@ -1,0 +1,84 @@
+//! Direct evaluation of the ZMP of all bodies with the tool wrench.
+
+use kinematics::{motion, JointVector, KinState, Robot};
+use nalgebra::Vector2;
+
+use crate::polygon::{Margins, SupportPolygon};
+use crate::wrench::Wrench;
+use crate::GRAVITY;
+
+/// The three sums of the ZMP equations: x_zmp = num_x / n, y_zmp = num_y / n.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ZmpTerms {
+    /// Vertical ground reaction N (newtons).
+    pub n: f64,
+    pub num_x: f64,
+    pub num_y: f64,
+}
+
+impl ZmpTerms {
+    /// The ZMP, or `None` on lift-off (N ≤ 0: the wheels carry no load).
+    pub fn zmp(&self) -> Option<Vector2<f64>> {
+        (self.n > 0.0).then(|| Vector2::new(self.num_x / self.n, self.num_y / self.n))
+    }
+
+    pub(crate) fn sub(&self, o: &ZmpTerms) -> ZmpTerms {
+        ZmpTerms {
+            n: self.n - o.n,
+            num_x: self.num_x - o.num_x,
+            num_y: self.num_y - o.num_y,
+        }
+    }
+}
+
+/// ZMP terms from the state in `ws` (after [`kinematics::motion`]) and the tool wrench.
+pub fn zmp_terms(robot: &Robot, ws: &KinState, wrench: &Wrench) -> ZmpTerms {
+    let mut t = ZmpTerms::default();
+    for (k, body) in robot.bodies.iter().enumerate() {
+        if body.mass == 0.0 {
+            continue;
+        }
+        let c = ws.com[k];
+        let a = ws.com_acc[k];
+        let m = body.mass;
+        let ldot = ws.angular_momentum_rate(robot, k);
+        t.n += m * (a.z + GRAVITY);
+        t.num_x += m * ((a.z + GRAVITY) * c.x - a.x * c.z) - ldot.y;
+        t.num_y += m * ((a.z + GRAVITY) * c.y - a.y * c.z) + ldot.x;
+    }
+    let (f, p, tau) = (&wrench.force, &wrench.point, &wrench.torque);
+    t.n -= f.z;
+    t.num_x += p.z * f.x - p.x * f.z + tau.y;
+    t.num_y += p.z * f.y - p.y * f.z - tau.x;
+    t
+}
+
+/// One direct ZMP evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct ZmpResult {
+    pub terms: ZmpTerms,
+    /// `None` on lift-off.
+    pub zmp: Option<Vector2<f64>>,
+    /// Signed margins; −∞ on lift-off.
+    pub margins: Margins,
+}
+
+/// Kinematics + CoM accelerations + ZMP + margins for (q, q̇, q̈) and a wrench.
+pub fn evaluate(
+    robot: &Robot,
+    ws: &mut KinState,
+    q: &JointVector,
+    qd: &JointVector,
+    qdd: &JointVector,
+    wrench: &Wrench,
+    polygon: &SupportPolygon,
+) -> ZmpResult {
+    motion(robot, ws, q, qd, qdd);
+    let terms = zmp_terms(robot, ws, wrench);
+    let zmp = terms.zmp();
+    ZmpResult {
+        terms,
+        zmp,
+        margins: zmp.map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)),
+    }
+}
