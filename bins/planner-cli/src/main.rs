@@ -5,6 +5,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod inspect;
+mod map;
+mod plot;
 
 #[derive(Parser)]
 #[command(name = "planner-cli", version, about = "Stability-aware tool-path planning for a grinding mobile manipulator")]
@@ -17,12 +19,15 @@ struct Cli {
 enum Command {
     /// Print the tool pose, link CoMs, total CoM, tool Jacobian and kinematic indices at a configuration.
     Inspect(inspect::Args),
+    /// Stability maps of a scenario (thesis ch. 5) as CSV and SVG/PNG contour pictures.
+    Map(map::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect(args) => inspect::run(&args),
+        Command::Map(args) => map::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -160,6 +160,9 @@ pub fn solve_ik(
         }
         let lambda2 = opts.damping + 0.5 * e.norm_squared();
         let mut clamped = [false; MAX_DOF];
+        for (i, c) in clamped.iter_mut().enumerate().take(n) {
+            *c = robot.is_locked(i);
+        }
         let mut dq = JointVector::zeros();
         let mut null_norm = 0.0;
         // Joints that would leave their range are frozen and the step recomputed without them.

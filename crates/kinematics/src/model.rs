@@ -130,3 +130,24 @@ impl Robot {
         (0..self.dof()).find(|&i| q[i] < self.lower[i] - tol || q[i] > self.upper[i] + tol)
     }
 }
+
+impl Robot {
+    /// A copy with movable joint `dof` fixed at `value` (both limits set to it), e.g. V1's
+    /// slider at a chosen height. IK then never moves it.
+    pub fn with_locked_joint(&self, dof: usize, value: f64) -> Robot {
+        let mut r = self.clone();
+        r.lower[dof] = value;
+        r.upper[dof] = value;
+        r
+    }
+
+    /// True when a joint's range is a single value (locked).
+    pub fn is_locked(&self, dof: usize) -> bool {
+        self.lower[dof] == self.upper[dof]
+    }
+
+    /// Index of the first prismatic joint (V1's slider), if any.
+    pub fn first_prismatic(&self) -> Option<usize> {
+        (0..self.dof()).find(|&i| self.joints[self.dof_joint[i]].kind == JointKind::Prismatic)
+    }
+}

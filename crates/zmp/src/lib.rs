@@ -10,6 +10,7 @@
 //! ```
 //! where (f, τ) is the wrench the surface exerts on the tool at the contact point p.
 
+pub mod maps;
 pub mod polygon;
 pub mod rows;
 pub mod surface;

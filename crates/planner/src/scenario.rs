@@ -1,0 +1,457 @@
+//! Scenario files: what to grind, with which robot standing where, under which limits.
+//! Parsed with serde, then validated once; a `Scenario` that exists is valid.
+
+use std::path::{Path, PathBuf};
+
+use kinematics::{CollisionModel, Plane, Robot, RobotDescription};
+use nalgebra::{Vector2, Vector3};
+use serde::Deserialize;
+use zmp::{ProcessParams, Surface, SupportPolygon};
+
+/// A scenario error: the file, the field, and what is wrong with it.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {field}: {reason}")]
+pub struct ScenarioError {
+    pub file: String,
+    pub field: String,
+    pub reason: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    robot: PathBuf,
+    placement: RawPlacement,
+    surface: RawSurface,
+    #[serde(default)]
+    room: RawRoom,
+    region: RawRegion,
+    #[serde(default)]
+    tool: RawTool,
+    process: RawProcess,
+    limits: RawLimits,
+    #[serde(default)]
+    mode: Mode,
+    #[serde(default)]
+    split: Split,
+    #[serde(default)]
+    stroke: Stroke,
+    #[serde(default)]
+    map: RawMap,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlacement {
+    /// Distance from S to the wall / plane along its normal (m); ignored for ceiling/ground.
+    #[serde(default)]
+    distance_m: Option<f64>,
+    #[serde(default)]
+    lateral_m: f64,
+    /// Height of a prismatic joint (V1's slider): a number, or "free".
+    #[serde(default)]
+    slider_m: Option<SliderSetting>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum SliderSetting {
+    Height(f64),
+    Word(FreeWord),
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum FreeWord {
+    Free,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
+enum RawSurface {
+    Wall,
+    Ceiling { height_m: f64 },
+    Ground,
+    Plane { point: [f64; 3], normal: [f64; 3], x_hint: [f64; 3] },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRoom {
+    /// Ceiling height for collision checks (m); none if omitted.
+    #[serde(default)]
+    ceiling_height_m: Option<f64>,
+}
+
+impl Default for RawRoom {
+    fn default() -> Self {
+        RawRoom { ceiling_height_m: None }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRegion {
+    /// [min, max] along the surface x axis (m).
+    u_m: [f64; 2],
+    /// [min, max] along the surface y axis (m).
+    v_m: [f64; 2],
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawTool {
+    #[serde(default)]
+    disc_diameter_m: Option<f64>,
+    #[serde(default)]
+    overlap_m: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawProcess {
+    normal_force_n: f64,
+    friction_coefficient: f64,
+    #[serde(default)]
+    torque_nm: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLimits {
+    tool_speed_m_s: f64,
+    #[serde(default)]
+    tool_accel_m_s2: Option<f64>,
+    critical_percent: f64,
+    #[serde(default = "default_static")]
+    static_percent: f64,
+    stop_distance_m: f64,
+    segment_m: f64,
+}
+
+fn default_static() -> f64 {
+    25.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMap {
+    #[serde(default = "default_map_accel")]
+    accel_m_s2: f64,
+    #[serde(default)]
+    grid: RawGrid,
+}
+
+impl Default for RawMap {
+    fn default() -> Self {
+        RawMap { accel_m_s2: default_map_accel(), grid: RawGrid::default() }
+    }
+}
+
+fn default_map_accel() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawGrid {
+    /// polar (default) or rect.
+    #[serde(default)]
+    kind: GridKind,
+    #[serde(default)]
+    centre_m: Option<[f64; 2]>,
+    #[serde(default)]
+    radius_m: Option<f64>,
+    #[serde(default)]
+    rings: Option<usize>,
+    #[serde(default)]
+    spokes: Option<usize>,
+    #[serde(default)]
+    nu: Option<usize>,
+    #[serde(default)]
+    nv: Option<usize>,
+}
+
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum GridKind {
+    #[default]
+    Polar,
+    Rect,
+}
+
+/// Time-scaling method.
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// Exact linear rows, reachability passes, minimum time (spec §7).
+    #[default]
+    Optimal,
+    /// Thesis Algorithm 2, the baseline.
+    AppendixA,
+}
+
+/// How the zigzag is split into sub-paths by the direction rules.
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Split {
+    #[default]
+    Auto,
+    CentreOut,
+    None,
+}
+
+/// Stroke orientation on the surface.
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stroke {
+    #[default]
+    Horizontal,
+    Vertical,
+}
+
+/// Limits of the plan (SI).
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Limits {
+    pub tool_speed_m_s: f64,
+    pub tool_accel_m_s2: Option<f64>,
+    pub critical_percent: f64,
+    pub static_percent: f64,
+    pub stop_distance_m: f64,
+    pub segment_m: f64,
+}
+
+/// Map settings of a scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct MapSettings {
+    pub accel_m_s2: f64,
+    pub grid: zmp::maps::Grid,
+}
+
+/// A validated scenario with its robot loaded.
+pub struct Scenario {
+    pub path: PathBuf,
+    pub robot_desc: RobotDescription,
+    /// The robot with the slider locked if the scenario fixes it.
+    pub robot: Robot,
+    pub slider_m: Option<f64>,
+    pub polygon: SupportPolygon,
+    pub surface: Surface,
+    /// Room planes for collision; `planes[contact_plane]` is the worked surface.
+    pub planes: Vec<Plane>,
+    pub contact_plane: usize,
+    pub region_min: Vector2<f64>,
+    pub region_max: Vector2<f64>,
+    pub disc_diameter_m: f64,
+    pub overlap_m: f64,
+    pub process: ProcessParams,
+    pub limits: Limits,
+    pub mode: Mode,
+    pub split: Split,
+    pub stroke: Stroke,
+    pub map: MapSettings,
+}
+
+impl Scenario {
+    pub fn collision(&self) -> &CollisionModel {
+        &self.robot_desc.collision
+    }
+
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| err(&file, "(file)", e.to_string()))?;
+        Self::from_str(&text, path)
+    }
+
+    /// Parses and validates scenario text; `path` names it and anchors relative paths.
+    pub fn from_str(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let raw: RawScenario = serde_yaml_ng::from_str(text).map_err(|e| {
+            let field = e.location().map(|l| format!("line {}, column {}", l.line(), l.column())).unwrap_or_default();
+            err(&file, if field.is_empty() { "(document)" } else { &field }, e.to_string())
+        })?;
+        validate(raw, path, &file)
+    }
+}
+
+fn err(file: &str, field: &str, reason: impl Into<String>) -> ScenarioError {
+    ScenarioError { file: file.to_string(), field: field.to_string(), reason: reason.into() }
+}
+
+/// Checks `lo ≤ v ≤ hi` and finiteness.
+fn in_range(file: &str, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        Err(err(file, field, format!("{v} is out of range (allowed {lo} to {hi})")))
+    }
+}
+
+fn positive(file: &str, field: &str, v: f64, hi: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 && v <= hi {
+        Ok(v)
+    } else {
+        Err(err(file, field, format!("{v} must be positive and at most {hi}")))
+    }
+}
+
+fn finite3(file: &str, field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(Vector3::new(v[0], v[1], v[2]))
+    } else {
+        Err(err(file, field, format!("{v:?} has a non-finite value")))
+    }
+}
+
+fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, ScenarioError> {
+    let base_dir = path.parent().unwrap_or(Path::new("."));
+    let robot_path = base_dir.join(&raw.robot);
+    let robot_desc = RobotDescription::load(&robot_path).map_err(|e| err(file, "robot", e.to_string()))?;
+    let polygon = SupportPolygon::new(&robot_desc.support_polygon).map_err(|e| err(file, "robot", e))?;
+
+    // Placement and slider.
+    let lateral = in_range(file, "placement.lateral_m", raw.placement.lateral_m, -5.0, 5.0)?;
+    let prismatic = robot_desc.robot.first_prismatic();
+    let (robot, slider_m) = match (raw.placement.slider_m, prismatic) {
+        (Some(SliderSetting::Height(h)), Some(i)) => {
+            let (lo, hi) = (robot_desc.robot.lower[i], robot_desc.robot.upper[i]);
+            let h = in_range(file, "placement.slider_m", h, lo, hi)?;
+            (robot_desc.robot.with_locked_joint(i, h), Some(h))
+        }
+        (Some(SliderSetting::Height(_)), None) => {
+            return Err(err(file, "placement.slider_m", "this robot has no slider (no prismatic joint); remove the field or use \"free\""));
+        }
+        (Some(SliderSetting::Word(FreeWord::Free)) | None, _) => (robot_desc.robot.clone(), None),
+    };
+
+    // Surface and room planes. The ground is always there.
+    let ground_plane = Plane::new("ground", Vector3::zeros(), Vector3::z_axis());
+    let mut planes = vec![ground_plane];
+    let distance = |field: &str| -> Result<f64, ScenarioError> {
+        let d = raw.placement.distance_m.ok_or_else(|| err(file, field, "is required for this surface"))?;
+        positive(file, field, d, 5.0)
+    };
+    let (surface, contact_plane) = match raw.surface {
+        RawSurface::Wall => {
+            let d = distance("placement.distance_m")?;
+            let half_length = polygon.vertices.iter().map(|v| v.x).fold(f64::NEG_INFINITY, f64::max);
+            if d <= half_length {
+                return Err(err(file, "placement.distance_m", format!("{d} m puts the wall inside the base (its front is at {half_length} m)")));
+            }
+            let s = Surface::wall(d, lateral);
+            planes.push(Plane::new("wall", s.origin, s.normal));
+            (s, 1)
+        }
+        RawSurface::Ceiling { height_m } => {
+            let h = positive(file, "surface.height_m", height_m, 6.0)?;
+            let s = Surface::ceiling(h, 0.0, lateral);
+            planes.push(Plane::new("ceiling", s.origin, s.normal));
+            (s, 1)
+        }
+        RawSurface::Ground => (Surface::ground(0.0, lateral), 0),
+        RawSurface::Plane { point, normal, x_hint } => {
+            let p = finite3(file, "surface.point", point)?;
+            let n = finite3(file, "surface.normal", normal)?;
+            let x = finite3(file, "surface.x_hint", x_hint)?;
+            let s = Surface::plane(p, n, x).map_err(|e| err(file, "surface", e))?;
+            if s.distance_of_s() <= 0.0 {
+                return Err(err(file, "surface.normal", "the surface is behind the robot: S must be on the side the normal points to"));
+            }
+            planes.push(Plane::new("work surface", s.origin, s.normal));
+            (s, 1)
+        }
+    };
+    if let Some(h) = raw.room.ceiling_height_m {
+        let h = positive(file, "room.ceiling_height_m", h, 6.0)?;
+        if !matches!(surface.kind, zmp::SurfaceKind::Ceiling) {
+            planes.push(Plane::new("ceiling", Vector3::new(0.0, 0.0, h), -Vector3::z_axis()));
+        }
+    }
+
+    // Region.
+    let [u0, u1] = raw.region.u_m;
+    let [v0, v1] = raw.region.v_m;
+    for (f, v) in [("region.u_m", u0), ("region.u_m", u1), ("region.v_m", v0), ("region.v_m", v1)] {
+        in_range(file, f, v, -10.0, 10.0)?;
+    }
+    if !(u1 > u0) {
+        return Err(err(file, "region.u_m", format!("[{u0}, {u1}] has zero or negative size (need min < max)")));
+    }
+    if !(v1 > v0) {
+        return Err(err(file, "region.v_m", format!("[{v0}, {v1}] has zero or negative size (need min < max)")));
+    }
+
+    // Tool and process.
+    let disc = positive(file, "tool.disc_diameter_m", raw.tool.disc_diameter_m.unwrap_or(robot_desc.disc_diameter_m), 1.0)?;
+    let overlap = in_range(file, "tool.overlap_m", raw.tool.overlap_m.unwrap_or(0.2 * disc), 0.0, disc)?;
+    if overlap >= disc {
+        return Err(err(file, "tool.overlap_m", format!("{overlap} must be smaller than the disc diameter {disc}")));
+    }
+    let process = ProcessParams {
+        normal_force_n: in_range(file, "process.normal_force_n", raw.process.normal_force_n, 0.0, 500.0)?,
+        friction_coefficient: in_range(file, "process.friction_coefficient", raw.process.friction_coefficient, 0.0, 2.0)?,
+        torque_nm: in_range(file, "process.torque_nm", raw.process.torque_nm, 0.0, 100.0)?,
+        spindle_sign: robot_desc.spindle_sign,
+    };
+
+    // Limits.
+    let l = &raw.limits;
+    let static_percent = in_range(file, "limits.static_percent", l.static_percent, 0.0, 99.0)?;
+    let limits = Limits {
+        tool_speed_m_s: positive(file, "limits.tool_speed_m_s", l.tool_speed_m_s, 5.0)?,
+        tool_accel_m_s2: match l.tool_accel_m_s2 {
+            Some(a) => Some(positive(file, "limits.tool_accel_m_s2", a, 100.0)?),
+            None => None,
+        },
+        critical_percent: in_range(file, "limits.critical_percent", l.critical_percent, 0.0, 99.0)?,
+        static_percent,
+        stop_distance_m: positive(file, "limits.stop_distance_m", l.stop_distance_m, 1.0)?,
+        segment_m: positive(file, "limits.segment_m", l.segment_m, 0.05)?,
+    };
+    if limits.segment_m < 1e-4 {
+        return Err(err(file, "limits.segment_m", format!("{} is below 0.1 mm, finer than any controller needs", limits.segment_m)));
+    }
+
+    // Map grid (defaults: polar over the region's circumscribed circle).
+    let g = &raw.map.grid;
+    let centre = g.centre_m.map(|c| Vector2::new(c[0], c[1])).unwrap_or(Vector2::new((u0 + u1) / 2.0, (v0 + v1) / 2.0));
+    let grid = match g.kind {
+        GridKind::Polar => zmp::maps::Grid::Polar {
+            centre,
+            radius: g.radius_m.unwrap_or(0.5 * ((u1 - u0).powi(2) + (v1 - v0).powi(2)).sqrt()),
+            rings: g.rings.unwrap_or(25),
+            spokes: g.spokes.unwrap_or(72),
+        },
+        GridKind::Rect => zmp::maps::Grid::Rect {
+            min: Vector2::new(u0, v0),
+            max: Vector2::new(u1, v1),
+            nu: g.nu.unwrap_or(50),
+            nv: g.nv.unwrap_or(50),
+        },
+    };
+    grid.validate().map_err(|e| err(file, "map.grid", e))?;
+    let map = MapSettings { accel_m_s2: positive(file, "map.accel_m_s2", raw.map.accel_m_s2, 50.0)?, grid };
+
+    Ok(Scenario {
+        path: path.to_path_buf(),
+        robot_desc,
+        robot,
+        slider_m,
+        polygon,
+        surface,
+        planes,
+        contact_plane,
+        region_min: Vector2::new(u0, v0),
+        region_max: Vector2::new(u1, v1),
+        disc_diameter_m: disc,
+        overlap_m: overlap,
+        process,
+        limits,
+        mode: raw.mode,
+        split: raw.split,
+        stroke: raw.stroke,
+        map,
+    })
+}
+
