@@ -57,16 +57,16 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="5"/>
-      <inertia ixx="0.0176667" ixy="0" ixz="0" iyy="0.0176667" iyz="0" izz="0.027"/>
+      <inertia ixx="0.0161667" ixy="0" ixz="0" iyy="0.0161667" iyz="0" izz="0.027"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.18 0.18 0.1"/></geometry>
+      <geometry><box size="0.18 0.18 0.08"/></geometry>
       <material name="dark"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.18 0.18 0.1"/></geometry>
+      <geometry><box size="0.18 0.18 0.08"/></geometry>
     </collision>
   </link>
   <!-- MDH j2: alpha 0, d 0, r 0.1 (turns the arm plane about the vertical) -->

@@ -52,21 +52,21 @@
     <axis xyz="0 0 1"/>
     <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
   </joint>
-  <!-- after j1 (yaw): turret on the column top, z 1.05..1.15 -->
+  <!-- after j1 (yaw): turret on the column top, z 1.05..1.13 (the pitch knuckle sphere covers 1.11..1.29) -->
   <link name="shoulder">
     <inertial>
-      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
       <mass value="3"/>
-      <inertia ixx="0.006175" ixy="0" ixz="0" iyy="0.006175" iyz="0" izz="0.00735"/>
+      <inertia ixx="0.005275" ixy="0" ixz="0" iyy="0.005275" iyz="0" izz="0.00735"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0.05" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.07" length="0.1"/></geometry>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.08"/></geometry>
       <material name="blue"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.05" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.07" length="0.1"/></geometry>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.08"/></geometry>
     </collision>
   </link>
   <!-- shoulder pitch, shoulder centre 1.2 m above the ground -->
@@ -102,7 +102,7 @@
     <axis xyz="1 0 0"/>
     <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
   </joint>
-  <!-- after j3 (upper-arm roll): 0.75 m along x (collision starts 0.08 out of the shoulder knuckle) -->
+  <!-- after j3 (upper-arm roll): 0.75 m along x; inertia of the full 0.75 m rod, collision starts 0.09 out (inside the knuckle sphere) -->
   <link name="upper_arm">
     <inertial>
       <origin xyz="0.375 0 0" rpy="0 0 0"/>
@@ -110,13 +110,13 @@
       <inertia ixx="0.0075" ixy="0" ixz="0" iyy="0.285" iyz="0" izz="0.285"/>
     </inertial>
     <visual>
-      <origin xyz="0.415 0 0" rpy="0 1.570796 0"/>
-      <geometry><cylinder radius="0.05" length="0.67"/></geometry>
+      <origin xyz="0.42 0 0" rpy="0 1.570796 0"/>
+      <geometry><cylinder radius="0.05" length="0.66"/></geometry>
       <material name="orange"/>
     </visual>
     <collision>
-      <origin xyz="0.415 0 0" rpy="0 1.570796 0"/>
-      <geometry><cylinder radius="0.05" length="0.67"/></geometry>
+      <origin xyz="0.42 0 0" rpy="0 1.570796 0"/>
+      <geometry><cylinder radius="0.05" length="0.66"/></geometry>
     </collision>
   </link>
   <!-- elbow pitch; at q = 0 the forearm points up (elbow bent 90 deg) -->

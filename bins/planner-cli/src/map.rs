@@ -74,10 +74,6 @@ pub fn run(args: &Args) -> Result<ExitCode> {
 
 /// Computes the scenario's map with a progress bar on a terminal.
 pub fn compute(sc: &Scenario) -> Result<StabilityMap> {
-    let mut home = sc.robot_desc.home_q;
-    if let (Some(h), Some(i)) = (sc.slider_m, sc.robot.first_prismatic()) {
-        home[i] = h;
-    }
     let setup = MapSetup {
         robot: &sc.robot,
         collision: sc.collision(),
@@ -87,7 +83,7 @@ pub fn compute(sc: &Scenario) -> Result<StabilityMap> {
         contact_plane: sc.contact_plane,
         process: sc.process,
         accel_m_s2: sc.map.accel_m_s2,
-        home_q: home,
+        home_q: sc.home_q(),
     };
     let (ni, nj) = sc.map.grid.shape();
     let bar = indicatif::ProgressBar::new((ni * nj) as u64);

@@ -1,5 +1,23 @@
 //! The zmpath planner: scenario → coverage path → joint path → time scaling → plan.
+//!
+//! ```text
+//! scenario YAML → Scenario → coverage path (legs) → joint path q(s) → rows per point
+//!   → time scaling (optimal: TOPP-RA over exact ZMP rows + e-stop caps; appendix-a:
+//!     thesis Algorithm 2) → Plan → JSON / CSV
+//! ```
 
+pub mod appendix_a;
+pub mod constraints;
+pub mod interp;
+pub mod joint_path;
+pub mod lp2;
+pub mod path;
+pub mod plan;
+pub mod planner;
+pub mod probe;
 pub mod scenario;
+pub mod toppra;
 
+pub use plan::{Plan, Sample, Summary};
+pub use planner::{plan, PlanError};
 pub use scenario::{Limits, Mode, Scenario, ScenarioError, Split, Stroke};

@@ -205,13 +205,16 @@ pub enum Split {
 #[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Stroke {
-    #[default]
+    /// Strokes along the surface x axis, passes stepping along y.
     Horizontal,
+    /// Strokes along the surface y axis (up/down a wall), passes stepping along x — the
+    /// thesis's §5.7 zigzag.
+    #[default]
     Vertical,
 }
 
 /// Limits of the plan (SI).
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Limits {
     pub tool_speed_m_s: f64,
     pub tool_accel_m_s2: Option<f64>,
@@ -255,6 +258,20 @@ pub struct Scenario {
 impl Scenario {
     pub fn collision(&self) -> &CollisionModel {
         &self.robot_desc.collision
+    }
+
+    /// The robot's seed posture with the slider at the scenario's height.
+    pub fn home_q(&self) -> kinematics::JointVector {
+        let mut q = self.robot_desc.home_q;
+        if let (Some(h), Some(i)) = (self.slider_m, self.robot.first_prismatic()) {
+            q[i] = h;
+        }
+        q
+    }
+
+    /// Where the robot's centre line (S) meets the surface, in surface coordinates.
+    pub fn robot_centre_uv(&self) -> Vector2<f64> {
+        self.surface.coordinates(&Vector3::zeros())
     }
 
     /// Reads and validates a scenario file.

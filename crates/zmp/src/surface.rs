@@ -2,7 +2,7 @@
 
 use nalgebra::{Unit, Vector2, Vector3};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SurfaceKind {
     Wall,

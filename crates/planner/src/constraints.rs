@@ -1,0 +1,109 @@
+//! Every limit of the plan as rows over (s̈, ṡ²) at each path point (TOPP-RA style: the
+//! solver never knows which physics made a row): ZMP critical lines and N > 0 from the zmp
+//! crate, tool speed and joint speeds as caps on ṡ², the optional tool acceleration limit,
+//! and the emergency-stop cap.
+
+use kinematics::KinState;
+use zmp::rows::ZmpRows;
+use zmp::{zmp_rows, Margins, Wrench};
+
+use crate::joint_path::JointPath;
+use crate::path::Leg;
+use crate::scenario::Scenario;
+
+/// The optimal mode plans this far inside the critical lines (percentage points) so that
+/// the ZMP between samples (where rows are not evaluated) stays inside them too.
+pub const GUARD_BAND_PERCENT: f64 = 0.05;
+/// Smallest vertical ground reaction accepted (N): well away from lift-off.
+pub const MIN_NORMAL_FORCE_N: f64 = 50.0;
+
+/// Constraints at one path point.
+#[derive(Debug, Clone, Copy)]
+pub struct PointRows {
+    pub zmp: ZmpRows,
+    /// Cap on ṡ² from tool and joint speeds.
+    pub speed_cap: f64,
+    pub wrench: Wrench,
+}
+
+/// Wrench at a point of `leg`.
+pub fn leg_wrench(sc: &Scenario, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
+    if leg.contact() {
+        Wrench::grinding(&sc.surface, &sc.process, &(leg.end - leg.start), *tool)
+    } else {
+        Wrench::zero(*tool)
+    }
+}
+
+/// Rows at every point of the joint path, for critical line `lambda` (%).
+pub fn build(sc: &Scenario, ws: &mut KinState, path: &JointPath, legs: &[Leg], lambda: f64) -> Vec<PointRows> {
+    let robot = &sc.robot;
+    let v_tool = sc.limits.tool_speed_m_s;
+    path.points
+        .iter()
+        .map(|p| {
+            let wrench = leg_wrench(sc, &legs[p.leg], &p.tool);
+            let zmp = zmp_rows(robot, ws, &p.q, &p.dq, &p.ddq, &wrench, &sc.polygon, lambda, MIN_NORMAL_FORCE_N);
+            // s is arc length of the tool, so the tool speed is ṡ.
+            let mut cap = v_tool * v_tool;
+            for k in 0..robot.dof() {
+                let d = p.dq[k].abs();
+                if d > 1e-12 && !robot.is_locked(k) {
+                    cap = cap.min((robot.velocity_limit[k] / d).powi(2));
+                }
+            }
+            PointRows { zmp, speed_cap: cap, wrench }
+        })
+        .collect()
+}
+
+/// Distance over which a stop from point `i` of a leg brakes: d_stop, or what is left of the
+/// leg if that is shorter (the stop follows the path and the path ends there).
+pub fn stop_distance(sc: &Scenario, s_i: f64, s_leg_end: f64) -> f64 {
+    sc.limits.stop_distance_m.min(s_leg_end - s_i)
+}
+
+/// Cap on ṡ² at point `i` so that a category-1 stop (constant deceleration over the stop
+/// distance d, along the path) keeps every row satisfied at the points it passes:
+/// ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v².
+pub fn estop_cap(rows: &[PointRows], path: &JointPath, range: &std::ops::Range<usize>, i: usize, d: f64) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let s_i = path.points[i].s;
+    let mut cap = f64::INFINITY;
+    for j in i..range.end {
+        let x = path.points[j].s - s_i;
+        let f = (1.0 - x / d).max(0.0);
+        for row in rows[j].zmp.as_slice() {
+            let coef = -row.a / (2.0 * d) + row.b * f;
+            if coef > 0.0 {
+                cap = cap.min((-row.c / coef).max(0.0));
+            } else if row.c > 0.0 {
+                return 0.0;
+            }
+        }
+        if x >= d {
+            break;
+        }
+    }
+    cap
+}
+
+/// Worst margins reached by the stop from point `i` at speed² `v2`.
+pub fn estop_margins(sc: &Scenario, rows: &[PointRows], path: &JointPath, range: &std::ops::Range<usize>, i: usize, d: f64, v2: f64) -> Margins {
+    let s_i = path.points[i].s;
+    let mut worst = Margins { s_long: f64::INFINITY, s_lat: f64::INFINITY };
+    let decel = if d > 0.0 { -v2 / (2.0 * d) } else { 0.0 };
+    for j in i..range.end {
+        let x = path.points[j].s - s_i;
+        let f = if d > 0.0 { (1.0 - x / d).max(0.0) } else { 0.0 };
+        let t = rows[j].zmp.terms_at(decel, v2 * f);
+        let m = t.zmp().map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
+        worst = worst.worst(&m);
+        if x >= d || v2 == 0.0 {
+            break;
+        }
+    }
+    worst
+}

@@ -1,0 +1,160 @@
+//! Joint path q(s) along the legs, with analytic q′(s).
+//!
+//! The redundancy is resolved the same way all along by the differential IK law
+//! q′ = J⁺·[t; 0; 0] + (I − J⁺J)·k·(q_ref − q) (t: the leg's unit direction, the disc axis
+//! fixed), integrated per sample and corrected onto the task by minimum-norm Newton steps.
+//! q′ comes from that law at each sample (exact for the path the samples lie on), q″ from
+//! central differences of q′, which is smooth, so no IK noise is amplified.
+
+use kinematics::{forward_kinematics, task_jacobian_5dof, JointVector, KinState, TaskJacobian};
+use nalgebra::{SMatrix, SVector, Vector3};
+
+use crate::path::Leg;
+use crate::scenario::Scenario;
+
+/// Null-space pull towards the seed posture, per metre of path.
+pub const POSTURE_GAIN_PER_M: f64 = 1.0;
+
+#[derive(Debug, Clone, Copy)]
+pub struct PathPoint {
+    /// Arc length from the start of the whole path (m).
+    pub s: f64,
+    pub leg: usize,
+    pub q: JointVector,
+    /// dq/ds and d²q/ds².
+    pub dq: JointVector,
+    pub ddq: JointVector,
+    pub tool: Vector3<f64>,
+}
+
+pub struct JointPath {
+    pub points: Vec<PathPoint>,
+    /// For each leg, the index range of its points (both ends included; consecutive legs
+    /// share no point: the junction appears as the end of one and the start of the next).
+    pub leg_ranges: Vec<std::ops::Range<usize>>,
+    /// Segment length of each leg (the leg length divided into equal parts, eq. A.1).
+    pub leg_ds: Vec<f64>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum JointPathError {
+    #[error("the joint path leaves the range of joint '{joint}' at {at_m:.3} m along the path (tool at {tool:?})")]
+    JointLimit { joint: String, at_m: f64, tool: [f64; 3] },
+    #[error("the arm would collide at {at_m:.3} m along the path (tool at {tool:?}): {what}")]
+    Collision { at_m: f64, tool: [f64; 3], what: String },
+    #[error("the arm cannot follow the path at {at_m:.3} m (tool at {tool:?}): near a singularity or out of reach")]
+    Lost { at_m: f64, tool: [f64; 3] },
+}
+
+/// Pseudo-inverse pieces of the 5-DoF task at the state in `ws`, locked joints excluded.
+struct TaskInverse {
+    j: TaskJacobian,
+    chol: nalgebra::Cholesky<f64, nalgebra::Const<5>>,
+}
+
+impl TaskInverse {
+    fn new(sc: &Scenario, ws: &KinState) -> Option<Self> {
+        let mut j = TaskJacobian::zeros();
+        task_jacobian_5dof(&sc.robot, ws, &mut j);
+        for i in 0..kinematics::MAX_DOF {
+            if i >= sc.robot.dof() || sc.robot.is_locked(i) {
+                j.column_mut(i).fill(0.0);
+            }
+        }
+        let a: SMatrix<f64, 5, 5> = j * j.transpose() + SMatrix::<f64, 5, 5>::identity() * 1e-12;
+        // Reject near-singular poses: the smallest task direction must stay controllable.
+        let chol = a.cholesky()?;
+        Some(TaskInverse { j, chol })
+    }
+    fn solve(&self, e: &SVector<f64, 5>) -> JointVector {
+        self.j.transpose() * self.chol.solve(e)
+    }
+    fn project_null(&self, z: &JointVector) -> JointVector {
+        z - self.j.transpose() * self.chol.solve(&(self.j * z))
+    }
+}
+
+fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> SVector<f64, 5> {
+    let pose = ws.tool_pose(&sc.robot);
+    let ep = target - pose.translation.vector;
+    let z = pose.rotation * Vector3::z();
+    let eo = z.cross(&sc.surface.tool_axis());
+    let (x, y) = (pose.rotation * Vector3::x(), pose.rotation * Vector3::y());
+    SVector::<f64, 5>::new(ep.x, ep.y, ep.z, x.dot(&eo), y.dot(&eo))
+}
+
+/// Tracks every leg from `start_q` with segments of at most `ds_max`.
+pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVector, ds_max: f64) -> Result<JointPath, JointPathError> {
+    let robot = &sc.robot;
+    let reference = sc.home_q();
+    let mut points = Vec::new();
+    let mut leg_ranges = Vec::new();
+    let mut leg_ds = Vec::new();
+    let mut q = *start_q;
+    let mut s0 = 0.0;
+    let names: Vec<&str> = robot.joint_names().collect();
+    for (li, leg) in legs.iter().enumerate() {
+        let len = leg.length();
+        let n = ((len / ds_max).ceil() as usize).max(2);
+        let ds = len / n as f64;
+        let t = (leg.end - leg.start) / len;
+        let first = points.len();
+        for i in 0..=n {
+            let target = leg.start + t * (ds * i as f64);
+            let at = s0 + ds * i as f64;
+            let lost = || JointPathError::Lost { at_m: at, tool: target.into() };
+            // Newton onto the task (minimum-norm steps keep the null-space coordinate).
+            let mut converged = false;
+            for _ in 0..8 {
+                forward_kinematics(robot, ws, &q);
+                let e = task_error(sc, ws, &target);
+                if e.amax() < 1e-11 {
+                    converged = true;
+                    break;
+                }
+                let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
+                q += inv.solve(&e);
+            }
+            if !converged {
+                forward_kinematics(robot, ws, &q);
+                if task_error(sc, ws, &target).amax() > 1e-9 {
+                    return Err(lost());
+                }
+            }
+            if let Some(k) = robot.limit_violation(&q, 1e-12) {
+                return Err(JointPathError::JointLimit { joint: names[k].to_string(), at_m: at, tool: target.into() });
+            }
+            if let Some(hit) = sc.collision().check(robot, ws, &sc.planes, Some(sc.contact_plane)) {
+                return Err(JointPathError::Collision { at_m: at, tool: target.into(), what: hit.to_string() });
+            }
+            let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
+            let mut pull = (reference - q) * POSTURE_GAIN_PER_M;
+            for k in 0..robot.dof() {
+                if robot.is_locked(k) {
+                    pull[k] = 0.0;
+                }
+            }
+            let dq = inv.solve(&SVector::<f64, 5>::new(t.x, t.y, t.z, 0.0, 0.0)) + inv.project_null(&pull);
+            points.push(PathPoint { s: at, leg: li, q, dq, ddq: JointVector::zeros(), tool: target });
+            if i < n {
+                q += dq * ds; // predictor; the next sample's Newton steps correct the task part
+            }
+        }
+        // q″ by differences of q′: central inside, second-order one-sided at the ends.
+        let pts = &mut points[first..];
+        let m = pts.len();
+        for i in 0..m {
+            pts[i].ddq = if i == 0 {
+                (pts[1].dq * 4.0 - pts[0].dq * 3.0 - pts[2].dq) / (2.0 * ds)
+            } else if i == m - 1 {
+                (pts[m - 1].dq * 3.0 - pts[m - 2].dq * 4.0 + pts[m - 3].dq) / (2.0 * ds)
+            } else {
+                (pts[i + 1].dq - pts[i - 1].dq) / (2.0 * ds)
+            };
+        }
+        leg_ranges.push(first..points.len());
+        leg_ds.push(ds);
+        s0 += len;
+    }
+    Ok(JointPath { points, leg_ranges, leg_ds })
+}

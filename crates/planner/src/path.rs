@@ -1,0 +1,297 @@
+//! Coverage path (thesis §5.7, A.1–A.2): boustrophedon passes over the region, clipped to
+//! where the unit is statically stable and can grind, split into sub-paths whose lateral
+//! steps only move in directions the dynamic stability allows, joined by air moves.
+
+use kinematics::{JointVector, KinState};
+use nalgebra::{Vector2, Vector3};
+
+use crate::probe::{direction_allowed, grinding_margins, probe_static, Exclusion};
+use crate::scenario::{Scenario, Split, Stroke};
+
+/// Height of air moves above the surface (m).
+pub const AIR_CLEARANCE_M: f64 = 0.03;
+/// Spacing of the stability probes along each pass (m).
+pub const PROBE_SPACING_M: f64 = 0.02;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LegKind {
+    /// A grinding stroke along a pass.
+    Stroke,
+    /// A grinding step from one pass to the next.
+    Step,
+    /// A positioning move in the air (no wrench).
+    Air,
+}
+
+/// One straight piece of the path, travelled from rest to rest (the path's direction is
+/// discontinuous at its ends, so the tool stops there).
+#[derive(Debug, Clone, Copy)]
+pub struct Leg {
+    pub start: Vector3<f64>,
+    pub end: Vector3<f64>,
+    pub kind: LegKind,
+    pub sub_path: usize,
+}
+
+impl Leg {
+    pub fn contact(&self) -> bool {
+        self.kind != LegKind::Air
+    }
+    pub fn length(&self) -> f64 {
+        (self.end - self.start).norm()
+    }
+}
+
+/// A stretch of a pass that is not ground, and why.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Uncovered {
+    pub pass: usize,
+    /// Surface coordinates of the stretch's ends (tool centre).
+    pub from_uv: [f64; 2],
+    pub to_uv: [f64; 2],
+    pub area_m2: f64,
+    pub reason: Exclusion,
+}
+
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct SubPathInfo {
+    pub name: String,
+    /// Step direction along the surface axis perpendicular to the strokes: +1 or −1.
+    pub step_direction: f64,
+    pub passes: Vec<usize>,
+}
+
+pub struct CoveragePath {
+    pub legs: Vec<Leg>,
+    pub sub_paths: Vec<SubPathInfo>,
+    pub uncovered: Vec<Uncovered>,
+    /// Region area the disc centre path is meant to cover (m²).
+    pub region_area_m2: f64,
+    /// What the split logic decided, for the summary.
+    pub split_note: String,
+    /// IK seed at the path's first point.
+    pub start_q: JointVector,
+}
+
+/// Failure to build any path.
+#[derive(Debug, thiserror::Error)]
+pub enum PathError {
+    #[error("no part of the region can be ground: {0}")]
+    NothingWorkable(String),
+}
+
+struct Pass {
+    /// Coordinate along the step axis.
+    c: f64,
+    /// Workable interval along the stroke axis, if any.
+    interval: Option<(f64, f64)>,
+    step_plus: bool,
+    step_minus: bool,
+    q_at: Vec<(f64, JointVector)>,
+}
+
+/// Builds the coverage path of a scenario.
+pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, PathError> {
+    let (stroke_axis, step_axis) = match sc.stroke {
+        Stroke::Vertical => (Vector2::new(0.0, 1.0), Vector2::new(1.0, 0.0)),
+        Stroke::Horizontal => (Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)),
+    };
+    let (lo, hi) = (sc.region_min, sc.region_max);
+    let r = sc.disc_diameter_m / 2.0;
+    let spacing = sc.disc_diameter_m - sc.overlap_m;
+    let inset = |a: f64, b: f64| if b - a > 2.0 * r { (a + r, b - r) } else { ((a + b) / 2.0, (a + b) / 2.0) };
+    let (a_lo, a_hi) = inset(lo.dot(&stroke_axis), hi.dot(&stroke_axis));
+    let (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis));
+    let mut cs = Vec::new();
+    let mut c = c_lo;
+    while c < c_hi - 1e-9 {
+        cs.push(c);
+        c += spacing;
+    }
+    cs.push(c_hi);
+    let band = |k: usize| -> f64 {
+        // Width of the region strip this pass is responsible for.
+        let left = if k == 0 { lo.dot(&step_axis) } else { (cs[k - 1] + cs[k]) / 2.0 };
+        let right = if k + 1 == cs.len() { hi.dot(&step_axis) } else { (cs[k] + cs[k + 1]) / 2.0 };
+        right - left
+    };
+    let uv = |c: f64, a: f64| step_axis * c + stroke_axis * a;
+    let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
+
+    let mut uncovered = Vec::new();
+    let mut passes = Vec::new();
+    let n_probe = (((a_hi - a_lo) / PROBE_SPACING_M).ceil() as usize).max(1);
+    let mut seed = sc.home_q();
+    for (k, &c) in cs.iter().enumerate() {
+        let mut ok: Vec<Option<(f64, JointVector)>> = Vec::with_capacity(n_probe + 1);
+        let mut reasons = Vec::with_capacity(n_probe + 1);
+        for i in 0..=n_probe {
+            let a = a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
+            let res = probe_static(sc, ws, &uv(c, a), &seed).and_then(|p| {
+                let lam = sc.limits.critical_percent;
+                let grind_ok = [stroke_axis, -stroke_axis].iter().all(|d| grinding_margins(sc, ws, &p.q, d, 0.0).min() >= lam);
+                if grind_ok { Ok(p) } else { Err(Exclusion::UnstableWhileGrinding) }
+            });
+            match res {
+                Ok(p) => {
+                    seed = p.q;
+                    ok.push(Some((a, p.q)));
+                    reasons.push(None);
+                }
+                Err(e) => {
+                    ok.push(None);
+                    reasons.push(Some(e));
+                }
+            }
+        }
+        // Longest run of workable probes.
+        let (mut best, mut run_start) = (None::<(usize, usize)>, None);
+        for i in 0..=ok.len() {
+            let good = i < ok.len() && ok[i].is_some();
+            match (good, run_start) {
+                (true, None) => run_start = Some(i),
+                (false, Some(s)) => {
+                    if best.map_or(true, |(bs, be)| i - 1 - s > be - bs) {
+                        best = Some((s, i - 1));
+                    }
+                    run_start = None;
+                }
+                _ => {}
+            }
+        }
+        let a_of = |i: usize| a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
+        let w = band(k);
+        let mut report = |i0: usize, i1: usize| {
+            // Probes i0..=i1 are outside the run; report the stretch between them.
+            let reason = reasons[i0..=i1].iter().flatten().next().copied().unwrap_or(Exclusion::Unreachable);
+            let (a0, a1) = (a_of(i0), a_of(i1));
+            let len = if n_probe == 0 { 0.0 } else { (a1 - a0).abs() + (a_hi - a_lo) / n_probe as f64 };
+            uncovered.push(Uncovered {
+                pass: k,
+                from_uv: uv(c, a0).into(),
+                to_uv: uv(c, a1).into(),
+                area_m2: len.min(a_hi - a_lo + 2.0 * r) * w,
+                reason,
+            });
+        };
+        let interval = match best {
+            Some((s, e)) => {
+                if s > 0 {
+                    report(0, s - 1);
+                }
+                if e < ok.len() - 1 {
+                    report(e + 1, ok.len() - 1);
+                }
+                Some((a_of(s), a_of(e)))
+            }
+            None => {
+                report(0, ok.len() - 1);
+                None
+            }
+        };
+        let q_at: Vec<(f64, JointVector)> = match best {
+            Some((s, e)) => ok[s..=e].iter().flatten().copied().collect(),
+            None => Vec::new(),
+        };
+        let (mut plus, mut minus) = (interval.is_some(), interval.is_some());
+        for (_, q) in &q_at {
+            plus &= direction_allowed(sc, ws, q, &step_axis, accel);
+            minus &= direction_allowed(sc, ws, q, &(-step_axis), accel);
+        }
+        passes.push(Pass { c, interval, step_plus: plus, step_minus: minus, q_at });
+    }
+
+    let workable: Vec<usize> = (0..passes.len()).filter(|&k| passes[k].interval.is_some()).collect();
+    if workable.is_empty() {
+        let why = uncovered.first().map(|u| format!("{:?}", u.reason)).unwrap_or_default();
+        return Err(PathError::NothingWorkable(format!("every pass is excluded (first reason: {why})")));
+    }
+
+    // Direction rules → sub-paths (lists of pass indices in travel order).
+    let centre_c = sc.robot_centre_uv().dot(&step_axis);
+    let nearest_centre = workable
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (passes[*a.1].c - centre_c).abs().total_cmp(&(passes[*b.1].c - centre_c).abs()))
+        .map(|(i, _)| i)
+        .unwrap_or(0);
+    let centre_out = |m: usize| -> Vec<(Vec<usize>, f64)> {
+        // Passes [0, m) worked from the centre outwards along −step; [m, n) along +step.
+        let left: Vec<usize> = workable[..m].iter().rev().copied().collect();
+        let right: Vec<usize> = workable[m..].to_vec();
+        [(left, -1.0), (right, 1.0)].into_iter().filter(|(p, _)| !p.is_empty()).collect()
+    };
+    let plus_all = workable.iter().all(|&k| passes[k].step_plus);
+    let minus_all = workable.iter().all(|&k| passes[k].step_minus);
+    let (groups, split_note) = match sc.split {
+        Split::None => (vec![(workable.clone(), 1.0)], "split: none (one zigzag, steps along +)".to_string()),
+        Split::CentreOut => (centre_out(nearest_centre), "split: centre-out at the robot's centre line".to_string()),
+        Split::Auto if plus_all => (vec![(workable.clone(), 1.0)], "split: auto → one zigzag (every step along + is allowed)".to_string()),
+        Split::Auto if minus_all => (
+            vec![(workable.iter().rev().copied().collect(), -1.0)],
+            "split: auto → one zigzag (every step along − is allowed)".to_string(),
+        ),
+        Split::Auto => {
+            let fits = |m: usize| workable[..m].iter().all(|&k| passes[k].step_minus) && workable[m..].iter().all(|&k| passes[k].step_plus);
+            let best = (0..=workable.len()).filter(|&m| fits(m)).min_by_key(|&m| m.abs_diff(nearest_centre));
+            match best {
+                Some(m) => (centre_out(m), format!("split: auto → centre-out at pass {} (steps move away from the centre)", workable.get(m).copied().unwrap_or(m))),
+                None => (
+                    centre_out(nearest_centre),
+                    "split: auto → no split moves only in allowed directions; centre-out at the robot's centre line, the time scaling enforces the critical lines".to_string(),
+                ),
+            }
+        }
+    };
+
+    // Legs.
+    let point = |c: f64, a: f64| sc.surface.point(&uv(c, a));
+    let lift = sc.surface.normal.into_inner() * AIR_CLEARANCE_M;
+    let mut legs = Vec::new();
+    let mut sub_paths = Vec::new();
+    let mut start_q = None;
+    for (g, (group, dir)) in groups.iter().enumerate() {
+        let mut up = true;
+        let mut prev_end: Option<Vector3<f64>> = None;
+        let name = if groups.len() == 1 { "SE".to_string() } else { format!("SE{}", g + 1) };
+        for &k in group {
+            let p = &passes[k];
+            let Some((a0, a1)) = p.interval else { continue };
+            let (from, to) = if up { (a0, a1) } else { (a1, a0) };
+            let s = point(p.c, from);
+            let e = point(p.c, to);
+            if start_q.is_none() {
+                start_q = p.q_at.iter().min_by(|x, y| (x.0 - from).abs().total_cmp(&(y.0 - from).abs())).map(|x| x.1);
+            }
+            match prev_end {
+                Some(pe) => legs.push(Leg { start: pe, end: s, kind: LegKind::Step, sub_path: g }),
+                None => {
+                    if let Some(last) = legs.last().map(|l: &Leg| l.end) {
+                        // Air move from the previous sub-path's end.
+                        let (a, b) = (last + lift, s + lift);
+                        legs.push(Leg { start: last, end: a, kind: LegKind::Air, sub_path: g });
+                        legs.push(Leg { start: a, end: b, kind: LegKind::Air, sub_path: g });
+                        legs.push(Leg { start: b, end: s, kind: LegKind::Air, sub_path: g });
+                    }
+                }
+            }
+            if (e - s).norm() > 1e-9 {
+                legs.push(Leg { start: s, end: e, kind: LegKind::Stroke, sub_path: g });
+            }
+            prev_end = Some(e);
+            up = !up;
+        }
+        sub_paths.push(SubPathInfo { name, step_direction: *dir, passes: group.clone() });
+    }
+    legs.retain(|l| l.length() > 1e-9);
+    let region_area_m2 = (hi.x - lo.x) * (hi.y - lo.y);
+    Ok(CoveragePath {
+        legs,
+        sub_paths,
+        uncovered,
+        region_area_m2,
+        split_note,
+        start_q: start_q.unwrap_or(sc.home_q()),
+    })
+}

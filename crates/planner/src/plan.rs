@@ -1,0 +1,176 @@
+//! The plan: a documented, versioned format (docs/plan-format.md). All SI, all in frame S.
+
+use serde::{Deserialize, Serialize};
+
+/// Identifies the format; bumped on any incompatible change.
+pub const PLAN_FORMAT: &str = "zmpath-plan";
+pub const PLAN_VERSION: u32 = 1;
+/// Margin value written when the wheels lift off (N ≤ 0) and no ZMP exists.
+pub const LIFT_OFF_MARGIN: f64 = -1000.0;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Plan {
+    pub format: String,
+    pub version: u32,
+    pub robot: RobotInfo,
+    pub scenario: String,
+    pub mode: crate::scenario::Mode,
+    pub limits: crate::scenario::Limits,
+    pub process: ProcessInfo,
+    pub surface: SurfaceInfo,
+    pub sub_paths: Vec<crate::path::SubPathInfo>,
+    pub uncovered: Vec<crate::path::Uncovered>,
+    pub summary: Summary,
+    pub samples: Vec<Sample>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RobotInfo {
+    pub name: String,
+    /// URDF and sidecar paths as given to the planner.
+    pub urdf: String,
+    pub sidecar: String,
+    pub joint_names: Vec<String>,
+    pub tool_frame: String,
+    /// Counter-clockwise vertices (x, y) in S (m).
+    pub support_polygon: Vec<[f64; 2]>,
+    /// Locked joint values (V1's slider height), by joint name.
+    pub locked: Vec<(String, f64)>,
+    pub velocity_limits: Vec<f64>,
+    pub lower_limits: Vec<f64>,
+    pub upper_limits: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ProcessInfo {
+    pub normal_force_n: f64,
+    pub friction_coefficient: f64,
+    pub torque_nm: f64,
+    pub spindle_sign: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SurfaceInfo {
+    pub kind: zmp::SurfaceKind,
+    pub origin: [f64; 3],
+    pub x_axis: [f64; 3],
+    pub y_axis: [f64; 3],
+    /// Into the room.
+    pub normal: [f64; 3],
+    /// Ground-truth region rectangle in surface coordinates: [u_min, v_min, u_max, v_max].
+    pub region: [f64; 4],
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
+pub struct Summary {
+    pub duration_s: f64,
+    pub path_length_m: f64,
+    pub grinding_length_m: f64,
+    pub grinding_time_s: f64,
+    pub region_area_m2: f64,
+    pub uncovered_area_m2: f64,
+    /// Grinding time per m² of region actually covered (s/m²).
+    pub grinding_time_per_m2_s: f64,
+    pub min_s_long: f64,
+    pub min_s_lat: f64,
+    pub min_stop_s_long: f64,
+    pub min_stop_s_lat: f64,
+    /// Samples whose own state or emergency stop is below the critical line (appendix-a
+    /// can have them; optimal has none).
+    pub samples_below_critical: usize,
+    pub stops_below_critical: usize,
+    pub legs: usize,
+    pub sample_count: usize,
+    pub compute_time_s: f64,
+    pub split: String,
+}
+
+/// One instant of the plan.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    /// Arc length of the tool path from the plan's start (m).
+    pub s: f64,
+    /// Path speed ṡ (= tool speed, m/s) and path acceleration s̈ of the segment that
+    /// starts here (the last sample of a leg: of the segment that ends here).
+    pub sd: f64,
+    pub sdd: f64,
+    /// Index of the straight leg (rest to rest) this sample belongs to.
+    pub leg: usize,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub qdd: Vec<f64>,
+    /// dq/ds and d²q/ds² of the joint path (for interpolation between samples).
+    pub dq_ds: Vec<f64>,
+    pub d2q_ds2: Vec<f64>,
+    pub tool_position: [f64; 3],
+    pub tool_velocity: [f64; 3],
+    pub contact: bool,
+    /// What the surface exerts on the tool, applied at `contact_point`.
+    pub force: [f64; 3],
+    pub torque: [f64; 3],
+    pub contact_point: [f64; 3],
+    /// Vertical ground reaction (N).
+    pub normal_force: f64,
+    /// ZMP (x, y) on the ground; null on lift-off.
+    pub zmp: Option<[f64; 2]>,
+    pub s_long: f64,
+    pub s_lat: f64,
+    /// Worst margins during a category-1 stop from this sample.
+    pub stop_s_long: f64,
+    pub stop_s_lat: f64,
+}
+
+pub fn finite_margin(v: f64) -> f64 {
+    if v.is_finite() {
+        v
+    } else {
+        LIFT_OFF_MARGIN
+    }
+}
+
+/// Errors reading a plan file.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanReadError {
+    #[error("{file}: cannot read: {reason}")]
+    Io { file: String, reason: String },
+    #[error("{file}: not a zmpath plan: {reason}")]
+    Format { file: String, reason: String },
+}
+
+impl Plan {
+    /// Reads and checks a plan JSON file (format, version, consistent sample sizes).
+    pub fn read(path: &std::path::Path) -> Result<Plan, PlanReadError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| PlanReadError::Io { file: file.clone(), reason: e.to_string() })?;
+        Self::from_json(&text).map_err(|reason| PlanReadError::Format { file, reason })
+    }
+
+    pub fn from_json(text: &str) -> Result<Plan, String> {
+        let plan: Plan = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if plan.format != PLAN_FORMAT {
+            return Err(format!("format is '{}', expected '{PLAN_FORMAT}'", plan.format));
+        }
+        if plan.version != PLAN_VERSION {
+            return Err(format!("version {} is not supported (this build reads {PLAN_VERSION})", plan.version));
+        }
+        let n = plan.robot.joint_names.len();
+        if n == 0 || n > kinematics::MAX_DOF {
+            return Err(format!("robot.joint_names has {n} joints"));
+        }
+        for (i, s) in plan.samples.iter().enumerate() {
+            let vecs = [&s.q, &s.qd, &s.qdd, &s.dq_ds, &s.d2q_ds2];
+            if vecs.iter().any(|v| v.len() != n) {
+                return Err(format!("samples[{i}]: joint vectors must have {n} entries"));
+            }
+            let scalars = [s.t, s.s, s.sd, s.sdd];
+            if scalars.iter().chain(vecs.iter().flat_map(|v| v.iter())).any(|v| !v.is_finite()) {
+                return Err(format!("samples[{i}]: a value is not finite"));
+            }
+            if i > 0 && s.t < plan.samples[i - 1].t {
+                return Err(format!("samples[{i}]: time goes backwards"));
+            }
+        }
+        Ok(plan)
+    }
+}

@@ -1,0 +1,216 @@
+//! scenario → coverage path → joint path → rows → time scaling → plan.
+
+use std::time::Instant;
+
+use kinematics::{JointVector, KinState};
+use zmp::Margins;
+
+use crate::constraints::{self, estop_cap, estop_margins, stop_distance, PointRows, GUARD_BAND_PERCENT};
+use crate::joint_path::{track, JointPath, JointPathError};
+use crate::path::{coverage_path, CoveragePath, PathError};
+use crate::plan::{finite_margin, Plan, ProcessInfo, RobotInfo, Sample, SurfaceInfo, Summary, PLAN_FORMAT, PLAN_VERSION};
+use crate::scenario::{Mode, Scenario};
+use crate::toppra::{self, Infeasible};
+
+/// Why no plan was produced. Ruckig-style: an explicit reason, never a plan that violates.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error(transparent)]
+    Path(#[from] PathError),
+    #[error(transparent)]
+    JointPath(#[from] JointPathError),
+    #[error("leg {leg} ({kind:?}, starting at {start:?}): {source}")]
+    Infeasible { leg: usize, kind: crate::path::LegKind, start: [f64; 3], source: Infeasible },
+    #[error("the arm's pose at {at_m:.3} m along the path has static margin {margin:.1} % below the static limit {limit} %")]
+    StaticLimit { at_m: f64, margin: f64, limit: f64 },
+}
+
+/// Plans a scenario in its mode.
+pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    let mut ws = KinState::new(&sc.robot);
+    let cov = coverage_path(sc, &mut ws)?;
+    let jp = track(sc, &mut ws, &cov.legs, &cov.start_q, sc.limits.segment_m)?;
+    check_static_limit(sc, &mut ws, &jp)?;
+    let lambda = sc.limits.critical_percent;
+    let guard = if sc.mode == Mode::Optimal { GUARD_BAND_PERCENT } else { 0.0 };
+    let rows = constraints::build(sc, &mut ws, &jp, &cov.legs, (lambda + guard).min(99.9));
+    let mut profile_x = vec![0.0; jp.points.len()];
+    let mut profile_u = vec![0.0; jp.points.len()];
+    for (leg, range) in jp.leg_ranges.iter().enumerate() {
+        let ds = jp.leg_ds[leg];
+        let s_end = jp.points[range.end - 1].s;
+        match sc.mode {
+            Mode::Optimal => {
+                let caps: Vec<f64> = range
+                    .clone()
+                    .map(|i| rows[i].speed_cap.min(estop_cap(&rows, &jp, range, i, stop_distance(sc, jp.points[i].s, s_end))))
+                    .collect();
+                let p = toppra::solve(&rows[range.clone()], &caps, ds, sc.limits.tool_accel_m_s2).map_err(|source| PlanError::Infeasible {
+                    leg,
+                    kind: cov.legs[leg].kind,
+                    start: cov.legs[leg].start.into(),
+                    source,
+                })?;
+                for (k, i) in range.clone().enumerate() {
+                    profile_x[i] = p.x[k];
+                    profile_u[i] = if k + 1 < range.len() { p.u[k] } else { p.u[k - 1] };
+                }
+            }
+            Mode::AppendixA => {
+                let v = crate::appendix_a::solve(sc, &mut ws, &jp, &rows, range, ds);
+                for (k, i) in range.clone().enumerate() {
+                    profile_x[i] = v[k] * v[k];
+                    let seg = if k + 1 < range.len() { k } else { k - 1 };
+                    profile_u[i] = (v[seg + 1] * v[seg + 1] - v[seg] * v[seg]) / (2.0 * ds);
+                }
+            }
+        }
+    }
+    Ok(assemble(sc, &cov, &jp, &rows, &profile_x, &profile_u, started))
+}
+
+fn check_static_limit(sc: &Scenario, ws: &mut KinState, jp: &JointPath) -> Result<(), PlanError> {
+    let zero = JointVector::zeros();
+    for p in &jp.points {
+        let m = zmp::evaluate(&sc.robot, ws, &p.q, &zero, &zero, &zmp::Wrench::zero(p.tool), &sc.polygon).margins;
+        if m.min() < sc.limits.static_percent {
+            return Err(PlanError::StaticLimit { at_m: p.s, margin: m.min(), limit: sc.limits.static_percent });
+        }
+    }
+    Ok(())
+}
+
+fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows], x: &[f64], u: &[f64], started: Instant) -> Plan {
+    let robot = &sc.robot;
+    let n = robot.dof();
+    let lambda = sc.limits.critical_percent;
+    let mut samples = Vec::with_capacity(jp.points.len());
+    let mut t = 0.0;
+    let mut summary = Summary { min_s_long: f64::INFINITY, min_s_lat: f64::INFINITY, min_stop_s_long: f64::INFINITY, min_stop_s_lat: f64::INFINITY, ..Default::default() };
+    for (leg, range) in jp.leg_ranges.iter().enumerate() {
+        let ds = jp.leg_ds[leg];
+        let s_end = jp.points[range.end - 1].s;
+        let contact = cov.legs[leg].contact();
+        let dir = (cov.legs[leg].end - cov.legs[leg].start).normalize();
+        for i in range.clone() {
+            if i > range.start {
+                let dt = crate::interp::segment_time(ds, x[i - 1].sqrt(), x[i].sqrt());
+                t += dt;
+                if contact {
+                    summary.grinding_time_s += dt;
+                }
+            }
+            let p = &jp.points[i];
+            let (sd, sdd) = (x[i].sqrt(), u[i]);
+            let qd = p.dq * sd;
+            let qdd = p.dq * sdd + p.ddq * (sd * sd);
+            let terms = rows[i].zmp.terms_at(sdd, sd * sd);
+            let zmp = terms.zmp();
+            let m = zmp.map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
+            let stop = estop_margins(sc, rows, jp, range, i, stop_distance(sc, p.s, s_end), x[i]);
+            if m.min() < lambda {
+                summary.samples_below_critical += 1;
+            }
+            if stop.min() < lambda {
+                summary.stops_below_critical += 1;
+            }
+            summary.min_s_long = summary.min_s_long.min(m.s_long);
+            summary.min_s_lat = summary.min_s_lat.min(m.s_lat);
+            summary.min_stop_s_long = summary.min_stop_s_long.min(stop.s_long);
+            summary.min_stop_s_lat = summary.min_stop_s_lat.min(stop.s_lat);
+            let w = &rows[i].wrench;
+            let vec = |v: &JointVector| v.as_slice()[..n].to_vec();
+            samples.push(Sample {
+                t,
+                s: p.s,
+                sd,
+                sdd,
+                leg,
+                q: vec(&p.q),
+                qd: vec(&qd),
+                qdd: vec(&qdd),
+                dq_ds: vec(&p.dq),
+                d2q_ds2: vec(&p.ddq),
+                tool_position: v3(&p.tool),
+                tool_velocity: v3(&(dir * sd)),
+                contact,
+                force: v3(&w.force),
+                torque: v3(&w.torque),
+                contact_point: v3(&w.point),
+                normal_force: terms.n,
+                zmp: zmp.map(|z| [z.x, z.y]),
+                s_long: finite_margin(m.s_long),
+                s_lat: finite_margin(m.s_lat),
+                stop_s_long: finite_margin(stop.s_long),
+                stop_s_lat: finite_margin(stop.s_lat),
+            });
+        }
+        let len = cov.legs[leg].length();
+        summary.path_length_m += len;
+        if contact {
+            summary.grinding_length_m += len;
+        }
+    }
+    summary.duration_s = t;
+    summary.region_area_m2 = cov.region_area_m2;
+    summary.uncovered_area_m2 = cov.uncovered.iter().map(|u| u.area_m2).sum::<f64>().min(cov.region_area_m2);
+    let covered = cov.region_area_m2 - summary.uncovered_area_m2;
+    summary.grinding_time_per_m2_s = if covered > 0.0 { summary.grinding_time_s / covered } else { 0.0 };
+    for v in [&mut summary.min_s_long, &mut summary.min_s_lat, &mut summary.min_stop_s_long, &mut summary.min_stop_s_lat] {
+        *v = finite_margin(*v);
+    }
+    summary.legs = cov.legs.len();
+    summary.sample_count = samples.len();
+    summary.split = cov.split_note.clone();
+    summary.compute_time_s = started.elapsed().as_secs_f64();
+    Plan {
+        format: PLAN_FORMAT.to_string(),
+        version: PLAN_VERSION,
+        robot: robot_info(sc),
+        scenario: sc.path.display().to_string(),
+        mode: sc.mode,
+        limits: sc.limits,
+        process: ProcessInfo {
+            normal_force_n: sc.process.normal_force_n,
+            friction_coefficient: sc.process.friction_coefficient,
+            torque_nm: sc.process.torque_nm,
+            spindle_sign: sc.process.spindle_sign,
+        },
+        surface: SurfaceInfo {
+            kind: sc.surface.kind,
+            origin: v3(&sc.surface.origin),
+            x_axis: v3(&sc.surface.x_axis),
+            y_axis: v3(&sc.surface.y_axis),
+            normal: v3(&sc.surface.normal),
+            region: [sc.region_min.x, sc.region_min.y, sc.region_max.x, sc.region_max.y],
+        },
+        sub_paths: cov.sub_paths.clone(),
+        uncovered: cov.uncovered.clone(),
+        summary,
+        samples,
+    }
+}
+
+fn robot_info(sc: &Scenario) -> RobotInfo {
+    let r = &sc.robot;
+    let d = &sc.robot_desc;
+    let n = r.dof();
+    let names: Vec<String> = r.joint_names().map(String::from).collect();
+    RobotInfo {
+        name: d.display_name.clone(),
+        urdf: d.urdf_path.display().to_string(),
+        sidecar: d.path.display().to_string(),
+        joint_names: names.clone(),
+        tool_frame: r.bodies[r.tool_body].name.clone(),
+        support_polygon: d.support_polygon.clone(),
+        locked: (0..n).filter(|&i| r.is_locked(i)).map(|i| (names[i].clone(), r.lower[i])).collect(),
+        velocity_limits: r.velocity_limit.as_slice()[..n].to_vec(),
+        lower_limits: d.robot.lower.as_slice()[..n].to_vec(),
+        upper_limits: d.robot.upper.as_slice()[..n].to_vec(),
+    }
+}

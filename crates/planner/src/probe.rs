@@ -1,0 +1,70 @@
+//! Stability probes of single tool positions: the building block of direction rules and
+//! stable-zone clipping.
+
+use kinematics::{solve_ik, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, PostureObjective};
+use nalgebra::{Vector2, Vector3};
+use zmp::maps::joint_accel_for_tool_accel;
+use zmp::{evaluate, Margins, Wrench};
+
+use crate::scenario::Scenario;
+
+/// Why a point of the region cannot be worked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Exclusion {
+    Unreachable,
+    Colliding,
+    StaticallyUnstable,
+    /// Grinding there is below the critical line even at rest.
+    UnstableWhileGrinding,
+}
+
+/// What a probe found at one point.
+#[derive(Debug, Clone, Copy)]
+pub struct Probe {
+    pub q: JointVector,
+    pub static_margins: Margins,
+}
+
+/// IK (warm-started) and static check at surface point `uv`; `None` in `seed_out` keeps
+/// the previous seed.
+pub fn probe_static(sc: &Scenario, ws: &mut KinState, uv: &Vector2<f64>, seed: &JointVector) -> Result<Probe, Exclusion> {
+    let target = IkTarget { position: sc.surface.point(uv), axis: sc.surface.tool_axis() };
+    let posture = PostureObjective { reference: sc.home_q(), gain: 0.05 };
+    let scene = CollisionScene { model: sc.collision(), planes: &sc.planes, contact_plane: Some(sc.contact_plane) };
+    let opts = IkOptions::default();
+    let mut last = Exclusion::Unreachable;
+    for s in [*seed, sc.home_q()] {
+        match solve_ik(&sc.robot, ws, &target, &s, &opts, Some(&posture), Some(&scene)) {
+            Ok(sol) => {
+                let zero = JointVector::zeros();
+                let m = evaluate(&sc.robot, ws, &sol.q, &zero, &zero, &Wrench::zero(target.position), &sc.polygon).margins;
+                if m.min() < sc.limits.static_percent {
+                    return Err(Exclusion::StaticallyUnstable);
+                }
+                return Ok(Probe { q: sol.q, static_margins: m });
+            }
+            Err(IkError::Collision(_)) => last = Exclusion::Colliding,
+            Err(_) => {}
+        }
+    }
+    Err(last)
+}
+
+/// Margins while grinding at `q` moving along surface direction `dir` with tool
+/// acceleration `accel` (m/s², signed along `dir`) from rest.
+pub fn grinding_margins(sc: &Scenario, ws: &mut KinState, q: &JointVector, dir: &Vector2<f64>, accel: f64) -> Margins {
+    kinematics::forward_kinematics(&sc.robot, ws, q);
+    let tool = ws.tool_pose(&sc.robot).translation.vector;
+    let d: Vector3<f64> = sc.surface.direction(dir);
+    let qdd = if accel == 0.0 { JointVector::zeros() } else { joint_accel_for_tool_accel(&sc.robot, ws, &(d * accel)) };
+    let w = Wrench::grinding(&sc.surface, &sc.process, &d, tool);
+    evaluate(&sc.robot, ws, q, &JointVector::zeros(), &qdd, &w, &sc.polygon).margins
+}
+
+/// True when moving along `dir` at `q` keeps the ZMP inside the critical lines at rest and
+/// when accelerating or braking at `accel` m/s² (the direction rule of thesis §5.7).
+pub fn direction_allowed(sc: &Scenario, ws: &mut KinState, q: &JointVector, dir: &Vector2<f64>, accel: f64) -> bool {
+    let lambda = sc.limits.critical_percent;
+    [0.0, accel, -accel].iter().all(|&a| grinding_margins(sc, ws, q, dir, a).min() >= lambda)
+}

@@ -1,0 +1,80 @@
+//! Time-optimal path parameterisation by reachability analysis (TOPP-RA): a backward pass
+//! of controllable sets, then a forward pass of greatest acceleration. Rows are enforced at
+//! both ends of every segment (the segment's constant s̈ with ṡ² at each end).
+
+use crate::constraints::PointRows;
+use crate::lp2::{u_interval, x_range, Row2};
+
+const MAX_ROWS: usize = 48;
+
+/// Result over one leg: ṡ² at every point and s̈ on every segment (len − 1).
+pub struct Profile {
+    pub x: Vec<f64>,
+    pub u: Vec<f64>,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("no safe speed profile exists from point {index} of the leg on: {why}")]
+pub struct Infeasible {
+    pub index: usize,
+    pub why: String,
+}
+
+/// Rows of segment i→i+1 in (u, x_i), `x_cap` the caps on ṡ² at each point.
+fn segment_rows(rows: &[PointRows], i: usize, ds: f64, a_max: Option<f64>, next: (f64, f64), x_cap: f64, out: &mut [Row2; MAX_ROWS]) -> usize {
+    let mut n = 0;
+    let mut push = |r: Row2, n: &mut usize| {
+        if *n < MAX_ROWS {
+            out[*n] = r;
+            *n += 1;
+        }
+    };
+    for row in rows[i].zmp.as_slice() {
+        push(Row2 { alpha: row.a, beta: row.b, r: -row.c }, &mut n);
+    }
+    for row in rows[i + 1].zmp.as_slice() {
+        // x_{i+1} = x + 2·ds·u
+        push(Row2 { alpha: row.a + 2.0 * ds * row.b, beta: row.b, r: -row.c }, &mut n);
+    }
+    if let Some(a) = a_max {
+        push(Row2 { alpha: 1.0, beta: 0.0, r: a }, &mut n);
+        push(Row2 { alpha: -1.0, beta: 0.0, r: a }, &mut n);
+    }
+    push(Row2 { alpha: 2.0 * ds, beta: 1.0, r: next.1 }, &mut n);
+    push(Row2 { alpha: -2.0 * ds, beta: -1.0, r: -next.0 }, &mut n);
+    push(Row2 { alpha: 0.0, beta: 1.0, r: x_cap }, &mut n);
+    n
+}
+
+/// Minimum-time profile over one leg from rest to rest. `caps[i]` bounds ṡ² at point i.
+pub fn solve(rows: &[PointRows], caps: &[f64], ds: f64, a_max: Option<f64>) -> Result<Profile, Infeasible> {
+    let n = rows.len();
+    let mut sets = vec![(0.0, 0.0); n];
+    let mut buf = [Row2::default(); MAX_ROWS];
+    // Backward: K_{n−1} = {0}; K_i = x reachable into K_{i+1}.
+    for i in (0..n - 1).rev() {
+        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], &mut buf);
+        let (lo, hi) = x_range(&buf[..m], 0.0, caps[i].max(0.0)).ok_or_else(|| Infeasible {
+            index: i,
+            why: "the critical lines cannot be kept even at rest here (check λ_DC, the force and the region)".into(),
+        })?;
+        sets[i] = (lo, hi);
+    }
+    if sets[0].0 > 0.0 {
+        return Err(Infeasible { index: 0, why: "the leg cannot start from rest".into() });
+    }
+    // Forward: greatest acceleration that stays controllable.
+    let mut x = vec![0.0; n];
+    let mut u = vec![0.0; n - 1];
+    for i in 0..n - 1 {
+        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], &mut buf);
+        let (lo, hi) = u_interval(&buf[..m], x[i]);
+        let ui = if hi >= lo { hi } else { lo.min(hi) };
+        let next = (x[i] + 2.0 * ds * ui).clamp(sets[i + 1].0, sets[i + 1].1);
+        u[i] = (next - x[i]) / (2.0 * ds);
+        x[i + 1] = next;
+    }
+    x[n - 1] = 0.0;
+    u[n - 2] = -x[n - 2] / (2.0 * ds);
+    Ok(Profile { x, u })
+}
