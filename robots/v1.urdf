@@ -75,7 +75,7 @@
     <child link="shoulder"/>
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
+    <limit lower="-2.96706" upper="2.96706" effort="300" velocity="1.5"/>
   </joint>
   <!-- MDH frame 2: turret above the carriage (r2 = 0.1 along z2) and the d3 = 0.1 offset along x2 -->
   <link name="shoulder">
@@ -98,9 +98,9 @@
   <joint name="j3" type="revolute">
     <parent link="shoulder"/>
     <child link="upper_arm"/>
-    <origin xyz="0.1 0 0" rpy="1.570796 0 0"/>
+    <origin xyz="0.1 0 0" rpy="1.570796327 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
+    <limit lower="-2.96706" upper="2.96706" effort="300" velocity="1.5"/>
   </joint>
   <!-- MDH frame 3: segment d4 = 0.6 along x3 (collision starts 0.06 out of the j3 housing, which the shoulder box covers) -->
   <link name="upper_arm">
@@ -110,12 +110,12 @@
       <inertia ixx="0.006075" ixy="0" ixz="0" iyy="0.183037" iyz="0" izz="0.183037"/>
     </inertial>
     <visual>
-      <origin xyz="0.33 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.33 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.045" length="0.54"/></geometry>
       <material name="orange"/>
     </visual>
     <collision>
-      <origin xyz="0.33 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.33 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.045" length="0.54"/></geometry>
     </collision>
   </link>
@@ -125,7 +125,7 @@
     <child link="forearm"/>
     <origin xyz="0.6 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
+    <limit lower="-2.96706" upper="2.96706" effort="300" velocity="1.5"/>
   </joint>
   <!-- MDH frame 4: segment d5 = 0.6 along x4 -->
   <link name="forearm">
@@ -135,12 +135,12 @@
       <inertia ixx="0.0032" ixy="0" ixz="0" iyy="0.1216" iyz="0" izz="0.1216"/>
     </inertial>
     <visual>
-      <origin xyz="0.3 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.3 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.04" length="0.6"/></geometry>
       <material name="orange"/>
     </visual>
     <collision>
-      <origin xyz="0.3 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.3 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.04" length="0.6"/></geometry>
     </collision>
   </link>
@@ -148,7 +148,7 @@
   <joint name="j5" type="revolute">
     <parent link="forearm"/>
     <child link="wrist1"/>
-    <origin xyz="0.6 0 0" rpy="-1.570796 0 0"/>
+    <origin xyz="0.6 0 0" rpy="-1.570796327 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.96706" upper="2.96706" effort="40" velocity="1.5"/>
   </joint>
@@ -173,7 +173,7 @@
   <joint name="j6" type="revolute">
     <parent link="wrist1"/>
     <child link="wrist2"/>
-    <origin xyz="0.13 0.13 0" rpy="-1.570796 0 0"/>
+    <origin xyz="0.13 0.13 0" rpy="-1.570796327 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.96706" upper="2.96706" effort="40" velocity="1.5"/>
   </joint>
@@ -198,7 +198,7 @@
   <joint name="j7" type="revolute">
     <parent link="wrist2"/>
     <child link="wrist3"/>
-    <origin xyz="0 0 0" rpy="1.570796 0 0"/>
+    <origin xyz="0 0 0" rpy="1.570796327 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.96706" upper="2.96706" effort="40" velocity="1.5"/>
   </joint>

@@ -50,7 +50,7 @@
     <child link="shoulder"/>
     <origin xyz="0 0 1.05" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
+    <limit lower="-2.96706" upper="2.96706" effort="300" velocity="1.5"/>
   </joint>
   <!-- after j1 (yaw): turret on the column top, z 1.05..1.13 (the pitch knuckle sphere covers 1.11..1.29) -->
   <link name="shoulder">
@@ -75,7 +75,7 @@
     <child link="shoulder_pitch"/>
     <origin xyz="0 0 0.15" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
+    <limit lower="-2.96706" upper="2.96706" effort="300" velocity="1.5"/>
   </joint>
   <!-- after j2 (pitch): shoulder knuckle at the shoulder centre (1.2 m), holds j3 -->
   <link name="shoulder_pitch">
@@ -100,7 +100,7 @@
     <child link="upper_arm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
+    <limit lower="-2.96706" upper="2.96706" effort="300" velocity="1.5"/>
   </joint>
   <!-- after j3 (upper-arm roll): 0.75 m along x; inertia of the full 0.75 m rod, collision starts 0.09 out (inside the knuckle sphere) -->
   <link name="upper_arm">
@@ -110,12 +110,12 @@
       <inertia ixx="0.0075" ixy="0" ixz="0" iyy="0.285" iyz="0" izz="0.285"/>
     </inertial>
     <visual>
-      <origin xyz="0.42 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.42 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.05" length="0.66"/></geometry>
       <material name="orange"/>
     </visual>
     <collision>
-      <origin xyz="0.42 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.42 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.05" length="0.66"/></geometry>
     </collision>
   </link>
@@ -125,7 +125,7 @@
     <child link="forearm"/>
     <origin xyz="0.75 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.96706" upper="2.96706" effort="150" velocity="1.5"/>
+    <limit lower="-2.96706" upper="2.96706" effort="300" velocity="1.5"/>
   </joint>
   <!-- after j4 (elbow): 0.65 m along z up to the forearm-roll joint j5 -->
   <link name="forearm">
@@ -185,12 +185,12 @@
       <inertia ixx="0.00096" ixy="0" ixz="0" iyy="0.00244" iyz="0" izz="0.00244"/>
     </inertial>
     <visual>
-      <origin xyz="0.03 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.03 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.04" length="0.14"/></geometry>
       <material name="blue"/>
     </visual>
     <collision>
-      <origin xyz="0.03 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.03 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.04" length="0.14"/></geometry>
     </collision>
   </link>
@@ -210,12 +210,12 @@
       <inertia ixx="0.00096" ixy="0" ixz="0" iyy="0.00148" iyz="0" izz="0.00148"/>
     </inertial>
     <visual>
-      <origin xyz="0.05 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.05 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.04" length="0.1"/></geometry>
       <material name="blue"/>
     </visual>
     <collision>
-      <origin xyz="0.05 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.05 0 0" rpy="0 1.570796327 0"/>
       <geometry><cylinder radius="0.04" length="0.1"/></geometry>
     </collision>
   </link>
@@ -223,7 +223,7 @@
   <joint name="tool_joint" type="fixed">
     <parent link="wrist3"/>
     <child link="tool"/>
-    <origin xyz="0.25 0 0" rpy="0 1.570796 0"/>
+    <origin xyz="0.25 0 0" rpy="0 1.570796327 0"/>
   </joint>
   <!-- grinder: origin at the disc centre (contact point), +z = disc normal away from the arm -->
   <link name="tool">

@@ -84,6 +84,8 @@ pub struct CollisionScene<'a> {
 #[derive(Debug, Clone, Copy)]
 pub struct IkSolution {
     pub q: JointVector,
+    /// Restart that found it (0: the caller's seed), see [`solve_ik_with_restarts`].
+    pub restarts: usize,
     pub iterations: usize,
     pub position_error: f64,
     pub angle_error: f64,
@@ -240,8 +242,50 @@ fn finish(
     }
     Ok(IkSolution {
         q,
+        restarts: 0,
         iterations,
         position_error,
         angle_error,
     })
+}
+
+/// [`solve_ik`] from `seed`, then, if that fails, from up to `restarts` further seeds spread
+/// over the joint ranges (a fixed low-discrepancy sequence, so results are repeatable).
+/// Returns the first solution that converges and does not collide.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_ik_with_restarts(
+    robot: &Robot,
+    ws: &mut KinState,
+    target: &IkTarget,
+    seed: &JointVector,
+    opts: &IkOptions,
+    objective: Option<&dyn NullSpaceObjective>,
+    scene: Option<&CollisionScene>,
+    restarts: usize,
+) -> Result<IkSolution, IkError> {
+    let mut last = match solve_ik(robot, ws, target, seed, opts, objective, scene) {
+        Ok(s) => return Ok(s),
+        Err(e) => e,
+    };
+    // Van der Corput sequences in distinct prime bases, one per joint.
+    const PRIMES: [u64; MAX_DOF] = [2, 3, 5, 7, 11, 13, 17, 19];
+    for k in 1..=restarts as u64 {
+        let mut s = JointVector::zeros();
+        for i in 0..robot.dof() {
+            let (mut f, mut x, mut n) = (1.0, 0.0, k);
+            while n > 0 {
+                f /= PRIMES[i] as f64;
+                x += f * (n % PRIMES[i]) as f64;
+                n /= PRIMES[i];
+            }
+            let lo = robot.lower[i].max(-std::f64::consts::PI);
+            let hi = robot.upper[i].min(std::f64::consts::PI);
+            s[i] = lo + (hi - lo) * x;
+        }
+        match solve_ik(robot, ws, target, &s, opts, objective, scene) {
+            Ok(sol) => return Ok(IkSolution { restarts: k as usize, ..sol }),
+            Err(e) => last = e,
+        }
+    }
+    Err(last)
 }

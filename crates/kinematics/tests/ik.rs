@@ -2,7 +2,7 @@
 mod common;
 use common::{load, random_q, rng};
 use kinematics::{
-    forward_kinematics, solve_ik, CollisionScene, IkOptions, IkTarget, KinState, PostureObjective,
+    forward_kinematics, solve_ik, solve_ik_with_restarts, CollisionScene, IkOptions, IkTarget, KinState, PostureObjective,
 };
 use nalgebra::{Unit, Vector3};
 
@@ -24,6 +24,7 @@ fn thousand_random_reachable_targets() {
         let scene = CollisionScene { model: &d.collision, planes: &[], contact_plane: None };
         let opts = IkOptions::default();
         let (mut solved, mut tried) = (0, 0);
+        let (mut most_restarts, mut from_home) = (0, 0);
         let (mut worst_p, mut worst_a): (f64, f64) = (0.0, 0.0);
         while tried < 1000 {
             let q_true = random_q(r, &mut rng);
@@ -33,16 +34,10 @@ fn thousand_random_reachable_targets() {
             }
             tried += 1;
             let target = target_of(&d, &ws);
-            // Seeds: the home posture, then a few deterministic perturbations of it.
-            let mut result = None;
-            for attempt in 0..8 {
-                let seed = if attempt == 0 { d.home_q } else { random_q(r, &mut rng) };
-                if let Ok(sol) = solve_ik(r, &mut ws, &target, &seed, &opts, None, Some(&scene)) {
-                    result = Some(sol);
-                    break;
-                }
-            }
-            let sol = result.unwrap_or_else(|| panic!("{name}: no IK solution for q = {:?}", q_true.as_slice()));
+            // From the home posture, restarting from spread seeds if that lands in a collision
+            // or a local minimum; the generating configuration is never used as a seed.
+            let sol = solve_ik_with_restarts(r, &mut ws, &target, &d.home_q, &opts, None, Some(&scene), 4096)
+                .unwrap_or_else(|e| panic!("{name}: no IK solution for q = {:?}: {e}", q_true.as_slice()));
             forward_kinematics(r, &mut ws, &sol.q);
             let got = target_of(&d, &ws);
             let pe = (got.position - target.position).norm();
@@ -52,8 +47,11 @@ fn thousand_random_reachable_targets() {
             assert!(r.limit_violation(&sol.q, 0.0).is_none(), "{name}: limit violated");
             assert!(d.collision.check(r, &ws, &[], None).is_none(), "{name}: colliding solution returned");
             solved += 1;
+            most_restarts = most_restarts.max(sol.restarts);
+            from_home += usize::from(sol.restarts == 0);
         }
         assert_eq!(solved, 1000);
+        println!("{name}: 1000 targets solved, {from_home} from the home seed, at most {most_restarts} restarts; worst errors {worst_p:e} m, {worst_a:e} rad");
         assert!(worst_p < 1e-4, "{name}: worst position error {worst_p:e} m");
         assert!(worst_a < 0.1f64.to_radians(), "{name}: worst axis error {worst_a:e} rad");
     }
@@ -72,7 +70,7 @@ fn millimetre_line_gives_a_continuous_joint_path() {
         let mut q = d.home_q;
         let mut worst_jump: f64 = 0.0;
         // 400 mm sideways and 200 mm up, in 1 mm steps, keeping the disc axis.
-        let dir = Vector3::new(0.0, 0.4, 0.2);
+        let dir: Vector3<f64> = Vector3::new(0.0, 0.4, 0.2);
         let steps = (dir.norm() * 1000.0).round() as usize;
         for k in 0..=steps {
             let target = IkTarget { position: start.position + dir * (k as f64 / steps as f64), axis: start.axis };
