@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- V1 P-6R: vertical slider + 6R arm, Maraje 2020 Table 3.3 (MDH, Khalil) with the corrections in robots/README.md. Each MDH row (alpha, d, theta, r): origin xyz = (d, -r sin alpha, r cos alpha), rpy = (alpha, 0, 0), axis z. Generated; see README. -->
+<!-- V1 P-6R: vertical slider + 6R arm, Maraje 2020 Table 3.3 (MDH, Khalil) with the corrections in robots/README.md. Each MDH row (alpha, d, theta, r): origin xyz = (d, -r sin alpha, r cos alpha), rpy = (alpha, 0, 0), axis z. Numbers and sources: robots/README.md. -->
 <robot name="v1_p6r">
   <material name="grey"><color rgba="0.55 0.55 0.55 1"/></material>
   <material name="dark"><color rgba="0.25 0.25 0.25 1"/></material>

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- V2 7R S-R-S arm on a fixed column (no slider). Not in the thesis: proposed geometry, see robots/README.md. Generated; see README. -->
+<!-- V2 7R S-R-S arm on a fixed column (no slider). Not in the thesis: proposed geometry. Numbers and sources: robots/README.md. -->
 <robot name="v2_7r">
   <material name="grey"><color rgba="0.55 0.55 0.55 1"/></material>
   <material name="dark"><color rgba="0.25 0.25 0.25 1"/></material>
