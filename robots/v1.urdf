@@ -27,20 +27,20 @@
     <child link="column"/>
     <origin xyz="0.15 0 0" rpy="0 0 0"/>
   </joint>
-  <!-- slider column = MDH frame 0: on the ground below the arm foot (0.15, 0, 0), z up; body z 0.45..1.95 -->
+  <!-- slider column = MDH frame 0: on the ground below the arm foot (0.15, 0, 0), z up; body z 0.45..1.95, 0.11 m behind the slider axis -->
   <link name="column">
     <inertial>
-      <origin xyz="0 0 1.2" rpy="0 0 0"/>
+      <origin xyz="-0.11 0 1.2" rpy="0 0 0"/>
       <mass value="10"/>
       <inertia ixx="1.887" ixy="0" ixz="0" iyy="1.887" iyz="0" izz="0.024"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 1.2" rpy="0 0 0"/>
+      <origin xyz="-0.11 0 1.2" rpy="0 0 0"/>
       <geometry><box size="0.12 0.12 1.5"/></geometry>
       <material name="grey"/>
     </visual>
     <collision>
-      <origin xyz="0 0 1.2" rpy="0 0 0"/>
+      <origin xyz="-0.11 0 1.2" rpy="0 0 0"/>
       <geometry><box size="0.12 0.12 1.5"/></geometry>
     </collision>
   </link>

@@ -13,7 +13,7 @@ use crate::path::Leg;
 use crate::scenario::Scenario;
 
 /// Null-space pull towards the seed posture, per metre of path.
-pub const POSTURE_GAIN_PER_M: f64 = 1.0;
+pub const POSTURE_GAIN_PER_M: f64 = 10.0;
 
 #[derive(Debug, Clone, Copy)]
 pub struct PathPoint {
@@ -84,9 +84,9 @@ fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> SVector<f6
 }
 
 /// Tracks every leg from `start_q` with segments of at most `ds_max`.
-pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVector, ds_max: f64) -> Result<JointPath, JointPathError> {
+pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVector, reference: &JointVector, ds_max: f64) -> Result<JointPath, JointPathError> {
     let robot = &sc.robot;
-    let reference = sc.home_q();
+    let reference = *reference;
     let mut points = Vec::new();
     let mut leg_ranges = Vec::new();
     let mut leg_ds = Vec::new();

@@ -5,7 +5,7 @@
 use kinematics::{JointVector, KinState};
 use nalgebra::{Vector2, Vector3};
 
-use crate::probe::{direction_allowed, grinding_margins, probe_static, Exclusion};
+use crate::probe::{direction_allowed, grinding_margins, probe_static, reference_posture, Exclusion};
 use crate::scenario::{Scenario, Split, Stroke};
 
 /// Height of air moves above the surface (m).
@@ -72,6 +72,8 @@ pub struct CoveragePath {
     pub split_note: String,
     /// IK seed at the path's first point.
     pub start_q: JointVector,
+    /// Posture the redundancy is pulled towards all along.
+    pub reference_q: JointVector,
 }
 
 /// Failure to build any path.
@@ -122,13 +124,15 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
     let mut uncovered = Vec::new();
     let mut passes = Vec::new();
     let n_probe = (((a_hi - a_lo) / PROBE_SPACING_M).ceil() as usize).max(1);
-    let mut seed = sc.home_q();
+    let centre = (lo + hi) / 2.0;
+    let reference = reference_posture(sc, ws, &centre).unwrap_or(sc.home_q());
+    let mut seed = reference;
     for (k, &c) in cs.iter().enumerate() {
         let mut ok: Vec<Option<(f64, JointVector)>> = Vec::with_capacity(n_probe + 1);
         let mut reasons = Vec::with_capacity(n_probe + 1);
         for i in 0..=n_probe {
             let a = a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
-            let res = probe_static(sc, ws, &uv(c, a), &seed).and_then(|p| {
+            let res = probe_static(sc, ws, &uv(c, a), &seed, &reference).and_then(|p| {
                 let lam = sc.limits.critical_percent;
                 let grind_ok = [stroke_axis, -stroke_axis].iter().all(|d| grinding_margins(sc, ws, &p.q, d, 0.0).min() >= lam);
                 if grind_ok { Ok(p) } else { Err(Exclusion::UnstableWhileGrinding) }
@@ -292,6 +296,7 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
         uncovered,
         region_area_m2,
         split_note,
-        start_q: start_q.unwrap_or(sc.home_q()),
+        start_q: start_q.unwrap_or(reference),
+        reference_q: reference,
     })
 }

@@ -30,7 +30,7 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let mut ws = KinState::new(&sc.robot);
     let cov = coverage_path(sc, &mut ws)?;
-    let jp = track(sc, &mut ws, &cov.legs, &cov.start_q, sc.limits.segment_m)?;
+    let jp = track(sc, &mut ws, &cov.legs, &cov.start_q, &cov.reference_q, sc.limits.segment_m)?;
     check_static_limit(sc, &mut ws, &jp)?;
     let lambda = sc.limits.critical_percent;
     let guard = if sc.mode == Mode::Optimal { GUARD_BAND_PERCENT } else { 0.0 };

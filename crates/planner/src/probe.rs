@@ -1,7 +1,7 @@
 //! Stability probes of single tool positions: the building block of direction rules and
 //! stable-zone clipping.
 
-use kinematics::{solve_ik, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, PostureObjective};
+use kinematics::{solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, PostureObjective};
 use nalgebra::{Vector2, Vector3};
 use zmp::maps::joint_accel_for_tool_accel;
 use zmp::{evaluate, Margins, Wrench};
@@ -26,16 +26,30 @@ pub struct Probe {
     pub static_margins: Margins,
 }
 
-/// IK (warm-started) and static check at surface point `uv`; `None` in `seed_out` keeps
-/// the previous seed.
-pub fn probe_static(sc: &Scenario, ws: &mut KinState, uv: &Vector2<f64>, seed: &JointVector) -> Result<Probe, Exclusion> {
+/// Restarts tried before a point is declared unreachable or colliding.
+pub const PROBE_RESTARTS: usize = 24;
+
+/// The posture the redundancy is pulled towards: a collision-free IK solution at `uv`
+/// (restarting from spread seeds if the robot's home posture does not lead to one).
+pub fn reference_posture(sc: &Scenario, ws: &mut KinState, uv: &Vector2<f64>) -> Option<JointVector> {
     let target = IkTarget { position: sc.surface.point(uv), axis: sc.surface.tool_axis() };
     let posture = PostureObjective { reference: sc.home_q(), gain: 0.05 };
     let scene = CollisionScene { model: sc.collision(), planes: &sc.planes, contact_plane: Some(sc.contact_plane) };
+    solve_ik_with_restarts(&sc.robot, ws, &target, &sc.home_q(), &IkOptions::default(), Some(&posture), Some(&scene), 256)
+        .ok()
+        .map(|s| s.q)
+}
+
+/// IK (warm-started from `seed`, then from `reference`, then restarts) and static check at
+/// surface point `uv`, the redundancy pulled towards `reference`.
+pub fn probe_static(sc: &Scenario, ws: &mut KinState, uv: &Vector2<f64>, seed: &JointVector, reference: &JointVector) -> Result<Probe, Exclusion> {
+    let target = IkTarget { position: sc.surface.point(uv), axis: sc.surface.tool_axis() };
+    let posture = PostureObjective { reference: *reference, gain: 0.05 };
+    let scene = CollisionScene { model: sc.collision(), planes: &sc.planes, contact_plane: Some(sc.contact_plane) };
     let opts = IkOptions::default();
     let mut last = Exclusion::Unreachable;
-    for s in [*seed, sc.home_q()] {
-        match solve_ik(&sc.robot, ws, &target, &s, &opts, Some(&posture), Some(&scene)) {
+    for (s, restarts) in [(*seed, 0), (*reference, PROBE_RESTARTS)] {
+        match solve_ik_with_restarts(&sc.robot, ws, &target, &s, &opts, Some(&posture), Some(&scene), restarts) {
             Ok(sol) => {
                 let zero = JointVector::zeros();
                 let m = evaluate(&sc.robot, ws, &sol.q, &zero, &zero, &Wrench::zero(target.position), &sc.polygon).margins;
