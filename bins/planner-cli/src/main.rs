@@ -6,7 +6,9 @@ use clap::{Parser, Subcommand};
 
 mod inspect;
 mod map;
+mod plan_cmd;
 mod plot;
+mod verify_cmd;
 
 #[derive(Parser)]
 #[command(name = "planner-cli", version, about = "Stability-aware tool-path planning for a grinding mobile manipulator")]
@@ -21,6 +23,10 @@ enum Command {
     Inspect(inspect::Args),
     /// Stability maps of a scenario (thesis ch. 5) as CSV and SVG/PNG contour pictures.
     Map(map::Args),
+    /// Plan a scenario: coverage path, joint path, time scaling, emergency-stop checks.
+    Plan(plan_cmd::Args),
+    /// Re-evaluate a plan independently; exit code 1 on any violation.
+    Verify(verify_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -28,6 +34,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Inspect(args) => inspect::run(&args),
         Command::Map(args) => map::run(&args),
+        Command::Plan(args) => plan_cmd::run(&args),
+        Command::Verify(args) => verify_cmd::run(&args),
     };
     match result {
         Ok(code) => code,

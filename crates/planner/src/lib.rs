@@ -15,8 +15,10 @@ pub mod path;
 pub mod plan;
 pub mod planner;
 pub mod probe;
+pub mod resample;
 pub mod scenario;
 pub mod toppra;
+pub mod verify;
 
 pub use plan::{Plan, Sample, Summary};
 pub use planner::{plan, PlanError};

@@ -1,0 +1,139 @@
+//! `planner-cli plan SCENARIO.yaml`: the main job.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use planner::{Mode, Plan, Scenario};
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ModeArg {
+    Optimal,
+    AppendixA,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    scenario: PathBuf,
+    /// Write the plan as JSON (docs/plan-format.md).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the samples as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Resample uniformly in time at this rate (Hz) before writing.
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Override the scenario's time-scaling mode.
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// Print the summary as JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Writes via a temporary file and a rename, so a reader never sees half a file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension(format!("{}.partial", path.extension().and_then(|e| e.to_str()).unwrap_or("out")));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+pub fn run(args: &Args) -> Result<ExitCode> {
+    let mut sc = Scenario::load(&args.scenario)?;
+    if let Some(m) = args.mode {
+        sc.mode = match m {
+            ModeArg::Optimal => Mode::Optimal,
+            ModeArg::AppendixA => Mode::AppendixA,
+        };
+    }
+    if let Some(r) = args.rate {
+        anyhow::ensure!(r.is_finite() && r > 0.0 && r <= 100_000.0, "--rate: {r} must be a positive rate up to 100000 Hz");
+    }
+    let mut plan = planner::plan(&sc).with_context(|| format!("{}: no plan", args.scenario.display()))?;
+    if let Some(r) = args.rate {
+        plan = planner::resample::resample(&plan, r)?;
+    }
+    if let Some(out) = &args.out {
+        write_atomic(out, serde_json::to_string(&plan)?.as_bytes())?;
+    }
+    if let Some(csv) = &args.csv {
+        write_atomic(csv, plan_csv(&plan).as_bytes())?;
+    }
+    if args.json {
+        let v = serde_json::json!({
+            "scenario": plan.scenario,
+            "mode": plan.mode,
+            "summary": plan.summary,
+            "sub_paths": plan.sub_paths,
+            "uncovered": plan.uncovered,
+            "out": args.out,
+            "csv": args.csv,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        print!("{}", summary_text(&plan, args));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn summary_text(p: &Plan, args: &Args) -> String {
+    let s = &p.summary;
+    let mut o = String::new();
+    let mode = match p.mode {
+        Mode::Optimal => "optimal",
+        Mode::AppendixA => "appendix-a",
+    };
+    let _ = writeln!(o, "plan: {} ({}, {mode})", p.scenario, p.robot.name);
+    let _ = writeln!(o, "  duration        {:.2} s over {:.3} m of path ({:.3} m grinding, {} legs)", s.duration_s, s.path_length_m, s.grinding_length_m, s.legs);
+    let covered = s.region_area_m2 - s.uncovered_area_m2;
+    let _ = writeln!(o, "  coverage        {:.3} of {:.3} m² ({:.3} m² left out)", covered, s.region_area_m2, s.uncovered_area_m2);
+    let _ = writeln!(o, "  grinding time   {:.2} s, {:.1} s per m²", s.grinding_time_s, s.grinding_time_per_m2_s);
+    let _ = writeln!(o, "  min margins     S_long {:.2} %, S_lat {:.2} % (critical line {} %)", s.min_s_long, s.min_s_lat, p.limits.critical_percent);
+    let _ = writeln!(o, "  e-stop margins  S_long {:.2} %, S_lat {:.2} % (stop over {} m)", s.min_stop_s_long, s.min_stop_s_lat, p.limits.stop_distance_m);
+    if s.samples_below_critical + s.stops_below_critical > 0 {
+        let _ = writeln!(o, "  BELOW CRITICAL  {} samples, {} stops (see planner-cli verify)", s.samples_below_critical, s.stops_below_critical);
+    }
+    let _ = writeln!(o, "  {}", s.split);
+    for sp in &p.sub_paths {
+        let _ = writeln!(o, "  {}: passes {:?}, steps along {}", sp.name, sp.passes, if sp.step_direction > 0.0 { "+" } else { "-" });
+    }
+    for u in &p.uncovered {
+        let _ = writeln!(o, "  left out: pass {} from {:?} to {:?}: {:.3} m², {:?}", u.pass, u.from_uv, u.to_uv, u.area_m2, u.reason);
+    }
+    let _ = writeln!(o, "  {} samples, computed in {:.1} ms", s.sample_count, s.compute_time_s * 1e3);
+    for (what, path) in [("plan", &args.out), ("csv", &args.csv)] {
+        if let Some(path) = path {
+            let _ = writeln!(o, "  {what} written to {}", path.display());
+        }
+    }
+    o
+}
+
+fn plan_csv(p: &Plan) -> String {
+    let mut o = String::from("t,s,sd,sdd,leg");
+    for prefix in ["q", "qd", "qdd"] {
+        for n in &p.robot.joint_names {
+            let _ = write!(o, ",{prefix}_{n}");
+        }
+    }
+    o.push_str(",tool_x,tool_y,tool_z,tool_vx,tool_vy,tool_vz,contact,force_x,force_y,force_z,torque_x,torque_y,torque_z,contact_x,contact_y,contact_z,normal_force,zmp_x,zmp_y,s_long,s_lat,stop_s_long,stop_s_lat\n");
+    for s in &p.samples {
+        let _ = write!(o, "{},{},{},{},{}", s.t, s.s, s.sd, s.sdd, s.leg);
+        for v in s.q.iter().chain(&s.qd).chain(&s.qdd) {
+            let _ = write!(o, ",{v}");
+        }
+        for v in s.tool_position.iter().chain(&s.tool_velocity) {
+            let _ = write!(o, ",{v}");
+        }
+        let _ = write!(o, ",{}", u8::from(s.contact));
+        for v in s.force.iter().chain(&s.torque).chain(&s.contact_point) {
+            let _ = write!(o, ",{v}");
+        }
+        let (zx, zy) = s.zmp.map_or((String::new(), String::new()), |z| (z[0].to_string(), z[1].to_string()));
+        let _ = writeln!(o, ",{},{zx},{zy},{},{},{},{}", s.normal_force, s.s_long, s.s_lat, s.stop_s_long, s.stop_s_lat);
+    }
+    o
+}

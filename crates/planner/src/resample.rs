@@ -1,0 +1,94 @@
+//! `--rate HZ`: the plan resampled uniformly in time for a controller. States between
+//! samples follow the plan's time law and quintic joint interpolation; margins and stop
+//! margins are evaluated directly at the new instants.
+
+use kinematics::{forward_kinematics, joint_vector, JointVector};
+
+use crate::interp::{advance, hermite5};
+use crate::plan::{finite_margin, Plan, Sample};
+use crate::verify::{load, stop_worst, wrench_at, VerifyError};
+
+/// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant).
+pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
+    let mut c = load(plan)?;
+    let src = &plan.samples;
+    let mut out = Vec::new();
+    let Some(last) = src.last() else { return Ok(plan.clone()) };
+    let dt = 1.0 / rate_hz;
+    let n_out = (last.t / dt).floor() as usize;
+    let mut i = 0;
+    let mut leg_end = 0;
+    let vec = |v: &JointVector, n: usize| v.as_slice()[..n].to_vec();
+    let n = c.robot.dof();
+    for k in 0..=n_out + 1 {
+        let t = if k <= n_out { k as f64 * dt } else { last.t };
+        if k == n_out + 1 && (t - n_out as f64 * dt).abs() < 1e-12 {
+            break;
+        }
+        // Segment [i, i+1] of one leg containing t (zero-length junctions skipped).
+        while i + 1 < src.len() && (src[i + 1].t < t || (src[i + 1].t == t && src[i + 1].leg != src[i].leg && i + 2 < src.len() && src[i + 2].t <= t)) {
+            i += 1;
+        }
+        if leg_end < i || src[leg_end].leg != src[i].leg {
+            leg_end = i;
+            while leg_end + 1 < src.len() && src[leg_end + 1].leg == src[i].leg {
+                leg_end += 1;
+            }
+        }
+        let a = &src[i];
+        let b = if i < leg_end { &src[i + 1] } else { a };
+        let tau = (t - a.t).max(0.0);
+        let (dsk, sd) = advance(a.sd, a.sdd, tau);
+        let seg = b.s - a.s;
+        let f = if seg > 0.0 { (dsk / seg).clamp(0.0, 1.0) } else { 0.0 };
+        let (q, dq, ddq) = hermite5(
+            &joint_vector(&a.q),
+            &joint_vector(&a.dq_ds),
+            &joint_vector(&a.d2q_ds2),
+            &joint_vector(&b.q),
+            &joint_vector(&b.dq_ds),
+            &joint_vector(&b.d2q_ds2),
+            seg.max(1e-12),
+            f,
+        );
+        let sd = if i == leg_end { 0.0 } else { sd };
+        let qd = dq * sd;
+        let qdd = dq * a.sdd + ddq * (sd * sd);
+        forward_kinematics(&c.robot, &mut c.ws, &q);
+        let pose = *c.ws.tool_pose(&c.robot);
+        let tool = pose.translation.vector;
+        let dir = if seg > 0.0 { (nalgebra::Vector3::from(b.tool_position) - nalgebra::Vector3::from(a.tool_position)) / seg } else { nalgebra::Vector3::zeros() };
+        let w = wrench_at(a, tool);
+        let r = zmp::evaluate(&c.robot, &mut c.ws, &q, &qd, &qdd, &w, &c.polygon);
+        let mut points = 0;
+        let stop = if sd > 0.0 { stop_worst(&mut c, src, i, leg_end, a.s + dsk, sd * sd, plan.limits.stop_distance_m, a, &mut points) } else { r.margins };
+        out.push(Sample {
+            t,
+            s: a.s + dsk,
+            sd,
+            sdd: a.sdd,
+            leg: a.leg,
+            q: vec(&q, n),
+            qd: vec(&qd, n),
+            qdd: vec(&qdd, n),
+            dq_ds: vec(&dq, n),
+            d2q_ds2: vec(&ddq, n),
+            tool_position: tool.into(),
+            tool_velocity: (dir * sd).into(),
+            contact: a.contact,
+            force: a.force,
+            torque: a.torque,
+            contact_point: tool.into(),
+            normal_force: r.terms.n,
+            zmp: r.zmp.map(|z| [z.x, z.y]),
+            s_long: finite_margin(r.margins.s_long),
+            s_lat: finite_margin(r.margins.s_lat),
+            stop_s_long: finite_margin(stop.s_long.min(r.margins.s_long)),
+            stop_s_lat: finite_margin(stop.s_lat.min(r.margins.s_lat)),
+        });
+    }
+    let mut p = plan.clone();
+    p.summary.sample_count = out.len();
+    p.samples = out;
+    Ok(p)
+}

@@ -1,0 +1,305 @@
+//! Independent re-evaluation of a plan from its samples alone: the ZMP and margins by direct
+//! Newton–Euler evaluation (never the planner's rows), at the samples and at interpolated
+//! times between them, the emergency stop from every sample, tool and joint speeds, joint
+//! limits, the time law and the consistency of every stored field.
+
+use std::collections::BTreeMap;
+
+use kinematics::{forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector, KinState, Robot, RobotDescription};
+use nalgebra::Vector3;
+use zmp::{evaluate, Margins, SupportPolygon, Wrench};
+
+use crate::interp::{advance, hermite5};
+use crate::plan::{Plan, Sample};
+
+/// Interpolated checks per segment: 4× finer means 3 extra points inside each segment.
+pub const REFINE: usize = 4;
+/// Points along each emergency stop.
+pub const STOP_POINTS: usize = 8;
+/// Numerical slack of the checks (margins in percentage points, others relative).
+pub const MARGIN_TOL: f64 = 1e-6;
+pub const REL_TOL: f64 = 1e-6;
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Violation {
+    pub kind: &'static str,
+    pub sample: usize,
+    pub t: f64,
+    pub value: f64,
+    pub limit: f64,
+}
+
+#[derive(Debug, Clone, serde::Serialize, Default)]
+pub struct VerifyReport {
+    pub samples: usize,
+    pub interpolated_points: usize,
+    pub stop_points: usize,
+    pub worst_s_long: f64,
+    pub worst_s_lat: f64,
+    pub worst_between_s_long: f64,
+    pub worst_between_s_lat: f64,
+    pub worst_stop_s_long: f64,
+    pub worst_stop_s_lat: f64,
+    pub max_tool_speed_m_s: f64,
+    /// Largest |q̇ₖ| / q̇ₖ,max.
+    pub max_joint_speed_ratio: f64,
+    pub max_tool_position_error_m: f64,
+    pub max_reported_margin_error: f64,
+    pub violation_counts: BTreeMap<String, usize>,
+    /// The first violations of each kind (at most 20 per kind).
+    pub violations: Vec<Violation>,
+}
+
+impl VerifyReport {
+    pub fn ok(&self) -> bool {
+        self.violation_counts.is_empty()
+    }
+    fn flag(&mut self, kind: &'static str, sample: usize, t: f64, value: f64, limit: f64) {
+        let n = self.violation_counts.entry(kind.to_string()).or_insert(0);
+        *n += 1;
+        if *n <= 20 {
+            self.violations.push(Violation { kind, sample, t, value, limit });
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    #[error("cannot load the plan's robot: {0}")]
+    Robot(String),
+    #[error("the plan is inconsistent with its robot: {0}")]
+    Mismatch(String),
+}
+
+pub(crate) struct Ctx {
+    pub(crate) robot: Robot,
+    pub(crate) polygon: SupportPolygon,
+    collision: Option<RobotDescription>,
+    pub(crate) ws: KinState,
+    lambda: f64,
+}
+
+fn vec3(a: &[f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+impl Ctx {
+    pub(crate) fn margins(&mut self, q: &JointVector, qd: &JointVector, qdd: &JointVector, w: &Wrench) -> (Margins, f64) {
+        let r = evaluate(&self.robot, &mut self.ws, q, qd, qdd, w, &self.polygon);
+        (r.margins, r.terms.n)
+    }
+}
+
+/// Wrench of a sample with its force and torque applied at `point`.
+pub(crate) fn wrench_at(s: &Sample, point: Vector3<f64>) -> Wrench {
+    Wrench { force: vec3(&s.force), torque: vec3(&s.torque), point }
+}
+
+pub(crate) fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
+    let r = &plan.robot;
+    let collision = RobotDescription::load(std::path::Path::new(&r.sidecar)).ok();
+    let mut robot = match &collision {
+        Some(d) => d.robot.clone(),
+        None => Robot::from_urdf_file(std::path::Path::new(&r.urdf), &r.tool_frame).map_err(|e| VerifyError::Robot(e.to_string()))?,
+    };
+    let names: Vec<String> = robot.joint_names().map(String::from).collect();
+    if names != r.joint_names {
+        return Err(VerifyError::Mismatch(format!("joint names {:?} in the plan, {:?} in {}", r.joint_names, names, r.urdf)));
+    }
+    for (name, value) in &r.locked {
+        let i = names.iter().position(|n| n == name).ok_or_else(|| VerifyError::Mismatch(format!("locked joint '{name}' unknown")))?;
+        robot = robot.with_locked_joint(i, *value);
+    }
+    let polygon = SupportPolygon::new(&r.support_polygon).map_err(VerifyError::Mismatch)?;
+    let ws = KinState::new(&robot);
+    Ok(Ctx { robot, polygon, collision, ws, lambda: plan.limits.critical_percent })
+}
+
+/// Verifies `plan`; violations are listed in the report, not returned as errors.
+pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
+    let mut c = load(plan)?;
+    let n = c.robot.dof();
+    let mut rep = VerifyReport {
+        worst_s_long: f64::INFINITY,
+        worst_s_lat: f64::INFINITY,
+        worst_between_s_long: f64::INFINITY,
+        worst_between_s_lat: f64::INFINITY,
+        worst_stop_s_long: f64::INFINITY,
+        worst_stop_s_lat: f64::INFINITY,
+        ..Default::default()
+    };
+    let samples = &plan.samples;
+    let lambda = c.lambda;
+    let v_max = plan.limits.tool_speed_m_s;
+    let mut jac = Jacobian6::zeros();
+    let surface_plane = kinematics::Plane::new(
+        "work surface",
+        vec3(&plan.surface.origin),
+        nalgebra::Unit::new_normalize(vec3(&plan.surface.normal)),
+    );
+    let ground = kinematics::Plane::new("ground", Vector3::zeros(), Vector3::z_axis());
+    let planes = [ground, surface_plane];
+    let contact_plane = if plan.surface.kind == zmp::SurfaceKind::Ground { 0 } else { 1 };
+    // Leg extents (first and last sample index).
+    let mut leg_end = vec![0usize; samples.len()];
+    let mut leg_start = vec![0usize; samples.len()];
+    let mut i0 = 0;
+    for i in 0..=samples.len() {
+        if i == samples.len() || samples[i].leg != samples[i0].leg {
+            for k in i0..i {
+                leg_start[k] = i0;
+                leg_end[k] = i - 1;
+            }
+            i0 = i;
+        }
+    }
+    for (i, s) in samples.iter().enumerate() {
+        rep.samples += 1;
+        let (q, qd, qdd) = (joint_vector(&s.q), joint_vector(&s.qd), joint_vector(&s.qdd));
+        let (dq, ddq) = (joint_vector(&s.dq_ds), joint_vector(&s.d2q_ds2));
+        // Limits.
+        for k in 0..n {
+            if q[k] < c.robot.lower[k] - 1e-9 || q[k] > c.robot.upper[k] + 1e-9 {
+                rep.flag("joint-limit", i, s.t, q[k], if q[k] < c.robot.lower[k] { c.robot.lower[k] } else { c.robot.upper[k] });
+            }
+            let ratio = qd[k].abs() / c.robot.velocity_limit[k];
+            rep.max_joint_speed_ratio = rep.max_joint_speed_ratio.max(ratio);
+            if ratio > 1.0 + REL_TOL {
+                rep.flag("joint-speed", i, s.t, qd[k].abs(), c.robot.velocity_limit[k]);
+            }
+        }
+        // Forward kinematics against the stored tool position; tool speed from J q̇.
+        forward_kinematics(&c.robot, &mut c.ws, &q);
+        let tool = c.ws.tool_pose(&c.robot).translation.vector;
+        let perr = (tool - vec3(&s.tool_position)).norm();
+        rep.max_tool_position_error_m = rep.max_tool_position_error_m.max(perr);
+        if perr > 1e-6 {
+            rep.flag("tool-position", i, s.t, perr, 1e-6);
+        }
+        if let Some(d) = &c.collision {
+            if d.collision.check(&c.robot, &c.ws, &planes, Some(contact_plane)).is_some() {
+                rep.flag("collision", i, s.t, 1.0, 0.0);
+            }
+        }
+        tool_jacobian(&c.robot, &c.ws, &mut jac);
+        let v_tool = (jac.fixed_rows::<3>(0) * qd).norm();
+        rep.max_tool_speed_m_s = rep.max_tool_speed_m_s.max(v_tool);
+        if v_tool > v_max * (1.0 + REL_TOL) + 1e-9 {
+            rep.flag("tool-speed", i, s.t, v_tool, v_max);
+        }
+        // Stored derivatives follow the time law.
+        let qd_law = dq * s.sd;
+        let qdd_law = dq * s.sdd + ddq * (s.sd * s.sd);
+        let scale = 1.0 + qdd_law.amax();
+        if (qd_law - qd).amax() > REL_TOL * (1.0 + qd.amax()) || (qdd_law - qdd).amax() > REL_TOL * scale {
+            rep.flag("state-consistency", i, s.t, (qdd_law - qdd).amax(), REL_TOL * scale);
+        }
+        // ZMP at the sample.
+        let (m, normal) = c.margins(&q, &qd, &qdd, &wrench_at(s, vec3(&s.contact_point)));
+        if normal <= 0.0 {
+            rep.flag("lift-off", i, s.t, normal, 0.0);
+        }
+        rep.worst_s_long = rep.worst_s_long.min(m.s_long);
+        rep.worst_s_lat = rep.worst_s_lat.min(m.s_lat);
+        if m.min() < lambda - MARGIN_TOL {
+            rep.flag("zmp", i, s.t, m.min(), lambda);
+        }
+        let merr = (crate::plan::finite_margin(m.s_long) - s.s_long).abs().max((crate::plan::finite_margin(m.s_lat) - s.s_lat).abs());
+        rep.max_reported_margin_error = rep.max_reported_margin_error.max(merr);
+        if merr > 1e-4 {
+            rep.flag("reported-margin", i, s.t, merr, 1e-4);
+        }
+        // Rest at leg ends.
+        if (i == leg_start[i] || i == leg_end[i]) && s.sd != 0.0 {
+            rep.flag("rest-at-leg-end", i, s.t, s.sd, 0.0);
+        }
+        // Segment to the next sample of the same leg: time law and interpolated ZMP.
+        if i < leg_end[i] {
+            let nx = &samples[i + 1];
+            let ds = nx.s - s.s;
+            let dt = nx.t - s.t;
+            let law = 0.5 * (s.sd + nx.sd) * dt;
+            if (law - ds).abs() > 1e-9 + REL_TOL * ds || (nx.sd * nx.sd - s.sd * s.sd - 2.0 * s.sdd * ds).abs() > 1e-9 + REL_TOL * (nx.sd * nx.sd) {
+                rep.flag("time-law", i, s.t, law, ds);
+            }
+            let (q1, d1, dd1) = (joint_vector(&nx.q), joint_vector(&nx.dq_ds), joint_vector(&nx.d2q_ds2));
+            for k in 1..REFINE {
+                let tau = dt * k as f64 / REFINE as f64;
+                let (dsk, sdk) = advance(s.sd, s.sdd, tau);
+                let f = (dsk / ds).clamp(0.0, 1.0);
+                let (qk, dqk, ddqk) = hermite5(&q, &dq, &ddq, &q1, &d1, &dd1, ds, f);
+                forward_kinematics(&c.robot, &mut c.ws, &qk);
+                let point = c.ws.tool_pose(&c.robot).translation.vector;
+                let (m, _) = c.margins(&qk, &(dqk * sdk), &(dqk * s.sdd + ddqk * (sdk * sdk)), &wrench_at(s, point));
+                rep.interpolated_points += 1;
+                rep.worst_between_s_long = rep.worst_between_s_long.min(m.s_long);
+                rep.worst_between_s_lat = rep.worst_between_s_lat.min(m.s_lat);
+                if m.min() < lambda - MARGIN_TOL {
+                    rep.flag("zmp-between-samples", i, s.t + tau, m.min(), lambda);
+                }
+            }
+        }
+        // Emergency stop from this sample, along the path.
+        let v2 = s.sd * s.sd;
+        if v2 > 0.0 {
+            let worst = stop_worst(&mut c, samples, i, leg_end[i], s.s, v2, plan.limits.stop_distance_m, s, &mut rep.stop_points);
+            rep.worst_stop_s_long = rep.worst_stop_s_long.min(worst.s_long);
+            rep.worst_stop_s_lat = rep.worst_stop_s_lat.min(worst.s_lat);
+            if worst.min() < lambda - MARGIN_TOL {
+                rep.flag("stop", i, s.t, worst.min(), lambda);
+            }
+        }
+    }
+    for v in [
+        &mut rep.worst_s_long,
+        &mut rep.worst_s_lat,
+        &mut rep.worst_between_s_long,
+        &mut rep.worst_between_s_lat,
+        &mut rep.worst_stop_s_long,
+        &mut rep.worst_stop_s_lat,
+    ] {
+        *v = crate::plan::finite_margin(*v);
+    }
+    Ok(rep)
+}
+
+/// Worst margins of a category-1 stop starting at path position `s0` with speed² `v2`,
+/// at or after sample `from` of a leg ending at sample `end`: constant deceleration over
+/// min(d_stop, rest of the leg), evaluated directly at `STOP_POINTS + 1` points.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn stop_worst(c: &mut Ctx, samples: &[Sample], from: usize, end: usize, s0: f64, v2: f64, d_stop: f64, wrench_of: &Sample, points: &mut usize) -> Margins {
+    let d = d_stop.min(samples[end].s - s0);
+    let mut worst = Margins { s_long: f64::INFINITY, s_lat: f64::INFINITY };
+    if d <= 0.0 {
+        return worst;
+    }
+    let mut j = from;
+    for k in 0..=STOP_POINTS {
+        let x = d * k as f64 / STOP_POINTS as f64;
+        let target_s = s0 + x;
+        while j + 1 < end && samples[j + 1].s < target_s {
+            j += 1;
+        }
+        let (a, b) = (&samples[j], &samples[(j + 1).min(end)]);
+        let seg = b.s - a.s;
+        let f = if seg > 0.0 { ((target_s - a.s) / seg).clamp(0.0, 1.0) } else { 0.0 };
+        let (qk, dqk, ddqk) = hermite5(
+            &joint_vector(&a.q),
+            &joint_vector(&a.dq_ds),
+            &joint_vector(&a.d2q_ds2),
+            &joint_vector(&b.q),
+            &joint_vector(&b.dq_ds),
+            &joint_vector(&b.d2q_ds2),
+            seg.max(1e-12),
+            f,
+        );
+        let sd2 = v2 * (1.0 - x / d).max(0.0);
+        let sdd = -v2 / (2.0 * d);
+        forward_kinematics(&c.robot, &mut c.ws, &qk);
+        let point = c.ws.tool_pose(&c.robot).translation.vector;
+        let (m, _) = c.margins(&qk, &(dqk * sd2.sqrt()), &(dqk * sdd + ddqk * sd2), &wrench_at(wrench_of, point));
+        *points += 1;
+        worst = worst.worst(&m);
+    }
+    worst
+}
