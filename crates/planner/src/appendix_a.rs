@@ -1,10 +1,11 @@
 //! Thesis Algorithm 2 (Appendix A), the one-pass forward baseline, on the same joint path.
 //!
 //! As written, with its gaps filled as follows (each marked "gap" below):
-//! - Speeds live at points: V_0 = 0; segment i is crossed at uniform acceleration, so
-//!   V_{i+1} = 2Δs/Δt_i − V_i (eqs. A.4–A.7). gap: if that is negative the tool stops at
-//!   p_{i+1} (V = 0) and Δt_i = 2Δs/V_i.
-//! - The first segment of each leg uses Δt = 2Δs/V_tmax (A.7), the others Δs/V_tmax.
+//! - The first segment of each leg starts from rest: Δt_1 = 2Δs/V_t1 (A.7), tried with
+//!   V_t1 = V_tmax, and reaches V_1 = 2Δs/Δt_1. Intermediate segments are tried with
+//!   Δt = Δs/V_tmax and reach V_{i+1} = Δs/Δt_{i+1}. gap: the text gives segment times,
+//!   not a time law; the plan crosses each segment at uniform acceleration between the
+//!   point speeds (time 2Δs/(V_i + V_{i+1})), so that q, q̇, q̈ are consistent.
 //! - Stability "acc"/"dec" (λ_{D_Lo}, λ_{D_Lt}): the ZMP with CoM accelerations ±Δc_i/Δt²
 //!   (A.9, no L̇) and — gap: A.8 omits it — the process wrench of eq. 4.2 (spec-corrected).
 //! - A value below λ_DC gives Δt_x (A.11) or Δt_y (A.12) from the critical ZMP on the side
@@ -110,7 +111,8 @@ pub fn solve(sc: &Scenario, ws: &mut KinState, path: &JointPath, rows: &[PointRo
             v[li + 1] = 0.0;
             break;
         }
-        let base_dt = if v[li] == 0.0 { 2.0 * ds / v_max } else { ds / v_max };
+        let start = li == 0;
+        let base_dt = if start { 2.0 * ds / v_max } else { ds / v_max };
         let a9 = A9::new(sc, ws, path, i, &rows[i].wrench);
         let mut dt = base_dt;
         for sign in [1.0, -1.0] {
@@ -130,12 +132,8 @@ pub fn solve(sc: &Scenario, ws: &mut KinState, path: &JointPath, rows: &[PointRo
             }
         }
         let cap = rows[i + 1].speed_cap.sqrt();
-        let next = (2.0 * ds / dt - v[li]).min(cap).min(v_max);
-        v[li + 1] = next.max(0.0);
-        if v[li] == 0.0 && v[li + 1] == 0.0 {
-            // Never stall: creep at the speed the tried Δt gives.
-            v[li + 1] = (ds / dt).min(cap);
-        }
+        let reached = if start { 2.0 * ds / dt } else { ds / dt };
+        v[li + 1] = reached.min(cap).min(v_max);
     }
     v
 }

@@ -23,6 +23,8 @@ pub enum PlanError {
     Infeasible { leg: usize, kind: crate::path::LegKind, start: [f64; 3], source: Infeasible },
     #[error("the arm's pose at {at_m:.3} m along the path has static margin {margin:.1} % below the static limit {limit} %")]
     StaticLimit { at_m: f64, margin: f64, limit: f64 },
+    #[error("internal error: the time scaling produced a non-finite {what} at sample {sample}; no plan is returned")]
+    NonFinite { what: &'static str, sample: usize },
 }
 
 /// Plans a scenario in its mode.
@@ -67,7 +69,24 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
             }
         }
     }
-    Ok(assemble(sc, &cov, &jp, &rows, &profile_x, &profile_u, started))
+    let plan = assemble(sc, &cov, &jp, &rows, &profile_x, &profile_u, started);
+    check_finite(&plan)?;
+    Ok(plan)
+}
+
+/// A plan with a non-finite number is never returned (JSON cannot even hold it).
+fn check_finite(plan: &Plan) -> Result<(), PlanError> {
+    if !plan.summary.duration_s.is_finite() {
+        return Err(PlanError::NonFinite { what: "duration", sample: plan.samples.len() });
+    }
+    for (i, s) in plan.samples.iter().enumerate() {
+        let scalars = [s.t, s.s, s.sd, s.sdd, s.normal_force, s.s_long, s.s_lat, s.stop_s_long, s.stop_s_lat];
+        let vectors = s.q.iter().chain(&s.qd).chain(&s.qdd).chain(&s.dq_ds).chain(&s.d2q_ds2);
+        if scalars.iter().chain(vectors).any(|v| !v.is_finite()) {
+            return Err(PlanError::NonFinite { what: "value", sample: i });
+        }
+    }
+    Ok(())
 }
 
 fn check_static_limit(sc: &Scenario, ws: &mut KinState, jp: &JointPath) -> Result<(), PlanError> {

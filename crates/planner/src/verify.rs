@@ -71,6 +71,26 @@ pub enum VerifyError {
     Mismatch(String),
 }
 
+#[derive(Clone, Copy)]
+enum Place {
+    Start,
+    Inside,
+    Stop,
+}
+
+impl Place {
+    fn kind(self, between: bool) -> &'static str {
+        match (self, between) {
+            (Place::Start, false) => "zmp-start-segment",
+            (Place::Start, true) => "zmp-start-segment-between-samples",
+            (Place::Inside, false) => "zmp",
+            (Place::Inside, true) => "zmp-between-samples",
+            (Place::Stop, false) => "zmp-stop-segment",
+            (Place::Stop, true) => "zmp-stop-segment-between-samples",
+        }
+    }
+}
+
 pub(crate) struct Ctx {
     pub(crate) robot: Robot,
     pub(crate) polygon: SupportPolygon,
@@ -201,8 +221,17 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         }
         rep.worst_s_long = rep.worst_s_long.min(m.s_long);
         rep.worst_s_lat = rep.worst_s_lat.min(m.s_lat);
+        // Name where in its leg a violation is: Appendix A accelerates from rest in one
+        // segment (A.7) and stops in one (A.13), and those are where it breaks the lines.
+        let place = if i == leg_start[i] {
+            Place::Start
+        } else if i + 1 >= leg_end[i] {
+            Place::Stop
+        } else {
+            Place::Inside
+        };
         if m.min() < lambda - MARGIN_TOL {
-            rep.flag("zmp", i, s.t, m.min(), lambda);
+            rep.flag(place.kind(false), i, s.t, m.min(), lambda);
         }
         let merr = (crate::plan::finite_margin(m.s_long) - s.s_long).abs().max((crate::plan::finite_margin(m.s_lat) - s.s_lat).abs());
         rep.max_reported_margin_error = rep.max_reported_margin_error.max(merr);
@@ -235,7 +264,7 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
                 rep.worst_between_s_long = rep.worst_between_s_long.min(m.s_long);
                 rep.worst_between_s_lat = rep.worst_between_s_lat.min(m.s_lat);
                 if m.min() < lambda - MARGIN_TOL {
-                    rep.flag("zmp-between-samples", i, s.t + tau, m.min(), lambda);
+                    rep.flag(place.kind(true), i, s.t + tau, m.min(), lambda);
                 }
             }
         }
