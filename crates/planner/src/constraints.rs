@@ -3,7 +3,7 @@
 //! crate, tool speed and joint speeds as caps on ṡ², the optional tool acceleration limit,
 //! and the emergency-stop cap.
 
-use kinematics::KinState;
+use kinematics::{tool_jacobian, Jacobian6, KinState};
 use zmp::rows::ZmpRows;
 use zmp::{zmp_rows, Margins, Wrench};
 
@@ -24,6 +24,8 @@ pub struct PointRows {
     /// Cap on ṡ² from tool and joint speeds.
     pub speed_cap: f64,
     pub wrench: Wrench,
+    /// Tool velocity per unit ṡ: J_v(q)·q′.
+    pub tool_dir: nalgebra::Vector3<f64>,
 }
 
 /// Wrench at a point of `leg`.
@@ -44,15 +46,19 @@ pub fn build(sc: &Scenario, ws: &mut KinState, path: &JointPath, legs: &[Leg], l
         .map(|p| {
             let wrench = leg_wrench(sc, &legs[p.leg], &p.tool);
             let zmp = zmp_rows(robot, ws, &p.q, &p.dq, &p.ddq, &wrench, &sc.polygon, lambda, MIN_NORMAL_FORCE_N);
-            // s is arc length of the tool, so the tool speed is ṡ.
-            let mut cap = v_tool * v_tool;
+            // s is the tool's arc length, so its speed is ṡ·|J_v q′| with |J_v q′| = 1 up to
+            // the O(Δs²) error of the differenced q′; the cap uses the actual value.
+            let mut jac = Jacobian6::zeros();
+            tool_jacobian(robot, ws, &mut jac);
+            let gain = (jac.fixed_rows::<3>(0) * p.dq).norm().max(1e-9);
+            let mut cap = (v_tool / gain).powi(2);
             for k in 0..robot.dof() {
                 let d = p.dq[k].abs();
                 if d > 1e-12 && !robot.is_locked(k) {
                     cap = cap.min((robot.velocity_limit[k] / d).powi(2));
                 }
             }
-            PointRows { zmp, speed_cap: cap, wrench }
+            PointRows { zmp, speed_cap: cap, wrench, tool_dir: jac.fixed_rows::<3>(0) * p.dq }
         })
         .collect()
 }

@@ -2,9 +2,12 @@
 //!
 //! The redundancy is resolved the same way all along by the differential IK law
 //! q′ = J⁺·[t; 0; 0] + (I − J⁺J)·k·(q_ref − q) (t: the leg's unit direction, the disc axis
-//! fixed), integrated per sample and corrected onto the task by minimum-norm Newton steps.
-//! q′ comes from that law at each sample (exact for the path the samples lie on), q″ from
-//! central differences of q′, which is smooth, so no IK noise is amplified.
+//! fixed), integrated per sample and corrected onto the task by minimum-norm Newton steps
+//! to 1e-11. The stored q′ and q″ are second-order differences of the samples themselves,
+//! so they are the derivatives of the curve the samples lie on (not of the integration law,
+//! which differs from it by the integration error): interpolating q, q′, q″ between samples
+//! then reproduces that curve. The Newton tolerance keeps the difference noise below
+//! 1e-4 rad/m² at Δs = 0.5 mm.
 
 use kinematics::{forward_kinematics, task_jacobian_5dof, JointVector, KinState, TaskJacobian};
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -13,7 +16,7 @@ use crate::path::Leg;
 use crate::scenario::Scenario;
 
 /// Null-space pull towards the seed posture, per metre of path.
-pub const POSTURE_GAIN_PER_M: f64 = 10.0;
+pub const POSTURE_GAIN_PER_M: f64 = 0.3;
 
 #[derive(Debug, Clone, Copy)]
 pub struct PathPoint {
@@ -95,7 +98,7 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
     let names: Vec<&str> = robot.joint_names().collect();
     for (li, leg) in legs.iter().enumerate() {
         let len = leg.length();
-        let n = ((len / ds_max).ceil() as usize).max(2);
+        let n = ((len / ds_max).ceil() as usize).max(3);
         let ds = len / n as f64;
         let t = (leg.end - leg.start) / len;
         let first = points.len();
@@ -140,17 +143,24 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
                 q += dq * ds; // predictor; the next sample's Newton steps correct the task part
             }
         }
-        // q″ by differences of q′: central inside, second-order one-sided at the ends.
+        // q′ and q″ by differences of the samples: central inside, second-order one-sided
+        // at the leg's ends.
         let pts = &mut points[first..];
         let m = pts.len();
+        let q: Vec<JointVector> = pts.iter().map(|p| p.q).collect();
         for i in 0..m {
-            pts[i].ddq = if i == 0 {
-                (pts[1].dq * 4.0 - pts[0].dq * 3.0 - pts[2].dq) / (2.0 * ds)
+            let (d, dd) = if i == 0 {
+                ((q[1] * 4.0 - q[0] * 3.0 - q[2]) / (2.0 * ds), (q[0] * 2.0 - q[1] * 5.0 + q[2] * 4.0 - q[3]) / (ds * ds))
             } else if i == m - 1 {
-                (pts[m - 1].dq * 3.0 - pts[m - 2].dq * 4.0 + pts[m - 3].dq) / (2.0 * ds)
+                (
+                    (q[m - 1] * 3.0 - q[m - 2] * 4.0 + q[m - 3]) / (2.0 * ds),
+                    (q[m - 1] * 2.0 - q[m - 2] * 5.0 + q[m - 3] * 4.0 - q[m - 4]) / (ds * ds),
+                )
             } else {
-                (pts[i + 1].dq - pts[i - 1].dq) / (2.0 * ds)
+                ((q[i + 1] - q[i - 1]) / (2.0 * ds), (q[i + 1] - q[i] * 2.0 + q[i - 1]) / (ds * ds))
             };
+            pts[i].dq = d;
+            pts[i].ddq = dd;
         }
         leg_ranges.push(first..points.len());
         leg_ds.push(ds);

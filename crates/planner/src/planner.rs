@@ -115,7 +115,6 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
         let ds = jp.leg_ds[leg];
         let s_end = jp.points[range.end - 1].s;
         let contact = cov.legs[leg].contact();
-        let dir = (cov.legs[leg].end - cov.legs[leg].start).normalize();
         for i in range.clone() {
             if i > range.start {
                 let dt = crate::interp::segment_time(ds, x[i - 1].sqrt(), x[i].sqrt());
@@ -156,7 +155,7 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
                 dq_ds: vec(&p.dq),
                 d2q_ds2: vec(&p.ddq),
                 tool_position: v3(&p.tool),
-                tool_velocity: v3(&(dir * sd)),
+                tool_velocity: v3(&(rows[i].tool_dir * sd)),
                 contact,
                 force: v3(&w.force),
                 torque: v3(&w.torque),

@@ -2,7 +2,7 @@
 //! samples follow the plan's time law and quintic joint interpolation; margins and stop
 //! margins are evaluated directly at the new instants.
 
-use kinematics::{forward_kinematics, joint_vector, JointVector};
+use kinematics::{forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector};
 
 use crate::interp::{advance, hermite5};
 use crate::plan::{finite_margin, Plan, Sample};
@@ -57,7 +57,9 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
         forward_kinematics(&c.robot, &mut c.ws, &q);
         let pose = *c.ws.tool_pose(&c.robot);
         let tool = pose.translation.vector;
-        let dir = if seg > 0.0 { (nalgebra::Vector3::from(b.tool_position) - nalgebra::Vector3::from(a.tool_position)) / seg } else { nalgebra::Vector3::zeros() };
+        let mut jac = Jacobian6::zeros();
+        tool_jacobian(&c.robot, &c.ws, &mut jac);
+        let tool_velocity = jac.fixed_rows::<3>(0) * qd;
         let w = wrench_at(a, tool);
         let r = zmp::evaluate(&c.robot, &mut c.ws, &q, &qd, &qdd, &w, &c.polygon);
         let mut points = 0;
@@ -74,7 +76,7 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
             dq_ds: vec(&dq, n),
             d2q_ds2: vec(&ddq, n),
             tool_position: tool.into(),
-            tool_velocity: (dir * sd).into(),
+            tool_velocity: tool_velocity.into(),
             contact: a.contact,
             force: a.force,
             torque: a.torque,
