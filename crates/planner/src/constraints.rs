@@ -63,10 +63,11 @@ pub fn build(sc: &Scenario, ws: &mut KinState, path: &JointPath, legs: &[Leg], l
         .collect()
 }
 
-/// Distance over which a stop from point `i` of a leg brakes: d_stop, or what is left of the
+/// Path-parameter distance over which a stop from a point brakes: d_stop of tool travel
+/// (`tool_gain` = tool metres per unit of s, 1 on Cartesian legs), or what is left of the
 /// leg if that is shorter (the stop follows the path and the path ends there).
-pub fn stop_distance(sc: &Scenario, s_i: f64, s_leg_end: f64) -> f64 {
-    sc.limits.stop_distance_m.min(s_leg_end - s_i)
+pub fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) -> f64 {
+    (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s_i)
 }
 
 /// Cap on ṡ² at point `i` so that a category-1 stop (constant deceleration over the stop

@@ -17,6 +17,8 @@ use crate::scenario::Scenario;
 
 /// Null-space pull towards the seed posture, per metre of path.
 pub const POSTURE_GAIN_PER_M: f64 = 0.3;
+/// Largest joint step between samples of a joint-space transfer (rad).
+pub const JOINT_STEP_RAD: f64 = 0.002;
 
 #[derive(Debug, Clone, Copy)]
 pub struct PathPoint {
@@ -97,52 +99,36 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
     let mut s0 = 0.0;
     let names: Vec<&str> = robot.joint_names().collect();
     for (li, leg) in legs.iter().enumerate() {
-        let len = leg.length();
-        let n = ((len / ds_max).ceil() as usize).max(3);
-        let ds = len / n as f64;
-        let t = (leg.end - leg.start) / len;
         let first = points.len();
-        for i in 0..=n {
-            let target = leg.start + t * (ds * i as f64);
-            let at = s0 + ds * i as f64;
-            let lost = || JointPathError::Lost { at_m: at, tool: target.into() };
-            // Newton onto the task (minimum-norm steps keep the null-space coordinate).
-            let mut converged = false;
-            for _ in 0..8 {
-                forward_kinematics(robot, ws, &q);
-                let e = task_error(sc, ws, &target);
-                if e.amax() < 1e-11 {
-                    converged = true;
-                    break;
+        let (n, ds, len) = match leg.joint_target {
+            Some(goal) => {
+                // Straight in joint space: s advances by the joint distance (max-norm, rad).
+                let len = (goal - q).amax().max(1e-9);
+                let n = ((len / JOINT_STEP_RAD).ceil() as usize).max(3);
+                let ds = len / n as f64;
+                let start = q;
+                for i in 0..=n {
+                    let at = s0 + ds * i as f64;
+                    let qi = start + (goal - start) * (i as f64 / n as f64);
+                    forward_kinematics(robot, ws, &qi);
+                    let tool = ws.tool_pose(robot).translation.vector;
+                    if let Some(hit) = sc.collision().check(robot, ws, &sc.planes, Some(sc.contact_plane)) {
+                        return Err(JointPathError::Collision { at_m: at, tool: tool.into(), what: hit.to_string() });
+                    }
+                    points.push(PathPoint { s: at, leg: li, q: qi, dq: JointVector::zeros(), ddq: JointVector::zeros(), tool });
                 }
-                let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
-                q += inv.solve(&e);
+                q = goal;
+                (n, ds, len)
             }
-            if !converged {
-                forward_kinematics(robot, ws, &q);
-                if task_error(sc, ws, &target).amax() > 1e-9 {
-                    return Err(lost());
-                }
+            None => {
+                let len = leg.length();
+                let n = ((len / ds_max).ceil() as usize).max(3);
+                let ds = len / n as f64;
+                track_line(sc, ws, leg, li, &mut q, &reference, s0, n, ds, &names, &mut points)?;
+                (n, ds, len)
             }
-            if let Some(k) = robot.limit_violation(&q, 1e-12) {
-                return Err(JointPathError::JointLimit { joint: names[k].to_string(), at_m: at, tool: target.into() });
-            }
-            if let Some(hit) = sc.collision().check(robot, ws, &sc.planes, Some(sc.contact_plane)) {
-                return Err(JointPathError::Collision { at_m: at, tool: target.into(), what: hit.to_string() });
-            }
-            let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
-            let mut pull = (reference - q) * POSTURE_GAIN_PER_M;
-            for k in 0..robot.dof() {
-                if robot.is_locked(k) {
-                    pull[k] = 0.0;
-                }
-            }
-            let dq = inv.solve(&SVector::<f64, 5>::new(t.x, t.y, t.z, 0.0, 0.0)) + inv.project_null(&pull);
-            points.push(PathPoint { s: at, leg: li, q, dq, ddq: JointVector::zeros(), tool: target });
-            if i < n {
-                q += dq * ds; // predictor; the next sample's Newton steps correct the task part
-            }
-        }
+        };
+        let _ = n;
         // q′ and q″ by differences of the samples: central inside, second-order one-sided
         // at the leg's ends.
         let pts = &mut points[first..];
@@ -167,4 +153,66 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
         s0 += len;
     }
     Ok(JointPath { points, leg_ranges, leg_ds })
+}
+
+/// Samples a straight Cartesian leg from the current `q`, appending to `points`.
+#[allow(clippy::too_many_arguments)]
+fn track_line(
+    sc: &Scenario,
+    ws: &mut KinState,
+    leg: &Leg,
+    li: usize,
+    q: &mut JointVector,
+    reference: &JointVector,
+    s0: f64,
+    n: usize,
+    ds: f64,
+    names: &[&str],
+    points: &mut Vec<PathPoint>,
+) -> Result<(), JointPathError> {
+    let robot = &sc.robot;
+    let len = leg.length();
+    let t = (leg.end - leg.start) / len;
+    for i in 0..=n {
+            let target = leg.start + t * (ds * i as f64);
+            let at = s0 + ds * i as f64;
+            let lost = || JointPathError::Lost { at_m: at, tool: target.into() };
+            // Newton onto the task (minimum-norm steps keep the null-space coordinate).
+            let mut converged = false;
+            for _ in 0..30 {
+                forward_kinematics(robot, ws, q);
+                let e = task_error(sc, ws, &target);
+                if e.amax() < 1e-11 {
+                    converged = true;
+                    break;
+                }
+                let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
+                *q += inv.solve(&e);
+            }
+            if !converged {
+                forward_kinematics(robot, ws, q);
+                if task_error(sc, ws, &target).amax() > 1e-9 {
+                    return Err(lost());
+                }
+            }
+            if let Some(k) = robot.limit_violation(q, 1e-12) {
+                return Err(JointPathError::JointLimit { joint: names[k].to_string(), at_m: at, tool: target.into() });
+            }
+            if let Some(hit) = sc.collision().check(robot, ws, &sc.planes, Some(sc.contact_plane)) {
+                return Err(JointPathError::Collision { at_m: at, tool: target.into(), what: hit.to_string() });
+            }
+            let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
+            let mut pull = (reference - *q) * POSTURE_GAIN_PER_M;
+            for k in 0..robot.dof() {
+                if robot.is_locked(k) {
+                    pull[k] = 0.0;
+                }
+            }
+            let dq = inv.solve(&SVector::<f64, 5>::new(t.x, t.y, t.z, 0.0, 0.0)) + inv.project_null(&pull);
+            points.push(PathPoint { s: at, leg: li, q: *q, dq, ddq: JointVector::zeros(), tool: target });
+            if i < n {
+                *q += dq * ds; // predictor; the next sample's Newton steps correct the task part
+            }
+        }
+    Ok(())
 }

@@ -20,8 +20,11 @@ pub enum LegKind {
     Stroke,
     /// A grinding step from one pass to the next.
     Step,
-    /// A positioning move in the air (no wrench).
+    /// A straight positioning move in the air (no wrench): retract and approach.
     Air,
+    /// A move in the air between sub-paths, straight in joint space to `joint_target`
+    /// (a Cartesian line across the workspace could cross a wrist singularity).
+    Transfer,
 }
 
 /// One straight piece of the path, travelled from rest to rest (the path's direction is
@@ -32,11 +35,16 @@ pub struct Leg {
     pub end: Vector3<f64>,
     pub kind: LegKind,
     pub sub_path: usize,
+    /// Joint configuration at the end of a `Transfer` leg.
+    pub joint_target: Option<JointVector>,
 }
 
 impl Leg {
+    fn new(start: Vector3<f64>, end: Vector3<f64>, kind: LegKind, sub_path: usize) -> Self {
+        Leg { start, end, kind, sub_path, joint_target: None }
+    }
     pub fn contact(&self) -> bool {
-        self.kind != LegKind::Air
+        matches!(self.kind, LegKind::Stroke | LegKind::Step)
     }
     pub fn length(&self) -> f64 {
         (self.end - self.start).norm()
@@ -81,6 +89,8 @@ pub struct CoveragePath {
 pub enum PathError {
     #[error("no part of the region can be ground: {0}")]
     NothingWorkable(String),
+    #[error("no collision-free posture for the air move to {0:?}")]
+    NoTransfer([f64; 3]),
 }
 
 struct Pass {
@@ -90,7 +100,6 @@ struct Pass {
     interval: Option<(f64, f64)>,
     step_plus: bool,
     step_minus: bool,
-    q_at: Vec<(f64, JointVector)>,
 }
 
 /// Builds the coverage path of a scenario.
@@ -203,7 +212,7 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             plus &= direction_allowed(sc, ws, q, &step_axis, accel);
             minus &= direction_allowed(sc, ws, q, &(-step_axis), accel);
         }
-        passes.push(Pass { c, interval, step_plus: plus, step_minus: minus, q_at });
+        passes.push(Pass { c, interval, step_plus: plus, step_minus: minus });
     }
 
     let workable: Vec<usize> = (0..passes.len()).filter(|&k| passes[k].interval.is_some()).collect();
@@ -266,29 +275,34 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             let s = point(p.c, from);
             let e = point(p.c, to);
             if start_q.is_none() {
-                start_q = p.q_at.iter().min_by(|x, y| (x.0 - from).abs().total_cmp(&(y.0 - from).abs())).map(|x| x.1);
+                // Start in the reference posture's branch, so that the joint path, pulled
+                // towards the reference, stays on it.
+                start_q = crate::probe::probe_static(sc, ws, &uv(p.c, from), &reference, &reference).ok().map(|pr| pr.q);
             }
             match prev_end {
-                Some(pe) => legs.push(Leg { start: pe, end: s, kind: LegKind::Step, sub_path: g }),
+                Some(pe) => legs.push(Leg::new(pe, s, LegKind::Step, g)),
                 None => {
                     if let Some(last) = legs.last().map(|l: &Leg| l.end) {
-                        // Air move from the previous sub-path's end.
+                        // Air move from the previous sub-path's end: retract, transfer in
+                        // joint space to the retracted start (in the reference branch),
+                        // approach.
                         let (a, b) = (last + lift, s + lift);
-                        legs.push(Leg { start: last, end: a, kind: LegKind::Air, sub_path: g });
-                        legs.push(Leg { start: a, end: b, kind: LegKind::Air, sub_path: g });
-                        legs.push(Leg { start: b, end: s, kind: LegKind::Air, sub_path: g });
+                        let target = crate::probe::air_posture(sc, ws, &b, &reference).ok_or(PathError::NoTransfer(b.into()))?;
+                        legs.push(Leg::new(last, a, LegKind::Air, g));
+                        legs.push(Leg { joint_target: Some(target), ..Leg::new(a, b, LegKind::Transfer, g) });
+                        legs.push(Leg::new(b, s, LegKind::Air, g));
                     }
                 }
             }
             if (e - s).norm() > 1e-9 {
-                legs.push(Leg { start: s, end: e, kind: LegKind::Stroke, sub_path: g });
+                legs.push(Leg::new(s, e, LegKind::Stroke, g));
             }
             prev_end = Some(e);
             up = !up;
         }
         sub_paths.push(SubPathInfo { name, step_direction: *dir, passes: group.clone() });
     }
-    legs.retain(|l| l.length() > 1e-9);
+    legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
     let region_area_m2 = (hi.x - lo.x) * (hi.y - lo.y);
     Ok(CoveragePath {
         legs,

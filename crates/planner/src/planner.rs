@@ -46,7 +46,7 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
             Mode::Optimal => {
                 let caps: Vec<f64> = range
                     .clone()
-                    .map(|i| rows[i].speed_cap.min(estop_cap(&rows, &jp, range, i, stop_distance(sc, jp.points[i].s, s_end))))
+                    .map(|i| rows[i].speed_cap.min(estop_cap(&rows, &jp, range, i, stop_distance(sc.limits.stop_distance_m, rows[i].tool_dir.norm(), jp.points[i].s, s_end))))
                     .collect();
                 let p = toppra::solve(&rows[range.clone()], &caps, ds, sc.limits.tool_accel_m_s2).map_err(|source| PlanError::Infeasible {
                     leg,
@@ -130,7 +130,7 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
             let terms = rows[i].zmp.terms_at(sdd, sd * sd);
             let zmp = terms.zmp();
             let m = zmp.map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
-            let stop = estop_margins(sc, rows, jp, range, i, stop_distance(sc, p.s, s_end), x[i]);
+            let stop = estop_margins(sc, rows, jp, range, i, stop_distance(sc.limits.stop_distance_m, rows[i].tool_dir.norm(), p.s, s_end), x[i]);
             if m.min() < lambda {
                 summary.samples_below_critical += 1;
             }
@@ -168,7 +168,8 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
                 stop_s_lat: finite_margin(stop.s_lat),
             });
         }
-        let len = cov.legs[leg].length();
+        // Tool path length from the samples (transfer legs are not straight in space).
+        let len: f64 = range.clone().skip(1).map(|i| (jp.points[i].tool - jp.points[i - 1].tool).norm()).sum();
         summary.path_length_m += len;
         if contact {
             summary.grinding_length_m += len;

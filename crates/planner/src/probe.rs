@@ -82,3 +82,14 @@ pub fn direction_allowed(sc: &Scenario, ws: &mut KinState, q: &JointVector, dir:
     let lambda = sc.limits.critical_percent;
     [0.0, accel, -accel].iter().all(|&a| grinding_margins(sc, ws, q, dir, a).min() >= lambda)
 }
+
+/// A collision-free posture with the tool at `point` (off the surface) and the disc axis
+/// normal to the surface, in the branch of `reference`.
+pub fn air_posture(sc: &Scenario, ws: &mut KinState, point: &Vector3<f64>, reference: &JointVector) -> Option<JointVector> {
+    let target = IkTarget { position: *point, axis: sc.surface.tool_axis() };
+    let posture = PostureObjective { reference: *reference, gain: 0.05 };
+    let scene = CollisionScene { model: sc.collision(), planes: &sc.planes, contact_plane: Some(sc.contact_plane) };
+    solve_ik_with_restarts(&sc.robot, ws, &target, reference, &IkOptions::default(), Some(&posture), Some(&scene), PROBE_RESTARTS)
+        .ok()
+        .map(|s| s.q)
+}

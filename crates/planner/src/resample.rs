@@ -63,7 +63,8 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
         let w = wrench_at(a, tool);
         let r = zmp::evaluate(&c.robot, &mut c.ws, &q, &qd, &qdd, &w, &c.polygon);
         let mut points = 0;
-        let stop = if sd > 0.0 { stop_worst(&mut c, src, i, leg_end, a.s + dsk, sd * sd, plan.limits.stop_distance_m, a, &mut points) } else { r.margins };
+        let d = crate::constraints::stop_distance(plan.limits.stop_distance_m, (jac.fixed_rows::<3>(0) * dq).norm(), a.s + dsk, src[leg_end].s);
+        let stop = if sd > 0.0 { stop_worst(&mut c, src, i, leg_end, a.s + dsk, sd * sd, d, a, &mut points) } else { r.margins };
         out.push(Sample {
             t,
             s: a.s + dsk,

@@ -271,7 +271,9 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         // Emergency stop from this sample, along the path.
         let v2 = s.sd * s.sd;
         if v2 > 0.0 {
-            let worst = stop_worst(&mut c, samples, i, leg_end[i], s.s, v2, plan.limits.stop_distance_m, s, &mut rep.stop_points);
+            let gain = (jac.fixed_rows::<3>(0) * dq).norm();
+            let d = crate::constraints::stop_distance(plan.limits.stop_distance_m, gain, s.s, samples[leg_end[i]].s);
+            let worst = stop_worst(&mut c, samples, i, leg_end[i], s.s, v2, d, s, &mut rep.stop_points);
             rep.worst_stop_s_long = rep.worst_stop_s_long.min(worst.s_long);
             rep.worst_stop_s_lat = rep.worst_stop_s_lat.min(worst.s_lat);
             if worst.min() < lambda - MARGIN_TOL {
@@ -294,10 +296,11 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
 
 /// Worst margins of a category-1 stop starting at path position `s0` with speed² `v2`,
 /// at or after sample `from` of a leg ending at sample `end`: constant deceleration over
-/// min(d_stop, rest of the leg), evaluated directly at `STOP_POINTS + 1` points.
+/// the path distance `d` (see [`crate::constraints::stop_distance`]), evaluated directly
+/// at `STOP_POINTS + 1` points.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn stop_worst(c: &mut Ctx, samples: &[Sample], from: usize, end: usize, s0: f64, v2: f64, d_stop: f64, wrench_of: &Sample, points: &mut usize) -> Margins {
-    let d = d_stop.min(samples[end].s - s0);
+pub(crate) fn stop_worst(c: &mut Ctx, samples: &[Sample], from: usize, end: usize, s0: f64, v2: f64, d: f64, wrench_of: &Sample, points: &mut usize) -> Margins {
+    let d = d.min(samples[end].s - s0);
     let mut worst = Margins { s_long: f64::INFINITY, s_lat: f64::INFINITY };
     if d <= 0.0 {
         return worst;
