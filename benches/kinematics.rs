@@ -1,19 +1,27 @@
 //! Kinematics hot-loop costs: FK + CoMs, tool Jacobian, warm IK, collision check.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use kinematics::{forward_kinematics, solve_ik, tool_jacobian, IkOptions, IkTarget, Jacobian6, KinState, RobotDescription};
+use kinematics::{
+    forward_kinematics, solve_ik, tool_jacobian, IkOptions, IkTarget, Jacobian6, KinState,
+    RobotDescription,
+};
 use nalgebra::{Unit, Vector3};
 
 fn bench(c: &mut Criterion) {
     for name in ["v1", "v2"] {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{name}.yaml"));
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../../robots/{name}.yaml"));
         let d = RobotDescription::load(&path).expect("robot loads");
         let r = &d.robot;
         let mut ws = KinState::new(r);
         let q = d.home_q;
-        c.bench_function(&format!("{name}/fk_all_coms"), |b| b.iter(|| forward_kinematics(r, &mut ws, black_box(&q))));
+        c.bench_function(&format!("{name}/fk_all_coms"), |b| {
+            b.iter(|| forward_kinematics(r, &mut ws, black_box(&q)))
+        });
         forward_kinematics(r, &mut ws, &q);
         let mut j = Jacobian6::zeros();
-        c.bench_function(&format!("{name}/tool_jacobian"), |b| b.iter(|| tool_jacobian(r, black_box(&ws), &mut j)));
+        c.bench_function(&format!("{name}/tool_jacobian"), |b| {
+            b.iter(|| tool_jacobian(r, black_box(&ws), &mut j))
+        });
         c.bench_function(&format!("{name}/collision_check"), |b| {
             b.iter(|| black_box(d.collision.check(r, &ws, &[], None)))
         });
@@ -24,7 +32,9 @@ fn bench(c: &mut Criterion) {
         };
         let opts = IkOptions::default();
         c.bench_function(&format!("{name}/ik_warm_1mm"), |b| {
-            b.iter(|| solve_ik(r, &mut ws, black_box(&target), &q, &opts, None, None).expect("solvable"))
+            b.iter(|| {
+                solve_ik(r, &mut ws, black_box(&target), &q, &opts, None, None).expect("solvable")
+            })
         });
     }
 }

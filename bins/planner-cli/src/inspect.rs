@@ -5,8 +5,8 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use kinematics::{
-    forward_kinematics, joint_vector, manipulability_5dof, tool_jacobian, total_com, Jacobian6, KinState, Robot,
-    RobotDescription,
+    forward_kinematics, joint_vector, manipulability_5dof, tool_jacobian, total_com, Jacobian6,
+    KinState, Robot, RobotDescription,
 };
 use serde::Serialize;
 
@@ -74,14 +74,22 @@ pub fn parse_q(robot: &Robot, text: &str) -> Result<kinematics::JointVector> {
     let names: Vec<&str> = robot.joint_names().collect();
     let mut values = Vec::new();
     for (i, part) in text.split(',').enumerate() {
-        let v: f64 = part.trim().parse().with_context(|| format!("--q: value {} ('{}') is not a number", i + 1, part.trim()))?;
+        let v: f64 = part
+            .trim()
+            .parse()
+            .with_context(|| format!("--q: value {} ('{}') is not a number", i + 1, part.trim()))?;
         if !v.is_finite() {
             bail!("--q: value {} is not finite ({v})", i + 1);
         }
         values.push(v);
     }
     if values.len() != robot.dof() {
-        bail!("--q: expected {} values ({}), got {}", robot.dof(), names.join(", "), values.len());
+        bail!(
+            "--q: expected {} values ({}), got {}",
+            robot.dof(),
+            names.join(", "),
+            values.len()
+        );
     }
     let q = joint_vector(&values);
     if let Some(i) = robot.limit_violation(&q, 0.0) {
@@ -109,7 +117,14 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
     let report = Report {
         robot: robot.source.clone(),
-        joints: robot.joint_names().zip(q.iter()).map(|(n, v)| JointValue { name: n.to_string(), value: *v }).collect(),
+        joints: robot
+            .joint_names()
+            .zip(q.iter())
+            .map(|(n, v)| JointValue {
+                name: n.to_string(),
+                value: *v,
+            })
+            .collect(),
         tool_position: v3(&pose.translation.vector),
         tool_rotation: [0, 1, 2].map(|r| [rot[(r, 0)], rot[(r, 1)], rot[(r, 2)]]),
         tool_axis: [rot[(0, 2)], rot[(1, 2)], rot[(2, 2)]],
@@ -117,11 +132,17 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             .bodies
             .iter()
             .zip(&ws.com)
-            .map(|(b, c)| LinkCom { link: b.name.clone(), mass: b.mass, com: v3(c) })
+            .map(|(b, c)| LinkCom {
+                link: b.name.clone(),
+                mass: b.mass,
+                com: v3(c),
+            })
             .collect(),
         total_com: v3(&total_com(&robot, &ws)),
         total_mass: robot.total_mass(),
-        tool_jacobian: (0..6).map(|r| (0..robot.dof()).map(|c| jac[(r, c)]).collect()).collect(),
+        tool_jacobian: (0..6)
+            .map(|r| (0..robot.dof()).map(|c| jac[(r, c)]).collect())
+            .collect(),
         manipulability: idx.manipulability,
         inverse_condition: idx.inverse_condition,
     };
@@ -149,11 +170,24 @@ fn print_text(r: &Report) {
     for l in &r.link_coms {
         println!("  {:<14} {:7.3} kg  {}", l.link, l.mass, f3(&l.com));
     }
-    println!("total CoM [m, S]: {}  (mass {:.3} kg)", f3(&r.total_com), r.total_mass);
+    println!(
+        "total CoM [m, S]: {}  (mass {:.3} kg)",
+        f3(&r.total_com),
+        r.total_mass
+    );
     println!("tool Jacobian (rows vx vy vz wx wy wz; columns in joint order):");
     for row in &r.tool_jacobian {
-        println!("  {}", row.iter().map(|v| format!("{v:+8.4}")).collect::<Vec<_>>().join(" "));
+        println!(
+            "  {}",
+            row.iter()
+                .map(|v| format!("{v:+8.4}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
     }
-    println!("manipulability sqrt(det(J Jt)) of the 5-DoF task: {:.6}", r.manipulability);
+    println!(
+        "manipulability sqrt(det(J Jt)) of the 5-DoF task: {:.6}",
+        r.manipulability
+    );
     println!("inverse condition number: {:.6}", r.inverse_condition);
 }

@@ -11,7 +11,11 @@ mod plot;
 mod verify_cmd;
 
 #[derive(Parser)]
-#[command(name = "planner-cli", version, about = "Stability-aware tool-path planning for a grinding mobile manipulator")]
+#[command(
+    name = "planner-cli",
+    version,
+    about = "Stability-aware tool-path planning for a grinding mobile manipulator"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

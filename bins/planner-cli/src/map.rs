@@ -6,7 +6,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use planner::Scenario;
-use zmp::maps::{compute_map, stable_workspace_polygon, MapSetup, PointStatus, StabilityMap, DIRECTIONS};
+use zmp::maps::{
+    compute_map, stable_workspace_polygon, MapSetup, PointStatus, StabilityMap, DIRECTIONS,
+};
 
 use crate::plot::{write_map, Field, PlotSpec};
 
@@ -37,10 +39,12 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<ExitCode> {
     let sc = Scenario::load(&args.scenario)?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
     let map = compute(&sc)?;
     let csv = args.out.join("map.csv");
-    std::fs::write(&csv, map_csv(&sc, &map)).with_context(|| format!("writing {}", csv.display()))?;
+    std::fs::write(&csv, map_csv(&sc, &map))
+        .with_context(|| format!("writing {}", csv.display()))?;
     if let Some(poly) = stable_workspace_polygon(&map, sc.limits.static_percent) {
         let mut s = String::from("u_m,v_m\n");
         for p in &poly {
@@ -51,14 +55,24 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     if !args.no_pictures {
         pictures(&sc, &map, args)?;
     }
-    let ok = map.points.iter().filter(|p| p.status == PointStatus::Ok).count();
-    let colliding = map.points.iter().filter(|p| p.status == PointStatus::Colliding).count();
+    let ok = map
+        .points
+        .iter()
+        .filter(|p| p.status == PointStatus::Ok)
+        .count();
+    let colliding = map
+        .points
+        .iter()
+        .filter(|p| p.status == PointStatus::Colliding)
+        .count();
     let min_static = map
         .points
         .iter()
         .filter(|p| p.status == PointStatus::Ok)
         .map(|p| p.static_margins)
-        .fold((f64::INFINITY, f64::INFINITY), |a, m| (a.0.min(m.s_long), a.1.min(m.s_lat)));
+        .fold((f64::INFINITY, f64::INFINITY), |a, m| {
+            (a.0.min(m.s_long), a.1.min(m.s_lat))
+        });
     println!(
         "map: {} points, {} reachable, {} colliding, {} unreachable; static min S_long {:.1} %, S_lat {:.1} %; written to {}",
         map.points.len(),
@@ -88,8 +102,10 @@ pub fn compute(sc: &Scenario) -> Result<StabilityMap> {
     let (ni, nj) = sc.map.grid.shape();
     let bar = indicatif::ProgressBar::new((ni * nj) as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} map {bar:40} {pos}/{len} points ({eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "{spinner} map {bar:40} {pos}/{len} points ({eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let map = compute_map(&setup, sc.map.grid, &mut |done, _| {
         if done % 64 == 0 {
@@ -124,7 +140,12 @@ fn map_csv(sc: &Scenario, map: &StabilityMap) -> String {
         for i in 0..sc.robot.dof() {
             let _ = write!(s, ",{}", num(p.q[i]));
         }
-        let _ = write!(s, ",{},{}", num(p.static_margins.s_long), num(p.static_margins.s_lat));
+        let _ = write!(
+            s,
+            ",{},{}",
+            num(p.static_margins.s_long),
+            num(p.static_margins.s_lat)
+        );
         for c in 0..2 {
             for d in 0..4 {
                 let m = p.dynamic[c][d];
@@ -139,31 +160,92 @@ fn map_csv(sc: &Scenario, map: &StabilityMap) -> String {
 fn describe(sc: &Scenario) -> String {
     let surface = format!("{:?}", sc.surface.kind).to_lowercase();
     let place = match sc.surface.kind {
-        zmp::SurfaceKind::Wall | zmp::SurfaceKind::Plane => format!("b = {:.2} m", sc.surface.distance_of_s()),
+        zmp::SurfaceKind::Wall | zmp::SurfaceKind::Plane => {
+            format!("b = {:.2} m", sc.surface.distance_of_s())
+        }
         zmp::SurfaceKind::Ceiling => format!("height {:.2} m", sc.surface.origin.z),
         zmp::SurfaceKind::Ground => "ground".to_string(),
     };
-    let slider = sc.slider_m.map(|h| format!(", h = {h:.3} m")).unwrap_or_default();
-    format!("{} · {surface} · {place}{slider}", sc.robot_desc.display_name)
+    let slider = sc
+        .slider_m
+        .map(|h| format!(", h = {h:.3} m"))
+        .unwrap_or_default();
+    format!(
+        "{} · {surface} · {place}{slider}",
+        sc.robot_desc.display_name
+    )
 }
 
 fn pictures(sc: &Scenario, map: &StabilityMap, args: &Args) -> Result<()> {
     let head = describe(sc);
-    let colliding: Vec<bool> = map.points.iter().map(|p| p.status == PointStatus::Colliding).collect();
+    let colliding: Vec<bool> = map
+        .points
+        .iter()
+        .map(|p| p.status == PointStatus::Colliding)
+        .collect();
     let value = |f: &dyn Fn(&zmp::maps::MapPoint) -> f64| -> Vec<f64> {
-        map.points.iter().map(|p| if p.status == PointStatus::Ok { f(p) } else { f64::NAN }).collect()
+        map.points
+            .iter()
+            .map(|p| {
+                if p.status == PointStatus::Ok {
+                    f(p)
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect()
     };
     let axes = surface_axes(sc);
-    let lines = vec![(0.0, "0 %".to_string()), (sc.limits.critical_percent, format!("{} % (critical)", sc.limits.critical_percent))];
-    let static_lines = vec![(0.0, "0 %".to_string()), (sc.limits.static_percent, format!("{} % (static limit)", sc.limits.static_percent))];
-    let draw = |stem: &str, title: String, values: Vec<f64>, unit: &str, levels: &[(f64, String)]| -> Result<()> {
-        let field = Field { grid: map.grid, values: &values, colliding: &colliding };
-        let spec = PlotSpec { title: &title, unit, x_label: &axes.0, y_label: &axes.1, levels, range: None };
+    let lines = vec![
+        (0.0, "0 %".to_string()),
+        (
+            sc.limits.critical_percent,
+            format!("{} % (critical)", sc.limits.critical_percent),
+        ),
+    ];
+    let static_lines = vec![
+        (0.0, "0 %".to_string()),
+        (
+            sc.limits.static_percent,
+            format!("{} % (static limit)", sc.limits.static_percent),
+        ),
+    ];
+    let draw = |stem: &str,
+                title: String,
+                values: Vec<f64>,
+                unit: &str,
+                levels: &[(f64, String)]|
+     -> Result<()> {
+        let field = Field {
+            grid: map.grid,
+            values: &values,
+            colliding: &colliding,
+        };
+        let spec = PlotSpec {
+            title: &title,
+            unit,
+            x_label: &axes.0,
+            y_label: &axes.1,
+            levels,
+            range: None,
+        };
         write_map(&args.out, stem, &field, &spec)
     };
     if matches!(args.kind, Kind::Static | Kind::All) {
-        draw("static_s_long", format!("{head} · static S_long"), value(&|p| p.static_margins.s_long), "%", &static_lines)?;
-        draw("static_s_lat", format!("{head} · static S_lat"), value(&|p| p.static_margins.s_lat), "%", &static_lines)?;
+        draw(
+            "static_s_long",
+            format!("{head} · static S_long"),
+            value(&|p| p.static_margins.s_long),
+            "%",
+            &static_lines,
+        )?;
+        draw(
+            "static_s_lat",
+            format!("{head} · static S_lat"),
+            value(&|p| p.static_margins.s_lat),
+            "%",
+            &static_lines,
+        )?;
     }
     if matches!(args.kind, Kind::Dynamic | Kind::All) {
         for (c, contact) in ["air", "grind"].iter().enumerate() {
@@ -189,8 +271,20 @@ fn pictures(sc: &Scenario, map: &StabilityMap, args: &Args) -> Result<()> {
         }
     }
     if matches!(args.kind, Kind::Indices | Kind::All) {
-        draw("manipulability", format!("{head} · manipulability"), value(&|p| p.manipulability), "w", &[])?;
-        draw("inverse_condition", format!("{head} · inverse condition number"), value(&|p| p.inverse_condition), "1/κ", &[])?;
+        draw(
+            "manipulability",
+            format!("{head} · manipulability"),
+            value(&|p| p.manipulability),
+            "w",
+            &[],
+        )?;
+        draw(
+            "inverse_condition",
+            format!("{head} · inverse condition number"),
+            value(&|p| p.inverse_condition),
+            "1/κ",
+            &[],
+        )?;
     }
     Ok(())
 }

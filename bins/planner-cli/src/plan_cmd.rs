@@ -35,7 +35,10 @@ pub struct Args {
 
 /// Writes via a temporary file and a rename, so a reader never sees half a file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension(format!("{}.partial", path.extension().and_then(|e| e.to_str()).unwrap_or("out")));
+    let tmp = path.with_extension(format!(
+        "{}.partial",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
+    ));
     std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
     Ok(())
@@ -50,9 +53,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         };
     }
     if let Some(r) = args.rate {
-        anyhow::ensure!(r.is_finite() && r > 0.0 && r <= 100_000.0, "--rate: {r} must be a positive rate up to 100000 Hz");
+        anyhow::ensure!(
+            r.is_finite() && r > 0.0 && r <= 100_000.0,
+            "--rate: {r} must be a positive rate up to 100000 Hz"
+        );
     }
-    let mut plan = planner::plan(&sc).with_context(|| format!("{}: no plan", args.scenario.display()))?;
+    let mut plan =
+        planner::plan(&sc).with_context(|| format!("{}: no plan", args.scenario.display()))?;
     if let Some(r) = args.rate {
         plan = planner::resample::resample(&plan, r)?;
     }
@@ -87,23 +94,62 @@ fn summary_text(p: &Plan, args: &Args) -> String {
         Mode::AppendixA => "appendix-a",
     };
     let _ = writeln!(o, "plan: {} ({}, {mode})", p.scenario, p.robot.name);
-    let _ = writeln!(o, "  duration        {:.2} s over {:.3} m of path ({:.3} m grinding, {} legs)", s.duration_s, s.path_length_m, s.grinding_length_m, s.legs);
+    let _ = writeln!(
+        o,
+        "  duration        {:.2} s over {:.3} m of path ({:.3} m grinding, {} legs)",
+        s.duration_s, s.path_length_m, s.grinding_length_m, s.legs
+    );
     let covered = s.region_area_m2 - s.uncovered_area_m2;
-    let _ = writeln!(o, "  coverage        {:.3} of {:.3} m² ({:.3} m² left out)", covered, s.region_area_m2, s.uncovered_area_m2);
-    let _ = writeln!(o, "  grinding time   {:.2} s, {:.1} s per m²", s.grinding_time_s, s.grinding_time_per_m2_s);
-    let _ = writeln!(o, "  min margins     S_long {:.2} %, S_lat {:.2} % (critical line {} %)", s.min_s_long, s.min_s_lat, p.limits.critical_percent);
-    let _ = writeln!(o, "  e-stop margins  S_long {:.2} %, S_lat {:.2} % (stop over {} m)", s.min_stop_s_long, s.min_stop_s_lat, p.limits.stop_distance_m);
+    let _ = writeln!(
+        o,
+        "  coverage        {:.3} of {:.3} m² ({:.3} m² left out)",
+        covered, s.region_area_m2, s.uncovered_area_m2
+    );
+    let _ = writeln!(
+        o,
+        "  grinding time   {:.2} s, {:.1} s per m²",
+        s.grinding_time_s, s.grinding_time_per_m2_s
+    );
+    let _ = writeln!(
+        o,
+        "  min margins     S_long {:.2} %, S_lat {:.2} % (critical line {} %)",
+        s.min_s_long, s.min_s_lat, p.limits.critical_percent
+    );
+    let _ = writeln!(
+        o,
+        "  e-stop margins  S_long {:.2} %, S_lat {:.2} % (stop over {} m)",
+        s.min_stop_s_long, s.min_stop_s_lat, p.limits.stop_distance_m
+    );
     if s.samples_below_critical + s.stops_below_critical > 0 {
-        let _ = writeln!(o, "  BELOW CRITICAL  {} samples, {} stops (see planner-cli verify)", s.samples_below_critical, s.stops_below_critical);
+        let _ = writeln!(
+            o,
+            "  BELOW CRITICAL  {} samples, {} stops (see planner-cli verify)",
+            s.samples_below_critical, s.stops_below_critical
+        );
     }
     let _ = writeln!(o, "  {}", s.split);
     for sp in &p.sub_paths {
-        let _ = writeln!(o, "  {}: passes {:?}, steps along {}", sp.name, sp.passes, if sp.step_direction > 0.0 { "+" } else { "-" });
+        let _ = writeln!(
+            o,
+            "  {}: passes {:?}, steps along {}",
+            sp.name,
+            sp.passes,
+            if sp.step_direction > 0.0 { "+" } else { "-" }
+        );
     }
     for u in &p.uncovered {
-        let _ = writeln!(o, "  left out: pass {} from {:?} to {:?}: {:.3} m², {:?}", u.pass, u.from_uv, u.to_uv, u.area_m2, u.reason);
+        let _ = writeln!(
+            o,
+            "  left out: pass {} from {:?} to {:?}: {:.3} m², {:?}",
+            u.pass, u.from_uv, u.to_uv, u.area_m2, u.reason
+        );
     }
-    let _ = writeln!(o, "  {} samples, computed in {:.1} ms", s.sample_count, s.compute_time_s * 1e3);
+    let _ = writeln!(
+        o,
+        "  {} samples, computed in {:.1} ms",
+        s.sample_count,
+        s.compute_time_s * 1e3
+    );
     for (what, path) in [("plan", &args.out), ("csv", &args.csv)] {
         if let Some(path) = path {
             let _ = writeln!(o, "  {what} written to {}", path.display());
@@ -132,8 +178,14 @@ fn plan_csv(p: &Plan) -> String {
         for v in s.force.iter().chain(&s.torque).chain(&s.contact_point) {
             let _ = write!(o, ",{v}");
         }
-        let (zx, zy) = s.zmp.map_or((String::new(), String::new()), |z| (z[0].to_string(), z[1].to_string()));
-        let _ = writeln!(o, ",{},{zx},{zy},{},{},{},{}", s.normal_force, s.s_long, s.s_lat, s.stop_s_long, s.stop_s_lat);
+        let (zx, zy) = s.zmp.map_or((String::new(), String::new()), |z| {
+            (z[0].to_string(), z[1].to_string())
+        });
+        let _ = writeln!(
+            o,
+            ",{},{zx},{zy},{},{},{},{}",
+            s.normal_force, s.s_long, s.s_lat, s.stop_s_long, s.stop_s_lat
+        );
     }
     o
 }

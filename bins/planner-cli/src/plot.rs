@@ -34,7 +34,11 @@ static FONT: std::sync::Once = std::sync::Once::new();
 fn ensure_font() {
     FONT.call_once(|| {
         // A font embedded in the binary: PNGs render the same on a machine without fonts.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
     });
 }
 
@@ -46,12 +50,14 @@ pub fn write_map(dir: &Path, stem: &str, field: &Field, spec: &PlotSpec) -> Resu
     {
         let root = SVGBackend::new(&svg, (900, 760)).into_drawing_area();
         draw(&root, field, spec).with_context(|| format!("drawing {}", svg.display()))?;
-        root.present().with_context(|| format!("writing {}", svg.display()))?;
+        root.present()
+            .with_context(|| format!("writing {}", svg.display()))?;
     }
     {
         let root = BitMapBackend::new(&png, (900, 760)).into_drawing_area();
         draw(&root, field, spec).with_context(|| format!("drawing {}", png.display()))?;
-        root.present().with_context(|| format!("writing {}", png.display()))?;
+        root.present()
+            .with_context(|| format!("writing {}", png.display()))?;
     }
     Ok(())
 }
@@ -59,7 +65,13 @@ pub fn write_map(dir: &Path, stem: &str, field: &Field, spec: &PlotSpec) -> Resu
 fn colour(t: f64) -> RGBColor {
     // Blue (low) → cyan → green → yellow → red (high), like the thesis's MATLAB maps.
     let t = t.clamp(0.0, 1.0);
-    let stops = [(0.0, (30, 60, 200)), (0.25, (40, 180, 230)), (0.5, (60, 200, 90)), (0.75, (240, 220, 40)), (1.0, (220, 40, 30))];
+    let stops = [
+        (0.0, (30, 60, 200)),
+        (0.25, (40, 180, 230)),
+        (0.5, (60, 200, 90)),
+        (0.75, (240, 220, 40)),
+        (1.0, (220, 40, 30)),
+    ];
     for w in stops.windows(2) {
         let ((t0, c0), (t1, c1)) = (w[0], w[1]);
         if t <= t1 {
@@ -71,7 +83,11 @@ fn colour(t: f64) -> RGBColor {
     RGBColor(220, 40, 30)
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, field: &Field, spec: &PlotSpec) -> Result<()>
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    field: &Field,
+    spec: &PlotSpec,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -88,7 +104,12 @@ where
             field.grid.uv_frac(fi + 0.5, fj - 0.5),
         ]
     };
-    let (mut umin, mut umax, mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut umin, mut umax, mut vmin, mut vmax) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for &(i, j) in &cells {
         for c in corners(i, j) {
             umin = umin.min(c.x);
@@ -97,11 +118,20 @@ where
             vmax = vmax.max(c.y);
         }
     }
-    let finite: Vec<f64> = field.values.iter().copied().filter(|v| v.is_finite()).collect();
+    let finite: Vec<f64> = field
+        .values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
     let (lo, hi) = spec.range.unwrap_or_else(|| {
         let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if lo.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) }
+        if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            (0.0, 1.0)
+        }
     });
     let mut chart = ChartBuilder::on(&main)
         .caption(spec.title, ("sans-serif", 18))
@@ -129,17 +159,32 @@ where
             RGBColor(215, 215, 215)
         };
         let pts: Vec<(f64, f64)> = corners(i, j).iter().map(|c| (c.x, c.y)).collect();
-        chart.draw_series(std::iter::once(Polygon::new(pts, fill.filled()))).map_err(plot_err)?;
+        chart
+            .draw_series(std::iter::once(Polygon::new(pts, fill.filled())))
+            .map_err(plot_err)?;
     }
     for (n, (level, label)) in spec.levels.iter().enumerate() {
-        let style = if n == 0 { BLACK.stroke_width(2) } else { RED.stroke_width(2) };
+        let style = if n == 0 {
+            BLACK.stroke_width(2)
+        } else {
+            RED.stroke_width(2)
+        };
         let segs = contour_segments(field, *level);
         for s in &segs {
-            chart.draw_series(std::iter::once(PathElement::new(vec![(s[0].x, s[0].y), (s[1].x, s[1].y)], style))).map_err(plot_err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(s[0].x, s[0].y), (s[1].x, s[1].y)],
+                    style,
+                )))
+                .map_err(plot_err)?;
         }
         if let Some(s) = segs.get(segs.len() / 2) {
             chart
-                .draw_series(std::iter::once(Text::new(label.clone(), (s[0].x, s[0].y), ("sans-serif", 15).into_font().color(&style.color))))
+                .draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (s[0].x, s[0].y),
+                    ("sans-serif", 15).into_font().color(&style.color),
+                )))
                 .map_err(plot_err)?;
         }
     }
@@ -147,25 +192,39 @@ where
     Ok(())
 }
 
-fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, lo: f64, hi: f64, unit: &str) -> Result<()>
+fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    let mut chart: ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>> = ChartBuilder::on(area)
-        .margin_top(40)
-        .margin_bottom(52)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .caption(unit, ("sans-serif", 15))
-        .build_cartesian_2d(0.0..1.0, lo..hi)
+    let mut chart: ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>> =
+        ChartBuilder::on(area)
+            .margin_top(40)
+            .margin_bottom(52)
+            .margin_right(10)
+            .y_label_area_size(60)
+            .caption(unit, ("sans-serif", 15))
+            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    chart
+        .configure_mesh()
+        .disable_x_axis()
+        .disable_mesh()
+        .draw()
         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
-    chart.configure_mesh().disable_x_axis().disable_mesh().draw().map_err(|e| anyhow::anyhow!("{e:?}"))?;
     let steps = 100;
     chart
         .draw_series((0..steps).map(|k| {
             let a = lo + (hi - lo) * k as f64 / steps as f64;
             let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
-            Rectangle::new([(0.0, a), (1.0, b)], colour(k as f64 / steps as f64).filled())
+            Rectangle::new(
+                [(0.0, a), (1.0, b)],
+                colour(k as f64 / steps as f64).filled(),
+            )
         }))
         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
     Ok(())
@@ -182,7 +241,12 @@ pub fn contour_segments(field: &Field, level: f64) -> Vec<[Vector2<f64>; 2]> {
             let j1 = (j + 1) % nj;
             // Corners counter-clockwise in index space.
             let idx = [(i, j), (i, j1), (i + 1, j1), (i + 1, j)];
-            let frac = [(i as f64, j as f64), (i as f64, j as f64 + 1.0), (i as f64 + 1.0, j as f64 + 1.0), (i as f64 + 1.0, j as f64)];
+            let frac = [
+                (i as f64, j as f64),
+                (i as f64, j as f64 + 1.0),
+                (i as f64 + 1.0, j as f64 + 1.0),
+                (i as f64 + 1.0, j as f64),
+            ];
             let v: Vec<f64> = idx.iter().map(|&(a, b)| field.values[a * nj + b]).collect();
             if v.iter().any(|x| !x.is_finite()) {
                 continue;

@@ -22,12 +22,30 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     } else {
         let lam = plan.limits.critical_percent;
         println!("verify: {} ({} samples, {} interpolated points, {} stop points; critical line {lam} %)", args.plan.display(), rep.samples, rep.interpolated_points, rep.stop_points);
-        println!("  worst at samples        S_long {:.3} %, S_lat {:.3} %", rep.worst_s_long, rep.worst_s_lat);
-        println!("  worst between samples   S_long {:.3} %, S_lat {:.3} %", rep.worst_between_s_long, rep.worst_between_s_lat);
-        println!("  worst emergency stop    S_long {:.3} %, S_lat {:.3} %", rep.worst_stop_s_long, rep.worst_stop_s_lat);
-        println!("  max tool speed          {:.4} m/s (limit {})", rep.max_tool_speed_m_s, plan.limits.tool_speed_m_s);
-        println!("  max joint speed         {:.1} % of its limit", rep.max_joint_speed_ratio * 100.0);
-        println!("  max tool position error {:.2e} m; max reported-margin error {:.2e} %", rep.max_tool_position_error_m, rep.max_reported_margin_error);
+        println!(
+            "  worst at samples        S_long {:.3} %, S_lat {:.3} %",
+            rep.worst_s_long, rep.worst_s_lat
+        );
+        println!(
+            "  worst between samples   S_long {:.3} %, S_lat {:.3} %",
+            rep.worst_between_s_long, rep.worst_between_s_lat
+        );
+        println!(
+            "  worst emergency stop    S_long {:.3} %, S_lat {:.3} %",
+            rep.worst_stop_s_long, rep.worst_stop_s_lat
+        );
+        println!(
+            "  max tool speed          {:.4} m/s (limit {})",
+            rep.max_tool_speed_m_s, plan.limits.tool_speed_m_s
+        );
+        println!(
+            "  max joint speed         {:.1} % of its limit",
+            rep.max_joint_speed_ratio * 100.0
+        );
+        println!(
+            "  max tool position error {:.2e} m; max reported-margin error {:.2e} %",
+            rep.max_tool_position_error_m, rep.max_reported_margin_error
+        );
         if rep.ok() {
             println!("  no violation");
         } else {
@@ -35,9 +53,16 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 println!("  VIOLATION {kind}: {n}");
             }
             for v in rep.violations.iter().take(10) {
-                println!("    {} at sample {} (t = {:.3} s): {:.4} vs limit {:.4}", v.kind, v.sample, v.t, v.value, v.limit);
+                println!(
+                    "    {} at sample {} (t = {:.3} s): {:.4} vs limit {:.4}",
+                    v.kind, v.sample, v.t, v.value, v.limit
+                );
             }
         }
     }
-    Ok(if rep.ok() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if rep.ok() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

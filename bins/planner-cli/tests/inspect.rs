@@ -13,10 +13,28 @@ fn cli() -> Command {
 
 #[test]
 fn json_has_joint_names_in_urdf_order_and_consistent_numbers() {
-    let out = cli().args(["inspect", "robots/v1.urdf", "--q", "1.675,0,0.3,-0.6,0,0.8,0", "--json"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = cli()
+        .args([
+            "inspect",
+            "robots/v1.urdf",
+            "--q",
+            "1.675,0,0.3,-0.6,0,0.8,0",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let names: Vec<&str> = v["joints"].as_array().unwrap().iter().map(|j| j["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = v["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["name"].as_str().unwrap())
+        .collect();
     assert_eq!(names, ["slider", "j2", "j3", "j4", "j5", "j6", "j7"]);
     let jac = v["tool_jacobian"].as_array().unwrap();
     assert_eq!(jac.len(), 6);
@@ -27,17 +45,36 @@ fn json_has_joint_names_in_urdf_order_and_consistent_numbers() {
     // Total CoM is the mass-weighted mean of the link CoMs.
     let links = v["link_coms"].as_array().unwrap();
     let m: f64 = links.iter().map(|l| l["mass"].as_f64().unwrap()).sum();
-    let x: f64 = links.iter().map(|l| l["mass"].as_f64().unwrap() * l["com"][0].as_f64().unwrap()).sum::<f64>() / m;
+    let x: f64 = links
+        .iter()
+        .map(|l| l["mass"].as_f64().unwrap() * l["com"][0].as_f64().unwrap())
+        .sum::<f64>()
+        / m;
     assert!((x - v["total_com"][0].as_f64().unwrap()).abs() < 1e-12);
     assert!(v["manipulability"].as_f64().unwrap() > 0.0);
 }
 
 #[test]
 fn text_output_names_everything() {
-    let out = cli().args(["inspect", "robots/v2.yaml", "--q", "1.221,-0.061,0.567,-1.085,-0.937,0.076,0"]).output().unwrap();
+    let out = cli()
+        .args([
+            "inspect",
+            "robots/v2.yaml",
+            "--q",
+            "1.221,-0.061,0.567,-1.085,-0.937,0.076,0",
+        ])
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let s = String::from_utf8_lossy(&out.stdout);
-    for needle in ["tool position", "total CoM", "tool Jacobian", "manipulability", "inverse condition number", "upper_arm"] {
+    for needle in [
+        "tool position",
+        "total CoM",
+        "tool Jacobian",
+        "manipulability",
+        "inverse condition number",
+        "upper_arm",
+    ] {
         assert!(s.contains(needle), "missing {needle} in\n{s}");
     }
 }
@@ -46,7 +83,11 @@ fn one_error_line(args: &[&str]) -> String {
     let out = cli().args(args).output().unwrap();
     assert!(!out.status.success(), "must fail: {args:?}");
     let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(err.trim_end().lines().count(), 1, "one line expected, got:\n{err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line expected, got:\n{err}"
+    );
     assert!(out.stdout.is_empty());
     err
 }
@@ -60,7 +101,10 @@ fn bad_q_values_give_one_clear_line() {
     let e = one_error_line(&["inspect", "robots/v1.urdf", "--q", "1.6,0,NaN,0,0,0,0"]);
     assert!(e.contains("not finite"), "{e}");
     let e = one_error_line(&["inspect", "robots/v1.urdf", "--q", "2.5,0,0,0,0,0,0"]);
-    assert!(e.contains("'slider'") && e.contains("outside its limits"), "{e}");
+    assert!(
+        e.contains("'slider'") && e.contains("outside its limits"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -69,9 +113,21 @@ fn malformed_urdfs_give_one_line_naming_file_and_element() {
     std::fs::create_dir_all(&dir).unwrap();
     let good = std::fs::read_to_string(root().join("tests/fixtures/hand.urdf")).unwrap();
     let cases = [
-        ("unknown_parent.urdf", good.replace(r#"<parent link="l2"/>"#, r#"<parent link="nowhere"/>"#), "joint 'pitch'"),
-        ("nan.urdf", good.replace(r#"<origin xyz="0.5 0 0"/>"#, r#"<origin xyz="nan 0 0"/>"#), "joint 'pitch' <origin> xyz"),
-        ("no_tool.urdf", good.replace("tool", "flange"), "link 'tool'"),
+        (
+            "unknown_parent.urdf",
+            good.replace(r#"<parent link="l2"/>"#, r#"<parent link="nowhere"/>"#),
+            "joint 'pitch'",
+        ),
+        (
+            "nan.urdf",
+            good.replace(r#"<origin xyz="0.5 0 0"/>"#, r#"<origin xyz="nan 0 0"/>"#),
+            "joint 'pitch' <origin> xyz",
+        ),
+        (
+            "no_tool.urdf",
+            good.replace("tool", "flange"),
+            "link 'tool'",
+        ),
     ];
     for (file, text, element) in cases {
         let p = dir.join(file);
@@ -80,5 +136,8 @@ fn malformed_urdfs_give_one_line_naming_file_and_element() {
         assert!(e.contains(file) && e.contains(element), "{e}");
     }
     let e = one_error_line(&["inspect", "robots/missing.urdf", "--q", "0"]);
-    assert!(e.contains("missing.urdf") && e.contains("cannot read"), "{e}");
+    assert!(
+        e.contains("missing.urdf") && e.contains("cannot read"),
+        "{e}"
+    );
 }

@@ -43,7 +43,9 @@ impl std::fmt::Display for CollisionHit {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             CollisionHit::Links { a, b } => write!(f, "link '{a}' collides with link '{b}'"),
-            CollisionHit::Plane { link, plane } => write!(f, "link '{link}' penetrates the {plane}"),
+            CollisionHit::Plane { link, plane } => {
+                write!(f, "link '{link}' penetrates the {plane}")
+            }
         }
     }
 }
@@ -72,7 +74,11 @@ impl CollisionModel {
         for (a, b) in ignore {
             let find = |n: &str| {
                 robot.body_index(n).ok_or_else(|| {
-                    ModelError::invalid(&robot.source, format!("collision_ignore '{n}'"), "no such link")
+                    ModelError::invalid(
+                        &robot.source,
+                        format!("collision_ignore '{n}'"),
+                        "no such link",
+                    )
                 })
             };
             ignored.push((find(a)?, find(b)?));
@@ -80,21 +86,33 @@ impl CollisionModel {
         let mut shapes = Vec::new();
         for (k, body) in robot.bodies.iter().enumerate() {
             for c in &body.collision {
-                let (shape, extra, bound): (Box<dyn Shape>, Isometry3<f64>, f64) = match c.geometry {
-                    Primitive::Box { size } => (Box::new(Cuboid::new(size / 2.0)), Isometry3::identity(), size.norm() / 2.0),
+                let (shape, extra, bound): (Box<dyn Shape>, Isometry3<f64>, f64) = match c.geometry
+                {
+                    Primitive::Box { size } => (
+                        Box::new(Cuboid::new(size / 2.0)),
+                        Isometry3::identity(),
+                        size.norm() / 2.0,
+                    ),
                     // parry's cylinder axis is y; URDF's is z.
                     Primitive::Cylinder { radius, length } => (
                         Box::new(Cylinder::new(length / 2.0, radius)),
                         Isometry3::from_parts(
                             Default::default(),
-                            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+                            UnitQuaternion::from_axis_angle(
+                                &Vector3::x_axis(),
+                                std::f64::consts::FRAC_PI_2,
+                            ),
                         ),
                         (radius * radius + length * length / 4.0).sqrt(),
                     ),
-                    Primitive::Capsule { radius, length } => {
-                        (Box::new(Capsule::new_z(length / 2.0, radius)), Isometry3::identity(), radius + length / 2.0)
+                    Primitive::Capsule { radius, length } => (
+                        Box::new(Capsule::new_z(length / 2.0, radius)),
+                        Isometry3::identity(),
+                        radius + length / 2.0,
+                    ),
+                    Primitive::Sphere { radius } => {
+                        (Box::new(Ball::new(radius)), Isometry3::identity(), radius)
                     }
-                    Primitive::Sphere { radius } => (Box::new(Ball::new(radius)), Isometry3::identity(), radius),
                 };
                 shapes.push(LinkShape {
                     body: k,
@@ -109,7 +127,10 @@ impl CollisionModel {
             for j in i + 1..shapes.len() {
                 let (a, b) = (shapes[i].body, shapes[j].body);
                 let (ga, gb) = (robot.rigid_group[a], robot.rigid_group[b]);
-                let skip = ga.abs_diff(gb) <= 1 || ignored.iter().any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b));
+                let skip = ga.abs_diff(gb) <= 1
+                    || ignored
+                        .iter()
+                        .any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b));
                 if !skip {
                     pairs.push((i, j));
                 }
@@ -126,7 +147,13 @@ impl CollisionModel {
     /// First collision found at the current state (after forward kinematics), if any.
     /// The base (rigid group 0) is not tested against the planes: it stands on the ground.
     /// The tool body is not tested against `contact_plane`, the surface it grinds.
-    pub fn check(&self, robot: &Robot, ws: &KinState, planes: &[Plane], contact_plane: Option<usize>) -> Option<CollisionHit> {
+    pub fn check(
+        &self,
+        robot: &Robot,
+        ws: &KinState,
+        planes: &[Plane],
+        contact_plane: Option<usize>,
+    ) -> Option<CollisionHit> {
         for &(i, j) in &self.pairs {
             let (a, b) = (&self.shapes[i], &self.shapes[j]);
             let pa = ws.pose[a.body] * a.local;
@@ -136,7 +163,9 @@ impl CollisionModel {
             }
             // Both shapes are convex primitives parry supports, so the query cannot fail;
             // treat an unsupported pair as colliding rather than silently passing it.
-            if query::intersection_test(&pa, a.shape.as_ref(), &pb, b.shape.as_ref()).unwrap_or(true) {
+            if query::intersection_test(&pa, a.shape.as_ref(), &pb, b.shape.as_ref())
+                .unwrap_or(true)
+            {
                 return Some(CollisionHit::Links {
                     a: robot.bodies[a.body].name.clone(),
                     b: robot.bodies[b.body].name.clone(),

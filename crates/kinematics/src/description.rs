@@ -55,17 +55,32 @@ impl RobotDescription {
         })?;
         let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&sc.urdf);
         let robot = Robot::from_urdf_file(&urdf_path, &sc.tool_link)?;
-        let ignore: Vec<(String, String)> = sc.collision_ignore.iter().map(|[a, b]| (a.clone(), b.clone())).collect();
+        let ignore: Vec<(String, String)> = sc
+            .collision_ignore
+            .iter()
+            .map(|[a, b]| (a.clone(), b.clone()))
+            .collect();
         let collision = CollisionModel::new(&robot, &ignore).map_err(|e| match e {
-            ModelError::Invalid { element, reason, .. } => ModelError::Invalid { file: file.clone(), element, reason },
+            ModelError::Invalid {
+                element, reason, ..
+            } => ModelError::Invalid {
+                file: file.clone(),
+                element,
+                reason,
+            },
             other => other,
         })?;
-        validate_polygon(&sc.support_polygon).map_err(|r| ModelError::invalid(&file, "support_polygon", r))?;
+        validate_polygon(&sc.support_polygon)
+            .map_err(|r| ModelError::invalid(&file, "support_polygon", r))?;
         if sc.home_q.len() != robot.dof() || sc.home_q.iter().any(|v| !v.is_finite()) {
             return Err(ModelError::invalid(
                 &file,
                 "home_q",
-                format!("needs {} finite values (one per movable joint), got {:?}", robot.dof(), sc.home_q),
+                format!(
+                    "needs {} finite values (one per movable joint), got {:?}",
+                    robot.dof(),
+                    sc.home_q
+                ),
             ));
         }
         let home_q = joint_vector(&sc.home_q);
@@ -73,14 +88,25 @@ impl RobotDescription {
             return Err(ModelError::invalid(
                 &file,
                 "home_q",
-                format!("value {} of joint '{}' is outside its limits", home_q[i], robot.joints[robot.dof_joint[i]].name),
+                format!(
+                    "value {} of joint '{}' is outside its limits",
+                    home_q[i], robot.joints[robot.dof_joint[i]].name
+                ),
             ));
         }
         if sc.spindle_sign != 1.0 && sc.spindle_sign != -1.0 {
-            return Err(ModelError::invalid(&file, "spindle_sign", format!("must be 1 or -1, got {}", sc.spindle_sign)));
+            return Err(ModelError::invalid(
+                &file,
+                "spindle_sign",
+                format!("must be 1 or -1, got {}", sc.spindle_sign),
+            ));
         }
         if !(sc.disc_diameter_m.is_finite() && sc.disc_diameter_m > 0.0) {
-            return Err(ModelError::invalid(&file, "disc_diameter_m", format!("must be positive, got {}", sc.disc_diameter_m)));
+            return Err(ModelError::invalid(
+                &file,
+                "disc_diameter_m",
+                format!("must be positive, got {}", sc.disc_diameter_m),
+            ));
         }
         Ok(RobotDescription {
             path: path.to_path_buf(),
@@ -108,7 +134,10 @@ fn validate_polygon(p: &[[f64; 2]]) -> Result<(), String> {
         let (a, b, c) = (p[i], p[(i + 1) % p.len()], p[(i + 2) % p.len()]);
         let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
         if cross <= 0.0 {
-            return Err(format!("must be convex and counter-clockwise; the turn at vertex {} is not", (i + 1) % p.len() + 1));
+            return Err(format!(
+                "must be convex and counter-clockwise; the turn at vertex {} is not",
+                (i + 1) % p.len() + 1
+            ));
         }
     }
     Ok(())

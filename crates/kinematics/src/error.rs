@@ -18,7 +18,11 @@ pub enum ModelError {
 }
 
 impl ModelError {
-    pub(crate) fn invalid(file: &str, element: impl Into<String>, reason: impl Into<String>) -> Self {
+    pub(crate) fn invalid(
+        file: &str,
+        element: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> Self {
         ModelError::Invalid {
             file: file.to_string(),
             element: element.into(),

@@ -28,6 +28,9 @@ pub struct KinState {
     /// Linear velocity / acceleration of every body's CoM.
     pub com_vel: Vec<Vector3<f64>>,
     pub com_acc: Vec<Vector3<f64>>,
+    /// Inertia of every body about its CoM in world axes (set by [`motion`] and
+    /// [`update_world_inertias`], not by plain forward kinematics).
+    pub inertia: Vec<Matrix3<f64>>,
 }
 
 impl KinState {
@@ -47,6 +50,7 @@ impl KinState {
             origin_acc: zeros.clone(),
             com_vel: zeros.clone(),
             com_acc: zeros,
+            inertia: vec![Matrix3::zeros(); n],
         }
     }
 
@@ -61,9 +65,10 @@ impl KinState {
         r.matrix() * robot.bodies[k].inertia_local * r.matrix().transpose()
     }
 
-    /// Rate of angular momentum of body `k` about its CoM: I α + ω × (I ω).
-    pub fn angular_momentum_rate(&self, robot: &Robot, k: usize) -> Vector3<f64> {
-        let i = self.inertia_world(robot, k);
+    /// Rate of angular momentum of body `k` about its CoM: I α + ω × (I ω), with the world
+    /// inertia cached by [`motion`] / [`update_world_inertias`].
+    pub fn angular_momentum_rate(&self, k: usize) -> Vector3<f64> {
+        let i = &self.inertia[k];
         i * self.alpha[k] + self.omega[k].cross(&(i * self.omega[k]))
     }
 }
@@ -95,8 +100,34 @@ pub fn forward_kinematics(robot: &Robot, ws: &mut KinState, q: &JointVector) {
 /// Forward kinematics plus body angular velocities/accelerations and CoM linear
 /// velocities/accelerations from (q, q̇, q̈), by the recursive forward pass. The base is at
 /// rest (the unit does not drive while grinding).
-pub fn motion(robot: &Robot, ws: &mut KinState, q: &JointVector, qd: &JointVector, qdd: &JointVector) {
+pub fn motion(
+    robot: &Robot,
+    ws: &mut KinState,
+    q: &JointVector,
+    qd: &JointVector,
+    qdd: &JointVector,
+) {
     forward_kinematics(robot, ws, q);
+    update_world_inertias(robot, ws);
+    motion_at_current_pose(robot, ws, qd, qdd);
+}
+
+/// Caches every body's world inertia for the pose in `ws` (after forward kinematics).
+pub fn update_world_inertias(robot: &Robot, ws: &mut KinState) {
+    for k in 0..robot.bodies.len() {
+        ws.inertia[k] = ws.inertia_world(robot, k);
+    }
+}
+
+/// The velocity/acceleration pass of [`motion`] for the pose already in `ws` (after
+/// [`forward_kinematics`] and [`update_world_inertias`]): several (q̇, q̈) at one q cost one
+/// forward kinematics.
+pub fn motion_at_current_pose(
+    robot: &Robot,
+    ws: &mut KinState,
+    qd: &JointVector,
+    qdd: &JointVector,
+) {
     ws.qd = *qd;
     ws.qdd = *qdd;
     let zero = Vector3::zeros();

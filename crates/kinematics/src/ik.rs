@@ -94,7 +94,11 @@ pub struct IkSolution {
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum IkError {
     #[error("IK did not converge: position error {position_error:.3e} m, axis error {angle_error:.3e} rad (target out of reach or blocked by joint limits)")]
-    NotConverged { position_error: f64, angle_error: f64, q: JointVector },
+    NotConverged {
+        position_error: f64,
+        angle_error: f64,
+        q: JointVector,
+    },
     #[error("IK solution collides: {0}")]
     Collision(CollisionHit),
     #[error("IK target is not finite")]
@@ -102,7 +106,11 @@ pub enum IkError {
 }
 
 /// Task error: position (3) and disc-axis rotation vector (3), plus the angle.
-fn task_error(robot: &Robot, ws: &KinState, target: &IkTarget) -> (Vector3<f64>, Vector3<f64>, f64) {
+fn task_error(
+    robot: &Robot,
+    ws: &KinState,
+    target: &IkTarget,
+) -> (Vector3<f64>, Vector3<f64>, f64) {
     let pose = &ws.pose[robot.tool_body];
     let ep = target.position - pose.translation.vector;
     let z = pose.rotation * Vector3::z();
@@ -132,7 +140,8 @@ pub fn solve_ik(
     objective: Option<&dyn NullSpaceObjective>,
     scene: Option<&CollisionScene>,
 ) -> Result<IkSolution, IkError> {
-    if !target.position.iter().all(|v| v.is_finite()) || !target.axis.iter().all(|v| v.is_finite()) {
+    if !target.position.iter().all(|v| v.is_finite()) || !target.axis.iter().all(|v| v.is_finite())
+    {
         return Err(IkError::NonFiniteTarget);
     }
     let n = robot.dof();
@@ -175,7 +184,8 @@ pub fn solve_ik(
                     jm.column_mut(i).fill(0.0);
                 }
             }
-            let a: SMatrix<f64, 5, 5> = jm * jm.transpose() + SMatrix::<f64, 5, 5>::identity() * lambda2;
+            let a: SMatrix<f64, 5, 5> =
+                jm * jm.transpose() + SMatrix::<f64, 5, 5>::identity() * lambda2;
             let Some(chol) = a.cholesky() else { break };
             dq = jm.transpose() * chol.solve(&e);
             if objective.is_some() {
@@ -283,7 +293,12 @@ pub fn solve_ik_with_restarts(
             s[i] = lo + (hi - lo) * x;
         }
         match solve_ik(robot, ws, target, &s, opts, objective, scene) {
-            Ok(sol) => return Ok(IkSolution { restarts: k as usize, ..sol }),
+            Ok(sol) => {
+                return Ok(IkSolution {
+                    restarts: k as usize,
+                    ..sol
+                })
+            }
             Err(e) => last = e,
         }
     }

@@ -8,7 +8,13 @@ use crate::{Jacobian3, Jacobian6};
 
 /// 6×n geometric Jacobian of a point `p` (world) moving with body `body`: rows 0–2 give
 /// the point's linear velocity, rows 3–5 the body's angular velocity, for q̇.
-pub fn point_jacobian(robot: &Robot, ws: &KinState, body: usize, p: &Vector3<f64>, out: &mut Jacobian6) {
+pub fn point_jacobian(
+    robot: &Robot,
+    ws: &KinState,
+    body: usize,
+    p: &Vector3<f64>,
+    out: &mut Jacobian6,
+) {
     out.fill(0.0);
     for (i, &j) in robot.dof_joint.iter().enumerate() {
         // Joint j moves bodies j+1 onwards.
@@ -22,7 +28,8 @@ pub fn point_jacobian(robot: &Robot, ws: &KinState, body: usize, p: &Vector3<f64
             }
             _ => {
                 let o = ws.pose[j + 1].translation.vector;
-                out.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&(p - o)));
+                out.fixed_view_mut::<3, 1>(0, i)
+                    .copy_from(&z.cross(&(p - o)));
                 out.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
             }
         }

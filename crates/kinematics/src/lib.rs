@@ -18,11 +18,16 @@ pub mod jacobian;
 pub mod model;
 mod urdf;
 
-pub use collision::{CollisionModel, CollisionHit, Plane};
+pub use collision::{CollisionHit, CollisionModel, Plane};
 pub use description::RobotDescription;
 pub use error::ModelError;
-pub use fk::{forward_kinematics, motion, total_com, KinState};
-pub use ik::{solve_ik, solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkSolution, IkTarget, NullSpaceObjective, PostureObjective};
+pub use fk::{
+    forward_kinematics, motion, motion_at_current_pose, total_com, update_world_inertias, KinState,
+};
+pub use ik::{
+    solve_ik, solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkSolution, IkTarget,
+    NullSpaceObjective, PostureObjective,
+};
 pub use indices::{manipulability_5dof, task_jacobian_5dof, TaskIndices, TaskJacobian};
 pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian};
 pub use model::{Body, ChainJoint, JointKind, Robot};

@@ -51,12 +51,22 @@ pub struct CollisionPrimitive {
 /// URDF geometry kinds zmpath can collide.
 #[derive(Debug, Clone, Copy)]
 pub enum Primitive {
-    Box { size: Vector3<f64> },
+    Box {
+        size: Vector3<f64>,
+    },
     /// Axis along the primitive's local z, as in URDF.
-    Cylinder { radius: f64, length: f64 },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
     /// Axis along the primitive's local z.
-    Capsule { radius: f64, length: f64 },
-    Sphere { radius: f64 },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
 }
 
 /// A serial-chain robot: `bodies[0]` is the root (the mobile base, frame S); `joints[k]`

@@ -20,7 +20,11 @@ pub(crate) fn build(text: &str, file: &str, tool_link: &str) -> Result<Robot, Mo
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     for (i, link) in urdf.links.iter().enumerate() {
         if link_index.insert(link.name.as_str(), i).is_some() {
-            return Err(ModelError::invalid(file, format!("link '{}'", link.name), "is defined twice"));
+            return Err(ModelError::invalid(
+                file,
+                format!("link '{}'", link.name),
+                "is defined twice",
+            ));
         }
     }
 
@@ -30,10 +34,18 @@ pub(crate) fn build(text: &str, file: &str, tool_link: &str) -> Result<Robot, Mo
     for (j, joint) in urdf.joints.iter().enumerate() {
         let elem = || format!("joint '{}'", joint.name);
         let parent = *link_index.get(joint.parent.link.as_str()).ok_or_else(|| {
-            ModelError::invalid(file, elem(), format!("parent link '{}' is not defined", joint.parent.link))
+            ModelError::invalid(
+                file,
+                elem(),
+                format!("parent link '{}' is not defined", joint.parent.link),
+            )
         })?;
         let child = *link_index.get(joint.child.link.as_str()).ok_or_else(|| {
-            ModelError::invalid(file, elem(), format!("child link '{}' is not defined", joint.child.link))
+            ModelError::invalid(
+                file,
+                elem(),
+                format!("child link '{}' is not defined", joint.child.link),
+            )
         })?;
         if let Some(&other) = child_joint_of.get(&parent) {
             return Err(ModelError::invalid(
@@ -49,23 +61,37 @@ pub(crate) fn build(text: &str, file: &str, tool_link: &str) -> Result<Robot, Mo
             return Err(ModelError::invalid(
                 file,
                 format!("link '{}'", joint.child.link),
-                format!("is the child of two joints ('{}' and '{}')", urdf.joints[other].name, joint.name),
+                format!(
+                    "is the child of two joints ('{}' and '{}')",
+                    urdf.joints[other].name, joint.name
+                ),
             ));
         }
         child_joint_of.insert(parent, j);
         parent_joint_of.insert(child, j);
     }
 
-    let roots: Vec<usize> = (0..urdf.links.len()).filter(|i| !parent_joint_of.contains_key(i)).collect();
+    let roots: Vec<usize> = (0..urdf.links.len())
+        .filter(|i| !parent_joint_of.contains_key(i))
+        .collect();
     let root = match roots.as_slice() {
         [r] => *r,
-        [] => return Err(ModelError::invalid(file, "robot", "has no root link (the joints form a loop)")),
+        [] => {
+            return Err(ModelError::invalid(
+                file,
+                "robot",
+                "has no root link (the joints form a loop)",
+            ))
+        }
         many => {
             let names: Vec<&str> = many.iter().map(|&i| urdf.links[i].name.as_str()).collect();
             return Err(ModelError::invalid(
                 file,
                 "robot",
-                format!("has several root links ({}): the links are not one connected chain", names.join(", ")),
+                format!(
+                    "has several root links ({}): the links are not one connected chain",
+                    names.join(", ")
+                ),
             ));
         }
     };
@@ -83,7 +109,9 @@ pub(crate) fn build(text: &str, file: &str, tool_link: &str) -> Result<Robot, Mo
     loop {
         bodies.push(body(&urdf.links[link], file)?);
         rigid_group.push(group);
-        let Some(&j) = child_joint_of.get(&link) else { break };
+        let Some(&j) = child_joint_of.get(&link) else {
+            break;
+        };
         let uj = &urdf.joints[j];
         let elem = format!("joint '{}'", uj.name);
         let kind = match uj.joint_type {
@@ -92,19 +120,28 @@ pub(crate) fn build(text: &str, file: &str, tool_link: &str) -> Result<Robot, Mo
             urdf_rs::JointType::Continuous => JointKind::Continuous,
             urdf_rs::JointType::Prismatic => JointKind::Prismatic,
             ref other => {
-                return Err(ModelError::invalid(file, elem, format!("joint type {other:?} is not supported")));
+                return Err(ModelError::invalid(
+                    file,
+                    elem,
+                    format!("joint type {other:?} is not supported"),
+                ));
             }
         };
         let origin = pose(&uj.origin, file, &format!("{elem} <origin>"))?;
         let axis_v = finite_vec(&uj.axis.xyz.0, file, &format!("{elem} <axis>"))?;
-        let axis = Unit::try_new(axis_v, 1e-9)
-            .ok_or_else(|| ModelError::invalid(file, format!("{elem} <axis>"), "has zero length"))?;
+        let axis = Unit::try_new(axis_v, 1e-9).ok_or_else(|| {
+            ModelError::invalid(file, format!("{elem} <axis>"), "has zero length")
+        })?;
         let dof_index = if kind == JointKind::Fixed {
             None
         } else {
             let i = dof_joint.len();
             if i >= MAX_DOF {
-                return Err(ModelError::invalid(file, elem, format!("more than {MAX_DOF} movable joints")));
+                return Err(ModelError::invalid(
+                    file,
+                    elem,
+                    format!("more than {MAX_DOF} movable joints"),
+                ));
             }
             let (lo, hi) = joint_range(uj, kind, file, &elem)?;
             lower[i] = lo;
@@ -137,17 +174,28 @@ pub(crate) fn build(text: &str, file: &str, tool_link: &str) -> Result<Robot, Mo
 
     if bodies.len() != urdf.links.len() {
         let reached: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
-        let missing: Vec<&str> =
-            urdf.links.iter().map(|l| l.name.as_str()).filter(|n| !reached.contains(n)).collect();
+        let missing: Vec<&str> = urdf
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|n| !reached.contains(n))
+            .collect();
         return Err(ModelError::invalid(
             file,
             "robot",
             format!("links not connected to the chain: {}", missing.join(", ")),
         ));
     }
-    let tool_body = bodies.iter().position(|b| b.name == tool_link).ok_or_else(|| {
-        ModelError::invalid(file, format!("link '{tool_link}'"), "tool frame link is missing")
-    })?;
+    let tool_body = bodies
+        .iter()
+        .position(|b| b.name == tool_link)
+        .ok_or_else(|| {
+            ModelError::invalid(
+                file,
+                format!("link '{tool_link}'"),
+                "tool frame link is missing",
+            )
+        })?;
 
     Ok(Robot {
         name: urdf.name.clone(),
@@ -168,7 +216,12 @@ fn child_joint_of_child(joint: &urdf_rs::Joint, link_index: &HashMap<&str, usize
     link_index[joint.child.link.as_str()]
 }
 
-fn joint_range(j: &urdf_rs::Joint, kind: JointKind, file: &str, elem: &str) -> Result<(f64, f64), ModelError> {
+fn joint_range(
+    j: &urdf_rs::Joint,
+    kind: JointKind,
+    file: &str,
+    elem: &str,
+) -> Result<(f64, f64), ModelError> {
     if kind == JointKind::Continuous {
         return Ok((f64::NEG_INFINITY, f64::INFINITY));
     }
@@ -188,7 +241,11 @@ fn body(link: &urdf_rs::Link, file: &str) -> Result<Body, ModelError> {
     let inertial = &link.inertial;
     let mass = inertial.mass.value;
     if !mass.is_finite() || mass < 0.0 {
-        return Err(ModelError::invalid(file, format!("{elem} <mass>"), format!("must be ≥ 0, got {mass}")));
+        return Err(ModelError::invalid(
+            file,
+            format!("{elem} <mass>"),
+            format!("must be ≥ 0, got {mass}"),
+        ));
     }
     let frame = pose(&inertial.origin, file, &format!("{elem} <origin>"))?;
     let i = &inertial.inertia;
@@ -200,7 +257,9 @@ fn body(link: &urdf_rs::Link, file: &str) -> Result<Body, ModelError> {
             "needs finite values and non-negative ixx, iyy, izz",
         ));
     }
-    let inertia = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    let inertia = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
     let r = frame.rotation.to_rotation_matrix();
     let mut collision = Vec::new();
     for (k, c) in link.collision.iter().enumerate() {
@@ -225,7 +284,11 @@ fn primitive(g: &urdf_rs::Geometry, file: &str, elem: &str) -> Result<Primitive,
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(ModelError::invalid(file, elem, format!("{what} must be positive, got {v}")))
+            Err(ModelError::invalid(
+                file,
+                elem,
+                format!("{what} must be positive, got {v}"),
+            ))
         }
     };
     Ok(match g {
@@ -261,7 +324,11 @@ fn finite_vec(v: &[f64; 3], file: &str, elem: &str) -> Result<Vector3<f64>, Mode
     if v.iter().all(|x| x.is_finite()) {
         Ok(Vector3::new(v[0], v[1], v[2]))
     } else {
-        Err(ModelError::invalid(file, elem, format!("has a non-finite value: {v:?}")))
+        Err(ModelError::invalid(
+            file,
+            elem,
+            format!("has a non-finite value: {v:?}"),
+        ))
     }
 }
 
@@ -270,5 +337,8 @@ fn pose(p: &urdf_rs::Pose, file: &str, elem: &str) -> Result<Isometry3<f64>, Mod
     let rpy = finite_vec(&p.rpy.0, file, &format!("{elem} rpy"))?;
     // URDF rpy: R = Rz(yaw) · Ry(pitch) · Rx(roll), which is nalgebra's euler convention.
     let rot = Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z);
-    Ok(Isometry3::from_parts(Translation3::from(xyz), UnitQuaternion::from_rotation_matrix(&rot)))
+    Ok(Isometry3::from_parts(
+        Translation3::from(xyz),
+        UnitQuaternion::from_rotation_matrix(&rot),
+    ))
 }

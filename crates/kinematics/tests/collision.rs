@@ -11,21 +11,50 @@ fn home_is_free_and_a_wall_through_the_arm_is_hit() {
         let r = &d.robot;
         let mut ws = KinState::new(r);
         forward_kinematics(r, &mut ws, &d.home_q);
-        assert_eq!(d.collision.check(r, &ws, &[], None), None, "{name}: home must be collision-free");
+        assert_eq!(
+            d.collision.check(r, &ws, &[], None),
+            None,
+            "{name}: home must be collision-free"
+        );
         let tool_x = ws.tool_pose(r).translation.vector.x;
         // A wall 5 cm behind the disc cuts through the wrist.
-        let wall = Plane::new("wall", Vector3::new(tool_x - 0.05, 0.0, 0.0), -Vector3::x_axis());
+        let wall = Plane::new(
+            "wall",
+            Vector3::new(tool_x - 0.05, 0.0, 0.0),
+            -Vector3::x_axis(),
+        );
         let hit = d.collision.check(r, &ws, std::slice::from_ref(&wall), None);
-        assert!(matches!(hit, Some(CollisionHit::Plane { .. })), "{name}: {hit:?}");
+        assert!(
+            matches!(hit, Some(CollisionHit::Plane { .. })),
+            "{name}: {hit:?}"
+        );
         // A wall exactly at the disc face touches only the tool, which may touch the surface it grinds.
-        let touching = Plane::new("wall", Vector3::new(tool_x + 1e-6, 0.0, 0.0), -Vector3::x_axis());
-        assert_eq!(d.collision.check(r, &ws, std::slice::from_ref(&touching), Some(0)), None, "{name}");
+        let touching = Plane::new(
+            "wall",
+            Vector3::new(tool_x + 1e-6, 0.0, 0.0),
+            -Vector3::x_axis(),
+        );
+        assert_eq!(
+            d.collision
+                .check(r, &ws, std::slice::from_ref(&touching), Some(0)),
+            None,
+            "{name}"
+        );
         // The ground far below the arm is never hit; a floor raised to the disc centre is.
         let ground = Plane::new("ground", Vector3::zeros(), Vector3::z_axis());
-        assert_eq!(d.collision.check(r, &ws, std::slice::from_ref(&ground), None), None);
+        assert_eq!(
+            d.collision
+                .check(r, &ws, std::slice::from_ref(&ground), None),
+            None
+        );
         let tool_z = ws.tool_pose(r).translation.vector.z;
         let raised = Plane::new("ground", Vector3::new(0.0, 0.0, tool_z), Vector3::z_axis());
-        assert!(d.collision.check(r, &ws, std::slice::from_ref(&raised), None).is_some(), "{name}");
+        assert!(
+            d.collision
+                .check(r, &ws, std::slice::from_ref(&raised), None)
+                .is_some(),
+            "{name}"
+        );
     }
 }
 

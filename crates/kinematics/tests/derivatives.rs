@@ -1,7 +1,10 @@
 //! Jacobians and accelerations against finite differences of forward kinematics.
 mod common;
 use common::{load, random_q, rng};
-use kinematics::{com_jacobian, forward_kinematics, motion, tool_jacobian, Jacobian3, Jacobian6, JointVector, KinState};
+use kinematics::{
+    com_jacobian, forward_kinematics, motion, tool_jacobian, Jacobian3, Jacobian6, JointVector,
+    KinState,
+};
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// Rotation vector of R_b · R_aᵀ (small).
@@ -32,9 +35,17 @@ fn tool_and_com_jacobians_match_central_differences() {
                 qp[i] += h;
                 qm[i] -= h;
                 forward_kinematics(r, &mut ws, &qp);
-                let (pp, rp, cp) = (ws.tool_pose(r).translation.vector, ws.tool_pose(r).rotation, ws.com[k]);
+                let (pp, rp, cp) = (
+                    ws.tool_pose(r).translation.vector,
+                    ws.tool_pose(r).rotation,
+                    ws.com[k],
+                );
                 forward_kinematics(r, &mut ws, &qm);
-                let (pm, rm, cm) = (ws.tool_pose(r).translation.vector, ws.tool_pose(r).rotation, ws.com[k]);
+                let (pm, rm, cm) = (
+                    ws.tool_pose(r).translation.vector,
+                    ws.tool_pose(r).rotation,
+                    ws.com[k],
+                );
                 let dv = (pp - pm) / (2.0 * h);
                 let dw = rotation_delta(&rm, &rp) / (2.0 * h);
                 let dc = (cp - cm) / (2.0 * h);
@@ -50,7 +61,11 @@ fn tool_and_com_jacobians_match_central_differences() {
 }
 
 /// A smooth joint trajectory q(t) = q0 + A sin(ω t + φ) and its exact derivatives.
-fn trajectory(q0: &JointVector, amp: &JointVector, t: f64) -> (JointVector, JointVector, JointVector) {
+fn trajectory(
+    q0: &JointVector,
+    amp: &JointVector,
+    t: f64,
+) -> (JointVector, JointVector, JointVector) {
     let mut q = *q0;
     let mut qd = JointVector::zeros();
     let mut qdd = JointVector::zeros();
@@ -76,7 +91,8 @@ fn com_accelerations_and_angular_rates_match_finite_differences() {
         }
         let q0 = d.home_q;
         let h = 1e-4;
-        let (mut worst_a, mut worst_v, mut worst_w, mut worst_al): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+        let (mut worst_a, mut worst_v, mut worst_w, mut worst_al): (f64, f64, f64, f64) =
+            (0.0, 0.0, 0.0, 0.0);
         for step in 0..20 {
             let t = 0.17 * step as f64;
             let mut pos = [Vec::new(), Vec::new(), Vec::new()];
@@ -103,9 +119,18 @@ fn com_accelerations_and_angular_rates_match_finite_differences() {
             }
         }
         // Double differences with h = 1e-4 carry ~1e-8/h² ≈ 1e-5 rounding.
-        assert!(worst_a < 1e-4, "{name}: CoM acceleration vs FD: {worst_a:e}");
+        assert!(
+            worst_a < 1e-4,
+            "{name}: CoM acceleration vs FD: {worst_a:e}"
+        );
         assert!(worst_v < 1e-6, "{name}: CoM velocity vs FD: {worst_v:e}");
-        assert!(worst_w < 1e-6, "{name}: angular velocity vs FD: {worst_w:e}");
-        assert!(worst_al < 1e-6, "{name}: angular acceleration vs FD: {worst_al:e}");
+        assert!(
+            worst_w < 1e-6,
+            "{name}: angular velocity vs FD: {worst_w:e}"
+        );
+        assert!(
+            worst_al < 1e-6,
+            "{name}: angular acceleration vs FD: {worst_al:e}"
+        );
     }
 }

@@ -4,7 +4,9 @@ use common::HAND_URDF;
 use kinematics::Robot;
 
 fn err(text: &str, tool: &str) -> String {
-    Robot::from_urdf_str(text, "bad.urdf", tool).expect_err("must be refused").to_string()
+    Robot::from_urdf_str(text, "bad.urdf", tool)
+        .expect_err("must be refused")
+        .to_string()
 }
 
 #[test]
@@ -29,7 +31,10 @@ fn tree_is_refused() {
 fn nan_origin_is_refused() {
     let text = HAND_URDF.replace(r#"<origin xyz="0.5 0 0"/>"#, r#"<origin xyz="0.5 NaN 0"/>"#);
     let e = err(&text, "tool");
-    assert!(e.contains("joint 'pitch' <origin> xyz") && e.contains("non-finite"), "{e}");
+    assert!(
+        e.contains("joint 'pitch' <origin> xyz") && e.contains("non-finite"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -40,13 +45,19 @@ fn missing_tool_frame_is_refused() {
 
 #[test]
 fn bad_limits_and_xml_are_refused() {
-    let text = HAND_URDF.replace(r#"lower="-3" upper="3" effort="1" velocity="1.5"/></joint>
-  <joint name="tool_joint""#, r#"lower="3" upper="-3" effort="1" velocity="1.5"/></joint>
-  <joint name="tool_joint""#);
+    let text = HAND_URDF.replace(
+        r#"lower="-3" upper="3" effort="1" velocity="1.5"/></joint>
+  <joint name="tool_joint""#,
+        r#"lower="3" upper="-3" effort="1" velocity="1.5"/></joint>
+  <joint name="tool_joint""#,
+    );
     let e = err(&text, "tool");
     assert!(e.contains("joint 'pitch' <limit>"), "{e}");
     let e = err("<robot name='x'><link name='a'>", "tool");
     assert!(e.starts_with("bad.urdf: malformed URDF"), "{e}");
-    let e = err(&HAND_URDF.replace("<mass value=\"3\"/>", "<mass value=\"-3\"/>"), "tool");
+    let e = err(
+        &HAND_URDF.replace("<mass value=\"3\"/>", "<mass value=\"-3\"/>"),
+        "tool",
+    );
     assert!(e.contains("link 'l2' <inertial> <mass>"), "{e}");
 }

@@ -49,7 +49,19 @@ impl A9 {
         forward_kinematics(robot, ws, &path.points[i + 1].q);
         let next: Vec<Vector3<f64>> = ws.com.clone();
         forward_kinematics(robot, ws, &path.points[i].q);
-        let mut a = A9 { m: 0.0, mx: 0.0, my: 0.0, mdz: 0.0, mdzx: 0.0, mdzy: 0.0, mdxz: 0.0, mdyz: 0.0, fz: 0.0, wx: 0.0, wy: 0.0 };
+        let mut a = A9 {
+            m: 0.0,
+            mx: 0.0,
+            my: 0.0,
+            mdz: 0.0,
+            mdzx: 0.0,
+            mdzy: 0.0,
+            mdxz: 0.0,
+            mdyz: 0.0,
+            fz: 0.0,
+            wx: 0.0,
+            wy: 0.0,
+        };
         for (k, b) in robot.bodies.iter().enumerate() {
             let c = ws.com[k];
             let d = next[k] - c;
@@ -82,7 +94,11 @@ impl A9 {
 
     /// Δt making the ZMP coordinate (x if `along_x`) equal `crit` (A.10–A.12 with the wrench).
     fn dt_for(&self, crit: f64, along_x: bool, sign: f64) -> Option<f64> {
-        let (mdz_c, m_c, mdc_z, w) = if along_x { (self.mdzx, self.mx, self.mdxz, self.wx) } else { (self.mdzy, self.my, self.mdyz, self.wy) };
+        let (mdz_c, m_c, mdc_z, w) = if along_x {
+            (self.mdzx, self.mx, self.mdxz, self.wx)
+        } else {
+            (self.mdzy, self.my, self.mdyz, self.wy)
+        };
         // crit·(s·Σ mΔz/Δt² + g M − f_z) = s·Σ mΔz c/Δt² + g Σ m c − s·Σ mΔc z/Δt² + W
         let num = sign * (mdz_c - mdc_z - crit * self.mdz);
         let den = crit * (GRAVITY * self.m - self.fz) - GRAVITY * m_c - w;
@@ -92,17 +108,44 @@ impl A9 {
 }
 
 /// Speeds V at each point of one leg (points `range` of the joint path).
-pub fn solve(sc: &Scenario, ws: &mut KinState, path: &JointPath, rows: &[PointRows], range: &std::ops::Range<usize>, ds: f64) -> Vec<f64> {
+pub fn solve(
+    sc: &Scenario,
+    ws: &mut KinState,
+    path: &JointPath,
+    rows: &[PointRows],
+    range: &std::ops::Range<usize>,
+    ds: f64,
+) -> Vec<f64> {
     let n = range.len();
     let lambda = sc.limits.critical_percent;
     let v_max = sc.limits.tool_speed_m_s;
     let poly = &sc.polygon;
     // Critical ZMP coordinates: the λ lines of the support polygon's x and y extents.
     let k = 1.0 - lambda / 100.0;
-    let x_front = poly.vertices.iter().map(|v| v.x).fold(f64::NEG_INFINITY, f64::max) * k;
-    let x_rear = poly.vertices.iter().map(|v| v.x).fold(f64::INFINITY, f64::min) * k;
-    let y_left = poly.vertices.iter().map(|v| v.y).fold(f64::NEG_INFINITY, f64::max) * k;
-    let y_right = poly.vertices.iter().map(|v| v.y).fold(f64::INFINITY, f64::min) * k;
+    let x_front = poly
+        .vertices
+        .iter()
+        .map(|v| v.x)
+        .fold(f64::NEG_INFINITY, f64::max)
+        * k;
+    let x_rear = poly
+        .vertices
+        .iter()
+        .map(|v| v.x)
+        .fold(f64::INFINITY, f64::min)
+        * k;
+    let y_left = poly
+        .vertices
+        .iter()
+        .map(|v| v.y)
+        .fold(f64::NEG_INFINITY, f64::max)
+        * k;
+    let y_right = poly
+        .vertices
+        .iter()
+        .map(|v| v.y)
+        .fold(f64::INFINITY, f64::min)
+        * k;
     let mut v = vec![0.0; n];
     for li in 0..n - 1 {
         let i = range.start + li;
@@ -116,7 +159,9 @@ pub fn solve(sc: &Scenario, ws: &mut KinState, path: &JointPath, rows: &[PointRo
         let a9 = A9::new(sc, ws, path, i, &rows[i].wrench);
         let mut dt = base_dt;
         for sign in [1.0, -1.0] {
-            let Some((x, y)) = a9.zmp(base_dt, sign) else { continue };
+            let Some((x, y)) = a9.zmp(base_dt, sign) else {
+                continue;
+            };
             let m: Margins = poly.margins(&nalgebra::Vector2::new(x, y));
             if m.s_long < lambda {
                 let crit = if x > 0.0 { x_front } else { x_rear };

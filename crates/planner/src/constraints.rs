@@ -38,14 +38,39 @@ pub fn leg_wrench(sc: &Scenario, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wr
 }
 
 /// Rows at every point of the joint path, for critical line `lambda` (%).
-pub fn build(sc: &Scenario, ws: &mut KinState, path: &JointPath, legs: &[Leg], lambda: f64) -> Vec<PointRows> {
+pub fn build(sc: &Scenario, path: &JointPath, legs: &[Leg], lambda: f64) -> Vec<PointRows> {
+    let chunks = crate::parallel::map_chunks(
+        &path.points,
+        |chunk, ws| build_chunk(sc, ws, chunk, legs, lambda),
+        &sc.robot,
+    );
+    chunks.into_iter().flatten().collect()
+}
+
+fn build_chunk(
+    sc: &Scenario,
+    ws: &mut KinState,
+    points: &[crate::joint_path::PathPoint],
+    legs: &[Leg],
+    lambda: f64,
+) -> Vec<PointRows> {
     let robot = &sc.robot;
     let v_tool = sc.limits.tool_speed_m_s;
-    path.points
+    points
         .iter()
         .map(|p| {
             let wrench = leg_wrench(sc, &legs[p.leg], &p.tool);
-            let zmp = zmp_rows(robot, ws, &p.q, &p.dq, &p.ddq, &wrench, &sc.polygon, lambda, MIN_NORMAL_FORCE_N);
+            let zmp = zmp_rows(
+                robot,
+                ws,
+                &p.q,
+                &p.dq,
+                &p.ddq,
+                &wrench,
+                &sc.polygon,
+                lambda,
+                MIN_NORMAL_FORCE_N,
+            );
             // s is the tool's arc length, so its speed is ṡ·|J_v q′| with |J_v q′| = 1 up to
             // the O(Δs²) error of the differenced q′; the cap uses the actual value.
             let mut jac = Jacobian6::zeros();
@@ -58,7 +83,12 @@ pub fn build(sc: &Scenario, ws: &mut KinState, path: &JointPath, legs: &[Leg], l
                     cap = cap.min((robot.velocity_limit[k] / d).powi(2));
                 }
             }
-            PointRows { zmp, speed_cap: cap, wrench, tool_dir: jac.fixed_rows::<3>(0) * p.dq }
+            PointRows {
+                zmp,
+                speed_cap: cap,
+                wrench,
+                tool_dir: jac.fixed_rows::<3>(0) * p.dq,
+            }
         })
         .collect()
 }
@@ -73,7 +103,13 @@ pub fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) ->
 /// Cap on ṡ² at point `i` so that a category-1 stop (constant deceleration over the stop
 /// distance d, along the path) keeps every row satisfied at the points it passes:
 /// ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v².
-pub fn estop_cap(rows: &[PointRows], path: &JointPath, range: &std::ops::Range<usize>, i: usize, d: f64) -> f64 {
+pub fn estop_cap(
+    rows: &[PointRows],
+    path: &JointPath,
+    range: &std::ops::Range<usize>,
+    i: usize,
+    d: f64,
+) -> f64 {
     if d <= 0.0 {
         return 0.0;
     }
@@ -98,15 +134,28 @@ pub fn estop_cap(rows: &[PointRows], path: &JointPath, range: &std::ops::Range<u
 }
 
 /// Worst margins reached by the stop from point `i` at speed² `v2`.
-pub fn estop_margins(sc: &Scenario, rows: &[PointRows], path: &JointPath, range: &std::ops::Range<usize>, i: usize, d: f64, v2: f64) -> Margins {
+pub fn estop_margins(
+    sc: &Scenario,
+    rows: &[PointRows],
+    path: &JointPath,
+    range: &std::ops::Range<usize>,
+    i: usize,
+    d: f64,
+    v2: f64,
+) -> Margins {
     let s_i = path.points[i].s;
-    let mut worst = Margins { s_long: f64::INFINITY, s_lat: f64::INFINITY };
+    let mut worst = Margins {
+        s_long: f64::INFINITY,
+        s_lat: f64::INFINITY,
+    };
     let decel = if d > 0.0 { -v2 / (2.0 * d) } else { 0.0 };
     for j in i..range.end {
         let x = path.points[j].s - s_i;
         let f = if d > 0.0 { (1.0 - x / d).max(0.0) } else { 0.0 };
         let t = rows[j].zmp.terms_at(decel, v2 * f);
-        let m = t.zmp().map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
+        let m = t
+            .zmp()
+            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
         worst = worst.worst(&m);
         if x >= d || v2 == 0.0 {
             break;

@@ -44,9 +44,17 @@ pub struct JointPath {
 #[derive(Debug, thiserror::Error)]
 pub enum JointPathError {
     #[error("the joint path leaves the range of joint '{joint}' at {at_m:.3} m along the path (tool at {tool:?})")]
-    JointLimit { joint: String, at_m: f64, tool: [f64; 3] },
+    JointLimit {
+        joint: String,
+        at_m: f64,
+        tool: [f64; 3],
+    },
     #[error("the arm would collide at {at_m:.3} m along the path (tool at {tool:?}): {what}")]
-    Collision { at_m: f64, tool: [f64; 3], what: String },
+    Collision {
+        at_m: f64,
+        tool: [f64; 3],
+        what: String,
+    },
     #[error("the arm cannot follow the path at {at_m:.3} m (tool at {tool:?}): near a singularity or out of reach")]
     Lost { at_m: f64, tool: [f64; 3] },
 }
@@ -89,7 +97,14 @@ fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> SVector<f6
 }
 
 /// Tracks every leg from `start_q` with segments of at most `ds_max`.
-pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVector, reference: &JointVector, ds_max: f64) -> Result<JointPath, JointPathError> {
+pub fn track(
+    sc: &Scenario,
+    ws: &mut KinState,
+    legs: &[Leg],
+    start_q: &JointVector,
+    reference: &JointVector,
+    ds_max: f64,
+) -> Result<JointPath, JointPathError> {
     let robot = &sc.robot;
     let reference = *reference;
     let mut points = Vec::new();
@@ -112,10 +127,14 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
                     let qi = start + (goal - start) * (i as f64 / n as f64);
                     forward_kinematics(robot, ws, &qi);
                     let tool = ws.tool_pose(robot).translation.vector;
-                    if let Some(hit) = sc.collision().check(robot, ws, &sc.planes, Some(sc.contact_plane)) {
-                        return Err(JointPathError::Collision { at_m: at, tool: tool.into(), what: hit.to_string() });
-                    }
-                    points.push(PathPoint { s: at, leg: li, q: qi, dq: JointVector::zeros(), ddq: JointVector::zeros(), tool });
+                    points.push(PathPoint {
+                        s: at,
+                        leg: li,
+                        q: qi,
+                        dq: JointVector::zeros(),
+                        ddq: JointVector::zeros(),
+                        tool,
+                    });
                 }
                 q = goal;
                 (n, ds, len)
@@ -124,7 +143,19 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
                 let len = leg.length();
                 let n = ((len / ds_max).ceil() as usize).max(3);
                 let ds = len / n as f64;
-                track_line(sc, ws, leg, li, &mut q, &reference, s0, n, ds, &names, &mut points)?;
+                track_line(
+                    sc,
+                    ws,
+                    leg,
+                    li,
+                    &mut q,
+                    &reference,
+                    s0,
+                    n,
+                    ds,
+                    &names,
+                    &mut points,
+                )?;
                 (n, ds, len)
             }
         };
@@ -136,14 +167,20 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
         let q: Vec<JointVector> = pts.iter().map(|p| p.q).collect();
         for i in 0..m {
             let (d, dd) = if i == 0 {
-                ((q[1] * 4.0 - q[0] * 3.0 - q[2]) / (2.0 * ds), (q[0] * 2.0 - q[1] * 5.0 + q[2] * 4.0 - q[3]) / (ds * ds))
+                (
+                    (q[1] * 4.0 - q[0] * 3.0 - q[2]) / (2.0 * ds),
+                    (q[0] * 2.0 - q[1] * 5.0 + q[2] * 4.0 - q[3]) / (ds * ds),
+                )
             } else if i == m - 1 {
                 (
                     (q[m - 1] * 3.0 - q[m - 2] * 4.0 + q[m - 3]) / (2.0 * ds),
                     (q[m - 1] * 2.0 - q[m - 2] * 5.0 + q[m - 3] * 4.0 - q[m - 4]) / (ds * ds),
                 )
             } else {
-                ((q[i + 1] - q[i - 1]) / (2.0 * ds), (q[i + 1] - q[i] * 2.0 + q[i - 1]) / (ds * ds))
+                (
+                    (q[i + 1] - q[i - 1]) / (2.0 * ds),
+                    (q[i + 1] - q[i] * 2.0 + q[i - 1]) / (ds * ds),
+                )
             };
             pts[i].dq = d;
             pts[i].ddq = dd;
@@ -152,7 +189,38 @@ pub fn track(sc: &Scenario, ws: &mut KinState, legs: &[Leg], start_q: &JointVect
         leg_ds.push(ds);
         s0 += len;
     }
-    Ok(JointPath { points, leg_ranges, leg_ds })
+    let path = JointPath {
+        points,
+        leg_ranges,
+        leg_ds,
+    };
+    check_collisions(sc, &path)?;
+    Ok(path)
+}
+
+/// Collision check of every sample, split over the machine's cores (each with its own
+/// workspace); reports the first collision along the path.
+fn check_collisions(sc: &Scenario, path: &JointPath) -> Result<(), JointPathError> {
+    let first_hit = crate::parallel::map_chunks(
+        &path.points,
+        |chunk, ws| {
+            chunk.iter().find_map(|p| {
+                forward_kinematics(&sc.robot, ws, &p.q);
+                sc.collision()
+                    .check(&sc.robot, ws, &sc.planes, Some(sc.contact_plane))
+                    .map(|hit| JointPathError::Collision {
+                        at_m: p.s,
+                        tool: p.tool.into(),
+                        what: hit.to_string(),
+                    })
+            })
+        },
+        &sc.robot,
+    );
+    match first_hit.into_iter().flatten().next() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }
 
 /// Samples a straight Cartesian leg from the current `q`, appending to `points`.
@@ -174,45 +242,64 @@ fn track_line(
     let len = leg.length();
     let t = (leg.end - leg.start) / len;
     for i in 0..=n {
-            let target = leg.start + t * (ds * i as f64);
-            let at = s0 + ds * i as f64;
-            let lost = || JointPathError::Lost { at_m: at, tool: target.into() };
-            // Newton onto the task (minimum-norm steps keep the null-space coordinate).
-            let mut converged = false;
-            for _ in 0..30 {
-                forward_kinematics(robot, ws, q);
-                let e = task_error(sc, ws, &target);
-                if e.amax() < 1e-11 {
-                    converged = true;
-                    break;
-                }
-                let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
-                *q += inv.solve(&e);
-            }
-            if !converged {
-                forward_kinematics(robot, ws, q);
-                if task_error(sc, ws, &target).amax() > 1e-9 {
-                    return Err(lost());
-                }
-            }
-            if let Some(k) = robot.limit_violation(q, 1e-12) {
-                return Err(JointPathError::JointLimit { joint: names[k].to_string(), at_m: at, tool: target.into() });
-            }
-            if let Some(hit) = sc.collision().check(robot, ws, &sc.planes, Some(sc.contact_plane)) {
-                return Err(JointPathError::Collision { at_m: at, tool: target.into(), what: hit.to_string() });
+        let target = leg.start + t * (ds * i as f64);
+        let at = s0 + ds * i as f64;
+        let lost = || JointPathError::Lost {
+            at_m: at,
+            tool: target.into(),
+        };
+        // Newton onto the task (minimum-norm steps keep the null-space coordinate).
+        let mut converged = false;
+        let mut last_inv = None;
+        for _ in 0..30 {
+            forward_kinematics(robot, ws, q);
+            let e = task_error(sc, ws, &target);
+            if e.amax() < 1e-11 {
+                converged = true;
+                break;
             }
             let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
-            let mut pull = (reference - *q) * POSTURE_GAIN_PER_M;
-            for k in 0..robot.dof() {
-                if robot.is_locked(k) {
-                    pull[k] = 0.0;
-                }
-            }
-            let dq = inv.solve(&SVector::<f64, 5>::new(t.x, t.y, t.z, 0.0, 0.0)) + inv.project_null(&pull);
-            points.push(PathPoint { s: at, leg: li, q: *q, dq, ddq: JointVector::zeros(), tool: target });
-            if i < n {
-                *q += dq * ds; // predictor; the next sample's Newton steps correct the task part
+            *q += inv.solve(&e);
+            last_inv = Some(inv);
+        }
+        if !converged {
+            forward_kinematics(robot, ws, q);
+            if task_error(sc, ws, &target).amax() > 1e-9 {
+                return Err(lost());
             }
         }
+        if let Some(k) = robot.limit_violation(q, 1e-12) {
+            return Err(JointPathError::JointLimit {
+                joint: names[k].to_string(),
+                at_m: at,
+                tool: target.into(),
+            });
+        }
+        // The predictor may use the inverse from before the last (sub-micrometre) Newton
+        // step: the stored derivatives come from the samples, not from this law.
+        let inv = match last_inv {
+            Some(inv) => inv,
+            None => TaskInverse::new(sc, ws).ok_or_else(lost)?,
+        };
+        let mut pull = (reference - *q) * POSTURE_GAIN_PER_M;
+        for k in 0..robot.dof() {
+            if robot.is_locked(k) {
+                pull[k] = 0.0;
+            }
+        }
+        let dq =
+            inv.solve(&SVector::<f64, 5>::new(t.x, t.y, t.z, 0.0, 0.0)) + inv.project_null(&pull);
+        points.push(PathPoint {
+            s: at,
+            leg: li,
+            q: *q,
+            dq,
+            ddq: JointVector::zeros(),
+            tool: target,
+        });
+        if i < n {
+            *q += dq * ds; // predictor; the next sample's Newton steps correct the task part
+        }
+    }
     Ok(())
 }

@@ -11,6 +11,7 @@ pub mod constraints;
 pub mod interp;
 pub mod joint_path;
 pub mod lp2;
+pub mod parallel;
 pub mod path;
 pub mod plan;
 pub mod planner;

@@ -77,7 +77,15 @@ pub fn x_range(rows: &[Row2], x_min: f64, x_max: f64) -> Option<(f64, f64)> {
         }
         good
     };
-    let hi = if feasible(x_max) { x_max } else { bisect(start, x_max) };
-    let lo = if feasible(x_min) { x_min } else { bisect(start, x_min) };
+    let hi = if feasible(x_max) {
+        x_max
+    } else {
+        bisect(start, x_max)
+    };
+    let lo = if feasible(x_min) {
+        x_min
+    } else {
+        bisect(start, x_min)
+    };
     Some((lo, hi))
 }

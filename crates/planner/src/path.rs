@@ -5,7 +5,9 @@
 use kinematics::{JointVector, KinState};
 use nalgebra::{Vector2, Vector3};
 
-use crate::probe::{direction_allowed, grinding_margins, probe_static, reference_posture, Exclusion};
+use crate::probe::{
+    direction_allowed, grinding_margins, probe_static, reference_posture, Exclusion,
+};
 use crate::scenario::{Scenario, Split, Stroke};
 
 /// Height of air moves above the surface (m).
@@ -41,7 +43,13 @@ pub struct Leg {
 
 impl Leg {
     fn new(start: Vector3<f64>, end: Vector3<f64>, kind: LegKind, sub_path: usize) -> Self {
-        Leg { start, end, kind, sub_path, joint_target: None }
+        Leg {
+            start,
+            end,
+            kind,
+            sub_path,
+            joint_target: None,
+        }
     }
     pub fn contact(&self) -> bool {
         matches!(self.kind, LegKind::Stroke | LegKind::Step)
@@ -111,7 +119,13 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
     let (lo, hi) = (sc.region_min, sc.region_max);
     let r = sc.disc_diameter_m / 2.0;
     let spacing = sc.disc_diameter_m - sc.overlap_m;
-    let inset = |a: f64, b: f64| if b - a > 2.0 * r { (a + r, b - r) } else { ((a + b) / 2.0, (a + b) / 2.0) };
+    let inset = |a: f64, b: f64| {
+        if b - a > 2.0 * r {
+            (a + r, b - r)
+        } else {
+            ((a + b) / 2.0, (a + b) / 2.0)
+        }
+    };
     let (a_lo, a_hi) = inset(lo.dot(&stroke_axis), hi.dot(&stroke_axis));
     let (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis));
     let mut cs = Vec::new();
@@ -123,8 +137,16 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
     cs.push(c_hi);
     let band = |k: usize| -> f64 {
         // Width of the region strip this pass is responsible for.
-        let left = if k == 0 { lo.dot(&step_axis) } else { (cs[k - 1] + cs[k]) / 2.0 };
-        let right = if k + 1 == cs.len() { hi.dot(&step_axis) } else { (cs[k] + cs[k + 1]) / 2.0 };
+        let left = if k == 0 {
+            lo.dot(&step_axis)
+        } else {
+            (cs[k - 1] + cs[k]) / 2.0
+        };
+        let right = if k + 1 == cs.len() {
+            hi.dot(&step_axis)
+        } else {
+            (cs[k] + cs[k + 1]) / 2.0
+        };
         right - left
     };
     let uv = |c: f64, a: f64| step_axis * c + stroke_axis * a;
@@ -143,8 +165,14 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             let a = a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
             let res = probe_static(sc, ws, &uv(c, a), &seed, &reference).and_then(|p| {
                 let lam = sc.limits.critical_percent;
-                let grind_ok = [stroke_axis, -stroke_axis].iter().all(|d| grinding_margins(sc, ws, &p.q, d, 0.0).min() >= lam);
-                if grind_ok { Ok(p) } else { Err(Exclusion::UnstableWhileGrinding) }
+                let grind_ok = [stroke_axis, -stroke_axis]
+                    .iter()
+                    .all(|d| grinding_margins(sc, ws, &p.q, d, 0.0).min() >= lam);
+                if grind_ok {
+                    Ok(p)
+                } else {
+                    Err(Exclusion::UnstableWhileGrinding)
+                }
             });
             match res {
                 Ok(p) => {
@@ -177,9 +205,18 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
         let w = band(k);
         let mut report = |i0: usize, i1: usize| {
             // Probes i0..=i1 are outside the run; report the stretch between them.
-            let reason = reasons[i0..=i1].iter().flatten().next().copied().unwrap_or(Exclusion::Unreachable);
+            let reason = reasons[i0..=i1]
+                .iter()
+                .flatten()
+                .next()
+                .copied()
+                .unwrap_or(Exclusion::Unreachable);
             let (a0, a1) = (a_of(i0), a_of(i1));
-            let len = if n_probe == 0 { 0.0 } else { (a1 - a0).abs() + (a_hi - a_lo) / n_probe as f64 };
+            let len = if n_probe == 0 {
+                0.0
+            } else {
+                (a1 - a0).abs() + (a_hi - a_lo) / n_probe as f64
+            };
             uncovered.push(Uncovered {
                 pass: k,
                 from_uv: uv(c, a0).into(),
@@ -212,13 +249,25 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             plus &= direction_allowed(sc, ws, q, &step_axis, accel);
             minus &= direction_allowed(sc, ws, q, &(-step_axis), accel);
         }
-        passes.push(Pass { c, interval, step_plus: plus, step_minus: minus });
+        passes.push(Pass {
+            c,
+            interval,
+            step_plus: plus,
+            step_minus: minus,
+        });
     }
 
-    let workable: Vec<usize> = (0..passes.len()).filter(|&k| passes[k].interval.is_some()).collect();
+    let workable: Vec<usize> = (0..passes.len())
+        .filter(|&k| passes[k].interval.is_some())
+        .collect();
     if workable.is_empty() {
-        let why = uncovered.first().map(|u| format!("{:?}", u.reason)).unwrap_or_default();
-        return Err(PathError::NothingWorkable(format!("every pass is excluded (first reason: {why})")));
+        let why = uncovered
+            .first()
+            .map(|u| format!("{:?}", u.reason))
+            .unwrap_or_default();
+        return Err(PathError::NothingWorkable(format!(
+            "every pass is excluded (first reason: {why})"
+        )));
     }
 
     // Direction rules → sub-paths (lists of pass indices in travel order).
@@ -226,28 +275,49 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
     let nearest_centre = workable
         .iter()
         .enumerate()
-        .min_by(|a, b| (passes[*a.1].c - centre_c).abs().total_cmp(&(passes[*b.1].c - centre_c).abs()))
+        .min_by(|a, b| {
+            (passes[*a.1].c - centre_c)
+                .abs()
+                .total_cmp(&(passes[*b.1].c - centre_c).abs())
+        })
         .map(|(i, _)| i)
         .unwrap_or(0);
     let centre_out = |m: usize| -> Vec<(Vec<usize>, f64)> {
         // Passes [0, m) worked from the centre outwards along −step; [m, n) along +step.
         let left: Vec<usize> = workable[..m].iter().rev().copied().collect();
         let right: Vec<usize> = workable[m..].to_vec();
-        [(left, -1.0), (right, 1.0)].into_iter().filter(|(p, _)| !p.is_empty()).collect()
+        [(left, -1.0), (right, 1.0)]
+            .into_iter()
+            .filter(|(p, _)| !p.is_empty())
+            .collect()
     };
     let plus_all = workable.iter().all(|&k| passes[k].step_plus);
     let minus_all = workable.iter().all(|&k| passes[k].step_minus);
     let (groups, split_note) = match sc.split {
-        Split::None => (vec![(workable.clone(), 1.0)], "split: none (one zigzag, steps along +)".to_string()),
-        Split::CentreOut => (centre_out(nearest_centre), "split: centre-out at the robot's centre line".to_string()),
-        Split::Auto if plus_all => (vec![(workable.clone(), 1.0)], "split: auto → one zigzag (every step along + is allowed)".to_string()),
+        Split::None => (
+            vec![(workable.clone(), 1.0)],
+            "split: none (one zigzag, steps along +)".to_string(),
+        ),
+        Split::CentreOut => (
+            centre_out(nearest_centre),
+            "split: centre-out at the robot's centre line".to_string(),
+        ),
+        Split::Auto if plus_all => (
+            vec![(workable.clone(), 1.0)],
+            "split: auto → one zigzag (every step along + is allowed)".to_string(),
+        ),
         Split::Auto if minus_all => (
             vec![(workable.iter().rev().copied().collect(), -1.0)],
             "split: auto → one zigzag (every step along − is allowed)".to_string(),
         ),
         Split::Auto => {
-            let fits = |m: usize| workable[..m].iter().all(|&k| passes[k].step_minus) && workable[m..].iter().all(|&k| passes[k].step_plus);
-            let best = (0..=workable.len()).filter(|&m| fits(m)).min_by_key(|&m| m.abs_diff(nearest_centre));
+            let fits = |m: usize| {
+                workable[..m].iter().all(|&k| passes[k].step_minus)
+                    && workable[m..].iter().all(|&k| passes[k].step_plus)
+            };
+            let best = (0..=workable.len())
+                .filter(|&m| fits(m))
+                .min_by_key(|&m| m.abs_diff(nearest_centre));
             match best {
                 Some(m) => (centre_out(m), format!("split: auto → centre-out at pass {} (steps move away from the centre)", workable.get(m).copied().unwrap_or(m))),
                 None => (
@@ -267,7 +337,11 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
     for (g, (group, dir)) in groups.iter().enumerate() {
         let mut up = true;
         let mut prev_end: Option<Vector3<f64>> = None;
-        let name = if groups.len() == 1 { "SE".to_string() } else { format!("SE{}", g + 1) };
+        let name = if groups.len() == 1 {
+            "SE".to_string()
+        } else {
+            format!("SE{}", g + 1)
+        };
         for &k in group {
             let p = &passes[k];
             let Some((a0, a1)) = p.interval else { continue };
@@ -277,7 +351,10 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             if start_q.is_none() {
                 // Start in the reference posture's branch, so that the joint path, pulled
                 // towards the reference, stays on it.
-                start_q = crate::probe::probe_static(sc, ws, &uv(p.c, from), &reference, &reference).ok().map(|pr| pr.q);
+                start_q =
+                    crate::probe::probe_static(sc, ws, &uv(p.c, from), &reference, &reference)
+                        .ok()
+                        .map(|pr| pr.q);
             }
             match prev_end {
                 Some(pe) => legs.push(Leg::new(pe, s, LegKind::Step, g)),
@@ -287,9 +364,13 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
                         // joint space to the retracted start (in the reference branch),
                         // approach.
                         let (a, b) = (last + lift, s + lift);
-                        let target = crate::probe::air_posture(sc, ws, &b, &reference).ok_or(PathError::NoTransfer(b.into()))?;
+                        let target = crate::probe::air_posture(sc, ws, &b, &reference)
+                            .ok_or(PathError::NoTransfer(b.into()))?;
                         legs.push(Leg::new(last, a, LegKind::Air, g));
-                        legs.push(Leg { joint_target: Some(target), ..Leg::new(a, b, LegKind::Transfer, g) });
+                        legs.push(Leg {
+                            joint_target: Some(target),
+                            ..Leg::new(a, b, LegKind::Transfer, g)
+                        });
                         legs.push(Leg::new(b, s, LegKind::Air, g));
                     }
                 }
@@ -300,7 +381,11 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             prev_end = Some(e);
             up = !up;
         }
-        sub_paths.push(SubPathInfo { name, step_direction: *dir, passes: group.clone() });
+        sub_paths.push(SubPathInfo {
+            name,
+            step_direction: *dir,
+            passes: group.clone(),
+        });
     }
     legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
     let region_area_m2 = (hi.x - lo.x) * (hi.y - lo.y);

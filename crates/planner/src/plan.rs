@@ -142,17 +142,26 @@ impl Plan {
     /// Reads and checks a plan JSON file (format, version, consistent sample sizes).
     pub fn read(path: &std::path::Path) -> Result<Plan, PlanReadError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PlanReadError::Io { file: file.clone(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| PlanReadError::Io {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
         Self::from_json(&text).map_err(|reason| PlanReadError::Format { file, reason })
     }
 
     pub fn from_json(text: &str) -> Result<Plan, String> {
         let plan: Plan = serde_json::from_str(text).map_err(|e| e.to_string())?;
         if plan.format != PLAN_FORMAT {
-            return Err(format!("format is '{}', expected '{PLAN_FORMAT}'", plan.format));
+            return Err(format!(
+                "format is '{}', expected '{PLAN_FORMAT}'",
+                plan.format
+            ));
         }
         if plan.version != PLAN_VERSION {
-            return Err(format!("version {} is not supported (this build reads {PLAN_VERSION})", plan.version));
+            return Err(format!(
+                "version {} is not supported (this build reads {PLAN_VERSION})",
+                plan.version
+            ));
         }
         let n = plan.robot.joint_names.len();
         if n == 0 || n > kinematics::MAX_DOF {
@@ -164,7 +173,11 @@ impl Plan {
                 return Err(format!("samples[{i}]: joint vectors must have {n} entries"));
             }
             let scalars = [s.t, s.s, s.sd, s.sdd];
-            if scalars.iter().chain(vecs.iter().flat_map(|v| v.iter())).any(|v| !v.is_finite()) {
+            if scalars
+                .iter()
+                .chain(vecs.iter().flat_map(|v| v.iter()))
+                .any(|v| !v.is_finite())
+            {
                 return Err(format!("samples[{i}]: a value is not finite"));
             }
             if i > 0 && s.t < plan.samples[i - 1].t {

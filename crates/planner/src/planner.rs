@@ -5,10 +5,15 @@ use std::time::Instant;
 use kinematics::{JointVector, KinState};
 use zmp::Margins;
 
-use crate::constraints::{self, estop_cap, estop_margins, stop_distance, PointRows, GUARD_BAND_PERCENT};
+use crate::constraints::{
+    self, estop_cap, estop_margins, stop_distance, PointRows, GUARD_BAND_PERCENT,
+};
 use crate::joint_path::{track, JointPath, JointPathError};
 use crate::path::{coverage_path, CoveragePath, PathError};
-use crate::plan::{finite_margin, Plan, ProcessInfo, RobotInfo, Sample, SurfaceInfo, Summary, PLAN_FORMAT, PLAN_VERSION};
+use crate::plan::{
+    finite_margin, Plan, ProcessInfo, RobotInfo, Sample, Summary, SurfaceInfo, PLAN_FORMAT,
+    PLAN_VERSION,
+};
 use crate::scenario::{Mode, Scenario};
 use crate::toppra::{self, Infeasible};
 
@@ -20,7 +25,12 @@ pub enum PlanError {
     #[error(transparent)]
     JointPath(#[from] JointPathError),
     #[error("leg {leg} ({kind:?}, starting at {start:?}): {source}")]
-    Infeasible { leg: usize, kind: crate::path::LegKind, start: [f64; 3], source: Infeasible },
+    Infeasible {
+        leg: usize,
+        kind: crate::path::LegKind,
+        start: [f64; 3],
+        source: Infeasible,
+    },
     #[error("the arm's pose at {at_m:.3} m along the path has static margin {margin:.1} % below the static limit {limit} %")]
     StaticLimit { at_m: f64, margin: f64, limit: f64 },
     #[error("internal error: the time scaling produced a non-finite {what} at sample {sample}; no plan is returned")]
@@ -32,11 +42,22 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let mut ws = KinState::new(&sc.robot);
     let cov = coverage_path(sc, &mut ws)?;
-    let jp = track(sc, &mut ws, &cov.legs, &cov.start_q, &cov.reference_q, sc.limits.segment_m)?;
-    check_static_limit(sc, &mut ws, &jp)?;
+    let jp = track(
+        sc,
+        &mut ws,
+        &cov.legs,
+        &cov.start_q,
+        &cov.reference_q,
+        sc.limits.segment_m,
+    )?;
     let lambda = sc.limits.critical_percent;
-    let guard = if sc.mode == Mode::Optimal { GUARD_BAND_PERCENT } else { 0.0 };
-    let rows = constraints::build(sc, &mut ws, &jp, &cov.legs, (lambda + guard).min(99.9));
+    let guard = if sc.mode == Mode::Optimal {
+        GUARD_BAND_PERCENT
+    } else {
+        0.0
+    };
+    let rows = constraints::build(sc, &jp, &cov.legs, (lambda + guard).min(99.9));
+    check_static_limit(sc, &jp, &rows)?;
     let mut profile_x = vec![0.0; jp.points.len()];
     let mut profile_u = vec![0.0; jp.points.len()];
     for (leg, range) in jp.leg_ranges.iter().enumerate() {
@@ -44,11 +65,33 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
         let s_end = jp.points[range.end - 1].s;
         match sc.mode {
             Mode::Optimal => {
-                let caps: Vec<f64> = range
-                    .clone()
-                    .map(|i| rows[i].speed_cap.min(estop_cap(&rows, &jp, range, i, stop_distance(sc.limits.stop_distance_m, rows[i].tool_dir.norm(), jp.points[i].s, s_end))))
-                    .collect();
-                let p = toppra::solve(&rows[range.clone()], &caps, ds, sc.limits.tool_accel_m_s2).map_err(|source| PlanError::Infeasible {
+                let idx: Vec<usize> = range.clone().collect();
+                let caps: Vec<f64> = crate::parallel::map_chunks(
+                    &idx,
+                    |chunk, _| {
+                        chunk
+                            .iter()
+                            .map(|&i| {
+                                rows[i].speed_cap.min(estop_cap(
+                                    &rows,
+                                    &jp,
+                                    range,
+                                    i,
+                                    stop_distance(
+                                        sc.limits.stop_distance_m,
+                                        rows[i].tool_dir.norm(),
+                                        jp.points[i].s,
+                                        s_end,
+                                    ),
+                                ))
+                            })
+                            .collect::<Vec<f64>>()
+                    },
+                    &sc.robot,
+                )
+                .concat();
+                let p = toppra::solve(&rows[range.clone()], &caps, ds, sc.limits.tool_accel_m_s2)
+                    .map_err(|source| PlanError::Infeasible {
                     leg,
                     kind: cov.legs[leg].kind,
                     start: cov.legs[leg].start.into(),
@@ -56,7 +99,11 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
                 })?;
                 for (k, i) in range.clone().enumerate() {
                     profile_x[i] = p.x[k];
-                    profile_u[i] = if k + 1 < range.len() { p.u[k] } else { p.u[k - 1] };
+                    profile_u[i] = if k + 1 < range.len() {
+                        p.u[k]
+                    } else {
+                        p.u[k - 1]
+                    };
                 }
             }
             Mode::AppendixA => {
@@ -77,43 +124,116 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
 /// A plan with a non-finite number is never returned (JSON cannot even hold it).
 fn check_finite(plan: &Plan) -> Result<(), PlanError> {
     if !plan.summary.duration_s.is_finite() {
-        return Err(PlanError::NonFinite { what: "duration", sample: plan.samples.len() });
+        return Err(PlanError::NonFinite {
+            what: "duration",
+            sample: plan.samples.len(),
+        });
     }
     for (i, s) in plan.samples.iter().enumerate() {
-        let scalars = [s.t, s.s, s.sd, s.sdd, s.normal_force, s.s_long, s.s_lat, s.stop_s_long, s.stop_s_lat];
-        let vectors = s.q.iter().chain(&s.qd).chain(&s.qdd).chain(&s.dq_ds).chain(&s.d2q_ds2);
+        let scalars = [
+            s.t,
+            s.s,
+            s.sd,
+            s.sdd,
+            s.normal_force,
+            s.s_long,
+            s.s_lat,
+            s.stop_s_long,
+            s.stop_s_lat,
+        ];
+        let vectors =
+            s.q.iter()
+                .chain(&s.qd)
+                .chain(&s.qdd)
+                .chain(&s.dq_ds)
+                .chain(&s.d2q_ds2);
         if scalars.iter().chain(vectors).any(|v| !v.is_finite()) {
-            return Err(PlanError::NonFinite { what: "value", sample: i });
+            return Err(PlanError::NonFinite {
+                what: "value",
+                sample: i,
+            });
         }
     }
     Ok(())
 }
 
-fn check_static_limit(sc: &Scenario, ws: &mut KinState, jp: &JointPath) -> Result<(), PlanError> {
-    let zero = JointVector::zeros();
-    for p in &jp.points {
-        let m = zmp::evaluate(&sc.robot, ws, &p.q, &zero, &zero, &zmp::Wrench::zero(p.tool), &sc.polygon).margins;
+/// Static margin without the wrench (the pose the unit rests in after any stop) against the
+/// static limit, from the rows' constant terms minus the wrench's share.
+fn check_static_limit(sc: &Scenario, jp: &JointPath, rows: &[PointRows]) -> Result<(), PlanError> {
+    for (p, r) in jp.points.iter().zip(rows) {
+        let t = r.zmp.terms_const.sub(&zmp::wrench_terms(&r.wrench));
+        let m = t
+            .zmp()
+            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
         if m.min() < sc.limits.static_percent {
-            return Err(PlanError::StaticLimit { at_m: p.s, margin: m.min(), limit: sc.limits.static_percent });
+            return Err(PlanError::StaticLimit {
+                at_m: p.s,
+                margin: m.min(),
+                limit: sc.limits.static_percent,
+            });
         }
     }
     Ok(())
+}
+
+/// Worst margins of the emergency stop from every point at its planned speed.
+fn stop_margins(sc: &Scenario, jp: &JointPath, rows: &[PointRows], x: &[f64]) -> Vec<Margins> {
+    let mut leg_of = Vec::with_capacity(jp.points.len());
+    for range in &jp.leg_ranges {
+        leg_of.extend(std::iter::repeat(range.clone()).take(range.len()));
+    }
+    let idx: Vec<usize> = (0..jp.points.len()).collect();
+    crate::parallel::map_chunks(
+        &idx,
+        |chunk, _| {
+            chunk
+                .iter()
+                .map(|&i| {
+                    let range = &leg_of[i];
+                    let s_end = jp.points[range.end - 1].s;
+                    let d = stop_distance(
+                        sc.limits.stop_distance_m,
+                        rows[i].tool_dir.norm(),
+                        jp.points[i].s,
+                        s_end,
+                    );
+                    estop_margins(sc, rows, jp, range, i, d, x[i])
+                })
+                .collect::<Vec<Margins>>()
+        },
+        &sc.robot,
+    )
+    .concat()
 }
 
 fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows], x: &[f64], u: &[f64], started: Instant) -> Plan {
+fn assemble(
+    sc: &Scenario,
+    cov: &CoveragePath,
+    jp: &JointPath,
+    rows: &[PointRows],
+    x: &[f64],
+    u: &[f64],
+    started: Instant,
+) -> Plan {
     let robot = &sc.robot;
     let n = robot.dof();
     let lambda = sc.limits.critical_percent;
     let mut samples = Vec::with_capacity(jp.points.len());
     let mut t = 0.0;
-    let mut summary = Summary { min_s_long: f64::INFINITY, min_s_lat: f64::INFINITY, min_stop_s_long: f64::INFINITY, min_stop_s_lat: f64::INFINITY, ..Default::default() };
+    let stops = stop_margins(sc, jp, rows, x);
+    let mut summary = Summary {
+        min_s_long: f64::INFINITY,
+        min_s_lat: f64::INFINITY,
+        min_stop_s_long: f64::INFINITY,
+        min_stop_s_lat: f64::INFINITY,
+        ..Default::default()
+    };
     for (leg, range) in jp.leg_ranges.iter().enumerate() {
         let ds = jp.leg_ds[leg];
-        let s_end = jp.points[range.end - 1].s;
         let contact = cov.legs[leg].contact();
         for i in range.clone() {
             if i > range.start {
@@ -130,7 +250,7 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
             let terms = rows[i].zmp.terms_at(sdd, sd * sd);
             let zmp = terms.zmp();
             let m = zmp.map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
-            let stop = estop_margins(sc, rows, jp, range, i, stop_distance(sc.limits.stop_distance_m, rows[i].tool_dir.norm(), p.s, s_end), x[i]);
+            let stop = stops[i];
             if m.min() < lambda {
                 summary.samples_below_critical += 1;
             }
@@ -169,7 +289,11 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
             });
         }
         // Tool path length from the samples (transfer legs are not straight in space).
-        let len: f64 = range.clone().skip(1).map(|i| (jp.points[i].tool - jp.points[i - 1].tool).norm()).sum();
+        let len: f64 = range
+            .clone()
+            .skip(1)
+            .map(|i| (jp.points[i].tool - jp.points[i - 1].tool).norm())
+            .sum();
         summary.path_length_m += len;
         if contact {
             summary.grinding_length_m += len;
@@ -177,10 +301,24 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
     }
     summary.duration_s = t;
     summary.region_area_m2 = cov.region_area_m2;
-    summary.uncovered_area_m2 = cov.uncovered.iter().map(|u| u.area_m2).sum::<f64>().min(cov.region_area_m2);
+    summary.uncovered_area_m2 = cov
+        .uncovered
+        .iter()
+        .map(|u| u.area_m2)
+        .sum::<f64>()
+        .min(cov.region_area_m2);
     let covered = cov.region_area_m2 - summary.uncovered_area_m2;
-    summary.grinding_time_per_m2_s = if covered > 0.0 { summary.grinding_time_s / covered } else { 0.0 };
-    for v in [&mut summary.min_s_long, &mut summary.min_s_lat, &mut summary.min_stop_s_long, &mut summary.min_stop_s_lat] {
+    summary.grinding_time_per_m2_s = if covered > 0.0 {
+        summary.grinding_time_s / covered
+    } else {
+        0.0
+    };
+    for v in [
+        &mut summary.min_s_long,
+        &mut summary.min_s_lat,
+        &mut summary.min_stop_s_long,
+        &mut summary.min_stop_s_lat,
+    ] {
         *v = finite_margin(*v);
     }
     summary.legs = cov.legs.len();
@@ -206,7 +344,12 @@ fn assemble(sc: &Scenario, cov: &CoveragePath, jp: &JointPath, rows: &[PointRows
             x_axis: v3(&sc.surface.x_axis),
             y_axis: v3(&sc.surface.y_axis),
             normal: v3(&sc.surface.normal),
-            region: [sc.region_min.x, sc.region_min.y, sc.region_max.x, sc.region_max.y],
+            region: [
+                sc.region_min.x,
+                sc.region_min.y,
+                sc.region_max.x,
+                sc.region_max.y,
+            ],
         },
         sub_paths: cov.sub_paths.clone(),
         uncovered: cov.uncovered.clone(),
@@ -227,7 +370,10 @@ fn robot_info(sc: &Scenario) -> RobotInfo {
         joint_names: names.clone(),
         tool_frame: r.bodies[r.tool_body].name.clone(),
         support_polygon: d.support_polygon.clone(),
-        locked: (0..n).filter(|&i| r.is_locked(i)).map(|i| (names[i].clone(), r.lower[i])).collect(),
+        locked: (0..n)
+            .filter(|&i| r.is_locked(i))
+            .map(|i| (names[i].clone(), r.lower[i]))
+            .collect(),
         velocity_limits: r.velocity_limit.as_slice()[..n].to_vec(),
         lower_limits: d.robot.lower.as_slice()[..n].to_vec(),
         upper_limits: d.robot.upper.as_slice()[..n].to_vec(),

@@ -1,7 +1,10 @@
 //! Stability probes of single tool positions: the building block of direction rules and
 //! stable-zone clipping.
 
-use kinematics::{solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, PostureObjective};
+use kinematics::{
+    solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState,
+    PostureObjective,
+};
 use nalgebra::{Vector2, Vector3};
 use zmp::maps::joint_accel_for_tool_accel;
 use zmp::{evaluate, Margins, Wrench};
@@ -31,32 +34,92 @@ pub const PROBE_RESTARTS: usize = 24;
 
 /// The posture the redundancy is pulled towards: a collision-free IK solution at `uv`
 /// (restarting from spread seeds if the robot's home posture does not lead to one).
-pub fn reference_posture(sc: &Scenario, ws: &mut KinState, uv: &Vector2<f64>) -> Option<JointVector> {
-    let target = IkTarget { position: sc.surface.point(uv), axis: sc.surface.tool_axis() };
-    let posture = PostureObjective { reference: sc.home_q(), gain: 0.05 };
-    let scene = CollisionScene { model: sc.collision(), planes: &sc.planes, contact_plane: Some(sc.contact_plane) };
-    solve_ik_with_restarts(&sc.robot, ws, &target, &sc.home_q(), &IkOptions::default(), Some(&posture), Some(&scene), 256)
-        .ok()
-        .map(|s| s.q)
+pub fn reference_posture(
+    sc: &Scenario,
+    ws: &mut KinState,
+    uv: &Vector2<f64>,
+) -> Option<JointVector> {
+    let target = IkTarget {
+        position: sc.surface.point(uv),
+        axis: sc.surface.tool_axis(),
+    };
+    let posture = PostureObjective {
+        reference: sc.home_q(),
+        gain: 0.05,
+    };
+    let scene = CollisionScene {
+        model: sc.collision(),
+        planes: &sc.planes,
+        contact_plane: Some(sc.contact_plane),
+    };
+    solve_ik_with_restarts(
+        &sc.robot,
+        ws,
+        &target,
+        &sc.home_q(),
+        &IkOptions::default(),
+        Some(&posture),
+        Some(&scene),
+        256,
+    )
+    .ok()
+    .map(|s| s.q)
 }
 
 /// IK (warm-started from `seed`, then from `reference`, then restarts) and static check at
 /// surface point `uv`, the redundancy pulled towards `reference`.
-pub fn probe_static(sc: &Scenario, ws: &mut KinState, uv: &Vector2<f64>, seed: &JointVector, reference: &JointVector) -> Result<Probe, Exclusion> {
-    let target = IkTarget { position: sc.surface.point(uv), axis: sc.surface.tool_axis() };
-    let posture = PostureObjective { reference: *reference, gain: 0.05 };
-    let scene = CollisionScene { model: sc.collision(), planes: &sc.planes, contact_plane: Some(sc.contact_plane) };
+pub fn probe_static(
+    sc: &Scenario,
+    ws: &mut KinState,
+    uv: &Vector2<f64>,
+    seed: &JointVector,
+    reference: &JointVector,
+) -> Result<Probe, Exclusion> {
+    let target = IkTarget {
+        position: sc.surface.point(uv),
+        axis: sc.surface.tool_axis(),
+    };
+    let posture = PostureObjective {
+        reference: *reference,
+        gain: 0.05,
+    };
+    let scene = CollisionScene {
+        model: sc.collision(),
+        planes: &sc.planes,
+        contact_plane: Some(sc.contact_plane),
+    };
     let opts = IkOptions::default();
     let mut last = Exclusion::Unreachable;
     for (s, restarts) in [(*seed, 0), (*reference, PROBE_RESTARTS)] {
-        match solve_ik_with_restarts(&sc.robot, ws, &target, &s, &opts, Some(&posture), Some(&scene), restarts) {
+        match solve_ik_with_restarts(
+            &sc.robot,
+            ws,
+            &target,
+            &s,
+            &opts,
+            Some(&posture),
+            Some(&scene),
+            restarts,
+        ) {
             Ok(sol) => {
                 let zero = JointVector::zeros();
-                let m = evaluate(&sc.robot, ws, &sol.q, &zero, &zero, &Wrench::zero(target.position), &sc.polygon).margins;
+                let m = evaluate(
+                    &sc.robot,
+                    ws,
+                    &sol.q,
+                    &zero,
+                    &zero,
+                    &Wrench::zero(target.position),
+                    &sc.polygon,
+                )
+                .margins;
                 if m.min() < sc.limits.static_percent {
                     return Err(Exclusion::StaticallyUnstable);
                 }
-                return Ok(Probe { q: sol.q, static_margins: m });
+                return Ok(Probe {
+                    q: sol.q,
+                    static_margins: m,
+                });
             }
             Err(IkError::Collision(_)) => last = Exclusion::Colliding,
             Err(_) => {}
@@ -67,29 +130,80 @@ pub fn probe_static(sc: &Scenario, ws: &mut KinState, uv: &Vector2<f64>, seed: &
 
 /// Margins while grinding at `q` moving along surface direction `dir` with tool
 /// acceleration `accel` (m/s², signed along `dir`) from rest.
-pub fn grinding_margins(sc: &Scenario, ws: &mut KinState, q: &JointVector, dir: &Vector2<f64>, accel: f64) -> Margins {
+pub fn grinding_margins(
+    sc: &Scenario,
+    ws: &mut KinState,
+    q: &JointVector,
+    dir: &Vector2<f64>,
+    accel: f64,
+) -> Margins {
     kinematics::forward_kinematics(&sc.robot, ws, q);
     let tool = ws.tool_pose(&sc.robot).translation.vector;
     let d: Vector3<f64> = sc.surface.direction(dir);
-    let qdd = if accel == 0.0 { JointVector::zeros() } else { joint_accel_for_tool_accel(&sc.robot, ws, &(d * accel)) };
+    let qdd = if accel == 0.0 {
+        JointVector::zeros()
+    } else {
+        joint_accel_for_tool_accel(&sc.robot, ws, &(d * accel))
+    };
     let w = Wrench::grinding(&sc.surface, &sc.process, &d, tool);
-    evaluate(&sc.robot, ws, q, &JointVector::zeros(), &qdd, &w, &sc.polygon).margins
+    evaluate(
+        &sc.robot,
+        ws,
+        q,
+        &JointVector::zeros(),
+        &qdd,
+        &w,
+        &sc.polygon,
+    )
+    .margins
 }
 
 /// True when moving along `dir` at `q` keeps the ZMP inside the critical lines at rest and
 /// when accelerating or braking at `accel` m/s² (the direction rule of thesis §5.7).
-pub fn direction_allowed(sc: &Scenario, ws: &mut KinState, q: &JointVector, dir: &Vector2<f64>, accel: f64) -> bool {
+pub fn direction_allowed(
+    sc: &Scenario,
+    ws: &mut KinState,
+    q: &JointVector,
+    dir: &Vector2<f64>,
+    accel: f64,
+) -> bool {
     let lambda = sc.limits.critical_percent;
-    [0.0, accel, -accel].iter().all(|&a| grinding_margins(sc, ws, q, dir, a).min() >= lambda)
+    [0.0, accel, -accel]
+        .iter()
+        .all(|&a| grinding_margins(sc, ws, q, dir, a).min() >= lambda)
 }
 
 /// A collision-free posture with the tool at `point` (off the surface) and the disc axis
 /// normal to the surface, in the branch of `reference`.
-pub fn air_posture(sc: &Scenario, ws: &mut KinState, point: &Vector3<f64>, reference: &JointVector) -> Option<JointVector> {
-    let target = IkTarget { position: *point, axis: sc.surface.tool_axis() };
-    let posture = PostureObjective { reference: *reference, gain: 0.05 };
-    let scene = CollisionScene { model: sc.collision(), planes: &sc.planes, contact_plane: Some(sc.contact_plane) };
-    solve_ik_with_restarts(&sc.robot, ws, &target, reference, &IkOptions::default(), Some(&posture), Some(&scene), PROBE_RESTARTS)
-        .ok()
-        .map(|s| s.q)
+pub fn air_posture(
+    sc: &Scenario,
+    ws: &mut KinState,
+    point: &Vector3<f64>,
+    reference: &JointVector,
+) -> Option<JointVector> {
+    let target = IkTarget {
+        position: *point,
+        axis: sc.surface.tool_axis(),
+    };
+    let posture = PostureObjective {
+        reference: *reference,
+        gain: 0.05,
+    };
+    let scene = CollisionScene {
+        model: sc.collision(),
+        planes: &sc.planes,
+        contact_plane: Some(sc.contact_plane),
+    };
+    solve_ik_with_restarts(
+        &sc.robot,
+        ws,
+        &target,
+        reference,
+        &IkOptions::default(),
+        Some(&posture),
+        Some(&scene),
+        PROBE_RESTARTS,
+    )
+    .ok()
+    .map(|s| s.q)
 }

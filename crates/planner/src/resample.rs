@@ -13,7 +13,9 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     let mut c = load(plan)?;
     let src = &plan.samples;
     let mut out = Vec::new();
-    let Some(last) = src.last() else { return Ok(plan.clone()) };
+    let Some(last) = src.last() else {
+        return Ok(plan.clone());
+    };
     let dt = 1.0 / rate_hz;
     let n_out = (last.t / dt).floor() as usize;
     let mut i = 0;
@@ -26,7 +28,13 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
             break;
         }
         // Segment [i, i+1] of one leg containing t (zero-length junctions skipped).
-        while i + 1 < src.len() && (src[i + 1].t < t || (src[i + 1].t == t && src[i + 1].leg != src[i].leg && i + 2 < src.len() && src[i + 2].t <= t)) {
+        while i + 1 < src.len()
+            && (src[i + 1].t < t
+                || (src[i + 1].t == t
+                    && src[i + 1].leg != src[i].leg
+                    && i + 2 < src.len()
+                    && src[i + 2].t <= t))
+        {
             i += 1;
         }
         if leg_end < i || src[leg_end].leg != src[i].leg {
@@ -40,7 +48,11 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
         let tau = (t - a.t).max(0.0);
         let (dsk, sd) = advance(a.sd, a.sdd, tau);
         let seg = b.s - a.s;
-        let f = if seg > 0.0 { (dsk / seg).clamp(0.0, 1.0) } else { 0.0 };
+        let f = if seg > 0.0 {
+            (dsk / seg).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let (q, dq, ddq) = hermite5(
             &joint_vector(&a.q),
             &joint_vector(&a.dq_ds),
@@ -63,8 +75,27 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
         let w = wrench_at(a, tool);
         let r = zmp::evaluate(&c.robot, &mut c.ws, &q, &qd, &qdd, &w, &c.polygon);
         let mut points = 0;
-        let d = crate::constraints::stop_distance(plan.limits.stop_distance_m, (jac.fixed_rows::<3>(0) * dq).norm(), a.s + dsk, src[leg_end].s);
-        let stop = if sd > 0.0 { stop_worst(&mut c, src, i, leg_end, a.s + dsk, sd * sd, d, a, &mut points) } else { r.margins };
+        let d = crate::constraints::stop_distance(
+            plan.limits.stop_distance_m,
+            (jac.fixed_rows::<3>(0) * dq).norm(),
+            a.s + dsk,
+            src[leg_end].s,
+        );
+        let stop = if sd > 0.0 {
+            stop_worst(
+                &mut c,
+                src,
+                i,
+                leg_end,
+                a.s + dsk,
+                sd * sd,
+                d,
+                a,
+                &mut points,
+            )
+        } else {
+            r.margins
+        };
         out.push(Sample {
             t,
             s: a.s + dsk,

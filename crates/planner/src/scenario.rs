@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use kinematics::{CollisionModel, Plane, Robot, RobotDescription};
 use nalgebra::{Vector2, Vector3};
 use serde::Deserialize;
-use zmp::{ProcessParams, Surface, SupportPolygon};
+use zmp::{ProcessParams, SupportPolygon, Surface};
 
 /// A scenario error: the file, the field, and what is wrong with it.
 #[derive(Debug, thiserror::Error)]
@@ -70,9 +70,15 @@ enum FreeWord {
 #[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
 enum RawSurface {
     Wall,
-    Ceiling { height_m: f64 },
+    Ceiling {
+        height_m: f64,
+    },
     Ground,
-    Plane { point: [f64; 3], normal: [f64; 3], x_hint: [f64; 3] },
+    Plane {
+        point: [f64; 3],
+        normal: [f64; 3],
+        x_hint: [f64; 3],
+    },
 }
 
 #[derive(Debug, Deserialize)]
@@ -85,7 +91,9 @@ struct RawRoom {
 
 impl Default for RawRoom {
     fn default() -> Self {
-        RawRoom { ceiling_height_m: None }
+        RawRoom {
+            ceiling_height_m: None,
+        }
     }
 }
 
@@ -144,7 +152,10 @@ struct RawMap {
 
 impl Default for RawMap {
     fn default() -> Self {
-        RawMap { accel_m_s2: default_map_accel(), grid: RawGrid::default() }
+        RawMap {
+            accel_m_s2: default_map_accel(),
+            grid: RawGrid::default(),
+        }
     }
 }
 
@@ -277,7 +288,8 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| err(&file, "(file)", e.to_string()))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| err(&file, "(file)", e.to_string()))?;
         Self::from_str(&text, path)
     }
 
@@ -285,15 +297,30 @@ impl Scenario {
     pub fn from_str(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
         let raw: RawScenario = serde_yaml_ng::from_str(text).map_err(|e| {
-            let field = e.location().map(|l| format!("line {}, column {}", l.line(), l.column())).unwrap_or_default();
-            err(&file, if field.is_empty() { "(document)" } else { &field }, e.to_string())
+            let field = e
+                .location()
+                .map(|l| format!("line {}, column {}", l.line(), l.column()))
+                .unwrap_or_default();
+            err(
+                &file,
+                if field.is_empty() {
+                    "(document)"
+                } else {
+                    &field
+                },
+                e.to_string(),
+            )
         })?;
         validate(raw, path, &file)
     }
 }
 
 fn err(file: &str, field: &str, reason: impl Into<String>) -> ScenarioError {
-    ScenarioError { file: file.to_string(), field: field.to_string(), reason: reason.into() }
+    ScenarioError {
+        file: file.to_string(),
+        field: field.to_string(),
+        reason: reason.into(),
+    }
 }
 
 /// Checks `lo ≤ v ≤ hi` and finiteness.
@@ -301,7 +328,11 @@ fn in_range(file: &str, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, Sc
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err(err(file, field, format!("{v} is out of range (allowed {lo} to {hi})")))
+        Err(err(
+            file,
+            field,
+            format!("{v} is out of range (allowed {lo} to {hi})"),
+        ))
     }
 }
 
@@ -309,7 +340,11 @@ fn positive(file: &str, field: &str, v: f64, hi: f64) -> Result<f64, ScenarioErr
     if v.is_finite() && v > 0.0 && v <= hi {
         Ok(v)
     } else {
-        Err(err(file, field, format!("{v} must be positive and at most {hi}")))
+        Err(err(
+            file,
+            field,
+            format!("{v} must be positive and at most {hi}"),
+        ))
     }
 }
 
@@ -324,11 +359,19 @@ fn finite3(file: &str, field: &str, v: [f64; 3]) -> Result<Vector3<f64>, Scenari
 fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, ScenarioError> {
     let base_dir = path.parent().unwrap_or(Path::new("."));
     let robot_path = base_dir.join(&raw.robot);
-    let robot_desc = RobotDescription::load(&robot_path).map_err(|e| err(file, "robot", e.to_string()))?;
-    let polygon = SupportPolygon::new(&robot_desc.support_polygon).map_err(|e| err(file, "robot", e))?;
+    let robot_desc =
+        RobotDescription::load(&robot_path).map_err(|e| err(file, "robot", e.to_string()))?;
+    let polygon =
+        SupportPolygon::new(&robot_desc.support_polygon).map_err(|e| err(file, "robot", e))?;
 
     // Placement and slider.
-    let lateral = in_range(file, "placement.lateral_m", raw.placement.lateral_m, -5.0, 5.0)?;
+    let lateral = in_range(
+        file,
+        "placement.lateral_m",
+        raw.placement.lateral_m,
+        -5.0,
+        5.0,
+    )?;
     let prismatic = robot_desc.robot.first_prismatic();
     let (robot, slider_m) = match (raw.placement.slider_m, prismatic) {
         (Some(SliderSetting::Height(h)), Some(i)) => {
@@ -337,7 +380,11 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
             (robot_desc.robot.with_locked_joint(i, h), Some(h))
         }
         (Some(SliderSetting::Height(_)), None) => {
-            return Err(err(file, "placement.slider_m", "this robot has no slider (no prismatic joint); remove the field or use \"free\""));
+            return Err(err(
+                file,
+                "placement.slider_m",
+                "this robot has no slider (no prismatic joint); remove the field or use \"free\"",
+            ));
         }
         (Some(SliderSetting::Word(FreeWord::Free)) | None, _) => (robot_desc.robot.clone(), None),
     };
@@ -346,15 +393,28 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
     let ground_plane = Plane::new("ground", Vector3::zeros(), Vector3::z_axis());
     let mut planes = vec![ground_plane];
     let distance = |field: &str| -> Result<f64, ScenarioError> {
-        let d = raw.placement.distance_m.ok_or_else(|| err(file, field, "is required for this surface"))?;
+        let d = raw
+            .placement
+            .distance_m
+            .ok_or_else(|| err(file, field, "is required for this surface"))?;
         positive(file, field, d, 5.0)
     };
     let (surface, contact_plane) = match raw.surface {
         RawSurface::Wall => {
             let d = distance("placement.distance_m")?;
-            let half_length = polygon.vertices.iter().map(|v| v.x).fold(f64::NEG_INFINITY, f64::max);
+            let half_length = polygon
+                .vertices
+                .iter()
+                .map(|v| v.x)
+                .fold(f64::NEG_INFINITY, f64::max);
             if d <= half_length {
-                return Err(err(file, "placement.distance_m", format!("{d} m puts the wall inside the base (its front is at {half_length} m)")));
+                return Err(err(
+                    file,
+                    "placement.distance_m",
+                    format!(
+                        "{d} m puts the wall inside the base (its front is at {half_length} m)"
+                    ),
+                ));
             }
             let s = Surface::wall(d, lateral);
             planes.push(Plane::new("wall", s.origin, s.normal));
@@ -367,13 +427,21 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
             (s, 1)
         }
         RawSurface::Ground => (Surface::ground(0.0, lateral), 0),
-        RawSurface::Plane { point, normal, x_hint } => {
+        RawSurface::Plane {
+            point,
+            normal,
+            x_hint,
+        } => {
             let p = finite3(file, "surface.point", point)?;
             let n = finite3(file, "surface.normal", normal)?;
             let x = finite3(file, "surface.x_hint", x_hint)?;
             let s = Surface::plane(p, n, x).map_err(|e| err(file, "surface", e))?;
             if s.distance_of_s() <= 0.0 {
-                return Err(err(file, "surface.normal", "the surface is behind the robot: S must be on the side the normal points to"));
+                return Err(err(
+                    file,
+                    "surface.normal",
+                    "the surface is behind the robot: S must be on the side the normal points to",
+                ));
             }
             planes.push(Plane::new("work surface", s.origin, s.normal));
             (s, 1)
@@ -382,32 +450,78 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
     if let Some(h) = raw.room.ceiling_height_m {
         let h = positive(file, "room.ceiling_height_m", h, 6.0)?;
         if !matches!(surface.kind, zmp::SurfaceKind::Ceiling) {
-            planes.push(Plane::new("ceiling", Vector3::new(0.0, 0.0, h), -Vector3::z_axis()));
+            planes.push(Plane::new(
+                "ceiling",
+                Vector3::new(0.0, 0.0, h),
+                -Vector3::z_axis(),
+            ));
         }
     }
 
     // Region.
     let [u0, u1] = raw.region.u_m;
     let [v0, v1] = raw.region.v_m;
-    for (f, v) in [("region.u_m", u0), ("region.u_m", u1), ("region.v_m", v0), ("region.v_m", v1)] {
+    for (f, v) in [
+        ("region.u_m", u0),
+        ("region.u_m", u1),
+        ("region.v_m", v0),
+        ("region.v_m", v1),
+    ] {
         in_range(file, f, v, -10.0, 10.0)?;
     }
     if !(u1 > u0) {
-        return Err(err(file, "region.u_m", format!("[{u0}, {u1}] has zero or negative size (need min < max)")));
+        return Err(err(
+            file,
+            "region.u_m",
+            format!("[{u0}, {u1}] has zero or negative size (need min < max)"),
+        ));
     }
     if !(v1 > v0) {
-        return Err(err(file, "region.v_m", format!("[{v0}, {v1}] has zero or negative size (need min < max)")));
+        return Err(err(
+            file,
+            "region.v_m",
+            format!("[{v0}, {v1}] has zero or negative size (need min < max)"),
+        ));
     }
 
     // Tool and process.
-    let disc = positive(file, "tool.disc_diameter_m", raw.tool.disc_diameter_m.unwrap_or(robot_desc.disc_diameter_m), 1.0)?;
-    let overlap = in_range(file, "tool.overlap_m", raw.tool.overlap_m.unwrap_or(0.2 * disc), 0.0, disc)?;
+    let disc = positive(
+        file,
+        "tool.disc_diameter_m",
+        raw.tool
+            .disc_diameter_m
+            .unwrap_or(robot_desc.disc_diameter_m),
+        1.0,
+    )?;
+    let overlap = in_range(
+        file,
+        "tool.overlap_m",
+        raw.tool.overlap_m.unwrap_or(0.2 * disc),
+        0.0,
+        disc,
+    )?;
     if overlap >= disc {
-        return Err(err(file, "tool.overlap_m", format!("{overlap} must be smaller than the disc diameter {disc}")));
+        return Err(err(
+            file,
+            "tool.overlap_m",
+            format!("{overlap} must be smaller than the disc diameter {disc}"),
+        ));
     }
     let process = ProcessParams {
-        normal_force_n: in_range(file, "process.normal_force_n", raw.process.normal_force_n, 0.0, 500.0)?,
-        friction_coefficient: in_range(file, "process.friction_coefficient", raw.process.friction_coefficient, 0.0, 2.0)?,
+        normal_force_n: in_range(
+            file,
+            "process.normal_force_n",
+            raw.process.normal_force_n,
+            0.0,
+            500.0,
+        )?,
+        friction_coefficient: in_range(
+            file,
+            "process.friction_coefficient",
+            raw.process.friction_coefficient,
+            0.0,
+            2.0,
+        )?,
         torque_nm: in_range(file, "process.torque_nm", raw.process.torque_nm, 0.0, 100.0)?,
         spindle_sign: robot_desc.spindle_sign,
     };
@@ -421,22 +535,40 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
             Some(a) => Some(positive(file, "limits.tool_accel_m_s2", a, 100.0)?),
             None => None,
         },
-        critical_percent: in_range(file, "limits.critical_percent", l.critical_percent, 0.0, 99.0)?,
+        critical_percent: in_range(
+            file,
+            "limits.critical_percent",
+            l.critical_percent,
+            0.0,
+            99.0,
+        )?,
         static_percent,
         stop_distance_m: positive(file, "limits.stop_distance_m", l.stop_distance_m, 1.0)?,
         segment_m: positive(file, "limits.segment_m", l.segment_m, 0.05)?,
     };
     if limits.segment_m < 1e-4 {
-        return Err(err(file, "limits.segment_m", format!("{} is below 0.1 mm, finer than any controller needs", limits.segment_m)));
+        return Err(err(
+            file,
+            "limits.segment_m",
+            format!(
+                "{} is below 0.1 mm, finer than any controller needs",
+                limits.segment_m
+            ),
+        ));
     }
 
     // Map grid (defaults: polar over the region's circumscribed circle).
     let g = &raw.map.grid;
-    let centre = g.centre_m.map(|c| Vector2::new(c[0], c[1])).unwrap_or(Vector2::new((u0 + u1) / 2.0, (v0 + v1) / 2.0));
+    let centre = g
+        .centre_m
+        .map(|c| Vector2::new(c[0], c[1]))
+        .unwrap_or(Vector2::new((u0 + u1) / 2.0, (v0 + v1) / 2.0));
     let grid = match g.kind {
         GridKind::Polar => zmp::maps::Grid::Polar {
             centre,
-            radius: g.radius_m.unwrap_or(0.5 * ((u1 - u0).powi(2) + (v1 - v0).powi(2)).sqrt()),
+            radius: g
+                .radius_m
+                .unwrap_or(0.5 * ((u1 - u0).powi(2) + (v1 - v0).powi(2)).sqrt()),
             rings: g.rings.unwrap_or(25),
             spokes: g.spokes.unwrap_or(72),
         },
@@ -448,7 +580,10 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
         },
     };
     grid.validate().map_err(|e| err(file, "map.grid", e))?;
-    let map = MapSettings { accel_m_s2: positive(file, "map.accel_m_s2", raw.map.accel_m_s2, 50.0)?, grid };
+    let map = MapSettings {
+        accel_m_s2: positive(file, "map.accel_m_s2", raw.map.accel_m_s2, 50.0)?,
+        grid,
+    };
 
     Ok(Scenario {
         path: path.to_path_buf(),
@@ -471,4 +606,3 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
         map,
     })
 }
-

@@ -21,7 +21,15 @@ pub struct Infeasible {
 }
 
 /// Rows of segment i→i+1 in (u, x_i), `x_cap` the caps on ṡ² at each point.
-fn segment_rows(rows: &[PointRows], i: usize, ds: f64, a_max: Option<f64>, next: (f64, f64), x_cap: f64, out: &mut [Row2; MAX_ROWS]) -> usize {
+fn segment_rows(
+    rows: &[PointRows],
+    i: usize,
+    ds: f64,
+    a_max: Option<f64>,
+    next: (f64, f64),
+    x_cap: f64,
+    out: &mut [Row2; MAX_ROWS],
+) -> usize {
     let mut n = 0;
     let mut push = |r: Row2, n: &mut usize| {
         if *n < MAX_ROWS {
@@ -30,24 +38,78 @@ fn segment_rows(rows: &[PointRows], i: usize, ds: f64, a_max: Option<f64>, next:
         }
     };
     for row in rows[i].zmp.as_slice() {
-        push(Row2 { alpha: row.a, beta: row.b, r: -row.c }, &mut n);
+        push(
+            Row2 {
+                alpha: row.a,
+                beta: row.b,
+                r: -row.c,
+            },
+            &mut n,
+        );
     }
     for row in rows[i + 1].zmp.as_slice() {
         // x_{i+1} = x + 2·ds·u
-        push(Row2 { alpha: row.a + 2.0 * ds * row.b, beta: row.b, r: -row.c }, &mut n);
+        push(
+            Row2 {
+                alpha: row.a + 2.0 * ds * row.b,
+                beta: row.b,
+                r: -row.c,
+            },
+            &mut n,
+        );
     }
     if let Some(a) = a_max {
-        push(Row2 { alpha: 1.0, beta: 0.0, r: a }, &mut n);
-        push(Row2 { alpha: -1.0, beta: 0.0, r: a }, &mut n);
+        push(
+            Row2 {
+                alpha: 1.0,
+                beta: 0.0,
+                r: a,
+            },
+            &mut n,
+        );
+        push(
+            Row2 {
+                alpha: -1.0,
+                beta: 0.0,
+                r: a,
+            },
+            &mut n,
+        );
     }
-    push(Row2 { alpha: 2.0 * ds, beta: 1.0, r: next.1 }, &mut n);
-    push(Row2 { alpha: -2.0 * ds, beta: -1.0, r: -next.0 }, &mut n);
-    push(Row2 { alpha: 0.0, beta: 1.0, r: x_cap }, &mut n);
+    push(
+        Row2 {
+            alpha: 2.0 * ds,
+            beta: 1.0,
+            r: next.1,
+        },
+        &mut n,
+    );
+    push(
+        Row2 {
+            alpha: -2.0 * ds,
+            beta: -1.0,
+            r: -next.0,
+        },
+        &mut n,
+    );
+    push(
+        Row2 {
+            alpha: 0.0,
+            beta: 1.0,
+            r: x_cap,
+        },
+        &mut n,
+    );
     n
 }
 
 /// Minimum-time profile over one leg from rest to rest. `caps[i]` bounds ṡ² at point i.
-pub fn solve(rows: &[PointRows], caps: &[f64], ds: f64, a_max: Option<f64>) -> Result<Profile, Infeasible> {
+pub fn solve(
+    rows: &[PointRows],
+    caps: &[f64],
+    ds: f64,
+    a_max: Option<f64>,
+) -> Result<Profile, Infeasible> {
     let n = rows.len();
     let mut sets = vec![(0.0, 0.0); n];
     let mut buf = [Row2::default(); MAX_ROWS];
@@ -61,7 +123,10 @@ pub fn solve(rows: &[PointRows], caps: &[f64], ds: f64, a_max: Option<f64>) -> R
         sets[i] = (lo, hi);
     }
     if sets[0].0 > 0.0 {
-        return Err(Infeasible { index: 0, why: "the leg cannot start from rest".into() });
+        return Err(Infeasible {
+            index: 0,
+            why: "the leg cannot start from rest".into(),
+        });
     }
     // Forward: greatest acceleration that stays controllable.
     let mut x = vec![0.0; n];

@@ -5,7 +5,10 @@
 
 use std::collections::BTreeMap;
 
-use kinematics::{forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector, KinState, Robot, RobotDescription};
+use kinematics::{
+    forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector, KinState, Robot,
+    RobotDescription,
+};
 use nalgebra::Vector3;
 use zmp::{evaluate, Margins, SupportPolygon, Wrench};
 
@@ -58,7 +61,13 @@ impl VerifyReport {
         let n = self.violation_counts.entry(kind.to_string()).or_insert(0);
         *n += 1;
         if *n <= 20 {
-            self.violations.push(Violation { kind, sample, t, value, limit });
+            self.violations.push(Violation {
+                kind,
+                sample,
+                t,
+                value,
+                limit,
+            });
         }
     }
 }
@@ -104,7 +113,13 @@ fn vec3(a: &[f64; 3]) -> Vector3<f64> {
 }
 
 impl Ctx {
-    pub(crate) fn margins(&mut self, q: &JointVector, qd: &JointVector, qdd: &JointVector, w: &Wrench) -> (Margins, f64) {
+    pub(crate) fn margins(
+        &mut self,
+        q: &JointVector,
+        qd: &JointVector,
+        qdd: &JointVector,
+        w: &Wrench,
+    ) -> (Margins, f64) {
         let r = evaluate(&self.robot, &mut self.ws, q, qd, qdd, w, &self.polygon);
         (r.margins, r.terms.n)
     }
@@ -112,7 +127,11 @@ impl Ctx {
 
 /// Wrench of a sample with its force and torque applied at `point`.
 pub(crate) fn wrench_at(s: &Sample, point: Vector3<f64>) -> Wrench {
-    Wrench { force: vec3(&s.force), torque: vec3(&s.torque), point }
+    Wrench {
+        force: vec3(&s.force),
+        torque: vec3(&s.torque),
+        point,
+    }
 }
 
 pub(crate) fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
@@ -120,19 +139,32 @@ pub(crate) fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
     let collision = RobotDescription::load(std::path::Path::new(&r.sidecar)).ok();
     let mut robot = match &collision {
         Some(d) => d.robot.clone(),
-        None => Robot::from_urdf_file(std::path::Path::new(&r.urdf), &r.tool_frame).map_err(|e| VerifyError::Robot(e.to_string()))?,
+        None => Robot::from_urdf_file(std::path::Path::new(&r.urdf), &r.tool_frame)
+            .map_err(|e| VerifyError::Robot(e.to_string()))?,
     };
     let names: Vec<String> = robot.joint_names().map(String::from).collect();
     if names != r.joint_names {
-        return Err(VerifyError::Mismatch(format!("joint names {:?} in the plan, {:?} in {}", r.joint_names, names, r.urdf)));
+        return Err(VerifyError::Mismatch(format!(
+            "joint names {:?} in the plan, {:?} in {}",
+            r.joint_names, names, r.urdf
+        )));
     }
     for (name, value) in &r.locked {
-        let i = names.iter().position(|n| n == name).ok_or_else(|| VerifyError::Mismatch(format!("locked joint '{name}' unknown")))?;
+        let i = names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| VerifyError::Mismatch(format!("locked joint '{name}' unknown")))?;
         robot = robot.with_locked_joint(i, *value);
     }
     let polygon = SupportPolygon::new(&r.support_polygon).map_err(VerifyError::Mismatch)?;
     let ws = KinState::new(&robot);
-    Ok(Ctx { robot, polygon, collision, ws, lambda: plan.limits.critical_percent })
+    Ok(Ctx {
+        robot,
+        polygon,
+        collision,
+        ws,
+        lambda: plan.limits.critical_percent,
+    })
 }
 
 /// Verifies `plan`; violations are listed in the report, not returned as errors.
@@ -159,7 +191,11 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
     );
     let ground = kinematics::Plane::new("ground", Vector3::zeros(), Vector3::z_axis());
     let planes = [ground, surface_plane];
-    let contact_plane = if plan.surface.kind == zmp::SurfaceKind::Ground { 0 } else { 1 };
+    let contact_plane = if plan.surface.kind == zmp::SurfaceKind::Ground {
+        0
+    } else {
+        1
+    };
     // Leg extents (first and last sample index).
     let mut leg_end = vec![0usize; samples.len()];
     let mut leg_start = vec![0usize; samples.len()];
@@ -175,17 +211,37 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
     }
     for (i, s) in samples.iter().enumerate() {
         rep.samples += 1;
-        let (q, qd, qdd) = (joint_vector(&s.q), joint_vector(&s.qd), joint_vector(&s.qdd));
+        let (q, qd, qdd) = (
+            joint_vector(&s.q),
+            joint_vector(&s.qd),
+            joint_vector(&s.qdd),
+        );
         let (dq, ddq) = (joint_vector(&s.dq_ds), joint_vector(&s.d2q_ds2));
         // Limits.
         for k in 0..n {
             if q[k] < c.robot.lower[k] - 1e-9 || q[k] > c.robot.upper[k] + 1e-9 {
-                rep.flag("joint-limit", i, s.t, q[k], if q[k] < c.robot.lower[k] { c.robot.lower[k] } else { c.robot.upper[k] });
+                rep.flag(
+                    "joint-limit",
+                    i,
+                    s.t,
+                    q[k],
+                    if q[k] < c.robot.lower[k] {
+                        c.robot.lower[k]
+                    } else {
+                        c.robot.upper[k]
+                    },
+                );
             }
             let ratio = qd[k].abs() / c.robot.velocity_limit[k];
             rep.max_joint_speed_ratio = rep.max_joint_speed_ratio.max(ratio);
             if ratio > 1.0 + REL_TOL {
-                rep.flag("joint-speed", i, s.t, qd[k].abs(), c.robot.velocity_limit[k]);
+                rep.flag(
+                    "joint-speed",
+                    i,
+                    s.t,
+                    qd[k].abs(),
+                    c.robot.velocity_limit[k],
+                );
             }
         }
         // Forward kinematics against the stored tool position; tool speed from J q̇.
@@ -197,7 +253,10 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             rep.flag("tool-position", i, s.t, perr, 1e-6);
         }
         if let Some(d) = &c.collision {
-            if d.collision.check(&c.robot, &c.ws, &planes, Some(contact_plane)).is_some() {
+            if d.collision
+                .check(&c.robot, &c.ws, &planes, Some(contact_plane))
+                .is_some()
+            {
                 rep.flag("collision", i, s.t, 1.0, 0.0);
             }
         }
@@ -211,8 +270,16 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         let qd_law = dq * s.sd;
         let qdd_law = dq * s.sdd + ddq * (s.sd * s.sd);
         let scale = 1.0 + qdd_law.amax();
-        if (qd_law - qd).amax() > REL_TOL * (1.0 + qd.amax()) || (qdd_law - qdd).amax() > REL_TOL * scale {
-            rep.flag("state-consistency", i, s.t, (qdd_law - qdd).amax(), REL_TOL * scale);
+        if (qd_law - qd).amax() > REL_TOL * (1.0 + qd.amax())
+            || (qdd_law - qdd).amax() > REL_TOL * scale
+        {
+            rep.flag(
+                "state-consistency",
+                i,
+                s.t,
+                (qdd_law - qdd).amax(),
+                REL_TOL * scale,
+            );
         }
         // ZMP at the sample.
         let (m, normal) = c.margins(&q, &qd, &qdd, &wrench_at(s, vec3(&s.contact_point)));
@@ -233,7 +300,9 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         if m.min() < lambda - MARGIN_TOL {
             rep.flag(place.kind(false), i, s.t, m.min(), lambda);
         }
-        let merr = (crate::plan::finite_margin(m.s_long) - s.s_long).abs().max((crate::plan::finite_margin(m.s_lat) - s.s_lat).abs());
+        let merr = (crate::plan::finite_margin(m.s_long) - s.s_long)
+            .abs()
+            .max((crate::plan::finite_margin(m.s_lat) - s.s_lat).abs());
         rep.max_reported_margin_error = rep.max_reported_margin_error.max(merr);
         if merr > 1e-4 {
             rep.flag("reported-margin", i, s.t, merr, 1e-4);
@@ -248,10 +317,17 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             let ds = nx.s - s.s;
             let dt = nx.t - s.t;
             let law = 0.5 * (s.sd + nx.sd) * dt;
-            if (law - ds).abs() > 1e-9 + REL_TOL * ds || (nx.sd * nx.sd - s.sd * s.sd - 2.0 * s.sdd * ds).abs() > 1e-9 + REL_TOL * (nx.sd * nx.sd) {
+            if (law - ds).abs() > 1e-9 + REL_TOL * ds
+                || (nx.sd * nx.sd - s.sd * s.sd - 2.0 * s.sdd * ds).abs()
+                    > 1e-9 + REL_TOL * (nx.sd * nx.sd)
+            {
                 rep.flag("time-law", i, s.t, law, ds);
             }
-            let (q1, d1, dd1) = (joint_vector(&nx.q), joint_vector(&nx.dq_ds), joint_vector(&nx.d2q_ds2));
+            let (q1, d1, dd1) = (
+                joint_vector(&nx.q),
+                joint_vector(&nx.dq_ds),
+                joint_vector(&nx.d2q_ds2),
+            );
             for k in 1..REFINE {
                 let tau = dt * k as f64 / REFINE as f64;
                 let (dsk, sdk) = advance(s.sd, s.sdd, tau);
@@ -259,7 +335,12 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
                 let (qk, dqk, ddqk) = hermite5(&q, &dq, &ddq, &q1, &d1, &dd1, ds, f);
                 forward_kinematics(&c.robot, &mut c.ws, &qk);
                 let point = c.ws.tool_pose(&c.robot).translation.vector;
-                let (m, _) = c.margins(&qk, &(dqk * sdk), &(dqk * s.sdd + ddqk * (sdk * sdk)), &wrench_at(s, point));
+                let (m, _) = c.margins(
+                    &qk,
+                    &(dqk * sdk),
+                    &(dqk * s.sdd + ddqk * (sdk * sdk)),
+                    &wrench_at(s, point),
+                );
                 rep.interpolated_points += 1;
                 rep.worst_between_s_long = rep.worst_between_s_long.min(m.s_long);
                 rep.worst_between_s_lat = rep.worst_between_s_lat.min(m.s_lat);
@@ -272,8 +353,23 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         let v2 = s.sd * s.sd;
         if v2 > 0.0 {
             let gain = (jac.fixed_rows::<3>(0) * dq).norm();
-            let d = crate::constraints::stop_distance(plan.limits.stop_distance_m, gain, s.s, samples[leg_end[i]].s);
-            let worst = stop_worst(&mut c, samples, i, leg_end[i], s.s, v2, d, s, &mut rep.stop_points);
+            let d = crate::constraints::stop_distance(
+                plan.limits.stop_distance_m,
+                gain,
+                s.s,
+                samples[leg_end[i]].s,
+            );
+            let worst = stop_worst(
+                &mut c,
+                samples,
+                i,
+                leg_end[i],
+                s.s,
+                v2,
+                d,
+                s,
+                &mut rep.stop_points,
+            );
             rep.worst_stop_s_long = rep.worst_stop_s_long.min(worst.s_long);
             rep.worst_stop_s_lat = rep.worst_stop_s_lat.min(worst.s_lat);
             if worst.min() < lambda - MARGIN_TOL {
@@ -299,9 +395,22 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
 /// the path distance `d` (see [`crate::constraints::stop_distance`]), evaluated directly
 /// at `STOP_POINTS + 1` points.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn stop_worst(c: &mut Ctx, samples: &[Sample], from: usize, end: usize, s0: f64, v2: f64, d: f64, wrench_of: &Sample, points: &mut usize) -> Margins {
+pub(crate) fn stop_worst(
+    c: &mut Ctx,
+    samples: &[Sample],
+    from: usize,
+    end: usize,
+    s0: f64,
+    v2: f64,
+    d: f64,
+    wrench_of: &Sample,
+    points: &mut usize,
+) -> Margins {
     let d = d.min(samples[end].s - s0);
-    let mut worst = Margins { s_long: f64::INFINITY, s_lat: f64::INFINITY };
+    let mut worst = Margins {
+        s_long: f64::INFINITY,
+        s_lat: f64::INFINITY,
+    };
     if d <= 0.0 {
         return worst;
     }
@@ -314,7 +423,11 @@ pub(crate) fn stop_worst(c: &mut Ctx, samples: &[Sample], from: usize, end: usiz
         }
         let (a, b) = (&samples[j], &samples[(j + 1).min(end)]);
         let seg = b.s - a.s;
-        let f = if seg > 0.0 { ((target_s - a.s) / seg).clamp(0.0, 1.0) } else { 0.0 };
+        let f = if seg > 0.0 {
+            ((target_s - a.s) / seg).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let (qk, dqk, ddqk) = hermite5(
             &joint_vector(&a.q),
             &joint_vector(&a.dq_ds),
@@ -329,7 +442,12 @@ pub(crate) fn stop_worst(c: &mut Ctx, samples: &[Sample], from: usize, end: usiz
         let sdd = -v2 / (2.0 * d);
         forward_kinematics(&c.robot, &mut c.ws, &qk);
         let point = c.ws.tool_pose(&c.robot).translation.vector;
-        let (m, _) = c.margins(&qk, &(dqk * sd2.sqrt()), &(dqk * sdd + ddqk * sd2), &wrench_at(wrench_of, point));
+        let (m, _) = c.margins(
+            &qk,
+            &(dqk * sd2.sqrt()),
+            &(dqk * sdd + ddqk * sd2),
+            &wrench_at(wrench_of, point),
+        );
         *points += 1;
         worst = worst.worst(&m);
     }

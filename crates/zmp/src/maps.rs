@@ -2,8 +2,9 @@
 //! static and dynamic margins, kinematic indices, or why the point cannot be worked.
 
 use kinematics::{
-    forward_kinematics, manipulability_5dof, solve_ik, task_jacobian_5dof, CollisionModel, CollisionScene, IkError,
-    IkOptions, IkTarget, JointVector, KinState, Plane, PostureObjective, Robot, TaskJacobian,
+    forward_kinematics, manipulability_5dof, solve_ik, task_jacobian_5dof, CollisionModel,
+    CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, Plane, PostureObjective,
+    Robot, TaskJacobian,
 };
 use nalgebra::{SMatrix, SVector, Vector2, Vector3};
 
@@ -16,9 +17,19 @@ use crate::zmp::evaluate;
 #[derive(Debug, Clone, Copy)]
 pub enum Grid {
     /// Polar grid of eq. 5.1: rings r = radius·i/(rings−1), spokes θ = 2π·j/spokes.
-    Polar { centre: Vector2<f64>, radius: f64, rings: usize, spokes: usize },
+    Polar {
+        centre: Vector2<f64>,
+        radius: f64,
+        rings: usize,
+        spokes: usize,
+    },
     /// Rectangle [min, max] sampled nu × nv (corners included).
-    Rect { min: Vector2<f64>, max: Vector2<f64>, nu: usize, nv: usize },
+    Rect {
+        min: Vector2<f64>,
+        max: Vector2<f64>,
+        nu: usize,
+        nv: usize,
+    },
 }
 
 impl Grid {
@@ -33,14 +44,31 @@ impl Grid {
     /// Surface coordinates of grid index (i, j).
     pub fn uv(&self, i: usize, j: usize) -> Vector2<f64> {
         match *self {
-            Grid::Polar { centre, radius, rings, spokes } => {
-                let r = if rings > 1 { radius * i as f64 / (rings - 1) as f64 } else { 0.0 };
+            Grid::Polar {
+                centre,
+                radius,
+                rings,
+                spokes,
+            } => {
+                let r = if rings > 1 {
+                    radius * i as f64 / (rings - 1) as f64
+                } else {
+                    0.0
+                };
                 let th = std::f64::consts::TAU * j as f64 / spokes as f64;
                 centre + Vector2::new(r * th.cos(), r * th.sin())
             }
             Grid::Rect { min, max, nu, nv } => {
-                let fu = if nu > 1 { j as f64 / (nu - 1) as f64 } else { 0.5 };
-                let fv = if nv > 1 { i as f64 / (nv - 1) as f64 } else { 0.5 };
+                let fu = if nu > 1 {
+                    j as f64 / (nu - 1) as f64
+                } else {
+                    0.5
+                };
+                let fv = if nv > 1 {
+                    i as f64 / (nv - 1) as f64
+                } else {
+                    0.5
+                };
                 Vector2::new(min.x + (max.x - min.x) * fu, min.y + (max.y - min.y) * fv)
             }
         }
@@ -50,7 +78,12 @@ impl Grid {
     /// to [0, rings−1], rectangle indices to the rectangle.
     pub fn uv_frac(&self, fi: f64, fj: f64) -> Vector2<f64> {
         match *self {
-            Grid::Polar { centre, radius, rings, spokes } => {
+            Grid::Polar {
+                centre,
+                radius,
+                rings,
+                spokes,
+            } => {
                 let r = radius * fi.clamp(0.0, (rings - 1) as f64) / (rings - 1).max(1) as f64;
                 let th = std::f64::consts::TAU * fj / spokes as f64;
                 centre + Vector2::new(r * th.cos(), r * th.sin())
@@ -71,20 +104,32 @@ impl Grid {
     /// Checks sizes; names the bad field.
     pub fn validate(&self) -> Result<(), String> {
         match *self {
-            Grid::Polar { radius, rings, spokes, centre } => {
+            Grid::Polar {
+                radius,
+                rings,
+                spokes,
+                centre,
+            } => {
                 if !(radius.is_finite() && radius > 0.0) {
                     return Err(format!("grid.radius_m must be positive, got {radius}"));
                 }
                 if rings < 2 || spokes < 3 {
-                    return Err(format!("grid needs rings ≥ 2 and spokes ≥ 3, got {rings} × {spokes}"));
+                    return Err(format!(
+                        "grid needs rings ≥ 2 and spokes ≥ 3, got {rings} × {spokes}"
+                    ));
                 }
                 if !centre.iter().all(|v| v.is_finite()) {
                     return Err("grid.centre is not finite".into());
                 }
             }
             Grid::Rect { min, max, nu, nv } => {
-                if !(min.iter().chain(max.iter()).all(|v| v.is_finite())) || !(max.x > min.x && max.y > min.y) {
-                    return Err(format!("grid rectangle must have max > min, got u {}..{}, v {}..{}", min.x, max.x, min.y, max.y));
+                if !(min.iter().chain(max.iter()).all(|v| v.is_finite()))
+                    || !(max.x > min.x && max.y > min.y)
+                {
+                    return Err(format!(
+                        "grid rectangle must have max > min, got u {}..{}, v {}..{}",
+                        min.x, max.x, min.y, max.y
+                    ));
                 }
                 if nu < 2 || nv < 2 {
                     return Err(format!("grid needs at least 2 × 2 points, got {nu} × {nv}"));
@@ -105,7 +150,12 @@ pub enum PointStatus {
 }
 
 /// The four acceleration directions of the thesis maps, in surface axes.
-pub const DIRECTIONS: [(&str, [f64; 2]); 4] = [("+x", [1.0, 0.0]), ("-x", [-1.0, 0.0]), ("+y", [0.0, 1.0]), ("-y", [0.0, -1.0])];
+pub const DIRECTIONS: [(&str, [f64; 2]); 4] = [
+    ("+x", [1.0, 0.0]),
+    ("-x", [-1.0, 0.0]),
+    ("+y", [0.0, 1.0]),
+    ("-y", [0.0, -1.0]),
+];
 
 #[derive(Debug, Clone, Copy)]
 pub struct MapPoint {
@@ -168,7 +218,11 @@ pub fn joint_accel_for_tool_accel(robot: &Robot, ws: &KinState, acc: &Vector3<f6
 }
 
 /// Evaluates every grid point. `progress(done, total)` is called after each point.
-pub fn compute_map(setup: &MapSetup, grid: Grid, progress: &mut dyn FnMut(usize, usize)) -> StabilityMap {
+pub fn compute_map(
+    setup: &MapSetup,
+    grid: Grid,
+    progress: &mut dyn FnMut(usize, usize),
+) -> StabilityMap {
     let robot = setup.robot;
     let mut ws = KinState::new(robot);
     let (ni, nj) = grid.shape();
@@ -176,15 +230,28 @@ pub fn compute_map(setup: &MapSetup, grid: Grid, progress: &mut dyn FnMut(usize,
         uv: Vector2::zeros(),
         status: PointStatus::Unreachable,
         q: JointVector::zeros(),
-        static_margins: Margins { s_long: f64::NAN, s_lat: f64::NAN },
-        dynamic: [[Margins { s_long: f64::NAN, s_lat: f64::NAN }; 4]; 2],
+        static_margins: Margins {
+            s_long: f64::NAN,
+            s_lat: f64::NAN,
+        },
+        dynamic: [[Margins {
+            s_long: f64::NAN,
+            s_lat: f64::NAN,
+        }; 4]; 2],
         manipulability: f64::NAN,
         inverse_condition: f64::NAN,
     };
     let mut points = vec![empty; ni * nj];
     let opts = IkOptions::default();
-    let posture = PostureObjective { reference: setup.home_q, gain: 0.05 };
-    let scene = CollisionScene { model: setup.collision, planes: setup.planes, contact_plane: Some(setup.contact_plane) };
+    let posture = PostureObjective {
+        reference: setup.home_q,
+        gain: 0.05,
+    };
+    let scene = CollisionScene {
+        model: setup.collision,
+        planes: setup.planes,
+        contact_plane: Some(setup.contact_plane),
+    };
     let axis = setup.surface.tool_axis();
     let zero = JointVector::zeros();
     let mut done = 0;
@@ -202,11 +269,22 @@ pub fn compute_map(setup: &MapSetup, grid: Grid, progress: &mut dyn FnMut(usize,
             warm = None; // each spoke starts again at the centre
         }
         let uv = grid.uv(i, j);
-        let target = IkTarget { position: setup.surface.point(&uv), axis };
+        let target = IkTarget {
+            position: setup.surface.point(&uv),
+            axis,
+        };
         let mut p = MapPoint { uv, ..empty };
         let mut result = Err(IkError::NonFiniteTarget);
         for seed in warm.iter().chain(std::iter::once(&setup.home_q)) {
-            result = solve_ik(robot, &mut ws, &target, seed, &opts, Some(&posture), Some(&scene));
+            result = solve_ik(
+                robot,
+                &mut ws,
+                &target,
+                seed,
+                &opts,
+                Some(&posture),
+                Some(&scene),
+            );
             if result.is_ok() {
                 break;
             }
@@ -221,15 +299,28 @@ pub fn compute_map(setup: &MapSetup, grid: Grid, progress: &mut dyn FnMut(usize,
                 p.manipulability = idx.manipulability;
                 p.inverse_condition = idx.inverse_condition;
                 let tool = target.position;
-                p.static_margins = evaluate(robot, &mut ws, &sol.q, &zero, &zero, &Wrench::zero(tool), setup.polygon).margins;
+                p.static_margins = evaluate(
+                    robot,
+                    &mut ws,
+                    &sol.q,
+                    &zero,
+                    &zero,
+                    &Wrench::zero(tool),
+                    setup.polygon,
+                )
+                .margins;
                 for (d, (_, dir)) in DIRECTIONS.iter().enumerate() {
                     forward_kinematics(robot, &mut ws, &sol.q);
                     let dir_world = setup.surface.direction(&Vector2::new(dir[0], dir[1]));
-                    let qdd = joint_accel_for_tool_accel(robot, &ws, &(dir_world * setup.accel_m_s2));
+                    let qdd =
+                        joint_accel_for_tool_accel(robot, &ws, &(dir_world * setup.accel_m_s2));
                     let air = Wrench::zero(tool);
                     let grind = Wrench::grinding(setup.surface, &setup.process, &dir_world, tool);
-                    p.dynamic[0][d] = evaluate(robot, &mut ws, &sol.q, &zero, &qdd, &air, setup.polygon).margins;
-                    p.dynamic[1][d] = evaluate(robot, &mut ws, &sol.q, &zero, &qdd, &grind, setup.polygon).margins;
+                    p.dynamic[0][d] =
+                        evaluate(robot, &mut ws, &sol.q, &zero, &qdd, &air, setup.polygon).margins;
+                    p.dynamic[1][d] =
+                        evaluate(robot, &mut ws, &sol.q, &zero, &qdd, &grind, setup.polygon)
+                            .margins;
                 }
             }
             Err(IkError::Collision(_)) => p.status = PointStatus::Colliding,
@@ -245,8 +336,13 @@ pub fn compute_map(setup: &MapSetup, grid: Grid, progress: &mut dyn FnMut(usize,
 /// The statically stable task workspace of a polar map as a star-shaped polygon about the
 /// grid centre: along each spoke, the last ring up to which every point is reachable and has
 /// both static margins ≥ `line_percent`. Spokes stable nowhere contribute the centre.
-pub fn stable_workspace_polygon(map: &StabilityMap, line_percent: f64) -> Option<Vec<Vector2<f64>>> {
-    let Grid::Polar { centre, .. } = map.grid else { return None };
+pub fn stable_workspace_polygon(
+    map: &StabilityMap,
+    line_percent: f64,
+) -> Option<Vec<Vector2<f64>>> {
+    let Grid::Polar { centre, .. } = map.grid else {
+        return None;
+    };
     let (ni, nj) = map.grid.shape();
     let ok = |p: &MapPoint| p.status == PointStatus::Ok && p.static_margins.min() >= line_percent;
     let mut poly = Vec::with_capacity(nj);

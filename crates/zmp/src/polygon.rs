@@ -60,7 +60,9 @@ impl SupportPolygon {
             let n = Vector2::new(t.y, -t.x) / len;
             let h = n.dot(&a);
             if !(h > 0.0) {
-                return Err("the support polygon must contain S (its centre) strictly inside".into());
+                return Err(
+                    "the support polygon must contain S (its centre) strictly inside".into(),
+                );
             }
             edges.push((n, h, n.x.abs() >= n.y.abs()));
         }
@@ -92,7 +94,10 @@ impl SupportPolygon {
 
     /// Signed distance (m) from the ZMP to the nearest edge line, positive inside.
     pub fn signed_distance(&self, zmp: &Vector2<f64>) -> f64 {
-        self.edges.iter().map(|&(n, h, _)| h - n.dot(zmp)).fold(f64::INFINITY, f64::min)
+        self.edges
+            .iter()
+            .map(|&(n, h, _)| h - n.dot(zmp))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Vertices of the critical polygon at λ % (where the margin equals λ): the polygon

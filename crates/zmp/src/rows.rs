@@ -5,7 +5,9 @@
 //! T(s̈, ṡ²) = T(q̇=0, q̈=q′)·s̈ + [T(q̇=q′, q̈=q″) − T₀]·ṡ² + T₀ with T₀ = T(0, 0), as long as
 //! the wrench is fixed (it depends only on the direction of motion). Nothing is neglected.
 
-use kinematics::{motion, JointVector, KinState, Robot};
+use kinematics::{
+    forward_kinematics, motion_at_current_pose, update_world_inertias, JointVector, KinState, Robot,
+};
 
 use crate::polygon::SupportPolygon;
 use crate::wrench::Wrench;
@@ -71,11 +73,13 @@ pub fn zmp_rows(
     min_normal_n: f64,
 ) -> ZmpRows {
     let zero = JointVector::zeros();
-    motion(robot, ws, q, &zero, &zero);
+    forward_kinematics(robot, ws, q);
+    update_world_inertias(robot, ws);
+    motion_at_current_pose(robot, ws, &zero, &zero);
     let t0 = zmp_terms(robot, ws, wrench);
-    motion(robot, ws, q, &zero, dq);
+    motion_at_current_pose(robot, ws, &zero, dq);
     let ta = zmp_terms(robot, ws, wrench).sub(&t0);
-    motion(robot, ws, q, dq, ddq);
+    motion_at_current_pose(robot, ws, dq, ddq);
     let tb = zmp_terms(robot, ws, wrench).sub(&t0);
 
     let mut out = ZmpRows {
@@ -87,7 +91,9 @@ pub fn zmp_rows(
     };
     let k = 1.0 - lambda_percent / 100.0;
     // nₑ·num − k·hₑ·N ≤ 0  ⇔  nₑ·zmp ≤ k·hₑ when N > 0.
-    let row = |t: &ZmpTerms, n: &nalgebra::Vector2<f64>, h: f64| n.x * t.num_x + n.y * t.num_y - k * h * t.n;
+    let row = |t: &ZmpTerms, n: &nalgebra::Vector2<f64>, h: f64| {
+        n.x * t.num_x + n.y * t.num_y - k * h * t.n
+    };
     for (n, h, _) in polygon.edges.iter().take(MAX_ROWS - 1) {
         out.rows[out.len] = LinearRow {
             a: row(&ta, n, *h),

@@ -61,10 +61,16 @@ impl Surface {
 
     /// Any plane through `origin` with `normal` into the room; x lies along the projection
     /// of `x_hint` on the plane. Errors if the hint is parallel to the normal.
-    pub fn plane(origin: Vector3<f64>, normal: Vector3<f64>, x_hint: Vector3<f64>) -> Result<Self, String> {
+    pub fn plane(
+        origin: Vector3<f64>,
+        normal: Vector3<f64>,
+        x_hint: Vector3<f64>,
+    ) -> Result<Self, String> {
         let n = Unit::try_new(normal, 1e-9).ok_or("plane normal has zero length")?;
         let x = x_hint - n.into_inner() * n.dot(&x_hint);
-        let x = Unit::try_new(x, 1e-9).ok_or("plane x_hint is parallel to the normal")?.into_inner();
+        let x = Unit::try_new(x, 1e-9)
+            .ok_or("plane x_hint is parallel to the normal")?
+            .into_inner();
         Ok(Surface {
             kind: SurfaceKind::Plane,
             origin,

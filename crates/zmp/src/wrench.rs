@@ -40,7 +40,12 @@ impl Wrench {
     /// `direction` (any vector; only its in-plane part matters, and only its direction:
     /// the wrench does not depend on speed). Friction is μ·F_N opposite the motion; with
     /// no in-plane motion there is no friction.
-    pub fn grinding(surface: &Surface, params: &ProcessParams, direction: &Vector3<f64>, point: Vector3<f64>) -> Self {
+    pub fn grinding(
+        surface: &Surface,
+        params: &ProcessParams,
+        direction: &Vector3<f64>,
+        point: Vector3<f64>,
+    ) -> Self {
         let n = surface.normal.into_inner();
         let tangential = direction - n * n.dot(direction);
         let norm = tangential.norm();

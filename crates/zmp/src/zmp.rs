@@ -22,7 +22,7 @@ impl ZmpTerms {
         (self.n > 0.0).then(|| Vector2::new(self.num_x / self.n, self.num_y / self.n))
     }
 
-    pub(crate) fn sub(&self, o: &ZmpTerms) -> ZmpTerms {
+    pub fn sub(&self, o: &ZmpTerms) -> ZmpTerms {
         ZmpTerms {
             n: self.n - o.n,
             num_x: self.num_x - o.num_x,
@@ -41,16 +41,26 @@ pub fn zmp_terms(robot: &Robot, ws: &KinState, wrench: &Wrench) -> ZmpTerms {
         let c = ws.com[k];
         let a = ws.com_acc[k];
         let m = body.mass;
-        let ldot = ws.angular_momentum_rate(robot, k);
+        let ldot = ws.angular_momentum_rate(k);
         t.n += m * (a.z + GRAVITY);
         t.num_x += m * ((a.z + GRAVITY) * c.x - a.x * c.z) - ldot.y;
         t.num_y += m * ((a.z + GRAVITY) * c.y - a.y * c.z) + ldot.x;
     }
-    let (f, p, tau) = (&wrench.force, &wrench.point, &wrench.torque);
-    t.n -= f.z;
-    t.num_x += p.z * f.x - p.x * f.z + tau.y;
-    t.num_y += p.z * f.y - p.y * f.z - tau.x;
+    let w = wrench_terms(wrench);
+    t.n += w.n;
+    t.num_x += w.num_x;
+    t.num_y += w.num_y;
     t
+}
+
+/// The tool wrench's share of the ZMP sums (the sums are linear in it).
+pub fn wrench_terms(wrench: &Wrench) -> ZmpTerms {
+    let (f, p, tau) = (&wrench.force, &wrench.point, &wrench.torque);
+    ZmpTerms {
+        n: -f.z,
+        num_x: p.z * f.x - p.x * f.z + tau.y,
+        num_y: p.z * f.y - p.y * f.z - tau.x,
+    }
 }
 
 /// One direct ZMP evaluation.

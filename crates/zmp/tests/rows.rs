@@ -2,19 +2,25 @@
 use kinematics::{JointVector, KinState, RobotDescription};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
-use zmp::{evaluate, zmp_rows, ProcessParams, Surface, SupportPolygon, Wrench};
+use zmp::{evaluate, zmp_rows, ProcessParams, SupportPolygon, Surface, Wrench};
 
 #[test]
 fn rows_agree_with_direct_evaluation() {
     for name in ["v1", "v2"] {
-        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{name}.yaml"));
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../../robots/{name}.yaml"));
         let d = RobotDescription::load(&p).unwrap();
         let r = &d.robot;
         let poly = SupportPolygon::new(&d.support_polygon).unwrap();
         let mut ws = KinState::new(r);
         let mut rng = rand::rngs::StdRng::seed_from_u64(5);
         let wall = Surface::wall(0.75, 0.0);
-        let params = ProcessParams { normal_force_n: 80.0, friction_coefficient: 0.4, torque_nm: 3.0, spindle_sign: 1.0 };
+        let params = ProcessParams {
+            normal_force_n: 80.0,
+            friction_coefficient: 0.4,
+            torque_nm: 3.0,
+            spindle_sign: 1.0,
+        };
         let mut worst: f64 = 0.0;
         for _ in 0..200 {
             let mut q = d.home_q;
@@ -25,13 +31,26 @@ fn rows_agree_with_direct_evaluation() {
                 dq[i] = rng.gen_range(-2.0..2.0);
                 ddq[i] = rng.gen_range(-5.0..5.0);
             }
-            let wrench = Wrench::grinding(&wall, &params, &Vector3::new(0.0, 1.0, 0.3), Vector3::new(0.75, 0.1, 1.5));
+            let wrench = Wrench::grinding(
+                &wall,
+                &params,
+                &Vector3::new(0.0, 1.0, 0.3),
+                Vector3::new(0.75, 0.1, 1.5),
+            );
             let lambda = rng.gen_range(0.0..40.0);
             let rows = zmp_rows(r, &mut ws, &q, &dq, &ddq, &wrench, &poly, lambda, 1.0);
             for _ in 0..10 {
                 let sd: f64 = rng.gen_range(0.0..0.5);
                 let sdd: f64 = rng.gen_range(-3.0..3.0);
-                let direct = evaluate(r, &mut ws, &q, &(dq * sd), &(dq * sdd + ddq * sd * sd), &wrench, &poly);
+                let direct = evaluate(
+                    r,
+                    &mut ws,
+                    &q,
+                    &(dq * sd),
+                    &(dq * sdd + ddq * sd * sd),
+                    &wrench,
+                    &poly,
+                );
                 let t = rows.terms_at(sdd, sd * sd);
                 let scale = direct.terms.n.abs();
                 worst = worst.max((t.n - direct.terms.n).abs() / scale);
@@ -41,7 +60,8 @@ fn rows_agree_with_direct_evaluation() {
                 let z = direct.zmp.unwrap();
                 for (e, (n, h, _)) in poly.edges.iter().enumerate() {
                     let direct_row = (n.dot(&z) - (1.0 - lambda / 100.0) * h) * direct.terms.n;
-                    worst = worst.max((rows.rows[e].value(sdd, sd * sd) - direct_row).abs() / scale);
+                    worst =
+                        worst.max((rows.rows[e].value(sdd, sd * sd) - direct_row).abs() / scale);
                 }
             }
         }

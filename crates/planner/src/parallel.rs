@@ -1,0 +1,33 @@
+//! Data-parallel helpers over the machine's cores with scoped threads, one kinematics
+//! workspace per thread (the model is shared read-only).
+
+use kinematics::{KinState, Robot};
+
+/// Splits `items` into one contiguous chunk per core, runs `f` on each with its own
+/// workspace, and returns the results in chunk order.
+pub fn map_chunks<T: Sync, R: Send>(
+    items: &[T],
+    f: impl Fn(&[T], &mut KinState) -> R + Sync,
+    robot: &Robot,
+) -> Vec<R> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 8);
+    let size = items.len().div_ceil(threads).max(1);
+    if threads == 1 || items.len() < 256 {
+        return vec![f(items, &mut KinState::new(robot))];
+    }
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = items
+            .chunks(size)
+            .map(|chunk| {
+                let f = &f;
+                scope.spawn(move || f(chunk, &mut KinState::new(robot)))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("worker thread panicked"))
+            .collect()
+    })
+}
