@@ -57,7 +57,17 @@ pub enum JointPathError {
     },
     #[error("the arm cannot follow the path at {at_m:.3} m (tool at {tool:?}): near a singularity or out of reach")]
     Lost { at_m: f64, tool: [f64; 3] },
+    #[error("the joint path comes too close to a singularity at {at_m:.3} m (tool at {tool:?}): {rate:.1} rad per metre of tool motion; shrink the region or move the base")]
+    NearSingular {
+        at_m: f64,
+        tool: [f64; 3],
+        rate: f64,
+    },
 }
+
+/// Joint rate per metre of tool motion beyond which a tracked leg is refused: twice the
+/// probes' limit (the tracked posture may differ from the probed one).
+pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * crate::probe::MAX_JOINT_RATE_PER_M;
 
 /// Pseudo-inverse pieces of the 5-DoF task at the state in `ws`, locked joints excluded.
 struct TaskInverse {
@@ -119,7 +129,7 @@ pub fn track(
             Some(goal) => {
                 // Straight in joint space: s advances by the joint distance (max-norm, rad).
                 let len = (goal - q).amax().max(1e-9);
-                let n = ((len / JOINT_STEP_RAD).ceil() as usize).max(3);
+                let n = ((len / JOINT_STEP_RAD).ceil() as usize).max(4);
                 let ds = len / n as f64;
                 let start = q;
                 for i in 0..=n {
@@ -141,7 +151,7 @@ pub fn track(
             }
             None => {
                 let len = leg.length();
-                let n = ((len / ds_max).ceil() as usize).max(3);
+                let n = ((len / ds_max).ceil() as usize).max(4);
                 let ds = len / n as f64;
                 track_line(
                     sc,
@@ -166,15 +176,21 @@ pub fn track(
         let m = pts.len();
         let q: Vec<JointVector> = pts.iter().map(|p| p.q).collect();
         for i in 0..m {
+            // Third-order one-sided stencils at the ends keep q″ there as accurate as the
+            // central differences inside (the ends are where the tool starts and stops).
             let (d, dd) = if i == 0 {
                 (
-                    (q[1] * 4.0 - q[0] * 3.0 - q[2]) / (2.0 * ds),
-                    (q[0] * 2.0 - q[1] * 5.0 + q[2] * 4.0 - q[3]) / (ds * ds),
+                    (q[0] * -11.0 + q[1] * 18.0 - q[2] * 9.0 + q[3] * 2.0) / (6.0 * ds),
+                    (q[0] * 35.0 - q[1] * 104.0 + q[2] * 114.0 - q[3] * 56.0 + q[4] * 11.0)
+                        / (12.0 * ds * ds),
                 )
             } else if i == m - 1 {
                 (
-                    (q[m - 1] * 3.0 - q[m - 2] * 4.0 + q[m - 3]) / (2.0 * ds),
-                    (q[m - 1] * 2.0 - q[m - 2] * 5.0 + q[m - 3] * 4.0 - q[m - 4]) / (ds * ds),
+                    (q[m - 1] * 11.0 - q[m - 2] * 18.0 + q[m - 3] * 9.0 - q[m - 4] * 2.0)
+                        / (6.0 * ds),
+                    (q[m - 1] * 35.0 - q[m - 2] * 104.0 + q[m - 3] * 114.0 - q[m - 4] * 56.0
+                        + q[m - 5] * 11.0)
+                        / (12.0 * ds * ds),
                 )
             } else {
                 (
@@ -184,6 +200,15 @@ pub fn track(
             };
             pts[i].dq = d;
             pts[i].ddq = dd;
+        }
+        if leg.joint_target.is_none() {
+            if let Some(p) = pts.iter().find(|p| p.dq.amax() > MAX_TRACKED_RATE_PER_M) {
+                return Err(JointPathError::NearSingular {
+                    at_m: p.s,
+                    tool: p.tool.into(),
+                    rate: p.dq.amax(),
+                });
+            }
         }
         leg_ranges.push(first..points.len());
         leg_ds.push(ds);

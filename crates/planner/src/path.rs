@@ -336,7 +336,7 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
     let mut start_q = None;
     for (g, (group, dir)) in groups.iter().enumerate() {
         let mut up = true;
-        let mut prev_end: Option<Vector3<f64>> = None;
+        let mut prev_end: Option<(f64, f64)> = None;
         let name = if groups.len() == 1 {
             "SE".to_string()
         } else {
@@ -357,7 +357,30 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
                         .map(|pr| pr.q);
             }
             match prev_end {
-                Some(pe) => legs.push(Leg::new(pe, s, LegKind::Step, g)),
+                Some((pc, pa)) => {
+                    // Step straight across at a height both passes can work at: retrace
+                    // along the finished pass if the next one does not reach as far, and
+                    // start the next pass with a short stroke to its own end if it reaches
+                    // further. (A diagonal step could cut through unworkable ground.)
+                    let a_step = if up { pa.max(from) } else { pa.min(from) };
+                    if (a_step - pa).abs() > 1e-9 {
+                        legs.push(Leg::new(
+                            point(pc, pa),
+                            point(pc, a_step),
+                            LegKind::Stroke,
+                            g,
+                        ));
+                    }
+                    legs.push(Leg::new(
+                        point(pc, a_step),
+                        point(p.c, a_step),
+                        LegKind::Step,
+                        g,
+                    ));
+                    if (a_step - from).abs() > 1e-9 {
+                        legs.push(Leg::new(point(p.c, a_step), s, LegKind::Stroke, g));
+                    }
+                }
                 None => {
                     if let Some(last) = legs.last().map(|l: &Leg| l.end) {
                         // Air move from the previous sub-path's end: retract, transfer in
@@ -378,7 +401,7 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             if (e - s).norm() > 1e-9 {
                 legs.push(Leg::new(s, e, LegKind::Stroke, g));
             }
-            prev_end = Some(e);
+            prev_end = Some((p.c, to));
             up = !up;
         }
         sub_paths.push(SubPathInfo {

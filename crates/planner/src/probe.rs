@@ -20,6 +20,25 @@ pub enum Exclusion {
     StaticallyUnstable,
     /// Grinding there is below the critical line even at rest.
     UnstableWhileGrinding,
+    /// Too close to a singularity: moving the tool needs joint rates above
+    /// [`MAX_JOINT_RATE_PER_M`].
+    NearSingular,
+}
+
+/// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
+/// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
+/// path's curvature outgrows any practical segment length.
+pub const MAX_JOINT_RATE_PER_M: f64 = 8.0;
+
+/// Largest joint rate per metre of tool motion along `dir` (surface axes) at `q`.
+pub fn joint_rate_per_m(
+    sc: &Scenario,
+    ws: &mut KinState,
+    q: &JointVector,
+    dir: &Vector2<f64>,
+) -> f64 {
+    kinematics::forward_kinematics(&sc.robot, ws, q);
+    joint_accel_for_tool_accel(&sc.robot, ws, &sc.surface.direction(dir)).amax()
 }
 
 /// What a probe found at one point.
