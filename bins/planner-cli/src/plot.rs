@@ -145,6 +145,7 @@ where
         .x_desc(spec.x_label)
         .y_desc(spec.y_label)
         .disable_mesh()
+        .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
     let plot_err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("{e:?}");

@@ -2,9 +2,9 @@
 //! static and dynamic margins, kinematic indices, or why the point cannot be worked.
 
 use kinematics::{
-    forward_kinematics, manipulability_5dof, solve_ik, task_jacobian_5dof, CollisionModel,
-    CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, Plane, PostureObjective,
-    Robot, TaskJacobian,
+    forward_kinematics, manipulability_5dof, solve_ik_with_restarts, task_jacobian_5dof,
+    CollisionModel, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, Plane,
+    PostureObjective, Robot, TaskJacobian,
 };
 use nalgebra::{SMatrix, SVector, Vector2, Vector3};
 
@@ -139,6 +139,9 @@ impl Grid {
         Ok(())
     }
 }
+
+/// IK restarts before a map point is declared unreachable or colliding.
+pub const MAP_RESTARTS: usize = 16;
 
 /// Why a grid point has no values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -275,15 +278,22 @@ pub fn compute_map(
         };
         let mut p = MapPoint { uv, ..empty };
         let mut result = Err(IkError::NonFiniteTarget);
-        for seed in warm.iter().chain(std::iter::once(&setup.home_q)) {
-            result = solve_ik(
+        // Warm start from the neighbour, then the home posture with restarts over spread
+        // seeds (a point is only "unreachable" if none of them leads to a solution).
+        let seeds = warm
+            .iter()
+            .map(|q| (*q, 0))
+            .chain(std::iter::once((setup.home_q, MAP_RESTARTS)));
+        for (seed, restarts) in seeds {
+            result = solve_ik_with_restarts(
                 robot,
                 &mut ws,
                 &target,
-                seed,
+                &seed,
                 &opts,
                 Some(&posture),
                 Some(&scene),
+                restarts,
             );
             if result.is_ok() {
                 break;
