@@ -41,7 +41,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let sc = Scenario::load(&args.scenario)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let map = compute(&sc)?;
+    let map = compute(&sc, matches!(args.kind, Kind::Dynamic | Kind::All))?;
     let csv = args.out.join("map.csv");
     std::fs::write(&csv, map_csv(&sc, &map))
         .with_context(|| format!("writing {}", csv.display()))?;
@@ -87,7 +87,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
 }
 
 /// Computes the scenario's map with a progress bar on a terminal.
-pub fn compute(sc: &Scenario) -> Result<StabilityMap> {
+pub fn compute(sc: &Scenario, dynamic: bool) -> Result<StabilityMap> {
     let setup = MapSetup {
         robot: &sc.robot,
         collision: sc.collision(),
@@ -98,6 +98,7 @@ pub fn compute(sc: &Scenario) -> Result<StabilityMap> {
         process: sc.process,
         accel_m_s2: sc.map.accel_m_s2,
         home_q: sc.home_q(),
+        dynamic,
     };
     let (ni, nj) = sc.map.grid.shape();
     let bar = indicatif::ProgressBar::new((ni * nj) as u64);

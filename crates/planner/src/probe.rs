@@ -86,7 +86,8 @@ pub fn reference_posture(
 }
 
 /// IK (warm-started from `seed`, then from `reference`, then restarts) and static check at
-/// surface point `uv`, the redundancy pulled towards `reference`.
+/// surface point `uv`. Minimum-norm steps from the warm seed resolve the redundancy by
+/// continuity, as the joint path does.
 pub fn probe_static(
     sc: &Scenario,
     ws: &mut KinState,
@@ -97,10 +98,6 @@ pub fn probe_static(
     let target = IkTarget {
         position: sc.surface.point(uv),
         axis: sc.surface.tool_axis(),
-    };
-    let posture = PostureObjective {
-        reference: *reference,
-        gain: 0.05,
     };
     let scene = CollisionScene {
         model: sc.collision(),
@@ -116,7 +113,7 @@ pub fn probe_static(
             &target,
             &s,
             &opts,
-            Some(&posture),
+            None,
             Some(&scene),
             restarts,
         ) {

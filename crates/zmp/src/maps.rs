@@ -4,7 +4,7 @@
 use kinematics::{
     forward_kinematics, manipulability_5dof, solve_ik_with_restarts, task_jacobian_5dof,
     CollisionModel, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, Plane,
-    PostureObjective, Robot, TaskJacobian,
+    Robot, TaskJacobian,
 };
 use nalgebra::{SMatrix, SVector, Vector2, Vector3};
 
@@ -187,6 +187,8 @@ pub struct MapSetup<'a> {
     pub accel_m_s2: f64,
     /// IK seed and posture reference.
     pub home_q: JointVector,
+    /// Also compute the dynamic margins (8 evaluations per point).
+    pub dynamic: bool,
 }
 
 pub struct StabilityMap {
@@ -246,10 +248,6 @@ pub fn compute_map(
     };
     let mut points = vec![empty; ni * nj];
     let opts = IkOptions::default();
-    let posture = PostureObjective {
-        reference: setup.home_q,
-        gain: 0.05,
-    };
     let scene = CollisionScene {
         model: setup.collision,
         planes: setup.planes,
@@ -278,8 +276,10 @@ pub fn compute_map(
         };
         let mut p = MapPoint { uv, ..empty };
         let mut result = Err(IkError::NonFiniteTarget);
-        // Warm start from the neighbour, then the home posture with restarts over spread
-        // seeds (a point is only "unreachable" if none of them leads to a solution).
+        // Warm start from the neighbour with minimum-norm steps, so the redundancy is
+        // resolved by continuity as along a planned path; then the home posture with
+        // restarts over spread seeds (a point is only "unreachable" if none leads to a
+        // solution).
         let seeds = warm
             .iter()
             .map(|q| (*q, 0))
@@ -291,7 +291,7 @@ pub fn compute_map(
                 &target,
                 &seed,
                 &opts,
-                Some(&posture),
+                None,
                 Some(&scene),
                 restarts,
             );
@@ -319,7 +319,8 @@ pub fn compute_map(
                     setup.polygon,
                 )
                 .margins;
-                for (d, (_, dir)) in DIRECTIONS.iter().enumerate() {
+                let directions = if setup.dynamic { &DIRECTIONS[..] } else { &[] };
+                for (d, (_, dir)) in directions.iter().enumerate() {
                     forward_kinematics(robot, &mut ws, &sol.q);
                     let dir_world = setup.surface.direction(&Vector2::new(dir[0], dir[1]));
                     let qdd =
