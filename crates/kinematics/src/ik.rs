@@ -277,30 +277,31 @@ pub fn solve_ik_with_restarts(
         Ok(s) => return Ok(s),
         Err(e) => e,
     };
-    // Van der Corput sequences in distinct prime bases, one per joint.
-    const PRIMES: [u64; MAX_DOF] = [2, 3, 5, 7, 11, 13, 17, 19];
-    for k in 1..=restarts as u64 {
-        let mut s = JointVector::zeros();
-        for i in 0..robot.dof() {
-            let (mut f, mut x, mut n) = (1.0, 0.0, k);
-            while n > 0 {
-                f /= PRIMES[i] as f64;
-                x += f * (n % PRIMES[i]) as f64;
-                n /= PRIMES[i];
-            }
-            let lo = robot.lower[i].max(-std::f64::consts::PI);
-            let hi = robot.upper[i].min(std::f64::consts::PI);
-            s[i] = lo + (hi - lo) * x;
-        }
+    for k in 1..=restarts {
+        let s = restart_seed(robot, k);
         match solve_ik(robot, ws, target, &s, opts, objective, scene) {
-            Ok(sol) => {
-                return Ok(IkSolution {
-                    restarts: k as usize,
-                    ..sol
-                })
-            }
+            Ok(sol) => return Ok(IkSolution { restarts: k, ..sol }),
             Err(e) => last = e,
         }
     }
     Err(last)
+}
+
+/// The `k`-th restart seed (k ≥ 1): Van der Corput sequences in distinct prime bases, one
+/// per joint, spread over the joint ranges (continuous joints over ±π).
+pub fn restart_seed(robot: &Robot, k: usize) -> JointVector {
+    const PRIMES: [u64; MAX_DOF] = [2, 3, 5, 7, 11, 13, 17, 19];
+    let mut s = JointVector::zeros();
+    for i in 0..robot.dof() {
+        let (mut f, mut x, mut n) = (1.0, 0.0, k as u64);
+        while n > 0 {
+            f /= PRIMES[i] as f64;
+            x += f * (n % PRIMES[i]) as f64;
+            n /= PRIMES[i];
+        }
+        let lo = robot.lower[i].max(-std::f64::consts::PI);
+        let hi = robot.upper[i].min(std::f64::consts::PI);
+        s[i] = lo + (hi - lo) * x;
+    }
+    s
 }

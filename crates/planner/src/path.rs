@@ -6,7 +6,8 @@ use kinematics::{JointVector, KinState};
 use nalgebra::{Vector2, Vector3};
 
 use crate::probe::{
-    direction_allowed, grinding_margins, probe_static, reference_posture, Exclusion,
+    direction_allowed, grinding_margins, joint_rate_per_m, probe_static, reference_posture,
+    Exclusion, MAX_JOINT_RATE_PER_M,
 };
 use crate::scenario::{Scenario, Split, Stroke};
 
@@ -152,111 +153,37 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
     let uv = |c: f64, a: f64| step_axis * c + stroke_axis * a;
     let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
 
-    let mut uncovered = Vec::new();
-    let mut passes = Vec::new();
     let n_probe = (((a_hi - a_lo) / PROBE_SPACING_M).ceil() as usize).max(1);
     let centre = (lo + hi) / 2.0;
     let reference = reference_posture(sc, ws, &centre).unwrap_or(sc.home_q());
-    let mut seed = reference;
-    for (k, &c) in cs.iter().enumerate() {
-        let mut ok: Vec<Option<(f64, JointVector)>> = Vec::with_capacity(n_probe + 1);
-        let mut reasons = Vec::with_capacity(n_probe + 1);
-        for i in 0..=n_probe {
-            let a = a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
-            let res = probe_static(sc, ws, &uv(c, a), &seed, &reference).and_then(|p| {
-                let lam = sc.limits.critical_percent;
-                let grind_ok = [stroke_axis, -stroke_axis]
-                    .iter()
-                    .all(|d| grinding_margins(sc, ws, &p.q, d, 0.0).min() >= lam);
-                if grind_ok {
-                    Ok(p)
-                } else {
-                    Err(Exclusion::UnstableWhileGrinding)
-                }
-            });
-            match res {
-                Ok(p) => {
-                    seed = p.q;
-                    ok.push(Some((a, p.q)));
-                    reasons.push(None);
-                }
-                Err(e) => {
-                    ok.push(None);
-                    reasons.push(Some(e));
-                }
-            }
-        }
-        // Longest run of workable probes.
-        let (mut best, mut run_start) = (None::<(usize, usize)>, None);
-        for i in 0..=ok.len() {
-            let good = i < ok.len() && ok[i].is_some();
-            match (good, run_start) {
-                (true, None) => run_start = Some(i),
-                (false, Some(s)) => {
-                    if best.map_or(true, |(bs, be)| i - 1 - s > be - bs) {
-                        best = Some((s, i - 1));
-                    }
-                    run_start = None;
-                }
-                _ => {}
-            }
-        }
-        let a_of = |i: usize| a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
-        let w = band(k);
-        let mut report = |i0: usize, i1: usize| {
-            // Probes i0..=i1 are outside the run; report the stretch between them.
-            let reason = reasons[i0..=i1]
+    let geometry = PassGeometry {
+        stroke_axis,
+        step_axis,
+        a_lo,
+        a_hi,
+        n_probe,
+        r,
+        accel,
+    };
+    // Passes are probed independently (each warm-started from the reference posture), so
+    // they run in parallel.
+    let ks: Vec<usize> = (0..cs.len()).collect();
+    let probed = crate::parallel::map_chunks(
+        &ks,
+        |chunk, ws| {
+            chunk
                 .iter()
-                .flatten()
-                .next()
-                .copied()
-                .unwrap_or(Exclusion::Unreachable);
-            let (a0, a1) = (a_of(i0), a_of(i1));
-            let len = if n_probe == 0 {
-                0.0
-            } else {
-                (a1 - a0).abs() + (a_hi - a_lo) / n_probe as f64
-            };
-            uncovered.push(Uncovered {
-                pass: k,
-                from_uv: uv(c, a0).into(),
-                to_uv: uv(c, a1).into(),
-                area_m2: len.min(a_hi - a_lo + 2.0 * r) * w,
-                reason,
-            });
-        };
-        let interval = match best {
-            Some((s, e)) => {
-                if s > 0 {
-                    report(0, s - 1);
-                }
-                if e < ok.len() - 1 {
-                    report(e + 1, ok.len() - 1);
-                }
-                Some((a_of(s), a_of(e)))
-            }
-            None => {
-                report(0, ok.len() - 1);
-                None
-            }
-        };
-        let q_at: Vec<(f64, JointVector)> = match best {
-            Some((s, e)) => ok[s..=e].iter().flatten().copied().collect(),
-            None => Vec::new(),
-        };
-        let (mut plus, mut minus) = (interval.is_some(), interval.is_some());
-        for (_, q) in &q_at {
-            plus &= direction_allowed(sc, ws, q, &step_axis, accel);
-            minus &= direction_allowed(sc, ws, q, &(-step_axis), accel);
-        }
-        passes.push(Pass {
-            c,
-            interval,
-            step_plus: plus,
-            step_minus: minus,
-        });
+                .map(|&k| probe_pass(sc, ws, &geometry, k, cs[k], band(k), &reference))
+                .collect::<Vec<_>>()
+        },
+        &sc.robot,
+    );
+    let mut uncovered = Vec::new();
+    let mut passes = Vec::new();
+    for (pass, mut gaps) in probed.into_iter().flatten() {
+        passes.push(pass);
+        uncovered.append(&mut gaps);
     }
-
     let workable: Vec<usize> = (0..passes.len())
         .filter(|&k| passes[k].interval.is_some())
         .collect();
@@ -421,4 +348,132 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
         start_q: start_q.unwrap_or(reference),
         reference_q: reference,
     })
+}
+
+/// Where a pass's probes lie.
+struct PassGeometry {
+    stroke_axis: Vector2<f64>,
+    step_axis: Vector2<f64>,
+    a_lo: f64,
+    a_hi: f64,
+    n_probe: usize,
+    /// Disc radius.
+    r: f64,
+    /// Tool acceleration of the direction rules.
+    accel: f64,
+}
+
+/// Probes one pass at coordinate `c`: its longest workable interval along the stroke axis,
+/// the step directions allowed all along it, and the stretches left out (with `band` the
+/// width of region the pass covers).
+fn probe_pass(
+    sc: &Scenario,
+    ws: &mut KinState,
+    g: &PassGeometry,
+    k: usize,
+    c: f64,
+    band: f64,
+    reference: &JointVector,
+) -> (Pass, Vec<Uncovered>) {
+    let uv = |c: f64, a: f64| g.step_axis * c + g.stroke_axis * a;
+    let a_of = |i: usize| g.a_lo + (g.a_hi - g.a_lo) * i as f64 / g.n_probe as f64;
+    let lam = sc.limits.critical_percent;
+    let mut seed = *reference;
+    let mut ok: Vec<Option<JointVector>> = Vec::with_capacity(g.n_probe + 1);
+    let mut reasons = Vec::with_capacity(g.n_probe + 1);
+    for i in 0..=g.n_probe {
+        let res = probe_static(sc, ws, &uv(c, a_of(i)), &seed, reference).and_then(|p| {
+            let rate = [g.stroke_axis, g.step_axis]
+                .iter()
+                .map(|d| joint_rate_per_m(sc, ws, &p.q, d))
+                .fold(0.0, f64::max);
+            if rate > MAX_JOINT_RATE_PER_M {
+                return Err(Exclusion::NearSingular);
+            }
+            let grind_ok = [g.stroke_axis, -g.stroke_axis]
+                .iter()
+                .all(|d| grinding_margins(sc, ws, &p.q, d, 0.0).min() >= lam);
+            if grind_ok {
+                Ok(p)
+            } else {
+                Err(Exclusion::UnstableWhileGrinding)
+            }
+        });
+        match res {
+            Ok(p) => {
+                seed = p.q;
+                ok.push(Some(p.q));
+                reasons.push(None);
+            }
+            Err(e) => {
+                ok.push(None);
+                reasons.push(Some(e));
+            }
+        }
+    }
+    // Longest run of workable probes.
+    let (mut best, mut run_start) = (None::<(usize, usize)>, None);
+    for i in 0..=ok.len() {
+        let good = i < ok.len() && ok[i].is_some();
+        match (good, run_start) {
+            (true, None) => run_start = Some(i),
+            (false, Some(s)) => {
+                if best.map_or(true, |(bs, be)| i - 1 - s > be - bs) {
+                    best = Some((s, i - 1));
+                }
+                run_start = None;
+            }
+            _ => {}
+        }
+    }
+    let mut gaps = Vec::new();
+    let mut report = |i0: usize, i1: usize| {
+        // Probes i0..=i1 are outside the run.
+        let reason = reasons[i0..=i1]
+            .iter()
+            .flatten()
+            .next()
+            .copied()
+            .unwrap_or(Exclusion::Unreachable);
+        let (a0, a1) = (a_of(i0), a_of(i1));
+        let len = (a1 - a0).abs() + (g.a_hi - g.a_lo) / g.n_probe as f64;
+        gaps.push(Uncovered {
+            pass: k,
+            from_uv: uv(c, a0).into(),
+            to_uv: uv(c, a1).into(),
+            area_m2: len.min(g.a_hi - g.a_lo + 2.0 * g.r) * band,
+            reason,
+        });
+    };
+    let interval = match best {
+        Some((s, e)) => {
+            if s > 0 {
+                report(0, s - 1);
+            }
+            if e < ok.len() - 1 {
+                report(e + 1, ok.len() - 1);
+            }
+            Some((a_of(s), a_of(e)))
+        }
+        None => {
+            report(0, ok.len() - 1);
+            None
+        }
+    };
+    let (mut plus, mut minus) = (interval.is_some(), interval.is_some());
+    if let Some((s, e)) = best {
+        for q in ok[s..=e].iter().flatten() {
+            plus &= direction_allowed(sc, ws, q, &g.step_axis, g.accel);
+            minus &= direction_allowed(sc, ws, q, &(-g.step_axis), g.accel);
+        }
+    }
+    (
+        Pass {
+            c,
+            interval,
+            step_plus: plus,
+            step_minus: minus,
+        },
+        gaps,
+    )
 }

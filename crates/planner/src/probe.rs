@@ -2,8 +2,8 @@
 //! stable-zone clipping.
 
 use kinematics::{
-    solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState,
-    PostureObjective,
+    solve_ik, solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkTarget, JointVector,
+    KinState, PostureObjective,
 };
 use nalgebra::{Vector2, Vector3};
 use zmp::maps::joint_accel_for_tool_accel;
@@ -28,7 +28,7 @@ pub enum Exclusion {
 /// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
 /// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
 /// path's curvature outgrows any practical segment length.
-pub const MAX_JOINT_RATE_PER_M: f64 = 8.0;
+pub const MAX_JOINT_RATE_PER_M: f64 = 12.0;
 
 /// Largest joint rate per metre of tool motion along `dir` (surface axes) at `q`.
 pub fn joint_rate_per_m(
@@ -51,8 +51,12 @@ pub struct Probe {
 /// Restarts tried before a point is declared unreachable or colliding.
 pub const PROBE_RESTARTS: usize = 24;
 
-/// The posture the redundancy is pulled towards: a collision-free IK solution at `uv`
-/// (restarting from spread seeds if the robot's home posture does not lead to one).
+/// Seeds tried for the reference posture.
+pub const REFERENCE_SEEDS: usize = 48;
+
+/// The posture the redundancy is pulled towards: of the collision-free IK solutions at `uv`
+/// from the home posture and from spread seeds, the best-conditioned one (largest inverse
+/// condition number of the 5-DoF task), so that the joint path starts far from singularities.
 pub fn reference_posture(
     sc: &Scenario,
     ws: &mut KinState,
@@ -62,27 +66,36 @@ pub fn reference_posture(
         position: sc.surface.point(uv),
         axis: sc.surface.tool_axis(),
     };
-    let posture = PostureObjective {
-        reference: sc.home_q(),
-        gain: 0.05,
-    };
     let scene = CollisionScene {
         model: sc.collision(),
         planes: &sc.planes,
         contact_plane: Some(sc.contact_plane),
     };
-    solve_ik_with_restarts(
-        &sc.robot,
-        ws,
-        &target,
-        &sc.home_q(),
-        &IkOptions::default(),
-        Some(&posture),
-        Some(&scene),
-        256,
-    )
-    .ok()
-    .map(|s| s.q)
+    let mut best: Option<(f64, JointVector)> = None;
+    for k in 0..=REFERENCE_SEEDS {
+        let seed = if k == 0 {
+            sc.home_q()
+        } else {
+            kinematics::restart_seed(&sc.robot, k)
+        };
+        let Ok(sol) = solve_ik(
+            &sc.robot,
+            ws,
+            &target,
+            &seed,
+            &IkOptions::default(),
+            None,
+            Some(&scene),
+        ) else {
+            continue;
+        };
+        kinematics::forward_kinematics(&sc.robot, ws, &sol.q);
+        let conditioning = kinematics::manipulability_5dof(&sc.robot, ws).inverse_condition;
+        if best.map_or(true, |(c, _)| conditioning > c) {
+            best = Some((conditioning, sol.q));
+        }
+    }
+    best.map(|(_, q)| q)
 }
 
 /// IK (warm-started from `seed`, then from `reference`, then restarts) and static check at

@@ -21,7 +21,7 @@ pub use polygon::{Margins, SupportPolygon};
 pub use rows::{zmp_rows, LinearRow, ZmpRows};
 pub use surface::{Surface, SurfaceKind};
 pub use wrench::{ProcessParams, Wrench};
-pub use zmp::{evaluate, wrench_terms, zmp_terms, ZmpResult, ZmpTerms};
+pub use zmp::{evaluate, static_terms, wrench_terms, zmp_terms, ZmpResult, ZmpTerms};
 
 /// Standard gravity (m/s²).
 pub const GRAVITY: f64 = 9.81;

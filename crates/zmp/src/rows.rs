@@ -11,7 +11,7 @@ use kinematics::{
 
 use crate::polygon::SupportPolygon;
 use crate::wrench::Wrench;
-use crate::zmp::{zmp_terms, ZmpTerms};
+use crate::zmp::{static_terms, zmp_terms, ZmpTerms};
 
 /// One constraint a·s̈ + b·ṡ² + c ≤ 0.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -75,8 +75,8 @@ pub fn zmp_rows(
     let zero = JointVector::zeros();
     forward_kinematics(robot, ws, q);
     update_world_inertias(robot, ws);
-    motion_at_current_pose(robot, ws, &zero, &zero);
-    let t0 = zmp_terms(robot, ws, wrench);
+    // At rest every acceleration and L̇ vanishes: the constant terms need no motion pass.
+    let t0 = static_terms(robot, ws, wrench);
     motion_at_current_pose(robot, ws, &zero, dq);
     let ta = zmp_terms(robot, ws, wrench).sub(&t0);
     motion_at_current_pose(robot, ws, dq, ddq);

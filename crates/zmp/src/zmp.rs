@@ -53,6 +53,19 @@ pub fn zmp_terms(robot: &Robot, ws: &KinState, wrench: &Wrench) -> ZmpTerms {
     t
 }
 
+/// ZMP terms of the unit at rest in the pose in `ws` (after forward kinematics), with the
+/// wrench: the same sums as [`zmp_terms`] with every acceleration and L̇ zero.
+pub fn static_terms(robot: &Robot, ws: &KinState, wrench: &Wrench) -> ZmpTerms {
+    let mut t = wrench_terms(wrench);
+    for (k, body) in robot.bodies.iter().enumerate() {
+        let c = ws.com[k];
+        t.n += body.mass * GRAVITY;
+        t.num_x += body.mass * GRAVITY * c.x;
+        t.num_y += body.mass * GRAVITY * c.y;
+    }
+    t
+}
+
 /// The tool wrench's share of the ZMP sums (the sums are linear in it).
 pub fn wrench_terms(wrench: &Wrench) -> ZmpTerms {
     let (f, p, tau) = (&wrench.force, &wrench.point, &wrench.torque);
