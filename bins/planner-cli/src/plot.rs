@@ -215,6 +215,8 @@ where
         .configure_mesh()
         .disable_x_axis()
         .disable_mesh()
+        .label_style(("sans-serif", 14))
+        .y_label_formatter(&|v| format!("{v:.0}"))
         .draw()
         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
     let steps = 100;
