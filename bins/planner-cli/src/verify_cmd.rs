@@ -46,6 +46,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             "  max tool position error {:.2e} m; max reported-margin error {:.2e} %",
             rep.max_tool_position_error_m, rep.max_reported_margin_error
         );
+        if rep.per_sample_checks_only {
+            println!("  note: resampled plan (--rate): per-sample checks only; verify the plan before resampling for the time law, the states between samples and the stops");
+        }
         if rep.ok() {
             println!("  no violation");
         } else {

@@ -14,6 +14,9 @@ use crate::scenario::Scenario;
 /// The optimal mode plans this far inside the critical lines (percentage points) so that
 /// the ZMP between samples (where rows are not evaluated) stays inside them too.
 pub const GUARD_BAND_PERCENT: f64 = 0.05;
+/// Fraction of each joint's speed limit the plan uses at its samples, so that the joint
+/// speeds between samples (which vary with the path's curvature) stay within the limit.
+pub const JOINT_SPEED_USE: f64 = 0.999;
 /// Smallest vertical ground reaction accepted (N): well away from lift-off.
 pub const MIN_NORMAL_FORCE_N: f64 = 50.0;
 
@@ -80,7 +83,7 @@ fn build_chunk(
             for k in 0..robot.dof() {
                 let d = p.dq[k].abs();
                 if d > 1e-12 && !robot.is_locked(k) {
-                    cap = cap.min((robot.velocity_limit[k] / d).powi(2));
+                    cap = cap.min((JOINT_SPEED_USE * robot.velocity_limit[k] / d).powi(2));
                 }
             }
             PointRows {

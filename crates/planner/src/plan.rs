@@ -21,6 +21,11 @@ pub struct Plan {
     pub sub_paths: Vec<crate::path::SubPathInfo>,
     pub uncovered: Vec<crate::path::Uncovered>,
     pub summary: Summary,
+    /// Set when the samples were resampled uniformly in time (`--rate`): then samples do
+    /// not fall on leg ends or segment boundaries, and the time law holds only between the
+    /// planner's own samples (which this plan no longer has).
+    #[serde(default)]
+    pub resampled_rate_hz: Option<f64>,
     pub samples: Vec<Sample>,
 }
 

@@ -354,6 +354,7 @@ fn assemble(
         sub_paths: cov.sub_paths.clone(),
         uncovered: cov.uncovered.clone(),
         summary,
+        resampled_rate_hz: None,
         samples,
     }
 }

@@ -123,6 +123,7 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     }
     let mut p = plan.clone();
     p.summary.sample_count = out.len();
+    p.resampled_rate_hz = Some(rate_hz);
     p.samples = out;
     Ok(p)
 }

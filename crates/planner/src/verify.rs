@@ -49,6 +49,10 @@ pub struct VerifyReport {
     pub max_tool_position_error_m: f64,
     pub max_reported_margin_error: f64,
     pub violation_counts: BTreeMap<String, usize>,
+    /// True for a plan resampled with `--rate`: only the per-sample checks apply (the
+    /// segment time law, the states between samples and the stops need the planner's own
+    /// samples; verify the plan before resampling for those).
+    pub per_sample_checks_only: bool,
     /// The first violations of each kind (at most 20 per kind).
     pub violations: Vec<Violation>,
 }
@@ -190,12 +194,19 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         nalgebra::Unit::new_normalize(vec3(&plan.surface.normal)),
     );
     let ground = kinematics::Plane::new("ground", Vector3::zeros(), Vector3::z_axis());
-    let planes = [ground, surface_plane];
-    let contact_plane = if plan.surface.kind == zmp::SurfaceKind::Ground {
-        0
+    // The ground is always there; the worked surface is the contact plane (the ground itself
+    // when grinding the floor).
+    let planes: Vec<kinematics::Plane> = if plan.surface.kind == zmp::SurfaceKind::Ground {
+        vec![ground]
     } else {
-        1
+        vec![ground, surface_plane]
     };
+    let contact_plane = planes.len() - 1;
+    // A resampled plan's samples interpolate the planner's: their speeds can exceed the
+    // limits by the interpolation error, and they do not fall on segment boundaries.
+    let resampled = plan.resampled_rate_hz.is_some();
+    let speed_tol = if resampled { 1e-4 } else { REL_TOL };
+    rep.per_sample_checks_only = resampled;
     // Leg extents (first and last sample index).
     let mut leg_end = vec![0usize; samples.len()];
     let mut leg_start = vec![0usize; samples.len()];
@@ -234,7 +245,7 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             }
             let ratio = qd[k].abs() / c.robot.velocity_limit[k];
             rep.max_joint_speed_ratio = rep.max_joint_speed_ratio.max(ratio);
-            if ratio > 1.0 + REL_TOL {
+            if ratio > 1.0 + speed_tol {
                 rep.flag(
                     "joint-speed",
                     i,
@@ -263,7 +274,7 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         tool_jacobian(&c.robot, &c.ws, &mut jac);
         let v_tool = (jac.fixed_rows::<3>(0) * qd).norm();
         rep.max_tool_speed_m_s = rep.max_tool_speed_m_s.max(v_tool);
-        if v_tool > v_max * (1.0 + REL_TOL) + 1e-9 {
+        if v_tool > v_max * (1.0 + speed_tol) + 1e-9 {
             rep.flag("tool-speed", i, s.t, v_tool, v_max);
         }
         // Stored derivatives follow the time law.
@@ -308,11 +319,11 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             rep.flag("reported-margin", i, s.t, merr, 1e-4);
         }
         // Rest at leg ends.
-        if (i == leg_start[i] || i == leg_end[i]) && s.sd != 0.0 {
+        if !resampled && (i == leg_start[i] || i == leg_end[i]) && s.sd != 0.0 {
             rep.flag("rest-at-leg-end", i, s.t, s.sd, 0.0);
         }
         // Segment to the next sample of the same leg: time law and interpolated ZMP.
-        if i < leg_end[i] {
+        if i < leg_end[i] && !resampled {
             let nx = &samples[i + 1];
             let ds = nx.s - s.s;
             let dt = nx.t - s.t;
@@ -351,7 +362,7 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         }
         // Emergency stop from this sample, along the path.
         let v2 = s.sd * s.sd;
-        if v2 > 0.0 {
+        if v2 > 0.0 && !resampled {
             let gain = (jac.fixed_rows::<3>(0) * dq).norm();
             let d = crate::constraints::stop_distance(
                 plan.limits.stop_distance_m,
