@@ -19,6 +19,10 @@ pub struct Plan {
     pub process: ProcessInfo,
     pub surface: SurfaceInfo,
     pub sub_paths: Vec<crate::path::SubPathInfo>,
+    /// How the coverage path was laid out.
+    pub path: PathInfo,
+    /// The straight legs, travelled rest to rest, with their sample ranges.
+    pub legs: Vec<LegInfo>,
     pub uncovered: Vec<crate::path::Uncovered>,
     pub summary: Summary,
     /// Set when the samples were resampled uniformly in time (`--rate`): then samples do
@@ -44,6 +48,25 @@ pub struct RobotInfo {
     pub velocity_limits: Vec<f64>,
     pub lower_limits: Vec<f64>,
     pub upper_limits: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PathInfo {
+    pub stroke: crate::scenario::Stroke,
+    pub split: crate::scenario::Split,
+    pub disc_diameter_m: f64,
+    pub overlap_m: f64,
+    /// Surface axis (u, v) the passes step along; `sub_paths[].step_direction` is its sign.
+    pub step_axis: [f64; 2],
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct LegInfo {
+    pub kind: crate::path::LegKind,
+    pub sub_path: usize,
+    /// Indices into `samples` (inclusive).
+    pub first_sample: usize,
+    pub last_sample: usize,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

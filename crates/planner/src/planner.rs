@@ -11,8 +11,8 @@ use crate::constraints::{
 use crate::joint_path::{track, JointPath, JointPathError};
 use crate::path::{coverage_path, CoveragePath, PathError};
 use crate::plan::{
-    finite_margin, Plan, ProcessInfo, RobotInfo, Sample, Summary, SurfaceInfo, PLAN_FORMAT,
-    PLAN_VERSION,
+    finite_margin, LegInfo, PathInfo, Plan, ProcessInfo, RobotInfo, Sample, Summary, SurfaceInfo,
+    PLAN_FORMAT, PLAN_VERSION,
 };
 use crate::scenario::{Mode, Scenario};
 use crate::toppra::{self, Infeasible};
@@ -307,6 +307,9 @@ fn assemble(
         .map(|u| u.area_m2)
         .sum::<f64>()
         .min(cov.region_area_m2);
+    if summary.uncovered_area_m2 <= 0.0 {
+        summary.uncovered_area_m2 = 0.0; // no -0.0 in the file
+    }
     let covered = cov.region_area_m2 - summary.uncovered_area_m2;
     summary.grinding_time_per_m2_s = if covered > 0.0 {
         summary.grinding_time_s / covered
@@ -352,6 +355,27 @@ fn assemble(
             ],
         },
         sub_paths: cov.sub_paths.clone(),
+        path: PathInfo {
+            stroke: sc.stroke,
+            split: sc.split,
+            disc_diameter_m: sc.disc_diameter_m,
+            overlap_m: sc.overlap_m,
+            step_axis: match sc.stroke {
+                crate::scenario::Stroke::Vertical => [1.0, 0.0],
+                crate::scenario::Stroke::Horizontal => [0.0, 1.0],
+            },
+        },
+        legs: jp
+            .leg_ranges
+            .iter()
+            .zip(&cov.legs)
+            .map(|(r, l)| LegInfo {
+                kind: l.kind,
+                sub_path: l.sub_path,
+                first_sample: r.start,
+                last_sample: r.end - 1,
+            })
+            .collect(),
         uncovered: cov.uncovered.clone(),
         summary,
         resampled_rate_hz: None,
@@ -366,8 +390,8 @@ fn robot_info(sc: &Scenario) -> RobotInfo {
     let names: Vec<String> = r.joint_names().map(String::from).collect();
     RobotInfo {
         name: d.display_name.clone(),
-        urdf: d.urdf_path.display().to_string(),
-        sidecar: d.path.display().to_string(),
+        urdf: absolute(&d.urdf_path),
+        sidecar: absolute(&d.path),
         joint_names: names.clone(),
         tool_frame: r.bodies[r.tool_body].name.clone(),
         support_polygon: d.support_polygon.clone(),
@@ -379,4 +403,13 @@ fn robot_info(sc: &Scenario) -> RobotInfo {
         lower_limits: d.robot.lower.as_slice()[..n].to_vec(),
         upper_limits: d.robot.upper.as_slice()[..n].to_vec(),
     }
+}
+
+/// Absolute form of a path (so that `verify` works from any directory); as given if the
+/// file system cannot resolve it.
+fn absolute(p: &std::path::Path) -> String {
+    std::fs::canonicalize(p)
+        .unwrap_or_else(|_| p.to_path_buf())
+        .display()
+        .to_string()
 }

@@ -19,7 +19,7 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     let dt = 1.0 / rate_hz;
     let n_out = (last.t / dt).floor() as usize;
     let mut i = 0;
-    let mut leg_end = 0;
+    let mut leg_end = usize::MAX;
     let vec = |v: &JointVector, n: usize| v.as_slice()[..n].to_vec();
     let n = c.robot.dof();
     for k in 0..=n_out + 1 {
@@ -37,7 +37,7 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
         {
             i += 1;
         }
-        if leg_end < i || src[leg_end].leg != src[i].leg {
+        if leg_end == usize::MAX || leg_end < i || src[leg_end].leg != src[i].leg {
             leg_end = i;
             while leg_end + 1 < src.len() && src[leg_end + 1].leg == src[i].leg {
                 leg_end += 1;
@@ -94,7 +94,9 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
                 &mut points,
             )
         } else {
-            r.margins
+            // At rest the "stop" is standing still: the margins with no motion at all.
+            let zero = JointVector::zeros();
+            zmp::evaluate(&c.robot, &mut c.ws, &q, &zero, &zero, &w, &c.polygon).margins
         };
         out.push(Sample {
             t,
@@ -117,8 +119,8 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
             zmp: r.zmp.map(|z| [z.x, z.y]),
             s_long: finite_margin(r.margins.s_long),
             s_lat: finite_margin(r.margins.s_lat),
-            stop_s_long: finite_margin(stop.s_long.min(r.margins.s_long)),
-            stop_s_lat: finite_margin(stop.s_lat.min(r.margins.s_lat)),
+            stop_s_long: finite_margin(stop.s_long),
+            stop_s_lat: finite_margin(stop.s_lat),
         });
     }
     let mut p = plan.clone();

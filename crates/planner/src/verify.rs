@@ -1,7 +1,8 @@
 //! Independent re-evaluation of a plan from its samples alone: the ZMP and margins by direct
 //! Newton–Euler evaluation (never the planner's rows), at the samples and at interpolated
 //! times between them, the emergency stop from every sample, tool and joint speeds, joint
-//! limits, the time law and the consistency of every stored field.
+//! limits, collisions (when the robot's sidecar loads), the time law, and the stored tool
+//! positions, velocities, normal forces, margins and stop margins against recomputed ones.
 
 use std::collections::BTreeMap;
 
@@ -53,6 +54,8 @@ pub struct VerifyReport {
     /// segment time law, the states between samples and the stops need the planner's own
     /// samples; verify the plan before resampling for those).
     pub per_sample_checks_only: bool,
+    /// False when the robot's sidecar (collision geometry) could not be loaded.
+    pub collision_checked: bool,
     /// The first violations of each kind (at most 20 per kind).
     pub violations: Vec<Violation>,
 }
@@ -207,6 +210,7 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
     let resampled = plan.resampled_rate_hz.is_some();
     let speed_tol = if resampled { 1e-4 } else { REL_TOL };
     rep.per_sample_checks_only = resampled;
+    rep.collision_checked = c.collision.is_some();
     // Leg extents (first and last sample index).
     let mut leg_end = vec![0usize; samples.len()];
     let mut leg_start = vec![0usize; samples.len()];
@@ -318,6 +322,20 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         if merr > 1e-4 {
             rep.flag("reported-margin", i, s.t, merr, 1e-4);
         }
+        if (normal - s.normal_force).abs() > 1e-6 * normal.abs().max(1.0) {
+            rep.flag("reported-normal-force", i, s.t, s.normal_force, normal);
+        }
+        let v_stored = vec3(&s.tool_velocity);
+        let v_actual = jac.fixed_rows::<3>(0) * qd;
+        if (v_stored - v_actual).norm() > 1e-6 * (1.0 + v_actual.norm()) {
+            rep.flag(
+                "reported-tool-velocity",
+                i,
+                s.t,
+                v_stored.norm(),
+                v_actual.norm(),
+            );
+        }
         // Rest at leg ends.
         if !resampled && (i == leg_start[i] || i == leg_end[i]) && s.sd != 0.0 {
             rep.flag("rest-at-leg-end", i, s.t, s.sd, 0.0);
@@ -383,6 +401,13 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             );
             rep.worst_stop_s_long = rep.worst_stop_s_long.min(worst.s_long);
             rep.worst_stop_s_lat = rep.worst_stop_s_lat.min(worst.s_lat);
+            // The planner evaluates the stop at its samples, verify at 9 points along it; the
+            // stored value may only be less optimistic than what verify finds, up to the
+            // variation between those points.
+            let stored = s.stop_s_long.min(s.stop_s_lat);
+            if stored > worst.min() + 0.5 {
+                rep.flag("reported-stop-margin", i, s.t, stored, worst.min());
+            }
             if worst.min() < lambda - MARGIN_TOL {
                 rep.flag("stop", i, s.t, worst.min(), lambda);
             }
