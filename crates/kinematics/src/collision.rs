@@ -56,6 +56,11 @@ struct LinkShape {
     shape: Box<dyn Shape>,
     /// Radius of a sphere about the shape's local origin that contains it (cheap pre-test).
     bound: f64,
+    /// A capsule enclosing the shape, as an axis segment (ends in the primitive's frame
+    /// `capsule_frame`, relative to the body) and a radius: a cheap, exact pre-test.
+    capsule_frame: Isometry3<f64>,
+    capsule_ends: [Vector3<f64>; 2],
+    capsule_radius: f64,
 }
 
 /// Collision geometry of a robot, with the list of body pairs worth testing.
@@ -114,7 +119,11 @@ impl CollisionModel {
                         (Box::new(Ball::new(radius)), Isometry3::identity(), radius)
                     }
                 };
+                let (capsule_ends, capsule_radius) = enclosing_capsule(&c.geometry);
                 shapes.push(LinkShape {
+                    capsule_frame: c.origin,
+                    capsule_ends,
+                    capsule_radius,
                     body: k,
                     local: c.origin * extra,
                     shape,
@@ -144,6 +153,17 @@ impl CollisionModel {
         self.pairs.len()
     }
 
+    /// Whether any checked pair of shapes intersects, by GJK on every pair with no
+    /// pre-test: the slow reference [`CollisionModel::check`]'s pre-tests are tested against.
+    pub fn links_intersect_exhaustive(&self, ws: &KinState) -> bool {
+        self.pairs.iter().any(|&(i, j)| {
+            let (a, b) = (&self.shapes[i], &self.shapes[j]);
+            let pa = ws.pose[a.body] * a.local;
+            let pb = ws.pose[b.body] * b.local;
+            query::intersection_test(&pa, a.shape.as_ref(), &pb, b.shape.as_ref()).unwrap_or(true)
+        })
+    }
+
     /// First collision found at the current state (after forward kinematics), if any.
     /// The base (rigid group 0) is not tested against the planes: it stands on the ground.
     /// The tool body is not tested against `contact_plane`, the surface it grinds.
@@ -159,6 +179,29 @@ impl CollisionModel {
             let pa = ws.pose[a.body] * a.local;
             let pb = ws.pose[b.body] * b.local;
             if (pa.translation.vector - pb.translation.vector).norm() > a.bound + b.bound {
+                continue;
+            }
+            // Enclosing capsules apart ⇒ the shapes are apart (no GJK needed).
+            let (ca, cb) = (
+                ws.pose[a.body] * a.capsule_frame,
+                ws.pose[b.body] * b.capsule_frame,
+            );
+            let seg_a = [
+                ca * nalgebra::Point3::from(a.capsule_ends[0]),
+                ca * nalgebra::Point3::from(a.capsule_ends[1]),
+            ];
+            let seg_b = [
+                cb * nalgebra::Point3::from(b.capsule_ends[0]),
+                cb * nalgebra::Point3::from(b.capsule_ends[1]),
+            ];
+            let reach = a.capsule_radius + b.capsule_radius;
+            if segment_distance_squared(
+                &seg_a[0].coords,
+                &seg_a[1].coords,
+                &seg_b[0].coords,
+                &seg_b[1].coords,
+            ) > reach * reach
+            {
                 continue;
             }
             // Both shapes are convex primitives parry supports, so the query cannot fail;
@@ -202,5 +245,129 @@ impl CollisionModel {
             }
         }
         None
+    }
+}
+
+/// Axis segment (in the primitive's frame) and radius of a capsule that contains the
+/// primitive: cylinders and capsules along their z axis, boxes along their longest side
+/// with the half-diagonal of the cross-section as radius, spheres as a point.
+fn enclosing_capsule(p: &Primitive) -> ([Vector3<f64>; 2], f64) {
+    match *p {
+        Primitive::Cylinder { radius, length } | Primitive::Capsule { radius, length } => {
+            let h = Vector3::new(0.0, 0.0, length / 2.0);
+            ([-h, h], radius)
+        }
+        Primitive::Sphere { radius } => ([Vector3::zeros(), Vector3::zeros()], radius),
+        Primitive::Box { size } => {
+            let k = size.imax();
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let mut h = Vector3::zeros();
+            h[k] = size[k] / 2.0;
+            (
+                [-h, h],
+                (size[i] * size[i] + size[j] * size[j]).sqrt() / 2.0,
+            )
+        }
+    }
+}
+
+/// Squared distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision
+/// Detection, §5.1.9).
+fn segment_distance_squared(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> f64 {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
+    let eps = 1e-15;
+    let (s, t);
+    if a <= eps && e <= eps {
+        return r.norm_squared();
+    }
+    if a <= eps {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(&r);
+        if e <= eps {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s0 = if denom > eps {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t0 = 0.0;
+                s0 = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t0 = 1.0;
+                s0 = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = s0;
+            t = t0;
+        }
+    }
+    ((p1 + d1 * s) - (p2 + d2 * t)).norm_squared()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::segment_distance_squared;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn segment_distances_by_hand() {
+        let v = |x: f64, y: f64, z: f64| Vector3::new(x, y, z);
+        // Crossing at right angles 2 apart in z.
+        assert!(
+            (segment_distance_squared(
+                &v(-1., 0., 0.),
+                &v(1., 0., 0.),
+                &v(0., -1., 2.),
+                &v(0., 1., 2.)
+            ) - 4.0)
+                .abs()
+                < 1e-12
+        );
+        // Parallel, overlapping, 0.5 apart.
+        assert!(
+            (segment_distance_squared(
+                &v(0., 0., 0.),
+                &v(2., 0., 0.),
+                &v(1., 0.5, 0.),
+                &v(3., 0.5, 0.)
+            ) - 0.25)
+                .abs()
+                < 1e-12
+        );
+        // Collinear, gap of 1 between ends.
+        assert!(
+            (segment_distance_squared(
+                &v(0., 0., 0.),
+                &v(1., 0., 0.),
+                &v(2., 0., 0.),
+                &v(3., 0., 0.)
+            ) - 1.0)
+                .abs()
+                < 1e-12
+        );
+        // A point against a segment.
+        assert!(
+            (segment_distance_squared(
+                &v(0.5, 1., 0.),
+                &v(0.5, 1., 0.),
+                &v(0., 0., 0.),
+                &v(1., 0., 0.)
+            ) - 1.0)
+                .abs()
+                < 1e-12
+        );
     }
 }

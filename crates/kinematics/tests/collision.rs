@@ -72,3 +72,36 @@ fn arm_folded_into_the_base_collides() {
     let hit = d.collision.check(r, &ws, &[], None);
     assert!(matches!(hit, Some(CollisionHit::Links { .. })), "{hit:?}");
 }
+
+#[test]
+fn pre_tests_never_hide_a_collision() {
+    // On random configurations, the fast check (bounding spheres and capsules before GJK)
+    // agrees with GJK on every pair.
+    for name in ["v1", "v2"] {
+        let d = load(name);
+        let r = &d.robot;
+        let mut ws = KinState::new(r);
+        let mut rng = common::rng(23);
+        let (mut hits, mut n) = (0, 0);
+        while n < 3000 {
+            let q = common::random_q(r, &mut rng);
+            forward_kinematics(r, &mut ws, &q);
+            let fast = matches!(
+                d.collision.check(r, &ws, &[], None),
+                Some(CollisionHit::Links { .. })
+            );
+            assert_eq!(
+                fast,
+                d.collision.links_intersect_exhaustive(&ws),
+                "{name}: q = {:?}",
+                q.as_slice()
+            );
+            hits += usize::from(fast);
+            n += 1;
+        }
+        assert!(
+            hits > 100 && hits < 2900,
+            "{name}: the sample must contain both cases ({hits} colliding)"
+        );
+    }
+}

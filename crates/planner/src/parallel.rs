@@ -3,6 +3,9 @@
 
 use kinematics::{KinState, Robot};
 
+/// Below this many items the work is done on the calling thread (spawning costs more).
+pub const MIN_PARALLEL_ITEMS: usize = 16;
+
 /// Splits `items` into one contiguous chunk per core, runs `f` on each with its own
 /// workspace, and returns the results in chunk order.
 pub fn map_chunks<T: Sync, R: Send>(
@@ -14,7 +17,7 @@ pub fn map_chunks<T: Sync, R: Send>(
         .map_or(1, |n| n.get())
         .clamp(1, 8);
     let size = items.len().div_ceil(threads).max(1);
-    if threads == 1 || items.len() < 256 {
+    if threads == 1 || items.len() < MIN_PARALLEL_ITEMS {
         return vec![f(items, &mut KinState::new(robot))];
     }
     std::thread::scope(|scope| {

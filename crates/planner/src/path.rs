@@ -278,10 +278,16 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
             if start_q.is_none() {
                 // Start in the reference posture's branch, so that the joint path, pulled
                 // towards the reference, stays on it.
-                start_q =
-                    crate::probe::probe_static(sc, ws, &uv(p.c, from), &reference, &reference)
-                        .ok()
-                        .map(|pr| pr.q);
+                start_q = crate::probe::probe_static(
+                    sc,
+                    ws,
+                    &uv(p.c, from),
+                    &reference,
+                    &reference,
+                    true,
+                )
+                .ok()
+                .map(|pr| pr.q);
             }
             match prev_end {
                 Some((pc, pa)) => {
@@ -382,7 +388,11 @@ fn probe_pass(
     let mut ok: Vec<Option<JointVector>> = Vec::with_capacity(g.n_probe + 1);
     let mut reasons = Vec::with_capacity(g.n_probe + 1);
     for i in 0..=g.n_probe {
-        let res = probe_static(sc, ws, &uv(c, a_of(i)), &seed, reference).and_then(|p| {
+        // Restarts only until the pass has a first workable point: after that the joint path
+        // follows one branch continuously, so a point reachable only on another branch is not
+        // workable for it either.
+        let fallback = !ok.iter().any(|p| p.is_some());
+        let res = probe_static(sc, ws, &uv(c, a_of(i)), &seed, reference, fallback).and_then(|p| {
             let rate = [g.stroke_axis, g.step_axis]
                 .iter()
                 .map(|d| joint_rate_per_m(sc, ws, &p.q, d))

@@ -48,6 +48,9 @@ pub struct Probe {
     pub static_margins: Margins,
 }
 
+/// IK iterations a probe may take.
+pub const PROBE_IK_ITERATIONS: usize = 40;
+
 /// Restarts tried before a point is declared unreachable or colliding.
 pub const PROBE_RESTARTS: usize = 24;
 
@@ -59,7 +62,7 @@ pub const REFERENCE_SEEDS: usize = 48;
 /// condition number of the 5-DoF task), so that the joint path starts far from singularities.
 pub fn reference_posture(
     sc: &Scenario,
-    ws: &mut KinState,
+    _ws: &mut KinState,
     uv: &Vector2<f64>,
 ) -> Option<JointVector> {
     let target = IkTarget {
@@ -71,35 +74,50 @@ pub fn reference_posture(
         planes: &sc.planes,
         contact_plane: Some(sc.contact_plane),
     };
-    let mut best: Option<(f64, JointVector)> = None;
-    for k in 0..=REFERENCE_SEEDS {
-        let seed = if k == 0 {
-            sc.home_q()
-        } else {
-            kinematics::restart_seed(&sc.robot, k)
-        };
-        let Ok(sol) = solve_ik(
-            &sc.robot,
-            ws,
-            &target,
-            &seed,
-            &IkOptions::default(),
-            None,
-            Some(&scene),
-        ) else {
-            continue;
-        };
-        kinematics::forward_kinematics(&sc.robot, ws, &sol.q);
-        let conditioning = kinematics::manipulability_5dof(&sc.robot, ws).inverse_condition;
-        if best.map_or(true, |(c, _)| conditioning > c) {
-            best = Some((conditioning, sol.q));
-        }
-    }
-    best.map(|(_, q)| q)
+    let seeds: Vec<usize> = (0..=REFERENCE_SEEDS).collect();
+    // Seeds are independent: solve them on all cores, keep the best-conditioned solution
+    // (ties to the earliest seed, so the result does not depend on the core count).
+    let found = crate::parallel::map_chunks(
+        &seeds,
+        |chunk, ws| {
+            chunk
+                .iter()
+                .filter_map(|&k| {
+                    let seed = if k == 0 {
+                        sc.home_q()
+                    } else {
+                        kinematics::restart_seed(&sc.robot, k)
+                    };
+                    let sol = solve_ik(
+                        &sc.robot,
+                        ws,
+                        &target,
+                        &seed,
+                        &IkOptions::default(),
+                        None,
+                        Some(&scene),
+                    )
+                    .ok()?;
+                    kinematics::forward_kinematics(&sc.robot, ws, &sol.q);
+                    Some((
+                        kinematics::manipulability_5dof(&sc.robot, ws).inverse_condition,
+                        k,
+                        sol.q,
+                    ))
+                })
+                .collect::<Vec<_>>()
+        },
+        &sc.robot,
+    );
+    found
+        .into_iter()
+        .flatten()
+        .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)))
+        .map(|(_, _, q)| q)
 }
 
-/// IK (warm-started from `seed`, then from `reference`, then restarts) and static check at
-/// surface point `uv`. Minimum-norm steps from the warm seed resolve the redundancy by
+/// IK (warm-started from `seed`; with `fallback`, then from `reference` and restarts) and
+/// static check at surface point `uv`. Minimum-norm steps from the warm seed resolve the redundancy by
 /// continuity, as the joint path does.
 pub fn probe_static(
     sc: &Scenario,
@@ -107,6 +125,7 @@ pub fn probe_static(
     uv: &Vector2<f64>,
     seed: &JointVector,
     reference: &JointVector,
+    fallback: bool,
 ) -> Result<Probe, Exclusion> {
     let target = IkTarget {
         position: sc.surface.point(uv),
@@ -117,9 +136,19 @@ pub fn probe_static(
         planes: &sc.planes,
         contact_plane: Some(sc.contact_plane),
     };
-    let opts = IkOptions::default();
+    // A probe 2 cm from a solved neighbour converges in a handful of iterations; one that
+    // needs dozens is at a singularity or out of reach, so stop early.
+    let opts = IkOptions {
+        max_iterations: PROBE_IK_ITERATIONS,
+        ..IkOptions::default()
+    };
     let mut last = Exclusion::Unreachable;
-    for (s, restarts) in [(*seed, 0), (*reference, PROBE_RESTARTS)] {
+    let attempts: &[(JointVector, usize)] = if fallback {
+        &[(*seed, 0), (*reference, PROBE_RESTARTS)]
+    } else {
+        &[(*seed, 0)]
+    };
+    for &(s, restarts) in attempts {
         match solve_ik_with_restarts(
             &sc.robot,
             ws,
