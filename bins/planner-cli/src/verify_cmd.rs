@@ -26,13 +26,17 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             "  worst at samples        S_long {:.3} %, S_lat {:.3} %",
             rep.worst_s_long, rep.worst_s_lat
         );
+        let pair = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => format!("S_long {a:.3} %, S_lat {b:.3} %"),
+            _ => "not evaluated".to_string(),
+        };
         println!(
-            "  worst between samples   S_long {:.3} %, S_lat {:.3} %",
-            rep.worst_between_s_long, rep.worst_between_s_lat
+            "  worst between samples   {}",
+            pair(rep.worst_between_s_long, rep.worst_between_s_lat)
         );
         println!(
-            "  worst emergency stop    S_long {:.3} %, S_lat {:.3} %",
-            rep.worst_stop_s_long, rep.worst_stop_s_lat
+            "  worst emergency stop    {}",
+            pair(rep.worst_stop_s_long, rep.worst_stop_s_lat)
         );
         println!(
             "  max tool speed          {:.4} m/s (limit {})",

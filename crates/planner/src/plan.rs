@@ -64,9 +64,10 @@ pub struct PathInfo {
 pub struct LegInfo {
     pub kind: crate::path::LegKind,
     pub sub_path: usize,
-    /// Indices into `samples` (inclusive).
+    /// Its samples are `samples[first_sample..end_sample]` (end exclusive; empty for a leg
+    /// shorter than one period of a resampled plan).
     pub first_sample: usize,
-    pub last_sample: usize,
+    pub end_sample: usize,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

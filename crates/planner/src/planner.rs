@@ -373,7 +373,7 @@ fn assemble(
                 kind: l.kind,
                 sub_path: l.sub_path,
                 first_sample: r.start,
-                last_sample: r.end - 1,
+                end_sample: r.end,
             })
             .collect(),
         uncovered: cov.uncovered.clone(),

@@ -126,6 +126,15 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     let mut p = plan.clone();
     p.summary.sample_count = out.len();
     p.resampled_rate_hz = Some(rate_hz);
+    // Leg ranges in the new samples (a leg shorter than one period gets an empty range).
+    let mut next = 0;
+    for (k, leg) in p.legs.iter_mut().enumerate() {
+        leg.first_sample = next;
+        while next < out.len() && out[next].leg == k {
+            next += 1;
+        }
+        leg.end_sample = next;
+    }
     p.samples = out;
     Ok(p)
 }

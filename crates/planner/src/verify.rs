@@ -40,10 +40,11 @@ pub struct VerifyReport {
     pub stop_points: usize,
     pub worst_s_long: f64,
     pub worst_s_lat: f64,
-    pub worst_between_s_long: f64,
-    pub worst_between_s_lat: f64,
-    pub worst_stop_s_long: f64,
-    pub worst_stop_s_lat: f64,
+    /// None when nothing was evaluated (no segment, no moving sample, or a resampled plan).
+    pub worst_between_s_long: Option<f64>,
+    pub worst_between_s_lat: Option<f64>,
+    pub worst_stop_s_long: Option<f64>,
+    pub worst_stop_s_lat: Option<f64>,
     pub max_tool_speed_m_s: f64,
     /// Largest |q̇ₖ| / q̇ₖ,max.
     pub max_joint_speed_ratio: f64,
@@ -178,13 +179,11 @@ pub(crate) fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
 pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
     let mut c = load(plan)?;
     let n = c.robot.dof();
+    let (mut worst_between_s_long, mut worst_between_s_lat) = (f64::INFINITY, f64::INFINITY);
+    let (mut worst_stop_s_long, mut worst_stop_s_lat) = (f64::INFINITY, f64::INFINITY);
     let mut rep = VerifyReport {
         worst_s_long: f64::INFINITY,
         worst_s_lat: f64::INFINITY,
-        worst_between_s_long: f64::INFINITY,
-        worst_between_s_lat: f64::INFINITY,
-        worst_stop_s_long: f64::INFINITY,
-        worst_stop_s_lat: f64::INFINITY,
         ..Default::default()
     };
     let samples = &plan.samples;
@@ -371,8 +370,8 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
                     &wrench_at(s, point),
                 );
                 rep.interpolated_points += 1;
-                rep.worst_between_s_long = rep.worst_between_s_long.min(m.s_long);
-                rep.worst_between_s_lat = rep.worst_between_s_lat.min(m.s_lat);
+                worst_between_s_long = worst_between_s_long.min(m.s_long);
+                worst_between_s_lat = worst_between_s_lat.min(m.s_lat);
                 if m.min() < lambda - MARGIN_TOL {
                     rep.flag(place.kind(true), i, s.t + tau, m.min(), lambda);
                 }
@@ -399,8 +398,8 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
                 s,
                 &mut rep.stop_points,
             );
-            rep.worst_stop_s_long = rep.worst_stop_s_long.min(worst.s_long);
-            rep.worst_stop_s_lat = rep.worst_stop_s_lat.min(worst.s_lat);
+            worst_stop_s_long = worst_stop_s_long.min(worst.s_long);
+            worst_stop_s_lat = worst_stop_s_lat.min(worst.s_lat);
             // The planner evaluates the stop at its samples, verify at 9 points along it; the
             // stored value may only be less optimistic than what verify finds, up to the
             // variation between those points.
@@ -413,16 +412,14 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             }
         }
     }
-    for v in [
-        &mut rep.worst_s_long,
-        &mut rep.worst_s_lat,
-        &mut rep.worst_between_s_long,
-        &mut rep.worst_between_s_lat,
-        &mut rep.worst_stop_s_long,
-        &mut rep.worst_stop_s_lat,
-    ] {
+    for v in [&mut rep.worst_s_long, &mut rep.worst_s_lat] {
         *v = crate::plan::finite_margin(*v);
     }
+    let evaluated = |v: f64| (v < f64::INFINITY).then(|| crate::plan::finite_margin(v));
+    rep.worst_between_s_long = evaluated(worst_between_s_long);
+    rep.worst_between_s_lat = evaluated(worst_between_s_lat);
+    rep.worst_stop_s_long = evaluated(worst_stop_s_long);
+    rep.worst_stop_s_lat = evaluated(worst_stop_s_lat);
     Ok(rep)
 }
 

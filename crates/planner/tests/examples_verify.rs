@@ -27,7 +27,7 @@ fn bundled_examples_verify() {
         );
         assert!(
             rep.worst_s_long >= sc.limits.critical_percent
-                && rep.worst_stop_s_lat >= sc.limits.critical_percent
+                && rep.worst_stop_s_lat.unwrap() >= sc.limits.critical_percent
         );
         sc.mode = Mode::AppendixA;
         let baseline = planner::plan(&sc).unwrap_or_else(|e| panic!("{name} appendix-a: {e}"));
