@@ -1,7 +1,9 @@
 //! State between two plan samples of one leg: the time law (constant s̈ on a segment) and
 //! the joint path by quintic Hermite interpolation of q, q′, q″ in s.
 
-use kinematics::JointVector;
+use kinematics::{joint_vector, JointVector};
+
+use crate::plan::Sample;
 
 /// Joint position, dq/ds, d²q/ds² at fraction `f` ∈ [0, 1] of a segment of length `ds`
 /// whose ends have (q0, d0, dd0) and (q1, d1, dd1).
@@ -59,4 +61,28 @@ pub fn advance(sd: f64, sdd: f64, tau: f64) -> (f64, f64) {
 /// Time to cover `ds` from speed `sd0` to `sd1` at constant acceleration.
 pub fn segment_time(ds: f64, sd0: f64, sd1: f64) -> f64 {
     2.0 * ds / (sd0 + sd1)
+}
+
+/// Joint state `offset` metres of path past sample `a`, towards sample `b` of the same leg.
+pub fn between_samples(
+    a: &Sample,
+    b: &Sample,
+    offset: f64,
+) -> (JointVector, JointVector, JointVector) {
+    let seg = b.s - a.s;
+    let f = if seg > 0.0 {
+        (offset / seg).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    hermite5(
+        &joint_vector(&a.q),
+        &joint_vector(&a.dq_ds),
+        &joint_vector(&a.d2q_ds2),
+        &joint_vector(&b.q),
+        &joint_vector(&b.dq_ds),
+        &joint_vector(&b.d2q_ds2),
+        seg.max(1e-12),
+        f,
+    )
 }

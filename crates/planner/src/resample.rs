@@ -2,9 +2,9 @@
 //! samples follow the plan's time law and quintic joint interpolation; margins and stop
 //! margins are evaluated directly at the new instants.
 
-use kinematics::{forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector};
+use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 
-use crate::interp::{advance, hermite5};
+use crate::interp::advance;
 use crate::plan::{finite_margin, Plan, Sample};
 use crate::verify::{load, stop_worst, wrench_at, VerifyError};
 
@@ -47,22 +47,7 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
         let b = if i < leg_end { &src[i + 1] } else { a };
         let tau = (t - a.t).max(0.0);
         let (dsk, sd) = advance(a.sd, a.sdd, tau);
-        let seg = b.s - a.s;
-        let f = if seg > 0.0 {
-            (dsk / seg).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let (q, dq, ddq) = hermite5(
-            &joint_vector(&a.q),
-            &joint_vector(&a.dq_ds),
-            &joint_vector(&a.d2q_ds2),
-            &joint_vector(&b.q),
-            &joint_vector(&b.dq_ds),
-            &joint_vector(&b.d2q_ds2),
-            seg.max(1e-12),
-            f,
-        );
+        let (q, dq, ddq) = crate::interp::between_samples(a, b, dsk);
         let sd = if i == leg_end { 0.0 } else { sd };
         let qd = dq * sd;
         let qdd = dq * a.sdd + ddq * (sd * sd);

@@ -455,22 +455,7 @@ pub(crate) fn stop_worst(
             j += 1;
         }
         let (a, b) = (&samples[j], &samples[(j + 1).min(end)]);
-        let seg = b.s - a.s;
-        let f = if seg > 0.0 {
-            ((target_s - a.s) / seg).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let (qk, dqk, ddqk) = hermite5(
-            &joint_vector(&a.q),
-            &joint_vector(&a.dq_ds),
-            &joint_vector(&a.d2q_ds2),
-            &joint_vector(&b.q),
-            &joint_vector(&b.dq_ds),
-            &joint_vector(&b.d2q_ds2),
-            seg.max(1e-12),
-            f,
-        );
+        let (qk, dqk, ddqk) = crate::interp::between_samples(a, b, target_s - a.s);
         let sd2 = v2 * (1.0 - x / d).max(0.0);
         let sdd = -v2 / (2.0 * d);
         forward_kinematics(&c.robot, &mut c.ws, &qk);
