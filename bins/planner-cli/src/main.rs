@@ -8,6 +8,7 @@ mod inspect;
 mod map;
 mod plan_cmd;
 mod plot;
+mod service_cmd;
 mod verify_cmd;
 
 #[derive(Parser)]
@@ -31,6 +32,10 @@ enum Command {
     Plan(plan_cmd::Args),
     /// Re-evaluate a plan independently; exit code 1 on any violation.
     Verify(verify_cmd::Args),
+    /// Serve plans over iceoryx2 shared memory (docs/ipc.md) until SIGTERM/SIGINT.
+    Serve(service_cmd::ServeArgs),
+    /// Ask a running plan service for a plan of a scenario.
+    Request(service_cmd::RequestArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +45,8 @@ fn main() -> ExitCode {
         Command::Map(args) => map::run(&args),
         Command::Plan(args) => plan_cmd::run(&args),
         Command::Verify(args) => verify_cmd::run(&args),
+        Command::Serve(args) => service_cmd::run_serve(&args),
+        Command::Request(args) => service_cmd::run_request(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,143 @@
+//! A plan client that does what iceoryx2 0.10 leaves to the application: it matches the
+//! echoed request id and drops strays (a client taking a dead client's slot can receive that
+//! client's response, upstream #1905), times out, and notices a dead server (which stays
+//! "connected" until someone reaps dead nodes) by reaping them while it waits.
+
+use std::time::{Duration, Instant};
+
+use iceoryx2::prelude::*;
+
+use crate::wire::{PlanRequest, PlanResponseHeader, PlanSample, Status};
+use crate::{open_node, open_service, PlanService, ServiceError};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ClientError {
+    #[error(transparent)]
+    Service(#[from] ServiceError),
+    #[error("no plan server is running (service '{}')", crate::SERVICE_NAME)]
+    NoServer,
+    #[error("the plan server went away while the request was pending")]
+    ServerGone,
+    #[error("no reply within {0:?}")]
+    Timeout(Duration),
+    #[error("iceoryx2: {0}")]
+    Transport(String),
+}
+
+/// A reply copied out of shared memory.
+#[derive(Debug, Clone)]
+pub struct PlanReply {
+    pub header: PlanResponseHeader,
+    pub samples: Vec<PlanSample>,
+}
+
+impl PlanReply {
+    pub fn status(&self) -> Option<Status> {
+        Status::from_code(self.header.status)
+    }
+}
+
+pub struct PlanClient {
+    node: Node<ipc::Service>,
+    _service: PlanService,
+    client: iceoryx2::port::client::Client<
+        ipc::Service,
+        PlanRequest,
+        (),
+        [PlanSample],
+        PlanResponseHeader,
+    >,
+    next_id: u64,
+}
+
+/// How often a waiting client reaps dead nodes to notice a killed server.
+const REAP_EVERY: Duration = Duration::from_millis(100);
+
+impl PlanClient {
+    /// Connects in the domain of `prefix`.
+    pub fn connect(prefix: Option<&str>) -> Result<Self, ClientError> {
+        let node = open_node(prefix, "zmpath-plan-client")?;
+        let service = open_service(&node)?;
+        let client = service
+            .client_builder()
+            .create()
+            .map_err(|e| ClientError::Transport(format!("client: {e:?}")))?;
+        // Request ids start from the process id and time, so that a stray reply to an earlier
+        // client in this slot can never carry an id this client uses.
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        let seed = ((std::process::id() as u64) << 32) ^ nanos;
+        Ok(PlanClient {
+            node,
+            _service: service,
+            client,
+            next_id: seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1,
+        })
+    }
+
+    /// A fresh request id.
+    pub fn next_request_id(&mut self) -> u64 {
+        self.next_id = self.next_id.wrapping_add(1);
+        self.next_id
+    }
+
+    /// Sends `request` (its `request_id` is used as given) and waits for the matching reply,
+    /// handing the zero-copy header and samples to `read`.
+    pub fn request_with<R>(
+        &mut self,
+        request: &PlanRequest,
+        timeout: Duration,
+        mut read: impl FnMut(&PlanResponseHeader, &[PlanSample]) -> R,
+    ) -> Result<R, ClientError> {
+        let started = Instant::now();
+        let mut last_reap = started;
+        let request_mut = self
+            .client
+            .loan_uninit()
+            .map_err(|e| ClientError::Transport(format!("loan: {e:?}")))?;
+        let pending = request_mut
+            .write_payload(*request)
+            .send()
+            .map_err(|e| ClientError::Transport(format!("send: {e:?}")))?;
+        if pending.number_of_server_connections() == 0 {
+            return Err(ClientError::NoServer);
+        }
+        loop {
+            match pending.receive() {
+                Ok(Some(response)) => {
+                    if response.user_header().request_id == request.request_id {
+                        return Ok(read(response.user_header(), response.payload()));
+                    }
+                    // A stray reply meant for an earlier client of this slot: drop it.
+                    continue;
+                }
+                Ok(None) => {}
+                Err(e) => return Err(ClientError::Transport(format!("receive: {e:?}"))),
+            }
+            if !pending.is_connected() {
+                return Err(ClientError::ServerGone);
+            }
+            if last_reap.elapsed() > REAP_EVERY {
+                let _ = self.node.try_cleanup_dead_nodes();
+                last_reap = Instant::now();
+            }
+            if started.elapsed() > timeout {
+                return Err(ClientError::Timeout(timeout));
+            }
+            std::thread::yield_now();
+        }
+    }
+
+    /// [`PlanClient::request_with`], copying the reply out.
+    pub fn request(
+        &mut self,
+        request: &PlanRequest,
+        timeout: Duration,
+    ) -> Result<PlanReply, ClientError> {
+        self.request_with(request, timeout, |h, s| PlanReply {
+            header: *h,
+            samples: s.to_vec(),
+        })
+    }
+}

@@ -1,0 +1,92 @@
+//! zmpath's plan service over iceoryx2 shared memory: the wire types ([`wire`]), the server
+//! ([`server::serve`]) and a client ([`client::PlanClient`]) that copes with what iceoryx2
+//! 0.10 does not do for free (stray responses, dead servers). The contract for other
+//! languages is docs/ipc.md.
+
+pub mod client;
+pub mod server;
+pub mod wire;
+
+use iceoryx2::prelude::*;
+
+use wire::{PlanRequest, PlanResponseHeader, PlanSample};
+
+/// The request-response service name.
+pub const SERVICE_NAME: &str = "zmpath/plan/v1";
+
+/// Service limits, chosen so the shared memory stays small (see docs/ipc.md).
+pub mod limits {
+    pub const MAX_CLIENTS: usize = 16;
+    pub const MAX_SERVERS: usize = 1;
+    pub const MAX_NODES: usize = 20;
+    pub const MAX_ACTIVE_REQUESTS_PER_CLIENT: usize = 1;
+    pub const MAX_RESPONSE_BUFFER_SIZE: usize = 1;
+    pub const MAX_BORROWED_RESPONSES_PER_PENDING_RESPONSE: usize = 1;
+    pub const MAX_LOANED_REQUESTS: usize = 1;
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ServiceError {
+    #[error("iceoryx2 configuration: {0}")]
+    Config(String),
+    #[error("iceoryx2 node: {0}")]
+    Node(String),
+    #[error("iceoryx2 service '{SERVICE_NAME}': {0}")]
+    Service(String),
+    #[error("iceoryx2 port: {0}")]
+    Port(String),
+    #[error("plan log: {0}")]
+    Log(String),
+}
+
+/// The service type both sides open.
+pub type PlanService = iceoryx2::service::port_factory::request_response::PortFactory<
+    ipc::Service,
+    PlanRequest,
+    (),
+    [PlanSample],
+    PlanResponseHeader,
+>;
+
+/// A node in the domain of `prefix` (None: iceoryx2's default `iox2_`).
+pub fn open_node(prefix: Option<&str>, name: &str) -> Result<Node<ipc::Service>, ServiceError> {
+    let mut config = iceoryx2::config::Config::default();
+    if let Some(p) = prefix {
+        config.global.prefix = iceoryx2_bb_system_types::file_name::FileName::new(p.as_bytes())
+            .map_err(|e| {
+                ServiceError::Config(format!(
+                    "prefix '{p}' is not a valid file-name prefix: {e:?}"
+                ))
+            })?;
+    }
+    let node_name: NodeName = name
+        .try_into()
+        .map_err(|e| ServiceError::Node(format!("{e:?}")))?;
+    NodeBuilder::new()
+        .name(&node_name)
+        .config(&config)
+        .create::<ipc::Service>()
+        .map_err(|e| ServiceError::Node(format!("{e:?}")))
+}
+
+/// Opens (or creates) the plan service with its limits.
+pub fn open_service(node: &Node<ipc::Service>) -> Result<PlanService, ServiceError> {
+    let name: ServiceName = SERVICE_NAME
+        .try_into()
+        .map_err(|e| ServiceError::Service(format!("{e:?}")))?;
+    node.service_builder(&name)
+        .request_response::<PlanRequest, [PlanSample]>()
+        .response_user_header::<PlanResponseHeader>()
+        .max_clients(limits::MAX_CLIENTS)
+        .max_servers(limits::MAX_SERVERS)
+        .max_nodes(limits::MAX_NODES)
+        .max_active_requests_per_client(limits::MAX_ACTIVE_REQUESTS_PER_CLIENT)
+        .max_response_buffer_size(limits::MAX_RESPONSE_BUFFER_SIZE)
+        .max_borrowed_responses_per_pending_response(
+            limits::MAX_BORROWED_RESPONSES_PER_PENDING_RESPONSE,
+        )
+        .max_loaned_requests(limits::MAX_LOANED_REQUESTS)
+        .enable_fire_and_forget_requests(false)
+        .open_or_create()
+        .map_err(|e| ServiceError::Service(format!("{e:?}")))
+}

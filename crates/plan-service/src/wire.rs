@@ -1,0 +1,274 @@
+//! The wire types: fixed `#[repr(C)]` layouts with explicit type names, so that a C++ or
+//! Python client can match them (docs/ipc.md gives every field, size and offset).
+
+use iceoryx2::prelude::*;
+
+/// Bumped on any incompatible change of these types or their meaning.
+pub const PROTOCOL_VERSION: u32 = 1;
+/// Largest inline scenario (bytes of UTF-8 YAML).
+pub const MAX_SCENARIO_BYTES: usize = 16 * 1024;
+/// Joint vectors hold this many entries; entries past the robot's joint count are 0.
+pub const MAX_JOINTS: usize = 8;
+/// Largest plan the service returns (samples); larger plans get `Status::TooLarge`.
+pub const MAX_SAMPLES: usize = 32 * 1024;
+/// Length of the error message in the response header.
+pub const MESSAGE_BYTES: usize = 256;
+
+/// Which request fields override the scenario (bit flags of `PlanRequest::overrides`).
+pub mod overrides {
+    pub const MODE: u32 = 1 << 0;
+    pub const TOOL_SPEED: u32 = 1 << 1;
+    pub const CRITICAL_PERCENT: u32 = 1 << 2;
+    pub const STOP_DISTANCE: u32 = 1 << 3;
+    pub const SEGMENT: u32 = 1 << 4;
+    pub const RATE: u32 = 1 << 5;
+    pub const ALL: u32 = (1 << 6) - 1;
+}
+
+/// A plan request.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[repr(C)]
+#[type_name("zmpath_PlanRequest_v1")]
+pub struct PlanRequest {
+    pub protocol_version: u32,
+    /// Bits of [`overrides`].
+    pub overrides: u32,
+    /// Chosen by the client; echoed in the response.
+    pub request_id: u64,
+    /// 0 = optimal, 1 = appendix-a (with `overrides::MODE`).
+    pub mode: u32,
+    /// Bytes of `scenario_yaml` in use.
+    pub scenario_len: u32,
+    pub tool_speed_m_s: f64,
+    pub critical_percent: f64,
+    pub stop_distance_m: f64,
+    pub segment_m: f64,
+    /// Resample uniformly in time at this rate (Hz) (with `overrides::RATE`).
+    pub rate_hz: f64,
+    /// The scenario YAML; its relative `robot:` path is resolved against the server's root.
+    pub scenario_yaml: [u8; MAX_SCENARIO_BYTES],
+}
+
+impl PlanRequest {
+    /// A request for `yaml` with no overrides; fails if the text is too long.
+    pub fn new(request_id: u64, yaml: &str) -> Result<Self, String> {
+        let bytes = yaml.as_bytes();
+        if bytes.len() > MAX_SCENARIO_BYTES {
+            return Err(format!(
+                "scenario is {} bytes, the service takes at most {MAX_SCENARIO_BYTES}",
+                bytes.len()
+            ));
+        }
+        let mut scenario_yaml = [0u8; MAX_SCENARIO_BYTES];
+        scenario_yaml[..bytes.len()].copy_from_slice(bytes);
+        Ok(PlanRequest {
+            protocol_version: PROTOCOL_VERSION,
+            overrides: 0,
+            request_id,
+            mode: 0,
+            scenario_len: bytes.len() as u32,
+            tool_speed_m_s: 0.0,
+            critical_percent: 0.0,
+            stop_distance_m: 0.0,
+            segment_m: 0.0,
+            rate_hz: 0.0,
+            scenario_yaml,
+        })
+    }
+}
+
+/// Result of a request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Status {
+    Ok = 0,
+    /// `protocol_version` is not [`PROTOCOL_VERSION`].
+    BadVersion = 1,
+    /// Lengths, flags or override values are invalid.
+    BadRequest = 2,
+    /// The scenario YAML does not parse or validate (message: file, field, reason).
+    BadScenario = 3,
+    /// The planner refused: unreachable region, no safe speed profile, … (message says why).
+    NoPlan = 4,
+    /// The plan has more than [`MAX_SAMPLES`] samples: coarsen Δs or raise the rate.
+    TooLarge = 5,
+    Internal = 6,
+}
+
+impl Status {
+    pub fn from_code(code: u32) -> Option<Status> {
+        [
+            Status::Ok,
+            Status::BadVersion,
+            Status::BadRequest,
+            Status::BadScenario,
+            Status::NoPlan,
+            Status::TooLarge,
+            Status::Internal,
+        ]
+        .into_iter()
+        .find(|s| *s as u32 == code)
+    }
+}
+
+/// The response's user header: status, the echoed request id and the plan's summary.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[repr(C)]
+#[type_name("zmpath_PlanResponseHeader_v1")]
+pub struct PlanResponseHeader {
+    pub protocol_version: u32,
+    /// A [`Status`] code.
+    pub status: u32,
+    pub request_id: u64,
+    /// Samples in the response slice (0 on error).
+    pub sample_count: u64,
+    pub joint_count: u32,
+    pub message_len: u32,
+    pub duration_s: f64,
+    pub path_length_m: f64,
+    pub min_s_long: f64,
+    pub min_s_lat: f64,
+    pub min_stop_s_long: f64,
+    pub min_stop_s_lat: f64,
+    pub compute_time_s: f64,
+    /// UTF-8 error message (`message_len` bytes), empty on success.
+    pub message: [u8; MESSAGE_BYTES],
+}
+
+impl Default for PlanResponseHeader {
+    fn default() -> Self {
+        PlanResponseHeader {
+            protocol_version: PROTOCOL_VERSION,
+            status: Status::Internal as u32,
+            request_id: 0,
+            sample_count: 0,
+            joint_count: 0,
+            message_len: 0,
+            duration_s: 0.0,
+            path_length_m: 0.0,
+            min_s_long: 0.0,
+            min_s_lat: 0.0,
+            min_stop_s_long: 0.0,
+            min_stop_s_lat: 0.0,
+            compute_time_s: 0.0,
+            message: [0; MESSAGE_BYTES],
+        }
+    }
+}
+
+impl PlanResponseHeader {
+    /// Sets the message (truncated at a character boundary to fit).
+    pub fn set_message(&mut self, text: &str) {
+        let mut end = text.len().min(MESSAGE_BYTES);
+        while !text.is_char_boundary(end) {
+            end -= 1;
+        }
+        self.message = [0; MESSAGE_BYTES];
+        self.message[..end].copy_from_slice(&text.as_bytes()[..end]);
+        self.message_len = end as u32;
+    }
+
+    pub fn message(&self) -> String {
+        let n = (self.message_len as usize).min(MESSAGE_BYTES);
+        String::from_utf8_lossy(&self.message[..n]).into_owned()
+    }
+}
+
+/// One plan sample in a fixed layout (the fields of `planner::Sample`; joint vectors padded
+/// to [`MAX_JOINTS`]).
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("zmpath_PlanSample_v1")]
+pub struct PlanSample {
+    pub t: f64,
+    pub s: f64,
+    pub sd: f64,
+    pub sdd: f64,
+    pub q: [f64; MAX_JOINTS],
+    pub qd: [f64; MAX_JOINTS],
+    pub qdd: [f64; MAX_JOINTS],
+    pub tool_position: [f64; 3],
+    pub tool_velocity: [f64; 3],
+    pub force: [f64; 3],
+    pub torque: [f64; 3],
+    pub contact_point: [f64; 3],
+    /// Valid when `zmp_valid` is 1 (0 on lift-off).
+    pub zmp: [f64; 2],
+    pub normal_force: f64,
+    pub s_long: f64,
+    pub s_lat: f64,
+    pub stop_s_long: f64,
+    pub stop_s_lat: f64,
+    pub leg: u32,
+    /// 1 while grinding, 0 in the air.
+    pub contact: u32,
+    pub zmp_valid: u32,
+    pub reserved: u32,
+}
+
+fn padded(v: &[f64]) -> [f64; MAX_JOINTS] {
+    let mut out = [0.0; MAX_JOINTS];
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = *x;
+    }
+    out
+}
+
+impl From<&planner::Sample> for PlanSample {
+    fn from(s: &planner::Sample) -> Self {
+        PlanSample {
+            t: s.t,
+            s: s.s,
+            sd: s.sd,
+            sdd: s.sdd,
+            q: padded(&s.q),
+            qd: padded(&s.qd),
+            qdd: padded(&s.qdd),
+            tool_position: s.tool_position,
+            tool_velocity: s.tool_velocity,
+            force: s.force,
+            torque: s.torque,
+            contact_point: s.contact_point,
+            zmp: s.zmp.unwrap_or([0.0, 0.0]),
+            normal_force: s.normal_force,
+            s_long: s.s_long,
+            s_lat: s.s_lat,
+            stop_s_long: s.stop_s_long,
+            stop_s_lat: s.stop_s_lat,
+            leg: s.leg as u32,
+            contact: u32::from(s.contact),
+            zmp_valid: u32::from(s.zmp.is_some()),
+            reserved: 0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layouts_are_what_docs_ipc_md_says() {
+        assert_eq!(std::mem::size_of::<PlanRequest>(), 56 + MAX_SCENARIO_BYTES);
+        assert_eq!(std::mem::align_of::<PlanRequest>(), 8);
+        assert_eq!(
+            std::mem::size_of::<PlanResponseHeader>(),
+            88 + MESSAGE_BYTES
+        );
+        assert_eq!(std::mem::size_of::<PlanSample>(), 416);
+        assert_eq!(std::mem::align_of::<PlanSample>(), 8);
+        assert_eq!(std::mem::offset_of!(PlanSample, q), 32);
+        assert_eq!(std::mem::offset_of!(PlanSample, tool_position), 224);
+        assert_eq!(std::mem::offset_of!(PlanSample, zmp), 344);
+        assert_eq!(std::mem::offset_of!(PlanSample, leg), 400);
+        assert_eq!(std::mem::offset_of!(PlanRequest, scenario_yaml), 56);
+        assert_eq!(std::mem::offset_of!(PlanResponseHeader, message), 88);
+    }
+
+    #[test]
+    fn message_truncates_on_a_char_boundary() {
+        let mut h = PlanResponseHeader::default();
+        h.set_message(&"é".repeat(200));
+        assert!(h.message_len as usize <= MESSAGE_BYTES && h.message().chars().all(|c| c == 'é'));
+    }
+}
