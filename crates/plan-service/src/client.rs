@@ -50,6 +50,20 @@ pub struct PlanClient {
     next_id: u64,
 }
 
+type Pending = iceoryx2::pending_response::PendingResponse<
+    ipc::Service,
+    PlanRequest,
+    (),
+    [PlanSample],
+    PlanResponseHeader,
+>;
+
+/// How long a client keeps reaping dead nodes before it believes a disconnected server is alive.
+const SERVER_DEATH_GRACE: Duration = Duration::from_millis(200);
+
+/// Times a request dropped by a live server is sent again.
+const MAX_RESENDS: usize = 3;
+
 /// How often a waiting client reaps dead nodes to notice a killed server.
 const REAP_EVERY: Duration = Duration::from_millis(100);
 
@@ -92,17 +106,8 @@ impl PlanClient {
     ) -> Result<R, ClientError> {
         let started = Instant::now();
         let mut last_reap = started;
-        let request_mut = self
-            .client
-            .loan_uninit()
-            .map_err(|e| ClientError::Transport(format!("loan: {e:?}")))?;
-        let pending = request_mut
-            .write_payload(*request)
-            .send()
-            .map_err(|e| ClientError::Transport(format!("send: {e:?}")))?;
-        if pending.number_of_server_connections() == 0 {
-            return Err(ClientError::NoServer);
-        }
+        let mut resends = 0;
+        let mut pending = self.send(request)?;
         loop {
             match pending.receive() {
                 Ok(Some(response)) => {
@@ -116,7 +121,24 @@ impl PlanClient {
                 Err(e) => return Err(ClientError::Transport(format!("receive: {e:?}"))),
             }
             if !pending.is_connected() {
-                return Err(ClientError::ServerGone);
+                // Either the server died, or the request was dropped with a dead client's
+                // state in this slot: reap for a while, then tell the two apart.
+                let reap_until = Instant::now() + SERVER_DEATH_GRACE;
+                while Instant::now() < reap_until && pending.number_of_server_connections() > 0 {
+                    let _ = self.node.try_cleanup_dead_nodes();
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+                if pending.number_of_server_connections() == 0 {
+                    return Err(ClientError::ServerGone);
+                }
+                if resends == MAX_RESENDS {
+                    return Err(ClientError::Transport(format!(
+                        "the server dropped the request {MAX_RESENDS} times"
+                    )));
+                }
+                resends += 1;
+                drop(pending);
+                pending = self.send(request)?;
             }
             if last_reap.elapsed() > REAP_EVERY {
                 let _ = self.node.try_cleanup_dead_nodes();
@@ -127,6 +149,21 @@ impl PlanClient {
             }
             std::thread::yield_now();
         }
+    }
+
+    fn send(&self, request: &PlanRequest) -> Result<Pending, ClientError> {
+        let request_mut = self
+            .client
+            .loan_uninit()
+            .map_err(|e| ClientError::Transport(format!("loan: {e:?}")))?;
+        let pending = request_mut
+            .write_payload(*request)
+            .send()
+            .map_err(|e| ClientError::Transport(format!("send: {e:?}")))?;
+        if pending.number_of_server_connections() == 0 {
+            return Err(ClientError::NoServer);
+        }
+        Ok(pending)
     }
 
     /// [`PlanClient::request_with`], copying the reply out.

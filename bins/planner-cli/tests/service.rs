@@ -1,0 +1,283 @@
+//! The plan service end to end: the server is a separate `planner-cli serve` process in its
+//! own iceoryx2 domain; clients are threads of this test process (or killed processes).
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use plan_service::client::{ClientError, PlanClient};
+use plan_service::wire::{PlanRequest, Status, MAX_SCENARIO_BYTES, PROTOCOL_VERSION};
+
+fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+struct Server {
+    child: Child,
+    prefix: String,
+}
+
+impl Server {
+    fn start(prefix: &str) -> Server {
+        let child = Command::new(env!("CARGO_BIN_EXE_planner-cli"))
+            .args(["serve", "--prefix", prefix, "--root"])
+            .arg(root().join("examples"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("server starts");
+        let s = Server {
+            child,
+            prefix: prefix.to_string(),
+        };
+        // Wait until it answers.
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while Instant::now() < deadline {
+            if let Ok(mut c) = PlanClient::connect(Some(prefix)) {
+                let req = PlanRequest::new(1, "not: [a scenario").unwrap();
+                if c.request(&req, Duration::from_secs(2)).is_ok() {
+                    return s;
+                }
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        panic!("server did not come up");
+    }
+
+    fn signal(&self, sig: &str) {
+        Command::new("kill")
+            .args([sig, &self.child.id().to_string()])
+            .status()
+            .unwrap();
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn prefix(tag: &str) -> String {
+    format!("zt{}{}", tag, std::process::id())
+}
+
+fn example(name: &str) -> String {
+    std::fs::read_to_string(root().join("examples").join(name)).unwrap()
+}
+
+fn ask(
+    client: &mut PlanClient,
+    text: &str,
+    timeout: Duration,
+) -> Result<plan_service::client::PlanReply, ClientError> {
+    let id = client.next_request_id();
+    client.request(&PlanRequest::new(id, text).unwrap(), timeout)
+}
+
+fn cli_plan(name: &str) -> planner::Plan {
+    let sc = planner::Scenario::load(&root().join("examples").join(name)).unwrap();
+    planner::plan(&sc).unwrap()
+}
+
+#[test]
+fn replies_match_the_cli_plans_with_four_parallel_clients() {
+    let p = prefix("par");
+    let _server = Server::start(&p);
+    let names = ["ceiling.yaml", "ground.yaml", "wall-v2.yaml"];
+    let expected: Vec<planner::Plan> = names.iter().map(|n| cli_plan(n)).collect();
+    let texts: Vec<String> = names.iter().map(|n| example(n)).collect();
+    std::thread::scope(|scope| {
+        for k in 0..4 {
+            let (p, expected, texts) = (&p, &expected, &texts);
+            scope.spawn(move || {
+                let mut client = PlanClient::connect(Some(p)).unwrap();
+                for r in 0..50 {
+                    let which = (k + r) % names.len();
+                    let id = client.next_request_id();
+                    let req = PlanRequest::new(id, &texts[which]).unwrap();
+                    let reply = client.request(&req, Duration::from_secs(60)).unwrap();
+                    assert_eq!(
+                        reply.status(),
+                        Some(Status::Ok),
+                        "{}",
+                        reply.header.message()
+                    );
+                    assert_eq!(reply.header.request_id, id, "reply for another request");
+                    let plan = &expected[which];
+                    assert_eq!(
+                        reply.samples.len(),
+                        plan.samples.len(),
+                        "client {k} request {r}"
+                    );
+                    for (a, b) in reply.samples.iter().zip(&plan.samples) {
+                        // The same planning function: identical numbers.
+                        assert_eq!((a.t, a.s, a.sd, a.sdd), (b.t, b.s, b.sd, b.sdd));
+                        assert_eq!(&a.q[..b.q.len()], &b.q[..]);
+                        assert_eq!(&a.qdd[..b.qdd.len()], &b.qdd[..]);
+                        assert_eq!(
+                            (a.s_long, a.s_lat, a.stop_s_long, a.stop_s_lat),
+                            (b.s_long, b.s_lat, b.stop_s_long, b.stop_s_lat)
+                        );
+                        assert_eq!(a.force, b.force);
+                    }
+                    assert_eq!(reply.header.duration_s, plan.summary.duration_s);
+                }
+            });
+        }
+    });
+}
+
+#[test]
+fn malformed_requests_get_error_statuses_and_the_server_keeps_serving() {
+    let p = prefix("bad");
+    let _server = Server::start(&p);
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    let good = example("ground.yaml");
+    let mut req = PlanRequest::new(client.next_request_id(), &good).unwrap();
+    req.protocol_version = PROTOCOL_VERSION + 1;
+    let r = client.request(&req, Duration::from_secs(10)).unwrap();
+    assert_eq!(r.status(), Some(Status::BadVersion));
+    assert!(r.samples.is_empty());
+    let req = PlanRequest::new(client.next_request_id(), "robot: [unclosed").unwrap();
+    let r = client.request(&req, Duration::from_secs(10)).unwrap();
+    assert_eq!(r.status(), Some(Status::BadScenario));
+    assert!(
+        r.header.message().contains("line"),
+        "{}",
+        r.header.message()
+    );
+    let mut req = PlanRequest::new(client.next_request_id(), &good).unwrap();
+    req.scenario_len = MAX_SCENARIO_BYTES as u32 + 1;
+    let r = client.request(&req, Duration::from_secs(10)).unwrap();
+    assert_eq!(r.status(), Some(Status::BadRequest));
+    let mut req = PlanRequest::new(client.next_request_id(), &good).unwrap();
+    req.overrides = plan_service::wire::overrides::SEGMENT;
+    req.segment_m = f64::NAN;
+    let r = client.request(&req, Duration::from_secs(10)).unwrap();
+    assert_eq!(
+        r.status(),
+        Some(Status::BadRequest),
+        "{}",
+        r.header.message()
+    );
+    let unreachable = example("ground.yaml").replace("u_m: [0.55, 1.05]", "u_m: [4.0, 4.5]");
+    let r = ask(&mut client, &unreachable, Duration::from_secs(30)).unwrap();
+    assert_eq!(r.status(), Some(Status::NoPlan), "{}", r.header.message());
+    // Still serving.
+    let r = ask(&mut client, &good, Duration::from_secs(30)).unwrap();
+    assert_eq!(r.status(), Some(Status::Ok));
+    assert!(r.samples.len() > 1000);
+    assert!(
+        PlanRequest::new(1, &"x".repeat(MAX_SCENARIO_BYTES + 1)).is_err(),
+        "oversize text is refused before sending"
+    );
+}
+
+#[test]
+fn a_killed_client_does_not_disturb_the_others() {
+    let p = prefix("kc");
+    let _server = Server::start(&p);
+    // A client process killed right after sending a request.
+    let mut victim = Command::new(env!("CARGO_BIN_EXE_planner-cli"))
+        .args(["request", "--prefix", &p])
+        .arg(root().join("examples/stress.yaml"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(30));
+    victim.kill().unwrap();
+    victim.wait().unwrap();
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    for _ in 0..5 {
+        let id = client.next_request_id();
+        let r = client
+            .request(
+                &PlanRequest::new(id, &example("ceiling.yaml")).unwrap(),
+                Duration::from_secs(30),
+            )
+            .unwrap();
+        assert_eq!((r.status(), r.header.request_id), (Some(Status::Ok), id));
+    }
+}
+
+#[test]
+fn a_killed_server_is_reported_and_a_restarted_one_serves_again() {
+    let p = prefix("ks");
+    let server = Server::start(&p);
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    // A slow request (0.5 mm segments over the whole stress wall), then SIGKILL the server.
+    let slow = example("stress.yaml").replace("segment_m: 0.001", "segment_m: 0.0005");
+    let started = Instant::now();
+    let killer = std::thread::spawn({
+        let pid = server.child.id();
+        move || {
+            std::thread::sleep(Duration::from_millis(40));
+            Command::new("kill")
+                .args(["-KILL", &pid.to_string()])
+                .status()
+                .unwrap();
+        }
+    });
+    let r = ask(&mut client, &slow, Duration::from_secs(20));
+    killer.join().unwrap();
+    assert!(
+        matches!(r, Err(ClientError::ServerGone) | Err(ClientError::NoServer)),
+        "{r:?}"
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(10),
+        "the client must notice, not hang: {:?}",
+        started.elapsed()
+    );
+    drop(server);
+    let _again = Server::start(&p);
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    let r = ask(
+        &mut client,
+        &example("ground.yaml"),
+        Duration::from_secs(30),
+    )
+    .unwrap();
+    assert_eq!(r.status(), Some(Status::Ok));
+}
+
+#[test]
+fn sigterm_stops_the_server_cleanly_and_leaves_no_node_or_service_files() {
+    for sig in ["-TERM", "-INT"] {
+        let p = prefix(&format!("st{}", &sig[1..]));
+        let mut server = Server::start(&p);
+        let files = || -> Vec<String> {
+            std::fs::read_dir("/dev/shm")
+                .map(|d| {
+                    d.filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .filter(|n| n.starts_with(&p))
+                        .collect()
+                })
+                .unwrap_or_default()
+        };
+        assert!(
+            files().iter().any(|f| f.ends_with(".data")),
+            "service segments exist while serving: {:?}",
+            files()
+        );
+        server.signal(sig);
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let status = loop {
+            if let Some(s) = server.child.try_wait().unwrap() {
+                break s;
+            }
+            assert!(Instant::now() < deadline, "server did not stop on {sig}");
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        assert!(status.success(), "{sig}: exit {status:?}");
+        // Only iceoryx2's per-domain global management segment may remain.
+        let left: Vec<String> = files()
+            .into_iter()
+            .filter(|f| !f.ends_with(".global_mgmt"))
+            .collect();
+        assert!(left.is_empty(), "{sig}: stale shared memory: {left:?}");
+        drop(server);
+    }
+}
