@@ -249,7 +249,7 @@ mod tests {
 
     #[test]
     fn layouts_are_what_docs_ipc_md_says() {
-        assert_eq!(std::mem::size_of::<PlanRequest>(), 56 + MAX_SCENARIO_BYTES);
+        assert_eq!(std::mem::size_of::<PlanRequest>(), 64 + MAX_SCENARIO_BYTES);
         assert_eq!(std::mem::align_of::<PlanRequest>(), 8);
         assert_eq!(
             std::mem::size_of::<PlanResponseHeader>(),
@@ -261,7 +261,7 @@ mod tests {
         assert_eq!(std::mem::offset_of!(PlanSample, tool_position), 224);
         assert_eq!(std::mem::offset_of!(PlanSample, zmp), 344);
         assert_eq!(std::mem::offset_of!(PlanSample, leg), 400);
-        assert_eq!(std::mem::offset_of!(PlanRequest, scenario_yaml), 56);
+        assert_eq!(std::mem::offset_of!(PlanRequest, scenario_yaml), 64);
         assert_eq!(std::mem::offset_of!(PlanResponseHeader, message), 88);
     }
 
