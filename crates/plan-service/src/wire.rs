@@ -10,7 +10,7 @@ pub const MAX_SCENARIO_BYTES: usize = 16 * 1024;
 /// Joint vectors hold this many entries; entries past the robot's joint count are 0.
 pub const MAX_JOINTS: usize = 8;
 /// Largest plan the service returns (samples); larger plans get `Status::TooLarge`.
-pub const MAX_SAMPLES: usize = 32 * 1024;
+pub const MAX_SAMPLES: usize = 64 * 1024;
 /// Length of the error message in the response header.
 pub const MESSAGE_BYTES: usize = 256;
 
