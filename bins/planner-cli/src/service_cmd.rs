@@ -34,6 +34,7 @@ pub fn run_serve(args: &ServeArgs) -> Result<ExitCode> {
         prefix: args.prefix.clone(),
         root: root_dir(&args.root),
         cache_entries: args.cache,
+        stop: None,
     };
     eprintln!(
         "serving '{}' (prefix {:?}, root {}); SIGTERM or SIGINT stops",

@@ -2,6 +2,7 @@
 //! header and a zero-copy slice of `PlanSample`s. The same planning function as the CLI.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::*;
@@ -21,6 +22,8 @@ pub struct ServerOptions {
     pub root: PathBuf,
     /// Plans kept for identical requests.
     pub cache_entries: usize,
+    /// When set, the server also stops as soon as this becomes true (in-process use).
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// What happened while serving.
@@ -33,7 +36,7 @@ pub struct ServeStats {
 struct Cached {
     key: (Vec<u8>, [u64; 6]),
     header: PlanResponseHeader,
-    samples: Vec<PlanSample>,
+    samples: Arc<Vec<PlanSample>>,
 }
 
 /// Serves until SIGTERM or SIGINT. `on_plan(request_json, plan)` is called for every plan made
@@ -88,7 +91,12 @@ pub fn serve(
         } else {
             Duration::from_millis(1)
         };
-        if node.wait(pause).is_err() {
+        if node.wait(pause).is_err()
+            || opts
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+        {
             return Ok(stats);
         }
         if pause.is_zero() {
@@ -117,14 +125,18 @@ fn respond(
     let _ = response.send();
 }
 
-fn error(request_id: u64, status: Status, message: &str) -> (PlanResponseHeader, Vec<PlanSample>) {
+fn error(
+    request_id: u64,
+    status: Status,
+    message: &str,
+) -> (PlanResponseHeader, Arc<Vec<PlanSample>>) {
     let mut h = PlanResponseHeader {
         request_id,
         status: status as u32,
         ..Default::default()
     };
     h.set_message(message);
-    (h, Vec::new())
+    (h, Arc::new(Vec::new()))
 }
 
 /// Checks one request and plans it (or takes it from the cache).
@@ -133,7 +145,7 @@ fn answer(
     cache: &mut Vec<Cached>,
     req: &PlanRequest,
     on_plan: &mut impl FnMut(&serde_json::Value, &Plan) -> Result<(), String>,
-) -> Result<(PlanResponseHeader, Vec<PlanSample>), ServiceError> {
+) -> Result<(PlanResponseHeader, Arc<Vec<PlanSample>>), ServiceError> {
     let id = req.request_id;
     if req.protocol_version != PROTOCOL_VERSION {
         return Ok(error(
@@ -183,7 +195,7 @@ fn answer(
                 request_id: id,
                 ..c.header
             },
-            c.samples.clone(),
+            Arc::clone(&c.samples),
         ));
     }
     let mut sc = match Scenario::from_str(text, &opts.root.join("request.yaml")) {
@@ -225,7 +237,8 @@ fn answer(
         compute_time_s: s.compute_time_s,
         message: [0; crate::wire::MESSAGE_BYTES],
     };
-    let samples: Vec<PlanSample> = plan.samples.iter().map(PlanSample::from).collect();
+    let samples: Arc<Vec<PlanSample>> =
+        Arc::new(plan.samples.iter().map(PlanSample::from).collect());
     if opts.cache_entries > 0 {
         if cache.len() >= opts.cache_entries {
             cache.remove(0);
@@ -233,7 +246,7 @@ fn answer(
         cache.push(Cached {
             key,
             header,
-            samples: samples.clone(),
+            samples: Arc::clone(&samples),
         });
     }
     Ok((header, samples))
