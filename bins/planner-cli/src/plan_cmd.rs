@@ -31,6 +31,9 @@ pub struct Args {
     /// Print the summary as JSON instead of text.
     #[arg(long)]
     json: bool,
+    /// Log the plan to this MCAP file for Foxglove (must not exist yet).
+    #[arg(long)]
+    mcap: Option<PathBuf>,
 }
 
 /// Writes via a temporary file and a rename, so a reader never sees half a file.
@@ -45,6 +48,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 pub fn run(args: &Args) -> Result<ExitCode> {
+    // Refuse an existing log before spending time on planning.
+    let log = match &args.mcap {
+        Some(p) => Some(plan_log::PlanLog::create(p)?),
+        None => None,
+    };
     let mut sc = Scenario::load(&args.scenario)?;
     if let Some(m) = args.mode {
         sc.mode = match m {
@@ -68,6 +76,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     if let Some(csv) = &args.csv {
         write_atomic(csv, plan_csv(&plan).as_bytes())?;
+    }
+    if let Some(mut log) = log {
+        let request = serde_json::json!({ "scenario": args.scenario, "mode": plan.mode, "rate_hz": args.rate });
+        log.write_plan(&request, &plan)?;
+        log.finish()?;
     }
     if args.json {
         let v = serde_json::json!({
@@ -150,7 +163,11 @@ fn summary_text(p: &Plan, args: &Args) -> String {
         s.sample_count,
         s.compute_time_s * 1e3
     );
-    for (what, path) in [("plan", &args.out), ("csv", &args.csv)] {
+    for (what, path) in [
+        ("plan", &args.out),
+        ("csv", &args.csv),
+        ("mcap log", &args.mcap),
+    ] {
         if let Some(path) = path {
             let _ = writeln!(o, "  {what} written to {}", path.display());
         }

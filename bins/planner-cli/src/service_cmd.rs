@@ -26,10 +26,10 @@ pub struct ServeArgs {
 }
 
 pub fn run_serve(args: &ServeArgs) -> Result<ExitCode> {
-    anyhow::ensure!(
-        args.mcap.is_none(),
-        "--mcap: MCAP logging is not built into this binary yet"
-    );
+    let mut log = match &args.mcap {
+        Some(p) => Some(plan_log::PlanLog::create(p)?),
+        None => None,
+    };
     let opts = ServerOptions {
         prefix: args.prefix.clone(),
         root: root_dir(&args.root),
@@ -42,7 +42,14 @@ pub fn run_serve(args: &ServeArgs) -> Result<ExitCode> {
         args.prefix,
         opts.root.display()
     );
-    let stats = serve(&opts, |_req, _plan| Ok(()))?;
+    let stats = serve(&opts, |req, plan| match log.as_mut() {
+        Some(l) => l.write_plan(req, plan).map_err(|e| e.to_string()),
+        None => Ok(()),
+    })?;
+    // Signals end `serve` normally, so the log is finished (summary, footer) here.
+    if let Some(l) = log {
+        l.finish()?;
+    }
     eprintln!(
         "stopped after {} requests ({} errors)",
         stats.requests, stats.errors

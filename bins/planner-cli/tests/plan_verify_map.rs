@@ -213,3 +213,36 @@ fn map_writes_csv_and_pictures() {
         "title and axis labels"
     );
 }
+
+#[test]
+fn plan_writes_an_mcap_log_and_never_overwrites_it() {
+    let log = tmp("ground.mcap");
+    let _ = std::fs::remove_file(&log);
+    let out = cli()
+        .args(["plan", "examples/ground.yaml", "--mcap"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    assert!(
+        bytes.len() > 10_000 && bytes.starts_with(b"\x89MCAP0\r\n"),
+        "an MCAP file"
+    );
+    let again = cli()
+        .args(["plan", "examples/ground.yaml", "--mcap"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
+    assert_eq!(
+        std::fs::read(&log).unwrap(),
+        bytes,
+        "the existing log is untouched"
+    );
+}

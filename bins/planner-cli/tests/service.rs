@@ -281,3 +281,103 @@ fn sigterm_stops_the_server_cleanly_and_leaves_no_node_or_service_files() {
         drop(server);
     }
 }
+
+/// Runs the official-reader validator on an MCAP file; None (with a note) when the Python
+/// packages are missing outside CI.
+fn validate_mcap(path: &std::path::Path, extra: &[&str]) -> Option<std::process::Output> {
+    let script = root().join("crates/plan-log/tests/validate_mcap.py");
+    let probe = Command::new("python3")
+        .args(["-c", "import mcap, mcap_protobuf"])
+        .output();
+    if !probe.map(|o| o.status.success()).unwrap_or(false) {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must have the Python mcap packages (see .ci/run)"
+        );
+        eprintln!(
+            "SKIPPED MCAP validation: python3 with mcap and mcap-protobuf-support is not installed"
+        );
+        return None;
+    }
+    Some(
+        Command::new("python3")
+            .arg(script)
+            .args(extra)
+            .arg(path)
+            .output()
+            .unwrap(),
+    )
+}
+
+fn serve_with_log(prefix: &str, log: &std::path::Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_planner-cli"))
+        .args(["serve", "--prefix", prefix, "--mcap"])
+        .arg(log)
+        .arg("--root")
+        .arg(root().join("examples"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+fn two_plans(prefix: &str) {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let mut client = loop {
+        if let Ok(c) = PlanClient::connect(Some(prefix)) {
+            break c;
+        }
+        assert!(Instant::now() < deadline);
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    for name in ["ceiling.yaml", "ground.yaml"] {
+        let r = loop {
+            match ask(&mut client, &example(name), Duration::from_secs(30)) {
+                Err(ClientError::NoServer) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(50))
+                }
+                other => break other.unwrap(),
+            }
+        };
+        assert_eq!(r.status(), Some(Status::Ok));
+    }
+}
+
+#[test]
+fn served_plans_are_logged_and_the_log_is_finished_on_sigterm_and_readable_after_sigkill() {
+    let dir = std::env::temp_dir().join(format!("zmpath-svc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (sig, finished) in [("-TERM", true), ("-KILL", false)] {
+        let log = dir.join(format!("serve{sig}.mcap"));
+        let _ = std::fs::remove_file(&log);
+        let p = prefix(&format!("log{}", &sig[1..]));
+        let mut child = serve_with_log(&p, &log);
+        two_plans(&p);
+        Command::new("kill")
+            .args([sig, &child.id().to_string()])
+            .status()
+            .unwrap();
+        child.wait().unwrap();
+        let mut args = vec!["--expect-plans", "2"];
+        if !finished {
+            args.push("--allow-unfinished");
+        }
+        if let Some(out) = validate_mcap(&log, &args) {
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                out.status.success(),
+                "{sig}: {text}{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            assert!(text.contains("OK"), "{text}");
+        }
+        // A second server refuses to overwrite the log.
+        let p2 = prefix(&format!("lo2{}", &sig[1..]));
+        let status = serve_with_log(&p2, &log).wait().unwrap();
+        assert_eq!(
+            status.code(),
+            Some(2),
+            "an existing log must not be overwritten"
+        );
+    }
+}

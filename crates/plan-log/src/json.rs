@@ -1,0 +1,437 @@
+//! The JSON channels `/zmpath/plan` and `/zmpath/samples`: their hand-written JSON Schemas
+//! and the messages that follow them.
+//!
+//! Foxglove's JSON Schema parser takes exactly one `"type"` string per property (no type
+//! arrays such as `["number", "null"]`, no `$ref`, no `anyOf`), needs `"properties"` on every
+//! object and a typed `"items"` on every array, and has no arrays of arrays. Hence:
+//!
+//! - A value the plan file writes as `null` is **left out** of the message, and its property
+//!   is optional (not in `"required"`): `zmp` on lift-off, `limits.tool_accel_m_s2` when there
+//!   is no cap, `resampled_rate_hz` of a plan that was not resampled. serde reads a missing
+//!   `Option` field as `None`, so a sample message parses back into [`planner::Sample`].
+//! - In the plan message, `robot.support_polygon` (`[[x, y], …]` in the plan file) is written
+//!   as `[{"x": …, "y": …}, …]` and `robot.locked` (`[[name, value], …]`) as
+//!   `[{"joint": …, "value": …}, …]`.
+//! - Unsigned integers have `"minimum": 0`.
+//!
+//! Any other `null` (serde_json writes a non-finite number as `null`) is an error.
+
+use serde_json::{json, Map, Value};
+
+pub const SCHEMA_ENCODING: &str = "jsonschema";
+pub const MESSAGE_ENCODING: &str = "json";
+pub const PLAN_SCHEMA_NAME: &str = "zmpath.Plan";
+pub const SAMPLE_SCHEMA_NAME: &str = "zmpath.Sample";
+
+/// Keys whose `null` means "none" and is left out of a message.
+const OPTIONAL_KEYS: [&str; 3] = ["zmp", "tool_accel_m_s2", "resampled_rate_hz"];
+
+/// The `/zmpath/samples` message: the sample as in the plan file plus `plan_index`.
+pub fn sample_message(
+    plan_index: usize,
+    sample_index: usize,
+    sample: &planner::Sample,
+) -> Result<Vec<u8>, String> {
+    let mut value = serde_json::to_value(sample).map_err(|e| e.to_string())?;
+    strip_optional_nulls(&mut value, &format!("samples[{sample_index}]"))?;
+    let Value::Object(map) = &mut value else {
+        return Err(format!("samples[{sample_index}] is not a JSON object"));
+    };
+    map.insert("plan_index".into(), json!(plan_index));
+    serde_json::to_vec(&value).map_err(|e| e.to_string())
+}
+
+/// The `/zmpath/plan` message: everything of the plan except its samples, plus
+/// `plan_index`, `log_offset_s` (log time of the plan's t = 0) and the `request` (an
+/// object).
+pub fn plan_message(
+    plan_index: usize,
+    log_offset_s: f64,
+    request: &Value,
+    plan: &planner::Plan,
+) -> Result<Vec<u8>, String> {
+    fn value<T: serde::Serialize>(v: &T) -> Result<Value, String> {
+        serde_json::to_value(v).map_err(|e| e.to_string())
+    }
+    let mut robot = value(&plan.robot)?;
+    robot["support_polygon"] = plan
+        .robot
+        .support_polygon
+        .iter()
+        .map(|p| json!({"x": p[0], "y": p[1]}))
+        .collect();
+    robot["locked"] = plan
+        .robot
+        .locked
+        .iter()
+        .map(|(joint, v)| json!({"joint": joint, "value": v}))
+        .collect();
+    let mut map = Map::new();
+    for (key, v) in [
+        ("plan_index", json!(plan_index)),
+        ("log_offset_s", json!(log_offset_s)),
+        ("format", json!(plan.format)),
+        ("version", json!(plan.version)),
+        ("robot", robot),
+        ("scenario", json!(plan.scenario)),
+        ("mode", value(&plan.mode)?),
+        ("limits", value(&plan.limits)?),
+        ("process", value(&plan.process)?),
+        ("surface", value(&plan.surface)?),
+        ("sub_paths", value(&plan.sub_paths)?),
+        ("path", value(&plan.path)?),
+        ("legs", value(&plan.legs)?),
+        ("uncovered", value(&plan.uncovered)?),
+        ("summary", value(&plan.summary)?),
+        ("resampled_rate_hz", json!(plan.resampled_rate_hz)),
+    ] {
+        map.insert(key.into(), v);
+    }
+    let mut message = Value::Object(map);
+    strip_optional_nulls(&mut message, "plan")?;
+    // The request is the caller's: stored as given, not checked.
+    message["request"] = request.clone();
+    serde_json::to_vec(&message).map_err(|e| e.to_string())
+}
+
+/// Removes `null` under the [`OPTIONAL_KEYS`]; any other `null` is an error naming its path.
+fn strip_optional_nulls(value: &mut Value, path: &str) -> Result<(), String> {
+    match value {
+        Value::Null => Err(format!("{path} is null or not a finite number")),
+        Value::Object(map) => {
+            map.retain(|key, v| !(v.is_null() && OPTIONAL_KEYS.contains(&key.as_str())));
+            map.iter_mut()
+                .try_for_each(|(key, v)| strip_optional_nulls(v, &format!("{path}.{key}")))
+        }
+        Value::Array(items) => items
+            .iter_mut()
+            .enumerate()
+            .try_for_each(|(i, v)| strip_optional_nulls(v, &format!("{path}[{i}]"))),
+        _ => Ok(()),
+    }
+}
+
+// ---- schemas -------------------------------------------------------------------------
+
+fn number(description: &str) -> Value {
+    json!({"type": "number", "description": description})
+}
+
+fn count(description: &str) -> Value {
+    json!({"type": "integer", "minimum": 0, "description": description})
+}
+
+fn text(description: &str) -> Value {
+    json!({"type": "string", "description": description})
+}
+
+fn one_of(values: &[&str], description: &str) -> Value {
+    json!({"type": "string", "enum": values, "description": description})
+}
+
+fn array(items: Value, description: &str) -> Value {
+    json!({"type": "array", "items": items, "description": description})
+}
+
+fn numbers(description: &str) -> Value {
+    array(json!({"type": "number"}), description)
+}
+
+fn vector(n: usize, description: &str) -> Value {
+    json!({"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n,
+           "description": description})
+}
+
+/// An object with exactly these properties, all required except `optional`.
+fn object(description: &str, properties: Vec<(&str, Value)>, optional: &[&str]) -> Value {
+    let required: Vec<&str> = properties
+        .iter()
+        .map(|(k, _)| *k)
+        .filter(|k| !optional.contains(k))
+        .collect();
+    let properties: Map<String, Value> = properties
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+    json!({"type": "object", "description": description, "properties": properties,
+           "required": required, "additionalProperties": false})
+}
+
+fn root(name: &str, mut schema: Value) -> Value {
+    schema["$schema"] = json!("https://json-schema.org/draft/2020-12/schema");
+    schema["title"] = json!(name);
+    schema
+}
+
+/// JSON Schema of `/zmpath/samples` (docs/plan-format.md §4; all SI, frame S).
+pub fn sample_schema() -> Value {
+    let v3 = |d: &str| vector(3, d);
+    root(
+        SAMPLE_SCHEMA_NAME,
+        object(
+            "One sample of a zmpath plan (docs/plan-format.md §4), logged at the plan's \
+             log_offset_s + t",
+            vec![
+                ("plan_index", count("index of the plan in this log (0-based)")),
+                ("t", number("time since the start of the plan (s)")),
+                ("s", number("path parameter (m; rad on transfer legs)")),
+                ("sd", number("path speed ṡ (m/s; rad/s on transfer legs)")),
+                ("sdd", number("s̈ of the segment that starts here (of the one that ends here at a leg's last sample)")),
+                ("leg", count("index of the leg (plan.legs)")),
+                ("q", numbers("joint positions in robot.joint_names order (rad or m)")),
+                ("qd", numbers("joint velocities (rad/s or m/s)")),
+                ("qdd", numbers("joint accelerations (rad/s² or m/s²)")),
+                ("dq_ds", numbers("dq/ds of the joint path")),
+                ("d2q_ds2", numbers("d²q/ds² of the joint path")),
+                ("tool_position", v3("tool frame origin (disc centre) in S (m)")),
+                ("tool_velocity", v3("tool linear velocity in S (m/s)")),
+                ("contact", json!({"type": "boolean", "description": "true on grinding legs"})),
+                ("force", v3("force of the surface on the tool, at contact_point (N)")),
+                ("torque", v3("pure moment of the surface on the tool (N·m)")),
+                ("contact_point", v3("where force acts, in S (m)")),
+                ("normal_force", number("vertical ground reaction N (N); lift-off when ≤ 0")),
+                ("zmp", vector(2, "ZMP (x, y) on the ground in S (m). Absent on lift-off (null in the plan file)")),
+                ("s_long", number("longitudinal ZMP margin (%); -1000 on lift-off")),
+                ("s_lat", number("lateral ZMP margin (%); -1000 on lift-off")),
+                ("stop_s_long", number("worst longitudinal margin during an emergency stop from here (%)")),
+                ("stop_s_lat", number("worst lateral margin during an emergency stop from here (%)")),
+            ],
+            &["zmp"],
+        ),
+    )
+}
+
+/// JSON Schema of `/zmpath/plan` (docs/plan-format.md §1–3, with the changes listed in
+/// the module documentation).
+pub fn plan_schema() -> Value {
+    let robot = object(
+        "the robot the plan is for (plan-format §3.1)",
+        vec![
+            ("name", text("display name")),
+            ("urdf", text("absolute path of the URDF")),
+            ("sidecar", text("absolute path of the robot sidecar YAML")),
+            (
+                "joint_names",
+                array(
+                    json!({"type": "string"}),
+                    "the joints, in sample vector order",
+                ),
+            ),
+            ("tool_frame", text("name of the tool body")),
+            (
+                "support_polygon",
+                array(
+                    object(
+                        "a vertex in S (m)",
+                        vec![("x", number("m")), ("y", number("m"))],
+                        &[],
+                    ),
+                    "support polygon vertices, counter-clockwise (the plan file's [[x, y], …])",
+                ),
+            ),
+            (
+                "locked",
+                array(
+                    object(
+                        "a joint held fixed",
+                        vec![("joint", text("joint name")), ("value", number("m or rad"))],
+                        &[],
+                    ),
+                    "locked joints (the plan file's [[name, value], …])",
+                ),
+            ),
+            (
+                "velocity_limits",
+                numbers("joint speed limits (rad/s or m/s)"),
+            ),
+            ("lower_limits", numbers("joint lower limits (rad or m)")),
+            ("upper_limits", numbers("joint upper limits (rad or m)")),
+        ],
+        &[],
+    );
+    let limits = object(
+        "limits the plan was computed under (plan-format §3.2)",
+        vec![
+            ("tool_speed_m_s", number("V_tmax (m/s)")),
+            (
+                "tool_accel_m_s2",
+                number("cap on |s̈| (m/s²); absent when there is none (null in the plan file)"),
+            ),
+            ("critical_percent", number("λ_DC, the critical line (%)")),
+            ("static_percent", number("static limit (%)")),
+            (
+                "stop_distance_m",
+                number("tool travel of an emergency stop (m)"),
+            ),
+            (
+                "segment_m",
+                number("largest Δs between samples on Cartesian legs (m)"),
+            ),
+        ],
+        &["tool_accel_m_s2"],
+    );
+    let process = object(
+        "grinding parameters (plan-format §3.3)",
+        vec![
+            ("normal_force_n", number("F_N (N)")),
+            ("friction_coefficient", number("μ")),
+            ("torque_nm", number("reaction torque T (N·m)")),
+            ("spindle_sign", number("+1 or -1")),
+        ],
+        &[],
+    );
+    let surface = object(
+        "the worked surface (plan-format §3.4)",
+        vec![
+            (
+                "kind",
+                one_of(&["wall", "ceiling", "ground", "plane"], "surface kind"),
+            ),
+            ("origin", vector(3, "origin of the surface frame in S (m)")),
+            ("x_axis", vector(3, "surface u axis in S")),
+            ("y_axis", vector(3, "surface v axis in S")),
+            ("normal", vector(3, "x_axis × y_axis, into the room")),
+            (
+                "region",
+                vector(4, "[u_min, v_min, u_max, v_max] in surface coordinates (m)"),
+            ),
+        ],
+        &[],
+    );
+    let sub_path = object(
+        "a sub-path of the zigzag (plan-format §3.5)",
+        vec![
+            ("name", text("SE, SE1, SE2, …")),
+            ("step_direction", number("+1 or -1 along path.step_axis")),
+            (
+                "passes",
+                array(
+                    json!({"type": "integer", "minimum": 0}),
+                    "pass indices in travel order",
+                ),
+            ),
+        ],
+        &[],
+    );
+    let path = object(
+        "how the coverage path was laid out (plan-format §3.6)",
+        vec![
+            (
+                "stroke",
+                one_of(&["vertical", "horizontal"], "stroke orientation"),
+            ),
+            (
+                "split",
+                one_of(&["auto", "centre-out", "none"], "split rule"),
+            ),
+            ("disc_diameter_m", number("m")),
+            ("overlap_m", number("m")),
+            (
+                "step_axis",
+                vector(2, "[u, v] of the axis the passes step along"),
+            ),
+        ],
+        &[],
+    );
+    let leg = object(
+        "a straight leg (plan-format §3.7)",
+        vec![
+            (
+                "kind",
+                one_of(&["stroke", "step", "air", "transfer"], "leg kind"),
+            ),
+            ("sub_path", count("index into sub_paths")),
+            ("first_sample", count("index of the leg's first sample")),
+            ("end_sample", count("one past its last sample")),
+        ],
+        &[],
+    );
+    let uncovered = object(
+        "a stretch of the region left out (plan-format §3.8)",
+        vec![
+            ("pass", count("pass index")),
+            (
+                "from_uv",
+                vector(2, "surface coordinates of the first excluded probe (m)"),
+            ),
+            (
+                "to_uv",
+                vector(2, "surface coordinates of the last excluded probe (m)"),
+            ),
+            ("area_m2", number("m²")),
+            (
+                "reason",
+                one_of(
+                    &[
+                        "unreachable",
+                        "colliding",
+                        "statically-unstable",
+                        "unstable-while-grinding",
+                        "near-singular",
+                    ],
+                    "why it is left out",
+                ),
+            ),
+        ],
+        &[],
+    );
+    let summary = object(
+        "totals and minima (plan-format §3.9)",
+        vec![
+            ("duration_s", number("t of the last sample (s)")),
+            ("path_length_m", number("tool travel (m)")),
+            (
+                "grinding_length_m",
+                number("tool travel on contact legs (m)"),
+            ),
+            ("grinding_time_s", number("time on contact legs (s)")),
+            ("region_area_m2", number("m²")),
+            ("uncovered_area_m2", number("m²")),
+            ("grinding_time_per_m2_s", number("s/m² of region covered")),
+            ("min_s_long", number("%")),
+            ("min_s_lat", number("%")),
+            ("min_stop_s_long", number("%")),
+            ("min_stop_s_lat", number("%")),
+            (
+                "samples_below_critical",
+                count("samples below the critical line"),
+            ),
+            (
+                "stops_below_critical",
+                count("emergency stops below the critical line"),
+            ),
+            ("legs", count("number of legs")),
+            ("sample_count", count("number of samples")),
+            ("compute_time_s", number("planning wall-clock time (s)")),
+            ("split", text("how the zigzag was split")),
+        ],
+        &[],
+    );
+    root(
+        PLAN_SCHEMA_NAME,
+        object(
+            "A zmpath plan without its samples (docs/plan-format.md; the samples are on \
+             /zmpath/samples), with its index in the log, its log-time offset and the request",
+            vec![
+                ("plan_index", count("index of the plan in this log (0-based)")),
+                ("log_offset_s", number("log time of the plan's t = 0 (s since the log's time 0); a sample at t is logged at log_offset_s + t")),
+                ("request", json!({"type": "object", "properties": {}, "description": "the request the plan was made for, as given to the logger ({} if none)"})),
+                ("format", one_of(&[planner::plan::PLAN_FORMAT], "format name")),
+                ("version", count("plan format version")),
+                ("robot", robot),
+                ("scenario", text("scenario file path as given")),
+                ("mode", one_of(&["optimal", "appendix-a"], "time scaling")),
+                ("limits", limits),
+                ("process", process),
+                ("surface", surface),
+                ("sub_paths", array(sub_path, "sub-paths in travel order")),
+                ("path", path),
+                ("legs", array(leg, "legs in travel order")),
+                ("uncovered", array(uncovered, "stretches left out")),
+                ("summary", summary),
+                ("resampled_rate_hz", number("rate of a resampled plan (Hz); absent for the planner's own output (null in the plan file)")),
+            ],
+            &["resampled_rate_hz"],
+        ),
+    )
+}

@@ -1,0 +1,72 @@
+//! MCAP logs of zmpath plans, for Foxglove and for scripts.
+//!
+//! A [`PlanLog`] writes a sequence of plans into one MCAP file (zstd chunks of about 1 MiB).
+//! It never overwrites a file, and it flushes after every plan, so a crash loses at most the
+//! plan being written (`mcap recover` restores the rest of an unfinished file).
+//!
+//! Plans are laid end to end in log time (Foxglove plays back by log time): plan k's sample
+//! at plan time t is logged at `offset_k + t`, with `offset_0 = 0` and
+//! `offset_{k+1} = offset_k + duration_k + 1 s`. Log time equals publish time.
+//!
+//! | topic | encoding | one message per |
+//! |---|---|---|
+//! | [`TOPIC_PLAN`] `/zmpath/plan` | JSON, schema `zmpath.Plan` (JSON Schema) | plan |
+//! | [`TOPIC_SAMPLES`] `/zmpath/samples` | JSON, schema `zmpath.Sample` (JSON Schema) | sample |
+//! | [`TOPIC_SCENE`] `/zmpath/scene` | protobuf `foxglove.SceneUpdate` | plan (static geometry) |
+//! | [`TOPIC_ZMP`] `/zmpath/zmp` | protobuf `foxglove.SceneUpdate` | sample, at most every [`MARKER_PERIOD_S`] |
+//! | [`TOPIC_TF`] `/tf` | protobuf `foxglove.FrameTransform` | link and sample, at most every [`MARKER_PERIOD_S`] |
+//!
+//! Modules: [`json`] (the JSON channels' schemas and messages), [`scene`] (the Foxglove
+//! messages), [`writer`] ([`PlanLog`]).
+
+pub mod json;
+pub mod scene;
+pub mod writer;
+
+pub use writer::PlanLog;
+
+/// One message per plan: everything of the plan except its samples, plus the request.
+pub const TOPIC_PLAN: &str = "/zmpath/plan";
+/// One message per sample: the sample as in the plan file, plus `plan_index`.
+pub const TOPIC_SAMPLES: &str = "/zmpath/samples";
+/// Per plan: support polygon, critical lines, work surface and tool path (frame `S`).
+pub const TOPIC_SCENE: &str = "/zmpath/scene";
+/// The ZMP as a sphere on the ground: green inside the critical lines, red outside.
+pub const TOPIC_ZMP: &str = "/zmpath/zmp";
+/// Pose of every robot link in frame `S` (child frame = URDF link name).
+pub const TOPIC_TF: &str = "/tf";
+/// The root frame of every pose: the support-polygon frame S of the plan format.
+pub const FRAME_S: &str = "S";
+/// `/tf` and `/zmpath/zmp` are written for a sample only if it is at least this much plan
+/// time after the last one written for them (the first sample of a plan always is);
+/// `/zmpath/samples` has every sample.
+pub const MARKER_PERIOD_S: f64 = 0.01;
+/// Log-time gap between the end of one plan and the start of the next.
+pub const PLAN_GAP_NS: u64 = 1_000_000_000;
+
+/// Why a log could not be created or written. Each message names the file or the plan.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("{path}: already exists (a plan log never overwrites a file)")]
+    Exists { path: String },
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: MCAP: {source}")]
+    Mcap {
+        path: String,
+        #[source]
+        source: mcap::McapError,
+    },
+    #[error("plan {plan} ({scenario}): {reason}")]
+    BadPlan {
+        plan: usize,
+        scenario: String,
+        reason: String,
+    },
+    #[error("the request must be a JSON object or null, got {0}")]
+    BadRequest(String),
+}
