@@ -1,4 +1,5 @@
 //! `plan`, `verify` and `map` as a user runs them.
+mod common;
 use assert_cmd::Command;
 
 fn root() -> std::path::PathBuf {

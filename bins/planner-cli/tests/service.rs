@@ -3,12 +3,10 @@
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::{root, validate_mcap};
 use plan_service::client::{ClientError, PlanClient};
 use plan_service::wire::{PlanRequest, Status, MAX_SCENARIO_BYTES, PROTOCOL_VERSION};
-
-fn root() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 struct Server {
     child: Child,
@@ -280,33 +278,6 @@ fn sigterm_stops_the_server_cleanly_and_leaves_no_node_or_service_files() {
         assert!(left.is_empty(), "{sig}: stale shared memory: {left:?}");
         drop(server);
     }
-}
-
-/// Runs the official-reader validator on an MCAP file; None (with a note) when the Python
-/// packages are missing outside CI.
-fn validate_mcap(path: &std::path::Path, extra: &[&str]) -> Option<std::process::Output> {
-    let script = root().join("crates/plan-log/tests/validate_mcap.py");
-    let probe = Command::new("python3")
-        .args(["-c", "import mcap, mcap_protobuf"])
-        .output();
-    if !probe.map(|o| o.status.success()).unwrap_or(false) {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must have the Python mcap packages (see .ci/run)"
-        );
-        eprintln!(
-            "SKIPPED MCAP validation: python3 with mcap and mcap-protobuf-support is not installed"
-        );
-        return None;
-    }
-    Some(
-        Command::new("python3")
-            .arg(script)
-            .args(extra)
-            .arg(path)
-            .output()
-            .unwrap(),
-    )
 }
 
 fn serve_with_log(prefix: &str, log: &std::path::Path) -> Child {

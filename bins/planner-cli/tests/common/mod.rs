@@ -1,0 +1,34 @@
+#![allow(dead_code)]
+//! Helpers shared by the CLI's integration tests.
+use std::process::Command;
+
+pub fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Runs the official-reader validator on an MCAP file; None (with a note) when the Python
+/// packages are missing outside CI.
+pub fn validate_mcap(path: &std::path::Path, extra: &[&str]) -> Option<std::process::Output> {
+    let script = root().join("crates/plan-log/tests/validate_mcap.py");
+    let probe = Command::new("python3")
+        .args(["-c", "import mcap, mcap_protobuf"])
+        .output();
+    if !probe.map(|o| o.status.success()).unwrap_or(false) {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must have the Python mcap packages (see .ci/run)"
+        );
+        eprintln!(
+            "SKIPPED MCAP validation: python3 with mcap and mcap-protobuf-support is not installed"
+        );
+        return None;
+    }
+    Some(
+        Command::new("python3")
+            .arg(script)
+            .args(extra)
+            .arg(path)
+            .output()
+            .unwrap(),
+    )
+}
