@@ -10,7 +10,6 @@ use plan_service::wire::{PlanRequest, Status, MAX_SCENARIO_BYTES, PROTOCOL_VERSI
 
 struct Server {
     child: Child,
-    prefix: String,
 }
 
 impl Server {
@@ -22,10 +21,7 @@ impl Server {
             .stderr(Stdio::null())
             .spawn()
             .expect("server starts");
-        let s = Server {
-            child,
-            prefix: prefix.to_string(),
-        };
+        let s = Server { child };
         // Wait until it answers.
         let deadline = Instant::now() + Duration::from_secs(20);
         while Instant::now() < deadline {
