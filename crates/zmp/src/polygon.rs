@@ -69,10 +69,10 @@ impl SupportPolygon {
         Ok(SupportPolygon { vertices: v, edges })
     }
 
-    /// The l × w rectangle centred on S.
-    pub fn rectangle(length: f64, width: f64) -> Self {
+    /// The l × w rectangle centred on S (l, w > 0).
+    pub fn rectangle(length: f64, width: f64) -> Result<Self, String> {
         let (a, b) = (length / 2.0, width / 2.0);
-        Self::new(&[[a, -b], [a, b], [-a, b], [-a, -b]]).expect("a rectangle centred on S is valid")
+        Self::new(&[[a, -b], [a, b], [-a, b], [-a, -b]])
     }
 
     /// Signed margins of a ZMP.

@@ -14,7 +14,7 @@ fn hand() -> Robot {
 }
 
 fn rect() -> SupportPolygon {
-    SupportPolygon::rectangle(0.7, 0.55)
+    SupportPolygon::rectangle(0.7, 0.55).unwrap()
 }
 
 #[test]

@@ -77,7 +77,7 @@ fn momentum(
 fn check_robot(r: &Robot, base_q: &JointVector, seed: u64) {
     let mut ws = KinState::new(r);
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let poly = SupportPolygon::rectangle(0.7, 0.55);
+    let poly = SupportPolygon::rectangle(0.7, 0.55).unwrap();
     let mut worst: f64 = 0.0;
     for _ in 0..20 {
         let mut tr = Traj {
