@@ -2,8 +2,7 @@
 //! stable-zone clipping.
 
 use kinematics::{
-    solve_ik, solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkTarget, JointVector,
-    KinState, PostureObjective,
+    solve_ik, solve_ik_with_restarts, IkError, IkOptions, JointVector, KinState, PostureObjective,
 };
 use nalgebra::{Vector2, Vector3};
 use zmp::maps::joint_accel_for_tool_accel;
@@ -65,15 +64,8 @@ pub fn reference_posture(
     _ws: &mut KinState,
     uv: &Vector2<f64>,
 ) -> Option<JointVector> {
-    let target = IkTarget {
-        position: sc.surface.point(uv),
-        axis: sc.surface.tool_axis(),
-    };
-    let scene = CollisionScene {
-        model: sc.collision(),
-        planes: &sc.planes,
-        contact_plane: Some(sc.contact_plane),
-    };
+    let target = sc.tool_target(&sc.surface.point(uv));
+    let scene = sc.collision_scene();
     let seeds: Vec<usize> = (0..=REFERENCE_SEEDS).collect();
     // Seeds are independent: solve them on all cores, keep the best-conditioned solution
     // (ties to the earliest seed, so the result does not depend on the core count).
@@ -127,15 +119,8 @@ pub fn probe_static(
     reference: &JointVector,
     fallback: bool,
 ) -> Result<Probe, Exclusion> {
-    let target = IkTarget {
-        position: sc.surface.point(uv),
-        axis: sc.surface.tool_axis(),
-    };
-    let scene = CollisionScene {
-        model: sc.collision(),
-        planes: &sc.planes,
-        contact_plane: Some(sc.contact_plane),
-    };
+    let target = sc.tool_target(&sc.surface.point(uv));
+    let scene = sc.collision_scene();
     // A probe 2 cm from a solved neighbour converges in a handful of iterations; one that
     // needs dozens is at a singularity or out of reach, so stop early.
     let opts = IkOptions {
@@ -239,19 +224,12 @@ pub fn air_posture(
     point: &Vector3<f64>,
     reference: &JointVector,
 ) -> Option<JointVector> {
-    let target = IkTarget {
-        position: *point,
-        axis: sc.surface.tool_axis(),
-    };
+    let target = sc.tool_target(point);
     let posture = PostureObjective {
         reference: *reference,
         gain: 0.05,
     };
-    let scene = CollisionScene {
-        model: sc.collision(),
-        planes: &sc.planes,
-        contact_plane: Some(sc.contact_plane),
-    };
+    let scene = sc.collision_scene();
     solve_ik_with_restarts(
         &sc.robot,
         ws,

@@ -271,6 +271,23 @@ impl Scenario {
         &self.robot_desc.collision
     }
 
+    /// Collision environment: the room's planes, the tool allowed to touch the worked surface.
+    pub fn collision_scene(&self) -> kinematics::CollisionScene<'_> {
+        kinematics::CollisionScene {
+            model: self.collision(),
+            planes: &self.planes,
+            contact_plane: Some(self.contact_plane),
+        }
+    }
+
+    /// IK target with the tool at `point` (S) and the disc flat on the worked surface.
+    pub fn tool_target(&self, point: &Vector3<f64>) -> kinematics::IkTarget {
+        kinematics::IkTarget {
+            position: *point,
+            axis: self.surface.tool_axis(),
+        }
+    }
+
     /// The robot's seed posture with the slider at the scenario's height.
     pub fn home_q(&self) -> kinematics::JointVector {
         let mut q = self.robot_desc.home_q;
