@@ -13,10 +13,13 @@ use crate::scenario::Scenario;
 
 /// The optimal mode plans this far inside the critical lines (percentage points) so that
 /// the ZMP between samples (where rows are not evaluated) stays inside them too.
-pub const GUARD_BAND_PERCENT: f64 = 0.05;
+pub const GUARD_BAND_PERCENT: f64 = 0.2;
 /// Fraction of each joint's speed limit the plan uses at its samples, so that the joint
 /// speeds between samples (which vary with the path's curvature) stay within the limit.
 pub const JOINT_SPEED_USE: f64 = 0.999;
+/// Extra margin (percentage points) the emergency stop keeps on top of the guard band: a stop
+/// brakes hard over a few samples, and the margins along it vary fastest.
+pub const STOP_EXTRA_PERCENT: f64 = 0.3;
 /// Smallest vertical ground reaction accepted (N): well away from lift-off.
 pub const MIN_NORMAL_FORCE_N: f64 = 50.0;
 
@@ -103,10 +106,30 @@ pub fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) ->
     (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s_i)
 }
 
+/// Points along a stop from point `i` over distance `d` where it is evaluated: every sample
+/// it passes, and the sample at or after its end (with the end's speed, ṡ = 0), as
+/// (distance from the start at which the state is evaluated, sample index).
+fn stop_points(
+    path: &JointPath,
+    range: &std::ops::Range<usize>,
+    i: usize,
+    d: f64,
+    mut visit: impl FnMut(f64, usize) -> bool,
+) {
+    let s_i = path.points[i].s;
+    for j in i..range.end {
+        let x = (path.points[j].s - s_i).min(d);
+        if !visit(x, j) || x >= d {
+            return;
+        }
+    }
+}
+
 /// Cap on ṡ² at point `i` so that a category-1 stop (constant deceleration over the stop
-/// distance d, along the path) keeps every row satisfied at the points it passes:
-/// ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v².
+/// distance d, along the path) keeps every row satisfied, [`STOP_EXTRA_PERCENT`] inside the
+/// planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v².
 pub fn estop_cap(
+    sc: &Scenario,
     rows: &[PointRows],
     path: &JointPath,
     range: &std::ops::Range<usize>,
@@ -116,27 +139,34 @@ pub fn estop_cap(
     if d <= 0.0 {
         return 0.0;
     }
-    let s_i = path.points[i].s;
     let mut cap = f64::INFINITY;
-    for j in i..range.end {
-        let x = path.points[j].s - s_i;
-        let f = (1.0 - x / d).max(0.0);
-        for row in rows[j].zmp.as_slice() {
+    stop_points(path, range, i, d, |x, j| {
+        let f = 1.0 - x / d;
+        let z = &rows[j].zmp;
+        for (e, row) in z.as_slice().iter().enumerate() {
+            let mut row = *row;
+            // Edge rows nₑ·num − k·hₑ·N ≤ 0: moving the line in by δ % adds δ/100·hₑ·N.
+            if let Some((_, h, _)) = sc.polygon.edges.get(e) {
+                let k = STOP_EXTRA_PERCENT / 100.0 * h;
+                row.a += k * z.terms_sdd.n;
+                row.b += k * z.terms_sd2.n;
+                row.c += k * z.terms_const.n;
+            }
             let coef = -row.a / (2.0 * d) + row.b * f;
             if coef > 0.0 {
                 cap = cap.min((-row.c / coef).max(0.0));
             } else if row.c > 0.0 {
-                return 0.0;
+                cap = 0.0;
+                return false;
             }
         }
-        if x >= d {
-            break;
-        }
-    }
+        true
+    });
     cap
 }
 
-/// Worst margins reached by the stop from point `i` at speed² `v2`.
+/// Worst margins reached by the stop from point `i` at speed² `v2` (at the points of
+/// [`estop_cap`]); at rest, the margins standing still.
 pub fn estop_margins(
     sc: &Scenario,
     rows: &[PointRows],
@@ -146,23 +176,21 @@ pub fn estop_margins(
     d: f64,
     v2: f64,
 ) -> Margins {
-    let s_i = path.points[i].s;
+    let margins = |t: zmp::ZmpTerms| {
+        t.zmp()
+            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z))
+    };
+    if d <= 0.0 || v2 == 0.0 {
+        return margins(rows[i].zmp.terms_at(0.0, 0.0));
+    }
     let mut worst = Margins {
         s_long: f64::INFINITY,
         s_lat: f64::INFINITY,
     };
-    let decel = if d > 0.0 { -v2 / (2.0 * d) } else { 0.0 };
-    for j in i..range.end {
-        let x = path.points[j].s - s_i;
-        let f = if d > 0.0 { (1.0 - x / d).max(0.0) } else { 0.0 };
-        let t = rows[j].zmp.terms_at(decel, v2 * f);
-        let m = t
-            .zmp()
-            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
-        worst = worst.worst(&m);
-        if x >= d || v2 == 0.0 {
-            break;
-        }
-    }
+    let decel = -v2 / (2.0 * d);
+    stop_points(path, range, i, d, |x, j| {
+        worst = worst.worst(&margins(rows[j].zmp.terms_at(decel, v2 * (1.0 - x / d))));
+        true
+    });
     worst
 }

@@ -73,6 +73,7 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
                             .iter()
                             .map(|&i| {
                                 rows[i].speed_cap.min(estop_cap(
+                                    sc,
                                     &rows,
                                     &jp,
                                     range,

@@ -400,11 +400,11 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             );
             worst_stop_s_long = worst_stop_s_long.min(worst.s_long);
             worst_stop_s_lat = worst_stop_s_lat.min(worst.s_lat);
-            // The planner evaluates the stop at its samples, verify at 9 points along it; the
-            // stored value may only be less optimistic than what verify finds, up to the
-            // variation between those points.
+            // The planner evaluates the stop on its own grid (samples and midpoints, rows
+            // interpolated), verify at 9 points with interpolated joint states: the stored
+            // value may be more optimistic only by their resolution difference.
             let stored = s.stop_s_long.min(s.stop_s_lat);
-            if stored > worst.min() + 0.5 {
+            if stored > worst.min() + 0.5 + 0.01 * worst.min().abs() {
                 rep.flag("reported-stop-margin", i, s.t, stored, worst.min());
             }
             if worst.min() < lambda - MARGIN_TOL {

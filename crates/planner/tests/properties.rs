@@ -1,0 +1,167 @@
+//! Property test: random but physical scenarios — both robots, wall / ceiling / ground, base
+//! distance, slider height, region size and position, F_N, μ, V_tmax, λ_DC, d_stop, Δs — are
+//! either refused with a typed error or planned into a plan that the independent `verify`
+//! accepts, and never slower than an appendix-a plan that also passes. Fixed seed, bounded
+//! case count; a failure prints the scenario YAML to replay it.
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+#[derive(Debug, Clone)]
+struct Case {
+    v2: bool,
+    surface: u8,
+    distance: f64,
+    slider: f64,
+    u0: f64,
+    v0: f64,
+    width: f64,
+    height: f64,
+    force: f64,
+    mu: f64,
+    speed: f64,
+    lambda: f64,
+    stop: f64,
+    ds: f64,
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (
+        (any::<bool>(), 0u8..3, 1.0..1.4f64, 1.0..1.8f64),
+        (-0.6..0.3f64, 0.0..1.0f64, 0.1..0.5f64, 0.1..0.5f64),
+        (
+            0.0..120.0f64,
+            0.0..0.8f64,
+            0.05..0.6f64,
+            0.0..40.0f64,
+            0.005..0.05f64,
+            prop_oneof![Just(0.001), Just(0.002), Just(0.004)],
+        ),
+    )
+        .prop_map(
+            |(
+                (v2, surface, distance, slider),
+                (u0, v0, width, height),
+                (force, mu, speed, lambda, stop, ds),
+            )| Case {
+                v2,
+                surface,
+                distance,
+                slider,
+                u0,
+                v0,
+                width,
+                height,
+                force,
+                mu,
+                speed,
+                lambda,
+                stop,
+                ds,
+            },
+        )
+}
+
+fn yaml(c: &Case) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    let robot = root.join(if c.v2 { "v2.yaml" } else { "v1.yaml" });
+    let slider = if c.v2 {
+        String::new()
+    } else {
+        format!("  slider_m: {:.3}\n", c.slider)
+    };
+    // Regions where each surface is within reach: wall heights 0.9–2.3 m, ceiling and floor in front.
+    let (surface, u, v) = match c.surface {
+        0 => ("  kind: wall\n".to_string(), c.u0, 0.9 + c.v0 * 1.0),
+        1 => (
+            "  kind: ceiling\n  height_m: 2.6\n".to_string(),
+            -1.2 + c.u0 * 0.5,
+            -0.5 + c.v0 * 0.6,
+        ),
+        _ => (
+            "  kind: ground\n".to_string(),
+            0.55 + (c.u0 + 0.6) * 0.4,
+            -0.5 + c.v0 * 0.6,
+        ),
+    };
+    format!(
+        "robot: {}\nplacement:\n  distance_m: {:.3}\n{slider}surface:\n{surface}room:\n  ceiling_height_m: 3.0\nregion:\n  u_m: [{:.3}, {:.3}]\n  v_m: [{:.3}, {:.3}]\ntool:\n  overlap_m: 0.04\nprocess:\n  normal_force_n: {:.1}\n  friction_coefficient: {:.3}\n  torque_nm: 2.0\nlimits:\n  tool_speed_m_s: {:.3}\n  critical_percent: {:.2}\n  static_percent: 25\n  stop_distance_m: {:.3}\n  segment_m: {}\nstroke: vertical\n",
+        robot.display(),
+        c.distance,
+        u,
+        u + c.width,
+        v,
+        v + c.height,
+        c.force,
+        c.mu,
+        c.speed,
+        c.lambda,
+        c.stop,
+        c.ds
+    )
+}
+
+#[test]
+fn every_plan_verifies_or_is_refused() {
+    let cases: u32 = std::env::var("ZMPATH_PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(200);
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]));
+    let (planned, refused) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let result = runner.run(&case(), |c| {
+        let text = yaml(&c);
+        let path = std::path::Path::new("property.yaml");
+        let mut sc = match planner::Scenario::from_str(&text, path) {
+            Ok(sc) => sc,
+            Err(e) => {
+                return Err(TestCaseError::fail(format!(
+                    "the generator made an invalid scenario: {e}\n{text}"
+                )))
+            }
+        };
+        let plan = match planner::plan(&sc) {
+            Ok(p) => p,
+            Err(_) => {
+                refused.set(refused.get() + 1);
+                return Ok(()); // a typed refusal (PlanError) is an acceptable answer
+            }
+        };
+        let rep = planner::verify::verify(&plan)
+            .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        prop_assert!(
+            rep.ok(),
+            "optimal plan violates {:?}\nscenario:\n{}",
+            rep.violation_counts,
+            text
+        );
+        sc.mode = planner::Mode::AppendixA;
+        if let Ok(baseline) = planner::plan(&sc) {
+            if planner::verify::verify(&baseline)
+                .map(|r| r.ok())
+                .unwrap_or(false)
+            {
+                prop_assert!(
+                    plan.summary.duration_s <= baseline.summary.duration_s + 1e-9,
+                    "a verified appendix-a plan is faster ({} s < {} s)\nscenario:\n{}",
+                    baseline.summary.duration_s,
+                    plan.summary.duration_s,
+                    text
+                );
+            }
+        }
+        planned.set(planned.get() + 1);
+        Ok(())
+    });
+    let (planned, refused) = (planned.get(), refused.get());
+    println!("property cases: {planned} planned and verified, {refused} refused");
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(planned > cases as usize / 4, "too few cases produced plans ({planned} of {cases}): the generator is not exercising the planner");
+}
