@@ -6,8 +6,7 @@ use kinematics::{JointVector, KinState};
 use nalgebra::{Vector2, Vector3};
 
 use crate::probe::{
-    direction_allowed, grinding_margins, joint_rate_per_m, probe_static, reference_posture,
-    Exclusion, MAX_JOINT_RATE_PER_M,
+    direction_allowed, probe_static, reference_posture, Exclusion, MAX_JOINT_RATE_PER_M,
 };
 use crate::scenario::{Scenario, Split, Stroke};
 
@@ -393,16 +392,27 @@ fn probe_pass(
         // workable for it either.
         let fallback = !ok.iter().any(|p| p.is_some());
         let res = probe_static(sc, ws, &uv(c, a_of(i)), &seed, reference, fallback).and_then(|p| {
+            // One forward kinematics for both checks.
+            kinematics::forward_kinematics(&sc.robot, ws, &p.q);
             let rate = [g.stroke_axis, g.step_axis]
                 .iter()
-                .map(|d| joint_rate_per_m(sc, ws, &p.q, d))
+                .map(|d| {
+                    zmp::maps::joint_accel_for_tool_accel(&sc.robot, ws, &sc.surface.direction(d))
+                        .amax()
+                })
                 .fold(0.0, f64::max);
             if rate > MAX_JOINT_RATE_PER_M {
                 return Err(Exclusion::NearSingular);
             }
-            let grind_ok = [g.stroke_axis, -g.stroke_axis]
-                .iter()
-                .all(|d| grinding_margins(sc, ws, &p.q, d, 0.0).min() >= lam);
+            // Grinding at rest: the static terms with each direction's wrench.
+            let tool = ws.tool_pose(&sc.robot).translation.vector;
+            let grind_ok = [g.stroke_axis, -g.stroke_axis].iter().all(|d| {
+                let w =
+                    zmp::Wrench::grinding(&sc.surface, &sc.process, &sc.surface.direction(d), tool);
+                zmp::static_terms(&sc.robot, ws, &w)
+                    .zmp()
+                    .is_some_and(|z| sc.polygon.margins(&z).min() >= lam)
+            });
             if grind_ok {
                 Ok(p)
             } else {

@@ -29,17 +29,6 @@ pub enum Exclusion {
 /// path's curvature outgrows any practical segment length.
 pub const MAX_JOINT_RATE_PER_M: f64 = 12.0;
 
-/// Largest joint rate per metre of tool motion along `dir` (surface axes) at `q`.
-pub fn joint_rate_per_m(
-    sc: &Scenario,
-    ws: &mut KinState,
-    q: &JointVector,
-    dir: &Vector2<f64>,
-) -> f64 {
-    kinematics::forward_kinematics(&sc.robot, ws, q);
-    joint_accel_for_tool_accel(&sc.robot, ws, &sc.surface.direction(dir)).amax()
-}
-
 /// What a probe found at one point.
 #[derive(Debug, Clone, Copy)]
 pub struct Probe {
@@ -171,34 +160,30 @@ pub fn probe_static(
     Err(last)
 }
 
-/// Margins while grinding at `q` moving along surface direction `dir` with tool
-/// acceleration `accel` (m/s², signed along `dir`) from rest.
-pub fn grinding_margins(
+/// Margins while grinding at `q` moving along surface direction `dir`, for tool
+/// accelerations `accels` (m/s², signed along `dir`) from rest: one forward kinematics and
+/// one task inverse (q̈ is linear in the tool acceleration).
+fn grinding_margins_at<const N: usize>(
     sc: &Scenario,
     ws: &mut KinState,
     q: &JointVector,
     dir: &Vector2<f64>,
-    accel: f64,
-) -> Margins {
-    kinematics::forward_kinematics(&sc.robot, ws, q);
-    let tool = ws.tool_pose(&sc.robot).translation.vector;
+    accels: &[f64; N],
+) -> [Margins; N] {
+    let robot = &sc.robot;
+    kinematics::forward_kinematics(robot, ws, q);
+    kinematics::update_world_inertias(robot, ws);
+    let tool = ws.tool_pose(robot).translation.vector;
     let d: Vector3<f64> = sc.surface.direction(dir);
-    let qdd = if accel == 0.0 {
-        JointVector::zeros()
-    } else {
-        joint_accel_for_tool_accel(&sc.robot, ws, &(d * accel))
-    };
+    let unit_qdd = joint_accel_for_tool_accel(robot, ws, &d);
     let w = Wrench::grinding(&sc.surface, &sc.process, &d, tool);
-    evaluate(
-        &sc.robot,
-        ws,
-        q,
-        &JointVector::zeros(),
-        &qdd,
-        &w,
-        &sc.polygon,
-    )
-    .margins
+    let zero = JointVector::zeros();
+    accels.map(|a| {
+        kinematics::motion_at_current_pose(robot, ws, &zero, &(unit_qdd * a));
+        zmp::zmp_terms(robot, ws, &w)
+            .zmp()
+            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z))
+    })
 }
 
 /// True when moving along `dir` at `q` keeps the ZMP inside the critical lines at rest and
@@ -211,9 +196,9 @@ pub fn direction_allowed(
     accel: f64,
 ) -> bool {
     let lambda = sc.limits.critical_percent;
-    [0.0, accel, -accel]
+    grinding_margins_at(sc, ws, q, dir, &[0.0, accel, -accel])
         .iter()
-        .all(|&a| grinding_margins(sc, ws, q, dir, a).min() >= lambda)
+        .all(|m| m.min() >= lambda)
 }
 
 /// A collision-free posture with the tool at `point` (off the surface) and the disc axis
