@@ -348,3 +348,85 @@ fn served_plans_are_logged_and_the_log_is_finished_on_sigterm_and_readable_after
         );
     }
 }
+
+fn rss_kib(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+
+#[test]
+fn soak_ten_thousand_requests_keep_memory_flat_and_leave_no_files() {
+    let p = prefix("soak");
+    let mut server = Server::start(&p);
+    // Two scenarios, answered from the server's cache after the first time: the soak
+    // exercises transport, matching and memory, not planning.
+    let texts = [example("ground.yaml"), example("ceiling.yaml")];
+    let expected: Vec<usize> = ["ground.yaml", "ceiling.yaml"]
+        .iter()
+        .map(|n| cli_plan(n).samples.len())
+        .collect();
+    let mut warm = PlanClient::connect(Some(&p)).unwrap();
+    for t in &texts {
+        ask(&mut warm, t, Duration::from_secs(30)).unwrap();
+    }
+    drop(warm);
+    let rss_start = rss_kib(server.child.id());
+    let started = Instant::now();
+    std::thread::scope(|scope| {
+        for k in 0..4 {
+            let (p, texts, expected) = (&p, &texts, &expected);
+            scope.spawn(move || {
+                let mut client = PlanClient::connect(Some(p)).unwrap();
+                for r in 0..2500 {
+                    let which = (k + r) % 2;
+                    let id = client.next_request_id();
+                    let reply = client
+                        .request(
+                            &PlanRequest::new(id, &texts[which]).unwrap(),
+                            Duration::from_secs(30),
+                        )
+                        .unwrap();
+                    assert_eq!(
+                        (reply.status(), reply.header.request_id),
+                        (Some(Status::Ok), id)
+                    );
+                    assert_eq!(
+                        reply.samples.len(),
+                        expected[which],
+                        "client {k} request {r}"
+                    );
+                }
+            });
+        }
+    });
+    let elapsed = started.elapsed();
+    let rss_end = rss_kib(server.child.id());
+    println!("soak: 10 000 requests in {elapsed:?}; server RSS {rss_start} KiB → {rss_end} KiB");
+    assert!(
+        elapsed < Duration::from_secs(60),
+        "bounded soak took {elapsed:?}"
+    );
+    assert!(
+        rss_start > 0 && rss_end < rss_start + 16 * 1024,
+        "server memory grew from {rss_start} to {rss_end} KiB"
+    );
+    server.signal("-TERM");
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while server.child.try_wait().unwrap().is_none() {
+        assert!(Instant::now() < deadline, "server did not stop");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let left: Vec<String> = std::fs::read_dir("/dev/shm")
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.starts_with(&p) && !n.ends_with(".global_mgmt"))
+                .collect()
+        })
+        .unwrap_or_default();
+    assert!(left.is_empty(), "leaked shared memory: {left:?}");
+}

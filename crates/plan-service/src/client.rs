@@ -37,9 +37,9 @@ impl PlanReply {
     }
 }
 
+/// Fields drop in declaration order: the port, then the service, then the node, so that each
+/// removes its shared-memory resources while what it belongs to still exists.
 pub struct PlanClient {
-    node: Node<ipc::Service>,
-    _service: PlanService,
     client: iceoryx2::port::client::Client<
         ipc::Service,
         PlanRequest,
@@ -47,6 +47,8 @@ pub struct PlanClient {
         [PlanSample],
         PlanResponseHeader,
     >,
+    _service: PlanService,
+    node: Node<ipc::Service>,
     next_id: u64,
 }
 
