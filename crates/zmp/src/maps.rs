@@ -43,35 +43,7 @@ impl Grid {
 
     /// Surface coordinates of grid index (i, j).
     pub fn uv(&self, i: usize, j: usize) -> Vector2<f64> {
-        match *self {
-            Grid::Polar {
-                centre,
-                radius,
-                rings,
-                spokes,
-            } => {
-                let r = if rings > 1 {
-                    radius * i as f64 / (rings - 1) as f64
-                } else {
-                    0.0
-                };
-                let th = std::f64::consts::TAU * j as f64 / spokes as f64;
-                centre + Vector2::new(r * th.cos(), r * th.sin())
-            }
-            Grid::Rect { min, max, nu, nv } => {
-                let fu = if nu > 1 {
-                    j as f64 / (nu - 1) as f64
-                } else {
-                    0.5
-                };
-                let fv = if nv > 1 {
-                    i as f64 / (nv - 1) as f64
-                } else {
-                    0.5
-                };
-                Vector2::new(min.x + (max.x - min.x) * fu, min.y + (max.y - min.y) * fv)
-            }
-        }
+        self.uv_frac(i as f64, j as f64)
     }
 
     /// Surface coordinates at fractional indices (cell corners are at ±½); rings are clamped
