@@ -56,10 +56,9 @@ struct LinkShape {
     shape: Box<dyn Shape>,
     /// Radius of a sphere about the shape's local origin that contains it (cheap pre-test).
     bound: f64,
-    /// A capsule enclosing the shape, as an axis segment (ends in the primitive's frame
-    /// `capsule_frame`, relative to the body) and a radius: a cheap, exact pre-test.
-    capsule_frame: Isometry3<f64>,
-    capsule_ends: [Vector3<f64>; 2],
+    /// A capsule enclosing the shape, as an axis segment (ends in the body's frame) and a
+    /// radius: a cheap, exact pre-test.
+    capsule_ends: [nalgebra::Point3<f64>; 2],
     capsule_radius: f64,
 }
 
@@ -121,8 +120,7 @@ impl CollisionModel {
                 };
                 let (capsule_ends, capsule_radius) = enclosing_capsule(&c.geometry);
                 shapes.push(LinkShape {
-                    capsule_frame: c.origin,
-                    capsule_ends,
+                    capsule_ends: capsule_ends.map(|end| c.origin * nalgebra::Point3::from(end)),
                     capsule_radius,
                     body: k,
                     local: c.origin * extra,
@@ -174,40 +172,53 @@ impl CollisionModel {
         planes: &[Plane],
         contact_plane: Option<usize>,
     ) -> Option<CollisionHit> {
+        // The pre-tests need only each shape's capsule axis, placed once per shape (not once
+        // per pair), on the stack: this runs for every path sample. Full poses are built
+        // only for the few pairs that reach GJK.
+        if self.shapes.len() <= PLACED_ON_STACK {
+            let mut axes = [[Vector3::zeros(); 2]; PLACED_ON_STACK];
+            for (axis, shape) in axes.iter_mut().zip(&self.shapes) {
+                *axis = shape.world_axis(ws);
+            }
+            self.check_placed(robot, ws, planes, contact_plane, |k| axes[k])
+        } else {
+            self.check_placed(robot, ws, planes, contact_plane, |k| {
+                self.shapes[k].world_axis(ws)
+            })
+        }
+    }
+
+    fn check_placed(
+        &self,
+        robot: &Robot,
+        ws: &KinState,
+        planes: &[Plane],
+        contact_plane: Option<usize>,
+        axis: impl Fn(usize) -> [Vector3<f64>; 2],
+    ) -> Option<CollisionHit> {
+        // The axis midpoint is the shape's local origin, the centre of its bounding sphere.
+        let centre = |ends: &[Vector3<f64>; 2]| (ends[0] + ends[1]) * 0.5;
         for &(i, j) in &self.pairs {
             let (a, b) = (&self.shapes[i], &self.shapes[j]);
-            let pa = ws.pose[a.body] * a.local;
-            let pb = ws.pose[b.body] * b.local;
-            if (pa.translation.vector - pb.translation.vector).norm() > a.bound + b.bound {
+            let (ax_a, ax_b) = (axis(i), axis(j));
+            let bound = a.bound + b.bound;
+            if (centre(&ax_a) - centre(&ax_b)).norm_squared() > bound * bound {
                 continue;
             }
             // Enclosing capsules apart ⇒ the shapes are apart (no GJK needed).
-            let (ca, cb) = (
-                ws.pose[a.body] * a.capsule_frame,
-                ws.pose[b.body] * b.capsule_frame,
-            );
-            let seg_a = [
-                ca * nalgebra::Point3::from(a.capsule_ends[0]),
-                ca * nalgebra::Point3::from(a.capsule_ends[1]),
-            ];
-            let seg_b = [
-                cb * nalgebra::Point3::from(b.capsule_ends[0]),
-                cb * nalgebra::Point3::from(b.capsule_ends[1]),
-            ];
             let reach = a.capsule_radius + b.capsule_radius;
-            if segment_distance_squared(
-                &seg_a[0].coords,
-                &seg_a[1].coords,
-                &seg_b[0].coords,
-                &seg_b[1].coords,
-            ) > reach * reach
-            {
+            if segment_distance_squared(&ax_a[0], &ax_a[1], &ax_b[0], &ax_b[1]) > reach * reach {
                 continue;
             }
             // Both shapes are convex primitives parry supports, so the query cannot fail;
             // treat an unsupported pair as colliding rather than silently passing it.
-            if query::intersection_test(&pa, a.shape.as_ref(), &pb, b.shape.as_ref())
-                .unwrap_or(true)
+            if query::intersection_test(
+                &a.pose(ws),
+                a.shape.as_ref(),
+                &b.pose(ws),
+                b.shape.as_ref(),
+            )
+            .unwrap_or(true)
             {
                 return Some(CollisionHit::Links {
                     a: robot.bodies[a.body].name.clone(),
@@ -215,23 +226,24 @@ impl CollisionModel {
                 });
             }
         }
-        for s in &self.shapes {
+        for (k, s) in self.shapes.iter().enumerate() {
             if robot.rigid_group[s.body] == 0 {
                 continue;
             }
-            let pose = ws.pose[s.body] * s.local;
+            let c = centre(&axis(k));
             for (p, plane) in planes.iter().enumerate() {
                 if s.body == robot.tool_body && contact_plane == Some(p) {
                     continue;
                 }
-                if plane.signed_distance(&pose.translation.vector) > s.bound {
+                if plane.signed_distance(&c) > s.bound {
                     continue;
                 }
                 // Every primitive built above is a support map; a shape that is not counts as
                 // colliding rather than passing unchecked.
                 let inside = match s.shape.as_support_map() {
                     Some(support) => {
-                        let deepest = support.support_point(&pose, &(-plane.normal.into_inner()));
+                        let deepest =
+                            support.support_point(&s.pose(ws), &(-plane.normal.into_inner()));
                         plane.signed_distance(&deepest.coords) < 0.0
                     }
                     None => true,
@@ -245,6 +257,24 @@ impl CollisionModel {
             }
         }
         None
+    }
+}
+
+/// Models with up to this many shapes place them in a stack array during a check.
+const PLACED_ON_STACK: usize = 16;
+
+impl LinkShape {
+    /// World pose of the shape at the state in `ws`.
+    fn pose(&self, ws: &KinState) -> Isometry3<f64> {
+        ws.pose[self.body] * self.local
+    }
+
+    /// World positions of the enclosing capsule's axis ends.
+    fn world_axis(&self, ws: &KinState) -> [Vector3<f64>; 2] {
+        let body = &ws.pose[self.body];
+        let r = body.rotation.to_rotation_matrix();
+        self.capsule_ends
+            .map(|end| r * end.coords + body.translation.vector)
     }
 }
 

@@ -7,7 +7,7 @@ use kinematics::{tool_jacobian, Jacobian6, KinState};
 use zmp::rows::ZmpRows;
 use zmp::{zmp_rows, Margins, Wrench};
 
-use crate::joint_path::JointPath;
+use crate::joint_path::{JointPath, PathPoint};
 use crate::path::Leg;
 use crate::scenario::Scenario;
 
@@ -56,47 +56,55 @@ pub fn build(sc: &Scenario, path: &JointPath, legs: &[Leg], lambda: f64) -> Vec<
 fn build_chunk(
     sc: &Scenario,
     ws: &mut KinState,
-    points: &[crate::joint_path::PathPoint],
+    points: &[PathPoint],
     legs: &[Leg],
     lambda: f64,
 ) -> Vec<PointRows> {
-    let robot = &sc.robot;
-    let v_tool = sc.limits.tool_speed_m_s;
     points
         .iter()
-        .map(|p| {
-            let wrench = leg_wrench(sc, &legs[p.leg], &p.tool);
-            let zmp = zmp_rows(
-                robot,
-                ws,
-                &p.q,
-                &p.dq,
-                &p.ddq,
-                &wrench,
-                &sc.polygon,
-                lambda,
-                MIN_NORMAL_FORCE_N,
-            );
-            // s is the tool's arc length, so its speed is ṡ·|J_v q′| with |J_v q′| = 1 up to
-            // the O(Δs²) error of the differenced q′; the cap uses the actual value.
-            let mut jac = Jacobian6::zeros();
-            tool_jacobian(robot, ws, &mut jac);
-            let gain = (jac.fixed_rows::<3>(0) * p.dq).norm().max(1e-9);
-            let mut cap = (v_tool / gain).powi(2);
-            for k in 0..robot.dof() {
-                let d = p.dq[k].abs();
-                if d > 1e-12 && !robot.is_locked(k) {
-                    cap = cap.min((JOINT_SPEED_USE * robot.velocity_limit[k] / d).powi(2));
-                }
-            }
-            PointRows {
-                zmp,
-                speed_cap: cap,
-                wrench,
-                tool_dir: jac.fixed_rows::<3>(0) * p.dq,
-            }
-        })
+        .map(|p| point_rows(sc, ws, p, legs, lambda))
         .collect()
+}
+
+/// Rows at one path point; leaves `ws` at the point's forward kinematics (poses of `p.q`).
+pub fn point_rows(
+    sc: &Scenario,
+    ws: &mut KinState,
+    p: &PathPoint,
+    legs: &[Leg],
+    lambda: f64,
+) -> PointRows {
+    let robot = &sc.robot;
+    let wrench = leg_wrench(sc, &legs[p.leg], &p.tool);
+    let zmp = zmp_rows(
+        robot,
+        ws,
+        &p.q,
+        &p.dq,
+        &p.ddq,
+        &wrench,
+        &sc.polygon,
+        lambda,
+        MIN_NORMAL_FORCE_N,
+    );
+    // s is the tool's arc length, so its speed is ṡ·|J_v q′| with |J_v q′| = 1 up to the
+    // O(Δs²) error of the differenced q′; the cap uses the actual value.
+    let mut jac = Jacobian6::zeros();
+    tool_jacobian(robot, ws, &mut jac);
+    let tool_dir = jac.fixed_rows::<3>(0) * p.dq;
+    let mut cap = (sc.limits.tool_speed_m_s / tool_dir.norm().max(1e-9)).powi(2);
+    for k in 0..robot.dof() {
+        let d = p.dq[k].abs();
+        if d > 1e-12 && !robot.is_locked(k) {
+            cap = cap.min((JOINT_SPEED_USE * robot.velocity_limit[k] / d).powi(2));
+        }
+    }
+    PointRows {
+        zmp,
+        speed_cap: cap,
+        wrench,
+        tool_dir,
+    }
 }
 
 /// Path-parameter distance over which a stop from a point brakes: d_stop of tool travel
@@ -154,7 +162,10 @@ pub fn estop_cap(
             }
             let coef = -row.a / (2.0 * d) + row.b * f;
             if coef > 0.0 {
-                cap = cap.min((-row.c / coef).max(0.0));
+                // cap ← min(cap, −c/coef), dividing only when the cap shrinks.
+                if -row.c < cap * coef {
+                    cap = (-row.c / coef).max(0.0);
+                }
             } else if row.c > 0.0 {
                 cap = 0.0;
                 return false;

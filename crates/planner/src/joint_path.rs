@@ -106,7 +106,8 @@ fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> SVector<f6
     SVector::<f64, 5>::new(ep.x, ep.y, ep.z, x.dot(&eo), y.dot(&eo))
 }
 
-/// Tracks every leg from `start_q` with segments of at most `ds_max`.
+/// Tracks every leg from `start_q` with segments of at most `ds_max`, and checks every
+/// sample for collisions.
 pub fn track(
     sc: &Scenario,
     ws: &mut KinState,
@@ -114,6 +115,23 @@ pub fn track(
     start_q: &JointVector,
     reference: &JointVector,
     ds_max: f64,
+) -> Result<JointPath, JointPathError> {
+    let path = track_legs(sc, ws, legs, start_q, reference, ds_max, |_, _| {})?;
+    check_collisions(sc, &path)?;
+    Ok(path)
+}
+
+/// Tracks every leg like [`track`] without the collision check, handing each leg's finished
+/// points (with their index in the whole path) to `on_leg` as soon as they are known, so
+/// that other threads can work on them while the next leg is tracked.
+pub fn track_legs(
+    sc: &Scenario,
+    ws: &mut KinState,
+    legs: &[Leg],
+    start_q: &JointVector,
+    reference: &JointVector,
+    ds_max: f64,
+    mut on_leg: impl FnMut(usize, &[PathPoint]),
 ) -> Result<JointPath, JointPathError> {
     let robot = &sc.robot;
     let reference = *reference;
@@ -210,17 +228,16 @@ pub fn track(
                 });
             }
         }
+        on_leg(first, &points[first..]);
         leg_ranges.push(first..points.len());
         leg_ds.push(ds);
         s0 += len;
     }
-    let path = JointPath {
+    Ok(JointPath {
         points,
         leg_ranges,
         leg_ds,
-    };
-    check_collisions(sc, &path)?;
-    Ok(path)
+    })
 }
 
 /// Collision check of every sample, split over the machine's cores (each with its own
@@ -231,13 +248,7 @@ fn check_collisions(sc: &Scenario, path: &JointPath) -> Result<(), JointPathErro
         |chunk, ws| {
             chunk.iter().find_map(|p| {
                 forward_kinematics(&sc.robot, ws, &p.q);
-                sc.collision()
-                    .check(&sc.robot, ws, &sc.planes, Some(sc.contact_plane))
-                    .map(|hit| JointPathError::Collision {
-                        at_m: p.s,
-                        tool: p.tool.into(),
-                        what: hit.to_string(),
-                    })
+                collision_at(sc, ws, p)
             })
         },
         &sc.robot,
@@ -246,6 +257,17 @@ fn check_collisions(sc: &Scenario, path: &JointPath) -> Result<(), JointPathErro
         Some(e) => Err(e),
         None => Ok(()),
     }
+}
+
+/// The collision at point `p`, if any, with the state in `ws` already at `p.q`.
+pub fn collision_at(sc: &Scenario, ws: &KinState, p: &PathPoint) -> Option<JointPathError> {
+    sc.collision()
+        .check(&sc.robot, ws, &sc.planes, Some(sc.contact_plane))
+        .map(|hit| JointPathError::Collision {
+            at_m: p.s,
+            tool: p.tool.into(),
+            what: hit.to_string(),
+        })
 }
 
 /// Samples a straight Cartesian leg from the current `q`, appending to `points`.

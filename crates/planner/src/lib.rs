@@ -13,6 +13,7 @@ pub mod joint_path;
 pub mod lp2;
 pub mod parallel;
 pub mod path;
+pub mod pipeline;
 pub mod plan;
 pub mod planner;
 pub mod probe;

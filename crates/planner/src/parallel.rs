@@ -6,6 +6,13 @@ use kinematics::{KinState, Robot};
 /// Below this many items the work is done on the calling thread (spawning costs more).
 pub const MIN_PARALLEL_ITEMS: usize = 16;
 
+/// Worker threads used: the machine's cores, at most 8.
+pub fn thread_count() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 8)
+}
+
 /// Splits `items` into one contiguous chunk per core, runs `f` on each with its own
 /// workspace, and returns the results in chunk order.
 pub fn map_chunks<T: Sync, R: Send>(
@@ -13,9 +20,7 @@ pub fn map_chunks<T: Sync, R: Send>(
     f: impl Fn(&[T], &mut KinState) -> R + Sync,
     robot: &Robot,
 ) -> Vec<R> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 8);
+    let threads = thread_count();
     let size = items.len().div_ceil(threads).max(1);
     if threads == 1 || items.len() < MIN_PARALLEL_ITEMS {
         return vec![f(items, &mut KinState::new(robot))];

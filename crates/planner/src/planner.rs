@@ -5,11 +5,10 @@ use std::time::Instant;
 use kinematics::{JointVector, KinState};
 use zmp::Margins;
 
-use crate::constraints::{
-    self, estop_cap, estop_margins, stop_distance, PointRows, GUARD_BAND_PERCENT,
-};
-use crate::joint_path::{track, JointPath, JointPathError};
+use crate::constraints::{estop_cap, estop_margins, stop_distance, PointRows, GUARD_BAND_PERCENT};
+use crate::joint_path::{JointPath, JointPathError};
 use crate::path::{coverage_path, CoveragePath, PathError};
+use crate::pipeline::track_and_build;
 use crate::plan::{
     finite_margin, LegInfo, PathInfo, Plan, ProcessInfo, RobotInfo, Sample, Summary, SurfaceInfo,
     PLAN_FORMAT, PLAN_VERSION,
@@ -42,62 +41,39 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let mut ws = KinState::new(&sc.robot);
     let cov = coverage_path(sc, &mut ws)?;
-    let jp = track(
-        sc,
-        &mut ws,
-        &cov.legs,
-        &cov.start_q,
-        &cov.reference_q,
-        sc.limits.segment_m,
-    )?;
     let lambda = sc.limits.critical_percent;
     let guard = if sc.mode == Mode::Optimal {
         GUARD_BAND_PERCENT
     } else {
         0.0
     };
-    let rows = constraints::build(sc, &jp, &cov.legs, (lambda + guard).min(99.9));
+    let (jp, rows) = track_and_build(
+        sc,
+        &mut ws,
+        &cov.legs,
+        &cov.start_q,
+        &cov.reference_q,
+        (lambda + guard).min(99.9),
+    )?;
     check_static_limit(sc, &jp, &rows)?;
+    let caps = match sc.mode {
+        Mode::Optimal => speed_caps(sc, &jp, &rows),
+        Mode::AppendixA => Vec::new(),
+    };
     let mut profile_x = vec![0.0; jp.points.len()];
     let mut profile_u = vec![0.0; jp.points.len()];
     for (leg, range) in jp.leg_ranges.iter().enumerate() {
         let ds = jp.leg_ds[leg];
-        let s_end = jp.points[range.end - 1].s;
         match sc.mode {
             Mode::Optimal => {
-                let idx: Vec<usize> = range.clone().collect();
-                let caps: Vec<f64> = crate::parallel::map_chunks(
-                    &idx,
-                    |chunk, _| {
-                        chunk
-                            .iter()
-                            .map(|&i| {
-                                rows[i].speed_cap.min(estop_cap(
-                                    sc,
-                                    &rows,
-                                    &jp,
-                                    range,
-                                    i,
-                                    stop_distance(
-                                        sc.limits.stop_distance_m,
-                                        rows[i].tool_dir.norm(),
-                                        jp.points[i].s,
-                                        s_end,
-                                    ),
-                                ))
-                            })
-                            .collect::<Vec<f64>>()
-                    },
-                    &sc.robot,
-                )
-                .concat();
-                let p = toppra::solve(&rows[range.clone()], &caps, ds, sc.limits.tool_accel_m_s2)
+                let caps = &caps[range.clone()];
+                let p = toppra::solve(&rows[range.clone()], caps, ds, sc.limits.tool_accel_m_s2)
                     .map_err(|source| PlanError::Infeasible {
-                    leg,
-                    kind: cov.legs[leg].kind,
-                    start: cov.legs[leg].start.into(),
-                    source,
-                })?;
+                        leg,
+                        kind: cov.legs[leg].kind,
+                        start: cov.legs[leg].start.into(),
+                        source,
+                    })?;
                 for (k, i) in range.clone().enumerate() {
                     profile_x[i] = p.x[k];
                     profile_u[i] = if k + 1 < range.len() {
@@ -120,6 +96,50 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
     let plan = assemble(sc, &cov, &jp, &rows, &profile_x, &profile_u, started);
     check_finite(&plan)?;
     Ok(plan)
+}
+
+/// Cap on ṡ² at every point: tool and joint speeds, and the emergency stop from it.
+fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &[PointRows]) -> Vec<f64> {
+    map_stops(sc, jp, rows, |range, i, d| {
+        rows[i].speed_cap.min(estop_cap(sc, rows, jp, range, i, d))
+    })
+}
+
+/// `f(leg range, point, stop distance)` for the stop from every point, in one pass over the
+/// whole path split over the cores.
+fn map_stops<R: Send>(
+    sc: &Scenario,
+    jp: &JointPath,
+    rows: &[PointRows],
+    f: impl Fn(&std::ops::Range<usize>, usize, f64) -> R + Sync,
+) -> Vec<R> {
+    let mut leg_of = Vec::with_capacity(jp.points.len());
+    for range in &jp.leg_ranges {
+        leg_of.extend(std::iter::repeat_n(range.clone(), range.len()));
+    }
+    let idx: Vec<usize> = (0..jp.points.len()).collect();
+    crate::parallel::map_chunks(
+        &idx,
+        |chunk, _| {
+            chunk
+                .iter()
+                .map(|&i| {
+                    let range = &leg_of[i];
+                    let d = stop_distance(
+                        sc.limits.stop_distance_m,
+                        rows[i].tool_dir.norm(),
+                        jp.points[i].s,
+                        jp.points[range.end - 1].s,
+                    );
+                    f(range, i, d)
+                })
+                .collect::<Vec<R>>()
+        },
+        &sc.robot,
+    )
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 /// A plan with a non-finite number is never returned (JSON cannot even hold it).
@@ -179,32 +199,9 @@ fn check_static_limit(sc: &Scenario, jp: &JointPath, rows: &[PointRows]) -> Resu
 
 /// Worst margins of the emergency stop from every point at its planned speed.
 fn stop_margins(sc: &Scenario, jp: &JointPath, rows: &[PointRows], x: &[f64]) -> Vec<Margins> {
-    let mut leg_of = Vec::with_capacity(jp.points.len());
-    for range in &jp.leg_ranges {
-        leg_of.extend(std::iter::repeat(range.clone()).take(range.len()));
-    }
-    let idx: Vec<usize> = (0..jp.points.len()).collect();
-    crate::parallel::map_chunks(
-        &idx,
-        |chunk, _| {
-            chunk
-                .iter()
-                .map(|&i| {
-                    let range = &leg_of[i];
-                    let s_end = jp.points[range.end - 1].s;
-                    let d = stop_distance(
-                        sc.limits.stop_distance_m,
-                        rows[i].tool_dir.norm(),
-                        jp.points[i].s,
-                        s_end,
-                    );
-                    estop_margins(sc, rows, jp, range, i, d, x[i])
-                })
-                .collect::<Vec<Margins>>()
-        },
-        &sc.robot,
-    )
-    .concat()
+    map_stops(sc, jp, rows, |range, i, d| {
+        estop_margins(sc, rows, jp, range, i, d, x[i])
+    })
 }
 
 fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {

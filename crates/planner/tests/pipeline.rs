@@ -1,0 +1,91 @@
+//! The overlapped track-and-build pass gives exactly what tracking then building gives, and
+//! reports the same first collision.
+mod common;
+use common::scenario;
+use kinematics::KinState;
+use nalgebra::Vector2;
+use planner::joint_path::{track, JointPathError};
+use planner::path::{coverage_path, Leg, LegKind};
+use planner::pipeline::track_and_build;
+
+#[test]
+fn overlapped_pass_equals_track_then_build() {
+    let sc = scenario("stress.yaml", &[]);
+    let mut ws = KinState::new(&sc.robot);
+    let cov = coverage_path(&sc, &mut ws).unwrap();
+    let lambda = sc.limits.critical_percent;
+    let (jp, rows) = track_and_build(
+        &sc,
+        &mut ws,
+        &cov.legs,
+        &cov.start_q,
+        &cov.reference_q,
+        lambda,
+    )
+    .unwrap();
+    let serial = track(
+        &sc,
+        &mut ws,
+        &cov.legs,
+        &cov.start_q,
+        &cov.reference_q,
+        sc.limits.segment_m,
+    )
+    .unwrap();
+    let serial_rows = planner::constraints::build(&sc, &serial, &cov.legs, lambda);
+    assert!(cov.legs.len() > 4, "several legs exercise the queue");
+    assert_eq!(jp.points.len(), serial.points.len());
+    assert_eq!(rows.len(), serial_rows.len());
+    for (i, (a, b)) in rows.iter().zip(&serial_rows).enumerate() {
+        assert_eq!(jp.points[i].q, serial.points[i].q, "q at {i}");
+        assert_eq!(a.zmp.as_slice(), b.zmp.as_slice(), "rows at {i}");
+        assert_eq!(a.speed_cap.to_bits(), b.speed_cap.to_bits(), "cap at {i}");
+        assert_eq!(a.tool_dir, b.tool_dir, "tool direction at {i}");
+    }
+}
+
+#[test]
+fn overlapped_pass_reports_the_first_collision_like_track() {
+    // An air stroke along the wall normal that pushes the tool into the wall: the tool may
+    // touch the surface it grinds, the wrist behind it may not.
+    let sc = scenario("wall.yaml", &[]);
+    let mut ws = KinState::new(&sc.robot);
+    let n = sc.surface.normal.into_inner();
+    let at = sc.surface.point(&Vector2::new(-0.43, 1.5));
+    let start = at + n * 0.1;
+    let reference =
+        planner::probe::reference_posture(&sc, &mut ws, &Vector2::new(-0.43, 1.5)).unwrap();
+    let start_q = planner::probe::air_posture(&sc, &mut ws, &start, &reference).unwrap();
+    let legs = [
+        // A harmless first leg, so the colliding one is not the first handed to a worker.
+        Leg {
+            start,
+            end: start + sc.surface.y_axis * 0.05,
+            kind: LegKind::Air,
+            sub_path: 0,
+            joint_target: None,
+        },
+        Leg {
+            start: start + sc.surface.y_axis * 0.05,
+            end: at + sc.surface.y_axis * 0.05 - n * 0.3,
+            kind: LegKind::Air,
+            sub_path: 0,
+            joint_target: None,
+        },
+    ];
+    let serial = track(&sc, &mut ws, &legs, &start_q, &reference, 0.001);
+    let overlapped = track_and_build(&sc, &mut ws, &legs, &start_q, &reference, 10.0);
+    let at_m = |r: Result<_, JointPathError>| match r {
+        Err(JointPathError::Collision { at_m, what, .. }) => (at_m, what),
+        Err(e) => panic!("expected a collision, got: {e}"),
+        Ok(_) => panic!("expected a collision, got a path"),
+    };
+    let (a, what_a) = at_m(serial.map(|_| ()));
+    let (b, what_b) = at_m(overlapped.map(|_| ()));
+    assert_eq!(a, b, "same first colliding sample");
+    assert_eq!(what_a, what_b);
+    assert!(
+        a > 0.05 + 0.1,
+        "collides only once the tool is inside the wall: {a} m"
+    );
+}
