@@ -147,26 +147,27 @@ pub fn estop_cap(
     if d <= 0.0 {
         return 0.0;
     }
+    // Edge rows nₑ·num − k·hₑ·N ≤ 0: moving the line in by δ % adds δ/100·hₑ·N.
+    let mut extra = [0.0; zmp::rows::MAX_ROWS];
+    for (k, (_, h, _)) in extra.iter_mut().zip(&sc.polygon.edges) {
+        *k = STOP_EXTRA_PERCENT / 100.0 * h;
+    }
+    let half_inv_d = 0.5 / d;
     let mut cap = f64::INFINITY;
     stop_points(path, range, i, d, |x, j| {
         let f = 1.0 - x / d;
         let z = &rows[j].zmp;
-        for (e, row) in z.as_slice().iter().enumerate() {
-            let mut row = *row;
-            // Edge rows nₑ·num − k·hₑ·N ≤ 0: moving the line in by δ % adds δ/100·hₑ·N.
-            if let Some((_, h, _)) = sc.polygon.edges.get(e) {
-                let k = STOP_EXTRA_PERCENT / 100.0 * h;
-                row.a += k * z.terms_sdd.n;
-                row.b += k * z.terms_sd2.n;
-                row.c += k * z.terms_const.n;
-            }
-            let coef = -row.a / (2.0 * d) + row.b * f;
+        for (row, k) in z.as_slice().iter().zip(extra) {
+            let a = row.a + k * z.terms_sdd.n;
+            let b = row.b + k * z.terms_sd2.n;
+            let c = row.c + k * z.terms_const.n;
+            let coef = -a * half_inv_d + b * f;
             if coef > 0.0 {
                 // cap ← min(cap, −c/coef), dividing only when the cap shrinks.
-                if -row.c < cap * coef {
-                    cap = (-row.c / coef).max(0.0);
+                if -c < cap * coef {
+                    cap = (-c / coef).max(0.0);
                 }
-            } else if row.c > 0.0 {
+            } else if c > 0.0 {
                 cap = 0.0;
                 return false;
             }

@@ -14,6 +14,9 @@ pub struct SupportPolygon {
     pub vertices: Vec<Vector2<f64>>,
     /// (outward normal, distance from S, is_longitudinal) per edge.
     pub edges: Vec<(Vector2<f64>, f64, bool)>,
+    /// nₑ·100/hₑ per edge: the margin to edge e is 100 − gradientₑ·z (no division in the
+    /// hot loops that evaluate margins).
+    gradient: Vec<Vector2<f64>>,
 }
 
 /// Signed stability percentages of one ZMP.
@@ -66,7 +69,12 @@ impl SupportPolygon {
             }
             edges.push((n, h, n.x.abs() >= n.y.abs()));
         }
-        Ok(SupportPolygon { vertices: v, edges })
+        let gradient = edges.iter().map(|&(n, h, _)| n * (100.0 / h)).collect();
+        Ok(SupportPolygon {
+            vertices: v,
+            edges,
+            gradient,
+        })
     }
 
     /// The l × w rectangle centred on S (l, w > 0).
@@ -81,8 +89,8 @@ impl SupportPolygon {
             s_long: f64::INFINITY,
             s_lat: f64::INFINITY,
         };
-        for &(n, h, longitudinal) in &self.edges {
-            let s = (h - n.dot(zmp)) / h * 100.0;
+        for (&(_, _, longitudinal), g) in self.edges.iter().zip(&self.gradient) {
+            let s = 100.0 - g.dot(zmp);
             if longitudinal {
                 m.s_long = m.s_long.min(s);
             } else {
