@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use plan_service::client::PlanClient;
 use plan_service::server::{root_dir, serve, ServerOptions};
 use plan_service::wire::{overrides, PlanRequest, Status};
@@ -73,8 +73,8 @@ pub struct RequestArgs {
 }
 
 pub fn run_request(args: &RequestArgs) -> Result<ExitCode> {
-    let yaml = std::fs::read_to_string(&args.scenario)
-        .with_context(|| format!("{}: cannot read", args.scenario.display()))?;
+    let yaml = kinematics::read_text_file(&args.scenario, kinematics::MAX_MODEL_FILE_BYTES)
+        .map_err(|reason| anyhow::anyhow!("{}: cannot read: {reason}", args.scenario.display()))?;
     let mut client = PlanClient::connect(args.prefix.as_deref())?;
     let mut req = PlanRequest::new(client.next_request_id(), &yaml).map_err(anyhow::Error::msg)?;
     if let Some(r) = args.rate {

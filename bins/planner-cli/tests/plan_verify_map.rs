@@ -145,6 +145,22 @@ fn verify_exits_one_on_violations_and_two_on_garbage() {
     let ver = cli().arg("verify").arg(&bad).output().unwrap();
     assert_eq!(ver.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&ver.stderr).contains("garbage.json"));
+    // A plan naming a device as its robot files is refused, not read forever.
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    p["robot"]["urdf"] = "/dev/zero".into();
+    p["robot"]["sidecar"] = "/dev/zero".into();
+    let dev = tmp("dev_zero_robot.json");
+    std::fs::write(&dev, p.to_string()).unwrap();
+    let ver = cli().arg("verify").arg(&dev).output().unwrap();
+    assert_eq!(ver.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&ver.stderr);
+    assert!(
+        err.contains("/dev/zero") && err.contains("not a regular file"),
+        "{err}"
+    );
+    let ver = cli().args(["verify", "/dev/zero"]).output().unwrap();
+    assert_eq!(ver.status.code(), Some(2));
 }
 
 #[test]

@@ -11,6 +11,7 @@
 pub mod collision;
 pub mod description;
 pub mod error;
+pub mod files;
 pub mod fk;
 pub mod ik;
 pub mod indices;
@@ -21,6 +22,7 @@ mod urdf;
 pub use collision::{CollisionHit, CollisionModel, Plane};
 pub use description::RobotDescription;
 pub use error::ModelError;
+pub use files::{read_text_file, MAX_MODEL_FILE_BYTES};
 pub use fk::{
     forward_kinematics, motion, motion_at_current_pose, total_com, update_world_inertias, KinState,
 };

@@ -4,6 +4,7 @@
 //! languages is docs/ipc.md.
 
 pub mod client;
+pub mod request;
 pub mod server;
 pub mod wire;
 

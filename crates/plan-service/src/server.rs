@@ -6,11 +6,11 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::*;
-use planner::{Mode, Plan, Scenario};
+use planner::Plan;
 
+use crate::request::{request_scenario, scenario_text};
 use crate::wire::{
-    overrides, PlanRequest, PlanResponseHeader, PlanSample, Status, MAX_SAMPLES,
-    MAX_SCENARIO_BYTES, PROTOCOL_VERSION,
+    overrides, PlanRequest, PlanResponseHeader, PlanSample, Status, MAX_SAMPLES, PROTOCOL_VERSION,
 };
 use crate::{open_node, open_service, ServiceError};
 
@@ -147,36 +147,9 @@ fn answer(
     on_plan: &mut impl FnMut(&serde_json::Value, &Plan) -> Result<(), String>,
 ) -> Result<(PlanResponseHeader, Arc<Vec<PlanSample>>), ServiceError> {
     let id = req.request_id;
-    if req.protocol_version != PROTOCOL_VERSION {
-        return Ok(error(
-            id,
-            Status::BadVersion,
-            &format!(
-                "protocol_version {} is not supported; this server speaks {PROTOCOL_VERSION}",
-                req.protocol_version
-            ),
-        ));
-    }
-    let len = req.scenario_len as usize;
-    if len > MAX_SCENARIO_BYTES {
-        return Ok(error(
-            id,
-            Status::BadRequest,
-            &format!("scenario_len {len} exceeds {MAX_SCENARIO_BYTES}"),
-        ));
-    }
-    if req.overrides & !overrides::ALL != 0 {
-        return Ok(error(
-            id,
-            Status::BadRequest,
-            &format!(
-                "unknown override bits {:#x}",
-                req.overrides & !overrides::ALL
-            ),
-        ));
-    }
-    let Ok(text) = std::str::from_utf8(&req.scenario_yaml[..len]) else {
-        return Ok(error(id, Status::BadRequest, "scenario_yaml is not UTF-8"));
+    let text = match scenario_text(req) {
+        Ok(text) => text,
+        Err(r) => return Ok(error(id, r.status, &r.message)),
     };
     let key = (
         text.as_bytes().to_vec(),
@@ -198,13 +171,10 @@ fn answer(
             Arc::clone(&c.samples),
         ));
     }
-    let mut sc = match Scenario::from_str(text, &opts.root.join("request.yaml")) {
+    let sc = match request_scenario(req, text, &opts.root) {
         Ok(sc) => sc,
-        Err(e) => return Ok(error(id, Status::BadScenario, &e.to_string())),
+        Err(r) => return Ok(error(id, r.status, &r.message)),
     };
-    if let Err(m) = apply_overrides(&mut sc, req) {
-        return Ok(error(id, Status::BadRequest, &m));
-    }
     let mut plan = match planner::plan(&sc) {
         Ok(p) => p,
         Err(e) => return Ok(error(id, Status::NoPlan, &e.to_string())),
@@ -250,44 +220,6 @@ fn answer(
         });
     }
     Ok((header, samples))
-}
-
-fn apply_overrides(sc: &mut Scenario, req: &PlanRequest) -> Result<(), String> {
-    let o = req.overrides;
-    if o & overrides::MODE != 0 {
-        sc.mode = match req.mode {
-            0 => Mode::Optimal,
-            1 => Mode::AppendixA,
-            m => return Err(format!("mode {m} is not 0 (optimal) or 1 (appendix-a)")),
-        };
-    }
-    let l = &mut sc.limits;
-    let check = |name: &str, v: f64, lo: f64, hi: f64| -> Result<f64, String> {
-        if v.is_finite() && v > lo && v <= hi {
-            Ok(v)
-        } else {
-            Err(format!(
-                "{name} override {v} is out of range ({lo} < value ≤ {hi})"
-            ))
-        }
-    };
-    if o & overrides::TOOL_SPEED != 0 {
-        l.tool_speed_m_s = check("tool_speed_m_s", req.tool_speed_m_s, 0.0, 5.0)?;
-    }
-    if o & overrides::CRITICAL_PERCENT != 0 {
-        l.critical_percent =
-            check("critical_percent", req.critical_percent + 1e-300, 0.0, 99.0)?.max(0.0);
-    }
-    if o & overrides::STOP_DISTANCE != 0 {
-        l.stop_distance_m = check("stop_distance_m", req.stop_distance_m, 0.0, 1.0)?;
-    }
-    if o & overrides::SEGMENT != 0 {
-        l.segment_m = check("segment_m", req.segment_m, 1e-4 - 1e-12, 0.05)?;
-    }
-    if o & overrides::RATE != 0 {
-        check("rate_hz", req.rate_hz, 0.0, 100_000.0)?;
-    }
-    Ok(())
 }
 
 fn request_json(req: &PlanRequest, text: &str) -> serde_json::Value {

@@ -75,6 +75,39 @@ impl PlanRequest {
             scenario_yaml,
         })
     }
+
+    /// The request that `bytes`, laid out as in shared memory, amount to: what the server
+    /// sees when a peer wrote them (every bit pattern is a valid `PlanRequest`, its fields
+    /// being integers, floats and bytes). Missing bytes read as zero, extra ones are ignored.
+    pub fn from_wire_bytes(bytes: &[u8]) -> PlanRequest {
+        use std::mem::offset_of;
+        let mut b = vec![0u8; std::mem::size_of::<PlanRequest>()];
+        let n = bytes.len().min(b.len());
+        b[..n].copy_from_slice(&bytes[..n]);
+        let word = |at: usize| u32::from_ne_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
+        let long = |at: usize| {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(&b[at..at + 8]);
+            u64::from_ne_bytes(w)
+        };
+        let real = |at: usize| f64::from_bits(long(at));
+        let mut scenario_yaml = [0u8; MAX_SCENARIO_BYTES];
+        let yaml_at = offset_of!(PlanRequest, scenario_yaml);
+        scenario_yaml.copy_from_slice(&b[yaml_at..yaml_at + MAX_SCENARIO_BYTES]);
+        PlanRequest {
+            protocol_version: word(offset_of!(PlanRequest, protocol_version)),
+            overrides: word(offset_of!(PlanRequest, overrides)),
+            request_id: long(offset_of!(PlanRequest, request_id)),
+            mode: word(offset_of!(PlanRequest, mode)),
+            scenario_len: word(offset_of!(PlanRequest, scenario_len)),
+            tool_speed_m_s: real(offset_of!(PlanRequest, tool_speed_m_s)),
+            critical_percent: real(offset_of!(PlanRequest, critical_percent)),
+            stop_distance_m: real(offset_of!(PlanRequest, stop_distance_m)),
+            segment_m: real(offset_of!(PlanRequest, segment_m)),
+            rate_hz: real(offset_of!(PlanRequest, rate_hz)),
+            scenario_yaml,
+        }
+    }
 }
 
 /// Result of a request.
@@ -263,6 +296,38 @@ mod tests {
         assert_eq!(std::mem::offset_of!(PlanSample, leg), 400);
         assert_eq!(std::mem::offset_of!(PlanRequest, scenario_yaml), 64);
         assert_eq!(std::mem::offset_of!(PlanResponseHeader, message), 88);
+    }
+
+    #[test]
+    fn wire_bytes_decode_to_the_request_that_wrote_them() {
+        let mut req = PlanRequest::new(42, "robot: x\n").unwrap();
+        req.overrides = overrides::TOOL_SPEED | overrides::RATE;
+        req.tool_speed_m_s = 0.125;
+        req.rate_hz = f64::NAN;
+        req.mode = 1;
+        // SAFETY: PlanRequest is repr(C) with no padding (offsets asserted above), so all
+        // of its bytes are initialised.
+        let bytes = unsafe {
+            std::slice::from_raw_parts(
+                (&req as *const PlanRequest).cast::<u8>(),
+                std::mem::size_of::<PlanRequest>(),
+            )
+        };
+        let back = PlanRequest::from_wire_bytes(bytes);
+        assert_eq!(back.request_id, 42);
+        assert_eq!(back.overrides, req.overrides);
+        assert_eq!(back.mode, 1);
+        assert_eq!(back.scenario_len, 9);
+        assert_eq!(back.tool_speed_m_s, 0.125);
+        assert!(back.rate_hz.is_nan());
+        assert_eq!(back.scenario_yaml, req.scenario_yaml);
+        // Short input: the rest reads as zero.
+        let short = PlanRequest::from_wire_bytes(&bytes[..12]);
+        assert_eq!(
+            (short.protocol_version, short.request_id),
+            (PROTOCOL_VERSION, 42)
+        );
+        assert_eq!((short.scenario_len, short.tool_speed_m_s), (0, 0.0));
     }
 
     #[test]

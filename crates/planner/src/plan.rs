@@ -158,6 +158,10 @@ pub fn finite_margin(v: f64) -> f64 {
     }
 }
 
+/// Largest plan file read (bytes): about 870 000 samples at 1.2 kB each, a 14-minute plan
+/// resampled at 1 kHz (the bundled wall plan is 38.6 s, 11.7 MB).
+pub const MAX_PLAN_FILE_BYTES: u64 = 1 << 30;
+
 /// Errors reading a plan file.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanReadError {
@@ -171,9 +175,11 @@ impl Plan {
     /// Reads and checks a plan JSON file (format, version, consistent sample sizes).
     pub fn read(path: &std::path::Path) -> Result<Plan, PlanReadError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PlanReadError::Io {
-            file: file.clone(),
-            reason: e.to_string(),
+        let text = kinematics::read_text_file(path, MAX_PLAN_FILE_BYTES).map_err(|reason| {
+            PlanReadError::Io {
+                file: file.clone(),
+                reason,
+            }
         })?;
         Self::from_json(&text).map_err(|reason| PlanReadError::Format { file, reason })
     }

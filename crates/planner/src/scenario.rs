@@ -305,8 +305,8 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| err(&file, "(file)", e.to_string()))?;
+        let text = kinematics::read_text_file(path, kinematics::MAX_MODEL_FILE_BYTES)
+            .map_err(|reason| err(&file, "(file)", reason))?;
         Self::from_str(&text, path)
     }
 

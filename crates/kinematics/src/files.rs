@@ -1,0 +1,57 @@
+//! Reading input files with a size bound: a path naming a device, a FIFO or a huge file
+//! (for instance a plan whose `robot.urdf` says `/dev/zero`) gets an error instead of an
+//! unbounded read.
+
+use std::io::Read;
+use std::path::Path;
+
+/// Largest robot, sidecar or scenario file read (bytes).
+pub const MAX_MODEL_FILE_BYTES: u64 = 16 << 20;
+
+/// Reads a regular file of at most `max_bytes` bytes as UTF-8 text.
+pub fn read_text_file(path: &Path, max_bytes: u64) -> Result<String, String> {
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file".into());
+    }
+    if meta.len() > max_bytes {
+        return Err(format!(
+            "{} bytes is larger than the {max_bytes} bytes accepted",
+            meta.len()
+        ));
+    }
+    let mut text = String::new();
+    // take(): the file may grow after the size check.
+    file.take(max_bytes + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| e.to_string())?;
+    if text.len() as u64 > max_bytes {
+        return Err(format!("larger than the {max_bytes} bytes accepted"));
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn devices_directories_and_oversize_files_are_refused() {
+        let dir = std::env::temp_dir().join(format!("zmpath-files-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("a.txt");
+        std::fs::write(&f, "0123456789").unwrap();
+        assert_eq!(read_text_file(&f, 10).unwrap(), "0123456789");
+        assert!(read_text_file(&f, 9).unwrap_err().contains("larger than"));
+        assert_eq!(read_text_file(&dir, 10).unwrap_err(), "not a regular file");
+        assert_eq!(
+            read_text_file(Path::new("/dev/zero"), 10).unwrap_err(),
+            "not a regular file"
+        );
+        assert!(read_text_file(&dir.join("missing"), 10).is_err());
+        std::fs::write(&f, [0xff, 0xfe]).unwrap();
+        assert!(read_text_file(&f, 10).is_err(), "not UTF-8");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
