@@ -1,13 +1,8 @@
-//! The plan reader `verify` uses: any text is read into a plan or refused, and a plan that
-//! reads is verified; neither panics.
+//! Fuzz target: see `plan_json` in fuzz/cases.rs.
 #![no_main]
-use libfuzzer_sys::fuzz_target;
+#[path = "../cases.rs"]
+mod cases;
 
-fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    if let Ok(plan) = planner::Plan::from_json(text) {
-        let _ = planner::verify::verify(&plan);
-    }
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    cases::plan_json(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".."), data);
 });

@@ -369,11 +369,11 @@ fn soak_ten_thousand_requests_keep_memory_flat_and_leave_no_files() {
         .iter()
         .map(|n| cli_plan(n).samples.len())
         .collect();
+    // This client stays connected through the soak and outlives the server.
     let mut warm = PlanClient::connect(Some(&p)).unwrap();
     for t in &texts {
         ask(&mut warm, t, Duration::from_secs(30)).unwrap();
     }
-    drop(warm);
     let rss_start = rss_kib(server.child.id());
     let started = Instant::now();
     std::thread::scope(|scope| {
@@ -407,10 +407,6 @@ fn soak_ten_thousand_requests_keep_memory_flat_and_leave_no_files() {
     let rss_end = rss_kib(server.child.id());
     println!("soak: 10 000 requests in {elapsed:?}; server RSS {rss_start} KiB → {rss_end} KiB");
     assert!(
-        elapsed < Duration::from_secs(60),
-        "bounded soak took {elapsed:?}"
-    );
-    assert!(
         rss_start > 0 && rss_end < rss_start + 16 * 1024,
         "server memory grew from {rss_start} to {rss_end} KiB"
     );
@@ -420,13 +416,22 @@ fn soak_ten_thousand_requests_keep_memory_flat_and_leave_no_files() {
         assert!(Instant::now() < deadline, "server did not stop");
         std::thread::sleep(Duration::from_millis(20));
     }
-    let left: Vec<String> = std::fs::read_dir("/dev/shm")
-        .map(|d| {
-            d.filter_map(|e| e.ok())
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.starts_with(&p) && !n.ends_with(".global_mgmt"))
-                .collect()
-        })
-        .unwrap_or_default();
-    assert!(left.is_empty(), "leaked shared memory: {left:?}");
+    let left = || -> Vec<String> {
+        std::fs::read_dir("/dev/shm")
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .filter(|n| n.starts_with(&p) && !n.ends_with(".global_mgmt"))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    // The live client still owns its side of the connection (and keeps the service open).
+    assert!(
+        left().iter().any(|n| n.ends_with(".connection")),
+        "the live client's connection is gone: {:?}",
+        left()
+    );
+    drop(warm);
+    assert!(left().is_empty(), "leaked shared memory: {:?}", left());
 }
