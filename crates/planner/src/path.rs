@@ -187,12 +187,21 @@ pub fn coverage_path(sc: &Scenario, ws: &mut KinState) -> Result<CoveragePath, P
         .filter(|&k| passes[k].interval.is_some())
         .collect();
     if workable.is_empty() {
-        let why = uncovered
-            .first()
-            .map(|u| format!("{:?}", u.reason))
-            .unwrap_or_default();
+        // Area left out per reason, in order of first appearance.
+        let mut by_reason: Vec<(Exclusion, f64)> = Vec::new();
+        for u in &uncovered {
+            match by_reason.iter_mut().find(|(r, _)| *r == u.reason) {
+                Some((_, area)) => *area += u.area_m2,
+                None => by_reason.push((u.reason, u.area_m2)),
+            }
+        }
+        let why: Vec<String> = by_reason
+            .iter()
+            .map(|(r, area)| format!("{area:.3} m² {r}"))
+            .collect();
         return Err(PathError::NothingWorkable(format!(
-            "every pass is excluded (first reason: {why})"
+            "every pass is excluded: {}",
+            why.join(", ")
         )));
     }
 

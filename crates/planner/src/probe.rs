@@ -24,6 +24,18 @@ pub enum Exclusion {
     NearSingular,
 }
 
+impl std::fmt::Display for Exclusion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Exclusion::Unreachable => "out of reach",
+            Exclusion::Colliding => "colliding",
+            Exclusion::StaticallyUnstable => "below the static limit",
+            Exclusion::UnstableWhileGrinding => "below the critical line while grinding at rest",
+            Exclusion::NearSingular => "too close to a singularity",
+        })
+    }
+}
+
 /// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
 /// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
 /// path's curvature outgrows any practical segment length.

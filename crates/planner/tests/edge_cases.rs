@@ -62,5 +62,5 @@ fn a_region_cut_by_the_static_limit_is_ground_up_to_it_and_no_further() {
     // Stricter still: nothing is left to grind, and the refusal says why.
     let sc = scenario("wall.yaml", &[("static_percent: 25", "static_percent: 80")]);
     let e = planner::plan(&sc).unwrap_err().to_string();
-    assert!(e.contains("StaticallyUnstable"), "{e}");
+    assert!(e.contains("m² below the static limit"), "{e}");
 }
