@@ -3,11 +3,11 @@
 //! The redundancy is resolved the same way all along by the differential IK law
 //! q′ = J⁺·[t; 0; 0] + (I − J⁺J)·k·(q_ref − q) (t: the leg's unit direction, the disc axis
 //! fixed), integrated per sample and corrected onto the task by minimum-norm Newton steps
-//! to 1e-11. The stored q′ and q″ are second-order differences of the samples themselves,
-//! so they are the derivatives of the curve the samples lie on (not of the integration law,
-//! which differs from it by the integration error): interpolating q, q′, q″ between samples
-//! then reproduces that curve. The Newton tolerance keeps the difference noise below
-//! 1e-4 rad/m² at Δs = 0.5 mm.
+//! to 1e-11. The stored q′ and q″ are five-point differences of the samples themselves
+//! (fourth order in q′, see [`differentiate`]), so they are the derivatives of the curve the
+//! samples lie on (not of the integration law, which differs from it by the integration
+//! error): interpolating q, q′, q″ between samples then reproduces that curve. The Newton
+//! tolerance keeps the difference noise near 1e-4 rad/m² at Δs = 0.5 mm.
 
 use kinematics::{forward_kinematics, task_jacobian_5dof, JointVector, KinState, TaskJacobian};
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -188,37 +188,8 @@ pub fn track_legs(
             }
         };
         let _ = n;
-        // q′ and q″ by differences of the samples: central inside, second-order one-sided
-        // at the leg's ends.
         let pts = &mut points[first..];
-        let m = pts.len();
-        let q: Vec<JointVector> = pts.iter().map(|p| p.q).collect();
-        for i in 0..m {
-            // Third-order one-sided stencils at the ends keep q″ there as accurate as the
-            // central differences inside (the ends are where the tool starts and stops).
-            let (d, dd) = if i == 0 {
-                (
-                    (q[0] * -11.0 + q[1] * 18.0 - q[2] * 9.0 + q[3] * 2.0) / (6.0 * ds),
-                    (q[0] * 35.0 - q[1] * 104.0 + q[2] * 114.0 - q[3] * 56.0 + q[4] * 11.0)
-                        / (12.0 * ds * ds),
-                )
-            } else if i == m - 1 {
-                (
-                    (q[m - 1] * 11.0 - q[m - 2] * 18.0 + q[m - 3] * 9.0 - q[m - 4] * 2.0)
-                        / (6.0 * ds),
-                    (q[m - 1] * 35.0 - q[m - 2] * 104.0 + q[m - 3] * 114.0 - q[m - 4] * 56.0
-                        + q[m - 5] * 11.0)
-                        / (12.0 * ds * ds),
-                )
-            } else {
-                (
-                    (q[i + 1] - q[i - 1]) / (2.0 * ds),
-                    (q[i + 1] - q[i] * 2.0 + q[i - 1]) / (ds * ds),
-                )
-            };
-            pts[i].dq = d;
-            pts[i].ddq = dd;
-        }
+        differentiate(pts, ds);
         if leg.joint_target.is_none() {
             if let Some(p) = pts.iter().find(|p| p.dq.amax() > MAX_TRACKED_RATE_PER_M) {
                 return Err(JointPathError::NearSingular {
@@ -238,6 +209,56 @@ pub fn track_legs(
         leg_ranges,
         leg_ds,
     })
+}
+
+/// Five-point stencils (times 12·Δs, resp. 12·Δs²) for q′ and q″ at node j of five
+/// consecutive samples: fourth-order q′ everywhere, fourth-order central q″ inside and
+/// third-order q″ near the leg's ends.
+const D1_STENCIL: [[f64; 5]; 5] = [
+    [-25.0, 48.0, -36.0, 16.0, -3.0],
+    [-3.0, -10.0, 18.0, -6.0, 1.0],
+    [1.0, -8.0, 0.0, 8.0, -1.0],
+    [-1.0, 6.0, -18.0, 10.0, 3.0],
+    [3.0, -16.0, 36.0, -48.0, 25.0],
+];
+const D2_STENCIL: [[f64; 5]; 5] = [
+    [35.0, -104.0, 114.0, -56.0, 11.0],
+    [11.0, -20.0, 6.0, 4.0, -1.0],
+    [-1.0, 16.0, -30.0, 16.0, -1.0],
+    [-1.0, 4.0, 6.0, -20.0, 11.0],
+    [11.0, -56.0, 114.0, -104.0, 35.0],
+];
+
+/// q′ and q″ of a leg's points (at least five, spaced `ds`) by differences of the samples.
+///
+/// Why fourth order for q′: the quintic Hermite interpolation between samples (verify,
+/// resampling) turns an error ε in q′ common to both ends of a segment into a q″ error of
+/// 60·ε/Δs·f(1−f)(1−2f) inside it — zero at the ends and the midpoint, ±5.8·ε/Δs at a fifth
+/// and four fifths. The second-order central difference has ε = Δs²/6·q‴, so the
+/// interpolated q″ swung by about one segment's change of q″ around the straight line
+/// between its sample values, where q″ changes fast (near singular poses): the ZMP there
+/// dipped 0.3 points below the rows' value at both samples. With ε = O(Δs⁴) the swing is
+/// negligible and the interpolated curve is the one the rows describe.
+fn differentiate(pts: &mut [PathPoint], ds: f64) {
+    let m = pts.len();
+    if m < 5 {
+        return; // legs have at least 4 segments; keep the predictor's q′ otherwise
+    }
+    let (s1, s2) = (1.0 / (12.0 * ds), 1.0 / (12.0 * ds * ds));
+    for i in 0..m {
+        // Window of five samples around i, shifted inwards at the leg's ends.
+        let w0 = i.saturating_sub(2).min(m - 5);
+        let j = i - w0;
+        let mut d = JointVector::zeros();
+        let mut dd = JointVector::zeros();
+        for k in 0..5 {
+            let q = pts[w0 + k].q;
+            d += q * D1_STENCIL[j][k];
+            dd += q * D2_STENCIL[j][k];
+        }
+        pts[i].dq = d * s1;
+        pts[i].ddq = dd * s2;
+    }
 }
 
 /// Collision check of every sample, split over the machine's cores (each with its own

@@ -1,0 +1,31 @@
+//! Scenarios that once produced a plan `verify` rejected, planned and verified again.
+
+use std::path::Path;
+
+fn plan_and_verify(fixture: &str) -> planner::verify::VerifyReport {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(fixture);
+    let sc = planner::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{fixture}: {e}"));
+    planner::verify::verify(&plan).unwrap_or_else(|e| panic!("{fixture}: {e}"))
+}
+
+/// Quintic interpolation of second-order q′ differences made q″ swing between samples where
+/// the path curves fast; the ZMP dipped 0.1 points below the line there (0.3 below the
+/// planned guard band), at a fifth and four fifths of the segments, not at their midpoints.
+#[test]
+fn fast_curving_v2_ceiling_step_stays_inside_the_line_between_samples() {
+    let rep = plan_and_verify("v2_ceiling_fast_curvature.yaml");
+    assert!(rep.ok(), "violations: {:?}", rep.violations);
+    let between = rep
+        .worst_between_s_long
+        .unwrap()
+        .min(rep.worst_between_s_lat.unwrap());
+    // Between samples the margins stay within the guard band of the samples' worst.
+    assert!(
+        between >= rep.worst_s_long.min(rep.worst_s_lat) - 0.05,
+        "worst between samples {between} %, at samples {} %",
+        rep.worst_s_long.min(rep.worst_s_lat)
+    );
+}
