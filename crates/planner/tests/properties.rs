@@ -105,7 +105,7 @@ fn every_plan_verifies_or_is_refused() {
     let cases: u32 = std::env::var("ZMPATH_PROPTEST_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(200);
+        .unwrap_or(400);
     let config = Config {
         cases,
         failure_persistence: None,
