@@ -55,6 +55,18 @@ fn prefix(tag: &str) -> String {
     format!("zt{}{}", tag, std::process::id())
 }
 
+/// Shared-memory files of the iceoryx2 domain `prefix`.
+fn shm_files(prefix: &str) -> Vec<String> {
+    std::fs::read_dir("/dev/shm")
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.starts_with(prefix))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 fn example(name: &str) -> String {
     std::fs::read_to_string(root().join("examples").join(name)).unwrap()
 }
@@ -241,16 +253,7 @@ fn sigterm_stops_the_server_cleanly_and_leaves_no_node_or_service_files() {
     for sig in ["-TERM", "-INT"] {
         let p = prefix(&format!("st{}", &sig[1..]));
         let mut server = Server::start(&p);
-        let files = || -> Vec<String> {
-            std::fs::read_dir("/dev/shm")
-                .map(|d| {
-                    d.filter_map(|e| e.ok())
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .filter(|n| n.starts_with(&p))
-                        .collect()
-                })
-                .unwrap_or_default()
-        };
+        let files = || shm_files(&p);
         assert!(
             files().iter().any(|f| f.ends_with(".data")),
             "service segments exist while serving: {:?}",
@@ -416,15 +419,12 @@ fn soak_ten_thousand_requests_keep_memory_flat_and_leave_no_files() {
         assert!(Instant::now() < deadline, "server did not stop");
         std::thread::sleep(Duration::from_millis(20));
     }
+    // iceoryx2 keeps one per-domain management segment by design.
     let left = || -> Vec<String> {
-        std::fs::read_dir("/dev/shm")
-            .map(|d| {
-                d.filter_map(|e| e.ok())
-                    .map(|e| e.file_name().to_string_lossy().into_owned())
-                    .filter(|n| n.starts_with(&p) && !n.ends_with(".global_mgmt"))
-                    .collect()
-            })
-            .unwrap_or_default()
+        shm_files(&p)
+            .into_iter()
+            .filter(|n| !n.ends_with(".global_mgmt"))
+            .collect()
     };
     // The live client still owns its side of the connection (and keeps the service open).
     assert!(

@@ -6,13 +6,7 @@ use planner::Mode;
 
 #[test]
 fn bundled_examples_verify() {
-    for name in [
-        "wall.yaml",
-        "ceiling.yaml",
-        "ground.yaml",
-        "wall-v2.yaml",
-        "stress.yaml",
-    ] {
+    for name in common::EXAMPLES {
         let mut sc = scenario(name, &[]);
         let optimal = planner::plan(&sc).unwrap_or_else(|e| panic!("{name}: {e}"));
         let rep = planner::verify::verify(&optimal).unwrap();

@@ -47,13 +47,7 @@ fn replaced(text: &str, at: &std::ops::Range<usize>, with: &str) -> String {
 #[test]
 fn every_number_of_every_example_refuses_nan_and_infinity() {
     let mut tried = 0;
-    for name in [
-        "wall.yaml",
-        "ceiling.yaml",
-        "ground.yaml",
-        "wall-v2.yaml",
-        "stress.yaml",
-    ] {
+    for name in common::EXAMPLES {
         let text = example_text(name, &[]);
         for (line, key, at) in numbers(&text) {
             for bad in [".nan", ".inf", "-.inf"] {

@@ -1,6 +1,15 @@
 #![allow(dead_code)]
 use std::path::{Path, PathBuf};
 
+/// The bundled example scenarios.
+pub const EXAMPLES: [&str; 5] = [
+    "wall.yaml",
+    "ceiling.yaml",
+    "ground.yaml",
+    "wall-v2.yaml",
+    "stress.yaml",
+];
+
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
