@@ -143,7 +143,7 @@ pub fn track_legs(
     let names: Vec<&str> = robot.joint_names().collect();
     for (li, leg) in legs.iter().enumerate() {
         let first = points.len();
-        let (n, ds, len) = match leg.joint_target {
+        let (ds, len) = match leg.joint_target {
             Some(goal) => {
                 // Straight in joint space: s advances by the joint distance (max-norm, rad).
                 let len = (goal - q).amax().max(1e-9);
@@ -164,32 +164,42 @@ pub fn track_legs(
                         tool,
                     });
                 }
+                differentiate(&mut points[first..], ds);
                 q = goal;
-                (n, ds, len)
+                (ds, len)
             }
             None => {
                 let len = leg.length();
-                let n = ((len / ds_max).ceil() as usize).max(4);
-                let ds = len / n as f64;
-                track_line(
-                    sc,
-                    ws,
-                    leg,
-                    li,
-                    &mut q,
-                    &reference,
-                    s0,
-                    n,
-                    ds,
-                    &names,
-                    &mut points,
-                )?;
-                (n, ds, len)
+                let coarsest = ((len / ds_max).ceil() as usize).max(4);
+                let start = q;
+                let mut n = coarsest;
+                // Re-tracked with halved segments while the samples do not resolve the curve.
+                loop {
+                    points.truncate(first);
+                    q = start;
+                    let ds = len / n as f64;
+                    track_line(
+                        sc,
+                        ws,
+                        leg,
+                        li,
+                        &mut q,
+                        &reference,
+                        s0,
+                        n,
+                        ds,
+                        &names,
+                        &mut points,
+                    )?;
+                    differentiate(&mut points[first..], ds);
+                    if n >= coarsest * MAX_REFINEMENT || resolves_curvature(&points[first..]) {
+                        break (ds, len);
+                    }
+                    n *= 2;
+                }
             }
         };
-        let _ = n;
-        let pts = &mut points[first..];
-        differentiate(pts, ds);
+        let pts = &points[first..];
         if leg.joint_target.is_none() {
             if let Some(p) = pts.iter().find(|p| p.dq.amax() > MAX_TRACKED_RATE_PER_M) {
                 return Err(JointPathError::NearSingular {
@@ -208,6 +218,36 @@ pub fn track_legs(
         points,
         leg_ranges,
         leg_ds,
+    })
+}
+
+/// Largest factor by which a leg's segments are refined below Δs (see [`resolves_curvature`]).
+pub const MAX_REFINEMENT: usize = 16;
+/// Largest change of a joint's q″ from one sample to the next, relative to the largest |q″|
+/// of that joint along the leg (at least [`CURVATURE_FLOOR`]), for the samples to resolve
+/// the joint path.
+pub const MAX_CURVATURE_CHANGE: f64 = 0.25;
+/// Scale below which q″ counts as small (rad/m² or m/m²).
+pub const CURVATURE_FLOOR: f64 = 20.0;
+
+/// Whether the samples resolve the joint path: no joint's q″ changes by more than a quarter
+/// of its peak along the leg from one sample to the next. Near a singularity the arm can
+/// whip through a posture change within a few millimetres (q″ of thousands of rad/m²
+/// changing sign between samples); there the rows at the samples no longer tell what happens
+/// between them or along a stop, so the leg is sampled finer. On the bundled examples the
+/// largest change is 0.07 of the peak (no refinement); on the V2 wall case of
+/// `tests/regressions.rs` it is 1.15 at Δs = 1 mm.
+fn resolves_curvature(pts: &[PathPoint]) -> bool {
+    let mut peak = JointVector::repeat(CURVATURE_FLOOR);
+    for p in pts {
+        peak = peak.sup(&p.ddq.abs());
+    }
+    pts.windows(2).all(|w| {
+        (w[1].ddq - w[0].ddq)
+            .abs()
+            .iter()
+            .zip(peak.iter())
+            .all(|(change, peak)| *change <= MAX_CURVATURE_CHANGE * peak)
     })
 }
 

@@ -22,6 +22,8 @@ struct Case {
     lambda: f64,
     stop: f64,
     ds: f64,
+    horizontal: bool,
+    split: u8,
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -36,12 +38,14 @@ fn case() -> impl Strategy<Value = Case> {
             0.005..0.05f64,
             prop_oneof![Just(0.001), Just(0.002), Just(0.004)],
         ),
+        (any::<bool>(), 0u8..3),
     )
         .prop_map(
             |(
                 (v2, surface, distance, slider),
                 (u0, v0, width, height),
                 (force, mu, speed, lambda, stop, ds),
+                (horizontal, split),
             )| Case {
                 v2,
                 surface,
@@ -57,6 +61,8 @@ fn case() -> impl Strategy<Value = Case> {
                 lambda,
                 stop,
                 ds,
+                horizontal,
+                split,
             },
         )
 }
@@ -84,7 +90,7 @@ fn yaml(c: &Case) -> String {
         ),
     };
     format!(
-        "robot: {}\nplacement:\n  distance_m: {:.3}\n{slider}surface:\n{surface}room:\n  ceiling_height_m: 3.0\nregion:\n  u_m: [{:.3}, {:.3}]\n  v_m: [{:.3}, {:.3}]\ntool:\n  overlap_m: 0.04\nprocess:\n  normal_force_n: {:.1}\n  friction_coefficient: {:.3}\n  torque_nm: 2.0\nlimits:\n  tool_speed_m_s: {:.3}\n  critical_percent: {:.2}\n  static_percent: 25\n  stop_distance_m: {:.3}\n  segment_m: {}\nstroke: vertical\n",
+        "robot: {}\nplacement:\n  distance_m: {:.3}\n{slider}surface:\n{surface}room:\n  ceiling_height_m: 3.0\nregion:\n  u_m: [{:.3}, {:.3}]\n  v_m: [{:.3}, {:.3}]\ntool:\n  overlap_m: 0.04\nprocess:\n  normal_force_n: {:.1}\n  friction_coefficient: {:.3}\n  torque_nm: 2.0\nlimits:\n  tool_speed_m_s: {:.3}\n  critical_percent: {:.2}\n  static_percent: 25\n  stop_distance_m: {:.3}\n  segment_m: {}\nstroke: {}\nsplit: {}\n",
         robot.display(),
         c.distance,
         u,
@@ -96,7 +102,9 @@ fn yaml(c: &Case) -> String {
         c.speed,
         c.lambda,
         c.stop,
-        c.ds
+        c.ds,
+        if c.horizontal { "horizontal" } else { "vertical" },
+        ["auto", "centre-out", "none"][c.split as usize]
     )
 }
 

@@ -29,3 +29,30 @@ fn fast_curving_v2_ceiling_step_stays_inside_the_line_between_samples() {
         rep.worst_s_long.min(rep.worst_s_lat)
     );
 }
+
+/// Near a singularity V2 whips through a posture change within a few millimetres; at
+/// Δs = 1 mm the samples did not resolve it and the stops' margins reported at them were 2–3
+/// points more optimistic than verify's finer stop (verify: `reported-stop-margin`). The leg
+/// is now sampled finer there, and only there.
+#[test]
+fn singular_whip_on_v2_wall_is_sampled_finely_enough_to_verify() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/v2_wall_singular_whip.yaml");
+    let sc = planner::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let plan = planner::plan(&sc).unwrap();
+    let rep = planner::verify::verify(&plan).unwrap();
+    assert!(rep.ok(), "violations: {:?}", rep.violations);
+    let spacing: Vec<f64> = plan
+        .legs
+        .iter()
+        .map(|l| plan.samples[l.first_sample + 1].s - plan.samples[l.first_sample].s)
+        .collect();
+    let refined = spacing
+        .iter()
+        .filter(|&&d| d < 0.9 * sc.limits.segment_m)
+        .count();
+    assert_eq!(
+        refined, 1,
+        "only the whipping stroke is refined: {spacing:?}"
+    );
+}
