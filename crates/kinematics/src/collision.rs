@@ -156,9 +156,8 @@ impl CollisionModel {
     pub fn links_intersect_exhaustive(&self, ws: &KinState) -> bool {
         self.pairs.iter().any(|&(i, j)| {
             let (a, b) = (&self.shapes[i], &self.shapes[j]);
-            let pa = ws.pose[a.body] * a.local;
-            let pb = ws.pose[b.body] * b.local;
-            query::intersection_test(&pa, a.shape.as_ref(), &pb, b.shape.as_ref()).unwrap_or(true)
+            query::intersection_test(&a.pose(ws), a.shape.as_ref(), &b.pose(ws), b.shape.as_ref())
+                .unwrap_or(true)
         })
     }
 

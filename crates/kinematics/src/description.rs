@@ -45,12 +45,7 @@ impl RobotDescription {
     /// Loads a sidecar YAML (`robots/v1.yaml`) and the URDF it names.
     pub fn load(path: &Path) -> Result<Self, ModelError> {
         let file = path.display().to_string();
-        let text = crate::files::read_text_file(path, crate::files::MAX_MODEL_FILE_BYTES).map_err(
-            |reason| ModelError::Io {
-                file: file.clone(),
-                reason,
-            },
-        )?;
+        let text = crate::files::read_model_file(path)?;
         let sc: Sidecar = serde_yaml_ng::from_str(&text).map_err(|e| ModelError::Parse {
             file: file.clone(),
             reason: e.to_string(),

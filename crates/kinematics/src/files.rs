@@ -10,7 +10,15 @@ pub const MAX_MODEL_FILE_BYTES: u64 = 16 << 20;
 
 /// Reads a regular file of at most `max_bytes` bytes as UTF-8 text.
 pub fn read_text_file(path: &Path, max_bytes: u64) -> Result<String, String> {
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    // Checked before opening: opening a FIFO for reading blocks until a writer appears.
+    if !std::fs::metadata(path)
+        .map_err(|e| e.to_string())?
+        .is_file()
+    {
+        return Err("not a regular file".into());
+    }
+    let file = open_without_blocking(path).map_err(|e| e.to_string())?;
+    // Checked again on what was opened, in case the path was swapped in between.
     let meta = file.metadata().map_err(|e| e.to_string())?;
     if !meta.is_file() {
         return Err("not a regular file".into());
@@ -32,6 +40,27 @@ pub fn read_text_file(path: &Path, max_bytes: u64) -> Result<String, String> {
     Ok(text)
 }
 
+/// Opens for reading; on Unix with O_NONBLOCK, so that even a FIFO swapped in after the
+/// check does not block the open (regular files ignore the flag).
+fn open_without_blocking(path: &Path) -> std::io::Result<std::fs::File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    options.open(path)
+}
+
+/// [`read_text_file`] of a robot file, with its errors as [`crate::ModelError::Io`].
+pub(crate) fn read_model_file(path: &Path) -> Result<String, crate::ModelError> {
+    read_text_file(path, MAX_MODEL_FILE_BYTES).map_err(|reason| crate::ModelError::Io {
+        file: path.display().to_string(),
+        reason,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -50,6 +79,12 @@ mod tests {
             "not a regular file"
         );
         assert!(read_text_file(&dir.join("missing"), 10).is_err());
+        // A FIFO with no writer: refused at once instead of blocking.
+        let fifo = dir.join("fifo");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            assert_eq!(read_text_file(&fifo, 10).unwrap_err(), "not a regular file");
+        }
         std::fs::write(&f, [0xff, 0xfe]).unwrap();
         assert!(read_text_file(&f, 10).is_err(), "not UTF-8");
         std::fs::remove_dir_all(&dir).unwrap();

@@ -94,12 +94,7 @@ impl Robot {
     /// Loads a serial-chain URDF file; `tool_link` names the tool frame's link.
     pub fn from_urdf_file(path: &std::path::Path, tool_link: &str) -> Result<Robot, ModelError> {
         let file = path.display().to_string();
-        let text = crate::files::read_text_file(path, crate::files::MAX_MODEL_FILE_BYTES).map_err(
-            |reason| ModelError::Io {
-                file: file.clone(),
-                reason,
-            },
-        )?;
+        let text = crate::files::read_model_file(path)?;
         Self::from_urdf_str(&text, &file, tool_link)
     }
 

@@ -129,7 +129,7 @@ pub fn plan_scene(
 
     let mut support = entity(ts, "support_polygon", &meta(None));
     support.lines.push(ground_loop(
-        polygon.vertices.iter().map(|v| (v.x, v.y)),
+        polygon.vertices().iter().map(|v| (v.x, v.y)),
         POLYGON,
     ));
 

@@ -302,11 +302,17 @@ mod tests {
     fn wire_bytes_decode_to_the_request_that_wrote_them() {
         let mut req = PlanRequest::new(42, "robot: x\n").unwrap();
         req.overrides = overrides::TOOL_SPEED | overrides::RATE;
-        req.tool_speed_m_s = 0.125;
-        req.rate_hz = f64::NAN;
+        // A distinct value in every field, so that swapped offsets cannot go unnoticed.
+        req.protocol_version = 0x0102_0304;
         req.mode = 1;
-        // SAFETY: PlanRequest is repr(C) with no padding (offsets asserted above), so all
-        // of its bytes are initialised.
+        req.tool_speed_m_s = 0.125;
+        req.critical_percent = 12.5;
+        req.stop_distance_m = 0.03;
+        req.segment_m = 0.002;
+        req.rate_hz = f64::NAN;
+        // SAFETY: PlanRequest is repr(C) of 4- and 8-byte fields in an order that leaves no
+        // padding (its size is the sum of its fields', asserted above), so all of its bytes
+        // are initialised.
         let bytes = unsafe {
             std::slice::from_raw_parts(
                 (&req as *const PlanRequest).cast::<u8>(),
@@ -314,7 +320,12 @@ mod tests {
             )
         };
         let back = PlanRequest::from_wire_bytes(bytes);
+        assert_eq!(back.protocol_version, 0x0102_0304);
         assert_eq!(back.request_id, 42);
+        assert_eq!(
+            (back.critical_percent, back.stop_distance_m, back.segment_m),
+            (12.5, 0.03, 0.002)
+        );
         assert_eq!(back.overrides, req.overrides);
         assert_eq!(back.mode, 1);
         assert_eq!(back.scenario_len, 9);
@@ -325,7 +336,7 @@ mod tests {
         let short = PlanRequest::from_wire_bytes(&bytes[..12]);
         assert_eq!(
             (short.protocol_version, short.request_id),
-            (PROTOCOL_VERSION, 42)
+            (0x0102_0304, 42)
         );
         assert_eq!((short.scenario_len, short.tool_speed_m_s), (0, 0.0));
     }

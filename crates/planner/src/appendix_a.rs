@@ -123,25 +123,25 @@ pub fn solve(
     // Critical ZMP coordinates: the λ lines of the support polygon's x and y extents.
     let k = 1.0 - lambda / 100.0;
     let x_front = poly
-        .vertices
+        .vertices()
         .iter()
         .map(|v| v.x)
         .fold(f64::NEG_INFINITY, f64::max)
         * k;
     let x_rear = poly
-        .vertices
+        .vertices()
         .iter()
         .map(|v| v.x)
         .fold(f64::INFINITY, f64::min)
         * k;
     let y_left = poly
-        .vertices
+        .vertices()
         .iter()
         .map(|v| v.y)
         .fold(f64::NEG_INFINITY, f64::max)
         * k;
     let y_right = poly
-        .vertices
+        .vertices()
         .iter()
         .map(|v| v.y)
         .fold(f64::INFINITY, f64::min)

@@ -147,9 +147,11 @@ pub fn estop_cap(
     if d <= 0.0 {
         return 0.0;
     }
-    // Edge rows nₑ·num − k·hₑ·N ≤ 0: moving the line in by δ % adds δ/100·hₑ·N.
+    // Edge rows nₑ·num − k·hₑ·N ≤ 0: moving the line in by δ % adds δ/100·hₑ·N (the rows
+    // past the edges, N ≥ N_min, get nothing).
+    let edges = sc.polygon.edges();
     let mut extra = [0.0; zmp::rows::MAX_ROWS];
-    for (k, (_, h, _)) in extra.iter_mut().zip(&sc.polygon.edges) {
+    for (k, (_, h, _)) in extra.iter_mut().zip(edges) {
         *k = STOP_EXTRA_PERCENT / 100.0 * h;
     }
     let half_inv_d = 0.5 / d;
@@ -157,17 +159,24 @@ pub fn estop_cap(
     stop_points(path, range, i, d, |x, j| {
         let f = 1.0 - x / d;
         let z = &rows[j].zmp;
-        for (row, k) in z.as_slice().iter().zip(extra) {
-            let a = row.a + k * z.terms_sdd.n;
-            let b = row.b + k * z.terms_sd2.n;
-            let c = row.c + k * z.terms_const.n;
+        for (e, (row, k)) in z.as_slice().iter().zip(extra).enumerate() {
+            let (a, b, c) = if e < edges.len() {
+                (
+                    row.a + k * z.terms_sdd.n,
+                    row.b + k * z.terms_sd2.n,
+                    row.c + k * z.terms_const.n,
+                )
+            } else {
+                (row.a, row.b, row.c)
+            };
             let coef = -a * half_inv_d + b * f;
             if coef > 0.0 {
-                // cap ← min(cap, −c/coef), dividing only when the cap shrinks.
-                if -c < cap * coef {
+                // cap ← min(cap, −c/coef), dividing only when the cap shrinks; written so that
+                // a NaN row gives cap 0 (NaN.max(0) = 0), never no cap.
+                if !(-c >= cap * coef) {
                     cap = (-c / coef).max(0.0);
                 }
-            } else if c > 0.0 {
+            } else if !(c <= 0.0) {
                 cap = 0.0;
                 return false;
             }

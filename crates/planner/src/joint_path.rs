@@ -57,6 +57,8 @@ pub enum JointPathError {
     },
     #[error("the arm cannot follow the path at {at_m:.3} m (tool at {tool:?}): near a singularity or out of reach")]
     Lost { at_m: f64, tool: [f64; 3] },
+    #[error("the joint path of the leg starting at {at_m:.3} m (tool at {tool:?}) curves too fast to be sampled even at {ds:.2e} m segments; shrink the region or move the base")]
+    Unresolved { at_m: f64, tool: [f64; 3], ds: f64 },
     #[error("the joint path comes too close to a singularity at {at_m:.3} m (tool at {tool:?}): {rate:.1} rad per metre of tool motion; shrink the region or move the base")]
     NearSingular {
         at_m: f64,
@@ -192,23 +194,23 @@ pub fn track_legs(
                         &mut points,
                     )?;
                     differentiate(&mut points[first..], ds);
-                    if n >= coarsest * MAX_REFINEMENT || resolves_curvature(&points[first..]) {
+                    // Near a singularity refining would not help: refuse at once.
+                    check_joint_rates(&points[first..])?;
+                    if resolves_curvature(&points[first..]) {
                         break (ds, len);
+                    }
+                    if n >= coarsest * MAX_REFINEMENT {
+                        let p = &points[first];
+                        return Err(JointPathError::Unresolved {
+                            at_m: p.s,
+                            tool: p.tool.into(),
+                            ds,
+                        });
                     }
                     n *= 2;
                 }
             }
         };
-        let pts = &points[first..];
-        if leg.joint_target.is_none() {
-            if let Some(p) = pts.iter().find(|p| p.dq.amax() > MAX_TRACKED_RATE_PER_M) {
-                return Err(JointPathError::NearSingular {
-                    at_m: p.s,
-                    tool: p.tool.into(),
-                    rate: p.dq.amax(),
-                });
-            }
-        }
         on_leg(first, &points[first..]);
         leg_ranges.push(first..points.len());
         leg_ds.push(ds);
@@ -219,6 +221,19 @@ pub fn track_legs(
         leg_ranges,
         leg_ds,
     })
+}
+
+/// Refuses a tracked leg whose joints move faster than [`MAX_TRACKED_RATE_PER_M`] per metre
+/// of tool motion anywhere.
+fn check_joint_rates(pts: &[PathPoint]) -> Result<(), JointPathError> {
+    match pts.iter().find(|p| p.dq.amax() > MAX_TRACKED_RATE_PER_M) {
+        Some(p) => Err(JointPathError::NearSingular {
+            at_m: p.s,
+            tool: p.tool.into(),
+            rate: p.dq.amax(),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Largest factor by which a leg's segments are refined below Δs (see [`resolves_curvature`]).

@@ -34,9 +34,23 @@ pub fn track_and_build(
     reference: &JointVector,
     lambda: f64,
 ) -> Result<(JointPath, Vec<PointRows>), JointPathError> {
-    let ds_max = sc.limits.segment_m;
     let threads = crate::parallel::thread_count();
-    if threads == 1 {
+    track_and_build_on(sc, ws, legs, start_q, reference, lambda, threads)
+}
+
+/// [`track_and_build`] on `threads` threads (this one included); 1 runs the serial
+/// `track` then `build`.
+pub fn track_and_build_on(
+    sc: &Scenario,
+    ws: &mut KinState,
+    legs: &[Leg],
+    start_q: &JointVector,
+    reference: &JointVector,
+    lambda: f64,
+    threads: usize,
+) -> Result<(JointPath, Vec<PointRows>), JointPathError> {
+    let ds_max = sc.limits.segment_m;
+    if threads <= 1 {
         let path = track(sc, ws, legs, start_q, reference, ds_max)?;
         let rows = constraints::build(sc, &path, legs, lambda);
         return Ok((path, rows));

@@ -420,7 +420,7 @@ fn validate(raw: RawScenario, path: &Path, file: &str) -> Result<Scenario, Scena
         RawSurface::Wall => {
             let d = distance("placement.distance_m")?;
             let half_length = polygon
-                .vertices
+                .vertices()
                 .iter()
                 .map(|v| v.x)
                 .fold(f64::NEG_INFINITY, f64::max);

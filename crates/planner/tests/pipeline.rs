@@ -6,7 +6,7 @@ use kinematics::KinState;
 use nalgebra::Vector2;
 use planner::joint_path::{track, JointPathError};
 use planner::path::{coverage_path, Leg, LegKind};
-use planner::pipeline::track_and_build;
+use planner::pipeline::track_and_build_on;
 
 #[test]
 fn overlapped_pass_equals_track_then_build() {
@@ -14,15 +14,6 @@ fn overlapped_pass_equals_track_then_build() {
     let mut ws = KinState::new(&sc.robot);
     let cov = coverage_path(&sc, &mut ws).unwrap();
     let lambda = sc.limits.critical_percent;
-    let (jp, rows) = track_and_build(
-        &sc,
-        &mut ws,
-        &cov.legs,
-        &cov.start_q,
-        &cov.reference_q,
-        lambda,
-    )
-    .unwrap();
     let serial = track(
         &sc,
         &mut ws,
@@ -34,13 +25,26 @@ fn overlapped_pass_equals_track_then_build() {
     .unwrap();
     let serial_rows = planner::constraints::build(&sc, &serial, &cov.legs, lambda);
     assert!(cov.legs.len() > 4, "several legs exercise the queue");
-    assert_eq!(jp.points.len(), serial.points.len());
-    assert_eq!(rows.len(), serial_rows.len());
-    for (i, (a, b)) in rows.iter().zip(&serial_rows).enumerate() {
-        assert_eq!(jp.points[i].q, serial.points[i].q, "q at {i}");
-        assert_eq!(a.zmp.as_slice(), b.zmp.as_slice(), "rows at {i}");
-        assert_eq!(a.speed_cap.to_bits(), b.speed_cap.to_bits(), "cap at {i}");
-        assert_eq!(a.tool_dir, b.tool_dir, "tool direction at {i}");
+    // Two and three threads (whatever this machine has): the queue and its workers run.
+    for threads in [2, 3] {
+        let (jp, rows) = track_and_build_on(
+            &sc,
+            &mut ws,
+            &cov.legs,
+            &cov.start_q,
+            &cov.reference_q,
+            lambda,
+            threads,
+        )
+        .unwrap();
+        assert_eq!(jp.points.len(), serial.points.len());
+        assert_eq!(rows.len(), serial_rows.len());
+        for (i, (a, b)) in rows.iter().zip(&serial_rows).enumerate() {
+            assert_eq!(jp.points[i].q, serial.points[i].q, "q at {i}");
+            assert_eq!(a.zmp.as_slice(), b.zmp.as_slice(), "rows at {i}");
+            assert_eq!(a.speed_cap.to_bits(), b.speed_cap.to_bits(), "cap at {i}");
+            assert_eq!(a.tool_dir, b.tool_dir, "tool direction at {i}");
+        }
     }
 }
 
@@ -74,7 +78,7 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
         },
     ];
     let serial = track(&sc, &mut ws, &legs, &start_q, &reference, 0.001);
-    let overlapped = track_and_build(&sc, &mut ws, &legs, &start_q, &reference, 10.0);
+    let overlapped = track_and_build_on(&sc, &mut ws, &legs, &start_q, &reference, 10.0, 2);
     let at_m = |r: Result<_, JointPathError>| match r {
         Err(JointPathError::Collision { at_m, what, .. }) => (at_m, what),
         Err(e) => panic!("expected a collision, got: {e}"),

@@ -2,13 +2,20 @@
 
 use std::path::Path;
 
-fn plan_and_verify(fixture: &str) -> planner::verify::VerifyReport {
+fn plan_and_verify(
+    fixture: &str,
+) -> (
+    planner::Scenario,
+    planner::Plan,
+    planner::verify::VerifyReport,
+) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
         .join(fixture);
     let sc = planner::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{fixture}: {e}"));
-    planner::verify::verify(&plan).unwrap_or_else(|e| panic!("{fixture}: {e}"))
+    let rep = planner::verify::verify(&plan).unwrap_or_else(|e| panic!("{fixture}: {e}"));
+    (sc, plan, rep)
 }
 
 /// Quintic interpolation of second-order q′ differences made q″ swing between samples where
@@ -16,7 +23,7 @@ fn plan_and_verify(fixture: &str) -> planner::verify::VerifyReport {
 /// planned guard band), at a fifth and four fifths of the segments, not at their midpoints.
 #[test]
 fn fast_curving_v2_ceiling_step_stays_inside_the_line_between_samples() {
-    let rep = plan_and_verify("v2_ceiling_fast_curvature.yaml");
+    let (_, _, rep) = plan_and_verify("v2_ceiling_fast_curvature.yaml");
     assert!(rep.ok(), "violations: {:?}", rep.violations);
     let between = rep
         .worst_between_s_long
@@ -36,11 +43,7 @@ fn fast_curving_v2_ceiling_step_stays_inside_the_line_between_samples() {
 /// is now sampled finer there, and only there.
 #[test]
 fn singular_whip_on_v2_wall_is_sampled_finely_enough_to_verify() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/v2_wall_singular_whip.yaml");
-    let sc = planner::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let plan = planner::plan(&sc).unwrap();
-    let rep = planner::verify::verify(&plan).unwrap();
+    let (sc, plan, rep) = plan_and_verify("v2_wall_singular_whip.yaml");
     assert!(rep.ok(), "violations: {:?}", rep.violations);
     let spacing: Vec<f64> = plan
         .legs

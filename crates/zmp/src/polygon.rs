@@ -2,6 +2,9 @@
 
 use nalgebra::Vector2;
 
+/// Most edges a support polygon may have: the ZMP rows hold one row per edge and one for N.
+pub const MAX_EDGES: usize = crate::rows::MAX_ROWS - 1;
+
 /// Convex support polygon in S, with S strictly inside.
 ///
 /// Each edge e has an outward unit normal nₑ and distance hₑ > 0 from S. The margin of a
@@ -11,9 +14,9 @@ use nalgebra::Vector2;
 /// exactly thesis eq. 4.3 with signed distances: S_long = (l/2 − |x|)/(l/2) · 100.
 #[derive(Debug, Clone)]
 pub struct SupportPolygon {
-    pub vertices: Vec<Vector2<f64>>,
+    vertices: Vec<Vector2<f64>>,
     /// (outward normal, distance from S, is_longitudinal) per edge.
-    pub edges: Vec<(Vector2<f64>, f64, bool)>,
+    edges: Vec<(Vector2<f64>, f64, bool)>,
     /// nₑ·100/hₑ per edge: the margin to edge e is 100 − gradientₑ·z (no division in the
     /// hot loops that evaluate margins).
     gradient: Vec<Vector2<f64>>,
@@ -50,6 +53,12 @@ impl SupportPolygon {
         if vertices.len() < 3 {
             return Err("support polygon needs at least 3 vertices".into());
         }
+        if vertices.len() > MAX_EDGES {
+            return Err(format!(
+                "support polygon has {} vertices; at most {MAX_EDGES} are supported (one ZMP row per edge)",
+                vertices.len()
+            ));
+        }
         let v: Vec<Vector2<f64>> = vertices.iter().map(|p| Vector2::new(p[0], p[1])).collect();
         let mut edges = Vec::with_capacity(v.len());
         for i in 0..v.len() {
@@ -75,6 +84,16 @@ impl SupportPolygon {
             edges,
             gradient,
         })
+    }
+
+    /// Vertices, counter-clockwise.
+    pub fn vertices(&self) -> &[Vector2<f64>] {
+        &self.vertices
+    }
+
+    /// (outward unit normal nₑ, distance hₑ from S, is_longitudinal) per edge.
+    pub fn edges(&self) -> &[(Vector2<f64>, f64, bool)] {
+        &self.edges
     }
 
     /// The l × w rectangle centred on S (l, w > 0).

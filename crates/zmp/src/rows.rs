@@ -94,7 +94,7 @@ pub fn zmp_rows(
     let row = |t: &ZmpTerms, n: &nalgebra::Vector2<f64>, h: f64| {
         n.x * t.num_x + n.y * t.num_y - k * h * t.n
     };
-    for (n, h, _) in polygon.edges.iter().take(MAX_ROWS - 1) {
+    for (n, h, _) in polygon.edges().iter().take(MAX_ROWS - 1) {
         out.rows[out.len] = LinearRow {
             a: row(&ta, n, *h),
             b: row(&tb, n, *h),

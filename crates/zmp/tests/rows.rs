@@ -58,7 +58,7 @@ fn rows_agree_with_direct_evaluation() {
                 worst = worst.max((t.num_y - direct.terms.num_y).abs() / scale);
                 // Each edge row's sign matches the direct margin test against λ.
                 let z = direct.zmp.unwrap();
-                for (e, (n, h, _)) in poly.edges.iter().enumerate() {
+                for (e, (n, h, _)) in poly.edges().iter().enumerate() {
                     let direct_row = (n.dot(&z) - (1.0 - lambda / 100.0) * h) * direct.terms.n;
                     worst =
                         worst.max((rows.rows[e].value(sdd, sd * sd) - direct_row).abs() / scale);
