@@ -9,6 +9,7 @@
 //! S: the support-polygon centre on the ground, x forward, y left, z up.
 
 pub mod collision;
+pub mod contain;
 pub mod description;
 pub mod error;
 pub mod files;

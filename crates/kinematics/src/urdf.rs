@@ -9,10 +9,13 @@ use crate::model::{Body, ChainJoint, CollisionPrimitive, JointKind, Primitive, R
 use crate::{JointVector, MAX_DOF};
 
 pub(crate) fn build(text: &str, file: &str, tool_link: &str) -> Result<Robot, ModelError> {
-    let urdf = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse {
+    let parse_error = |reason: String| ModelError::Parse {
         file: file.to_string(),
-        reason: e.to_string(),
-    })?;
+        reason,
+    };
+    let urdf = crate::contain::contain_panic(|| urdf_rs::read_from_string(text))
+        .map_err(|panic| parse_error(format!("the XML parser failed on this input ({panic})")))?
+        .map_err(|e| parse_error(e.to_string()))?;
     if urdf.links.is_empty() {
         return Err(ModelError::invalid(file, "robot", "has no <link>"));
     }

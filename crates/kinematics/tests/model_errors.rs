@@ -61,3 +61,17 @@ fn bad_limits_and_xml_are_refused() {
     );
     assert!(e.contains("link 'l2' <inertial> <mass>"), "{e}");
 }
+
+#[test]
+fn xml_that_crashes_the_urdf_parser_is_an_error() {
+    // Found by the `urdf` fuzz target: RustyXML (under urdf-rs) panics formatting an element
+    // whose attribute namespace has no prefix. Kept in fuzz/regressions/urdf/.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fuzz/regressions/urdf/rustyxml-namespace-panic.urdf");
+    let text = String::from_utf8(std::fs::read(path).unwrap()).unwrap();
+    let e = err(&text, "tool");
+    assert!(
+        e.starts_with("bad.urdf: ") && e.contains("XML parser failed"),
+        "{e}"
+    );
+}
