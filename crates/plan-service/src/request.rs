@@ -133,7 +133,8 @@ mod tests {
 
     #[test]
     fn every_bad_field_gets_its_status_and_names_the_field() {
-        let cases: Vec<(Box<dyn Fn(&mut PlanRequest)>, Status, &str)> = vec![
+        type Edit = Box<dyn Fn(&mut PlanRequest)>;
+        let cases: Vec<(Edit, Status, &str)> = vec![
             (
                 Box::new(|r| r.protocol_version = 9),
                 Status::BadVersion,

@@ -136,6 +136,8 @@ fn stop_points(
 /// Cap on ṡ² at point `i` so that a category-1 stop (constant deceleration over the stop
 /// distance d, along the path) keeps every row satisfied, [`STOP_EXTRA_PERCENT`] inside the
 /// planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v².
+// The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn estop_cap(
     sc: &Scenario,
     rows: &[PointRows],
