@@ -1,4 +1,4 @@
-//! Joint path q(s) along the legs, with analytic q′(s).
+//! Joint path q(s) along the legs, with q′(s) and q″(s) from differences of the samples.
 //!
 //! The redundancy is resolved the same way all along by the differential IK law
 //! q′ = J⁺·[t; 0; 0] + (I − J⁺J)·k·(q_ref − q) (t: the leg's unit direction, the disc axis
@@ -7,7 +7,8 @@
 //! (fourth order in q′, see [`differentiate`]), so they are the derivatives of the curve the
 //! samples lie on (not of the integration law, which differs from it by the integration
 //! error): interpolating q, q′, q″ between samples then reproduces that curve. The Newton
-//! tolerance keeps the difference noise near 1e-4 rad/m² at Δs = 0.5 mm.
+//! tolerance keeps the difference noise near 1e-4 rad/m² at Δs = 0.5 mm. A leg whose samples
+//! do not resolve its curve (near singular poses) is tracked again with shorter segments.
 
 use kinematics::{forward_kinematics, task_jacobian_5dof, JointVector, KinState, TaskJacobian};
 use nalgebra::{SMatrix, SVector, Vector3};
