@@ -212,9 +212,9 @@ fn a_killed_server_is_reported_and_a_restarted_one_serves_again() {
     let p = prefix("ks");
     let server = Server::start(&p);
     let mut client = PlanClient::connect(Some(&p)).unwrap();
-    // A slow request (0.5 mm segments over the whole stress wall), then SIGKILL the server.
-    let slow = example("stress.yaml").replace("segment_m: 0.001", "segment_m: 0.0005");
-    let started = Instant::now();
+    // A slow request (0.1 mm segments over the whole stress wall: ~100 000 samples, several
+    // hundred ms of planning), then SIGKILL the server 40 ms in.
+    let slow = example("stress.yaml").replace("segment_m: 0.001", "segment_m: 0.0001");
     let killer = std::thread::spawn({
         let pid = server.child.id();
         move || {
@@ -225,16 +225,13 @@ fn a_killed_server_is_reported_and_a_restarted_one_serves_again() {
                 .unwrap();
         }
     });
-    let r = ask(&mut client, &slow, Duration::from_secs(20));
+    // The client must notice the death, not wait: within this timeout it reports ServerGone
+    // (a Timeout fails the test).
+    let r = ask(&mut client, &slow, Duration::from_secs(10));
     killer.join().unwrap();
     assert!(
         matches!(r, Err(ClientError::ServerGone) | Err(ClientError::NoServer)),
         "{r:?}"
-    );
-    assert!(
-        started.elapsed() < Duration::from_secs(10),
-        "the client must notice, not hang: {:?}",
-        started.elapsed()
     );
     drop(server);
     let _again = Server::start(&p);
