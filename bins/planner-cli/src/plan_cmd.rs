@@ -66,8 +66,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             "--rate: {r} must be a positive rate up to 100000 Hz"
         );
     }
-    let mut plan =
-        planner::plan(&sc).with_context(|| format!("{}: no plan", args.scenario.display()))?;
+    let planned = kinematics::contain::contain_panic(|| planner::plan(&sc)).map_err(|panic| {
+        anyhow::anyhow!(
+            "{}: internal error while planning (a bug; please report it with this scenario): {panic}",
+            args.scenario.display()
+        )
+    })?;
+    let mut plan = planned.with_context(|| format!("{}: no plan", args.scenario.display()))?;
     if let Some(r) = args.rate {
         plan = planner::resample::resample(&plan, r)?;
     }

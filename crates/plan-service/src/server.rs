@@ -175,9 +175,14 @@ fn answer(
         Ok(sc) => sc,
         Err(r) => return Ok(error(id, r.status, &r.message)),
     };
-    let mut plan = match planner::plan(&sc) {
-        Ok(p) => p,
-        Err(e) => return Ok(error(id, Status::NoPlan, &e.to_string())),
+    // A planner bug must not take the server down with it: it is answered as Internal.
+    let mut plan = match kinematics::contain::contain_panic(|| planner::plan(&sc)) {
+        Ok(Ok(p)) => p,
+        Ok(Err(e)) => return Ok(error(id, Status::NoPlan, &e.to_string())),
+        Err(panic) => {
+            let message = format!("internal error while planning (a bug): {panic}");
+            return Ok(error(id, Status::Internal, &message));
+        }
     };
     if req.overrides & overrides::RATE != 0 {
         plan = match planner::resample::resample(&plan, req.rate_hz) {

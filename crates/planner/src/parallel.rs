@@ -35,7 +35,11 @@ pub fn map_chunks<T: Sync, R: Send>(
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().expect("worker thread panicked"))
+            // A worker's panic (a bug) carries on in the caller with its own message.
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
             .collect()
     })
 }

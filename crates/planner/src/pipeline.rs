@@ -72,7 +72,11 @@ pub fn track_and_build_on(
         // This thread helps with the legs still queued.
         let mut done = work();
         for h in helpers {
-            done.extend(h.join().expect("worker thread panicked"));
+            // A worker's panic (a bug) carries on here with its own message.
+            done.extend(
+                h.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            );
         }
         (tracked, done)
     });
