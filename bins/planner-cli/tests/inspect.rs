@@ -1,4 +1,5 @@
 //! `planner-cli inspect` as a user runs it.
+mod common;
 use assert_cmd::Command;
 
 fn root() -> std::path::PathBuf {
@@ -23,11 +24,7 @@ fn json_has_joint_names_in_urdf_order_and_consistent_numbers() {
         ])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_success(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let names: Vec<&str> = v["joints"]
         .as_array()

@@ -29,11 +29,7 @@ fn plan_then_verify_passes_and_outputs_are_complete() {
         .arg(&csv)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_success(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.contains("duration")
@@ -69,11 +65,7 @@ fn plan_then_verify_passes_and_outputs_are_complete() {
     let lines = std::fs::read_to_string(&csv).unwrap().lines().count();
     assert_eq!(lines, n + 1, "CSV has a header and one line per sample");
     let ver = cli().arg("verify").arg(&plan).output().unwrap();
-    assert!(
-        ver.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ver.stdout)
-    );
+    common::assert_success(&ver);
     assert!(String::from_utf8_lossy(&ver.stdout).contains("no violation"));
 }
 
@@ -92,11 +84,7 @@ fn json_summary_and_rate_resampling() {
         .arg(&plan)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_success(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let duration = v["summary"]["duration_s"].as_f64().unwrap();
     let p: serde_json::Value =
@@ -111,11 +99,7 @@ fn json_summary_and_rate_resampling() {
     assert!((dt - 0.01).abs() < 1e-12);
     // The resampled plan still verifies.
     let ver = cli().arg("verify").arg(&plan).output().unwrap();
-    assert!(
-        ver.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ver.stdout)
-    );
+    common::assert_success(&ver);
 }
 
 #[test]
@@ -207,11 +191,7 @@ fn map_writes_csv_and_pictures() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_success(&out);
     let csv = std::fs::read_to_string(dir.join("map.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 40 * 40);
     assert!(csv.lines().next().unwrap().contains("static_s_long"));
@@ -240,11 +220,7 @@ fn plan_writes_an_mcap_log_and_never_overwrites_it() {
         .arg(&log)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_success(&out);
     let bytes = std::fs::read(&log).unwrap();
     assert!(
         bytes.len() > 10_000 && bytes.starts_with(b"\x89MCAP0\r\n"),

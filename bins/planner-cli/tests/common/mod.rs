@@ -32,3 +32,14 @@ pub fn validate_mcap(path: &std::path::Path, extra: &[&str]) -> Option<std::proc
             .unwrap(),
     )
 }
+
+/// Asserts that a command succeeded, showing what it printed if not.
+pub fn assert_success(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
