@@ -22,7 +22,7 @@ use kinematics::{forward_kinematics, KinState};
 use nalgebra::Vector3;
 use zmp::{Margins, Wrench, GRAVITY};
 
-use crate::constraints::PointRows;
+use crate::constraints::PathRows;
 use crate::joint_path::JointPath;
 use crate::scenario::Scenario;
 
@@ -112,7 +112,7 @@ pub fn solve(
     sc: &Scenario,
     ws: &mut KinState,
     path: &JointPath,
-    rows: &[PointRows],
+    rows: &PathRows,
     range: &std::ops::Range<usize>,
     ds: f64,
 ) -> Vec<f64> {

@@ -212,8 +212,19 @@ impl<'a> LegCheck<'a> {
                     Rule::Contact => 0.0,
                     Rule::Keep(d) => d + 0.05,
                 };
-                let d = model.plane_distance(ws, k, plane, enough);
                 let cell = a * planes.len() + b;
+                if let (Rule::Keep(_), Some(coarse), LegKind::Stroke | LegKind::Step) =
+                    (rule, coarse, kind)
+                {
+                    // Still beyond `enough` whatever moved since the last sample: the lower
+                    // bound stands in for the distance (contact legs report no air minimum).
+                    let lower = self.prev[cell] - coarse;
+                    if lower > enough {
+                        self.cur[cell] = lower;
+                        continue;
+                    }
+                }
+                let d = model.plane_distance(ws, k, plane, enough);
                 self.cur[cell] = d;
                 let name = || robot.bodies[model.body(k)].name.clone();
                 match rule {

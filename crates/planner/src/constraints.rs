@@ -137,6 +137,57 @@ fn actuator_slack(lim: &ActuatorLimits, t: &zmp::TorqueTerms, p: &PathPoint) -> 
 }
 
 /// Wrench at a point of `leg`.
+/// The rows of a whole joint path, kept per leg as the legs were built (in parallel): joining
+/// them into one buffer cost a tenth of the demo wall's plan (a 9 MB copy into fresh pages).
+/// Indexing by the path's point index finds the leg; hot loops take [`PathRows::leg`].
+#[derive(Debug, Clone, Default)]
+pub struct PathRows {
+    legs: Vec<Vec<PointRows>>,
+    /// Path index of each leg's first point.
+    starts: Vec<usize>,
+    len: usize,
+}
+
+impl PathRows {
+    /// Rows of consecutive legs, in path order.
+    pub fn from_legs(legs: Vec<Vec<PointRows>>) -> Self {
+        let mut starts = Vec::with_capacity(legs.len());
+        let mut len = 0;
+        for leg in &legs {
+            starts.push(len);
+            len += leg.len();
+        }
+        PathRows { legs, starts, len }
+    }
+
+    /// The rows of leg `l`, indexed from its first point.
+    pub fn leg(&self, l: usize) -> &[PointRows] {
+        &self.legs[l]
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Every point's rows in path order.
+    pub fn iter(&self) -> impl Iterator<Item = &PointRows> {
+        self.legs.iter().flatten()
+    }
+}
+
+impl std::ops::Index<usize> for PathRows {
+    type Output = PointRows;
+
+    fn index(&self, i: usize) -> &PointRows {
+        let leg = self.starts.partition_point(|&s| s <= i) - 1;
+        &self.legs[leg][i - self.starts[leg]]
+    }
+}
+
 pub fn leg_wrench(sc: &Scenario, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
     if leg.contact() {
         Wrench::grinding(&sc.surface, &sc.process, &(leg.end - leg.start), *tool)
@@ -146,13 +197,14 @@ pub fn leg_wrench(sc: &Scenario, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wr
 }
 
 /// Rows at every point of the joint path, for critical line `lambda` (%).
-pub fn build(sc: &Scenario, path: &JointPath, legs: &[Leg], lambda: f64) -> Vec<PointRows> {
+pub fn build(sc: &Scenario, path: &JointPath, legs: &[Leg], lambda: f64) -> PathRows {
     let chunks = crate::parallel::map_chunks(
         &path.points,
         |chunk, ws| build_chunk(sc, ws, chunk, legs, lambda),
         &sc.robot,
     );
-    chunks.into_iter().flatten().collect()
+    let all: Vec<PointRows> = chunks.into_iter().flatten().collect();
+    PathRows::from_legs(path.leg_ranges.iter().map(|r| all[r.clone()].to_vec()).collect())
 }
 
 fn build_chunk(
@@ -219,19 +271,19 @@ pub fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) ->
     (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s_i)
 }
 
-/// Points along a stop from point `i` over distance `d` where it is evaluated: every sample
-/// it passes, and the sample at or after its end (with the end's speed, ṡ = 0), as
-/// (distance from the start at which the state is evaluated, sample index).
+/// Points along a stop from point `i` of one leg's `points` over distance `d` where it is
+/// evaluated: every sample it passes, and the sample at or after its end (with the end's
+/// speed, ṡ = 0), as (distance from the start at which the state is evaluated, index in the
+/// leg).
 fn stop_points(
-    path: &JointPath,
-    range: &std::ops::Range<usize>,
+    points: &[PathPoint],
     i: usize,
     d: f64,
     mut visit: impl FnMut(f64, usize) -> bool,
 ) {
-    let s_i = path.points[i].s;
-    for j in i..range.end {
-        let x = (path.points[j].s - s_i).min(d);
+    let s_i = points[i].s;
+    for (j, p) in points.iter().enumerate().skip(i) {
+        let x = (p.s - s_i).min(d);
         if !visit(x, j) || x >= d {
             return;
         }
@@ -240,15 +292,15 @@ fn stop_points(
 
 /// Cap on ṡ² at point `i` (at most its speed cap) so that a category-1 stop (constant deceleration over the stop
 /// distance d, along the path) keeps every row satisfied, [`STOP_EXTRA_PERCENT`] inside the
-/// planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v².
+/// planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v². `rows` and
+/// `points` are one leg's, `i` indexes them.
 // The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn estop_cap(
     sc: &Scenario,
     lim: &ActuatorLimits,
     rows: &[PointRows],
-    path: &JointPath,
-    range: &std::ops::Range<usize>,
+    points: &[PathPoint],
     i: usize,
     d: f64,
 ) -> f64 {
@@ -266,7 +318,7 @@ pub fn estop_cap(
     // Starting from the point's speed cap (the caller takes the minimum anyway) lets the
     // actuator shortcut below apply from the first stop point on.
     let mut cap = rows[i].speed_cap;
-    stop_points(path, range, i, d, |x, j| {
+    stop_points(points, i, d, |x, j| {
         let f = 1.0 - x / d;
         let z = &rows[j].zmp;
         let zmp_rows = z
@@ -340,8 +392,7 @@ pub fn estop_cap(
 pub fn estop_margins(
     sc: &Scenario,
     rows: &[PointRows],
-    path: &JointPath,
-    range: &std::ops::Range<usize>,
+    points: &[PathPoint],
     i: usize,
     d: f64,
     v2: f64,
@@ -358,7 +409,7 @@ pub fn estop_margins(
         s_lat: f64::INFINITY,
     };
     let decel = -v2 / (2.0 * d);
-    stop_points(path, range, i, d, |x, j| {
+    stop_points(points, i, d, |x, j| {
         worst = worst.worst(&margins(rows[j].zmp.terms_at(decel, v2 * (1.0 - x / d))));
         true
     });

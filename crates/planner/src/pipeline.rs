@@ -10,7 +10,7 @@ use std::sync::{mpsc, Mutex};
 use kinematics::{JointVector, KinState};
 
 use crate::clearance::{check_leg, LegClearance};
-use crate::constraints::{self, point_rows, PointRows};
+use crate::constraints::{self, point_rows, PathRows, PointRows};
 use crate::joint_path::{collision_at, track_legs, JointPath, JointPathError, PathPoint};
 use crate::path::Leg;
 use crate::scenario::Scenario;
@@ -30,7 +30,7 @@ struct LegRows {
 /// A tracked joint path with its rows and each leg's clearance.
 pub struct Tracked {
     pub path: JointPath,
-    pub rows: Vec<PointRows>,
+    pub rows: PathRows,
     pub clearance: Vec<LegClearance>,
 }
 
@@ -140,6 +140,7 @@ pub fn track_and_build_on(
             },
         );
         drop(tx);
+        if std::env::var("ZT").is_ok() { eprintln!("tracking done {:?}", std::time::Instant::now()); }
         if tracked.is_err() {
             stop.store(true, Ordering::Relaxed);
         }
@@ -163,7 +164,7 @@ pub fn track_and_build_on(
     }
     let clearance: Vec<LegClearance> = done.iter().map(|d| d.clearance.clone()).collect();
     first_clearance_failure(&path, &clearance)?;
-    let rows: Vec<PointRows> = done.into_iter().flat_map(|leg| leg.rows).collect();
+    let rows = PathRows::from_legs(done.into_iter().map(|leg| leg.rows).collect());
     debug_assert_eq!(rows.len(), path.points.len());
     Ok(Tracked {
         path,

@@ -6,7 +6,7 @@ use std::time::Instant;
 use kinematics::{JointVector, KinState};
 use zmp::Margins;
 
-use crate::constraints::{estop_cap, estop_margins, stop_distance, PointRows, GUARD_BAND_PERCENT};
+use crate::constraints::{estop_cap, estop_margins, stop_distance, PathRows, GUARD_BAND_PERCENT};
 use crate::joint_path::{JointPath, JointPathError};
 use crate::path::{coverage_path, AirMoves, CoveragePath, LegKind, PathError};
 use crate::pipeline::{track_and_build, Tracked};
@@ -69,7 +69,7 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
             Mode::Optimal => {
                 let caps = &caps[range.clone()];
                 let p = toppra::solve(
-                    &rows[range.clone()],
+                    rows.leg(leg),
                     caps,
                     ds,
                     sc.limits.tool_accel_m_s2,
@@ -166,41 +166,42 @@ fn escalate(air: &mut AirMoves, g: usize, why: impl FnOnce() -> String) {
 }
 
 /// Cap on ṡ² at every point: tool and joint speeds, and the emergency stop from it.
-fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &[PointRows]) -> Vec<f64> {
-    map_stops(sc, jp, rows, |range, i, d| {
+fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
+    map_stops(sc, jp, rows, |leg, i, d| {
+        let rows = rows.leg(leg);
+        let points = &jp.points[jp.leg_ranges[leg].clone()];
         rows[i]
             .speed_cap
-            .min(estop_cap(sc, &sc.actuators, rows, jp, range, i, d))
+            .min(estop_cap(sc, &sc.actuators, rows, points, i, d))
     })
 }
 
-/// `f(leg range, point, stop distance)` for the stop from every point, in one pass over the
-/// whole path split over the cores.
+/// `f(leg, point index in the leg, stop distance)` for the stop from every point, in path
+/// order, in one pass over the whole path split over the cores.
 fn map_stops<R: Send>(
     sc: &Scenario,
     jp: &JointPath,
-    rows: &[PointRows],
-    f: impl Fn(&std::ops::Range<usize>, usize, f64) -> R + Sync,
+    rows: &PathRows,
+    f: impl Fn(usize, usize, f64) -> R + Sync,
 ) -> Vec<R> {
-    let mut leg_of = Vec::with_capacity(jp.points.len());
-    for range in &jp.leg_ranges {
-        leg_of.extend(std::iter::repeat_n(range.clone(), range.len()));
+    let mut at = Vec::with_capacity(jp.points.len());
+    for (leg, range) in jp.leg_ranges.iter().enumerate() {
+        at.extend((0..range.len()).map(|i| (leg, i)));
     }
-    let idx: Vec<usize> = (0..jp.points.len()).collect();
     crate::parallel::map_chunks(
-        &idx,
+        &at,
         |chunk, _| {
             chunk
                 .iter()
-                .map(|&i| {
-                    let range = &leg_of[i];
+                .map(|&(leg, i)| {
+                    let range = &jp.leg_ranges[leg];
                     let d = stop_distance(
                         sc.limits.stop_distance_m,
-                        rows[i].tool_dir.norm(),
-                        jp.points[i].s,
+                        rows.leg(leg)[i].tool_dir.norm(),
+                        jp.points[range.start + i].s,
                         jp.points[range.end - 1].s,
                     );
-                    f(range, i, d)
+                    f(leg, i, d)
                 })
                 .collect::<Vec<R>>()
         },
@@ -250,8 +251,8 @@ fn check_finite(plan: &Plan) -> Result<(), PlanError> {
 
 /// Static margin without the wrench (the pose the unit rests in after any stop) against the
 /// static limit, from the rows' constant terms minus the wrench's share.
-fn check_static_limit(sc: &Scenario, jp: &JointPath, rows: &[PointRows]) -> Result<(), PlanError> {
-    for (p, r) in jp.points.iter().zip(rows) {
+fn check_static_limit(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Result<(), PlanError> {
+    for (p, r) in jp.points.iter().zip(rows.iter()) {
         let t = r.zmp.terms_const.sub(&zmp::wrench_terms(&r.wrench));
         let m = t
             .zmp()
@@ -268,9 +269,11 @@ fn check_static_limit(sc: &Scenario, jp: &JointPath, rows: &[PointRows]) -> Resu
 }
 
 /// Worst margins of the emergency stop from every point at its planned speed.
-fn stop_margins(sc: &Scenario, jp: &JointPath, rows: &[PointRows], x: &[f64]) -> Vec<Margins> {
-    map_stops(sc, jp, rows, |range, i, d| {
-        estop_margins(sc, rows, jp, range, i, d, x[i])
+fn stop_margins(sc: &Scenario, jp: &JointPath, rows: &PathRows, x: &[f64]) -> Vec<Margins> {
+    map_stops(sc, jp, rows, |leg, i, d| {
+        let range = jp.leg_ranges[leg].clone();
+        let v2 = x[range.start + i];
+        estop_margins(sc, rows.leg(leg), &jp.points[range], i, d, v2)
     })
 }
 
@@ -283,7 +286,7 @@ fn assemble(
     sc: &Scenario,
     cov: &CoveragePath,
     jp: &JointPath,
-    rows: &[PointRows],
+    rows: &PathRows,
     clearance: &[crate::clearance::LegClearance],
     x: &[f64],
     u: &[f64],

@@ -38,7 +38,7 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
     let jp = planner::joint_path::track(&sc, &mut ws, &[leg], &start, &reference, 0.001).unwrap();
     let rows = planner::constraints::build(&sc, &jp, &[leg], 0.0);
     let caps: Vec<f64> = rows.iter().map(|r| r.speed_cap).collect();
-    let p = planner::toppra::solve(&rows, &caps, jp.leg_ds[0], Some(0.2), &sc.actuators).unwrap();
+    let p = planner::toppra::solve(rows.leg(0), &caps, jp.leg_ds[0], Some(0.2), &sc.actuators).unwrap();
     let t: f64 = (1..p.x.len())
         .map(|i| planner::interp::segment_time(jp.leg_ds[0], p.x[i - 1].sqrt(), p.x[i].sqrt()))
         .sum();
@@ -51,7 +51,7 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
     // Cruise at V (ṡ·|J q′|, where the differenced q′ gives |J q′| = 1 to ~1e-6).
     let vmax =
         p.x.iter()
-            .zip(&rows)
+            .zip(rows.iter())
             .fold(0.0f64, |m, (x, r)| m.max(x.sqrt() * r.tool_dir.norm()));
     assert!((vmax - v).abs() < 1e-9, "cruise speed {vmax}");
     // Accelerate at exactly a_max from rest, cruise, brake at a_max.

@@ -46,7 +46,7 @@ fn overlapped_pass_equals_track_then_build() {
         let (jp, rows) = (&t.path, &t.rows);
         assert_eq!(jp.points.len(), serial.points.len());
         assert_eq!(rows.len(), serial_rows.len());
-        for (i, (a, b)) in rows.iter().zip(&serial_rows).enumerate() {
+        for (i, (a, b)) in rows.iter().zip(serial_rows.iter()).enumerate() {
             assert_eq!(jp.points[i].q, serial.points[i].q, "q at {i}");
             assert_eq!(a.zmp.as_slice(), b.zmp.as_slice(), "rows at {i}");
             assert_eq!(a.zmp.torque, b.zmp.torque, "torque terms at {i}");

@@ -104,7 +104,6 @@ fn ceiling_push_raises_the_normal_force_by_f_n() {
 fn mirrored_poses_give_mirrored_lateral_margins() {
     let r = hand();
     let mut ws = KinState::new(&r);
-    let zero = JointVector::zeros();
     let w = Wrench::zero(Vector3::zeros());
     for (yaw, pitch) in [(0.3, 0.2), (1.1, -0.4), (2.0, 0.9)] {
         let qd = joint_vector(&[0.05, 0.4, -0.3]);
