@@ -18,6 +18,11 @@ fn bench(c: &mut Criterion) {
         });
     }
     group.finish();
+    // The parse alone (YAML, URDF, collision model, polygon): part of every figure above.
+    let path = root.join("examples/wall.yaml");
+    c.bench_function("parse_v1_wall", |b| {
+        b.iter(|| planner::Scenario::from_str(black_box(&text), &path).expect("scenario"))
+    });
 }
 
 criterion_group!(benches, bench);

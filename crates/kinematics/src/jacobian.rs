@@ -36,6 +36,25 @@ pub fn point_jacobian(
     }
 }
 
+/// Linear velocity of the tool frame origin for joint velocities `qd`: the first three rows
+/// of [`tool_jacobian`] times `qd`, without building the matrix (this runs at every path
+/// point).
+pub fn tool_velocity(robot: &Robot, ws: &KinState, qd: &crate::JointVector) -> Vector3<f64> {
+    let p = ws.pose[robot.tool_body].translation.vector;
+    let mut v = Vector3::zeros();
+    for (i, &j) in robot.dof_joint.iter().enumerate() {
+        if j + 1 > robot.tool_body {
+            break;
+        }
+        let z = ws.axis[i];
+        v += match robot.joints[j].kind {
+            JointKind::Prismatic => z,
+            _ => z.cross(&(p - ws.pose[j + 1].translation.vector)),
+        } * qd[i];
+    }
+    v
+}
+
 /// Geometric Jacobian of the tool frame origin.
 pub fn tool_jacobian(robot: &Robot, ws: &KinState, out: &mut Jacobian6) {
     let p = ws.pose[robot.tool_body].translation.vector;

@@ -34,7 +34,7 @@ pub use ik::{
     IkTarget, NullSpaceObjective, PostureObjective,
 };
 pub use indices::{manipulability_5dof, task_jacobian_5dof, TaskIndices, TaskJacobian};
-pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian};
+pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian, tool_velocity};
 pub use model::{Body, ChainJoint, JointKind, Robot};
 
 /// Largest number of movable joints a model may have. Fixed so that joint vectors and

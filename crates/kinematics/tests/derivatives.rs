@@ -134,3 +134,28 @@ fn com_accelerations_and_angular_rates_match_finite_differences() {
         );
     }
 }
+
+#[test]
+fn tool_velocity_matches_a_central_difference_along_the_joint_velocity() {
+    for name in ["v1", "v2"] {
+        let d = load(name);
+        let r = &d.robot;
+        let mut ws = KinState::new(r);
+        let mut rng = rng(11);
+        let h = 1e-6;
+        let mut worst: f64 = 0.0;
+        for _ in 0..50 {
+            let q = random_q(r, &mut rng);
+            // A joint velocity from a second random posture, scaled into a sensible range.
+            let qd = (random_q(r, &mut rng) - q) * 0.5;
+            forward_kinematics(r, &mut ws, &q);
+            let v = kinematics::tool_velocity(r, &ws, &qd);
+            forward_kinematics(r, &mut ws, &(q + qd * h));
+            let pp = ws.tool_pose(r).translation.vector;
+            forward_kinematics(r, &mut ws, &(q - qd * h));
+            let pm = ws.tool_pose(r).translation.vector;
+            worst = worst.max(((pp - pm) / (2.0 * h) - v).amax());
+        }
+        assert!(worst < 1e-6, "{name}: max |v − FD| = {worst:e}");
+    }
+}

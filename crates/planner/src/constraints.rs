@@ -3,7 +3,7 @@
 //! crate, tool speed and joint speeds as caps on ṡ², the optional tool acceleration limit,
 //! and the emergency-stop cap.
 
-use kinematics::{tool_jacobian, Jacobian6, JointVector, KinState};
+use kinematics::{tool_velocity, JointVector, KinState};
 use zmp::rows::ZmpRows;
 use zmp::{zmp_rows, LinearRow, Margins, Wrench};
 
@@ -136,7 +136,6 @@ fn actuator_slack(lim: &ActuatorLimits, t: &zmp::TorqueTerms, p: &PathPoint) -> 
     slack
 }
 
-/// Wrench at a point of `leg`.
 /// The rows of a whole joint path, kept per leg as the legs were built (in parallel): joining
 /// them into one buffer cost a tenth of the demo wall's plan (a 9 MB copy into fresh pages).
 /// Indexing by the path's point index finds the leg; hot loops take [`PathRows::leg`].
@@ -188,6 +187,7 @@ impl std::ops::Index<usize> for PathRows {
     }
 }
 
+/// Wrench at a point of `leg`.
 pub fn leg_wrench(sc: &Scenario, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
     if leg.contact() {
         Wrench::grinding(&sc.surface, &sc.process, &(leg.end - leg.start), *tool)
@@ -243,9 +243,7 @@ pub fn point_rows(
     );
     // s is the tool's arc length, so its speed is ṡ·|J_v q′| with |J_v q′| = 1 up to the
     // O(Δs²) error of the differenced q′; the cap uses the actual value.
-    let mut jac = Jacobian6::zeros();
-    tool_jacobian(robot, ws, &mut jac);
-    let tool_dir = jac.fixed_rows::<3>(0) * p.dq;
+    let tool_dir = tool_velocity(robot, ws, &p.dq);
     let mut cap = (sc.limits.tool_speed_m_s / tool_dir.norm().max(1e-9)).powi(2);
     for k in 0..robot.dof() {
         let d = p.dq[k].abs();

@@ -11,6 +11,7 @@ pub mod clearance;
 pub mod constraints;
 pub mod interp;
 pub mod joint_path;
+pub mod joint_values;
 pub mod lp2;
 pub mod parallel;
 pub mod path;
@@ -24,6 +25,7 @@ pub mod toppra;
 pub mod verify;
 mod verify_clearance;
 
+pub use joint_values::JointValues;
 pub use plan::{Plan, Sample, Summary};
 pub use planner::{plan, plan_cancellable, PlanError};
 pub use scenario::{Limits, Mode, Scenario, ScenarioError, Split, Stroke};

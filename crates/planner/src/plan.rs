@@ -1,5 +1,6 @@
 //! The plan: a documented, versioned format (docs/plan-format.md). All SI, all in frame S.
 
+use crate::joint_values::JointValues;
 use serde::{Deserialize, Serialize};
 
 /// Identifies the format; bumped on any incompatible change.
@@ -173,12 +174,12 @@ pub struct Sample {
     pub sdd: f64,
     /// Index of the straight leg (rest to rest) this sample belongs to.
     pub leg: usize,
-    pub q: Vec<f64>,
-    pub qd: Vec<f64>,
-    pub qdd: Vec<f64>,
+    pub q: JointValues,
+    pub qd: JointValues,
+    pub qdd: JointValues,
     /// dq/ds and d²q/ds² of the joint path (for interpolation between samples).
-    pub dq_ds: Vec<f64>,
-    pub d2q_ds2: Vec<f64>,
+    pub dq_ds: JointValues,
+    pub d2q_ds2: JointValues,
     pub tool_position: [f64; 3],
     pub tool_velocity: [f64; 3],
     pub contact: bool,
@@ -197,7 +198,7 @@ pub struct Sample {
     pub stop_s_lat: f64,
     /// Joint torques (N·m, or N for prismatic joints) the actuators apply: inverse dynamics
     /// with the process wrench, base at rest.
-    pub tau: Vec<f64>,
+    pub tau: JointValues,
 }
 
 pub fn finite_margin(v: f64) -> f64 {

@@ -10,6 +10,7 @@ use crate::constraints::{estop_cap, estop_margins, stop_distance, PathRows, GUAR
 use crate::joint_path::{JointPath, JointPathError};
 use crate::path::{coverage_path, AirMoves, CoveragePath, LegKind, PathError};
 use crate::pipeline::{track_and_build, Tracked};
+use crate::joint_values::JointValues;
 use crate::plan::{
     finite_margin, LegInfo, PathInfo, Plan, PlaneInfo, ProcessInfo, RobotInfo, RoomInfo, Sample,
     Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
@@ -335,7 +336,7 @@ fn assemble(
             summary.min_stop_s_long = summary.min_stop_s_long.min(stop.s_long);
             summary.min_stop_s_lat = summary.min_stop_s_lat.min(stop.s_lat);
             let w = &rows[i].wrench;
-            let vec = |v: &JointVector| v.as_slice()[..n].to_vec();
+            let vec = |v: &JointVector| JointValues::from_vector(v, n);
             let tau = rows[i].zmp.torque.at(sdd, sd * sd);
             summary.add_torques(&tau.as_slice()[..n], &robot.effort_limit);
             samples.push(Sample {

@@ -5,6 +5,7 @@
 use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 
 use crate::interp::advance;
+use crate::joint_values::JointValues;
 use crate::plan::{finite_margin, Plan, Sample};
 use crate::verify::{load, stop_worst, wrench_at, VerifyError};
 
@@ -20,7 +21,7 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     let n_out = (last.t / dt).floor() as usize;
     let mut i = 0;
     let mut leg_end = usize::MAX;
-    let vec = |v: &JointVector, n: usize| v.as_slice()[..n].to_vec();
+    let vec = JointValues::from_vector;
     let n = c.robot.dof();
     for k in 0..=n_out + 1 {
         let t = if k <= n_out { k as f64 * dt } else { last.t };

@@ -23,7 +23,8 @@ pub struct Infeasible {
     pub why: String,
 }
 
-/// Rows of segment i→i+1 in (u, x_i), `x_cap` the caps on ṡ² at each point.
+/// Rows of segment i→i+1 in (u, x_i), `x_cap` the caps on ṡ² at each point; the actuator
+/// rows only with `lim`.
 #[allow(clippy::too_many_arguments)]
 fn segment_rows(
     rows: &[PointRows],
@@ -32,7 +33,7 @@ fn segment_rows(
     a_max: Option<f64>,
     next: (f64, f64),
     x_cap: f64,
-    lim: &ActuatorLimits,
+    lim: Option<&ActuatorLimits>,
     out: &mut [Row2; MAX_ROWS],
 ) -> usize {
     let mut n = 0;
@@ -49,10 +50,12 @@ fn segment_rows(
             ends[e][n_end[e]] = *row;
             n_end[e] += 1;
         }
-        rows[k].actuator_rows(lim, TORQUE_USE, |row| {
-            ends[e][n_end[e]] = row;
-            n_end[e] += 1;
-        });
+        if let Some(lim) = lim {
+            rows[k].actuator_rows(lim, TORQUE_USE, |row| {
+                ends[e][n_end[e]] = row;
+                n_end[e] += 1;
+            });
+        }
     }
     for row in &ends[0][..n_end[0]] {
         push(
@@ -120,8 +123,23 @@ fn segment_rows(
     n
 }
 
+/// Whether every actuator row of segment i→i+1 holds at (u, x_i = x), by the points' slack
+/// bounds alone ([`PointRows::actuator_slack`], taken at the stop's 99.9 % of each limit, so
+/// it holds at the full limit with room to spare for rounding).
+fn actuators_slack(rows: &[PointRows], i: usize, ds: f64, u: f64, x: f64) -> bool {
+    let x_next = x + 2.0 * ds * u;
+    u.abs().max(x.abs()) <= rows[i].actuator_slack
+        && u.abs().max(x_next.abs()) <= rows[i + 1].actuator_slack
+}
+
 /// Minimum-time profile over one leg from rest to rest. `caps[i]` bounds ṡ² at point i;
 /// `lim` gives the actuator rows.
+///
+/// The actuator rows (two per joint and end, most of each segment's rows) are built only
+/// where they might bind: each step first solves without them and keeps that answer when the
+/// slack bounds show the actuator rows hold at it. The answer is then exactly the one with
+/// every row: a set whose two ends satisfy every row is the whole set (it is an interval and
+/// can only shrink), and a greatest s̈ that satisfies them is still the greatest.
 pub fn solve(
     rows: &[PointRows],
     caps: &[f64],
@@ -132,14 +150,28 @@ pub fn solve(
     let n = rows.len();
     let mut sets = vec![(0.0, 0.0); n];
     let mut buf = [Row2::default(); MAX_ROWS];
+    let at_rest = |i: usize| Infeasible {
+        index: i,
+        why: "the critical lines cannot be kept even at rest here (check λ_DC, the force and the region)".into(),
+    };
     // Backward: K_{n−1} = {0}; K_i = x reachable into K_{i+1}.
     for i in (0..n - 1).rev() {
-        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], lim, &mut buf);
-        let (lo, hi) = x_range(&buf[..m], 0.0, caps[i].max(0.0)).ok_or_else(|| Infeasible {
-            index: i,
-            why: "the critical lines cannot be kept even at rest here (check λ_DC, the force and the region)".into(),
-        })?;
-        sets[i] = (lo, hi);
+        let x_max = caps[i].max(0.0);
+        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
+        let (lo, hi) = x_range(&buf[..m], 0.0, x_max).ok_or_else(|| at_rest(i))?;
+        // The u closest to 0 at each end of the set (the actuator rows are loosest there).
+        let u_at = |x: f64| {
+            let (u_lo, u_hi) = u_interval(&buf[..m], x);
+            0.0f64.max(u_lo).min(u_hi)
+        };
+        sets[i] = if actuators_slack(rows, i, ds, u_at(lo), lo)
+            && actuators_slack(rows, i, ds, u_at(hi), hi)
+        {
+            (lo, hi)
+        } else {
+            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], Some(lim), &mut buf);
+            x_range(&buf[..m], 0.0, x_max).ok_or_else(|| at_rest(i))?
+        };
     }
     if sets[0].0 > 0.0 {
         return Err(Infeasible {
@@ -151,8 +183,12 @@ pub fn solve(
     let mut x = vec![0.0; n];
     let mut u = vec![0.0; n - 1];
     for i in 0..n - 1 {
-        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], lim, &mut buf);
-        let (lo, hi) = u_interval(&buf[..m], x[i]);
+        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
+        let (mut lo, mut hi) = u_interval(&buf[..m], x[i]);
+        if !(hi >= lo && actuators_slack(rows, i, ds, hi, x[i])) {
+            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], Some(lim), &mut buf);
+            (lo, hi) = u_interval(&buf[..m], x[i]);
+        }
         let ui = if hi >= lo { hi } else { lo.min(hi) };
         let next = (x[i] + 2.0 * ds * ui).clamp(sets[i + 1].0, sets[i + 1].1);
         u[i] = (next - x[i]) / (2.0 * ds);
