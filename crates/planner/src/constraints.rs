@@ -204,7 +204,12 @@ pub fn build(sc: &Scenario, path: &JointPath, legs: &[Leg], lambda: f64) -> Path
         &sc.robot,
     );
     let all: Vec<PointRows> = chunks.into_iter().flatten().collect();
-    PathRows::from_legs(path.leg_ranges.iter().map(|r| all[r.clone()].to_vec()).collect())
+    PathRows::from_legs(
+        path.leg_ranges
+            .iter()
+            .map(|r| all[r.clone()].to_vec())
+            .collect(),
+    )
 }
 
 fn build_chunk(
@@ -273,12 +278,7 @@ pub fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) ->
 /// evaluated: every sample it passes, and the sample at or after its end (with the end's
 /// speed, ṡ = 0), as (distance from the start at which the state is evaluated, index in the
 /// leg).
-fn stop_points(
-    points: &[PathPoint],
-    i: usize,
-    d: f64,
-    mut visit: impl FnMut(f64, usize) -> bool,
-) {
+fn stop_points(points: &[PathPoint], i: usize, d: f64, mut visit: impl FnMut(f64, usize) -> bool) {
     let s_i = points[i].s;
     for (j, p) in points.iter().enumerate().skip(i) {
         let x = (p.s - s_i).min(d);

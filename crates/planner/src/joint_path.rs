@@ -78,6 +78,37 @@ pub enum JointPathError {
     Cancelled,
 }
 
+impl JointPathError {
+    /// Where the tool was when the joint path failed.
+    pub fn tool(&self) -> Option<[f64; 3]> {
+        match self {
+            JointPathError::JointLimit { tool, .. }
+            | JointPathError::Collision { tool, .. }
+            | JointPathError::Lost { tool, .. }
+            | JointPathError::Unresolved { tool, .. }
+            | JointPathError::Clearance { tool, .. }
+            | JointPathError::NearSingular { tool, .. } => Some(*tool),
+            JointPathError::Cancelled => None,
+        }
+    }
+
+    /// The reason a stretch given up after this failure is reported with.
+    pub fn exclusion(&self) -> crate::probe::Exclusion {
+        use crate::probe::Exclusion;
+        match self {
+            JointPathError::JointLimit { .. } | JointPathError::Lost { .. } => {
+                Exclusion::Unreachable
+            }
+            JointPathError::Collision { .. } | JointPathError::Clearance { .. } => {
+                Exclusion::Colliding
+            }
+            JointPathError::Unresolved { .. }
+            | JointPathError::NearSingular { .. }
+            | JointPathError::Cancelled => Exclusion::NearSingular,
+        }
+    }
+}
+
 /// Joint rate per metre of tool motion beyond which a tracked leg is refused: twice the
 /// probes' limit (the tracked posture may differ from the probed one).
 pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * crate::probe::MAX_JOINT_RATE_PER_M;

@@ -24,10 +24,25 @@ pub const PROBE_SPACING_M: f64 = 0.02;
 /// stages of [`AIR_STAGES`]), and a sub-path no stage reaches safely is left out.
 #[derive(Debug, Clone, Default)]
 pub struct AirMoves {
-    /// (sub-path, stage): the air move to that sub-path uses `AIR_STAGES[stage]`.
+    /// (sub-path, stage): the air move to that sub-path uses `AIR_STAGES[stage]`. A sub-path
+    /// is named by its first pass here (splits renumber the sub-paths, not their passes).
     pub stage: Vec<(usize, usize)>,
     /// (sub-path, why): sub-paths no air move can reach safely.
     pub dropped: Vec<(usize, String)>,
+    /// Passes shortened where the joint path could not follow them (in order).
+    pub cuts: Vec<PassCut>,
+    /// Passes entered by an air move instead of a step (the step there could not be
+    /// tracked): each starts a new sub-path.
+    pub splits: Vec<usize>,
+}
+
+/// A pass shortened after tracking failed on it: what is left of its interval along the
+/// stroke axis (`None`: nothing), and the stretch given up.
+#[derive(Debug, Clone)]
+pub struct PassCut {
+    pub pass: usize,
+    pub keep: Option<(f64, f64)>,
+    pub lost: Uncovered,
 }
 
 /// An air move's shape: extra retract distance beyond [`AirMoves::base_lift`] (m), and the
@@ -112,6 +127,8 @@ pub struct Leg {
     pub sub_path: usize,
     /// Joint configuration at the end of a `Transfer` leg.
     pub joint_target: Option<JointVector>,
+    /// The pass a stroke runs along, or a step leads to.
+    pub pass: Option<usize>,
 }
 
 impl Leg {
@@ -122,6 +139,14 @@ impl Leg {
             kind,
             sub_path,
             joint_target: None,
+            pass: None,
+        }
+    }
+
+    fn on_pass(self, pass: usize) -> Self {
+        Leg {
+            pass: Some(pass),
+            ..self
         }
     }
     pub fn contact(&self) -> bool {
@@ -156,6 +181,9 @@ pub struct SubPathInfo {
 
 pub struct CoveragePath {
     pub legs: Vec<Leg>,
+    /// The first pass of each sub-path a leg's `sub_path` indexes (dropped ones included),
+    /// which names it in [`AirMoves`].
+    pub first_pass: Vec<usize>,
     pub sub_paths: Vec<SubPathInfo>,
     pub uncovered: Vec<Uncovered>,
     /// Region area the disc centre path is meant to cover (m²).
@@ -173,10 +201,11 @@ pub struct CoveragePath {
 pub enum PathError {
     #[error("no part of the region can be ground: {0}")]
     NothingWorkable(String),
-    #[error("no collision-free posture for the air move to sub-path {sub_path} at {at:?}")]
-    NoTransfer { sub_path: usize, at: [f64; 3] },
+    #[error("no collision-free posture for the air move to the sub-path starting at pass {first_pass} at {at:?}")]
+    NoTransfer { first_pass: usize, at: [f64; 3] },
 }
 
+#[derive(Debug, Clone)]
 struct Pass {
     /// Coordinate along the step axis.
     c: f64,
@@ -192,22 +221,74 @@ pub fn coverage_path(
     ws: &mut KinState,
     air: &AirMoves,
 ) -> Result<CoveragePath, PathError> {
-    let (stroke_axis, step_axis) = match sc.stroke {
-        Stroke::Vertical => (Vector2::new(0.0, 1.0), Vector2::new(1.0, 0.0)),
-        Stroke::Horizontal => (Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)),
+    let probed = probe_region(sc, ws);
+    build_path(sc, ws, &probed, air)
+}
+
+/// The region's passes as probed: where each is workable, its allowed step directions and
+/// what is left out. The expensive part of [`coverage_path`], done once per plan.
+pub struct ProbedRegion {
+    passes: Vec<Pass>,
+    uncovered: Vec<Uncovered>,
+    geometry: PassGeometry,
+    /// Width of region each pass is responsible for.
+    bands: Vec<f64>,
+    reference: JointVector,
+}
+
+impl ProbedRegion {
+    /// The pass `k`'s coordinate along the step axis and its interval along the stroke axis.
+    pub fn pass(&self, k: usize) -> (f64, Option<(f64, f64)>) {
+        (self.passes[k].c, self.passes[k].interval)
+    }
+
+    /// Surface coordinates of (step coordinate `c`, stroke coordinate `a`).
+    pub fn uv(&self, c: f64, a: f64) -> Vector2<f64> {
+        self.geometry.step_axis * c + self.geometry.stroke_axis * a
+    }
+
+    /// Stroke coordinate of surface point `uv`.
+    pub fn stroke_coordinate(&self, uv: &Vector2<f64>) -> f64 {
+        uv.dot(&self.geometry.stroke_axis)
+    }
+
+    pub fn band(&self, k: usize) -> f64 {
+        self.bands[k]
+    }
+}
+
+/// Probes every pass of the region (in parallel).
+pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
+    let [left, right, bottom, top] = sc.overrun_m;
+    // Axes, and the overruns at the low and high end of each.
+    let (stroke_axis, step_axis, stroke_over, step_over) = match sc.stroke {
+        Stroke::Vertical => (
+            Vector2::new(0.0, 1.0),
+            Vector2::new(1.0, 0.0),
+            (bottom, top),
+            (left, right),
+        ),
+        Stroke::Horizontal => (
+            Vector2::new(1.0, 0.0),
+            Vector2::new(0.0, 1.0),
+            (left, right),
+            (bottom, top),
+        ),
     };
     let (lo, hi) = (sc.region_min, sc.region_max);
     let r = sc.disc_diameter_m / 2.0;
     let spacing = sc.disc_diameter_m - sc.overlap_m;
-    let inset = |a: f64, b: f64| {
-        if b - a > 2.0 * r {
-            (a + r, b - r)
+    // The disc centre's range: its footprint reaches `over` past each edge.
+    let inset = |a: f64, b: f64, (over_a, over_b): (f64, f64)| {
+        let (a_in, b_in) = (a + r - over_a, b - r + over_b);
+        if b_in > a_in {
+            (a_in, b_in)
         } else {
             ((a + b) / 2.0, (a + b) / 2.0)
         }
     };
-    let (a_lo, a_hi) = inset(lo.dot(&stroke_axis), hi.dot(&stroke_axis));
-    let (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis));
+    let (a_lo, a_hi) = inset(lo.dot(&stroke_axis), hi.dot(&stroke_axis), stroke_over);
+    let (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis), step_over);
     let mut cs = Vec::new();
     let mut c = c_lo;
     while c < c_hi - 1e-9 {
@@ -229,7 +310,6 @@ pub fn coverage_path(
         };
         right - left
     };
-    let uv = |c: f64, a: f64| step_axis * c + stroke_axis * a;
     let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
 
     let n_probe = (((a_hi - a_lo) / PROBE_SPACING_M).ceil() as usize).max(1);
@@ -262,6 +342,35 @@ pub fn coverage_path(
     for (pass, mut gaps) in probed.into_iter().flatten() {
         passes.push(pass);
         uncovered.append(&mut gaps);
+    }
+    ProbedRegion {
+        passes,
+        uncovered,
+        geometry,
+        bands: (0..cs.len()).map(band).collect(),
+        reference,
+    }
+}
+
+/// The coverage path over a probed region, with the air moves and pass cuts of `air`.
+pub fn build_path(
+    sc: &Scenario,
+    ws: &mut KinState,
+    probed: &ProbedRegion,
+    air: &AirMoves,
+) -> Result<CoveragePath, PathError> {
+    let g = &probed.geometry;
+    let (step_axis, r) = (g.step_axis, g.r);
+    let (a_lo, a_hi) = (g.a_lo, g.a_hi);
+    let (lo, hi) = (sc.region_min, sc.region_max);
+    let band = |k: usize| probed.bands[k];
+    let uv = |c: f64, a: f64| probed.uv(c, a);
+    let reference = probed.reference;
+    let mut uncovered = probed.uncovered.clone();
+    let mut passes = probed.passes.clone();
+    for cut in &air.cuts {
+        passes[cut.pass].interval = cut.keep;
+        uncovered.push(cut.lost.clone());
     }
     let workable: Vec<usize> = (0..passes.len())
         .filter(|&k| passes[k].interval.is_some())
@@ -343,13 +452,29 @@ pub fn coverage_path(
         }
     };
 
+    // Sub-paths split where a step could not be tracked.
+    let groups: Vec<(Vec<usize>, f64)> = groups
+        .into_iter()
+        .flat_map(|(group, dir)| {
+            let mut pieces: Vec<(Vec<usize>, f64)> = Vec::new();
+            for k in group {
+                match pieces.last_mut() {
+                    Some((piece, _)) if !air.splits.contains(&k) => piece.push(k),
+                    _ => pieces.push((vec![k], dir)),
+                }
+            }
+            pieces
+        })
+        .collect();
+
     // Legs.
     let point = |c: f64, a: f64| sc.surface.point(&uv(c, a));
     let mut legs = Vec::new();
     let mut sub_paths = Vec::new();
     let mut start_q = None;
     for (g, (group, dir)) in groups.iter().enumerate() {
-        if let Some((_, why)) = air.dropped.iter().find(|(k, _)| *k == g) {
+        let key = group[0];
+        if let Some((_, why)) = air.dropped.iter().find(|(k, _)| *k == key) {
             for &k in group {
                 if let Some((a0, a1)) = passes[k].interval {
                     let extent = (a1 - a0 + 2.0 * r).min(a_hi - a_lo + 2.0 * r);
@@ -366,10 +491,11 @@ pub fn coverage_path(
             continue;
         }
         let normal = sc.surface.normal.into_inner();
-        let stage = air.stage(g);
+        let stage = air.stage(key);
         let lift = normal * (AirMoves::base_lift(sc) + stage.extra_lift_m);
         let mut up = true;
         let mut prev_end: Option<(f64, f64)> = None;
+        let mut prev_pass = 0;
         let name = if groups.len() == 1 {
             "SE".to_string()
         } else {
@@ -403,21 +529,17 @@ pub fn coverage_path(
                     // further. (A diagonal step could cut through unworkable ground.)
                     let a_step = if up { pa.max(from) } else { pa.min(from) };
                     if (a_step - pa).abs() > 1e-9 {
-                        legs.push(Leg::new(
-                            point(pc, pa),
-                            point(pc, a_step),
-                            LegKind::Stroke,
-                            g,
-                        ));
+                        legs.push(
+                            Leg::new(point(pc, pa), point(pc, a_step), LegKind::Stroke, g)
+                                .on_pass(prev_pass),
+                        );
                     }
-                    legs.push(Leg::new(
-                        point(pc, a_step),
-                        point(p.c, a_step),
-                        LegKind::Step,
-                        g,
-                    ));
+                    legs.push(
+                        Leg::new(point(pc, a_step), point(p.c, a_step), LegKind::Step, g)
+                            .on_pass(k),
+                    );
                     if (a_step - from).abs() > 1e-9 {
-                        legs.push(Leg::new(point(p.c, a_step), s, LegKind::Stroke, g));
+                        legs.push(Leg::new(point(p.c, a_step), s, LegKind::Stroke, g).on_pass(k));
                     }
                 }
                 None => {
@@ -427,7 +549,7 @@ pub fn coverage_path(
                         // approach.
                         let (a, b) = (last + lift, s + lift);
                         let no_posture = |at: &Vector3<f64>| PathError::NoTransfer {
-                            sub_path: g,
+                            first_pass: key,
                             at: (*at).into(),
                         };
                         legs.push(Leg::new(last, a, LegKind::Air, g));
@@ -453,9 +575,10 @@ pub fn coverage_path(
                 }
             }
             if (e - s).norm() > 1e-9 {
-                legs.push(Leg::new(s, e, LegKind::Stroke, g));
+                legs.push(Leg::new(s, e, LegKind::Stroke, g).on_pass(k));
             }
             prev_end = Some((p.c, to));
+            prev_pass = k;
             up = !up;
         }
         sub_paths.push(SubPathInfo {
@@ -475,6 +598,7 @@ pub fn coverage_path(
     let region_area_m2 = (hi.x - lo.x) * (hi.y - lo.y);
     Ok(CoveragePath {
         legs,
+        first_pass: groups.iter().map(|(group, _)| group[0]).collect(),
         sub_paths,
         uncovered,
         region_area_m2,

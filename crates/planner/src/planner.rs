@@ -4,13 +4,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use kinematics::{JointVector, KinState};
+use nalgebra::Vector3;
 use zmp::Margins;
 
 use crate::constraints::{estop_cap, estop_margins, stop_distance, PathRows, GUARD_BAND_PERCENT};
 use crate::joint_path::{JointPath, JointPathError};
-use crate::path::{coverage_path, AirMoves, CoveragePath, LegKind, PathError};
-use crate::pipeline::{track_and_build, Tracked};
 use crate::joint_values::JointValues;
+use crate::path::{
+    build_path, probe_region, AirMoves, CoveragePath, LegKind, PassCut, PathError, ProbedRegion,
+    Uncovered,
+};
+use crate::pipeline::{track_and_build, Tracked};
 use crate::plan::{
     finite_margin, LegInfo, PathInfo, Plan, PlaneInfo, ProcessInfo, RobotInfo, RoomInfo, Sample,
     Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
@@ -123,11 +127,12 @@ pub fn track_with_safe_air_moves(
     } else {
         0.0
     };
+    let probed = probe_region(sc, ws);
     let mut air = AirMoves::default();
     loop {
-        let cov = match coverage_path(sc, ws, &air) {
-            Err(PathError::NoTransfer { sub_path, at }) => {
-                escalate(&mut air, sub_path, || {
+        let cov = match build_path(sc, ws, &probed, &air) {
+            Err(PathError::NoTransfer { first_pass, at }) => {
+                escalate(&mut air, first_pass, || {
                     format!("no collision-free posture in the air at {at:.3?}")
                 });
                 continue;
@@ -148,15 +153,88 @@ pub fn track_with_safe_air_moves(
             Err(f) => f,
         };
         let l = &cov.legs[leg];
-        if !matches!(l.kind, LegKind::Air | LegKind::Transfer) {
-            return Err(error.into());
+        let first_pass = cov.first_pass[l.sub_path];
+        match (l.kind, l.pass) {
+            (LegKind::Air | LegKind::Transfer, _) => {
+                escalate(&mut air, first_pass, || error.to_string())
+            }
+            // A step that fails crosses ground between two passes the joint path cannot
+            // follow: reach the next pass by an air move instead.
+            (LegKind::Step, Some(pass)) if !air.splits.contains(&pass) => air.splits.push(pass),
+            (LegKind::Stroke, Some(pass)) if air.cuts.len() < MAX_PASS_CUTS => {
+                air.cuts.push(cut_pass(sc, &probed, &air, l, pass, &error));
+            }
+            _ => return Err(error.into()),
         }
-        escalate(&mut air, l.sub_path, || error.to_string());
     }
 }
 
-/// The next stage of the air move to sub-path `g`, or, past the last, the sub-path left out
-/// with `why`.
+/// Most passes cut (or cut again) in one plan before its tracking failure is returned.
+const MAX_PASS_CUTS: usize = 64;
+/// How much of a pass a cut gives up beyond where the joint path failed (m): the cause
+/// (a singularity, a joint limit) builds up before the point where tracking gives up.
+const CUT_MARGIN_M: f64 = 2.0 * crate::path::PROBE_SPACING_M;
+
+/// The cut of `pass` after tracking failed on `leg` (a stroke along it or a step onto it)
+/// with `error`: the part of the pass already tracked, up to [`CUT_MARGIN_M`] before the
+/// failure; where it failed right where it entered the pass, the part beyond the failure.
+/// Each further cut of the same pass gives up twice as much, so a pass whose start cannot be
+/// entered is settled in a few tries.
+fn cut_pass(
+    sc: &Scenario,
+    probed: &ProbedRegion,
+    air: &AirMoves,
+    leg: &crate::path::Leg,
+    pass: usize,
+    error: &JointPathError,
+) -> PassCut {
+    let (c, probed_interval) = probed.pass(pass);
+    let earlier = air.cuts.iter().filter(|cut| cut.pass == pass);
+    let interval = earlier
+        .clone()
+        .next_back()
+        .map_or(probed_interval, |cut| cut.keep);
+    let margin = CUT_MARGIN_M * 2f64.powi(earlier.count().min(20) as i32);
+    let (a0, a1) = interval.unwrap_or((0.0, 0.0));
+    let coord = |p: &Vector3<f64>| probed.stroke_coordinate(&sc.surface.coordinates(p));
+    let (from, to) = (coord(&leg.start), coord(&leg.end));
+    let at = error
+        .tool()
+        .map_or(from, |tool| coord(&Vector3::from(tool)));
+    let forward = leg.kind == LegKind::Step || to >= from;
+    let entered = leg.kind == LegKind::Stroke && (at - from).abs() > crate::path::PROBE_SPACING_M;
+    // Keep below the failure when the stroke came up to it, or when a step entered the pass
+    // at its upper end (the step's stroke coordinate is `at` then).
+    let keep_below = if leg.kind == LegKind::Step {
+        (at - a0).abs() > (at - a1).abs()
+    } else {
+        forward == entered
+    };
+    let (keep, lost) = if keep_below {
+        let top = (at - margin).min(a1);
+        ((a0, top), (top.max(a0), a1))
+    } else {
+        let bottom = (at + margin).max(a0);
+        ((bottom, a1), (a0, bottom.min(a1)))
+    };
+    let keep = (keep.1 - keep.0 >= crate::path::PROBE_SPACING_M).then_some(keep);
+    let lost = if keep.is_some() { lost } else { (a0, a1) };
+    PassCut {
+        pass,
+        keep,
+        lost: Uncovered {
+            pass,
+            from_uv: probed.uv(c, lost.0).into(),
+            to_uv: probed.uv(c, lost.1).into(),
+            area_m2: (lost.1 - lost.0).abs() * probed.band(pass),
+            reason: error.exclusion(),
+            detail: Some(error.to_string()),
+        },
+    }
+}
+
+/// The next stage of the air move to the sub-path starting at pass `g`, or, past the last,
+/// that sub-path left out with `why`.
 fn escalate(air: &mut AirMoves, g: usize, why: impl FnOnce() -> String) {
     let next = air.stage_of(g) + 1;
     if next < crate::path::AIR_STAGES.len() {

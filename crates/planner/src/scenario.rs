@@ -112,6 +112,24 @@ struct RawRegion {
     u_m: [f64; 2],
     /// [min, max] along the surface y axis (m).
     v_m: [f64; 2],
+    /// How far the disc may grind past each edge: one number, or [left, right, bottom, top]
+    /// (u min, u max, v min, v max).
+    #[serde(default)]
+    overrun_m: Option<RawOverrun>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum RawOverrun {
+    All(f64),
+    Edges([f64; 4]),
+    Word(AutoWord),
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum AutoWord {
+    Auto,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -282,6 +300,9 @@ pub struct Scenario {
     pub contact_plane: usize,
     pub region_min: Vector2<f64>,
     pub region_max: Vector2<f64>,
+    /// How far the disc's footprint may reach past each region edge, [left, right, bottom,
+    /// top] (u min, u max, v min, v max; m, 0 to the disc radius).
+    pub overrun_m: [f64; 4],
     pub disc_diameter_m: f64,
     pub overlap_m: f64,
     pub process: ProcessParams,
@@ -630,6 +651,28 @@ fn validate(
             format!("{overlap} must be smaller than the disc diameter {disc}"),
         ));
     }
+    let checked = |edges: [f64; 4]| -> Result<[f64; 4], ScenarioError> {
+        let mut out = [0.0; 4];
+        for (o, v) in out.iter_mut().zip(edges) {
+            *o = in_range(file, "region.overrun_m", v, 0.0, disc / 2.0)?;
+        }
+        Ok(out)
+    };
+    let overrun_m = match raw.region.overrun_m {
+        // Not yet `auto` by default: passes reaching the edges of the bundled walls run into
+        // stretches the joint path cannot follow, which needs the planner to switch IK branch
+        // there first (issue 11).
+        None => [0.0; 4],
+        Some(RawOverrun::Word(AutoWord::Auto)) => open_edge_overrun(
+            &surface,
+            &planes,
+            contact_plane,
+            [u0, u1, v0, v1],
+            disc / 2.0,
+        ),
+        Some(RawOverrun::All(v)) => checked([v; 4])?,
+        Some(RawOverrun::Edges(e)) => checked(e)?,
+    };
     let process = ProcessParams {
         normal_force_n: in_range(
             file,
@@ -727,6 +770,7 @@ fn validate(
         contact_plane,
         region_min: Vector2::new(u0, v0),
         region_max: Vector2::new(u1, v1),
+        overrun_m,
         disc_diameter_m: disc,
         overlap_m: overlap,
         process,
@@ -735,5 +779,39 @@ fn validate(
         split: raw.split,
         stroke: raw.stroke,
         map,
+    })
+}
+
+/// Overrun of each region edge ([u min, u max, v min, v max]) a round disc may use: the disc radius `r`
+/// where the surface goes on past the edge, less where another room plane (the floor, the
+/// ceiling, a side wall) meets the surface closer than that — 0 at a physical corner. The
+/// distance is measured along the surface from both ends of the edge.
+pub fn open_edge_overrun(
+    surface: &Surface,
+    planes: &[Plane],
+    work: usize,
+    [u0, u1, v0, v1]: [f64; 4],
+    r: f64,
+) -> [f64; 4] {
+    let edges = [
+        ([(u0, v0), (u0, v1)], Vector2::new(-1.0, 0.0)),
+        ([(u1, v0), (u1, v1)], Vector2::new(1.0, 0.0)),
+        ([(u0, v0), (u1, v0)], Vector2::new(0.0, -1.0)),
+        ([(u0, v1), (u1, v1)], Vector2::new(0.0, 1.0)),
+    ];
+    edges.map(|(ends, out)| {
+        let t = surface.direction(&out);
+        let mut room = r;
+        for (k, plane) in planes.iter().enumerate() {
+            let closing = -plane.normal.dot(&t);
+            if k == work || closing <= 1e-12 {
+                continue; // the surface itself, or a plane the edge does not move towards
+            }
+            for (u, v) in ends {
+                let d = plane.signed_distance(&surface.point(&Vector2::new(u, v)));
+                room = room.min(d / closing);
+            }
+        }
+        room.clamp(0.0, r)
     })
 }

@@ -150,9 +150,11 @@ pub fn solve(
     let n = rows.len();
     let mut sets = vec![(0.0, 0.0); n];
     let mut buf = [Row2::default(); MAX_ROWS];
-    let at_rest = |i: usize| Infeasible {
+    let at_rest = |i: usize| {
+        Infeasible {
         index: i,
         why: "the critical lines cannot be kept even at rest here (check λ_DC, the force and the region)".into(),
+    }
     };
     // Backward: K_{n−1} = {0}; K_i = x reachable into K_{i+1}.
     for i in (0..n - 1).rev() {
@@ -169,7 +171,16 @@ pub fn solve(
         {
             (lo, hi)
         } else {
-            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], Some(lim), &mut buf);
+            let m = segment_rows(
+                rows,
+                i,
+                ds,
+                a_max,
+                sets[i + 1],
+                caps[i],
+                Some(lim),
+                &mut buf,
+            );
             x_range(&buf[..m], 0.0, x_max).ok_or_else(|| at_rest(i))?
         };
     }
@@ -186,7 +197,16 @@ pub fn solve(
         let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
         let (mut lo, mut hi) = u_interval(&buf[..m], x[i]);
         if !(hi >= lo && actuators_slack(rows, i, ds, hi, x[i])) {
-            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], Some(lim), &mut buf);
+            let m = segment_rows(
+                rows,
+                i,
+                ds,
+                a_max,
+                sets[i + 1],
+                caps[i],
+                Some(lim),
+                &mut buf,
+            );
             (lo, hi) = u_interval(&buf[..m], x[i]);
         }
         let ui = if hi >= lo { hi } else { lo.min(hi) };

@@ -31,6 +31,7 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
         kind: LegKind::Air,
         sub_path: 0,
         joint_target: None,
+        pass: None,
     };
     let reference =
         planner::probe::reference_posture(&sc, &mut ws, &Vector2::new(-0.43, 1.5)).unwrap();
@@ -38,7 +39,8 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
     let jp = planner::joint_path::track(&sc, &mut ws, &[leg], &start, &reference, 0.001).unwrap();
     let rows = planner::constraints::build(&sc, &jp, &[leg], 0.0);
     let caps: Vec<f64> = rows.iter().map(|r| r.speed_cap).collect();
-    let p = planner::toppra::solve(rows.leg(0), &caps, jp.leg_ds[0], Some(0.2), &sc.actuators).unwrap();
+    let p =
+        planner::toppra::solve(rows.leg(0), &caps, jp.leg_ds[0], Some(0.2), &sc.actuators).unwrap();
     let t: f64 = (1..p.x.len())
         .map(|i| planner::interp::segment_time(jp.leg_ds[0], p.x[i - 1].sqrt(), p.x[i].sqrt()))
         .sum();

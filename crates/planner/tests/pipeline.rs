@@ -77,6 +77,7 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             kind: LegKind::Air,
             sub_path: 0,
             joint_target: None,
+            pass: None,
         },
         Leg {
             start: start + sc.surface.y_axis * 0.05,
@@ -84,6 +85,7 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             kind: LegKind::Air,
             sub_path: 0,
             joint_target: None,
+            pass: None,
         },
     ];
     let serial = track(&sc, &mut ws, &legs, &start_q, &reference, 0.001);
