@@ -65,6 +65,10 @@ pub struct PathInfo {
     pub disc_diameter_m: f64,
     pub disc_thickness_m: f64,
     pub overlap_m: f64,
+    /// How far the disc centre's path reaches towards each region edge beyond the disc radius
+    /// inset, [left, right, bottom, top] (the scenario's `region.overrun_m`; older files: 0).
+    #[serde(default)]
+    pub overrun_m: [f64; 4],
     /// Surface axis (u, v) the passes step along; `sub_paths[].step_direction` is its sign.
     pub step_axis: [f64; 2],
 }

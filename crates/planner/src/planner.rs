@@ -541,6 +541,7 @@ fn assemble(
             disc_diameter_m: sc.disc_diameter_m,
             disc_thickness_m: sc.robot_desc.disc_thickness_m,
             overlap_m: sc.overlap_m,
+            overrun_m: sc.overrun_m,
             step_axis: match sc.stroke {
                 crate::scenario::Stroke::Vertical => [1.0, 0.0],
                 crate::scenario::Stroke::Horizontal => [0.0, 1.0],
