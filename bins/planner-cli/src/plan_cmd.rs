@@ -174,7 +174,21 @@ fn summary_text(p: &Plan, args: &Args) -> String {
             if sp.step_direction > 0.0 { "+" } else { "-" }
         );
     }
-    for u in &p.uncovered {
+    // The disc-shape patches (corners, scallops) are many and small: one line for all.
+    let (shape, stretches): (Vec<_>, Vec<_>) = p
+        .uncovered
+        .iter()
+        .partition(|u| u.reason == planner::probe::Exclusion::DiscShape);
+    if !shape.is_empty() {
+        let _ = writeln!(
+            o,
+            "  left out: {} patches at the region's corners and stroke ends: {:.3} m², {}",
+            shape.len(),
+            shape.iter().map(|u| u.area_m2).sum::<f64>(),
+            planner::probe::Exclusion::DiscShape
+        );
+    }
+    for u in stretches {
         let _ = writeln!(
             o,
             "  left out: pass {} from [{:.3}, {:.3}] to [{:.3}, {:.3}]: {:.3} m², {}{}",

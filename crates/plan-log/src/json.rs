@@ -401,6 +401,7 @@ pub fn plan_schema() -> Value {
                         "near-singular",
                         "no-safe-transfer",
                         "torque",
+                        "disc-shape",
                     ],
                     "why it is left out",
                 ),
@@ -409,8 +410,15 @@ pub fn plan_schema() -> Value {
                 "detail",
                 text("what is in the way (absent when the reason says it all)"),
             ),
+            (
+                "polygon_uv",
+                array(
+                    vector(2, "surface coordinates (m)"),
+                    "the part of the region the entry stands for",
+                ),
+            ),
         ],
-        &["detail"],
+        &["detail", "polygon_uv"],
     );
     let plane = object(
         "a plane the robot keeps clear of (plan-format §3.4b)",

@@ -9,6 +9,7 @@
 pub mod appendix_a;
 pub mod clearance;
 pub mod constraints;
+pub mod footprint;
 pub mod interp;
 pub mod joint_path;
 pub mod joint_values;

@@ -169,6 +169,10 @@ pub struct Uncovered {
     /// What is in the way, where a reason needs it said (e.g. which link meets which wall).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub detail: Option<String>,
+    /// The part of the region this entry stands for, as a polygon in surface coordinates
+    /// (`area_m2` is what the disc misses inside it); absent in files written before it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon_uv: Vec<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -231,8 +235,8 @@ pub struct ProbedRegion {
     passes: Vec<Pass>,
     uncovered: Vec<Uncovered>,
     geometry: PassGeometry,
-    /// Width of region each pass is responsible for.
-    bands: Vec<f64>,
+    /// The strip of region (along the step axis) each pass is responsible for.
+    bands: Vec<(f64, f64)>,
     reference: JointVector,
 }
 
@@ -253,8 +257,62 @@ impl ProbedRegion {
     }
 
     pub fn band(&self, k: usize) -> f64 {
-        self.bands[k]
+        self.bands[k].1 - self.bands[k].0
     }
+
+    /// The pass whose strip holds surface point `uv` (the nearest at the region's sides).
+    pub fn pass_at(&self, uv: &Vector2<f64>) -> usize {
+        let c = uv.dot(&self.geometry.step_axis);
+        self.bands
+            .iter()
+            .position(|b| c < b.1)
+            .unwrap_or(self.bands.len() - 1)
+    }
+
+    /// The region rectangle a left-out stretch of pass `k` between stroke coordinates `a0`
+    /// and `a1` stands for: the pass's strip, from a probe spacing before the stretch to one
+    /// after it (to the region's edge where the stretch reaches the pass's end).
+    fn stretch_rect(&self, sc: &Scenario, k: usize, a0: f64, a1: f64) -> [Vector2<f64>; 2] {
+        let g = &self.geometry;
+        let (lo, hi) = (sc.region_min, sc.region_max);
+        let (s_lo, s_hi) = (lo.dot(&g.stroke_axis), hi.dot(&g.stroke_axis));
+        let (mut b0, mut b1) = (a0.min(a1) - PROBE_SPACING_M, a0.max(a1) + PROBE_SPACING_M);
+        if b0 <= g.a_lo {
+            b0 = s_lo;
+        }
+        if b1 >= g.a_hi {
+            b1 = s_hi;
+        }
+        let (c0, c1) = self.bands[k];
+        let corner = |c: f64, a: f64| g.step_axis * c + g.stroke_axis * a;
+        let (p, q) = (corner(c0, b0.max(s_lo)), corner(c1, b1.min(s_hi)));
+        [p.inf(&q), p.sup(&q)]
+    }
+}
+
+/// Replaces the left-out entries of `cov` by what the disc's footprint along its contact legs
+/// actually misses ([`crate::footprint`]): each entry keeps the misses in its stretch's
+/// rectangle, and the rest of the misses are reported as [`Exclusion::DiscShape`].
+pub fn account_footprint(sc: &Scenario, probed: &ProbedRegion, cov: &mut CoveragePath) {
+    let mut f = crate::footprint::Footprint::new(sc.region_min, sc.region_max);
+    let r = sc.disc_diameter_m / 2.0;
+    for leg in cov.legs.iter().filter(|l| l.contact()) {
+        let (a, b) = (
+            sc.surface.coordinates(&leg.start),
+            sc.surface.coordinates(&leg.end),
+        );
+        f.add_capsule(&a, &b, r);
+    }
+    let entries = cov
+        .uncovered
+        .drain(..)
+        .map(|u| {
+            let a = |uv: [f64; 2]| probed.stroke_coordinate(&Vector2::from(uv));
+            let rect = probed.stretch_rect(sc, u.pass, a(u.from_uv), a(u.to_uv));
+            (u, rect)
+        })
+        .collect();
+    cov.uncovered = f.account(entries, |uv| probed.pass_at(uv));
 }
 
 /// Probes every pass of the region (in parallel).
@@ -296,8 +354,8 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         c += spacing;
     }
     cs.push(c_hi);
-    let band = |k: usize| -> f64 {
-        // Width of the region strip this pass is responsible for.
+    let band_edges = |k: usize| -> (f64, f64) {
+        // The region strip this pass is responsible for.
         let left = if k == 0 {
             lo.dot(&step_axis)
         } else {
@@ -308,6 +366,10 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         } else {
             (cs[k] + cs[k + 1]) / 2.0
         };
+        (left, right)
+    };
+    let band = |k: usize| {
+        let (left, right) = band_edges(k);
         right - left
     };
     let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
@@ -347,7 +409,7 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         passes,
         uncovered,
         geometry,
-        bands: (0..cs.len()).map(band).collect(),
+        bands: (0..cs.len()).map(band_edges).collect(),
         reference,
     }
 }
@@ -363,7 +425,7 @@ pub fn build_path(
     let (step_axis, r) = (g.step_axis, g.r);
     let (a_lo, a_hi) = (g.a_lo, g.a_hi);
     let (lo, hi) = (sc.region_min, sc.region_max);
-    let band = |k: usize| probed.bands[k];
+    let band = |k: usize| probed.band(k);
     let uv = |c: f64, a: f64| probed.uv(c, a);
     let reference = probed.reference;
     let mut uncovered = probed.uncovered.clone();
@@ -485,6 +547,7 @@ pub fn build_path(
                         area_m2: extent * band(k),
                         reason: Exclusion::NoSafeTransfer,
                         detail: Some(why.clone()),
+                        polygon_uv: Vec::new(),
                     });
                 }
             }
@@ -738,6 +801,7 @@ fn probe_pass(
             area_m2: len.min(g.a_hi - g.a_lo + 2.0 * g.r) * band,
             reason,
             detail: None,
+            polygon_uv: Vec::new(),
         });
     };
     let interval = match best {

@@ -148,7 +148,11 @@ pub fn track_with_safe_air_moves(
             (lambda + guard).min(99.9),
             cancel,
         ) {
-            Ok(tracked) => return Ok((cov, tracked)),
+            Ok(tracked) => {
+                let mut cov = cov;
+                crate::path::account_footprint(sc, &probed, &mut cov);
+                return Ok((cov, tracked));
+            }
             Err((_, JointPathError::Cancelled)) => return Err(PlanError::Cancelled),
             Err(f) => f,
         };
@@ -229,6 +233,7 @@ fn cut_pass(
             area_m2: (lost.1 - lost.0).abs() * probed.band(pass),
             reason: error.exclusion(),
             detail: Some(error.to_string()),
+            polygon_uv: Vec::new(),
         },
     }
 }

@@ -28,6 +28,10 @@ pub enum Exclusion {
     /// Holding the pose at rest (gravity and the process wrench) needs more than a joint's
     /// effort limit.
     Torque,
+    /// Where the round disc's footprint does not reach although every pass around is ground:
+    /// the region's corners and the scallops between passes at stroke ends where no step
+    /// runs (less with `region.overrun_m`).
+    DiscShape,
 }
 
 impl std::fmt::Display for Exclusion {
@@ -40,6 +44,9 @@ impl std::fmt::Display for Exclusion {
             Exclusion::NearSingular => "too close to a singularity",
             Exclusion::NoSafeTransfer => "no air move reaches it with the clearance kept",
             Exclusion::Torque => "beyond a joint's effort limit at rest",
+            Exclusion::DiscShape => {
+                "beyond the round disc's footprint (corners, scallops at stroke ends)"
+            }
         })
     }
 }
