@@ -34,6 +34,8 @@ pub struct AirMoves {
     /// Passes entered by an air move instead of a step (the step there could not be
     /// tracked): each starts a new sub-path.
     pub splits: Vec<usize>,
+    /// Passes whose split found no safe air move: their step is cut back instead.
+    pub unsplittable: Vec<usize>,
 }
 
 /// A pass shortened after tracking failed on it: what is left of its interval along the

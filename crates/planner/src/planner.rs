@@ -164,8 +164,14 @@ pub fn track_with_safe_air_moves(
             }
             // A step that fails crosses ground between two passes the joint path cannot
             // follow: reach the next pass by an air move instead.
-            (LegKind::Step, Some(pass)) if !air.splits.contains(&pass) => air.splits.push(pass),
-            (LegKind::Stroke, Some(pass)) if air.cuts.len() < MAX_PASS_CUTS => {
+            (LegKind::Step, Some(pass))
+                if !air.splits.contains(&pass) && !air.unsplittable.contains(&pass) =>
+            {
+                air.splits.push(pass)
+            }
+            // A stroke the arm cannot follow is cut where it failed; a step no air move can
+            // replace cuts back the pass it enters, from that end.
+            (LegKind::Stroke | LegKind::Step, Some(pass)) if air.cuts.len() < MAX_PASS_CUTS => {
                 air.cuts.push(cut_pass(sc, &probed, &air, l, pass, &error));
             }
             _ => return Err(error.into()),
@@ -240,10 +246,16 @@ fn cut_pass(
 
 /// The next stage of the air move to the sub-path starting at pass `g`, or, past the last,
 /// that sub-path left out with `why`.
+/// A sub-path that only a split made is not dropped: the split is undone, and the step it
+/// replaced is cut back instead (the next failure of that step does it).
 fn escalate(air: &mut AirMoves, g: usize, why: impl FnOnce() -> String) {
     let next = air.stage_of(g) + 1;
     if next < crate::path::AIR_STAGES.len() {
         air.stage.push((g, next));
+    } else if let Some(i) = air.splits.iter().position(|&p| p == g) {
+        air.splits.remove(i);
+        air.unsplittable.push(g);
+        air.stage.retain(|(k, _)| *k != g);
     } else {
         air.dropped.push((g, why()));
     }

@@ -103,11 +103,11 @@ fn tampered_plans_are_caught() {
         .position(|l| l.kind == LegKind::Transfer)
         .expect("stress plans a transfer");
     let leg = &plan.legs[transfer];
-    let on_wall = plan.samples[plan.legs[transfer - 1].first_sample].q.clone();
+    let on_wall = plan.samples[plan.legs[transfer - 1].first_sample].q;
     let mut pushed = plan.clone();
     let mid = (leg.first_sample + leg.end_sample) / 2;
     for smp in &mut pushed.samples[mid - 2..mid + 2] {
-        smp.q = on_wall.clone();
+        smp.q = on_wall;
     }
     let rep = planner::verify::verify(&pushed).unwrap();
     assert!(
