@@ -150,6 +150,9 @@ pub fn solve(
     let n = rows.len();
     let mut sets = vec![(0.0, 0.0); n];
     let mut buf = [Row2::default(); MAX_ROWS];
+    let build = |i: usize, next, lim, buf: &mut [Row2; MAX_ROWS]| {
+        segment_rows(rows, i, ds, a_max, next, caps[i], lim, buf)
+    };
     let at_rest = |i: usize| {
         Infeasible {
         index: i,
@@ -159,7 +162,7 @@ pub fn solve(
     // Backward: K_{n−1} = {0}; K_i = x reachable into K_{i+1}.
     for i in (0..n - 1).rev() {
         let x_max = caps[i].max(0.0);
-        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
+        let m = build(i, sets[i + 1], None, &mut buf);
         let (lo, hi) = x_range(&buf[..m], 0.0, x_max).ok_or_else(|| at_rest(i))?;
         // The u closest to 0 at each end of the set (the actuator rows are loosest there).
         let u_at = |x: f64| {
@@ -171,16 +174,7 @@ pub fn solve(
         {
             (lo, hi)
         } else {
-            let m = segment_rows(
-                rows,
-                i,
-                ds,
-                a_max,
-                sets[i + 1],
-                caps[i],
-                Some(lim),
-                &mut buf,
-            );
+            let m = build(i, sets[i + 1], Some(lim), &mut buf);
             x_range(&buf[..m], 0.0, x_max).ok_or_else(|| at_rest(i))?
         };
     }
@@ -194,19 +188,10 @@ pub fn solve(
     let mut x = vec![0.0; n];
     let mut u = vec![0.0; n - 1];
     for i in 0..n - 1 {
-        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
+        let m = build(i, sets[i + 1], None, &mut buf);
         let (mut lo, mut hi) = u_interval(&buf[..m], x[i]);
         if !(hi >= lo && actuators_slack(rows, i, ds, hi, x[i])) {
-            let m = segment_rows(
-                rows,
-                i,
-                ds,
-                a_max,
-                sets[i + 1],
-                caps[i],
-                Some(lim),
-                &mut buf,
-            );
+            let m = build(i, sets[i + 1], Some(lim), &mut buf);
             (lo, hi) = u_interval(&buf[..m], x[i]);
         }
         let ui = if hi >= lo { hi } else { lo.min(hi) };

@@ -11,7 +11,7 @@
 mod common;
 use std::collections::HashMap;
 
-use common::{example_text, root, EXAMPLES};
+use common::{contact_centres, example_text, missed_area, root, EXAMPLES};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -155,57 +155,6 @@ fn scenario_text(c: &Case, r: [f64; 4]) -> String {
     text
 }
 
-/// Area of rectangle `r` ([u0, u1, v0, v1]) no disc of radius `radius` at `centres` covers,
-/// exactly along rows 2 mm apart.
-fn missed(r: [f64; 4], centres: &[[f64; 2]], radius: f64) -> f64 {
-    let [u0, u1, v0, v1] = r;
-    let h = 0.002;
-    let rows = (((v1 - v0) / h).round() as usize).max(1);
-    let h = (v1 - v0) / rows as f64;
-    let mut per_row: Vec<Vec<(f64, f64)>> = vec![Vec::new(); rows];
-    for c in centres {
-        for (j, row) in per_row.iter_mut().enumerate() {
-            let dy = v0 + (j as f64 + 0.5) * h - c[1];
-            if dy.abs() <= radius {
-                let w = (radius * radius - dy * dy).sqrt();
-                row.push(((c[0] - w).max(u0), (c[0] + w).min(u1)));
-            }
-        }
-    }
-    per_row
-        .iter_mut()
-        .map(|row| {
-            row.retain(|(a, b)| b > a);
-            row.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let (mut covered, mut end) = (0.0, f64::NEG_INFINITY);
-            for &(a, b) in row.iter() {
-                if b > end {
-                    covered += b - a.max(end);
-                    end = b;
-                }
-            }
-            (u1 - u0 - covered) * h
-        })
-        .sum()
-}
-
-fn contact_centres(plan: &planner::Plan) -> Vec<[f64; 2]> {
-    let s = &plan.surface;
-    plan.samples
-        .iter()
-        .filter(|x| x.contact)
-        .map(|x| {
-            let d = [
-                x.tool_position[0] - s.origin[0],
-                x.tool_position[1] - s.origin[1],
-                x.tool_position[2] - s.origin[2],
-            ];
-            let dot = |a: &[f64; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-            [dot(&s.x_axis), dot(&s.y_axis)]
-        })
-        .collect()
-}
-
 #[test]
 fn sub_regions_plan_verify_and_lose_no_more_than_their_enclosing_region() {
     let cases: u32 = std::env::var("ZMPATH_SUBREGION_CASES")
@@ -284,7 +233,7 @@ fn sub_regions_plan_verify_and_lose_no_more_than_their_enclosing_region() {
         let tracker_failed = plan.uncovered.iter().any(|u| u.detail.is_some());
         if let Some(whole) = whole {
             let radius = whole.path.disc_diameter_m / 2.0;
-            let unground = missed(rect, &contact_centres(whole), radius);
+            let unground = missed_area(rect, &contact_centres(whole), radius);
             let within = left <= unground + pass_width * along + 1e-6;
             if tracker_failed {
                 let mut k = exceeded.get();
@@ -307,7 +256,9 @@ fn sub_regions_plan_verify_and_lose_no_more_than_their_enclosing_region() {
     let [full, partly, nothing, planes] = counts.get();
     let [after_failures, over] = exceeded.get();
     println!("sub-region cases: {full} planned whole, {partly} with stretches left out, {nothing} with nothing workable ({planes} on tilted or turned planes); {after_failures} gave stretches up after a tracking failure, {over} of them beyond the enclosing region's loss plus one pass width");
-    let _ = std::fs::remove_dir_all(std::env::temp_dir().join(format!("zmpath-subregions-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(
+        std::env::temp_dir().join(format!("zmpath-subregions-{}", std::process::id())),
+    );
     if let Err(e) = result {
         panic!("{e}");
     }

@@ -38,3 +38,59 @@ pub fn scenario_err(name: &str, edit: &[(&str, &str)]) -> String {
         Err(e) => e.to_string(),
     }
 }
+
+/// Area of rectangle [u0, u1, v0, v1] (surface coordinates) that no disc of radius `r`
+/// centred at one of `centres` covers, exactly along rows about 2 mm apart (independent of
+/// the planner's own raster).
+pub fn missed_area(rect: [f64; 4], centres: &[[f64; 2]], r: f64) -> f64 {
+    let [u0, u1, v0, v1] = rect;
+    let rows = (((v1 - v0) / 0.002).round() as usize).max(1);
+    let h = (v1 - v0) / rows as f64;
+    let mut per_row: Vec<Vec<(f64, f64)>> = vec![Vec::new(); rows];
+    for c in centres {
+        let first = (((c[1] - r - v0) / h) - 0.5).ceil().max(0.0) as usize;
+        for (j, row) in per_row.iter_mut().enumerate().skip(first) {
+            let dy = v0 + (j as f64 + 0.5) * h - c[1];
+            if dy > r {
+                break;
+            }
+            if dy < -r {
+                continue; // rounding at the disc's lower edge
+            }
+            let w = (r * r - dy * dy).sqrt();
+            row.push(((c[0] - w).max(u0), (c[0] + w).min(u1)));
+        }
+    }
+    let mut missed = 0.0;
+    for row in &mut per_row {
+        row.retain(|(a, b)| b > a);
+        row.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut covered, mut end) = (0.0, f64::NEG_INFINITY);
+        for &(a, b) in row.iter() {
+            if b > end {
+                covered += b - a.max(end);
+                end = b;
+            }
+        }
+        missed += (u1 - u0 - covered) * h;
+    }
+    missed
+}
+
+/// Surface coordinates of the tool at every contact sample of `plan`.
+pub fn contact_centres(plan: &planner::Plan) -> Vec<[f64; 2]> {
+    let s = &plan.surface;
+    plan.samples
+        .iter()
+        .filter(|x| x.contact)
+        .map(|x| {
+            let d = [
+                x.tool_position[0] - s.origin[0],
+                x.tool_position[1] - s.origin[1],
+                x.tool_position[2] - s.origin[2],
+            ];
+            let dot = |a: &[f64; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
+            [dot(&s.x_axis), dot(&s.y_axis)]
+        })
+        .collect()
+}
