@@ -21,7 +21,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&rep)?);
     } else {
         let lam = plan.limits.critical_percent;
-        println!("verify: {} ({} samples, {} interpolated points, {} stop points; critical line {lam} %)", args.plan.display(), rep.samples, rep.interpolated_points, rep.stop_points);
+        let samples = match plan.resampled_rate_hz {
+            Some(r) => format!("{} samples at {r} Hz from {} knots", rep.samples, rep.knots),
+            None => format!("{} samples", rep.samples),
+        };
+        println!("verify: {} ({samples}, {} interpolated points, {} stop points; critical line {lam} %)", args.plan.display(), rep.interpolated_points, rep.stop_points);
         println!(
             "  worst at samples        S_long {:.3} %, S_lat {:.3} %",
             rep.worst_s_long, rep.worst_s_lat
@@ -65,8 +69,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             "  max tool position error {:.2e} m; max reported-margin error {:.2e} %",
             rep.max_tool_position_error_m, rep.max_reported_margin_error
         );
-        if rep.per_sample_checks_only {
-            println!("  note: resampled plan (--rate): per-sample checks only; verify the plan before resampling for the time law, the states between samples and the stops");
+        if plan.resampled_rate_hz.is_some() {
+            println!("  resampled plan: every sample checked on the trajectory of the planner's knots (time, time law, joint path, wrench); the states between knots and the stops from every knot and sample checked as well");
         }
         if rep.ok() {
             println!("  no violation");
@@ -76,8 +80,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             }
             for v in rep.violations.iter().take(10) {
                 println!(
-                    "    {} at sample {} (t = {:.3} s): {:.4} vs limit {:.4}",
-                    v.kind, v.sample, v.t, v.value, v.limit
+                    "    {} at {} {} (t = {:.3} s): {:.4} vs limit {:.4}",
+                    v.kind,
+                    if v.knot { "knot" } else { "sample" },
+                    v.sample,
+                    v.t,
+                    v.value,
+                    v.limit
                 );
             }
         }

@@ -374,8 +374,10 @@ pub fn plan_schema() -> Value {
             ("sub_path", count("index into sub_paths")),
             ("first_sample", count("index of the leg's first sample")),
             ("end_sample", count("one past its last sample")),
+            ("start_t", number("instant the leg starts at rest (s)")),
+            ("end_t", number("instant the leg ends at rest (s)")),
         ],
-        &[],
+        &["start_t", "end_t"],
     );
     let uncovered = object(
         "a stretch of the region left out (plan-format §3.8)",

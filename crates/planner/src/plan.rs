@@ -30,11 +30,17 @@ pub struct Plan {
     pub uncovered: Vec<crate::path::Uncovered>,
     pub summary: Summary,
     /// Set when the samples were resampled uniformly in time (`--rate`): then samples do
-    /// not fall on leg ends or segment boundaries, and the time law holds only between the
-    /// planner's own samples (which this plan no longer has).
+    /// not fall on leg ends or segment boundaries, and the time law holds between the
+    /// planner's own samples, kept in `knots`.
     #[serde(default)]
     pub resampled_rate_hz: Option<f64>,
     pub samples: Vec<Sample>,
+    /// A resampled plan's source: the planner's own samples, unchanged. Between two
+    /// consecutive knots of one leg s̈ is constant and q(s) is their quintic interpolant, so
+    /// the state at any instant (a sample's, one between samples, a stop's) can be derived
+    /// from them. Empty, and absent from the file, when the plan was not resampled.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub knots: Vec<Sample>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -93,6 +99,13 @@ pub struct LegInfo {
     /// shorter than one period of a resampled plan).
     pub first_sample: usize,
     pub end_sample: usize,
+    /// The exact instants (s) at which the leg starts and ends at rest: the `t` of its first
+    /// and last planner sample (in a resampled plan they fall between samples). Written by
+    /// every plan; absent in files written before them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_t: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_t: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -269,21 +282,23 @@ impl Plan {
                 ));
             }
         }
-        for (i, s) in plan.samples.iter().enumerate() {
-            let vecs = [&s.q, &s.qd, &s.qdd, &s.dq_ds, &s.d2q_ds2, &s.tau];
-            if vecs.iter().any(|v| v.len() != n) {
-                return Err(format!("samples[{i}]: joint vectors must have {n} entries"));
-            }
-            let scalars = [s.t, s.s, s.sd, s.sdd];
-            if scalars
-                .iter()
-                .chain(vecs.iter().flat_map(|v| v.iter()))
-                .any(|v| !v.is_finite())
-            {
-                return Err(format!("samples[{i}]: a value is not finite"));
-            }
-            if i > 0 && s.t < plan.samples[i - 1].t {
-                return Err(format!("samples[{i}]: time goes backwards"));
+        for (name, samples) in [("samples", &plan.samples), ("knots", &plan.knots)] {
+            for (i, s) in samples.iter().enumerate() {
+                let vecs = [&s.q, &s.qd, &s.qdd, &s.dq_ds, &s.d2q_ds2, &s.tau];
+                if vecs.iter().any(|v| v.len() != n) {
+                    return Err(format!("{name}[{i}]: joint vectors must have {n} entries"));
+                }
+                let scalars = [s.t, s.s, s.sd, s.sdd];
+                if scalars
+                    .iter()
+                    .chain(vecs.iter().flat_map(|v| v.iter()))
+                    .any(|v| !v.is_finite())
+                {
+                    return Err(format!("{name}[{i}]: a value is not finite"));
+                }
+                if i > 0 && s.t < samples[i - 1].t {
+                    return Err(format!("{name}[{i}]: time goes backwards"));
+                }
             }
         }
         Ok(plan)

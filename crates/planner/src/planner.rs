@@ -472,17 +472,23 @@ fn assemble(
             .leg_ranges
             .iter()
             .zip(&cov.legs)
-            .map(|(r, l)| LegInfo {
-                kind: l.kind,
-                sub_path: l.sub_path,
-                first_sample: r.start,
-                end_sample: r.end,
+            .map(|(r, l)| {
+                let own = &samples[r.clone()];
+                LegInfo {
+                    kind: l.kind,
+                    sub_path: l.sub_path,
+                    first_sample: r.start,
+                    end_sample: r.end,
+                    start_t: own.first().map(|s| s.t),
+                    end_t: own.last().map(|s| s.t),
+                }
             })
             .collect(),
         uncovered: cov.uncovered.clone(),
         summary,
         resampled_rate_hz: None,
         samples,
+        knots: Vec::new(),
     }
 }
 

@@ -1,6 +1,8 @@
 //! `--rate HZ`: the plan resampled uniformly in time for a controller. States between
 //! samples follow the plan's time law and quintic joint interpolation; margins and stop
-//! margins are evaluated directly at the new instants.
+//! margins are evaluated directly at the new instants. The planner's samples stay in the
+//! plan as `knots` and every leg keeps its exact rest instants, so that `verify` can derive
+//! the state at any instant from the file alone.
 
 use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 
@@ -9,10 +11,20 @@ use crate::joint_values::JointValues;
 use crate::plan::{finite_margin, Plan, Sample};
 use crate::verify::{load, stop_worst, wrench_at, VerifyError};
 
-/// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant).
+/// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant), with
+/// the planner's samples kept as `knots` (a resampled plan is resampled from its knots).
 pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
+    let src = if plan.resampled_rate_hz.is_some() {
+        if plan.knots.is_empty() && !plan.samples.is_empty() {
+            return Err(VerifyError::Mismatch(
+                "a resampled plan without its knots cannot be resampled again".into(),
+            ));
+        }
+        &plan.knots
+    } else {
+        &plan.samples
+    };
     let mut c = load(plan)?;
-    let src = &plan.samples;
     let mut out = Vec::new();
     let Some(last) = src.last() else {
         return Ok(plan.clone());
@@ -122,14 +134,28 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     let mut p = plan.clone();
     summarise(&mut p.summary, &out, &c.robot, plan.limits.critical_percent);
     p.resampled_rate_hz = Some(rate_hz);
-    // Leg ranges in the new samples (a leg shorter than one period gets an empty range).
+    // Leg ranges in the new samples (a leg shorter than one period gets an empty range), and
+    // each leg's rest instants from its knots (which no sample need fall on).
     let mut next = 0;
+    let mut knot = 0;
     for (k, leg) in p.legs.iter_mut().enumerate() {
         leg.first_sample = next;
         while next < out.len() && out[next].leg == k {
             next += 1;
         }
         leg.end_sample = next;
+        while knot < src.len() && src[knot].leg < k {
+            knot += 1;
+        }
+        let first = knot;
+        while knot < src.len() && src[knot].leg == k {
+            knot += 1;
+        }
+        leg.start_t = (knot > first).then(|| src[first].t);
+        leg.end_t = (knot > first).then(|| src[knot - 1].t);
+    }
+    if p.knots.is_empty() {
+        p.knots = std::mem::take(&mut p.samples);
     }
     p.samples = out;
     Ok(p)

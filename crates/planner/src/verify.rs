@@ -27,7 +27,9 @@ pub const REL_TOL: f64 = 1e-6;
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Violation {
     pub kind: &'static str,
+    /// Index into `samples`, or into `knots` when `knot` is true.
     pub sample: usize,
+    pub knot: bool,
     pub t: f64,
     pub value: f64,
     pub limit: f64,
@@ -35,12 +37,18 @@ pub struct Violation {
 
 #[derive(Debug, Clone, serde::Serialize, Default)]
 pub struct VerifyReport {
+    /// Samples checked, and knots (the planner's samples a resampled plan keeps; 0 for a
+    /// plan that was not resampled), each checked like a sample.
     pub samples: usize,
+    pub knots: usize,
+    /// Interpolated instants checked between consecutive planner samples (a resampled
+    /// plan's knots).
     pub interpolated_points: usize,
+    /// Points evaluated along emergency stops (from every moving sample and knot).
     pub stop_points: usize,
     pub worst_s_long: f64,
     pub worst_s_lat: f64,
-    /// None when nothing was evaluated (no segment, no moving sample, or a resampled plan).
+    /// None when nothing was evaluated (no segment, no moving sample).
     pub worst_between_s_long: Option<f64>,
     pub worst_between_s_lat: Option<f64>,
     pub worst_stop_s_long: Option<f64>,
@@ -56,14 +64,13 @@ pub struct VerifyReport {
     pub min_air_clearance_m: Option<f64>,
     pub max_reported_margin_error: f64,
     pub violation_counts: BTreeMap<String, usize>,
-    /// True for a plan resampled with `--rate`: only the per-sample checks apply (the
-    /// segment time law, the states between samples and the stops need the planner's own
-    /// samples; verify the plan before resampling for those).
-    pub per_sample_checks_only: bool,
     /// False when the robot's sidecar (collision geometry) could not be loaded.
     pub collision_checked: bool,
     /// The first violations of each kind (at most 20 per kind).
     pub violations: Vec<Violation>,
+    /// Set while the knots are checked: violations then index them.
+    #[serde(skip)]
+    on_knots: bool,
 }
 
 impl VerifyReport {
@@ -84,6 +91,7 @@ impl VerifyReport {
             self.violations.push(Violation {
                 kind,
                 sample,
+                knot: self.on_knots,
                 t,
                 value,
                 limit,
@@ -223,21 +231,64 @@ pub(crate) fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
     })
 }
 
+/// Where the samples of one pass come from.
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    /// The planner's own: consecutive samples of a leg bound a segment of the time law.
+    Planner,
+    /// Taken between these knots (the planner's samples a resampled plan keeps).
+    Knots(&'a [Sample]),
+}
+
+/// Worst margins between samples and along stops.
+struct Worst {
+    between: Margins,
+    stop: Margins,
+}
+
+/// First and last index of each leg's run of samples (by `leg`; the first run if a leg
+/// appears twice).
+fn leg_runs(samples: &[Sample]) -> BTreeMap<usize, (usize, usize)> {
+    let mut runs = BTreeMap::new();
+    let mut i0 = 0;
+    for i in 1..=samples.len() {
+        if i == samples.len() || samples[i].leg != samples[i0].leg {
+            runs.entry(samples[i0].leg).or_insert((i0, i - 1));
+            i0 = i;
+        }
+    }
+    runs
+}
+
+/// Path distance a category-1 stop from path position `s` brakes over (plan-format §4):
+/// d_stop of tool travel at tool gain |J_v·q′|, or what is left of the leg. Verify's own
+/// statement of the definition, independent of the planner's constraint code.
+fn stop_distance(d_stop_m: f64, tool_gain: f64, s: f64, s_leg_end: f64) -> f64 {
+    (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s)
+}
+
 /// Verifies `plan`; violations are listed in the report, not returned as errors.
+///
+/// A resampled plan is checked in two passes: its knots (the planner's samples) exactly as a
+/// plan that was not resampled (time law, rest at leg ends, states between knots, stops),
+/// then every sample: its own state and stop, and that it lies on the knots' trajectory.
 pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
     let mut c = load(plan)?;
-    let n = c.robot.dof();
-    let (mut worst_between_s_long, mut worst_between_s_lat) = (f64::INFINITY, f64::INFINITY);
-    let (mut worst_stop_s_long, mut worst_stop_s_lat) = (f64::INFINITY, f64::INFINITY);
     let mut rep = VerifyReport {
         worst_s_long: f64::INFINITY,
         worst_s_lat: f64::INFINITY,
+        samples: plan.samples.len(),
+        collision_checked: c.collision.is_some(),
         ..Default::default()
     };
-    let samples = &plan.samples;
-    let lambda = c.lambda;
-    let v_max = plan.limits.tool_speed_m_s;
-    let mut jac = Jacobian6::zeros();
+    let unbounded = Margins {
+        s_long: f64::INFINITY,
+        s_lat: f64::INFINITY,
+    };
+    let mut worst = Worst {
+        between: unbounded,
+        stop: unbounded,
+    };
     let planes: Vec<kinematics::Plane> = plan
         .room
         .planes
@@ -250,14 +301,63 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
             )
         })
         .collect();
+    let (trajectory, min_air) = match plan.resampled_rate_hz {
+        None => {
+            let air = check_pass(&mut c, plan, &plan.samples, Source::Planner, &planes, &mut rep, &mut worst);
+            (&plan.samples, air)
+        }
+        Some(rate) => {
+            rep.knots = plan.knots.len();
+            rep.on_knots = true;
+            let a = check_pass(&mut c, plan, &plan.knots, Source::Planner, &planes, &mut rep, &mut worst);
+            rep.on_knots = false;
+            check_sample_times(plan, rate, &mut rep);
+            let k = Source::Knots(&plan.knots);
+            let b = check_pass(&mut c, plan, &plan.samples, k, &planes, &mut rep, &mut worst);
+            (&plan.knots, a.into_iter().chain(b).reduce(f64::min))
+        }
+    };
+    check_legs(plan, trajectory, &mut rep);
+    rep.min_air_clearance_m = min_air;
+    for v in [&mut rep.worst_s_long, &mut rep.worst_s_lat] {
+        *v = crate::plan::finite_margin(*v);
+    }
+    let evaluated = |v: f64| (v < f64::INFINITY).then(|| crate::plan::finite_margin(v));
+    rep.worst_between_s_long = evaluated(worst.between.s_long);
+    rep.worst_between_s_lat = evaluated(worst.between.s_lat);
+    rep.worst_stop_s_long = evaluated(worst.stop.s_long);
+    rep.worst_stop_s_lat = evaluated(worst.stop.s_lat);
+    Ok(rep)
+}
+
+/// Checks every sample of `samples` (the plan's, or a resampled plan's knots) and, per
+/// `source`, the trajectory between them and the stops; returns the smallest air clearance.
+#[allow(clippy::too_many_arguments)]
+fn check_pass(
+    c: &mut Ctx,
+    plan: &Plan,
+    samples: &[Sample],
+    source: Source,
+    planes: &[kinematics::Plane],
+    rep: &mut VerifyReport,
+    worst: &mut Worst,
+) -> Option<f64> {
+    let n = c.robot.dof();
+    let lambda = c.lambda;
+    let v_max = plan.limits.tool_speed_m_s;
+    let mut jac = Jacobian6::zeros();
     let contact_plane = plan.room.work_plane;
-    let mut clearance = crate::verify_clearance::ClearanceCheck::new(plan, planes.clone());
-    // A resampled plan's samples interpolate the planner's: their speeds can exceed the
-    // limits by the interpolation error, and they do not fall on segment boundaries.
-    let resampled = plan.resampled_rate_hz.is_some();
-    let speed_tol = if resampled { 1e-4 } else { REL_TOL };
-    rep.per_sample_checks_only = resampled;
-    rep.collision_checked = c.collision.is_some();
+    let mut clearance = crate::verify_clearance::ClearanceCheck::new(plan, planes.to_vec());
+    // Samples taken between knots: their speeds can exceed the limits by the interpolation
+    // error (the planner holds them at its own samples).
+    let speed_tol = match source {
+        Source::Planner => REL_TOL,
+        Source::Knots(_) => 1e-4,
+    };
+    let knot_legs = match source {
+        Source::Planner => BTreeMap::new(),
+        Source::Knots(knots) => leg_runs(knots),
+    };
     // Leg extents (first and last sample index).
     let mut leg_end = vec![0usize; samples.len()];
     let mut leg_start = vec![0usize; samples.len()];
@@ -272,7 +372,6 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         }
     }
     for (i, s) in samples.iter().enumerate() {
-        rep.samples += 1;
         let (q, qd, qdd) = (
             joint_vector(&s.q),
             joint_vector(&s.qd),
@@ -321,13 +420,13 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         }
         if let Some(d) = &c.collision {
             if d.collision
-                .check(&c.robot, &c.ws, &planes, Some(contact_plane))
+                .check(&c.robot, &c.ws, planes, Some(contact_plane))
                 .is_some()
             {
                 rep.flag("collision", i, s.t, 1.0, 0.0);
             }
         }
-        clearance.at_sample(&mut rep, &c, samples, i, leg_start[i]);
+        clearance.at_sample(rep, c, samples, i, leg_start[i]);
         tool_jacobian(&c.robot, &c.ws, &mut jac);
         let v_tool = (jac.fixed_rows::<3>(0) * qd).norm();
         rep.max_tool_speed_m_s = rep.max_tool_speed_m_s.max(v_tool);
@@ -352,7 +451,7 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         // ZMP at the sample; the torques of the same motion state.
         let (m, normal) = c.margins(&q, &qd, &qdd, &wrench_at(s, vec3(&s.contact_point)));
         let tau = c.torques(&wrench_at(s, vec3(&s.contact_point)));
-        c.check_torques(&mut rep, &tau, "torque", i, s.t);
+        c.check_torques(rep, &tau, "torque", i, s.t);
         let stored = joint_vector(&s.tau);
         if (stored - tau).amax() > 1e-6 * (1.0 + tau.amax()) {
             rep.flag("reported-torque", i, s.t, (stored - tau).amax(), 0.0);
@@ -395,105 +494,264 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
                 v_actual.norm(),
             );
         }
-        // Rest at leg ends.
-        if !resampled && (i == leg_start[i] || i == leg_end[i]) && s.sd != 0.0 {
-            rep.flag("rest-at-leg-end", i, s.t, s.sd, 0.0);
-        }
-        // Segment to the next sample of the same leg: time law and interpolated ZMP.
-        if i < leg_end[i] && !resampled {
-            let nx = &samples[i + 1];
-            let ds = nx.s - s.s;
-            let dt = nx.t - s.t;
-            let law = 0.5 * (s.sd + nx.sd) * dt;
-            if (law - ds).abs() > 1e-9 + REL_TOL * ds
-                || (nx.sd * nx.sd - s.sd * s.sd - 2.0 * s.sdd * ds).abs()
-                    > 1e-9 + REL_TOL * (nx.sd * nx.sd)
-            {
-                rep.flag("time-law", i, s.t, law, ds);
-            }
-            let (q1, d1, dd1) = (
-                joint_vector(&nx.q),
-                joint_vector(&nx.dq_ds),
-                joint_vector(&nx.d2q_ds2),
-            );
-            for k in 1..REFINE {
-                let tau_t = dt * k as f64 / REFINE as f64;
-                let (dsk, sdk) = advance(s.sd, s.sdd, tau_t);
-                let f = (dsk / ds).clamp(0.0, 1.0);
-                let (qk, dqk, ddqk) = hermite5(&q, &dq, &ddq, &q1, &d1, &dd1, ds, f);
-                forward_kinematics(&c.robot, &mut c.ws, &qk);
-                let point = c.ws.tool_pose(&c.robot).translation.vector;
-                let (m, _) = c.margins(
-                    &qk,
-                    &(dqk * sdk),
-                    &(dqk * s.sdd + ddqk * (sdk * sdk)),
-                    &wrench_at(s, point),
-                );
-                let tau = c.torques(&wrench_at(s, point));
-                c.check_torques(&mut rep, &tau, "torque-between-samples", i, s.t + tau_t);
-                let qdd_k = dqk * s.sdd + ddqk * (sdk * sdk);
-                for (k, a) in plan.robot.accel_limits.iter().enumerate() {
-                    if a.is_some_and(|a| qdd_k[k].abs() > a * (1.0 + REL_TOL)) {
-                        rep.flag("joint-accel-between-samples", i, s.t + tau_t, qdd_k[k], 0.0);
-                    }
+        // The path ahead of this sample, for its stop: (samples it runs along, the segment
+        // it starts on, the leg's last sample there).
+        let ahead = match source {
+            Source::Planner => {
+                // Rest at leg ends.
+                if (i == leg_start[i] || i == leg_end[i]) && s.sd != 0.0 {
+                    rep.flag("rest-at-leg-end", i, s.t, s.sd, 0.0);
                 }
-                clearance.between(&mut rep, &c, s, i, s.t + tau_t);
-                rep.interpolated_points += 1;
-                worst_between_s_long = worst_between_s_long.min(m.s_long);
-                worst_between_s_lat = worst_between_s_lat.min(m.s_lat);
-                if m.min() < lambda - MARGIN_TOL {
-                    rep.flag(place.kind(true), i, s.t + tau_t, m.min(), lambda);
+                if i < leg_end[i] {
+                    let nx = &samples[i + 1];
+                    check_segment(c, plan, rep, &mut clearance, worst, place, i, s, nx);
                 }
+                Some((samples, i, leg_end[i]))
             }
-        }
+            Source::Knots(knots) => match knot_legs.get(&s.leg) {
+                Some(&(a, e)) => Some((knots, on_knots(rep, knots, a, e, i, s), e)),
+                None => {
+                    rep.flag("missing-knots", i, s.t, s.leg as f64, 0.0);
+                    None
+                }
+            },
+        };
+        let Some((path, from, end)) = ahead else {
+            continue;
+        };
         // Emergency stop from this sample, along the path.
         let v2 = s.sd * s.sd;
-        if v2 > 0.0 && !resampled {
+        if v2 > 0.0 {
             let gain = (jac.fixed_rows::<3>(0) * dq).norm();
-            let d = crate::constraints::stop_distance(
-                plan.limits.stop_distance_m,
-                gain,
-                s.s,
-                samples[leg_end[i]].s,
-            );
+            let d = stop_distance(plan.limits.stop_distance_m, gain, s.s, path[end].s);
             let mut stop_points = 0;
-            let worst = stop_worst(
-                &mut c,
-                samples,
-                i,
-                leg_end[i],
-                s.s,
-                v2,
-                d,
-                s,
-                &mut stop_points,
-                Some(&mut rep),
-            );
+            let stop = stop_worst(c, path, from, end, s.s, v2, d, s, &mut stop_points, Some(&mut *rep));
             rep.stop_points += stop_points;
-            worst_stop_s_long = worst_stop_s_long.min(worst.s_long);
-            worst_stop_s_lat = worst_stop_s_lat.min(worst.s_lat);
+            worst.stop = worst.stop.worst(&stop);
             // The planner evaluates the stop on its own grid (samples and midpoints, rows
             // interpolated), verify at 9 points with interpolated joint states: the stored
             // value may be more optimistic only by their resolution difference.
             let stored = s.stop_s_long.min(s.stop_s_lat);
-            if stored > worst.min() + 0.5 + 0.01 * worst.min().abs() {
-                rep.flag("reported-stop-margin", i, s.t, stored, worst.min());
+            if stored > stop.min() + 0.5 + 0.01 * stop.min().abs() {
+                rep.flag("reported-stop-margin", i, s.t, stored, stop.min());
             }
-            if worst.min() < lambda - MARGIN_TOL {
-                rep.flag("stop", i, s.t, worst.min(), lambda);
+            if stop.min() < lambda - MARGIN_TOL {
+                rep.flag("stop", i, s.t, stop.min(), lambda);
+            }
+        } else {
+            // At rest the stop is standing still: the stored stop margins are the pose's
+            // with no motion at all (a lift-off written there would be false).
+            let zero = JointVector::zeros();
+            let (m, _) = c.margins(&q, &zero, &zero, &wrench_at(s, vec3(&s.contact_point)));
+            let (fl, fa) = (
+                crate::plan::finite_margin(m.s_long),
+                crate::plan::finite_margin(m.s_lat),
+            );
+            if (fl - s.stop_s_long).abs().max((fa - s.stop_s_lat).abs()) > 1e-4 {
+                let stored = s.stop_s_long.min(s.stop_s_lat);
+                rep.flag("reported-stop-margin", i, s.t, stored, fl.min(fa));
             }
         }
     }
-    rep.min_air_clearance_m = clearance.min_air();
-    for v in [&mut rep.worst_s_long, &mut rep.worst_s_lat] {
-        *v = crate::plan::finite_margin(*v);
+    clearance.min_air()
+}
+
+/// The segment from sample `s` (index `i`) to the next sample `nx` of its leg: the time law,
+/// and the state at `REFINE - 1` interpolated instants inside it (ZMP, torques, joint
+/// accelerations, clearance).
+#[allow(clippy::too_many_arguments)]
+fn check_segment(
+    c: &mut Ctx,
+    plan: &Plan,
+    rep: &mut VerifyReport,
+    clearance: &mut crate::verify_clearance::ClearanceCheck,
+    worst: &mut Worst,
+    place: Place,
+    i: usize,
+    s: &Sample,
+    nx: &Sample,
+) {
+    let lambda = c.lambda;
+    let ds = nx.s - s.s;
+    let dt = nx.t - s.t;
+    let law = 0.5 * (s.sd + nx.sd) * dt;
+    if (law - ds).abs() > 1e-9 + REL_TOL * ds
+        || (nx.sd * nx.sd - s.sd * s.sd - 2.0 * s.sdd * ds).abs()
+            > 1e-9 + REL_TOL * (nx.sd * nx.sd)
+    {
+        rep.flag("time-law", i, s.t, law, ds);
     }
-    let evaluated = |v: f64| (v < f64::INFINITY).then(|| crate::plan::finite_margin(v));
-    rep.worst_between_s_long = evaluated(worst_between_s_long);
-    rep.worst_between_s_lat = evaluated(worst_between_s_lat);
-    rep.worst_stop_s_long = evaluated(worst_stop_s_long);
-    rep.worst_stop_s_lat = evaluated(worst_stop_s_lat);
-    Ok(rep)
+    let (q, dq, ddq) = (
+        joint_vector(&s.q),
+        joint_vector(&s.dq_ds),
+        joint_vector(&s.d2q_ds2),
+    );
+    let (q1, d1, dd1) = (
+        joint_vector(&nx.q),
+        joint_vector(&nx.dq_ds),
+        joint_vector(&nx.d2q_ds2),
+    );
+    for k in 1..REFINE {
+        let tau_t = dt * k as f64 / REFINE as f64;
+        let (dsk, sdk) = advance(s.sd, s.sdd, tau_t);
+        let f = (dsk / ds).clamp(0.0, 1.0);
+        let (qk, dqk, ddqk) = hermite5(&q, &dq, &ddq, &q1, &d1, &dd1, ds, f);
+        forward_kinematics(&c.robot, &mut c.ws, &qk);
+        let point = c.ws.tool_pose(&c.robot).translation.vector;
+        let (m, _) = c.margins(
+            &qk,
+            &(dqk * sdk),
+            &(dqk * s.sdd + ddqk * (sdk * sdk)),
+            &wrench_at(s, point),
+        );
+        let tau = c.torques(&wrench_at(s, point));
+        c.check_torques(rep, &tau, "torque-between-samples", i, s.t + tau_t);
+        let qdd_k = dqk * s.sdd + ddqk * (sdk * sdk);
+        for (k, a) in plan.robot.accel_limits.iter().enumerate() {
+            if a.is_some_and(|a| qdd_k[k].abs() > a * (1.0 + REL_TOL)) {
+                rep.flag("joint-accel-between-samples", i, s.t + tau_t, qdd_k[k], 0.0);
+            }
+        }
+        clearance.between(rep, c, s, i, s.t + tau_t);
+        rep.interpolated_points += 1;
+        worst.between = worst.between.worst(&m);
+        if m.min() < lambda - MARGIN_TOL {
+            rep.flag(place.kind(true), i, s.t + tau_t, m.min(), lambda);
+        }
+    }
+}
+
+/// Checks resampled sample `s` (index `i`) against the knots `knots[a..=e]` of its leg: its
+/// instant lies within the leg, its s, ṡ, s̈ follow the knots' time law at that instant
+/// (`time-law`), its q, q′, q″ are their joint interpolant there (`joint-path`), its wrench is
+/// the leg's, applied at the tool (`wrench`), and it is at rest if it falls on a leg end.
+/// Returns the knot that starts the segment it lies on.
+fn on_knots(
+    rep: &mut VerifyReport,
+    knots: &[Sample],
+    a: usize,
+    e: usize,
+    i: usize,
+    s: &Sample,
+) -> usize {
+    let t = s.t;
+    let (t0, t1) = (knots[a].t, knots[e].t);
+    if t < t0 - 1e-9 || t > t1 + 1e-9 {
+        rep.flag("time-law", i, t, t, if t < t0 { t0 } else { t1 });
+    }
+    if (t <= t0 || t >= t1) && s.sd != 0.0 {
+        rep.flag("rest-at-leg-end", i, t, s.sd, 0.0);
+    }
+    // The segment [j, j + 1] containing t; at a knot's own instant either neighbour (s̈
+    // jumps there), whichever s̈ the sample carries.
+    let mut j = a;
+    if e > a {
+        j = (a + knots[a + 1..=e].partition_point(|k| k.t < t)).min(e - 1);
+        if j + 1 < e
+            && knots[j + 1].t == t
+            && (knots[j + 1].sdd - s.sdd).abs() < (knots[j].sdd - s.sdd).abs()
+        {
+            j += 1;
+        }
+    }
+    let (ka, kb) = (&knots[j], &knots[(j + 1).min(e)]);
+    // At (or past) the segment's end the state is its end knot's.
+    let (dsk, sd) = if j < e && t >= kb.t {
+        (kb.s - ka.s, kb.sd)
+    } else {
+        advance(ka.sd, ka.sdd, (t - ka.t).max(0.0))
+    };
+    let seg = (kb.s - ka.s).abs();
+    if (s.s - (ka.s + dsk)).abs() > 1e-9 + REL_TOL * seg {
+        rep.flag("time-law", i, t, s.s, ka.s + dsk);
+    }
+    if (s.sd - sd).abs() > 1e-9 + REL_TOL * sd {
+        rep.flag("time-law", i, t, s.sd, sd);
+    }
+    if (s.sdd - ka.sdd).abs() > 1e-9 + REL_TOL * ka.sdd.abs() {
+        rep.flag("time-law", i, t, s.sdd, ka.sdd);
+    }
+    let (q, dq, ddq) = crate::interp::between_samples(ka, kb, dsk);
+    let off = |stored: &crate::JointValues, law: &JointVector| {
+        (joint_vector(stored) - law).amax() / (1.0 + law.amax())
+    };
+    // q to 1e-9 (relative to its size), q′ and q″ to the usual relative tolerance.
+    let q_err = off(&s.q, &q);
+    let d_err = off(&s.dq_ds, &dq).max(off(&s.d2q_ds2, &ddq));
+    if q_err > 1e-9 || d_err > REL_TOL {
+        rep.flag("joint-path", i, t, q_err.max(d_err), 1e-9);
+    }
+    let gap = |x: &[f64; 3], y: &[f64; 3]| (vec3(x) - vec3(y)).norm();
+    let wrench_err = gap(&s.force, &ka.force)
+        .max(gap(&s.torque, &ka.torque))
+        .max(gap(&s.contact_point, &s.tool_position));
+    if wrench_err > 1e-6 || s.contact != ka.contact {
+        rep.flag("wrench", i, t, wrench_err, 1e-6);
+    }
+    j
+}
+
+/// A resampled plan's samples are at t = k / rate, the last one at the trajectory's end
+/// (the last knot), with no instant of the grid left out before it.
+fn check_sample_times(plan: &Plan, rate: f64, rep: &mut VerifyReport) {
+    let n = plan.samples.len();
+    let Some(end) = plan.knots.last().map(|k| k.t) else {
+        return;
+    };
+    if !(rate.is_finite() && rate > 0.0) {
+        rep.flag("sample-time", 0, 0.0, rate, 0.0);
+        return;
+    }
+    for (k, s) in plan.samples.iter().enumerate() {
+        let want = if k + 1 == n { end } else { k as f64 / rate };
+        if (s.t - want).abs() > 1e-9 {
+            rep.flag("sample-time", k, s.t, s.t, want);
+        }
+    }
+    let complete = n > 0
+        && (n - 1) as f64 / rate >= end - 1e-9
+        && (n < 2 || ((n - 2) as f64 / rate) < end - 1e-9);
+    if !complete {
+        let t = plan.samples.last().map_or(0.0, |s| s.t);
+        rep.flag("sample-time", n.saturating_sub(1), t, n as f64, end * rate);
+    }
+}
+
+/// The legs' sample ranges partition the samples in order, and each leg's rest instants
+/// are the `t` of its first and last sample of `trajectory` (the planner's samples: the
+/// plan's own, or a resampled plan's knots). Plans written before the instants were added
+/// have none; a resampled plan must have them.
+fn check_legs(plan: &Plan, trajectory: &[Sample], rep: &mut VerifyReport) {
+    let samples = &plan.samples;
+    let t_at = |i: usize| samples.get(i).map_or(0.0, |s| s.t);
+    let runs = leg_runs(trajectory);
+    let mut next = 0;
+    for (k, leg) in plan.legs.iter().enumerate() {
+        let (first, end) = (leg.first_sample, leg.end_sample);
+        let range_ok = first == next
+            && first <= end
+            && end <= samples.len()
+            && samples[first..end].iter().all(|s| s.leg == k);
+        if !range_ok {
+            rep.flag("leg-range", first, t_at(first), k as f64, next as f64);
+        }
+        next = end;
+        let want = runs
+            .get(&k)
+            .map(|&(a, e)| (trajectory[a].t, trajectory[e].t));
+        let stored = match (leg.start_t, leg.end_t) {
+            (Some(a), Some(b)) => Some((a, b)),
+            (None, None) if plan.resampled_rate_hz.is_none() => continue,
+            _ => None,
+        };
+        if stored.is_none() || stored != want {
+            let (value, limit) = (stored.map_or(f64::NAN, |p| p.0), want.map_or(f64::NAN, |p| p.0));
+            rep.flag("leg-rest-instant", first, t_at(first), value, limit);
+        }
+    }
+    if next != samples.len() {
+        rep.flag("leg-range", next, t_at(next), plan.legs.len() as f64, samples.len() as f64);
+    }
 }
 
 /// Worst margins of a category-1 stop starting at path position `s0` with speed² `v2`,
