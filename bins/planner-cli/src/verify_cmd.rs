@@ -25,7 +25,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             Some(r) => format!("{} samples at {r} Hz from {} knots", rep.samples, rep.knots),
             None => format!("{} samples", rep.samples),
         };
-        println!("verify: {} ({samples}, {} interpolated points, {} stop points; critical line {lam} %)", args.plan.display(), rep.interpolated_points, rep.stop_points);
+        println!(
+            "verify: {} ({samples}, {} interpolated points, {} stop points; critical line {lam} %)",
+            args.plan.display(),
+            rep.interpolated_points,
+            rep.stop_points
+        );
         println!(
             "  worst at samples        S_long {:.3} %, S_lat {:.3} %",
             rep.worst_s_long, rep.worst_s_lat

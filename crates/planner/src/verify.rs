@@ -3,6 +3,11 @@
 //! times between them, the emergency stop from every sample, tool and joint speeds, joint
 //! limits, collisions (when the robot's sidecar loads), the time law, and the stored tool
 //! positions, velocities, normal forces, margins and stop margins against recomputed ones.
+//!
+//! A resampled plan (`--rate`) carries the planner's samples as `knots`: they are checked
+//! exactly as above, and every resampled sample is checked on their trajectory (its instant
+//! on the time grid, its s, ṡ, s̈ by the time law, its joints by the interpolant, its wrench)
+//! besides its own state and its own emergency stop.
 
 use std::collections::BTreeMap;
 
@@ -303,17 +308,41 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
         .collect();
     let (trajectory, min_air) = match plan.resampled_rate_hz {
         None => {
-            let air = check_pass(&mut c, plan, &plan.samples, Source::Planner, &planes, &mut rep, &mut worst);
+            let air = check_pass(
+                &mut c,
+                plan,
+                &plan.samples,
+                Source::Planner,
+                &planes,
+                &mut rep,
+                &mut worst,
+            );
             (&plan.samples, air)
         }
         Some(rate) => {
             rep.knots = plan.knots.len();
             rep.on_knots = true;
-            let a = check_pass(&mut c, plan, &plan.knots, Source::Planner, &planes, &mut rep, &mut worst);
+            let a = check_pass(
+                &mut c,
+                plan,
+                &plan.knots,
+                Source::Planner,
+                &planes,
+                &mut rep,
+                &mut worst,
+            );
             rep.on_knots = false;
             check_sample_times(plan, rate, &mut rep);
             let k = Source::Knots(&plan.knots);
-            let b = check_pass(&mut c, plan, &plan.samples, k, &planes, &mut rep, &mut worst);
+            let b = check_pass(
+                &mut c,
+                plan,
+                &plan.samples,
+                k,
+                &planes,
+                &mut rep,
+                &mut worst,
+            );
             (&plan.knots, a.into_iter().chain(b).reduce(f64::min))
         }
     };
@@ -525,7 +554,18 @@ fn check_pass(
             let gain = (jac.fixed_rows::<3>(0) * dq).norm();
             let d = stop_distance(plan.limits.stop_distance_m, gain, s.s, path[end].s);
             let mut stop_points = 0;
-            let stop = stop_worst(c, path, from, end, s.s, v2, d, s, &mut stop_points, Some(&mut *rep));
+            let stop = stop_worst(
+                c,
+                path,
+                from,
+                end,
+                s.s,
+                v2,
+                d,
+                s,
+                &mut stop_points,
+                Some(&mut *rep),
+            );
             rep.stop_points += stop_points;
             worst.stop = worst.stop.worst(&stop);
             // The planner evaluates the stop on its own grid (samples and midpoints, rows
@@ -576,8 +616,7 @@ fn check_segment(
     let dt = nx.t - s.t;
     let law = 0.5 * (s.sd + nx.sd) * dt;
     if (law - ds).abs() > 1e-9 + REL_TOL * ds
-        || (nx.sd * nx.sd - s.sd * s.sd - 2.0 * s.sdd * ds).abs()
-            > 1e-9 + REL_TOL * (nx.sd * nx.sd)
+        || (nx.sd * nx.sd - s.sd * s.sd - 2.0 * s.sdd * ds).abs() > 1e-9 + REL_TOL * (nx.sd * nx.sd)
     {
         rep.flag("time-law", i, s.t, law, ds);
     }
@@ -745,18 +784,27 @@ fn check_legs(plan: &Plan, trajectory: &[Sample], rep: &mut VerifyReport) {
             _ => None,
         };
         if stored.is_none() || stored != want {
-            let (value, limit) = (stored.map_or(f64::NAN, |p| p.0), want.map_or(f64::NAN, |p| p.0));
+            let (value, limit) = (
+                stored.map_or(f64::NAN, |p| p.0),
+                want.map_or(f64::NAN, |p| p.0),
+            );
             rep.flag("leg-rest-instant", first, t_at(first), value, limit);
         }
     }
     if next != samples.len() {
-        rep.flag("leg-range", next, t_at(next), plan.legs.len() as f64, samples.len() as f64);
+        rep.flag(
+            "leg-range",
+            next,
+            t_at(next),
+            plan.legs.len() as f64,
+            samples.len() as f64,
+        );
     }
 }
 
 /// Worst margins of a category-1 stop starting at path position `s0` with speed² `v2`,
 /// at or after sample `from` of a leg ending at sample `end`: constant deceleration over
-/// the path distance `d` (see [`crate::constraints::stop_distance`]), evaluated directly
+/// the path distance `d` (see [`stop_distance`]), evaluated directly
 /// at `STOP_POINTS + 1` points.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn stop_worst(

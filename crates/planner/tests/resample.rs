@@ -53,8 +53,14 @@ fn resampled_examples_verify_with_stops_and_between_samples() {
             let r = resampled(&plan, rate);
             let rep = verify(&r).unwrap();
             assert!(rep.ok(), "{name} at {rate} Hz: {:?}", first(&rep));
-            assert_eq!(r.knots, plan.samples, "{name}: the knots are the planner's samples");
-            assert_eq!((rep.samples, rep.knots), (r.samples.len(), plan.samples.len()));
+            assert_eq!(
+                r.knots, plan.samples,
+                "{name}: the knots are the planner's samples"
+            );
+            assert_eq!(
+                (rep.samples, rep.knots),
+                (r.samples.len(), plan.samples.len())
+            );
             // The knots are checked as the plan itself: the same interpolated points and the
             // same worst state between them.
             assert!(rep.interpolated_points > 0);
@@ -63,14 +69,20 @@ fn resampled_examples_verify_with_stops_and_between_samples() {
             assert_eq!(rep.worst_between_s_lat, own.worst_between_s_lat, "{name}");
             // Stops from every knot, and from every moving sample at STOP_POINTS + 1 points.
             let moving = r.samples.iter().filter(|s| s.sd > 0.0).count();
-            assert!(moving > r.samples.len() / 2, "{name}: {moving} moving samples");
+            assert!(
+                moving > r.samples.len() / 2,
+                "{name}: {moving} moving samples"
+            );
             assert_eq!(
                 rep.stop_points,
                 own.stop_points + moving * (STOP_POINTS + 1),
                 "{name} at {rate} Hz"
             );
             let lambda = plan.limits.critical_percent;
-            let worst_stop = rep.worst_stop_s_long.unwrap().min(rep.worst_stop_s_lat.unwrap());
+            let worst_stop = rep
+                .worst_stop_s_long
+                .unwrap()
+                .min(rep.worst_stop_s_lat.unwrap());
             assert!(worst_stop >= lambda, "{name}: {worst_stop}");
             for s in &r.samples {
                 if s.sd == 0.0 {
@@ -86,8 +98,16 @@ fn resampled_examples_verify_with_stops_and_between_samples() {
                 let own = &plan.legs[k];
                 let start = plan.samples[own.first_sample].t;
                 let end = plan.samples[own.end_sample - 1].t;
-                assert_eq!((leg.start_t, leg.end_t), (Some(start), Some(end)), "{name} leg {k}");
-                assert_eq!((own.start_t, own.end_t), (Some(start), Some(end)), "{name} leg {k}");
+                assert_eq!(
+                    (leg.start_t, leg.end_t),
+                    (Some(start), Some(end)),
+                    "{name} leg {k}"
+                );
+                assert_eq!(
+                    (own.start_t, own.end_t),
+                    (Some(start), Some(end)),
+                    "{name} leg {k}"
+                );
             }
         }
     }
@@ -95,7 +115,11 @@ fn resampled_examples_verify_with_stops_and_between_samples() {
 
 /// The first violations of a report, for failure messages.
 fn first(rep: &VerifyReport) -> Vec<(&'static str, usize, bool)> {
-    rep.violations.iter().take(5).map(|v| (v.kind, v.sample, v.knot)).collect()
+    rep.violations
+        .iter()
+        .take(5)
+        .map(|v| (v.kind, v.sample, v.knot))
+        .collect()
 }
 
 fn kinds(rep: &VerifyReport) -> Vec<&str> {
@@ -116,7 +140,9 @@ fn flagged(rep: &VerifyReport, kind: &str) -> Vec<usize> {
 
 /// The moving samples whose stop margin is smallest (the stops that bind).
 fn binding_stops(r: &Plan, count: usize) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..r.samples.len()).filter(|&i| r.samples[i].sd > 0.05).collect();
+    let mut idx: Vec<usize> = (0..r.samples.len())
+        .filter(|&i| r.samples[i].sd > 0.05)
+        .collect();
     let stop = |s: &Sample| s.stop_s_long.min(s.stop_s_lat);
     idx.sort_by(|&a, &b| stop(&r.samples[a]).total_cmp(&stop(&r.samples[b])));
     idx.truncate(count);
@@ -179,7 +205,10 @@ fn tampered_resampled_plans_fail_verify_with_the_right_violation() {
         .find(|&k| plan.samples[k].sd > 0.05)
         .unwrap();
     let rep = tampered(&|p| p.knots[k].sd *= 1.01);
-    assert!(rep.violations.iter().any(|v| v.kind == "time-law" && v.knot && v.sample == k - 1));
+    assert!(rep
+        .violations
+        .iter()
+        .any(|v| v.kind == "time-law" && v.knot && v.sample == k - 1));
 
     // A resampled plan without knots (as written before they were kept) cannot be checked.
     let rep = tampered(&|p| p.knots.clear());
@@ -200,7 +229,10 @@ fn knots_and_rest_instants_round_trip_through_the_file() {
         assert!(leg.remove("start_t").is_some() && leg.remove("end_t").is_some());
     }
     let old = Plan::from_json(&old.to_string()).unwrap();
-    assert!(old.legs.iter().all(|l| l.start_t.is_none() && l.end_t.is_none()));
+    assert!(old
+        .legs
+        .iter()
+        .all(|l| l.start_t.is_none() && l.end_t.is_none()));
     assert!(verify(&old).unwrap().ok());
 
     let r = resampled(&plan, 1000.0);
