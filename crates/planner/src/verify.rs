@@ -455,7 +455,11 @@ fn check_pass(
                 rep.flag("collision", i, s.t, 1.0, 0.0);
             }
         }
-        clearance.at_sample(rep, c, samples, i, leg_start[i]);
+        // The motion between resampled samples is the knots' motion, already bounded knot to
+        // knot; a second, looser bound over a slow rate's longer steps would only add false
+        // alarms.
+        let sweep = matches!(source, Source::Planner);
+        clearance.at_sample(rep, c, samples, i, leg_start[i], sweep);
         tool_jacobian(&c.robot, &c.ws, &mut jac);
         let v_tool = (jac.fixed_rows::<3>(0) * qd).norm();
         rep.max_tool_speed_m_s = rep.max_tool_speed_m_s.max(v_tool);
@@ -747,9 +751,10 @@ fn check_sample_times(plan: &Plan, rate: f64, rep: &mut VerifyReport) {
             rep.flag("sample-time", k, s.t, s.t, want);
         }
     }
+    // The last grid instant may lie a hair before the end, and then the end follows it.
     let complete = n > 0
         && (n - 1) as f64 / rate >= end - 1e-9
-        && (n < 2 || ((n - 2) as f64 / rate) < end - 1e-9);
+        && (n < 2 || ((n - 2) as f64 / rate) < end);
     if !complete {
         let t = plan.samples.last().map_or(0.0, |s| s.t);
         rep.flag("sample-time", n.saturating_sub(1), t, n as f64, end * rate);

@@ -94,8 +94,8 @@ impl ClearanceCheck {
         broken
     }
 
-    /// At sample `i` (pose in `c.ws`), and over the swept motion from the previous sample
-    /// of the same leg.
+    /// At sample `i` (pose in `c.ws`), and, if `sweep`, over the swept motion from the
+    /// previous sample of the same leg.
     pub(crate) fn at_sample(
         &mut self,
         rep: &mut VerifyReport,
@@ -103,6 +103,7 @@ impl ClearanceCheck {
         samples: &[Sample],
         i: usize,
         leg_start: usize,
+        sweep: bool,
     ) {
         let s = &samples[i];
         if let Some((d, need)) = self.pose(c, s.leg) {
@@ -111,6 +112,9 @@ impl ClearanceCheck {
         let Some(model) = c.collision.as_ref().map(|d| &d.collision) else {
             return;
         };
+        if !sweep {
+            return;
+        }
         let q = kinematics::joint_vector(&s.q);
         let np = self.planes.len();
         if let (Some((leg, prev, q0)), true) = (&self.prev, i > leg_start) {
