@@ -97,9 +97,42 @@ fn json_summary_and_rate_resampling() {
     );
     let dt = samples[1]["t"].as_f64().unwrap() - samples[0]["t"].as_f64().unwrap();
     assert!((dt - 0.01).abs() < 1e-12);
-    // The resampled plan still verifies.
+    // The planner's samples are kept as knots, each leg says when it rests, and the
+    // resampled plan verifies with the between-sample and stop checks run.
+    let own = tmp("ground_own.json");
+    let out = cli()
+        .args(["plan", "examples/ground.yaml", "--out"])
+        .arg(&own)
+        .output()
+        .unwrap();
+    common::assert_success(&out);
+    let own: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&own).unwrap()).unwrap();
+    assert!(own.get("knots").is_none());
+    let knots = p["knots"].as_array().unwrap();
+    assert_eq!(knots, own["samples"].as_array().unwrap());
+    assert_eq!(knots.last().unwrap()["t"], samples.last().unwrap()["t"]);
+    for leg in p["legs"].as_array().unwrap() {
+        assert!(leg["start_t"].as_f64().unwrap() < leg["end_t"].as_f64().unwrap());
+    }
     let ver = cli().arg("verify").arg(&plan).output().unwrap();
     common::assert_success(&ver);
+    let text = String::from_utf8_lossy(&ver.stdout);
+    assert!(
+        text.contains(&format!("samples at 100 Hz from {} knots", knots.len())),
+        "{text}"
+    );
+    let ver = cli()
+        .args(["verify", "--json"])
+        .arg(&plan)
+        .output()
+        .unwrap();
+    common::assert_success(&ver);
+    let rep: serde_json::Value = serde_json::from_slice(&ver.stdout).unwrap();
+    assert_eq!(rep["knots"].as_u64(), Some(knots.len() as u64));
+    assert!(rep["interpolated_points"].as_u64().unwrap() > 0, "{rep}");
+    assert!(rep["stop_points"].as_u64().unwrap() > 0, "{rep}");
+    assert!(rep["worst_stop_s_lat"].is_number() && rep["worst_between_s_lat"].is_number());
 }
 
 #[test]
