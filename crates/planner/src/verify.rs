@@ -568,7 +568,7 @@ fn check_pass(
                 d,
                 s,
                 &mut stop_points,
-                Some(&mut *rep),
+                Some((&mut *rep, i)),
             );
             rep.stop_points += stop_points;
             worst.stop = worst.stop.worst(&stop);
@@ -752,9 +752,8 @@ fn check_sample_times(plan: &Plan, rate: f64, rep: &mut VerifyReport) {
         }
     }
     // The last grid instant may lie a hair before the end, and then the end follows it.
-    let complete = n > 0
-        && (n - 1) as f64 / rate >= end - 1e-9
-        && (n < 2 || ((n - 2) as f64 / rate) < end);
+    let complete =
+        n > 0 && (n - 1) as f64 / rate >= end - 1e-9 && (n < 2 || ((n - 2) as f64 / rate) < end);
     if !complete {
         let t = plan.samples.last().map_or(0.0, |s| s.t);
         rep.flag("sample-time", n.saturating_sub(1), t, n as f64, end * rate);
@@ -810,7 +809,8 @@ fn check_legs(plan: &Plan, trajectory: &[Sample], rep: &mut VerifyReport) {
 /// Worst margins of a category-1 stop starting at path position `s0` with speed² `v2`,
 /// at or after sample `from` of a leg ending at sample `end`: constant deceleration over
 /// the path distance `d` (see [`stop_distance`]), evaluated directly
-/// at `STOP_POINTS + 1` points.
+/// at `STOP_POINTS + 1` points. Torques over a limit go to `report`, flagged at the index
+/// given with it (the stopping sample's).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn stop_worst(
     c: &mut Ctx,
@@ -822,7 +822,7 @@ pub(crate) fn stop_worst(
     d: f64,
     wrench_of: &Sample,
     points: &mut usize,
-    mut report: Option<&mut VerifyReport>,
+    mut report: Option<(&mut VerifyReport, usize)>,
 ) -> Margins {
     let d = d.min(samples[end].s - s0);
     let mut worst = Margins {
@@ -852,8 +852,8 @@ pub(crate) fn stop_worst(
             &wrench_at(wrench_of, point),
         );
         let tau = c.torques(&wrench_at(wrench_of, point));
-        if let Some(rep) = report.as_deref_mut() {
-            c.check_torques(rep, &tau, "stop-torque", from, wrench_of.t);
+        if let Some((rep, i)) = report.as_mut() {
+            c.check_torques(rep, &tau, "stop-torque", *i, wrench_of.t);
         }
         *points += 1;
         worst = worst.worst(&m);

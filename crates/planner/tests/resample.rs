@@ -189,6 +189,12 @@ fn tampered_resampled_plans_fail_verify_with_the_right_violation() {
     });
     assert_eq!(flagged(&rep, "stop"), fast, "{:?}", first(&rep));
     assert_eq!(flagged(&rep, "time-law"), fast);
+    // Torques along those stops are flagged at the stopping sample, not at a knot's index.
+    let torques = flagged(&rep, "stop-torque");
+    assert!(
+        !torques.is_empty() && torques.iter().all(|i| fast.contains(i)),
+        "{torques:?}"
+    );
     assert!(!kinds(&rep).contains(&"state-consistency"));
 
     // A sample off the time grid.
