@@ -722,7 +722,12 @@ fn on_knots(
     let q_err = off(&s.q, &q);
     let d_err = off(&s.dq_ds, &dq).max(off(&s.d2q_ds2, &ddq));
     if q_err > 1e-9 || d_err > REL_TOL {
-        rep.flag("joint-path", i, t, q_err.max(d_err), 1e-9);
+        let (value, limit) = if q_err > 1e-9 {
+            (q_err, 1e-9)
+        } else {
+            (d_err, REL_TOL)
+        };
+        rep.flag("joint-path", i, t, value, limit);
     }
     let gap = |x: &[f64; 3], y: &[f64; 3]| (vec3(x) - vec3(y)).norm();
     let wrench_err = gap(&s.force, &ka.force)

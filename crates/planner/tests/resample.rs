@@ -197,6 +197,12 @@ fn tampered_resampled_plans_fail_verify_with_the_right_violation() {
     );
     assert!(!kinds(&rep).contains(&"state-consistency"));
 
+    // A joint off the knots' interpolant, and a wrench other than the leg's.
+    let rep = tampered(&|p| p.samples[mid].q[1] += 1e-7);
+    assert_eq!(flagged(&rep, "joint-path"), [mid], "{:?}", kinds(&rep));
+    let rep = tampered(&|p| p.samples[mid].force[2] += 1.0);
+    assert_eq!(flagged(&rep, "wrench"), [mid], "{:?}", kinds(&rep));
+
     // A sample off the time grid.
     let rep = tampered(&|p| p.samples[mid].t += 1e-4);
     assert!(kinds(&rep).contains(&"sample-time"), "{:?}", kinds(&rep));
