@@ -11,7 +11,8 @@
 //!   `Option` field as `None`, so a sample message parses back into [`planner::Sample`].
 //! - In the plan message, `robot.support_polygon` (`[[x, y], …]` in the plan file) is written
 //!   as `[{"x": …, "y": …}, …]` and `robot.locked` (`[[name, value], …]`) as
-//!   `[{"joint": …, "value": …}, …]`.
+//!   `[{"joint": …, "value": …}, …]`, and `uncovered[].polygon_uv` (`[[u, v], …]`) as
+//!   `[{"u": …, "v": …}, …]`.
 //! - Unsigned integers have `"minimum": 0`.
 //!
 //! Any other `null` (serde_json writes a non-finite number as `null`) is an error.
@@ -94,7 +95,7 @@ pub fn plan_message(
         ("sub_paths", value(&plan.sub_paths)?),
         ("path", value(&plan.path)?),
         ("legs", value(&plan.legs)?),
-        ("uncovered", value(&plan.uncovered)?),
+        ("uncovered", uncovered_message(&plan.uncovered)?),
         ("summary", value(&plan.summary)?),
         ("resampled_rate_hz", json!(plan.resampled_rate_hz)),
     ] {
@@ -105,6 +106,22 @@ pub fn plan_message(
     // The request is the caller's: stored as given, not checked.
     message["request"] = request.clone();
     serde_json::to_vec(&message).map_err(|e| e.to_string())
+}
+
+/// The left-out entries with each `polygon_uv` vertex as `{"u": …, "v": …}` (no arrays of
+/// arrays in Foxglove's schemas).
+fn uncovered_message(uncovered: &[planner::path::Uncovered]) -> Result<Value, String> {
+    let mut v = serde_json::to_value(uncovered).map_err(|e| e.to_string())?;
+    for (entry, u) in v.as_array_mut().into_iter().flatten().zip(uncovered) {
+        if !u.polygon_uv.is_empty() {
+            entry["polygon_uv"] = u
+                .polygon_uv
+                .iter()
+                .map(|p| json!({"u": p[0], "v": p[1]}))
+                .collect();
+        }
+    }
+    Ok(v)
 }
 
 /// Removes `null` under the [`OPTIONAL_KEYS`]; any other `null` is an error naming its path.
@@ -358,6 +375,13 @@ pub fn plan_schema() -> Value {
             ("disc_thickness_m", number("m")),
             ("overlap_m", number("m")),
             (
+                "overrun_m",
+                vector(
+                    4,
+                    "how far the disc may grind past the left, right, bottom and top edges (m)",
+                ),
+            ),
+            (
                 "step_axis",
                 vector(2, "[u, v] of the axis the passes step along"),
             ),
@@ -415,8 +439,12 @@ pub fn plan_schema() -> Value {
             (
                 "polygon_uv",
                 array(
-                    vector(2, "surface coordinates (m)"),
-                    "the part of the region the entry stands for",
+                    object(
+                        "a vertex in surface coordinates (m)",
+                        vec![("u", number("m")), ("v", number("m"))],
+                        &[],
+                    ),
+                    "the part of the region the entry stands for, counter-clockwise (the plan file's [[u, v], …])",
                 ),
             ),
         ],

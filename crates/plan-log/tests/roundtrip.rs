@@ -234,6 +234,18 @@ fn plan_message_is_the_plan_without_samples() {
             .iter()
             .map(|(j, v)| json!({"joint": j, "value": v}))
             .collect();
+        for (entry, u) in w["uncovered"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .zip(&plan.uncovered)
+        {
+            entry["polygon_uv"] = u
+                .polygon_uv
+                .iter()
+                .map(|p| json!({"u": p[0], "v": p[1]}))
+                .collect();
+        }
         assert!(values_close(&got, &want), "plan {k}:\n{got}\n{want}");
     }
 }
