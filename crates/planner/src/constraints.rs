@@ -22,12 +22,12 @@ pub const JOINT_SPEED_USE: f64 = 0.999;
 pub const STOP_EXTRA_PERCENT: f64 = 0.3;
 /// Smallest vertical ground reaction accepted (N): well away from lift-off.
 pub const MIN_NORMAL_FORCE_N: f64 = 50.0;
-/// Fraction of each joint's effort (and acceleration) limit the plan uses at its samples.
-/// The full limit: unlike the ZMP margins, the torques between samples were never found
-/// above their samples' by more than verify's 1e-6 (every bundled example, and the property
-/// test's cases at Δs up to 4 mm), and any margin here makes the optimal plan slower than
-/// an appendix-a plan that verify accepts.
-pub const TORQUE_USE: f64 = 1.0;
+/// Fraction of each joint's effort (and acceleration) limit the plan uses at its samples,
+/// so that the torques between samples (which curve with the path) stay within the limit:
+/// the sub-region property test found a stretch of `stress.yaml` where the full limit at the
+/// samples gave 330.00096 N·m between them against 330 (2.9e-6 over, verify allows 1e-6);
+/// 1e-4 leaves thirty times that.
+pub const TORQUE_USE: f64 = 0.9999;
 /// Fraction used along an emergency stop: the planner evaluates a stop at the samples it
 /// passes, verify at 9 interpolated points, and a hard stop near a singularity went 1.3e-6
 /// above the limit between samples.
