@@ -116,6 +116,10 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
 /// between sub-paths comes too close to a surface (or collides, or cannot be tracked), the
 /// next of [`crate::path::AIR_STAGES`] is tried (retracted further, through a via posture);
 /// past the last the sub-path it leads to is left out and reported with what was in the way.
+/// Where the joint path cannot follow a stroke, the stroke is cut before the failure; where
+/// it cannot follow a step, the next pass is reached by an air move (or, failing that, cut
+/// back). The region is probed once; each retry rebuilds and retracks the path. The left-out
+/// entries of the result are what the disc's footprint misses.
 pub fn track_with_safe_air_moves(
     sc: &Scenario,
     ws: &mut KinState,
