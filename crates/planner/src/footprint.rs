@@ -46,7 +46,40 @@ impl Footprint {
 
     /// Marks what a disc of radius `r` covers with its centre moving from `a` to `b`.
     pub fn add_capsule(&mut self, a: &Vector2<f64>, b: &Vector2<f64>, r: f64) {
+        // Strokes and steps run along the surface axes: then each row's covered cells are one
+        // interval, found without a distance test per cell.
+        const STRAIGHT: f64 = 1e-9;
         let d = b - a;
+        if d.x.abs() <= STRAIGHT || d.y.abs() <= STRAIGHT {
+            let (lo, hi) = (a.inf(b), a.sup(b));
+            let along_v = d.x.abs() <= STRAIGHT;
+            let x = 0.5 * (a.x + b.x);
+            let y = 0.5 * (a.y + b.y);
+            for j in Self::cells(self.min.y, self.nv, lo.y - r, hi.y + r) {
+                let cy = self.centre(0, j).y;
+                let (x0, x1) = if along_v {
+                    // Distance along v to the segment, then the disc's half-width there.
+                    let dy = (lo.y - cy).max(cy - hi.y).max(0.0);
+                    if dy > r {
+                        continue;
+                    }
+                    let w = (r * r - dy * dy).sqrt();
+                    (x - w, x + w)
+                } else {
+                    let dy = (cy - y).abs();
+                    if dy > r {
+                        continue;
+                    }
+                    let w = (r * r - dy * dy).sqrt();
+                    (lo.x - w, hi.x + w)
+                };
+                let row = j * self.nu;
+                for i in Self::cells(self.min.x, self.nu, x0, x1) {
+                    self.covered[row + i] = true;
+                }
+            }
+            return;
+        }
         let len2 = d.norm_squared();
         let us = Self::cells(self.min.x, self.nu, a.x.min(b.x) - r, a.x.max(b.x) + r);
         let vs = Self::cells(self.min.y, self.nv, a.y.min(b.y) - r, a.y.max(b.y) + r);
@@ -180,6 +213,32 @@ mod tests {
         for u in &out {
             assert_eq!(u.reason, Exclusion::DiscShape);
             assert!((u.area_m2 - exact / 4.0).abs() < 1e-4, "{}", u.area_m2);
+        }
+    }
+
+    #[test]
+    fn row_intervals_cover_what_the_distance_test_covers() {
+        // An axis-aligned capsule (row intervals) against the same capsule tilted by 1e-7
+        // (per-cell distance test): the same cells but for a few on the rounding edge.
+        for (a, b) in [
+            (Vector2::new(0.31, 0.2), Vector2::new(0.31, 0.7)),
+            (Vector2::new(0.2, 0.43), Vector2::new(0.8, 0.43)),
+        ] {
+            let mut fast = Footprint::new(Vector2::new(0.0, 0.0), Vector2::new(1.0, 1.0));
+            fast.add_capsule(&a, &b, 0.1);
+            let mut slow = Footprint::new(Vector2::new(0.0, 0.0), Vector2::new(1.0, 1.0));
+            slow.add_capsule(&a, &(b + Vector2::new(1e-7, 1e-7)), 0.1);
+            let differ = fast
+                .covered
+                .iter()
+                .zip(&slow.covered)
+                .filter(|(x, y)| x != y)
+                .count();
+            assert!(differ < 20, "{differ} cells differ");
+            assert!(
+                fast.missed_m2() < 1.0 - 0.09,
+                "the capsule covers something"
+            );
         }
     }
 
