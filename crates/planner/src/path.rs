@@ -700,7 +700,18 @@ fn probe_pass(
 ) -> (Pass, Vec<Uncovered>) {
     let uv = |c: f64, a: f64| g.step_axis * c + g.stroke_axis * a;
     let a_of = |i: usize| g.a_lo + (g.a_hi - g.a_lo) * i as f64 / g.n_probe as f64;
-    let lam = sc.limits.critical_percent;
+    // What holding still must satisfy: in the optimal mode the emergency stop's rows apply
+    // at rest too (its extra margin on the guard band, its fraction of the effort limits), and
+    // a point that passes the probe but not those could only be crossed at zero speed.
+    let (lam, torque_use) = match sc.mode {
+        crate::scenario::Mode::Optimal => (
+            sc.limits.critical_percent
+                + crate::constraints::GUARD_BAND_PERCENT
+                + crate::constraints::STOP_EXTRA_PERCENT,
+            crate::constraints::STOP_TORQUE_USE,
+        ),
+        crate::scenario::Mode::AppendixA => (sc.limits.critical_percent, 1.0),
+    };
     let mut seed = *reference;
     let mut ok: Vec<Option<JointVector>> = Vec::with_capacity(g.n_probe + 1);
     let mut reasons = Vec::with_capacity(g.n_probe + 1);
@@ -735,12 +746,10 @@ fn probe_pass(
                 return Err(Exclusion::UnstableWhileGrinding);
             }
             // Holding the pose at rest, in the air and grinding in any direction of the
-            // zigzag, within the effort limits (the time scaling keeps this fraction).
+            // zigzag, within `torque_use` of the effort limits.
             let holds = |w: &zmp::Wrench| {
                 let tau = kinematics::static_torques(&sc.robot, ws, &w.external());
-                (0..sc.robot.dof()).all(|k| {
-                    tau[k].abs() <= crate::constraints::TORQUE_USE * sc.robot.effort_limit[k]
-                })
+                (0..sc.robot.dof()).all(|k| tau[k].abs() <= torque_use * sc.robot.effort_limit[k])
             };
             let dirs = [g.stroke_axis, -g.stroke_axis, g.step_axis, -g.step_axis];
             let torque_ok = holds(&zmp::Wrench::zero(tool))

@@ -80,6 +80,20 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
                     sc.limits.tool_accel_m_s2,
                     &sc.actuators,
                 )
+                .and_then(|p| {
+                    // Two samples at rest inside a leg: the path cannot be crossed (a stop cap
+                    // of zero there), and the time to it would be infinite.
+                    match (1..p.x.len().saturating_sub(1))
+                        .find(|&k| p.x[k] <= 0.0 && p.x[k - 1] <= 0.0)
+                    {
+                        Some(index) => Err(toppra::Infeasible {
+                            index,
+                            why: "no speed keeps the emergency stop safe here, even creeping"
+                                .into(),
+                        }),
+                        None => Ok(p),
+                    }
+                })
                 .map_err(|source| PlanError::Infeasible {
                     leg,
                     kind: cov.legs[leg].kind,

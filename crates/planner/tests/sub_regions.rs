@@ -13,7 +13,7 @@ use std::collections::HashMap;
 
 use common::{contact_centres, example_text, missed_area, root, EXAMPLES};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
 #[derive(Debug, Clone)]
 struct Case {
@@ -53,7 +53,7 @@ fn case() -> impl Strategy<Value = Case> {
 
 /// A copy of robot sidecar `name` (e.g. "v1") spinning the other way, in the temp directory.
 fn reversed_sidecar(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("zmpath-subregions-{}", std::process::id()));
+    let dir = temp_dir();
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}-reversed.yaml"));
     let robots = root().join("robots");
@@ -155,6 +155,115 @@ fn scenario_text(c: &Case, r: [f64; 4]) -> String {
     text
 }
 
+/// What the cases came to.
+#[derive(Default)]
+struct Tally {
+    whole: usize,
+    partly: usize,
+    nothing: usize,
+    planes: usize,
+    /// Cases whose plan gave stretches up after a tracking failure, and of those how many
+    /// lose more than the bound (reported, not asserted: that needs another IK branch there).
+    after_failures: usize,
+    over: usize,
+}
+
+/// Plans case `c` and checks it; `enclosing` caches the enclosing regions' plans.
+fn check(
+    c: &Case,
+    enclosing: &mut HashMap<String, Option<planner::Plan>>,
+    tally: &mut Tally,
+) -> Result<(), String> {
+    let full = region_of(&example_text(EXAMPLES[c.example], &[]));
+    let min = 0.05; // at least a quarter disc each way
+    let lerp = |a: f64, b: f64, f: f64| a + (b - a - min) * f;
+    let (u0, v0) = (
+        lerp(full[0], full[1], c.f[0]),
+        lerp(full[2], full[3], c.f[2]),
+    );
+    let r = [
+        u0,
+        (lerp(full[0], full[1], c.f[1]) + min).max(u0 + min),
+        v0,
+        (lerp(full[2], full[3], c.f[3]) + min).max(v0 + min),
+    ];
+    let text = scenario_text(c, r);
+    if c.tilt != 0 || c.turn != 0 {
+        tally.planes += 1;
+    }
+    let path = std::path::Path::new("sub-region.yaml");
+    let sc =
+        planner::Scenario::from_str(&text, path).map_err(|e| format!("generator: {e}\n{text}"))?;
+    let plan = match planner::plan(&sc) {
+        Ok(p) => p,
+        Err(planner::PlanError::Path(planner::path::PathError::NothingWorkable(_))) => {
+            tally.nothing += 1;
+            return Ok(());
+        }
+        Err(e) => return Err(format!("refused: {e}\n{text}")),
+    };
+    let rep = planner::verify::verify(&plan).map_err(|e| format!("{e}\n{text}"))?;
+    if !rep.ok() {
+        return Err(format!("violates {:?}\n{text}", rep.violation_counts));
+    }
+    // The enclosing region's plan under the same conditions (shared between cases).
+    let key = format!(
+        "{} {} {} {} {}",
+        c.example, c.tilt, c.turn, c.torque, c.spindle
+    );
+    let whole = enclosing.entry(key).or_insert_with(|| {
+        let t = scenario_text(c, full);
+        planner::plan(&planner::Scenario::from_str(&t, path).unwrap()).ok()
+    });
+    let left: f64 = plan
+        .uncovered
+        .iter()
+        .filter(|u| u.reason != planner::probe::Exclusion::DiscShape)
+        .map(|u| u.area_m2)
+        .sum();
+    let pass_width = plan.path.disc_diameter_m - plan.path.overlap_m;
+    let along = if plan.path.step_axis[0] != 0.0 {
+        r[3] - r[2]
+    } else {
+        r[1] - r[0]
+    };
+    let [ru0, rv0, ru1, rv1] = plan.surface.region;
+    // Stretches given up after the joint path failed (cut strokes, unreachable sub-paths)
+    // carry the tracker's message; the bound is asserted where there are none.
+    let tracker_failed = plan.uncovered.iter().any(|u| u.detail.is_some());
+    if let Some(whole) = whole {
+        let radius = whole.path.disc_diameter_m / 2.0;
+        let unground = missed_area([ru0, ru1, rv0, rv1], &contact_centres(whole), radius);
+        let within = left <= unground + pass_width * along + 1e-6;
+        if tracker_failed {
+            tally.after_failures += 1;
+            tally.over += usize::from(!within);
+        } else if !within {
+            return Err(format!(
+                "the rectangle's plan leaves out {left:.4} m², the region's plan leaves {unground:.4} m² of it unground (+ {:.4} allowed)\n{text}",
+                pass_width * along
+            ));
+        }
+    }
+    if left > 0.0 {
+        tally.partly += 1;
+    } else {
+        tally.whole += 1;
+    }
+    Ok(())
+}
+
+/// This test thread's directory for reversed sidecars (tests run on parallel threads).
+fn temp_dir() -> std::path::PathBuf {
+    let thread = format!("{:?}", std::thread::current().id());
+    let thread: String = thread.chars().filter(char::is_ascii_digit).collect();
+    std::env::temp_dir().join(format!("zmpath-subregions-{}-{thread}", std::process::id()))
+}
+
+fn remove_temp_sidecars() {
+    let _ = std::fs::remove_dir_all(temp_dir());
+}
+
 #[test]
 fn sub_regions_plan_verify_and_lose_no_more_than_their_enclosing_region() {
     let cases: u32 = std::env::var("ZMPATH_SUBREGION_CASES")
@@ -168,102 +277,66 @@ fn sub_regions_plan_verify_and_lose_no_more_than_their_enclosing_region() {
     };
     let mut runner =
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]));
-    let enclosing: std::cell::RefCell<HashMap<String, Option<planner::Plan>>> = Default::default();
-    // Planned whole, planned with stretches left out, nothing workable; cases on a plane.
-    let counts = std::cell::Cell::new([0usize; 4]);
-    // Cases whose plan gave stretches up after a tracking failure, and of those how many
-    // lose more than the bound (reported, not asserted: that needs another IK branch there).
-    let exceeded = std::cell::Cell::new([0usize; 2]);
+    let enclosing = std::cell::RefCell::new(HashMap::new());
+    let tally = std::cell::RefCell::new(Tally::default());
     let result = runner.run(&case(), |c| {
-        let full = region_of(&example_text(EXAMPLES[c.example], &[]));
-        let min = 0.05; // at least a quarter disc each way
-        let lerp = |a: f64, b: f64, f: f64| a + (b - a - min) * f;
-        let (u0, v0) = (lerp(full[0], full[1], c.f[0]), lerp(full[2], full[3], c.f[2]));
-        let r = [
-            u0,
-            (lerp(full[0], full[1], c.f[1]) + min).max(u0 + min),
-            v0,
-            (lerp(full[2], full[3], c.f[3]) + min).max(v0 + min),
-        ];
-        let text = scenario_text(&c, r);
-        if c.tilt != 0 || c.turn != 0 {
-            let mut k = counts.get();
-            k[3] += 1;
-            counts.set(k);
-        }
-        let path = std::path::Path::new("sub-region.yaml");
-        let sc = planner::Scenario::from_str(&text, path)
-            .map_err(|e| TestCaseError::fail(format!("generator: {e}\n{text}")))?;
-        let plan = match planner::plan(&sc) {
-            Ok(p) => p,
-            Err(planner::PlanError::Path(planner::path::PathError::NothingWorkable(_))) => {
-                let mut k = counts.get();
-                k[2] += 1;
-                counts.set(k);
-                return Ok(());
-            }
-            Err(e) => return Err(TestCaseError::fail(format!("refused: {e}\n{text}"))),
-        };
-        let rep = planner::verify::verify(&plan)
-            .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
-        prop_assert!(rep.ok(), "violates {:?}\n{}", rep.violation_counts, text);
-        // The enclosing region's plan under the same conditions (shared between cases).
-        let key = format!("{} {} {} {} {}", c.example, c.tilt, c.turn, c.torque, c.spindle);
-        let mut cache = enclosing.borrow_mut();
-        let whole = cache.entry(key).or_insert_with(|| {
-            let t = scenario_text(&c, full);
-            planner::plan(&planner::Scenario::from_str(&t, path).unwrap()).ok()
-        });
-        let left: f64 = plan
-            .uncovered
-            .iter()
-            .filter(|u| u.reason != planner::probe::Exclusion::DiscShape)
-            .map(|u| u.area_m2)
-            .sum();
-        let pass_width = plan.path.disc_diameter_m - plan.path.overlap_m;
-        let along = if plan.path.step_axis[0] != 0.0 { r[3] - r[2] } else { r[1] - r[0] };
-        let rect = [
-            plan.surface.region[0],
-            plan.surface.region[2],
-            plan.surface.region[1],
-            plan.surface.region[3],
-        ];
-        // Stretches given up after the joint path failed (cut strokes, unreachable sub-paths)
-        // carry the tracker's message; the bound is asserted where there are none.
-        let tracker_failed = plan.uncovered.iter().any(|u| u.detail.is_some());
-        if let Some(whole) = whole {
-            let radius = whole.path.disc_diameter_m / 2.0;
-            let unground = missed_area(rect, &contact_centres(whole), radius);
-            let within = left <= unground + pass_width * along + 1e-6;
-            if tracker_failed {
-                let mut k = exceeded.get();
-                k[0] += 1;
-                k[1] += usize::from(!within);
-                exceeded.set(k);
-            } else {
-                prop_assert!(
-                    within,
-                    "the rectangle's plan leaves out {left:.4} m², the region's plan leaves {unground:.4} m² of it unground (+ {:.4} allowed)\n{text}",
-                    pass_width * along
-                );
-            }
-        }
-        let mut k = counts.get();
-        k[if left > 0.0 { 1 } else { 0 }] += 1;
-        counts.set(k);
-        Ok(())
+        check(&c, &mut enclosing.borrow_mut(), &mut tally.borrow_mut()).map_err(TestCaseError::fail)
     });
-    let [full, partly, nothing, planes] = counts.get();
-    let [after_failures, over] = exceeded.get();
-    println!("sub-region cases: {full} planned whole, {partly} with stretches left out, {nothing} with nothing workable ({planes} on tilted or turned planes); {after_failures} gave stretches up after a tracking failure, {over} of them beyond the enclosing region's loss plus one pass width");
-    let _ = std::fs::remove_dir_all(
-        std::env::temp_dir().join(format!("zmpath-subregions-{}", std::process::id())),
+    let t = tally.borrow();
+    println!(
+        "sub-region cases: {} planned whole, {} with stretches left out, {} with nothing workable ({} on tilted or turned planes); {} gave stretches up after a tracking failure, {} of them beyond the enclosing region's loss plus one pass width",
+        t.whole, t.partly, t.nothing, t.planes, t.after_failures, t.over
     );
+    remove_temp_sidecars();
     if let Err(e) = result {
         panic!("{e}");
     }
     assert!(
-        full + partly > cases as usize / 2,
-        "too few cases planned: {full} + {partly} of {cases}"
+        t.whole + t.partly > cases as usize / 2,
+        "too few cases planned: {} + {} of {cases}",
+        t.whole,
+        t.partly
     );
+}
+
+#[test]
+fn cases_the_long_runs_found_stay_fixed() {
+    let found = [
+        // Torques 2.9e-6 over the limit between samples with the full limit at the samples.
+        Case {
+            example: 4,
+            f: [
+                0.39028134815161375,
+                0.5411298929706676,
+                0.33426183861620057,
+                0.5257702082706688,
+            ],
+            tilt: 0,
+            turn: 0,
+            torque: 0,
+            spindle: false,
+        },
+        // Static torque between the stop's 99.9 % and the probe's 100 % of the limit: the stop
+        // cap was 0 there, the time to cross infinite.
+        Case {
+            example: 4,
+            f: [
+                0.0,
+                0.40263757208293016,
+                0.46594362626361185,
+                0.692660527863042,
+            ],
+            tilt: -2,
+            turn: -1,
+            torque: 10,
+            spindle: false,
+        },
+    ];
+    let mut enclosing = HashMap::new();
+    let mut tally = Tally::default();
+    for c in &found {
+        let result = check(c, &mut enclosing, &mut tally);
+        remove_temp_sidecars();
+        result.unwrap_or_else(|e| panic!("{c:?}: {e}"));
+    }
 }
