@@ -7,7 +7,9 @@
 //! the rectangle's extent along the strokes — asserted where the rectangle's plan gave nothing
 //! up after a tracking failure, counted and printed where it did (a stretch the arm cannot
 //! follow on its branch there; another IK branch is not tried yet). A refusal is accepted
-//! only as "nothing of the region can be ground". Fixed seed; `ZMPATH_SUBREGION_CASES` sets the count (CI: 120).
+//! only as "nothing of the region can be ground". Fixed seed; `ZMPATH_SUBREGION_CASES` sets the count (CI: 120);
+//! `ZMPATH_SUBREGION_TALLY=1` counts (and prints) cases over the bound instead of stopping at
+//! the first, for long runs by hand.
 mod common;
 use std::collections::HashMap;
 
@@ -166,6 +168,9 @@ struct Tally {
     /// lose more than the bound (reported, not asserted: that needs another IK branch there).
     after_failures: usize,
     over: usize,
+    /// With `ZMPATH_SUBREGION_TALLY` set (long runs by hand): cases over the bound without a
+    /// tracking failure, counted instead of failing the run.
+    over_without_failure: usize,
 }
 
 /// Plans case `c` and checks it; `enclosing` caches the enclosing regions' plans.
@@ -238,6 +243,9 @@ fn check(
         if tracker_failed {
             tally.after_failures += 1;
             tally.over += usize::from(!within);
+        } else if !within && std::env::var_os("ZMPATH_SUBREGION_TALLY").is_some() {
+            tally.over_without_failure += 1;
+            eprintln!("over the bound without a tracking failure: {left:.4} m² left out, {unground:.4} m² unground in the region's plan\n{text}");
         } else if !within {
             return Err(format!(
                 "the rectangle's plan leaves out {left:.4} m², the region's plan leaves {unground:.4} m² of it unground (+ {:.4} allowed)\n{text}",
@@ -284,8 +292,8 @@ fn sub_regions_plan_verify_and_lose_no_more_than_their_enclosing_region() {
     });
     let t = tally.borrow();
     println!(
-        "sub-region cases: {} planned whole, {} with stretches left out, {} with nothing workable ({} on tilted or turned planes); {} gave stretches up after a tracking failure, {} of them beyond the enclosing region's loss plus one pass width",
-        t.whole, t.partly, t.nothing, t.planes, t.after_failures, t.over
+        "sub-region cases: {} planned whole, {} with stretches left out, {} with nothing workable ({} on tilted or turned planes); {} gave stretches up after a tracking failure, {} of them beyond the enclosing region's loss plus one pass width; {} beyond it without a tracking failure (tallied)",
+        t.whole, t.partly, t.nothing, t.planes, t.after_failures, t.over, t.over_without_failure
     );
     remove_temp_sidecars();
     if let Err(e) = result {
