@@ -7,7 +7,9 @@ use clap::{Parser, Subcommand};
 mod inspect;
 mod map;
 mod plan_cmd;
+mod plan_plots;
 mod plot;
+mod plot_cmd;
 mod service_cmd;
 mod verify_cmd;
 
@@ -32,6 +34,8 @@ enum Command {
     Plan(plan_cmd::Args),
     /// Re-evaluate a plan independently; exit code 1 on any violation.
     Verify(verify_cmd::Args),
+    /// Pictures of a plan (SVG + PNG): phase plane, ZMP, margins, tool path, joints, dwell.
+    Plot(plot_cmd::Args),
     /// Serve plans over iceoryx2 shared memory (docs/ipc.md) until SIGTERM/SIGINT.
     Serve(service_cmd::ServeArgs),
     /// Ask a running plan service for a plan of a scenario.
@@ -45,6 +49,7 @@ fn main() -> ExitCode {
         Command::Map(args) => map::run(&args),
         Command::Plan(args) => plan_cmd::run(&args),
         Command::Verify(args) => verify_cmd::run(&args),
+        Command::Plot(args) => plot_cmd::run(&args),
         Command::Serve(args) => service_cmd::run_serve(&args),
         Command::Request(args) => service_cmd::run_request(&args),
     };

@@ -31,7 +31,7 @@ pub struct PlotSpec<'a> {
 
 static FONT: std::sync::Once = std::sync::Once::new();
 
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     FONT.call_once(|| {
         // A font embedded in the binary: PNGs render the same on a machine without fonts.
         let _ = plotters::style::register_font(
@@ -42,27 +42,68 @@ fn ensure_font() {
     });
 }
 
-/// Writes `stem.svg` and `stem.png` into `dir`.
-pub fn write_map(dir: &Path, stem: &str, field: &Field, spec: &PlotSpec) -> Result<()> {
+/// A picture drawn the same way on the SVG and the PNG backend.
+pub(crate) trait Figure {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// plotters' errors carry the backend's type; as text they are enough to report.
+pub(crate) fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("{e:?}")
+}
+
+/// Writes `stem.svg` and `stem.png` of `size` pixels into `dir`.
+pub(crate) fn write_figure(
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+    fig: &impl Figure,
+) -> Result<()> {
     ensure_font();
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     {
-        let root = SVGBackend::new(&svg, (900, 760)).into_drawing_area();
-        draw(&root, field, spec).with_context(|| format!("drawing {}", svg.display()))?;
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        fig.draw(&root)
+            .with_context(|| format!("drawing {}", svg.display()))?;
         root.present()
             .with_context(|| format!("writing {}", svg.display()))?;
     }
     {
-        let root = BitMapBackend::new(&png, (900, 760)).into_drawing_area();
-        draw(&root, field, spec).with_context(|| format!("drawing {}", png.display()))?;
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        fig.draw(&root)
+            .with_context(|| format!("drawing {}", png.display()))?;
         root.present()
             .with_context(|| format!("writing {}", png.display()))?;
     }
     Ok(())
 }
 
-fn colour(t: f64) -> RGBColor {
+struct MapFigure<'a> {
+    field: &'a Field<'a>,
+    spec: &'a PlotSpec<'a>,
+}
+
+impl Figure for MapFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(root, self.field, self.spec)
+    }
+}
+
+/// Writes `stem.svg` and `stem.png` into `dir`.
+pub fn write_map(dir: &Path, stem: &str, field: &Field, spec: &PlotSpec) -> Result<()> {
+    write_figure(dir, stem, (900, 760), &MapFigure { field, spec })
+}
+
+pub(crate) fn colour(t: f64) -> RGBColor {
     // Blue (low) → cyan → green → yellow → red (high), like the thesis's MATLAB maps.
     let t = t.clamp(0.0, 1.0);
     let stops = [
@@ -189,15 +230,16 @@ where
                 .map_err(plot_err)?;
         }
     }
-    colour_bar(&bar, lo, hi, spec.unit)?;
+    colour_bar(&bar, lo, hi, spec.unit, 0)?;
     Ok(())
 }
 
-fn colour_bar<DB: DrawingBackend>(
+pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     lo: f64,
     hi: f64,
     unit: &str,
+    decimals: usize,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -216,7 +258,7 @@ where
         .disable_x_axis()
         .disable_mesh()
         .label_style(("sans-serif", 14))
-        .y_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.decimals$}"))
         .draw()
         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
     let steps = 100;

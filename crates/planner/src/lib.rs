@@ -18,6 +18,7 @@ pub mod parallel;
 pub mod path;
 pub mod pipeline;
 pub mod plan;
+pub mod plan_figures;
 pub mod planner;
 pub mod probe;
 pub mod resample;
