@@ -18,7 +18,18 @@ pub struct PhaseLeg {
     pub tool_speed_cap: Vec<f64>,
     /// Per joint: ṡ at which |q′_i| ṡ equals the joint's velocity limit.
     pub joint_speed_cap: Vec<Vec<f64>>,
+    /// Samples where a limit whose ṡ cap the file cannot give is reached: a joint torque
+    /// at its effort limit, the sample's margins or its e-stop's near λ_DC.
+    pub torque_at_limit: Vec<bool>,
+    pub zmp_near_line: Vec<bool>,
+    pub stop_near_line: Vec<bool>,
 }
+
+/// A torque is "at its limit" from this fraction of the effort limit on.
+pub const TORQUE_BINDS: f64 = 0.999;
+/// A margin is "near the line" within this many percentage points above λ_DC (the
+/// planner keeps a small back-off above the line, so equality is never seen).
+pub const LINE_NEAR_PERCENT: f64 = 1.0;
 
 /// |J_v q′| at sample `i`: the stored tool velocity over ṡ while moving; at rest (ṡ ≈ 0,
 /// where v/ṡ is 0/0) the tool chord over the path chord to the neighbouring sample.
@@ -61,6 +72,7 @@ fn leg_kind(plan: &Plan, leg: usize) -> LegKind {
 pub fn phase_plane(plan: &Plan) -> Vec<PhaseLeg> {
     let n = plan.robot.joint_names.len();
     let v_max = plan.limits.tool_speed_m_s;
+    let lam = plan.limits.critical_percent;
     let cap = |limit: f64, gain: f64| {
         if gain.is_finite() && gain > 1e-12 {
             limit / gain
@@ -86,6 +98,23 @@ pub fn phase_plane(plan: &Plan) -> Vec<PhaseLeg> {
                             .map(|s| cap(plan.robot.velocity_limits[k], s.dq_ds[k].abs()))
                             .collect()
                     })
+                    .collect(),
+                torque_at_limit: run
+                    .iter()
+                    .map(|s| {
+                        s.tau
+                            .iter()
+                            .zip(&plan.robot.effort_limits)
+                            .any(|(t, e)| e.is_some_and(|e| t.abs() >= TORQUE_BINDS * e))
+                    })
+                    .collect(),
+                zmp_near_line: run
+                    .iter()
+                    .map(|s| s.s_long.min(s.s_lat) <= lam + LINE_NEAR_PERCENT)
+                    .collect(),
+                stop_near_line: run
+                    .iter()
+                    .map(|s| s.stop_s_long.min(s.stop_s_lat) <= lam + LINE_NEAR_PERCENT)
                     .collect(),
             }
         })

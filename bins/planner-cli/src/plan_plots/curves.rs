@@ -13,7 +13,7 @@ use super::{finite_range, runs, series_colour};
 use crate::plot::{plot_err, write_figure, Figure};
 
 /// What the phase plane cannot show from a plan file alone, said in the picture.
-pub const PHASE_NOT_DRAWN: &str = "not drawn: ZMP critical-line, joint-torque and e-stop caps (they need the robot's masses; the plan file holds no dynamics)";
+pub const PHASE_NOT_DRAWN: &str = "caps not drawn: ZMP critical line, joint torque, e-stop (they need the robot's masses, which the plan file does not hold); markers show where they are reached";
 
 struct Phase<'a> {
     plan: &'a Plan,
@@ -90,6 +90,46 @@ impl Figure for Phase<'_> {
             for r in runs(&leg.s, &leg.sd, 0.0, y_max) {
                 line(r, BLACK.stroke_width(2), Some((0, "plan ṡ".into())))?;
             }
+        }
+        // Where a limit without a drawable cap is reached, a marker on the plan's curve.
+        let near = plan_figures::LINE_NEAR_PERCENT;
+        let marks: [(String, RGBColor, fn(&PhaseLeg) -> &Vec<bool>); 3] = [
+            (
+                format!(
+                    "joint torque ≥ {} % of its effort limit",
+                    plan_figures::TORQUE_BINDS * 100.0
+                ),
+                RGBColor(200, 0, 0),
+                |l| &l.torque_at_limit,
+            ),
+            (
+                format!("S_long/S_lat within {near} % of λ_DC"),
+                RGBColor(150, 0, 200),
+                |l| &l.zmp_near_line,
+            ),
+            (
+                format!("e-stop margin within {near} % of λ_DC"),
+                RGBColor(240, 150, 0),
+                |l| &l.stop_near_line,
+            ),
+        ];
+        for (n, (label, c, pick)) in marks.into_iter().enumerate() {
+            let pts: Vec<(f64, f64)> = self
+                .legs
+                .iter()
+                .flat_map(|l| {
+                    (0..l.s.len())
+                        .filter(|&i| pick(l)[i])
+                        .map(|i| (l.s[i], l.sd[i]))
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            let size = 5 - n as i32;
+            chart
+                .draw_series(pts.into_iter().map(|p| Circle::new(p, size, c.filled())))
+                .map_err(plot_err)?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 9, y), size, c.filled()));
         }
         chart
             .configure_series_labels()
