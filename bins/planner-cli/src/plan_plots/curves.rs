@@ -15,6 +15,9 @@ use crate::plot::{plot_err, write_figure, Figure};
 /// What the phase plane cannot show from a plan file alone, said in the picture.
 pub const PHASE_NOT_DRAWN: &str = "caps not drawn: ZMP critical line, joint torque, e-stop (they need the robot's masses, which the plan file does not hold); markers show where they are reached";
 
+/// A marker series: label, colour, which samples.
+type Marker = (String, RGBColor, fn(&PhaseLeg) -> &Vec<bool>);
+
 struct Phase<'a> {
     plan: &'a Plan,
     legs: Vec<PhaseLeg>,
@@ -93,7 +96,7 @@ impl Figure for Phase<'_> {
         }
         // Where a limit without a drawable cap is reached, a marker on the plan's curve.
         let near = plan_figures::LINE_NEAR_PERCENT;
-        let marks: [(String, RGBColor, fn(&PhaseLeg) -> &Vec<bool>); 3] = [
+        let marks: [Marker; 3] = [
             (
                 format!(
                     "joint torque ≥ {} % of its effort limit",
