@@ -191,6 +191,24 @@ fn phase_plane_is_the_plans_samples_and_under_every_cap() {
             tightest < 1.01,
             "{ex}: no speed cap binds (tightest {tightest})"
         );
+        // The torque and ZMP caps from the robot's dynamics: never below ṡ; NaN (the
+        // sample's own state past the limit) only at rest, where a torque at its limit by
+        // rounding leaves no speed at all. (They need not bind: a torque held at its limit by
+        // s̈ can fall as ṡ grows.)
+        let dynamic = planner::plan_figures_dynamic::dynamic_caps(&plan).unwrap();
+        for (name, caps) in [("torque", &dynamic.torque), ("zmp", &dynamic.zmp)] {
+            for (i, (&c, p)) in caps.iter().zip(&plan.samples).enumerate() {
+                if c.is_nan() {
+                    assert!(p.sd < 1e-9, "{ex} {name} cap NaN at moving sample {i}");
+                    continue;
+                }
+                assert!(
+                    c >= p.sd * (1.0 - tol),
+                    "{ex} sample {i}: {name} cap {c} < ṡ {}",
+                    p.sd
+                );
+            }
+        }
     }
 }
 

@@ -19,6 +19,7 @@ pub mod path;
 pub mod pipeline;
 pub mod plan;
 pub mod plan_figures;
+pub mod plan_figures_dynamic;
 pub mod planner;
 pub mod probe;
 pub mod resample;

@@ -12,8 +12,11 @@ use plotters::prelude::*;
 use super::{finite_range, runs, series_colour};
 use crate::plot::{plot_err, write_figure, Figure};
 
-/// What the phase plane cannot show from a plan file alone, said in the picture.
-pub const PHASE_NOT_DRAWN: &str = "caps not drawn: ZMP critical line, joint torque, e-stop (they need the robot's masses, which the plan file does not hold); markers show where they are reached";
+/// What the phase plane does not draw as a curve, said in the picture.
+const PHASE_NOT_DRAWN: &str =
+    "e-stop cap not drawn (markers show where the e-stop margins come near the line)";
+const PHASE_NO_ROBOT: &str =
+    "torque, ZMP and e-stop caps not drawn: the robot files the plan names did not load";
 
 /// A marker series: label, colour, which samples.
 type Marker = (String, RGBColor, fn(&PhaseLeg) -> &Vec<bool>);
@@ -21,6 +24,10 @@ type Marker = (String, RGBColor, fn(&PhaseLeg) -> &Vec<bool>);
 struct Phase<'a> {
     plan: &'a Plan,
     legs: Vec<PhaseLeg>,
+    /// Per leg: (torque cap, ZMP cap); None if the robot did not load.
+    dynamic: Option<Vec<(Vec<f64>, Vec<f64>)>>,
+    /// Why the robot did not load.
+    no_robot: Option<String>,
 }
 
 impl Figure for Phase<'_> {
@@ -60,7 +67,7 @@ impl Figure for Phase<'_> {
             .draw()
             .map_err(plot_err)?;
         let n = self.plan.robot.joint_names.len();
-        let mut labelled = vec![false; n + 2];
+        let mut labelled = vec![false; n + 4];
         let mut line = |pts: Vec<(f64, f64)>, style: ShapeStyle, label: Option<(usize, String)>| {
             let series = chart
                 .draw_series(std::iter::once(PathElement::new(pts, style)))
@@ -75,7 +82,24 @@ impl Figure for Phase<'_> {
             }
             anyhow::Ok(())
         };
-        for leg in &self.legs {
+        for (li, leg) in self.legs.iter().enumerate() {
+            if let Some(d) = &self.dynamic {
+                let (tau, zmp) = &d[li];
+                for r in runs(&leg.s, tau, 0.0, y_max) {
+                    line(
+                        r,
+                        RGBColor(200, 0, 0).stroke_width(2),
+                        Some((n + 2, "joint torque cap".into())),
+                    )?;
+                }
+                for r in runs(&leg.s, zmp, 0.0, y_max) {
+                    line(
+                        r,
+                        RGBColor(150, 0, 200).stroke_width(2),
+                        Some((n + 3, "ZMP cap (λ_DC)".into())),
+                    )?;
+                }
+            }
             for k in 0..n {
                 let style = series_colour(k + 1).stroke_width(1);
                 let name = &self.plan.robot.joint_names[k];
@@ -142,8 +166,12 @@ impl Figure for Phase<'_> {
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(plot_err)?;
+        let note = match &self.no_robot {
+            None => PHASE_NOT_DRAWN.to_string(),
+            Some(why) => format!("{PHASE_NO_ROBOT} ({why})"),
+        };
         foot.draw_text(
-            PHASE_NOT_DRAWN,
+            &note,
             &("sans-serif", 13).into_font().color(&BLACK),
             (14, 6),
         )
@@ -154,7 +182,23 @@ impl Figure for Phase<'_> {
 
 pub fn phase_plane(plan: &Plan, dir: &Path, stem: &str) -> Result<()> {
     let legs = plan_figures::phase_plane(plan);
-    write_figure(dir, stem, (1100, 640), &Phase { plan, legs })
+    let (dynamic, no_robot) = match planner::plan_figures_dynamic::dynamic_caps(plan) {
+        Ok(c) => {
+            let per_leg = plan_figures::leg_ranges(plan)
+                .into_iter()
+                .map(|(_, a, b)| (c.torque[a..b].to_vec(), c.zmp[a..b].to_vec()))
+                .collect();
+            (Some(per_leg), None)
+        }
+        Err(e) => (None, Some(e)),
+    };
+    let fig = Phase {
+        plan,
+        legs,
+        dynamic,
+        no_robot,
+    };
+    write_figure(dir, stem, (1100, 640), &fig)
 }
 
 /// Light fills of the leg kinds, behind the curves.
