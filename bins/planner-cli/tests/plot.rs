@@ -270,3 +270,25 @@ fn bad_input_fails_with_one_line_and_code_two() {
         assert!(err.contains(needle), "case {n}: {err}");
     }
 }
+
+#[test]
+fn without_the_robot_files_the_phase_plane_says_what_it_leaves_out() {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plan("ceiling", &[])).unwrap()).unwrap();
+    v["robot"]["urdf"] = "nowhere/robot.urdf".into();
+    v["robot"]["sidecar"] = "nowhere/robot.yaml".into();
+    let moved = tmp("ceiling-no-robot.json");
+    std::fs::write(&moved, v.to_string()).unwrap();
+    let dir = tmp("pictures-no-robot");
+    let o = cli()
+        .arg("plot")
+        .arg(&moved)
+        .args(["--kind", "phase-plane", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    common::assert_success(&o);
+    let svg = std::fs::read_to_string(dir.join("phase-plane.svg")).unwrap();
+    assert!(svg.contains("did not load"), "no note in the phase plane");
+    assert!(!svg.contains("joint torque cap") && svg.contains("tool speed cap"));
+}
