@@ -19,6 +19,7 @@ use crate::plan::{
     finite_margin, LegInfo, PathInfo, Plan, PlaneInfo, ProcessInfo, RobotInfo, RoomInfo, Sample,
     Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
 };
+use crate::probe::Exclusion;
 use crate::scenario::{Mode, Scenario};
 use crate::toppra::{self, Infeasible};
 
@@ -54,13 +55,60 @@ pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
 pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let mut ws = KinState::new(&sc.robot);
-    let (cov, tracked) = track_with_safe_air_moves(sc, &mut ws, cancel)?;
-    let jp = tracked.path;
-    let rows = tracked.rows;
-    let clearance = tracked.clearance;
-    check_static_limit(sc, &jp, &rows)?;
+    let probed = probe_region(sc, &mut ws);
+    let mut air = AirMoves::default();
+    loop {
+        let (cov, tracked) = track_region(sc, &mut ws, &probed, &mut air, cancel)?;
+        match time_scale(sc, &mut ws, &cov, &tracked, cancel) {
+            Ok((profile_x, profile_u)) => {
+                let plan = assemble(
+                    sc,
+                    &cov,
+                    &tracked.path,
+                    &tracked.rows,
+                    &tracked.clearance,
+                    &profile_x,
+                    &profile_u,
+                    started,
+                );
+                check_finite(&plan)?;
+                return Ok(plan);
+            }
+            // A stroke whose tracked postures cannot hold the critical lines (or the stop)
+            // even at rest is cut there, like one the arm cannot follow.
+            Err(PlanError::Infeasible { leg, source, .. })
+                if cov.legs[leg].kind == LegKind::Stroke
+                    && cov.legs[leg].pass.is_some()
+                    && air.cuts.len() < MAX_PASS_CUTS =>
+            {
+                let l = &cov.legs[leg];
+                let point = &tracked.path.points[tracked.path.leg_ranges[leg].start + source.index];
+                let failure = Failure {
+                    tool: Some(point.tool.into()),
+                    reason: Exclusion::UnstableWhileGrinding,
+                    detail: format!("leg {leg} ({:?}): {source}", l.kind),
+                };
+                let cut = cut_pass(sc, &probed, &air, l, l.pass.unwrap_or(0), &failure);
+                air.cuts.push(cut);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// ṡ² at every point and s̈ on every segment of the tracked path, leg by leg, in the
+/// scenario's mode.
+fn time_scale(
+    sc: &Scenario,
+    ws: &mut KinState,
+    cov: &CoveragePath,
+    tracked: &Tracked,
+    cancel: &AtomicBool,
+) -> Result<(Vec<f64>, Vec<f64>), PlanError> {
+    let (jp, rows) = (&tracked.path, &tracked.rows);
+    check_static_limit(sc, jp, rows)?;
     let caps = match sc.mode {
-        Mode::Optimal => speed_caps(sc, &jp, &rows),
+        Mode::Optimal => speed_caps(sc, jp, rows),
         Mode::AppendixA => Vec::new(),
     };
     let mut profile_x = vec![0.0; jp.points.len()];
@@ -110,7 +158,7 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
                 }
             }
             Mode::AppendixA => {
-                let v = crate::appendix_a::solve(sc, &mut ws, &jp, &rows, range, ds);
+                let v = crate::appendix_a::solve(sc, ws, jp, rows, range, ds);
                 for (k, i) in range.clone().enumerate() {
                     profile_x[i] = v[k] * v[k];
                     let seg = if k + 1 < range.len() { k } else { k - 1 };
@@ -119,11 +167,7 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
             }
         }
     }
-    let plan = assemble(
-        sc, &cov, &jp, &rows, &clearance, &profile_x, &profile_u, started,
-    );
-    check_finite(&plan)?;
-    Ok(plan)
+    Ok((profile_x, profile_u))
 }
 
 /// The coverage path tracked into joint space with rows and clearances. Where an air move
@@ -139,18 +183,29 @@ pub fn track_with_safe_air_moves(
     ws: &mut KinState,
     cancel: &AtomicBool,
 ) -> Result<(CoveragePath, Tracked), PlanError> {
+    let probed = probe_region(sc, ws);
+    track_region(sc, ws, &probed, &mut AirMoves::default(), cancel)
+}
+
+/// [`track_with_safe_air_moves`] over a probed region, starting from (and adding to) the air
+/// moves and cuts of `air`.
+fn track_region(
+    sc: &Scenario,
+    ws: &mut KinState,
+    probed: &ProbedRegion,
+    air: &mut AirMoves,
+    cancel: &AtomicBool,
+) -> Result<(CoveragePath, Tracked), PlanError> {
     let lambda = sc.limits.critical_percent;
     let guard = if sc.mode == Mode::Optimal {
         GUARD_BAND_PERCENT
     } else {
         0.0
     };
-    let probed = probe_region(sc, ws);
-    let mut air = AirMoves::default();
     loop {
-        let cov = match build_path(sc, ws, &probed, &air) {
+        let cov = match build_path(sc, ws, probed, air) {
             Err(PathError::NoTransfer { first_pass, at }) => {
-                escalate(&mut air, first_pass, || {
+                escalate(air, first_pass, || {
                     format!("no collision-free posture in the air at {at:.3?}")
                 });
                 continue;
@@ -168,7 +223,7 @@ pub fn track_with_safe_air_moves(
         ) {
             Ok(tracked) => {
                 let mut cov = cov;
-                crate::path::account_footprint(sc, &probed, &mut cov);
+                crate::path::account_footprint(sc, probed, &mut cov);
                 return Ok((cov, tracked));
             }
             Err((_, JointPathError::Cancelled)) => return Err(PlanError::Cancelled),
@@ -178,7 +233,7 @@ pub fn track_with_safe_air_moves(
         let first_pass = cov.first_pass[l.sub_path];
         match (l.kind, l.pass) {
             (LegKind::Air | LegKind::Transfer, _) => {
-                escalate(&mut air, first_pass, || error.to_string())
+                escalate(air, first_pass, || error.to_string())
             }
             // A step that fails crosses ground between two passes the joint path cannot
             // follow: reach the next pass by an air move instead.
@@ -190,7 +245,8 @@ pub fn track_with_safe_air_moves(
             // A stroke the arm cannot follow is cut where it failed; a step no air move can
             // replace cuts back the pass it enters, from that end.
             (LegKind::Stroke | LegKind::Step, Some(pass)) if air.cuts.len() < MAX_PASS_CUTS => {
-                air.cuts.push(cut_pass(sc, &probed, &air, l, pass, &error));
+                let cut = cut_pass(sc, probed, air, l, pass, &Failure::of(&error));
+                air.cuts.push(cut);
             }
             _ => return Err(error.into()),
         }
@@ -208,13 +264,30 @@ const CUT_MARGIN_M: f64 = 2.0 * crate::path::PROBE_SPACING_M;
 /// failure; where it failed right where it entered the pass, the part beyond the failure.
 /// Each further cut of the same pass gives up twice as much, so a pass whose start cannot be
 /// entered is settled in a few tries.
+/// Why and where a leg failed, as a cut reports it.
+struct Failure {
+    tool: Option<[f64; 3]>,
+    reason: Exclusion,
+    detail: String,
+}
+
+impl Failure {
+    fn of(error: &JointPathError) -> Self {
+        Failure {
+            tool: error.tool(),
+            reason: error.exclusion(),
+            detail: error.to_string(),
+        }
+    }
+}
+
 fn cut_pass(
     sc: &Scenario,
     probed: &ProbedRegion,
     air: &AirMoves,
     leg: &crate::path::Leg,
     pass: usize,
-    error: &JointPathError,
+    error: &Failure,
 ) -> PassCut {
     let (c, probed_interval) = probed.pass(pass);
     let earlier = air.cuts.iter().filter(|cut| cut.pass == pass);
@@ -226,9 +299,7 @@ fn cut_pass(
     let (a0, a1) = interval.unwrap_or((0.0, 0.0));
     let coord = |p: &Vector3<f64>| probed.stroke_coordinate(&sc.surface.coordinates(p));
     let (from, to) = (coord(&leg.start), coord(&leg.end));
-    let at = error
-        .tool()
-        .map_or(from, |tool| coord(&Vector3::from(tool)));
+    let at = error.tool.map_or(from, |tool| coord(&Vector3::from(tool)));
     let forward = leg.kind == LegKind::Step || to >= from;
     let entered = leg.kind == LegKind::Stroke && (at - from).abs() > crate::path::PROBE_SPACING_M;
     // Keep below the failure when the stroke came up to it, or when a step entered the pass
@@ -255,8 +326,8 @@ fn cut_pass(
             from_uv: probed.uv(c, lost.0).into(),
             to_uv: probed.uv(c, lost.1).into(),
             area_m2: (lost.1 - lost.0).abs() * probed.band(pass),
-            reason: error.exclusion(),
-            detail: Some(error.to_string()),
+            reason: error.reason,
+            detail: Some(error.detail.clone()),
             polygon_uv: Vec::new(),
         },
     }

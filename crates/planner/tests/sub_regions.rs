@@ -339,6 +339,21 @@ fn cases_the_long_runs_found_stay_fixed() {
             torque: 10,
             spindle: false,
         },
+        // A stroke whose tracked postures cannot hold the critical lines at rest (the probes'
+        // postures could): refused whole before strokes were cut on a time-scaling failure.
+        Case {
+            example: 4,
+            f: [
+                0.40229356577856534,
+                0.8159202655491715,
+                0.1944020944321445,
+                0.811365156015066,
+            ],
+            tilt: -2,
+            turn: -2,
+            torque: 5,
+            spindle: false,
+        },
     ];
     let mut enclosing = HashMap::new();
     let mut tally = Tally::default();
