@@ -160,6 +160,35 @@ fn surface_size(plan: &Plan) -> (u32, u32) {
     (w as u32 + 240, h as u32 + 100)
 }
 
+/// Axes in surface coordinates around `region`, one metre as long on both, with its mesh.
+fn surface_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    title_size: u32,
+    region: &[[f64; 2]],
+) -> Result<Chart<'a, DB>>
+where
+    DB::ErrorType: 'static,
+{
+    let (w, h) = area.dim_in_pixel();
+    let ((x0, x1), (y0, y1)) = equal_aspect(region, w as f64 - 80.0, h as f64 - 90.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", title_size))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("u (surface x axis) [m]")
+        .y_desc("v (surface y axis) [m]")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(plot_err)?;
+    Ok(chart)
+}
+
 struct ToolPath<'a> {
     plan: &'a Plan,
 }
@@ -172,29 +201,12 @@ impl Figure for ToolPath<'_> {
         let plan = self.plan;
         root.fill(&WHITE).map_err(plot_err)?;
         let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 130);
-        let (w, h) = main.dim_in_pixel();
         let region = region_poly(plan);
-        let ((x0, x1), (y0, y1)) = equal_aspect(&region, w as f64 - 80.0, h as f64 - 90.0);
-        let mut chart = ChartBuilder::on(&main)
-            .caption(
-                format!(
-                    "Tool path on the surface, coloured by speed — {}",
-                    plan.scenario
-                ),
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("u (surface x axis) [m]")
-            .y_desc("v (surface y axis) [m]")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(plot_err)?;
+        let title = format!(
+            "Tool path on the surface, coloured by speed — {}",
+            plan.scenario
+        );
+        let mut chart = surface_chart(&main, &title, 18, &region)?;
         let grey = RGBColor(150, 150, 150);
         for (n, u) in plan
             .uncovered
@@ -285,23 +297,8 @@ impl Figure for Dwell<'_> {
         let (plan, m) = (self.plan, &self.map);
         root.fill(&WHITE).map_err(plot_err)?;
         let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 130);
-        let (w, h) = main.dim_in_pixel();
         let region = region_poly(plan);
-        let ((x0, x1), (y0, y1)) = equal_aspect(&region, w as f64 - 80.0, h as f64 - 90.0);
-        let mut chart = ChartBuilder::on(&main)
-            .caption(&self.title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("u (surface x axis) [m]")
-            .y_desc("v (surface y axis) [m]")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(plot_err)?;
+        let mut chart = surface_chart(&main, &self.title, 16, &region)?;
         let hi = m.max().max(1e-9);
         let level = |v: f64| (v / hi * DWELL_LEVELS).round();
         let mut cells = Vec::new();
