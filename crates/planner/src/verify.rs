@@ -226,6 +226,34 @@ pub(crate) fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
         robot = robot.with_locked_joint(i, *value);
     }
     let polygon = SupportPolygon::new(&r.support_polygon).map_err(VerifyError::Mismatch)?;
+    // Every check indexes the legs and the joints by what the samples say.
+    let n = names.len();
+    let samples = plan.samples.iter().map(|s| ("samples", s));
+    for (i, (field, s)) in samples
+        .chain(plan.knots.iter().map(|s| ("knots", s)))
+        .enumerate()
+    {
+        if s.leg >= plan.legs.len() {
+            return Err(VerifyError::Mismatch(format!(
+                "{field}: a sample (#{i} counting samples, then knots) is on leg {} of {}",
+                s.leg,
+                plan.legs.len()
+            )));
+        }
+        let lens = [
+            s.q.len(),
+            s.qd.len(),
+            s.qdd.len(),
+            s.dq_ds.len(),
+            s.d2q_ds2.len(),
+            s.tau.len(),
+        ];
+        if lens.iter().any(|&l| l != n) {
+            return Err(VerifyError::Mismatch(format!(
+                "{field}: a sample (#{i} counting samples, then knots) has joint vectors of lengths {lens:?} for {n} joints"
+            )));
+        }
+    }
     let ws = KinState::new(&robot);
     Ok(Ctx {
         robot,

@@ -74,15 +74,17 @@ pub(crate) fn series_colour(k: usize) -> RGBColor {
 /// Splits a series into the runs of points that are finite and within `[lo, hi]`, so a
 /// curve leaving the axes breaks instead of being drawn along the frame.
 pub(crate) fn runs(x: &[f64], y: &[f64], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
-    let mut out = vec![Vec::new()];
+    let (mut out, mut run) = (Vec::new(), Vec::new());
     for (&a, &b) in x.iter().zip(y) {
         if b.is_finite() && b >= lo && b <= hi {
-            out.last_mut().unwrap().push((a, b));
-        } else if !out.last().unwrap().is_empty() {
-            out.push(Vec::new());
+            run.push((a, b));
+        } else if !run.is_empty() {
+            out.push(std::mem::take(&mut run));
         }
     }
-    out.retain(|r| !r.is_empty());
+    if !run.is_empty() {
+        out.push(run);
+    }
     out
 }
 
