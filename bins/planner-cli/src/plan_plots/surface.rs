@@ -86,26 +86,10 @@ impl Figure for Zmp<'_> {
     {
         root.fill(&WHITE).map_err(plot_err)?;
         let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 130);
-        let (w, h) = main.dim_in_pixel();
-        let ((x0, x1), (y0, y1)) = equal_aspect(&self.f.polygon, w as f64 - 80.0, h as f64 - 90.0);
         let lim = &self.plan.limits;
-        let mut chart = ChartBuilder::on(&main)
-            .caption(
-                format!("ZMP trace in the support polygon — {}", self.plan.scenario),
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x in S [m]")
-            .y_desc("y in S [m]")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(plot_err)?;
+        let title = format!("ZMP trace in the support polygon — {}", self.plan.scenario);
+        let axes = ("x in S [m]", "y in S [m]");
+        let mut chart = square_chart(&main, &title, 18, &self.f.polygon, axes)?;
         outline(
             &mut chart,
             &self.f.polygon,
@@ -170,8 +154,23 @@ fn surface_chart<'a, DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
+    let axes = ("u (surface x axis) [m]", "v (surface y axis) [m]");
+    square_chart(area, title, title_size, region, axes)
+}
+
+/// Axes around `pts`, one metre as long on both, with a mesh labelled `(x, y)`.
+fn square_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    title_size: u32,
+    pts: &[[f64; 2]],
+    (x_desc, y_desc): (&str, &str),
+) -> Result<Chart<'a, DB>>
+where
+    DB::ErrorType: 'static,
+{
     let (w, h) = area.dim_in_pixel();
-    let ((x0, x1), (y0, y1)) = equal_aspect(region, w as f64 - 80.0, h as f64 - 90.0);
+    let ((x0, x1), (y0, y1)) = equal_aspect(pts, w as f64 - 80.0, h as f64 - 90.0);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", title_size))
         .margin(12)
@@ -181,8 +180,8 @@ where
         .map_err(plot_err)?;
     chart
         .configure_mesh()
-        .x_desc("u (surface x axis) [m]")
-        .y_desc("v (surface y axis) [m]")
+        .x_desc(x_desc)
+        .y_desc(y_desc)
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(plot_err)?;
