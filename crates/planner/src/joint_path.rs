@@ -459,7 +459,7 @@ fn track_line(
             Some(inv) => inv,
             None => TaskInverse::new(sc, ws).ok_or_else(lost)?,
         };
-        let mut pull = (reference - *q) * POSTURE_GAIN_PER_M;
+        let mut pull = (leg.reference.as_ref().unwrap_or(reference) - *q) * POSTURE_GAIN_PER_M;
         for k in 0..robot.dof() {
             if robot.is_locked(k) {
                 pull[k] = 0.0;

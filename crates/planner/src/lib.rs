@@ -7,6 +7,7 @@
 //! ```
 
 pub mod appendix_a;
+pub mod branches;
 pub mod clearance;
 pub mod constraints;
 pub mod footprint;

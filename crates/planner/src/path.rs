@@ -36,6 +36,10 @@ pub struct AirMoves {
     pub splits: Vec<usize>,
     /// Passes whose split found no safe air move: their step is cut back instead.
     pub unsplittable: Vec<usize>,
+    /// (pass, posture): the sub-path starting at that pass (entered by an air move) works in
+    /// the branch of that reference posture instead of the path's; tried where the joint
+    /// path could not follow the pass in the branch it came in with.
+    pub branches: Vec<(usize, JointVector)>,
 }
 
 /// A pass shortened after tracking failed on it: what is left of its interval along the
@@ -103,6 +107,16 @@ impl AirMoves {
     pub fn stage(&self, g: usize) -> AirStage {
         AIR_STAGES[self.stage_of(g).min(AIR_STAGES.len() - 1)]
     }
+
+    /// The reference posture of the sub-path starting at pass `k`, where it has its own.
+    pub fn branch_of(&self, k: usize) -> Option<JointVector> {
+        self.branches.iter().find(|(p, _)| *p == k).map(|(_, q)| *q)
+    }
+
+    /// True when pass `k` starts a sub-path of its own (entered by an air move).
+    fn starts_sub_path(&self, k: usize) -> bool {
+        self.splits.contains(&k) || self.branch_of(k).is_some()
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -131,6 +145,9 @@ pub struct Leg {
     pub joint_target: Option<JointVector>,
     /// The pass a stroke runs along, or a step leads to.
     pub pass: Option<usize>,
+    /// The posture the tracker pulls the redundancy towards on this leg, where its sub-path
+    /// works in another branch than the path's reference (see [`AirMoves::branches`]).
+    pub reference: Option<JointVector>,
 }
 
 impl Leg {
@@ -142,6 +159,7 @@ impl Leg {
             sub_path,
             joint_target: None,
             pass: None,
+            reference: None,
         }
     }
 
@@ -256,6 +274,11 @@ impl ProbedRegion {
     /// Stroke coordinate of surface point `uv`.
     pub fn stroke_coordinate(&self, uv: &Vector2<f64>) -> f64 {
         uv.dot(&self.geometry.stroke_axis)
+    }
+
+    /// The path's reference posture: best-conditioned at the region's centre.
+    pub fn reference_q(&self) -> JointVector {
+        self.reference
     }
 
     pub fn band(&self, k: usize) -> f64 {
@@ -523,7 +546,7 @@ pub fn build_path(
             let mut pieces: Vec<(Vec<usize>, f64)> = Vec::new();
             for k in group {
                 match pieces.last_mut() {
-                    Some((piece, _)) if !air.splits.contains(&k) => piece.push(k),
+                    Some((piece, _)) if !air.starts_sub_path(k) => piece.push(k),
                     _ => pieces.push((vec![k], dir)),
                 }
             }
@@ -557,6 +580,9 @@ pub fn build_path(
         }
         let normal = sc.surface.normal.into_inner();
         let stage = air.stage(key);
+        let own_branch = air.branch_of(key);
+        let reference = own_branch.unwrap_or(reference);
+        let first_leg = legs.len();
         let lift = normal * (AirMoves::base_lift(sc) + stage.extra_lift_m);
         let mut up = true;
         let mut prev_end: Option<(f64, f64)> = None;
@@ -646,6 +672,11 @@ pub fn build_path(
             prev_pass = k;
             up = !up;
         }
+        if own_branch.is_some() {
+            for leg in &mut legs[first_leg..] {
+                leg.reference = own_branch;
+            }
+        }
         sub_paths.push(SubPathInfo {
             name,
             step_direction: *dir,
@@ -668,8 +699,8 @@ pub fn build_path(
         uncovered,
         region_area_m2,
         split_note,
-        start_q: start_q.unwrap_or(reference),
-        reference_q: reference,
+        start_q: start_q.unwrap_or(probed.reference),
+        reference_q: probed.reference,
     })
 }
 

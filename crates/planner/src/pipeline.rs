@@ -140,9 +140,6 @@ pub fn track_and_build_on(
             },
         );
         drop(tx);
-        if std::env::var("ZT").is_ok() {
-            eprintln!("tracking done {:?}", std::time::Instant::now());
-        }
         if tracked.is_err() {
             stop.store(true, Ordering::Relaxed);
         }

@@ -7,6 +7,7 @@ use kinematics::{JointVector, KinState};
 use nalgebra::Vector3;
 use zmp::Margins;
 
+use crate::branches::{BranchSearch, FailedPass};
 use crate::constraints::{estop_cap, estop_margins, stop_distance, PathRows, GUARD_BAND_PERCENT};
 use crate::joint_path::{JointPath, JointPathError};
 use crate::joint_values::JointValues;
@@ -57,8 +58,9 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
     let mut ws = KinState::new(&sc.robot);
     let probed = probe_region(sc, &mut ws);
     let mut air = AirMoves::default();
+    let mut branches = BranchSearch::default();
     loop {
-        let (cov, tracked) = track_region(sc, &mut ws, &probed, &mut air, cancel)?;
+        let (cov, tracked) = track_region(sc, &mut ws, &probed, &mut air, &mut branches, cancel)?;
         match time_scale(sc, &mut ws, &cov, &tracked, cancel) {
             Ok((profile_x, profile_u)) => {
                 let plan = assemble(
@@ -88,8 +90,7 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
                     reason: Exclusion::UnstableWhileGrinding,
                     detail: format!("leg {leg} ({:?}): {source}", l.kind),
                 };
-                let cut = cut_pass(sc, &probed, &air, l, l.pass.unwrap_or(0), &failure);
-                air.cuts.push(cut);
+                give_up_part(sc, &probed, &mut air, &mut branches, &cov, leg, &failure);
             }
             Err(e) => return Err(e),
         }
@@ -184,7 +185,8 @@ pub fn track_with_safe_air_moves(
     cancel: &AtomicBool,
 ) -> Result<(CoveragePath, Tracked), PlanError> {
     let probed = probe_region(sc, ws);
-    track_region(sc, ws, &probed, &mut AirMoves::default(), cancel)
+    let mut branches = BranchSearch::default();
+    track_region(sc, ws, &probed, &mut AirMoves::default(), &mut branches, cancel)
 }
 
 /// [`track_with_safe_air_moves`] over a probed region, starting from (and adding to) the air
@@ -194,6 +196,7 @@ fn track_region(
     ws: &mut KinState,
     probed: &ProbedRegion,
     air: &mut AirMoves,
+    branches: &mut BranchSearch,
     cancel: &AtomicBool,
 ) -> Result<(CoveragePath, Tracked), PlanError> {
     let lambda = sc.limits.critical_percent;
@@ -242,11 +245,11 @@ fn track_region(
             {
                 air.splits.push(pass)
             }
-            // A stroke the arm cannot follow is cut where it failed; a step no air move can
-            // replace cuts back the pass it enters, from that end.
-            (LegKind::Stroke | LegKind::Step, Some(pass)) if air.cuts.len() < MAX_PASS_CUTS => {
-                let cut = cut_pass(sc, probed, air, l, pass, &Failure::of(&error));
-                air.cuts.push(cut);
+            // A stroke the arm cannot follow is tried in other branches, then cut where it
+            // failed; a step no air move can replace cuts back the pass it enters, from that
+            // end.
+            (LegKind::Stroke | LegKind::Step, Some(_)) if air.cuts.len() < MAX_PASS_CUTS => {
+                give_up_part(sc, probed, air, branches, &cov, leg, &Failure::of(&error));
             }
             _ => return Err(error.into()),
         }
@@ -278,6 +281,59 @@ impl Failure {
             reason: error.exclusion(),
             detail: error.to_string(),
         }
+    }
+}
+
+/// After `failure` on pass leg `leg` of `cov`: the pass's next branch to try, or, with none
+/// left (or none to try: a pass no air move reaches), the cut of its best branch.
+fn give_up_part(
+    sc: &Scenario,
+    probed: &ProbedRegion,
+    air: &mut AirMoves,
+    branches: &mut BranchSearch,
+    cov: &CoveragePath,
+    leg: usize,
+    failure: &Failure,
+) {
+    let l = &cov.legs[leg];
+    let pass = failed_pass(cov, leg, failure);
+    let cut = cut_pass(sc, probed, air, l, pass, failure);
+    if air.unsplittable.contains(&pass) {
+        air.cuts.push(cut);
+        return;
+    }
+    let failed = FailedPass {
+        pass,
+        at_uv: failure
+            .tool
+            .map(|p| sc.surface.coordinates(&Vector3::from(p))),
+        reference: l.reference.unwrap_or(cov.reference_q),
+        entered_from_air: cov.first_pass[l.sub_path] == pass,
+    };
+    if let Some(cut) = branches.next(sc, probed, air, &failed, cut) {
+        air.cuts.push(cut);
+    }
+}
+
+/// The pass a failure on leg `leg` belongs to: a stroke's own; for a step, the pass it
+/// enters, or the one it leaves where it failed nearer that end (cutting the entered pass
+/// would not move the step away from the trouble).
+fn failed_pass(cov: &CoveragePath, leg: usize, failure: &Failure) -> usize {
+    let l = &cov.legs[leg];
+    let entered = l.pass.unwrap_or(0);
+    let (Some(tool), LegKind::Step) = (failure.tool, l.kind) else {
+        return entered;
+    };
+    let at = Vector3::from(tool);
+    let left = cov.legs[..leg]
+        .iter()
+        .rev()
+        .take_while(|p| p.sub_path == l.sub_path)
+        .find(|p| p.kind == LegKind::Stroke)
+        .and_then(|p| p.pass);
+    match left {
+        Some(k) if (at - l.start).norm() < (at - l.end).norm() => k,
+        _ => entered,
     }
 }
 
@@ -341,6 +397,11 @@ fn escalate(air: &mut AirMoves, g: usize, why: impl FnOnce() -> String) {
     let next = air.stage_of(g) + 1;
     if next < crate::path::AIR_STAGES.len() {
         air.stage.push((g, next));
+    } else if air.branch_of(g).is_some() {
+        // No air move reaches the branch tried for it: back to the path's (the next failure
+        // there tries the next branch).
+        air.branches.retain(|(k, _)| *k != g);
+        air.stage.retain(|(k, _)| *k != g);
     } else if let Some(i) = air.splits.iter().position(|&p| p == g) {
         air.splits.remove(i);
         air.unsplittable.push(g);

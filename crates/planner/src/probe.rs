@@ -80,6 +80,13 @@ pub fn reference_posture(
     _ws: &mut KinState,
     uv: &Vector2<f64>,
 ) -> Option<JointVector> {
+    postures_at(sc, uv).first().copied()
+}
+
+/// The collision-free IK solutions at `uv` from the home posture and from spread seeds
+/// ([`REFERENCE_SEEDS`]), best-conditioned first (ties to the earlier seed). Several may be
+/// the same posture.
+pub fn postures_at(sc: &Scenario, uv: &Vector2<f64>) -> Vec<JointVector> {
     let target = sc.tool_target(&sc.surface.point(uv));
     let scene = sc.collision_scene();
     let seeds: Vec<usize> = (0..=REFERENCE_SEEDS).collect();
@@ -117,11 +124,9 @@ pub fn reference_posture(
         },
         &sc.robot,
     );
-    found
-        .into_iter()
-        .flatten()
-        .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)))
-        .map(|(_, _, q)| q)
+    let mut found: Vec<_> = found.into_iter().flatten().collect();
+    found.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    found.into_iter().map(|(_, _, q)| q).collect()
 }
 
 /// IK (warm-started from `seed`; with `fallback`, then from `reference` and restarts) and

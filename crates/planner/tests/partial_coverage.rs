@@ -35,18 +35,19 @@ fn sub_rectangles_refused_before_plan_with_the_rest_reported() {
         lost > 0.0 && lost < 0.2 * 1.38 * 0.6,
         "{lost} m² left out: {reasons:?}"
     );
-    let (lost, reasons, _) = plan_part(&[
+    // The stroke the arm could not follow in the path's branch ("cannot follow the path at
+    // 1.136 m") is ground whole from another branch, entered by an air move: only what the
+    // round disc cannot reach is left out.
+    let (lost, reasons, sub_paths) = plan_part(&[
         ("u_m: [-0.69, 0.69]", "u_m: [-0.5, 0.5]"),
         ("v_m: [1.0, 2.13]", "v_m: [1.1, 1.7]"),
     ]);
+    assert!(sub_paths >= 2, "entered by an air move: {sub_paths} sub-paths");
     assert!(
-        lost > 0.0 && lost < 0.1 * 0.6,
+        reasons.iter().all(|r| r.contains("round disc")),
         "{lost} m² left out: {reasons:?}"
     );
-    assert!(
-        reasons.iter().any(|r| r.contains("cannot follow the path")),
-        "the cut stretch says why: {reasons:?}"
-    );
+    assert!(lost < 0.05 * 0.6, "{lost} m² left out: {reasons:?}");
 }
 
 #[test]
@@ -89,4 +90,23 @@ fn overrun_is_checked_and_auto_stops_at_physical_corners() {
         "{:?}",
         sc.overrun_m
     );
+}
+
+#[test]
+fn low_and_overhanging_walls_plan_in_other_branches() {
+    // Refused whole before partial coverage; cut-only (no other branch tried) they kept
+    // 0.527 of 1.380 m² (down to 0.2 m) and 1.392 of 1.559 m² (30° overhang).
+    let (lost, reasons, sub_paths) = plan_part(&[("v_m: [1.0, 2.13]", "v_m: [0.2, 1.2]")]);
+    assert!(sub_paths >= 2, "{sub_paths} sub-paths");
+    assert!(lost < 0.5 * 1.38, "{lost} m² left out: {reasons:?}");
+    assert!(reasons.iter().all(|r| !r.is_empty()));
+    let (lost, reasons, sub_paths) = plan_part(&[
+        (
+            "  kind: wall\n",
+            "  kind: plane\n  point: [1.14, 0.0, 1.565]\n  normal: [-0.866025, 0.0, -0.5]\n  x_hint: [0.0, -1.0, 0.0]\n",
+        ),
+        ("v_m: [1.0, 2.13]", "v_m: [-0.565, 0.565]"),
+    ]);
+    assert!(sub_paths >= 2, "{sub_paths} sub-paths");
+    assert!(lost < 0.1 * 1.559, "{lost} m² left out: {reasons:?}");
 }

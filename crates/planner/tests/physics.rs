@@ -32,6 +32,7 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
         sub_path: 0,
         joint_target: None,
         pass: None,
+        reference: None,
     };
     let reference =
         planner::probe::reference_posture(&sc, &mut ws, &Vector2::new(-0.43, 1.5)).unwrap();

@@ -78,6 +78,7 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             sub_path: 0,
             joint_target: None,
             pass: None,
+            reference: None,
         },
         Leg {
             start: start + sc.surface.y_axis * 0.05,
@@ -86,6 +87,7 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             sub_path: 0,
             joint_target: None,
             pass: None,
+            reference: None,
         },
     ];
     let serial = track(&sc, &mut ws, &legs, &start_q, &reference, 0.001);
