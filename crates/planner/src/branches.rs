@@ -108,14 +108,36 @@ fn set_branch(air: &mut AirMoves, k: usize, reference: Option<JointVector>) {
     }
 }
 
+/// The best-conditioned postures at `uv` in other branches than `reference`'s and each
+/// other's, at most [`MAX_BRANCHES_PER_PASS`] − 1.
+pub fn distinct_branches(
+    sc: &Scenario,
+    uv: &Vector2<f64>,
+    reference: &JointVector,
+) -> Vec<JointVector> {
+    let mut out: Vec<JointVector> = Vec::new();
+    for q in postures_at(sc, uv) {
+        if out.len() + 1 >= MAX_BRANCHES_PER_PASS {
+            break;
+        }
+        if differs(sc, &q, reference) && out.iter().all(|o| differs(sc, &q, o)) {
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// True when some free joint of `a` and `b` differs by more than [`BRANCH_SEPARATION`].
+fn differs(sc: &Scenario, a: &JointVector, b: &JointVector) -> bool {
+    let robot = &sc.robot;
+    (0..robot.dof()).any(|j| !robot.is_locked(j) && (a[j] - b[j]).abs() > BRANCH_SEPARATION)
+}
+
 /// The reference postures to try for a failed pass: its own branch re-seeded from the air
 /// (unless it already was), the path's reference (if the pass had another), then the distinct
 /// best-conditioned postures where it failed and at its middle.
 fn candidates(sc: &Scenario, probed: &ProbedRegion, failed: &FailedPass) -> Vec<JointVector> {
-    let robot = &sc.robot;
-    let differs = |a: &JointVector, b: &JointVector| {
-        (0..robot.dof()).any(|j| !robot.is_locked(j) && (a[j] - b[j]).abs() > BRANCH_SEPARATION)
-    };
+    let differs = |a: &JointVector, b: &JointVector| differs(sc, a, b);
     let mut out = Vec::new();
     if !failed.entered_from_air {
         out.push(failed.reference);

@@ -258,6 +258,8 @@ pub struct ProbedRegion {
     /// The strip of region (along the step axis) each pass is responsible for.
     bands: Vec<(f64, f64)>,
     reference: JointVector,
+    /// (pass, posture): passes workable further in another branch than the reference's.
+    branches: Vec<(usize, JointVector)>,
 }
 
 impl ProbedRegion {
@@ -279,6 +281,12 @@ impl ProbedRegion {
     /// The path's reference posture: best-conditioned at the region's centre.
     pub fn reference_q(&self) -> JointVector {
         self.reference
+    }
+
+    /// The reference posture of pass `k`'s branch where probing found it workable further
+    /// in another than the path's.
+    pub fn branch_of(&self, k: usize) -> Option<JointVector> {
+        self.branches.iter().find(|(p, _)| *p == k).map(|(_, q)| *q)
     }
 
     pub fn band(&self, k: usize) -> f64 {
@@ -419,16 +427,25 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         |chunk, ws| {
             chunk
                 .iter()
-                .map(|&k| probe_pass(sc, ws, &geometry, k, cs[k], band(k), &reference))
+                .map(|&k| {
+                    let probe = |ws: &mut KinState, q: &JointVector| {
+                        probe_pass(sc, ws, &geometry, k, cs[k], band(k), q)
+                    };
+                    probe_in_best_branch(sc, ws, &geometry, &reference, probe)
+                })
                 .collect::<Vec<_>>()
         },
         &sc.robot,
     );
     let mut uncovered = Vec::new();
     let mut passes = Vec::new();
-    for (pass, mut gaps) in probed.into_iter().flatten() {
+    let mut branches = Vec::new();
+    for (k, (pass, mut gaps, branch)) in probed.into_iter().flatten().enumerate() {
         passes.push(pass);
         uncovered.append(&mut gaps);
+        if let Some(q) = branch {
+            branches.push((k, q));
+        }
     }
     ProbedRegion {
         passes,
@@ -436,7 +453,38 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         geometry,
         bands: (0..cs.len()).map(band_edges).collect(),
         reference,
+        branches,
     }
+}
+
+/// A pass probed in the branch of `reference`, and where that leaves part of it out, in
+/// the distinct best-conditioned branches at the middle of what is left out: the branch
+/// whose workable interval is longest (its reference posture, if not `reference`).
+fn probe_in_best_branch(
+    sc: &Scenario,
+    ws: &mut KinState,
+    g: &PassGeometry,
+    reference: &JointVector,
+    probe: impl Fn(&mut KinState, &JointVector) -> (Pass, Vec<Uncovered>),
+) -> (Pass, Vec<Uncovered>, Option<JointVector>) {
+    let (pass, gaps) = probe(ws, reference);
+    let length = |p: &Pass| p.interval.map_or(-1.0, |(a0, a1)| a1 - a0);
+    let full = g.a_hi - g.a_lo;
+    let Some(gap) = gaps.first() else {
+        return (pass, gaps, None);
+    };
+    if length(&pass) >= full - 1e-9 {
+        return (pass, gaps, None);
+    }
+    let middle = (Vector2::from(gap.from_uv) + Vector2::from(gap.to_uv)) / 2.0;
+    let mut best = (pass, gaps, None);
+    for q in crate::branches::distinct_branches(sc, &middle, reference) {
+        let (p, gaps) = probe(ws, &q);
+        if length(&p) > length(&best.0) + PROBE_SPACING_M {
+            best = (p, gaps, Some(q));
+        }
+    }
+    best
 }
 
 /// The coverage path over a probed region, with the air moves and pass cuts of `air`.
@@ -546,7 +594,9 @@ pub fn build_path(
             let mut pieces: Vec<(Vec<usize>, f64)> = Vec::new();
             for k in group {
                 match pieces.last_mut() {
-                    Some((piece, _)) if !air.starts_sub_path(k) => piece.push(k),
+                    Some((piece, _)) if !air.starts_sub_path(k) && probed.branch_of(k).is_none() => {
+                        piece.push(k)
+                    }
                     _ => pieces.push((vec![k], dir)),
                 }
             }
@@ -580,7 +630,7 @@ pub fn build_path(
         }
         let normal = sc.surface.normal.into_inner();
         let stage = air.stage(key);
-        let own_branch = air.branch_of(key);
+        let own_branch = air.branch_of(key).or(probed.branch_of(key));
         let reference = own_branch.unwrap_or(reference);
         let first_leg = legs.len();
         let lift = normal * (AirMoves::base_lift(sc) + stage.extra_lift_m);
