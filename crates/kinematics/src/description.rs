@@ -70,7 +70,7 @@ impl RobotDescription {
     pub fn load(path: &Path) -> Result<Self, ModelError> {
         let file = path.display().to_string();
         let text = crate::files::read_model_file(path)?;
-        let sc: Sidecar = serde_yaml_ng::from_str(&text).map_err(|e| ModelError::Parse {
+        let sc: Sidecar = serde_yaml_ng::from_str(&text).map_err(|e| ModelError::Sidecar {
             file: file.clone(),
             reason: e.to_string(),
         })?;

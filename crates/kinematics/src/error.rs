@@ -9,6 +9,8 @@ pub enum ModelError {
     Io { file: String, reason: String },
     #[error("{file}: malformed URDF: {reason}")]
     Parse { file: String, reason: String },
+    #[error("{file}: malformed robot sidecar: {reason}")]
+    Sidecar { file: String, reason: String },
     #[error("{file}: {element}: {reason}")]
     Invalid {
         file: String,

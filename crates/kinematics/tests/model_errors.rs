@@ -75,3 +75,18 @@ fn xml_that_crashes_the_urdf_parser_is_an_error() {
         "{e}"
     );
 }
+
+#[test]
+fn sidecar_errors_say_sidecar_not_urdf() {
+    let dir = std::env::temp_dir().join(format!("zmpath-sidecar-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("robot.yaml");
+    std::fs::write(&path, "name: x\nurdf: x.urdf\ndisc_thickness: 0.01\n").unwrap();
+    let e = match kinematics::RobotDescription::load(&path) {
+        Ok(_) => panic!("an unknown field must be refused"),
+        Err(e) => e.to_string(),
+    };
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(e.contains("malformed robot sidecar"), "{e}");
+    assert!(e.contains("disc_thickness") && !e.contains("URDF"), "{e}");
+}
