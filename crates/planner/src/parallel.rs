@@ -20,9 +20,28 @@ pub fn map_chunks<T: Sync, R: Send>(
     f: impl Fn(&[T], &mut KinState) -> R + Sync,
     robot: &Robot,
 ) -> Vec<R> {
+    map_chunks_of(items, MIN_PARALLEL_ITEMS, f, robot)
+}
+
+/// [`map_chunks`] for items heavy enough (a whole pass of IK probes) to be spread over the
+/// cores from two on.
+pub fn map_heavy_chunks<T: Sync, R: Send>(
+    items: &[T],
+    f: impl Fn(&[T], &mut KinState) -> R + Sync,
+    robot: &Robot,
+) -> Vec<R> {
+    map_chunks_of(items, 2, f, robot)
+}
+
+fn map_chunks_of<T: Sync, R: Send>(
+    items: &[T],
+    min_items: usize,
+    f: impl Fn(&[T], &mut KinState) -> R + Sync,
+    robot: &Robot,
+) -> Vec<R> {
     let threads = thread_count();
     let size = items.len().div_ceil(threads).max(1);
-    if threads == 1 || items.len() < MIN_PARALLEL_ITEMS {
+    if threads == 1 || items.len() < min_items {
         return vec![f(items, &mut KinState::new(robot))];
     }
     std::thread::scope(|scope| {

@@ -422,7 +422,7 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
     // Passes are probed independently (each warm-started from the reference posture), so
     // they run in parallel.
     let ks: Vec<usize> = (0..cs.len()).collect();
-    let probed = crate::parallel::map_chunks(
+    let probed = crate::parallel::map_heavy_chunks(
         &ks,
         |chunk, ws| {
             chunk
