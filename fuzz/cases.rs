@@ -50,6 +50,6 @@ pub fn plan_json(_root: &Path, data: &[u8]) {
         return;
     };
     if let Ok(plan) = planner::Plan::from_json(text) {
-        let _ = planner::verify::verify(&plan);
+        let _ = verify::verify(&plan);
     }
 }

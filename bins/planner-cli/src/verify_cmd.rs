@@ -16,7 +16,7 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<ExitCode> {
     let plan = Plan::read(&args.plan)?;
-    let rep = planner::verify::verify(&plan)?;
+    let rep = verify::verify(&plan)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rep)?);
     } else {

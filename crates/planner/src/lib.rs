@@ -11,14 +11,11 @@ pub mod branches;
 pub mod clearance;
 pub mod constraints;
 pub mod footprint;
-pub mod interp;
 pub mod joint_path;
-pub mod joint_values;
 pub mod lp2;
 pub mod parallel;
 pub mod path;
 pub mod pipeline;
-pub mod plan;
 pub mod plan_figures;
 pub mod plan_figures_dynamic;
 pub mod planner;
@@ -26,10 +23,10 @@ pub mod probe;
 pub mod resample;
 pub mod scenario;
 pub mod toppra;
-pub mod verify;
-mod verify_clearance;
 
-pub use joint_values::JointValues;
+// The plan format lives in its own crate (so `verify` can read plans without the planner);
+// its modules are re-exported under their old paths.
+pub use plan_format::{interp, joint_values, plan, JointValues};
 pub use plan::{Plan, Sample, Summary};
 pub use planner::{plan, plan_cancellable, PlanError};
 pub use scenario::{Limits, Mode, Scenario, ScenarioError, Split, Stroke};

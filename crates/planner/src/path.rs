@@ -17,6 +17,8 @@ pub const AIR_CLEARANCE_M: f64 = 0.03;
 /// the tool's path, and the clearance must hold over the swept motion too.
 pub const AIR_MARGIN_M: f64 = 0.01;
 /// Spacing of the stability probes along each pass (m).
+pub use plan_format::{LegKind, SubPathInfo, Uncovered};
+
 pub const PROBE_SPACING_M: f64 = 0.02;
 
 /// How the air moves between sub-paths are laid out: a transfer that came too close to a
@@ -119,20 +121,6 @@ impl AirMoves {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum LegKind {
-    /// A grinding stroke along a pass.
-    Stroke,
-    /// A grinding step from one pass to the next.
-    Step,
-    /// A straight positioning move in the air (no wrench): retract and approach.
-    Air,
-    /// A move in the air between sub-paths, straight in joint space to `joint_target`
-    /// (a Cartesian line across the workspace could cross a wrist singularity).
-    Transfer,
-}
-
 /// One straight piece of the path, travelled from rest to rest (the path's direction is
 /// discontinuous at its ends, so the tool stops there).
 #[derive(Debug, Clone, Copy)]
@@ -175,32 +163,6 @@ impl Leg {
     pub fn length(&self) -> f64 {
         (self.end - self.start).norm()
     }
-}
-
-/// A stretch of a pass that is not ground, and why.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct Uncovered {
-    pub pass: usize,
-    /// Surface coordinates of the stretch's ends (tool centre).
-    pub from_uv: [f64; 2],
-    pub to_uv: [f64; 2],
-    pub area_m2: f64,
-    pub reason: Exclusion,
-    /// What is in the way, where a reason needs it said (e.g. which link meets which wall).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub detail: Option<String>,
-    /// The part of the region this entry stands for, as a polygon in surface coordinates
-    /// (`area_m2` is what the disc misses inside it); absent in files written before it.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub polygon_uv: Vec<[f64; 2]>,
-}
-
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct SubPathInfo {
-    pub name: String,
-    /// Step direction along the surface axis perpendicular to the strokes: +1 or −1.
-    pub step_direction: f64,
-    pub passes: Vec<usize>,
 }
 
 pub struct CoveragePath {

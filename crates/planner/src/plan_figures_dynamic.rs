@@ -6,7 +6,7 @@
 use kinematics::joint_vector;
 
 use crate::plan::Plan;
-use crate::verify::{load, wrench_at};
+use verify::{load, wrench_at};
 
 /// Per sample (in plan order): the torque cap and the ZMP cap on ṡ; +∞ where the limit is
 /// not reached below `2 ·` the tool-speed limit (far above the picture), NaN where the

@@ -10,46 +10,7 @@ use zmp::{evaluate, Margins, Wrench};
 
 use crate::scenario::Scenario;
 
-/// Why a point of the region cannot be worked.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Exclusion {
-    Unreachable,
-    Colliding,
-    StaticallyUnstable,
-    /// Grinding there is below the critical line even at rest.
-    UnstableWhileGrinding,
-    /// Too close to a singularity: moving the tool needs joint rates above
-    /// [`MAX_JOINT_RATE_PER_M`].
-    NearSingular,
-    /// No air move reaches the sub-path without coming closer to a surface than the
-    /// clearance (the uncovered entry's detail says what is in the way).
-    NoSafeTransfer,
-    /// Holding the pose at rest (gravity and the process wrench) needs more than a joint's
-    /// effort limit.
-    Torque,
-    /// Where the round disc's footprint does not reach although every pass around is ground:
-    /// the region's corners and the scallops between passes at stroke ends where no step
-    /// runs (less with `region.overrun_m`).
-    DiscShape,
-}
-
-impl std::fmt::Display for Exclusion {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Exclusion::Unreachable => "out of reach",
-            Exclusion::Colliding => "colliding",
-            Exclusion::StaticallyUnstable => "below the static limit",
-            Exclusion::UnstableWhileGrinding => "below the critical line while grinding at rest",
-            Exclusion::NearSingular => "too close to a singularity",
-            Exclusion::NoSafeTransfer => "no air move reaches it with the clearance kept",
-            Exclusion::Torque => "beyond a joint's effort limit at rest",
-            Exclusion::DiscShape => {
-                "beyond the round disc's footprint (corners, scallops at stroke ends)"
-            }
-        })
-    }
-}
+pub use plan_format::Exclusion;
 
 /// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
 /// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint

@@ -9,7 +9,7 @@ use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 use crate::interp::advance;
 use crate::joint_values::JointValues;
 use crate::plan::{finite_margin, Plan, Sample};
-use crate::verify::{load, stop_worst, wrench_at, VerifyError};
+use verify::{load, stop_worst, wrench_at, VerifyError};
 
 /// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant), with
 /// the planner's samples kept as `knots` (a resampled plan is resampled from its knots).

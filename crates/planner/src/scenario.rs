@@ -8,6 +8,8 @@ use nalgebra::{Vector2, Vector3};
 use serde::Deserialize;
 use zmp::{ProcessParams, SupportPolygon, Surface};
 
+pub use plan_format::{Limits, Mode, Split, Stroke};
+
 /// A scenario error: the file, the field, and what is wrong with it.
 #[derive(Debug, thiserror::Error)]
 #[error("{file}: {field}: {reason}")]
@@ -227,54 +229,6 @@ pub enum GridKind {
     #[default]
     Polar,
     Rect,
-}
-
-/// Time-scaling method.
-#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Mode {
-    /// Exact linear rows, reachability passes, minimum time (spec §7).
-    #[default]
-    Optimal,
-    /// Thesis Algorithm 2, the baseline.
-    AppendixA,
-}
-
-/// How the zigzag is split into sub-paths by the direction rules.
-#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Split {
-    #[default]
-    Auto,
-    CentreOut,
-    None,
-}
-
-/// Stroke orientation on the surface.
-#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Stroke {
-    /// Strokes along the surface x axis, passes stepping along y.
-    Horizontal,
-    /// Strokes along the surface y axis (up/down a wall), passes stepping along x — the
-    /// thesis's §5.7 zigzag.
-    #[default]
-    Vertical,
-}
-
-/// Limits of the plan (SI).
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-pub struct Limits {
-    pub tool_speed_m_s: f64,
-    pub tool_accel_m_s2: Option<f64>,
-    pub critical_percent: f64,
-    pub static_percent: f64,
-    pub stop_distance_m: f64,
-    pub segment_m: f64,
-    /// Distance everything keeps from every surface in the air (m).
-    pub clearance_m: f64,
-    /// How far the disc and the grinder body may reach behind the worked surface (m).
-    pub contact_tolerance_m: f64,
 }
 
 /// Map settings of a scenario.

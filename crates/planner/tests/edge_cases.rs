@@ -12,14 +12,14 @@ fn strokes_a_tenth_of_a_millimetre_long_plan_and_verify() {
     // Vertical strokes 0.1 mm long (Δs = 1 mm): each is cut into the minimum 4 segments.
     let sc = scenario("wall.yaml", &[("v_m: [1.0, 2.13]", "v_m: [1.5, 1.5001]")]);
     let plan = planner::plan(&sc).unwrap();
-    let rep = planner::verify::verify(&plan).unwrap();
+    let rep = verify::verify(&plan).unwrap();
     assert!(rep.ok(), "{:?}", rep.violation_counts);
     assert!(plan.summary.duration_s.is_finite() && plan.summary.duration_s > 0.0);
     // A region one stroke wide: a single pass.
     let sc = scenario("wall.yaml", &[("u_m: [-0.69, 0.69]", "u_m: [0.1, 0.1001]")]);
     let plan = planner::plan(&sc).unwrap();
     assert_eq!(plan.summary.legs, 1, "{:?}", plan.summary);
-    assert!(planner::verify::verify(&plan).unwrap().ok());
+    assert!(verify::verify(&plan).unwrap().ok());
 }
 
 #[test]
@@ -34,7 +34,7 @@ fn a_region_cut_by_the_static_limit_is_ground_up_to_it_and_no_further() {
         .map(|u| u.area_m2)
         .sum();
     assert!(left_out > 0.1, "{:?}", plan.uncovered);
-    assert!(planner::verify::verify(&plan).unwrap().ok());
+    assert!(verify::verify(&plan).unwrap().ok());
     // Independently of the planner: the pose at every sample, at rest and without the
     // wrench (where any stop ends), keeps the static limit.
     let mut ws = KinState::new(&sc.robot);

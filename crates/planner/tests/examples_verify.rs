@@ -9,7 +9,7 @@ fn bundled_examples_verify() {
     for name in common::EXAMPLES {
         let mut sc = scenario(name, &[]);
         let optimal = planner::plan(&sc).unwrap_or_else(|e| panic!("{name}: {e}"));
-        let rep = planner::verify::verify(&optimal).unwrap();
+        let rep = verify::verify(&optimal).unwrap();
         assert!(
             rep.ok(),
             "{name}: optimal plan violates: {:?}",
@@ -25,7 +25,7 @@ fn bundled_examples_verify() {
         );
         sc.mode = Mode::AppendixA;
         let baseline = planner::plan(&sc).unwrap_or_else(|e| panic!("{name} appendix-a: {e}"));
-        let rep_a = planner::verify::verify(&baseline).unwrap();
+        let rep_a = verify::verify(&baseline).unwrap();
         if rep_a.ok() {
             assert!(
                 optimal.summary.duration_s <= baseline.summary.duration_s + 1e-9,
@@ -61,7 +61,7 @@ fn verify_catches_a_tampered_plan() {
             *v *= 2.0;
         }
     }
-    let rep = planner::verify::verify(&plan).unwrap();
+    let rep = verify::verify(&plan).unwrap();
     assert!(!rep.ok());
     assert!(
         rep.violation_counts.contains_key("time-law")
@@ -89,7 +89,7 @@ fn unreachable_and_impossible_requests_are_refused() {
         "{:?}",
         plan.summary
     );
-    assert!(planner::verify::verify(&plan).unwrap().ok());
+    assert!(verify::verify(&plan).unwrap().ok());
     // Reaching further, the path would graze a singularity: refused, never a bad plan.
     for u in ["1.1", "1.6"] {
         let sc = scenario(
@@ -98,7 +98,7 @@ fn unreachable_and_impossible_requests_are_refused() {
         );
         match planner::plan(&sc) {
             Ok(plan) => assert!(
-                planner::verify::verify(&plan).unwrap().ok(),
+                verify::verify(&plan).unwrap().ok(),
                 "u = {u}: a returned plan must verify"
             ),
             Err(e) => assert!(e.to_string().contains("singularity"), "u = {u}: {e}"),

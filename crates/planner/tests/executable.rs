@@ -18,7 +18,7 @@ fn bundled_plans_are_executable() {
     for name in common::EXAMPLES {
         let sc = scenario(name, &[]);
         let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{name}: {e}"));
-        let rep = planner::verify::verify(&plan).unwrap();
+        let rep = verify::verify(&plan).unwrap();
         assert!(rep.ok(), "{name}: {:?}", rep.violation_counts);
         let s = &plan.summary;
         assert!(
@@ -109,7 +109,7 @@ fn tampered_plans_are_caught() {
     for smp in &mut pushed.samples[mid - 2..mid + 2] {
         smp.q = on_wall;
     }
-    let rep = planner::verify::verify(&pushed).unwrap();
+    let rep = verify::verify(&pushed).unwrap();
     assert!(
         rep.violations
             .iter()
@@ -130,7 +130,7 @@ fn tampered_plans_are_caught() {
             smp.qdd[k] = smp.dq_ds[k] * smp.sdd + smp.d2q_ds2[k] * smp.sd * smp.sd;
         }
     }
-    let rep = planner::verify::verify(&fast).unwrap();
+    let rep = verify::verify(&fast).unwrap();
     assert!(
         rep.violation_counts.contains_key("torque"),
         "{:?}",
@@ -140,5 +140,5 @@ fn tampered_plans_are_caught() {
 }
 
 fn plan_ok(p: &planner::Plan) -> bool {
-    planner::verify::verify(p).unwrap().ok()
+    verify::verify(p).unwrap().ok()
 }

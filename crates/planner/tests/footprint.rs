@@ -69,6 +69,6 @@ fn the_disc_may_grind_past_open_edges() {
         shape < 1e-4,
         "disc-shape misses with full overrun: {shape} m²"
     );
-    let rep = planner::verify::verify(&plan).unwrap();
+    let rep = verify::verify(&plan).unwrap();
     assert!(rep.ok(), "{:?}", rep.violation_counts);
 }

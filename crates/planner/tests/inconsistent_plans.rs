@@ -8,17 +8,17 @@ fn samples_off_the_plans_legs_or_joints_are_refused() {
     let plan = planner::plan(&scenario("ground.yaml", &[])).unwrap();
     let mut off_leg = plan.clone();
     off_leg.samples[3].leg = plan.legs.len();
-    let e = planner::verify::verify(&off_leg).unwrap_err().to_string();
+    let e = verify::verify(&off_leg).unwrap_err().to_string();
     assert!(
         e.contains("samples") && e.contains(&format!("leg {}", plan.legs.len())),
         "{e}"
     );
     let mut no_legs = plan.clone();
     no_legs.legs.clear();
-    assert!(planner::verify::verify(&no_legs).is_err());
+    assert!(verify::verify(&no_legs).is_err());
     let mut short = plan.clone();
     short.samples[2].tau = planner::JointValues::from_slice(&short.samples[2].tau[..2]).unwrap();
-    let e = planner::verify::verify(&short).unwrap_err().to_string();
+    let e = verify::verify(&short).unwrap_err().to_string();
     assert!(e.contains("joint vectors"), "{e}");
-    assert!(planner::verify::verify(&plan).unwrap().ok());
+    assert!(verify::verify(&plan).unwrap().ok());
 }

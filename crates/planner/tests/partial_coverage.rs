@@ -8,7 +8,7 @@ use common::{scenario, scenario_err};
 fn plan_part(edit: &[(&str, &str)]) -> (f64, Vec<String>, usize) {
     let sc = scenario("wall.yaml", edit);
     let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{edit:?}: {e}"));
-    let rep = planner::verify::verify(&plan).unwrap();
+    let rep = verify::verify(&plan).unwrap();
     assert!(rep.violations.is_empty(), "{edit:?}: {:?}", rep.violations);
     let reasons = plan
         .uncovered

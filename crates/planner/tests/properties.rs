@@ -140,7 +140,7 @@ fn every_plan_verifies_or_is_refused() {
                 return Ok(()); // a typed refusal (PlanError) is an acceptable answer
             }
         };
-        let rep = planner::verify::verify(&plan)
+        let rep = verify::verify(&plan)
             .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
         prop_assert!(
             rep.ok(),
@@ -150,7 +150,7 @@ fn every_plan_verifies_or_is_refused() {
         );
         sc.mode = planner::Mode::AppendixA;
         if let Ok(baseline) = planner::plan(&sc) {
-            if planner::verify::verify(&baseline)
+            if verify::verify(&baseline)
                 .map(|r| r.ok())
                 .unwrap_or(false)
             {

@@ -7,14 +7,14 @@ fn plan_and_verify(
 ) -> (
     planner::Scenario,
     planner::Plan,
-    planner::verify::VerifyReport,
+    verify::VerifyReport,
 ) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
         .join(fixture);
     let sc = planner::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{fixture}: {e}"));
-    let rep = planner::verify::verify(&plan).unwrap_or_else(|e| panic!("{fixture}: {e}"));
+    let rep = verify::verify(&plan).unwrap_or_else(|e| panic!("{fixture}: {e}"));
     (sc, plan, rep)
 }
 

@@ -207,7 +207,7 @@ fn check(
         }
         Err(e) => return Err(format!("refused: {e}\n{text}")),
     };
-    let rep = planner::verify::verify(&plan).map_err(|e| format!("{e}\n{text}"))?;
+    let rep = verify::verify(&plan).map_err(|e| format!("{e}\n{text}"))?;
     if !rep.ok() {
         return Err(format!("violates {:?}\n{text}", rep.violation_counts));
     }

@@ -9,6 +9,8 @@
 //! on the time grid, its s, ṡ, s̈ by the time law, its joints by the interpolant, its wrench)
 //! besides its own state and its own emergency stop.
 
+mod clearance;
+
 use std::collections::BTreeMap;
 
 use kinematics::{
@@ -18,8 +20,8 @@ use kinematics::{
 use nalgebra::Vector3;
 use zmp::{evaluate, Margins, SupportPolygon, Wrench};
 
-use crate::interp::{advance, hermite5};
-use crate::plan::{Plan, Sample};
+use plan_format::interp::{advance, hermite5};
+use plan_format::plan::{Plan, Sample};
 
 /// Interpolated checks per segment: 4× finer means 3 extra points inside each segment.
 pub const REFINE: usize = 4;
@@ -27,7 +29,7 @@ pub const REFINE: usize = 4;
 pub const STOP_POINTS: usize = 8;
 /// Numerical slack of the checks (margins in percentage points, others relative).
 pub const MARGIN_TOL: f64 = 1e-6;
-pub const REL_TOL: f64 = 1e-6;
+pub use plan_format::REL_TOL;
 
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Violation {
@@ -82,7 +84,7 @@ impl VerifyReport {
     pub fn ok(&self) -> bool {
         self.violation_counts.is_empty()
     }
-    pub(crate) fn flag(
+    pub fn flag(
         &mut self,
         kind: &'static str,
         sample: usize,
@@ -133,11 +135,13 @@ impl Place {
     }
 }
 
-pub(crate) struct Ctx {
-    pub(crate) robot: Robot,
-    pub(crate) polygon: SupportPolygon,
-    pub(crate) collision: Option<RobotDescription>,
-    pub(crate) ws: KinState,
+/// What a plan is checked against: its robot (and workspace), support polygon and, when its
+/// sidecar loads, its collision geometry.
+pub struct Ctx {
+    pub robot: Robot,
+    pub polygon: SupportPolygon,
+    pub collision: Option<RobotDescription>,
+    pub ws: KinState,
     lambda: f64,
 }
 
@@ -147,7 +151,7 @@ fn vec3(a: &[f64; 3]) -> Vector3<f64> {
 
 impl Ctx {
     /// Joint torques of the motion state left in `ws` by [`Ctx::margins`].
-    pub(crate) fn torques(&self, w: &Wrench) -> JointVector {
+    pub fn torques(&self, w: &Wrench) -> JointVector {
         kinematics::joint_torques(&self.robot, &self.ws, &w.external())
     }
 
@@ -172,7 +176,7 @@ impl Ctx {
         }
     }
 
-    pub(crate) fn margins(
+    pub fn margins(
         &mut self,
         q: &JointVector,
         qd: &JointVector,
@@ -185,7 +189,7 @@ impl Ctx {
 }
 
 /// Wrench of a sample with its force and torque applied at `point`.
-pub(crate) fn wrench_at(s: &Sample, point: Vector3<f64>) -> Wrench {
+pub fn wrench_at(s: &Sample, point: Vector3<f64>) -> Wrench {
     Wrench {
         force: vec3(&s.force),
         torque: vec3(&s.torque),
@@ -193,7 +197,8 @@ pub(crate) fn wrench_at(s: &Sample, point: Vector3<f64>) -> Wrench {
     }
 }
 
-pub(crate) fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
+/// The robot, support polygon and collision geometry a plan names, loaded from its files.
+pub fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
     let r = &plan.robot;
     // The collision geometry from the sidecar, with the disc the plan was made with.
     let collision = RobotDescription::load(std::path::Path::new(&r.sidecar))
@@ -377,9 +382,9 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
     check_legs(plan, trajectory, &mut rep);
     rep.min_air_clearance_m = min_air;
     for v in [&mut rep.worst_s_long, &mut rep.worst_s_lat] {
-        *v = crate::plan::finite_margin(*v);
+        *v = plan_format::plan::finite_margin(*v);
     }
-    let evaluated = |v: f64| (v < f64::INFINITY).then(|| crate::plan::finite_margin(v));
+    let evaluated = |v: f64| (v < f64::INFINITY).then(|| plan_format::plan::finite_margin(v));
     rep.worst_between_s_long = evaluated(worst.between.s_long);
     rep.worst_between_s_lat = evaluated(worst.between.s_lat);
     rep.worst_stop_s_long = evaluated(worst.stop.s_long);
@@ -404,7 +409,7 @@ fn check_pass(
     let v_max = plan.limits.tool_speed_m_s;
     let mut jac = Jacobian6::zeros();
     let contact_plane = plan.room.work_plane;
-    let mut clearance = crate::verify_clearance::ClearanceCheck::new(plan, planes.to_vec());
+    let mut clearance = crate::clearance::ClearanceCheck::new(plan, planes.to_vec());
     // Samples taken between knots: their speeds can exceed the limits by the interpolation
     // error (the planner holds them at its own samples).
     let speed_tol = match source {
@@ -534,9 +539,9 @@ fn check_pass(
         if m.min() < lambda - MARGIN_TOL {
             rep.flag(place.kind(false), i, s.t, m.min(), lambda);
         }
-        let merr = (crate::plan::finite_margin(m.s_long) - s.s_long)
+        let merr = (plan_format::plan::finite_margin(m.s_long) - s.s_long)
             .abs()
-            .max((crate::plan::finite_margin(m.s_lat) - s.s_lat).abs());
+            .max((plan_format::plan::finite_margin(m.s_lat) - s.s_lat).abs());
         rep.max_reported_margin_error = rep.max_reported_margin_error.max(merr);
         if merr > 1e-4 {
             rep.flag("reported-margin", i, s.t, merr, 1e-4);
@@ -616,8 +621,8 @@ fn check_pass(
             let zero = JointVector::zeros();
             let (m, _) = c.margins(&q, &zero, &zero, &wrench_at(s, vec3(&s.contact_point)));
             let (fl, fa) = (
-                crate::plan::finite_margin(m.s_long),
-                crate::plan::finite_margin(m.s_lat),
+                plan_format::plan::finite_margin(m.s_long),
+                plan_format::plan::finite_margin(m.s_lat),
             );
             if (fl - s.stop_s_long).abs().max((fa - s.stop_s_lat).abs()) > 1e-4 {
                 let stored = s.stop_s_long.min(s.stop_s_lat);
@@ -636,7 +641,7 @@ fn check_segment(
     c: &mut Ctx,
     plan: &Plan,
     rep: &mut VerifyReport,
-    clearance: &mut crate::verify_clearance::ClearanceCheck,
+    clearance: &mut crate::clearance::ClearanceCheck,
     worst: &mut Worst,
     place: Place,
     i: usize,
@@ -742,8 +747,8 @@ fn on_knots(
     if (s.sdd - ka.sdd).abs() > 1e-9 + REL_TOL * ka.sdd.abs() {
         rep.flag("time-law", i, t, s.sdd, ka.sdd);
     }
-    let (q, dq, ddq) = crate::interp::between_samples(ka, kb, dsk);
-    let off = |stored: &crate::JointValues, law: &JointVector| {
+    let (q, dq, ddq) = plan_format::interp::between_samples(ka, kb, dsk);
+    let off = |stored: &plan_format::JointValues, law: &JointVector| {
         (joint_vector(stored) - law).amax() / (1.0 + law.amax())
     };
     // q to 1e-9 (relative to its size), q′ and q″ to the usual relative tolerance.
@@ -845,7 +850,7 @@ fn check_legs(plan: &Plan, trajectory: &[Sample], rep: &mut VerifyReport) {
 /// at `STOP_POINTS + 1` points. Torques over a limit go to `report`, flagged at the index
 /// given with it (the stopping sample's).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn stop_worst(
+pub fn stop_worst(
     c: &mut Ctx,
     samples: &[Sample],
     from: usize,
@@ -873,7 +878,7 @@ pub(crate) fn stop_worst(
             j += 1;
         }
         let (a, b) = (&samples[j], &samples[(j + 1).min(end)]);
-        let (qk, dqk, ddqk) = crate::interp::between_samples(a, b, target_s - a.s);
+        let (qk, dqk, ddqk) = plan_format::interp::between_samples(a, b, target_s - a.s);
         let sd2 = v2 * (1.0 - x / d).max(0.0);
         let sdd = -v2 / (2.0 * d);
         forward_kinematics(&c.robot, &mut c.ws, &qk);

@@ -1,5 +1,5 @@
 //! `verify`'s own clearance check (it shares no code with the planner's
-//! [`crate::clearance`]): from the plan's room planes, disc and limits, at every sample, at
+//! [`the planner's clearance module`]): from the plan's room planes, disc and limits, at every sample, at
 //! the interpolated instants, and over the swept motion between samples.
 //!
 //! Rules by leg kind: in contact the disc and grinder body may reach the contact tolerance
@@ -10,9 +10,9 @@
 
 use kinematics::{JointVector, Part, Plane};
 
-use crate::path::LegKind;
-use crate::plan::{Plan, Sample};
-use crate::verify::{Ctx, VerifyReport};
+use plan_format::LegKind;
+use plan_format::plan::{Plan, Sample};
+use crate::{Ctx, VerifyReport};
 
 pub(crate) struct ClearanceCheck {
     planes: Vec<Plane>,

@@ -15,19 +15,19 @@ pub struct Plan {
     pub version: u32,
     pub robot: RobotInfo,
     pub scenario: String,
-    pub mode: crate::scenario::Mode,
-    pub limits: crate::scenario::Limits,
+    pub mode: crate::Mode,
+    pub limits: crate::Limits,
     pub process: ProcessInfo,
     pub surface: SurfaceInfo,
     /// The planes the robot must keep clear of (the ground, the worked surface, the room's
     /// ceiling and walls), with the worked surface's index.
     pub room: RoomInfo,
-    pub sub_paths: Vec<crate::path::SubPathInfo>,
+    pub sub_paths: Vec<crate::SubPathInfo>,
     /// How the coverage path was laid out.
     pub path: PathInfo,
     /// The straight legs, travelled rest to rest, with their sample ranges.
     pub legs: Vec<LegInfo>,
-    pub uncovered: Vec<crate::path::Uncovered>,
+    pub uncovered: Vec<crate::Uncovered>,
     pub summary: Summary,
     /// Set when the samples were resampled uniformly in time (`--rate`): then samples do
     /// not fall on leg ends or segment boundaries, and the time law holds between the
@@ -66,8 +66,8 @@ pub struct RobotInfo {
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PathInfo {
-    pub stroke: crate::scenario::Stroke,
-    pub split: crate::scenario::Split,
+    pub stroke: crate::Stroke,
+    pub split: crate::Split,
     pub disc_diameter_m: f64,
     pub disc_thickness_m: f64,
     pub overlap_m: f64,
@@ -97,7 +97,7 @@ pub struct PlaneInfo {
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LegInfo {
-    pub kind: crate::path::LegKind,
+    pub kind: crate::LegKind,
     pub sub_path: usize,
     /// Its samples are `samples[first_sample..end_sample]` (end exclusive; empty for a leg
     /// shorter than one period of a resampled plan).
@@ -173,7 +173,7 @@ impl Summary {
         for (k, t) in tau.iter().enumerate() {
             let ratio = t.abs() / effort[k];
             self.max_torque_ratio = self.max_torque_ratio.max(ratio);
-            over |= ratio > 1.0 + crate::verify::REL_TOL;
+            over |= ratio > 1.0 + crate::REL_TOL;
         }
         self.samples_over_torque += usize::from(over);
     }

@@ -1,0 +1,134 @@
+//! The plain-data kinds a plan names: its mode, limits and stroke layout, its legs' kinds,
+//! its sub-paths, and what it leaves out and why.
+
+use serde::Deserialize;
+
+/// Time-scaling method.
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// Exact linear rows, reachability passes, minimum time (spec §7).
+    #[default]
+    Optimal,
+    /// Thesis Algorithm 2, the baseline.
+    AppendixA,
+}
+
+/// How the zigzag is split into sub-paths by the direction rules.
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Split {
+    #[default]
+    Auto,
+    CentreOut,
+    None,
+}
+
+/// Stroke orientation on the surface.
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stroke {
+    /// Strokes along the surface x axis, passes stepping along y.
+    Horizontal,
+    /// Strokes along the surface y axis (up/down a wall), passes stepping along x — the
+    /// thesis's §5.7 zigzag.
+    #[default]
+    Vertical,
+}
+
+/// Limits of the plan (SI).
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+pub struct Limits {
+    pub tool_speed_m_s: f64,
+    pub tool_accel_m_s2: Option<f64>,
+    pub critical_percent: f64,
+    pub static_percent: f64,
+    pub stop_distance_m: f64,
+    pub segment_m: f64,
+    /// Distance everything keeps from every surface in the air (m).
+    pub clearance_m: f64,
+    /// How far the disc and the grinder body may reach behind the worked surface (m).
+    pub contact_tolerance_m: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LegKind {
+    /// A grinding stroke along a pass.
+    Stroke,
+    /// A grinding step from one pass to the next.
+    Step,
+    /// A straight positioning move in the air (no wrench): retract and approach.
+    Air,
+    /// A move in the air between sub-paths, straight in joint space to `joint_target`
+    /// (a Cartesian line across the workspace could cross a wrist singularity).
+    Transfer,
+}
+
+/// Why a point of the region cannot be worked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Exclusion {
+    Unreachable,
+    Colliding,
+    StaticallyUnstable,
+    /// Grinding there is below the critical line even at rest.
+    UnstableWhileGrinding,
+    /// Too close to a singularity: moving the tool needs joint rates above
+    /// the planner's joint-rate bound (rad per metre of tool motion).
+    NearSingular,
+    /// No air move reaches the sub-path without coming closer to a surface than the
+    /// clearance (the uncovered entry's detail says what is in the way).
+    NoSafeTransfer,
+    /// Holding the pose at rest (gravity and the process wrench) needs more than a joint's
+    /// effort limit.
+    Torque,
+    /// Where the round disc's footprint does not reach although every pass around is ground:
+    /// the region's corners and the scallops between passes at stroke ends where no step
+    /// runs (less with `region.overrun_m`).
+    DiscShape,
+}
+
+impl std::fmt::Display for Exclusion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Exclusion::Unreachable => "out of reach",
+            Exclusion::Colliding => "colliding",
+            Exclusion::StaticallyUnstable => "below the static limit",
+            Exclusion::UnstableWhileGrinding => "below the critical line while grinding at rest",
+            Exclusion::NearSingular => "too close to a singularity",
+            Exclusion::NoSafeTransfer => "no air move reaches it with the clearance kept",
+            Exclusion::Torque => "beyond a joint's effort limit at rest",
+            Exclusion::DiscShape => {
+                "beyond the round disc's footprint (corners, scallops at stroke ends)"
+            }
+        })
+    }
+}
+
+/// A stretch of a pass that is not ground, and why.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Uncovered {
+    pub pass: usize,
+    /// Surface coordinates of the stretch's ends (tool centre).
+    pub from_uv: [f64; 2],
+    pub to_uv: [f64; 2],
+    pub area_m2: f64,
+    pub reason: Exclusion,
+    /// What is in the way, where a reason needs it said (e.g. which link meets which wall).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
+    /// The part of the region this entry stands for, as a polygon in surface coordinates
+    /// (`area_m2` is what the disc misses inside it); absent in files written before it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon_uv: Vec<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct SubPathInfo {
+    pub name: String,
+    /// Step direction along the surface axis perpendicular to the strokes: +1 or −1.
+    pub step_direction: f64,
+    pub passes: Vec<usize>,
+}
+
