@@ -77,6 +77,8 @@ pub struct Disc {
 struct LinkShape {
     body: usize,
     part: Part,
+    /// The shape as URDF describes it (pose in the body frame, geometry), for display.
+    primitive: CollisionPrimitive,
     local: Isometry3<f64>,
     shape: Box<dyn Shape>,
     /// Radius of a sphere about the shape's local origin that contains it (cheap pre-test).
@@ -172,6 +174,7 @@ impl CollisionModel {
                 let (capsule_ends, capsule_radius) = enclosing_capsule(&c.geometry);
                 shapes.push(LinkShape {
                     part,
+                    primitive: c.clone(),
                     capsule_ends: capsule_ends.map(|end| c.origin * nalgebra::Point3::from(end)),
                     capsule_radius,
                     body: k,
@@ -221,6 +224,12 @@ impl CollisionModel {
     /// The body shape `k` is attached to.
     pub fn body(&self, k: usize) -> usize {
         self.shapes[k].body
+    }
+
+    /// Every shape in order: its body, its part and the primitive as URDF describes it (the
+    /// disc as the cylinder it is tested as), so that a picture can show what is collided.
+    pub fn primitives(&self) -> impl Iterator<Item = (usize, Part, &CollisionPrimitive)> {
+        self.shapes.iter().map(|s| (s.body, s.part, &s.primitive))
     }
 
     /// Signed distance from `plane` of shape `k`'s deepest point (negative: behind the plane),

@@ -10,6 +10,12 @@ pub const MAX_MODEL_FILE_BYTES: u64 = 16 << 20;
 
 /// Reads a regular file of at most `max_bytes` bytes as UTF-8 text.
 pub fn read_text_file(path: &Path, max_bytes: u64) -> Result<String, String> {
+    String::from_utf8(read_file(path, max_bytes)?)
+        .map_err(|_| "stream did not contain valid UTF-8".to_string())
+}
+
+/// Reads a regular file of at most `max_bytes` bytes.
+pub fn read_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>, String> {
     // Checked before opening: opening a FIFO for reading blocks until a writer appears.
     if !std::fs::metadata(path)
         .map_err(|e| e.to_string())?
@@ -29,15 +35,15 @@ pub fn read_text_file(path: &Path, max_bytes: u64) -> Result<String, String> {
             meta.len()
         ));
     }
-    let mut text = String::new();
+    let mut bytes = Vec::new();
     // take(): the file may grow after the size check.
     file.take(max_bytes + 1)
-        .read_to_string(&mut text)
+        .read_to_end(&mut bytes)
         .map_err(|e| e.to_string())?;
-    if text.len() as u64 > max_bytes {
+    if bytes.len() as u64 > max_bytes {
         return Err(format!("larger than the {max_bytes} bytes accepted"));
     }
-    Ok(text)
+    Ok(bytes)
 }
 
 /// Opens for reading; on Unix with O_NONBLOCK, so that even a FIFO swapped in after the

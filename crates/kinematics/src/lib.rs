@@ -25,7 +25,7 @@ pub use collision::{CollisionHit, CollisionModel, Disc, Part, Plane};
 pub use description::RobotDescription;
 pub use dynamics::{inertial_torques, joint_torques, static_torques, ExternalWrench, GRAVITY};
 pub use error::ModelError;
-pub use files::{read_text_file, MAX_MODEL_FILE_BYTES};
+pub use files::{read_file, read_text_file, MAX_MODEL_FILE_BYTES};
 pub use fk::{
     forward_kinematics, motion, motion_at_current_pose, total_com, update_world_inertias, KinState,
 };

@@ -1,5 +1,5 @@
-//! The JSON channels `/zmpath/plan` and `/zmpath/samples`: their hand-written JSON Schemas
-//! and the messages that follow them.
+//! The JSON channels `/zmpath/plan`, `/zmpath/samples` and `/robot_description`: their
+//! hand-written JSON Schemas and the messages that follow them.
 //!
 //! Foxglove's JSON Schema parser takes exactly one `"type"` string per property (no type
 //! arrays such as `["number", "null"]`, no `$ref`, no `anyOf`), needs `"properties"` on every
@@ -23,6 +23,9 @@ pub const SCHEMA_ENCODING: &str = "jsonschema";
 pub const MESSAGE_ENCODING: &str = "json";
 pub const PLAN_SCHEMA_NAME: &str = "zmpath.Plan";
 pub const SAMPLE_SCHEMA_NAME: &str = "zmpath.Sample";
+/// Foxglove's URDF layer takes a robot description from a topic whose schema is named
+/// `std_msgs/String` (or `std_msgs/msg/String`), and reads its string field `data`.
+pub const ROBOT_DESCRIPTION_SCHEMA_NAME: &str = "std_msgs/String";
 
 /// Keys whose `null` means "none" and is left out of a message.
 const OPTIONAL_KEYS: [&str; 6] = [
@@ -47,6 +50,11 @@ pub fn sample_message(
     };
     map.insert("plan_index".into(), json!(plan_index));
     serde_json::to_vec(&value).map_err(|e| e.to_string())
+}
+
+/// The `/robot_description` message: `{"data": <the URDF text>}`.
+pub fn robot_description_message(urdf: &str) -> Result<Vec<u8>, String> {
+    serde_json::to_vec(&json!({ "data": urdf })).map_err(|e| e.to_string())
 }
 
 /// The `/zmpath/plan` message: everything of the plan except its samples, plus
@@ -191,6 +199,18 @@ fn root(name: &str, mut schema: Value) -> Value {
     schema["$schema"] = json!("https://json-schema.org/draft/2020-12/schema");
     schema["title"] = json!(name);
     schema
+}
+
+/// JSON Schema of `/robot_description`: ROS's `std_msgs/String` in JSON.
+pub fn robot_description_schema() -> Value {
+    root(
+        ROBOT_DESCRIPTION_SCHEMA_NAME,
+        object(
+            "The URDF of the plan's robot (robot.urdf), as read by the logger",
+            vec![("data", text("the URDF file's text, unchanged"))],
+            &[],
+        ),
+    )
 }
 
 /// JSON Schema of `/zmpath/samples` (docs/plan-format.md §4; all SI, frame S).

@@ -13,14 +13,22 @@
 //! | [`TOPIC_PLAN`] `/zmpath/plan` | JSON, schema `zmpath.Plan` (JSON Schema) | plan |
 //! | [`TOPIC_SAMPLES`] `/zmpath/samples` | JSON, schema `zmpath.Sample` (JSON Schema) | sample |
 //! | [`TOPIC_SCENE`] `/zmpath/scene` | protobuf `foxglove.SceneUpdate` | plan (static geometry) |
+//! | [`TOPIC_ROBOT`] `/zmpath/robot` | protobuf `foxglove.SceneUpdate` | plan (collision shapes in the link frames) |
+//! | [`TOPIC_ROBOT_DESCRIPTION`] `/robot_description` | JSON, schema `std_msgs/String` (JSON Schema) | plan (the URDF text) |
 //! | [`TOPIC_ZMP`] `/zmpath/zmp` | protobuf `foxglove.SceneUpdate` | sample, at most every [`MARKER_PERIOD_S`] |
 //! | [`TOPIC_TF`] `/tf` | protobuf `foxglove.FrameTransform` | link and sample, at most every [`MARKER_PERIOD_S`] |
 //!
-//! Modules: [`json`] (the JSON channels' schemas and messages), [`scene`] (the Foxglove
-//! messages), [`writer`] ([`PlanLog`]).
+//! Modules: [`json`] (the JSON channels' schemas and messages), [`scene`] (the plan's
+//! Foxglove scene and the ZMP marker), [`robot`] (the plan's robot, loaded once),
+//! [`robot_scene`] (its collision shapes), [`frames`] (`/tf`), [`snapshot`] (reading the
+//! state of a log at one instant back), [`writer`] ([`PlanLog`]).
 
+pub mod frames;
 pub mod json;
+pub mod robot;
+pub mod robot_scene;
 pub mod scene;
+pub mod snapshot;
 pub mod writer;
 
 pub use writer::PlanLog;
@@ -31,9 +39,14 @@ pub const TOPIC_PLAN: &str = "/zmpath/plan";
 pub const TOPIC_SAMPLES: &str = "/zmpath/samples";
 /// Per plan: support polygon, critical lines, work surface and tool path (frame `S`).
 pub const TOPIC_SCENE: &str = "/zmpath/scene";
+/// Per plan: the robot's collision shapes, each in its link's frame.
+pub const TOPIC_ROBOT: &str = "/zmpath/robot";
+/// Per plan: the URDF text, where Foxglove's URDF layer looks for it.
+pub const TOPIC_ROBOT_DESCRIPTION: &str = "/robot_description";
 /// The ZMP as a sphere on the ground: green inside the critical lines, red outside.
 pub const TOPIC_ZMP: &str = "/zmpath/zmp";
-/// Pose of every robot link in frame `S` (child frame = URDF link name).
+/// Pose of every robot link in its URDF parent link, of the root link in `S` (child frame =
+/// URDF link name).
 pub const TOPIC_TF: &str = "/tf";
 /// The root frame of every pose: the support-polygon frame S of the plan format.
 pub const FRAME_S: &str = "S";

@@ -1,13 +1,11 @@
-//! The Foxglove well-known messages (protobuf, types and schemas from the `foxglove` crate):
-//! the per-plan scene, the ZMP marker and the link frames. Everything is in frame
-//! [`FRAME_S`](crate::FRAME_S).
-
-use std::path::Path;
+//! The Foxglove well-known messages (protobuf, types and schemas from the `foxglove` crate)
+//! of the plan's scene and the ZMP marker, in frame [`FRAME_S`](crate::FRAME_S), and the
+//! helpers the robot's scene shares.
 
 use foxglove::schemas::{
-    line_primitive, scene_entity_deletion, Color, FrameTransform, KeyValuePair, LinePrimitive,
-    Point3, Pose, Quaternion, SceneEntity, SceneEntityDeletion, SceneUpdate, SpherePrimitive,
-    Timestamp, TriangleListPrimitive, Vector3,
+    line_primitive, scene_entity_deletion, Color, KeyValuePair, LinePrimitive, Point3, Pose,
+    Quaternion, SceneEntity, SceneEntityDeletion, SceneUpdate, SpherePrimitive, Timestamp,
+    TriangleListPrimitive, Vector3,
 };
 
 use crate::FRAME_S;
@@ -15,6 +13,8 @@ use crate::FRAME_S;
 const POLYGON: Color = rgba(0.9, 0.9, 0.9, 1.0);
 const CRITICAL: Color = rgba(1.0, 0.55, 0.0, 1.0);
 const SURFACE: Color = rgba(0.3, 0.5, 0.9, 0.35);
+const REGION_EDGE: Color = rgba(0.15, 0.3, 0.8, 1.0);
+const WORK_PLANE: Color = rgba(0.7, 0.7, 0.7, 0.2);
 const GRINDING: Color = rgba(1.0, 0.85, 0.1, 1.0);
 const IN_AIR: Color = rgba(0.6, 0.6, 0.6, 1.0);
 const STABLE: Color = rgba(0.1, 0.8, 0.2, 1.0);
@@ -22,10 +22,16 @@ const BELOW_CRITICAL: Color = rgba(0.9, 0.1, 0.1, 1.0);
 /// Line width of the scene's lines and diameter of the ZMP sphere (m).
 const LINE_WIDTH_M: f64 = 0.01;
 const ZMP_DIAMETER_M: f64 = 0.04;
+/// How far the drawn work plane reaches beyond the region: the plane is unbounded, and this
+/// shows the wall or ceiling around the region without hiding the robot behind it.
+const WORK_PLANE_MARGIN_M: f64 = 0.5;
+/// The work plane is drawn this far behind the surface so that it does not flicker against
+/// the region drawn on the surface itself (both are translucent).
+const WORK_PLANE_BEHIND_M: f64 = 0.002;
 /// Entity id of the ZMP marker on `/zmpath/zmp`.
 pub const ZMP_ENTITY: &str = "zmp";
 
-const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
+pub(crate) const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
     Color { r, g, b, a }
 }
 
@@ -47,20 +53,23 @@ fn point(x: f64, y: f64, z: f64) -> Point3 {
     Point3 { x, y, z }
 }
 
-fn identity() -> Option<Pose> {
-    Some(Pose {
-        position: Some(Vector3 {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-        }),
+/// A Foxglove pose from a translation and a unit quaternion (x, y, z, w).
+pub(crate) fn pose(t: [f64; 3], q: [f64; 4]) -> Pose {
+    let [x, y, z] = t;
+    let [qx, qy, qz, qw] = q;
+    Pose {
+        position: Some(Vector3 { x, y, z }),
         orientation: Some(Quaternion {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-            w: 1.0,
+            x: qx,
+            y: qy,
+            z: qz,
+            w: qw,
         }),
-    })
+    }
+}
+
+fn identity() -> Option<Pose> {
+    Some(pose([0.0; 3], [0.0, 0.0, 0.0, 1.0]))
 }
 
 fn line_strip(points: Vec<Point3>, color: Color, colors: Vec<Color>) -> LinePrimitive {
@@ -78,7 +87,11 @@ fn line_strip(points: Vec<Point3>, color: Color, colors: Vec<Color>) -> LinePrim
 
 /// A closed line strip on the ground (z = 0) through polygon vertices.
 fn ground_loop<'a>(vertices: impl Iterator<Item = (f64, f64)> + 'a, color: Color) -> LinePrimitive {
-    let mut points: Vec<Point3> = vertices.map(|(x, y)| point(x, y, 0.0)).collect();
+    closed_loop(vertices.map(|(x, y)| point(x, y, 0.0)).collect(), color)
+}
+
+/// A line strip through `points` and back to the first.
+fn closed_loop(mut points: Vec<Point3>, color: Color) -> LinePrimitive {
     if let Some(first) = points.first().copied() {
         points.push(first);
     }
@@ -86,11 +99,21 @@ fn ground_loop<'a>(vertices: impl Iterator<Item = (f64, f64)> + 'a, color: Color
 }
 
 fn entity(ts: Timestamp, id: &str, metadata: &[(&str, String)]) -> SceneEntity {
+    entity_in(FRAME_S, ts, id, metadata)
+}
+
+/// An empty entity in `frame`, locked to it (it moves with the frame's `/tf`).
+pub(crate) fn entity_in(
+    frame: &str,
+    ts: Timestamp,
+    id: &str,
+    metadata: &[(&str, String)],
+) -> SceneEntity {
     SceneEntity {
         timestamp: Some(ts),
-        frame_id: FRAME_S.into(),
+        frame_id: frame.into(),
         id: id.into(),
-        lifetime: None, // until replaced by the next plan's entity of the same id
+        lifetime: None, // until the next plan replaces or deletes it
         frame_locked: true,
         metadata: metadata
             .iter()
@@ -104,11 +127,12 @@ fn entity(ts: Timestamp, id: &str, metadata: &[(&str, String)]) -> SceneEntity {
 }
 
 /// The static geometry of a plan, entities `support_polygon`, `critical_lines`,
-/// `work_surface` and `tool_path`: the support polygon and the critical lines at
-/// `limits.critical_percent` (the polygon scaled about S by 1 − λ/100,
-/// `zmp::SupportPolygon::critical_polygon`) on the ground, the region rectangle on the work
-/// surface (two triangles) and the tool path through every sample's `tool_position`
-/// (yellow while grinding, grey in the air).
+/// `work_plane`, `work_surface` and `tool_path`: the support polygon and the critical lines
+/// at `limits.critical_percent` (the polygon scaled about S by 1 − λ/100,
+/// `zmp::SupportPolygon::critical_polygon`) on the ground, the worked plane around the
+/// region (translucent grey, [`WORK_PLANE_MARGIN_M`] beyond it), the region rectangle on it
+/// (two translucent blue triangles and its outline) and the tool path through every
+/// sample's `tool_position` (yellow while grinding, grey in the air).
 pub fn plan_scene(
     plan_index: usize,
     plan: &planner::Plan,
@@ -142,29 +166,21 @@ pub fn plan_scene(
         .lines
         .push(ground_loop(critical.iter().map(|v| (v.x, v.y)), CRITICAL));
 
-    let s = &plan.surface;
-    let [u0, v0, u1, v1] = s.region;
-    let corner = |u: f64, v: f64| {
-        let c = |k: usize| s.origin[k] + u * s.x_axis[k] + v * s.y_axis[k];
-        point(c(0), c(1), c(2))
-    };
-    let (a, b, c, d) = (
-        corner(u0, v0),
-        corner(u1, v0),
-        corner(u1, v1),
-        corner(u0, v1),
-    );
-    let kind = serde_json::to_value(s.kind)
+    let kind = serde_json::to_value(plan.surface.kind)
         .ok()
         .and_then(|k| k.as_str().map(String::from));
-    let mut surface = entity(ts, "work_surface", &meta(kind.map(|k| ("kind", k))));
-    surface.triangles.push(TriangleListPrimitive {
-        pose: identity(),
-        points: vec![a, b, c, a, c, d],
-        color: Some(SURFACE),
-        colors: Vec::new(),
-        indices: Vec::new(),
-    });
+    let surface_meta = meta(kind.map(|k| ("kind", k)));
+    let mut plane = entity(ts, "work_plane", &surface_meta);
+    plane.triangles.push(quad(
+        region_corners(&plan.surface, WORK_PLANE_MARGIN_M, -WORK_PLANE_BEHIND_M),
+        WORK_PLANE,
+    ));
+    let mut surface = entity(ts, "work_surface", &surface_meta);
+    let corners = region_corners(&plan.surface, 0.0, 0.0);
+    surface.triangles.push(quad(corners, SURFACE));
+    surface
+        .lines
+        .push(closed_loop(corners.to_vec(), REGION_EDGE));
 
     let mut path = entity(ts, "tool_path", &meta(None));
     let (points, colors) = plan
@@ -179,8 +195,36 @@ pub fn plan_scene(
 
     Ok(SceneUpdate {
         deletions: Vec::new(),
-        entities: vec![support, lines, surface, path],
+        entities: vec![support, lines, plane, surface, path],
     })
+}
+
+/// Corners of the surface's region grown by `margin` on every side and moved `height` along
+/// the normal, counter-clockwise in (u, v).
+fn region_corners(s: &planner::plan::SurfaceInfo, margin: f64, height: f64) -> [Point3; 4] {
+    let [u0, v0, u1, v1] = s.region;
+    let corner = |u: f64, v: f64| {
+        let c = |k: usize| s.origin[k] + u * s.x_axis[k] + v * s.y_axis[k] + height * s.normal[k];
+        point(c(0), c(1), c(2))
+    };
+    let (lo_u, lo_v, hi_u, hi_v) = (u0 - margin, v0 - margin, u1 + margin, v1 + margin);
+    [
+        corner(lo_u, lo_v),
+        corner(hi_u, lo_v),
+        corner(hi_u, hi_v),
+        corner(lo_u, hi_v),
+    ]
+}
+
+/// A quadrilateral a b c d as two triangles a b c, a c d.
+fn quad([a, b, c, d]: [Point3; 4], color: Color) -> TriangleListPrimitive {
+    TriangleListPrimitive {
+        pose: identity(),
+        points: vec![a, b, c, a, c, d],
+        color: Some(color),
+        colors: Vec::new(),
+        indices: Vec::new(),
+    }
 }
 
 /// The ZMP of a sample as a sphere at (x, y, 0): green when min(s_long, s_lat) ≥ the
@@ -203,15 +247,7 @@ pub fn zmp_marker(sample: &planner::Sample, critical_percent: f64, ts: Timestamp
     };
     let mut marker = entity(ts, ZMP_ENTITY, &[]);
     marker.spheres.push(SpherePrimitive {
-        pose: Some(Pose {
-            position: Some(Vector3 { x, y, z: 0.0 }),
-            orientation: Some(Quaternion {
-                x: 0.0,
-                y: 0.0,
-                z: 0.0,
-                w: 1.0,
-            }),
-        }),
+        pose: Some(pose([x, y, 0.0], [0.0, 0.0, 0.0, 1.0])),
         size: Some(Vector3 {
             x: ZMP_DIAMETER_M,
             y: ZMP_DIAMETER_M,
@@ -222,65 +258,5 @@ pub fn zmp_marker(sample: &planner::Sample, critical_percent: f64, ts: Timestamp
     SceneUpdate {
         deletions: Vec::new(),
         entities: vec![marker],
-    }
-}
-
-/// Forward kinematics of a plan's robot, for `/tf`.
-pub struct LinkFrames {
-    robot: kinematics::Robot,
-    ws: kinematics::KinState,
-}
-
-impl LinkFrames {
-    /// Loads `robot.urdf` with `robot.tool_frame`; its movable joints must be
-    /// `robot.joint_names`, in that order.
-    pub fn new(info: &planner::plan::RobotInfo) -> Result<LinkFrames, String> {
-        let robot = kinematics::Robot::from_urdf_file(Path::new(&info.urdf), &info.tool_frame)
-            .map_err(|e| format!("robot: {e}"))?;
-        let urdf_joints: Vec<&str> = robot.joint_names().collect();
-        if urdf_joints != info.joint_names {
-            return Err(format!(
-                "robot.joint_names {:?} are not the movable joints of {} ({urdf_joints:?})",
-                info.joint_names, info.urdf
-            ));
-        }
-        let ws = kinematics::KinState::new(&robot);
-        Ok(LinkFrames { robot, ws })
-    }
-
-    /// Number of movable joints.
-    pub fn dof(&self) -> usize {
-        self.robot.dof()
-    }
-
-    /// Pose of every link in S at joint positions `q` (parent `S`, child = link name; a link
-    /// named `S` itself is skipped).
-    pub fn transforms(&mut self, q: &[f64], ts: Timestamp) -> Vec<FrameTransform> {
-        kinematics::forward_kinematics(&self.robot, &mut self.ws, &kinematics::joint_vector(q));
-        self.robot
-            .bodies
-            .iter()
-            .zip(&self.ws.pose)
-            .filter(|(body, _)| body.name != FRAME_S)
-            .map(|(body, pose)| {
-                let (t, r) = (&pose.translation.vector, pose.rotation.quaternion());
-                FrameTransform {
-                    timestamp: Some(ts),
-                    parent_frame_id: FRAME_S.into(),
-                    child_frame_id: body.name.clone(),
-                    translation: Some(Vector3 {
-                        x: t.x,
-                        y: t.y,
-                        z: t.z,
-                    }),
-                    rotation: Some(Quaternion {
-                        x: r.i,
-                        y: r.j,
-                        z: r.k,
-                        w: r.w,
-                    }),
-                }
-            })
-            .collect()
     }
 }

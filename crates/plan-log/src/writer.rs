@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 use foxglove::schemas::{FrameTransform, SceneUpdate};
 use serde_json::Value;
 
+use crate::frames::LinkFrames;
+use crate::robot::PlanRobot;
+use crate::robot_scene::robot_scene;
 use crate::{json, scene, LogError, MARKER_PERIOD_S, PLAN_GAP_NS};
 
 /// Target chunk size before compression.
@@ -21,7 +24,12 @@ enum Topic {
     Scene,
     Zmp,
     Tf,
+    Robot,
+    RobotDescription,
 }
+
+/// Number of [`Topic`]s.
+const TOPICS: usize = 7;
 
 struct Channel {
     id: u16,
@@ -45,7 +53,7 @@ pub struct PlanLog {
     path: PathBuf,
     /// `None` once finished.
     writer: Option<mcap::Writer<BufWriter<File>>>,
-    channels: [Channel; 5],
+    channels: [Channel; TOPICS],
     /// Log time (ns) of the next plan's t = 0.
     offset_ns: u64,
     plans: usize,
@@ -88,8 +96,16 @@ impl PlanLog {
             add_foxglove::<SceneUpdate>(&mut w, crate::TOPIC_SCENE),
             add_foxglove::<SceneUpdate>(&mut w, crate::TOPIC_ZMP),
             add_foxglove::<FrameTransform>(&mut w, crate::TOPIC_TF),
+            add_foxglove::<SceneUpdate>(&mut w, crate::TOPIC_ROBOT),
+            add_json(
+                &mut w,
+                crate::TOPIC_ROBOT_DESCRIPTION,
+                json::ROBOT_DESCRIPTION_SCHEMA_NAME,
+                &json::robot_description_schema(),
+            ),
         ];
-        let mut channels: [Channel; 5] = std::array::from_fn(|_| Channel { id: 0, sequence: 0 });
+        let mut channels: [Channel; TOPICS] =
+            std::array::from_fn(|_| Channel { id: 0, sequence: 0 });
         for (channel, id) in channels.iter_mut().zip(ids) {
             channel.id = id.map_err(mcap)?;
         }
@@ -195,6 +211,7 @@ fn plan_messages(
     plan: &planner::Plan,
 ) -> Result<Vec<(Topic, u64, Vec<u8>)>, String> {
     let start_ts = scene::timestamp(offset_ns);
+    let robot = PlanRobot::load(&plan.robot, &plan.path)?;
     let mut out = vec![
         (
             Topic::Plan,
@@ -206,8 +223,18 @@ fn plan_messages(
             offset_ns,
             scene::encode(&scene::plan_scene(index, plan, start_ts)?)?,
         ),
+        (
+            Topic::Robot,
+            offset_ns,
+            scene::encode(&robot_scene(index, &robot, start_ts))?,
+        ),
+        (
+            Topic::RobotDescription,
+            offset_ns,
+            json::robot_description_message(&robot.urdf)?,
+        ),
     ];
-    let mut frames = scene::LinkFrames::new(&plan.robot)?;
+    let mut frames = LinkFrames::new(&robot.model);
     let lambda = plan.limits.critical_percent;
     let mut last_marker_t: Option<f64> = None;
     for (i, sample) in plan.samples.iter().enumerate() {

@@ -63,28 +63,39 @@ fn two_plans_read_back() {
             ),
         );
     }
-    let expect = |s: &str, e: &str, m: &str| (s.to_string(), e.to_string(), m.to_string());
-    assert_eq!(channels.len(), 5, "{channels:?}");
-    assert_eq!(
-        channels["/zmpath/plan"],
-        expect("zmpath.Plan", "jsonschema", "json")
-    );
-    assert_eq!(
-        channels["/zmpath/samples"],
-        expect("zmpath.Sample", "jsonschema", "json")
-    );
-    assert_eq!(
-        channels["/zmpath/scene"],
-        expect("foxglove.SceneUpdate", "protobuf", "protobuf")
-    );
-    assert_eq!(
-        channels["/zmpath/zmp"],
-        expect("foxglove.SceneUpdate", "protobuf", "protobuf")
-    );
-    assert_eq!(
-        channels["/tf"],
-        expect("foxglove.FrameTransform", "protobuf", "protobuf")
-    );
+    assert_eq!(channels.len(), 7, "{channels:?}");
+    for (topic, schema, encoding, message_encoding) in [
+        ("/zmpath/plan", "zmpath.Plan", "jsonschema", "json"),
+        ("/zmpath/samples", "zmpath.Sample", "jsonschema", "json"),
+        (
+            "/zmpath/scene",
+            "foxglove.SceneUpdate",
+            "protobuf",
+            "protobuf",
+        ),
+        (
+            "/zmpath/zmp",
+            "foxglove.SceneUpdate",
+            "protobuf",
+            "protobuf",
+        ),
+        ("/tf", "foxglove.FrameTransform", "protobuf", "protobuf"),
+        (
+            "/zmpath/robot",
+            "foxglove.SceneUpdate",
+            "protobuf",
+            "protobuf",
+        ),
+        (
+            "/robot_description",
+            "std_msgs/String",
+            "jsonschema",
+            "json",
+        ),
+    ] {
+        let want = (schema.into(), encoding.into(), message_encoding.into());
+        assert_eq!(channels[topic], want, "{topic}");
+    }
 
     // Counts per topic.
     let robot = kinematics::Robot::from_urdf_file(
@@ -98,6 +109,8 @@ fn two_plans_read_back() {
     let total_markers: usize = markers.iter().map(Vec::len).sum();
     assert_eq!(on(&msgs, "/zmpath/plan").len(), 2);
     assert_eq!(on(&msgs, "/zmpath/scene").len(), 2);
+    assert_eq!(on(&msgs, "/zmpath/robot").len(), 2);
+    assert_eq!(on(&msgs, "/robot_description").len(), 2);
     assert_eq!(on(&msgs, "/zmpath/samples").len(), total_samples);
     assert_eq!(on(&msgs, "/zmpath/zmp").len(), total_markers);
     assert_eq!(on(&msgs, "/tf").len(), total_markers * links);
@@ -139,6 +152,8 @@ fn two_plans_read_back() {
         let offset = nanos(plan_msgs[k]["log_offset_s"].as_f64().expect("log_offset_s"));
         assert_eq!(on(&msgs, "/zmpath/plan")[k].log_time, offset);
         assert_eq!(on(&msgs, "/zmpath/scene")[k].log_time, offset);
+        assert_eq!(on(&msgs, "/zmpath/robot")[k].log_time, offset);
+        assert_eq!(on(&msgs, "/robot_description")[k].log_time, offset);
         for original in &plan.samples {
             let m = it.next().expect("a message per sample");
             assert_eq!(m.data, expected_sample_text(k, original), "exact text");
@@ -170,7 +185,7 @@ fn json_messages_follow_their_schemas_and_foxglove_can_parse_them() {
     let plans = two_plans();
     let bytes = write(&plans);
     let msgs = read_all(&bytes);
-    for topic in ["/zmpath/plan", "/zmpath/samples"] {
+    for topic in ["/zmpath/plan", "/zmpath/samples", "/robot_description"] {
         let ms = on(&msgs, topic);
         let schema: Value = serde_json::from_slice(&ms[0].schema).expect("schema is JSON");
         let mut problems = Vec::new();
@@ -266,6 +281,7 @@ fn foxglove_messages_show_the_plan() {
         [
             "support_polygon",
             "critical_lines",
+            "work_plane",
             "work_surface",
             "tool_path"
         ]
@@ -283,40 +299,65 @@ fn foxglove_messages_show_the_plan() {
     {
         assert!((p.x - v.x).abs() < 1e-12 && (p.y - v.y).abs() < 1e-12 && p.z == 0.0);
     }
-    let surface = &scene.entities[2].triangles[0];
-    assert_eq!(surface.points.len(), 6);
     let normal = plan.surface.normal;
-    for p in &surface.points {
-        // On the surface plane.
-        let d: f64 = (0..3)
+    let height = |p: &foxglove::schemas::Point3| -> f64 {
+        (0..3)
             .map(|k| ([p.x, p.y, p.z][k] - plan.surface.origin[k]) * normal[k])
-            .sum();
-        assert!(d.abs() < 1e-9);
-    }
-    let path = &scene.entities[3].lines[0];
+            .sum()
+    };
+    // The region (fill and outline) on the surface plane, the work plane just behind it.
+    let surface = &scene.entities[3];
+    assert_eq!(surface.triangles[0].points.len(), 6);
+    assert_eq!(surface.lines[0].points.len(), 5, "closed outline");
+    let on_surface = surface.triangles[0]
+        .points
+        .iter()
+        .chain(&surface.lines[0].points);
+    assert!(on_surface.into_iter().all(|p| height(p).abs() < 1e-9));
+    let plane = &scene.entities[2].triangles[0];
+    assert_eq!(plane.points.len(), 6);
+    assert!(plane
+        .points
+        .iter()
+        .all(|p| (height(p) + 0.002).abs() < 1e-9));
+    let path = &scene.entities[4].lines[0];
     assert_eq!(path.points.len(), n0);
     assert_eq!(path.colors.len(), n0);
 
-    // /tf: the tool link's frame is the sample's tool position.
-    let tool = &plan.robot.tool_frame;
-    let tf = on(&msgs, "/tf");
-    let tool_tf: Vec<FrameTransform> = tf
+    // /tf: the URDF's tree (each link in its parent link, the root in S); composed up to
+    // S, the tool link's frame is the sample's tool position.
+    let robot = kinematics::Robot::from_urdf_file(
+        std::path::Path::new(&plan.robot.urdf),
+        &plan.robot.tool_frame,
+    )
+    .unwrap();
+    let links = robot.bodies.len();
+    let tf: Vec<FrameTransform> = on(&msgs, "/tf")
         .iter()
         .map(|m| FrameTransform::decode(&m.data[..]).expect("FrameTransform"))
-        .filter(|t| &t.child_frame_id == tool)
         .collect();
     let markers = marker_samples(plan);
-    for (t, &i) in tool_tf.iter().zip(&markers) {
-        assert_eq!(t.parent_frame_id, "S");
-        let p = t.translation.unwrap();
+    for (frames, &i) in tf.chunks(links).zip(&markers) {
+        for (k, t) in frames.iter().enumerate() {
+            let parent = k
+                .checked_sub(1)
+                .map_or("S", |p| robot.bodies[p].name.as_str());
+            assert_eq!(
+                (t.parent_frame_id.as_str(), t.child_frame_id.as_str()),
+                (parent, robot.bodies[k].name.as_str())
+            );
+            let r = t.rotation.unwrap();
+            assert!(((r.x * r.x + r.y * r.y + r.z * r.z + r.w * r.w) - 1.0).abs() < 1e-9);
+        }
+        let tool = compose_to_s(frames, &plan.robot.tool_frame);
         let want = plan.samples[i].tool_position;
+        let p = tool.translation.vector;
         assert!(
             (p.x - want[0]).abs() < 1e-6
                 && (p.y - want[1]).abs() < 1e-6
-                && (p.z - want[2]).abs() < 1e-6
+                && (p.z - want[2]).abs() < 1e-6,
+            "{p:?} vs {want:?}"
         );
-        let r = t.rotation.unwrap();
-        assert!(((r.x * r.x + r.y * r.y + r.z * r.z + r.w * r.w) - 1.0).abs() < 1e-9);
     }
     // Markers at most every 10 ms of plan time.
     for w in markers.windows(2) {
@@ -342,6 +383,28 @@ fn foxglove_messages_show_the_plan() {
         let u = SceneUpdate::decode(&zmp_msgs[markers.len() + pos].data[..]).unwrap();
         assert!(u.entities.is_empty() && u.deletions[0].id == "zmp");
     }
+}
+
+/// Pose in S of `frame`, composing the `/tf` parents of one sample.
+fn compose_to_s(frames: &[FrameTransform], frame: &str) -> nalgebra::Isometry3<f64> {
+    let mut pose = nalgebra::Isometry3::identity();
+    let mut current = frame.to_string();
+    while current != "S" {
+        let t = frames
+            .iter()
+            .find(|t| t.child_frame_id == current)
+            .expect("every frame's parent is on /tf, up to S");
+        let (v, r) = (t.translation.unwrap(), t.rotation.unwrap());
+        let local = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(v.x, v.y, v.z),
+            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                r.w, r.x, r.y, r.z,
+            )),
+        );
+        pose = local * pose;
+        current = t.parent_frame_id.clone();
+    }
+    pose
 }
 
 #[test]

@@ -10,9 +10,11 @@ validator for the JSON Schema subset the logs use.
 Checks: every record reads (chunk CRCs validated); every channel has a schema; every JSON
 message parses and follows its channel's JSON Schema, and that schema is one Foxglove's
 parser accepts (one type string per property, no $ref/anyOf/oneOf/allOf, objects with
-properties, arrays with typed non-array items); every protobuf message decodes; /tf and the
-scene entities are in frame S; log time == publish time and never decreases per topic; the
-five topics are there; each plan's samples count matches its summary and sit at
+properties, arrays with typed non-array items); every protobuf message decodes; /tf is a tree rooted at S whose
+parent -> child links are the joints of the plan's /robot_description URDF (the root link's
+parent is S), the /zmpath/robot entities are in link frames of that tree and every other
+scene entity is in frame S; /robot_description's data is a URDF; log time == publish time
+and never decreases per topic; the seven topics are there; each plan's samples count matches its summary and sit at
 log_offset_s + t; for a finished file, the summary's counts match. With --allow-unfinished
 a file without a footer (a killed writer) is accepted and checked up to where it ends
 (`mcap recover` makes such a file whole).
@@ -24,6 +26,7 @@ import argparse
 import json
 import math
 import sys
+import xml.etree.ElementTree as ET
 from collections import Counter, defaultdict
 
 TOPICS = {
@@ -32,7 +35,10 @@ TOPICS = {
     "/zmpath/scene": ("foxglove.SceneUpdate", "protobuf"),
     "/zmpath/zmp": ("foxglove.SceneUpdate", "protobuf"),
     "/tf": ("foxglove.FrameTransform", "protobuf"),
+    "/zmpath/robot": ("foxglove.SceneUpdate", "protobuf"),
+    "/robot_description": ("std_msgs/String", "jsonschema"),
 }
+ROOT_FRAME = "S"
 MAX_LISTED = 30
 
 
@@ -123,6 +129,58 @@ def make_json_validator(schema):
     return validate, f"jsonschema {cls.__name__}"
 
 
+class PlanFrames:
+    """The frames of one plan: /tf's parent of each child, the URDF's, the robot entities'."""
+
+    def __init__(self, index):
+        self.index = index
+        self.tf_parent = {}
+        self.urdf_parent = None  # link -> parent link (None for the root); None: no URDF
+        self.entity_frames = set()
+
+    def add_tf(self, where, parent, child, problem):
+        known = self.tf_parent.setdefault(child, parent)
+        if known != parent:
+            problem(f"{where}: frame {child!r} has parent {parent!r}, earlier {known!r}")
+
+    def add_urdf(self, where, text, problem):
+        try:
+            root = ET.fromstring(text)
+        except ET.ParseError as e:
+            problem(f"{where}: data is not XML: {e}")
+            return
+        if root.tag != "robot":
+            problem(f"{where}: data is a <{root.tag}>, not a URDF <robot>")
+            return
+        parents = {link.get("name"): None for link in root.findall("link")}
+        for joint in root.findall("joint"):
+            parent, child = joint.find("parent"), joint.find("child")
+            if parent is not None and child is not None:
+                parents[child.get("link")] = parent.get("link")
+        self.urdf_parent = parents
+
+    def finish(self, problem):
+        where = f"plan {self.index}"
+        for child in self.tf_parent:
+            seen, frame = set(), child
+            while frame != ROOT_FRAME:
+                if frame in seen or frame not in self.tf_parent:
+                    problem(f"{where}: /tf frame {child!r} does not reach {ROOT_FRAME!r} ({frame!r})")
+                    break
+                seen.add(frame)
+                frame = self.tf_parent[frame]
+        if self.urdf_parent is None:
+            if self.tf_parent:
+                problem(f"{where}: /tf without a /robot_description")
+        else:
+            for child, parent in self.tf_parent.items():
+                want = self.urdf_parent.get(child, "(not a URDF link)")
+                if parent != (want if want is not None else ROOT_FRAME):
+                    problem(f"{where}: /tf {parent!r} -> {child!r}, the URDF's parent is {want!r}")
+        for frame in sorted(self.entity_frames - set(self.tf_parent)):
+            problem(f"{where}: /zmpath/robot entity in frame {frame!r}, not a /tf frame")
+
+
 def check_file(path, allow_unfinished, expect_plans):
     from mcap.exceptions import McapError
     from mcap.reader import NonSeekingReader, make_reader
@@ -137,6 +195,7 @@ def check_file(path, allow_unfinished, expect_plans):
     factory = DecoderFactory()
     plans = {}
     samples = defaultdict(list)  # plan_index -> [(t, log_time)]
+    frames = []  # PlanFrames of each plan, in file order
     finished = True
 
     def problem(text):
@@ -183,6 +242,10 @@ def check_file(path, allow_unfinished, expect_plans):
                         problem(f"{where}: {error}")
                     if topic == "/zmpath/plan" and isinstance(value, dict):
                         plans[value.get("plan_index")] = value
+                        frames.append(PlanFrames(value.get("plan_index")))
+                    elif topic == "/robot_description" and isinstance(value, dict) and frames:
+                        if isinstance(value.get("data"), str):
+                            frames[-1].add_urdf(where, value["data"], problem)
                     elif topic == "/zmpath/samples" and isinstance(value, dict):
                         samples[value.get("plan_index")].append((value.get("t"), message.log_time))
                 elif schema.encoding == "protobuf":
@@ -197,7 +260,7 @@ def check_file(path, allow_unfinished, expect_plans):
                     except Exception as e:  # noqa: BLE001 - any decode failure is a problem
                         problem(f"{where}: does not decode as {schema.name}: {e}")
                         continue
-                    check_foxglove(where, schema.name, decoded, problem)
+                    check_foxglove(where, schema.name, topic, decoded, frames[-1] if frames else None, problem)
                 else:
                     problem(f"{where}: unknown schema encoding {schema.encoding!r}")
         except (McapError, EOFError, ValueError, OSError) as e:
@@ -208,6 +271,8 @@ def check_file(path, allow_unfinished, expect_plans):
             else:
                 problem(text)
 
+    for plan_frames in frames:
+        plan_frames.finish(problem)
     for topic in TOPICS:
         if counts[topic] == 0:
             problem(f"topic {topic} has no messages")
@@ -247,16 +312,23 @@ def check_file(path, allow_unfinished, expect_plans):
     return problems
 
 
-def check_foxglove(where, name, msg, problem):
+def check_foxglove(where, name, topic, msg, plan_frames, problem):
     if name == "foxglove.FrameTransform":
-        if msg.parent_frame_id != "S" or not msg.child_frame_id:
-            problem(f"{where}: frames {msg.parent_frame_id!r} -> {msg.child_frame_id!r}")
+        parent, child = msg.parent_frame_id, msg.child_frame_id
+        if not parent or not child or parent == child:
+            problem(f"{where}: frames {parent!r} -> {child!r}")
+        elif plan_frames is None:
+            problem(f"{where}: /tf before any /zmpath/plan")
+        else:
+            plan_frames.add_tf(where, parent, child, problem)
         r = msg.rotation
         if abs(math.sqrt(r.x * r.x + r.y * r.y + r.z * r.z + r.w * r.w) - 1.0) > 1e-6:
             problem(f"{where}: rotation is not a unit quaternion")
     elif name == "foxglove.SceneUpdate":
         for e in msg.entities:
-            if e.frame_id != "S":
+            if topic == "/zmpath/robot" and plan_frames is not None:
+                plan_frames.entity_frames.add(e.frame_id)
+            elif e.frame_id != ROOT_FRAME:
                 problem(f"{where}: entity {e.id!r} in frame {e.frame_id!r}")
 
 

@@ -8,12 +8,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::Value;
 
-pub const TOPICS: [&str; 5] = [
+pub const TOPICS: [&str; 7] = [
     "/zmpath/plan",
     "/zmpath/samples",
     "/zmpath/scene",
     "/zmpath/zmp",
     "/tf",
+    "/zmpath/robot",
+    "/robot_description",
 ];
 
 pub fn example(name: &str) -> PathBuf {
