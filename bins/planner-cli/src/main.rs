@@ -11,6 +11,8 @@ mod plan_plots;
 mod plot;
 mod plot_cmd;
 mod service_cmd;
+mod still;
+mod still_cmd;
 mod verify_cmd;
 
 #[derive(Parser)]
@@ -36,6 +38,8 @@ enum Command {
     Verify(verify_cmd::Args),
     /// Pictures of a plan (SVG + PNG): phase plane, ZMP, margins, tool path, joints, dwell.
     Plot(plot_cmd::Args),
+    /// A picture of a plan log (MCAP) in the README's Foxglove layout: the 3D scene and plots at one instant.
+    Still(still_cmd::Args),
     /// Serve plans over iceoryx2 shared memory (docs/ipc.md) until SIGTERM/SIGINT.
     Serve(service_cmd::ServeArgs),
     /// Ask a running plan service for a plan of a scenario.
@@ -50,6 +54,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => plan_cmd::run(&args),
         Command::Verify(args) => verify_cmd::run(&args),
         Command::Plot(args) => plot_cmd::run(&args),
+        Command::Still(args) => still_cmd::run(&args),
         Command::Serve(args) => service_cmd::run_serve(&args),
         Command::Request(args) => service_cmd::run_request(&args),
     };

@@ -13,9 +13,10 @@ use nalgebra::{Isometry3, Translation3};
 use crate::robot::PlanRobot;
 use crate::scene::{entity_in, pose, rgba};
 
-const BASE: Color = rgba(0.55, 0.55, 0.55, 1.0);
+/// Translucent: the support polygon, the critical lines and the ZMP lie under the base.
+const BASE: Color = rgba(0.55, 0.55, 0.55, 0.45);
 const LINK: Color = rgba(0.95, 0.5, 0.1, 1.0);
-const TOOL: Color = rgba(0.25, 0.25, 0.25, 1.0);
+const TOOL: Color = rgba(0.4, 0.42, 0.48, 1.0);
 const DISC: Color = rgba(0.85, 0.1, 0.1, 1.0);
 
 /// Entity id of the grinding disc.

@@ -41,6 +41,9 @@ impl Snapshot {
     /// min(s_long, s_lat) in the log (where the plan comes closest to tipping).
     pub fn read(path: &Path, at_ns: Option<u64>) -> Result<Snapshot, String> {
         let bytes = kinematics::read_file(path, MAX_LOG_BYTES)?;
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err("not an MCAP file (no MCAP magic at its start)".into());
+        }
         let mut snap = Snapshot::default();
         let at_ns = match at_ns {
             Some(t) => t,

@@ -9,6 +9,8 @@ use plotters::prelude::*;
 mod curves;
 mod surface;
 
+pub(crate) use surface::{equal_aspect, legend_at};
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
     PhasePlane,

@@ -6,6 +6,20 @@ pub fn root() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// `planner-cli`, run from the repository root.
+pub fn cli() -> assert_cmd::Command {
+    let mut c = assert_cmd::Command::cargo_bin("planner-cli").unwrap();
+    c.current_dir(root());
+    c
+}
+
+/// `name` in a temporary directory of this test process, `zmpath-<group>-<pid>`.
+pub fn tmp_in(group: &str, name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("zmpath-{group}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
 /// Runs the official-reader validator on an MCAP file; None (with a note) when the Python
 /// packages are missing outside CI.
 pub fn validate_mcap(path: &std::path::Path, extra: &[&str]) -> Option<std::process::Output> {
