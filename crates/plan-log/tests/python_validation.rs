@@ -79,3 +79,96 @@ fn python_validator_rejects_a_message_that_breaks_its_schema() {
             || String::from_utf8_lossy(&out.stderr).contains("not a number")
     );
 }
+
+#[test]
+fn python_validator_rejects_a_tf_tree_that_is_not_the_urdf() {
+    use foxglove::schemas::{FrameTransform, Quaternion, SceneEntity, SceneUpdate};
+    use foxglove::Encode;
+
+    // A hand-made log: the URDF says a → b, /tf hangs b from S, and a robot entity sits in
+    // frame c, which /tf never names.
+    let tmp = temp_path("bad-tree.mcap");
+    let file = std::fs::File::create_new(&tmp.path).unwrap();
+    let mut w = mcap::Writer::new(BufWriter::new(file)).unwrap();
+    let mut time = 0;
+    let mut write = |w: &mut mcap::Writer<_>, channel_id: u16, data: &[u8]| {
+        time += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: 0,
+            log_time: time,
+            publish_time: time,
+        };
+        w.write_to_known_channel(&header, data).unwrap();
+    };
+    let json_channel = |w: &mut mcap::Writer<_>, topic: &str, name: &str, schema: &str| {
+        let sid = w.add_schema(name, "jsonschema", schema.as_bytes()).unwrap();
+        w.add_channel(sid, topic, "json", &BTreeMap::new()).unwrap()
+    };
+    let plan = json_channel(
+        &mut w,
+        "/zmpath/plan",
+        "zmpath.Plan",
+        r#"{"type":"object","properties":{"plan_index":{"type":"integer","minimum":0}}}"#,
+    );
+    let description = json_channel(
+        &mut w,
+        "/robot_description",
+        "std_msgs/String",
+        &plan_log::json::robot_description_schema().to_string(),
+    );
+    let proto_channel = |w: &mut mcap::Writer<_>, topic: &str, s: foxglove::Schema| {
+        let sid = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
+        w.add_channel(sid, topic, "protobuf", &BTreeMap::new())
+            .unwrap()
+    };
+    let tf = proto_channel(&mut w, "/tf", FrameTransform::get_schema().unwrap());
+    let robot = proto_channel(&mut w, "/zmpath/robot", SceneUpdate::get_schema().unwrap());
+
+    write(&mut w, plan, br#"{"plan_index": 0}"#);
+    let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
+        <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#;
+    let message = plan_log::json::robot_description_message(urdf).unwrap();
+    write(&mut w, description, &message);
+    for child in ["a", "b"] {
+        let t = FrameTransform {
+            parent_frame_id: "S".into(),
+            child_frame_id: child.into(),
+            rotation: Some(Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            }),
+            ..Default::default()
+        };
+        write(&mut w, tf, &plan_log::scene::encode(&t).unwrap());
+    }
+    let update = SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![SceneEntity {
+            frame_id: "c".into(),
+            id: "c/collision/0".into(),
+            ..Default::default()
+        }],
+    };
+    write(&mut w, robot, &plan_log::scene::encode(&update).unwrap());
+    w.finish().unwrap();
+    drop(w);
+
+    let Some(out) = run_python_validator(&tmp.path, &[]) else {
+        return;
+    };
+    assert!(!out.status.success());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for want in [
+        "/tf 'S' -> 'b', the URDF's parent is 'a'",
+        "/zmpath/robot entity in frame 'c', not a /tf frame",
+    ] {
+        assert!(stdout.contains(want), "{want}:\n{stdout}");
+    }
+    assert!(
+        !stdout.contains("'S' -> 'a'"),
+        "a is the URDF's root: {stdout}"
+    );
+}
