@@ -18,9 +18,12 @@ fn tmp(name: &str) -> PathBuf {
     d.join(name)
 }
 
-/// Plans a bundled example (extra args e.g. `--rate`) into the temp dir.
+/// Plans a bundled example (extra args e.g. `--rate`) into the temp dir, each call into its
+/// own file (tests run in parallel and may plan the same example).
 fn plan(example: &str, extra: &[&str]) -> PathBuf {
-    let out = tmp(&format!("{example}{}.json", extra.join("")));
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let out = tmp(&format!("{example}{}-{call}.json", extra.join("")));
     let o = cli()
         .arg("plan")
         .arg(format!("examples/{example}.yaml"))
