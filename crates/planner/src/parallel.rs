@@ -1,16 +1,16 @@
-//! Data-parallel helpers over the machine's cores with scoped threads, one kinematics
-//! workspace per thread (the model is shared read-only).
+//! Data-parallel helpers over the machine's cores on the shared thread pool (rayon), one
+//! kinematics workspace per task (the model is shared read-only).
 
 use kinematics::{KinState, Robot};
+use rayon::prelude::*;
 
 /// Below this many items the work is done on the calling thread (spawning costs more).
 pub const MIN_PARALLEL_ITEMS: usize = 16;
 
-/// Worker threads used: the machine's cores, at most 8.
+/// Threads of the shared pool (the machine's cores unless `RAYON_NUM_THREADS` says
+/// otherwise), used at most 8 at a time.
 pub fn thread_count() -> usize {
-    std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 8)
+    rayon::current_num_threads().clamp(1, 8)
 }
 
 /// Splits `items` into one contiguous chunk per core, runs `f` on each with its own
@@ -44,21 +44,10 @@ fn map_chunks_of<T: Sync, R: Send>(
     if threads == 1 || items.len() < min_items {
         return vec![f(items, &mut KinState::new(robot))];
     }
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = items
-            .chunks(size)
-            .map(|chunk| {
-                let f = &f;
-                scope.spawn(move || f(chunk, &mut KinState::new(robot)))
-            })
-            .collect();
-        handles
-            .into_iter()
-            // A worker's panic (a bug) carries on in the caller with its own message.
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-            })
-            .collect()
-    })
+    // One chunk per core on the shared pool; `collect` keeps chunk order, so the result does
+    // not depend on which thread ran what.
+    items
+        .par_chunks(size)
+        .map_init(|| KinState::new(robot), |ws, chunk| f(chunk, ws))
+        .collect()
 }

@@ -1,11 +1,12 @@
 //! Joint path and rows in one overlapped pass. Tracking is serial (each sample is
 //! warm-started from the one before), so it runs on the calling thread leg by leg while the
-//! other cores build the rows of, and collision-check, the legs already tracked. The result
+//! shared thread pool (rayon) builds the rows of, and collision-checks, the legs already
+//! tracked. The result
 //! is the same as [`crate::joint_path::track`] followed by [`crate::constraints::build`]
 //! and [`crate::clearance::check_leg`] on every leg.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Mutex};
+use std::sync::Mutex;
 
 use kinematics::{JointVector, KinState};
 
@@ -14,9 +15,6 @@ use crate::constraints::{self, point_rows, PathRows, PointRows};
 use crate::joint_path::{collision_at, track_legs, JointPath, JointPathError, PathPoint};
 use crate::path::Leg;
 use crate::scenario::Scenario;
-
-/// One tracked leg handed to the workers: its first index in the path and its points.
-type TrackedLeg = (usize, Vec<PathPoint>);
 
 /// What a worker found on one leg.
 struct LegRows {
@@ -85,8 +83,8 @@ pub fn track_and_build(
     track_and_build_on(sc, ws, legs, start_q, reference, lambda, threads, cancel)
 }
 
-/// [`track_and_build`] on `threads` threads (this one included); 1 runs the serial
-/// `track` then `build`.
+/// [`track_and_build`]: with `threads` ≤ 1 the serial `track` then `build` on this thread,
+/// otherwise overlapped on the shared pool.
 #[allow(clippy::too_many_arguments)]
 pub fn track_and_build_on(
     sc: &Scenario,
@@ -120,12 +118,12 @@ pub fn track_and_build_on(
             clearance,
         });
     }
-    let (tx, rx) = mpsc::channel::<TrackedLeg>();
-    let queue = Mutex::new(rx);
+    // Each tracked leg becomes a task of the shared pool while tracking goes on here; the
+    // scope returns once every task has finished.
+    let finished = Mutex::new(Vec::with_capacity(legs.len()));
     let stop = AtomicBool::new(false);
-    let (tracked, mut done) = std::thread::scope(|scope| {
-        let work = || rows_of_queued_legs(sc, legs, lambda, &queue, &stop);
-        let helpers: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
+    let tracked = rayon::in_place_scope(|scope| {
+        let (finished, stop) = (&finished, &stop);
         let tracked = track_legs(
             sc,
             ws,
@@ -135,25 +133,27 @@ pub fn track_and_build_on(
             ds_max,
             cancel,
             |first, points| {
-                // A send fails only once every receiver is gone, which cannot happen here.
-                let _ = tx.send((first, points.to_vec()));
+                let points = points.to_vec();
+                scope.spawn(move |_| {
+                    if stop.load(Ordering::Relaxed) {
+                        return;
+                    }
+                    let rows = leg_rows(sc, legs, lambda, first, &points);
+                    // Poisoned only by a panicking task, which the scope re-raises.
+                    if let Ok(mut done) = finished.lock() {
+                        done.push(rows);
+                    }
+                });
             },
         );
-        drop(tx);
         if tracked.is_err() {
             stop.store(true, Ordering::Relaxed);
         }
-        // This thread helps with the legs still queued.
-        let mut done = work();
-        for h in helpers {
-            // A worker's panic (a bug) carries on here with its own message.
-            done.extend(
-                h.join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
-            );
-        }
-        (tracked, done)
+        tracked
     });
+    let mut done = finished
+        .into_inner()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     let path = tracked?;
     done.sort_by_key(|leg| leg.first);
     for (leg, d) in done.iter_mut().enumerate() {
@@ -182,56 +182,44 @@ fn first_clearance_failure(path: &JointPath, clearance: &[LegClearance]) -> Resu
     Ok(())
 }
 
-/// Worker loop: rows and the first collision of every leg taken from the queue, until the
-/// queue is closed and empty (or `stop` is set).
-fn rows_of_queued_legs(
+/// Rows, the first collision and the clearance of one tracked leg (`first`: its first index
+/// in the path).
+fn leg_rows(
     sc: &Scenario,
     legs: &[Leg],
     lambda: f64,
-    queue: &Mutex<mpsc::Receiver<TrackedLeg>>,
-    stop: &AtomicBool,
-) -> Vec<LegRows> {
+    first: usize,
+    points: &[PathPoint],
+) -> LegRows {
     let mut ws = KinState::new(&sc.robot);
-    let mut done = Vec::new();
-    while !stop.load(Ordering::Relaxed) {
-        let next = match queue.lock() {
-            Ok(rx) => rx.recv(),
-            Err(_) => break, // another worker panicked; its join reports it
-        };
-        let Ok((first, points)) = next else {
-            break; // closed and drained
-        };
-        let mut collision = None;
-        let leg = &legs[points[0].leg];
-        let rules = sc.clearance_rules();
-        let mut clearance = crate::clearance::LegCheck::new(
-            &sc.robot,
-            sc.collision(),
-            &sc.planes,
-            sc.contact_plane,
-            &rules,
-            leg.kind,
-        );
-        let rows = points
-            .iter()
-            .map(|p| {
-                let r = point_rows(sc, &mut ws, p, legs, lambda);
-                // point_rows leaves ws at p's poses: the collision and clearance checks
-                // reuse them.
-                if collision.is_none() {
-                    collision = collision_at(sc, &ws, p);
-                }
-                clearance.visit(&ws, p);
-                r
-            })
-            .collect();
-        let clearance = clearance.finish();
-        done.push(LegRows {
-            first,
-            rows,
-            collision,
-            clearance,
-        });
+    let mut collision = None;
+    let leg = &legs[points[0].leg];
+    let rules = sc.clearance_rules();
+    let mut clearance = crate::clearance::LegCheck::new(
+        &sc.robot,
+        sc.collision(),
+        &sc.planes,
+        sc.contact_plane,
+        &rules,
+        leg.kind,
+    );
+    let rows = points
+        .iter()
+        .map(|p| {
+            let r = point_rows(sc, &mut ws, p, legs, lambda);
+            // point_rows leaves ws at p's poses: the collision and clearance checks
+            // reuse them.
+            if collision.is_none() {
+                collision = collision_at(sc, &ws, p);
+            }
+            clearance.visit(&ws, p);
+            r
+        })
+        .collect();
+    LegRows {
+        first,
+        rows,
+        collision,
+        clearance: clearance.finish(),
     }
-    done
 }
