@@ -3,7 +3,7 @@
 //! both ends of every segment (the segment's constant s̈ with ṡ² at each end).
 
 use crate::constraints::{ActuatorLimits, PointRows, MAX_TORQUE_ROWS, TORQUE_USE};
-use crate::lp2::{u_interval, x_range, Row2};
+use crate::lp2::{u_interval, x_range_warm, Row2, Warm};
 use zmp::LinearRow;
 
 /// Rows of one segment: the ZMP and torque rows at both ends, the acceleration bounds, the
@@ -159,11 +159,13 @@ pub fn solve(
         why: "the critical lines cannot be kept even at rest here (check λ_DC, the force and the region)".into(),
     }
     };
-    // Backward: K_{n−1} = {0}; K_i = x reachable into K_{i+1}.
+    // Backward: K_{n−1} = {0}; K_i = x reachable into K_{i+1}. Each row set (without and
+    // with the actuator rows) starts from the rows that bounded it at the point before.
+    let (mut warm, mut warm_lim) = (Warm::default(), Warm::default());
     for i in (0..n - 1).rev() {
         let x_max = caps[i].max(0.0);
         let m = build(i, sets[i + 1], None, &mut buf);
-        let (lo, hi) = x_range(&buf[..m], 0.0, x_max).ok_or_else(|| at_rest(i))?;
+        let (lo, hi) = x_range_warm(&buf[..m], 0.0, x_max, &mut warm).ok_or_else(|| at_rest(i))?;
         // The u closest to 0 at each end of the set (the actuator rows are loosest there).
         let u_at = |x: f64| {
             let (u_lo, u_hi) = u_interval(&buf[..m], x);
@@ -175,7 +177,7 @@ pub fn solve(
             (lo, hi)
         } else {
             let m = build(i, sets[i + 1], Some(lim), &mut buf);
-            x_range(&buf[..m], 0.0, x_max).ok_or_else(|| at_rest(i))?
+            x_range_warm(&buf[..m], 0.0, x_max, &mut warm_lim).ok_or_else(|| at_rest(i))?
         };
     }
     if sets[0].0 > 0.0 {
