@@ -90,9 +90,20 @@ pub fn x_range_warm(rows: &[Row2], x_min: f64, x_max: f64, warm: &mut Warm) -> O
     if !valid || rows.iter().any(poisoned) {
         return None;
     }
+    // A bound that is feasible is that end's optimum (in the planner, the speed cap and
+    // rest almost everywhere): one pass over the rows instead of a solve.
+    let (hi_free, lo_free) = (feasible_at(rows, x_max), feasible_at(rows, x_min));
     let b = Bounds { x_min, x_max };
-    let hi = extreme(rows, b, 1.0, &mut warm.max)?;
-    let lo = extreme(rows, b, -1.0, &mut warm.min)?;
+    let hi = if hi_free {
+        x_max
+    } else {
+        extreme(rows, b, 1.0, &mut warm.max)?
+    };
+    let lo = if lo_free {
+        x_min
+    } else {
+        extreme(rows, b, -1.0, &mut warm.min)?
+    };
     // Within rounding of a single point, the two solves may cross.
     let (lo, hi) = if lo <= hi {
         (lo, hi)
@@ -100,7 +111,9 @@ pub fn x_range_warm(rows: &[Row2], x_min: f64, x_max: f64, warm: &mut Warm) -> O
         let m = 0.5 * (lo + hi);
         (m, m)
     };
-    Some((settle(rows, lo, hi), settle(rows, hi, lo)))
+    let lo_end = if lo_free { lo } else { settle(rows, lo, hi) };
+    let hi_end = if hi_free { hi } else { settle(rows, hi, lo) };
+    Some((lo_end, hi_end))
 }
 
 /// A row no finite point can be checked against.
@@ -262,12 +275,11 @@ impl Line {
     /// t's interval from the box: its own coordinate's bounds directly (so a bound is
     /// returned exactly), the other's as rows.
     fn box_interval(&self, b: Bounds) -> Option<Interval> {
+        let [x_hi, x_lo, u_hi, u_lo] = box_rows(b);
         let (lo, hi, others) = if self.by_x {
-            let u_rows = [(1.0, 0.0, U_BOX), (-1.0, 0.0, U_BOX)];
-            (b.x_min, b.x_max, u_rows)
+            (b.x_min, b.x_max, [u_hi, u_lo])
         } else {
-            let x_rows = [(0.0, 1.0, b.x_max), (0.0, -1.0, -b.x_min)];
-            (-U_BOX, U_BOX, x_rows)
+            (-U_BOX, U_BOX, [x_hi, x_lo])
         };
         let mut iv = Interval {
             lo,
@@ -275,8 +287,8 @@ impl Line {
             hi,
             hi_by: NONE,
         };
-        for (alpha, beta, r) in others {
-            self.clip(&Row2 { alpha, beta, r }, NONE, &mut iv)?;
+        for row in &others {
+            self.clip(row, NONE, &mut iv)?;
         }
         Some(iv)
     }
@@ -351,31 +363,20 @@ impl Line {
     }
 }
 
+/// The box as rows: x ≤ x_max, −x ≤ −x_min, u ≤ U_BOX, −u ≤ U_BOX.
+fn box_rows(b: Bounds) -> [Row2; 4] {
+    let row = |alpha, beta, r| Row2 { alpha, beta, r };
+    [
+        row(0.0, 1.0, b.x_max),
+        row(0.0, -1.0, -b.x_min),
+        row(1.0, 0.0, U_BOX),
+        row(-1.0, 0.0, U_BOX),
+    ]
+}
+
 /// Whether `z` is inside the box to [`TOL`].
 fn in_box(z: Point, b: Bounds) -> bool {
-    let rows = [
-        Row2 {
-            alpha: 0.0,
-            beta: 1.0,
-            r: b.x_max,
-        },
-        Row2 {
-            alpha: 0.0,
-            beta: -1.0,
-            r: -b.x_min,
-        },
-        Row2 {
-            alpha: 1.0,
-            beta: 0.0,
-            r: U_BOX,
-        },
-        Row2 {
-            alpha: -1.0,
-            beta: 0.0,
-            r: U_BOX,
-        },
-    ];
-    rows.iter().all(|row| holds(row, z))
+    box_rows(b).iter().all(|row| holds(row, z))
 }
 
 #[cfg(test)]
@@ -417,6 +418,23 @@ mod tests {
             min: [2, usize::MAX - 1],
         };
         assert_eq!(x_range_warm(&rows, 0.0, 10.0, &mut junk), cold);
+    }
+
+    #[test]
+    fn seidel_alone_finds_a_feasible_bound() {
+        // x_range skips the solve where a bound is feasible; the solve must agree there.
+        let rows = [
+            row(1.0, 1.0, 4.0),
+            row(-1.0, 0.5, 3.0),
+            row(0.0, -1.0, -0.5),
+        ];
+        let b = Bounds {
+            x_min: 0.0,
+            x_max: 2.0,
+        };
+        assert!(feasible_at(&rows, 2.0) && !feasible_at(&rows, 0.0));
+        assert_eq!(extreme(&rows, b, 1.0, &mut [NONE; 2]), Some(2.0));
+        assert_eq!(extreme(&rows, b, -1.0, &mut [NONE; 2]), Some(0.5));
     }
 
     #[test]
