@@ -32,7 +32,9 @@ fn bench(c: &mut Criterion) {
     let sets = sequence();
     let mut group = c.benchmark_group("lp2_x_range_64_sets");
     let solvers: [(&str, Solver); 3] = [
-        ("seidel_warm", x_range_warm),
+        ("seidel_warm", |rows, lo, hi, warm| {
+            x_range_warm(rows, lo, hi, warm).map(|(lo, hi)| (lo.x, hi.x))
+        }),
         ("seidel_cold", |rows, lo, hi, _| x_range(rows, lo, hi)),
         ("bisection", |rows, lo, hi, _| {
             lp2_sets::bisection_x_range(rows, lo, hi)

@@ -73,33 +73,55 @@ pub fn u_interval(rows: &[Row2], x: f64) -> (f64, f64) {
     (lo, hi)
 }
 
+/// One end of the feasible range: x, and u's interval there as [`u_interval`] gives it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct End {
+    pub x: f64,
+    pub u: (f64, f64),
+}
+
+impl End {
+    fn at(rows: &[Row2], x: f64) -> End {
+        End {
+            x,
+            u: u_interval(rows, x),
+        }
+    }
+
+    /// Whether some u satisfies every row here, in floating point.
+    pub fn feasible(&self) -> bool {
+        self.u.0 <= self.u.1
+    }
+}
+
 /// Least and greatest x in [x_min, x_max] for which some u satisfies every row, or `None`
 /// when there is none (or a bound is not finite, or a row has a NaN or an infinite α, β or
 /// r = −∞; r = +∞ is a row that always holds). Cold start: see [`x_range_warm`].
 pub fn x_range(rows: &[Row2], x_min: f64, x_max: f64) -> Option<(f64, f64)> {
-    x_range_warm(rows, x_min, x_max, &mut Warm::default())
+    x_range_warm(rows, x_min, x_max, &mut Warm::default()).map(|(lo, hi)| (lo.x, hi.x))
 }
 
-/// [`x_range`], trying the rows in `warm` first and leaving there the rows of this answer.
+/// [`x_range`] with u's interval at each end, trying the rows in `warm` first and leaving
+/// there the rows of this answer.
 ///
-/// The returned ends are feasible points: `u_interval` is non-empty at each (every row holds
+/// The returned ends are feasible points: u's interval is non-empty at each (every row holds
 /// in floating point) wherever such an x lies within a few rounding steps of the exact vertex;
 /// only where the set is thinner than that do they hold every row to [`TOL`] instead.
-pub fn x_range_warm(rows: &[Row2], x_min: f64, x_max: f64, warm: &mut Warm) -> Option<(f64, f64)> {
+pub fn x_range_warm(rows: &[Row2], x_min: f64, x_max: f64, warm: &mut Warm) -> Option<(End, End)> {
     let valid = x_min.is_finite() && x_max.is_finite() && x_min <= x_max;
     if !valid || rows.iter().any(poisoned) {
         return None;
     }
     // A bound that is feasible is that end's optimum (in the planner, the speed cap and
     // rest almost everywhere): one pass over the rows instead of a solve.
-    let (hi_free, lo_free) = (feasible_at(rows, x_max), feasible_at(rows, x_min));
+    let (top, bottom) = (End::at(rows, x_max), End::at(rows, x_min));
     let b = Bounds { x_min, x_max };
-    let hi = if hi_free {
+    let hi = if top.feasible() {
         x_max
     } else {
         extreme(rows, b, 1.0, &mut warm.max)?
     };
-    let lo = if lo_free {
+    let lo = if bottom.feasible() {
         x_min
     } else {
         extreme(rows, b, -1.0, &mut warm.min)?
@@ -111,8 +133,16 @@ pub fn x_range_warm(rows: &[Row2], x_min: f64, x_max: f64, warm: &mut Warm) -> O
         let m = 0.5 * (lo + hi);
         (m, m)
     };
-    let lo_end = if lo_free { lo } else { settle(rows, lo, hi) };
-    let hi_end = if hi_free { hi } else { settle(rows, hi, lo) };
+    let lo_end = if bottom.feasible() {
+        bottom
+    } else {
+        settle(rows, lo, hi)
+    };
+    let hi_end = if top.feasible() {
+        top
+    } else {
+        settle(rows, hi, lo)
+    };
     Some((lo_end, hi_end))
 }
 
@@ -121,18 +151,13 @@ fn poisoned(row: &Row2) -> bool {
     !(row.alpha.is_finite() && row.beta.is_finite()) || row.r.is_nan() || row.r == f64::NEG_INFINITY
 }
 
-/// Whether some u satisfies every row at x, in floating point.
-fn feasible_at(rows: &[Row2], x: f64) -> bool {
-    let (lo, hi) = u_interval(rows, x);
-    lo <= hi
-}
-
 /// `x` if it is feasible, else the first feasible point of growing steps towards `inner`
 /// (at most half-way), else `x`: a computed vertex can miss its rows by rounding, and
-/// callers test the ends with [`u_interval`].
-fn settle(rows: &[Row2], x: f64, inner: f64) -> f64 {
-    if feasible_at(rows, x) {
-        return x;
+/// callers rely on a non-empty u interval at the ends.
+fn settle(rows: &[Row2], x: f64, inner: f64) -> End {
+    let end = End::at(rows, x);
+    if end.feasible() {
+        return end;
     }
     let width = (inner - x).abs();
     let dir = (inner - x).signum();
@@ -141,13 +166,13 @@ fn settle(rows: &[Row2], x: f64, inner: f64) -> f64 {
         if !(step > 0.0 && step <= 0.5 * width) {
             break;
         }
-        let y = x + dir * step;
-        if feasible_at(rows, y) {
-            return y;
+        let inside = End::at(rows, x + dir * step);
+        if inside.feasible() {
+            return inside;
         }
         step *= 8.0;
     }
-    x
+    end
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -408,7 +433,7 @@ mod tests {
             row(0.2, -1.0, 0.1),
             row(-1.0, -0.1, 3.0),
         ];
-        let cold = x_range(&rows, 0.0, 10.0);
+        let cold = x_range_warm(&rows, 0.0, 10.0, &mut Warm::default());
         let mut warm = Warm::default();
         for _ in 0..3 {
             assert_eq!(x_range_warm(&rows, 0.0, 10.0, &mut warm), cold);
@@ -432,7 +457,7 @@ mod tests {
             x_min: 0.0,
             x_max: 2.0,
         };
-        assert!(feasible_at(&rows, 2.0) && !feasible_at(&rows, 0.0));
+        assert!(End::at(&rows, 2.0).feasible() && !End::at(&rows, 0.0).feasible());
         assert_eq!(extreme(&rows, b, 1.0, &mut [NONE; 2]), Some(2.0));
         assert_eq!(extreme(&rows, b, -1.0, &mut [NONE; 2]), Some(0.5));
     }

@@ -3,7 +3,7 @@
 //! both ends of every segment (the segment's constant s̈ with ṡ² at each end).
 
 use crate::constraints::{ActuatorLimits, PointRows, MAX_TORQUE_ROWS, TORQUE_USE};
-use crate::lp2::{u_interval, x_range_warm, Row2, Warm};
+use crate::lp2::{u_interval, x_range_warm, End, Row2, Warm};
 use zmp::LinearRow;
 
 /// Rows of one segment: the ZMP and torque rows at both ends, the acceleration bounds, the
@@ -167,17 +167,16 @@ pub fn solve(
         let m = build(i, sets[i + 1], None, &mut buf);
         let (lo, hi) = x_range_warm(&buf[..m], 0.0, x_max, &mut warm).ok_or_else(|| at_rest(i))?;
         // The u closest to 0 at each end of the set (the actuator rows are loosest there).
-        let u_at = |x: f64| {
-            let (u_lo, u_hi) = u_interval(&buf[..m], x);
-            0.0f64.max(u_lo).min(u_hi)
-        };
-        sets[i] = if actuators_slack(rows, i, ds, u_at(lo), lo)
-            && actuators_slack(rows, i, ds, u_at(hi), hi)
+        let u_at = |end: &End| 0.0f64.max(end.u.0).min(end.u.1);
+        sets[i] = if actuators_slack(rows, i, ds, u_at(&lo), lo.x)
+            && actuators_slack(rows, i, ds, u_at(&hi), hi.x)
         {
-            (lo, hi)
+            (lo.x, hi.x)
         } else {
             let m = build(i, sets[i + 1], Some(lim), &mut buf);
-            x_range_warm(&buf[..m], 0.0, x_max, &mut warm_lim).ok_or_else(|| at_rest(i))?
+            let (lo, hi) =
+                x_range_warm(&buf[..m], 0.0, x_max, &mut warm_lim).ok_or_else(|| at_rest(i))?;
+            (lo.x, hi.x)
         };
     }
     if sets[0].0 > 0.0 {

@@ -4,7 +4,7 @@
 mod lp2_sets;
 
 use lp2_sets::{bisection_x_range, centred_rows, family, feasible_end, FAMILIES};
-use planner::lp2::{x_range, x_range_warm, Row2, Warm};
+use planner::lp2::{u_interval, x_range, x_range_warm, Row2, Warm};
 use rand::{Rng, SeedableRng};
 
 /// Slack for "at least as far out": bisection's ends are feasible floats next to the exact
@@ -22,7 +22,11 @@ fn exact_ends_are_at_least_as_far_out_as_bisection() {
             let rows = family(k, &mut rng, n);
             let x_max = rng.gen_range(0.0..5.0);
             let old = bisection_x_range(&rows, 0.0, x_max);
-            let new = x_range(&rows, 0.0, x_max);
+            let ends = x_range_warm(&rows, 0.0, x_max, &mut Warm::default());
+            if let Some((lo, hi)) = ends {
+                assert!(lo.u == u_interval(&rows, lo.x) && hi.u == u_interval(&rows, hi.x));
+            }
+            let new = ends.map(|(lo, hi)| (lo.x, hi.x));
             match (old, new) {
                 (Some((l, h)), Some((nl, nh))) => {
                     assert!(
@@ -89,7 +93,7 @@ fn warm_starts_agree_with_cold_starts() {
             };
         }
         let cold = x_range(&rows, 0.0, 5.0);
-        let hot = x_range_warm(&rows, 0.0, 5.0, &mut warm);
+        let hot = x_range_warm(&rows, 0.0, 5.0, &mut warm).map(|(lo, hi)| (lo.x, hi.x));
         let (Some((l, h)), Some((wl, wh))) = (cold, hot) else {
             panic!("a feasible set: cold {cold:?}, warm {hot:?} for {rows:?}");
         };
