@@ -6,7 +6,8 @@
 //! holds there or moves the optimum onto its own line, where a one-variable LP over the box and
 //! the rows before it gives the new optimum. The order is fixed, so results are deterministic:
 //! the two rows that defined the last vertex first ([`Warm`]), then the others by index. Along
-//! a path the active rows rarely change, so almost every row costs one check. No allocation.
+//! a path the active rows rarely change, so almost every row costs one check. A bound that
+//! is itself feasible needs no solve at all. No allocation.
 //!
 //! Tolerances, relative so that they mean the same in any units (ε = 2.2e-16):
 //! - [`TOL`] = 1e-12: a row holds at (u, x) when α·u + β·x − r ≤ TOL·(|α·u| + |β·x| + |r|). A
@@ -37,8 +38,6 @@ pub const U_BOX: f64 = 1e6;
 
 /// No row: a vertex made by the box.
 const NONE: usize = usize::MAX;
-/// Most steps [`settle`] tries before keeping the vertex.
-const SETTLE_STEPS: usize = 16;
 
 /// The rows that defined the last vertex of each end, tried first by the next
 /// [`x_range_warm`]. Any value is valid (indices past the rows are ignored).
@@ -105,7 +104,7 @@ pub fn x_range(rows: &[Row2], x_min: f64, x_max: f64) -> Option<(f64, f64)> {
 /// there the rows of this answer.
 ///
 /// The returned ends are feasible points: u's interval is non-empty at each (every row holds
-/// in floating point) wherever such an x lies within a few rounding steps of the exact vertex;
+/// in floating point) wherever such an x lies within [`TOL`] (relative) of the exact vertex;
 /// only where the set is thinner than that do they hold every row to [`TOL`] instead.
 pub fn x_range_warm(rows: &[Row2], x_min: f64, x_max: f64, warm: &mut Warm) -> Option<(End, End)> {
     let valid = x_min.is_finite() && x_max.is_finite() && x_min <= x_max;
@@ -151,26 +150,27 @@ fn poisoned(row: &Row2) -> bool {
     !(row.alpha.is_finite() && row.beta.is_finite()) || row.r.is_nan() || row.r == f64::NEG_INFINITY
 }
 
-/// `x` if it is feasible, else the first feasible point of growing steps towards `inner`
-/// (at most half-way), else `x`: a computed vertex can miss its rows by rounding, and
-/// callers rely on a non-empty u interval at the ends.
+/// `x` if it is feasible, else the first feasible point of steps growing from ε to
+/// [`TOL`] times the ends' size towards `inner` (at most half-way), else `x`: a computed
+/// vertex can miss its rows by rounding, and callers rely on a non-empty u interval at the
+/// ends. The cap keeps a set thinner than rounding from trading optimality for a lucky
+/// rounding farther in.
 fn settle(rows: &[Row2], x: f64, inner: f64) -> End {
     let end = End::at(rows, x);
     if end.feasible() {
         return end;
     }
-    let width = (inner - x).abs();
-    let dir = (inner - x).signum();
-    let mut step = (f64::EPSILON * x.abs()).max(width * f64::EPSILON);
-    for _ in 0..SETTLE_STEPS {
-        if !(step > 0.0 && step <= 0.5 * width) {
-            break;
-        }
+    let (width, dir) = ((inner - x).abs(), (inner - x).signum());
+    let scale = x.abs().max(inner.abs());
+    let reach = (TOL * scale).min(0.5 * width);
+    let mut step = f64::EPSILON * scale;
+    // At most 7 steps (4⁶ ε ≈ TOL); none when the range is a point.
+    while step > 0.0 && step <= reach {
         let inside = End::at(rows, x + dir * step);
         if inside.feasible() {
             return inside;
         }
-        step *= 8.0;
+        step *= 4.0;
     }
     end
 }
@@ -250,7 +250,8 @@ fn extreme(rows: &[Row2], b: Bounds, sigma: f64, warm: &mut [usize; 2]) -> Optio
     if active[1] != NONE {
         *warm = active;
     }
-    Some(z.x.clamp(b.x_min, b.x_max))
+    // max/min, not clamp: no panic path even for a NaN.
+    Some(z.x.max(b.x_min).min(b.x_max))
 }
 
 /// A row's line p·o + q·t = r, parametrised by t, the coordinate along which it runs
@@ -383,7 +384,7 @@ impl Line {
         } else if slope < 0.0 {
             (self.point(iv.lo), iv.lo_by)
         } else {
-            (self.point(z.u.clamp(iv.lo, iv.hi)), NONE)
+            (self.point(z.u.max(iv.lo).min(iv.hi)), NONE)
         }
     }
 }

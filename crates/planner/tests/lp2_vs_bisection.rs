@@ -17,6 +17,8 @@ fn exact_ends_are_at_least_as_far_out_as_bisection() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(2024);
     for (k, name) in FAMILIES.iter().enumerate() {
         let (mut both, mut only_exact, mut neither, mut largest) = (0, 0, 0, 0.0f64);
+        // Ends held to TOL only (no float-feasible x within TOL of the vertex).
+        let mut thin = 0;
         for _ in 0..4000 {
             let n = rng.gen_range(1..40);
             let rows = family(k, &mut rng, n);
@@ -25,6 +27,7 @@ fn exact_ends_are_at_least_as_far_out_as_bisection() {
             let ends = x_range_warm(&rows, 0.0, x_max, &mut Warm::default());
             if let Some((lo, hi)) = ends {
                 assert!(lo.u == u_interval(&rows, lo.x) && hi.u == u_interval(&rows, hi.x));
+                thin += usize::from(!lo.feasible()) + usize::from(!hi.feasible());
             }
             let new = ends.map(|(lo, hi)| (lo.x, hi.x));
             match (old, new) {
@@ -52,7 +55,7 @@ fn exact_ends_are_at_least_as_far_out_as_bisection() {
         }
         println!(
             "{name}: both {both}, only exact {only_exact}, neither {neither}, \
-             largest |Δ end| {largest:.3e}"
+             largest |Δ end| {largest:.3e}, ends held to TOL only {thin}"
         );
         assert!(both > 300, "{name}: too few feasible sets");
     }
@@ -101,5 +104,39 @@ fn warm_starts_agree_with_cold_starts() {
             (l - wl).abs() < TOL && (h - wh).abs() < TOL,
             "cold [{l}, {h}], warm [{wl}, {wh}] for {rows:?}"
         );
+    }
+}
+
+/// The tolerances are relative: scaling each row by its own factor (10⁻³…10⁴, as the
+/// planner's ZMP, torque and speed rows differ) leaves the answer as it was, to rounding.
+#[test]
+fn row_scaling_does_not_change_the_answer() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+    for (k, name) in FAMILIES.iter().enumerate() {
+        let mut flips = 0;
+        for _ in 0..2000 {
+            let n = rng.gen_range(1..40);
+            let rows = family(k, &mut rng, n);
+            let scaled: Vec<Row2> = rows
+                .iter()
+                .map(|row| {
+                    let f = 10f64.powf(rng.gen_range(-3.0..4.0));
+                    Row2 {
+                        alpha: f * row.alpha,
+                        beta: f * row.beta,
+                        r: f * row.r,
+                    }
+                })
+                .collect();
+            match (x_range(&rows, 0.0, 5.0), x_range(&scaled, 0.0, 5.0)) {
+                (Some((l, h)), Some((sl, sh))) => assert!(
+                    (l - sl).abs() < TOL && (h - sh).abs() < TOL,
+                    "{name}: [{l}, {h}] scaled to [{sl}, {sh}] for {rows:?}"
+                ),
+                (None, None) => {}
+                _ => flips += 1,
+            }
+        }
+        println!("{name}: feasibility changed by scaling in {flips} of 2000");
     }
 }
