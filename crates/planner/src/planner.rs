@@ -98,8 +98,9 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
 }
 
 /// ṡ² at every point and s̈ on every segment of the tracked path, leg by leg, in the
-/// scenario's mode.
-fn time_scale(
+/// scenario's mode (speed and emergency-stop caps, then the passes). A stage of [`plan`],
+/// public for the per-stage bench.
+pub fn time_scale(
     sc: &Scenario,
     ws: &mut KinState,
     cov: &CoveragePath,
@@ -527,8 +528,11 @@ fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
+/// The plan from the tracked path and its time scaling: samples with their states, wrench,
+/// torques, margins and stop margins, the legs and the summary. A stage of [`plan`], public
+/// for the per-stage bench.
 #[allow(clippy::too_many_arguments)]
-fn assemble(
+pub fn assemble(
     sc: &Scenario,
     cov: &CoveragePath,
     jp: &JointPath,

@@ -1,0 +1,73 @@
+//! The demo wall's planning stages one by one (V1, optimal, Δs = 1 mm), so that the end-to-end
+//! `plan_v1_wall/ds_0.001_m` can be read as a sum: parse, probes, path layout, tracking with
+//! rows and checks overlapped (and tracking alone, its serial floor), time scaling (speed
+//! and e-stop caps, backward and forward passes), assembly.
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use kinematics::KinState;
+use planner::constraints::GUARD_BAND_PERCENT;
+use planner::path::{build_path, probe_region, AirMoves};
+use planner::pipeline::track_and_build;
+use planner::planner::{assemble, time_scale};
+
+fn stages(c: &mut Criterion) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let path = root.join("examples/wall.yaml");
+    let text = std::fs::read_to_string(&path).expect("example exists");
+    let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
+    let never = AtomicBool::new(false);
+    let mut ws = KinState::new(&sc.robot);
+    let lambda = sc.limits.critical_percent + GUARD_BAND_PERCENT;
+    let probed = probe_region(&sc, &mut ws);
+    let air = AirMoves::default();
+    let cov = build_path(&sc, &mut ws, &probed, &air).expect("path");
+    let tracked = track_and_build(&sc, &mut ws, &cov.legs, &cov.start_q, &cov.reference_q, lambda, &never)
+        .expect("tracked");
+    let (x, u) = time_scale(&sc, &mut ws, &cov, &tracked, &never).expect("scaled");
+
+    let mut g = c.benchmark_group("stages_v1_wall_1mm");
+    g.sample_size(20);
+    g.bench_function("1_parse", |b| {
+        b.iter(|| planner::Scenario::from_str(black_box(&text), &path).expect("scenario"))
+    });
+    g.bench_function("2_probe_region", |b| b.iter(|| probe_region(&sc, &mut ws)));
+    g.bench_function("3_build_path", |b| {
+        b.iter(|| build_path(&sc, &mut ws, &probed, &air).expect("path"))
+    });
+    g.bench_function("4_track_rows_checks", |b| {
+        b.iter(|| {
+            track_and_build(&sc, &mut ws, &cov.legs, &cov.start_q, &cov.reference_q, lambda, &never)
+                .expect("tracked")
+        })
+    });
+    g.bench_function("4a_track_only", |b| {
+        b.iter(|| {
+            planner::joint_path::track_legs(
+                &sc,
+                &mut ws,
+                &cov.legs,
+                &cov.start_q,
+                &cov.reference_q,
+                sc.limits.segment_m,
+                &never,
+                |_, _| {},
+            )
+            .expect("tracked")
+        })
+    });
+    g.bench_function("5_time_scale", |b| {
+        b.iter(|| time_scale(&sc, &mut ws, &cov, &tracked, &never).expect("scaled"))
+    });
+    g.bench_function("6_assemble", |b| {
+        b.iter(|| {
+            let (jp, rows) = (&tracked.path, &tracked.rows);
+            assemble(&sc, &cov, jp, rows, &tracked.clearance, &x, &u, Instant::now())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, stages);
+criterion_main!(benches);
