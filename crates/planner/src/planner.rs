@@ -263,11 +263,6 @@ const MAX_PASS_CUTS: usize = 64;
 /// (a singularity, a joint limit) builds up before the point where tracking gives up.
 const CUT_MARGIN_M: f64 = 2.0 * crate::path::PROBE_SPACING_M;
 
-/// The cut of `pass` after tracking failed on `leg` (a stroke along it or a step onto it)
-/// with `error`: the part of the pass already tracked, up to [`CUT_MARGIN_M`] before the
-/// failure; where it failed right where it entered the pass, the part beyond the failure.
-/// Each further cut of the same pass gives up twice as much, so a pass whose start cannot be
-/// entered is settled in a few tries.
 /// Why and where a leg failed, as a cut reports it.
 struct Failure {
     tool: Option<[f64; 3]>,
@@ -338,6 +333,11 @@ fn failed_pass(cov: &CoveragePath, leg: usize, failure: &Failure) -> usize {
     }
 }
 
+/// The cut of `pass` after tracking failed on `leg` (a stroke along it, or a step onto or off it)
+/// with `error`: the part of the pass already tracked, up to [`CUT_MARGIN_M`] before the
+/// failure; where it failed right where it entered the pass, the part beyond the failure.
+/// Each further cut of the same pass gives up twice as much, so a pass whose start cannot be
+/// entered is settled in a few tries.
 fn cut_pass(
     sc: &Scenario,
     probed: &ProbedRegion,
