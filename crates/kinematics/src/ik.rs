@@ -5,14 +5,14 @@
 //! objective projected into the task's null space. Warm-starting from the previous solution
 //! gives continuous joint paths along a sequence of targets.
 
-use nalgebra::{SMatrix, SVector, Unit, Vector3};
+use nalgebra::{Unit, Vector3};
 
 use crate::collision::{CollisionHit, CollisionModel, Plane};
 use crate::fk::{forward_kinematics, KinState};
-use crate::indices::{task_rows_from, TaskJacobian};
-use crate::jacobian::tool_jacobian;
+use crate::indices::{task_jacobian_5dof, TaskJacobian};
 use crate::model::Robot;
-use crate::{Jacobian6, JointVector, MAX_DOF};
+use crate::task_inverse::{locked_joints, TaskInverse, TaskVector};
+use crate::{JointVector, MAX_DOF};
 
 /// Desired tool position and disc axis (the tool frame's +z, pointing at the surface).
 #[derive(Debug, Clone, Copy)]
@@ -146,7 +146,6 @@ pub fn solve_ik(
     }
     let n = robot.dof();
     let mut q = robot.clamp_to_limits(seed);
-    let mut j6 = Jacobian6::zeros();
     let mut jt = TaskJacobian::zeros();
     let mut preferred = JointVector::zeros();
     let (mut pos_err, mut ang_err) = (f64::INFINITY, f64::INFINITY);
@@ -156,7 +155,7 @@ pub fn solve_ik(
         pos_err = ep.norm();
         ang_err = angle;
         let rot = ws.pose[robot.tool_body].rotation;
-        let e = SVector::<f64, 5>::new(
+        let e = TaskVector::new(
             ep.x,
             ep.y,
             ep.z,
@@ -164,38 +163,22 @@ pub fn solve_ik(
             (rot * Vector3::y()).dot(&eo),
         );
         let primary_done = pos_err < opts.position_tolerance && ang_err < opts.angle_tolerance;
-        tool_jacobian(robot, ws, &mut j6);
-        task_rows_from(&j6, ws, robot, &mut jt);
+        task_jacobian_5dof(robot, ws, &mut jt);
         if let Some(obj) = objective {
             obj.preferred_step(robot, &q, &mut preferred);
         }
         let lambda2 = opts.damping + 0.5 * e.norm_squared();
-        let mut clamped = [false; MAX_DOF];
-        for (i, c) in clamped.iter_mut().enumerate().take(n) {
-            *c = robot.is_locked(i);
-        }
+        let mut frozen = locked_joints(robot);
         let mut dq = JointVector::zeros();
         let mut null_norm = 0.0;
         // Joints that would leave their range are frozen and the step recomputed without them.
         for _pass in 0..=n {
-            let mut jm = jt;
-            for (i, &c) in clamped.iter().enumerate() {
-                if i >= n || c {
-                    jm.column_mut(i).fill(0.0);
-                }
-            }
-            let a: SMatrix<f64, 5, 5> =
-                jm * jm.transpose() + SMatrix::<f64, 5, 5>::identity() * lambda2;
-            let Some(chol) = a.cholesky() else { break };
-            dq = jm.transpose() * chol.solve(&e);
+            let Some(inv) = TaskInverse::new(&jt, &frozen, lambda2) else {
+                break;
+            };
+            dq = inv.solve(&e);
             if objective.is_some() {
-                let mut z = preferred;
-                for i in 0..MAX_DOF {
-                    if i >= n || clamped[i] {
-                        z[i] = 0.0;
-                    }
-                }
-                let null = z - jm.transpose() * chol.solve(&(jm * z));
+                let null = inv.project_null(&preferred);
                 null_norm = null.norm();
                 dq += null;
             }
@@ -206,8 +189,8 @@ pub fn solve_ik(
             let mut changed = false;
             for i in 0..n {
                 let next = q[i] + dq[i];
-                if !clamped[i] && (next < robot.lower[i] || next > robot.upper[i]) {
-                    clamped[i] = true;
+                if !frozen[i] && (next < robot.lower[i] || next > robot.upper[i]) {
+                    frozen[i] = true;
                     changed = true;
                 }
             }

@@ -21,7 +21,7 @@ pub fn task_jacobian_5dof(robot: &Robot, ws: &KinState, out: &mut TaskJacobian) 
     task_rows_from(&j6, ws, robot, out);
 }
 
-pub(crate) fn task_rows_from(j6: &Jacobian6, ws: &KinState, robot: &Robot, out: &mut TaskJacobian) {
+fn task_rows_from(j6: &Jacobian6, ws: &KinState, robot: &Robot, out: &mut TaskJacobian) {
     let rot = ws.pose[robot.tool_body].rotation;
     let u1 = rot * nalgebra::Vector3::x();
     let u2 = rot * nalgebra::Vector3::y();

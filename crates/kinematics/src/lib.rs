@@ -19,6 +19,7 @@ pub mod ik;
 pub mod indices;
 pub mod jacobian;
 pub mod model;
+pub mod task_inverse;
 mod urdf;
 
 pub use collision::{CollisionHit, CollisionModel, Disc, Part, Plane};
@@ -36,6 +37,9 @@ pub use ik::{
 pub use indices::{manipulability_5dof, task_jacobian_5dof, TaskIndices, TaskJacobian};
 pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian, tool_velocity};
 pub use model::{Body, ChainJoint, JointKind, Robot};
+pub use task_inverse::{
+    joint_accel_for_tool_accel, locked_joints, JointMask, TaskInverse, TaskVector,
+};
 
 /// Largest number of movable joints a model may have. Fixed so that joint vectors and
 /// Jacobians are stack-allocated nalgebra types.

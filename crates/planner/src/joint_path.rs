@@ -12,8 +12,8 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use kinematics::{forward_kinematics, task_jacobian_5dof, JointVector, KinState, TaskJacobian};
-use nalgebra::{SMatrix, SVector, Vector3};
+use kinematics::{forward_kinematics, JointVector, KinState, TaskInverse, TaskVector};
+use nalgebra::Vector3;
 
 use crate::path::Leg;
 use crate::scenario::Scenario;
@@ -113,41 +113,13 @@ impl JointPathError {
 /// probes' limit (the tracked posture may differ from the probed one).
 pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * crate::probe::MAX_JOINT_RATE_PER_M;
 
-/// Pseudo-inverse pieces of the 5-DoF task at the state in `ws`, locked joints excluded.
-struct TaskInverse {
-    j: TaskJacobian,
-    chol: nalgebra::Cholesky<f64, nalgebra::Const<5>>,
-}
-
-impl TaskInverse {
-    fn new(sc: &Scenario, ws: &KinState) -> Option<Self> {
-        let mut j = TaskJacobian::zeros();
-        task_jacobian_5dof(&sc.robot, ws, &mut j);
-        for i in 0..kinematics::MAX_DOF {
-            if i >= sc.robot.dof() || sc.robot.is_locked(i) {
-                j.column_mut(i).fill(0.0);
-            }
-        }
-        let a: SMatrix<f64, 5, 5> = j * j.transpose() + SMatrix::<f64, 5, 5>::identity() * 1e-12;
-        // Reject near-singular poses: the smallest task direction must stay controllable.
-        let chol = a.cholesky()?;
-        Some(TaskInverse { j, chol })
-    }
-    fn solve(&self, e: &SVector<f64, 5>) -> JointVector {
-        self.j.transpose() * self.chol.solve(e)
-    }
-    fn project_null(&self, z: &JointVector) -> JointVector {
-        z - self.j.transpose() * self.chol.solve(&(self.j * z))
-    }
-}
-
-fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> SVector<f64, 5> {
+fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> TaskVector {
     let pose = ws.tool_pose(&sc.robot);
     let ep = target - pose.translation.vector;
     let z = pose.rotation * Vector3::z();
     let eo = z.cross(&sc.surface.tool_axis());
     let (x, y) = (pose.rotation * Vector3::x(), pose.rotation * Vector3::y());
-    SVector::<f64, 5>::new(ep.x, ep.y, ep.z, x.dot(&eo), y.dot(&eo))
+    TaskVector::new(ep.x, ep.y, ep.z, x.dot(&eo), y.dot(&eo))
 }
 
 /// Tracks every leg from `start_q` with segments of at most `ds_max`, and checks every
@@ -436,7 +408,7 @@ fn track_line(
                 converged = true;
                 break;
             }
-            let inv = TaskInverse::new(sc, ws).ok_or_else(lost)?;
+            let inv = TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION).ok_or_else(lost)?;
             *q += inv.solve(&e);
             last_inv = Some(inv);
         }
@@ -457,16 +429,11 @@ fn track_line(
         // step: the stored derivatives come from the samples, not from this law.
         let inv = match last_inv {
             Some(inv) => inv,
-            None => TaskInverse::new(sc, ws).ok_or_else(lost)?,
+            None => TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION).ok_or_else(lost)?,
         };
-        let mut pull = (leg.reference.as_ref().unwrap_or(reference) - *q) * POSTURE_GAIN_PER_M;
-        for k in 0..robot.dof() {
-            if robot.is_locked(k) {
-                pull[k] = 0.0;
-            }
-        }
-        let dq =
-            inv.solve(&SVector::<f64, 5>::new(t.x, t.y, t.z, 0.0, 0.0)) + inv.project_null(&pull);
+        // The projection drops the locked joints' share of the pull.
+        let pull = (leg.reference.as_ref().unwrap_or(reference) - *q) * POSTURE_GAIN_PER_M;
+        let dq = inv.solve(&TaskVector::new(t.x, t.y, t.z, 0.0, 0.0)) + inv.project_null(&pull);
         points.push(PathPoint {
             s: at,
             leg: li,

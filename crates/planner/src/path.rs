@@ -807,7 +807,7 @@ fn probe_pass(
             let rate = [g.stroke_axis, g.step_axis]
                 .iter()
                 .map(|d| {
-                    zmp::maps::joint_accel_for_tool_accel(&sc.robot, ws, &sc.surface.direction(d))
+                    kinematics::joint_accel_for_tool_accel(&sc.robot, ws, &sc.surface.direction(d))
                         .amax()
                 })
                 .fold(0.0, f64::max);

@@ -2,10 +2,10 @@
 //! stable-zone clipping.
 
 use kinematics::{
-    solve_ik, solve_ik_with_restarts, IkError, IkOptions, JointVector, KinState, PostureObjective,
+    joint_accel_for_tool_accel, solve_ik, solve_ik_with_restarts, IkError, IkOptions, JointVector,
+    KinState, PostureObjective,
 };
 use nalgebra::{Vector2, Vector3};
-use zmp::maps::joint_accel_for_tool_accel;
 use zmp::{evaluate, Margins, Wrench};
 
 use crate::scenario::Scenario;

@@ -2,11 +2,11 @@
 //! static and dynamic margins, kinematic indices, or why the point cannot be worked.
 
 use kinematics::{
-    forward_kinematics, manipulability_5dof, solve_ik_with_restarts, task_jacobian_5dof,
+    forward_kinematics, joint_accel_for_tool_accel, manipulability_5dof, solve_ik_with_restarts,
     CollisionModel, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, Plane,
-    Robot, TaskJacobian,
+    Robot,
 };
-use nalgebra::{SMatrix, SVector, Vector2, Vector3};
+use nalgebra::Vector2;
 
 use crate::polygon::{Margins, SupportPolygon};
 use crate::surface::Surface;
@@ -172,25 +172,6 @@ pub struct StabilityMap {
 impl StabilityMap {
     pub fn at(&self, i: usize, j: usize) -> &MapPoint {
         &self.points[i * self.grid.shape().1 + j]
-    }
-}
-
-/// Joint accelerations that give the tool linear acceleration `acc` from rest with no disc
-/// tilt: the minimum-norm solution q̈ = J⁺ [acc; 0; 0] of the 5-DoF task (locked joints
-/// excluded).
-pub fn joint_accel_for_tool_accel(robot: &Robot, ws: &KinState, acc: &Vector3<f64>) -> JointVector {
-    let mut j = TaskJacobian::zeros();
-    task_jacobian_5dof(robot, ws, &mut j);
-    for i in 0..robot.dof() {
-        if robot.is_locked(i) {
-            j.column_mut(i).fill(0.0);
-        }
-    }
-    let jjt: SMatrix<f64, 5, 5> = j * j.transpose() + SMatrix::<f64, 5, 5>::identity() * 1e-12;
-    let task = SVector::<f64, 5>::new(acc.x, acc.y, acc.z, 0.0, 0.0);
-    match jjt.cholesky() {
-        Some(ch) => j.transpose() * ch.solve(&task),
-        None => JointVector::zeros(),
     }
 }
 
