@@ -2,7 +2,7 @@
 
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 use parry3d_f64::query;
-use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, Shape};
+use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, Segment, Shape};
 
 use crate::error::ModelError;
 use crate::fk::KinState;
@@ -367,7 +367,7 @@ impl CollisionModel {
             }
             // Enclosing capsules apart ⇒ the shapes are apart (no GJK needed).
             let reach = a.capsule_radius + b.capsule_radius;
-            if segment_distance_squared(&ax_a[0], &ax_a[1], &ax_b[0], &ax_b[1]) > reach * reach {
+            if segment_distance_squared(&ax_a, &ax_b) > reach * reach {
                 continue;
             }
             // Both shapes are convex primitives parry supports, so the query cannot fail;
@@ -461,50 +461,16 @@ fn enclosing_capsule(p: &Primitive) -> ([Vector3<f64>; 2], f64) {
     }
 }
 
-/// Squared distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision
-/// Detection, §5.1.9).
-fn segment_distance_squared(
-    p1: &Vector3<f64>,
-    q1: &Vector3<f64>,
-    p2: &Vector3<f64>,
-    q2: &Vector3<f64>,
-) -> f64 {
-    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
-    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
-    let eps = 1e-15;
-    let (s, t);
-    if a <= eps && e <= eps {
-        return r.norm_squared();
-    }
-    if a <= eps {
-        s = 0.0;
-        t = (f / e).clamp(0.0, 1.0);
-    } else {
-        let c = d1.dot(&r);
-        if e <= eps {
-            t = 0.0;
-            s = (-c / a).clamp(0.0, 1.0);
-        } else {
-            let b = d1.dot(&d2);
-            let denom = a * e - b * b;
-            let mut s0 = if denom > eps {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut t0 = (b * s0 + f) / e;
-            if t0 < 0.0 {
-                t0 = 0.0;
-                s0 = (-c / a).clamp(0.0, 1.0);
-            } else if t0 > 1.0 {
-                t0 = 1.0;
-                s0 = ((b - c) / a).clamp(0.0, 1.0);
-            }
-            s = s0;
-            t = t0;
-        }
-    }
-    ((p1 + d1 * s) - (p2 + d2 * t)).norm_squared()
+/// Squared distance between the segments `a` and `b` (end points), by parry's closest
+/// points (Ericson, Real-Time Collision Detection, §5.1.9); a zero-length segment is a point.
+fn segment_distance_squared(a: &[Vector3<f64>; 2], b: &[Vector3<f64>; 2]) -> f64 {
+    let a = Segment::new(a[0].into(), a[1].into());
+    let b = Segment::new(b[0].into(), b[1].into());
+    let (la, lb) = query::details::closest_points_segment_segment_with_locations_nD(
+        (&a.a, &a.b),
+        (&b.a, &b.b),
+    );
+    nalgebra::distance_squared(&a.point_at(&la), &b.point_at(&lb))
 }
 
 #[cfg(test)]
@@ -512,52 +478,66 @@ mod tests {
     use super::segment_distance_squared;
     use nalgebra::Vector3;
 
+    /// Squared distance by ternary search over the first segment's parameter, the second's
+    /// closest parameter exact for each (the squared distance is convex in both).
+    fn reference(a: &[Vector3<f64>; 2], b: &[Vector3<f64>; 2]) -> f64 {
+        let (da, db) = (a[1] - a[0], b[1] - b[0]);
+        let at = |s: f64| {
+            let p = a[0] + da * s;
+            let e = db.norm_squared();
+            let t = if e > 0.0 {
+                (db.dot(&(p - b[0])) / e).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (b[0] + db * t)).norm_squared()
+        };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..200 {
+            let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if at(m1) <= at(m2) {
+                hi = m2;
+            } else {
+                lo = m1;
+            }
+        }
+        at(0.5 * (lo + hi)).min(at(0.0)).min(at(1.0))
+    }
+
+    /// Name, the two segments' end points, squared distance by hand where it is round.
+    type Case = (&'static str, [[f64; 3]; 4], Option<f64>);
+
+    /// Crossing, parallel, anti-parallel, collinear, nearly parallel, long parallel up to
+    /// rounding (a·e − b² of order 1e-11, not 0), zero-length and nearly zero-length segments.
+    #[rustfmt::skip]
+    const CASES: [Case; 11] = [
+        ("crossing", [[-1., 0., 0.], [1., 0., 0.], [0., -1., 2.], [0., 1., 2.]], Some(4.0)),
+        ("parallel overlapping", [[0., 0., 0.], [2., 0., 0.], [1., 0.5, 0.], [3., 0.5, 0.]], Some(0.25)),
+        ("parallel apart", [[0., 0., 0.], [1., 0., 0.], [2., 1., 0.], [3., 1., 0.]], Some(2.0)),
+        ("anti-parallel", [[0., 0., 0.], [2., 0., 0.], [3., 0.5, 0.], [1., 0.5, 0.]], Some(0.25)),
+        ("collinear gap", [[0., 0., 0.], [1., 0., 0.], [2., 0., 0.], [3., 0., 0.]], Some(1.0)),
+        ("nearly parallel", [[0., 0., 0.], [10., 0., 0.], [5., 0.3, 0.], [15., 0.30000001, 0.]], None),
+        ("long parallel", [[0., 0., 0.], [30., 0.1, 0.7], [15., 1.1, 0.2], [24., 1.13, 0.41]], None),
+        ("point to segment", [[0.5, 1., 0.], [0.5, 1., 0.], [0., 0., 0.], [1., 0., 0.]], Some(1.0)),
+        ("segment to point", [[0., 0., 0.], [1., 0., 0.], [2., 1., 0.], [2., 1., 0.]], Some(2.0)),
+        ("two points", [[1., 2., 3.], [1., 2., 3.], [1., 2., 5.], [1., 2., 5.]], Some(4.0)),
+        ("tiny segment", [[0., 0., 0.], [2e-8, 0., 0.], [1e-8, 1., 0.], [1e-8, 2., 0.]], Some(1.0)),
+    ];
+
     #[test]
-    fn segment_distances_by_hand() {
-        let v = |x: f64, y: f64, z: f64| Vector3::new(x, y, z);
-        // Crossing at right angles 2 apart in z.
-        assert!(
-            (segment_distance_squared(
-                &v(-1., 0., 0.),
-                &v(1., 0., 0.),
-                &v(0., -1., 2.),
-                &v(0., 1., 2.)
-            ) - 4.0)
-                .abs()
-                < 1e-12
-        );
-        // Parallel, overlapping, 0.5 apart.
-        assert!(
-            (segment_distance_squared(
-                &v(0., 0., 0.),
-                &v(2., 0., 0.),
-                &v(1., 0.5, 0.),
-                &v(3., 0.5, 0.)
-            ) - 0.25)
-                .abs()
-                < 1e-12
-        );
-        // Collinear, gap of 1 between ends.
-        assert!(
-            (segment_distance_squared(
-                &v(0., 0., 0.),
-                &v(1., 0., 0.),
-                &v(2., 0., 0.),
-                &v(3., 0., 0.)
-            ) - 1.0)
-                .abs()
-                < 1e-12
-        );
-        // A point against a segment.
-        assert!(
-            (segment_distance_squared(
-                &v(0.5, 1., 0.),
-                &v(0.5, 1., 0.),
-                &v(0., 0., 0.),
-                &v(1., 0., 0.)
-            ) - 1.0)
-                .abs()
-                < 1e-12
-        );
+    fn segment_distances_match_hand_values_and_a_search_on_degenerate_inputs() {
+        for (name, p, hand) in CASES {
+            let [a0, a1, b0, b1] = p.map(Vector3::from);
+            let (a, b) = ([a0, a1], [b0, b1]);
+            let d = segment_distance_squared(&a, &b);
+            let r = reference(&a, &b);
+            assert!(
+                (d - r).abs() <= 1e-12 * r.max(1.0),
+                "{name}: {d} vs search {r}"
+            );
+            if let Some(h) = hand {
+                assert!((d - h).abs() < 1e-12, "{name}: {d} vs hand {h}");
+            }
+        }
     }
 }
