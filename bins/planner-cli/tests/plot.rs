@@ -3,8 +3,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use planner::plan_figures;
 use planner::Plan;
+use planner::{plan_figures, plan_figures_dynamic};
 
 fn cli() -> Command {
     let mut c = Command::cargo_bin("planner-cli").unwrap();
@@ -147,72 +147,203 @@ fn resampled_plans_and_kind_selection() {
     assert_eq!(files, ["margins.png", "margins.svg", "zmp.png", "zmp.svg"]);
 }
 
+/// Closest approach of a limit curve to the plan's ṡ on samples `[a, b)`: the smallest
+/// cap / ṡ where the plan moves (ṡ ≥ 1 mm/s) and the curve was evaluated.
+fn closest(cap: &[f64], plan: &Plan, a: usize, b: usize) -> f64 {
+    (a..b)
+        .filter(|&i| plan.samples[i].sd >= 1e-3 && !cap[i].is_nan())
+        .map(|i| cap[i] / plan.samples[i].sd)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Which samples of a leg the plan's own state marks as at a limit.
+type Marks = fn(&plan_figures::PhaseLeg) -> &Vec<bool>;
+
+/// The bundled examples, and the ground demo resampled at 100 Hz.
+const PHASE_CASES: [(&str, &[&str]); 6] = [
+    ("wall", &[]),
+    ("ceiling", &[]),
+    ("ground", &[]),
+    ("stress", &[]),
+    ("wall-v2", &[]),
+    ("ground", &["--rate", "100"]),
+];
+
+/// A limit "touches" the plan's ṡ when it is within this fraction above it: the plan keeps
+/// 0.2 % of margin inside λ_DC (0.5 % for stops) and 99.99 % of the efforts, which leaves
+/// ṡ a few tenths of a percent below the curves drawn at the limits themselves.
+const TOUCH: f64 = 0.01;
+
 #[test]
-fn phase_plane_is_the_plans_samples_and_under_every_cap() {
-    for (ex, extra) in [("wall", &[][..]), ("ground", &["--rate", "100"][..])] {
+fn phase_plane_is_the_plans_samples_and_every_limit_curve_lies_above_it() {
+    for (ex, extra) in PHASE_CASES {
         let plan = Plan::read(&plan(ex, extra)).unwrap();
         let legs = plan_figures::phase_plane(&plan);
         let s: Vec<f64> = legs.iter().flat_map(|l| l.s.clone()).collect();
         let sd: Vec<f64> = legs.iter().flat_map(|l| l.sd.clone()).collect();
         assert_eq!(s, plan.samples.iter().map(|p| p.s).collect::<Vec<_>>());
         assert_eq!(sd, plan.samples.iter().map(|p| p.sd).collect::<Vec<_>>());
-        // Between knots a resampled plan holds the limits to verify's 1e-4.
+        // The plan holds every limit to rounding at its samples; between knots a resampled
+        // plan holds them to verify's 1e-4.
         let tol = if plan.resampled_rate_hz.is_some() {
             1e-4
         } else {
             1e-6
         };
-        let mut tightest = f64::INFINITY;
-        for l in &legs {
-            let caps = std::iter::once(&l.tool_speed_cap).chain(&l.joint_speed_cap);
-            for cap in caps {
-                for (i, (&c, &v)) in cap.iter().zip(&l.sd).enumerate() {
-                    if c.is_nan() {
-                        continue;
-                    }
-                    assert!(
-                        c >= v * (1.0 - tol),
-                        "{ex} leg {} sample {i}: cap {c} < ṡ {v}",
-                        l.leg
-                    );
-                    if v > 1e-3 {
-                        tightest = tightest.min(c / v);
-                    }
-                }
-            }
-            // Moving, the tool speed cap is always defined.
-            for (&c, &v) in l.tool_speed_cap.iter().zip(&l.sd) {
-                assert!(
-                    v < 1e-9 || c.is_finite(),
-                    "{ex} leg {}: tool cap missing",
-                    l.leg
-                );
-            }
-        }
-        // The plan is time-optimal: somewhere a speed cap is what holds it back.
-        assert!(
-            tightest < 1.01,
-            "{ex}: no speed cap binds (tightest {tightest})"
+        let d = plan_figures_dynamic::dynamic_curves(&plan).unwrap();
+        assert_eq!(
+            d.estop_not_monotone, 0,
+            "{ex}: e-stop speeds not one interval"
         );
-        // The torque and ZMP caps from the robot's dynamics: never below ṡ; NaN (the
-        // sample's own state past the limit) only at rest, where a torque at its limit by
-        // rounding leaves no speed at all. (They need not bind: a torque held at its limit by
-        // s̈ can fall as ṡ grows.)
-        let dynamic = planner::plan_figures_dynamic::dynamic_caps(&plan).unwrap();
-        for (name, caps) in [("torque", &dynamic.torque), ("zmp", &dynamic.zmp)] {
-            for (i, (&c, p)) in caps.iter().zip(&plan.samples).enumerate() {
-                if c.is_nan() {
-                    assert!(p.sd < 1e-9, "{ex} {name} cap NaN at moving sample {i}");
-                    continue;
-                }
+        let ranges = plan_figures::leg_ranges(&plan);
+        let tool: Vec<f64> = legs.iter().flat_map(|l| l.tool_speed_cap.clone()).collect();
+        let mut curves: Vec<(String, &[f64])> = vec![
+            ("tool speed".into(), &tool),
+            ("ZMP, any s̈".into(), &d.zmp.mvc),
+            ("ZMP".into(), &d.zmp.reach),
+            ("torque, any s̈".into(), &d.torque.mvc),
+            ("torque".into(), &d.torque.reach),
+            ("e-stop".into(), &d.estop),
+        ];
+        let joint: Vec<Vec<f64>> = (0..plan.robot.joint_names.len())
+            .map(|k| {
+                legs.iter()
+                    .flat_map(|l| l.joint_speed_cap[k].clone())
+                    .collect()
+            })
+            .collect();
+        for (k, j) in joint.iter().enumerate() {
+            curves.push((format!("{} speed", plan.robot.joint_names[k]), j));
+        }
+        let mut line = format!("{ex}{}:", extra.join(""));
+        for (name, cap) in &curves {
+            for (i, (&c, p)) in cap.iter().zip(&plan.samples).enumerate() {
+                // NaN: a joint that does not move (its cap does not exist), or a sample the
+                // e-stop curve skips; the dynamic curves are evaluated everywhere else.
+                let skipped = name.ends_with("speed") || (name == "e-stop" && d.estop_stride > 1);
+                assert!(!c.is_nan() || skipped, "{ex} {name}: NaN at sample {i}");
                 assert!(
-                    c >= p.sd * (1.0 - tol),
-                    "{ex} sample {i}: {name} cap {c} < ṡ {}",
-                    p.sd
+                    c.is_nan() || c >= p.sd * (1.0 - tol),
+                    "{ex} {name}: cap {c} < ṡ {} at sample {i} (leg {})",
+                    p.sd,
+                    p.leg
                 );
             }
+            let near = closest(cap, &plan, 0, plan.samples.len());
+            line += &format!(" {name} {:.5}", near);
+        }
+        println!("{line}");
+        // Moving, the tool speed cap is always defined, and it binds somewhere: the plan is
+        // time-optimal.
+        for (&c, &v) in tool.iter().zip(&sd) {
+            assert!(v < 1e-9 || c.is_finite(), "{ex}: tool cap missing");
+        }
+        assert!(
+            closest(&tool, &plan, 0, plan.samples.len()) < 1.0 + TOUCH,
+            "{ex}"
+        );
+        // Each dynamic limit touches ṡ on some leg where the plan's own state says it binds
+        // (the markers): the curves are the physics the plan ran into.
+        let binds: [(&str, &[f64], Marks); 3] = [
+            ("torque", &d.torque.reach, |l| &l.torque_at_limit),
+            ("ZMP", &d.zmp.reach, |l| &l.zmp_near_line),
+            ("e-stop", &d.estop, |l| &l.stop_near_line),
+        ];
+        for (name, cap, marks) in binds {
+            let per_leg: Vec<(usize, f64)> = legs
+                .iter()
+                .zip(&ranges)
+                .filter(|(l, _)| marks(l).iter().any(|&m| m))
+                .map(|(l, &(_, a, b))| (l.leg, closest(cap, &plan, a, b)))
+                .collect();
+            println!(
+                "  {name} binds on legs {:?}",
+                per_leg
+                    .iter()
+                    .map(|(l, r)| format!("{l}: {r:.4}"))
+                    .collect::<Vec<_>>()
+            );
+            // The planner's own samples meet each binding limit on every such leg; a resampled
+            // plan's samples may step over the instant it does.
+            let worst = per_leg.iter().map(|p| p.1).fold(0.0, f64::max);
+            let best = per_leg.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let off = if plan.resampled_rate_hz.is_some() {
+                best
+            } else {
+                worst
+            };
+            assert!(
+                per_leg.is_empty() || off < 1.0 + TOUCH,
+                "{ex}: the {name} curve misses ṡ on legs where it binds: {per_leg:?}"
+            );
         }
     }
+}
+
+/// The ZMP cap from the LP against a direct Newton–Euler evaluation of the margins
+/// (`zmp::evaluate` through verify's context), at the stress demo's sample where that cap
+/// is lowest (it is above the picture on the other examples): just below the cap the LP's
+/// s̈ keeps both margins ≥ λ_DC; just above it no s̈ does (the worse margin is unimodal in
+/// s̈, each edge's margin being monotone in it, so a golden-section search finds its peak).
+#[test]
+fn zmp_cap_agrees_with_direct_evaluation_of_the_margins() {
+    let plan = Plan::read(&plan("stress", &[])).unwrap();
+    let d = plan_figures_dynamic::dynamic_curves(&plan).unwrap();
+    let (i, cap) = d
+        .zmp
+        .mvc
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, c)| c.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("stress has a finite ZMP cap");
+    let s = &plan.samples[i];
+    let lam = plan.limits.critical_percent;
+    let mut c = verify::load(&plan).unwrap();
+    let rows = plan_figures_dynamic::zmp_rows2(&plan_figures_dynamic::sample_rows(&mut c, s, lam));
+    let (q, d1, d2) = (
+        kinematics::joint_vector(&s.q),
+        kinematics::joint_vector(&s.dq_ds),
+        kinematics::joint_vector(&s.d2q_ds2),
+    );
+    let w = verify::wrench_at(s, nalgebra::Vector3::from(s.contact_point));
+    let mut worse = |x: f64, u: f64| {
+        let (m, normal) = c.margins(&q, &(d1 * x.sqrt()), &(d1 * u + d2 * x), &w);
+        if normal > 0.0 {
+            m.min()
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    let x_cap = cap * cap;
+    let below = x_cap * (1.0 - 1e-6);
+    let (lo, hi) = planner::lp2::u_interval(&rows, below);
+    let u_best = 0.5 * (lo + hi);
+    let m_below = worse(below, u_best);
+    assert!(m_below >= lam, "below the cap: {m_below} < λ_DC {lam}");
+    // The s̈ range a little further below bounds where the peak can be.
+    let (lo3, hi3) = planner::lp2::u_interval(&rows, x_cap * (1.0 - 1e-3));
+    let (mut a, mut b) = (lo3 - (hi3 - lo3), hi3 + (hi3 - lo3));
+    let above = x_cap * (1.0 + 1e-6);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..200 {
+        let (u1, u2) = (b - g * (b - a), a + g * (b - a));
+        if worse(above, u1) < worse(above, u2) {
+            a = u1;
+        } else {
+            b = u2;
+        }
+    }
+    let m_above = worse(above, 0.5 * (a + b));
+    println!(
+        "sample {i} (leg {}): ZMP cap ṡ {cap:.6}; worse margin {m_below:.7} % just below, at best {m_above:.7} % just above (λ_DC {lam} %)",
+        s.leg
+    );
+    assert!(
+        m_above < lam,
+        "above the cap some s̈ keeps {m_above} ≥ λ_DC {lam}"
+    );
 }
 
 #[test]
@@ -274,24 +405,44 @@ fn bad_input_fails_with_one_line_and_code_two() {
     }
 }
 
-#[test]
-fn without_the_robot_files_the_phase_plane_says_what_it_leaves_out() {
+/// The phase plane of the ceiling demo's plan, edited by `edit` (saved as `name`), plotted
+/// with the joints figure (which reads the same limits): its SVG text.
+fn edited_phase_plane(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> String {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(plan("ceiling", &[])).unwrap()).unwrap();
-    v["robot"]["urdf"] = "nowhere/robot.urdf".into();
-    v["robot"]["sidecar"] = "nowhere/robot.yaml".into();
-    let moved = tmp("ceiling-no-robot.json");
-    std::fs::write(&moved, v.to_string()).unwrap();
-    let dir = tmp("pictures-no-robot");
+    edit(&mut v);
+    let edited = tmp(&format!("ceiling-{name}.json"));
+    std::fs::write(&edited, v.to_string()).unwrap();
+    let dir = tmp(&format!("pictures-{name}"));
     let o = cli()
         .arg("plot")
-        .arg(&moved)
-        .args(["--kind", "phase-plane", "--out"])
+        .arg(&edited)
+        .args(["--kind", "phase-plane,joints", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
     common::assert_success(&o);
-    let svg = std::fs::read_to_string(dir.join("phase-plane.svg")).unwrap();
+    std::fs::read_to_string(dir.join("phase-plane.svg")).unwrap()
+}
+
+#[test]
+fn without_the_robot_files_the_phase_plane_says_what_it_leaves_out() {
+    let svg = edited_phase_plane("no-robot", |v| {
+        v["robot"]["urdf"] = "nowhere/robot.urdf".into();
+        v["robot"]["sidecar"] = "nowhere/robot.yaml".into();
+    });
     assert!(svg.contains("did not load"), "no note in the phase plane");
-    assert!(!svg.contains("joint torque cap") && svg.contains("tool speed cap"));
+    assert!(!svg.contains("joint torque (") && svg.contains("tool speed cap"));
+}
+
+#[test]
+fn without_effort_limits_the_phase_plane_draws_no_torque_curve() {
+    let svg = edited_phase_plane("no-effort", |v| {
+        let n = v["robot"]["effort_limits"]
+            .as_array()
+            .map_or(0, |a| a.len());
+        v["robot"]["effort_limits"] = vec![serde_json::Value::Null; n].into();
+    });
+    assert!(svg.contains("no joint has an effort limit"), "no note");
+    assert!(!svg.contains("joint torque (") && svg.contains("e-stop cap"));
 }

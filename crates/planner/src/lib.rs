@@ -18,6 +18,7 @@ pub mod path;
 pub mod pipeline;
 pub mod plan_figures;
 pub mod plan_figures_dynamic;
+pub mod plan_figures_stop;
 pub mod planner;
 pub mod probe;
 pub mod resample;
@@ -26,7 +27,7 @@ pub mod toppra;
 
 // The plan format lives in its own crate (so `verify` can read plans without the planner);
 // its modules are re-exported under their old paths.
-pub use plan_format::{interp, joint_values, plan, JointValues};
 pub use plan::{Plan, Sample, Summary};
+pub use plan_format::{interp, joint_values, plan, JointValues};
 pub use planner::{plan, plan_cancellable, PlanError};
 pub use scenario::{Limits, Mode, Scenario, ScenarioError, Split, Stroke};

@@ -1,87 +1,311 @@
-//! The phase plane's torque and ZMP caps: for each sample, the largest ṡ at which its state
-//! (its q, q′, q″, its own s̈ and process wrench) keeps every joint torque within its effort
-//! limit and both margins at or above λ_DC. They need the robot's masses, loaded from the
-//! URDF and sidecar the plan names (as verify does).
+//! The phase plane's limit curves that need the robot's masses: for each sample the
+//! maximum velocity curve of one constraint kind alone — the largest ṡ at which *some* s̈
+//! keeps the ZMP inside the λ_DC critical lines, or every joint torque within its effort
+//! limit — and the e-stop cap ([`crate::plan_figures_stop`]). From the plan file alone: the
+//! robot is loaded from the files the plan names, as verify does; the rows come from the zmp
+//! crate (never from the planner's own rows).
 
-use kinematics::joint_vector;
+use kinematics::{joint_vector, JointVector};
+use verify::{load, wrench_at, Ctx};
+use zmp::{zmp_rows, LinearRow, ZmpRows};
 
-use crate::plan::Plan;
-use verify::{load, wrench_at};
+use crate::lp2::{x_range, Row2};
+use crate::plan::{Plan, Sample};
 
-/// Per sample (in plan order): the torque cap and the ZMP cap on ṡ; +∞ where the limit is
-/// not reached below `2 ·` the tool-speed limit (far above the picture), NaN where the
-/// sample's own state is already past it.
-pub struct DynamicCaps {
-    pub torque: Vec<f64>,
-    pub zmp: Vec<f64>,
+/// One constraint kind's limit curves, ṡ per sample (in plan order). +∞ where the limit is
+/// not reached below [`DynamicCurves::sd_top`] (far above the picture); NaN where no ṡ at all
+/// satisfies the kind's rows.
+pub struct KindCurve {
+    /// The maximum velocity curve of the kind alone: the largest ṡ at which some s̈
+    /// satisfies every row of the kind at the sample.
+    pub mvc: Vec<f64>,
+    /// The largest ṡ the kind alone allows with the path's ends: reachable from rest at the
+    /// leg's start and able to brake to rest at its end, along the plan's own s grid. At most
+    /// `mvc`; it is where the kind binds the accelerations at the leg ends.
+    pub reach: Vec<f64>,
 }
 
-pub fn dynamic_caps(plan: &Plan) -> Result<DynamicCaps, String> {
-    let mut c = load(plan).map_err(|e| e.to_string())?;
-    let n = c.robot.dof();
-    let effort = c.robot.effort_limit;
-    let lam = plan.limits.critical_percent;
-    let x_top = (2.0 * plan.limits.tool_speed_m_s).powi(2);
-    let mut out = DynamicCaps {
-        torque: Vec::with_capacity(plan.samples.len()),
-        zmp: Vec::with_capacity(plan.samples.len()),
-    };
-    for s in &plan.samples {
-        let (q, d1, d2) = (
-            joint_vector(&s.q),
-            joint_vector(&s.dq_ds),
-            joint_vector(&s.d2q_ds2),
-        );
-        let w = wrench_at(s, nalgebra::Vector3::from(s.contact_point));
-        // The state at ṡ² = x with the sample's s̈: q̇ = q′ṡ, q̈ = q′s̈ + q″ṡ².
-        let mut at = |x: f64| {
-            let (m, _) = c.margins(&q, &(d1 * x.sqrt()), &(d1 * s.sdd + d2 * x), &w);
-            (m.min(), c.torques(&w))
-        };
-        // Torques are affine in x: the cap is where the first joint reaches ±effort.
-        let (_, tau0) = at(0.0);
-        let (_, tau1) = at(1.0);
-        let mut x_tau = f64::INFINITY;
-        for k in 0..n {
-            let (e, a, b) = (effort[k], tau0[k], tau1[k] - tau0[k]);
-            if !e.is_finite() || b == 0.0 {
-                continue;
-            }
-            let x = if b > 0.0 { (e - a) / b } else { (-e - a) / b };
-            x_tau = x_tau.min(x);
-        }
-        out.torque
-            .push(if x_tau < 0.0 { f64::NAN } else { x_tau.sqrt() });
-        // The margins are not affine in x (the ZMP is a ratio): bisect from the sample's own
-        // ṡ² for the first x where the worse margin drops below λ_DC.
-        let x0 = s.sd * s.sd;
-        let cap = if at(x0).0 < lam {
-            f64::NAN
-        } else if at(x_top).0 >= lam {
-            f64::INFINITY
-        } else {
-            let (mut lo, mut hi) = (x0, x_top);
-            // Step up first so a dip and recovery between x0 and x_top is not skipped.
-            let steps = 16;
-            for k in 1..=steps {
-                let x = x0 + (x_top - x0) * k as f64 / steps as f64;
-                if at(x).0 < lam {
-                    hi = x;
-                    break;
-                }
-                lo = x;
-            }
-            for _ in 0..50 {
-                let mid = 0.5 * (lo + hi);
-                if at(mid).0 >= lam {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            lo.sqrt()
-        };
-        out.zmp.push(cap);
+pub struct DynamicCurves {
+    pub zmp: KindCurve,
+    pub torque: KindCurve,
+    /// The e-stop cap per sample; NaN where not evaluated (see `estop_stride`) or where even
+    /// the sample's own speed fails.
+    pub estop: Vec<f64>,
+    /// The caps are searched for in ṡ ∈ [0, sd_top].
+    pub sd_top: f64,
+    /// The e-stop cap is evaluated at every `estop_stride`-th sample of each leg and at the
+    /// leg's last `estop_stride` samples (bisection is dozens of stops per sample).
+    pub estop_stride: usize,
+    /// Evaluated samples whose feasible stop speeds were found not to be one interval
+    /// (the bisection would then be wrong; 0 by the physics, checked).
+    pub estop_not_monotone: usize,
+    /// False when no joint has a finite effort limit (the torque curves are then all +∞).
+    pub has_effort_limits: bool,
+}
+
+/// λ_DC rows "ZMP inside the critical polygon" need N > 0; the bound is the closure N ≥ 0
+/// (the planner's own 50 N floor against lift-off is not a critical line).
+const MIN_NORMAL_N: f64 = 0.0;
+
+/// The ZMP rows and torque terms of sample `s` at λ % (leaves `c.ws` at the sample's pose).
+pub fn sample_rows(c: &mut Ctx, s: &Sample, lambda: f64) -> ZmpRows {
+    let (q, d1, d2) = (
+        joint_vector(&s.q),
+        joint_vector(&s.dq_ds),
+        joint_vector(&s.d2q_ds2),
+    );
+    let w = wrench_at(s, nalgebra::Vector3::from(s.contact_point));
+    zmp_rows(
+        &c.robot,
+        &mut c.ws,
+        &q,
+        &d1,
+        &d2,
+        &w,
+        &c.polygon,
+        lambda,
+        MIN_NORMAL_N,
+    )
+}
+
+/// a·u + b·x + c ≤ 0 as lp2's α·u + β·x ≤ r.
+fn row2(r: &LinearRow) -> Row2 {
+    Row2 {
+        alpha: r.a,
+        beta: r.b,
+        r: -r.c,
     }
-    Ok(out)
+}
+
+/// The torque rows |τ_k| ≤ effort_k of every joint with a finite effort limit.
+pub fn torque_rows(rows: &ZmpRows, effort: &JointVector, dof: usize) -> Vec<Row2> {
+    let mut out = Vec::with_capacity(2 * dof);
+    for k in (0..dof).filter(|&k| effort[k].is_finite()) {
+        for sign in [1.0, -1.0] {
+            out.push(row2(&rows.torque.row(k, sign, effort[k])));
+        }
+    }
+    out
+}
+
+/// The ZMP rows (critical lines and N ≥ 0) as lp2 rows.
+pub fn zmp_rows2(rows: &ZmpRows) -> Vec<Row2> {
+    rows.as_slice().iter().map(row2).collect()
+}
+
+/// The largest ṡ = √x with x ∈ [0, sd_top²] for which some s̈ satisfies every row: +∞ if
+/// that is the top itself, NaN if no x is feasible.
+pub fn cap_of(rows: &[Row2], sd_top: f64) -> f64 {
+    let x_top = sd_top * sd_top;
+    sd_of(x_range(rows, 0.0, x_top).map(|r| r.1), x_top)
+}
+
+/// Top of the search: twice the fastest ṡ of the plan or the tool-speed limit, above the
+/// picture (which shows up to 1.6 times that).
+pub fn sd_top(plan: &Plan) -> f64 {
+    let sd_max = plan.samples.iter().map(|s| s.sd).fold(0.0, f64::max);
+    2.0 * sd_max.max(plan.limits.tool_speed_m_s)
+}
+
+/// A largest feasible ṡ² as ṡ: +∞ at the top of the search, NaN if nothing is feasible.
+fn sd_of(x: Option<f64>, x_top: f64) -> f64 {
+    match x {
+        Some(x) if x >= x_top => f64::INFINITY,
+        Some(x) => x.max(0.0).sqrt(),
+        None => f64::NAN,
+    }
+}
+
+/// The ZMP rows and the torque rows at each point.
+type KindRows = (Vec<Vec<Row2>>, Vec<Vec<Row2>>);
+
+fn kind_rows(c: &mut Ctx, pts: &[Sample], lambda: f64, effort: &JointVector) -> KindRows {
+    let dof = c.robot.dof();
+    pts.iter()
+        .map(|s| {
+            let rows = sample_rows(c, s, lambda);
+            (zmp_rows2(&rows), torque_rows(&rows, effort, dof))
+        })
+        .unzip()
+}
+
+/// Backward pass of one leg (TOPP-RA's controllable sets, of these rows alone): the ṡ²
+/// interval at each point from which rest at the last point can be reached, with
+/// ṡ²ᵢ₊₁ = ṡ²ᵢ + 2 s̈ᵢ Δsᵢ. None from where it is empty on.
+fn controllable(rows: &[Vec<Row2>], s: &[f64], x_top: f64) -> Vec<Option<(f64, f64)>> {
+    let n = rows.len();
+    let mut k = vec![None; n];
+    if n == 0 {
+        return k;
+    }
+    k[n - 1] = Some((0.0, 0.0));
+    for i in (0..n - 1).rev() {
+        let Some((lo, hi)) = k[i + 1] else { break };
+        let d2 = 2.0 * (s[i + 1] - s[i]);
+        let mut r = rows[i].clone();
+        // lo ≤ x + 2Δs·u ≤ hi.
+        r.push(Row2 {
+            alpha: d2,
+            beta: 1.0,
+            r: hi,
+        });
+        r.push(Row2 {
+            alpha: -d2,
+            beta: -1.0,
+            r: -lo,
+        });
+        k[i] = x_range(&r, 0.0, x_top);
+    }
+    k
+}
+
+/// Forward pass of one leg (the reachable sets from rest at the first point). With
+/// y = ṡ²ᵢ₊₁ the rows α·s̈ + β·ṡ²ᵢ ≤ r at point i read, as s̈ = (y − ṡ²ᵢ)/(2Δs),
+/// (β − α/2Δs)·ṡ²ᵢ + (α/2Δs)·y ≤ r: lp2's u is ṡ²ᵢ (kept in its interval), its x is y.
+fn reachable(rows: &[Vec<Row2>], s: &[f64], x_top: f64) -> Vec<Option<(f64, f64)>> {
+    let n = rows.len();
+    let mut r = vec![None; n];
+    if n == 0 {
+        return r;
+    }
+    r[0] = Some((0.0, 0.0));
+    for i in 0..n - 1 {
+        let Some((lo, hi)) = r[i] else { break };
+        let d2 = 2.0 * (s[i + 1] - s[i]);
+        if d2.is_nan() || d2 <= 0.0 {
+            r[i + 1] = r[i];
+            continue;
+        }
+        let mut m: Vec<Row2> = rows[i]
+            .iter()
+            .map(|w| Row2 {
+                alpha: w.beta - w.alpha / d2,
+                beta: w.alpha / d2,
+                r: w.r,
+            })
+            .collect();
+        m.push(Row2 {
+            alpha: 1.0,
+            beta: 0.0,
+            r: hi,
+        });
+        m.push(Row2 {
+            alpha: -1.0,
+            beta: 0.0,
+            r: -lo,
+        });
+        r[i + 1] = x_range(&m, 0.0, x_top);
+    }
+    r
+}
+
+/// Per point of one leg: the largest ṡ² both reachable and controllable (NaN where either
+/// set is empty, which the plan's own feasible profile rules out but for rounding).
+pub fn reach(rows: &[Vec<Row2>], s: &[f64], x_top: f64) -> Vec<f64> {
+    let (k, r) = (controllable(rows, s, x_top), reachable(rows, s, x_top));
+    k.iter()
+        .zip(&r)
+        .map(|(k, r)| match (k, r) {
+            (Some(k), Some(r)) => k.1.min(r.1),
+            _ => f64::NAN,
+        })
+        .collect()
+}
+
+/// Sample ranges `[start, end)` of each run of one leg in `pts`.
+fn leg_spans(pts: &[Sample]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut a = 0;
+    for i in 1..=pts.len() {
+        if i == pts.len() || pts[i].leg != pts[a].leg {
+            out.push((a, i));
+            a = i;
+        }
+    }
+    out
+}
+
+/// The reach curves of both kinds at the points of `pts`, as ṡ² per point.
+fn reach_x(rows: &KindRows, pts: &[Sample], x_top: f64) -> (Vec<f64>, Vec<f64>) {
+    let (mut z, mut t) = (Vec::new(), Vec::new());
+    for (a, b) in leg_spans(pts) {
+        let s: Vec<f64> = pts[a..b].iter().map(|p| p.s).collect();
+        z.extend(reach(&rows.0[a..b], &s, x_top));
+        t.extend(reach(&rows.1[a..b], &s, x_top));
+    }
+    (z, t)
+}
+
+/// ṡ² given at the trajectory's points, at the plan's samples: the same where they are the
+/// samples; a resampled plan's samples interpolate their knot segment linearly in s (as its
+/// ṡ² does: s̈ is constant on a segment).
+fn at_samples(plan: &Plan, traj: &[Sample], x: &[f64], x_top: f64) -> Vec<f64> {
+    if std::ptr::eq(traj, plan.samples.as_slice()) {
+        return x
+            .iter()
+            .map(|&x| sd_of((!x.is_nan()).then_some(x), x_top))
+            .collect();
+    }
+    plan.samples
+        .iter()
+        .map(|p| {
+            let Some((a, e)) = crate::plan_figures_stop::leg_run(traj, p.leg) else {
+                return f64::NAN;
+            };
+            let j = (a + traj[a..=e].partition_point(|k| k.s <= p.s).max(1) - 1).min(e);
+            let k = (j + 1).min(e);
+            let ds = traj[k].s - traj[j].s;
+            let f = if ds > 0.0 {
+                ((p.s - traj[j].s) / ds).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let v = x[j] + (x[k] - x[j]) * f;
+            sd_of((!v.is_nan()).then_some(v), x_top)
+        })
+        .collect()
+}
+
+/// The effort limits the plan states (+∞ where it states none): the ones the plan was made
+/// with, and the ones its joints figure shows.
+fn plan_efforts(plan: &Plan) -> JointVector {
+    let mut e = JointVector::from_element(f64::INFINITY);
+    for (k, limit) in plan.robot.effort_limits.iter().enumerate().take(e.len()) {
+        if let Some(v) = limit.filter(|v| *v > 0.0) {
+            e[k] = v;
+        }
+    }
+    e
+}
+
+pub fn dynamic_curves(plan: &Plan) -> Result<DynamicCurves, String> {
+    let mut c = load(plan).map_err(|e| e.to_string())?;
+    let lam = plan.limits.critical_percent;
+    let top = sd_top(plan);
+    let x_top = top * top;
+    let effort = plan_efforts(plan);
+    let rows = kind_rows(&mut c, &plan.samples, lam, &effort);
+    let mvc = |r: &[Vec<Row2>]| r.iter().map(|r| cap_of(r, top)).collect::<Vec<_>>();
+    let traj = crate::plan_figures_stop::trajectory(plan);
+    let (zx, tx) = if std::ptr::eq(traj, plan.samples.as_slice()) {
+        reach_x(&rows, traj, x_top)
+    } else {
+        reach_x(&kind_rows(&mut c, traj, lam, &effort), traj, x_top)
+    };
+    let stop = crate::plan_figures_stop::estop_curve(plan, top)?;
+    Ok(DynamicCurves {
+        zmp: KindCurve {
+            mvc: mvc(&rows.0),
+            reach: at_samples(plan, traj, &zx, x_top),
+        },
+        torque: KindCurve {
+            mvc: mvc(&rows.1),
+            reach: at_samples(plan, traj, &tx, x_top),
+        },
+        estop: stop.cap,
+        sd_top: top,
+        estop_stride: stop.stride,
+        estop_not_monotone: stop.not_monotone,
+        has_effort_limits: (0..c.robot.dof()).any(|k| effort[k].is_finite()),
+    })
 }

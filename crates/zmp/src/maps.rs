@@ -95,9 +95,8 @@ impl Grid {
                 }
             }
             Grid::Rect { min, max, nu, nv } => {
-                if !(min.iter().chain(max.iter()).all(|v| v.is_finite()))
-                    || !(max.x > min.x && max.y > min.y)
-                {
+                let finite = min.iter().chain(max.iter()).all(|v| v.is_finite());
+                if !(finite && max.x > min.x && max.y > min.y) {
                     return Err(format!(
                         "grid rectangle must have max > min, got u {}..{}, v {}..{}",
                         min.x, max.x, min.y, max.y

@@ -65,13 +65,13 @@ impl SupportPolygon {
             let (a, b) = (v[i], v[(i + 1) % v.len()]);
             let t = b - a;
             let len = t.norm();
-            if !(len > 0.0) {
+            if len.is_nan() || len <= 0.0 {
                 return Err(format!("support polygon edge {} has zero length", i + 1));
             }
             // Counter-clockwise: the outward normal is the edge direction turned clockwise.
             let n = Vector2::new(t.y, -t.x) / len;
             let h = n.dot(&a);
-            if !(h > 0.0) {
+            if h.is_nan() || h <= 0.0 {
                 return Err(
                     "the support polygon must contain S (its centre) strictly inside".into(),
                 );

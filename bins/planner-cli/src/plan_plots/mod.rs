@@ -7,6 +7,7 @@ use planner::Plan;
 use plotters::prelude::*;
 
 mod curves;
+mod phase;
 mod surface;
 
 pub(crate) use surface::{equal_aspect, legend_at};
@@ -48,7 +49,7 @@ impl Kind {
 pub fn write(kind: Kind, plan: &Plan, dir: &Path) -> Result<Option<String>> {
     let stem = kind.name();
     match kind {
-        Kind::PhasePlane => curves::phase_plane(plan, dir, stem).map(|_| None),
+        Kind::PhasePlane => phase::phase_plane(plan, dir, stem).map(|_| None),
         Kind::Margins => curves::margins(plan, dir, stem).map(|_| None),
         Kind::Joints => curves::joints(plan, dir, stem).map(|_| None),
         Kind::Zmp => surface::zmp(plan, dir, stem).map(|_| None),
