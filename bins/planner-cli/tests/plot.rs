@@ -446,3 +446,43 @@ fn without_effort_limits_the_phase_plane_draws_no_torque_curve() {
     assert!(svg.contains("no joint has an effort limit"), "no note");
     assert!(!svg.contains("joint torque (") && svg.contains("e-stop cap"));
 }
+
+/// The ZMP figure's e-stop points are verify's stops: every one inside the critical lines,
+/// and the lowest margin among them is verify's worst stop margin (the same stops from the
+/// same moving samples, so the same number).
+#[test]
+fn estop_points_of_the_zmp_figure_are_the_worst_of_verifys_stops() {
+    for ex in ["wall", "stress"] {
+        let plan = Plan::read(&plan(ex, &[])).unwrap();
+        let points = planner::plan_figures_stop::estop_zmp_points(&plan).unwrap();
+        let moving = plan.samples.iter().filter(|s| s.sd > 0.0).count();
+        assert!(
+            points.len() * 10 >= moving * 9,
+            "{ex}: {} points for {moving} moving samples",
+            points.len()
+        );
+        let poly = zmp::SupportPolygon::new(&plan.robot.support_polygon).unwrap();
+        let lam = plan.limits.critical_percent;
+        let lowest = points
+            .iter()
+            .map(|&(_, x, y)| poly.margins(&nalgebra::Vector2::new(x, y)).min())
+            .fold(f64::INFINITY, f64::min);
+        let rep = verify::verify(&plan).unwrap();
+        let worst = rep
+            .worst_stop_s_long
+            .unwrap()
+            .min(rep.worst_stop_s_lat.unwrap());
+        println!(
+            "{ex}: {} e-stop points, lowest margin {lowest:.6} %, verify's {worst:.6} %",
+            points.len()
+        );
+        assert!(
+            lowest >= lam - 1e-9,
+            "{ex}: a stop's ZMP past λ_DC: {lowest}"
+        );
+        assert!(
+            (lowest - worst).abs() < 1e-9,
+            "{ex}: {lowest} vs verify's {worst}"
+        );
+    }
+}

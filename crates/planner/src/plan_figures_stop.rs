@@ -4,7 +4,7 @@
 //! ([`verify::stop_worst`]). Found by bisection on ṡ², sample by sample.
 
 use kinematics::{forward_kinematics, joint_vector, tool_velocity};
-use verify::{load, stop_worst, Ctx};
+use verify::{load, stop_worst, stop_worst_point, Ctx, Stop};
 
 use crate::plan::{Plan, Sample};
 
@@ -186,4 +186,52 @@ pub fn estop_curve(plan: &Plan, top: f64) -> Result<StopCurve, String> {
         }
     }
     Ok(out)
+}
+
+/// Where the ZMP is at the worst point of the stop from each evaluated sample at its own
+/// speed (the e-stop counterpart of the ZMP trace): (t of the sample, x, y in S). Samples at
+/// rest, with no room to brake or lifting off at the worst point give none.
+pub fn estop_zmp_points(plan: &Plan) -> Result<Vec<(f64, f64, f64)>, String> {
+    let stride = plan.samples.len().div_ceil(ESTOP_SAMPLES).max(1);
+    let idx = evaluated(plan, stride);
+    let path = trajectory(plan);
+    let robot = load(plan).map_err(|e| e.to_string())?.robot;
+    let parts = crate::parallel::map_chunks(
+        &idx,
+        |part, _| {
+            let mut c = load(plan).map_err(|e| e.to_string())?;
+            Ok::<_, String>(
+                part.iter()
+                    .filter_map(|&i| worst_stop_zmp(&mut c, plan, path, &plan.samples[i]))
+                    .collect::<Vec<_>>(),
+            )
+        },
+        &robot,
+    );
+    let mut out = Vec::with_capacity(idx.len());
+    for part in parts {
+        out.extend(part?);
+    }
+    Ok(out)
+}
+
+fn worst_stop_zmp(
+    c: &mut Ctx,
+    plan: &Plan,
+    path: &[Sample],
+    s: &Sample,
+) -> Option<(f64, f64, f64)> {
+    if s.sd <= 0.0 {
+        return None;
+    }
+    let st = start(c, plan, path, s)?;
+    let stop = Stop {
+        from: st.from,
+        end: st.end,
+        s0: s.s,
+        v2: s.sd * s.sd,
+        d: st.d,
+    };
+    let z = stop_worst_point(c, path, &stop, s, &mut 0, None).zmp?;
+    Some((s.t, z[0], z[1]))
 }

@@ -84,14 +84,7 @@ impl VerifyReport {
     pub fn ok(&self) -> bool {
         self.violation_counts.is_empty()
     }
-    pub fn flag(
-        &mut self,
-        kind: &'static str,
-        sample: usize,
-        t: f64,
-        value: f64,
-        limit: f64,
-    ) {
+    pub fn flag(&mut self, kind: &'static str, sample: usize, t: f64, value: f64, limit: f64) {
         let n = self.violation_counts.entry(kind.to_string()).or_insert(0);
         *n += 1;
         if *n <= 20 {
@@ -183,8 +176,19 @@ impl Ctx {
         qdd: &JointVector,
         w: &Wrench,
     ) -> (Margins, f64) {
-        let r = evaluate(&self.robot, &mut self.ws, q, qd, qdd, w, &self.polygon);
+        let r = self.evaluate(q, qd, qdd, w);
         (r.margins, r.terms.n)
+    }
+
+    /// The direct ZMP evaluation (ZMP, margins, normal force) of a state.
+    pub fn evaluate(
+        &mut self,
+        q: &JointVector,
+        qd: &JointVector,
+        qdd: &JointVector,
+        w: &Wrench,
+    ) -> zmp::ZmpResult {
+        evaluate(&self.robot, &mut self.ws, q, qd, qdd, w, &self.polygon)
     }
 }
 
@@ -860,15 +864,62 @@ pub fn stop_worst(
     d: f64,
     wrench_of: &Sample,
     points: &mut usize,
-    mut report: Option<(&mut VerifyReport, usize)>,
+    report: Option<(&mut VerifyReport, usize)>,
 ) -> Margins {
+    let stop = Stop {
+        from,
+        end,
+        s0,
+        v2,
+        d,
+    };
+    stop_worst_point(c, samples, &stop, wrench_of, points, report).margins
+}
+
+/// A category-1 stop as [`stop_worst`] takes it.
+pub struct Stop {
+    pub from: usize,
+    pub end: usize,
+    pub s0: f64,
+    pub v2: f64,
+    pub d: f64,
+}
+
+/// The worst of one stop: both margins' minima over its points, and the ZMP at the point
+/// where the smaller margin is lowest (None if no point was evaluated or the unit lifts off
+/// there).
+pub struct StopWorst {
+    pub margins: Margins,
+    pub zmp: Option<[f64; 2]>,
+}
+
+/// [`stop_worst`] with the ZMP at the stop's worst point.
+pub fn stop_worst_point(
+    c: &mut Ctx,
+    samples: &[Sample],
+    stop: &Stop,
+    wrench_of: &Sample,
+    points: &mut usize,
+    mut report: Option<(&mut VerifyReport, usize)>,
+) -> StopWorst {
+    let Stop {
+        from,
+        end,
+        s0,
+        v2,
+        d,
+    } = *stop;
     let d = d.min(samples[end].s - s0);
     let mut worst = Margins {
         s_long: f64::INFINITY,
         s_lat: f64::INFINITY,
     };
+    let (mut lowest, mut zmp_at_lowest) = (f64::INFINITY, None);
     if d <= 0.0 {
-        return worst;
+        return StopWorst {
+            margins: worst,
+            zmp: None,
+        };
     }
     let mut j = from;
     for k in 0..=STOP_POINTS {
@@ -883,7 +934,7 @@ pub fn stop_worst(
         let sdd = -v2 / (2.0 * d);
         forward_kinematics(&c.robot, &mut c.ws, &qk);
         let point = c.ws.tool_pose(&c.robot).translation.vector;
-        let (m, _) = c.margins(
+        let r = c.evaluate(
             &qk,
             &(dqk * sd2.sqrt()),
             &(dqk * sdd + ddqk * sd2),
@@ -894,7 +945,14 @@ pub fn stop_worst(
             c.check_torques(rep, &tau, "stop-torque", *i, wrench_of.t);
         }
         *points += 1;
-        worst = worst.worst(&m);
+        worst = worst.worst(&r.margins);
+        if r.margins.min() < lowest {
+            lowest = r.margins.min();
+            zmp_at_lowest = r.zmp.map(|z| [z.x, z.y]);
+        }
     }
-    worst
+    StopWorst {
+        margins: worst,
+        zmp: zmp_at_lowest,
+    }
 }

@@ -88,6 +88,8 @@ where
 struct Zmp<'a> {
     plan: &'a Plan,
     f: ZmpFigure,
+    /// The ZMP at the worst point of each sample's emergency stop, or why it is not drawn.
+    stops: Result<Vec<(f64, f64, f64)>, String>,
 }
 
 impl Figure for Zmp<'_> {
@@ -127,7 +129,30 @@ impl Figure for Zmp<'_> {
                     .iter()
                     .map(|&(t, x, y)| Circle::new((x, y), 2, colour(t / t1).filled())),
             )
-            .map_err(plot_err)?;
+            .map_err(plot_err)?
+            .label("ZMP of each sample (colour: t)")
+            .legend(|(x, y)| Circle::new((x, y), 3, colour(0.5).filled()));
+        match &self.stops {
+            Ok(stops) => {
+                chart
+                    .draw_series(
+                        stops.iter().map(|&(t, x, y)| {
+                            Cross::new((x, y), 3, colour(t / t1).stroke_width(1))
+                        }),
+                    )
+                    .map_err(plot_err)?
+                    .label("ZMP at the worst point of each sample's e-stop")
+                    .legend(|(x, y)| Cross::new((x, y), 4, BLACK.stroke_width(1)));
+            }
+            Err(why) => {
+                main.draw(&Text::new(
+                    format!("e-stop points not drawn: {why}"),
+                    (12, main.dim_in_pixel().1 as i32 - 20),
+                    ("sans-serif", 13),
+                ))
+                .map_err(plot_err)?;
+            }
+        }
         legend(&mut chart)?;
         colour_bar(&bar, 0.0, t1, "t [s]", 0)
     }
@@ -135,7 +160,8 @@ impl Figure for Zmp<'_> {
 
 pub fn zmp(plan: &Plan, dir: &Path, stem: &str) -> Result<()> {
     let f = plan_figures::zmp_figure(plan).map_err(anyhow::Error::msg)?;
-    write_figure(dir, stem, (900, 760), &Zmp { plan, f })
+    let stops = planner::plan_figures_stop::estop_zmp_points(plan);
+    write_figure(dir, stem, (900, 760), &Zmp { plan, f, stops })
 }
 
 fn region_poly(plan: &Plan) -> [[f64; 2]; 4] {
