@@ -155,43 +155,12 @@ fn evaluated(plan: &Plan, stride: usize) -> Vec<usize> {
         .collect()
 }
 
-pub fn estop_curve(plan: &Plan, top: f64) -> Result<StopCurve, String> {
-    let n = plan.samples.len();
-    let stride = n.div_ceil(ESTOP_SAMPLES).max(1);
-    let idx = evaluated(plan, stride);
-    let path = trajectory(plan);
-    // One robot (and workspace) per chunk: `stop_worst` needs a `Ctx` of its own.
-    let robot = load(plan).map_err(|e| e.to_string())?.robot;
-    let parts = crate::parallel::map_chunks(
-        &idx,
-        |part, _| {
-            let mut c = load(plan).map_err(|e| e.to_string())?;
-            Ok::<_, String>(
-                part.iter()
-                    .map(|&i| (i, cap_at(&mut c, plan, path, &plan.samples[i], top)))
-                    .collect::<Vec<_>>(),
-            )
-        },
-        &robot,
-    );
-    let mut out = StopCurve {
-        cap: vec![f64::NAN; n],
-        stride,
-        not_monotone: 0,
-    };
-    for part in parts {
-        for (i, (cap, mono)) in part? {
-            out.cap[i] = cap;
-            out.not_monotone += usize::from(!mono);
-        }
-    }
-    Ok(out)
-}
-
-/// Where the ZMP is at the worst point of the stop from each evaluated sample at its own
-/// speed (the e-stop counterpart of the ZMP trace): (t of the sample, x, y in S). Samples at
-/// rest, with no room to brake or lifting off at the worst point give none.
-pub fn estop_zmp_points(plan: &Plan) -> Result<Vec<(f64, f64, f64)>, String> {
+/// `f` at every evaluated sample (index, sample) on all cores, each chunk with a `Ctx` of
+/// its own (`stop_worst` needs one), in sample order; with the stride used.
+fn per_evaluated_sample<T: Send>(
+    plan: &Plan,
+    f: impl Fn(&mut Ctx, &[Sample], usize) -> T + Sync,
+) -> Result<(Vec<T>, usize), String> {
     let stride = plan.samples.len().div_ceil(ESTOP_SAMPLES).max(1);
     let idx = evaluated(plan, stride);
     let path = trajectory(plan);
@@ -200,11 +169,7 @@ pub fn estop_zmp_points(plan: &Plan) -> Result<Vec<(f64, f64, f64)>, String> {
         &idx,
         |part, _| {
             let mut c = load(plan).map_err(|e| e.to_string())?;
-            Ok::<_, String>(
-                part.iter()
-                    .filter_map(|&i| worst_stop_zmp(&mut c, plan, path, &plan.samples[i]))
-                    .collect::<Vec<_>>(),
-            )
+            Ok::<_, String>(part.iter().map(|&i| f(&mut c, path, i)).collect::<Vec<_>>())
         },
         &robot,
     );
@@ -212,7 +177,33 @@ pub fn estop_zmp_points(plan: &Plan) -> Result<Vec<(f64, f64, f64)>, String> {
     for part in parts {
         out.extend(part?);
     }
+    Ok((out, stride))
+}
+
+pub fn estop_curve(plan: &Plan, top: f64) -> Result<StopCurve, String> {
+    let (caps, stride) = per_evaluated_sample(plan, |c, path, i| {
+        (i, cap_at(c, plan, path, &plan.samples[i], top))
+    })?;
+    let mut out = StopCurve {
+        cap: vec![f64::NAN; plan.samples.len()],
+        stride,
+        not_monotone: 0,
+    };
+    for (i, (cap, mono)) in caps {
+        out.cap[i] = cap;
+        out.not_monotone += usize::from(!mono);
+    }
     Ok(out)
+}
+
+/// Where the ZMP is at the worst point of the stop from each evaluated sample at its own
+/// speed (the e-stop counterpart of the ZMP trace): (t of the sample, x, y in S). Samples at
+/// rest, with no room to brake or lifting off at the worst point give none.
+pub fn estop_zmp_points(plan: &Plan) -> Result<Vec<(f64, f64, f64)>, String> {
+    let (points, _) = per_evaluated_sample(plan, |c, path, i| {
+        worst_stop_zmp(c, plan, path, &plan.samples[i])
+    })?;
+    Ok(points.into_iter().flatten().collect())
 }
 
 fn worst_stop_zmp(
