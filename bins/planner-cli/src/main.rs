@@ -10,6 +10,7 @@ mod plan_cmd;
 mod plan_plots;
 mod plot;
 mod plot_cmd;
+mod replan_cmd;
 mod service_cmd;
 mod still;
 mod still_cmd;
@@ -34,6 +35,8 @@ enum Command {
     Map(map::Args),
     /// Plan a scenario: coverage path, joint path, time scaling, emergency-stop checks.
     Plan(plan_cmd::Args),
+    /// Replan the rest of a plan from its state at an instant (or after an emergency stop) under changed conditions.
+    Replan(replan_cmd::Args),
     /// Re-evaluate a plan independently; exit code 1 on any violation.
     Verify(verify_cmd::Args),
     /// Pictures of a plan (SVG + PNG): phase plane, ZMP, margins, tool path, joints, dwell.
@@ -52,6 +55,7 @@ fn main() -> ExitCode {
         Command::Inspect(args) => inspect::run(&args),
         Command::Map(args) => map::run(&args),
         Command::Plan(args) => plan_cmd::run(&args),
+        Command::Replan(args) => replan_cmd::run(&args),
         Command::Verify(args) => verify_cmd::run(&args),
         Command::Plot(args) => plot_cmd::run(&args),
         Command::Still(args) => still_cmd::run(&args),

@@ -12,14 +12,53 @@ pub struct Args {
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
+    /// PLAN is a replanned remainder (`planner-cli replan`) of this plan: check it as its
+    /// continuation (continuity at the switch, the same joint path) besides its own checks.
+    #[arg(long, value_name = "OLD.json")]
+    splice_of: Option<PathBuf>,
 }
 
 pub fn run(args: &Args) -> Result<ExitCode> {
     let plan = Plan::read(&args.plan)?;
-    let rep = verify::verify(&plan)?;
+    let Some(old) = &args.splice_of else {
+        let rep = verify::verify(&plan)?;
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&rep)?);
+        } else {
+            print_report(args, &plan, &rep);
+        }
+        return Ok(exit(rep.ok()));
+    };
+    let old = Plan::read(old)?;
+    let splice = verify::verify_splice(&old, &plan)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rep)?);
+        println!("{}", serde_json::to_string_pretty(&splice)?);
     } else {
+        println!(
+            "splice: continues leg {} of the old plan at t = {:.6} s; gaps Δt {:.1e} s, Δs {:.1e} m, Δṡ {:.1e} m/s, Δq {:.1e}; off the old joint path by at most {:.1e}",
+            splice.first_leg, splice.switch_t, splice.gap_t, splice.gap_s, splice.gap_sd, splice.gap_q, splice.max_path_deviation
+        );
+        if let Some(m) = splice.resume_stop_margin {
+            println!("  the planned stop before the resume: worst margin {m:.3} %");
+        }
+        for p in &splice.problems {
+            println!("  SPLICE PROBLEM: {p}");
+        }
+        print_report(args, &plan, &splice.report);
+    }
+    Ok(exit(splice.ok()))
+}
+
+fn exit(ok: bool) -> ExitCode {
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+fn print_report(args: &Args, plan: &Plan, rep: &verify::VerifyReport) {
+    {
         let lam = plan.limits.critical_percent;
         let samples = match plan.resampled_rate_hz {
             Some(r) => format!("{} samples at {r} Hz from {} knots", rep.samples, rep.knots),
@@ -96,9 +135,4 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             }
         }
     }
-    Ok(if rep.ok() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
 }

@@ -41,6 +41,38 @@ pub struct Plan {
     /// from them. Empty, and absent from the file, when the plan was not resampled.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub knots: Vec<Sample>,
+    /// Set on a replanned remainder (`planner-cli replan`): which part of which motion it
+    /// continues. Absent from every plan planned whole.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replan: Option<ReplanInfo>,
+}
+
+/// Where a replanned remainder joins the plan it replaces.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ReplanInfo {
+    /// The original plan's leg that this plan's leg 0 is (the legs after it follow in order).
+    pub first_leg: usize,
+    /// The instant replanning was asked for on the original clock: the switch itself, or,
+    /// with `resume`, when the emergency stop was pressed (the plan starts where that stop
+    /// ends, at rest).
+    pub at_t: f64,
+    pub resume: bool,
+    /// The conditions that changed (null: the original's).
+    pub changes: Changes,
+}
+
+/// Changed conditions for a replan: none set means the original's.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq)]
+pub struct Changes {
+    /// Feed override, % of the tool speed limit (0 < feed ≤ 100); the tool acceleration
+    /// limit is scaled with it.
+    pub feed_percent: Option<f64>,
+    pub normal_force_n: Option<f64>,
+    pub friction_coefficient: Option<f64>,
+    pub disc_torque_nm: Option<f64>,
+    /// λ_DC (%).
+    pub critical_percent: Option<f64>,
+    pub stop_distance_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -5,7 +5,7 @@
 
 use kinematics::{tool_velocity, JointVector, KinState};
 use zmp::rows::ZmpRows;
-use zmp::{zmp_rows, LinearRow, Margins, Wrench};
+use zmp::{zmp_rows, LinearRow, Margins, SupportPolygon, Wrench};
 
 use crate::joint_path::{JointPath, PathPoint};
 use crate::path::Leg;
@@ -111,7 +111,12 @@ impl PointRows {
 
 /// See [`PointRows::actuator_slack`]: for |v₀ + a·s̈ + b·ṡ²| ≤ L with |s̈| ≤ g·ṡ²
 /// (g ≥ 1 the stop's deceleration per unit ṡ²), no row binds while g·ṡ² ≤ (L − |v₀|)/(|a| + |b|).
-fn actuator_slack(lim: &ActuatorLimits, t: &zmp::TorqueTerms, p: &PathPoint) -> f64 {
+pub fn actuator_slack(
+    lim: &ActuatorLimits,
+    t: &zmp::TorqueTerms,
+    dq: &JointVector,
+    ddq: &JointVector,
+) -> f64 {
     let mut slack = f64::INFINITY;
     let mut term = |limit: f64, v0: f64, a: f64, b: f64| {
         if limit.is_finite() {
@@ -131,7 +136,7 @@ fn actuator_slack(lim: &ActuatorLimits, t: &zmp::TorqueTerms, p: &PathPoint) -> 
             t.sdd[k],
             t.sd2[k],
         );
-        term(STOP_TORQUE_USE * lim.accel[k], 0.0, p.dq[k], p.ddq[k]);
+        term(STOP_TORQUE_USE * lim.accel[k], 0.0, dq[k], ddq[k]);
     }
     slack
 }
@@ -233,38 +238,78 @@ pub fn point_rows(
     legs: &[Leg],
     lambda: f64,
 ) -> PointRows {
-    let robot = &sc.robot;
     let wrench = leg_wrench(sc, &legs[p.leg], &p.tool);
-    let zmp = zmp_rows(
-        robot,
-        ws,
-        &p.q,
-        &p.dq,
-        &p.ddq,
-        &wrench,
-        &sc.polygon,
-        lambda,
-        MIN_NORMAL_FORCE_N,
-    );
+    RowContext::of(sc, lambda).point_rows(ws, p, wrench)
+}
+
+/// What the rows at a point are made of besides the point and its wrench: a scenario's, or
+/// a plan's when it is replanned.
+#[derive(Clone, Copy)]
+pub struct RowContext<'a> {
+    pub robot: &'a kinematics::Robot,
+    pub polygon: &'a SupportPolygon,
+    pub actuators: &'a ActuatorLimits,
+    pub tool_speed_m_s: f64,
+    /// Critical line the rows keep (%, guard band included).
+    pub lambda: f64,
+}
+
+impl<'a> RowContext<'a> {
+    pub fn of(sc: &'a Scenario, lambda: f64) -> Self {
+        RowContext {
+            robot: &sc.robot,
+            polygon: &sc.polygon,
+            actuators: &sc.actuators,
+            tool_speed_m_s: sc.limits.tool_speed_m_s,
+            lambda,
+        }
+    }
+
+    /// Rows at `p` under `wrench`; leaves `ws` at the point's forward kinematics.
+    pub fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
+        let robot = self.robot;
+        let zmp = zmp_rows(
+            robot,
+            ws,
+            &p.q,
+            &p.dq,
+            &p.ddq,
+            &wrench,
+            self.polygon,
+            self.lambda,
+            MIN_NORMAL_FORCE_N,
+        );
+        let tool_dir = tool_velocity(robot, ws, &p.dq);
+        PointRows {
+            dq: p.dq,
+            ddq: p.ddq,
+            actuator_slack: actuator_slack(self.actuators, &zmp.torque, &p.dq, &p.ddq),
+            zmp,
+            speed_cap: speed_cap(robot, self.tool_speed_m_s, &tool_dir, &p.dq),
+            wrench,
+            tool_dir,
+        }
+    }
+}
+
+/// Cap on ṡ² from the tool speed limit and the joints' speed limits at a point whose tool
+/// moves `tool_dir` per unit ṡ and whose joints `dq`.
+pub fn speed_cap(
+    robot: &kinematics::Robot,
+    tool_speed_m_s: f64,
+    tool_dir: &nalgebra::Vector3<f64>,
+    dq: &JointVector,
+) -> f64 {
     // s is the tool's arc length, so its speed is ṡ·|J_v q′| with |J_v q′| = 1 up to the
     // O(Δs²) error of the differenced q′; the cap uses the actual value.
-    let tool_dir = tool_velocity(robot, ws, &p.dq);
-    let mut cap = (sc.limits.tool_speed_m_s / tool_dir.norm().max(1e-9)).powi(2);
+    let mut cap = (tool_speed_m_s / tool_dir.norm().max(1e-9)).powi(2);
     for k in 0..robot.dof() {
-        let d = p.dq[k].abs();
+        let d = dq[k].abs();
         if d > 1e-12 && !robot.is_locked(k) {
             cap = cap.min((JOINT_SPEED_USE * robot.velocity_limit[k] / d).powi(2));
         }
     }
-    PointRows {
-        dq: p.dq,
-        ddq: p.ddq,
-        actuator_slack: actuator_slack(&sc.actuators, &zmp.torque, p),
-        zmp,
-        speed_cap: cap,
-        wrench,
-        tool_dir,
-    }
+    cap
 }
 
 /// Path-parameter distance over which a stop from a point brakes: d_stop of tool travel
@@ -295,7 +340,7 @@ fn stop_points(points: &[PathPoint], i: usize, d: f64, mut visit: impl FnMut(f64
 // The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn estop_cap(
-    sc: &Scenario,
+    polygon: &SupportPolygon,
     lim: &ActuatorLimits,
     rows: &[PointRows],
     points: &[PathPoint],
@@ -307,7 +352,7 @@ pub fn estop_cap(
     }
     // Edge rows nₑ·num − k·hₑ·N ≤ 0: moving the line in by δ % adds δ/100·hₑ·N (the rows
     // past the edges, N ≥ N_min, get nothing).
-    let edges = sc.polygon.edges();
+    let edges = polygon.edges();
     let mut extra = [0.0; zmp::rows::MAX_ROWS];
     for (k, (_, h, _)) in extra.iter_mut().zip(edges) {
         *k = STOP_EXTRA_PERCENT / 100.0 * h;
@@ -388,7 +433,7 @@ pub fn estop_cap(
 /// Worst margins reached by the stop from point `i` at speed² `v2` (at the points of
 /// [`estop_cap`]); at rest, the margins standing still.
 pub fn estop_margins(
-    sc: &Scenario,
+    polygon: &SupportPolygon,
     rows: &[PointRows],
     points: &[PathPoint],
     i: usize,
@@ -397,7 +442,7 @@ pub fn estop_margins(
 ) -> Margins {
     let margins = |t: zmp::ZmpTerms| {
         t.zmp()
-            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z))
+            .map_or(Margins::LIFT_OFF, |z| polygon.margins(&z))
     };
     if d <= 0.0 || v2 == 0.0 {
         return margins(rows[i].zmp.terms_at(0.0, 0.0));

@@ -20,6 +20,7 @@ pub mod plan_figures;
 pub mod plan_figures_dynamic;
 pub mod planner;
 pub mod probe;
+pub mod replan;
 pub mod resample;
 pub mod scenario;
 pub mod toppra;

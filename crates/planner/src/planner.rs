@@ -129,21 +129,9 @@ pub fn time_scale(
                     ds,
                     sc.limits.tool_accel_m_s2,
                     &sc.actuators,
+                    toppra::Start::rest(ds),
                 )
-                .and_then(|p| {
-                    // Two samples at rest inside a leg: the path cannot be crossed (a stop cap
-                    // of zero there), and the time to it would be infinite.
-                    match (1..p.x.len().saturating_sub(1))
-                        .find(|&k| p.x[k] <= 0.0 && p.x[k - 1] <= 0.0)
-                    {
-                        Some(index) => Err(toppra::Infeasible {
-                            index,
-                            why: "no speed keeps the emergency stop safe here, even creeping"
-                                .into(),
-                        }),
-                        None => Ok(p),
-                    }
-                })
+                .and_then(toppra::check_crossable)
                 .map_err(|source| PlanError::Infeasible {
                     leg,
                     kind: cov.legs[leg].kind,
@@ -419,7 +407,7 @@ fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
         let points = &jp.points[jp.leg_ranges[leg].clone()];
         rows[i]
             .speed_cap
-            .min(estop_cap(sc, &sc.actuators, rows, points, i, d))
+            .min(estop_cap(&sc.polygon, &sc.actuators, rows, points, i, d))
     })
 }
 
@@ -520,12 +508,81 @@ fn stop_margins(sc: &Scenario, jp: &JointPath, rows: &PathRows, x: &[f64]) -> Ve
     map_stops(sc, jp, rows, |leg, i, d| {
         let range = jp.leg_ranges[leg].clone();
         let v2 = x[range.start + i];
-        estop_margins(sc, rows.leg(leg), &jp.points[range], i, d, v2)
+        estop_margins(&sc.polygon, rows.leg(leg), &jp.points[range], i, d, v2)
     })
 }
 
 fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
+}
+
+/// The plan sample at path point `p` with rows `r` on leg `leg`, at time `t`, ṡ² = `x` and
+/// s̈ = `u`, with the margins of its stop; and its own margins (not yet made finite).
+#[allow(clippy::too_many_arguments)]
+pub fn sample_at(
+    sc: &Scenario,
+    p: &crate::joint_path::PathPoint,
+    r: &crate::constraints::PointRows,
+    leg: usize,
+    contact: bool,
+    t: f64,
+    x: f64,
+    u: f64,
+    stop: Margins,
+) -> (Sample, Margins) {
+    sample_with(&sc.polygon, sc.robot.dof(), p, r, leg, contact, t, x, u, stop)
+}
+
+/// [`sample_at`] with the support polygon and the number of joints alone (a replan has no
+/// scenario).
+#[allow(clippy::too_many_arguments)]
+pub fn sample_with(
+    polygon: &zmp::SupportPolygon,
+    n: usize,
+    p: &crate::joint_path::PathPoint,
+    r: &crate::constraints::PointRows,
+    leg: usize,
+    contact: bool,
+    t: f64,
+    x: f64,
+    u: f64,
+    stop: Margins,
+) -> (Sample, Margins) {
+    let (sd, sdd) = (x.sqrt(), u);
+    let qd = p.dq * sd;
+    let qdd = p.dq * sdd + p.ddq * (sd * sd);
+    let terms = r.zmp.terms_at(sdd, sd * sd);
+    let zmp = terms.zmp();
+    let m = zmp.map_or(Margins::LIFT_OFF, |z| polygon.margins(&z));
+    let w = &r.wrench;
+    let vec = |v: &JointVector| JointValues::from_vector(v, n);
+    let tau = r.zmp.torque.at(sdd, sd * sd);
+    let sample = Sample {
+        t,
+        s: p.s,
+        sd,
+        sdd,
+        leg,
+        q: vec(&p.q),
+        qd: vec(&qd),
+        qdd: vec(&qdd),
+        dq_ds: vec(&p.dq),
+        d2q_ds2: vec(&p.ddq),
+        tool_position: v3(&p.tool),
+        tool_velocity: v3(&(r.tool_dir * sd)),
+        contact,
+        force: v3(&w.force),
+        torque: v3(&w.torque),
+        contact_point: v3(&w.point),
+        normal_force: terms.n,
+        zmp: zmp.map(|z| [z.x, z.y]),
+        s_long: finite_margin(m.s_long),
+        s_lat: finite_margin(m.s_lat),
+        stop_s_long: finite_margin(stop.s_long),
+        stop_s_lat: finite_margin(stop.s_lat),
+        tau: vec(&tau),
+    };
+    (sample, m)
 }
 
 /// The plan from the tracked path and its time scaling: samples with their states, wrench,
@@ -543,7 +600,6 @@ pub fn assemble(
     started: Instant,
 ) -> Plan {
     let robot = &sc.robot;
-    let n = robot.dof();
     let lambda = sc.limits.critical_percent;
     let mut samples = Vec::with_capacity(jp.points.len());
     let mut t = 0.0;
@@ -566,13 +622,7 @@ pub fn assemble(
                     summary.grinding_time_s += dt;
                 }
             }
-            let p = &jp.points[i];
-            let (sd, sdd) = (x[i].sqrt(), u[i]);
-            let qd = p.dq * sd;
-            let qdd = p.dq * sdd + p.ddq * (sd * sd);
-            let terms = rows[i].zmp.terms_at(sdd, sd * sd);
-            let zmp = terms.zmp();
-            let m = zmp.map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
+            let (sample, m) = sample_at(sc, &jp.points[i], &rows[i], leg, contact, t, x[i], u[i], stops[i]);
             let stop = stops[i];
             if m.min() < lambda {
                 summary.samples_below_critical += 1;
@@ -584,35 +634,8 @@ pub fn assemble(
             summary.min_s_lat = summary.min_s_lat.min(m.s_lat);
             summary.min_stop_s_long = summary.min_stop_s_long.min(stop.s_long);
             summary.min_stop_s_lat = summary.min_stop_s_lat.min(stop.s_lat);
-            let w = &rows[i].wrench;
-            let vec = |v: &JointVector| JointValues::from_vector(v, n);
-            let tau = rows[i].zmp.torque.at(sdd, sd * sd);
-            summary.add_torques(&tau.as_slice()[..n], &robot.effort_limit);
-            samples.push(Sample {
-                t,
-                s: p.s,
-                sd,
-                sdd,
-                leg,
-                q: vec(&p.q),
-                qd: vec(&qd),
-                qdd: vec(&qdd),
-                dq_ds: vec(&p.dq),
-                d2q_ds2: vec(&p.ddq),
-                tool_position: v3(&p.tool),
-                tool_velocity: v3(&(rows[i].tool_dir * sd)),
-                contact,
-                force: v3(&w.force),
-                torque: v3(&w.torque),
-                contact_point: v3(&w.point),
-                normal_force: terms.n,
-                zmp: zmp.map(|z| [z.x, z.y]),
-                s_long: finite_margin(m.s_long),
-                s_lat: finite_margin(m.s_lat),
-                stop_s_long: finite_margin(stop.s_long),
-                stop_s_lat: finite_margin(stop.s_lat),
-                tau: vec(&tau),
-            });
+            summary.add_torques(&sample.tau[..], &robot.effort_limit);
+            samples.push(sample);
         }
         // Tool path length from the samples (transfer legs are not straight in space).
         let len: f64 = range
@@ -739,6 +762,7 @@ pub fn assemble(
         resampled_rate_hz: None,
         samples,
         knots: Vec::new(),
+        replan: None,
     }
 }
 

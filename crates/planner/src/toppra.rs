@@ -132,7 +132,28 @@ fn actuators_slack(rows: &[PointRows], i: usize, ds: f64, u: f64, x: f64) -> boo
         && u.abs().max(x_next.abs()) <= rows[i + 1].actuator_slack
 }
 
-/// Minimum-time profile over one leg from rest to rest. `caps[i]` bounds ṡ² at point i;
+/// Where a leg's time scaling starts: the leg's first point, at ṡ² = `x0` (0: at rest,
+/// as every planned leg starts), `first_ds` before its second point. A replan from a moving
+/// state starts between two grid points: the first segment is then shorter than the others.
+#[derive(Debug, Clone, Copy)]
+pub struct Start {
+    pub x0: f64,
+    pub first_ds: f64,
+}
+
+impl Start {
+    /// At rest on a uniform grid of spacing `ds`.
+    pub fn rest(ds: f64) -> Self {
+        Start { x0: 0.0, first_ds: ds }
+    }
+}
+
+/// Relative slack with which a start speed counts as inside the first controllable set: a
+/// state read back from a plan file (ṡ, not ṡ², to 17 digits) can lie a rounding above the
+/// set it was planned in.
+pub const START_TOL: f64 = 1e-9;
+
+/// Minimum-time profile over one leg from `start` to rest. `caps[i]` bounds ṡ² at point i;
 /// `lim` gives the actuator rows.
 ///
 /// The actuator rows (two per joint and end, most of each segment's rows) are built only
@@ -146,25 +167,60 @@ pub fn solve(
     ds: f64,
     a_max: Option<f64>,
     lim: &ActuatorLimits,
+    start: Start,
 ) -> Result<Profile, Infeasible> {
+    let sets = controllable_sets(rows, caps, ds, a_max, lim, start)?;
+    let x0 = start.x0;
+    if sets[0].0 > x0 || x0 > sets[0].1 * (1.0 + START_TOL) {
+        return Err(Infeasible {
+            index: 0,
+            why: if x0 == 0.0 {
+                "the leg cannot start from rest".into()
+            } else {
+                format!(
+                    "the leg cannot continue from ṡ² = {x0:.6e} (its controllable set is [{:.6e}, {:.6e}])",
+                    sets[0].0, sets[0].1
+                )
+            },
+        });
+    }
+    Ok(forward(rows, caps, &sets, ds, a_max, lim, start, Pick::Greatest))
+}
+
+/// Segment length of segment i (the first one's from `start`).
+fn seg_ds(ds: f64, start: Start, i: usize) -> f64 {
+    if i == 0 {
+        start.first_ds
+    } else {
+        ds
+    }
+}
+
+/// Backward pass: K_{n−1} = {0}; K_i = x reachable into K_{i+1}, as (lowest, highest ṡ²).
+/// Each row set (without and with the actuator rows) starts from the rows that bounded it at
+/// the point before.
+pub fn controllable_sets(
+    rows: &[PointRows],
+    caps: &[f64],
+    ds: f64,
+    a_max: Option<f64>,
+    lim: &ActuatorLimits,
+    start: Start,
+) -> Result<Vec<(f64, f64)>, Infeasible> {
     let n = rows.len();
     let mut sets = vec![(0.0, 0.0); n];
     let mut buf = [Row2::default(); MAX_ROWS];
-    let build = |i: usize, next, lim, buf: &mut [Row2; MAX_ROWS]| {
-        segment_rows(rows, i, ds, a_max, next, caps[i], lim, buf)
-    };
     let at_rest = |i: usize| {
         Infeasible {
         index: i,
         why: "the critical lines cannot be kept even at rest here (check λ_DC, the force and the region)".into(),
     }
     };
-    // Backward: K_{n−1} = {0}; K_i = x reachable into K_{i+1}. Each row set (without and
-    // with the actuator rows) starts from the rows that bounded it at the point before.
     let (mut warm, mut warm_lim) = (Warm::default(), Warm::default());
     for i in (0..n - 1).rev() {
+        let ds = seg_ds(ds, start, i);
         let x_max = caps[i].max(0.0);
-        let m = build(i, sets[i + 1], None, &mut buf);
+        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
         let (lo, hi) = x_range_warm(&buf[..m], 0.0, x_max, &mut warm).ok_or_else(|| at_rest(i))?;
         // The u closest to 0 at each end of the set (the actuator rows are loosest there).
         let u_at = |end: &End| 0.0f64.max(end.u.0).min(end.u.1);
@@ -173,34 +229,83 @@ pub fn solve(
         {
             (lo.x, hi.x)
         } else {
-            let m = build(i, sets[i + 1], Some(lim), &mut buf);
+            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], Some(lim), &mut buf);
             let (lo, hi) =
                 x_range_warm(&buf[..m], 0.0, x_max, &mut warm_lim).ok_or_else(|| at_rest(i))?;
             (lo.x, hi.x)
         };
     }
-    if sets[0].0 > 0.0 {
-        return Err(Infeasible {
-            index: 0,
-            why: "the leg cannot start from rest".into(),
-        });
-    }
-    // Forward: greatest acceleration that stays controllable.
+    Ok(sets)
+}
+
+/// Which s̈ the forward pass takes among those that stay controllable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pick {
+    /// The greatest: the time-optimal profile.
+    Greatest,
+    /// The least (the hardest braking the rows allow): a transition back into the sets of
+    /// stricter rows, as short as it can be.
+    Least,
+}
+
+/// Forward pass from `start.x0` through `sets` (from [`controllable_sets`] of the same rows
+/// and caps) to rest at the last point.
+#[allow(clippy::too_many_arguments)]
+pub fn forward(
+    rows: &[PointRows],
+    caps: &[f64],
+    sets: &[(f64, f64)],
+    ds: f64,
+    a_max: Option<f64>,
+    lim: &ActuatorLimits,
+    start: Start,
+    pick: Pick,
+) -> Profile {
+    let n = rows.len();
+    let mut buf = [Row2::default(); MAX_ROWS];
     let mut x = vec![0.0; n];
     let mut u = vec![0.0; n - 1];
+    x[0] = start.x0;
     for i in 0..n - 1 {
-        let m = build(i, sets[i + 1], None, &mut buf);
+        let ds = seg_ds(ds, start, i);
+        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
         let (mut lo, mut hi) = u_interval(&buf[..m], x[i]);
-        if !(hi >= lo && actuators_slack(rows, i, ds, hi, x[i])) {
-            let m = build(i, sets[i + 1], Some(lim), &mut buf);
+        let slack_at = if pick == Pick::Greatest { hi } else { lo };
+        if !(hi >= lo && actuators_slack(rows, i, ds, slack_at, x[i])) {
+            let m = segment_rows(
+                rows,
+                i,
+                ds,
+                a_max,
+                sets[i + 1],
+                caps[i],
+                Some(lim),
+                &mut buf,
+            );
             (lo, hi) = u_interval(&buf[..m], x[i]);
         }
-        let ui = if hi >= lo { hi } else { lo.min(hi) };
+        let ui = match (hi >= lo, pick) {
+            (true, Pick::Greatest) => hi,
+            (true, Pick::Least) => lo,
+            (false, _) => lo.min(hi),
+        };
         let next = (x[i] + 2.0 * ds * ui).clamp(sets[i + 1].0, sets[i + 1].1);
         u[i] = (next - x[i]) / (2.0 * ds);
         x[i + 1] = next;
     }
     x[n - 1] = 0.0;
-    u[n - 2] = -x[n - 2] / (2.0 * ds);
-    Ok(Profile { x, u })
+    u[n - 2] = -x[n - 2] / (2.0 * seg_ds(ds, start, n - 2));
+    Profile { x, u }
+}
+
+/// Two points at rest inside a leg: the path cannot be crossed there (a stop cap of zero),
+/// and the time to it would be infinite.
+pub fn check_crossable(p: Profile) -> Result<Profile, Infeasible> {
+    match (1..p.x.len().saturating_sub(1)).find(|&k| p.x[k] <= 0.0 && p.x[k - 1] <= 0.0) {
+        Some(index) => Err(Infeasible {
+            index,
+            why: "no speed keeps the emergency stop safe here, even creeping".into(),
+        }),
+        None => Ok(p),
+    }
 }

@@ -10,6 +10,11 @@
 //! besides its own state and its own emergency stop.
 
 mod clearance;
+mod splice;
+mod stop_query;
+
+pub use splice::{verify_splice, SpliceReport};
+pub use stop_query::{stop_query, StopFrom};
 
 use std::collections::BTreeMap;
 
@@ -143,6 +148,9 @@ pub struct Ctx {
     pub collision: Option<RobotDescription>,
     pub ws: KinState,
     lambda: f64,
+    /// The plan's first sample may be moving: it continues a motion (a replan's remainder,
+    /// checked as part of a splice), so its leg does not start at rest there.
+    moving_start: bool,
 }
 
 fn vec3(a: &[f64; 3]) -> Vector3<f64> {
@@ -266,6 +274,7 @@ pub fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
         collision,
         ws,
         lambda: plan.limits.critical_percent,
+        moving_start: false,
     })
 }
 
@@ -301,7 +310,7 @@ fn leg_runs(samples: &[Sample]) -> BTreeMap<usize, (usize, usize)> {
 /// Path distance a category-1 stop from path position `s` brakes over (plan-format §4):
 /// d_stop of tool travel at tool gain |J_v·q′|, or what is left of the leg. Verify's own
 /// statement of the definition, independent of the planner's constraint code.
-fn stop_distance(d_stop_m: f64, tool_gain: f64, s: f64, s_leg_end: f64) -> f64 {
+pub(crate) fn stop_distance(d_stop_m: f64, tool_gain: f64, s: f64, s_leg_end: f64) -> f64 {
     (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s)
 }
 
@@ -311,7 +320,11 @@ fn stop_distance(d_stop_m: f64, tool_gain: f64, s: f64, s_leg_end: f64) -> f64 {
 /// plan that was not resampled (time law, rest at leg ends, states between knots, stops),
 /// then every sample: its own state and stop, and that it lies on the knots' trajectory.
 pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
-    let mut c = load(plan)?;
+    verify_loaded(load(plan)?, plan)
+}
+
+/// [`verify`] with a context already loaded.
+fn verify_loaded(mut c: Ctx, plan: &Plan) -> Result<VerifyReport, VerifyError> {
     let mut rep = VerifyReport {
         worst_s_long: f64::INFINITY,
         worst_s_lat: f64::INFINITY,
@@ -565,7 +578,8 @@ fn check_pass(
         let ahead = match source {
             Source::Planner => {
                 // Rest at leg ends.
-                if (i == leg_start[i] || i == leg_end[i]) && s.sd != 0.0 {
+                let continues = i == 0 && c.moving_start;
+                if ((i == leg_start[i] && !continues) || i == leg_end[i]) && s.sd != 0.0 {
                     rep.flag("rest-at-leg-end", i, s.t, s.sd, 0.0);
                 }
                 if i < leg_end[i] {

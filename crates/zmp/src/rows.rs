@@ -112,18 +112,32 @@ pub fn zmp_rows(
     motion_at_current_pose(robot, ws, dq, ddq);
     let tb = zmp_terms(robot, ws, wrench).sub(&t0);
     let tau_b = inertial_torques(robot, ws);
+    let torque = TorqueTerms {
+        sdd: tau_a,
+        sd2: tau_b,
+        constant: tau0,
+    };
+    rows_from_terms([ta, tb, t0], torque, polygon, lambda_percent, min_normal_n)
+}
 
+/// The rows of [`zmp_rows`] from its affine sums (`terms` = coefficient of s̈, of ṡ², and
+/// constant) and torques: no motion pass, so a replan can move the critical line or change
+/// the wrench's share of the constant terms with a few multiply-adds per point.
+pub fn rows_from_terms(
+    terms: [ZmpTerms; 3],
+    torque: TorqueTerms,
+    polygon: &SupportPolygon,
+    lambda_percent: f64,
+    min_normal_n: f64,
+) -> ZmpRows {
+    let [ta, tb, t0] = terms;
     let mut out = ZmpRows {
         rows: [LinearRow::default(); MAX_ROWS],
         len: 0,
         terms_sdd: ta,
         terms_sd2: tb,
         terms_const: t0,
-        torque: TorqueTerms {
-            sdd: tau_a,
-            sd2: tau_b,
-            constant: tau0,
-        },
+        torque,
     };
     let k = 1.0 - lambda_percent / 100.0;
     // nₑ·num − k·hₑ·N ≤ 0  ⇔  nₑ·zmp ≤ k·hₑ when N > 0.

@@ -1,0 +1,143 @@
+//! `planner-cli replan PLAN.json --at-time T`: the rest of a plan from its state at T (or,
+//! with `--resume`, from where an emergency stop pressed at T ends) under changed conditions.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{anyhow, Result};
+use planner::replan::{Base, Changes, From, ReplanError, ReplanOutcome, TransitionKind};
+use planner::Plan;
+
+#[derive(clap::Args)]
+pub struct Args {
+    plan: PathBuf,
+    /// Instant on the plan's clock (s): the state to continue from, or with --resume when
+    /// the emergency stop was pressed.
+    #[arg(long, value_name = "T")]
+    at_time: f64,
+    /// An emergency stop was pressed at T: continue at rest from where it ends.
+    #[arg(long)]
+    resume: bool,
+    /// Normal force from now on (N).
+    #[arg(long, value_name = "N")]
+    normal_force: Option<f64>,
+    /// Friction coefficient from now on.
+    #[arg(long, value_name = "MU")]
+    friction: Option<f64>,
+    /// Disc reaction torque from now on (N·m).
+    #[arg(long, value_name = "NM")]
+    disc_torque: Option<f64>,
+    /// Feed override: % of the plan's tool speed limit (the tool acceleration limit too).
+    #[arg(long, value_name = "PCT")]
+    feed: Option<f64>,
+    /// λ_DC from now on (%).
+    #[arg(long, value_name = "PCT")]
+    critical_percent: Option<f64>,
+    /// Emergency-stop distance from now on (m).
+    #[arg(long, value_name = "M")]
+    stop_distance: Option<f64>,
+    /// Write the remainder as a plan file (same format; its t continues the original's).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Exit code of a remainder that starts outside the limits (it is written all the same).
+const UNSAFE_EXIT: u8 = 1;
+
+pub fn run(args: &Args) -> Result<ExitCode> {
+    let plan = Plan::read(&args.plan)?;
+    let changes = Changes {
+        feed_percent: args.feed,
+        normal_force_n: args.normal_force,
+        friction_coefficient: args.friction,
+        disc_torque_nm: args.disc_torque,
+        critical_percent: args.critical_percent,
+        stop_distance_m: args.stop_distance,
+    };
+    let flag_error = |e: ReplanError| match e {
+        ReplanError::BadChange { field, why } => anyhow!("--{field}: {why}"),
+        ReplanError::TimeOutside { .. } | ReplanError::NothingLeft { .. } => anyhow!("--at-time: {e}"),
+        e => anyhow!("{}: {e}", args.plan.display()),
+    };
+    if !args.at_time.is_finite() {
+        return Err(anyhow!("--at-time: {} is not a number of seconds", args.at_time));
+    }
+    let base = Base::new(&plan).map_err(flag_error)?;
+    let from = if args.resume {
+        From::Resume(args.at_time)
+    } else {
+        From::At(args.at_time)
+    };
+    let outcome = base.replan(from, &changes).map_err(flag_error)?;
+    let r = outcome.replanned();
+    let new = &r.plan;
+    let first = &new.samples[0];
+    let info = new.replan.as_ref().expect("a replan says where it joins");
+    println!(
+        "replan: {} from t = {:.6} s{}: leg {} of {} ({:?}) at s = {:.4} m, ṡ = {:.4} m/s",
+        args.plan.display(),
+        args.at_time,
+        if args.resume { " (resume after the emergency stop)" } else { "" },
+        info.first_leg,
+        plan.legs.len(),
+        plan.legs[info.first_leg].kind,
+        first.s,
+        first.sd,
+    );
+    if let Some(stop) = &r.stop {
+        println!(
+            "  the planned stop: {:.4} m in {:.3} s, worst margin {:.3} %; resuming at rest at t = {:.6} s",
+            stop.distance,
+            stop.duration_s,
+            stop.margins.min(),
+            first.t
+        );
+    }
+    let sm = &new.summary;
+    println!(
+        "  remainder: {} samples, {} legs, {:.3} s (ends at t = {:.3} s; the original at {:.3} s), {:.3} m of path",
+        sm.sample_count,
+        sm.legs,
+        sm.duration_s,
+        new.samples.last().map_or(first.t, |s| s.t),
+        plan.samples.last().map_or(0.0, |s| s.t),
+        sm.path_length_m
+    );
+    println!(
+        "  worst margins S_long {:.3} %, S_lat {:.3} %; worst stop S_long {:.3} %, S_lat {:.3} % (λ_DC {} %); computed in {:.3} ms",
+        sm.min_s_long,
+        sm.min_s_lat,
+        sm.min_stop_s_long,
+        sm.min_stop_s_lat,
+        new.limits.critical_percent,
+        sm.compute_time_s * 1e3
+    );
+    let code = match &outcome {
+        ReplanOutcome::Safe(_) => ExitCode::SUCCESS,
+        ReplanOutcome::UnsafeFromHere { transition: tr, .. } => {
+            let why = match tr.kind {
+                TransitionKind::SlowingDown => "faster than the new speed limits: braking as hard as the rows allow".to_string(),
+                TransitionKind::BelowCritical => format!(
+                    "not admissible under the new conditions: the least relaxation of the critical line that continues is {:.3} percentage points",
+                    tr.relaxed_by_percent
+                ),
+            };
+            println!("  UNSAFE FROM HERE: {why}");
+            println!(
+                "  transition: {} samples, {:.4} m, {:.3} s; worst margin {:.3} %, worst stop margin {:.3} % (λ_DC {} %)",
+                tr.samples,
+                tr.transition_s,
+                tr.transition_time_s,
+                tr.worst_margin_percent,
+                tr.worst_stop_margin_percent,
+                new.limits.critical_percent
+            );
+            ExitCode::from(UNSAFE_EXIT)
+        }
+    };
+    if let Some(out) = &args.out {
+        crate::plan_cmd::write_atomic(out, serde_json::to_string(new)?.as_bytes())?;
+        println!("  wrote {}", out.display());
+    }
+    Ok(code)
+}

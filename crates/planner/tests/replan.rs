@@ -1,0 +1,319 @@
+//! Replanning the rest of a plan from a state on it (issue 13), checked against the original
+//! plan and against verify, which knows nothing of the planner's rows.
+mod common;
+
+use planner::replan::{Base, Changes, From, ReplanError, ReplanOutcome, TransitionKind};
+use planner::path::LegKind;
+use planner::Plan;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+fn planned(name: &str) -> Plan {
+    planner::plan(&common::scenario(name, &[])).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// |a − b| relative to the larger of the two (0 when both are 0).
+fn rel(a: f64, b: f64) -> f64 {
+    let m = a.abs().max(b.abs());
+    if m == 0.0 {
+        0.0
+    } else {
+        (a - b).abs() / m
+    }
+}
+
+/// (a) With no change, the remainder from a sample is the original's from there.
+#[test]
+fn no_change_reproduces_the_remainder() {
+    let mut worst: f64 = 0.0;
+    let mut count = 0;
+    for name in common::EXAMPLES {
+        let plan = planned(name);
+        let base = Base::new(&plan).unwrap();
+        let n = plan.samples.len();
+        // Samples spread over the plan, and both ends of a few legs.
+        let mut picks: Vec<usize> = (0..40).map(|k| k * (n - 1) / 40).collect();
+        for l in plan.legs.iter().step_by(plan.legs.len().div_ceil(5)) {
+            picks.extend([l.first_sample, l.end_sample - 1, (l.first_sample + l.end_sample) / 2]);
+        }
+        for k in picks {
+            let t = plan.samples[k].t;
+            let outcome = match base.replan(From::At(t), &Changes::default()) {
+                Ok(o) => o,
+                Err(ReplanError::NothingLeft { .. }) if k + 1 == n => continue,
+                Err(e) => panic!("{name} from sample {k}: {e}"),
+            };
+            let ReplanOutcome::Safe(r) = outcome else {
+                panic!("{name} from sample {k}: a state of the plan itself is not admissible");
+            };
+            // The library starts at the last sample at or before t (the next leg's first
+            // at a leg's end).
+            let j0 = plan.samples.partition_point(|p| p.t <= t) - 1;
+            let j0 = if plan.legs.iter().any(|l| l.end_sample - 1 == j0) { j0 + 1 } else { j0 };
+            assert_eq!(r.plan.samples.len(), n - j0, "{name} from sample {k}");
+            for (a, b) in r.plan.samples.iter().zip(&plan.samples[j0..]) {
+                let e = rel(a.t, b.t).max(rel(a.s, b.s)).max(rel(a.sd, b.sd));
+                worst = worst.max(e);
+                assert!(
+                    e <= 1e-9,
+                    "{name} from sample {k}: at t = {} s: t {} vs {}, s {} vs {}, ṡ {} vs {}",
+                    b.t, a.t, b.t, a.s, b.s, a.sd, b.sd
+                );
+                assert_eq!(plan.legs[b.leg].kind, r.plan.legs[a.leg].kind);
+            }
+            count += 1;
+        }
+    }
+    eprintln!("no-change replans: {count}, worst relative error of t, s, ṡ: {worst:.3e}");
+}
+
+/// Random changes for a random state, from a fixed seed.
+fn random_changes(rng: &mut rand::rngs::StdRng, plan: &Plan) -> Changes {
+    let mut c = Changes::default();
+    let l = &plan.limits;
+    let p = &plan.process;
+    if rng.gen_bool(0.4) {
+        c.feed_percent = Some(rng.gen_range(20.0..=100.0));
+    }
+    if rng.gen_bool(0.5) {
+        c.normal_force_n = Some((p.normal_force_n * rng.gen_range(0.0..1.8)).min(500.0));
+    }
+    if rng.gen_bool(0.3) {
+        c.friction_coefficient = Some(rng.gen_range(0.0..0.8));
+    }
+    if rng.gen_bool(0.3) {
+        c.disc_torque_nm = Some(rng.gen_range(0.0..6.0));
+    }
+    if rng.gen_bool(0.2) {
+        c.critical_percent = Some((l.critical_percent + rng.gen_range(-5.0..8.0)).clamp(0.0, 99.0));
+    }
+    if rng.gen_bool(0.2) {
+        c.stop_distance_m = Some(rng.gen_range(0.005..0.06));
+    }
+    c
+}
+
+/// (b) Random (state, change) pairs: each gives a plan that verify accepts as the
+/// continuation of the original, or the typed unsafe result whose numbers are verify's, or
+/// a typed error with no plan.
+#[test]
+fn random_replans_verify_or_say_why() {
+    let plans: Vec<(&str, Plan)> = common::EXAMPLES.iter().map(|n| (*n, planned(n))).collect();
+    let bases: Vec<Base> = plans.iter().map(|(_, p)| Base::new(p).unwrap()).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(13);
+    let cases: Vec<(usize, From, Changes)> = (0..200)
+        .map(|k| {
+            let i = k % plans.len();
+            let plan = &plans[i].1;
+            let t_end = plan.samples.last().unwrap().t;
+            let t = rng.gen_range(0.0..t_end * 0.98);
+            let from = if rng.gen_bool(0.2) { From::Resume(t) } else { From::At(t) };
+            (i, from, random_changes(&mut rng, plan))
+        })
+        .collect();
+    let results: Vec<&'static str> = cases
+        .par_iter()
+        .map(|(i, from, changes)| {
+            let (name, old) = (&plans[*i].0, &plans[*i].1);
+            let what = format!("{name} {from:?} {changes:?}");
+            match bases[*i].replan(*from, changes) {
+                Ok(ReplanOutcome::Safe(r)) => {
+                    let rep = verify::verify_splice(old, &r.plan).unwrap();
+                    assert!(rep.ok(), "{what}: {:?} {:?} {:?}", rep.problems, rep.report.violation_counts, rep.report.violations.first());
+                    "safe"
+                }
+                Ok(ReplanOutcome::UnsafeFromHere { replanned: r, transition: tr }) => {
+                    let rep = verify::verify_splice(old, &r.plan).unwrap();
+                    assert!(rep.problems.is_empty(), "{what}: {:?}", rep.problems);
+                    let lambda = r.plan.limits.critical_percent;
+                    let t_end = r.plan.samples[0].t + tr.transition_time_s;
+                    // Every violation verify finds lies in the transition (or the segment
+                    // and stops leaving it) and is of the kind the transition reports.
+                    for v in &rep.report.violations {
+                        let allowed: &[&str] = match tr.kind {
+                            TransitionKind::SlowingDown => &["tool-speed", "joint-speed"],
+                            TransitionKind::BelowCritical => &[
+                                "zmp", "zmp-between-samples", "zmp-start-segment", "zmp-start-segment-between-samples",
+                                "zmp-stop-segment", "zmp-stop-segment-between-samples", "stop", "tool-speed", "joint-speed",
+                            ],
+                        };
+                        assert!(allowed.contains(&v.kind), "{what}: {tr:?}: {v:?}");
+                        assert!(v.t <= t_end + 1e-9, "{what}: {tr:?}: violation after the transition: {v:?}");
+                    }
+                    // The reported worst margin at the samples is verify's own there.
+                    let verify_worst = rep.report.worst_s_long.min(rep.report.worst_s_lat);
+                    if tr.worst_margin_percent < lambda {
+                        assert!(
+                            (verify_worst - tr.worst_margin_percent).abs() < 1e-6,
+                            "{what}: reported {} %, verify {verify_worst} %", tr.worst_margin_percent
+                        );
+                    } else {
+                        assert!(verify_worst >= lambda - 1e-6, "{what}");
+                    }
+                    if tr.kind == TransitionKind::SlowingDown {
+                        assert!(rep.report.violation_counts.keys().all(|k| k.ends_with("speed")), "{what}");
+                    } else {
+                        assert!(tr.relaxed_by_percent > 0.0, "{what}: {tr:?}");
+                    }
+                    "unsafe"
+                }
+                Err(ReplanError::Infeasible { .. }) => "infeasible",
+                Err(ReplanError::Unrecoverable { margin_percent, stop_margin_percent }) => {
+                    // Not even the support polygon's edge is kept: the state or its stop
+                    // is at or past it (the guard band aside).
+                    assert!(margin_percent.min(stop_margin_percent) < 0.5, "{what}: {margin_percent} {stop_margin_percent}");
+                    "unrecoverable"
+                }
+                Err(ReplanError::NothingLeft { .. }) => "nothing left",
+                Err(e) => panic!("{what}: {e}"),
+            }
+        })
+        .collect();
+    let count = |k: &str| results.iter().filter(|r| **r == k).count();
+    eprintln!(
+        "random replans: {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left",
+        count("safe"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left")
+    );
+    // Most random changes are modest: the test would prove little if few plans came out.
+    assert!(count("safe") >= 100, "{results:?}");
+    assert!(count("unsafe") >= 1, "no transition was exercised");
+}
+
+/// (c) A feed override of 50 % on a stroke: at most twice the time (the original profile
+/// at half speed and a quarter of the acceleration keeps every row: each is affine in
+/// (s̈, ṡ²) and holds at rest), no faster than the stroke at the halved speed limit allows,
+/// and every margin kept.
+#[test]
+fn half_feed_doubles_a_stroke_at_most() {
+    let plan = planned("wall.yaml");
+    let base = Base::new(&plan).unwrap();
+    let v = plan.limits.tool_speed_m_s;
+    // The stroke whose profile runs at the tool speed limit the longest.
+    let (leg, l) = plan
+        .legs
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.kind == LegKind::Stroke)
+        .max_by_key(|(_, l)| plan.samples[l.first_sample..l.end_sample].iter().filter(|s| s.sd > 0.99 * v).count())
+        .unwrap();
+    let run = &plan.samples[l.first_sample..l.end_sample];
+    let at_limit = run.iter().filter(|s| s.sd > 0.99 * v).count() as f64 / run.len() as f64;
+    assert!(at_limit > 0.8, "leg {leg}: only {at_limit} of it at the tool speed limit");
+    let t_old = l.end_t.unwrap() - l.start_t.unwrap();
+    let changes = Changes { feed_percent: Some(50.0), ..Default::default() };
+    let ReplanOutcome::Safe(r) = base.replan(From::At(l.start_t.unwrap()), &changes).unwrap() else {
+        panic!("at rest, a lower feed is always admissible");
+    };
+    assert_eq!(r.plan.replan.as_ref().unwrap().first_leg, leg);
+    let nl = &r.plan.legs[0];
+    let t_new = nl.end_t.unwrap() - nl.start_t.unwrap();
+    let length = run[run.len() - 1].s - run[0].s;
+    let ratio = t_new / t_old;
+    eprintln!("feed 50 %: stroke {leg} ({length:.3} m) {t_old:.4} s → {t_new:.4} s, ratio {ratio:.4}");
+    assert!(t_new <= 2.0 * t_old * (1.0 + 1e-9), "{t_new} > 2 × {t_old}");
+    assert!(t_new >= length / (0.5 * v), "faster than the halved speed limit allows");
+    assert!((1.6..=2.2).contains(&ratio), "{ratio}");
+    let rep = verify::verify_splice(&plan, &r.plan).unwrap();
+    assert!(rep.ok(), "{:?} {:?}", rep.problems, rep.report.violation_counts);
+    assert!(rep.report.max_tool_speed_m_s <= 0.5 * v * (1.0 + 1e-6));
+    let lambda = plan.limits.critical_percent;
+    let s = &r.plan.summary;
+    assert!(s.min_s_long.min(s.min_s_lat) >= lambda && s.min_stop_s_long.min(s.min_stop_s_lat) >= lambda);
+}
+
+/// (d) Resume after an emergency stop: at rest where the planned stop ends, when it ends.
+#[test]
+fn resume_starts_at_rest_where_the_stop_ends() {
+    let plan = planned("ceiling.yaml");
+    let base = Base::new(&plan).unwrap();
+    // Mid-stroke, moving, far from the leg's end.
+    let l = plan.legs.iter().find(|l| l.kind == LegKind::Stroke && l.end_sample - l.first_sample > 100).unwrap();
+    let k = (l.first_sample + l.end_sample) / 2;
+    let p = &plan.samples[k];
+    assert!(p.sd > 0.0);
+    let t = p.t + 0.3 * (plan.samples[k + 1].t - p.t);
+    let ReplanOutcome::Safe(r) = base.replan(From::Resume(t), &Changes::default()).unwrap() else {
+        panic!("resuming the plan's own stop is admissible");
+    };
+    let first = &r.plan.samples[0];
+    assert_eq!(first.sd, 0.0);
+    // The stop, computed here from the plan's time law alone: constant deceleration over
+    // d_stop of tool travel (the tool moves |tool_velocity| / ṡ per metre of s).
+    let (off, sd) = planner::interp::advance(p.sd, p.sdd, t - p.t);
+    let gain = nalgebra::Vector3::from(p.tool_velocity).norm() / p.sd;
+    let d = plan.limits.stop_distance_m / gain;
+    assert!((first.s - (p.s + off + d)).abs() < 1e-6, "{} vs {}", first.s, p.s + off + d);
+    assert!((first.t - (t + 2.0 * d / sd)).abs() < 1e-6, "{} vs {}", first.t, t + 2.0 * d / sd);
+    let stop = r.stop.unwrap();
+    assert!(stop.margins.min() >= plan.limits.critical_percent);
+    let rep = verify::verify_splice(&plan, &r.plan).unwrap();
+    assert!(rep.ok(), "{:?} {:?}", rep.problems, rep.report.violation_counts);
+    // The rest of the stroke and every later leg are still there.
+    assert_eq!(r.plan.legs.len(), plan.legs.len() - plan.samples[k].leg);
+}
+
+/// A force jump that puts the state past the line comes back as the typed transition.
+#[test]
+fn a_force_jump_at_speed_is_reported() {
+    let plan = planned("stress.yaml");
+    let base = Base::new(&plan).unwrap();
+    let mut seen = None;
+    for l in plan.legs.iter().filter(|l| l.kind == LegKind::Stroke) {
+        let p = &plan.samples[(l.first_sample + l.end_sample) / 2];
+        for f in [180.0, 250.0, 350.0, 500.0] {
+            let changes = Changes { normal_force_n: Some(f), ..Default::default() };
+            if let Ok(ReplanOutcome::UnsafeFromHere { transition, replanned }) = base.replan(From::At(p.t), &changes) {
+                if transition.kind == TransitionKind::BelowCritical {
+                    seen = Some((transition, replanned));
+                    break;
+                }
+            }
+        }
+        if seen.is_some() {
+            break;
+        }
+    }
+    let (tr, r) = seen.expect("some force jump on stress.yaml's strokes needs a transition");
+    eprintln!("force jump: {tr:?}");
+    assert!(tr.worst_margin_percent.min(tr.worst_stop_margin_percent) < plan.limits.critical_percent);
+    assert!(tr.transition_s > 0.0 && tr.samples >= 2);
+    let rep = verify::verify_splice(&plan, &r.plan).unwrap();
+    assert!(!rep.report.ok(), "verify must see what the transition reports");
+}
+
+/// Bad changes name their field; times off the plan are refused.
+#[test]
+fn bad_inputs_are_refused_by_name() {
+    let plan = planned("ceiling.yaml");
+    let base = Base::new(&plan).unwrap();
+    let bad = |c: Changes| match base.replan(From::At(1.0), &c) {
+        Err(ReplanError::BadChange { field, .. }) => field,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(bad(Changes { feed_percent: Some(0.0), ..Default::default() }), "feed");
+    assert_eq!(bad(Changes { feed_percent: Some(150.0), ..Default::default() }), "feed");
+    assert_eq!(bad(Changes { normal_force_n: Some(-1.0), ..Default::default() }), "normal-force");
+    assert_eq!(bad(Changes { friction_coefficient: Some(f64::NAN), ..Default::default() }), "friction");
+    assert_eq!(bad(Changes { stop_distance_m: Some(0.0), ..Default::default() }), "stop-distance");
+    assert!(matches!(base.replan(From::At(-1.0), &Changes::default()), Err(ReplanError::TimeOutside { .. })));
+    let end = plan.samples.last().unwrap().t;
+    assert!(matches!(base.replan(From::At(end + 1.0), &Changes::default()), Err(ReplanError::TimeOutside { .. })));
+    assert!(matches!(base.replan(From::At(end), &Changes::default()), Err(ReplanError::NothingLeft { .. })));
+}
+
+/// The stop query is verify's stop model: from a sample it gives verify's stop margins.
+#[test]
+fn stop_query_matches_the_plans_stop_margins() {
+    let plan = planned("wall.yaml");
+    let mut base = Base::new(&plan).unwrap();
+    for k in (1..plan.samples.len() - 1).step_by(397) {
+        let p = &plan.samples[k];
+        let q = base.stop_query(p.leg, p.s, p.sd).unwrap();
+        // The planner's stored stop margins come from its rows on its own grid; verify
+        // accepts them within its resolution (0.5 points and 1 %).
+        let stored = p.stop_s_long.min(p.stop_s_lat);
+        assert!((stored - q.margins.min()).abs() <= 0.5 + 0.01 * stored.abs(), "sample {k}: {stored} vs {}", q.margins.min());
+    }
+    assert!(base.stop_query(plan.legs.len(), 0.0, 0.1).is_err());
+    assert!(base.stop_query(0, -5.0, 0.1).is_err());
+}
