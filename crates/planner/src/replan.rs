@@ -413,11 +413,11 @@ impl Base {
             resume: matches!(from, From::Resume(_)),
             changes: *changes,
         }, started);
+        let transition = transition.map(|(kind, eps, m)| transition_of(&plan, &work[0], &self.ctx.polygon, kind, eps, m));
         let replanned = Replanned { plan, stop };
         Ok(match transition {
             None => ReplanOutcome::Safe(replanned),
-            Some((kind, eps, m)) => {
-                let transition = transition_of(&replanned.plan, kind, eps, m);
+            Some(transition) => {
                 ReplanOutcome::UnsafeFromHere { replanned, transition }
             }
         })
@@ -511,13 +511,19 @@ impl Base {
             (Cow::Borrowed(&self.points[loc.k..r.end]), rows, Start { x0: loc.sd * loc.sd, first_ds: ds })
         } else {
             let (p, row) = self.point_between(c, loc);
-            let mut points = Vec::with_capacity(r.end - loc.k);
+            // A first segment much shorter than the grid's would turn any rounding of the
+            // state into a large s̈ on it: the state then joins the sample after the next.
+            let mut next = loc.k + 1;
+            if self.points[next].s - p.s < 0.5 * ds && next + 1 < r.end {
+                next += 1;
+            }
+            let mut points = Vec::with_capacity(r.end - next + 1);
             points.push(p);
-            points.extend_from_slice(&self.points[loc.k + 1..r.end]);
-            let mut rows = Vec::with_capacity(r.end - loc.k);
+            points.extend_from_slice(&self.points[next..r.end]);
+            let mut rows = Vec::with_capacity(r.end - next + 1);
             rows.push(row);
-            rows.extend((loc.k + 1..r.end).map(|i| self.rows_under(c, i, leg)));
-            let first_ds = self.points[loc.k + 1].s - p.s;
+            rows.extend((next..r.end).map(|i| self.rows_under(c, i, leg)));
+            let first_ds = self.points[next].s - p.s;
             (Cow::Owned(points), Cow::Owned(rows), Start { x0: loc.sd * loc.sd, first_ds })
         };
         let infeasible = |source| ReplanError::Infeasible { leg, source };
@@ -527,6 +533,9 @@ impl Base {
         let sets = toppra::controllable_sets(&rows, &caps, ds, a_max, lim, start).map_err(infeasible)?;
         let admissible = |sets: &[(f64, f64)]| start.x0 >= sets[0].0 && start.x0 <= sets[0].1 * (1.0 + toppra::START_TOL);
         let work = |rows, profile| LegWork { leg, points: points.clone(), rows, ds, start, profile };
+        if std::env::var_os("REPLAN_DEBUG").is_some() {
+            eprintln!("x0 {:e} first_ds {:e} ds {:e} sets0 {:?} sets1 {:?} caps0 {:e} speed0 {:e} caps1 {:e} n {}", start.x0, start.first_ds, ds, sets[0], sets[1], caps[0], rows[0].speed_cap, caps[1], rows.len());
+        }
         if admissible(&sets) {
             let p = toppra::forward(&rows, &caps, &sets, ds, a_max, lim, start, Pick::Greatest);
             let p = toppra::check_crossable(p).map_err(infeasible)?;
@@ -770,10 +779,20 @@ fn summarise(old: &Plan, effort: &JointVector, samples: &[Sample], legs: &[LegIn
     s
 }
 
-/// The transition's numbers from the new plan's first `m + 1` samples.
-fn transition_of(plan: &Plan, kind: TransitionKind, eps: f64, m: usize) -> Transition {
-    let run = &plan.samples[..=m.min(plan.samples.len() - 1)];
-    let worst = run.iter().map(|p| p.s_long.min(p.s_lat)).fold(f64::INFINITY, f64::min);
+/// The transition's numbers: over the new plan's first `m + 1` samples (the current leg's
+/// first points, `w`), the margins at both ends of every segment (each segment's s̈ with the
+/// speed at its start and at its end: the samples show the first only), and of the stops
+/// from the samples.
+fn transition_of(plan: &Plan, w: &LegWork, polygon: &zmp::SupportPolygon, kind: TransitionKind, eps: f64, m: usize) -> Transition {
+    let m = m.min(w.rows.len() - 1);
+    let run = &plan.samples[..=m];
+    let margin = |i: usize, u: f64, x: f64| {
+        let t = w.rows[i].zmp.terms_at(u, x);
+        finite_margin(t.zmp().map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)).min())
+    };
+    let (x, u) = (&w.profile.x, &w.profile.u);
+    let ends = (0..m).map(|i| margin(i, u[i], x[i]).min(margin(i + 1, u[i], x[i + 1])));
+    let worst = run.iter().map(|p| p.s_long.min(p.s_lat)).chain(ends).fold(f64::INFINITY, f64::min);
     let stop = run.iter().map(|p| p.stop_s_long.min(p.stop_s_lat)).fold(f64::INFINITY, f64::min);
     let (a, b) = (&run[0], &run[run.len() - 1]);
     Transition {

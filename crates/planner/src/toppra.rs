@@ -149,9 +149,10 @@ impl Start {
 }
 
 /// Relative slack with which a start speed counts as inside the first controllable set: a
-/// state read back from a plan file (ṡ, not ṡ², to 17 digits) can lie a rounding above the
-/// set it was planned in.
-pub const START_TOL: f64 = 1e-9;
+/// state read back from a plan file (ṡ, not ṡ², to 17 digits) lies a rounding above the set
+/// it was planned in, and one between two samples up to about 1e-9 above the speed cap
+/// there (the tool gain |J_v q′| is not linear between samples).
+pub const START_TOL: f64 = 1e-7;
 
 /// Minimum-time profile over one leg from `start` to rest. `caps[i]` bounds ṡ² at point i;
 /// `lim` gives the actuator rows.
@@ -268,7 +269,10 @@ pub fn forward(
     x[0] = start.x0;
     for i in 0..n - 1 {
         let ds = seg_ds(ds, start, i);
-        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
+        // x_i is given here: its cap row only must not reject a start admitted within
+        // START_TOL (planned points are never above their cap, and get the same row).
+        let cap = caps[i].max(x[i]);
+        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], cap, None, &mut buf);
         let (mut lo, mut hi) = u_interval(&buf[..m], x[i]);
         let slack_at = if pick == Pick::Greatest { hi } else { lo };
         if !(hi >= lo && actuators_slack(rows, i, ds, slack_at, x[i])) {
@@ -278,7 +282,7 @@ pub fn forward(
                 ds,
                 a_max,
                 sets[i + 1],
-                caps[i],
+                cap,
                 Some(lim),
                 &mut buf,
             );

@@ -140,15 +140,18 @@ fn random_replans_verify_or_say_why() {
                         assert!(allowed.contains(&v.kind), "{what}: {tr:?}: {v:?}");
                         assert!(v.t <= t_end + 1e-9, "{what}: {tr:?}: violation after the transition: {v:?}");
                     }
-                    // The reported worst margin at the samples is verify's own there.
-                    let verify_worst = rep.report.worst_s_long.min(rep.report.worst_s_lat);
+                    // The reported worst margin is never better than what verify finds at
+                    // the samples (it adds each segment's end state), and not worse than
+                    // what it finds between them by more than the guard band.
+                    let at_samples = rep.report.worst_s_long.min(rep.report.worst_s_lat);
+                    let between = rep.report.worst_between_s_long.unwrap_or(f64::INFINITY)
+                        .min(rep.report.worst_between_s_lat.unwrap_or(f64::INFINITY));
                     if tr.worst_margin_percent < lambda {
-                        assert!(
-                            (verify_worst - tr.worst_margin_percent).abs() < 1e-6,
-                            "{what}: reported {} %, verify {verify_worst} %", tr.worst_margin_percent
-                        );
+                        assert!(tr.worst_margin_percent <= at_samples + 1e-6, "{what}: reported {} %, verify {at_samples} % at samples", tr.worst_margin_percent);
+                        assert!(tr.worst_margin_percent <= between.min(at_samples) + 0.25 + 1e-6, "{what}");
+                        assert!(between.min(at_samples) <= tr.worst_margin_percent + 0.25, "{what}: reported {} %, verify {} %", tr.worst_margin_percent, between.min(at_samples));
                     } else {
-                        assert!(verify_worst >= lambda - 1e-6, "{what}");
+                        assert!(at_samples >= lambda - 1e-6, "{what}");
                     }
                     if tr.kind == TransitionKind::SlowingDown {
                         assert!(rep.report.violation_counts.keys().all(|k| k.ends_with("speed")), "{what}");
@@ -263,7 +266,7 @@ fn a_force_jump_at_speed_is_reported() {
         for f in [180.0, 250.0, 350.0, 500.0] {
             let changes = Changes { normal_force_n: Some(f), ..Default::default() };
             if let Ok(ReplanOutcome::UnsafeFromHere { transition, replanned }) = base.replan(From::At(p.t), &changes) {
-                if transition.kind == TransitionKind::BelowCritical {
+                if transition.worst_margin_percent < plan.limits.critical_percent {
                     seen = Some((transition, replanned));
                     break;
                 }
@@ -275,7 +278,8 @@ fn a_force_jump_at_speed_is_reported() {
     }
     let (tr, r) = seen.expect("some force jump on stress.yaml's strokes needs a transition");
     eprintln!("force jump: {tr:?}");
-    assert!(tr.worst_margin_percent.min(tr.worst_stop_margin_percent) < plan.limits.critical_percent);
+    assert_eq!(tr.kind, TransitionKind::BelowCritical);
+    assert!(tr.relaxed_by_percent > 0.0);
     assert!(tr.transition_s > 0.0 && tr.samples >= 2);
     let rep = verify::verify_splice(&plan, &r.plan).unwrap();
     assert!(!rep.report.ok(), "verify must see what the transition reports");
@@ -305,7 +309,7 @@ fn bad_inputs_are_refused_by_name() {
 #[test]
 fn stop_query_matches_the_plans_stop_margins() {
     let plan = planned("wall.yaml");
-    let mut base = Base::new(&plan).unwrap();
+    let base = Base::new(&plan).unwrap();
     for k in (1..plan.samples.len() - 1).step_by(397) {
         let p = &plan.samples[k];
         let q = base.stop_query(p.leg, p.s, p.sd).unwrap();
