@@ -56,11 +56,16 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     };
     let flag_error = |e: ReplanError| match e {
         ReplanError::BadChange { field, why } => anyhow!("--{field}: {why}"),
-        ReplanError::TimeOutside { .. } | ReplanError::NothingLeft { .. } => anyhow!("--at-time: {e}"),
+        ReplanError::TimeOutside { .. } | ReplanError::NothingLeft { .. } => {
+            anyhow!("--at-time: {e}")
+        }
         e => anyhow!("{}: {e}", args.plan.display()),
     };
     if !args.at_time.is_finite() {
-        return Err(anyhow!("--at-time: {} is not a number of seconds", args.at_time));
+        return Err(anyhow!(
+            "--at-time: {} is not a number of seconds",
+            args.at_time
+        ));
     }
     let base = Base::new(&plan).map_err(flag_error)?;
     let from = if args.resume {
@@ -77,7 +82,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         "replan: {} from t = {:.6} s{}: leg {} of {} ({:?}) at s = {:.4} m, ṡ = {:.4} m/s",
         args.plan.display(),
         args.at_time,
-        if args.resume { " (resume after the emergency stop)" } else { "" },
+        if args.resume {
+            " (resume after the emergency stop)"
+        } else {
+            ""
+        },
         info.first_leg,
         plan.legs.len(),
         plan.legs[info.first_leg].kind,

@@ -4,7 +4,11 @@ use common::{cli, tmp_in};
 
 fn planned(name: &str) -> std::path::PathBuf {
     let out = tmp_in("replan", &format!("{name}.json"));
-    let run = cli().args(["plan", &format!("examples/{name}.yaml"), "--out"]).arg(&out).output().unwrap();
+    let run = cli()
+        .args(["plan", &format!("examples/{name}.yaml"), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
     common::assert_success(&run);
     out
 }
@@ -16,25 +20,52 @@ fn replan_writes_a_remainder_that_verifies_as_a_splice() {
     let run = cli()
         .arg("replan")
         .arg(&old)
-        .args(["--at-time", "6.5", "--normal-force", "90", "--feed", "80", "--out"])
+        .args([
+            "--at-time",
+            "6.5",
+            "--normal-force",
+            "90",
+            "--feed",
+            "80",
+            "--out",
+        ])
         .arg(&new)
         .output()
         .unwrap();
     common::assert_success(&run);
     let text = String::from_utf8_lossy(&run.stdout);
-    assert!(text.contains("replan:") && text.contains("remainder:") && text.contains("worst margins"), "{text}");
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&new).unwrap()).unwrap();
+    assert!(
+        text.contains("replan:") && text.contains("remainder:") && text.contains("worst margins"),
+        "{text}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&new).unwrap()).unwrap();
     let first_t = v["samples"][0]["t"].as_f64().unwrap();
     assert!((first_t - 6.5).abs() < 1e-9, "{first_t}");
     assert_eq!(v["process"]["normal_force_n"].as_f64(), Some(90.0));
     assert_eq!(v["replan"]["at_t"].as_f64(), Some(6.5));
-    let check = cli().arg("verify").arg(&new).arg("--splice-of").arg(&old).output().unwrap();
+    let check = cli()
+        .arg("verify")
+        .arg(&new)
+        .arg("--splice-of")
+        .arg(&old)
+        .output()
+        .unwrap();
     common::assert_success(&check);
     let text = String::from_utf8_lossy(&check.stdout);
-    assert!(text.contains("splice: continues leg") && text.contains("no violation"), "{text}");
+    assert!(
+        text.contains("splice: continues leg") && text.contains("no violation"),
+        "{text}"
+    );
     // Spliced onto the wrong plan, it does not pass.
     let other = planned("ground");
-    let wrong = cli().arg("verify").arg(&new).arg("--splice-of").arg(&other).output().unwrap();
+    let wrong = cli()
+        .arg("verify")
+        .arg(&new)
+        .arg("--splice-of")
+        .arg(&other)
+        .output()
+        .unwrap();
     assert_ne!(wrong.status.code(), Some(0));
 }
 
@@ -42,12 +73,25 @@ fn replan_writes_a_remainder_that_verifies_as_a_splice() {
 fn resume_starts_at_rest() {
     let old = planned("wall-v2");
     let new = tmp_in("replan", "wall-v2-resume.json");
-    let run = cli().arg("replan").arg(&old).args(["--at-time", "9.0", "--resume", "--out"]).arg(&new).output().unwrap();
+    let run = cli()
+        .arg("replan")
+        .arg(&old)
+        .args(["--at-time", "9.0", "--resume", "--out"])
+        .arg(&new)
+        .output()
+        .unwrap();
     common::assert_success(&run);
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&new).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&new).unwrap()).unwrap();
     assert_eq!(v["samples"][0]["sd"].as_f64(), Some(0.0));
     assert!(v["samples"][0]["t"].as_f64().unwrap() >= 9.0);
-    let check = cli().arg("verify").arg(&new).arg("--splice-of").arg(&old).output().unwrap();
+    let check = cli()
+        .arg("verify")
+        .arg(&new)
+        .arg("--splice-of")
+        .arg(&old)
+        .output()
+        .unwrap();
     common::assert_success(&check);
 }
 
@@ -57,7 +101,10 @@ fn bad_flags_name_themselves_with_exit_2() {
     for (args, flag) in [
         (vec!["--at-time", "1", "--feed", "150"], "--feed"),
         (vec!["--at-time", "1", "--feed", "0"], "--feed"),
-        (vec!["--at-time", "1", "--normal-force", "-3"], "--normal-force"),
+        (
+            vec!["--at-time", "1", "--normal-force", "-3"],
+            "--normal-force",
+        ),
         (vec!["--at-time", "1", "--friction", "nan"], "--friction"),
         (vec!["--at-time", "1e9"], "--at-time"),
         (vec!["--at-time=-1"], "--at-time"),
@@ -65,8 +112,14 @@ fn bad_flags_name_themselves_with_exit_2() {
         let run = cli().arg("replan").arg(&old).args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&run.stderr);
         assert_eq!(run.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(flag) && err.lines().count() == 1 && !err.contains("panicked"), "{args:?}: {err}");
+        assert!(
+            err.contains(flag) && err.lines().count() == 1 && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
     }
-    let missing = cli().args(["replan", "no-such-plan.json", "--at-time", "1"]).output().unwrap();
+    let missing = cli()
+        .args(["replan", "no-such-plan.json", "--at-time", "1"])
+        .output()
+        .unwrap();
     assert_eq!(missing.status.code(), Some(2));
 }

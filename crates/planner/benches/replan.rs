@@ -34,15 +34,23 @@ fn replan(c: &mut Criterion) {
     let mut g = c.benchmark_group("replan_v1_wall");
     g.sample_size(30);
     g.bench_function("rest_of_leg_force_change", |bch| {
-        bch.iter(|| base.replan_scoped(From::At(black_box(t)), &force, Scope::CurrentLeg).expect("replan"))
+        bch.iter(|| {
+            base.replan_scoped(From::At(black_box(t)), &force, Scope::CurrentLeg)
+                .expect("replan")
+        })
     });
     g.bench_function("rest_of_plan_from_middle_force_change", |bch| {
         bch.iter(|| base.replan(From::At(black_box(t)), &force).expect("replan"))
     });
-    g.bench_function("prepare_base_once_per_plan", |bch| bch.iter(|| Base::new(black_box(&plan)).expect("base")));
+    g.bench_function("prepare_base_once_per_plan", |bch| {
+        bch.iter(|| Base::new(black_box(&plan)).expect("base"))
+    });
     let s = a.s + 0.5 * (b.s - a.s);
     g.bench_function("stop_query", |bch| {
-        bch.iter(|| base.stop_query(a.leg, black_box(s), black_box(a.sd)).expect("stop"))
+        bch.iter(|| {
+            base.stop_query(a.leg, black_box(s), black_box(a.sd))
+                .expect("stop")
+        })
     });
     g.finish();
 }

@@ -347,6 +347,21 @@ pub fn estop_cap(
     i: usize,
     d: f64,
 ) -> f64 {
+    estop_cap_below(polygon, lim, rows, points, i, d, rows[i].speed_cap)
+}
+
+/// [`estop_cap`] at most `cap` instead of the point's speed cap (a replan lifts the speed
+/// caps where a faster state is still braking towards them).
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+pub fn estop_cap_below(
+    polygon: &SupportPolygon,
+    lim: &ActuatorLimits,
+    rows: &[PointRows],
+    points: &[PathPoint],
+    i: usize,
+    d: f64,
+    cap: f64,
+) -> f64 {
     if d <= 0.0 {
         return 0.0;
     }
@@ -360,7 +375,7 @@ pub fn estop_cap(
     let half_inv_d = 0.5 / d;
     // Starting from the point's speed cap (the caller takes the minimum anyway) lets the
     // actuator shortcut below apply from the first stop point on.
-    let mut cap = rows[i].speed_cap;
+    let mut cap = cap;
     stop_points(points, i, d, |x, j| {
         let f = 1.0 - x / d;
         let z = &rows[j].zmp;
@@ -440,10 +455,7 @@ pub fn estop_margins(
     d: f64,
     v2: f64,
 ) -> Margins {
-    let margins = |t: zmp::ZmpTerms| {
-        t.zmp()
-            .map_or(Margins::LIFT_OFF, |z| polygon.margins(&z))
-    };
+    let margins = |t: zmp::ZmpTerms| t.zmp().map_or(Margins::LIFT_OFF, |z| polygon.margins(&z));
     if d <= 0.0 || v2 == 0.0 {
         return margins(rows[i].zmp.terms_at(0.0, 0.0));
     }

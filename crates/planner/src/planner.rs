@@ -175,7 +175,14 @@ pub fn track_with_safe_air_moves(
 ) -> Result<(CoveragePath, Tracked), PlanError> {
     let probed = probe_region(sc, ws);
     let mut branches = BranchSearch::default();
-    track_region(sc, ws, &probed, &mut AirMoves::default(), &mut branches, cancel)
+    track_region(
+        sc,
+        ws,
+        &probed,
+        &mut AirMoves::default(),
+        &mut branches,
+        cancel,
+    )
 }
 
 /// [`track_with_safe_air_moves`] over a probed region, starting from (and adding to) the air
@@ -530,7 +537,18 @@ pub fn sample_at(
     u: f64,
     stop: Margins,
 ) -> (Sample, Margins) {
-    sample_with(&sc.polygon, sc.robot.dof(), p, r, leg, contact, t, x, u, stop)
+    sample_with(
+        &sc.polygon,
+        sc.robot.dof(),
+        p,
+        r,
+        leg,
+        contact,
+        t,
+        x,
+        u,
+        stop,
+    )
 }
 
 /// [`sample_at`] with the support polygon and the number of joints alone (a replan has no
@@ -622,7 +640,17 @@ pub fn assemble(
                     summary.grinding_time_s += dt;
                 }
             }
-            let (sample, m) = sample_at(sc, &jp.points[i], &rows[i], leg, contact, t, x[i], u[i], stops[i]);
+            let (sample, m) = sample_at(
+                sc,
+                &jp.points[i],
+                &rows[i],
+                leg,
+                contact,
+                t,
+                x[i],
+                u[i],
+                stops[i],
+            );
             let stop = stops[i];
             if m.min() < lambda {
                 summary.samples_below_critical += 1;

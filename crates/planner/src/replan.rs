@@ -19,8 +19,8 @@ use zmp::rows::rows_from_terms;
 use zmp::{wrench_terms, Margins, Wrench, ZmpTerms};
 
 use crate::constraints::{
-    actuator_slack, estop_cap, estop_margins, speed_cap, stop_distance, ActuatorLimits, PointRows,
-    RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
+    actuator_slack, estop_cap_below, estop_margins, speed_cap, stop_distance, ActuatorLimits,
+    PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
 };
 use crate::joint_path::PathPoint;
 use crate::plan::{finite_margin, LegInfo, Plan, Sample, Summary};
@@ -126,7 +126,9 @@ pub enum ReplanError {
     TimeOutside { t: f64, start: f64, end: f64 },
     #[error("nothing is left to plan after t = {t} s")]
     NothingLeft { t: f64 },
-    #[error("leg {leg} of the original plan cannot be time scaled under the new conditions: {source}")]
+    #[error(
+        "leg {leg} of the original plan cannot be time scaled under the new conditions: {source}"
+    )]
     Infeasible { leg: usize, source: Infeasible },
     #[error("no continuation keeps the ZMP inside the support polygon from here (the margin at the state is {margin_percent:.2} %, the stop from it reaches {stop_margin_percent:.2} %)")]
     Unrecoverable {
@@ -178,12 +180,23 @@ impl Conditions {
     }
 }
 
-fn in_range(field: &'static str, v: Option<f64>, lo: f64, hi: f64, lo_open: bool) -> Result<Option<f64>, ReplanError> {
+fn in_range(
+    field: &'static str,
+    v: Option<f64>,
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+) -> Result<Option<f64>, ReplanError> {
     match v {
-        Some(x) if !(x.is_finite() && (x > lo || (!lo_open && x == lo)) && x <= hi) => Err(ReplanError::BadChange {
-            field,
-            why: format!("{x} is outside {}{lo}, {hi}]", if lo_open { "(" } else { "[" }),
-        }),
+        Some(x) if !(x.is_finite() && (x > lo || (!lo_open && x == lo)) && x <= hi) => {
+            Err(ReplanError::BadChange {
+                field,
+                why: format!(
+                    "{x} is outside {}{lo}, {hi}]",
+                    if lo_open { "(" } else { "[" }
+                ),
+            })
+        }
         _ => Ok(v),
     }
 }
@@ -207,7 +220,9 @@ impl Base {
         for (k, l) in plan.legs.iter().enumerate() {
             let r = l.first_sample..l.end_sample;
             if r.start != next || r.len() < 2 || r.end > plan.samples.len() {
-                return Err(ReplanError::Inconsistent(format!("leg {k}'s samples {r:?}")));
+                return Err(ReplanError::Inconsistent(format!(
+                    "leg {k}'s samples {r:?}"
+                )));
             }
             next = r.end;
             let (a, b) = (&plan.samples[r.start], &plan.samples[r.end - 1]);
@@ -215,7 +230,9 @@ impl Base {
             legs.push(r);
         }
         if next != plan.samples.len() {
-            return Err(ReplanError::Inconsistent("samples after the last leg".into()));
+            return Err(ReplanError::Inconsistent(
+                "samples after the last leg".into(),
+            ));
         }
         let normal = Vector3::from(plan.surface.normal).normalize();
         let p = &plan.process;
@@ -229,7 +246,8 @@ impl Base {
                 if p.friction_coefficient * p.normal_force_n > 0.0 && tangential.norm() > 1e-12 {
                     tangential.normalize()
                 } else {
-                    let d = Vector3::from(plan.samples[r.end - 1].tool_position) - Vector3::from(s.tool_position);
+                    let d = Vector3::from(plan.samples[r.end - 1].tool_position)
+                        - Vector3::from(s.tool_position);
                     let t = d - normal * normal.dot(&d);
                     if t.norm() > 1e-12 {
                         -t.normalize()
@@ -248,7 +266,11 @@ impl Base {
         };
         let mut ws = KinState::new(robot);
         let n = plan.samples.len();
-        let (mut points, mut rows, mut unit_tau) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut points, mut rows, mut unit_tau) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
         for (leg, r) in legs.iter().enumerate() {
             for s in &plan.samples[r.clone()] {
                 let p = point_of(s, leg);
@@ -257,7 +279,11 @@ impl Base {
                 // point_rows leaves ws at p's poses: the unit wrenches' torques there.
                 let unit = if s.contact {
                     let at = |force: Vector3<f64>, torque: Vector3<f64>| {
-                        let w = Wrench { force, torque, point: p.tool };
+                        let w = Wrench {
+                            force,
+                            torque,
+                            point: p.tool,
+                        };
                         static_torques(robot, &ws, &w.external())
                     };
                     let zero = at(Vector3::zeros(), Vector3::zeros());
@@ -343,7 +369,10 @@ impl Base {
             let old = r.wrench;
             let new = self.wrench(c, leg, old.point);
             let p = &self.plan.process;
-            let t0 = add(&r.zmp.terms_const.sub(&wrench_terms(&old)), &wrench_terms(&new));
+            let t0 = add(
+                &r.zmp.terms_const.sub(&wrench_terms(&old)),
+                &wrench_terms(&new),
+            );
             let u = &self.unit_tau[i];
             let mut torque = r.zmp.torque;
             torque.constant += u[0] * (c.normal_force - p.normal_force_n)
@@ -369,7 +398,12 @@ impl Base {
     }
 
     /// [`Base::replan`], returning the rest of the current leg alone with [`Scope::CurrentLeg`].
-    pub fn replan_scoped(&self, from: From, changes: &Changes, scope: Scope) -> Result<ReplanOutcome, ReplanError> {
+    pub fn replan_scoped(
+        &self,
+        from: From,
+        changes: &Changes,
+        scope: Scope,
+    ) -> Result<ReplanOutcome, ReplanError> {
         let started = Instant::now();
         let c = self.conditions(changes)?;
         let samples = &self.plan.samples;
@@ -378,7 +412,11 @@ impl Base {
             From::At(t) | From::Resume(t) => t,
         };
         if !(at_t >= t0 && at_t <= t1) {
-            return Err(ReplanError::TimeOutside { t: at_t, start: t0, end: t1 });
+            return Err(ReplanError::TimeOutside {
+                t: at_t,
+                start: t0,
+                end: t1,
+            });
         }
         let mut loc = self.locate_time(at_t);
         let mut stop = None;
@@ -387,7 +425,9 @@ impl Base {
             if sd > 0.0 {
                 let s = self.plan.samples[loc.k].s + loc.off;
                 // The stop as planned: the original plan's stop distance and model.
-                let st = self.stop_query(loc.leg, s, sd).map_err(ReplanError::Inconsistent)?;
+                let st = self
+                    .stop_query(loc.leg, s, sd)
+                    .map_err(ReplanError::Inconsistent)?;
                 loc = self.locate_s(loc.leg, st.end_s, at_t + st.duration_s);
                 stop = Some(st);
             }
@@ -399,27 +439,45 @@ impl Base {
             if first_leg == self.legs.len() {
                 return Err(ReplanError::NothingLeft { t: at_t });
             }
-            loc = Loc { leg: first_leg, k: self.legs[first_leg].start, off: 0.0, sd: 0.0, t: loc.t };
+            loc = Loc {
+                leg: first_leg,
+                k: self.legs[first_leg].start,
+                off: 0.0,
+                sd: 0.0,
+                t: loc.t,
+            };
         }
         let (current, transition) = self.current_leg(&c, &loc)?;
         let mut work = vec![current];
-        let last = if scope == Scope::All { self.legs.len() } else { first_leg + 1 };
+        let last = if scope == Scope::All {
+            self.legs.len()
+        } else {
+            first_leg + 1
+        };
         for leg in first_leg + 1..last {
             work.push(self.whole_leg(&c, leg)?);
         }
-        let plan = self.assemble(&c, &work, &loc, ReplanInfo {
-            first_leg,
-            at_t,
-            resume: matches!(from, From::Resume(_)),
-            changes: *changes,
-        }, started);
-        let transition = transition.map(|(kind, eps, m)| transition_of(&plan, &work[0], &self.ctx.polygon, kind, eps, m));
+        let plan = self.assemble(
+            &c,
+            &work,
+            &loc,
+            ReplanInfo {
+                first_leg,
+                at_t,
+                resume: matches!(from, From::Resume(_)),
+                changes: *changes,
+            },
+            started,
+        );
+        let transition = transition
+            .map(|(kind, eps, m)| transition_of(&plan, &work[0], &self.ctx.polygon, kind, eps, m));
         let replanned = Replanned { plan, stop };
         Ok(match transition {
             None => ReplanOutcome::Safe(replanned),
-            Some(transition) => {
-                ReplanOutcome::UnsafeFromHere { replanned, transition }
-            }
+            Some(transition) => ReplanOutcome::UnsafeFromHere {
+                replanned,
+                transition,
+            },
         })
     }
 
@@ -430,11 +488,23 @@ impl Base {
         let a = &samples[k];
         let leg = a.leg;
         if k + 1 == self.legs[leg].end {
-            return Loc { leg, k, off: 0.0, sd: 0.0, t: a.t };
+            return Loc {
+                leg,
+                k,
+                off: 0.0,
+                sd: 0.0,
+                t: a.t,
+            };
         }
         let seg = samples[k + 1].s - a.s;
         let (off, sd) = plan_format::interp::advance(a.sd, a.sdd, t - a.t);
-        self.snap(Loc { leg, k, off: off.clamp(0.0, seg), sd, t })
+        self.snap(Loc {
+            leg,
+            k,
+            off: off.clamp(0.0, seg),
+            sd,
+            t,
+        })
     }
 
     /// At rest at path position `s` of leg `leg`, at instant `t`.
@@ -443,7 +513,13 @@ impl Base {
         let run = &self.plan.samples[r.clone()];
         let k = r.start + run.partition_point(|p| p.s <= s).saturating_sub(1);
         let off = (s - self.plan.samples[k].s).max(0.0);
-        self.snap(Loc { leg, k, off, sd: 0.0, t })
+        self.snap(Loc {
+            leg,
+            k,
+            off,
+            sd: 0.0,
+            t,
+        })
     }
 
     /// A state within a rounding of the next sample is that sample.
@@ -477,18 +553,39 @@ impl Base {
         let profile = toppra::solve(&rows, &caps, ds, c.tool_accel, &self.actuators, start)
             .and_then(toppra::check_crossable)
             .map_err(|source| ReplanError::Infeasible { leg, source })?;
-        Ok(LegWork { leg, points, rows, ds, start, profile })
+        Ok(LegWork {
+            leg,
+            points,
+            rows,
+            ds,
+            start,
+            profile,
+        })
     }
 
     /// ṡ² caps at every point of a leg's remainder: speeds (`lifted` above where braking
     /// from a faster state has not reached them yet), and the stop from each point.
-    fn caps(&self, c: &Conditions, rows: &[PointRows], points: &[PathPoint], lifted: Option<&[f64]>) -> Vec<f64> {
+    fn caps(
+        &self,
+        c: &Conditions,
+        rows: &[PointRows],
+        points: &[PathPoint],
+        lifted: Option<&[f64]>,
+    ) -> Vec<f64> {
         let s_end = points[points.len() - 1].s;
         (0..rows.len())
             .map(|i| {
                 let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
                 let speed = lifted.map_or(rows[i].speed_cap, |l| rows[i].speed_cap.max(l[i]));
-                speed.min(estop_cap(&self.ctx.polygon, &self.actuators, rows, points, i, d))
+                estop_cap_below(
+                    &self.ctx.polygon,
+                    &self.actuators,
+                    rows,
+                    points,
+                    i,
+                    d,
+                    speed,
+                )
             })
             .collect()
     }
@@ -496,7 +593,11 @@ impl Base {
     /// The current leg from `loc` on: its profile from the state, or the transition back
     /// into the limits followed by the profile from there.
     #[allow(clippy::type_complexity)]
-    fn current_leg(&self, c: &Conditions, loc: &Loc) -> Result<(LegWork<'_>, Option<(TransitionKind, f64, usize)>), ReplanError> {
+    fn current_leg(
+        &self,
+        c: &Conditions,
+        loc: &Loc,
+    ) -> Result<(LegWork<'_>, Option<(TransitionKind, f64, usize)>), ReplanError> {
         let leg = loc.leg;
         let r = self.legs[leg].clone();
         let ds = self.leg_ds[leg];
@@ -508,7 +609,14 @@ impl Base {
             } else {
                 Cow::Owned((loc.k..r.end).map(|i| self.rows_under(c, i, leg)).collect())
             };
-            (Cow::Borrowed(&self.points[loc.k..r.end]), rows, Start { x0: loc.sd * loc.sd, first_ds: ds })
+            (
+                Cow::Borrowed(&self.points[loc.k..r.end]),
+                rows,
+                Start {
+                    x0: loc.sd * loc.sd,
+                    first_ds: ds,
+                },
+            )
         } else {
             let (p, row) = self.point_between(c, loc);
             // A first segment much shorter than the grid's would turn any rounding of the
@@ -524,30 +632,60 @@ impl Base {
             rows.push(row);
             rows.extend((next..r.end).map(|i| self.rows_under(c, i, leg)));
             let first_ds = self.points[next].s - p.s;
-            (Cow::Owned(points), Cow::Owned(rows), Start { x0: loc.sd * loc.sd, first_ds })
+            (
+                Cow::Owned(points),
+                Cow::Owned(rows),
+                Start {
+                    x0: loc.sd * loc.sd,
+                    first_ds,
+                },
+            )
         };
         let infeasible = |source| ReplanError::Infeasible { leg, source };
         let a_max = c.tool_accel;
         let lim = &self.actuators;
-        let caps = self.caps(c, &rows, &points, None);
-        let sets = toppra::controllable_sets(&rows, &caps, ds, a_max, lim, start).map_err(infeasible)?;
-        let admissible = |sets: &[(f64, f64)]| start.x0 >= sets[0].0 && start.x0 <= sets[0].1 * (1.0 + toppra::START_TOL);
-        let work = |rows, profile| LegWork { leg, points: points.clone(), rows, ds, start, profile };
-        if std::env::var_os("REPLAN_DEBUG").is_some() {
-            eprintln!("x0 {:e} first_ds {:e} ds {:e} sets0 {:?} sets1 {:?} caps0 {:e} speed0 {:e} caps1 {:e} n {}", start.x0, start.first_ds, ds, sets[0], sets[1], caps[0], rows[0].speed_cap, caps[1], rows.len());
-        }
+        // The state's own speed within verify's tolerance of its cap (a state between two
+        // samples can be: the tool gain is not linear between them) is at it.
+        let mut at_state = vec![0.0; rows.len()];
+        at_state[0] = start
+            .x0
+            .min(rows[0].speed_cap * (1.0 + 2.0 * plan_format::REL_TOL));
+        let caps = self.caps(c, &rows, &points, Some(&at_state));
+        let sets =
+            toppra::controllable_sets(&rows, &caps, ds, a_max, lim, start).map_err(infeasible)?;
+        let admissible = |sets: &[(f64, f64)]| {
+            start.x0 >= sets[0].0 && start.x0 <= sets[0].1 * (1.0 + toppra::START_TOL)
+        };
+        let work = |rows, profile| LegWork {
+            leg,
+            points: points.clone(),
+            rows,
+            ds,
+            start,
+            profile,
+        };
         if admissible(&sets) {
             let p = toppra::forward(&rows, &caps, &sets, ds, a_max, lim, start, Pick::Greatest);
             let p = toppra::check_crossable(p).map_err(infeasible)?;
             return Ok((work(rows, p), None));
         }
-        // Faster than the new speed caps allow: lift them above the hardest braking the rows
-        // allow from the state until it gets below them.
-        let free = vec![(0.0, f64::INFINITY); rows.len()];
-        let unbounded = vec![f64::INFINITY; rows.len()];
-        let brake = toppra::forward(&rows, &unbounded, &free, ds, a_max, lim, start, Pick::Least).x;
+        // Faster than the new speed caps allow: lift them above the category-1 stop's
+        // deceleration from the state (the plan's stop from here, so its states are the
+        // ones the stop caps have kept inside the lines) until it gets below them.
+        let s0 = points[0].s;
+        let d = stop_distance(
+            c.stop_distance,
+            rows[0].tool_dir.norm(),
+            s0,
+            points[points.len() - 1].s,
+        );
+        let brake: Vec<f64> = points
+            .iter()
+            .map(|p| start.x0 * (1.0 - (p.s - s0) / d).max(0.0))
+            .collect();
         let caps_l = self.caps(c, &rows, &points, Some(&brake));
-        let sets_l = toppra::controllable_sets(&rows, &caps_l, ds, a_max, lim, start).map_err(infeasible)?;
+        let sets_l =
+            toppra::controllable_sets(&rows, &caps_l, ds, a_max, lim, start).map_err(infeasible)?;
         let (kind, eps, relaxed) = if admissible(&sets_l) {
             (TransitionKind::SlowingDown, 0.0, None)
         } else {
@@ -555,11 +693,14 @@ impl Base {
             // which the state can be continued, by bisection (the sets grow with ε).
             let lambda = c.lambda_rows();
             let relaxed = |eps: f64| {
-                let rows: Vec<PointRows> = rows.iter().map(|r| {
-                    let mut r = *r;
-                    r.zmp = relined(&r, &self.ctx.polygon, lambda - eps);
-                    r
-                }).collect();
+                let rows: Vec<PointRows> = rows
+                    .iter()
+                    .map(|r| {
+                        let mut r = *r;
+                        r.zmp = relined(&r, &self.ctx.polygon, lambda - eps);
+                        r
+                    })
+                    .collect();
                 let caps = self.caps(c, &rows, &points, Some(&brake));
                 let sets = toppra::controllable_sets(&rows, &caps, ds, a_max, lim, start).ok();
                 (rows, caps, sets)
@@ -571,15 +712,31 @@ impl Base {
             let (mut lo, mut hi) = (0.0, lambda);
             while hi - lo > 1e-6 {
                 let mid = 0.5 * (lo + hi);
-                if ok(mid) { hi = mid } else { lo = mid }
+                if ok(mid) {
+                    hi = mid
+                } else {
+                    lo = mid
+                }
             }
             (TransitionKind::BelowCritical, hi, Some(relaxed(hi)))
         };
-        // The transition: brake as hard as the (relaxed) rows allow until the state is
-        // inside the sets of the new rows, then the time-optimal profile from there.
+        // The transition: brake towards the sets of the new rows (as hard as the relaxed
+        // rows allow, no harder than needed) until the state is inside them, then the
+        // time-optimal profile from there.
+        let target: Vec<f64> = sets.iter().map(|s| s.1).collect();
+        let toward = Pick::Toward(&target);
         let least = match &relaxed {
-            Some((rr, rc, Some(rs))) => toppra::forward(rr, rc, rs, ds, a_max, lim, start, Pick::Least),
-            _ => toppra::forward(&rows, &caps_l, &sets_l, ds, a_max, lim, start, Pick::Least),
+            Some((rr, rc, Some(rs))) => toppra::forward(rr, rc, rs, ds, a_max, lim, start, toward),
+            _ => toppra::forward(
+                &rows,
+                &caps_l,
+                &sets_l,
+                ds,
+                a_max,
+                lim,
+                start,
+                Pick::Greatest,
+            ),
         };
         // Back inside the new limits where the state enters the sets of the new rows and
         // speed caps.
@@ -587,8 +744,20 @@ impl Base {
         let back = (1..n).find(|&m| least.x[m] <= sets[m].1 && least.x[m] >= sets[m].0);
         let profile = match back {
             Some(m) if m + 1 < n => {
-                let rest = Start { x0: least.x[m], first_ds: ds };
-                let tail = toppra::forward(&rows[m..], &caps[m..], &sets[m..], ds, a_max, lim, rest, Pick::Greatest);
+                let rest = Start {
+                    x0: least.x[m],
+                    first_ds: ds,
+                };
+                let tail = toppra::forward(
+                    &rows[m..],
+                    &caps[m..],
+                    &sets[m..],
+                    ds,
+                    a_max,
+                    lim,
+                    rest,
+                    Pick::Greatest,
+                );
                 let mut x = least.x[..m].to_vec();
                 x.extend_from_slice(&tail.x);
                 let mut u = least.u[..m].to_vec();
@@ -604,10 +773,20 @@ impl Base {
 
     /// The error when not even the support polygon's edge can be kept: the margins at the
     /// state (with the least harmful s̈ the rows see) and of the stop from it.
-    fn unrecoverable(&self, rows: &[PointRows], points: &[PathPoint], start: Start, c: &Conditions) -> ReplanError {
+    fn unrecoverable(
+        &self,
+        rows: &[PointRows],
+        points: &[PathPoint],
+        start: Start,
+        c: &Conditions,
+    ) -> ReplanError {
         let r = &rows[0];
         let polygon = &self.ctx.polygon;
-        let margin = |t: ZmpTerms| t.zmp().map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)).min();
+        let margin = |t: ZmpTerms| {
+            t.zmp()
+                .map_or(Margins::LIFT_OFF, |z| polygon.margins(&z))
+                .min()
+        };
         // Best over a range of s̈ the rows could take (braking hard to accelerating hard).
         let a = c.tool_accel.unwrap_or(10.0);
         let best = (-20..=20)
@@ -631,7 +810,14 @@ impl Base {
         let mut ws = KinState::new(robot);
         forward_kinematics(robot, &mut ws, &q);
         let tool = ws.tool_pose(robot).translation.vector;
-        let p = PathPoint { s: a.s + loc.off, leg: loc.leg, q, dq, ddq, tool };
+        let p = PathPoint {
+            s: a.s + loc.off,
+            leg: loc.leg,
+            q,
+            dq,
+            ddq,
+            tool,
+        };
         let w = if a.contact {
             self.wrench(c, loc.leg, tool)
         } else {
@@ -650,7 +836,14 @@ impl Base {
 
     /// The new plan from the legs' profiles.
     #[allow(clippy::too_many_arguments)]
-    fn assemble(&self, c: &Conditions, work: &[LegWork], loc: &Loc, info: ReplanInfo, started: Instant) -> Plan {
+    fn assemble(
+        &self,
+        c: &Conditions,
+        work: &[LegWork],
+        loc: &Loc,
+        info: ReplanInfo,
+        started: Instant,
+    ) -> Plan {
         let old = &self.plan;
         let polygon = &self.ctx.polygon;
         let n_dof = self.ctx.robot.dof();
@@ -668,10 +861,26 @@ impl Base {
                     let ds = if i == 1 { w.start.first_ds } else { w.ds };
                     t += plan_format::interp::segment_time(ds, x[i - 1].sqrt(), x[i].sqrt());
                 }
-                let d = stop_distance(c.stop_distance, w.rows[i].tool_dir.norm(), w.points[i].s, s_end);
+                let d = stop_distance(
+                    c.stop_distance,
+                    w.rows[i].tool_dir.norm(),
+                    w.points[i].s,
+                    s_end,
+                );
                 let stop = estop_margins(polygon, &w.rows, &w.points, i, d, x[i]);
                 let ui = if i + 1 < w.rows.len() { u[i] } else { u[i - 1] };
-                let (s, _) = crate::planner::sample_with(polygon, n_dof, &w.points[i], &w.rows[i], j, contact, t, x[i], ui, stop);
+                let (s, _) = crate::planner::sample_with(
+                    polygon,
+                    n_dof,
+                    &w.points[i],
+                    &w.rows[i],
+                    j,
+                    contact,
+                    t,
+                    x[i],
+                    ui,
+                    stop,
+                );
                 samples.push(s);
             }
             let l = &old.legs[w.leg];
@@ -693,7 +902,14 @@ impl Base {
         process.normal_force_n = c.normal_force;
         process.friction_coefficient = c.friction;
         process.torque_nm = c.disc_torque.abs();
-        let summary = summarise(old, &self.ctx.robot.effort_limit, &samples, &legs, c.critical, started);
+        let summary = summarise(
+            old,
+            &self.ctx.robot.effort_limit,
+            &samples,
+            &legs,
+            c.critical,
+            started,
+        );
         Plan {
             limits,
             process,
@@ -736,7 +952,14 @@ fn old_header(old: &Plan) -> Plan {
 /// The remainder's summary from its samples: its duration and lengths, its worst margins
 /// and torques; the region's areas are the original's, and so are the clearances (the
 /// remainder is part of the original's path: at least the original's).
-fn summarise(old: &Plan, effort: &JointVector, samples: &[Sample], legs: &[LegInfo], lambda: f64, started: Instant) -> Summary {
+fn summarise(
+    old: &Plan,
+    effort: &JointVector,
+    samples: &[Sample],
+    legs: &[LegInfo],
+    lambda: f64,
+    started: Instant,
+) -> Summary {
     let o = &old.summary;
     let mut s = Summary {
         min_s_long: f64::INFINITY,
@@ -755,7 +978,8 @@ fn summarise(old: &Plan, effort: &JointVector, samples: &[Sample], legs: &[LegIn
     for l in legs {
         let run = &samples[l.first_sample..l.end_sample];
         for w in run.windows(2) {
-            let len = (Vector3::from(w[1].tool_position) - Vector3::from(w[0].tool_position)).norm();
+            let len =
+                (Vector3::from(w[1].tool_position) - Vector3::from(w[0].tool_position)).norm();
             s.path_length_m += len;
             if w[0].contact {
                 s.grinding_length_m += len;
@@ -774,7 +998,11 @@ fn summarise(old: &Plan, effort: &JointVector, samples: &[Sample], legs: &[LegIn
     }
     s.duration_s = samples.last().map_or(0.0, |l| l.t) - samples.first().map_or(0.0, |f| f.t);
     let covered = s.region_area_m2 - s.uncovered_area_m2;
-    s.grinding_time_per_m2_s = if covered > 0.0 { s.grinding_time_s / covered } else { 0.0 };
+    s.grinding_time_per_m2_s = if covered > 0.0 {
+        s.grinding_time_s / covered
+    } else {
+        0.0
+    };
     s.compute_time_s = started.elapsed().as_secs_f64();
     s
 }
@@ -783,17 +1011,35 @@ fn summarise(old: &Plan, effort: &JointVector, samples: &[Sample], legs: &[LegIn
 /// first points, `w`), the margins at both ends of every segment (each segment's s̈ with the
 /// speed at its start and at its end: the samples show the first only), and of the stops
 /// from the samples.
-fn transition_of(plan: &Plan, w: &LegWork, polygon: &zmp::SupportPolygon, kind: TransitionKind, eps: f64, m: usize) -> Transition {
+fn transition_of(
+    plan: &Plan,
+    w: &LegWork,
+    polygon: &zmp::SupportPolygon,
+    kind: TransitionKind,
+    eps: f64,
+    m: usize,
+) -> Transition {
     let m = m.min(w.rows.len() - 1);
     let run = &plan.samples[..=m];
     let margin = |i: usize, u: f64, x: f64| {
         let t = w.rows[i].zmp.terms_at(u, x);
-        finite_margin(t.zmp().map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)).min())
+        finite_margin(
+            t.zmp()
+                .map_or(Margins::LIFT_OFF, |z| polygon.margins(&z))
+                .min(),
+        )
     };
     let (x, u) = (&w.profile.x, &w.profile.u);
     let ends = (0..m).map(|i| margin(i, u[i], x[i]).min(margin(i + 1, u[i], x[i + 1])));
-    let worst = run.iter().map(|p| p.s_long.min(p.s_lat)).chain(ends).fold(f64::INFINITY, f64::min);
-    let stop = run.iter().map(|p| p.stop_s_long.min(p.stop_s_lat)).fold(f64::INFINITY, f64::min);
+    let worst = run
+        .iter()
+        .map(|p| p.s_long.min(p.s_lat))
+        .chain(ends)
+        .fold(f64::INFINITY, f64::min);
+    let stop = run
+        .iter()
+        .map(|p| p.stop_s_long.min(p.stop_s_lat))
+        .fold(f64::INFINITY, f64::min);
     let (a, b) = (&run[0], &run[run.len() - 1]);
     Transition {
         kind,
@@ -852,6 +1098,11 @@ fn add(a: &ZmpTerms, b: &ZmpTerms) -> ZmpTerms {
 /// The ZMP rows of `r` recombined for critical line `lambda`.
 fn relined(r: &PointRows, polygon: &zmp::SupportPolygon, lambda: f64) -> zmp::ZmpRows {
     let z = &r.zmp;
-    rows_from_terms([z.terms_sdd, z.terms_sd2, z.terms_const], z.torque, polygon, lambda, MIN_NORMAL_FORCE_N)
+    rows_from_terms(
+        [z.terms_sdd, z.terms_sd2, z.terms_const],
+        z.torque,
+        polygon,
+        lambda,
+        MIN_NORMAL_FORCE_N,
+    )
 }
-

@@ -144,7 +144,10 @@ pub struct Start {
 impl Start {
     /// At rest on a uniform grid of spacing `ds`.
     pub fn rest(ds: f64) -> Self {
-        Start { x0: 0.0, first_ds: ds }
+        Start {
+            x0: 0.0,
+            first_ds: ds,
+        }
     }
 }
 
@@ -185,7 +188,16 @@ pub fn solve(
             },
         });
     }
-    Ok(forward(rows, caps, &sets, ds, a_max, lim, start, Pick::Greatest))
+    Ok(forward(
+        rows,
+        caps,
+        &sets,
+        ds,
+        a_max,
+        lim,
+        start,
+        Pick::Greatest,
+    ))
 }
 
 /// Segment length of segment i (the first one's from `start`).
@@ -230,7 +242,16 @@ pub fn controllable_sets(
         {
             (lo.x, hi.x)
         } else {
-            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], Some(lim), &mut buf);
+            let m = segment_rows(
+                rows,
+                i,
+                ds,
+                a_max,
+                sets[i + 1],
+                caps[i],
+                Some(lim),
+                &mut buf,
+            );
             let (lo, hi) =
                 x_range_warm(&buf[..m], 0.0, x_max, &mut warm_lim).ok_or_else(|| at_rest(i))?;
             (lo.x, hi.x)
@@ -241,12 +262,12 @@ pub fn controllable_sets(
 
 /// Which s̈ the forward pass takes among those that stay controllable.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Pick {
+pub enum Pick<'a> {
     /// The greatest: the time-optimal profile.
     Greatest,
-    /// The least (the hardest braking the rows allow): a transition back into the sets of
-    /// stricter rows, as short as it can be.
-    Least,
+    /// The one closest to reaching ṡ² = `target[i + 1]` at the next point: a transition back
+    /// into the sets of stricter rows, braking as hard as it must and no harder.
+    Toward(&'a [f64]),
 }
 
 /// Forward pass from `start.x0` through `sets` (from [`controllable_sets`] of the same rows
@@ -260,7 +281,7 @@ pub fn forward(
     a_max: Option<f64>,
     lim: &ActuatorLimits,
     start: Start,
-    pick: Pick,
+    pick: Pick<'_>,
 ) -> Profile {
     let n = rows.len();
     let mut buf = [Row2::default(); MAX_ROWS];
@@ -274,24 +295,20 @@ pub fn forward(
         let cap = caps[i].max(x[i]);
         let m = segment_rows(rows, i, ds, a_max, sets[i + 1], cap, None, &mut buf);
         let (mut lo, mut hi) = u_interval(&buf[..m], x[i]);
-        let slack_at = if pick == Pick::Greatest { hi } else { lo };
+        let want = match pick {
+            Pick::Greatest => f64::INFINITY,
+            Pick::Toward(target) => (target[i + 1] - x[i]) / (2.0 * ds),
+        };
+        // (No clamp: a NaN bound must not panic; it fails the slack test below instead.)
+        let slack_at = if want >= hi { hi } else { want.max(lo) };
         if !(hi >= lo && actuators_slack(rows, i, ds, slack_at, x[i])) {
-            let m = segment_rows(
-                rows,
-                i,
-                ds,
-                a_max,
-                sets[i + 1],
-                cap,
-                Some(lim),
-                &mut buf,
-            );
+            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], cap, Some(lim), &mut buf);
             (lo, hi) = u_interval(&buf[..m], x[i]);
         }
-        let ui = match (hi >= lo, pick) {
-            (true, Pick::Greatest) => hi,
-            (true, Pick::Least) => lo,
-            (false, _) => lo.min(hi),
+        let ui = if hi >= lo {
+            want.clamp(lo, hi)
+        } else {
+            lo.min(hi)
         };
         let next = (x[i] + 2.0 * ds * ui).clamp(sets[i + 1].0, sets[i + 1].1);
         u[i] = (next - x[i]) / (2.0 * ds);

@@ -2,8 +2,8 @@
 //! plan and against verify, which knows nothing of the planner's rows.
 mod common;
 
-use planner::replan::{Base, Changes, From, ReplanError, ReplanOutcome, TransitionKind};
 use planner::path::LegKind;
+use planner::replan::{Base, Changes, From, ReplanError, ReplanOutcome, TransitionKind};
 use planner::Plan;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -34,7 +34,11 @@ fn no_change_reproduces_the_remainder() {
         // Samples spread over the plan, and both ends of a few legs.
         let mut picks: Vec<usize> = (0..40).map(|k| k * (n - 1) / 40).collect();
         for l in plan.legs.iter().step_by(plan.legs.len().div_ceil(5)) {
-            picks.extend([l.first_sample, l.end_sample - 1, (l.first_sample + l.end_sample) / 2]);
+            picks.extend([
+                l.first_sample,
+                l.end_sample - 1,
+                (l.first_sample + l.end_sample) / 2,
+            ]);
         }
         for k in picks {
             let t = plan.samples[k].t;
@@ -49,7 +53,11 @@ fn no_change_reproduces_the_remainder() {
             // The library starts at the last sample at or before t (the next leg's first
             // at a leg's end).
             let j0 = plan.samples.partition_point(|p| p.t <= t) - 1;
-            let j0 = if plan.legs.iter().any(|l| l.end_sample - 1 == j0) { j0 + 1 } else { j0 };
+            let j0 = if plan.legs.iter().any(|l| l.end_sample - 1 == j0) {
+                j0 + 1
+            } else {
+                j0
+            };
             assert_eq!(r.plan.samples.len(), n - j0, "{name} from sample {k}");
             for (a, b) in r.plan.samples.iter().zip(&plan.samples[j0..]) {
                 let e = rel(a.t, b.t).max(rel(a.s, b.s)).max(rel(a.sd, b.sd));
@@ -57,7 +65,13 @@ fn no_change_reproduces_the_remainder() {
                 assert!(
                     e <= 1e-9,
                     "{name} from sample {k}: at t = {} s: t {} vs {}, s {} vs {}, ṡ {} vs {}",
-                    b.t, a.t, b.t, a.s, b.s, a.sd, b.sd
+                    b.t,
+                    a.t,
+                    b.t,
+                    a.s,
+                    b.s,
+                    a.sd,
+                    b.sd
                 );
                 assert_eq!(plan.legs[b.leg].kind, r.plan.legs[a.leg].kind);
             }
@@ -107,7 +121,11 @@ fn random_replans_verify_or_say_why() {
             let plan = &plans[i].1;
             let t_end = plan.samples.last().unwrap().t;
             let t = rng.gen_range(0.0..t_end * 0.98);
-            let from = if rng.gen_bool(0.2) { From::Resume(t) } else { From::At(t) };
+            let from = if rng.gen_bool(0.2) {
+                From::Resume(t)
+            } else {
+                From::At(t)
+            };
             (i, from, random_changes(&mut rng, plan))
         })
         .collect();
@@ -119,10 +137,19 @@ fn random_replans_verify_or_say_why() {
             match bases[*i].replan(*from, changes) {
                 Ok(ReplanOutcome::Safe(r)) => {
                     let rep = verify::verify_splice(old, &r.plan).unwrap();
-                    assert!(rep.ok(), "{what}: {:?} {:?} {:?}", rep.problems, rep.report.violation_counts, rep.report.violations.first());
+                    assert!(
+                        rep.ok(),
+                        "{what}: {:?} {:?} {:?}",
+                        rep.problems,
+                        rep.report.violation_counts,
+                        rep.report.violations.first()
+                    );
                     "safe"
                 }
-                Ok(ReplanOutcome::UnsafeFromHere { replanned: r, transition: tr }) => {
+                Ok(ReplanOutcome::UnsafeFromHere {
+                    replanned: r,
+                    transition: tr,
+                }) => {
                     let rep = verify::verify_splice(old, &r.plan).unwrap();
                     assert!(rep.problems.is_empty(), "{what}: {:?}", rep.problems);
                     let lambda = r.plan.limits.critical_percent;
@@ -133,38 +160,75 @@ fn random_replans_verify_or_say_why() {
                         let allowed: &[&str] = match tr.kind {
                             TransitionKind::SlowingDown => &["tool-speed", "joint-speed"],
                             TransitionKind::BelowCritical => &[
-                                "zmp", "zmp-between-samples", "zmp-start-segment", "zmp-start-segment-between-samples",
-                                "zmp-stop-segment", "zmp-stop-segment-between-samples", "stop", "tool-speed", "joint-speed",
+                                "zmp",
+                                "zmp-between-samples",
+                                "zmp-start-segment",
+                                "zmp-start-segment-between-samples",
+                                "zmp-stop-segment",
+                                "zmp-stop-segment-between-samples",
+                                "stop",
+                                "tool-speed",
+                                "joint-speed",
                             ],
                         };
                         assert!(allowed.contains(&v.kind), "{what}: {tr:?}: {v:?}");
-                        assert!(v.t <= t_end + 1e-9, "{what}: {tr:?}: violation after the transition: {v:?}");
+                        assert!(
+                            v.t <= t_end + 1e-9,
+                            "{what}: {tr:?}: violation after the transition: {v:?}"
+                        );
                     }
                     // The reported worst margin is never better than what verify finds at
                     // the samples (it adds each segment's end state), and not worse than
                     // what it finds between them by more than the guard band.
                     let at_samples = rep.report.worst_s_long.min(rep.report.worst_s_lat);
-                    let between = rep.report.worst_between_s_long.unwrap_or(f64::INFINITY)
+                    let between = rep
+                        .report
+                        .worst_between_s_long
+                        .unwrap_or(f64::INFINITY)
                         .min(rep.report.worst_between_s_lat.unwrap_or(f64::INFINITY));
                     if tr.worst_margin_percent < lambda {
-                        assert!(tr.worst_margin_percent <= at_samples + 1e-6, "{what}: reported {} %, verify {at_samples} % at samples", tr.worst_margin_percent);
-                        assert!(tr.worst_margin_percent <= between.min(at_samples) + 0.25 + 1e-6, "{what}");
-                        assert!(between.min(at_samples) <= tr.worst_margin_percent + 0.25, "{what}: reported {} %, verify {} %", tr.worst_margin_percent, between.min(at_samples));
+                        assert!(
+                            tr.worst_margin_percent <= at_samples + 1e-6,
+                            "{what}: reported {} %, verify {at_samples} % at samples",
+                            tr.worst_margin_percent
+                        );
+                        assert!(
+                            tr.worst_margin_percent <= between.min(at_samples) + 0.25 + 1e-6,
+                            "{what}"
+                        );
+                        assert!(
+                            between.min(at_samples) <= tr.worst_margin_percent + 0.25,
+                            "{what}: reported {} %, verify {} %",
+                            tr.worst_margin_percent,
+                            between.min(at_samples)
+                        );
                     } else {
                         assert!(at_samples >= lambda - 1e-6, "{what}");
                     }
                     if tr.kind == TransitionKind::SlowingDown {
-                        assert!(rep.report.violation_counts.keys().all(|k| k.ends_with("speed")), "{what}");
+                        assert!(
+                            rep.report
+                                .violation_counts
+                                .keys()
+                                .all(|k| k.ends_with("speed")),
+                            "{what}"
+                        );
                     } else {
                         assert!(tr.relaxed_by_percent > 0.0, "{what}: {tr:?}");
                     }
                     "unsafe"
                 }
                 Err(ReplanError::Infeasible { .. }) => "infeasible",
-                Err(ReplanError::Unrecoverable { margin_percent, stop_margin_percent }) => {
+                Err(ReplanError::Unrecoverable {
+                    margin_percent,
+                    stop_margin_percent,
+                }) => {
                     // Not even the support polygon's edge is kept: the state or its stop
                     // is at or past it (the guard band aside).
-                    assert!(margin_percent.min(stop_margin_percent) < 0.5, "{what}: {margin_percent} {stop_margin_percent}");
+                    assert!(
+                        margin_percent.min(stop_margin_percent) < 0.5,
+                        "{what}: {margin_percent} {stop_margin_percent}"
+                    );
                     "unrecoverable"
                 }
                 Err(ReplanError::NothingLeft { .. }) => "nothing left",
@@ -197,14 +261,26 @@ fn half_feed_doubles_a_stroke_at_most() {
         .iter()
         .enumerate()
         .filter(|(_, l)| l.kind == LegKind::Stroke)
-        .max_by_key(|(_, l)| plan.samples[l.first_sample..l.end_sample].iter().filter(|s| s.sd > 0.99 * v).count())
+        .max_by_key(|(_, l)| {
+            plan.samples[l.first_sample..l.end_sample]
+                .iter()
+                .filter(|s| s.sd > 0.99 * v)
+                .count()
+        })
         .unwrap();
     let run = &plan.samples[l.first_sample..l.end_sample];
     let at_limit = run.iter().filter(|s| s.sd > 0.99 * v).count() as f64 / run.len() as f64;
-    assert!(at_limit > 0.8, "leg {leg}: only {at_limit} of it at the tool speed limit");
+    assert!(
+        at_limit > 0.8,
+        "leg {leg}: only {at_limit} of it at the tool speed limit"
+    );
     let t_old = l.end_t.unwrap() - l.start_t.unwrap();
-    let changes = Changes { feed_percent: Some(50.0), ..Default::default() };
-    let ReplanOutcome::Safe(r) = base.replan(From::At(l.start_t.unwrap()), &changes).unwrap() else {
+    let changes = Changes {
+        feed_percent: Some(50.0),
+        ..Default::default()
+    };
+    let ReplanOutcome::Safe(r) = base.replan(From::At(l.start_t.unwrap()), &changes).unwrap()
+    else {
         panic!("at rest, a lower feed is always admissible");
     };
     assert_eq!(r.plan.replan.as_ref().unwrap().first_leg, leg);
@@ -212,16 +288,29 @@ fn half_feed_doubles_a_stroke_at_most() {
     let t_new = nl.end_t.unwrap() - nl.start_t.unwrap();
     let length = run[run.len() - 1].s - run[0].s;
     let ratio = t_new / t_old;
-    eprintln!("feed 50 %: stroke {leg} ({length:.3} m) {t_old:.4} s → {t_new:.4} s, ratio {ratio:.4}");
+    eprintln!(
+        "feed 50 %: stroke {leg} ({length:.3} m) {t_old:.4} s → {t_new:.4} s, ratio {ratio:.4}"
+    );
     assert!(t_new <= 2.0 * t_old * (1.0 + 1e-9), "{t_new} > 2 × {t_old}");
-    assert!(t_new >= length / (0.5 * v), "faster than the halved speed limit allows");
+    assert!(
+        t_new >= length / (0.5 * v),
+        "faster than the halved speed limit allows"
+    );
     assert!((1.6..=2.2).contains(&ratio), "{ratio}");
     let rep = verify::verify_splice(&plan, &r.plan).unwrap();
-    assert!(rep.ok(), "{:?} {:?}", rep.problems, rep.report.violation_counts);
+    assert!(
+        rep.ok(),
+        "{:?} {:?}",
+        rep.problems,
+        rep.report.violation_counts
+    );
     assert!(rep.report.max_tool_speed_m_s <= 0.5 * v * (1.0 + 1e-6));
     let lambda = plan.limits.critical_percent;
     let s = &r.plan.summary;
-    assert!(s.min_s_long.min(s.min_s_lat) >= lambda && s.min_stop_s_long.min(s.min_stop_s_lat) >= lambda);
+    assert!(
+        s.min_s_long.min(s.min_s_lat) >= lambda
+            && s.min_stop_s_long.min(s.min_stop_s_lat) >= lambda
+    );
 }
 
 /// (d) Resume after an emergency stop: at rest where the planned stop ends, when it ends.
@@ -230,7 +319,11 @@ fn resume_starts_at_rest_where_the_stop_ends() {
     let plan = planned("ceiling.yaml");
     let base = Base::new(&plan).unwrap();
     // Mid-stroke, moving, far from the leg's end.
-    let l = plan.legs.iter().find(|l| l.kind == LegKind::Stroke && l.end_sample - l.first_sample > 100).unwrap();
+    let l = plan
+        .legs
+        .iter()
+        .find(|l| l.kind == LegKind::Stroke && l.end_sample - l.first_sample > 100)
+        .unwrap();
     let k = (l.first_sample + l.end_sample) / 2;
     let p = &plan.samples[k];
     assert!(p.sd > 0.0);
@@ -245,12 +338,27 @@ fn resume_starts_at_rest_where_the_stop_ends() {
     let (off, sd) = planner::interp::advance(p.sd, p.sdd, t - p.t);
     let gain = nalgebra::Vector3::from(p.tool_velocity).norm() / p.sd;
     let d = plan.limits.stop_distance_m / gain;
-    assert!((first.s - (p.s + off + d)).abs() < 1e-6, "{} vs {}", first.s, p.s + off + d);
-    assert!((first.t - (t + 2.0 * d / sd)).abs() < 1e-6, "{} vs {}", first.t, t + 2.0 * d / sd);
+    assert!(
+        (first.s - (p.s + off + d)).abs() < 1e-6,
+        "{} vs {}",
+        first.s,
+        p.s + off + d
+    );
+    assert!(
+        (first.t - (t + 2.0 * d / sd)).abs() < 1e-6,
+        "{} vs {}",
+        first.t,
+        t + 2.0 * d / sd
+    );
     let stop = r.stop.unwrap();
     assert!(stop.margins.min() >= plan.limits.critical_percent);
     let rep = verify::verify_splice(&plan, &r.plan).unwrap();
-    assert!(rep.ok(), "{:?} {:?}", rep.problems, rep.report.violation_counts);
+    assert!(
+        rep.ok(),
+        "{:?} {:?}",
+        rep.problems,
+        rep.report.violation_counts
+    );
     // The rest of the stroke and every later leg are still there.
     assert_eq!(r.plan.legs.len(), plan.legs.len() - plan.samples[k].leg);
 }
@@ -264,8 +372,15 @@ fn a_force_jump_at_speed_is_reported() {
     for l in plan.legs.iter().filter(|l| l.kind == LegKind::Stroke) {
         let p = &plan.samples[(l.first_sample + l.end_sample) / 2];
         for f in [180.0, 250.0, 350.0, 500.0] {
-            let changes = Changes { normal_force_n: Some(f), ..Default::default() };
-            if let Ok(ReplanOutcome::UnsafeFromHere { transition, replanned }) = base.replan(From::At(p.t), &changes) {
+            let changes = Changes {
+                normal_force_n: Some(f),
+                ..Default::default()
+            };
+            if let Ok(ReplanOutcome::UnsafeFromHere {
+                transition,
+                replanned,
+            }) = base.replan(From::At(p.t), &changes)
+            {
                 if transition.worst_margin_percent < plan.limits.critical_percent {
                     seen = Some((transition, replanned));
                     break;
@@ -282,7 +397,10 @@ fn a_force_jump_at_speed_is_reported() {
     assert!(tr.relaxed_by_percent > 0.0);
     assert!(tr.transition_s > 0.0 && tr.samples >= 2);
     let rep = verify::verify_splice(&plan, &r.plan).unwrap();
-    assert!(!rep.report.ok(), "verify must see what the transition reports");
+    assert!(
+        !rep.report.ok(),
+        "verify must see what the transition reports"
+    );
 }
 
 /// Bad changes name their field; times off the plan are refused.
@@ -294,15 +412,54 @@ fn bad_inputs_are_refused_by_name() {
         Err(ReplanError::BadChange { field, .. }) => field,
         other => panic!("{other:?}"),
     };
-    assert_eq!(bad(Changes { feed_percent: Some(0.0), ..Default::default() }), "feed");
-    assert_eq!(bad(Changes { feed_percent: Some(150.0), ..Default::default() }), "feed");
-    assert_eq!(bad(Changes { normal_force_n: Some(-1.0), ..Default::default() }), "normal-force");
-    assert_eq!(bad(Changes { friction_coefficient: Some(f64::NAN), ..Default::default() }), "friction");
-    assert_eq!(bad(Changes { stop_distance_m: Some(0.0), ..Default::default() }), "stop-distance");
-    assert!(matches!(base.replan(From::At(-1.0), &Changes::default()), Err(ReplanError::TimeOutside { .. })));
+    assert_eq!(
+        bad(Changes {
+            feed_percent: Some(0.0),
+            ..Default::default()
+        }),
+        "feed"
+    );
+    assert_eq!(
+        bad(Changes {
+            feed_percent: Some(150.0),
+            ..Default::default()
+        }),
+        "feed"
+    );
+    assert_eq!(
+        bad(Changes {
+            normal_force_n: Some(-1.0),
+            ..Default::default()
+        }),
+        "normal-force"
+    );
+    assert_eq!(
+        bad(Changes {
+            friction_coefficient: Some(f64::NAN),
+            ..Default::default()
+        }),
+        "friction"
+    );
+    assert_eq!(
+        bad(Changes {
+            stop_distance_m: Some(0.0),
+            ..Default::default()
+        }),
+        "stop-distance"
+    );
+    assert!(matches!(
+        base.replan(From::At(-1.0), &Changes::default()),
+        Err(ReplanError::TimeOutside { .. })
+    ));
     let end = plan.samples.last().unwrap().t;
-    assert!(matches!(base.replan(From::At(end + 1.0), &Changes::default()), Err(ReplanError::TimeOutside { .. })));
-    assert!(matches!(base.replan(From::At(end), &Changes::default()), Err(ReplanError::NothingLeft { .. })));
+    assert!(matches!(
+        base.replan(From::At(end + 1.0), &Changes::default()),
+        Err(ReplanError::TimeOutside { .. })
+    ));
+    assert!(matches!(
+        base.replan(From::At(end), &Changes::default()),
+        Err(ReplanError::NothingLeft { .. })
+    ));
 }
 
 /// The stop query is verify's stop model: from a sample it gives verify's stop margins.
@@ -316,7 +473,11 @@ fn stop_query_matches_the_plans_stop_margins() {
         // The planner's stored stop margins come from its rows on its own grid; verify
         // accepts them within its resolution (0.5 points and 1 %).
         let stored = p.stop_s_long.min(p.stop_s_lat);
-        assert!((stored - q.margins.min()).abs() <= 0.5 + 0.01 * stored.abs(), "sample {k}: {stored} vs {}", q.margins.min());
+        assert!(
+            (stored - q.margins.min()).abs() <= 0.5 + 0.01 * stored.abs(),
+            "sample {k}: {stored} vs {}",
+            q.margins.min()
+        );
     }
     assert!(base.stop_query(plan.legs.len(), 0.0, 0.1).is_err());
     assert!(base.stop_query(0, -5.0, 0.1).is_err());

@@ -89,14 +89,7 @@ impl VerifyReport {
     pub fn ok(&self) -> bool {
         self.violation_counts.is_empty()
     }
-    pub fn flag(
-        &mut self,
-        kind: &'static str,
-        sample: usize,
-        t: f64,
-        value: f64,
-        limit: f64,
-    ) {
+    pub fn flag(&mut self, kind: &'static str, sample: usize, t: f64, value: f64, limit: f64) {
         let n = self.violation_counts.entry(kind.to_string()).or_insert(0);
         *n += 1;
         if *n <= 20 {

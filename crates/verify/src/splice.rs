@@ -46,7 +46,10 @@ const PATH_TOL: f64 = 1e-9;
 fn old_at<'a>(old: &'a Plan, leg: usize, s: f64) -> Option<(kinematics::JointVector, &'a Sample)> {
     let l = old.legs.get(leg)?;
     let run = old.samples.get(l.first_sample..l.end_sample)?;
-    let k = run.partition_point(|p| p.s <= s).saturating_sub(1).min(run.len() - 1);
+    let k = run
+        .partition_point(|p| p.s <= s)
+        .saturating_sub(1)
+        .min(run.len() - 1);
     let (a, b) = (&run[k], &run[(k + 1).min(run.len() - 1)]);
     Some((between_samples(a, b, s - a.s).0, a))
 }
@@ -55,23 +58,28 @@ fn old_at<'a>(old: &'a Plan, leg: usize, s: f64) -> Option<(kinematics::JointVec
 /// continuation of `old`.
 pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError> {
     let mut c = load(new)?;
-    let info = new
-        .replan
-        .as_ref()
-        .ok_or_else(|| VerifyError::Mismatch("the new plan is not a replan (no `replan` field)".into()))?;
+    let info = new.replan.as_ref().ok_or_else(|| {
+        VerifyError::Mismatch("the new plan is not a replan (no `replan` field)".into())
+    })?;
     let first = new
         .samples
         .first()
         .ok_or_else(|| VerifyError::Mismatch("the new plan has no samples".into()))?;
     let mut problems = Vec::new();
     if old.resampled_rate_hz.is_some() {
-        return Err(VerifyError::Mismatch("the old plan is resampled; splice its planner samples".into()));
+        return Err(VerifyError::Mismatch(
+            "the old plan is resampled; splice its planner samples".into(),
+        ));
     }
     // The legs must be the old plan's from `first_leg` on.
     let remaining = old.legs.len().saturating_sub(info.first_leg);
     // All of them, or the first ones (a replan of the current leg alone).
     if new.legs.len() > remaining
-        || new.legs.iter().zip(&old.legs[info.first_leg.min(old.legs.len())..]).any(|(a, b)| a.kind != b.kind || a.sub_path != b.sub_path)
+        || new
+            .legs
+            .iter()
+            .zip(&old.legs[info.first_leg.min(old.legs.len())..])
+            .any(|(a, b)| a.kind != b.kind || a.sub_path != b.sub_path)
     {
         problems.push(format!(
             "the new plan's {} legs are not the old plan's legs from {} on ({remaining} of them)",
@@ -81,7 +89,10 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
     }
     // The old motion's state at the press (resume) or the switch.
     let t_old = info.at_t;
-    let i = old.samples.partition_point(|p| p.t <= t_old).saturating_sub(1);
+    let i = old
+        .samples
+        .partition_point(|p| p.t <= t_old)
+        .saturating_sub(1);
     let a = &old.samples[i];
     let (off, sd_old) = match old.samples.get(i + 1) {
         Some(b) if b.leg == a.leg => {
@@ -110,7 +121,10 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
     let gap_s = (first.s - want_s).abs();
     let gap_sd = (first.sd - want_sd).abs();
     let scale = 1.0 + want_t.abs();
-    if gap_t > 1e-9 * scale || gap_s > 1e-9 * (1.0 + want_s.abs()) || gap_sd > 1e-9 + REL_TOL * want_sd {
+    if gap_t > 1e-9 * scale
+        || gap_s > 1e-9 * (1.0 + want_s.abs())
+        || gap_sd > 1e-9 + REL_TOL * want_sd
+    {
         problems.push(format!(
             "discontinuity at the switch: Δt {gap_t:.3e} s, Δs {gap_s:.3e} m, Δṡ {gap_sd:.3e} m/s"
         ));
@@ -120,7 +134,10 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
     let mut gap_q = f64::NAN;
     for (j, p) in new.samples.iter().enumerate() {
         let Some((q, _)) = old_at(old, info.first_leg + p.leg, p.s) else {
-            problems.push(format!("new sample {j} is on leg {} with no old leg under it", p.leg));
+            problems.push(format!(
+                "new sample {j} is on leg {} with no old leg under it",
+                p.leg
+            ));
             break;
         };
         let dev = (joint_vector(&p.q) - q).amax();
@@ -130,7 +147,9 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
         max_dev = max_dev.max(dev);
     }
     if !(max_dev <= PATH_TOL) {
-        problems.push(format!("the new plan leaves the old joint path by {max_dev:.3e}"));
+        problems.push(format!(
+            "the new plan leaves the old joint path by {max_dev:.3e}"
+        ));
     }
     c.moving_start = first.sd > 0.0;
     let report = verify_loaded(c, new)?;

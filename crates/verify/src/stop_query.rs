@@ -21,13 +21,22 @@ pub struct StopFrom {
 
 /// The stop from path position `s` at speed `sd` on leg `leg` of `plan` (its own samples,
 /// not a resampled plan's). Allocates nothing.
-pub fn stop_query(c: &mut Ctx, plan: &Plan, leg: usize, s: f64, sd: f64) -> Result<StopFrom, String> {
+pub fn stop_query(
+    c: &mut Ctx,
+    plan: &Plan,
+    leg: usize,
+    s: f64,
+    sd: f64,
+) -> Result<StopFrom, String> {
     let l = plan
         .legs
         .get(leg)
         .ok_or_else(|| format!("leg {leg} is not in the plan ({} legs)", plan.legs.len()))?;
     let samples = &plan.samples;
-    if plan.resampled_rate_hz.is_some() || l.end_sample <= l.first_sample || l.end_sample > samples.len() {
+    if plan.resampled_rate_hz.is_some()
+        || l.end_sample <= l.first_sample
+        || l.end_sample > samples.len()
+    {
         return Err(format!("leg {leg} has no planner samples to stop along"));
     }
     let (first, end) = (l.first_sample, l.end_sample - 1);
@@ -38,7 +47,9 @@ pub fn stop_query(c: &mut Ctx, plan: &Plan, leg: usize, s: f64, sd: f64) -> Resu
         ));
     }
     // The segment the state is on.
-    let from = (first + samples[first..=end].partition_point(|p| p.s <= s)).saturating_sub(1).clamp(first, end);
+    let from = (first + samples[first..=end].partition_point(|p| p.s <= s))
+        .saturating_sub(1)
+        .clamp(first, end);
     let (a, b) = (&samples[from], &samples[(from + 1).min(end)]);
     let (q, dq, _) = plan_format::interp::between_samples(a, b, s - a.s);
     forward_kinematics(&c.robot, &mut c.ws, &q);
@@ -47,7 +58,12 @@ pub fn stop_query(c: &mut Ctx, plan: &Plan, leg: usize, s: f64, sd: f64) -> Resu
         let zero = kinematics::JointVector::zeros();
         let point = c.ws.tool_pose(&c.robot).translation.vector;
         let (m, _) = c.margins(&q, &zero, &zero, &crate::wrench_at(a, point));
-        return Ok(StopFrom { margins: m, distance: 0.0, duration_s: 0.0, end_s: s });
+        return Ok(StopFrom {
+            margins: m,
+            distance: 0.0,
+            duration_s: 0.0,
+            end_s: s,
+        });
     }
     let mut jac = Jacobian6::zeros();
     tool_jacobian(&c.robot, &c.ws, &mut jac);
