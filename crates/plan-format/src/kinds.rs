@@ -131,3 +131,4 @@ pub struct SubPathInfo {
     pub step_direction: f64,
     pub passes: Vec<usize>,
 }
+

@@ -27,7 +27,7 @@ pub mod toppra;
 
 // The plan format lives in its own crate (so `verify` can read plans without the planner);
 // its modules are re-exported under their old paths.
-pub use plan::{Plan, Sample, Summary};
 pub use plan_format::{interp, joint_values, plan, JointValues};
+pub use plan::{Plan, Sample, Summary};
 pub use planner::{plan, plan_cancellable, PlanError};
 pub use scenario::{Limits, Mode, Scenario, ScenarioError, Split, Stroke};

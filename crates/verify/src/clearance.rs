@@ -10,9 +10,9 @@
 
 use kinematics::{JointVector, Part, Plane};
 
-use crate::{Ctx, VerifyReport};
-use plan_format::plan::{Plan, Sample};
 use plan_format::LegKind;
+use plan_format::plan::{Plan, Sample};
+use crate::{Ctx, VerifyReport};
 
 pub(crate) struct ClearanceCheck {
     planes: Vec<Plane>,
