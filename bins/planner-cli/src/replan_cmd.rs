@@ -9,6 +9,7 @@ use planner::replan::{Base, Changes, From, ReplanError, ReplanOutcome, Transitio
 use planner::Plan;
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     plan: PathBuf,
     /// Instant on the plan's clock (s): the state to continue from, or with --resume when
@@ -41,7 +42,7 @@ pub struct Args {
     out: Option<PathBuf>,
 }
 
-/// Exit code of a remainder that starts outside the limits (it is written all the same).
+/// Exit code of a remainder that starts outside the new limits (it is written all the same).
 const UNSAFE_EXIT: u8 = 1;
 
 pub fn run(args: &Args) -> Result<ExitCode> {
@@ -125,13 +126,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         ReplanOutcome::Safe(_) => ExitCode::SUCCESS,
         ReplanOutcome::UnsafeFromHere { transition: tr, .. } => {
             let why = match tr.kind {
-                TransitionKind::SlowingDown => "faster than the new speed limits: braking as hard as the rows allow".to_string(),
+                TransitionKind::SlowingDown => "faster than the new speed limits: slowing down at the emergency stop's deceleration, every stability row kept".to_string(),
                 TransitionKind::BelowCritical => format!(
                     "not admissible under the new conditions: the least relaxation of the critical line that continues is {:.3} percentage points",
                     tr.relaxed_by_percent
                 ),
             };
-            println!("  UNSAFE FROM HERE: {why}");
+            println!("  NOT ADMISSIBLE FROM HERE: {why}");
             println!(
                 "  transition: {} samples, {:.4} m, {:.3} s; worst margin {:.3} %, worst stop margin {:.3} % (λ_DC {} %)",
                 tr.samples,

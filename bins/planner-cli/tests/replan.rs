@@ -25,8 +25,8 @@ fn replan_writes_a_remainder_that_verifies_as_a_splice() {
             "6.5",
             "--normal-force",
             "90",
-            "--feed",
-            "80",
+            "--disc-torque",
+            "2.5",
             "--out",
         ])
         .arg(&new)
@@ -67,6 +67,43 @@ fn replan_writes_a_remainder_that_verifies_as_a_splice() {
         .output()
         .unwrap();
     assert_ne!(wrong.status.code(), Some(0));
+}
+
+#[test]
+fn a_lower_feed_at_speed_is_a_reported_slow_down() {
+    let old = planned("ceiling");
+    let new = tmp_in("replan", "ceiling-feed.json");
+    let run = cli()
+        .arg("replan")
+        .arg(&old)
+        .args(["--at-time", "6.5", "--feed", "60", "--out"])
+        .arg(&new)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert_eq!(run.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("NOT ADMISSIBLE FROM HERE") && text.contains("transition:"),
+        "{text}"
+    );
+    // verify sees the same: the tool above the new limit during the slow-down, nothing else.
+    let check = cli()
+        .arg("verify")
+        .arg(&new)
+        .arg("--splice-of")
+        .arg(&old)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(check.status.code(), Some(1));
+    let rep: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+    let kinds: Vec<&String> = rep["report"]["violation_counts"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .collect();
+    assert_eq!(kinds, ["tool-speed"], "{rep}");
+    assert!(rep["problems"].as_array().unwrap().is_empty());
 }
 
 #[test]
