@@ -10,7 +10,7 @@ fn replan(c: &mut Criterion) {
     let text = std::fs::read_to_string(&path).expect("example exists");
     let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
     let plan = planner::plan(&sc).expect("plan");
-    let mut base = Base::new(&plan).expect("base");
+    let base = Base::new(&plan).expect("base");
     // Mid-plan, moving, between two samples.
     let n = plan.samples.len();
     let mut k = n / 2;

@@ -10,6 +10,8 @@
 //! first point.
 
 use std::borrow::Cow;
+
+use rayon::prelude::*;
 use std::ops::Range;
 use std::time::Instant;
 
@@ -454,9 +456,11 @@ impl Base {
         } else {
             first_leg + 1
         };
-        for leg in first_leg + 1..last {
-            work.push(self.whole_leg(&c, leg)?);
-        }
+        let rest: Result<Vec<_>, _> = (first_leg + 1..last)
+            .into_par_iter()
+            .map(|leg| self.whole_leg(&c, leg))
+            .collect();
+        work.extend(rest?);
         let plan = self.assemble(
             &c,
             &work,
@@ -574,6 +578,8 @@ impl Base {
     ) -> Vec<f64> {
         let s_end = points[points.len() - 1].s;
         (0..rows.len())
+            .into_par_iter()
+            .with_min_len(CHUNK)
             .map(|i| {
                 let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
                 let speed = lifted.map_or(rows[i].speed_cap, |l| rows[i].speed_cap.max(l[i]));
@@ -847,52 +853,67 @@ impl Base {
         let old = &self.plan;
         let polygon = &self.ctx.polygon;
         let n_dof = self.ctx.robot.dof();
-        let total: usize = work.iter().map(|w| w.rows.len()).sum();
-        let mut samples: Vec<Sample> = Vec::with_capacity(total);
-        let mut legs = Vec::with_capacity(work.len());
+        // The clock first, in order (a running sum, as the planner's), then each leg's
+        // samples on the pool.
         let mut t = loc.t;
-        for (j, w) in work.iter().enumerate() {
-            let contact = old.samples[self.legs[w.leg].start].contact;
-            let first = samples.len();
-            let (x, u) = (&w.profile.x, &w.profile.u);
-            let s_end = w.points[w.points.len() - 1].s;
-            for i in 0..w.rows.len() {
-                if i > 0 {
-                    let ds = if i == 1 { w.start.first_ds } else { w.ds };
-                    t += plan_format::interp::segment_time(ds, x[i - 1].sqrt(), x[i].sqrt());
-                }
-                let d = stop_distance(
-                    c.stop_distance,
-                    w.rows[i].tool_dir.norm(),
-                    w.points[i].s,
-                    s_end,
-                );
-                let stop = estop_margins(polygon, &w.rows, &w.points, i, d, x[i]);
-                let ui = if i + 1 < w.rows.len() { u[i] } else { u[i - 1] };
-                let (s, _) = crate::planner::sample_with(
-                    polygon,
-                    n_dof,
-                    &w.points[i],
-                    &w.rows[i],
-                    j,
-                    contact,
-                    t,
-                    x[i],
-                    ui,
-                    stop,
-                );
-                samples.push(s);
-            }
+        let times: Vec<Vec<f64>> = work
+            .iter()
+            .map(|w| {
+                let x = &w.profile.x;
+                (0..x.len())
+                    .map(|i| {
+                        if i > 0 {
+                            let ds = if i == 1 { w.start.first_ds } else { w.ds };
+                            t +=
+                                plan_format::interp::segment_time(ds, x[i - 1].sqrt(), x[i].sqrt());
+                        }
+                        t
+                    })
+                    .collect()
+            })
+            .collect();
+        let per_leg: Vec<Vec<Sample>> = work
+            .par_iter()
+            .zip(&times)
+            .enumerate()
+            .map(|(j, (w, times))| {
+                let contact = old.samples[self.legs[w.leg].start].contact;
+                let (x, u) = (&w.profile.x, &w.profile.u);
+                let s_end = w.points[w.points.len() - 1].s;
+                (0..w.rows.len())
+                    .map(|i| {
+                        let d = stop_distance(
+                            c.stop_distance,
+                            w.rows[i].tool_dir.norm(),
+                            w.points[i].s,
+                            s_end,
+                        );
+                        let stop = estop_margins(polygon, &w.rows, &w.points, i, d, x[i]);
+                        let ui = if i + 1 < w.rows.len() { u[i] } else { u[i - 1] };
+                        let p = (&w.points[i], &w.rows[i]);
+                        crate::planner::sample_with(
+                            polygon, n_dof, p.0, p.1, j, contact, times[i], x[i], ui, stop,
+                        )
+                        .0
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut legs = Vec::with_capacity(work.len());
+        let mut first = 0;
+        for (w, run) in work.iter().zip(&per_leg) {
             let l = &old.legs[w.leg];
             legs.push(LegInfo {
                 kind: l.kind,
                 sub_path: l.sub_path,
                 first_sample: first,
-                end_sample: samples.len(),
-                start_t: Some(samples[first].t),
-                end_t: samples.last().map(|s| s.t),
+                end_sample: first + run.len(),
+                start_t: run.first().map(|s| s.t),
+                end_t: run.last().map(|s| s.t),
             });
+            first += run.len();
         }
+        let samples = per_leg.concat();
         let mut limits = old.limits;
         limits.tool_speed_m_s = c.tool_speed;
         limits.tool_accel_m_s2 = c.tool_accel;
@@ -1051,6 +1072,9 @@ fn transition_of(
         samples: run.len(),
     }
 }
+
+/// Points per task of the pool (a stop cap is a few microseconds).
+const CHUNK: usize = 64;
 
 /// Path positions closer than this (m) to a sample are that sample.
 const SNAP_M: f64 = 1e-12;

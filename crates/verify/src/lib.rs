@@ -896,8 +896,9 @@ pub fn stop_worst(
             &(dqk * sdd + ddqk * sd2),
             &wrench_at(wrench_of, point),
         );
-        let tau = c.torques(&wrench_at(wrench_of, point));
+        // The torques only where they are reported (a stop query wants the margins alone).
         if let Some((rep, i)) = report.as_mut() {
+            let tau = c.torques(&wrench_at(wrench_of, point));
             c.check_torques(rep, &tau, "stop-torque", *i, wrench_of.t);
         }
         *points += 1;
