@@ -2,6 +2,22 @@
 mod common;
 use common::{cli, tmp_in};
 
+/// The JSON of a written plan file.
+fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `verify NEW --splice-of OLD`.
+fn splice(new: &std::path::Path, old: &std::path::Path) -> std::process::Output {
+    cli()
+        .arg("verify")
+        .arg(new)
+        .arg("--splice-of")
+        .arg(old)
+        .output()
+        .unwrap()
+}
+
 fn planned(name: &str) -> std::path::PathBuf {
     let out = tmp_in("replan", &format!("{name}.json"));
     let run = cli()
@@ -38,19 +54,12 @@ fn replan_writes_a_remainder_that_verifies_as_a_splice() {
         text.contains("replan:") && text.contains("remainder:") && text.contains("worst margins"),
         "{text}"
     );
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&new).unwrap()).unwrap();
+    let v = json(&new);
     let first_t = v["samples"][0]["t"].as_f64().unwrap();
     assert!((first_t - 6.5).abs() < 1e-9, "{first_t}");
     assert_eq!(v["process"]["normal_force_n"].as_f64(), Some(90.0));
     assert_eq!(v["replan"]["at_t"].as_f64(), Some(6.5));
-    let check = cli()
-        .arg("verify")
-        .arg(&new)
-        .arg("--splice-of")
-        .arg(&old)
-        .output()
-        .unwrap();
+    let check = splice(&new, &old);
     common::assert_success(&check);
     let text = String::from_utf8_lossy(&check.stdout);
     assert!(
@@ -118,17 +127,10 @@ fn resume_starts_at_rest() {
         .output()
         .unwrap();
     common::assert_success(&run);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&new).unwrap()).unwrap();
+    let v = json(&new);
     assert_eq!(v["samples"][0]["sd"].as_f64(), Some(0.0));
     assert!(v["samples"][0]["t"].as_f64().unwrap() >= 9.0);
-    let check = cli()
-        .arg("verify")
-        .arg(&new)
-        .arg("--splice-of")
-        .arg(&old)
-        .output()
-        .unwrap();
+    let check = splice(&new, &old);
     common::assert_success(&check);
 }
 

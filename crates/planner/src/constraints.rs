@@ -333,27 +333,14 @@ fn stop_points(points: &[PathPoint], i: usize, d: f64, mut visit: impl FnMut(f64
     }
 }
 
-/// Cap on ṡ² at point `i` (at most its speed cap) so that a category-1 stop (constant deceleration over the stop
-/// distance d, along the path) keeps every row satisfied, [`STOP_EXTRA_PERCENT`] inside the
-/// planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both linear in v². `rows` and
-/// `points` are one leg's, `i` indexes them.
+/// Cap on ṡ² at point `i` (at most `cap`: the point's speed cap, or a replan's lifted one
+/// where a faster state is still braking towards it) so that a category-1 stop (constant
+/// deceleration over the stop distance d, along the path) keeps every row satisfied,
+/// [`STOP_EXTRA_PERCENT`] inside the planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both
+/// linear in v². `rows` and `points` are one leg's, `i` indexes them.
 // The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn estop_cap(
-    polygon: &SupportPolygon,
-    lim: &ActuatorLimits,
-    rows: &[PointRows],
-    points: &[PathPoint],
-    i: usize,
-    d: f64,
-) -> f64 {
-    estop_cap_below(polygon, lim, rows, points, i, d, rows[i].speed_cap)
-}
-
-/// [`estop_cap`] at most `cap` instead of the point's speed cap (a replan lifts the speed
-/// caps where a faster state is still braking towards them).
-#[allow(clippy::neg_cmp_op_on_partial_ord)]
-pub fn estop_cap_below(
     polygon: &SupportPolygon,
     lim: &ActuatorLimits,
     rows: &[PointRows],

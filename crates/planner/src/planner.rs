@@ -412,9 +412,7 @@ fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
     map_stops(sc, jp, rows, |leg, i, d| {
         let rows = rows.leg(leg);
         let points = &jp.points[jp.leg_ranges[leg].clone()];
-        rows[i]
-            .speed_cap
-            .min(estop_cap(&sc.polygon, &sc.actuators, rows, points, i, d))
+        estop_cap(&sc.polygon, &sc.actuators, rows, points, i, d, rows[i].speed_cap)
     })
 }
 
@@ -524,35 +522,8 @@ fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
 }
 
 /// The plan sample at path point `p` with rows `r` on leg `leg`, at time `t`, ṡ² = `x` and
-/// s̈ = `u`, with the margins of its stop; and its own margins (not yet made finite).
-#[allow(clippy::too_many_arguments)]
-pub fn sample_at(
-    sc: &Scenario,
-    p: &crate::joint_path::PathPoint,
-    r: &crate::constraints::PointRows,
-    leg: usize,
-    contact: bool,
-    t: f64,
-    x: f64,
-    u: f64,
-    stop: Margins,
-) -> (Sample, Margins) {
-    sample_with(
-        &sc.polygon,
-        sc.robot.dof(),
-        p,
-        r,
-        leg,
-        contact,
-        t,
-        x,
-        u,
-        stop,
-    )
-}
-
-/// [`sample_at`] with the support polygon and the number of joints alone (a replan has no
-/// scenario).
+/// s̈ = `u`, with the margins of its stop; and its own margins (not yet made finite). Takes
+/// the support polygon and the number of joints, not a scenario: a replan has none.
 #[allow(clippy::too_many_arguments)]
 pub fn sample_with(
     polygon: &zmp::SupportPolygon,
@@ -640,8 +611,9 @@ pub fn assemble(
                     summary.grinding_time_s += dt;
                 }
             }
-            let (sample, m) = sample_at(
-                sc,
+            let (sample, m) = sample_with(
+                &sc.polygon,
+                robot.dof(),
                 &jp.points[i],
                 &rows[i],
                 leg,

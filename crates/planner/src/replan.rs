@@ -21,8 +21,8 @@ use zmp::rows::rows_from_terms;
 use zmp::{wrench_terms, Margins, Wrench, ZmpTerms};
 
 use crate::constraints::{
-    actuator_slack, estop_cap_below, estop_margins, speed_cap, stop_distance, ActuatorLimits,
-    PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
+    actuator_slack, estop_cap, estop_margins, speed_cap, stop_distance, ActuatorLimits, PointRows,
+    RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
 };
 use crate::joint_path::PathPoint;
 use crate::plan::{finite_margin, LegInfo, Plan, Sample, Summary};
@@ -583,7 +583,7 @@ impl Base {
             .map(|i| {
                 let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
                 let speed = lifted.map_or(rows[i].speed_cap, |l| rows[i].speed_cap.max(l[i]));
-                estop_cap_below(
+                estop_cap(
                     &self.ctx.polygon,
                     &self.actuators,
                     rows,
@@ -983,16 +983,11 @@ fn summarise(
 ) -> Summary {
     let o = &old.summary;
     let mut s = Summary {
-        min_s_long: f64::INFINITY,
-        min_s_lat: f64::INFINITY,
-        min_stop_s_long: f64::INFINITY,
-        min_stop_s_lat: f64::INFINITY,
         region_area_m2: o.region_area_m2,
         uncovered_area_m2: o.uncovered_area_m2,
         min_air_clearance_m: o.min_air_clearance_m,
         min_contact_clearance_m: o.min_contact_clearance_m,
         legs: legs.len(),
-        sample_count: samples.len(),
         split: o.split.clone(),
         ..Default::default()
     };
@@ -1008,15 +1003,7 @@ fn summarise(
             }
         }
     }
-    for p in samples {
-        s.min_s_long = s.min_s_long.min(p.s_long);
-        s.min_s_lat = s.min_s_lat.min(p.s_lat);
-        s.min_stop_s_long = s.min_stop_s_long.min(p.stop_s_long);
-        s.min_stop_s_lat = s.min_stop_s_lat.min(p.stop_s_lat);
-        s.samples_below_critical += usize::from(p.s_long.min(p.s_lat) < lambda);
-        s.stops_below_critical += usize::from(p.stop_s_long.min(p.stop_s_lat) < lambda);
-        s.add_torques(&p.tau, effort);
-    }
+    crate::resample::summarise(&mut s, samples, effort, lambda);
     s.duration_s = samples.last().map_or(0.0, |l| l.t) - samples.first().map_or(0.0, |f| f.t);
     let covered = s.region_area_m2 - s.uncovered_area_m2;
     s.grinding_time_per_m2_s = if covered > 0.0 {

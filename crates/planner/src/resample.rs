@@ -132,7 +132,12 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
         });
     }
     let mut p = plan.clone();
-    summarise(&mut p.summary, &out, &c.robot, plan.limits.critical_percent);
+    summarise(
+        &mut p.summary,
+        &out,
+        &c.robot.effort_limit,
+        plan.limits.critical_percent,
+    );
     p.resampled_rate_hz = Some(rate_hz);
     // Leg ranges in the new samples (a leg shorter than one period gets an empty range), and
     // each leg's rest instants from its knots (which no sample need fall on).
@@ -162,11 +167,12 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
 }
 
 /// The summary's per-sample figures recomputed from the samples written (durations, lengths
-/// and coverage stay those of the plan).
-fn summarise(
+/// and coverage stay those of the plan): sample count, worst margins and stop margins, counts
+/// below `lambda`, torques against `effort`.
+pub(crate) fn summarise(
     summary: &mut crate::plan::Summary,
     samples: &[Sample],
-    robot: &kinematics::Robot,
+    effort: &kinematics::JointVector,
     lambda: f64,
 ) {
     summary.sample_count = samples.len();
@@ -185,7 +191,7 @@ fn summarise(
         summary.min_stop_s_lat = summary.min_stop_s_lat.min(s.stop_s_lat);
         summary.samples_below_critical += usize::from(s.s_long.min(s.s_lat) < lambda);
         summary.stops_below_critical += usize::from(s.stop_s_long.min(s.stop_s_lat) < lambda);
-        summary.add_torques(&s.tau, &robot.effort_limit);
+        summary.add_torques(&s.tau, effort);
     }
     for v in [
         &mut summary.min_s_long,

@@ -412,41 +412,60 @@ fn bad_inputs_are_refused_by_name() {
         Err(ReplanError::BadChange { field, .. }) => field,
         other => panic!("{other:?}"),
     };
-    assert_eq!(
-        bad(Changes {
-            feed_percent: Some(0.0),
-            ..Default::default()
-        }),
-        "feed"
-    );
-    assert_eq!(
-        bad(Changes {
-            feed_percent: Some(150.0),
-            ..Default::default()
-        }),
-        "feed"
-    );
-    assert_eq!(
-        bad(Changes {
-            normal_force_n: Some(-1.0),
-            ..Default::default()
-        }),
-        "normal-force"
-    );
-    assert_eq!(
-        bad(Changes {
-            friction_coefficient: Some(f64::NAN),
-            ..Default::default()
-        }),
-        "friction"
-    );
-    assert_eq!(
-        bad(Changes {
-            stop_distance_m: Some(0.0),
-            ..Default::default()
-        }),
-        "stop-distance"
-    );
+    let none = Changes::default();
+    for (c, field) in [
+        (
+            Changes {
+                feed_percent: Some(0.0),
+                ..none
+            },
+            "feed",
+        ),
+        (
+            Changes {
+                feed_percent: Some(150.0),
+                ..none
+            },
+            "feed",
+        ),
+        (
+            Changes {
+                normal_force_n: Some(-1.0),
+                ..none
+            },
+            "normal-force",
+        ),
+        (
+            Changes {
+                friction_coefficient: Some(f64::NAN),
+                ..none
+            },
+            "friction",
+        ),
+        (
+            Changes {
+                disc_torque_nm: Some(f64::INFINITY),
+                ..none
+            },
+            "disc-torque",
+        ),
+        (
+            Changes {
+                critical_percent: Some(120.0),
+                ..none
+            },
+            "critical-percent",
+        ),
+        (
+            Changes {
+                stop_distance_m: Some(0.0),
+                ..none
+            },
+            "stop-distance",
+        ),
+    ] {
+        assert_eq!(bad(c), field);
+    }
     assert!(matches!(
         base.replan(From::At(-1.0), &Changes::default()),
         Err(ReplanError::TimeOutside { .. })
