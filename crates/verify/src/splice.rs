@@ -7,7 +7,7 @@
 
 use kinematics::joint_vector;
 use plan_format::interp::{advance, between_samples};
-use plan_format::plan::{Plan, Sample};
+use plan_format::plan::Plan;
 
 use crate::{load, stop_query, verify_loaded, VerifyError, VerifyReport, REL_TOL};
 
@@ -42,8 +42,8 @@ impl SpliceReport {
 /// Joint-space tolerance of the path identity and continuity (interpolation of stored values).
 const PATH_TOL: f64 = 1e-9;
 
-/// Old-plan state on leg `leg` at path position `s`: (q, the segment's first sample).
-fn old_at<'a>(old: &'a Plan, leg: usize, s: f64) -> Option<(kinematics::JointVector, &'a Sample)> {
+/// The old plan's joints on leg `leg` at path position `s`.
+fn old_at(old: &Plan, leg: usize, s: f64) -> Option<kinematics::JointVector> {
     let l = old.legs.get(leg)?;
     let run = old.samples.get(l.first_sample..l.end_sample)?;
     let k = run
@@ -51,7 +51,7 @@ fn old_at<'a>(old: &'a Plan, leg: usize, s: f64) -> Option<(kinematics::JointVec
         .saturating_sub(1)
         .min(run.len() - 1);
     let (a, b) = (&run[k], &run[(k + 1).min(run.len() - 1)]);
-    Some((between_samples(a, b, s - a.s).0, a))
+    Some(between_samples(a, b, s - a.s).0)
 }
 
 /// Checks `new`, a replanned remainder (its `replan` field says where it joins), as the
@@ -133,7 +133,7 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
     let mut max_dev: f64 = 0.0;
     let mut gap_q = f64::NAN;
     for (j, p) in new.samples.iter().enumerate() {
-        let Some((q, _)) = old_at(old, info.first_leg + p.leg, p.s) else {
+        let Some(q) = old_at(old, info.first_leg + p.leg, p.s) else {
             problems.push(format!(
                 "new sample {j} is on leg {} with no old leg under it",
                 p.leg
@@ -146,7 +146,7 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
         }
         max_dev = max_dev.max(dev);
     }
-    if !(max_dev <= PATH_TOL) {
+    if max_dev.is_nan() || max_dev > PATH_TOL {
         problems.push(format!(
             "the new plan leaves the old joint path by {max_dev:.3e}"
         ));

@@ -41,7 +41,7 @@ pub fn stop_query(
     }
     let (first, end) = (l.first_sample, l.end_sample - 1);
     let (s0, s1) = (samples[first].s, samples[end].s);
-    if !(s >= s0 && s <= s1) || !(sd.is_finite() && sd >= 0.0) {
+    if !((s0..=s1).contains(&s) && sd.is_finite() && sd >= 0.0) {
         return Err(format!(
             "state (s = {s}, ṡ = {sd}) is not on leg {leg} (s from {s0} to {s1}, ṡ ≥ 0)"
         ));
