@@ -21,6 +21,7 @@ pub mod plan_figures_dynamic;
 pub mod plan_figures_stop;
 pub mod planner;
 pub mod probe;
+pub mod replan;
 pub mod resample;
 pub mod scenario;
 pub mod toppra;
