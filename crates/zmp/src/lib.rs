@@ -10,6 +10,7 @@
 //! ```
 //! where (f, τ) is the wrench the surface exerts on the tool at the contact point p.
 
+pub mod base_accel;
 pub mod maps;
 pub mod polygon;
 pub mod rows;
@@ -17,6 +18,7 @@ pub mod surface;
 pub mod wrench;
 pub mod zmp;
 
+pub use base_accel::{base_accel_terms, evaluate_with_base_accel};
 pub use polygon::{Margins, SupportPolygon};
 pub use rows::{zmp_rows, LinearRow, TorqueTerms, ZmpRows};
 pub use surface::{Surface, SurfaceKind};
