@@ -5,6 +5,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod inspect;
+mod job_cmd;
+mod job_plot;
 mod map;
 mod plan_cmd;
 mod plan_plots;
@@ -34,6 +36,8 @@ enum Command {
     Map(map::Args),
     /// Plan a scenario: coverage path, joint path, time scaling, emergency-stop checks.
     Plan(plan_cmd::Args),
+    /// Plan a whole wall as a job: base placements, every region planned, base moves, coverage, m²/h.
+    Job(job_cmd::Args),
     /// Re-evaluate a plan independently; exit code 1 on any violation.
     Verify(verify_cmd::Args),
     /// Pictures of a plan (SVG + PNG): phase plane, ZMP, margins, tool path, joints, dwell.
@@ -52,6 +56,7 @@ fn main() -> ExitCode {
         Command::Inspect(args) => inspect::run(&args),
         Command::Map(args) => map::run(&args),
         Command::Plan(args) => plan_cmd::run(&args),
+        Command::Job(args) => job_cmd::run(&args),
         Command::Verify(args) => verify_cmd::run(&args),
         Command::Plot(args) => plot_cmd::run(&args),
         Command::Still(args) => still_cmd::run(&args),

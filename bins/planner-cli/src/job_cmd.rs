@@ -1,0 +1,107 @@
+//! `planner-cli job JOB.yaml --out DIR`: a whole wall as base placements, base moves,
+//! coverage and m²/h (docs/job-format.md).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+
+use crate::plan_cmd::write_atomic;
+
+#[derive(clap::Args)]
+pub struct Args {
+    job: PathBuf,
+    /// The job directory: job.json, one plan per placement, job.svg/png. Must not hold a job yet.
+    #[arg(long)]
+    out: PathBuf,
+    /// Do not draw job.svg / job.png.
+    #[arg(long)]
+    no_pictures: bool,
+}
+
+pub fn run(args: &Args) -> Result<ExitCode> {
+    let out = &args.out;
+    if out.join("job.json").exists() {
+        anyhow::bail!(
+            "{}: already holds a job (job.json); choose another --out or remove it",
+            out.display()
+        );
+    }
+    let job = job::Job::load(&args.job)?;
+    let outcome = job::plan_job(&job)?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    for (p, plan) in outcome.report.placements.iter().zip(&outcome.plans) {
+        if let (Some(name), Some(plan)) = (&p.plan_file, plan) {
+            write_atomic(&out.join(name), serde_json::to_string(plan)?.as_bytes())?;
+        }
+    }
+    if !args.no_pictures {
+        crate::job_plot::draw(&outcome, &out.join("job"))?;
+    }
+    write_atomic(
+        &out.join("job.json"),
+        serde_json::to_string_pretty(&outcome.report)?.as_bytes(),
+    )?;
+    print!("{}", summary_text(&outcome.report, args));
+    Ok(ExitCode::SUCCESS)
+}
+
+fn summary_text(r: &job::JobReport, args: &Args) -> String {
+    let mut o = String::new();
+    let s = &r.summary;
+    let b = &r.lower_bounds;
+    let c = &r.coverage;
+    let _ = writeln!(o, "job: {} ({} × {} m wall, {} keep-outs)", r.job, r.wall.width(), r.wall.height(), r.keep_outs.len());
+    let _ = writeln!(
+        o,
+        "  placements      {} ({} base stops × {} slider levels, {} regions around keep-outs); lower bound {} (clearable {:.3} m² ÷ largest placement {:.3} m²)",
+        r.stops.len() * r.levels.len(),
+        r.stops.len(),
+        r.levels.len(),
+        r.placements.len(),
+        b.placements,
+        c.clearable_area_m2,
+        b.largest_placement_area_m2
+    );
+    let levels: Vec<String> = r.levels.iter().map(|l| match l.slider_m {
+        Some(h) => format!("h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+        None => format!("v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+    }).collect();
+    let stops: Vec<String> = r.stops.iter().map(|s| format!("{:.3}", s.lateral_m)).collect();
+    let _ = writeln!(o, "  distance        {} m; stops at u = [{}] m; levels {}", r.distance_m, stops.join(", "), levels.join("; "));
+    let _ = writeln!(
+        o,
+        "  coverage        {:.3} of {:.3} m² ({:.2} %, {:.3} m² left out)",
+        c.ground_area_m2, c.clearable_area_m2, c.coverage_percent, c.left_out_area_m2
+    );
+    let _ = writeln!(
+        o,
+        "  total time      {:.1} s: grinding {:.1} s (plans {:.1} s with their air moves), base drives {:.1} s, arm moves {:.1} s (estimate), set-up {:.1} s",
+        s.total_time_s, s.grinding_time_s, s.plans_time_s, s.base_drive_s, s.arm_moves_s, s.setup_time_s
+    );
+    let _ = writeln!(
+        o,
+        "  rate            {:.2} m²/h; grinding time {:.1} s vs {:.1} s at V_tmax throughout (× {:.2})",
+        s.m2_per_h, s.grinding_time_s, b.vtmax_only_grinding_s, b.grinding_time_ratio
+    );
+    let st = &r.stow;
+    let _ = writeln!(
+        o,
+        "  base            drive at {:.3} m/s² (ZMP allows {:.3}): S_long {:.1} %, S_lat {:.1} %; e-stop at {} m/s²: S_long {:.1} %, S_lat {:.1} %{}",
+        st.drive_accel_m_s2, st.zmp_accel_limit_m_s2, st.drive_s_long, st.drive_s_lat, st.estop_decel_m_s2, st.estop_s_long, st.estop_s_lat,
+        if st.estop_ok { "" } else { " — BELOW THE CRITICAL LINE" }
+    );
+    for p in r.placements.iter().filter(|p| p.error.is_some()) {
+        let _ = writeln!(o, "  NO PLAN         placement {} ({:?}): {}", p.index, p.region, p.error.as_deref().unwrap_or(""));
+    }
+    for l in &r.left_out {
+        let _ = writeln!(
+            o,
+            "  left out: {:.4} m², {}: {} (u {:.2}–{:.2}, v {:.2}–{:.2})",
+            l.area_m2, l.reason, l.detail, l.bbox.u[0], l.bbox.u[1], l.bbox.v[0], l.bbox.v[1]
+        );
+    }
+    let _ = writeln!(o, "  computed in {:.0} ms; written to {}", s.compute_time_s * 1e3, args.out.display());
+    o
+}

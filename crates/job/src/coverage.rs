@@ -1,0 +1,101 @@
+//! What the whole job grinds: the disc's footprint along every contact segment of every
+//! placement's plan, rasterised over the wall (cells counted by their centres), and the
+//! clearable cells it misses.
+
+use planner::Plan;
+
+use crate::geometry::Rect;
+
+/// Raster cell of the job's coverage (m).
+pub const JOB_CELL_M: f64 = 0.005;
+
+/// A raster over the wall: which cells are clearable and which the footprint covers.
+#[derive(Debug, Clone)]
+pub struct Raster {
+    pub cell: f64,
+    pub nu: usize,
+    pub nv: usize,
+    pub clearable: Vec<bool>,
+    pub covered: Vec<bool>,
+}
+
+impl Raster {
+    pub fn new(wall: &Rect, keep_outs: &[Rect]) -> Raster {
+        let cell = JOB_CELL_M;
+        let nu = (wall.width() / cell).round() as usize;
+        let nv = (wall.height() / cell).round() as usize;
+        let mut clearable = vec![true; nu * nv];
+        for j in 0..nv {
+            for i in 0..nu {
+                let (u, v) = ((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
+                clearable[j * nu + i] = !keep_outs.iter().any(|k| k.contains(u, v));
+            }
+        }
+        Raster {
+            cell,
+            nu,
+            nv,
+            clearable,
+            covered: vec![false; nu * nv],
+        }
+    }
+
+    pub fn centre(&self, i: usize, j: usize) -> (f64, f64) {
+        ((i as f64 + 0.5) * self.cell, (j as f64 + 0.5) * self.cell)
+    }
+
+    /// Marks what a disc of radius `r` covers moving straight from `a` to `b` (uv).
+    pub fn add_capsule(&mut self, a: [f64; 2], b: [f64; 2], r: f64) {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        let idx = |x: f64, n: usize| ((x / self.cell - 0.5).max(0.0) as usize).min(n);
+        let (i0, i1) = (idx(a[0].min(b[0]) - r, self.nu), idx(a[0].max(b[0]) + r + self.cell, self.nu));
+        let (j0, j1) = (idx(a[1].min(b[1]) - r, self.nv), idx(a[1].max(b[1]) + r + self.cell, self.nv));
+        for j in j0..j1 {
+            for i in i0..i1 {
+                let (u, v) = self.centre(i, j);
+                let t = if len2 > 0.0 {
+                    (((u - a[0]) * d[0] + (v - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let (du, dv) = (u - a[0] - d[0] * t, v - a[1] - d[1] * t);
+                if du * du + dv * dv <= r * r {
+                    self.covered[j * self.nu + i] = true;
+                }
+            }
+        }
+    }
+
+    /// Every contact segment of `plan` (consecutive contact samples of one leg).
+    pub fn add_plan(&mut self, plan: &Plan, r: f64) {
+        let uv = surface_uv(plan);
+        for w in plan.samples.windows(2) {
+            if w[0].contact && w[1].contact && w[0].leg == w[1].leg {
+                self.add_capsule(uv(&w[0].tool_position), uv(&w[1].tool_position), r);
+            }
+        }
+    }
+
+    pub fn missed(&self, k: usize) -> bool {
+        self.clearable[k] && !self.covered[k]
+    }
+
+    pub fn clearable_m2(&self) -> f64 {
+        self.clearable.iter().filter(|c| **c).count() as f64 * self.cell * self.cell
+    }
+
+    pub fn missed_m2(&self) -> f64 {
+        (0..self.covered.len()).filter(|&k| self.missed(k)).count() as f64 * self.cell * self.cell
+    }
+}
+
+/// Surface coordinates of a point of the plan's frame S on its worked surface.
+pub fn surface_uv(plan: &Plan) -> impl Fn(&[f64; 3]) -> [f64; 2] + '_ {
+    let s = &plan.surface;
+    move |p| {
+        let d = [p[0] - s.origin[0], p[1] - s.origin[1], p[2] - s.origin[2]];
+        let dot = |a: &[f64; 3]| d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+        [dot(&s.x_axis), dot(&s.y_axis)]
+    }
+}

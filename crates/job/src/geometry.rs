@@ -1,0 +1,107 @@
+//! Rectangles in wall coordinates (u along the wall, v up): the wall, keep-outs, regions.
+//! General polygons are not supported yet; everything here is axis-aligned.
+
+/// An axis-aligned rectangle [u0, u1] × [v0, v1] (m).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Rect {
+    pub u: [f64; 2],
+    pub v: [f64; 2],
+}
+
+/// Pieces thinner than this are not planned (they are reported through the coverage).
+pub const MIN_PIECE_M: f64 = 0.01;
+
+impl Rect {
+    pub fn new(u: [f64; 2], v: [f64; 2]) -> Self {
+        Rect { u, v }
+    }
+
+    pub fn width(&self) -> f64 {
+        self.u[1] - self.u[0]
+    }
+
+    pub fn height(&self) -> f64 {
+        self.v[1] - self.v[0]
+    }
+
+    pub fn area(&self) -> f64 {
+        self.width().max(0.0) * self.height().max(0.0)
+    }
+
+    pub fn contains_rect(&self, o: &Rect) -> bool {
+        o.u[0] >= self.u[0] && o.u[1] <= self.u[1] && o.v[0] >= self.v[0] && o.v[1] <= self.v[1]
+    }
+
+    pub fn contains(&self, u: f64, v: f64) -> bool {
+        u >= self.u[0] && u <= self.u[1] && v >= self.v[0] && v <= self.v[1]
+    }
+
+    /// Open-interior overlap (touching edges do not count).
+    pub fn intersection(&self, o: &Rect) -> Option<Rect> {
+        let r = Rect::new(
+            [self.u[0].max(o.u[0]), self.u[1].min(o.u[1])],
+            [self.v[0].max(o.v[0]), self.v[1].min(o.v[1])],
+        );
+        (r.width() > 0.0 && r.height() > 0.0).then_some(r)
+    }
+
+    /// `self` minus `hole` as up to four rectangles: full-height strips left and right of the
+    /// hole (so that vertical strokes run the whole height beside a window), and the parts
+    /// below and above it.
+    pub fn minus(&self, hole: &Rect) -> Vec<Rect> {
+        let Some(h) = self.intersection(hole) else {
+            return vec![*self];
+        };
+        let pieces = [
+            Rect::new([self.u[0], h.u[0]], self.v),
+            Rect::new([h.u[1], self.u[1]], self.v),
+            Rect::new(h.u, [self.v[0], h.v[0]]),
+            Rect::new(h.u, [h.v[1], self.v[1]]),
+        ];
+        pieces.into_iter().filter(|p| p.area() > 0.0).collect()
+    }
+}
+
+/// `r` minus every hole, dropping pieces thinner than [`MIN_PIECE_M`].
+pub fn subtract_all(r: &Rect, holes: &[Rect]) -> Vec<Rect> {
+    let mut pieces = vec![*r];
+    for h in holes {
+        pieces = pieces.iter().flat_map(|p| p.minus(h)).collect();
+    }
+    pieces.retain(|p| p.width() >= MIN_PIECE_M && p.height() >= MIN_PIECE_M);
+    pieces
+}
+
+/// How far the disc may grind past each edge of `piece` ([left, right, bottom, top], 0 to
+/// `r`): up to `r` where the wall goes on clear of keep-outs, less where the wall ends or a
+/// keep-out begins within `r` of the edge.
+pub fn overrun(piece: &Rect, wall: &Rect, holes: &[Rect], r: f64) -> [f64; 4] {
+    // Outward bands of depth r beside each edge, and the distance from the edge to a
+    // blocking rectangle overlapping the band.
+    let bands = [
+        (Rect::new([piece.u[0] - r, piece.u[0]], piece.v), 0usize),
+        (Rect::new([piece.u[1], piece.u[1] + r], piece.v), 1),
+        (Rect::new(piece.u, [piece.v[0] - r, piece.v[0]]), 2),
+        (Rect::new(piece.u, [piece.v[1], piece.v[1] + r]), 3),
+    ];
+    bands.map(|(band, side)| {
+        let gap = |o: &Rect| match side {
+            0 => piece.u[0] - o.u[1],
+            1 => o.u[0] - piece.u[1],
+            2 => piece.v[0] - o.v[1],
+            _ => o.v[0] - piece.v[1],
+        };
+        let to_wall_end = match side {
+            0 => piece.u[0] - wall.u[0],
+            1 => wall.u[1] - piece.u[1],
+            2 => piece.v[0] - wall.v[0],
+            _ => wall.v[1] - piece.v[1],
+        };
+        holes
+            .iter()
+            .filter(|h| band.intersection(h).is_some())
+            .map(gap)
+            .fold(to_wall_end.min(r), f64::min)
+            .clamp(0.0, r)
+    })
+}

@@ -1,0 +1,126 @@
+//! Choosing placements along the wall. The base only translates sideways, so one
+//! configuration (distance, slider height) has the same workable rectangle wherever it
+//! stands; the job is laid out as slider levels (v) × base stops (u):
+//!
+//! - levels: a greedy interval cover of the wall's height by the configurations' workable
+//!   v-ranges (floor upwards, each next level the one reaching highest among those that
+//!   join the last without a gap the discs' overrun cannot close);
+//! - stops: the fewest equal-width stops whose common workable u-range covers the wall's
+//!   width (optimal for equal widths: each stop adds at most that width), the slack spread
+//!   evenly, each clamped to the corridor.
+//!
+//! Neighbouring slabs meet at an edge where each region's disc grinds a radius past it
+//! (overrun), so neighbours' footprints overlap by a disc diameter, more than the pass
+//! overlap.
+
+use crate::geometry::Rect;
+
+/// One slider level: the configuration's workable disc-centre rectangle (u relative to the
+/// robot's centre line) and the wall band it is responsible for.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Level {
+    pub slider_m: Option<f64>,
+    /// Index into the probed configurations.
+    pub config: usize,
+    pub centre: Rect,
+    pub slab_v: [f64; 2],
+}
+
+/// One base stop and the wall band it is responsible for.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Stop {
+    pub lateral_m: f64,
+    pub slab_u: [f64; 2],
+}
+
+/// The levels covering `[0, height]`, bottom first, from the candidates' centre rectangles
+/// `(config, slider, centre)`; `r` the disc radius.
+pub fn choose_levels(
+    candidates: &[(usize, Option<f64>, Rect)],
+    height: f64,
+    r: f64,
+) -> Vec<Level> {
+    let mut chosen: Vec<(usize, Option<f64>, Rect)> = Vec::new();
+    // The disc centre must reach r above the floor (no overrun into the floor).
+    let mut reach = r;
+    let mut first = true;
+    loop {
+        let joins = |c: &Rect| {
+            if first {
+                c.v[0] <= reach + 1e-9
+            } else {
+                c.v[0] <= reach + 2.0 * r + 1e-9
+            }
+        };
+        let unused = candidates.iter().filter(|c| !chosen.iter().any(|d| d.0 == c.0));
+        let above = unused.clone().filter(|c| c.2.v[1] > reach + 1e-9);
+        let next = above
+            .clone()
+            .filter(|c| joins(&c.2))
+            .max_by(|a, b| a.2.v[1].total_cmp(&b.2.v[1]))
+            // A gap no level closes: the lowest level above it (the gap is left out).
+            .or_else(|| above.min_by(|a, b| a.2.v[0].total_cmp(&b.2.v[0])));
+        let Some(next) = next else { break };
+        reach = next.2.v[1];
+        chosen.push(next.clone());
+        first = false;
+        if reach >= height - r - 1e-9 {
+            break;
+        }
+    }
+    chosen.sort_by(|a, b| a.2.v[0].total_cmp(&b.2.v[0]));
+    let n = chosen.len();
+    let mut levels: Vec<Level> = chosen
+        .iter()
+        .map(|&(config, slider_m, centre)| Level {
+            slider_m,
+            config,
+            centre,
+            slab_v: centre.v,
+        })
+        .collect();
+    for k in 0..n {
+        if k == 0 && levels[0].centre.v[0] <= r + 1e-9 {
+            levels[0].slab_v[0] = 0.0;
+        }
+        if k + 1 == n && levels[k].centre.v[1] >= height - r - 1e-9 {
+            levels[k].slab_v[1] = height;
+        }
+        if k + 1 < n {
+            let (lo, hi) = (levels[k].centre.v[1], levels[k + 1].centre.v[0]);
+            if hi <= lo {
+                // Overlapping ranges: meet in the middle of the overlap.
+                let b = 0.5 * (lo + hi);
+                levels[k].slab_v[1] = b;
+                levels[k + 1].slab_v[0] = b;
+            }
+        }
+    }
+    levels
+}
+
+/// The stops covering `[0, width]` with the common workable u-range `[a, b]` (relative to the
+/// centre line) of every level; laterals clamped to `corridor`.
+pub fn choose_stops(width: f64, [a, b]: [f64; 2], corridor: [f64; 2], r: f64) -> Vec<Stop> {
+    let w = b - a;
+    if w <= 0.0 {
+        return Vec::new();
+    }
+    let span = (width - 2.0 * r).max(0.0);
+    let n = ((span / w) - 1e-9).ceil().max(1.0) as usize;
+    let c = |k: usize| r + span * k as f64 / n as f64;
+    (1..=n)
+        .map(|k| {
+            let (c0, c1) = (c(k - 1), c(k));
+            let lateral = (0.5 * (c0 + c1) - 0.5 * (a + b)).clamp(corridor[0], corridor[1]);
+            // What this stop's disc centre reaches of its share.
+            let (lo, hi) = (c0.max(lateral + a), c1.min(lateral + b));
+            let lo = if k == 1 && lo <= r + 1e-9 { 0.0 } else { lo };
+            let hi = if k == n && hi >= width - r - 1e-9 { width } else { hi };
+            Stop {
+                lateral_m: lateral,
+                slab_u: [lo, hi.max(lo)],
+            }
+        })
+        .collect()
+}

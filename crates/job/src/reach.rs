@@ -1,0 +1,163 @@
+//! One base configuration's workable region, found with the planner's own probes: a grid of
+//! disc-centre positions on the wall, each reachable and collision-free (IK with the room),
+//! statically stable, and dynamically groundable (the direction rule of thesis §5.7 along
+//! both stroke directions and at least one step direction). The largest rectangle of
+//! workable points is the placement's region.
+
+use kinematics::{JointVector, KinState};
+use nalgebra::Vector2;
+use planner::probe::{direction_allowed, probe_static, Exclusion};
+use planner::Scenario;
+use rayon::prelude::*;
+
+use crate::geometry::Rect;
+
+/// Probe spacing of the reach grid (m).
+pub const REACH_STEP_M: f64 = 0.04;
+/// How far sideways from the robot's centre line the grid reaches (m).
+pub const REACH_HALF_WIDTH_M: f64 = 1.0;
+
+/// What a probe found at one grid point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Cell {
+    Workable,
+    Excluded(Exclusion),
+    /// Reachable and statically stable, but grinding along some required direction breaks
+    /// the critical lines when accelerating or braking.
+    DirectionForbidden,
+}
+
+/// The probe grid of one configuration (u relative to the robot's centre line, v absolute).
+#[derive(Debug, Clone)]
+pub struct ReachMap {
+    pub u0: f64,
+    pub v0: f64,
+    pub step: f64,
+    pub nu: usize,
+    pub nv: usize,
+    pub cells: Vec<Cell>,
+}
+
+impl ReachMap {
+    /// Probes `[−REACH_HALF_WIDTH_M, REACH_HALF_WIDTH_M] × [v_lo, v_hi]`; `sc` must stand at
+    /// lateral 0.
+    pub fn probe(sc: &Scenario, v_lo: f64, v_hi: f64) -> ReachMap {
+        let step = REACH_STEP_M;
+        let nu = (2.0 * REACH_HALF_WIDTH_M / step).round() as usize + 1;
+        let nv = (((v_hi - v_lo) / step).floor() as usize + 1).max(1);
+        let (u0, v0) = (-REACH_HALF_WIDTH_M, v_lo);
+        let centre = nu / 2;
+        let uv = |i: usize, j: usize| Vector2::new(u0 + i as f64 * step, v0 + j as f64 * step);
+        // Row seeds up the centre line, each warm-started from the one below (with restarts
+        // where that fails), so that neighbouring rows share a branch.
+        let mut ws = KinState::new(&sc.robot);
+        let home = sc.home_q();
+        let mut seed = home;
+        let seeds: Vec<JointVector> = (0..nv)
+            .map(|j| {
+                if let Ok(p) = probe_static(sc, &mut ws, &uv(centre, j), &seed, &home, true) {
+                    seed = p.q;
+                }
+                seed
+            })
+            .collect();
+        let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
+        let rows: Vec<Vec<Cell>> = (0..nv)
+            .into_par_iter()
+            .map_init(
+                || KinState::new(&sc.robot),
+                |ws, j| {
+                    let mut row = vec![Cell::Excluded(Exclusion::Unreachable); nu];
+                    // Outwards from the centre line both ways, warm-starting from the last
+                    // solved neighbour.
+                    let halves: [Vec<usize>; 2] =
+                        [(centre..nu).collect(), (0..centre).rev().collect()];
+                    for half in halves {
+                        let mut q = seeds[j];
+                        for i in half {
+                            row[i] = match probe_static(sc, ws, &uv(i, j), &q, &seeds[j], false) {
+                                Ok(p) => {
+                                    q = p.q;
+                                    groundable(sc, ws, &p.q, accel)
+                                }
+                                Err(e) => Cell::Excluded(e),
+                            };
+                        }
+                    }
+                    row
+                },
+            )
+            .collect();
+        ReachMap {
+            u0,
+            v0,
+            step,
+            nu,
+            nv,
+            cells: rows.concat(),
+        }
+    }
+
+    pub fn cell(&self, i: usize, j: usize) -> Cell {
+        self.cells[j * self.nu + i]
+    }
+
+    /// The grid point nearest (u relative to the centre line, v), if inside the grid.
+    pub fn nearest(&self, u: f64, v: f64) -> Option<Cell> {
+        let i = ((u - self.u0) / self.step).round();
+        let j = ((v - self.v0) / self.step).round();
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.nu && (j as usize) < self.nv)
+            .then(|| self.cell(i as usize, j as usize))
+    }
+
+    /// The largest rectangle whose grid points are all workable (disc-centre positions, u
+    /// relative to the centre line), or `None` if no point is.
+    pub fn centre_rect(&self) -> Option<Rect> {
+        let (mut heights, mut best) = (vec![0usize; self.nu], None::<(usize, [usize; 4])>);
+        for j in 0..self.nv {
+            for (i, h) in heights.iter_mut().enumerate() {
+                *h = if self.cell(i, j) == Cell::Workable { *h + 1 } else { 0 };
+            }
+            // Largest rectangle under the histogram of column heights ending at row j.
+            let mut stack: Vec<usize> = Vec::new();
+            for i in 0..=self.nu {
+                let h = if i < self.nu { heights[i] } else { 0 };
+                while let Some(&top) = stack.last() {
+                    if heights[top] <= h {
+                        break;
+                    }
+                    stack.pop();
+                    let left = stack.last().map_or(0, |&l| l + 1);
+                    let (w, ht) = (i - left, heights[top]);
+                    // Area of the rectangle through the points: (w−1)·(h−1) steps, ties by
+                    // point count.
+                    let area = (w - 1) * (ht - 1) * 1_000_000 + w * ht;
+                    if best.is_none_or(|(a, _)| area > a) {
+                        best = Some((area, [left, i - 1, j + 1 - ht, j]));
+                    }
+                }
+                stack.push(i);
+            }
+        }
+        best.map(|(_, [i0, i1, j0, j1])| {
+            Rect::new(
+                [self.u0 + i0 as f64 * self.step, self.u0 + i1 as f64 * self.step],
+                [self.v0 + j0 as f64 * self.step, self.v0 + j1 as f64 * self.step],
+            )
+        })
+    }
+}
+
+/// Workable if grinding up and down is allowed and stepping at least one way sideways.
+fn groundable(sc: &Scenario, ws: &mut KinState, q: &JointVector, accel: f64) -> Cell {
+    let ok = |d: [f64; 2], ws: &mut KinState| {
+        direction_allowed(sc, ws, q, &Vector2::new(d[0], d[1]), accel)
+    };
+    let strokes = ok([0.0, 1.0], ws) && ok([0.0, -1.0], ws);
+    if strokes && (ok([1.0, 0.0], ws) || ok([-1.0, 0.0], ws)) {
+        Cell::Workable
+    } else {
+        Cell::DirectionForbidden
+    }
+}

@@ -1,0 +1,158 @@
+//! The job's result as written to `job.json` (docs/job-format.md).
+
+use serde::Serialize;
+
+use crate::file::{BaseLimits, KeepOut};
+use crate::geometry::Rect;
+use crate::layout::{Level, Stop};
+use crate::scenario_gen::Placement;
+
+pub const JOB_FORMAT: &str = "zmpath-job";
+pub const JOB_VERSION: u32 = 1;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct JobReport {
+    pub format: &'static str,
+    pub version: u32,
+    pub job: String,
+    pub robot: String,
+    pub wall: Rect,
+    pub keep_outs: Vec<KeepOut>,
+    pub base_limits: BaseLimits,
+    pub method: &'static str,
+    /// Every configuration probed, with its workable disc-centre rectangle.
+    pub configurations: Vec<ConfigInfo>,
+    pub distance_m: f64,
+    pub levels: Vec<Level>,
+    pub stops: Vec<Stop>,
+    /// In execution order.
+    pub placements: Vec<PlacementInfo>,
+    pub stow: StowInfo,
+    pub base_moves: Vec<BaseMove>,
+    pub arm_moves: Vec<ArmMove>,
+    pub coverage: CoverageInfo,
+    pub left_out: Vec<LeftOut>,
+    pub lower_bounds: LowerBounds,
+    pub summary: JobSummary,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ConfigInfo {
+    pub distance_m: f64,
+    pub slider_m: Option<f64>,
+    /// Disc-centre rectangle, u relative to the robot's centre line; null if nothing is workable.
+    pub centre_rect: Option<Rect>,
+    /// Its footprint rectangle's area (the centre rectangle grown by the disc radius), m².
+    pub footprint_area_m2: f64,
+    pub probes: usize,
+    pub workable_probes: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PlacementInfo {
+    pub index: usize,
+    pub stop: usize,
+    pub level: usize,
+    pub placement: Placement,
+    pub region: Rect,
+    /// [left, right, bottom, top] (m).
+    pub overrun_m: [f64; 4],
+    /// Relative to job.json; null when the planner returned no plan.
+    pub plan_file: Option<String>,
+    pub error: Option<String>,
+    pub duration_s: f64,
+    pub grinding_time_s: f64,
+    pub grinding_length_m: f64,
+    pub region_area_m2: f64,
+    pub plan_left_out_m2: f64,
+    pub min_s_long: f64,
+    pub min_s_lat: f64,
+    pub min_stop_s_long: f64,
+    pub min_stop_s_lat: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct StowInfo {
+    pub q: Vec<f64>,
+    pub candidates_checked: usize,
+    pub static_s_long: f64,
+    pub static_s_lat: f64,
+    /// The largest sideways acceleration keeping the ZMP inside the critical lines.
+    pub zmp_accel_limit_m_s2: f64,
+    pub drive_accel_m_s2: f64,
+    pub drive_s_long: f64,
+    pub drive_s_lat: f64,
+    pub estop_decel_m_s2: f64,
+    pub estop_s_long: f64,
+    pub estop_s_lat: f64,
+    pub estop_ok: bool,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct BaseMove {
+    pub from_stop: usize,
+    pub to_stop: usize,
+    pub from_lateral_m: f64,
+    pub to_lateral_m: f64,
+    pub distance_m: f64,
+    pub accel_m_s2: f64,
+    pub peak_speed_m_s: f64,
+    pub duration_s: f64,
+}
+
+/// The arm between plans (to and from the stowed pose, between levels): an estimate, the
+/// slowest joint at its speed limit along a straight joint-space line; not planned or checked.
+#[derive(Debug, Clone, Serialize)]
+pub struct ArmMove {
+    pub after_placement: Option<usize>,
+    pub before_placement: Option<usize>,
+    pub what: &'static str,
+    pub duration_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CoverageInfo {
+    pub cell_m: f64,
+    pub clearable_area_m2: f64,
+    pub ground_area_m2: f64,
+    pub left_out_area_m2: f64,
+    pub coverage_percent: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LeftOut {
+    pub reason: String,
+    pub detail: String,
+    pub area_m2: f64,
+    /// Bounding box of the missed cells of this entry.
+    pub bbox: Rect,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LowerBounds {
+    pub largest_placement_area_m2: f64,
+    /// ⌈clearable area ÷ largest single-placement area⌉.
+    pub placements: usize,
+    pub placements_used: usize,
+    /// Σ grinding length ÷ V_tmax: the grinding time if the tool always ran at V_tmax.
+    pub vtmax_only_grinding_s: f64,
+    /// Planned grinding time ÷ that.
+    pub grinding_time_ratio: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct JobSummary {
+    pub total_time_s: f64,
+    pub grinding_time_s: f64,
+    /// Plans' own air moves and transfers are in their durations; this is the base drives
+    /// plus the arm moves between plans.
+    pub moving_time_s: f64,
+    pub base_drive_s: f64,
+    pub arm_moves_s: f64,
+    pub setup_time_s: f64,
+    /// Σ plan durations (grinding plus each plan's own air moves).
+    pub plans_time_s: f64,
+    pub coverage_percent: f64,
+    pub m2_per_h: f64,
+    pub compute_time_s: f64,
+}

@@ -1,0 +1,379 @@
+//! The job pipeline: probe the configurations, lay out levels × stops, plan every region,
+//! the stowed pose and base moves, coverage and left-out areas, times.
+
+use std::time::Instant;
+
+use kinematics::{JointVector, KinState};
+use planner::Plan;
+use planner::Scenario;
+
+use crate::base::{lateral_margins, max_lateral_accel, stowed_pose, trapezoid};
+use crate::coverage::Raster;
+use crate::file::{err, Job, JobError};
+use crate::geometry::{overrun, subtract_all, Rect};
+use crate::layout::{choose_levels, choose_stops, Level, Stop};
+use crate::leftout::{Context, RegionOutcome};
+use crate::reach::{Cell, ReachMap};
+use crate::report::*;
+use crate::scenario_gen::{scenario, Placement};
+
+pub const METHOD: &str = "levels: greedy interval cover of the wall height by the probed configurations' workable v-ranges; stops: fewest equal-width stops covering the width with the levels' common workable u-range, slack spread evenly; distance: the candidate covering most, then fastest by estimate";
+
+/// The job's report with what it was made of (plans in placement order, the raster, the
+/// probe maps by configuration).
+pub struct JobOutcome {
+    pub report: JobReport,
+    pub plans: Vec<Option<Plan>>,
+    pub raster: Raster,
+    pub maps: Vec<ReachMap>,
+}
+
+struct Config {
+    distance_m: f64,
+    slider_m: Option<f64>,
+    map: ReachMap,
+    centre: Option<Rect>,
+}
+
+struct Layout {
+    distance_m: f64,
+    levels: Vec<Level>,
+    stops: Vec<Stop>,
+    /// (stop, level, region) in execution order.
+    pieces: Vec<(usize, usize, Rect)>,
+}
+
+fn job_err(job: &Job, e: planner::ScenarioError) -> JobError {
+    err(&job.path.display().to_string(), &e.field, e.reason)
+}
+
+/// Plans the whole job.
+pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
+    let started = Instant::now();
+    let file = job.path.display().to_string();
+    // One scenario checks the robot, tool, process and limits fields once.
+    let wall = job.wall();
+    let probe_region = Rect::new([-0.2, 0.2], [0.2, job.height_m.min(0.6)]);
+    let at0 = |d: f64, h: Option<f64>| Placement { distance_m: d, lateral_m: 0.0, slider_m: h };
+    let sc0 = scenario(job, &at0(job.distance_candidates_m[0], None), &probe_region, [0.0; 4], false, &file)
+        .map_err(|e| job_err(job, e))?;
+    let has_slider = sc0.robot.first_prismatic().is_some();
+    let sliders: Vec<Option<f64>> = match (&job.slider_candidates_m, has_slider) {
+        (Some(s), true) => s.iter().map(|&h| Some(h)).collect(),
+        (None, true) => return Err(err(&file, "candidates.slider_m", "is required for a robot with a slider")),
+        (Some(_), false) => return Err(err(&file, "candidates.slider_m", "this robot has no slider")),
+        (None, false) => vec![None],
+    };
+    let r = sc0.disc_diameter_m / 2.0;
+    let v_tmax = sc0.limits.tool_speed_m_s;
+
+    // Probe every configuration.
+    let mut configs = Vec::new();
+    for &d in &job.distance_candidates_m {
+        for &h in &sliders {
+            let sc = scenario(job, &at0(d, h), &probe_region, [0.0; 4], false, &file)
+                .map_err(|e| job_err(job, e))?;
+            let map = ReachMap::probe(&sc, r, job.height_m - r);
+            let centre = map.centre_rect();
+            configs.push(Config { distance_m: d, slider_m: h, map, centre });
+        }
+    }
+    let holes: Vec<Rect> = job.keep_outs.iter().map(|k| k.rect).collect();
+    let layout = job
+        .distance_candidates_m
+        .iter()
+        .map(|&d| lay_out(job, &configs, d, r, &holes))
+        .max_by(|a, b| score(job, a, &holes, v_tmax, r).total_cmp(&score(job, b, &holes, v_tmax, r)))
+        .filter(|l| !l.pieces.is_empty())
+        .ok_or_else(|| err(&file, "candidates", "no configuration has a workable region on this wall"))?;
+
+    // Plan every region.
+    let mut placements = Vec::new();
+    let mut plans = Vec::new();
+    for (index, &(stop, level, region)) in layout.pieces.iter().enumerate() {
+        let at = Placement {
+            distance_m: layout.distance_m,
+            lateral_m: layout.stops[stop].lateral_m,
+            slider_m: layout.levels[level].slider_m,
+        };
+        let over = overrun(&region, &wall, &holes, r);
+        let name = format!("{file} (placement {index})");
+        let planned = scenario(job, &at, &region, over, job.side_walls, &name)
+            .map_err(|e| e.to_string())
+            .and_then(|sc| {
+                kinematics::contain::contain_panic(|| planner::plan(&sc))
+                    .map_err(|p| format!("internal error while planning: {p}"))?
+                    .map_err(|e| e.to_string())
+            });
+        let (plan, error) = match planned {
+            Ok(p) => (Some(p), None),
+            Err(e) => (None, Some(e)),
+        };
+        placements.push(placement_info(index, stop, level, at, region, over, plan.as_ref(), error));
+        plans.push(plan);
+    }
+
+    // The stowed pose and the base's limits, at the first stop.
+    let first = Placement {
+        distance_m: layout.distance_m,
+        lateral_m: layout.stops[0].lateral_m,
+        slider_m: None,
+    };
+    let sc_base = scenario(job, &first, &layout.pieces[0].2, [0.0; 4], job.side_walls, &file)
+        .map_err(|e| job_err(job, e))?;
+    let (stow, stow_q) = stow_info(job, &sc_base)?;
+    let base_moves: Vec<BaseMove> = layout
+        .stops
+        .windows(2)
+        .enumerate()
+        .map(|(k, w)| {
+            let d = (w[1].lateral_m - w[0].lateral_m).abs();
+            let (t, peak) = trapezoid(d, job.base.drive_speed_m_s, stow.drive_accel_m_s2);
+            BaseMove {
+                from_stop: k,
+                to_stop: k + 1,
+                from_lateral_m: w[0].lateral_m,
+                to_lateral_m: w[1].lateral_m,
+                distance_m: d,
+                accel_m_s2: stow.drive_accel_m_s2,
+                peak_speed_m_s: peak,
+                duration_s: t,
+            }
+        })
+        .collect();
+    let arm_moves = arm_moves(&sc_base, &layout, &plans, &stow_q);
+
+    // Coverage over the whole wall.
+    let mut raster = Raster::new(&wall, &holes);
+    for p in plans.iter().flatten() {
+        raster.add_plan(p, r);
+    }
+    let regions: Vec<RegionOutcome> = placements
+        .iter()
+        .zip(&plans)
+        .map(|(pl, p)| RegionOutcome { region: pl.region, plan: p.as_ref(), error: pl.error.as_deref() })
+        .collect();
+    let keep_outs: Vec<(String, Rect)> = job.keep_outs.iter().map(|k| (k.name.clone(), k.rect)).collect();
+    let maps: Vec<ReachMap> = configs.iter().map(|c| c.map.clone()).collect();
+    let left_out = Context {
+        raster: &raster,
+        regions: &regions,
+        keep_outs: &keep_outs,
+        stops: &layout.stops,
+        levels: &layout.levels,
+        maps: &maps,
+        height_m: job.height_m,
+        r,
+    }
+    .entries();
+    let coverage = CoverageInfo {
+        cell_m: raster.cell,
+        clearable_area_m2: raster.clearable_m2(),
+        ground_area_m2: raster.clearable_m2() - raster.missed_m2(),
+        left_out_area_m2: raster.missed_m2(),
+        coverage_percent: 100.0 * (1.0 - raster.missed_m2() / raster.clearable_m2()),
+    };
+
+    let configurations: Vec<ConfigInfo> = configs
+        .iter()
+        .map(|c| ConfigInfo {
+            distance_m: c.distance_m,
+            slider_m: c.slider_m,
+            centre_rect: c.centre,
+            footprint_area_m2: c.centre.map_or(0.0, |x| (x.width() + 2.0 * r) * (x.height() + 2.0 * r)),
+            probes: c.map.cells.len(),
+            workable_probes: c.map.cells.iter().filter(|x| **x == Cell::Workable).count(),
+        })
+        .collect();
+    let largest = configurations.iter().map(|c| c.footprint_area_m2).fold(0.0, f64::max);
+    let grinding_s: f64 = placements.iter().map(|p| p.grinding_time_s).sum();
+    let vtmax_only: f64 = placements.iter().map(|p| p.grinding_length_m).sum::<f64>() / v_tmax;
+    let lower_bounds = LowerBounds {
+        largest_placement_area_m2: largest,
+        placements: (coverage.clearable_area_m2 / largest).ceil() as usize,
+        placements_used: placements.len(),
+        vtmax_only_grinding_s: vtmax_only,
+        grinding_time_ratio: grinding_s / vtmax_only,
+    };
+    let plans_s: f64 = placements.iter().map(|p| p.duration_s).sum();
+    let base_drive_s: f64 = base_moves.iter().map(|m| m.duration_s).sum();
+    let arm_s: f64 = arm_moves.iter().map(|m| m.duration_s).sum();
+    let setup_s = layout.stops.len() as f64 * job.base.setup_time_s;
+    let total = plans_s + base_drive_s + arm_s + setup_s;
+    let summary = JobSummary {
+        total_time_s: total,
+        grinding_time_s: grinding_s,
+        moving_time_s: base_drive_s + arm_s,
+        base_drive_s,
+        arm_moves_s: arm_s,
+        setup_time_s: setup_s,
+        plans_time_s: plans_s,
+        coverage_percent: coverage.coverage_percent,
+        m2_per_h: coverage.ground_area_m2 / total * 3600.0,
+        compute_time_s: started.elapsed().as_secs_f64(),
+    };
+    let report = JobReport {
+        format: JOB_FORMAT,
+        version: JOB_VERSION,
+        job: file,
+        robot: job.robot.display().to_string(),
+        wall,
+        keep_outs: job.keep_outs.clone(),
+        base_limits: job.base,
+        method: METHOD,
+        configurations,
+        distance_m: layout.distance_m,
+        levels: layout.levels.clone(),
+        stops: layout.stops.clone(),
+        placements,
+        stow,
+        base_moves,
+        arm_moves,
+        coverage,
+        left_out,
+        lower_bounds,
+        summary,
+    };
+    Ok(JobOutcome { report, plans, raster, maps })
+}
+
+/// Levels × stops at distance `d` and the regions to plan, stop by stop (levels snaking up
+/// and down so the slider moves least), keep-outs cut out.
+fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Layout {
+    let candidates: Vec<_> = configs
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.distance_m == d)
+        .filter_map(|(k, c)| c.centre.map(|x| (k, c.slider_m, x)))
+        .collect();
+    let levels = choose_levels(&candidates, job.height_m, r);
+    let common = levels.iter().fold([f64::NEG_INFINITY, f64::INFINITY], |a, l| {
+        [a[0].max(l.centre.u[0]), a[1].min(l.centre.u[1])]
+    });
+    let stops = if levels.is_empty() {
+        Vec::new()
+    } else {
+        choose_stops(job.width_m, common, job.lateral_range_m, r)
+    };
+    let mut pieces = Vec::new();
+    for (s, stop) in stops.iter().enumerate() {
+        let order: Vec<usize> = if s % 2 == 0 {
+            (0..levels.len()).collect()
+        } else {
+            (0..levels.len()).rev().collect()
+        };
+        for l in order {
+            let slab = Rect::new(stop.slab_u, levels[l].slab_v);
+            let mut parts = subtract_all(&slab, holes);
+            parts.sort_by(|a, b| a.u[0].total_cmp(&b.u[0]).then(a.v[0].total_cmp(&b.v[0])));
+            pieces.extend(parts.into_iter().map(|p| (s, l, p)));
+        }
+    }
+    Layout { distance_m: d, levels, stops, pieces }
+}
+
+/// Higher is better: planned area first (to 0.01 m²), then the estimated job time.
+fn score(job: &Job, l: &Layout, holes: &[Rect], v_tmax: f64, r: f64) -> f64 {
+    let area: f64 = l.pieces.iter().map(|p| p.2.area()).sum();
+    let _ = holes;
+    let grinding = area / (v_tmax * 2.0 * r);
+    let moves = l.stops.len() as f64 * job.base.setup_time_s
+        + (job.width_m / job.base.drive_speed_m_s);
+    (area * 100.0).round() * 1e6 - (grinding + moves)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn placement_info(
+    index: usize,
+    stop: usize,
+    level: usize,
+    placement: Placement,
+    region: Rect,
+    overrun_m: [f64; 4],
+    plan: Option<&Plan>,
+    error: Option<String>,
+) -> PlacementInfo {
+    let s = plan.map(|p| p.summary.clone()).unwrap_or_default();
+    PlacementInfo {
+        index,
+        stop,
+        level,
+        placement,
+        region,
+        overrun_m,
+        plan_file: plan.map(|_| plan_file_name(index)),
+        error,
+        duration_s: s.duration_s,
+        grinding_time_s: s.grinding_time_s,
+        grinding_length_m: s.grinding_length_m,
+        region_area_m2: region.area(),
+        plan_left_out_m2: s.uncovered_area_m2,
+        min_s_long: s.min_s_long,
+        min_s_lat: s.min_s_lat,
+        min_stop_s_long: s.min_stop_s_long,
+        min_stop_s_lat: s.min_stop_s_lat,
+    }
+}
+
+/// Where placement `index`'s plan is written, relative to job.json.
+pub fn plan_file_name(index: usize) -> String {
+    format!("placement-{index:02}.json")
+}
+
+fn stow_info(job: &Job, sc: &Scenario) -> Result<(StowInfo, JointVector), JobError> {
+    let robot = &sc.robot_desc.robot;
+    let mut ws = KinState::new(robot);
+    let file = job.path.display().to_string();
+    let (q, m, checked) = stowed_pose(sc, robot, &mut ws)
+        .ok_or_else(|| err(&file, "robot", "none of the stowed-pose candidates is collision-free with the clearance kept"))?;
+    let lambda = sc.limits.critical_percent;
+    let zmp_limit = max_lateral_accel(sc, robot, &mut ws, &q, 20.0, lambda);
+    let drive = job.base.drive_accel_m_s2.min(zmp_limit);
+    let dm = lateral_margins(sc, robot, &mut ws, &q, drive);
+    let em = lateral_margins(sc, robot, &mut ws, &q, job.base.estop_decel_m_s2);
+    let info = StowInfo {
+        q: q.as_slice()[..robot.dof()].to_vec(),
+        candidates_checked: checked,
+        static_s_long: m.s_long,
+        static_s_lat: m.s_lat,
+        zmp_accel_limit_m_s2: zmp_limit,
+        drive_accel_m_s2: drive,
+        drive_s_long: dm.s_long,
+        drive_s_lat: dm.s_lat,
+        estop_decel_m_s2: job.base.estop_decel_m_s2,
+        estop_s_long: em.s_long,
+        estop_s_lat: em.s_lat,
+        estop_ok: em.min() >= lambda,
+    };
+    Ok((info, q))
+}
+
+/// Straight joint-space move time with every joint at most at its speed limit.
+fn joint_move_s(robot: &kinematics::Robot, a: &[f64], b: &[f64]) -> f64 {
+    (0..robot.dof())
+        .map(|i| (a[i] - b[i]).abs() / robot.velocity_limit[i])
+        .fold(0.0, f64::max)
+}
+
+fn arm_moves(sc: &Scenario, layout: &Layout, plans: &[Option<Plan>], stow: &JointVector) -> Vec<ArmMove> {
+    let robot = &sc.robot_desc.robot;
+    let stow = &stow.as_slice()[..robot.dof()];
+    let ends = |p: &Plan| (p.samples.first().map(|s| s.q[..].to_vec()), p.samples.last().map(|s| s.q[..].to_vec()));
+    let mut out = Vec::new();
+    let mut last: (Option<usize>, Vec<f64>) = (None, stow.to_vec());
+    let mut prev_stop = None;
+    for (k, (&(stop, _, _), plan)) in layout.pieces.iter().zip(plans).enumerate() {
+        let Some(p) = plan else { continue };
+        let (Some(start), Some(end)) = ends(p) else { continue };
+        if prev_stop.is_some_and(|s| s != stop) {
+            out.push(ArmMove { after_placement: last.0, before_placement: None, what: "stow before the base drives", duration_s: joint_move_s(robot, &last.1, stow) });
+            last = (None, stow.to_vec());
+        }
+        let what = if last.0.is_none() { "unstow after the base stops" } else { "between regions at one stop" };
+        out.push(ArmMove { after_placement: last.0, before_placement: Some(k), what, duration_s: joint_move_s(robot, &last.1, &start) });
+        last = (Some(k), end);
+        prev_stop = Some(stop);
+    }
+    out.push(ArmMove { after_placement: last.0, before_placement: None, what: "stow at the end", duration_s: joint_move_s(robot, &last.1, stow) });
+    out
+}
