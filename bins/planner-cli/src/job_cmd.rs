@@ -102,6 +102,13 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
             l.area_m2, l.reason, l.detail, l.bbox.u[0], l.bbox.u[1], l.bbox.v[0], l.bbox.v[1]
         );
     }
-    let _ = writeln!(o, "  computed in {:.0} ms; written to {}", s.compute_time_s * 1e3, args.out.display());
+    let _ = writeln!(
+        o,
+        "  computed in {:.0} ms (probing {:.0} ms, planning the regions {:.0} ms); written to {}",
+        s.compute_time_s * 1e3,
+        s.probe_time_s * 1e3,
+        s.plan_compute_s * 1e3,
+        args.out.display()
+    );
     o
 }

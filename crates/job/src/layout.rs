@@ -15,6 +15,9 @@
 
 use crate::geometry::Rect;
 
+/// How far a stop boundary may move to meet a keep-out's edge (m).
+pub const SNAP_M: f64 = 0.25;
+
 /// One slider level: the configuration's workable disc-centre rectangle (u relative to the
 /// robot's centre line) and the wall band it is responsible for.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -101,17 +104,36 @@ pub fn choose_levels(
 
 /// The stops covering `[0, width]` with the common workable u-range `[a, b]` (relative to the
 /// centre line) of every level; laterals clamped to `corridor`.
-pub fn choose_stops(width: f64, [a, b]: [f64; 2], corridor: [f64; 2], r: f64) -> Vec<Stop> {
+/// Interior boundaries move to a keep-out edge in `snaps` within [`SNAP_M`] where every
+/// stop's share still fits its reach (no sliver of wall between a boundary and a window).
+pub fn choose_stops(
+    width: f64,
+    [a, b]: [f64; 2],
+    corridor: [f64; 2],
+    r: f64,
+    snaps: &[f64],
+) -> Vec<Stop> {
     let w = b - a;
     if w <= 0.0 {
         return Vec::new();
     }
     let span = (width - 2.0 * r).max(0.0);
     let n = ((span / w) - 1e-9).ceil().max(1.0) as usize;
-    let c = |k: usize| r + span * k as f64 / n as f64;
+    let mut c: Vec<f64> = (0..=n).map(|k| r + span * k as f64 / n as f64).collect();
+    for k in 1..n {
+        let near = snaps
+            .iter()
+            .filter(|&&s| (s - c[k]).abs() <= SNAP_M)
+            .min_by(|x, y| (*x - c[k]).abs().total_cmp(&(*y - c[k]).abs()));
+        if let Some(&s) = near {
+            if s - c[k - 1] <= w && c[k + 1] - s <= w && s > c[k - 1] && s < c[k + 1] {
+                c[k] = s;
+            }
+        }
+    }
     (1..=n)
         .map(|k| {
-            let (c0, c1) = (c(k - 1), c(k));
+            let (c0, c1) = (c[k - 1], c[k]);
             let lateral = (0.5 * (c0 + c1) - 0.5 * (a + b)).clamp(corridor[0], corridor[1]);
             // What this stop's disc centre reaches of its share.
             let (lo, hi) = (c0.max(lateral + a), c1.min(lateral + b));

@@ -114,7 +114,7 @@ impl Context<'_> {
     pub fn entries(&self) -> Vec<LeftOut> {
         let ras = self.raster;
         let area = ras.cell * ras.cell;
-        let mut groups: BTreeMap<(String, &'static str), LeftOut> = BTreeMap::new();
+        let mut groups: BTreeMap<(String, String, &'static str), LeftOut> = BTreeMap::new();
         for j in 0..ras.nv {
             for i in 0..ras.nu {
                 if !ras.missed(j * ras.nu + i) {
@@ -124,7 +124,7 @@ impl Context<'_> {
                 let (reason, detail) = self.reason(u, v);
                 let zone = self.zone(v);
                 let half = ras.cell / 2.0;
-                let e = groups.entry((reason.clone(), zone)).or_insert_with(|| LeftOut {
+                let e = groups.entry((reason.clone(), detail.clone(), zone)).or_insert_with(|| LeftOut {
                     reason,
                     detail: format!("{detail} ({zone})"),
                     area_m2: 0.0,

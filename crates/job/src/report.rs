@@ -155,4 +155,7 @@ pub struct JobSummary {
     pub coverage_percent: f64,
     pub m2_per_h: f64,
     pub compute_time_s: f64,
+    /// Stages of the compute time: probing the configurations, planning every region.
+    pub probe_time_s: f64,
+    pub plan_compute_s: f64,
 }

@@ -78,6 +78,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             configs.push(Config { distance_m: d, slider_m: h, map, centre });
         }
     }
+    let probe_s = started.elapsed().as_secs_f64();
     let holes: Vec<Rect> = job.keep_outs.iter().map(|k| k.rect).collect();
     let layout = job
         .distance_candidates_m
@@ -113,6 +114,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         plans.push(plan);
     }
 
+    let plan_s = started.elapsed().as_secs_f64() - probe_s;
     // The stowed pose and the base's limits, at the first stop.
     let first = Placement {
         distance_m: layout.distance_m,
@@ -211,6 +213,8 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         coverage_percent: coverage.coverage_percent,
         m2_per_h: coverage.ground_area_m2 / total * 3600.0,
         compute_time_s: started.elapsed().as_secs_f64(),
+        probe_time_s: probe_s,
+        plan_compute_s: plan_s,
     };
     let report = JobReport {
         format: JOB_FORMAT,
@@ -253,7 +257,8 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
     let stops = if levels.is_empty() {
         Vec::new()
     } else {
-        choose_stops(job.width_m, common, job.lateral_range_m, r)
+        let snaps: Vec<f64> = holes.iter().flat_map(|h| h.u).collect();
+        choose_stops(job.width_m, common, job.lateral_range_m, r, &snaps)
     };
     let mut pieces = Vec::new();
     for (s, stop) in stops.iter().enumerate() {

@@ -66,6 +66,6 @@ pub fn scenario(
     name: &str,
 ) -> Result<Scenario, ScenarioError> {
     let text = scenario_text(job, at, region, overrun, side_walls);
-    let dir = job.path.parent().unwrap_or(Path::new("."));
-    Scenario::from_source(&text, Path::new(name), dir)
+    // `job.robot` is already resolved against the job file's folder.
+    Scenario::from_source(&text, Path::new(name), Path::new(""))
 }
