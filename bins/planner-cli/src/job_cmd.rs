@@ -52,7 +52,14 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     let s = &r.summary;
     let b = &r.lower_bounds;
     let c = &r.coverage;
-    let _ = writeln!(o, "job: {} ({} × {} m wall, {} keep-outs)", r.job, r.wall.width(), r.wall.height(), r.keep_outs.len());
+    let _ = writeln!(
+        o,
+        "job: {} ({} × {} m wall, {} keep-outs)",
+        r.job,
+        r.wall.width(),
+        r.wall.height(),
+        r.keep_outs.len()
+    );
     let _ = writeln!(
         o,
         "  placements      {} ({} base stops × {} slider levels, {} regions around keep-outs); lower bound {} (clearable {:.3} m² ÷ largest placement {:.3} m²)",
@@ -64,12 +71,26 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         c.clearable_area_m2,
         b.largest_placement_area_m2
     );
-    let levels: Vec<String> = r.levels.iter().map(|l| match l.slider_m {
-        Some(h) => format!("h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
-        None => format!("v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
-    }).collect();
-    let stops: Vec<String> = r.stops.iter().map(|s| format!("{:.3}", s.lateral_m)).collect();
-    let _ = writeln!(o, "  distance        {} m; stops at u = [{}] m; levels {}", r.distance_m, stops.join(", "), levels.join("; "));
+    let levels: Vec<String> = r
+        .levels
+        .iter()
+        .map(|l| match l.slider_m {
+            Some(h) => format!("h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+            None => format!("v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+        })
+        .collect();
+    let stops: Vec<String> = r
+        .stops
+        .iter()
+        .map(|s| format!("{:.3}", s.lateral_m))
+        .collect();
+    let _ = writeln!(
+        o,
+        "  distance        {} m; stops at u = [{}] m; levels {}",
+        r.distance_m,
+        stops.join(", "),
+        levels.join("; ")
+    );
     let _ = writeln!(
         o,
         "  coverage        {:.3} of {:.3} m² ({:.2} %, {:.3} m² left out)",
@@ -93,7 +114,13 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         if st.estop_ok { "" } else { " — BELOW THE CRITICAL LINE" }
     );
     for p in r.placements.iter().filter(|p| p.error.is_some()) {
-        let _ = writeln!(o, "  NO PLAN         placement {} ({:?}): {}", p.index, p.region, p.error.as_deref().unwrap_or(""));
+        let _ = writeln!(
+            o,
+            "  NO PLAN         placement {} ({:?}): {}",
+            p.index,
+            p.region,
+            p.error.as_deref().unwrap_or("")
+        );
     }
     for l in &r.left_out {
         let _ = writeln!(

@@ -56,7 +56,10 @@ impl Figure for JobFigure<'_> {
             .map_err(plot_err)?;
         let rect = |u: [f64; 2], v: [f64; 2]| [(u[0], v[0]), (u[1], v[1])];
         chart
-            .draw_series([Rectangle::new(rect(r.wall.u, r.wall.v), BLACK.stroke_width(2))])
+            .draw_series([Rectangle::new(
+                rect(r.wall.u, r.wall.v),
+                BLACK.stroke_width(2),
+            )])
             .map_err(plot_err)?;
         let n = r.placements.len().max(2) - 1;
         for (k, p) in r.placements.iter().enumerate() {
@@ -83,7 +86,10 @@ impl Figure for JobFigure<'_> {
                     .draw_series(pts.iter().map(|&p| Circle::new(p, 1, c.filled())))
                     .map_err(plot_err)?;
             }
-            let mid = (0.5 * (p.region.u[0] + p.region.u[1]), 0.5 * (p.region.v[0] + p.region.v[1]));
+            let mid = (
+                0.5 * (p.region.u[0] + p.region.u[1]),
+                0.5 * (p.region.v[0] + p.region.v[1]),
+            );
             chart
                 .draw_series([Text::new(format!("{k}"), mid, ("sans-serif", 18))])
                 .map_err(plot_err)?;
@@ -107,8 +113,9 @@ impl Figure for JobFigure<'_> {
         let mut blocks = Vec::new();
         for bj in 0..ras.nv.div_ceil(per) {
             for bi in 0..ras.nu.div_ceil(per) {
-                let missed = (bj * per..((bj + 1) * per).min(ras.nv))
-                    .any(|j| (bi * per..((bi + 1) * per).min(ras.nu)).any(|i| ras.missed(j * ras.nu + i)));
+                let missed = (bj * per..((bj + 1) * per).min(ras.nv)).any(|j| {
+                    (bi * per..((bi + 1) * per).min(ras.nu)).any(|i| ras.missed(j * ras.nu + i))
+                });
                 if missed {
                     blocks.push((bi as f64 * BLOCK_M, bj as f64 * BLOCK_M));
                 }
@@ -116,7 +123,10 @@ impl Figure for JobFigure<'_> {
         }
         chart
             .draw_series(blocks.iter().map(|&(u, v)| {
-                PathElement::new(vec![(u, v), (u + BLOCK_M, v + BLOCK_M)], red.stroke_width(1))
+                PathElement::new(
+                    vec![(u, v), (u + BLOCK_M, v + BLOCK_M)],
+                    red.stroke_width(1),
+                )
             }))
             .map_err(plot_err)?
             .label("left out (hatched)")
@@ -126,14 +136,28 @@ impl Figure for JobFigure<'_> {
         for (k, s) in r.stops.iter().enumerate() {
             chart
                 .draw_series([
-                    Rectangle::new([(s.lateral_m - half, -0.6), (s.lateral_m + half, -0.2)], RGBColor(90, 90, 90).mix(0.5).filled()),
-                    Rectangle::new([(s.lateral_m - half, -0.6), (s.lateral_m + half, -0.2)], BLACK.stroke_width(1)),
+                    Rectangle::new(
+                        [(s.lateral_m - half, -0.6), (s.lateral_m + half, -0.2)],
+                        RGBColor(90, 90, 90).mix(0.5).filled(),
+                    ),
+                    Rectangle::new(
+                        [(s.lateral_m - half, -0.6), (s.lateral_m + half, -0.2)],
+                        BLACK.stroke_width(1),
+                    ),
                 ])
                 .map_err(plot_err)?;
             chart
                 .draw_series([
-                    Text::new(format!("stop {k}: u = {:.2}", s.lateral_m), (s.lateral_m - half + 0.02, -0.68), ("sans-serif", 14)),
-                    Text::new("▲".to_string(), (s.lateral_m - 0.02, -0.18), ("sans-serif", 14)),
+                    Text::new(
+                        format!("stop {k}: u = {:.2}", s.lateral_m),
+                        (s.lateral_m - half + 0.02, -0.68),
+                        ("sans-serif", 14),
+                    ),
+                    Text::new(
+                        "▲".to_string(),
+                        (s.lateral_m - 0.02, -0.18),
+                        ("sans-serif", 14),
+                    ),
                 ])
                 .map_err(plot_err)?;
         }

@@ -10,12 +10,27 @@ use zmp::{evaluate_with_base_accel, Margins, Wrench};
 
 /// Worst margins of the unit at rest in pose `q` while the base accelerates or brakes at
 /// `a` m/s² sideways (along ±y of S; the wall runs along y_S).
-pub fn lateral_margins(sc: &Scenario, robot: &Robot, ws: &mut KinState, q: &JointVector, a: f64) -> Margins {
+pub fn lateral_margins(
+    sc: &Scenario,
+    robot: &Robot,
+    ws: &mut KinState,
+    q: &JointVector,
+    a: f64,
+) -> Margins {
     let zero = JointVector::zeros();
     let w = Wrench::zero(Vector3::zeros());
     let at = |ws: &mut KinState, s: f64| {
-        evaluate_with_base_accel(robot, ws, q, &zero, &zero, &w, &sc.polygon, &Vector3::new(0.0, s * a, 0.0))
-            .margins
+        evaluate_with_base_accel(
+            robot,
+            ws,
+            q,
+            &zero,
+            &zero,
+            &w,
+            &sc.polygon,
+            &Vector3::new(0.0, s * a, 0.0),
+        )
+        .margins
     };
     let plus = at(ws, 1.0);
     plus.worst(&at(ws, -1.0))
@@ -24,7 +39,14 @@ pub fn lateral_margins(sc: &Scenario, robot: &Robot, ws: &mut KinState, q: &Join
 /// The largest sideways acceleration up to `limit` that keeps both margins at or above
 /// `lambda`: margins are concave in a and symmetric, so bisection finds it; 0 if even rest
 /// is below the line.
-pub fn max_lateral_accel(sc: &Scenario, robot: &Robot, ws: &mut KinState, q: &JointVector, limit: f64, lambda: f64) -> f64 {
+pub fn max_lateral_accel(
+    sc: &Scenario,
+    robot: &Robot,
+    ws: &mut KinState,
+    q: &JointVector,
+    limit: f64,
+    lambda: f64,
+) -> f64 {
     let ok = |ws: &mut KinState, a: f64| lateral_margins(sc, robot, ws, q, a).min() >= lambda;
     if ok(ws, limit) {
         return limit;
@@ -61,7 +83,11 @@ pub fn trapezoid(d: f64, v: f64, a: f64) -> (f64, f64) {
 /// A stowed pose: of a few candidates (the sidecar's home posture, its arm joints halved,
 /// each with the slider at home and near its bottom), the collision-free one keeping the
 /// clearance from every room plane but the floor with the best static margin.
-pub fn stowed_pose(sc: &Scenario, robot: &Robot, ws: &mut KinState) -> Option<(JointVector, Margins, usize)> {
+pub fn stowed_pose(
+    sc: &Scenario,
+    robot: &Robot,
+    ws: &mut KinState,
+) -> Option<(JointVector, Margins, usize)> {
     let home = sc.robot_desc.home_q;
     let slider = robot.first_prismatic();
     let mut candidates = Vec::new();

@@ -49,8 +49,14 @@ impl Raster {
         let d = [b[0] - a[0], b[1] - a[1]];
         let len2 = d[0] * d[0] + d[1] * d[1];
         let idx = |x: f64, n: usize| ((x / self.cell - 0.5).max(0.0) as usize).min(n);
-        let (i0, i1) = (idx(a[0].min(b[0]) - r, self.nu), idx(a[0].max(b[0]) + r + self.cell, self.nu));
-        let (j0, j1) = (idx(a[1].min(b[1]) - r, self.nv), idx(a[1].max(b[1]) + r + self.cell, self.nv));
+        let (i0, i1) = (
+            idx(a[0].min(b[0]) - r, self.nu),
+            idx(a[0].max(b[0]) + r + self.cell, self.nu),
+        );
+        let (j0, j1) = (
+            idx(a[1].min(b[1]) - r, self.nv),
+            idx(a[1].max(b[1]) + r + self.cell, self.nv),
+        );
         for j in j0..j1 {
             for i in i0..i1 {
                 let (u, v) = self.centre(i, j);
@@ -67,13 +73,25 @@ impl Raster {
         }
     }
 
-    /// Every contact segment of `plan` (consecutive contact samples of one leg).
+    /// Every contact leg of `plan`: legs are straight, so one capsule from a leg's first to
+    /// its last contact sample (consecutive samples of one leg).
     pub fn add_plan(&mut self, plan: &Plan, r: f64) {
         let uv = surface_uv(plan);
-        for w in plan.samples.windows(2) {
-            if w[0].contact && w[1].contact && w[0].leg == w[1].leg {
-                self.add_capsule(uv(&w[0].tool_position), uv(&w[1].tool_position), r);
-            }
+        let mut run: Option<(usize, [f64; 2], [f64; 2])> = None;
+        for s in &plan.samples {
+            let p = uv(&s.tool_position);
+            run = match run {
+                Some((leg, a, _)) if s.contact && s.leg == leg => Some((leg, a, p)),
+                other => {
+                    if let Some((_, a, b)) = other {
+                        self.add_capsule(a, b, r);
+                    }
+                    s.contact.then_some((s.leg, p, p))
+                }
+            };
+        }
+        if let Some((_, a, b)) = run {
+            self.add_capsule(a, b, r);
         }
     }
 

@@ -155,11 +155,21 @@ fn range(file: &str, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, JobEr
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err(err(file, field, format!("{v} is out of range (allowed {lo} to {hi})")))
+        Err(err(
+            file,
+            field,
+            format!("{v} is out of range (allowed {lo} to {hi})"),
+        ))
     }
 }
 
-fn interval(file: &str, field: &str, [a, b]: [f64; 2], lo: f64, hi: f64) -> Result<[f64; 2], JobError> {
+fn interval(
+    file: &str,
+    field: &str,
+    [a, b]: [f64; 2],
+    lo: f64,
+    hi: f64,
+) -> Result<[f64; 2], JobError> {
     range(file, field, a, lo, hi)?;
     range(file, field, b, lo, hi)?;
     if b < a {
@@ -172,8 +182,13 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
     let RawSurface::Wall { width_m, height_m } = raw.surface;
     let width_m = range(file, "surface.width_m", width_m, 0.3, 20.0)?;
     let height_m = range(file, "surface.height_m", height_m, 0.3, 6.0)?;
-    let ceiling = range(file, "room.ceiling_height_m", raw.room.ceiling_height_m, height_m, 6.0)?;
-    let wall = Rect::new([0.0, width_m], [0.0, height_m]);
+    let ceiling = range(
+        file,
+        "room.ceiling_height_m",
+        raw.room.ceiling_height_m,
+        height_m,
+        6.0,
+    )?;
     let mut keep_outs = Vec::new();
     for (i, k) in raw.keep_outs.iter().enumerate() {
         let f = |s: &str| format!("keep_outs[{i}].{s}");
@@ -183,11 +198,25 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         if rect.area() <= 0.0 {
             return Err(err(file, &f("u_m"), "the keep-out has no area"));
         }
-        debug_assert!(wall.contains_rect(&rect));
-        keep_outs.push(KeepOut { name: k.name.clone(), rect });
+        keep_outs.push(KeepOut {
+            name: k.name.clone(),
+            rect,
+        });
     }
-    let distance = interval(file, "corridor.distance_m", raw.corridor.distance_m, 0.3, 5.0)?;
-    let lateral = interval(file, "corridor.lateral_m", raw.corridor.lateral_m, -5.0, width_m + 5.0)?;
+    let distance = interval(
+        file,
+        "corridor.distance_m",
+        raw.corridor.distance_m,
+        0.3,
+        5.0,
+    )?;
+    let lateral = interval(
+        file,
+        "corridor.lateral_m",
+        raw.corridor.lateral_m,
+        -5.0,
+        width_m + 5.0,
+    )?;
     let distances = match raw.candidates.distance_m {
         Some(d) if d.is_empty() => return Err(err(file, "candidates.distance_m", "is empty")),
         Some(d) => d,
@@ -231,6 +260,10 @@ fn positive(file: &str, field: &str, v: f64, hi: f64) -> Result<f64, JobError> {
     if v.is_finite() && v > 0.0 && v <= hi {
         Ok(v)
     } else {
-        Err(err(file, field, format!("{v} must be positive and at most {hi}")))
+        Err(err(
+            file,
+            field,
+            format!("{v} must be positive and at most {hi}"),
+        ))
     }
 }

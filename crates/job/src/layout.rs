@@ -38,11 +38,7 @@ pub struct Stop {
 
 /// The levels covering `[0, height]`, bottom first, from the candidates' centre rectangles
 /// `(config, slider, centre)`; `r` the disc radius.
-pub fn choose_levels(
-    candidates: &[(usize, Option<f64>, Rect)],
-    height: f64,
-    r: f64,
-) -> Vec<Level> {
+pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: f64) -> Vec<Level> {
     let mut chosen: Vec<(usize, Option<f64>, Rect)> = Vec::new();
     // The disc centre must reach r above the floor (no overrun into the floor).
     let mut reach = r;
@@ -55,7 +51,9 @@ pub fn choose_levels(
                 c.v[0] <= reach + 2.0 * r + 1e-9
             }
         };
-        let unused = candidates.iter().filter(|c| !chosen.iter().any(|d| d.0 == c.0));
+        let unused = candidates
+            .iter()
+            .filter(|c| !chosen.iter().any(|d| d.0 == c.0));
         let above = unused.clone().filter(|c| c.2.v[1] > reach + 1e-9);
         let next = above
             .clone()
@@ -65,7 +63,7 @@ pub fn choose_levels(
             .or_else(|| above.min_by(|a, b| a.2.v[0].total_cmp(&b.2.v[0])));
         let Some(next) = next else { break };
         reach = next.2.v[1];
-        chosen.push(next.clone());
+        chosen.push(*next);
         first = false;
         if reach >= height - r - 1e-9 {
             break;
@@ -138,7 +136,11 @@ pub fn choose_stops(
             // What this stop's disc centre reaches of its share.
             let (lo, hi) = (c0.max(lateral + a), c1.min(lateral + b));
             let lo = if k == 1 && lo <= r + 1e-9 { 0.0 } else { lo };
-            let hi = if k == n && hi >= width - r - 1e-9 { width } else { hi };
+            let hi = if k == n && hi >= width - r - 1e-9 {
+                width
+            } else {
+                hi
+            };
             Stop {
                 lateral_m: lateral,
                 slab_u: [lo, hi.max(lo)],

@@ -4,8 +4,8 @@
 
 use std::collections::BTreeMap;
 
-use planner::Plan;
 use planner::probe::Exclusion;
+use planner::Plan;
 
 use crate::coverage::Raster;
 use crate::geometry::Rect;
@@ -53,7 +53,10 @@ impl Context<'_> {
     fn reason(&self, u: f64, v: f64) -> (String, String) {
         for reg in self.regions.iter().filter(|g| g.region.contains(u, v)) {
             if let Some(e) = reg.error {
-                return ("no-plan".into(), format!("the planner returned no plan: {e}"));
+                return (
+                    "no-plan".into(),
+                    format!("the planner returned no plan: {e}"),
+                );
             }
             let Some(plan) = reg.plan else { continue };
             let entry = plan.uncovered.iter().find(|x| {
@@ -65,14 +68,22 @@ impl Context<'_> {
             }
         }
         if self.regions.iter().any(|g| g.region.contains(u, v)) {
-            return (kebab(Exclusion::DiscShape), Exclusion::DiscShape.to_string());
+            return (
+                kebab(Exclusion::DiscShape),
+                Exclusion::DiscShape.to_string(),
+            );
         }
         for (name, k) in self.keep_outs {
-            let grown = Rect::new([k.u[0] - self.r, k.u[1] + self.r], [k.v[0] - self.r, k.v[1] + self.r]);
+            let grown = Rect::new(
+                [k.u[0] - self.r, k.u[1] + self.r],
+                [k.v[0] - self.r, k.v[1] + self.r],
+            );
             if grown.contains(u, v) {
                 return (
                     "keep-out-edge".into(),
-                    format!("within a disc radius of keep-out '{name}': the disc may not grind into it"),
+                    format!(
+                        "within a disc radius of keep-out '{name}': the disc may not grind into it"
+                    ),
                 );
             }
         }
@@ -97,7 +108,9 @@ impl Context<'_> {
 
     fn nearest_level(&self, v: f64) -> Option<&Level> {
         let dist = |l: &Level| (l.slab_v[0] - v).max(v - l.slab_v[1]).max(0.0);
-        self.levels.iter().min_by(|a, b| dist(a).total_cmp(&dist(b)))
+        self.levels
+            .iter()
+            .min_by(|a, b| dist(a).total_cmp(&dist(b)))
     }
 
     fn zone(&self, v: f64) -> &'static str {
@@ -124,12 +137,14 @@ impl Context<'_> {
                 let (reason, detail) = self.reason(u, v);
                 let zone = self.zone(v);
                 let half = ras.cell / 2.0;
-                let e = groups.entry((reason.clone(), detail.clone(), zone)).or_insert_with(|| LeftOut {
-                    reason,
-                    detail: format!("{detail} ({zone})"),
-                    area_m2: 0.0,
-                    bbox: Rect::new([u - half, u + half], [v - half, v + half]),
-                });
+                let e = groups
+                    .entry((reason.clone(), detail.clone(), zone))
+                    .or_insert_with(|| LeftOut {
+                        reason,
+                        detail: format!("{detail} ({zone})"),
+                        area_m2: 0.0,
+                        bbox: Rect::new([u - half, u + half], [v - half, v + half]),
+                    });
                 e.area_m2 += area;
                 e.bbox.u = [e.bbox.u[0].min(u - half), e.bbox.u[1].max(u + half)];
                 e.bbox.v = [e.bbox.v[0].min(v - half), e.bbox.v[1].max(v + half)];

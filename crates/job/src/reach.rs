@@ -117,7 +117,11 @@ impl ReachMap {
         let (mut heights, mut best) = (vec![0usize; self.nu], None::<(usize, [usize; 4])>);
         for j in 0..self.nv {
             for (i, h) in heights.iter_mut().enumerate() {
-                *h = if self.cell(i, j) == Cell::Workable { *h + 1 } else { 0 };
+                *h = if self.cell(i, j) == Cell::Workable {
+                    *h + 1
+                } else {
+                    0
+                };
             }
             // Largest rectangle under the histogram of column heights ending at row j.
             let mut stack: Vec<usize> = Vec::new();
@@ -142,8 +146,14 @@ impl ReachMap {
         }
         best.map(|(_, [i0, i1, j0, j1])| {
             Rect::new(
-                [self.u0 + i0 as f64 * self.step, self.u0 + i1 as f64 * self.step],
-                [self.v0 + j0 as f64 * self.step, self.v0 + j1 as f64 * self.step],
+                [
+                    self.u0 + i0 as f64 * self.step,
+                    self.u0 + i1 as f64 * self.step,
+                ],
+                [
+                    self.v0 + j0 as f64 * self.step,
+                    self.v0 + j1 as f64 * self.step,
+                ],
             )
         })
     }

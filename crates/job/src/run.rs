@@ -54,14 +54,37 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     // One scenario checks the robot, tool, process and limits fields once.
     let wall = job.wall();
     let probe_region = Rect::new([-0.2, 0.2], [0.2, job.height_m.min(0.6)]);
-    let at0 = |d: f64, h: Option<f64>| Placement { distance_m: d, lateral_m: 0.0, slider_m: h };
-    let sc0 = scenario(job, &at0(job.distance_candidates_m[0], None), &probe_region, [0.0; 4], false, &file)
-        .map_err(|e| job_err(job, e))?;
+    let at0 = |d: f64, h: Option<f64>| Placement {
+        distance_m: d,
+        lateral_m: 0.0,
+        slider_m: h,
+    };
+    let sc0 = scenario(
+        job,
+        &at0(job.distance_candidates_m[0], None),
+        &probe_region,
+        [0.0; 4],
+        false,
+        &file,
+    )
+    .map_err(|e| job_err(job, e))?;
     let has_slider = sc0.robot.first_prismatic().is_some();
     let sliders: Vec<Option<f64>> = match (&job.slider_candidates_m, has_slider) {
         (Some(s), true) => s.iter().map(|&h| Some(h)).collect(),
-        (None, true) => return Err(err(&file, "candidates.slider_m", "is required for a robot with a slider")),
-        (Some(_), false) => return Err(err(&file, "candidates.slider_m", "this robot has no slider")),
+        (None, true) => {
+            return Err(err(
+                &file,
+                "candidates.slider_m",
+                "is required for a robot with a slider",
+            ))
+        }
+        (Some(_), false) => {
+            return Err(err(
+                &file,
+                "candidates.slider_m",
+                "this robot has no slider",
+            ))
+        }
         (None, false) => vec![None],
     };
     let r = sc0.disc_diameter_m / 2.0;
@@ -75,7 +98,12 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
                 .map_err(|e| job_err(job, e))?;
             let map = ReachMap::probe(&sc, r, job.height_m - r);
             let centre = map.centre_rect();
-            configs.push(Config { distance_m: d, slider_m: h, map, centre });
+            configs.push(Config {
+                distance_m: d,
+                slider_m: h,
+                map,
+                centre,
+            });
         }
     }
     let probe_s = started.elapsed().as_secs_f64();
@@ -84,9 +112,15 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         .distance_candidates_m
         .iter()
         .map(|&d| lay_out(job, &configs, d, r, &holes))
-        .max_by(|a, b| score(job, a, &holes, v_tmax, r).total_cmp(&score(job, b, &holes, v_tmax, r)))
+        .max_by(|a, b| score(job, a, v_tmax, r).total_cmp(&score(job, b, v_tmax, r)))
         .filter(|l| !l.pieces.is_empty())
-        .ok_or_else(|| err(&file, "candidates", "no configuration has a workable region on this wall"))?;
+        .ok_or_else(|| {
+            err(
+                &file,
+                "candidates",
+                "no configuration has a workable region on this wall",
+            )
+        })?;
 
     // Plan every region.
     let mut placements = Vec::new();
@@ -110,7 +144,16 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             Ok(p) => (Some(p), None),
             Err(e) => (None, Some(e)),
         };
-        placements.push(placement_info(index, stop, level, at, region, over, plan.as_ref(), error));
+        placements.push(placement_info(
+            index,
+            stop,
+            level,
+            at,
+            region,
+            over,
+            plan.as_ref(),
+            error,
+        ));
         plans.push(plan);
     }
 
@@ -121,8 +164,15 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         lateral_m: layout.stops[0].lateral_m,
         slider_m: None,
     };
-    let sc_base = scenario(job, &first, &layout.pieces[0].2, [0.0; 4], job.side_walls, &file)
-        .map_err(|e| job_err(job, e))?;
+    let sc_base = scenario(
+        job,
+        &first,
+        &layout.pieces[0].2,
+        [0.0; 4],
+        job.side_walls,
+        &file,
+    )
+    .map_err(|e| job_err(job, e))?;
     let (stow, stow_q) = stow_info(job, &sc_base)?;
     let base_moves: Vec<BaseMove> = layout
         .stops
@@ -153,9 +203,17 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let regions: Vec<RegionOutcome> = placements
         .iter()
         .zip(&plans)
-        .map(|(pl, p)| RegionOutcome { region: pl.region, plan: p.as_ref(), error: pl.error.as_deref() })
+        .map(|(pl, p)| RegionOutcome {
+            region: pl.region,
+            plan: p.as_ref(),
+            error: pl.error.as_deref(),
+        })
         .collect();
-    let keep_outs: Vec<(String, Rect)> = job.keep_outs.iter().map(|k| (k.name.clone(), k.rect)).collect();
+    let keep_outs: Vec<(String, Rect)> = job
+        .keep_outs
+        .iter()
+        .map(|k| (k.name.clone(), k.rect))
+        .collect();
     let maps: Vec<ReachMap> = configs.iter().map(|c| c.map.clone()).collect();
     let left_out = Context {
         raster: &raster,
@@ -182,12 +240,17 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             distance_m: c.distance_m,
             slider_m: c.slider_m,
             centre_rect: c.centre,
-            footprint_area_m2: c.centre.map_or(0.0, |x| (x.width() + 2.0 * r) * (x.height() + 2.0 * r)),
+            footprint_area_m2: c
+                .centre
+                .map_or(0.0, |x| (x.width() + 2.0 * r) * (x.height() + 2.0 * r)),
             probes: c.map.cells.len(),
             workable_probes: c.map.cells.iter().filter(|x| **x == Cell::Workable).count(),
         })
         .collect();
-    let largest = configurations.iter().map(|c| c.footprint_area_m2).fold(0.0, f64::max);
+    let largest = configurations
+        .iter()
+        .map(|c| c.footprint_area_m2)
+        .fold(0.0, f64::max);
     let grinding_s: f64 = placements.iter().map(|p| p.grinding_time_s).sum();
     let vtmax_only: f64 = placements.iter().map(|p| p.grinding_length_m).sum::<f64>() / v_tmax;
     let lower_bounds = LowerBounds {
@@ -238,7 +301,12 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         lower_bounds,
         summary,
     };
-    Ok(JobOutcome { report, plans, raster, maps })
+    Ok(JobOutcome {
+        report,
+        plans,
+        raster,
+        maps,
+    })
 }
 
 /// Levels × stops at distance `d` and the regions to plan, stop by stop (levels snaking up
@@ -251,9 +319,11 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
         .filter_map(|(k, c)| c.centre.map(|x| (k, c.slider_m, x)))
         .collect();
     let levels = choose_levels(&candidates, job.height_m, r);
-    let common = levels.iter().fold([f64::NEG_INFINITY, f64::INFINITY], |a, l| {
-        [a[0].max(l.centre.u[0]), a[1].min(l.centre.u[1])]
-    });
+    let common = levels
+        .iter()
+        .fold([f64::NEG_INFINITY, f64::INFINITY], |a, l| {
+            [a[0].max(l.centre.u[0]), a[1].min(l.centre.u[1])]
+        });
     let stops = if levels.is_empty() {
         Vec::new()
     } else {
@@ -274,16 +344,20 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
             pieces.extend(parts.into_iter().map(|p| (s, l, p)));
         }
     }
-    Layout { distance_m: d, levels, stops, pieces }
+    Layout {
+        distance_m: d,
+        levels,
+        stops,
+        pieces,
+    }
 }
 
 /// Higher is better: planned area first (to 0.01 m²), then the estimated job time.
-fn score(job: &Job, l: &Layout, holes: &[Rect], v_tmax: f64, r: f64) -> f64 {
+fn score(job: &Job, l: &Layout, v_tmax: f64, r: f64) -> f64 {
     let area: f64 = l.pieces.iter().map(|p| p.2.area()).sum();
-    let _ = holes;
     let grinding = area / (v_tmax * 2.0 * r);
-    let moves = l.stops.len() as f64 * job.base.setup_time_s
-        + (job.width_m / job.base.drive_speed_m_s);
+    let moves =
+        l.stops.len() as f64 * job.base.setup_time_s + (job.width_m / job.base.drive_speed_m_s);
     (area * 100.0).round() * 1e6 - (grinding + moves)
 }
 
@@ -329,8 +403,13 @@ fn stow_info(job: &Job, sc: &Scenario) -> Result<(StowInfo, JointVector), JobErr
     let robot = &sc.robot_desc.robot;
     let mut ws = KinState::new(robot);
     let file = job.path.display().to_string();
-    let (q, m, checked) = stowed_pose(sc, robot, &mut ws)
-        .ok_or_else(|| err(&file, "robot", "none of the stowed-pose candidates is collision-free with the clearance kept"))?;
+    let (q, m, checked) = stowed_pose(sc, robot, &mut ws).ok_or_else(|| {
+        err(
+            &file,
+            "robot",
+            "none of the stowed-pose candidates is collision-free with the clearance kept",
+        )
+    })?;
     let lambda = sc.limits.critical_percent;
     let zmp_limit = max_lateral_accel(sc, robot, &mut ws, &q, 20.0, lambda);
     let drive = job.base.drive_accel_m_s2.min(zmp_limit);
@@ -360,25 +439,56 @@ fn joint_move_s(robot: &kinematics::Robot, a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn arm_moves(sc: &Scenario, layout: &Layout, plans: &[Option<Plan>], stow: &JointVector) -> Vec<ArmMove> {
+fn arm_moves(
+    sc: &Scenario,
+    layout: &Layout,
+    plans: &[Option<Plan>],
+    stow: &JointVector,
+) -> Vec<ArmMove> {
     let robot = &sc.robot_desc.robot;
     let stow = &stow.as_slice()[..robot.dof()];
-    let ends = |p: &Plan| (p.samples.first().map(|s| s.q[..].to_vec()), p.samples.last().map(|s| s.q[..].to_vec()));
+    let ends = |p: &Plan| {
+        (
+            p.samples.first().map(|s| s.q[..].to_vec()),
+            p.samples.last().map(|s| s.q[..].to_vec()),
+        )
+    };
     let mut out = Vec::new();
     let mut last: (Option<usize>, Vec<f64>) = (None, stow.to_vec());
     let mut prev_stop = None;
     for (k, (&(stop, _, _), plan)) in layout.pieces.iter().zip(plans).enumerate() {
         let Some(p) = plan else { continue };
-        let (Some(start), Some(end)) = ends(p) else { continue };
+        let (Some(start), Some(end)) = ends(p) else {
+            continue;
+        };
         if prev_stop.is_some_and(|s| s != stop) {
-            out.push(ArmMove { after_placement: last.0, before_placement: None, what: "stow before the base drives", duration_s: joint_move_s(robot, &last.1, stow) });
+            out.push(ArmMove {
+                after_placement: last.0,
+                before_placement: None,
+                what: "stow before the base drives",
+                duration_s: joint_move_s(robot, &last.1, stow),
+            });
             last = (None, stow.to_vec());
         }
-        let what = if last.0.is_none() { "unstow after the base stops" } else { "between regions at one stop" };
-        out.push(ArmMove { after_placement: last.0, before_placement: Some(k), what, duration_s: joint_move_s(robot, &last.1, &start) });
+        let what = if last.0.is_none() {
+            "unstow after the base stops"
+        } else {
+            "between regions at one stop"
+        };
+        out.push(ArmMove {
+            after_placement: last.0,
+            before_placement: Some(k),
+            what,
+            duration_s: joint_move_s(robot, &last.1, &start),
+        });
         last = (Some(k), end);
         prev_stop = Some(stop);
     }
-    out.push(ArmMove { after_placement: last.0, before_placement: None, what: "stow at the end", duration_s: joint_move_s(robot, &last.1, stow) });
+    out.push(ArmMove {
+        after_placement: last.0,
+        before_placement: None,
+        what: "stow at the end",
+        duration_s: joint_move_s(robot, &last.1, stow),
+    });
     out
 }

@@ -24,7 +24,9 @@ fn every_placement_is_planned_and_verifies() {
     let (_, o) = outcome();
     assert!(!o.plans.is_empty());
     for (p, plan) in o.report.placements.iter().zip(&o.plans) {
-        let plan = plan.as_ref().unwrap_or_else(|| panic!("placement {} has no plan: {:?}", p.index, p.error));
+        let plan = plan
+            .as_ref()
+            .unwrap_or_else(|| panic!("placement {} has no plan: {:?}", p.index, p.error));
         let rep = verify::verify(plan).unwrap();
         assert!(rep.ok(), "placement {}: {:?}", p.index, rep);
     }
@@ -36,9 +38,20 @@ const CELL: f64 = 0.005;
 #[test]
 fn left_out_area_matches_an_independent_raster_of_every_contact_sample() {
     let (job, o) = outcome();
-    let (nu, nv) = ((job.width_m / CELL).round() as usize, (job.height_m / CELL).round() as usize);
+    let (nu, nv) = (
+        (job.width_m / CELL).round() as usize,
+        (job.height_m / CELL).round() as usize,
+    );
     let mut ground = vec![false; nu * nv];
-    let r = o.plans.iter().flatten().next().unwrap().path.disc_diameter_m / 2.0;
+    let r = o
+        .plans
+        .iter()
+        .flatten()
+        .next()
+        .unwrap()
+        .path
+        .disc_diameter_m
+        / 2.0;
     for plan in o.plans.iter().flatten() {
         let s = &plan.surface;
         for smp in plan.samples.iter().filter(|s| s.contact) {
@@ -46,8 +59,14 @@ fn left_out_area_matches_an_independent_raster_of_every_contact_sample() {
             let u: f64 = (0..3).map(|k| d[k] * s.x_axis[k]).sum();
             let v: f64 = (0..3).map(|k| d[k] * s.y_axis[k]).sum();
             // Every cell whose centre lies within the disc at this sample.
-            let (i0, i1) = (((u - r) / CELL).floor().max(0.0) as usize, (((u + r) / CELL).ceil() as usize).min(nu));
-            let (j0, j1) = (((v - r) / CELL).floor().max(0.0) as usize, (((v + r) / CELL).ceil() as usize).min(nv));
+            let (i0, i1) = (
+                ((u - r) / CELL).floor().max(0.0) as usize,
+                (((u + r) / CELL).ceil() as usize).min(nu),
+            );
+            let (j0, j1) = (
+                ((v - r) / CELL).floor().max(0.0) as usize,
+                (((v + r) / CELL).ceil() as usize).min(nv),
+            );
             for j in j0..j1 {
                 for i in i0..i1 {
                     let (cu, cv) = ((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL);
@@ -87,14 +106,24 @@ fn left_out_area_matches_an_independent_raster_of_every_contact_sample() {
     }
     let left_m2 = left as f64 * CELL * CELL;
     let perimeter = 2.0 * (job.width_m + job.height_m)
-        + job.keep_outs.iter().map(|k| 2.0 * (k.rect.width() + k.rect.height())).sum::<f64>();
+        + job
+            .keep_outs
+            .iter()
+            .map(|k| 2.0 * (k.rect.width() + k.rect.height()))
+            .sum::<f64>();
     let boundary_m = perimeter + edges as f64 * CELL;
     let tolerance = CELL * CELL * boundary_m;
     let reported = o.report.coverage.left_out_area_m2;
     println!("independent {left_m2:.5} m², reported {reported:.5} m², boundary {boundary_m:.1} m, tolerance {tolerance:.5} m²");
-    assert!((left_m2 - reported).abs() <= tolerance, "independent {left_m2} vs reported {reported} (tolerance {tolerance})");
+    assert!(
+        (left_m2 - reported).abs() <= tolerance,
+        "independent {left_m2} vs reported {reported} (tolerance {tolerance})"
+    );
     let entries: f64 = o.report.left_out.iter().map(|l| l.area_m2).sum();
-    assert!((entries - reported).abs() < 1e-9, "entries {entries} vs total {reported}");
+    assert!(
+        (entries - reported).abs() < 1e-9,
+        "entries {entries} vs total {reported}"
+    );
 }
 
 #[test]
@@ -129,7 +158,9 @@ fn base_moves_keep_the_zmp_inside_the_critical_lines() {
     }
     // The reported e-stop margins are what the hand computation gives.
     let e = o.report.stow.estop_decel_m_s2;
-    let worst = polygon.margins(&zmp_at(e)).worst(&polygon.margins(&zmp_at(-e)));
+    let worst = polygon
+        .margins(&zmp_at(e))
+        .worst(&polygon.margins(&zmp_at(-e)));
     assert!((worst.s_lat - o.report.stow.estop_s_lat).abs() < 1e-9);
     assert!((worst.s_long - o.report.stow.estop_s_long).abs() < 1e-9);
     assert_eq!(o.report.stow.estop_ok, worst.min() >= lambda);

@@ -93,5 +93,9 @@ fn vertical_base_accel_is_heavier_gravity() {
     forward_kinematics(&r, &mut ws, &q);
     let c = total_com(&r, &ws);
     assert_relative_eq!(res.zmp.unwrap(), Vector2::new(c.x, c.y), epsilon = 1e-12);
-    assert_relative_eq!(res.terms.n, r.total_mass() * (GRAVITY + 2.0), epsilon = 1e-9);
+    assert_relative_eq!(
+        res.terms.n,
+        r.total_mass() * (GRAVITY + 2.0),
+        epsilon = 1e-9
+    );
 }
