@@ -8,14 +8,9 @@ use serde_yaml_ng::Value;
 
 use crate::geometry::Rect;
 
-/// A job-file error: the file, the field, and what is wrong with it.
-#[derive(Debug, thiserror::Error)]
-#[error("{file}: {field}: {reason}")]
-pub struct JobError {
-    pub file: String,
-    pub field: String,
-    pub reason: String,
-}
+pub(crate) use planner::scenario::{err, in_range as range, positive};
+/// A job-file error: the file, the field, and what is wrong with it (the scenarios' error).
+pub use planner::ScenarioError as JobError;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -132,34 +127,8 @@ impl Job {
         let file = path.display().to_string();
         let text = kinematics::read_text_file(path, kinematics::MAX_MODEL_FILE_BYTES)
             .map_err(|r| err(&file, "(file)", r))?;
-        let raw: RawJob = serde_yaml_ng::from_str(&text).map_err(|e| {
-            let at = e
-                .location()
-                .map(|l| format!("line {}, column {}", l.line(), l.column()))
-                .unwrap_or_else(|| "(document)".into());
-            err(&file, &at, e.to_string())
-        })?;
+        let raw: RawJob = planner::scenario::parse_yaml(&text, &file)?;
         validate(raw, path, &file)
-    }
-}
-
-pub(crate) fn err(file: &str, field: &str, reason: impl Into<String>) -> JobError {
-    JobError {
-        file: file.into(),
-        field: field.into(),
-        reason: reason.into(),
-    }
-}
-
-fn range(file: &str, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, JobError> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(v)
-    } else {
-        Err(err(
-            file,
-            field,
-            format!("{v} is out of range (allowed {lo} to {hi})"),
-        ))
     }
 }
 
@@ -254,16 +223,4 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         limits: raw.limits,
         base,
     })
-}
-
-fn positive(file: &str, field: &str, v: f64, hi: f64) -> Result<f64, JobError> {
-    if v.is_finite() && v > 0.0 && v <= hi {
-        Ok(v)
-    } else {
-        Err(err(
-            file,
-            field,
-            format!("{v} must be positive and at most {hi}"),
-        ))
-    }
 }

@@ -328,26 +328,27 @@ impl Scenario {
     /// names it (in errors and as [`Scenario::path`]), relative paths resolve against `dir`.
     pub fn from_source(text: &str, path: &Path, dir: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let raw: RawScenario = serde_yaml_ng::from_str(text).map_err(|e| {
-            let field = e
-                .location()
-                .map(|l| format!("line {}, column {}", l.line(), l.column()))
-                .unwrap_or_default();
-            err(
-                &file,
-                if field.is_empty() {
-                    "(document)"
-                } else {
-                    &field
-                },
-                e.to_string(),
-            )
-        })?;
+        let raw: RawScenario = parse_yaml(text, &file)?;
         validate(raw, path, dir, &file)
     }
 }
 
-fn err(file: &str, field: &str, reason: impl Into<String>) -> ScenarioError {
+/// YAML text as `T`; a syntax or shape error names its line and column (shared with job files).
+pub fn parse_yaml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &str,
+) -> Result<T, ScenarioError> {
+    serde_yaml_ng::from_str(text).map_err(|e| {
+        let field = e
+            .location()
+            .map(|l| format!("line {}, column {}", l.line(), l.column()))
+            .unwrap_or_else(|| "(document)".into());
+        err(file, &field, e.to_string())
+    })
+}
+
+/// An error naming `file` and `field`.
+pub fn err(file: &str, field: &str, reason: impl Into<String>) -> ScenarioError {
     ScenarioError {
         file: file.to_string(),
         field: field.to_string(),
@@ -356,7 +357,7 @@ fn err(file: &str, field: &str, reason: impl Into<String>) -> ScenarioError {
 }
 
 /// Checks `lo ≤ v ≤ hi` and finiteness.
-fn in_range(file: &str, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ScenarioError> {
+pub fn in_range(file: &str, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
@@ -368,7 +369,8 @@ fn in_range(file: &str, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, Sc
     }
 }
 
-fn positive(file: &str, field: &str, v: f64, hi: f64) -> Result<f64, ScenarioError> {
+/// Checks `0 < v ≤ hi` and finiteness.
+pub fn positive(file: &str, field: &str, v: f64, hi: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 && v <= hi {
         Ok(v)
     } else {

@@ -52,10 +52,5 @@ pub fn evaluate_with_base_accel(
         num_x: arm.terms.num_x + b.num_x,
         num_y: arm.terms.num_y + b.num_y,
     };
-    let zmp = terms.zmp();
-    ZmpResult {
-        terms,
-        zmp,
-        margins: zmp.map_or(crate::Margins::LIFT_OFF, |z| polygon.margins(&z)),
-    }
+    ZmpResult::of(terms, polygon)
 }

@@ -86,6 +86,18 @@ pub struct ZmpResult {
     pub margins: Margins,
 }
 
+impl ZmpResult {
+    /// The ZMP and margins of `terms`.
+    pub fn of(terms: ZmpTerms, polygon: &SupportPolygon) -> Self {
+        let zmp = terms.zmp();
+        ZmpResult {
+            terms,
+            zmp,
+            margins: zmp.map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)),
+        }
+    }
+}
+
 /// Kinematics + CoM accelerations + ZMP + margins for (q, q̇, q̈) and a wrench.
 pub fn evaluate(
     robot: &Robot,
@@ -97,11 +109,5 @@ pub fn evaluate(
     polygon: &SupportPolygon,
 ) -> ZmpResult {
     motion(robot, ws, q, qd, qdd);
-    let terms = zmp_terms(robot, ws, wrench);
-    let zmp = terms.zmp();
-    ZmpResult {
-        terms,
-        zmp,
-        margins: zmp.map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)),
-    }
+    ZmpResult::of(zmp_terms(robot, ws, wrench), polygon)
 }

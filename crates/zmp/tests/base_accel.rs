@@ -14,6 +14,30 @@ const POINT_MASS: &str = r#"<robot name="point">
   <joint name="tool_joint" type="fixed"><origin xyz="0.4 0 0"/><parent link="l1"/><child link="tool"/></joint>
 </robot>"#;
 
+/// ZMP of `r` at rest in `q` with the base accelerating at `a`.
+fn at_rest(r: &Robot, ws: &mut KinState, q: &JointVector, a: Vector3<f64>) -> zmp::ZmpResult {
+    let zero = JointVector::zeros();
+    evaluate_with_base_accel(
+        r,
+        ws,
+        q,
+        &zero,
+        &zero,
+        &Wrench::zero(Vector3::zeros()),
+        &rect(),
+        &a,
+    )
+}
+
+fn hand() -> Robot {
+    Robot::from_urdf_str(
+        include_str!("../../../tests/fixtures/hand.urdf"),
+        "hand.urdf",
+        "tool",
+    )
+    .unwrap()
+}
+
 fn rect() -> SupportPolygon {
     SupportPolygon::rectangle(0.7, 0.55).unwrap()
 }
@@ -22,18 +46,8 @@ fn rect() -> SupportPolygon {
 fn point_mass_zmp_shifts_by_minus_h_a_over_g() {
     let r = Robot::from_urdf_str(POINT_MASS, "point.urdf", "tool").unwrap();
     let mut ws = KinState::new(&r);
-    let zero = JointVector::zeros();
     let a = Vector3::new(0.7, -1.3, 0.0);
-    let res = evaluate_with_base_accel(
-        &r,
-        &mut ws,
-        &zero,
-        &zero,
-        &zero,
-        &Wrench::zero(Vector3::zeros()),
-        &rect(),
-        &a,
-    );
+    let res = at_rest(&r, &mut ws, &JointVector::zeros(), a);
     // Hand-solved: moments about the ZMP of m·g down and −m·a at height h = 0.8 m.
     let (h, g) = (0.8, 9.81);
     let expected = Vector2::new(0.1 - h * 0.7 / g, 0.05 + h * 1.3 / g);
@@ -43,26 +57,11 @@ fn point_mass_zmp_shifts_by_minus_h_a_over_g() {
 
 #[test]
 fn many_bodies_at_rest_shift_by_their_total_com_height() {
-    let r = Robot::from_urdf_str(
-        include_str!("../../../tests/fixtures/hand.urdf"),
-        "hand.urdf",
-        "tool",
-    )
-    .unwrap();
+    let r = hand();
     let mut ws = KinState::new(&r);
     let q = joint_vector(&[0.4, 0.7, -0.3]);
-    let zero = JointVector::zeros();
     let a = Vector3::new(-0.9, 0.4, 0.0);
-    let res = evaluate_with_base_accel(
-        &r,
-        &mut ws,
-        &q,
-        &zero,
-        &zero,
-        &Wrench::zero(Vector3::zeros()),
-        &rect(),
-        &a,
-    );
+    let res = at_rest(&r, &mut ws, &q, a);
     forward_kinematics(&r, &mut ws, &q);
     let c = total_com(&r, &ws);
     let expected = Vector2::new(c.x - c.z * a.x / GRAVITY, c.y - c.z * a.y / GRAVITY);
@@ -71,25 +70,10 @@ fn many_bodies_at_rest_shift_by_their_total_com_height() {
 
 #[test]
 fn vertical_base_accel_is_heavier_gravity() {
-    let r = Robot::from_urdf_str(
-        include_str!("../../../tests/fixtures/hand.urdf"),
-        "hand.urdf",
-        "tool",
-    )
-    .unwrap();
+    let r = hand();
     let mut ws = KinState::new(&r);
     let q = joint_vector(&[0.2, -0.5, 0.6]);
-    let zero = JointVector::zeros();
-    let res = evaluate_with_base_accel(
-        &r,
-        &mut ws,
-        &q,
-        &zero,
-        &zero,
-        &Wrench::zero(Vector3::zeros()),
-        &rect(),
-        &Vector3::new(0.0, 0.0, 2.0),
-    );
+    let res = at_rest(&r, &mut ws, &q, Vector3::new(0.0, 0.0, 2.0));
     forward_kinematics(&r, &mut ws, &q);
     let c = total_com(&r, &ws);
     assert_relative_eq!(res.zmp.unwrap(), Vector2::new(c.x, c.y), epsilon = 1e-12);
