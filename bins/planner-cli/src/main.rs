@@ -5,6 +5,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod inspect;
+mod job_cmd;
+mod job_plot;
 mod map;
 mod plan_cmd;
 mod plan_plots;
@@ -37,6 +39,8 @@ enum Command {
     Plan(plan_cmd::Args),
     /// Replan the rest of a plan from its state at an instant (or after an emergency stop) under changed conditions.
     Replan(replan_cmd::Args),
+    /// Plan a whole wall as a job: base placements, every region planned, base moves, coverage, m²/h.
+    Job(job_cmd::Args),
     /// Re-evaluate a plan independently; exit code 1 on any violation.
     Verify(verify_cmd::Args),
     /// Pictures of a plan (SVG + PNG): phase plane, ZMP, margins, tool path, joints, dwell.
@@ -56,6 +60,7 @@ fn main() -> ExitCode {
         Command::Map(args) => map::run(&args),
         Command::Plan(args) => plan_cmd::run(&args),
         Command::Replan(args) => replan_cmd::run(&args),
+        Command::Job(args) => job_cmd::run(&args),
         Command::Verify(args) => verify_cmd::run(&args),
         Command::Plot(args) => plot_cmd::run(&args),
         Command::Still(args) => still_cmd::run(&args),
