@@ -1,6 +1,7 @@
-//! `planner-cli plot plan.json --out DIR [--kind K,…]`: pictures of a plan (SVG + PNG).
+//! `planner-cli plot plan.json --out DIR [--kind K,…]`: pictures of a plan (SVG + PNG); given
+//! a job directory (`planner-cli job`), the pictures of every placement's plan.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
@@ -10,6 +11,7 @@ use crate::plan_plots::{self, Kind};
 
 #[derive(clap::Args)]
 pub struct Args {
+    /// A plan file, or a job directory (its `job.json` names the placements' plans).
     plan: PathBuf,
     /// Directory the pictures are written to (created if missing).
     #[arg(long)]
@@ -44,30 +46,73 @@ fn kinds(arg: Option<&str>) -> Result<Vec<Kind>> {
 
 pub fn run(args: &Args) -> Result<ExitCode> {
     let kinds = kinds(args.kind.as_deref())?;
-    let plan = Plan::read(&args.plan)?;
-    if plan.samples.len() < 2 {
-        bail!("{}: samples: a plan needs at least 2", args.plan.display());
+    if !args.plan.is_dir() {
+        plot_plan(&args.plan, &args.out, &kinds)?;
+        return Ok(ExitCode::SUCCESS);
     }
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create the directory", args.out.display()))?;
+    let plans = job_plans(&args.plan)?;
+    if plans.is_empty() {
+        bail!(
+            "{}: job.json: placements: no placement has a plan",
+            args.plan.display()
+        );
+    }
+    for plan in plans {
+        let stem = plan
+            .file_stem()
+            .map_or("plan".into(), |s| s.to_string_lossy());
+        plot_plan(&plan, &args.out.join(stem.as_ref()), &kinds)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The plan files a job directory's `job.json` names (`placements[].plan_file`, relative to
+/// the directory; placements without a plan are skipped), in execution order.
+fn job_plans(dir: &Path) -> Result<Vec<PathBuf>> {
+    let job = dir.join("job.json");
+    let text = std::fs::read_to_string(&job).with_context(|| {
+        format!(
+            "{}: neither a plan file nor a job directory (no job.json)",
+            dir.display()
+        )
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not valid JSON", job.display()))?;
+    let Some(placements) = v.get("placements").and_then(|p| p.as_array()) else {
+        bail!("{}: placements: missing or not a list", job.display());
+    };
+    Ok(placements
+        .iter()
+        .filter_map(|p| p.get("plan_file")?.as_str())
+        .map(|f| dir.join(f))
+        .collect())
+}
+
+fn plot_plan(path: &Path, out: &Path, kinds: &[Kind]) -> Result<()> {
+    let plan = Plan::read(path)?;
+    if plan.samples.len() < 2 {
+        bail!("{}: samples: a plan needs at least 2", path.display());
+    }
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the directory", out.display()))?;
     println!(
         "plot: {} ({}, {} samples{})",
-        args.plan.display(),
+        path.display(),
         plan.scenario,
         plan.samples.len(),
         plan.resampled_rate_hz
             .map_or(String::new(), |r| format!(" at {r} Hz"))
     );
-    for kind in kinds {
-        let note = plan_plots::write(kind, &plan, &args.out)
-            .with_context(|| format!("{}: writing {}", args.out.display(), kind.name()))?;
+    for &kind in kinds {
+        let note = plan_plots::write(kind, &plan, out)
+            .with_context(|| format!("{}: writing {}", out.display(), kind.name()))?;
         println!(
             "  {:<12} {}/{}.{{svg,png}}{}",
             kind.name(),
-            args.out.display(),
+            out.display(),
             kind.name(),
             note.map_or(String::new(), |n| format!("  {n}"))
         );
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }

@@ -486,3 +486,45 @@ fn estop_points_of_the_zmp_figure_are_the_worst_of_verifys_stops() {
         );
     }
 }
+
+/// `plot` on a job directory draws every placement's plan named in its `job.json` (one
+/// sub-directory each; a placement without a plan is skipped); a directory without
+/// `job.json` is an error.
+#[test]
+fn plot_of_a_job_directory_draws_every_placements_plan() {
+    let job = tmp("job-dir");
+    let _ = std::fs::remove_dir_all(&job);
+    std::fs::create_dir_all(&job).unwrap();
+    std::fs::copy(plan("ground", &[]), job.join("placement-00.json")).unwrap();
+    std::fs::copy(plan("ceiling", &[]), job.join("placement-02.json")).unwrap();
+    let placements = serde_json::json!({"placements": [
+        {"plan_file": "placement-00.json"},
+        {"plan_file": null, "error": "no plan"},
+        {"plan_file": "placement-02.json"},
+    ]});
+    std::fs::write(job.join("job.json"), placements.to_string()).unwrap();
+    let out = tmp("job-pictures");
+    let o = cli()
+        .arg("plot")
+        .arg(&job)
+        .args(["--kind", "margins", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    common::assert_success(&o);
+    for stem in ["placement-00", "placement-02"] {
+        assert!(out.join(stem).join("margins.svg").is_file(), "{stem}");
+    }
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 2);
+    let empty = tmp("no-job-here");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = cli()
+        .arg("plot")
+        .arg(&empty)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no job.json"));
+}
