@@ -23,8 +23,16 @@ fn stages(c: &mut Criterion) {
     let probed = probe_region(&sc, &mut ws);
     let air = AirMoves::default();
     let cov = build_path(&sc, &mut ws, &probed, &air).expect("path");
-    let tracked = track_and_build(&sc, &mut ws, &cov.legs, &cov.start_q, &cov.reference_q, lambda, &never)
-        .expect("tracked");
+    let tracked = track_and_build(
+        &sc,
+        &mut ws,
+        &cov.legs,
+        &cov.start_q,
+        &cov.reference_q,
+        lambda,
+        &never,
+    )
+    .expect("tracked");
     let (x, u) = time_scale(&sc, &mut ws, &cov, &tracked, &never).expect("scaled");
 
     let mut g = c.benchmark_group("stages_v1_wall_1mm");
@@ -38,8 +46,16 @@ fn stages(c: &mut Criterion) {
     });
     g.bench_function("4_track_rows_checks", |b| {
         b.iter(|| {
-            track_and_build(&sc, &mut ws, &cov.legs, &cov.start_q, &cov.reference_q, lambda, &never)
-                .expect("tracked")
+            track_and_build(
+                &sc,
+                &mut ws,
+                &cov.legs,
+                &cov.start_q,
+                &cov.reference_q,
+                lambda,
+                &never,
+            )
+            .expect("tracked")
         })
     });
     g.bench_function("4a_track_only", |b| {
@@ -63,7 +79,16 @@ fn stages(c: &mut Criterion) {
     g.bench_function("6_assemble", |b| {
         b.iter(|| {
             let (jp, rows) = (&tracked.path, &tracked.rows);
-            assemble(&sc, &cov, jp, rows, &tracked.clearance, &x, &u, Instant::now())
+            assemble(
+                &sc,
+                &cov,
+                jp,
+                rows,
+                &tracked.clearance,
+                &x,
+                &u,
+                Instant::now(),
+            )
         })
     });
     g.finish();

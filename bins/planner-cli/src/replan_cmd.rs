@@ -77,8 +77,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let outcome = base.replan(from, &changes).map_err(flag_error)?;
     let r = outcome.replanned();
     let new = &r.plan;
-    let first = &new.samples[0];
-    let info = new.replan.as_ref().expect("a replan says where it joins");
+    let (Some(first), Some(info)) = (new.samples.first(), new.replan.as_ref()) else {
+        return Err(anyhow!(
+            "{}: the replanned remainder is empty",
+            args.plan.display()
+        ));
+    };
     println!(
         "replan: {} from t = {:.6} s{}: leg {} of {} ({:?}) at s = {:.4} m, ṡ = {:.4} m/s",
         args.plan.display(),

@@ -131,4 +131,3 @@ pub struct SubPathInfo {
     pub step_direction: f64,
     pub passes: Vec<usize>,
 }
-

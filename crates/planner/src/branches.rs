@@ -144,15 +144,12 @@ fn candidates(sc: &Scenario, probed: &ProbedRegion, failed: &FailedPass) -> Vec<
     }
     let (c, interval) = probed.pass(failed.pass);
     let middle = interval.map(|(a0, a1)| probed.uv(c, 0.5 * (a0 + a1)));
-    let elsewhere = [Some(probed.reference_q())]
-        .into_iter()
-        .flatten()
-        .chain(
-            [failed.at_uv, middle]
-                .into_iter()
-                .flatten()
-                .flat_map(|uv| postures_at(sc, &uv)),
-        );
+    let elsewhere = [Some(probed.reference_q())].into_iter().flatten().chain(
+        [failed.at_uv, middle]
+            .into_iter()
+            .flatten()
+            .flat_map(|uv| postures_at(sc, &uv)),
+    );
     for q in elsewhere {
         if out.len() >= MAX_BRANCHES_PER_PASS {
             break;

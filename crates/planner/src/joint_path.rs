@@ -408,7 +408,8 @@ fn track_line(
                 converged = true;
                 break;
             }
-            let inv = TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION).ok_or_else(lost)?;
+            let inv =
+                TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION).ok_or_else(lost)?;
             *q += inv.solve(&e);
             last_inv = Some(inv);
         }
@@ -429,7 +430,9 @@ fn track_line(
         // step: the stored derivatives come from the samples, not from this law.
         let inv = match last_inv {
             Some(inv) => inv,
-            None => TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION).ok_or_else(lost)?,
+            None => {
+                TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION).ok_or_else(lost)?
+            }
         };
         // The projection drops the locked joints' share of the pull.
         let pull = (leg.reference.as_ref().unwrap_or(reference) - *q) * POSTURE_GAIN_PER_M;

@@ -556,7 +556,9 @@ pub fn build_path(
             let mut pieces: Vec<(Vec<usize>, f64)> = Vec::new();
             for k in group {
                 match pieces.last_mut() {
-                    Some((piece, _)) if !air.starts_sub_path(k) && probed.branch_of(k).is_none() => {
+                    Some((piece, _))
+                        if !air.starts_sub_path(k) && probed.branch_of(k).is_none() =>
+                    {
                         piece.push(k)
                     }
                     _ => pieces.push((vec![k], dir)),

@@ -412,7 +412,15 @@ fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
     map_stops(sc, jp, rows, |leg, i, d| {
         let rows = rows.leg(leg);
         let points = &jp.points[jp.leg_ranges[leg].clone()];
-        estop_cap(&sc.polygon, &sc.actuators, rows, points, i, d, rows[i].speed_cap)
+        estop_cap(
+            &sc.polygon,
+            &sc.actuators,
+            rows,
+            points,
+            i,
+            d,
+            rows[i].speed_cap,
+        )
     })
 }
 

@@ -42,7 +42,10 @@ fn sub_rectangles_refused_before_plan_with_the_rest_reported() {
         ("u_m: [-0.69, 0.69]", "u_m: [-0.5, 0.5]"),
         ("v_m: [1.0, 2.13]", "v_m: [1.1, 1.7]"),
     ]);
-    assert!(sub_paths >= 2, "entered by an air move: {sub_paths} sub-paths");
+    assert!(
+        sub_paths >= 2,
+        "entered by an air move: {sub_paths} sub-paths"
+    );
     assert!(
         reasons.iter().all(|r| r.contains("round disc")),
         "{lost} m² left out: {reasons:?}"

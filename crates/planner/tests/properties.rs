@@ -140,8 +140,7 @@ fn every_plan_verifies_or_is_refused() {
                 return Ok(()); // a typed refusal (PlanError) is an acceptable answer
             }
         };
-        let rep = verify::verify(&plan)
-            .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        let rep = verify::verify(&plan).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
         prop_assert!(
             rep.ok(),
             "optimal plan violates {:?}\nscenario:\n{}",
@@ -150,10 +149,7 @@ fn every_plan_verifies_or_is_refused() {
         );
         sc.mode = planner::Mode::AppendixA;
         if let Ok(baseline) = planner::plan(&sc) {
-            if verify::verify(&baseline)
-                .map(|r| r.ok())
-                .unwrap_or(false)
-            {
+            if verify::verify(&baseline).map(|r| r.ok()).unwrap_or(false) {
                 prop_assert!(
                     plan.summary.duration_s <= baseline.summary.duration_s + 1e-9,
                     "a verified appendix-a plan is faster ({} s < {} s)\nscenario:\n{}",

@@ -2,13 +2,7 @@
 
 use std::path::Path;
 
-fn plan_and_verify(
-    fixture: &str,
-) -> (
-    planner::Scenario,
-    planner::Plan,
-    verify::VerifyReport,
-) {
+fn plan_and_verify(fixture: &str) -> (planner::Scenario, planner::Plan, verify::VerifyReport) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
         .join(fixture);

@@ -7,8 +7,8 @@ mod common;
 
 use common::scenario;
 use planner::plan::LIFT_OFF_MARGIN;
-use verify::{verify, VerifyReport, STOP_POINTS};
 use planner::{Plan, Sample};
+use verify::{verify, VerifyReport, STOP_POINTS};
 
 const RATES: [f64; 2] = [250.0, 1000.0];
 
