@@ -53,29 +53,32 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         Some(p) => Some(plan_log::PlanLog::create(p)?),
         None => None,
     };
-    let mut sc = Scenario::load(&args.scenario)?;
-    if let Some(m) = args.mode {
-        sc.mode = match m {
+    let overrides = planner::Overrides {
+        mode: args.mode.map(|m| match m {
             ModeArg::Optimal => Mode::Optimal,
             ModeArg::AppendixA => Mode::AppendixA,
-        };
-    }
+        }),
+        ..Default::default()
+    };
+    let sc = Scenario::load_with(&args.scenario, &overrides)?;
     if let Some(r) = args.rate {
         anyhow::ensure!(
             r.is_finite() && r > 0.0 && r <= 100_000.0,
             "--rate: {r} must be a positive rate up to 100000 Hz"
         );
     }
-    let planned = kinematics::contain::contain_panic(|| planner::plan(&sc)).map_err(|panic| {
+    let planned = kinematics::contain::contain_panic(|| planner::solve(&sc)).map_err(|panic| {
         anyhow::anyhow!(
             "{}: internal error while planning (a bug; please report it with this scenario): {panic}",
             args.scenario.display()
         )
     })?;
-    let mut plan = planned.with_context(|| format!("{}: no plan", args.scenario.display()))?;
+    let mut trajectory =
+        planned.with_context(|| format!("{}: no plan", args.scenario.display()))?;
     if let Some(r) = args.rate {
-        plan = planner::resample::resample(&plan, r)?;
+        trajectory = trajectory.resample(r)?;
     }
+    let plan = trajectory.into_plan();
     if let Some(out) = &args.out {
         write_atomic(out, serde_json::to_string(&plan)?.as_bytes())?;
     }

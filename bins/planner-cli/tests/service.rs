@@ -285,7 +285,7 @@ fn malformed_requests_get_error_statuses_and_the_server_keeps_serving() {
     let r = client.request(&req, Duration::from_secs(10)).unwrap();
     assert_eq!(
         r.header.message(),
-        "segment_m override 0 is out of range (allowed 1e-4 ≤ Δs ≤ 0.05)"
+        "<request>: limits.segment_m (override): 0 must be positive and at most 0.05"
     );
     let unreachable = example("ground.yaml").replace("u_m: [0.55, 1.05]", "u_m: [4.0, 4.5]");
     let r = ask(&mut client, &unreachable, Duration::from_secs(30)).unwrap();

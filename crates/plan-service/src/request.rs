@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use planner::{Mode, Scenario};
+use planner::{Mode, Overrides, Scenario};
 
 use crate::wire::{overrides, PlanRequest, Status, MAX_SCENARIO_BYTES, PROTOCOL_VERSION};
 
@@ -53,97 +53,55 @@ pub fn scenario_text(req: &PlanRequest) -> Result<&str, Rejection> {
 /// What names an inline scenario in error messages (and in the plan's `scenario` field).
 pub const REQUEST_NAME: &str = "<request>";
 
-/// The scenario a request asks for: its text parsed and validated (relative robot paths
-/// resolved against `root`, errors naming [`REQUEST_NAME`]), then its overrides applied and
-/// checked.
+/// The scenario a request asks for: its text parsed and validated with its overrides in
+/// place of the text's own values (one validation, so an override is range-checked exactly
+/// as a value in the file; relative robot paths resolved against `root`, errors naming
+/// [`REQUEST_NAME`]). An error about an override is a bad request, one about the text a bad
+/// scenario.
 pub fn request_scenario(req: &PlanRequest, text: &str, root: &Path) -> Result<Scenario, Rejection> {
-    let mut sc = Scenario::from_source(text, Path::new(REQUEST_NAME), root)
-        .map_err(|e| reject(Status::BadScenario, e.to_string()))?;
-    apply_overrides(&mut sc, req).map_err(|m| reject(Status::BadRequest, m))?;
-    Ok(sc)
+    let o = request_overrides(req).map_err(|m| reject(Status::BadRequest, m))?;
+    Scenario::from_source_with(text, Path::new(REQUEST_NAME), root, &o).map_err(|e| {
+        let status = if e.is_about_an_override() {
+            Status::BadRequest
+        } else {
+            Status::BadScenario
+        };
+        reject(status, e.to_string())
+    })
 }
 
-/// The allowed range of an override, with its bounds as docs/ipc.md writes them.
-struct Bounds {
-    lo: f64,
-    /// `lo` itself is allowed.
-    lo_included: bool,
-    hi: f64,
-    text: &'static str,
+/// The overrides whose bit is set (fields whose bit is clear are ignored, whatever they
+/// hold); the rate, which is not a scenario value, is checked here.
+pub fn request_overrides(req: &PlanRequest) -> Result<Overrides, String> {
+    let o = req.overrides;
+    let flagged = |bit: u32, v: f64| (o & bit != 0).then_some(v);
+    let mode = match (o & overrides::MODE != 0).then_some(req.mode) {
+        None => None,
+        Some(0) => Some(Mode::Optimal),
+        Some(1) => Some(Mode::AppendixA),
+        Some(m) => return Err(format!("mode {m} is not 0 (optimal) or 1 (appendix-a)")),
+    };
+    if o & overrides::RATE != 0 {
+        check_rate(req.rate_hz)?;
+    }
+    Ok(Overrides {
+        mode,
+        tool_speed_m_s: flagged(overrides::TOOL_SPEED, req.tool_speed_m_s),
+        critical_percent: flagged(overrides::CRITICAL_PERCENT, req.critical_percent),
+        stop_distance_m: flagged(overrides::STOP_DISTANCE, req.stop_distance_m),
+        segment_m: flagged(overrides::SEGMENT, req.segment_m),
+    })
 }
 
-const TOOL_SPEED: Bounds = Bounds {
-    lo: 0.0,
-    lo_included: false,
-    hi: 5.0,
-    text: "0 < v ≤ 5",
-};
-const CRITICAL_PERCENT: Bounds = Bounds {
-    lo: 0.0,
-    lo_included: true,
-    hi: 99.0,
-    text: "0 ≤ λ ≤ 99",
-};
-const STOP_DISTANCE: Bounds = Bounds {
-    lo: 0.0,
-    lo_included: false,
-    hi: 1.0,
-    text: "0 < d ≤ 1",
-};
-const SEGMENT: Bounds = Bounds {
-    lo: 1e-4,
-    lo_included: true,
-    hi: 0.05,
-    text: "1e-4 ≤ Δs ≤ 0.05",
-};
-const RATE: Bounds = Bounds {
-    lo: 0.0,
-    lo_included: false,
-    hi: 100_000.0,
-    text: "0 < r ≤ 100 000",
-};
-
-fn check(name: &str, v: f64, b: &Bounds) -> Result<f64, String> {
-    let above = if b.lo_included { v >= b.lo } else { v > b.lo };
-    if v.is_finite() && above && v <= b.hi {
-        // + 0.0 turns a -0.0 into 0.0.
-        Ok(v + 0.0)
+/// The resampling rate a request may ask for: 0 < r ≤ 100 000 Hz.
+fn check_rate(v: f64) -> Result<f64, String> {
+    if v.is_finite() && v > 0.0 && v <= 100_000.0 {
+        Ok(v)
     } else {
         Err(format!(
-            "{name} override {v} is out of range (allowed {})",
-            b.text
+            "rate_hz override {v} is out of range (allowed 0 < r ≤ 100 000)"
         ))
     }
-}
-
-/// Applies the overrides flagged in the request, each checked against its range. Fields
-/// whose bit is clear are ignored, whatever they hold.
-pub fn apply_overrides(sc: &mut Scenario, req: &PlanRequest) -> Result<(), String> {
-    let o = req.overrides;
-    if o & overrides::MODE != 0 {
-        sc.mode = match req.mode {
-            0 => Mode::Optimal,
-            1 => Mode::AppendixA,
-            m => return Err(format!("mode {m} is not 0 (optimal) or 1 (appendix-a)")),
-        };
-    }
-    let l = &mut sc.limits;
-    if o & overrides::TOOL_SPEED != 0 {
-        l.tool_speed_m_s = check("tool_speed_m_s", req.tool_speed_m_s, &TOOL_SPEED)?;
-    }
-    if o & overrides::CRITICAL_PERCENT != 0 {
-        l.critical_percent = check("critical_percent", req.critical_percent, &CRITICAL_PERCENT)?;
-    }
-    if o & overrides::STOP_DISTANCE != 0 {
-        l.stop_distance_m = check("stop_distance_m", req.stop_distance_m, &STOP_DISTANCE)?;
-    }
-    if o & overrides::SEGMENT != 0 {
-        l.segment_m = check("segment_m", req.segment_m, &SEGMENT)?;
-    }
-    if o & overrides::RATE != 0 {
-        check("rate_hz", req.rate_hz, &RATE)?;
-    }
-    Ok(())
 }
 
 /// What identifies a request's reply for the cache: the scenario text, the override bits,
@@ -278,7 +236,7 @@ mod tests {
                     r.tool_speed_m_s = f64::NAN;
                 }),
                 Status::BadRequest,
-                "tool_speed_m_s override NaN",
+                "<request>: limits.tool_speed_m_s (override): NaN must be positive",
             ),
             (
                 Box::new(|r| {
@@ -307,7 +265,7 @@ mod tests {
                     r.segment_m = 0.9e-4;
                 }),
                 Status::BadRequest,
-                "segment_m override 0.00009 is out of range (allowed 1e-4 ≤ Δs ≤ 0.05)",
+                "<request>: limits.segment_m (override): 0.00009 is below 0.1 mm",
             ),
             (
                 Box::new(|r| {
@@ -315,7 +273,7 @@ mod tests {
                     r.critical_percent = 99.5;
                 }),
                 Status::BadRequest,
-                "critical_percent override 99.5 is out of range (allowed 0 ≤ λ ≤ 99)",
+                "<request>: limits.critical_percent (override): 99.5 is out of range (allowed 0 to 99)",
             ),
             (
                 Box::new(|r| {

@@ -3,7 +3,7 @@
 //! ```text
 //! scenario YAML → Scenario → coverage path (legs) → joint path q(s) → rows per point
 //!   → time scaling (optimal: TOPP-RA over exact ZMP rows + e-stop caps; appendix-a:
-//!     thesis Algorithm 2) → Plan → JSON / CSV
+//!     thesis Algorithm 2) → Trajectory (samples + the shared robot) → Plan → JSON / CSV
 //! ```
 
 pub mod appendix_a;
@@ -25,10 +25,12 @@ pub mod replan;
 pub mod resample;
 pub mod scenario;
 pub mod toppra;
+pub mod trajectory;
 
 // The plan format lives in its own crate (so `verify` can read plans without the planner);
 // its modules are re-exported under their old paths.
 pub use plan::{Plan, Sample, Summary};
 pub use plan_format::{interp, joint_values, plan, JointValues};
-pub use planner::{plan, plan_cancellable, PlanError};
-pub use scenario::{Limits, Mode, Scenario, ScenarioError, Split, Stroke};
+pub use planner::{plan, plan_cancellable, solve, solve_cancellable, PlanError};
+pub use trajectory::{Trajectory, Workspace};
+pub use scenario::{Limits, Mode, Overrides, Scenario, ScenarioError, Split, Stroke};

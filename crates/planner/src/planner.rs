@@ -1,6 +1,7 @@
 //! scenario → coverage path → joint path → rows → time scaling → plan.
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use kinematics::{JointVector, KinState};
@@ -23,6 +24,7 @@ use crate::plan::{
 use crate::probe::Exclusion;
 use crate::scenario::{Mode, Scenario};
 use crate::toppra::{self, Infeasible};
+use crate::trajectory::Trajectory;
 
 /// Why no plan was produced. Ruckig-style: an explicit reason, never a plan that violates.
 #[derive(Debug, thiserror::Error)]
@@ -44,9 +46,22 @@ pub enum PlanError {
     NonFinite { what: &'static str, sample: usize },
     #[error("planning was cancelled")]
     Cancelled,
+    #[error("internal error: the plan does not fit the robot it was planned for: {0}")]
+    Inconsistent(String),
 }
 
-/// Plans a scenario in its mode.
+/// Plans a scenario in its mode: the trajectory, sharing the scenario's robot.
+pub fn solve(sc: &Scenario) -> Result<Trajectory, PlanError> {
+    solve_cancellable(sc, &AtomicBool::new(false))
+}
+
+/// [`solve`], cancellable as [`plan_cancellable`].
+pub fn solve_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Trajectory, PlanError> {
+    let plan = plan_cancellable(sc, cancel)?;
+    Trajectory::new(Arc::new(sc.model()), plan).map_err(|e| PlanError::Inconsistent(e.to_string()))
+}
+
+/// Plans a scenario in its mode: the plan file's content.
 pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
     plan_cancellable(sc, &AtomicBool::new(false))
 }

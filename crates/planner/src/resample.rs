@@ -9,22 +9,33 @@ use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 use crate::interp::advance;
 use crate::joint_values::JointValues;
 use crate::plan::{finite_margin, Plan, Sample};
-use verify::{load, stop_worst, wrench_at, VerifyError};
+use verify::{load, stop_worst, wrench_at, Ctx, VerifyError};
 
 /// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant), with
 /// the planner's samples kept as `knots` (a resampled plan is resampled from its knots).
+/// Loads the plan's robot from its files; [`crate::Trajectory::resample`] reuses a loaded one.
 pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
-    let src = if plan.resampled_rate_hz.is_some() {
+    resample_with(&mut load(plan)?, plan, rate_hz)
+}
+
+/// The samples a state at any instant is interpolated from: a resampled plan's knots, else
+/// its samples.
+fn sources(plan: &Plan) -> Result<&[Sample], VerifyError> {
+    if plan.resampled_rate_hz.is_some() {
         if plan.knots.is_empty() && !plan.samples.is_empty() {
             return Err(VerifyError::Mismatch(
                 "a resampled plan without its knots cannot be resampled again".into(),
             ));
         }
-        &plan.knots
+        Ok(&plan.knots)
     } else {
-        &plan.samples
-    };
-    let mut c = load(plan)?;
+        Ok(&plan.samples)
+    }
+}
+
+/// [`resample`] with the plan's robot already in `c`.
+pub fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
+    let src = sources(plan)?;
     let mut out = Vec::new();
     let Some(last) = src.last() else {
         return Ok(plan.clone());
@@ -33,103 +44,16 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     let n_out = (last.t / dt).floor() as usize;
     let mut i = 0;
     let mut leg_end = usize::MAX;
-    let vec = JointValues::from_vector;
-    let n = c.robot.dof();
     for k in 0..=n_out + 1 {
         let t = if k <= n_out { k as f64 * dt } else { last.t };
         if k == n_out + 1 && (t - n_out as f64 * dt).abs() < 1e-12 {
             break;
         }
-        // Segment [i, i+1] of one leg containing t (zero-length junctions skipped).
-        while i + 1 < src.len()
-            && (src[i + 1].t < t
-                || (src[i + 1].t == t
-                    && src[i + 1].leg != src[i].leg
-                    && i + 2 < src.len()
-                    && src[i + 2].t <= t))
-        {
-            i += 1;
-        }
+        i = segment_from(src, i, t);
         if leg_end == usize::MAX || leg_end < i || src[leg_end].leg != src[i].leg {
-            leg_end = i;
-            while leg_end + 1 < src.len() && src[leg_end + 1].leg == src[i].leg {
-                leg_end += 1;
-            }
+            leg_end = leg_end_of(src, i);
         }
-        let a = &src[i];
-        let b = if i < leg_end { &src[i + 1] } else { a };
-        let tau = (t - a.t).max(0.0);
-        // At (or past, by rounding) the segment's end the state is its end sample's, exactly:
-        // the time law evaluated there would leave ṡ ≈ 1e-14 at a leg's final rest.
-        let (dsk, sd) = if i < leg_end && t >= b.t {
-            (b.s - a.s, b.sd)
-        } else {
-            advance(a.sd, a.sdd, tau)
-        };
-        let (q, dq, ddq) = crate::interp::between_samples(a, b, dsk);
-        let sd = if i == leg_end { 0.0 } else { sd };
-        let qd = dq * sd;
-        let qdd = dq * a.sdd + ddq * (sd * sd);
-        forward_kinematics(&c.robot, &mut c.ws, &q);
-        let pose = *c.ws.tool_pose(&c.robot);
-        let tool = pose.translation.vector;
-        let mut jac = Jacobian6::zeros();
-        tool_jacobian(&c.robot, &c.ws, &mut jac);
-        let tool_velocity = jac.fixed_rows::<3>(0) * qd;
-        let w = wrench_at(a, tool);
-        let r = zmp::evaluate(&c.robot, &mut c.ws, &q, &qd, &qdd, &w, &c.polygon);
-        // evaluate's motion pass is in ws: the torques of the same state.
-        let tau = kinematics::joint_torques(&c.robot, &c.ws, &w.external());
-        let mut points = 0;
-        let d = crate::constraints::stop_distance(
-            plan.limits.stop_distance_m,
-            (jac.fixed_rows::<3>(0) * dq).norm(),
-            a.s + dsk,
-            src[leg_end].s,
-        );
-        let stop = if sd > 0.0 {
-            stop_worst(
-                &mut c,
-                src,
-                i,
-                leg_end,
-                a.s + dsk,
-                sd * sd,
-                d,
-                a,
-                &mut points,
-                None,
-            )
-        } else {
-            // At rest the "stop" is standing still: the margins with no motion at all.
-            let zero = JointVector::zeros();
-            zmp::evaluate(&c.robot, &mut c.ws, &q, &zero, &zero, &w, &c.polygon).margins
-        };
-        out.push(Sample {
-            t,
-            s: a.s + dsk,
-            sd,
-            sdd: a.sdd,
-            leg: a.leg,
-            q: vec(&q, n),
-            qd: vec(&qd, n),
-            qdd: vec(&qdd, n),
-            dq_ds: vec(&dq, n),
-            d2q_ds2: vec(&ddq, n),
-            tool_position: tool.into(),
-            tool_velocity: tool_velocity.into(),
-            contact: a.contact,
-            force: a.force,
-            torque: a.torque,
-            contact_point: tool.into(),
-            normal_force: r.terms.n,
-            zmp: r.zmp.map(|z| [z.x, z.y]),
-            s_long: finite_margin(r.margins.s_long),
-            s_lat: finite_margin(r.margins.s_lat),
-            stop_s_long: finite_margin(stop.s_long),
-            stop_s_lat: finite_margin(stop.s_lat),
-            tau: vec(&tau, n),
-        });
+        out.push(instant(c, plan, src, i, leg_end, t));
     }
     let mut p = plan.clone();
     summarise(
@@ -164,6 +88,128 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     }
     p.samples = out;
     Ok(p)
+}
+
+/// The state of `plan` at instant `t` (the plan's clock), interpolated as `verify` does and with
+/// its margins, torques and stop margins evaluated directly; `None` outside the plan's span or
+/// for a plan without samples.
+pub fn state_at(c: &mut Ctx, plan: &Plan, t: f64) -> Result<Option<Sample>, VerifyError> {
+    let src = sources(plan)?;
+    let (Some(first), Some(last)) = (src.first(), src.last()) else {
+        return Ok(None);
+    };
+    if !(t >= first.t && t <= last.t) {
+        return Ok(None);
+    }
+    // One before the first sample at or after t: the segment search only moves forward and,
+    // started at 0, passes every earlier index (their successors all lie before t).
+    let start = src.partition_point(|s| s.t < t).saturating_sub(1);
+    let i = segment_from(src, start, t);
+    Ok(Some(instant(c, plan, src, i, leg_end_of(src, i), t)))
+}
+
+/// From `i` on, the segment [i, i+1] of one leg containing `t` (zero-length junctions
+/// between legs skipped).
+fn segment_from(src: &[Sample], mut i: usize, t: f64) -> usize {
+    while i + 1 < src.len()
+        && (src[i + 1].t < t
+            || (src[i + 1].t == t
+                && src[i + 1].leg != src[i].leg
+                && i + 2 < src.len()
+                && src[i + 2].t <= t))
+    {
+        i += 1;
+    }
+    i
+}
+
+/// The last sample of the leg that sample `i` is on.
+fn leg_end_of(src: &[Sample], i: usize) -> usize {
+    let mut end = i;
+    while end + 1 < src.len() && src[end + 1].leg == src[i].leg {
+        end += 1;
+    }
+    end
+}
+
+/// The state at `t` on segment [i, i+1] of a leg whose last sample is `leg_end`.
+fn instant(c: &mut Ctx, plan: &Plan, src: &[Sample], i: usize, leg_end: usize, t: f64) -> Sample {
+    let vec = JointValues::from_vector;
+    let n = c.robot.dof();
+    let a = &src[i];
+    let b = if i < leg_end { &src[i + 1] } else { a };
+    let tau = (t - a.t).max(0.0);
+    // At (or past, by rounding) the segment's end the state is its end sample's, exactly:
+    // the time law evaluated there would leave ṡ ≈ 1e-14 at a leg's final rest.
+    let (dsk, sd) = if i < leg_end && t >= b.t {
+        (b.s - a.s, b.sd)
+    } else {
+        advance(a.sd, a.sdd, tau)
+    };
+    let (q, dq, ddq) = crate::interp::between_samples(a, b, dsk);
+    let sd = if i == leg_end { 0.0 } else { sd };
+    let qd = dq * sd;
+    let qdd = dq * a.sdd + ddq * (sd * sd);
+    forward_kinematics(&c.robot, &mut c.ws, &q);
+    let pose = *c.ws.tool_pose(&c.robot);
+    let tool = pose.translation.vector;
+    let mut jac = Jacobian6::zeros();
+    tool_jacobian(&c.robot, &c.ws, &mut jac);
+    let tool_velocity = jac.fixed_rows::<3>(0) * qd;
+    let w = wrench_at(a, tool);
+    let r = zmp::evaluate(&c.robot, &mut c.ws, &q, &qd, &qdd, &w, &c.polygon);
+    // evaluate's motion pass is in ws: the torques of the same state.
+    let tau = kinematics::joint_torques(&c.robot, &c.ws, &w.external());
+    let mut points = 0;
+    let d = crate::constraints::stop_distance(
+        plan.limits.stop_distance_m,
+        (jac.fixed_rows::<3>(0) * dq).norm(),
+        a.s + dsk,
+        src[leg_end].s,
+    );
+    let stop = if sd > 0.0 {
+        stop_worst(
+            c,
+            src,
+            i,
+            leg_end,
+            a.s + dsk,
+            sd * sd,
+            d,
+            a,
+            &mut points,
+            None,
+        )
+    } else {
+        // At rest the "stop" is standing still: the margins with no motion at all.
+        let zero = JointVector::zeros();
+        zmp::evaluate(&c.robot, &mut c.ws, &q, &zero, &zero, &w, &c.polygon).margins
+    };
+    Sample {
+        t,
+        s: a.s + dsk,
+        sd,
+        sdd: a.sdd,
+        leg: a.leg,
+        q: vec(&q, n),
+        qd: vec(&qd, n),
+        qdd: vec(&qdd, n),
+        dq_ds: vec(&dq, n),
+        d2q_ds2: vec(&ddq, n),
+        tool_position: tool.into(),
+        tool_velocity: tool_velocity.into(),
+        contact: a.contact,
+        force: a.force,
+        torque: a.torque,
+        contact_point: tool.into(),
+        normal_force: r.terms.n,
+        zmp: r.zmp.map(|z| [z.x, z.y]),
+        s_long: finite_margin(r.margins.s_long),
+        s_lat: finite_margin(r.margins.s_lat),
+        stop_s_long: finite_margin(stop.s_long),
+        stop_s_lat: finite_margin(stop.s_lat),
+        tau: vec(&tau, n),
+    }
 }
 
 /// The summary's per-sample figures recomputed from the samples written (durations, lengths

@@ -2,6 +2,7 @@
 //! Parsed with serde, then validated once; a `Scenario` that exists is valid.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use kinematics::{CollisionModel, Plane, Robot, RobotDescription};
 use nalgebra::{Vector2, Vector3};
@@ -241,7 +242,8 @@ pub struct MapSettings {
 /// A validated scenario with its robot loaded.
 pub struct Scenario {
     pub path: PathBuf,
-    pub robot_desc: RobotDescription,
+    /// Shared with the trajectories planned from it.
+    pub robot_desc: Arc<RobotDescription>,
     /// The robot with the slider locked if the scenario fixes it.
     pub robot: Robot,
     /// The robot's effort and acceleration limits as the rows use them (from `robot`).
@@ -297,6 +299,16 @@ impl Scenario {
         }
     }
 
+    /// What verify and the trajectory need of the robot: the one planned with (slider locked),
+    /// its support polygon and collision geometry, shared (no file is read again).
+    pub fn model(&self) -> verify::Model {
+        verify::Model {
+            robot: self.robot.clone(),
+            polygon: self.polygon.clone(),
+            collision: Some(self.robot_desc.clone()),
+        }
+    }
+
     /// The robot's seed posture with the slider at the scenario's height.
     pub fn home_q(&self) -> kinematics::JointVector {
         let mut q = self.robot_desc.home_q;
@@ -313,10 +325,7 @@ impl Scenario {
 
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-        let file = path.display().to_string();
-        let text = kinematics::read_text_file(path, kinematics::MAX_MODEL_FILE_BYTES)
-            .map_err(|reason| err(&file, "(file)", reason))?;
-        Self::from_str(&text, path)
+        Self::load_with(path, &Overrides::default())
     }
 
     /// Parses and validates scenario text; `path` names it and anchors relative paths.
@@ -327,9 +336,88 @@ impl Scenario {
     /// [`Scenario::from_str`] for text that is not a file (an inline request): `path` only
     /// names it (in errors and as [`Scenario::path`]), relative paths resolve against `dir`.
     pub fn from_source(text: &str, path: &Path, dir: &Path) -> Result<Scenario, ScenarioError> {
+        Self::from_source_with(text, path, dir, &Overrides::default())
+    }
+
+    /// [`Scenario::from_source`] with `overrides` replacing the text's own values before the
+    /// one validation, so an override is range-checked exactly as the file's value would be; an
+    /// error about an overridden value says so in its field
+    /// ([`ScenarioError::is_about_an_override`]).
+    pub fn from_source_with(
+        text: &str,
+        path: &Path,
+        dir: &Path,
+        overrides: &Overrides,
+    ) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let raw: RawScenario = parse_yaml(text, &file)?;
-        validate(raw, path, dir, &file)
+        let mut raw: RawScenario = parse_yaml(text, &file)?;
+        overrides.apply(&mut raw);
+        validate(raw, path, dir, &file).map_err(|mut e| {
+            if overrides.covers(&e.field) {
+                e.field.push_str(OVERRIDE_MARK);
+            }
+            e
+        })
+    }
+
+    /// [`Scenario::load`] with `overrides` (see [`Scenario::from_source_with`]).
+    pub fn load_with(path: &Path, overrides: &Overrides) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let text = kinematics::read_text_file(path, kinematics::MAX_MODEL_FILE_BYTES)
+            .map_err(|reason| err(&file, "(file)", reason))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Self::from_source_with(&text, path, dir, overrides)
+    }
+}
+
+/// Values that replace a scenario's own before it is validated: a plan request's or the
+/// command line's overrides. `None` keeps the scenario's value.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    pub mode: Option<Mode>,
+    pub tool_speed_m_s: Option<f64>,
+    pub critical_percent: Option<f64>,
+    pub stop_distance_m: Option<f64>,
+    pub segment_m: Option<f64>,
+}
+
+/// Appended to the field of an error about an overridden value.
+const OVERRIDE_MARK: &str = " (override)";
+
+impl Overrides {
+    fn apply(&self, raw: &mut RawScenario) {
+        let l = &mut raw.limits;
+        // `+ 0.0` turns a −0.0 into 0.0, so that equal requests give equal plans.
+        let set = |field: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *field = v + 0.0;
+            }
+        };
+        set(&mut l.tool_speed_m_s, self.tool_speed_m_s);
+        set(&mut l.critical_percent, self.critical_percent);
+        set(&mut l.stop_distance_m, self.stop_distance_m);
+        set(&mut l.segment_m, self.segment_m);
+        if let Some(m) = self.mode {
+            raw.mode = m;
+        }
+    }
+
+    /// Whether `field` (as a [`ScenarioError`] names it) holds an overridden value.
+    fn covers(&self, field: &str) -> bool {
+        match field {
+            "limits.tool_speed_m_s" => self.tool_speed_m_s.is_some(),
+            "limits.critical_percent" => self.critical_percent.is_some(),
+            "limits.stop_distance_m" => self.stop_distance_m.is_some(),
+            "limits.segment_m" => self.segment_m.is_some(),
+            _ => false,
+        }
+    }
+}
+
+impl ScenarioError {
+    /// Whether this is about a value an [`Overrides`] gave, not the scenario text's own.
+    pub fn is_about_an_override(&self) -> bool {
+        self.field.ends_with(OVERRIDE_MARK)
     }
 }
 
@@ -716,7 +804,7 @@ fn validate(
 
     Ok(Scenario {
         path: path.to_path_buf(),
-        robot_desc,
+        robot_desc: Arc::new(robot_desc),
         actuators: crate::constraints::ActuatorLimits::of(&robot),
         robot,
         slider_m,

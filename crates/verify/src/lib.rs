@@ -17,6 +17,7 @@ pub use splice::{verify_splice, SpliceReport};
 pub use stop_query::{stop_query, StopFrom};
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use kinematics::{
     forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector, KinState, Robot,
@@ -138,7 +139,7 @@ impl Place {
 pub struct Ctx {
     pub robot: Robot,
     pub polygon: SupportPolygon,
-    pub collision: Option<RobotDescription>,
+    pub collision: Option<Arc<RobotDescription>>,
     pub ws: KinState,
     lambda: f64,
     /// The plan's first sample may be moving: it continues a motion (a replan's remainder,
@@ -209,77 +210,115 @@ pub fn wrench_at(s: &Sample, point: Vector3<f64>) -> Wrench {
     }
 }
 
-/// The robot, support polygon and collision geometry a plan names, loaded from its files.
-pub fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
-    let r = &plan.robot;
-    // The collision geometry from the sidecar, with the disc the plan was made with.
-    let collision = RobotDescription::load(std::path::Path::new(&r.sidecar))
-        .ok()
-        .and_then(|mut d| {
-            d.set_disc(kinematics::Disc {
-                diameter_m: plan.path.disc_diameter_m,
-                thickness_m: plan.path.disc_thickness_m,
-            })
-            .ok()?;
-            Some(d)
-        });
-    let mut robot = match &collision {
-        Some(d) => d.robot.clone(),
-        None => Robot::from_urdf_file(std::path::Path::new(&r.urdf), &r.tool_frame)
-            .map_err(|e| VerifyError::Robot(e.to_string()))?,
-    };
-    let names: Vec<String> = robot.joint_names().map(String::from).collect();
-    if names != r.joint_names {
+/// What a plan is checked against, apart from the workspace: its robot (with the plan's locked
+/// joints), support polygon and, when its sidecar loads, collision geometry. Loaded once (from
+/// the plan's files, or handed over by the planner that made the plan) and shared by every
+/// check, resample or replan of the plan.
+#[derive(Clone)]
+pub struct Model {
+    pub robot: Robot,
+    pub polygon: SupportPolygon,
+    pub collision: Option<Arc<RobotDescription>>,
+}
+
+impl Model {
+    /// The robot, support polygon and collision geometry `plan` names, loaded from its files.
+    pub fn load(plan: &Plan) -> Result<Model, VerifyError> {
+        let r = &plan.robot;
+        // The collision geometry from the sidecar, with the disc the plan was made with.
+        let collision = RobotDescription::load(std::path::Path::new(&r.sidecar))
+            .ok()
+            .and_then(|mut d| {
+                d.set_disc(kinematics::Disc {
+                    diameter_m: plan.path.disc_diameter_m,
+                    thickness_m: plan.path.disc_thickness_m,
+                })
+                .ok()?;
+                Some(d)
+            });
+        let mut robot = match &collision {
+            Some(d) => d.robot.clone(),
+            None => Robot::from_urdf_file(std::path::Path::new(&r.urdf), &r.tool_frame)
+                .map_err(|e| VerifyError::Robot(e.to_string()))?,
+        };
+        let names: Vec<String> = robot.joint_names().map(String::from).collect();
+        check_joint_names(plan, &names)?;
+        for (name, value) in &r.locked {
+            let i = names
+                .iter()
+                .position(|n| n == name)
+                .ok_or_else(|| VerifyError::Mismatch(format!("locked joint '{name}' unknown")))?;
+            robot = robot.with_locked_joint(i, *value);
+        }
+        let polygon = SupportPolygon::new(&r.support_polygon).map_err(VerifyError::Mismatch)?;
+        Ok(Model {
+            robot,
+            polygon,
+            collision: collision.map(Arc::new),
+        })
+    }
+}
+
+fn check_joint_names(plan: &Plan, names: &[String]) -> Result<(), VerifyError> {
+    if names != plan.robot.joint_names {
         return Err(VerifyError::Mismatch(format!(
             "joint names {:?} in the plan, {:?} in {}",
-            r.joint_names, names, r.urdf
+            plan.robot.joint_names, names, plan.robot.urdf
         )));
     }
-    for (name, value) in &r.locked {
-        let i = names
-            .iter()
-            .position(|n| n == name)
-            .ok_or_else(|| VerifyError::Mismatch(format!("locked joint '{name}' unknown")))?;
-        robot = robot.with_locked_joint(i, *value);
-    }
-    let polygon = SupportPolygon::new(&r.support_polygon).map_err(VerifyError::Mismatch)?;
-    // Every check indexes the legs and the joints by what the samples say.
-    let n = names.len();
-    let samples = plan.samples.iter().map(|s| ("samples", s));
-    for (i, (field, s)) in samples
-        .chain(plan.knots.iter().map(|s| ("knots", s)))
-        .enumerate()
-    {
-        if s.leg >= plan.legs.len() {
-            return Err(VerifyError::Mismatch(format!(
-                "{field}: a sample (#{i} counting samples, then knots) is on leg {} of {}",
-                s.leg,
-                plan.legs.len()
-            )));
+    Ok(())
+}
+
+/// The robot, support polygon and collision geometry a plan names, loaded from its files.
+pub fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
+    Ctx::new(&Model::load(plan)?, plan)
+}
+
+impl Ctx {
+    /// A context for checking `plan` against `model` (no file is read): the plan's joint names
+    /// and every sample's vectors must fit the model's robot.
+    pub fn new(model: &Model, plan: &Plan) -> Result<Ctx, VerifyError> {
+        let robot = model.robot.clone();
+        let names: Vec<String> = robot.joint_names().map(String::from).collect();
+        check_joint_names(plan, &names)?;
+        // Every check indexes the legs and the joints by what the samples say.
+        let n = names.len();
+        let samples = plan.samples.iter().map(|s| ("samples", s));
+        for (i, (field, s)) in samples
+            .chain(plan.knots.iter().map(|s| ("knots", s)))
+            .enumerate()
+        {
+            if s.leg >= plan.legs.len() {
+                return Err(VerifyError::Mismatch(format!(
+                    "{field}: a sample (#{i} counting samples, then knots) is on leg {} of {}",
+                    s.leg,
+                    plan.legs.len()
+                )));
+            }
+            let lens = [
+                s.q.len(),
+                s.qd.len(),
+                s.qdd.len(),
+                s.dq_ds.len(),
+                s.d2q_ds2.len(),
+                s.tau.len(),
+            ];
+            if lens.iter().any(|&l| l != n) {
+                return Err(VerifyError::Mismatch(format!(
+                    "{field}: a sample (#{i} counting samples, then knots) has joint vectors of lengths {lens:?} for {n} joints"
+                )));
+            }
         }
-        let lens = [
-            s.q.len(),
-            s.qd.len(),
-            s.qdd.len(),
-            s.dq_ds.len(),
-            s.d2q_ds2.len(),
-            s.tau.len(),
-        ];
-        if lens.iter().any(|&l| l != n) {
-            return Err(VerifyError::Mismatch(format!(
-                "{field}: a sample (#{i} counting samples, then knots) has joint vectors of lengths {lens:?} for {n} joints"
-            )));
-        }
+        let ws = KinState::new(&robot);
+        Ok(Ctx {
+            robot,
+            polygon: model.polygon.clone(),
+            collision: model.collision.clone(),
+            ws,
+            lambda: plan.limits.critical_percent,
+            moving_start: false,
+        })
     }
-    let ws = KinState::new(&robot);
-    Ok(Ctx {
-        robot,
-        polygon,
-        collision,
-        ws,
-        lambda: plan.limits.critical_percent,
-        moving_start: false,
-    })
 }
 
 /// Where the samples of one pass come from.
