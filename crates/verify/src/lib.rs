@@ -366,6 +366,11 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
     verify_loaded(load(plan)?, plan)
 }
 
+/// [`verify`] against a model already loaded (no file is read).
+pub fn verify_with(model: &Model, plan: &Plan) -> Result<VerifyReport, VerifyError> {
+    verify_loaded(Ctx::new(model, plan)?, plan)
+}
+
 /// [`verify`] with a context already loaded.
 fn verify_loaded(mut c: Ctx, plan: &Plan) -> Result<VerifyReport, VerifyError> {
     let mut rep = VerifyReport {
