@@ -775,8 +775,8 @@ fn plan_reply(root: &Path, work: &Work) -> Outcome {
             "cancelled".to_string(),
         )
     };
-    let plan = match planner::plan_cancellable(&sc, &work.cancel) {
-        Ok(p) => p,
+    let trajectory = match planner::solve_cancellable(&sc, &work.cancel) {
+        Ok(t) => t,
         Err(PlanError::Cancelled) => return cancelled(),
         Err(e) => {
             let message = e.to_string();
@@ -789,6 +789,7 @@ fn plan_reply(root: &Path, work: &Work) -> Outcome {
         }
     };
     drop(sc);
+    let plan = trajectory.plan();
     let rate = (req.overrides & overrides::RATE != 0).then_some(req.rate_hz);
     let last_t = plan.samples.last().map_or(0.0, |s| s.t);
     // The reply's size is known from the duration: refuse before building it.
@@ -816,16 +817,17 @@ fn plan_reply(root: &Path, work: &Work) -> Outcome {
     if work.cancel.load(Ordering::Relaxed) {
         return cancelled();
     }
+    // The trajectory's robot is the scenario's: resampling reads no file.
     let (plan, resampled) = match rate {
-        Some(r) => match planner::resample::resample(&plan, r) {
-            Ok(p) => (p, true),
+        Some(r) => match trajectory.resample(r) {
+            Ok(t) => (t.into_plan(), true),
             Err(e) => {
                 let message = e.to_string();
                 let reply = Reply::error(Status::Internal, &message);
                 return (reply, Ending::Internal, None, message);
             }
         },
-        None => (plan, false),
+        None => (trajectory.into_plan(), false),
     };
     if plan.samples.len() > MAX_SAMPLES {
         // reply_samples is exact; this guards against a change of resample's instants.
