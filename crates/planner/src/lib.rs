@@ -32,5 +32,5 @@ pub mod trajectory;
 pub use plan::{Plan, Sample, Summary};
 pub use plan_format::{interp, joint_values, plan, JointValues};
 pub use planner::{plan, plan_cancellable, solve, solve_cancellable, PlanError};
-pub use trajectory::{Trajectory, Workspace};
 pub use scenario::{Limits, Mode, Overrides, Scenario, ScenarioError, Split, Stroke};
+pub use trajectory::{Trajectory, Workspace};

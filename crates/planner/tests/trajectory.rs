@@ -10,7 +10,10 @@ use planner::{Overrides, Plan, Scenario, Trajectory};
 
 /// The first two passes of the demo wall (a short plan keeps the test quick).
 fn short_wall() -> Scenario {
-    scenario("wall.yaml", &[("u_m: [-0.69, 0.69]", "u_m: [-0.69, -0.49]")])
+    scenario(
+        "wall.yaml",
+        &[("u_m: [-0.69, 0.69]", "u_m: [-0.69, -0.49]")],
+    )
 }
 
 fn json(p: &Plan) -> String {
@@ -65,11 +68,19 @@ fn the_state_at_any_instant_is_the_resampled_state_there() {
         let got = traj.at_time(&mut ws, want.t).unwrap().unwrap();
         // A sample that ends one leg and starts the next at the same instant belongs to the
         // next leg's start (the resampler's convention); elsewhere the state is the sample's.
-        let next_leg_starts = traj.plan().samples.get(i + 1).is_some_and(|n| n.t == want.t);
+        let next_leg_starts = traj
+            .plan()
+            .samples
+            .get(i + 1)
+            .is_some_and(|n| n.t == want.t);
         if next_leg_starts {
             continue;
         }
-        assert_eq!((got.s, got.sd, got.leg), (want.s, want.sd, want.leg), "#{i}");
+        assert_eq!(
+            (got.s, got.sd, got.leg),
+            (want.s, want.sd, want.leg),
+            "#{i}"
+        );
         for (a, b) in got.q.iter().zip(want.q.iter()) {
             assert!((a - b).abs() <= 1e-12, "#{i}: q {a} vs {b}");
         }
@@ -160,7 +171,9 @@ fn overrides_are_validated_with_the_scenario_and_named_as_overrides() {
         let in_file = Scenario::from_source(&text.replace(from, to), path, dir)
             .err()
             .unwrap_or_else(|| panic!("{to} must be refused"));
-        let as_override = with(o).err().unwrap_or_else(|| panic!("{o:?} must be refused"));
+        let as_override = with(o)
+            .err()
+            .unwrap_or_else(|| panic!("{o:?} must be refused"));
         assert!(!in_file.is_about_an_override(), "{in_file}");
         assert!(as_override.is_about_an_override(), "{as_override}");
         assert_eq!(as_override.field, format!("{} (override)", in_file.field));

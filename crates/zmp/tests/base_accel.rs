@@ -1,9 +1,12 @@
 //! The base-acceleration term against hand-solved cases: a rigid translation with
 //! acceleration a shifts the ZMP of a unit at rest by −h·a/g (h the CoM height).
+mod common;
+
 use approx::assert_relative_eq;
+use common::{hand, rect};
 use kinematics::{forward_kinematics, joint_vector, total_com, JointVector, KinState, Robot};
 use nalgebra::{Vector2, Vector3};
-use zmp::{evaluate_with_base_accel, SupportPolygon, Wrench, GRAVITY};
+use zmp::{evaluate_with_base_accel, Wrench, GRAVITY};
 
 /// One point mass of 10 kg at (0.1, 0.05, 0.8) on the base; the arm link is massless.
 const POINT_MASS: &str = r#"<robot name="point">
@@ -27,19 +30,6 @@ fn at_rest(r: &Robot, ws: &mut KinState, q: &JointVector, a: Vector3<f64>) -> zm
         &rect(),
         &a,
     )
-}
-
-fn hand() -> Robot {
-    Robot::from_urdf_str(
-        include_str!("../../../tests/fixtures/hand.urdf"),
-        "hand.urdf",
-        "tool",
-    )
-    .unwrap()
-}
-
-fn rect() -> SupportPolygon {
-    SupportPolygon::rectangle(0.7, 0.55).unwrap()
 }
 
 #[test]

@@ -1,21 +1,11 @@
 //! Hand-solved ZMP cases.
+mod common;
+
 use approx::assert_relative_eq;
-use kinematics::{forward_kinematics, joint_vector, total_com, JointVector, KinState, Robot};
+use common::{hand, rect};
+use kinematics::{forward_kinematics, joint_vector, total_com, JointVector, KinState};
 use nalgebra::{Vector2, Vector3};
 use zmp::{evaluate, ProcessParams, SupportPolygon, Surface, Wrench, GRAVITY};
-
-fn hand() -> Robot {
-    Robot::from_urdf_str(
-        include_str!("../../../tests/fixtures/hand.urdf"),
-        "hand.urdf",
-        "tool",
-    )
-    .unwrap()
-}
-
-fn rect() -> SupportPolygon {
-    SupportPolygon::rectangle(0.7, 0.55).unwrap()
-}
 
 #[test]
 fn static_zmp_is_the_com_ground_projection() {
