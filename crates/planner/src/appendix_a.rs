@@ -37,7 +37,7 @@ struct A9 {
     mdzy: f64,
     mdxz: f64,
     mdyz: f64,
-    /// Wrench: vertical force f_z and moment terms of eq. 4.2.
+    /// Wrench: vertical force f_z and moment terms of eq. 4.2 ([`zmp::wrench_terms`]).
     fz: f64,
     wx: f64,
     wy: f64,
@@ -74,10 +74,11 @@ impl A9 {
             a.mdxz += b.mass * d.x * c.z;
             a.mdyz += b.mass * d.y * c.z;
         }
-        let (f, p, t) = (wrench.force, wrench.point, wrench.torque);
-        a.fz = f.z;
-        a.wx = p.z * f.x - p.x * f.z + t.y;
-        a.wy = p.z * f.y - p.y * f.z - t.x;
+        // The wrench's share of the ZMP sums, as every other ZMP evaluation takes it.
+        let w = zmp::wrench_terms(wrench);
+        a.fz = -w.n;
+        a.wx = w.num_x;
+        a.wy = w.num_y;
         a
     }
 

@@ -1,7 +1,8 @@
 //! Every limit of the plan as rows over (s̈, ṡ²) at each path point (TOPP-RA style: the
 //! solver never knows which physics made a row): ZMP critical lines and N > 0 from the zmp
-//! crate, tool speed and joint speeds as caps on ṡ², the optional tool acceleration limit,
-//! and the emergency-stop cap.
+//! crate, joint torques and accelerations, tool speed and joint speeds as caps on ṡ², the
+//! optional tool acceleration limit, and the emergency-stop cap. Each is a
+//! [`RowSource`]; [`LegConstraints`] lists them for the solver.
 
 use kinematics::{tool_velocity, JointVector, KinState};
 use zmp::rows::ZmpRows;
@@ -9,6 +10,7 @@ use zmp::{zmp_rows, LinearRow, Margins, SupportPolygon, Wrench};
 
 use crate::joint_path::{JointPath, PathPoint};
 use crate::path::Leg;
+use crate::row_source::{RowBuf, RowSet, RowSource};
 use crate::scenario::Scenario;
 
 /// The optimal mode plans this far inside the critical lines (percentage points) so that
@@ -106,6 +108,120 @@ impl PointRows {
                 }
             }
         }
+    }
+}
+
+/// The ZMP critical lines at each point: one row per support polygon edge (zmp crate).
+pub struct CriticalLines<'a>(pub &'a [PointRows]);
+
+impl RowSource for CriticalLines<'_> {
+    fn max_rows(&self) -> usize {
+        zmp::polygon::MAX_EDGES
+    }
+    fn rows(&self, k: usize, out: &mut RowBuf) {
+        out.extend_from_slice(self.0[k].zmp.edge_rows());
+    }
+}
+
+/// N ≥ [`MIN_NORMAL_FORCE_N`]: the wheels stay loaded (zmp crate).
+pub struct NormalForce<'a>(pub &'a [PointRows]);
+
+impl RowSource for NormalForce<'_> {
+    fn max_rows(&self) -> usize {
+        1
+    }
+    fn rows(&self, k: usize, out: &mut RowBuf) {
+        out.extend_from_slice(self.0[k].zmp.normal_row());
+    }
+}
+
+/// Joint torques and accelerations within [`TORQUE_USE`] of their limits: many rows that
+/// rarely bind, so lazy (their slack is [`PointRows::actuator_slack`], taken at the stop's
+/// 99.9 % of each limit, so it holds at the plan's 99.99 % with room to spare for rounding).
+pub struct Actuators<'a> {
+    pub rows: &'a [PointRows],
+    pub limits: &'a ActuatorLimits,
+}
+
+impl RowSource for Actuators<'_> {
+    fn max_rows(&self) -> usize {
+        MAX_TORQUE_ROWS
+    }
+    fn rows(&self, k: usize, out: &mut RowBuf) {
+        self.rows[k].actuator_rows(self.limits, TORQUE_USE, |row| out.push(row));
+    }
+    fn slack(&self, k: usize) -> Option<f64> {
+        Some(self.rows[k].actuator_slack)
+    }
+}
+
+/// |s̈| ≤ the tool acceleration limit (s is the tool's arc length), where there is one.
+pub struct ToolAccel(pub Option<f64>);
+
+impl RowSource for ToolAccel {
+    fn max_rows(&self) -> usize {
+        0
+    }
+    fn rows(&self, _k: usize, _out: &mut RowBuf) {}
+    fn u_bounds(&self, _k: usize) -> (f64, f64) {
+        self.0
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |a| (-a, a))
+    }
+}
+
+/// Caps on ṡ² per point: the tool and joint speeds and the emergency stop from the point
+/// ([`estop_cap`] folds the speed cap into the stop's).
+pub struct SpeedCaps<'a>(pub &'a [f64]);
+
+impl RowSource for SpeedCaps<'_> {
+    fn max_rows(&self) -> usize {
+        0
+    }
+    fn rows(&self, _k: usize, _out: &mut RowBuf) {}
+    fn x_cap(&self, k: usize) -> f64 {
+        self.0[k]
+    }
+}
+
+/// The constraint sources of one leg's time scaling, in the order the solver sees their rows.
+pub struct LegConstraints<'a> {
+    lines: CriticalLines<'a>,
+    normal: NormalForce<'a>,
+    actuators: Actuators<'a>,
+    accel: ToolAccel,
+    caps: SpeedCaps<'a>,
+}
+
+impl<'a> LegConstraints<'a> {
+    /// The leg's point rows `rows`, ṡ² caps `caps` (one per point), tool acceleration limit
+    /// `a_max` and actuator limits `lim`.
+    pub fn new(
+        rows: &'a [PointRows],
+        caps: &'a [f64],
+        a_max: Option<f64>,
+        lim: &'a ActuatorLimits,
+    ) -> Self {
+        LegConstraints {
+            lines: CriticalLines(rows),
+            normal: NormalForce(rows),
+            actuators: Actuators { rows, limits: lim },
+            accel: ToolAccel(a_max),
+            caps: SpeedCaps(caps),
+        }
+    }
+
+    /// The sources as the solver takes them.
+    pub fn set(&self) -> Result<RowSet<'_>, zmp::RowCapacity> {
+        RowSet::new(
+            vec![
+                &self.lines,
+                &self.normal,
+                &self.actuators,
+                &self.accel,
+                &self.caps,
+            ],
+            self.lines.0.len(),
+        )
     }
 }
 
@@ -352,13 +468,6 @@ pub fn estop_cap(
     if d <= 0.0 {
         return 0.0;
     }
-    // Edge rows nₑ·num − k·hₑ·N ≤ 0: moving the line in by δ % adds δ/100·hₑ·N (the rows
-    // past the edges, N ≥ N_min, get nothing).
-    let edges = polygon.edges();
-    let mut extra = [0.0; zmp::rows::MAX_ROWS];
-    for (k, (_, h, _)) in extra.iter_mut().zip(edges) {
-        *k = STOP_EXTRA_PERCENT / 100.0 * h;
-    }
     let half_inv_d = 0.5 / d;
     // Starting from the point's speed cap (the caller takes the minimum anyway) lets the
     // actuator shortcut below apply from the first stop point on.
@@ -366,22 +475,10 @@ pub fn estop_cap(
     stop_points(points, i, d, |x, j| {
         let f = 1.0 - x / d;
         let z = &rows[j].zmp;
+        // The plan's lines moved in by the stop's extra margin, and N ≥ N_min as it is.
         let zmp_rows = z
-            .as_slice()
-            .iter()
-            .zip(extra)
-            .enumerate()
-            .map(|(e, (row, k))| {
-                if e < edges.len() {
-                    (
-                        row.a + k * z.terms_sdd.n,
-                        row.b + k * z.terms_sd2.n,
-                        row.c + k * z.terms_const.n,
-                    )
-                } else {
-                    (row.a, row.b, row.c)
-                }
-            });
+            .edge_rows_inset(polygon, STOP_EXTRA_PERCENT)
+            .chain(z.normal_row().iter().copied());
         // Row coef·v² + c ≤ 0: cap ← min(cap, −c/coef), dividing only when the cap shrinks;
         // written so that a NaN row gives cap 0 (NaN.max(0) = 0), never no cap. False when
         // the row fails even at rest (cap 0, nothing more to look at).
@@ -396,7 +493,7 @@ pub fn estop_cap(
             }
             true
         };
-        for (a, b, c) in zmp_rows {
+        for zmp::LinearRow { a, b, c } in zmp_rows {
             if !row(&mut cap, -a * half_inv_d + b * f, c) {
                 return false;
             }

@@ -23,6 +23,7 @@ pub mod planner;
 pub mod probe;
 pub mod replan;
 pub mod resample;
+pub mod row_source;
 pub mod scenario;
 pub mod toppra;
 

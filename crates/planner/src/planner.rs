@@ -8,7 +8,9 @@ use nalgebra::Vector3;
 use zmp::Margins;
 
 use crate::branches::{BranchSearch, FailedPass};
-use crate::constraints::{estop_cap, estop_margins, stop_distance, PathRows, GUARD_BAND_PERCENT};
+use crate::constraints::{
+    estop_cap, estop_margins, stop_distance, LegConstraints, PathRows, GUARD_BAND_PERCENT,
+};
 use crate::joint_path::{JointPath, JointPathError};
 use crate::joint_values::JointValues;
 use crate::path::{
@@ -44,6 +46,8 @@ pub enum PlanError {
     NonFinite { what: &'static str, sample: usize },
     #[error("planning was cancelled")]
     Cancelled,
+    #[error(transparent)]
+    Rows(#[from] zmp::RowCapacity),
 }
 
 /// Plans a scenario in its mode.
@@ -123,21 +127,20 @@ pub fn time_scale(
         match sc.mode {
             Mode::Optimal => {
                 let caps = &caps[range.clone()];
-                let p = toppra::solve(
+                let limits = LegConstraints::new(
                     rows.leg(leg),
                     caps,
-                    ds,
                     sc.limits.tool_accel_m_s2,
                     &sc.actuators,
-                    toppra::Start::rest(ds),
-                )
-                .and_then(toppra::check_crossable)
-                .map_err(|source| PlanError::Infeasible {
-                    leg,
-                    kind: cov.legs[leg].kind,
-                    start: cov.legs[leg].start.into(),
-                    source,
-                })?;
+                );
+                let p = toppra::solve(&limits.set()?, ds, toppra::Start::rest(ds))
+                    .and_then(toppra::check_crossable)
+                    .map_err(|source| PlanError::Infeasible {
+                        leg,
+                        kind: cov.legs[leg].kind,
+                        start: cov.legs[leg].start.into(),
+                        source,
+                    })?;
                 for (k, i) in range.clone().enumerate() {
                     profile_x[i] = p.x[k];
                     profile_u[i] = if k + 1 < range.len() {
@@ -217,7 +220,7 @@ fn track_region(
             &cov.legs,
             &cov.start_q,
             &cov.reference_q,
-            (lambda + guard).min(99.9),
+            zmp::guarded_line(lambda, guard),
             cancel,
         ) {
             Ok(tracked) => {

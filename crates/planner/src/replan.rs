@@ -21,8 +21,8 @@ use zmp::rows::rows_from_terms;
 use zmp::{wrench_terms, Margins, Wrench, ZmpTerms};
 
 use crate::constraints::{
-    actuator_slack, estop_cap, estop_margins, speed_cap, stop_distance, ActuatorLimits, PointRows,
-    RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
+    actuator_slack, estop_cap, estop_margins, speed_cap, stop_distance, ActuatorLimits,
+    LegConstraints, PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
 };
 use crate::joint_path::PathPoint;
 use crate::plan::{finite_margin, LegInfo, Plan, Sample, Summary};
@@ -137,6 +137,8 @@ pub enum ReplanError {
         margin_percent: f64,
         stop_margin_percent: f64,
     },
+    #[error(transparent)]
+    Rows(#[from] zmp::RowCapacity),
 }
 
 /// Everything a plan's replans share.
@@ -554,7 +556,8 @@ impl Base {
         let ds = self.leg_ds[leg];
         let caps = self.caps(c, &rows, &points, None);
         let start = Start::rest(ds);
-        let profile = toppra::solve(&rows, &caps, ds, c.tool_accel, &self.actuators, start)
+        let limits = LegConstraints::new(&rows, &caps, c.tool_accel, &self.actuators);
+        let profile = toppra::solve(&limits.set()?, ds, start)
             .and_then(toppra::check_crossable)
             .map_err(|source| ReplanError::Infeasible { leg, source })?;
         Ok(LegWork {
@@ -657,8 +660,9 @@ impl Base {
             .x0
             .min(rows[0].speed_cap * (1.0 + 2.0 * plan_format::REL_TOL));
         let caps = self.caps(c, &rows, &points, Some(&at_state));
-        let sets =
-            toppra::controllable_sets(&rows, &caps, ds, a_max, lim, start).map_err(infeasible)?;
+        let limits = LegConstraints::new(&rows, &caps, a_max, lim);
+        let set = limits.set()?;
+        let sets = toppra::controllable_sets(&set, ds, start).map_err(infeasible)?;
         let admissible = |sets: &[(f64, f64)]| {
             start.x0 >= sets[0].0 && start.x0 <= sets[0].1 * (1.0 + toppra::START_TOL)
         };
@@ -671,7 +675,7 @@ impl Base {
             profile,
         };
         if admissible(&sets) {
-            let p = toppra::forward(&rows, &caps, &sets, ds, a_max, lim, start, Pick::Greatest);
+            let p = toppra::forward(&set, &sets, ds, start, Pick::Greatest);
             let p = toppra::check_crossable(p).map_err(infeasible)?;
             return Ok((work(rows, p), None));
         }
@@ -690,8 +694,9 @@ impl Base {
             .map(|p| start.x0 * (1.0 - (p.s - s0) / d).max(0.0))
             .collect();
         let caps_l = self.caps(c, &rows, &points, Some(&brake));
-        let sets_l =
-            toppra::controllable_sets(&rows, &caps_l, ds, a_max, lim, start).map_err(infeasible)?;
+        let limits_l = LegConstraints::new(&rows, &caps_l, a_max, lim);
+        let set_l = limits_l.set()?;
+        let sets_l = toppra::controllable_sets(&set_l, ds, start).map_err(infeasible)?;
         let (kind, eps, relaxed) = if admissible(&sets_l) {
             (TransitionKind::SlowingDown, 0.0, None)
         } else {
@@ -708,7 +713,9 @@ impl Base {
                     })
                     .collect();
                 let caps = self.caps(c, &rows, &points, Some(&brake));
-                let sets = toppra::controllable_sets(&rows, &caps, ds, a_max, lim, start).ok();
+                let limits = LegConstraints::new(&rows, &caps, a_max, lim);
+                let sets = (limits.set().ok())
+                    .and_then(|set| toppra::controllable_sets(&set, ds, start).ok());
                 (rows, caps, sets)
             };
             let ok = |e: f64| relaxed(e).2.is_some_and(|s| admissible(&s));
@@ -732,17 +739,11 @@ impl Base {
         let target: Vec<f64> = sets.iter().map(|s| s.1).collect();
         let toward = Pick::Toward(&target);
         let least = match &relaxed {
-            Some((rr, rc, Some(rs))) => toppra::forward(rr, rc, rs, ds, a_max, lim, start, toward),
-            _ => toppra::forward(
-                &rows,
-                &caps_l,
-                &sets_l,
-                ds,
-                a_max,
-                lim,
-                start,
-                Pick::Greatest,
-            ),
+            Some((rr, rc, Some(rs))) => {
+                let limits = LegConstraints::new(rr, rc, a_max, lim);
+                toppra::forward(&limits.set()?, rs, ds, start, toward)
+            }
+            _ => toppra::forward(&set_l, &sets_l, ds, start, Pick::Greatest),
         };
         // Back inside the new limits where the state enters the sets of the new rows and
         // speed caps.
@@ -754,16 +755,8 @@ impl Base {
                     x0: least.x[m],
                     first_ds: ds,
                 };
-                let tail = toppra::forward(
-                    &rows[m..],
-                    &caps[m..],
-                    &sets[m..],
-                    ds,
-                    a_max,
-                    lim,
-                    rest,
-                    Pick::Greatest,
-                );
+                let limits = LegConstraints::new(&rows[m..], &caps[m..], a_max, lim);
+                let tail = toppra::forward(&limits.set()?, &sets[m..], ds, rest, Pick::Greatest);
                 let mut x = least.x[..m].to_vec();
                 x.extend_from_slice(&tail.x);
                 let mut u = least.u[..m].to_vec();

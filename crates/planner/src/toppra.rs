@@ -1,14 +1,14 @@
 //! Time-optimal path parameterisation by reachability analysis (TOPP-RA): a backward pass
 //! of controllable sets, then a forward pass of greatest acceleration. Rows are enforced at
-//! both ends of every segment (the segment's constant s̈ with ṡ² at each end).
+//! both ends of every segment (the segment's constant s̈ with ṡ² at each end). The rows come
+//! from a [`RowSet`]: this module never knows which limit made a row.
 
-use crate::constraints::{ActuatorLimits, PointRows, MAX_TORQUE_ROWS, TORQUE_USE};
 use crate::lp2::{u_interval, x_range_warm, End, Row2, Warm};
-use zmp::LinearRow;
+use crate::row_source::{RowBuf, RowSet, POINT_ROWS};
 
-/// Rows of one segment: the ZMP and torque rows at both ends, the acceleration bounds, the
-/// controllable set of the next point and the speed cap.
-const MAX_ROWS: usize = 2 * (zmp::rows::MAX_ROWS + crate::constraints::MAX_TORQUE_ROWS) + 5;
+/// Rows of one segment: every source's rows at both ends, two bounds on s̈, the controllable
+/// set of the next point and the cap on ṡ².
+const MAX_ROWS: usize = 2 * POINT_ROWS + 5;
 
 /// Result over one leg: ṡ² at every point and s̈ on every segment (len − 1).
 pub struct Profile {
@@ -23,113 +23,98 @@ pub struct Infeasible {
     pub why: String,
 }
 
-/// Rows of segment i→i+1 in (u, x_i), `x_cap` the caps on ṡ² at each point; the actuator
-/// rows only with `lim`.
-#[allow(clippy::too_many_arguments)]
+/// The buffers of one pass: a point's rows as the sources write them, and a segment's in
+/// (u, x_i). Made once per pass, so the loop over the segments allocates nothing.
+struct Scratch {
+    point: RowBuf,
+    segment: [Row2; MAX_ROWS],
+}
+
+impl Scratch {
+    fn new() -> Box<Self> {
+        Box::new(Scratch {
+            point: RowBuf::default(),
+            segment: [Row2::default(); MAX_ROWS],
+        })
+    }
+}
+
+/// Rows of segment i→i+1 in (u, x_i), `x_cap` the cap on ṡ² at point i: the sources' rows
+/// at point i, then at point i + 1 (the lazy sources' only `with_lazy`), the sources' bounds
+/// on s̈, the next point's controllable set `next` and the cap. Returns the row count.
 fn segment_rows(
-    rows: &[PointRows],
+    set: &RowSet<'_>,
     i: usize,
     ds: f64,
-    a_max: Option<f64>,
     next: (f64, f64),
     x_cap: f64,
-    lim: Option<&ActuatorLimits>,
-    out: &mut [Row2; MAX_ROWS],
+    with_lazy: bool,
+    buf: &mut Scratch,
 ) -> usize {
+    let out = &mut buf.segment;
     let mut n = 0;
-    // MAX_ROWS is the sum of every source's capacity, so the buffer cannot overflow; indexing
-    // would panic (never drop a row) if a source ever outgrew its stated capacity.
-    let mut push = |r: Row2, n: &mut usize| {
-        out[*n] = r;
-        *n += 1;
+    // MAX_ROWS holds two points' worth of POINT_ROWS (which the set's sources fit, checked
+    // when it was made) and the five rows below.
+    let mut push = |r: Row2| {
+        out[n] = r;
+        n += 1;
     };
-    let mut ends = [[LinearRow::default(); zmp::rows::MAX_ROWS + MAX_TORQUE_ROWS]; 2];
-    let mut n_end = [0; 2];
-    for (e, k) in [i, i + 1].into_iter().enumerate() {
-        for row in rows[k].zmp.as_slice() {
-            ends[e][n_end[e]] = *row;
-            n_end[e] += 1;
-        }
-        if let Some(lim) = lim {
-            rows[k].actuator_rows(lim, TORQUE_USE, |row| {
-                ends[e][n_end[e]] = row;
-                n_end[e] += 1;
+    for (end, k) in [i, i + 1].into_iter().enumerate() {
+        buf.point.clear();
+        set.rows(k, with_lazy, &mut buf.point);
+        for row in buf.point.as_slice() {
+            // At the far end x_{i+1} = x + 2·ds·u.
+            let alpha = if end == 0 {
+                row.a
+            } else {
+                row.a + 2.0 * ds * row.b
+            };
+            push(Row2 {
+                alpha,
+                beta: row.b,
+                r: -row.c,
             });
         }
     }
-    for row in &ends[0][..n_end[0]] {
-        push(
-            Row2 {
-                alpha: row.a,
-                beta: row.b,
-                r: -row.c,
-            },
-            &mut n,
-        );
+    let (u_lo, u_hi) = set.u_bounds(i);
+    // (A NaN bound is pushed: it poisons the rows, never vanishes.)
+    if u_hi != f64::INFINITY {
+        push(Row2 {
+            alpha: 1.0,
+            beta: 0.0,
+            r: u_hi,
+        });
     }
-    for row in &ends[1][..n_end[1]] {
-        // x_{i+1} = x + 2·ds·u
-        push(
-            Row2 {
-                alpha: row.a + 2.0 * ds * row.b,
-                beta: row.b,
-                r: -row.c,
-            },
-            &mut n,
-        );
+    if u_lo != f64::NEG_INFINITY {
+        push(Row2 {
+            alpha: -1.0,
+            beta: 0.0,
+            r: -u_lo,
+        });
     }
-    if let Some(a) = a_max {
-        push(
-            Row2 {
-                alpha: 1.0,
-                beta: 0.0,
-                r: a,
-            },
-            &mut n,
-        );
-        push(
-            Row2 {
-                alpha: -1.0,
-                beta: 0.0,
-                r: a,
-            },
-            &mut n,
-        );
-    }
-    push(
-        Row2 {
-            alpha: 2.0 * ds,
-            beta: 1.0,
-            r: next.1,
-        },
-        &mut n,
-    );
-    push(
-        Row2 {
-            alpha: -2.0 * ds,
-            beta: -1.0,
-            r: -next.0,
-        },
-        &mut n,
-    );
-    push(
-        Row2 {
-            alpha: 0.0,
-            beta: 1.0,
-            r: x_cap,
-        },
-        &mut n,
-    );
+    push(Row2 {
+        alpha: 2.0 * ds,
+        beta: 1.0,
+        r: next.1,
+    });
+    push(Row2 {
+        alpha: -2.0 * ds,
+        beta: -1.0,
+        r: -next.0,
+    });
+    push(Row2 {
+        alpha: 0.0,
+        beta: 1.0,
+        r: x_cap,
+    });
     n
 }
 
-/// Whether every actuator row of segment i→i+1 holds at (u, x_i = x), by the points' slack
-/// bounds alone ([`PointRows::actuator_slack`], taken at the stop's 99.9 % of each limit, so
-/// it holds at the full limit with room to spare for rounding).
-fn actuators_slack(rows: &[PointRows], i: usize, ds: f64, u: f64, x: f64) -> bool {
+/// Whether every lazy source's rows of segment i→i+1 hold at (u, x_i = x), by their slack
+/// at both points alone ([`crate::row_source::RowSource::slack`]).
+fn lazy_rows_slack(set: &RowSet<'_>, i: usize, ds: f64, u: f64, x: f64) -> bool {
     let x_next = x + 2.0 * ds * u;
-    u.abs().max(x.abs()) <= rows[i].actuator_slack
-        && u.abs().max(x_next.abs()) <= rows[i + 1].actuator_slack
+    u.abs().max(x.abs()) <= set.slack(i) && u.abs().max(x_next.abs()) <= set.slack(i + 1)
 }
 
 /// Where a leg's time scaling starts: the leg's first point, at ṡ² = `x0` (0: at rest,
@@ -157,23 +142,15 @@ impl Start {
 /// there (the tool gain |J_v q′| is not linear between samples).
 pub const START_TOL: f64 = 1e-7;
 
-/// Minimum-time profile over one leg from `start` to rest. `caps[i]` bounds ṡ² at point i;
-/// `lim` gives the actuator rows.
+/// Minimum-time profile over one leg under the rows of `set` from `start` to rest.
 ///
-/// The actuator rows (two per joint and end, most of each segment's rows) are built only
-/// where they might bind: each step first solves without them and keeps that answer when the
-/// slack bounds show the actuator rows hold at it. The answer is then exactly the one with
-/// every row: a set whose two ends satisfy every row is the whole set (it is an interval and
-/// can only shrink), and a greatest s̈ that satisfies them is still the greatest.
-pub fn solve(
-    rows: &[PointRows],
-    caps: &[f64],
-    ds: f64,
-    a_max: Option<f64>,
-    lim: &ActuatorLimits,
-    start: Start,
-) -> Result<Profile, Infeasible> {
-    let sets = controllable_sets(rows, caps, ds, a_max, lim, start)?;
+/// The lazy sources' rows (the actuators': two per joint and end, most of each segment's
+/// rows) are built only where they might bind: each step first solves without them and
+/// keeps that answer when their slack shows they hold at it. The answer is then exactly the
+/// one with every row: a set whose two ends satisfy every row is the whole set (it is an
+/// interval and can only shrink), and a greatest s̈ that satisfies them is still the greatest.
+pub fn solve(set: &RowSet<'_>, ds: f64, start: Start) -> Result<Profile, Infeasible> {
+    let sets = controllable_sets(set, ds, start)?;
     let x0 = start.x0;
     if sets[0].0 > x0 || x0 > sets[0].1 * (1.0 + START_TOL) {
         return Err(Infeasible {
@@ -188,16 +165,7 @@ pub fn solve(
             },
         });
     }
-    Ok(forward(
-        rows,
-        caps,
-        &sets,
-        ds,
-        a_max,
-        lim,
-        start,
-        Pick::Greatest,
-    ))
+    Ok(forward(set, &sets, ds, start, Pick::Greatest))
 }
 
 /// Segment length of segment i (the first one's from `start`).
@@ -210,50 +178,41 @@ fn seg_ds(ds: f64, start: Start, i: usize) -> f64 {
 }
 
 /// Backward pass: K_{n−1} = {0}; K_i = x reachable into K_{i+1}, as (lowest, highest ṡ²).
-/// Each row set (without and with the actuator rows) starts from the rows that bounded it at
+/// Each row set (without and with the lazy sources) starts from the rows that bounded it at
 /// the point before.
 pub fn controllable_sets(
-    rows: &[PointRows],
-    caps: &[f64],
+    set: &RowSet<'_>,
     ds: f64,
-    a_max: Option<f64>,
-    lim: &ActuatorLimits,
     start: Start,
 ) -> Result<Vec<(f64, f64)>, Infeasible> {
-    let n = rows.len();
+    let n = set.len();
     let mut sets = vec![(0.0, 0.0); n];
-    let mut buf = [Row2::default(); MAX_ROWS];
+    let mut buf = Scratch::new();
     let at_rest = |i: usize| {
         Infeasible {
         index: i,
         why: "the critical lines cannot be kept even at rest here (check λ_DC, the force and the region)".into(),
     }
     };
-    let (mut warm, mut warm_lim) = (Warm::default(), Warm::default());
+    let (mut warm, mut warm_lazy) = (Warm::default(), Warm::default());
     for i in (0..n - 1).rev() {
         let ds = seg_ds(ds, start, i);
-        let x_max = caps[i].max(0.0);
-        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], caps[i], None, &mut buf);
-        let (lo, hi) = x_range_warm(&buf[..m], 0.0, x_max, &mut warm).ok_or_else(|| at_rest(i))?;
-        // The u closest to 0 at each end of the set (the actuator rows are loosest there).
+        let cap = set.x_cap(i);
+        let x_max = cap.max(0.0);
+        let m = segment_rows(set, i, ds, sets[i + 1], cap, false, &mut buf);
+        let rows = &buf.segment[..m];
+        let (lo, hi) = x_range_warm(rows, 0.0, x_max, &mut warm).ok_or_else(|| at_rest(i))?;
+        // The u closest to 0 at each end of the set (the lazy rows are loosest there).
         let u_at = |end: &End| 0.0f64.max(end.u.0).min(end.u.1);
-        sets[i] = if actuators_slack(rows, i, ds, u_at(&lo), lo.x)
-            && actuators_slack(rows, i, ds, u_at(&hi), hi.x)
+        sets[i] = if lazy_rows_slack(set, i, ds, u_at(&lo), lo.x)
+            && lazy_rows_slack(set, i, ds, u_at(&hi), hi.x)
         {
             (lo.x, hi.x)
         } else {
-            let m = segment_rows(
-                rows,
-                i,
-                ds,
-                a_max,
-                sets[i + 1],
-                caps[i],
-                Some(lim),
-                &mut buf,
-            );
+            let m = segment_rows(set, i, ds, sets[i + 1], cap, true, &mut buf);
+            let rows = &buf.segment[..m];
             let (lo, hi) =
-                x_range_warm(&buf[..m], 0.0, x_max, &mut warm_lim).ok_or_else(|| at_rest(i))?;
+                x_range_warm(rows, 0.0, x_max, &mut warm_lazy).ok_or_else(|| at_rest(i))?;
             (lo.x, hi.x)
         };
     }
@@ -270,21 +229,17 @@ pub enum Pick<'a> {
     Toward(&'a [f64]),
 }
 
-/// Forward pass from `start.x0` through `sets` (from [`controllable_sets`] of the same rows
-/// and caps) to rest at the last point.
-#[allow(clippy::too_many_arguments)]
+/// Forward pass from `start.x0` through `sets` (from [`controllable_sets`] of the same set)
+/// to rest at the last point.
 pub fn forward(
-    rows: &[PointRows],
-    caps: &[f64],
+    set: &RowSet<'_>,
     sets: &[(f64, f64)],
     ds: f64,
-    a_max: Option<f64>,
-    lim: &ActuatorLimits,
     start: Start,
     pick: Pick<'_>,
 ) -> Profile {
-    let n = rows.len();
-    let mut buf = [Row2::default(); MAX_ROWS];
+    let n = set.len();
+    let mut buf = Scratch::new();
     let mut x = vec![0.0; n];
     let mut u = vec![0.0; n - 1];
     x[0] = start.x0;
@@ -292,18 +247,18 @@ pub fn forward(
         let ds = seg_ds(ds, start, i);
         // x_i is given here: its cap row only must not reject a start admitted within
         // START_TOL (planned points are never above their cap, and get the same row).
-        let cap = caps[i].max(x[i]);
-        let m = segment_rows(rows, i, ds, a_max, sets[i + 1], cap, None, &mut buf);
-        let (mut lo, mut hi) = u_interval(&buf[..m], x[i]);
+        let cap = set.x_cap(i).max(x[i]);
+        let m = segment_rows(set, i, ds, sets[i + 1], cap, false, &mut buf);
+        let (mut lo, mut hi) = u_interval(&buf.segment[..m], x[i]);
         let want = match pick {
             Pick::Greatest => f64::INFINITY,
             Pick::Toward(target) => (target[i + 1] - x[i]) / (2.0 * ds),
         };
         // (No clamp: a NaN bound must not panic; it fails the slack test below instead.)
         let slack_at = if want >= hi { hi } else { want.max(lo) };
-        if !(hi >= lo && actuators_slack(rows, i, ds, slack_at, x[i])) {
-            let m = segment_rows(rows, i, ds, a_max, sets[i + 1], cap, Some(lim), &mut buf);
-            (lo, hi) = u_interval(&buf[..m], x[i]);
+        if !(hi >= lo && lazy_rows_slack(set, i, ds, slack_at, x[i])) {
+            let m = segment_rows(set, i, ds, sets[i + 1], cap, true, &mut buf);
+            (lo, hi) = u_interval(&buf.segment[..m], x[i]);
         }
         let ui = if hi >= lo {
             want.clamp(lo, hi)

@@ -40,12 +40,11 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
     let jp = planner::joint_path::track(&sc, &mut ws, &[leg], &start, &reference, 0.001).unwrap();
     let rows = planner::constraints::build(&sc, &jp, &[leg], 0.0);
     let caps: Vec<f64> = rows.iter().map(|r| r.speed_cap).collect();
+    let limits =
+        planner::constraints::LegConstraints::new(rows.leg(0), &caps, Some(0.2), &sc.actuators);
     let p = planner::toppra::solve(
-        rows.leg(0),
-        &caps,
+        &limits.set().unwrap(),
         jp.leg_ds[0],
-        Some(0.2),
-        &sc.actuators,
         planner::toppra::Start::rest(jp.leg_ds[0]),
     )
     .unwrap();

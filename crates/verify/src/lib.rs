@@ -242,7 +242,8 @@ pub fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
             .ok_or_else(|| VerifyError::Mismatch(format!("locked joint '{name}' unknown")))?;
         robot = robot.with_locked_joint(i, *value);
     }
-    let polygon = SupportPolygon::new(&r.support_polygon).map_err(VerifyError::Mismatch)?;
+    let polygon =
+        SupportPolygon::new(&r.support_polygon).map_err(|e| VerifyError::Mismatch(e.into()))?;
     // Every check indexes the legs and the joints by what the samples say.
     let n = names.len();
     let samples = plan.samples.iter().map(|s| ("samples", s));

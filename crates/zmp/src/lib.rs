@@ -19,8 +19,8 @@ pub mod wrench;
 pub mod zmp;
 
 pub use base_accel::{base_accel_terms, evaluate_with_base_accel};
-pub use polygon::{Margins, SupportPolygon};
-pub use rows::{zmp_rows, LinearRow, TorqueTerms, ZmpRows};
+pub use polygon::{Margins, PolygonError, SupportPolygon};
+pub use rows::{guarded_line, zmp_rows, LinearRow, RowCapacity, TorqueTerms, ZmpRows};
 pub use surface::{Surface, SurfaceKind};
 pub use wrench::{ProcessParams, Wrench};
 pub use zmp::{evaluate, static_terms, wrench_terms, zmp_terms, ZmpResult, ZmpTerms};

@@ -5,6 +5,27 @@ use nalgebra::Vector2;
 /// Most edges a support polygon may have: the ZMP rows hold one row per edge and one for N.
 pub const MAX_EDGES: usize = crate::rows::MAX_ROWS - 1;
 
+/// Why a support polygon was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PolygonError {
+    #[error("support polygon needs at least 3 vertices")]
+    TooFewVertices,
+    /// More edges than the fixed-capacity ZMP rows hold: refused here, where the polygon is
+    /// made, so that the rows never drop an edge.
+    #[error("support polygon: {0}")]
+    TooManyEdges(#[from] crate::rows::RowCapacity),
+    #[error("support polygon edge {0} has zero length")]
+    ZeroEdge(usize),
+    #[error("the support polygon must contain S (its centre) strictly inside")]
+    CentreOutside,
+}
+
+impl From<PolygonError> for String {
+    fn from(e: PolygonError) -> String {
+        e.to_string()
+    }
+}
+
 /// Convex support polygon in S, with S strictly inside.
 ///
 /// Each edge e has an outward unit normal nₑ and distance hₑ > 0 from S. The margin of a
@@ -48,16 +69,19 @@ impl Margins {
 }
 
 impl SupportPolygon {
-    /// From counter-clockwise convex vertices; errors if S is not strictly inside.
-    pub fn new(vertices: &[[f64; 2]]) -> Result<Self, String> {
+    /// From counter-clockwise convex vertices; errors if S is not strictly inside, or if
+    /// the polygon has more than [`MAX_EDGES`] edges (the ZMP rows' capacity).
+    pub fn new(vertices: &[[f64; 2]]) -> Result<Self, PolygonError> {
         if vertices.len() < 3 {
-            return Err("support polygon needs at least 3 vertices".into());
+            return Err(PolygonError::TooFewVertices);
         }
         if vertices.len() > MAX_EDGES {
-            return Err(format!(
-                "support polygon has {} vertices; at most {MAX_EDGES} are supported (one ZMP row per edge)",
-                vertices.len()
-            ));
+            return Err(crate::rows::RowCapacity {
+                what: "the ZMP rows (one per support polygon edge, one for N)",
+                needed: vertices.len() + 1,
+                capacity: crate::rows::MAX_ROWS,
+            }
+            .into());
         }
         let v: Vec<Vector2<f64>> = vertices.iter().map(|p| Vector2::new(p[0], p[1])).collect();
         let mut edges = Vec::with_capacity(v.len());
@@ -66,15 +90,13 @@ impl SupportPolygon {
             let t = b - a;
             let len = t.norm();
             if len.is_nan() || len <= 0.0 {
-                return Err(format!("support polygon edge {} has zero length", i + 1));
+                return Err(PolygonError::ZeroEdge(i + 1));
             }
             // Counter-clockwise: the outward normal is the edge direction turned clockwise.
             let n = Vector2::new(t.y, -t.x) / len;
             let h = n.dot(&a);
             if h.is_nan() || h <= 0.0 {
-                return Err(
-                    "the support polygon must contain S (its centre) strictly inside".into(),
-                );
+                return Err(PolygonError::CentreOutside);
             }
             edges.push((n, h, n.x.abs() >= n.y.abs()));
         }
@@ -97,7 +119,7 @@ impl SupportPolygon {
     }
 
     /// The l × w rectangle centred on S (l, w > 0).
-    pub fn rectangle(length: f64, width: f64) -> Result<Self, String> {
+    pub fn rectangle(length: f64, width: f64) -> Result<Self, PolygonError> {
         let (a, b) = (length / 2.0, width / 2.0);
         Self::new(&[[a, -b], [a, b], [-a, b], [-a, -b]])
     }

@@ -31,6 +31,27 @@ impl LinearRow {
 /// Most rows one evaluation can give: one per polygon edge plus N > 0.
 pub const MAX_ROWS: usize = 17;
 
+/// A fixed-capacity row buffer would need more rows than it holds: a typed error where the
+/// rows are sized (a support polygon with too many edges, a constraint set with too many
+/// sources), never a row silently left out.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{what} need {needed} rows at a path point; the row buffer holds {capacity}")]
+pub struct RowCapacity {
+    pub what: &'static str,
+    pub needed: usize,
+    pub capacity: usize,
+}
+
+/// Highest critical line the rows keep (%): at 100 % the critical polygon shrinks to S.
+pub const MAX_LINE_PERCENT: f64 = 99.9;
+
+/// The line the rows keep for critical line `critical_percent` with `guard_percent` more
+/// (percentage points, e.g. a planner's band for the ZMP between samples), at most
+/// [`MAX_LINE_PERCENT`].
+pub fn guarded_line(critical_percent: f64, guard_percent: f64) -> f64 {
+    (critical_percent + guard_percent).min(MAX_LINE_PERCENT)
+}
+
 /// Joint torques along the path, affine in (s̈, ṡ²) like the ZMP sums:
 /// τ = τ_sdd·s̈ + τ_sd2·ṡ² + τ_const (M q′, M q″ + C(q′)q′, and g(q) − Jᵀw).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,8 +91,43 @@ pub struct ZmpRows {
 }
 
 impl ZmpRows {
+    /// Every row: one per polygon edge, then N ≥ N_min.
     pub fn as_slice(&self) -> &[LinearRow] {
         &self.rows[..self.len]
+    }
+
+    /// The critical-line rows, one per polygon edge.
+    pub fn edge_rows(&self) -> &[LinearRow] {
+        &self.rows[..self.len.saturating_sub(1)]
+    }
+
+    /// The row N ≥ N_min.
+    pub fn normal_row(&self) -> &[LinearRow] {
+        &self.rows[self.len.saturating_sub(1)..self.len]
+    }
+
+    /// The critical-line rows moved `extra_percent` further in (percentage points of each
+    /// edge's distance hₑ from S: the row nₑ·num − k·hₑ·N ≤ 0 gains extra/100·hₑ·N), e.g. an
+    /// emergency stop's margin on top of the plan's line. Added to the rows as they are,
+    /// so the line's own part is the same to the last bit as in [`ZmpRows::edge_rows`].
+    /// `polygon` must be the one the rows were made for.
+    pub fn edge_rows_inset<'a>(
+        &'a self,
+        polygon: &'a SupportPolygon,
+        extra_percent: f64,
+    ) -> impl Iterator<Item = LinearRow> + 'a {
+        let (a, b, c) = (self.terms_sdd.n, self.terms_sd2.n, self.terms_const.n);
+        self.edge_rows()
+            .iter()
+            .zip(polygon.edges())
+            .map(move |(row, (_, h, _))| {
+                let k = extra_percent / 100.0 * h;
+                LinearRow {
+                    a: row.a + k * a,
+                    b: row.b + k * b,
+                    c: row.c + k * c,
+                }
+            })
     }
 
     /// ZMP sums at (s̈, ṡ²).
@@ -86,8 +142,8 @@ impl ZmpRows {
 }
 
 /// Rows of "ZMP inside the λ % critical polygon and N ≥ `min_normal_n`" at one path point
-/// with joint-path derivatives `dq` = q′(s), `ddq` = q″(s) and a fixed wrench. The polygon
-/// must have at most `MAX_ROWS − 1` edges.
+/// with joint-path derivatives `dq` = q′(s), `ddq` = q″(s) and a fixed wrench;
+/// `lambda_percent` is the line the rows keep, any guard band included ([`guarded_line`]).
 #[allow(clippy::too_many_arguments)]
 pub fn zmp_rows(
     robot: &Robot,
@@ -122,7 +178,9 @@ pub fn zmp_rows(
 
 /// The rows of [`zmp_rows`] from its affine sums (`terms` = coefficient of s̈, of ṡ², and
 /// constant) and torques: no motion pass, so a replan can move the critical line or change
-/// the wrench's share of the constant terms with a few multiply-adds per point.
+/// the wrench's share of the constant terms with a few multiply-adds per point. Every edge
+/// gets its row: a [`SupportPolygon`] has at most [`crate::polygon::MAX_EDGES`] edges (it
+/// refuses more when it is made, [`RowCapacity`]), so they always fit.
 pub fn rows_from_terms(
     terms: [ZmpTerms; 3],
     torque: TorqueTerms,
@@ -144,7 +202,7 @@ pub fn rows_from_terms(
     let row = |t: &ZmpTerms, n: &nalgebra::Vector2<f64>, h: f64| {
         n.x * t.num_x + n.y * t.num_y - k * h * t.n
     };
-    for (n, h, _) in polygon.edges().iter().take(MAX_ROWS - 1) {
+    for (n, h, _) in polygon.edges() {
         out.rows[out.len] = LinearRow {
             a: row(&ta, n, *h),
             b: row(&tb, n, *h),
