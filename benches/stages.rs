@@ -85,6 +85,7 @@ fn stages(c: &mut Criterion) {
                 jp,
                 rows,
                 &tracked.clearance,
+                tracked.band.as_ref(),
                 &x,
                 &u,
                 Instant::now(),

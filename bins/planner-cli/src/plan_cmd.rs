@@ -157,6 +157,33 @@ fn summary_text(p: &Plan, args: &Args) -> String {
         mm(s.min_contact_clearance_m, "– (no contact)"),
         p.limits.contact_tolerance_m * 1e3
     );
+    if let Some(b) = &p.process.band {
+        let [f0, f1] = b.normal_force_n;
+        let [m0, m1] = b.friction_coefficient;
+        let _ = writeln!(
+            o,
+            "  force band      F_N {f0} to {f1} N, μ {m0} to {m1}: held at every corner (samples report the centre, F_N {:.1} N, μ {:.3})",
+            p.process.normal_force_n, p.process.friction_coefficient
+        );
+        for c in &s.band_corners {
+            let k = &c.corner;
+            let state = if k.contact {
+                format!("F_N {} N, μ {}", k.normal_force_n, k.friction_coefficient)
+            } else {
+                "disc off the surface".to_string()
+            };
+            let _ = writeln!(
+                o,
+                "    {state:<22} margins {:.2} / {:.2} %, e-stop {:.2} / {:.2} %, torque {:.1} %, N ≥ {:.0} N",
+                c.min_s_long,
+                c.min_s_lat,
+                c.min_stop_s_long,
+                c.min_stop_s_lat,
+                c.max_torque_ratio * 100.0,
+                c.min_normal_force_n
+            );
+        }
+    }
     if s.samples_below_critical + s.stops_below_critical > 0 {
         let _ = writeln!(
             o,

@@ -116,6 +116,24 @@ fn print_report(args: &Args, plan: &Plan, rep: &verify::VerifyReport) {
         if plan.resampled_rate_hz.is_some() {
             println!("  resampled plan: every sample checked on the trajectory of the planner's knots (time, time law, joint path, wrench); the states between knots and the stops from every knot and sample checked as well");
         }
+        for c in &rep.band_corners {
+            let r = &c.report;
+            let k = &c.corner;
+            let state = if k.contact {
+                format!("F_N {} N, μ {}", k.normal_force_n, k.friction_coefficient)
+            } else {
+                "disc off the surface".to_string()
+            };
+            println!(
+                "  band corner {state}: worst at samples S_long {:.3} %, S_lat {:.3} %; between {}; stop {}; torque {:.1} %; {}",
+                r.worst_s_long,
+                r.worst_s_lat,
+                pair(r.worst_between_s_long, r.worst_between_s_lat),
+                pair(r.worst_stop_s_long, r.worst_stop_s_lat),
+                r.max_torque_ratio * 100.0,
+                if r.ok() { "no violation".to_string() } else { format!("VIOLATIONS {:?}", r.violation_counts) }
+            );
+        }
         if rep.ok() {
             println!("  no violation");
         } else {

@@ -1,6 +1,7 @@
 //! The zmpath plan format: what `planner-cli plan` writes and `verify` reads. Plain data and
 //! the time law between samples, nothing of how a plan is made.
 
+pub mod band;
 pub mod interp;
 pub mod joint_values;
 mod kinds;

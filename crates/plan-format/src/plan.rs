@@ -146,10 +146,15 @@ pub struct LegInfo {
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ProcessInfo {
+    /// The normal force and friction the samples' wrenches are made with: the scenario's,
+    /// or for a band the band's centre.
     pub normal_force_n: f64,
     pub friction_coefficient: f64,
     pub torque_nm: f64,
     pub spindle_sign: f64,
+    /// The force band the plan holds for (every corner of it); absent for one value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<crate::band::ForceBand>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -195,6 +200,10 @@ pub struct Summary {
     pub sample_count: usize,
     pub compute_time_s: f64,
     pub split: String,
+    /// For a band plan, the worst at each corner of the band (in [`crate::band::ForceBand::corners`]
+    /// order); absent for one value.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub band_corners: Vec<crate::band::CornerSummary>,
 }
 
 impl Summary {

@@ -183,11 +183,11 @@ impl RowSource for SpeedCaps<'_> {
     }
 }
 
-/// The constraint sources of one leg's time scaling, in the order the solver sees their rows.
+/// The constraint sources of one leg's time scaling, in the order the solver sees their rows:
+/// the ZMP lines, N > 0 and the actuators under each wrench the leg must hold for (one, or
+/// a band's corners), then the tool acceleration and the ṡ² caps.
 pub struct LegConstraints<'a> {
-    lines: CriticalLines<'a>,
-    normal: NormalForce<'a>,
-    actuators: Actuators<'a>,
+    wrenches: Vec<(CriticalLines<'a>, NormalForce<'a>, Actuators<'a>)>,
     accel: ToolAccel,
     caps: SpeedCaps<'a>,
 }
@@ -201,10 +201,28 @@ impl<'a> LegConstraints<'a> {
         a_max: Option<f64>,
         lim: &'a ActuatorLimits,
     ) -> Self {
+        Self::band(&[rows], caps, a_max, lim)
+    }
+
+    /// [`LegConstraints::new`] with the point rows of several wrenches (a band's corners, each
+    /// of the leg's length), every one kept.
+    pub fn band(
+        corners: &[&'a [PointRows]],
+        caps: &'a [f64],
+        a_max: Option<f64>,
+        lim: &'a ActuatorLimits,
+    ) -> Self {
         LegConstraints {
-            lines: CriticalLines(rows),
-            normal: NormalForce(rows),
-            actuators: Actuators { rows, limits: lim },
+            wrenches: corners
+                .iter()
+                .map(|&rows| {
+                    (
+                        CriticalLines(rows),
+                        NormalForce(rows),
+                        Actuators { rows, limits: lim },
+                    )
+                })
+                .collect(),
             accel: ToolAccel(a_max),
             caps: SpeedCaps(caps),
         }
@@ -212,16 +230,12 @@ impl<'a> LegConstraints<'a> {
 
     /// The sources as the solver takes them.
     pub fn set(&self) -> Result<RowSet<'_>, zmp::RowCapacity> {
-        RowSet::new(
-            vec![
-                &self.lines,
-                &self.normal,
-                &self.actuators,
-                &self.accel,
-                &self.caps,
-            ],
-            self.lines.0.len(),
-        )
+        let mut sources: Vec<&dyn RowSource> = Vec::with_capacity(3 * self.wrenches.len() + 2);
+        for (lines, normal, actuators) in &self.wrenches {
+            sources.extend([lines as &dyn RowSource, normal, actuators]);
+        }
+        sources.extend([&self.accel as &dyn RowSource, &self.caps]);
+        RowSet::new(sources, self.caps.0.len())
     }
 }
 
@@ -280,6 +294,11 @@ impl PathRows {
         PathRows { legs, starts, len }
     }
 
+    /// Rows of the whole path in path order, split into legs at `leg_ranges`.
+    pub fn split(all: Vec<PointRows>, leg_ranges: &[std::ops::Range<usize>]) -> Self {
+        Self::from_legs(leg_ranges.iter().map(|r| all[r.clone()].to_vec()).collect())
+    }
+
     /// The rows of leg `l`, indexed from its first point.
     pub fn leg(&self, l: usize) -> &[PointRows] {
         &self.legs[l]
@@ -310,8 +329,18 @@ impl std::ops::Index<usize> for PathRows {
 
 /// Wrench at a point of `leg`.
 pub fn leg_wrench(sc: &Scenario, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
+    wrench_under(sc, &sc.process, leg, tool)
+}
+
+/// Wrench at a point of `leg` under process `process` (a band's corner, or the scenario's).
+pub fn wrench_under(
+    sc: &Scenario,
+    process: &zmp::ProcessParams,
+    leg: &Leg,
+    tool: &nalgebra::Vector3<f64>,
+) -> Wrench {
     if leg.contact() {
-        Wrench::grinding(&sc.surface, &sc.process, &(leg.end - leg.start), *tool)
+        Wrench::grinding(&sc.surface, process, &(leg.end - leg.start), *tool)
     } else {
         Wrench::zero(*tool)
     }
@@ -324,13 +353,7 @@ pub fn build(sc: &Scenario, path: &JointPath, legs: &[Leg], lambda: f64) -> Path
         |chunk, ws| build_chunk(sc, ws, chunk, legs, lambda),
         &sc.robot,
     );
-    let all: Vec<PointRows> = chunks.into_iter().flatten().collect();
-    PathRows::from_legs(
-        path.leg_ranges
-            .iter()
-            .map(|r| all[r.clone()].to_vec())
-            .collect(),
-    )
+    PathRows::split(chunks.into_iter().flatten().collect(), &path.leg_ranges)
 }
 
 fn build_chunk(

@@ -30,6 +30,9 @@ pub struct Tracked {
     pub path: JointPath,
     pub rows: PathRows,
     pub clearance: Vec<LegClearance>,
+    /// For a force band, the rows of its corners (the planner adds them once the path is
+    /// final).
+    pub band: Option<crate::band::BandRows>,
 }
 
 /// Why tracking failed, and on which leg.
@@ -116,6 +119,7 @@ pub fn track_and_build_on(
             path,
             rows,
             clearance,
+            band: None,
         });
     }
     // Each tracked leg becomes a task of the shared pool while tracking goes on here; the
@@ -169,6 +173,7 @@ pub fn track_and_build_on(
         path,
         rows,
         clearance,
+        band: None,
     })
 }
 

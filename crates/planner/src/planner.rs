@@ -7,9 +7,11 @@ use kinematics::{JointVector, KinState};
 use nalgebra::Vector3;
 use zmp::Margins;
 
+use crate::band::BandRows;
 use crate::branches::{BranchSearch, FailedPass};
 use crate::constraints::{
-    estop_cap, estop_margins, stop_distance, LegConstraints, PathRows, GUARD_BAND_PERCENT,
+    estop_cap, estop_margins, stop_distance, LegConstraints, PathRows, PointRows,
+    GUARD_BAND_PERCENT,
 };
 use crate::joint_path::{JointPath, JointPathError};
 use crate::joint_values::JointValues;
@@ -23,6 +25,7 @@ use crate::plan::{
     Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
 };
 use crate::probe::Exclusion;
+use crate::row_source::min_keeping_nan;
 use crate::scenario::{Mode, Scenario};
 use crate::toppra::{self, Infeasible};
 
@@ -48,6 +51,8 @@ pub enum PlanError {
     Cancelled,
     #[error(transparent)]
     Rows(#[from] zmp::RowCapacity),
+    #[error("process: a force band is planned in the optimal mode only (appendix-a plans for one force)")]
+    BandNeedsOptimal,
 }
 
 /// Plans a scenario in its mode.
@@ -73,6 +78,7 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
                     &tracked.path,
                     &tracked.rows,
                     &tracked.clearance,
+                    tracked.band.as_ref(),
                     &profile_x,
                     &profile_u,
                     started,
@@ -113,8 +119,23 @@ pub fn time_scale(
 ) -> Result<(Vec<f64>, Vec<f64>), PlanError> {
     let (jp, rows) = (&tracked.path, &tracked.rows);
     check_static_limit(sc, jp, rows)?;
+    // The rows the time scaling keeps: the scenario's wrench, or every corner of its band.
+    let wrenches: Vec<&PathRows> = match &tracked.band {
+        Some(_) if sc.mode == Mode::AppendixA => return Err(PlanError::BandNeedsOptimal),
+        Some(band) => band.rows.iter().collect(),
+        None => vec![rows],
+    };
     let caps = match sc.mode {
-        Mode::Optimal => speed_caps(sc, jp, rows),
+        Mode::Optimal => wrenches
+            .iter()
+            .map(|rows| speed_caps(sc, jp, rows))
+            .reduce(|a, b| {
+                a.iter()
+                    .zip(&b)
+                    .map(|(a, b)| min_keeping_nan(*a, *b))
+                    .collect()
+            })
+            .unwrap_or_default(),
         Mode::AppendixA => Vec::new(),
     };
     let mut profile_x = vec![0.0; jp.points.len()];
@@ -127,12 +148,9 @@ pub fn time_scale(
         match sc.mode {
             Mode::Optimal => {
                 let caps = &caps[range.clone()];
-                let limits = LegConstraints::new(
-                    rows.leg(leg),
-                    caps,
-                    sc.limits.tool_accel_m_s2,
-                    &sc.actuators,
-                );
+                let corners: Vec<&[PointRows]> = wrenches.iter().map(|r| r.leg(leg)).collect();
+                let a_max = sc.limits.tool_accel_m_s2;
+                let limits = LegConstraints::band(&corners, caps, a_max, &sc.actuators);
                 let p = toppra::solve(&limits.set()?, ds, toppra::Start::rest(ds))
                     .and_then(toppra::check_crossable)
                     .map_err(|source| PlanError::Infeasible {
@@ -223,9 +241,14 @@ fn track_region(
             zmp::guarded_line(lambda, guard),
             cancel,
         ) {
-            Ok(tracked) => {
+            Ok(mut tracked) => {
                 let mut cov = cov;
                 crate::path::account_footprint(sc, probed, &mut cov);
+                if let Some(band) = &sc.band {
+                    let (path, rows) = (&tracked.path, &tracked.rows);
+                    let line = zmp::guarded_line(lambda, guard);
+                    tracked.band = Some(BandRows::build(sc, band, path, &cov.legs, rows, line));
+                }
                 return Ok((cov, tracked));
             }
             Err((_, JointPathError::Cancelled)) => return Err(PlanError::Cancelled),
@@ -528,6 +551,52 @@ fn stop_margins(sc: &Scenario, jp: &JointPath, rows: &PathRows, x: &[f64]) -> Ve
     })
 }
 
+/// The worst of the planned motion at one corner of a band: its rows at every sample's
+/// (s̈, ṡ²), and the stop from every sample.
+fn corner_summary(
+    sc: &Scenario,
+    jp: &JointPath,
+    rows: &PathRows,
+    x: &[f64],
+    u: &[f64],
+    corner: &plan_format::band::Corner,
+) -> plan_format::band::CornerSummary {
+    let mut worst = Margins {
+        s_long: f64::INFINITY,
+        s_lat: f64::INFINITY,
+    };
+    let (mut torque, mut normal) = (0.0f64, f64::INFINITY);
+    let effort = &sc.robot.effort_limit;
+    for (i, r) in rows.iter().enumerate() {
+        let t = r.zmp.terms_at(u[i], x[i]);
+        let m = t
+            .zmp()
+            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
+        worst = worst.worst(&m);
+        normal = normal.min(t.n);
+        let tau = r.zmp.torque.at(u[i], x[i]);
+        for k in 0..sc.robot.dof() {
+            torque = torque.max(tau[k].abs() / effort[k]);
+        }
+    }
+    let stop = stop_margins(sc, jp, rows, x).iter().fold(
+        Margins {
+            s_long: f64::INFINITY,
+            s_lat: f64::INFINITY,
+        },
+        |w, m| w.worst(m),
+    );
+    plan_format::band::CornerSummary {
+        corner: *corner,
+        min_s_long: finite_margin(worst.s_long),
+        min_s_lat: finite_margin(worst.s_lat),
+        min_stop_s_long: finite_margin(stop.s_long),
+        min_stop_s_lat: finite_margin(stop.s_lat),
+        max_torque_ratio: torque,
+        min_normal_force_n: normal,
+    }
+}
+
 fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
@@ -595,6 +664,7 @@ pub fn assemble(
     jp: &JointPath,
     rows: &PathRows,
     clearance: &[crate::clearance::LegClearance],
+    band: Option<&BandRows>,
     x: &[f64],
     u: &[f64],
     started: Instant,
@@ -700,6 +770,11 @@ pub fn assemble(
     summary.legs = cov.legs.len();
     summary.sample_count = samples.len();
     summary.split = cov.split_note.clone();
+    if let Some(band) = band {
+        summary.band_corners = (band.corners.iter().zip(&band.rows))
+            .map(|(corner, rows)| corner_summary(sc, jp, rows, x, u, corner))
+            .collect();
+    }
     summary.compute_time_s = started.elapsed().as_secs_f64();
     Plan {
         format: PLAN_FORMAT.to_string(),
@@ -713,6 +788,7 @@ pub fn assemble(
             friction_coefficient: sc.process.friction_coefficient,
             torque_nm: sc.process.torque_nm,
             spindle_sign: sc.process.spindle_sign,
+            band: sc.band,
         },
         surface: SurfaceInfo {
             kind: sc.surface.kind,

@@ -154,7 +154,7 @@ impl<'a> RowSet<'a> {
 }
 
 /// min(a, b), NaN if either is (f64::min would drop a NaN).
-fn min_keeping_nan(a: f64, b: f64) -> f64 {
+pub(crate) fn min_keeping_nan(a: f64, b: f64) -> f64 {
     if b < a || b.is_nan() {
         b
     } else {

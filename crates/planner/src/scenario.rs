@@ -8,6 +8,7 @@ use nalgebra::{Vector2, Vector3};
 use serde::Deserialize;
 use zmp::{ProcessParams, SupportPolygon, Surface};
 
+pub use plan_format::band::ForceBand;
 pub use plan_format::{Limits, Mode, Split, Stroke};
 
 /// A scenario error: the file, the field, and what is wrong with it.
@@ -146,10 +147,44 @@ struct RawTool {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawProcess {
-    normal_force_n: f64,
-    friction_coefficient: f64,
+    normal_force_n: RawBand,
+    friction_coefficient: RawBand,
     #[serde(default)]
     torque_nm: f64,
+}
+
+/// A process value, or a band `[low, high]` the plan must hold for (docs/robust-band.md).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+enum RawBand {
+    One(f64),
+    Band([f64; 2]),
+}
+
+/// A value of `raw` checked like [`in_range`], and for a band both ends so and low ≤ high:
+/// the band (a value is the band of zero width) and whether it was given as one.
+fn band_in_range(
+    file: &str,
+    field: &str,
+    raw: RawBand,
+    lo: f64,
+    hi: f64,
+) -> Result<([f64; 2], bool), ScenarioError> {
+    match raw {
+        RawBand::One(v) => in_range(file, field, v, lo, hi).map(|v| ([v, v], false)),
+        RawBand::Band([a, b]) => {
+            let a = in_range(file, &format!("{field}[0]"), a, lo, hi)?;
+            let b = in_range(file, &format!("{field}[1]"), b, lo, hi)?;
+            if a > b {
+                return Err(err(
+                    file,
+                    field,
+                    format!("[{a}, {b}]: a band is [low, high], and {a} is above {b}"),
+                ));
+            }
+            Ok(([a, b], true))
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -259,7 +294,10 @@ pub struct Scenario {
     pub overrun_m: [f64; 4],
     pub disc_diameter_m: f64,
     pub overlap_m: f64,
+    /// The process; for a band, at the band's centre (what the samples report).
     pub process: ProcessParams,
+    /// The normal force and friction band the plan must hold for, if one was given.
+    pub band: Option<ForceBand>,
     pub limits: Limits,
     pub mode: Mode,
     pub split: Split,
@@ -629,21 +667,30 @@ fn validate(
         Some(RawOverrun::All(v)) => checked([v; 4])?,
         Some(RawOverrun::Edges(e)) => checked(e)?,
     };
+    let (force, force_band) = band_in_range(
+        file,
+        "process.normal_force_n",
+        raw.process.normal_force_n,
+        0.0,
+        500.0,
+    )?;
+    let (friction, friction_band) = band_in_range(
+        file,
+        "process.friction_coefficient",
+        raw.process.friction_coefficient,
+        0.0,
+        2.0,
+    )?;
+    // A band plans for its corners and reports its centre; one value is itself.
+    let band = (force_band || friction_band).then_some(ForceBand {
+        normal_force_n: force,
+        friction_coefficient: friction,
+    });
+    let (normal_force_n, friction_coefficient) =
+        band.map_or((force[0], friction[0]), |b| b.centre());
     let process = ProcessParams {
-        normal_force_n: in_range(
-            file,
-            "process.normal_force_n",
-            raw.process.normal_force_n,
-            0.0,
-            500.0,
-        )?,
-        friction_coefficient: in_range(
-            file,
-            "process.friction_coefficient",
-            raw.process.friction_coefficient,
-            0.0,
-            2.0,
-        )?,
+        normal_force_n,
+        friction_coefficient,
         torque_nm: in_range(file, "process.torque_nm", raw.process.torque_nm, 0.0, 100.0)?,
         spindle_sign: robot_desc.spindle_sign,
     };
@@ -730,6 +777,7 @@ fn validate(
         disc_diameter_m: disc,
         overlap_m: overlap,
         process,
+        band,
         limits,
         mode: raw.mode,
         split: raw.split,

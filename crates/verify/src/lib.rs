@@ -83,13 +83,33 @@ pub struct VerifyReport {
     /// Set while the knots are checked: violations then index them.
     #[serde(skip)]
     on_knots: bool,
+    /// Set on a band corner's pass.
+    #[serde(skip)]
+    corner_pass: bool,
+    /// For a band plan (docs/robust-band.md): the same checks under each corner's wrench
+    /// (the stored values, the centre's, are not compared there), in
+    /// `ForceBand::corners` order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub band_corners: Vec<CornerReport>,
+}
+
+/// Verify's checks of a band plan under one corner's wrench.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CornerReport {
+    pub corner: plan_format::band::Corner,
+    pub report: VerifyReport,
 }
 
 impl VerifyReport {
+    /// No violation, at the plan's own values and at every corner of its band.
     pub fn ok(&self) -> bool {
-        self.violation_counts.is_empty()
+        self.violation_counts.is_empty() && self.band_corners.iter().all(|c| c.report.ok())
     }
     pub fn flag(&mut self, kind: &'static str, sample: usize, t: f64, value: f64, limit: f64) {
+        // The stored values are the band centre's: a corner's pass does not compare them.
+        if self.corner_pass && kind.starts_with("reported-") {
+            return;
+        }
         let n = self.violation_counts.entry(kind.to_string()).or_insert(0);
         *n += 1;
         if *n <= 20 {
@@ -144,6 +164,43 @@ pub struct Ctx {
     /// The plan's first sample may be moving: it continues a motion (a replan's remainder,
     /// checked as part of a splice), so its leg does not start at rest there.
     moving_start: bool,
+    /// For a band plan's corner pass: the corner whose wrench replaces the samples'.
+    corner: Option<CornerWrench>,
+}
+
+/// The wrench of a band's corner, made from a sample's own (the band's centre): its normal
+/// force is the force's component along the surface normal, its friction the rest (opposite
+/// the motion), so the corner's is n·F + d·μF with d that direction, and the disc torque
+/// stays (all three vanish for the disc off the surface). Verify's own statement of the
+/// band (docs/robust-band.md), independent of the planner's rows.
+#[derive(Debug, Clone, Copy)]
+struct CornerWrench {
+    corner: plan_format::band::Corner,
+    normal: Vector3<f64>,
+}
+
+impl CornerWrench {
+    fn of(&self, s: &Sample, point: Vector3<f64>) -> Wrench {
+        let c = &self.corner;
+        if !s.contact || !c.contact {
+            return Wrench::zero(point);
+        }
+        let f = vec3(&s.force);
+        let along = self.normal * self.normal.dot(&f);
+        let tangential = f - along;
+        let t = tangential.norm();
+        let dir = if t > 1e-12 * f.norm() {
+            tangential / t
+        } else {
+            Vector3::zeros()
+        };
+        Wrench {
+            force: self.normal * c.normal_force_n
+                + dir * (c.friction_coefficient * c.normal_force_n),
+            torque: vec3(&s.torque),
+            point,
+        }
+    }
 }
 
 fn vec3(a: &[f64; 3]) -> Vector3<f64> {
@@ -151,6 +208,15 @@ fn vec3(a: &[f64; 3]) -> Vector3<f64> {
 }
 
 impl Ctx {
+    /// The wrench that sample `s` is checked under, applied at `point`: its own, or on a band
+    /// corner's pass that corner's.
+    fn wrench(&self, s: &Sample, point: Vector3<f64>) -> Wrench {
+        match &self.corner {
+            None => wrench_at(s, point),
+            Some(c) => c.of(s, point),
+        }
+    }
+
     /// Joint torques of the motion state left in `ws` by [`Ctx::margins`].
     pub fn torques(&self, w: &Wrench) -> JointVector {
         kinematics::joint_torques(&self.robot, &self.ws, &w.external())
@@ -280,6 +346,7 @@ pub fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
         ws,
         lambda: plan.limits.critical_percent,
         moving_start: false,
+        corner: None,
     })
 }
 
@@ -324,8 +391,20 @@ pub(crate) fn stop_distance(d_stop_m: f64, tool_gain: f64, s: f64, s_leg_end: f6
 /// A resampled plan is checked in two passes: its knots (the planner's samples) exactly as a
 /// plan that was not resampled (time law, rest at leg ends, states between knots, stops),
 /// then every sample: its own state and stop, and that it lies on the knots' trajectory.
+///
+/// A band plan is then checked again under every corner's wrench ([`CornerReport`]).
 pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
-    verify_loaded(load(plan)?, plan)
+    let mut rep = verify_loaded(load(plan)?, plan)?;
+    if let Some(band) = &plan.process.band {
+        let normal = vec3(&plan.surface.normal).normalize();
+        for corner in band.corners() {
+            let mut c = load(plan)?;
+            c.corner = Some(CornerWrench { corner, normal });
+            let report = verify_loaded(c, plan)?;
+            rep.band_corners.push(CornerReport { corner, report });
+        }
+    }
+    Ok(rep)
 }
 
 /// [`verify`] with a context already loaded.
@@ -335,6 +414,7 @@ fn verify_loaded(mut c: Ctx, plan: &Plan) -> Result<VerifyReport, VerifyError> {
         worst_s_lat: f64::INFINITY,
         samples: plan.samples.len(),
         collision_checked: c.collision.is_some(),
+        corner_pass: c.corner.is_some(),
         ..Default::default()
     };
     let unbounded = Margins {
@@ -533,8 +613,9 @@ fn check_pass(
             );
         }
         // ZMP at the sample; the torques of the same motion state.
-        let (m, normal) = c.margins(&q, &qd, &qdd, &wrench_at(s, vec3(&s.contact_point)));
-        let tau = c.torques(&wrench_at(s, vec3(&s.contact_point)));
+        let w = c.wrench(s, vec3(&s.contact_point));
+        let (m, normal) = c.margins(&q, &qd, &qdd, &w);
+        let tau = c.torques(&w);
         c.check_torques(rep, &tau, "torque", i, s.t);
         let stored = joint_vector(&s.tau);
         if (stored - tau).amax() > 1e-6 * (1.0 + tau.amax()) {
@@ -638,7 +719,8 @@ fn check_pass(
             // At rest the stop is standing still: the stored stop margins are the pose's
             // with no motion at all (a lift-off written there would be false).
             let zero = JointVector::zeros();
-            let (m, _) = c.margins(&q, &zero, &zero, &wrench_at(s, vec3(&s.contact_point)));
+            let w = c.wrench(s, vec3(&s.contact_point));
+            let (m, _) = c.margins(&q, &zero, &zero, &w);
             let (fl, fa) = (
                 plan_format::plan::finite_margin(m.s_long),
                 plan_format::plan::finite_margin(m.s_lat),
@@ -693,13 +775,9 @@ fn check_segment(
         let (qk, dqk, ddqk) = hermite5(&q, &dq, &ddq, &q1, &d1, &dd1, ds, f);
         forward_kinematics(&c.robot, &mut c.ws, &qk);
         let point = c.ws.tool_pose(&c.robot).translation.vector;
-        let (m, _) = c.margins(
-            &qk,
-            &(dqk * sdk),
-            &(dqk * s.sdd + ddqk * (sdk * sdk)),
-            &wrench_at(s, point),
-        );
-        let tau = c.torques(&wrench_at(s, point));
+        let w = c.wrench(s, point);
+        let (m, _) = c.margins(&qk, &(dqk * sdk), &(dqk * s.sdd + ddqk * (sdk * sdk)), &w);
+        let tau = c.torques(&w);
         c.check_torques(rep, &tau, "torque-between-samples", i, s.t + tau_t);
         let qdd_k = dqk * s.sdd + ddqk * (sdk * sdk);
         for (k, a) in plan.robot.accel_limits.iter().enumerate() {
@@ -949,15 +1027,11 @@ pub fn stop_worst_point(
         let sdd = -v2 / (2.0 * d);
         forward_kinematics(&c.robot, &mut c.ws, &qk);
         let point = c.ws.tool_pose(&c.robot).translation.vector;
-        let r = c.evaluate(
-            &qk,
-            &(dqk * sd2.sqrt()),
-            &(dqk * sdd + ddqk * sd2),
-            &wrench_at(wrench_of, point),
-        );
+        let w = c.wrench(wrench_of, point);
+        let r = c.evaluate(&qk, &(dqk * sd2.sqrt()), &(dqk * sdd + ddqk * sd2), &w);
         // The torques only where they are reported (a stop query wants the margins alone).
         if let Some((rep, i)) = report.as_mut() {
-            let tau = c.torques(&wrench_at(wrench_of, point));
+            let tau = c.torques(&w);
             c.check_torques(rep, &tau, "stop-torque", *i, wrench_of.t);
         }
         *points += 1;

@@ -1,0 +1,109 @@
+//! The rows of a force band's corners (docs/robust-band.md). The wrench enters a point's rows
+//! only through their constant terms (the ZMP sums and torques at rest), so each corner's
+//! rows are the nominal rows' motion terms with the constant terms of the corner's wrench,
+//! evaluated at the point's pose. The time scaling then keeps every corner's rows, each
+//! corner through the same row sources as a single value ([`crate::constraints::LegConstraints::band`]).
+
+use kinematics::{forward_kinematics, static_torques};
+use plan_format::band::{Corner, ForceBand};
+use zmp::rows::rows_from_terms;
+use zmp::{static_terms, TorqueTerms, Wrench};
+
+use crate::constraints::{actuator_slack, wrench_under, PathRows, PointRows, MIN_NORMAL_FORCE_N};
+use crate::joint_path::{JointPath, PathPoint};
+use crate::path::Leg;
+use crate::scenario::Scenario;
+
+/// The rows of every corner of a band, in [`ForceBand::corners`] order.
+pub struct BandRows {
+    pub corners: Vec<Corner>,
+    pub rows: Vec<PathRows>,
+}
+
+impl BandRows {
+    /// The corners' rows along `path` (legs `legs`) from its nominal rows `nominal`, for the
+    /// critical line `lambda` (%) the nominal rows keep.
+    pub fn build(
+        sc: &Scenario,
+        band: &ForceBand,
+        path: &JointPath,
+        legs: &[Leg],
+        nominal: &PathRows,
+        lambda: f64,
+    ) -> Self {
+        let corners = band.corners();
+        let rows = corners
+            .iter()
+            .map(|c| corner_rows(sc, c, path, legs, nominal, lambda))
+            .collect();
+        BandRows { corners, rows }
+    }
+}
+
+/// The wrench at a point of `leg` at `corner`: none off the surface.
+pub fn corner_wrench(
+    sc: &Scenario,
+    corner: &Corner,
+    leg: &Leg,
+    tool: &nalgebra::Vector3<f64>,
+) -> Wrench {
+    if !corner.contact {
+        return Wrench::zero(*tool);
+    }
+    let process = zmp::ProcessParams {
+        normal_force_n: corner.normal_force_n,
+        friction_coefficient: corner.friction_coefficient,
+        ..sc.process
+    };
+    wrench_under(sc, &process, leg, tool)
+}
+
+fn corner_rows(
+    sc: &Scenario,
+    corner: &Corner,
+    path: &JointPath,
+    legs: &[Leg],
+    nominal: &PathRows,
+    lambda: f64,
+) -> PathRows {
+    let pairs: Vec<(&PathPoint, &PointRows)> = path.points.iter().zip(nominal.iter()).collect();
+    let chunks = crate::parallel::map_chunks(
+        &pairs,
+        |chunk, ws| {
+            chunk
+                .iter()
+                .map(|(p, r)| {
+                    forward_kinematics(&sc.robot, ws, &p.q);
+                    let w = corner_wrench(sc, corner, &legs[p.leg], &p.tool);
+                    let z = &r.zmp;
+                    let torque = TorqueTerms {
+                        constant: static_torques(&sc.robot, ws, &w.external()),
+                        ..z.torque
+                    };
+                    let t0 = static_terms(&sc.robot, ws, &w);
+                    let zmp = rows_from_terms(
+                        [z.terms_sdd, z.terms_sd2, t0],
+                        torque,
+                        &sc.polygon,
+                        lambda,
+                        MIN_NORMAL_FORCE_N,
+                    );
+                    PointRows {
+                        actuator_slack: actuator_slack(&sc.actuators, &torque, &r.dq, &r.ddq),
+                        zmp,
+                        wrench: w,
+                        ..**r
+                    }
+                })
+                .collect::<Vec<PointRows>>()
+        },
+        &sc.robot,
+    );
+    let all: Vec<PointRows> = chunks.into_iter().flatten().collect();
+    PathRows::from_legs(
+        path.leg_ranges
+            .iter()
+            .map(|r| all[r.clone()].to_vec())
+            .collect(),
+    )
+}
