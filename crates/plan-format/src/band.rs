@@ -90,36 +90,28 @@ pub struct CornerSummary {
 mod tests {
     use super::*;
 
+    fn listed(b: &ForceBand) -> Vec<(f64, f64, bool)> {
+        let c = b.corners();
+        c.iter()
+            .map(|c| (c.normal_force_n, c.friction_coefficient, c.contact))
+            .collect()
+    }
+
     #[test]
     fn corners_of_boxes() {
         let b = ForceBand {
             normal_force_n: [70.0, 110.0],
             friction_coefficient: [0.2, 0.4],
         };
-        let c: Vec<(f64, f64, bool)> = b
-            .corners()
-            .iter()
-            .map(|c| (c.normal_force_n, c.friction_coefficient, c.contact))
-            .collect();
-        assert_eq!(
-            c,
-            [
-                (70.0, 0.2, true),
-                (70.0, 0.4, true),
-                (110.0, 0.2, true),
-                (110.0, 0.4, true)
-            ]
-        );
-        assert_eq!(b.centre(), (90.0, 0.30000000000000004));
+        let all = [(70.0, 0.2), (70.0, 0.4), (110.0, 0.2), (110.0, 0.4)];
+        assert_eq!(listed(&b), all.map(|(f, m)| (f, m, true)));
+        assert_eq!(b.centre(), (90.0, 0.5 * (0.2 + 0.4)));
+        // At F = 0 friction vanishes whatever μ; the disc off the surface comes last.
         let lost = ForceBand {
             normal_force_n: [0.0, 110.0],
             friction_coefficient: [0.3, 0.3],
         };
-        let c: Vec<(f64, f64, bool)> = lost
-            .corners()
-            .iter()
-            .map(|c| (c.normal_force_n, c.friction_coefficient, c.contact))
-            .collect();
-        assert_eq!(c, [(0.0, 0.3, true), (110.0, 0.3, true), (0.0, 0.0, false)]);
+        let expected = [(0.0, 0.3, true), (110.0, 0.3, true), (0.0, 0.0, false)];
+        assert_eq!(listed(&lost), expected);
     }
 }
