@@ -171,9 +171,9 @@ impl RowSource for ToolAccel {
 
 /// Caps on ṡ² per point: the tool and joint speeds and the emergency stop from the point
 /// ([`estop_cap`] folds the speed cap into the stop's).
-pub struct SpeedCaps<'a>(pub &'a [f64]);
+pub struct SpeedAndStopCaps<'a>(pub &'a [f64]);
 
-impl RowSource for SpeedCaps<'_> {
+impl RowSource for SpeedAndStopCaps<'_> {
     fn max_rows(&self) -> usize {
         0
     }
@@ -189,7 +189,7 @@ impl RowSource for SpeedCaps<'_> {
 pub struct LegConstraints<'a> {
     wrenches: Vec<(CriticalLines<'a>, NormalForce<'a>, Actuators<'a>)>,
     accel: ToolAccel,
-    caps: SpeedCaps<'a>,
+    caps: SpeedAndStopCaps<'a>,
 }
 
 impl<'a> LegConstraints<'a> {
@@ -224,7 +224,7 @@ impl<'a> LegConstraints<'a> {
                 })
                 .collect(),
             accel: ToolAccel(a_max),
-            caps: SpeedCaps(caps),
+            caps: SpeedAndStopCaps(caps),
         }
     }
 
