@@ -7,6 +7,7 @@
 //! ```
 
 pub mod appendix_a;
+pub mod band;
 pub mod branches;
 pub mod clearance;
 pub mod constraints;
@@ -23,6 +24,7 @@ pub mod planner;
 pub mod probe;
 pub mod replan;
 pub mod resample;
+pub mod row_source;
 pub mod scenario;
 pub mod toppra;
 pub mod trajectory;
