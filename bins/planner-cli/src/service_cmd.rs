@@ -23,6 +23,10 @@ pub struct ServeArgs {
     /// Replies kept for repeated identical requests.
     #[arg(long, default_value_t = 8)]
     cache: usize,
+    /// Plans kept for replan requests (the last ones served or replanned, each prepared for
+    /// replanning once); 0: none.
+    #[arg(long, default_value_t = 8)]
+    keep_plans: usize,
     /// Threads that plan (default: one per core); requests beyond them wait in a queue.
     #[arg(long)]
     workers: Option<usize>,
@@ -51,21 +55,24 @@ pub fn run_serve(args: &ServeArgs) -> Result<ExitCode> {
     let opts = ServerOptions {
         prefix: args.prefix.clone(),
         cache_entries: args.cache,
+        keep_plans: args.keep_plans,
         workers: args.workers.unwrap_or(0),
         max_compute: Duration::from_millis(args.max_compute_ms),
         log_requests: !args.quiet,
         ..ServerOptions::new(root_dir(&args.root))
     };
     eprintln!(
-        "serving '{}' (prefix {:?}, root {}, {} workers, compute budget {} ms); SIGTERM or SIGINT stops",
+        "serving '{}' and '{}' (prefix {:?}, root {}, {} workers, compute budget {} ms, {} plans kept for replans); SIGTERM or SIGINT stops",
         plan_service::SERVICE_NAME,
+        plan_service::REPLAN_SERVICE_NAME,
         args.prefix,
         opts.root.display(),
         match opts.workers {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
             n => n,
         },
-        args.max_compute_ms
+        args.max_compute_ms,
+        args.keep_plans
     );
     let mut write = |req: &serde_json::Value, plan: &planner::Plan| match log.as_mut() {
         Some(l) => l.write_plan(req, plan).map_err(|e| e.to_string()),

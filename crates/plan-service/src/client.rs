@@ -7,8 +7,10 @@ use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::*;
 
-use crate::wire::{PlanRequest, PlanResponseHeader, PlanSample, Status};
-use crate::{open_node, open_service, PlanService, ServiceError};
+use crate::wire::{PlanRequest, PlanResponseHeader, PlanSample, ReplanRequest, Status};
+use crate::{
+    open_node, open_replan_service, open_service, PlanService, ReplanService, ServiceError,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ClientError {
@@ -37,24 +39,24 @@ impl PlanReply {
     }
 }
 
-/// Fields drop in declaration order: the port, then the service, then the node, so that each
-/// removes its shared-memory resources while what it belongs to still exists.
+type Port<Req> =
+    iceoryx2::port::client::Client<ipc::Service, Req, (), [PlanSample], PlanResponseHeader>;
+
+/// A client of both services (plan and replan requests) of one domain. Fields drop in
+/// declaration order: the ports, then the services, then the node, so that each removes its
+/// shared-memory resources while what it belongs to still exists.
 pub struct PlanClient {
-    client: iceoryx2::port::client::Client<
-        ipc::Service,
-        PlanRequest,
-        (),
-        [PlanSample],
-        PlanResponseHeader,
-    >,
+    client: Port<PlanRequest>,
+    replan_client: Port<ReplanRequest>,
     _service: PlanService,
+    _replan_service: ReplanService,
     node: Node<ipc::Service>,
     next_id: u64,
 }
 
-type Pending = iceoryx2::pending_response::PendingResponse<
+type Pending<Req> = iceoryx2::pending_response::PendingResponse<
     ipc::Service,
-    PlanRequest,
+    Req,
     (),
     [PlanSample],
     PlanResponseHeader,
@@ -78,6 +80,11 @@ impl PlanClient {
             .client_builder()
             .create()
             .map_err(|e| ClientError::Transport(format!("client: {e:?}")))?;
+        let replan_service = open_replan_service(&node)?;
+        let replan_client = replan_service
+            .client_builder()
+            .create()
+            .map_err(|e| ClientError::Transport(format!("replan client: {e:?}")))?;
         // Request ids start from the process id and time, so that a stray reply to an earlier
         // client in this slot can never carry an id this client uses.
         let nanos = std::time::SystemTime::now()
@@ -87,7 +94,9 @@ impl PlanClient {
         Ok(PlanClient {
             node,
             _service: service,
+            _replan_service: replan_service,
             client,
+            replan_client,
             next_id: seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1,
         })
     }
@@ -104,68 +113,33 @@ impl PlanClient {
         &mut self,
         request: &PlanRequest,
         timeout: Duration,
-        mut read: impl FnMut(&PlanResponseHeader, &[PlanSample]) -> R,
+        read: impl FnMut(&PlanResponseHeader, &[PlanSample]) -> R,
     ) -> Result<R, ClientError> {
-        let started = Instant::now();
-        let mut last_reap = started;
-        let mut resends = 0;
-        let mut pending = self.send(request)?;
-        loop {
-            match pending.receive() {
-                Ok(Some(response)) => {
-                    if response.user_header().request_id == request.request_id {
-                        return Ok(read(response.user_header(), response.payload()));
-                    }
-                    // A stray reply meant for an earlier client of this slot: drop it.
-                    continue;
-                }
-                Ok(None) => {}
-                Err(e) => return Err(ClientError::Transport(format!("receive: {e:?}"))),
-            }
-            if !pending.is_connected() {
-                // Either the server died, or the request was dropped with a dead client's
-                // state in this slot: reap for a while, then tell the two apart.
-                let reap_until = Instant::now() + SERVER_DEATH_GRACE;
-                while Instant::now() < reap_until && pending.number_of_server_connections() > 0 {
-                    let _ = self.node.try_cleanup_dead_nodes();
-                    std::thread::sleep(Duration::from_millis(5));
-                }
-                if pending.number_of_server_connections() == 0 {
-                    return Err(ClientError::ServerGone);
-                }
-                if resends == MAX_RESENDS {
-                    return Err(ClientError::Transport(format!(
-                        "the server dropped the request {MAX_RESENDS} times"
-                    )));
-                }
-                resends += 1;
-                drop(pending);
-                pending = self.send(request)?;
-            }
-            if last_reap.elapsed() > REAP_EVERY {
-                let _ = self.node.try_cleanup_dead_nodes();
-                last_reap = Instant::now();
-            }
-            if started.elapsed() > timeout {
-                return Err(ClientError::Timeout(timeout));
-            }
-            std::thread::yield_now();
-        }
+        let id = request.request_id;
+        exchange(&self.node, &self.client, request, id, timeout, read)
     }
 
-    fn send(&self, request: &PlanRequest) -> Result<Pending, ClientError> {
-        let request_mut = self
-            .client
-            .loan_uninit()
-            .map_err(|e| ClientError::Transport(format!("loan: {e:?}")))?;
-        let pending = request_mut
-            .write_payload(*request)
-            .send()
-            .map_err(|e| ClientError::Transport(format!("send: {e:?}")))?;
-        if pending.number_of_server_connections() == 0 {
-            return Err(ClientError::NoServer);
-        }
-        Ok(pending)
+    /// A replan request (service [`crate::REPLAN_SERVICE_NAME`]), as [`PlanClient::request_with`].
+    pub fn replan_with<R>(
+        &mut self,
+        request: &ReplanRequest,
+        timeout: Duration,
+        read: impl FnMut(&PlanResponseHeader, &[PlanSample]) -> R,
+    ) -> Result<R, ClientError> {
+        let id = request.request_id;
+        exchange(&self.node, &self.replan_client, request, id, timeout, read)
+    }
+
+    /// [`PlanClient::replan_with`], copying the reply out.
+    pub fn replan(
+        &mut self,
+        request: &ReplanRequest,
+        timeout: Duration,
+    ) -> Result<PlanReply, ClientError> {
+        self.replan_with(request, timeout, |h, s| PlanReply {
+            header: *h,
+            samples: s.to_vec(),
+        })
     }
 
     /// [`PlanClient::request_with`], copying the reply out.
@@ -179,4 +153,77 @@ impl PlanClient {
             samples: s.to_vec(),
         })
     }
+}
+
+/// Sends `request` on `port` and waits for the reply with `request_id` (see the module doc).
+fn exchange<Req: std::fmt::Debug + ZeroCopySend + Copy, R>(
+    node: &Node<ipc::Service>,
+    port: &Port<Req>,
+    request: &Req,
+    request_id: u64,
+    timeout: Duration,
+    mut read: impl FnMut(&PlanResponseHeader, &[PlanSample]) -> R,
+) -> Result<R, ClientError> {
+    let started = Instant::now();
+    let mut last_reap = started;
+    let mut resends = 0;
+    let mut pending = send(port, request)?;
+    loop {
+        match pending.receive() {
+            Ok(Some(response)) => {
+                if response.user_header().request_id == request_id {
+                    return Ok(read(response.user_header(), response.payload()));
+                }
+                // A stray reply meant for an earlier client of this slot: drop it.
+                continue;
+            }
+            Ok(None) => {}
+            Err(e) => return Err(ClientError::Transport(format!("receive: {e:?}"))),
+        }
+        if !pending.is_connected() {
+            // Either the server died, or the request was dropped with a dead client's
+            // state in this slot: reap for a while, then tell the two apart.
+            let reap_until = Instant::now() + SERVER_DEATH_GRACE;
+            while Instant::now() < reap_until && pending.number_of_server_connections() > 0 {
+                let _ = node.try_cleanup_dead_nodes();
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            if pending.number_of_server_connections() == 0 {
+                return Err(ClientError::ServerGone);
+            }
+            if resends == MAX_RESENDS {
+                return Err(ClientError::Transport(format!(
+                    "the server dropped the request {MAX_RESENDS} times"
+                )));
+            }
+            resends += 1;
+            drop(pending);
+            pending = send(port, request)?;
+        }
+        if last_reap.elapsed() > REAP_EVERY {
+            let _ = node.try_cleanup_dead_nodes();
+            last_reap = Instant::now();
+        }
+        if started.elapsed() > timeout {
+            return Err(ClientError::Timeout(timeout));
+        }
+        std::thread::yield_now();
+    }
+}
+
+fn send<Req: std::fmt::Debug + ZeroCopySend + Copy>(
+    port: &Port<Req>,
+    request: &Req,
+) -> Result<Pending<Req>, ClientError> {
+    let request_mut = port
+        .loan_uninit()
+        .map_err(|e| ClientError::Transport(format!("loan: {e:?}")))?;
+    let pending = request_mut
+        .write_payload(*request)
+        .send()
+        .map_err(|e| ClientError::Transport(format!("send: {e:?}")))?;
+    if pending.number_of_server_connections() == 0 {
+        return Err(ClientError::NoServer);
+    }
+    Ok(pending)
 }

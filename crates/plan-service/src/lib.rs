@@ -4,16 +4,21 @@
 //! languages is docs/ipc.md.
 
 pub mod client;
+pub mod replan_request;
 pub mod request;
 pub mod server;
+pub mod store;
 pub mod wire;
 
 use iceoryx2::prelude::*;
 
-use wire::{PlanRequest, PlanResponseHeader, PlanSample};
+use wire::{PlanRequest, PlanResponseHeader, PlanSample, ReplanRequest};
 
-/// The request-response service name.
-pub const SERVICE_NAME: &str = "zmpath/plan/v2";
+/// The request-response service name of plan requests.
+pub const SERVICE_NAME: &str = "zmpath/plan/v3";
+
+/// The service of replan requests: the same server, the same replies.
+pub const REPLAN_SERVICE_NAME: &str = "zmpath/replan/v3";
 
 /// Service limits, chosen so the shared memory stays small (see docs/ipc.md).
 pub mod limits {
@@ -32,7 +37,7 @@ pub enum ServiceError {
     Config(String),
     #[error("iceoryx2 node: {0}")]
     Node(String),
-    #[error("iceoryx2 service '{SERVICE_NAME}': {0}")]
+    #[error("iceoryx2 service: {0}")]
     Service(String),
     #[error("iceoryx2 port: {0}")]
     Port(String),
@@ -40,14 +45,20 @@ pub enum ServiceError {
     Log(String),
 }
 
-/// The service type both sides open.
-pub type PlanService = iceoryx2::service::port_factory::request_response::PortFactory<
+/// A service of requests `Req` answered with the plan reply (header and samples).
+pub type Service<Req> = iceoryx2::service::port_factory::request_response::PortFactory<
     ipc::Service,
-    PlanRequest,
+    Req,
     (),
     [PlanSample],
     PlanResponseHeader,
 >;
+
+/// The plan service both sides open.
+pub type PlanService = Service<PlanRequest>;
+
+/// The replan service both sides open.
+pub type ReplanService = Service<ReplanRequest>;
 
 /// The iceoryx2 configuration of the domain of `prefix` (None: iceoryx2's default `iox2_`).
 fn domain_config(prefix: Option<&str>) -> Result<iceoryx2::config::Config, ServiceError> {
@@ -104,11 +115,23 @@ pub fn reap_dead_nodes_of(node: &Node<ipc::Service>) -> u64 {
 
 /// Opens (or creates) the plan service with its limits.
 pub fn open_service(node: &Node<ipc::Service>) -> Result<PlanService, ServiceError> {
-    let name: ServiceName = SERVICE_NAME
+    open(node, SERVICE_NAME)
+}
+
+/// Opens (or creates) the replan service, with the same limits.
+pub fn open_replan_service(node: &Node<ipc::Service>) -> Result<ReplanService, ServiceError> {
+    open(node, REPLAN_SERVICE_NAME)
+}
+
+fn open<Req: std::fmt::Debug + ZeroCopySend>(
+    node: &Node<ipc::Service>,
+    service_name: &str,
+) -> Result<Service<Req>, ServiceError> {
+    let name: ServiceName = service_name
         .try_into()
-        .map_err(|e| ServiceError::Service(format!("{e:?}")))?;
+        .map_err(|e| ServiceError::Service(format!("'{service_name}': {e:?}")))?;
     node.service_builder(&name)
-        .request_response::<PlanRequest, [PlanSample]>()
+        .request_response::<Req, [PlanSample]>()
         .response_user_header::<PlanResponseHeader>()
         .max_clients(limits::MAX_CLIENTS)
         .max_servers(limits::MAX_SERVERS)
@@ -121,5 +144,5 @@ pub fn open_service(node: &Node<ipc::Service>) -> Result<PlanService, ServiceErr
         .max_loaned_requests(limits::MAX_LOANED_REQUESTS)
         .enable_fire_and_forget_requests(false)
         .open_or_create()
-        .map_err(|e| ServiceError::Service(format!("{e:?}")))
+        .map_err(|e| ServiceError::Service(format!("'{service_name}': {e:?}")))
 }

@@ -193,23 +193,24 @@ fn override_values(req: &PlanRequest) -> [u64; 6] {
     ]
 }
 
-/// Samples of the reply to a plan of `plan_samples` samples whose last one is at `last_t`
-/// seconds: the plan itself, or resampled at `rate_hz` the count `planner::resample` gives
-/// (t = k / rate for k = 0 … ⌊last_t · rate⌋, plus the final instant unless it falls on one
-/// of those), which is ⌈duration × rate⌉ + 1. Known as soon as the plan's duration is, so
-/// that an oversize reply is refused before it is resampled. A float, as a peer's rate can
-/// make it astronomically large.
-pub fn reply_samples(plan_samples: usize, last_t: f64, rate_hz: Option<f64>) -> f64 {
+/// Samples of the reply to a plan of `plan_samples` samples running from `first_t` to
+/// `last_t` seconds: the plan itself, or resampled at `rate_hz` the count `planner::resample`
+/// gives (t = k / rate for k = ⌈first_t · rate⌉ … ⌊last_t · rate⌋, plus the final instant
+/// unless it falls on one of those), which is ⌈duration × rate⌉ + 1 for a plan from t = 0.
+/// Known as soon as the plan's duration is, so that an oversize reply is refused before it
+/// is resampled. A float, as a peer's rate can make it astronomically large.
+pub fn reply_samples(plan_samples: usize, first_t: f64, last_t: f64, rate_hz: Option<f64>) -> f64 {
     match rate_hz {
         Some(rate) if plan_samples > 0 => {
             let dt = 1.0 / rate;
             let n_out = (last_t / dt).floor();
+            let k0 = (first_t / dt).ceil().max(0.0);
             let final_extra = if (last_t - n_out * dt).abs() < 1e-12 {
                 0.0
             } else {
                 1.0
             };
-            n_out + 1.0 + final_extra
+            (n_out - k0 + 1.0).max(0.0) + final_extra
         }
         _ => plan_samples as f64,
     }
@@ -404,22 +405,22 @@ mod tests {
         let plan = planner::plan(&sc).unwrap();
         let last_t = plan.samples.last().unwrap().t;
         assert_eq!(
-            reply_samples(plan.samples.len(), last_t, None),
+            reply_samples(plan.samples.len(), 0.0, last_t, None),
             plan.samples.len() as f64
         );
         for rate in [1e-9, 0.5, 1.0 / last_t, 3.0, 10.0, 33.3, 100.0, 250.0] {
             let resampled = planner::resample::resample(&plan, rate).unwrap();
             assert_eq!(
-                reply_samples(plan.samples.len(), last_t, Some(rate)),
+                reply_samples(plan.samples.len(), 0.0, last_t, Some(rate)),
                 resampled.samples.len() as f64,
                 "rate {rate} Hz over {last_t} s"
             );
             let ceil_bound = (last_t * rate).ceil() + 1.0;
             assert!(
-                (reply_samples(plan.samples.len(), last_t, Some(rate)) - ceil_bound).abs() <= 1.0
+                (reply_samples(plan.samples.len(), 0.0, last_t, Some(rate)) - ceil_bound).abs() <= 1.0
             );
         }
         // The wall at 100 kHz: millions, never computed.
-        assert!(reply_samples(9572, 38.61, Some(100_000.0)) > 3.8e6);
+        assert!(reply_samples(9572, 0.0, 38.61, Some(100_000.0)) > 3.8e6);
     }
 }

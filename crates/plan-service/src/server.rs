@@ -20,11 +20,17 @@ use std::time::{Duration, Instant};
 use iceoryx2::prelude::*;
 use planner::{Plan, PlanError};
 
+use crate::replan_request::{parse as parse_replan, Replan};
 use crate::request::{reply_samples, request_key, request_scenario, scenario_text, RequestKey};
+use crate::store::{first_id_of_this_run, replannable, Kept, Store};
 use crate::wire::{
-    overrides, PlanRequest, PlanResponseHeader, PlanSample, Status, MAX_SAMPLES, PROTOCOL_VERSION,
+    overrides, replan_outcome, transition_kind, PlanRequest, PlanResponseHeader, PlanSample,
+    ReplanRequest, Status, MAX_SAMPLES, PROTOCOL_VERSION,
 };
-use crate::{open_node, open_service, reap_dead_nodes, reap_dead_nodes_of, ServiceError};
+use crate::{
+    open_node, open_replan_service, open_service, reap_dead_nodes, reap_dead_nodes_of,
+    ServiceError,
+};
 
 /// Default compute budget of one request (`serve --max-compute-ms`).
 pub const DEFAULT_MAX_COMPUTE: Duration = Duration::from_millis(2000);
@@ -43,6 +49,9 @@ pub struct ServerOptions {
     pub root: PathBuf,
     /// Replies kept for identical requests.
     pub cache_entries: usize,
+    /// Plans kept (with their prepared `replan::Base`) for replan requests: the last ones
+    /// served or replanned, least recently used out first (0: replans are all UnknownPlan).
+    pub keep_plans: usize,
     /// Threads that plan (0: one per core).
     pub workers: usize,
     /// Compute budget of one request: past it the reply is [`Status::Timeout`].
@@ -61,6 +70,7 @@ impl ServerOptions {
             prefix: None,
             root,
             cache_entries: 8,
+            keep_plans: 8,
             workers: 0,
             max_compute: DEFAULT_MAX_COMPUTE,
             log_requests: false,
@@ -97,6 +107,10 @@ pub struct ServeStats {
     pub cancelled: u64,
     /// Dead nodes whose resources were removed (at start-up, while serving, at the end).
     pub dead_nodes_reaped: u64,
+    /// Of the requests, replan requests.
+    pub replans: u64,
+    /// Replan requests naming a plan the server does not keep.
+    pub unknown_plans: u64,
 }
 
 impl std::fmt::Display for ServeStats {
@@ -105,7 +119,7 @@ impl std::fmt::Display for ServeStats {
             f,
             "requests {}, errors {}, cached {}, joined {}, computed {}, resampled {}, \
              too_large {} (resamples_skipped {}), timeouts {}, abandoned {}, cancelled {}, \
-             dead_nodes_reaped {}",
+             dead_nodes_reaped {}, replans {}, unknown_plans {}",
             self.requests,
             self.errors,
             self.cached,
@@ -117,18 +131,37 @@ impl std::fmt::Display for ServeStats {
             self.timeouts,
             self.abandoned,
             self.cancelled,
-            self.dead_nodes_reaped
+            self.dead_nodes_reaped,
+            self.replans,
+            self.unknown_plans
         )
     }
 }
 
-type Active = iceoryx2::active_request::ActiveRequest<
-    ipc::Service,
-    PlanRequest,
-    (),
-    [PlanSample],
-    PlanResponseHeader,
->;
+type Active<Req> =
+    iceoryx2::active_request::ActiveRequest<ipc::Service, Req, (), [PlanSample], PlanResponseHeader>;
+
+/// A request waiting for its reply, on the port it came from.
+enum Port {
+    Plan(Active<PlanRequest>),
+    Replan(Active<ReplanRequest>),
+}
+
+impl Port {
+    fn is_connected(&self) -> bool {
+        match self {
+            Port::Plan(a) => a.is_connected(),
+            Port::Replan(a) => a.is_connected(),
+        }
+    }
+
+    fn respond(&self, request_id: u64, reply: &Reply) {
+        match self {
+            Port::Plan(a) => respond(a, request_id, reply),
+            Port::Replan(a) => respond(a, request_id, reply),
+        }
+    }
+}
 
 /// A reply that is not specific to one request id (the id is set per client).
 #[derive(Clone)]
@@ -159,9 +192,22 @@ struct Cached {
 /// A request handed to a worker: owned copies, nothing of shared memory.
 struct Work {
     job: u64,
-    request: Box<PlanRequest>,
-    text: String,
+    request_id: u64,
+    task: Task,
     cancel: Arc<AtomicBool>,
+}
+
+enum Task {
+    Plan {
+        request: Box<PlanRequest>,
+        text: String,
+    },
+    /// A replan of the kept plan `plan_id`.
+    Replan {
+        replan: Replan,
+        plan_id: u64,
+        kept: Arc<Kept>,
+    },
 }
 
 /// How a computation ended, for the statistics and the cache.
@@ -189,20 +235,23 @@ struct Done {
     work: Box<Work>,
     reply: Reply,
     ending: Ending,
-    /// The plan sent, for `on_plan` (Ok only).
+    /// The plan sent, for `on_plan` (Ok replies to plan requests only).
     plan: Option<Plan>,
+    /// The planner's own plan of an Ok reply (not resampled), to keep for replans.
+    own: Option<Plan>,
     /// Why, in a few words, for the request log.
     note: String,
 }
 
 /// A client waiting for a computation.
 struct Waiter {
-    active: Active,
+    active: Port,
     request_id: u64,
 }
 
 struct Job {
-    key: RequestKey,
+    /// Plan requests only: identical ones join, their replies are cached.
+    key: Option<RequestKey>,
     waiters: Vec<Waiter>,
     cancel: Arc<AtomicBool>,
     /// Handed to a worker at.
@@ -243,6 +292,14 @@ pub fn serve(
         .allocation_strategy(AllocationStrategy::PowerOfTwo)
         .create()
         .map_err(|e| ServiceError::Port(format!("{e:?}")))?;
+    let replan_service = open_replan_service(&node)?;
+    let replan_server = replan_service
+        .server_builder()
+        .initial_max_slice_len(1024)
+        .allocation_strategy(AllocationStrategy::PowerOfTwo)
+        .create()
+        .map_err(|e| ServiceError::Port(format!("{e:?}")))?;
+    let (preparer_tx, preparer) = spawn_preparer(opts.log_requests)?;
     let worker_count = match opts.workers {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         n => n,
@@ -251,11 +308,14 @@ pub fn serve(
     let mut workers = Vec::with_capacity(worker_count);
     let computing = Arc::new(AtomicUsize::new(0));
     for index in 0..worker_count {
-        let keep_plans = on_plan.is_some();
+        let keep = Keep {
+            sent: on_plan.is_some(),
+            own: opts.keep_plans > 0,
+        };
         workers.push(spawn_worker(
             index,
             opts.root.clone(),
-            keep_plans,
+            keep,
             Arc::clone(&computing),
             done_tx.clone(),
         )?);
@@ -270,8 +330,10 @@ pub fn serve(
         workers,
         next_job: 0,
         on_plan,
+        store: Store::new(opts.keep_plans, first_id_of_this_run()),
+        preparer: Some(preparer_tx),
     };
-    let result = state.run(&node, &server, &done_rx);
+    let result = state.run(&node, &server, &replan_server, &done_rx);
     // Stop: every pending client is dropped (it sees the server go), every computation is
     // cancelled, the workers are joined, the last dead nodes reaped.
     for (_, job) in state.jobs.drain() {
@@ -280,6 +342,9 @@ pub fn serve(
     for w in &mut state.workers {
         w.tx = None;
     }
+    state.preparer = None;
+    // The preparer finishes the plan it prepares (a fraction of a second), skips the rest.
+    let _ = preparer.join();
     for w in &mut state.workers {
         if let Some(h) = w.handle.take() {
             // A worker's panic is contained per request; one escaping is a bug in this file.
@@ -294,16 +359,72 @@ pub fn serve(
     }
     let mut stats = state.stats;
     stats.dead_nodes_reaped += reap_dead_nodes_of(&node);
+    drop(replan_server);
+    drop(replan_service);
     drop(server);
     drop(service);
     drop(node);
     result.map(|()| stats)
 }
 
+/// Which plans a worker hands back with its result.
+#[derive(Clone, Copy)]
+struct Keep {
+    /// The plan sent (for `on_plan`).
+    sent: bool,
+    /// The planner's own plan (for the store).
+    own: bool,
+}
+
+/// The thread that prepares every kept plan for replanning (`replan::Base::new`: ~0.1 s for
+/// the wall demo) right after its reply is sent, so that the first replan of a plan does not
+/// pay for it. It runs at a lower priority than the workers (nice 10), and skips plans the
+/// store dropped meanwhile; a replan arriving before it is done waits for it or, if it has
+/// not started, prepares the plan itself.
+fn spawn_preparer(
+    log: bool,
+) -> Result<(mpsc::Sender<(u64, Arc<Kept>)>, std::thread::JoinHandle<()>), ServiceError> {
+    let (tx, rx) = mpsc::channel::<(u64, Arc<Kept>)>();
+    let handle = std::thread::Builder::new()
+        .name("zmpath-replan-preparer".into())
+        .spawn(move || {
+            lower_this_threads_priority();
+            while let Ok((id, kept)) = rx.recv() {
+                // Only the channel's copy and the store's: not dropped yet.
+                if Arc::strong_count(&kept) < 2 || kept.is_prepared() {
+                    continue;
+                }
+                let started = Instant::now();
+                let result = kinematics::contain::contain_panic(|| kept.base().map(|_| ()));
+                if log {
+                    let ms = started.elapsed().as_secs_f64() * 1e3;
+                    match result {
+                        Ok(Ok(())) => eprintln!("plan {id}: prepared for replanning in {ms:.1} ms"),
+                        Ok(Err(e)) => eprintln!("plan {id}: cannot be replanned: {e}"),
+                        Err(panic) => eprintln!("plan {id}: preparing panicked (a bug): {panic}"),
+                    }
+                }
+            }
+        })
+        .map_err(|e| ServiceError::Port(format!("preparer thread: {e}")))?;
+    Ok((tx, handle))
+}
+
+/// Nice 10 for the calling thread alone (Linux applies `setpriority` to a thread id).
+fn lower_this_threads_priority() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: gettid and setpriority have no memory effects; a failure only leaves the
+    // priority as it was.
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 10);
+    }
+}
+
 fn spawn_worker(
     index: usize,
     root: PathBuf,
-    keep_plans: bool,
+    keep: Keep,
     computing: Arc<AtomicUsize>,
     done: mpsc::Sender<Done>,
 ) -> Result<Worker, ServiceError> {
@@ -314,8 +435,11 @@ fn spawn_worker(
             while let Ok(work) = rx.recv() {
                 computing.fetch_add(1, Ordering::SeqCst);
                 let mut finished = compute(&root, work, index);
-                if !keep_plans {
+                if !keep.sent {
                     finished.plan = None;
+                }
+                if !keep.own {
+                    finished.own = None;
                 }
                 let sent = done.send(finished);
                 // After the reply is on its way, and only when no other computation runs
@@ -379,6 +503,9 @@ struct State<'a, 'p> {
     workers: Vec<Worker>,
     next_job: u64,
     on_plan: Option<OnPlan<'p>>,
+    store: Store,
+    /// To the preparer thread (None once stopping).
+    preparer: Option<mpsc::Sender<(u64, Arc<Kept>)>>,
 }
 
 impl State<'_, '_> {
@@ -388,6 +515,13 @@ impl State<'_, '_> {
         server: &iceoryx2::port::server::Server<
             ipc::Service,
             PlanRequest,
+            (),
+            [PlanSample],
+            PlanResponseHeader,
+        >,
+        replan_server: &iceoryx2::port::server::Server<
+            ipc::Service,
+            ReplanRequest,
             (),
             [PlanSample],
             PlanResponseHeader,
@@ -408,6 +542,16 @@ impl State<'_, '_> {
                     Ok(Some(request)) => {
                         active = true;
                         self.accept(request);
+                    }
+                    Ok(None) => break,
+                    Err(e) => return Err(ServiceError::Port(format!("receive: {e:?}"))),
+                }
+            }
+            loop {
+                match replan_server.receive() {
+                    Ok(Some(request)) => {
+                        active = true;
+                        self.accept_replan(request);
                     }
                     Ok(None) => break,
                     Err(e) => return Err(ServiceError::Port(format!("receive: {e:?}"))),
@@ -476,7 +620,7 @@ impl State<'_, '_> {
 
     /// A request just received: answered at once (malformed, cached), joined to an
     /// identical computation in progress, or queued for a worker.
-    fn accept(&mut self, active: Active) {
+    fn accept(&mut self, active: Active<PlanRequest>) {
         self.stats.requests += 1;
         let req: &PlanRequest = active.payload();
         let id = req.request_id;
@@ -491,6 +635,14 @@ impl State<'_, '_> {
         };
         // No allocation on the way to a cached reply: a worker trimming the heap holds the
         // allocator's locks for milliseconds (see give_back_freed_memory).
+        let hit = self.cache.iter().position(|c| c.key.matches(req, text));
+        // A cached plan whose kept copy is gone would carry a stale plan id: plan it again.
+        if let Some(at) = hit {
+            let plan_id = self.cache[at].reply.header.plan_id;
+            if plan_id != 0 && self.store.get(plan_id).is_none() {
+                self.cache.remove(at);
+            }
+        }
         if let Some(c) = self.cache.iter().find(|c| c.key.matches(req, text)) {
             self.stats.cached += 1;
             let code = c.reply.header.status;
@@ -512,33 +664,80 @@ impl State<'_, '_> {
             respond(&active, id, &reply);
             return;
         }
-        if let Some(job) = self.jobs.values_mut().find(|j| j.key.matches(req, text)) {
+        if let Some(job) = self
+            .jobs
+            .values_mut()
+            .find(|j| j.key.as_ref().is_some_and(|k| k.matches(req, text)))
+        {
             self.stats.joined += 1;
             job.waiters.push(Waiter {
-                active,
+                active: Port::Plan(active),
                 request_id: id,
             });
             self.log(id, "joins an identical computation in progress");
             return;
         }
         let key = request_key(req, text);
+        let task = Task::Plan {
+            request: Box::new(*req),
+            text: text.to_owned(),
+        };
+        self.enqueue(Some(key), Port::Plan(active), id, task);
+    }
+
+    /// A replan request just received: answered at once when malformed or when it names a
+    /// plan that is not kept, else queued for a worker (never joined or cached: the state
+    /// differs every time).
+    fn accept_replan(&mut self, active: Active<ReplanRequest>) {
+        self.stats.requests += 1;
+        self.stats.replans += 1;
+        let req: &ReplanRequest = active.payload();
+        let id = req.request_id;
+        let replan = match parse_replan(req) {
+            Ok(r) => r,
+            Err(r) => {
+                self.stats.errors += 1;
+                self.log(id, format_args!("replan: {:?}: {}", r.status, r.message));
+                respond(&active, id, &Reply::error(r.status, &r.message));
+                return;
+            }
+        };
+        let plan_id = replan.plan_id;
+        let Some(kept) = self.store.get(plan_id) else {
+            self.stats.errors += 1;
+            self.stats.unknown_plans += 1;
+            let message = format!(
+                "plan id {plan_id} is not kept by this server (it keeps the last {} plans it served or replanned, of this run only): request the plan again",
+                self.opts.keep_plans
+            );
+            self.log(id, format_args!("replan: UnknownPlan {plan_id}"));
+            respond(&active, id, &Reply::error(Status::UnknownPlan, &message));
+            return;
+        };
+        let task = Task::Replan {
+            replan,
+            plan_id,
+            kept,
+        };
+        self.enqueue(None, Port::Replan(active), id, task);
+    }
+
+    /// A new computation, waiting for a free worker.
+    fn enqueue(&mut self, key: Option<RequestKey>, active: Port, request_id: u64, task: Task) {
         let job = self.next_job;
         self.next_job += 1;
         let cancel = Arc::new(AtomicBool::new(false));
         let work = Box::new(Work {
             job,
-            request: Box::new(*req),
-            text: text.to_owned(),
+            request_id,
+            task,
             cancel: Arc::clone(&cancel),
         });
         self.jobs.insert(
             job,
             Job {
                 key,
-                waiters: vec![Waiter {
-                    active,
-                    request_id: id,
-                }],
+                waiters: vec![Waiter { active, request_id }],
                 cancel,
                 started: None,
                 queued: Some(work),
@@ -583,14 +782,14 @@ impl State<'_, '_> {
     }
 
     /// A worker's result: replied to every client waiting for it, cached if deterministic.
-    fn finish(&mut self, done: Done) -> Result<(), ServiceError> {
+    fn finish(&mut self, mut done: Done) -> Result<(), ServiceError> {
         if let Some(w) = self.workers.get_mut(done.worker) {
             w.busy = None;
         }
         if done.ending == Ending::Cancelled {
             self.stats.cancelled += 1;
             self.log(
-                done.work.request.request_id,
+                done.work.request_id,
                 format_args!(
                     "computation stopped by its cancel flag after {:.1} ms",
                     done.reply.header.compute_time_s * 1e3
@@ -606,19 +805,30 @@ impl State<'_, '_> {
             // nobody waits); answer them rather than leave them hanging.
             for w in job.waiters {
                 self.stats.errors += 1;
-                respond(
-                    &w.active,
+                w.active.respond(
                     w.request_id,
                     &Reply::error(Status::Internal, "the computation was cancelled"),
                 );
             }
             return Ok(());
         }
-        if let (Some(plan), Some(on_plan)) = (&done.plan, self.on_plan.as_mut()) {
-            let request_json = request_json(&done.work.request, &done.work.text);
-            on_plan(&request_json, plan).map_err(ServiceError::Log)?;
+        if let Task::Plan { request, text } = &done.work.task {
+            let sent = done.plan.as_ref().or(done.own.as_ref());
+            if let (Some(plan), Some(on_plan)) = (sent, self.on_plan.as_mut()) {
+                let request_json = request_json(request, text);
+                on_plan(&request_json, plan).map_err(ServiceError::Log)?;
+            }
         }
-        drop(done.plan);
+        drop(done.plan.take());
+        // Kept for replans under a new id, which the reply (and its cached copy) carries.
+        if let Some(own) = done.own.take().filter(replannable) {
+            if let Some((plan_id, kept)) = self.store.insert(own) {
+                done.reply.header.plan_id = plan_id;
+                if let Some(tx) = &self.preparer {
+                    let _ = tx.send((plan_id, kept));
+                }
+            }
+        }
         match done.ending {
             Ending::Ok { resampled: true } => self.stats.resampled += 1,
             Ending::TooLarge { before_resampling } => {
@@ -643,18 +853,18 @@ impl State<'_, '_> {
                     done.note
                 ),
             );
-            respond(&w.active, w.request_id, &done.reply);
+            w.active.respond(w.request_id, &done.reply);
         }
         let deterministic = matches!(
             done.ending,
             Ending::Ok { .. } | Ending::TooLarge { .. } | Ending::NoPlan
         );
-        if self.opts.cache_entries > 0 && deterministic {
+        if let (true, true, Some(key)) = (self.opts.cache_entries > 0, deterministic, job.key) {
             if self.cache.len() >= self.opts.cache_entries {
                 self.cache.remove(0);
             }
             self.cache.push(Cached {
-                key: job.key,
+                key,
                 reply: done.reply,
             });
         }
@@ -689,7 +899,7 @@ impl State<'_, '_> {
                         w.request_id,
                         format!("Timeout after {} ms", budget.as_millis()),
                     ));
-                    respond(&w.active, w.request_id, &reply);
+                    w.active.respond(w.request_id, &reply);
                 }
             }
             if job.waiters.is_empty() {
@@ -709,7 +919,11 @@ impl State<'_, '_> {
 
 /// Sends the header (with `request_id`) and samples; a client that went away in between is
 /// not an error.
-fn respond(active: &Active, request_id: u64, reply: &Reply) {
+fn respond<Req: std::fmt::Debug + ZeroCopySend>(
+    active: &Active<Req>,
+    request_id: u64,
+    reply: &Reply,
+) {
     let samples = &reply.samples;
     let Ok(mut response) = active.loan_slice_uninit(samples.len()) else {
         return;
@@ -725,79 +939,161 @@ fn respond(active: &Active, request_id: u64, reply: &Reply) {
 /// A worker's whole job on one request; panics (planner bugs) become `Internal`.
 fn compute(root: &Path, work: Box<Work>, worker: usize) -> Done {
     let started = Instant::now();
-    let outcome = kinematics::contain::contain_panic(|| plan_reply(root, &work));
-    let (mut reply, ending, plan, note) = match outcome {
-        Ok(o) => o,
-        Err(panic) => {
-            let message = format!("internal error while planning (a bug): {panic}");
-            (
-                Reply::error(Status::Internal, &message),
-                Ending::Internal,
-                None,
-                message,
-            )
-        }
-    };
-    reply.header.compute_time_s = started.elapsed().as_secs_f64();
+    let outcome = kinematics::contain::contain_panic(|| match &work.task {
+        Task::Plan { request, text } => plan_reply(root, request, text, &work.cancel),
+        Task::Replan {
+            replan,
+            plan_id,
+            kept,
+        } => replan_reply(replan, *plan_id, kept),
+    });
+    let mut o = outcome.unwrap_or_else(|panic| {
+        let message = format!("internal error while planning (a bug): {panic}");
+        Outcome::failed(Status::Internal, Ending::Internal, message)
+    });
+    o.reply.header.compute_time_s = started.elapsed().as_secs_f64();
     Done {
         worker,
         work,
-        reply,
-        ending,
-        plan,
-        note,
+        reply: o.reply,
+        ending: o.ending,
+        plan: o.sent,
+        own: o.own,
+        note: o.note,
     }
 }
 
-type Outcome = (Reply, Ending, Option<Plan>, String);
-
-fn refused(status: Status, message: String) -> Outcome {
-    (
-        Reply::error(status, &message),
-        Ending::Refused,
-        None,
-        message,
-    )
+/// What a worker's computation gives.
+struct Outcome {
+    reply: Reply,
+    ending: Ending,
+    /// The plan sent when it differs from `own` (resampled).
+    sent: Option<Plan>,
+    /// The planner's own plan (Ok replies).
+    own: Option<Plan>,
+    note: String,
 }
 
-/// Scenario, plan, size check, resampling: the reply to one request.
-fn plan_reply(root: &Path, work: &Work) -> Outcome {
-    let req = &work.request;
-    let sc = match request_scenario(req, &work.text, root) {
+impl Outcome {
+    fn failed(status: Status, ending: Ending, message: String) -> Outcome {
+        Outcome {
+            reply: Reply::error(status, &message),
+            ending,
+            sent: None,
+            own: None,
+            note: message,
+        }
+    }
+}
+
+fn refused(status: Status, message: String) -> Outcome {
+    Outcome::failed(status, Ending::Refused, message)
+}
+
+fn cancelled() -> Outcome {
+    Outcome::failed(Status::Internal, Ending::Cancelled, "cancelled".into())
+}
+
+/// Scenario, plan, then the reply.
+fn plan_reply(root: &Path, req: &PlanRequest, text: &str, cancel: &AtomicBool) -> Outcome {
+    let sc = match request_scenario(req, text, root) {
         Ok(sc) => sc,
         Err(r) => return refused(r.status, r.message),
     };
-    let cancelled = || {
-        (
-            Reply::error(Status::Internal, "cancelled"),
-            Ending::Cancelled,
-            None,
-            "cancelled".to_string(),
-        )
-    };
-    let plan = match planner::plan_cancellable(&sc, &work.cancel) {
+    let plan = match planner::plan_cancellable(&sc, cancel) {
         Ok(p) => p,
         Err(PlanError::Cancelled) => return cancelled(),
-        Err(e) => {
-            let message = e.to_string();
-            return (
-                Reply::error(Status::NoPlan, &message),
-                Ending::NoPlan,
-                None,
-                message,
-            );
-        }
+        Err(e) => return Outcome::failed(Status::NoPlan, Ending::NoPlan, e.to_string()),
     };
     drop(sc);
     let rate = (req.overrides & overrides::RATE != 0).then_some(req.rate_hz);
+    let header = PlanResponseHeader {
+        status: Status::Ok as u32,
+        ..Default::default()
+    };
+    packed(plan, rate, cancel, header)
+}
+
+/// A replan of a kept plan, then the reply; its header says how the new plan begins.
+fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
+    use planner::replan::{ReplanError, ReplanOutcome, TransitionKind};
+    let base = match kept.base() {
+        Ok(b) => b,
+        Err(e) => {
+            let message = format!("plan {plan_id} cannot be replanned: {e}");
+            return Outcome::failed(Status::NoPlan, Ending::NoPlan, message);
+        }
+    };
+    let outcome = match base.replan_scoped(r.from, &r.changes, r.scope) {
+        Ok(o) => o,
+        Err(e) => {
+            let status = match e {
+                ReplanError::BadChange { .. }
+                | ReplanError::BadState(_)
+                | ReplanError::TimeOutside { .. }
+                | ReplanError::NothingLeft { .. } => Status::BadRequest,
+                _ => Status::NoPlan,
+            };
+            return refused(status, format!("plan {plan_id}: {e}"));
+        }
+    };
+    let mut header = PlanResponseHeader {
+        status: Status::Ok as u32,
+        replan_outcome: replan_outcome::SAFE,
+        ..Default::default()
+    };
+    let replanned = match outcome {
+        ReplanOutcome::Safe(r) => r,
+        ReplanOutcome::UnsafeFromHere {
+            replanned,
+            transition: t,
+        } => {
+            header.status = Status::UnsafeFromHere as u32;
+            header.replan_outcome = replan_outcome::UNSAFE_FROM_HERE;
+            header.transition_kind = match t.kind {
+                TransitionKind::SlowingDown => transition_kind::SLOWING_DOWN,
+                TransitionKind::BelowCritical => transition_kind::BELOW_CRITICAL,
+            };
+            header.transition_relaxed_by_percent = t.relaxed_by_percent;
+            header.transition_worst_margin_percent = t.worst_margin_percent;
+            header.transition_worst_stop_margin_percent = t.worst_stop_margin_percent;
+            header.transition_length = t.transition_s;
+            header.transition_time_s = t.transition_time_s;
+            header.transition_samples = t.samples as u64;
+            replanned
+        }
+    };
+    if let Some(stop) = &replanned.stop {
+        header.stop_length = stop.distance;
+        header.stop_duration_s = stop.duration_s;
+        header.stop_min_margin_percent = stop.margins.min();
+    }
+    if let Some(info) = &replanned.plan.replan {
+        header.first_leg = info.first_leg as u32;
+        header.resumed = u32::from(info.resume);
+    }
+    let never = AtomicBool::new(false);
+    packed(replanned.plan, r.rate_hz, &never, header)
+}
+
+/// The reply carrying `plan` (resampled at `rate` if given), sized before it is made; the
+/// summary goes into `header`, whose status and replan fields are kept.
+fn packed(
+    plan: Plan,
+    rate: Option<f64>,
+    cancel: &AtomicBool,
+    header: PlanResponseHeader,
+) -> Outcome {
+    let first_t = plan.samples.first().map_or(0.0, |s| s.t);
     let last_t = plan.samples.last().map_or(0.0, |s| s.t);
     // The reply's size is known from the duration: refuse before building it.
-    let n = reply_samples(plan.samples.len(), last_t, rate);
+    let n = reply_samples(plan.samples.len(), first_t, last_t, rate);
+    let duration = last_t - first_t;
     if n > MAX_SAMPLES as f64 {
         let (message, note) = match rate {
             Some(r) => (
                 format!(
-                    "the plan ({last_t:.2} s) resampled at {r} Hz would have {n:.0} samples, the service returns at most {MAX_SAMPLES}: ask for a lower rate_hz"
+                    "the plan ({duration:.2} s) resampled at {r} Hz would have {n:.0} samples, the service returns at most {MAX_SAMPLES}: ask for a lower rate_hz"
                 ),
                 format!("{n:.0} samples at {r} Hz > {MAX_SAMPLES}, refused before resampling (not resampled)"),
             ),
@@ -811,41 +1107,39 @@ fn plan_reply(root: &Path, work: &Work) -> Outcome {
         let ending = Ending::TooLarge {
             before_resampling: rate.is_some(),
         };
-        return (Reply::error(Status::TooLarge, &message), ending, None, note);
+        return Outcome {
+            note,
+            ..Outcome::failed(Status::TooLarge, ending, message)
+        };
     }
-    if work.cancel.load(Ordering::Relaxed) {
+    if cancel.load(Ordering::Relaxed) {
         return cancelled();
     }
-    let (plan, resampled) = match rate {
+    let resampled = match rate {
         Some(r) => match planner::resample::resample(&plan, r) {
-            Ok(p) => (p, true),
-            Err(e) => {
-                let message = e.to_string();
-                let reply = Reply::error(Status::Internal, &message);
-                return (reply, Ending::Internal, None, message);
-            }
+            Ok(p) => Some(p),
+            Err(e) => return Outcome::failed(Status::Internal, Ending::Internal, e.to_string()),
         },
-        None => (plan, false),
+        None => None,
     };
-    if plan.samples.len() > MAX_SAMPLES {
+    let sent = resampled.as_ref().unwrap_or(&plan);
+    if sent.samples.len() > MAX_SAMPLES {
         // reply_samples is exact; this guards against a change of resample's instants.
         let message = format!(
             "the plan has {} samples, the service returns at most {MAX_SAMPLES}",
-            plan.samples.len()
+            sent.samples.len()
         );
-        let reply = Reply::error(Status::TooLarge, &message);
         let ending = Ending::TooLarge {
             before_resampling: false,
         };
-        return (reply, ending, None, message);
+        return Outcome::failed(Status::TooLarge, ending, message);
     }
-    let s = &plan.summary;
+    let s = &sent.summary;
     let header = PlanResponseHeader {
         protocol_version: PROTOCOL_VERSION,
-        status: Status::Ok as u32,
         request_id: 0,
-        sample_count: plan.samples.len() as u64,
-        joint_count: plan.robot.joint_names.len() as u32,
+        sample_count: sent.samples.len() as u64,
+        joint_count: sent.robot.joint_names.len() as u32,
         message_len: 0,
         duration_s: s.duration_s,
         path_length_m: s.path_length_m,
@@ -857,19 +1151,24 @@ fn plan_reply(root: &Path, work: &Work) -> Outcome {
         max_torque_ratio: s.max_torque_ratio,
         min_air_clearance_m: s.min_air_clearance_m.unwrap_or(-1.0),
         message: [0; crate::wire::MESSAGE_BYTES],
+        plan_id: 0,
+        ..header
     };
     let samples: Arc<Vec<PlanSample>> =
-        Arc::new(plan.samples.iter().map(PlanSample::from).collect());
+        Arc::new(sent.samples.iter().map(PlanSample::from).collect());
     let note = match rate {
         Some(r) => format!("{} samples at {r} Hz", samples.len()),
         None => format!("{} samples", samples.len()),
     };
-    (
-        Reply { header, samples },
-        Ending::Ok { resampled },
-        Some(plan),
+    Outcome {
+        reply: Reply { header, samples },
+        ending: Ending::Ok {
+            resampled: resampled.is_some(),
+        },
+        sent: resampled,
+        own: Some(plan),
         note,
-    )
+    }
 }
 
 fn request_json(req: &PlanRequest, text: &str) -> serde_json::Value {

@@ -4,7 +4,7 @@
 use iceoryx2::prelude::*;
 
 /// Bumped on any incompatible change of these types or their meaning.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 /// Largest inline scenario (bytes of UTF-8 YAML).
 pub const MAX_SCENARIO_BYTES: usize = 16 * 1024;
 /// Joint vectors hold this many entries; entries past the robot's joint count are 0.
@@ -28,7 +28,7 @@ pub mod overrides {
 /// A plan request.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[repr(C)]
-#[type_name("zmpath_PlanRequest_v2")]
+#[type_name("zmpath_PlanRequest_v3")]
 pub struct PlanRequest {
     pub protocol_version: u32,
     /// Bits of [`overrides`].
@@ -110,6 +110,131 @@ impl PlanRequest {
     }
 }
 
+/// Which changes a replan request applies (bit flags of `ReplanRequest::changes`); a field
+/// whose bit is clear keeps the plan's value, whatever it holds.
+pub mod changes {
+    pub const FEED: u32 = 1 << 0;
+    pub const NORMAL_FORCE: u32 = 1 << 1;
+    pub const FRICTION: u32 = 1 << 2;
+    pub const DISC_TORQUE: u32 = 1 << 3;
+    pub const CRITICAL_PERCENT: u32 = 1 << 4;
+    pub const STOP_DISTANCE: u32 = 1 << 5;
+    /// Not a change of conditions: resample the reply at `rate_hz`.
+    pub const RATE: u32 = 1 << 6;
+    pub const ALL: u32 = (1 << 7) - 1;
+}
+
+/// Codes of `ReplanRequest::from`: where the new plan starts.
+pub mod from {
+    /// The plan's state at instant `t` (its own s, ṡ there).
+    pub const AT_TIME: u32 = 0;
+    /// An emergency stop was pressed at `t`: at rest where the planned stop ends.
+    pub const RESUME: u32 = 1;
+    /// A measured state: path position `s` on leg `leg` at speed `sd`, at instant `t`.
+    pub const STATE: u32 = 2;
+}
+
+/// Codes of `ReplanRequest::scope`.
+pub mod scope {
+    /// Every remaining leg.
+    pub const ALL: u32 = 0;
+    /// The rest of the current leg only (the later legs start from rest: a second request
+    /// from the leg's end gets them).
+    pub const CURRENT_LEG: u32 = 1;
+}
+
+/// A replan request (service [`crate::REPLAN_SERVICE_NAME`]): the rest of a plan the server
+/// served, from a state on it, under changed conditions.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[repr(C)]
+#[type_name("zmpath_ReplanRequest_v3")]
+pub struct ReplanRequest {
+    pub protocol_version: u32,
+    /// Bits of [`changes`].
+    pub changes: u32,
+    /// Chosen by the client; echoed in the response.
+    pub request_id: u64,
+    /// The `plan_id` of a reply of this server (a plan or a replan).
+    pub plan_id: u64,
+    /// A [`from`] code.
+    pub from: u32,
+    /// A [`scope`] code.
+    pub scope: u32,
+    /// Instant on the plan's clock (s).
+    pub t: f64,
+    /// With `from::STATE`: path position (m; rad on transfer legs) and speed on `leg`.
+    pub s: f64,
+    pub sd: f64,
+    pub leg: u32,
+    pub reserved: u32,
+    pub feed_percent: f64,
+    pub normal_force_n: f64,
+    pub friction_coefficient: f64,
+    pub disc_torque_nm: f64,
+    pub critical_percent: f64,
+    pub stop_distance_m: f64,
+    pub rate_hz: f64,
+}
+
+impl ReplanRequest {
+    /// A request to continue plan `plan_id` from its state at `t`, with no change.
+    pub fn at_time(request_id: u64, plan_id: u64, t: f64) -> ReplanRequest {
+        ReplanRequest {
+            protocol_version: PROTOCOL_VERSION,
+            changes: 0,
+            request_id,
+            plan_id,
+            from: from::AT_TIME,
+            scope: scope::ALL,
+            t,
+            s: 0.0,
+            sd: 0.0,
+            leg: 0,
+            reserved: 0,
+            feed_percent: 0.0,
+            normal_force_n: 0.0,
+            friction_coefficient: 0.0,
+            disc_torque_nm: 0.0,
+            critical_percent: 0.0,
+            stop_distance_m: 0.0,
+            rate_hz: 0.0,
+        }
+    }
+
+    /// Sets the changes of `c` that are given (and their bits).
+    pub fn with_changes(mut self, c: &planner::replan::Changes) -> ReplanRequest {
+        let given = [
+            (changes::FEED, c.feed_percent, &mut self.feed_percent),
+            (changes::NORMAL_FORCE, c.normal_force_n, &mut self.normal_force_n),
+            (
+                changes::FRICTION,
+                c.friction_coefficient,
+                &mut self.friction_coefficient,
+            ),
+            (changes::DISC_TORQUE, c.disc_torque_nm, &mut self.disc_torque_nm),
+            (
+                changes::CRITICAL_PERCENT,
+                c.critical_percent,
+                &mut self.critical_percent,
+            ),
+            (
+                changes::STOP_DISTANCE,
+                c.stop_distance_m,
+                &mut self.stop_distance_m,
+            ),
+        ];
+        let mut bits = 0;
+        for (bit, value, field) in given {
+            if let Some(v) = value {
+                bits |= bit;
+                *field = v;
+            }
+        }
+        self.changes |= bits;
+        self
+    }
+}
+
 /// Result of a request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
@@ -131,6 +256,13 @@ pub enum Status {
     /// The plan was not done within the server's compute budget (`serve --max-compute-ms`);
     /// the computation is cancelled.
     Timeout = 7,
+    /// A replan request names a plan this server does not keep (never served, evicted from
+    /// its store of recent plans, served by an earlier run, or not replannable).
+    UnknownPlan = 8,
+    /// A replan whose state is not admissible under the new conditions: the slice holds the
+    /// continuation, whose first samples are the transition the header's `transition_*`
+    /// fields describe (margins below λ_DC, or faster than the new feed). Not an error.
+    UnsafeFromHere = 9,
 }
 
 impl Status {
@@ -145,6 +277,8 @@ impl Status {
             Some(Status::TooLarge) => "TooLarge",
             Some(Status::Internal) => "Internal",
             Some(Status::Timeout) => "Timeout",
+            Some(Status::UnknownPlan) => "UnknownPlan",
+            Some(Status::UnsafeFromHere) => "UnsafeFromHere",
             None => "unknown",
         }
     }
@@ -159,6 +293,8 @@ impl Status {
             Status::TooLarge,
             Status::Internal,
             Status::Timeout,
+            Status::UnknownPlan,
+            Status::UnsafeFromHere,
         ]
         .into_iter()
         .find(|s| *s as u32 == code)
@@ -168,7 +304,7 @@ impl Status {
 /// The response's user header: status, the echoed request id and the plan's summary.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[repr(C)]
-#[type_name("zmpath_PlanResponseHeader_v2")]
+#[type_name("zmpath_PlanResponseHeader_v3")]
 pub struct PlanResponseHeader {
     pub protocol_version: u32,
     /// A [`Status`] code.
@@ -191,6 +327,51 @@ pub struct PlanResponseHeader {
     pub min_air_clearance_m: f64,
     /// UTF-8 error message (`message_len` bytes), empty on success.
     pub message: [u8; MESSAGE_BYTES],
+    /// The id under which the server keeps this reply's plan for replan requests; 0 when it
+    /// is not kept (an error, an appendix-a plan, `serve --keep-plans 0`).
+    pub plan_id: u64,
+    /// What follows describes a replan (0 in plan replies): its [`replan_outcome`] code.
+    pub replan_outcome: u32,
+    /// The original plan's leg that the reply's leg 0 is.
+    pub first_leg: u32,
+    /// [`transition_kind`] code (0 unless the status is `UnsafeFromHere`).
+    pub transition_kind: u32,
+    /// 1 when the reply starts at rest after the planned emergency stop.
+    pub resumed: u32,
+    /// Percentage points the critical line had to be moved out (0 for a slow-down).
+    pub transition_relaxed_by_percent: f64,
+    /// Worst margin at the transition's samples and between them (%), and of the stops
+    /// from them.
+    pub transition_worst_margin_percent: f64,
+    pub transition_worst_stop_margin_percent: f64,
+    /// Path length (m; rad on transfer legs) and time (s) of the transition, its samples.
+    pub transition_length: f64,
+    pub transition_time_s: f64,
+    pub transition_samples: u64,
+    /// A resume: the planned stop's length along the path, its duration and worst margin.
+    pub stop_length: f64,
+    pub stop_duration_s: f64,
+    pub stop_min_margin_percent: f64,
+}
+
+/// Codes of [`PlanResponseHeader::replan_outcome`].
+pub mod replan_outcome {
+    /// A plan reply (or an error).
+    pub const NONE: u32 = 0;
+    /// The state is admissible: every limit kept from the first sample on.
+    pub const SAFE: u32 = 1;
+    /// Status `UnsafeFromHere`: the first samples are the transition described.
+    pub const UNSAFE_FROM_HERE: u32 = 2;
+}
+
+/// Codes of [`PlanResponseHeader::transition_kind`].
+pub mod transition_kind {
+    pub const NONE: u32 = 0;
+    /// Faster than the new speed limits: braking at the e-stop's deceleration, every
+    /// stability row kept.
+    pub const SLOWING_DOWN: u32 = 1;
+    /// The margins go below λ_DC (by `transition_relaxed_by_percent` at most) for a while.
+    pub const BELOW_CRITICAL: u32 = 2;
 }
 
 impl Default for PlanResponseHeader {
@@ -212,6 +393,20 @@ impl Default for PlanResponseHeader {
             max_torque_ratio: 0.0,
             min_air_clearance_m: -1.0,
             message: [0; MESSAGE_BYTES],
+            plan_id: 0,
+            replan_outcome: replan_outcome::NONE,
+            first_leg: 0,
+            transition_kind: transition_kind::NONE,
+            resumed: 0,
+            transition_relaxed_by_percent: 0.0,
+            transition_worst_margin_percent: 0.0,
+            transition_worst_stop_margin_percent: 0.0,
+            transition_length: 0.0,
+            transition_time_s: 0.0,
+            transition_samples: 0,
+            stop_length: 0.0,
+            stop_duration_s: 0.0,
+            stop_min_margin_percent: 0.0,
         }
     }
 }
@@ -238,7 +433,7 @@ impl PlanResponseHeader {
 /// to [`MAX_JOINTS`]).
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("zmpath_PlanSample_v2")]
+#[type_name("zmpath_PlanSample_v3")]
 pub struct PlanSample {
     pub t: f64,
     pub s: f64,
@@ -314,10 +509,6 @@ mod tests {
     fn layouts_are_what_docs_ipc_md_says() {
         assert_eq!(std::mem::size_of::<PlanRequest>(), 64 + MAX_SCENARIO_BYTES);
         assert_eq!(std::mem::align_of::<PlanRequest>(), 8);
-        assert_eq!(
-            std::mem::size_of::<PlanResponseHeader>(),
-            104 + MESSAGE_BYTES
-        );
         assert_eq!(std::mem::size_of::<PlanSample>(), 480);
         assert_eq!(std::mem::align_of::<PlanSample>(), 8);
         assert_eq!(std::mem::offset_of!(PlanSample, q), 32);
@@ -331,6 +522,31 @@ mod tests {
         );
         assert_eq!(std::mem::offset_of!(PlanRequest, scenario_yaml), 64);
         assert_eq!(std::mem::offset_of!(PlanResponseHeader, message), 104);
+        assert_eq!(std::mem::offset_of!(PlanResponseHeader, plan_id), 360);
+        assert_eq!(std::mem::offset_of!(PlanResponseHeader, replan_outcome), 368);
+        assert_eq!(std::mem::offset_of!(PlanResponseHeader, resumed), 380);
+        assert_eq!(
+            std::mem::offset_of!(PlanResponseHeader, transition_relaxed_by_percent),
+            384
+        );
+        assert_eq!(
+            std::mem::offset_of!(PlanResponseHeader, transition_samples),
+            424
+        );
+        assert_eq!(
+            std::mem::offset_of!(PlanResponseHeader, stop_min_margin_percent),
+            448
+        );
+        assert_eq!(std::mem::size_of::<PlanResponseHeader>(), 456);
+        assert_eq!(std::mem::size_of::<ReplanRequest>(), 120);
+        assert_eq!(std::mem::align_of::<ReplanRequest>(), 8);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, plan_id), 16);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, from), 24);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, t), 32);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, leg), 56);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, feed_percent), 64);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, stop_distance_m), 104);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, rate_hz), 112);
     }
 
     #[test]

@@ -48,6 +48,10 @@ pub enum From {
     /// stop (as planned: constant deceleration over d_stop of tool travel, or what is left
     /// of the leg) ends, when it ends.
     Resume(f64),
+    /// A measured state: path position `s` on leg `leg` at speed `sd` (≥ 0), at instant `t`
+    /// of the plan's clock (the new plan's first sample; the plan's own state there need
+    /// not be this one).
+    State { t: f64, leg: usize, s: f64, sd: f64 },
 }
 
 /// A replanned remainder and how it begins.
@@ -124,6 +128,8 @@ pub enum ReplanError {
     Inconsistent(String),
     #[error("{field}: {why}")]
     BadChange { field: &'static str, why: String },
+    #[error("the state: {0}")]
+    BadState(String),
     #[error("t = {t} s is not on the plan (it runs from {start} s to {end} s)")]
     TimeOutside { t: f64, start: f64, end: f64 },
     #[error("nothing is left to plan after t = {t} s")]
@@ -201,6 +207,19 @@ fn in_range(
         }
         _ => Ok(v),
     }
+}
+
+/// Checks every given change against its range (the ranges `replan` accepts): feed
+/// (0, 100] %, normal force [0, 500] N, friction [0, 2], disc torque [0, 100] N·m, λ_DC
+/// [0, 99] %, stop distance (0, 1] m; NaN and infinities are refused.
+pub fn check_changes(ch: &Changes) -> Result<(), ReplanError> {
+    in_range("feed", ch.feed_percent, 0.0, 100.0, true)?;
+    in_range("normal-force", ch.normal_force_n, 0.0, 500.0, false)?;
+    in_range("friction", ch.friction_coefficient, 0.0, 2.0, false)?;
+    in_range("disc-torque", ch.disc_torque_nm, 0.0, 100.0, false)?;
+    in_range("critical-percent", ch.critical_percent, 0.0, 99.0, false)?;
+    in_range("stop-distance", ch.stop_distance_m, 0.0, 1.0, true)?;
+    Ok(())
 }
 
 impl Base {
@@ -330,12 +349,13 @@ impl Base {
     fn conditions(&self, ch: &Changes) -> Result<Conditions, ReplanError> {
         let p = &self.plan.process;
         let l = &self.plan.limits;
-        let feed = in_range("feed", ch.feed_percent, 0.0, 100.0, true)?;
-        let force = in_range("normal-force", ch.normal_force_n, 0.0, 500.0, false)?;
-        let mu = in_range("friction", ch.friction_coefficient, 0.0, 2.0, false)?;
-        let torque = in_range("disc-torque", ch.disc_torque_nm, 0.0, 100.0, false)?;
-        let critical = in_range("critical-percent", ch.critical_percent, 0.0, 99.0, false)?;
-        let stop = in_range("stop-distance", ch.stop_distance_m, 0.0, 1.0, true)?;
+        check_changes(ch)?;
+        let feed = ch.feed_percent;
+        let force = ch.normal_force_n;
+        let mu = ch.friction_coefficient;
+        let torque = ch.disc_torque_nm;
+        let critical = ch.critical_percent;
+        let stop = ch.stop_distance_m;
         let f = feed.map_or(1.0, |v| v / 100.0);
         let c = Conditions {
             normal_force: force.unwrap_or(p.normal_force_n),
@@ -411,7 +431,7 @@ impl Base {
         let samples = &self.plan.samples;
         let (t0, t1) = (samples[0].t, samples[samples.len() - 1].t);
         let at_t = match from {
-            From::At(t) | From::Resume(t) => t,
+            From::At(t) | From::Resume(t) | From::State { t, .. } => t,
         };
         if !(at_t >= t0 && at_t <= t1) {
             return Err(ReplanError::TimeOutside {
@@ -420,7 +440,10 @@ impl Base {
                 end: t1,
             });
         }
-        let mut loc = self.locate_time(at_t);
+        let mut loc = match from {
+            From::State { leg, s, sd, .. } => self.locate_state(leg, s, sd, at_t)?,
+            From::At(_) | From::Resume(_) => self.locate_time(at_t),
+        };
         let mut stop = None;
         if let From::Resume(_) = from {
             let sd = loc.sd;
@@ -509,6 +532,28 @@ impl Base {
             sd,
             t,
         })
+    }
+
+    /// A measured state: at `s` on `leg` at speed `sd`, at instant `t`.
+    fn locate_state(&self, leg: usize, s: f64, sd: f64, t: f64) -> Result<Loc, ReplanError> {
+        let bad = |why: String| Err(ReplanError::BadState(why));
+        let Some(r) = self.legs.get(leg) else {
+            return bad(format!("leg {leg} is not in the plan ({} legs)", self.legs.len()));
+        };
+        let samples = &self.plan.samples;
+        let (s0, s1) = (samples[r.start].s, samples[r.end - 1].s);
+        if !(s.is_finite() && s >= s0 && s <= s1) {
+            return bad(format!("s = {s} is not on leg {leg} (it runs from {s0} to {s1})"));
+        }
+        if !(sd.is_finite() && sd >= 0.0) {
+            return bad(format!("ṡ = {sd} is not a speed ≥ 0"));
+        }
+        let mut loc = self.locate_s(leg, s, t);
+        if loc.k + 1 == r.end && sd > 0.0 {
+            return bad(format!("ṡ = {sd} at the end of leg {leg}, where it stops"));
+        }
+        loc.sd = sd;
+        Ok(loc)
     }
 
     /// At rest at path position `s` of leg `leg`, at instant `t`.

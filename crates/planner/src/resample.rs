@@ -31,11 +31,14 @@ pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
     };
     let dt = 1.0 / rate_hz;
     let n_out = (last.t / dt).floor() as usize;
+    // A replanned remainder starts later on its original's clock: its grid starts at its
+    // first sample (0 for a plan from the planner).
+    let k0 = (src[0].t / dt).ceil().max(0.0) as usize;
     let mut i = 0;
     let mut leg_end = usize::MAX;
     let vec = JointValues::from_vector;
     let n = c.robot.dof();
-    for k in 0..=n_out + 1 {
+    for k in k0..=n_out + 1 {
         let t = if k <= n_out { k as f64 * dt } else { last.t };
         if k == n_out + 1 && (t - n_out as f64 * dt).abs() < 1e-12 {
             break;

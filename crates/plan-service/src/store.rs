@@ -1,0 +1,142 @@
+//! The plans a server keeps for replan requests: the planner's own plan of each recent reply
+//! (never the resampled copy sent) under its plan id, with its `replan::Base` once prepared.
+//! Bounded, least recently used first out. Ids count up from a per-run start, so that an id
+//! of an earlier server run is unknown rather than naming another plan.
+
+use std::collections::VecDeque;
+use std::sync::{Arc, OnceLock};
+
+use planner::replan::Base;
+use planner::Plan;
+
+/// A kept plan; its `Base` is made once (by the preparer thread, or by the first replan
+/// that needs it, whichever comes first: the other waits for it).
+pub struct Kept {
+    pub plan: Plan,
+    base: OnceLock<Result<Base, String>>,
+}
+
+impl Kept {
+    pub fn new(plan: Plan) -> Kept {
+        Kept {
+            plan,
+            base: OnceLock::new(),
+        }
+    }
+
+    /// The prepared plan (made now if it is not yet).
+    pub fn base(&self) -> Result<&Base, &str> {
+        self.base
+            .get_or_init(|| Base::new(&self.plan).map_err(|e| e.to_string()))
+            .as_ref()
+            .map_err(String::as_str)
+    }
+
+    pub fn is_prepared(&self) -> bool {
+        self.base.get().is_some()
+    }
+}
+
+/// Whether a plan can be replanned at all (what `Base::new` refuses without loading
+/// anything): only those are kept.
+pub fn replannable(plan: &Plan) -> bool {
+    plan.mode == planner::Mode::Optimal && plan.resampled_rate_hz.is_none()
+}
+
+pub struct Store {
+    capacity: usize,
+    next_id: u64,
+    /// Most recently used last.
+    entries: VecDeque<(u64, Arc<Kept>)>,
+}
+
+impl Store {
+    /// A store of at most `capacity` plans; ids start at `first_id` (≥ 1: 0 means "not kept").
+    pub fn new(capacity: usize, first_id: u64) -> Store {
+        Store {
+            capacity,
+            next_id: first_id.max(1),
+            entries: VecDeque::with_capacity(capacity),
+        }
+    }
+
+    /// Keeps `plan`; returns its id and entry (None when the store holds nothing).
+    pub fn insert(&mut self, plan: Plan) -> Option<(u64, Arc<Kept>)> {
+        if self.capacity == 0 {
+            return None;
+        }
+        let id = self.next_id;
+        self.next_id = self.next_id.checked_add(1).unwrap_or(1);
+        while self.entries.len() >= self.capacity {
+            self.entries.pop_front();
+        }
+        let kept = Arc::new(Kept::new(plan));
+        self.entries.push_back((id, Arc::clone(&kept)));
+        Some((id, kept))
+    }
+
+    /// The plan kept under `id`, now the most recently used.
+    pub fn get(&mut self, id: u64) -> Option<Arc<Kept>> {
+        let at = self.entries.iter().position(|(k, _)| *k == id)?;
+        let entry = self.entries.remove(at)?;
+        let kept = Arc::clone(&entry.1);
+        self.entries.push_back(entry);
+        Some(kept)
+    }
+
+    /// Whether `id` is kept (without touching its place).
+    pub fn contains(&self, id: u64) -> bool {
+        self.entries.iter().any(|(k, _)| *k == id)
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+/// A first plan id for this run: from the clock, so that ids of an earlier run (which a
+/// controller may still hold after a restart) are unknown to this one.
+pub fn first_id_of_this_run() -> u64 {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(1, |d| d.as_nanos() as u64);
+    // Room for 2^32 plans per run before the ids of two runs could meet.
+    (nanos << 20) | 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A short plan (the store never looks inside one).
+    fn a_plan() -> Plan {
+        let sc = planner::Scenario::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/ground.yaml"),
+        )
+        .unwrap();
+        let mut sc = sc;
+        sc.region_max.x = sc.region_min.x + 0.2;
+        planner::plan(&sc).unwrap()
+    }
+
+    #[test]
+    fn least_recently_used_goes_first_and_ids_are_never_reused() {
+        let plan = a_plan();
+        let mut s = Store::new(2, 10);
+        let (a, _) = s.insert(plan.clone()).unwrap();
+        let (b, _) = s.insert(plan.clone()).unwrap();
+        assert_eq!((a, b), (10, 11));
+        assert!(s.get(a).is_some()); // a is now the most recent: b goes next
+        let (c, _) = s.insert(plan.clone()).unwrap();
+        assert_eq!(c, 12);
+        assert!(s.contains(a) && s.contains(c) && !s.contains(b));
+        assert!(s.get(b).is_none());
+        assert_eq!(s.len(), 2);
+        let mut none = Store::new(0, 1);
+        assert!(none.insert(plan).is_none() && none.is_empty());
+    }
+}
