@@ -825,3 +825,327 @@ fn a_plan_over_the_compute_budget_is_answered_timeout_and_the_server_still_answe
     assert!(stats["timeouts"] >= 2, "{stats:?}");
     assert_no_files_left(&p);
 }
+
+// ---- Replan requests (service zmpath/replan/v3) ----
+
+use plan_service::wire::{changes as change_bits, from as from_code, ReplanRequest};
+use planner::replan::{Base, Changes, From, ReplanOutcome, Scope};
+
+/// The in-process replan a replan request asks for, and its outcome as the reply's status.
+fn in_process(
+    base: &Base,
+    from: From,
+    changes: &Changes,
+    scope: Scope,
+) -> (Status, Vec<plan_service::wire::PlanSample>, planner::Plan) {
+    let outcome = base.replan_scoped(from, changes, scope).unwrap();
+    let status = match &outcome {
+        ReplanOutcome::Safe(_) => Status::Ok,
+        ReplanOutcome::UnsafeFromHere { .. } => Status::UnsafeFromHere,
+    };
+    let plan = outcome.into_plan();
+    let samples = plan
+        .samples
+        .iter()
+        .map(plan_service::wire::PlanSample::from)
+        .collect();
+    (status, samples, plan)
+}
+
+/// Asserts that `reply` carries exactly `samples` (every field, every bit) and the plan's
+/// summary.
+fn assert_same_reply(
+    reply: &plan_service::client::PlanReply,
+    status: Status,
+    samples: &[plan_service::wire::PlanSample],
+    plan: &planner::Plan,
+    what: &str,
+) {
+    assert_eq!(reply.status(), Some(status), "{what}: {}", reply.header.message());
+    assert_eq!(reply.samples.len(), samples.len(), "{what}");
+    for (i, (a, b)) in reply.samples.iter().zip(samples).enumerate() {
+        assert!(a == b, "{what}: sample {i} differs:\n{a:?}\n{b:?}");
+    }
+    let h = &reply.header;
+    let s = &plan.summary;
+    assert_eq!(
+        (h.duration_s, h.min_s_long, h.min_stop_s_lat, h.max_torque_ratio),
+        (s.duration_s, s.min_s_long, s.min_stop_s_lat, s.max_torque_ratio),
+        "{what}"
+    );
+    assert_eq!(h.sample_count as usize, samples.len(), "{what}");
+    assert_ne!(h.plan_id, 0, "{what}: a replanned plan is kept too");
+}
+
+#[test]
+fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
+    let p = prefix("rpl");
+    let server = Server::start(&p);
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    let reply = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    assert_eq!(reply.status(), Some(Status::Ok));
+    let plan_id = reply.header.plan_id;
+    assert_ne!(plan_id, 0);
+    let plan = cli_plan("ground.yaml");
+    let base = Base::new(&plan).unwrap();
+    let end = plan.samples.last().unwrap().t;
+    // Instants between samples, on different legs; a force jump, a feed override, a resume,
+    // a measured state, the current leg alone.
+    let force = Changes {
+        normal_force_n: Some(plan.process.normal_force_n * 1.5),
+        ..Default::default()
+    };
+    let feed = Changes {
+        feed_percent: Some(50.0),
+        friction_coefficient: Some(0.3),
+        ..Default::default()
+    };
+    let mid = &plan.samples[plan.samples.len() / 2];
+    let state = From::State {
+        t: mid.t + 0.001,
+        leg: mid.leg,
+        s: mid.s + 1e-4,
+        sd: mid.sd * 0.9,
+    };
+    let cases = [
+        (From::At(end * 0.3 + 0.0007), force, Scope::All),
+        (From::At(end * 0.55 + 0.0003), feed, Scope::All),
+        (From::Resume(end * 0.4 + 0.0011), Changes::default(), Scope::All),
+        (state, force, Scope::All),
+        (From::At(end * 0.7 + 0.0002), force, Scope::CurrentLeg),
+    ];
+    let mut statuses = Vec::new();
+    for (k, (from, changes, scope)) in cases.iter().enumerate() {
+        let mut req = ReplanRequest::at_time(client.next_request_id(), plan_id, 0.0)
+            .with_changes(changes);
+        match *from {
+            From::At(t) => req.t = t,
+            From::Resume(t) => {
+                req.t = t;
+                req.from = from_code::RESUME;
+            }
+            From::State { t, leg, s, sd } => {
+                req.from = from_code::STATE;
+                (req.t, req.leg, req.s, req.sd) = (t, leg as u32, s, sd);
+            }
+        }
+        if *scope == Scope::CurrentLeg {
+            req.scope = plan_service::wire::scope::CURRENT_LEG;
+        }
+        let r = client.replan(&req, Duration::from_secs(60)).unwrap();
+        let (status, samples, new) = in_process(&base, *from, changes, *scope);
+        assert_same_reply(&r, status, &samples, &new, &format!("case {k} {from:?}"));
+        let info = new.replan.as_ref().unwrap();
+        assert_eq!(r.header.first_leg as usize, info.first_leg);
+        assert_eq!(r.header.resumed == 1, matches!(from, From::Resume(_)));
+        assert_ne!(r.header.plan_id, plan_id);
+        statuses.push(status);
+    }
+    // A replan of the replan: the kept remainder under its own id.
+    let mut req = ReplanRequest::at_time(client.next_request_id(), plan_id, end * 0.3 + 0.0007)
+        .with_changes(&force);
+    let first = client.replan(&req, Duration::from_secs(60)).unwrap();
+    let (_, _, remainder) = in_process(&base, From::At(req.t), &force, Scope::All);
+    let t2 = (req.t + end) / 2.0 + 0.0005;
+    req = ReplanRequest::at_time(client.next_request_id(), first.header.plan_id, t2).with_changes(
+        &Changes {
+            feed_percent: Some(60.0),
+            ..Default::default()
+        },
+    );
+    req.changes |= change_bits::RATE;
+    req.rate_hz = 250.0;
+    let second = client.replan(&req, Duration::from_secs(60)).unwrap();
+    let base2 = Base::new(&remainder).unwrap();
+    let changes2 = Changes {
+        feed_percent: Some(60.0),
+        ..Default::default()
+    };
+    let (status2, _, new2) = in_process(&base2, From::At(t2), &changes2, Scope::All);
+    // Asked at 250 Hz: the in-process remainder resampled on the same grid.
+    let resampled = planner::resample::resample(&new2, 250.0).unwrap();
+    let samples2: Vec<_> = resampled
+        .samples
+        .iter()
+        .map(plan_service::wire::PlanSample::from)
+        .collect();
+    assert_same_reply(&second, status2, &samples2, &resampled, "replan of a replan at 250 Hz");
+    let first_t = second.samples[0].t;
+    assert!(
+        first_t >= t2 && first_t < t2 + 1.0 / 250.0 + 1e-9,
+        "the 250 Hz grid starts at the remainder ({t2} s), not at {first_t} s"
+    );
+    println!("replan statuses over IPC: {statuses:?}");
+    drop(client);
+    let lines = server.stop();
+    let stats = stats_of(&lines);
+    assert_eq!(stats["replans"], 7, "{lines:#?}");
+    assert_no_files_left(&p);
+}
+
+#[test]
+fn replans_of_unknown_evicted_or_earlier_runs_plans_are_answered_unknown_plan() {
+    let p = prefix("stale");
+    let server = Server::start_with(&p, &["--keep-plans", "1"]);
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    let ground = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    let a = ground.header.plan_id;
+    let ceiling = ask(&mut client, &example("ceiling.yaml"), Duration::from_secs(60)).unwrap();
+    let b = ceiling.header.plan_id;
+    assert!(a != 0 && b != 0 && a != b);
+    let replan = |client: &mut PlanClient, id: u64, t: f64| {
+        let req = ReplanRequest::at_time(client.next_request_id(), id, t);
+        client.replan(&req, Duration::from_secs(60)).unwrap()
+    };
+    // a was evicted by b (one plan kept); ids never served are unknown; 0 names no plan.
+    for id in [a, 0, b + 1000, u64::MAX] {
+        let r = replan(&mut client, id, 1.0);
+        assert_eq!(r.status(), Some(Status::UnknownPlan), "id {id}");
+        assert!(r.samples.is_empty());
+        assert!(
+            r.header.message().contains(&format!("plan id {id} is not kept")),
+            "{}",
+            r.header.message()
+        );
+    }
+    let r = replan(&mut client, b, 1.0);
+    assert_eq!(r.status(), Some(Status::Ok), "{}", r.header.message());
+    // The cached ground reply would carry the evicted id: it is planned again, a new id.
+    let again = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    assert_eq!(again.status(), Some(Status::Ok));
+    let a2 = again.header.plan_id;
+    assert!(a2 != a && a2 != 0);
+    assert_eq!(replan(&mut client, a2, 1.0).status(), Some(Status::Ok));
+    drop(client);
+    let lines = server.stop();
+    let stats = stats_of(&lines);
+    assert_eq!(stats["unknown_plans"], 4, "{lines:#?}");
+    assert_eq!(stats["cached"], 0, "the stale cached reply was not served");
+    // A server of a later run does not know the ids of this one.
+    let server = Server::start(&p);
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    assert_eq!(
+        replan(&mut client, a2, 1.0).status(),
+        Some(Status::UnknownPlan)
+    );
+    drop(client);
+    server.stop();
+    assert_no_files_left(&p);
+}
+
+#[test]
+fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
+    let p = prefix("rbad");
+    let server = Server::start(&p);
+    let mut client = PlanClient::connect(Some(&p)).unwrap();
+    let reply = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    let id = reply.header.plan_id;
+    let end = reply.samples.last().unwrap().t;
+    type Edit = Box<dyn Fn(&mut ReplanRequest)>;
+    let cases: Vec<(Edit, Status, &str)> = vec![
+        (
+            Box::new(|r| r.protocol_version = PROTOCOL_VERSION + 1),
+            Status::BadVersion,
+            "protocol_version",
+        ),
+        (Box::new(|r| r.t = f64::NAN), Status::BadRequest, "t = NaN"),
+        (Box::new(|r| r.changes = 1 << 30), Status::BadRequest, "change bits"),
+        (Box::new(|r| r.from = 7), Status::BadRequest, "from 7"),
+        (Box::new(|r| r.scope = 2), Status::BadRequest, "scope 2"),
+        (
+            Box::new(|r| {
+                r.changes = change_bits::NORMAL_FORCE;
+                r.normal_force_n = f64::NAN;
+            }),
+            Status::BadRequest,
+            "normal_force_n: NaN",
+        ),
+        (
+            Box::new(|r| {
+                r.changes = change_bits::FEED;
+                r.feed_percent = 150.0;
+            }),
+            Status::BadRequest,
+            "feed_percent: 150 is outside (0, 100]",
+        ),
+        (
+            Box::new(|r| {
+                r.changes = change_bits::RATE;
+                r.rate_hz = -1.0;
+            }),
+            Status::BadRequest,
+            "rate_hz",
+        ),
+        (Box::new(|r| r.t = -5.0), Status::BadRequest, "is not on the plan"),
+        (Box::new(|r| r.t = 1e9), Status::BadRequest, "is not on the plan"),
+        (
+            Box::new(|r| {
+                r.from = from_code::STATE;
+                r.leg = 999;
+            }),
+            Status::BadRequest,
+            "leg 999 is not in the plan",
+        ),
+        (
+            Box::new(|r| {
+                r.from = from_code::STATE;
+                r.s = 1e6;
+            }),
+            Status::BadRequest,
+            "is not on leg 0",
+        ),
+        (
+            Box::new(|r| {
+                r.from = from_code::STATE;
+                r.sd = f64::INFINITY;
+            }),
+            Status::BadRequest,
+            "not a path position and a speed",
+        ),
+        (
+            Box::new(move |r| r.t = end),
+            Status::BadRequest,
+            "nothing is left to plan",
+        ),
+        (
+            Box::new(|r| {
+                // The force at which not even the support polygon's edge can be kept.
+                r.changes = change_bits::NORMAL_FORCE | change_bits::CRITICAL_PERCENT;
+                r.normal_force_n = 500.0;
+                r.critical_percent = 99.0;
+            }),
+            Status::NoPlan,
+            "",
+        ),
+    ];
+    for (k, (edit, status, needle)) in cases.iter().enumerate() {
+        let mut req = ReplanRequest::at_time(client.next_request_id(), id, end / 2.0);
+        edit(&mut req);
+        let r = client.replan(&req, Duration::from_secs(60)).unwrap();
+        assert_eq!(
+            r.status(),
+            Some(*status),
+            "case {k}: {}",
+            r.header.message()
+        );
+        assert!(r.samples.is_empty() && r.header.plan_id == 0, "case {k}");
+        assert!(
+            r.header.message().contains(needle),
+            "case {k}: '{}' lacks '{needle}'",
+            r.header.message()
+        );
+    }
+    // Still serving plans and replans.
+    let req = ReplanRequest::at_time(client.next_request_id(), id, end / 2.0);
+    let r = client.replan(&req, Duration::from_secs(60)).unwrap();
+    assert_eq!(r.status(), Some(Status::Ok), "{}", r.header.message());
+    assert_eq!(
+        ask(&mut client, &example("ground.yaml"), Duration::from_secs(60))
+            .unwrap()
+            .status(),
+        Some(Status::Ok)
+    );
+    drop(client);
+    server.stop();
+    assert_no_files_left(&p);
+}
