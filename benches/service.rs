@@ -74,8 +74,75 @@ fn bench(c: &mut Criterion) {
                 .expect("reply")
         })
     });
+    replan_round_trip(c, &root, &mut client);
     stop.store(true, Ordering::Relaxed);
     let _ = server.join();
+}
+
+/// A replan over IPC of the rest of the current leg of the demo wall after a force change
+/// (the state and change of the planner's `replan` bench), next to the same replan in
+/// process: the difference is the service's share.
+fn replan_round_trip(c: &mut Criterion, root: &std::path::Path, client: &mut PlanClient) {
+    use planner::replan::{Base, Changes, From, Scope};
+    use plan_service::wire::{scope, ReplanRequest};
+    let text = std::fs::read_to_string(root.join("examples/wall.yaml")).expect("example");
+    let wall = PlanRequest::new(client.next_request_id(), &text).expect("fits");
+    let reply = client.request(&wall, Duration::from_secs(60)).expect("reply");
+    assert_eq!(reply.status(), Some(Status::Ok));
+    let plan_id = reply.header.plan_id;
+    let path = root.join("examples/wall.yaml");
+    let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
+    let plan = planner::plan(&sc).expect("plan");
+    let base = Base::new(&plan).expect("base");
+    // Mid-plan, moving, between two samples (as crates/planner/benches/replan.rs).
+    let mut k = plan.samples.len() / 2;
+    while plan.samples[k].sd <= 0.0 || plan.samples[k + 1].leg != plan.samples[k].leg {
+        k += 1;
+    }
+    let t = 0.5 * (plan.samples[k].t + plan.samples[k + 1].t);
+    let force = Changes {
+        normal_force_n: Some(plan.process.normal_force_n * 1.25),
+        ..Default::default()
+    };
+    let mut req = ReplanRequest::at_time(0, plan_id, t).with_changes(&force);
+    req.scope = scope::CURRENT_LEG;
+    let mut ask = |client: &mut PlanClient| {
+        req.request_id = client.next_request_id();
+        let r = client.replan(&req, Duration::from_secs(30)).expect("reply");
+        assert!(
+            matches!(r.status(), Some(Status::Ok | Status::UnsafeFromHere)),
+            "{}",
+            r.header.message()
+        );
+        r.samples.len()
+    };
+    ask(client); // waits for the plan's preparation
+    let n = 300;
+    let mut ipc = Vec::with_capacity(n);
+    let mut local = Vec::with_capacity(n);
+    let mut samples = 0;
+    for _ in 0..n {
+        let started = Instant::now();
+        samples = ask(client);
+        ipc.push(started.elapsed());
+        let started = Instant::now();
+        let _ = base
+            .replan_scoped(From::At(t), &force, Scope::CurrentLeg)
+            .expect("replan");
+        local.push(started.elapsed());
+    }
+    ipc.sort();
+    local.sort();
+    println!(
+        "replan round trip, rest of the current leg ({samples} samples) after a force change: p50 {:?}, p99 {:?}; the same replan in process: p50 {:?}, p99 {:?}",
+        ipc[n / 2],
+        ipc[n * 99 / 100],
+        local[n / 2],
+        local[n * 99 / 100]
+    );
+    c.bench_function("service/replan_round_trip_rest_of_leg", |b| {
+        b.iter(|| ask(client))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -1149,3 +1149,63 @@ fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
     server.stop();
     assert_no_files_left(&p);
 }
+
+#[path = "../../../examples/controller_demo.rs"]
+mod controller_demo;
+
+#[test]
+fn the_controller_example_replans_through_a_force_jump_a_feed_override_and_an_emergency_stop() {
+    let p = prefix("ctl");
+    let server = Server::start(&p);
+    let script = controller_demo::Script::default();
+    let steps = controller_demo::run(Some(&p), &example("wall.yaml"), &script).unwrap();
+    assert_eq!(steps.len(), 4, "the plan and three replans");
+    let original = &steps[0];
+    assert_ne!(original.header.plan_id, 0);
+    let switch_at = [script.force_at_s, script.feed_at_s, script.stop_at_s];
+    let dt = 1.0 / controller_demo::RATE_HZ;
+    for (k, s) in steps.iter().enumerate().skip(1) {
+        let asked = s.asked_at.unwrap();
+        let h = &s.header;
+        assert!(h.plan_id != 0 && h.plan_id != steps[k - 1].header.plan_id);
+        assert!(
+            (asked.t - switch_at[k - 1]).abs() <= dt,
+            "step {k} asked at {}",
+            asked.t
+        );
+        let status = Status::from_code(h.status);
+        assert!(
+            matches!(status, Some(Status::Ok | Status::UnsafeFromHere)),
+            "step {k}: {status:?}"
+        );
+        // An unsafe start says what it does; a safe one keeps λ_DC (10 %) on the samples it
+        // executed.
+        if status == Some(Status::UnsafeFromHere) {
+            assert!(h.transition_kind != 0 && h.transition_time_s > 0.0, "step {k}");
+        } else {
+            assert!(
+                s.executed_min_margin >= 10.0 - 1e-9,
+                "step {k}: {}",
+                s.executed_min_margin
+            );
+        }
+        if k < 3 {
+            // Continues from the moving state on the 1 kHz grid: the next tick's state is
+            // the one the old trajectory reached, within a tick of travel.
+            assert!(s.first.t > asked.t - 1e-9 && s.first.t <= asked.t + dt + 1e-9);
+            assert!((s.first.s - asked.s).abs() <= asked.sd * dt * 1.01 + 1e-9);
+            assert!(asked.sd > 0.0, "step {k}: the switch is at speed");
+        } else {
+            // The resume: at rest, after the planned stop from the press.
+            assert_eq!(h.resumed, 1);
+            assert!(h.stop_length > 0.0 && h.stop_duration_s > 0.0);
+            assert!(s.first.sd == 0.0 && s.first.s > asked.s);
+            assert!((s.first.t - (asked.t + h.stop_duration_s)).abs() <= dt + 1e-9);
+        }
+    }
+    // 120 N from 10 s, then half the feed: the job ends later than planned.
+    assert!(steps[3].last.t > original.header.duration_s + 1.0);
+    assert!(steps[3].last.sd == 0.0);
+    server.stop();
+    assert_no_files_left(&p);
+}

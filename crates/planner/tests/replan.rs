@@ -107,15 +107,29 @@ fn random_changes(rng: &mut rand::rngs::StdRng, plan: &Plan) -> Changes {
     c
 }
 
+/// Pairs of (b): `ZMPATH_REPLAN_PAIRS` (issue 13's 1 000 is the README's tally), else 200,
+/// which keeps this test near a minute on a loaded 2-core CI machine (each pair is a replan
+/// and a splice verify of the whole remainder). The cases come from one seeded sequence:
+/// the first 200 of a longer run are the default run's.
+fn random_pair_count() -> usize {
+    match std::env::var("ZMPATH_REPLAN_PAIRS") {
+        Ok(v) => v
+            .parse()
+            .unwrap_or_else(|_| panic!("ZMPATH_REPLAN_PAIRS={v} is not a count")),
+        Err(_) => 200,
+    }
+}
+
 /// (b) Random (state, change) pairs: each gives a plan that verify accepts as the
 /// continuation of the original, or the typed unsafe result whose numbers are verify's, or
 /// a typed error with no plan.
 #[test]
 fn random_replans_verify_or_say_why() {
+    let pairs = random_pair_count();
     let plans: Vec<(&str, Plan)> = common::EXAMPLES.iter().map(|n| (*n, planned(n))).collect();
     let bases: Vec<Base> = plans.iter().map(|(_, p)| Base::new(p).unwrap()).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(13);
-    let cases: Vec<(usize, From, Changes)> = (0..200)
+    let cases: Vec<(usize, From, Changes)> = (0..pairs)
         .map(|k| {
             let i = k % plans.len();
             let plan = &plans[i].1;
@@ -238,11 +252,11 @@ fn random_replans_verify_or_say_why() {
         .collect();
     let count = |k: &str| results.iter().filter(|r| **r == k).count();
     eprintln!(
-        "random replans: {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left",
+        "random replans ({pairs} pairs): {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left",
         count("safe"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left")
     );
     // Most random changes are modest: the test would prove little if few plans came out.
-    assert!(count("safe") >= 100, "{results:?}");
+    assert!(count("safe") >= pairs / 2, "{results:?}");
     assert!(count("unsafe") >= 1, "no transition was exercised");
 }
 
