@@ -1,18 +1,22 @@
 //! The controller's script, shared by `examples/controller.rs` and the service test that runs
-//! it against a `planner-cli serve` process: it plays the wall plan at 1 kHz in simulated
-//! time and, at the scripted instants, asks the server to replan from the moving state —
-//! a measured force jump, a feed override, an emergency stop and the resume after it — and
-//! continues on each new trajectory. Every step is printed with its margins.
+//! it against a `planner-cli serve` process: it plays the wall plan with a 1 kHz control tick
+//! in simulated time and, at the scripted instants, asks the server to replan from the moving
+//! state — a measured force jump, a feed override, an emergency stop and the resume after it —
+//! and continues on each new trajectory. Every step is printed with its margins.
+//!
+//! It asks for the planner's own samples (no `rate_hz`) and takes the state at each tick from
+//! them by the plan's time law (s̈ constant between samples): resampling a whole remainder at
+//! 1 kHz would cost the server far more than the replan itself (a stop evaluation per sample).
 
 use std::time::Duration;
 
 use plan_service::client::PlanClient;
 use plan_service::wire::{
-    changes, from, overrides, replan_outcome, transition_kind, PlanRequest, PlanResponseHeader,
+    changes, from, replan_outcome, transition_kind, PlanRequest, PlanResponseHeader,
     PlanSample, ReplanRequest, Status,
 };
 
-/// Samples per second of every trajectory the controller asks for.
+/// The control tick (Hz).
 pub const RATE_HZ: f64 = 1000.0;
 
 /// What happens, and when (s on the plan's clock).
@@ -46,9 +50,9 @@ impl Default for Script {
 pub struct Step {
     pub what: String,
     pub header: PlanResponseHeader,
-    /// The controller's state when it asked (the sample it was at), and the new
+    /// The controller's state when it asked (t, s, ṡ at the tick, leg), and the new
     /// trajectory's first sample.
-    pub asked_at: Option<PlanSample>,
+    pub asked_at: Option<Tick>,
     pub first: PlanSample,
     /// The new trajectory's last sample.
     pub last: PlanSample,
@@ -57,14 +61,42 @@ pub struct Step {
     pub executed_min_stop_margin: f64,
 }
 
+/// The state at a control tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Tick {
+    pub t: f64,
+    pub leg: u32,
+    pub s: f64,
+    pub sd: f64,
+}
+
+/// The state at instant `t` on a trajectory: the last sample at or before it advanced by its
+/// s̈ (at rest at a leg's last sample); its index.
+pub fn state_at(samples: &[PlanSample], t: f64) -> (usize, Tick) {
+    let k = samples.partition_point(|s| s.t <= t).saturating_sub(1);
+    let a = &samples[k];
+    let leg_ends = samples.get(k + 1).is_none_or(|b| b.leg != a.leg);
+    let tau = (t - a.t).max(0.0);
+    let (ds, sd) = if leg_ends {
+        (0.0, 0.0)
+    } else {
+        (a.sd * tau + 0.5 * a.sdd * tau * tau, (a.sd + a.sdd * tau).max(0.0))
+    };
+    let tick = Tick {
+        t,
+        leg: a.leg,
+        s: a.s + ds,
+        sd,
+    };
+    (k, tick)
+}
+
 /// Runs the script against the server of `prefix` on `wall_yaml` (its robot path relative
 /// to the server's root); prints every step and returns them.
 pub fn run(prefix: Option<&str>, wall_yaml: &str, script: &Script) -> Result<Vec<Step>, String> {
     let timeout = Duration::from_secs(60);
     let mut client = PlanClient::connect(prefix).map_err(|e| e.to_string())?;
-    let mut req = PlanRequest::new(client.next_request_id(), wall_yaml)?;
-    req.overrides |= overrides::RATE;
-    req.rate_hz = RATE_HZ;
+    let req = PlanRequest::new(client.next_request_id(), wall_yaml)?;
     let reply = client.request(&req, timeout).map_err(|e| e.to_string())?;
     if reply.status() != Some(Status::Ok) {
         return Err(format!(
@@ -74,7 +106,7 @@ pub fn run(prefix: Option<&str>, wall_yaml: &str, script: &Script) -> Result<Vec
         ));
     }
     println!(
-        "plan {}: {} samples at {RATE_HZ} Hz, {:.2} s; margins ≥ {:.2} / {:.2} %, stop margins ≥ {:.2} / {:.2} %",
+        "plan {}: {} samples, {:.2} s; margins ≥ {:.2} / {:.2} %, stop margins ≥ {:.2} / {:.2} %",
         reply.header.plan_id,
         reply.samples.len(),
         reply.header.duration_s,
@@ -87,6 +119,8 @@ pub fn run(prefix: Option<&str>, wall_yaml: &str, script: &Script) -> Result<Vec
     let mut current = (reply.header, reply.samples);
     let mut what = "the plan".to_string();
     let mut asked_at = None;
+    // Legs count from 0 in every remainder: the original's leg is this much more.
+    let mut leg_offset = 0;
     let events = [
         (script.force_at_s, Event::Force(script.force_n)),
         (script.feed_at_s, Event::Feed(script.feed_percent)),
@@ -94,20 +128,17 @@ pub fn run(prefix: Option<&str>, wall_yaml: &str, script: &Script) -> Result<Vec
     ];
     for (at_s, event) in events {
         let (header, samples) = &current;
-        // Play until the event: the last sample at or before it (the 1 kHz tick).
-        let k = samples.partition_point(|s| s.t <= at_s + 1e-9);
-        if k == 0 || k == samples.len() {
+        // Play until the event's control tick.
+        let tick = (at_s * RATE_HZ).round() / RATE_HZ;
+        let (t0, t1) = (samples[0].t, samples[samples.len() - 1].t);
+        if !(tick >= t0 && tick < t1) {
             return Err(format!(
-                "the trajectory runs from {:.3} s to {:.3} s: no tick at {at_s} s",
-                samples[0].t,
-                samples[samples.len() - 1].t
+                "the trajectory runs from {t0:.3} s to {t1:.3} s: no tick at {at_s} s"
             ));
         }
-        let state = samples[k - 1];
-        steps.push(step(&what, header, asked_at, &samples[..k]));
+        let (k, state) = state_at(samples, tick);
+        steps.push(step(&what, header, asked_at, &samples[..=k]));
         let mut r = ReplanRequest::at_time(client.next_request_id(), header.plan_id, state.t);
-        r.changes = changes::RATE;
-        r.rate_hz = RATE_HZ;
         match event {
             Event::Force(n) => {
                 r.changes |= changes::NORMAL_FORCE;
@@ -125,9 +156,9 @@ pub fn run(prefix: Option<&str>, wall_yaml: &str, script: &Script) -> Result<Vec
             }
         }
         println!(
-            "t = {:.3} s, leg {}, s = {:.4}, ṡ = {:.4}: {} → replan",
+            "t = {:.3} s, leg {} of the plan, s = {:.4}, ṡ = {:.4}: {} → replan",
             state.t,
-            state.leg,
+            state.leg + leg_offset,
             state.s,
             state.sd,
             event.describe()
@@ -144,6 +175,7 @@ pub fn run(prefix: Option<&str>, wall_yaml: &str, script: &Script) -> Result<Vec
             ));
         }
         report(&reply.header, &reply.samples, took);
+        leg_offset += reply.header.first_leg;
         asked_at = Some(state);
         current = (reply.header, reply.samples);
     }
@@ -151,9 +183,24 @@ pub fn run(prefix: Option<&str>, wall_yaml: &str, script: &Script) -> Result<Vec
     steps.push(step(&what, header, asked_at, samples));
     let end = samples[samples.len() - 1];
     println!(
-        "done at t = {:.3} s (the original plan ended at {:.3} s)",
+        "done at t = {:.3} s (the original plan ended at {:.3} s); executed:",
         end.t, steps[0].header.duration_s
     );
+    for s in &steps {
+        let asked = s
+            .asked_at
+            .map_or(String::new(), |a| format!(", asked at t = {:.3} s", a.t));
+        println!(
+            "  {} (plan {}, {}{asked}): t = {:.3} → {:.3} s, worst margin {:.2} %, worst stop margin {:.2} %",
+            s.what,
+            s.header.plan_id,
+            Status::name(s.header.status),
+            s.first.t,
+            s.last.t,
+            s.executed_min_margin,
+            s.executed_min_stop_margin
+        );
+    }
     Ok(steps)
 }
 
@@ -177,7 +224,7 @@ impl Event {
 fn step(
     what: &str,
     header: &PlanResponseHeader,
-    asked_at: Option<PlanSample>,
+    asked_at: Option<Tick>,
     executed: &[PlanSample],
 ) -> Step {
     let min = |f: fn(&PlanSample) -> f64| executed.iter().map(f).fold(f64::INFINITY, f64::min);
@@ -222,7 +269,7 @@ fn report(h: &PlanResponseHeader, samples: &[PlanSample], took: Duration) {
             _ => "unknown transition",
         };
         println!(
-            "  NOT ADMISSIBLE FROM HERE: {kind} for {:.3} s over {:.4} (critical line moved out by {:.3} points): worst margin {:.2} %, worst stop margin {:.2} %",
+            "  NOT ADMISSIBLE FROM HERE: {kind} for {:.3} s over {:.4} of path (critical line moved out by {:.3} points): worst margin {:.2} %, worst stop margin {:.2} %",
             h.transition_time_s,
             h.transition_length,
             h.transition_relaxed_by_percent,

@@ -1156,20 +1156,20 @@ mod controller_demo;
 #[test]
 fn the_controller_example_replans_through_a_force_jump_a_feed_override_and_an_emergency_stop() {
     let p = prefix("ctl");
-    let server = Server::start(&p);
+    // The wall at 1 kHz takes ~0.1 s alone, but other tests plan in parallel on two cores.
+    let server = Server::start_with(&p, &["--max-compute-ms", "60000"]);
     let script = controller_demo::Script::default();
     let steps = controller_demo::run(Some(&p), &example("wall.yaml"), &script).unwrap();
     assert_eq!(steps.len(), 4, "the plan and three replans");
     let original = &steps[0];
     assert_ne!(original.header.plan_id, 0);
     let switch_at = [script.force_at_s, script.feed_at_s, script.stop_at_s];
-    let dt = 1.0 / controller_demo::RATE_HZ;
     for (k, s) in steps.iter().enumerate().skip(1) {
         let asked = s.asked_at.unwrap();
         let h = &s.header;
         assert!(h.plan_id != 0 && h.plan_id != steps[k - 1].header.plan_id);
         assert!(
-            (asked.t - switch_at[k - 1]).abs() <= dt,
+            (asked.t - switch_at[k - 1]).abs() <= 1e-9,
             "step {k} asked at {}",
             asked.t
         );
@@ -1189,18 +1189,23 @@ fn the_controller_example_replans_through_a_force_jump_a_feed_override_and_an_em
                 s.executed_min_margin
             );
         }
+        let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0);
         if k < 3 {
-            // Continues from the moving state on the 1 kHz grid: the next tick's state is
-            // the one the old trajectory reached, within a tick of travel.
-            assert!(s.first.t > asked.t - 1e-9 && s.first.t <= asked.t + dt + 1e-9);
-            assert!((s.first.s - asked.s).abs() <= asked.sd * dt * 1.01 + 1e-9);
+            // Continues from the moving state at the tick: the state the old trajectory's
+            // time law gives there.
             assert!(asked.sd > 0.0, "step {k}: the switch is at speed");
+            assert!(
+                s.first.t == asked.t && near(s.first.s, asked.s) && near(s.first.sd, asked.sd),
+                "step {k}: {:?} after {asked:?}",
+                s.first
+            );
         } else {
-            // The resume: at rest, after the planned stop from the press.
+            // The resume: at rest where the planned stop from the press ends, when it ends.
             assert_eq!(h.resumed, 1);
             assert!(h.stop_length > 0.0 && h.stop_duration_s > 0.0);
-            assert!(s.first.sd == 0.0 && s.first.s > asked.s);
-            assert!((s.first.t - (asked.t + h.stop_duration_s)).abs() <= dt + 1e-9);
+            assert_eq!(s.first.sd, 0.0);
+            assert!(near(s.first.s, asked.s + h.stop_length), "{:?}", s.first);
+            assert!(near(s.first.t, asked.t + h.stop_duration_s), "{:?}", s.first);
         }
     }
     // 120 N from 10 s, then half the feed: the job ends later than planned.
