@@ -83,11 +83,13 @@ fn bench(c: &mut Criterion) {
 /// (the state and change of the planner's `replan` bench), next to the same replan in
 /// process: the difference is the service's share.
 fn replan_round_trip(c: &mut Criterion, root: &std::path::Path, client: &mut PlanClient) {
-    use planner::replan::{Base, Changes, From, Scope};
     use plan_service::wire::{scope, ReplanRequest};
+    use planner::replan::{Base, Changes, From, Scope};
     let text = std::fs::read_to_string(root.join("examples/wall.yaml")).expect("example");
     let wall = PlanRequest::new(client.next_request_id(), &text).expect("fits");
-    let reply = client.request(&wall, Duration::from_secs(60)).expect("reply");
+    let reply = client
+        .request(&wall, Duration::from_secs(60))
+        .expect("reply");
     assert_eq!(reply.status(), Some(Status::Ok));
     let plan_id = reply.header.plan_id;
     let path = root.join("examples/wall.yaml");

@@ -24,7 +24,11 @@ fn main() -> std::process::ExitCode {
     let result = std::fs::read_to_string(&wall)
         .map_err(|e| format!("{}: {e}", wall.display()))
         .and_then(|yaml| {
-            controller_demo::run(prefix.as_deref(), &yaml, &controller_demo::Script::default())
+            controller_demo::run(
+                prefix.as_deref(),
+                &yaml,
+                &controller_demo::Script::default(),
+            )
         });
     match result {
         Ok(_) => std::process::ExitCode::SUCCESS,

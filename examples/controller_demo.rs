@@ -12,8 +12,8 @@ use std::time::Duration;
 
 use plan_service::client::PlanClient;
 use plan_service::wire::{
-    changes, from, replan_outcome, transition_kind, PlanRequest, PlanResponseHeader,
-    PlanSample, ReplanRequest, Status,
+    changes, from, replan_outcome, transition_kind, PlanRequest, PlanResponseHeader, PlanSample,
+    ReplanRequest, Status,
 };
 
 /// The control tick (Hz).
@@ -80,7 +80,10 @@ pub fn state_at(samples: &[PlanSample], t: f64) -> (usize, Tick) {
     let (ds, sd) = if leg_ends {
         (0.0, 0.0)
     } else {
-        (a.sd * tau + 0.5 * a.sdd * tau * tau, (a.sd + a.sdd * tau).max(0.0))
+        (
+            a.sd * tau + 0.5 * a.sdd * tau * tau,
+            (a.sd + a.sdd * tau).max(0.0),
+        )
     };
     let tick = Tick {
         t,

@@ -861,7 +861,12 @@ fn assert_same_reply(
     plan: &planner::Plan,
     what: &str,
 ) {
-    assert_eq!(reply.status(), Some(status), "{what}: {}", reply.header.message());
+    assert_eq!(
+        reply.status(),
+        Some(status),
+        "{what}: {}",
+        reply.header.message()
+    );
     assert_eq!(reply.samples.len(), samples.len(), "{what}");
     for (i, (a, b)) in reply.samples.iter().zip(samples).enumerate() {
         assert!(a == b, "{what}: sample {i} differs:\n{a:?}\n{b:?}");
@@ -869,8 +874,18 @@ fn assert_same_reply(
     let h = &reply.header;
     let s = &plan.summary;
     assert_eq!(
-        (h.duration_s, h.min_s_long, h.min_stop_s_lat, h.max_torque_ratio),
-        (s.duration_s, s.min_s_long, s.min_stop_s_lat, s.max_torque_ratio),
+        (
+            h.duration_s,
+            h.min_s_long,
+            h.min_stop_s_lat,
+            h.max_torque_ratio
+        ),
+        (
+            s.duration_s,
+            s.min_s_long,
+            s.min_stop_s_lat,
+            s.max_torque_ratio
+        ),
         "{what}"
     );
     assert_eq!(h.sample_count as usize, samples.len(), "{what}");
@@ -882,7 +897,12 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
     let p = prefix("rpl");
     let server = Server::start(&p);
     let mut client = PlanClient::connect(Some(&p)).unwrap();
-    let reply = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    let reply = ask(
+        &mut client,
+        &example("ground.yaml"),
+        Duration::from_secs(60),
+    )
+    .unwrap();
     assert_eq!(reply.status(), Some(Status::Ok));
     let plan_id = reply.header.plan_id;
     assert_ne!(plan_id, 0);
@@ -910,14 +930,18 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
     let cases = [
         (From::At(end * 0.3 + 0.0007), force, Scope::All),
         (From::At(end * 0.55 + 0.0003), feed, Scope::All),
-        (From::Resume(end * 0.4 + 0.0011), Changes::default(), Scope::All),
+        (
+            From::Resume(end * 0.4 + 0.0011),
+            Changes::default(),
+            Scope::All,
+        ),
         (state, force, Scope::All),
         (From::At(end * 0.7 + 0.0002), force, Scope::CurrentLeg),
     ];
     let mut statuses = Vec::new();
     for (k, (from, changes, scope)) in cases.iter().enumerate() {
-        let mut req = ReplanRequest::at_time(client.next_request_id(), plan_id, 0.0)
-            .with_changes(changes);
+        let mut req =
+            ReplanRequest::at_time(client.next_request_id(), plan_id, 0.0).with_changes(changes);
         match *from {
             From::At(t) => req.t = t,
             From::Resume(t) => {
@@ -969,7 +993,13 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
         .iter()
         .map(plan_service::wire::PlanSample::from)
         .collect();
-    assert_same_reply(&second, status2, &samples2, &resampled, "replan of a replan at 250 Hz");
+    assert_same_reply(
+        &second,
+        status2,
+        &samples2,
+        &resampled,
+        "replan of a replan at 250 Hz",
+    );
     let first_t = second.samples[0].t;
     assert!(
         first_t >= t2 && first_t < t2 + 1.0 / 250.0 + 1e-9,
@@ -988,9 +1018,19 @@ fn replans_of_unknown_evicted_or_earlier_runs_plans_are_answered_unknown_plan() 
     let p = prefix("stale");
     let server = Server::start_with(&p, &["--keep-plans", "1"]);
     let mut client = PlanClient::connect(Some(&p)).unwrap();
-    let ground = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    let ground = ask(
+        &mut client,
+        &example("ground.yaml"),
+        Duration::from_secs(60),
+    )
+    .unwrap();
     let a = ground.header.plan_id;
-    let ceiling = ask(&mut client, &example("ceiling.yaml"), Duration::from_secs(60)).unwrap();
+    let ceiling = ask(
+        &mut client,
+        &example("ceiling.yaml"),
+        Duration::from_secs(60),
+    )
+    .unwrap();
     let b = ceiling.header.plan_id;
     assert!(a != 0 && b != 0 && a != b);
     let replan = |client: &mut PlanClient, id: u64, t: f64| {
@@ -1003,7 +1043,9 @@ fn replans_of_unknown_evicted_or_earlier_runs_plans_are_answered_unknown_plan() 
         assert_eq!(r.status(), Some(Status::UnknownPlan), "id {id}");
         assert!(r.samples.is_empty());
         assert!(
-            r.header.message().contains(&format!("plan id {id} is not kept")),
+            r.header
+                .message()
+                .contains(&format!("plan id {id} is not kept")),
             "{}",
             r.header.message()
         );
@@ -1011,7 +1053,12 @@ fn replans_of_unknown_evicted_or_earlier_runs_plans_are_answered_unknown_plan() 
     let r = replan(&mut client, b, 1.0);
     assert_eq!(r.status(), Some(Status::Ok), "{}", r.header.message());
     // The cached ground reply would carry the evicted id: it is planned again, a new id.
-    let again = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    let again = ask(
+        &mut client,
+        &example("ground.yaml"),
+        Duration::from_secs(60),
+    )
+    .unwrap();
     assert_eq!(again.status(), Some(Status::Ok));
     let a2 = again.header.plan_id;
     assert!(a2 != a && a2 != 0);
@@ -1038,7 +1085,12 @@ fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
     let p = prefix("rbad");
     let server = Server::start(&p);
     let mut client = PlanClient::connect(Some(&p)).unwrap();
-    let reply = ask(&mut client, &example("ground.yaml"), Duration::from_secs(60)).unwrap();
+    let reply = ask(
+        &mut client,
+        &example("ground.yaml"),
+        Duration::from_secs(60),
+    )
+    .unwrap();
     let id = reply.header.plan_id;
     let end = reply.samples.last().unwrap().t;
     type Edit = Box<dyn Fn(&mut ReplanRequest)>;
@@ -1049,7 +1101,11 @@ fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
             "protocol_version",
         ),
         (Box::new(|r| r.t = f64::NAN), Status::BadRequest, "t = NaN"),
-        (Box::new(|r| r.changes = 1 << 30), Status::BadRequest, "change bits"),
+        (
+            Box::new(|r| r.changes = 1 << 30),
+            Status::BadRequest,
+            "change bits",
+        ),
         (Box::new(|r| r.from = 7), Status::BadRequest, "from 7"),
         (Box::new(|r| r.scope = 2), Status::BadRequest, "scope 2"),
         (
@@ -1076,8 +1132,16 @@ fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
             Status::BadRequest,
             "rate_hz",
         ),
-        (Box::new(|r| r.t = -5.0), Status::BadRequest, "is not on the plan"),
-        (Box::new(|r| r.t = 1e9), Status::BadRequest, "is not on the plan"),
+        (
+            Box::new(|r| r.t = -5.0),
+            Status::BadRequest,
+            "is not on the plan",
+        ),
+        (
+            Box::new(|r| r.t = 1e9),
+            Status::BadRequest,
+            "is not on the plan",
+        ),
         (
             Box::new(|r| {
                 r.from = from_code::STATE;
@@ -1140,9 +1204,13 @@ fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
     let r = client.replan(&req, Duration::from_secs(60)).unwrap();
     assert_eq!(r.status(), Some(Status::Ok), "{}", r.header.message());
     assert_eq!(
-        ask(&mut client, &example("ground.yaml"), Duration::from_secs(60))
-            .unwrap()
-            .status(),
+        ask(
+            &mut client,
+            &example("ground.yaml"),
+            Duration::from_secs(60)
+        )
+        .unwrap()
+        .status(),
         Some(Status::Ok)
     );
     drop(client);
@@ -1181,7 +1249,10 @@ fn the_controller_example_replans_through_a_force_jump_a_feed_override_and_an_em
         // An unsafe start says what it does; a safe one keeps λ_DC (10 %) on the samples it
         // executed.
         if status == Some(Status::UnsafeFromHere) {
-            assert!(h.transition_kind != 0 && h.transition_time_s > 0.0, "step {k}");
+            assert!(
+                h.transition_kind != 0 && h.transition_time_s > 0.0,
+                "step {k}"
+            );
         } else {
             assert!(
                 s.executed_min_margin >= 10.0 - 1e-9,
@@ -1205,7 +1276,11 @@ fn the_controller_example_replans_through_a_force_jump_a_feed_override_and_an_em
             assert!(h.stop_length > 0.0 && h.stop_duration_s > 0.0);
             assert_eq!(s.first.sd, 0.0);
             assert!(near(s.first.s, asked.s + h.stop_length), "{:?}", s.first);
-            assert!(near(s.first.t, asked.t + h.stop_duration_s), "{:?}", s.first);
+            assert!(
+                near(s.first.t, asked.t + h.stop_duration_s),
+                "{:?}",
+                s.first
+            );
         }
     }
     // 120 N from 10 s, then half the feed: the job ends later than planned.

@@ -417,7 +417,8 @@ mod tests {
             );
             let ceil_bound = (last_t * rate).ceil() + 1.0;
             assert!(
-                (reply_samples(plan.samples.len(), 0.0, last_t, Some(rate)) - ceil_bound).abs() <= 1.0
+                (reply_samples(plan.samples.len(), 0.0, last_t, Some(rate)) - ceil_bound).abs()
+                    <= 1.0
             );
         }
         // The wall at 100 kHz: millions, never computed.

@@ -28,8 +28,7 @@ use crate::wire::{
     ReplanRequest, Status, MAX_SAMPLES, PROTOCOL_VERSION,
 };
 use crate::{
-    open_node, open_replan_service, open_service, reap_dead_nodes, reap_dead_nodes_of,
-    ServiceError,
+    open_node, open_replan_service, open_service, reap_dead_nodes, reap_dead_nodes_of, ServiceError,
 };
 
 /// Default compute budget of one request (`serve --max-compute-ms`).
@@ -138,8 +137,13 @@ impl std::fmt::Display for ServeStats {
     }
 }
 
-type Active<Req> =
-    iceoryx2::active_request::ActiveRequest<ipc::Service, Req, (), [PlanSample], PlanResponseHeader>;
+type Active<Req> = iceoryx2::active_request::ActiveRequest<
+    ipc::Service,
+    Req,
+    (),
+    [PlanSample],
+    PlanResponseHeader,
+>;
 
 /// A request waiting for its reply, on the port it came from.
 enum Port {
@@ -378,9 +382,9 @@ struct Keep {
 
 /// The thread that prepares every kept plan for replanning (`replan::Base::new`: ~0.1 s for
 /// the wall demo) right after its reply is sent, so that the first replan of a plan does not
-/// pay for it. It runs at a lower priority than the workers (nice 10), and skips plans the
-/// store dropped meanwhile; a replan arriving before it is done waits for it or, if it has
-/// not started, prepares the plan itself.
+/// pay for it. It skips plans the store dropped meanwhile; a replan arriving before it is
+/// done waits for it or, if it has not started, prepares the plan itself. It runs at the
+/// workers' priority: a replan may wait for it, so a lower one would be a priority inversion.
 fn spawn_preparer(
     log: bool,
 ) -> Result<(mpsc::Sender<(u64, Arc<Kept>)>, std::thread::JoinHandle<()>), ServiceError> {
@@ -388,7 +392,6 @@ fn spawn_preparer(
     let handle = std::thread::Builder::new()
         .name("zmpath-replan-preparer".into())
         .spawn(move || {
-            lower_this_threads_priority();
             while let Ok((id, kept)) = rx.recv() {
                 // Only the channel's copy and the store's: not dropped yet.
                 if Arc::strong_count(&kept) < 2 || kept.is_prepared() {
@@ -408,17 +411,6 @@ fn spawn_preparer(
         })
         .map_err(|e| ServiceError::Port(format!("preparer thread: {e}")))?;
     Ok((tx, handle))
-}
-
-/// Nice 10 for the calling thread alone (Linux applies `setpriority` to a thread id).
-fn lower_this_threads_priority() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: gettid and setpriority have no memory effects; a failure only leaves the
-    // priority as it was.
-    unsafe {
-        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
-        libc::setpriority(libc::PRIO_PROCESS, tid, 10);
-    }
 }
 
 fn spawn_worker(

@@ -205,13 +205,21 @@ impl ReplanRequest {
     pub fn with_changes(mut self, c: &planner::replan::Changes) -> ReplanRequest {
         let given = [
             (changes::FEED, c.feed_percent, &mut self.feed_percent),
-            (changes::NORMAL_FORCE, c.normal_force_n, &mut self.normal_force_n),
+            (
+                changes::NORMAL_FORCE,
+                c.normal_force_n,
+                &mut self.normal_force_n,
+            ),
             (
                 changes::FRICTION,
                 c.friction_coefficient,
                 &mut self.friction_coefficient,
             ),
-            (changes::DISC_TORQUE, c.disc_torque_nm, &mut self.disc_torque_nm),
+            (
+                changes::DISC_TORQUE,
+                c.disc_torque_nm,
+                &mut self.disc_torque_nm,
+            ),
             (
                 changes::CRITICAL_PERCENT,
                 c.critical_percent,
@@ -523,7 +531,10 @@ mod tests {
         assert_eq!(std::mem::offset_of!(PlanRequest, scenario_yaml), 64);
         assert_eq!(std::mem::offset_of!(PlanResponseHeader, message), 104);
         assert_eq!(std::mem::offset_of!(PlanResponseHeader, plan_id), 360);
-        assert_eq!(std::mem::offset_of!(PlanResponseHeader, replan_outcome), 368);
+        assert_eq!(
+            std::mem::offset_of!(PlanResponseHeader, replan_outcome),
+            368
+        );
         assert_eq!(std::mem::offset_of!(PlanResponseHeader, resumed), 380);
         assert_eq!(
             std::mem::offset_of!(PlanResponseHeader, transition_relaxed_by_percent),

@@ -538,12 +538,17 @@ impl Base {
     fn locate_state(&self, leg: usize, s: f64, sd: f64, t: f64) -> Result<Loc, ReplanError> {
         let bad = |why: String| Err(ReplanError::BadState(why));
         let Some(r) = self.legs.get(leg) else {
-            return bad(format!("leg {leg} is not in the plan ({} legs)", self.legs.len()));
+            return bad(format!(
+                "leg {leg} is not in the plan ({} legs)",
+                self.legs.len()
+            ));
         };
         let samples = &self.plan.samples;
         let (s0, s1) = (samples[r.start].s, samples[r.end - 1].s);
         if !(s.is_finite() && s >= s0 && s <= s1) {
-            return bad(format!("s = {s} is not on leg {leg} (it runs from {s0} to {s1})"));
+            return bad(format!(
+                "s = {s} is not on leg {leg} (it runs from {s0} to {s1})"
+            ));
         }
         if !(sd.is_finite() && sd >= 0.0) {
             return bad(format!("ṡ = {sd} is not a speed ≥ 0"));

@@ -238,12 +238,14 @@ fn random_replans_verify_or_say_why() {
                     stop_margin_percent,
                 }) => {
                     // Not even the support polygon's edge is kept: the state or its stop
-                    // is at or past it (the guard band aside).
-                    assert!(
-                        margin_percent.min(stop_margin_percent) < 0.5,
-                        "{what}: {margin_percent} {stop_margin_percent}"
-                    );
-                    "unrecoverable"
+                    // is at or past it (the guard band aside). Anything else is a wrong
+                    // refusal, collected and failed on below (with every case's tally).
+                    if margin_percent.min(stop_margin_percent) < 0.5 {
+                        "unrecoverable"
+                    } else {
+                        eprintln!("WRONG REFUSAL {what}: {margin_percent} {stop_margin_percent}");
+                        "wrongly unrecoverable"
+                    }
                 }
                 Err(ReplanError::NothingLeft { .. }) => "nothing left",
                 Err(e) => panic!("{what}: {e}"),
@@ -252,8 +254,13 @@ fn random_replans_verify_or_say_why() {
         .collect();
     let count = |k: &str| results.iter().filter(|r| **r == k).count();
     eprintln!(
-        "random replans ({pairs} pairs): {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left",
-        count("safe"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left")
+        "random replans ({pairs} pairs): {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left, {} wrongly unrecoverable",
+        count("safe"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left"), count("wrongly unrecoverable")
+    );
+    assert_eq!(
+        count("wrongly unrecoverable"),
+        0,
+        "refused as unrecoverable from a state with margins (see WRONG REFUSAL above)"
     );
     // Most random changes are modest: the test would prove little if few plans came out.
     assert!(count("safe") >= pairs / 2, "{results:?}");
