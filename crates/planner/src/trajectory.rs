@@ -11,7 +11,7 @@ use std::sync::Arc;
 use verify::{Ctx, Model, VerifyError};
 
 use crate::plan::{Plan, Sample};
-use crate::resample::{resample_with, state_at};
+use crate::resample::{resample_on, state_at};
 
 /// Samples and the (shared) robot model they move.
 #[derive(Clone)]
@@ -76,7 +76,7 @@ impl Trajectory {
 
     /// The trajectory sampled at `rate_hz` (see [`crate::resample::resample`]), same robot.
     pub fn resample(&self, rate_hz: f64) -> Result<Trajectory, VerifyError> {
-        let plan = resample_with(&mut self.workspace().0, &self.plan, rate_hz)?;
+        let plan = resample_on(&self.model, &self.plan, rate_hz)?;
         Ok(Trajectory {
             model: self.model.clone(),
             plan,

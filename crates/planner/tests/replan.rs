@@ -107,15 +107,29 @@ fn random_changes(rng: &mut rand::rngs::StdRng, plan: &Plan) -> Changes {
     c
 }
 
+/// Pairs of (b): `ZMPATH_REPLAN_PAIRS` (issue 13's 1 000 is the README's tally), else 200,
+/// which keeps this test near a minute on a loaded 2-core CI machine (each pair is a replan
+/// and a splice verify of the whole remainder). The cases come from one seeded sequence:
+/// the first 200 of a longer run are the default run's.
+fn random_pair_count() -> usize {
+    match std::env::var("ZMPATH_REPLAN_PAIRS") {
+        Ok(v) => v
+            .parse()
+            .unwrap_or_else(|_| panic!("ZMPATH_REPLAN_PAIRS={v} is not a count")),
+        Err(_) => 200,
+    }
+}
+
 /// (b) Random (state, change) pairs: each gives a plan that verify accepts as the
 /// continuation of the original, or the typed unsafe result whose numbers are verify's, or
 /// a typed error with no plan.
 #[test]
 fn random_replans_verify_or_say_why() {
+    let pairs = random_pair_count();
     let plans: Vec<(&str, Plan)> = common::EXAMPLES.iter().map(|n| (*n, planned(n))).collect();
     let bases: Vec<Base> = plans.iter().map(|(_, p)| Base::new(p).unwrap()).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(13);
-    let cases: Vec<(usize, From, Changes)> = (0..200)
+    let cases: Vec<(usize, From, Changes)> = (0..pairs)
         .map(|k| {
             let i = k % plans.len();
             let plan = &plans[i].1;
@@ -224,12 +238,14 @@ fn random_replans_verify_or_say_why() {
                     stop_margin_percent,
                 }) => {
                     // Not even the support polygon's edge is kept: the state or its stop
-                    // is at or past it (the guard band aside).
-                    assert!(
-                        margin_percent.min(stop_margin_percent) < 0.5,
-                        "{what}: {margin_percent} {stop_margin_percent}"
-                    );
-                    "unrecoverable"
+                    // is at or past it (the guard band aside). Anything else is a wrong
+                    // refusal, collected and failed on below (with every case's tally).
+                    if margin_percent.min(stop_margin_percent) < 0.5 {
+                        "unrecoverable"
+                    } else {
+                        eprintln!("WRONG REFUSAL {what}: {margin_percent} {stop_margin_percent}");
+                        "wrongly unrecoverable"
+                    }
                 }
                 Err(ReplanError::NothingLeft { .. }) => "nothing left",
                 Err(e) => panic!("{what}: {e}"),
@@ -238,11 +254,16 @@ fn random_replans_verify_or_say_why() {
         .collect();
     let count = |k: &str| results.iter().filter(|r| **r == k).count();
     eprintln!(
-        "random replans: {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left",
-        count("safe"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left")
+        "random replans ({pairs} pairs): {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left, {} wrongly unrecoverable",
+        count("safe"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left"), count("wrongly unrecoverable")
+    );
+    assert_eq!(
+        count("wrongly unrecoverable"),
+        0,
+        "refused as unrecoverable from a state with margins (see WRONG REFUSAL above)"
     );
     // Most random changes are modest: the test would prove little if few plans came out.
-    assert!(count("safe") >= 100, "{results:?}");
+    assert!(count("safe") >= pairs / 2, "{results:?}");
     assert!(count("unsafe") >= 1, "no transition was exercised");
 }
 
