@@ -54,18 +54,26 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     let c = &r.coverage;
     let _ = writeln!(
         o,
-        "job: {} ({} × {} m wall, {} keep-outs)",
+        "job: {} ({} × {} m {}, {} keep-outs)",
         r.job,
         r.wall.width(),
         r.wall.height(),
+        match r.surface {
+            job::file::SurfaceKind::Wall => "wall",
+            job::file::SurfaceKind::Ceiling => "ceiling",
+        },
         r.keep_outs.len()
     );
     let _ = writeln!(
         o,
-        "  placements      {} ({} base stops × {} slider levels, {} regions around keep-outs); lower bound {} (clearable {:.3} m² ÷ largest placement {:.3} m²)",
+        "  placements      {} ({} base stops × {} {}, {} regions around keep-outs); lower bound {} (clearable {:.3} m² ÷ largest placement {:.3} m²)",
         r.stops.len() * r.levels.len(),
         r.stops.len(),
         r.levels.len(),
+        match r.surface {
+            job::file::SurfaceKind::Wall => "slider levels",
+            job::file::SurfaceKind::Ceiling => "rows",
+        },
         r.placements.len(),
         b.placements,
         c.clearable_area_m2,
@@ -74,9 +82,15 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     let levels: Vec<String> = r
         .levels
         .iter()
-        .map(|l| match l.slider_m {
-            Some(h) => format!("h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
-            None => format!("v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+        .map(|l| {
+            let row = match r.surface {
+                job::file::SurfaceKind::Wall => String::new(),
+                job::file::SurfaceKind::Ceiling => format!("S at v = {:.3}, ", l.base_v_m),
+            };
+            match l.slider_m {
+                Some(h) => format!("{row}h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+                None => format!("{row}v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+            }
         })
         .collect();
     let stops: Vec<String> = r
@@ -113,6 +127,24 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         st.drive_accel_m_s2, st.zmp_accel_limit_m_s2, st.drive_s_long, st.drive_s_lat, st.estop_decel_m_s2, st.estop_s_long, st.estop_s_lat,
         if st.estop_ok { "" } else { " — BELOW THE CRITICAL LINE" }
     );
+    if let Some(worst) = r.base_moves.iter().min_by(|a, b| {
+        a.estop_s_long
+            .min(a.estop_s_lat)
+            .total_cmp(&b.estop_s_long.min(b.estop_s_lat))
+    }) {
+        let _ = writeln!(
+            o,
+            "  base moves      {}: {:.2} m in {:.1} s; worst e-stop (along [{:.0}, {:.0}] in S) S_long {:.1} %, S_lat {:.1} %{}",
+            r.base_moves.len(),
+            r.base_moves.iter().map(|m| m.distance_m).sum::<f64>(),
+            r.base_moves.iter().map(|m| m.duration_s).sum::<f64>(),
+            worst.direction_s[0],
+            worst.direction_s[1],
+            worst.estop_s_long,
+            worst.estop_s_lat,
+            if r.base_moves.iter().all(|m| m.estop_ok) { "" } else { " — A MOVE'S E-STOP IS BELOW THE CRITICAL LINE" }
+        );
+    }
     for p in r.placements.iter().filter(|p| p.error.is_some()) {
         let _ = writeln!(
             o,

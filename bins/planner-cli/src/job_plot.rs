@@ -30,6 +30,7 @@ impl Figure for JobFigure<'_> {
     {
         let r = &self.o.report;
         let (w, h) = (r.wall.width(), r.wall.height());
+        let ceiling = r.surface == job::file::SurfaceKind::Ceiling;
         root.fill(&WHITE).map_err(plot_err)?;
         let mut chart = ChartBuilder::on(root)
             .caption(
@@ -45,12 +46,18 @@ impl Figure for JobFigure<'_> {
             .margin(20)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d(-0.3..w + 0.3, -0.75..h + 0.15)
+            .build_cartesian_2d(x_range(r, w), -0.75..h + 0.15)
             .map_err(plot_err)?;
         chart
             .configure_mesh()
-            .x_desc("u along the wall (m)")
-            .y_desc("v up from the floor (m)")
+            .x_desc(match ceiling {
+                true => "u along the ceiling, towards the robot's rear (m)",
+                false => "u along the wall (m)",
+            })
+            .y_desc(match ceiling {
+                true => "v along the ceiling, to the robot's left (m)",
+                false => "v up from the floor (m)",
+            })
             .disable_mesh()
             .draw()
             .map_err(plot_err)?;
@@ -72,6 +79,7 @@ impl Figure for JobFigure<'_> {
                 .map_err(plot_err)?;
             if let Some(plan) = &self.o.plans[k] {
                 let uv = job::coverage::surface_uv(plan);
+                let [du, dv] = p.uv_offset_m;
                 let pts: Vec<(f64, f64)> = plan
                     .samples
                     .iter()
@@ -79,7 +87,7 @@ impl Figure for JobFigure<'_> {
                     .filter(|s| s.contact)
                     .map(|s| {
                         let p = uv(&s.tool_position);
-                        (p[0], p[1])
+                        (p[0] + du, p[1] + dv)
                     })
                     .collect();
                 chart
@@ -131,7 +139,85 @@ impl Figure for JobFigure<'_> {
             .map_err(plot_err)?
             .label("left out (hatched)")
             .legend(move |(x, y)| PathElement::new(vec![(x, y + 5), (x + 10, y - 5)], red));
-        // Base stops below the floor line: the base's width along the wall.
+        if ceiling {
+            draw_ceiling_stops(&mut chart, r)?;
+        } else {
+            draw_wall_stops(&mut chart, r)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(plot_err)?;
+        Ok(())
+    }
+}
+
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The drawn u range: the surface and every base stop, with a margin.
+fn x_range(r: &job::JobReport, w: f64) -> std::ops::Range<f64> {
+    let (lo, hi) = r.stops.iter().fold((0.0f64, w), |(a, b), s| {
+        (a.min(s.lateral_m - 0.45), b.max(s.lateral_m + 0.45))
+    });
+    lo - 0.3..hi + 0.3
+}
+
+/// Below a ceiling: every base stop's body (0.78 × 0.58 m, x_S along −u) outlined where it
+/// stands, S marked, and the stop's index.
+fn draw_ceiling_stops<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    r: &job::JobReport,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (hu, hv) = (0.39, 0.29);
+    let mut k = 0;
+    for s in &r.stops {
+        for l in &r.levels {
+            let (u, v) = (s.lateral_m, l.base_v_m);
+            let outline = vec![
+                (u - hu, v - hv),
+                (u + hu, v - hv),
+                (u + hu, v + hv),
+                (u - hu, v + hv),
+                (u - hu, v - hv),
+            ];
+            chart
+                .draw_series([PathElement::new(
+                    outline,
+                    RGBColor(60, 60, 60).stroke_width(1),
+                )])
+                .map_err(plot_err)?;
+            chart
+                .draw_series([Circle::new((u, v), 4, BLACK.filled())])
+                .map_err(plot_err)?;
+            chart
+                .draw_series([Text::new(
+                    format!("S{k}"),
+                    (u + 0.02, v - 0.05),
+                    ("sans-serif", 14),
+                )])
+                .map_err(plot_err)?;
+            k += 1;
+        }
+    }
+    Ok(())
+}
+
+/// Below the floor line: each stop's base, its width along the wall.
+fn draw_wall_stops<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, r: &job::JobReport) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    {
         let half = 0.275;
         for (k, s) in r.stops.iter().enumerate() {
             chart
@@ -161,13 +247,6 @@ impl Figure for JobFigure<'_> {
                 ])
                 .map_err(plot_err)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(plot_err)?;
-        Ok(())
     }
+    Ok(())
 }

@@ -17,6 +17,19 @@ pub fn lateral_margins(
     q: &JointVector,
     a: f64,
 ) -> Margins {
+    margins_along(sc, robot, ws, q, [0.0, 1.0], a)
+}
+
+/// Worst margins of the unit at rest in pose `q` while the base accelerates or brakes at
+/// `a` m/s² along ±`dir` (a unit vector in S's ground plane).
+pub fn margins_along(
+    sc: &Scenario,
+    robot: &Robot,
+    ws: &mut KinState,
+    q: &JointVector,
+    dir: [f64; 2],
+    a: f64,
+) -> Margins {
     let zero = JointVector::zeros();
     let w = Wrench::zero(Vector3::zeros());
     let at = |ws: &mut KinState, s: f64| {
@@ -28,7 +41,7 @@ pub fn lateral_margins(
             &zero,
             &w,
             &sc.polygon,
-            &Vector3::new(0.0, s * a, 0.0),
+            &Vector3::new(s * a * dir[0], s * a * dir[1], 0.0),
         )
         .margins
     };
@@ -47,7 +60,20 @@ pub fn max_lateral_accel(
     limit: f64,
     lambda: f64,
 ) -> f64 {
-    let ok = |ws: &mut KinState, a: f64| lateral_margins(sc, robot, ws, q, a).min() >= lambda;
+    max_accel_along(sc, robot, ws, q, [0.0, 1.0], limit, lambda)
+}
+
+/// [`max_lateral_accel`] along ±`dir` (a unit vector in S's ground plane).
+pub fn max_accel_along(
+    sc: &Scenario,
+    robot: &Robot,
+    ws: &mut KinState,
+    q: &JointVector,
+    dir: [f64; 2],
+    limit: f64,
+    lambda: f64,
+) -> f64 {
+    let ok = |ws: &mut KinState, a: f64| margins_along(sc, robot, ws, q, dir, a).min() >= lambda;
     if ok(ws, limit) {
         return limit;
     }

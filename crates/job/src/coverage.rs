@@ -1,5 +1,5 @@
 //! What the whole job grinds: the disc's footprint along every contact segment of every
-//! placement's plan, rasterised over the wall (cells counted by their centres), and the
+//! placement's plan, rasterised over the surface (cells counted by their centres), and the
 //! clearable cells it misses.
 
 use planner::Plan;
@@ -74,12 +74,14 @@ impl Raster {
     }
 
     /// Every contact leg of `plan`: legs are straight, so one capsule from a leg's first to
-    /// its last contact sample (consecutive samples of one leg).
-    pub fn add_plan(&mut self, plan: &Plan, r: f64) {
+    /// its last contact sample (consecutive samples of one leg); `offset` added to the plan's
+    /// surface coordinates gives the raster's.
+    pub fn add_plan(&mut self, plan: &Plan, r: f64, offset: [f64; 2]) {
         let uv = surface_uv(plan);
         let mut run: Option<(usize, [f64; 2], [f64; 2])> = None;
         for s in &plan.samples {
             let p = uv(&s.tool_position);
+            let p = [p[0] + offset[0], p[1] + offset[1]];
             run = match run {
                 Some((leg, a, _)) if s.contact && s.leg == leg => Some((leg, a, p)),
                 other => {

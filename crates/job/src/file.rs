@@ -33,7 +33,15 @@ struct RawJob {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
 enum RawSurface {
-    Wall { width_m: f64, height_m: f64 },
+    Wall {
+        width_m: f64,
+        height_m: f64,
+    },
+    /// A ceiling `height_m` above the floor; `size_m`: its extent along u and v.
+    Ceiling {
+        height_m: f64,
+        size_m: [f64; 2],
+    },
 }
 
 #[derive(Debug, Deserialize)]
@@ -47,17 +55,26 @@ struct RawKeepOut {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawRoom {
-    ceiling_height_m: f64,
+    /// Required for a wall; a ceiling job's ceiling is its surface.
+    #[serde(default)]
+    ceiling_height_m: Option<f64>,
     /// Neighbouring walls at both ends of the wall (u = 0 and u = width).
     #[serde(default)]
     side_walls: bool,
 }
 
+/// Wall: `distance_m` and `lateral_m`; ceiling: `u_m` and `v_m` (where S may stand below it).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCorridor {
-    distance_m: [f64; 2],
-    lateral_m: [f64; 2],
+    #[serde(default)]
+    distance_m: Option<[f64; 2]>,
+    #[serde(default)]
+    lateral_m: Option<[f64; 2]>,
+    #[serde(default)]
+    u_m: Option<[f64; 2]>,
+    #[serde(default)]
+    v_m: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -94,19 +111,41 @@ pub struct BaseLimits {
     pub setup_time_s: f64,
 }
 
+/// Which surface the job clears.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SurfaceKind {
+    /// Wall coordinates: u along the wall from its left end, v up from the floor; the base
+    /// stands in front of it and translates along u.
+    Wall,
+    /// Ceiling coordinates: the scenarios' ceiling frame (u towards the robot's rear, v to
+    /// its left), origin at a corner; the base stands below it anywhere in the corridor.
+    Ceiling,
+}
+
 /// A validated job.
 #[derive(Debug, Clone)]
 pub struct Job {
     pub path: PathBuf,
     /// The robot sidecar, resolved against the job file's folder.
     pub robot: PathBuf,
+    pub kind: SurfaceKind,
+    /// The surface's extent along u (a wall's width).
     pub width_m: f64,
+    /// The surface's extent along v (a wall's height; a ceiling's depth).
     pub height_m: f64,
     pub keep_outs: Vec<KeepOut>,
+    /// The ceiling above the floor (a ceiling job's surface).
     pub ceiling_height_m: f64,
+    /// Wall: the neighbouring walls at u = 0 and u = width; ceiling: walls along all four
+    /// edges. Collision planes of every placement.
     pub side_walls: bool,
+    /// Wall: S to the wall; ceiling: the ceiling's height (S to the surface along its normal).
     pub distance_range_m: [f64; 2],
+    /// Where S may stand along u (the wall's corridor; below a ceiling, its u range).
     pub lateral_range_m: [f64; 2],
+    /// Where S may stand along v below a ceiling; `[0, 0]` for a wall.
+    pub base_v_range_m: [f64; 2],
     pub distance_candidates_m: Vec<f64>,
     /// `None`: the robot has no slider.
     pub slider_candidates_m: Option<Vec<f64>>,
@@ -148,16 +187,31 @@ fn interval(
 }
 
 fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
-    let RawSurface::Wall { width_m, height_m } = raw.surface;
-    let width_m = range(file, "surface.width_m", width_m, 0.3, 20.0)?;
-    let height_m = range(file, "surface.height_m", height_m, 0.3, 6.0)?;
-    let ceiling = range(
-        file,
-        "room.ceiling_height_m",
-        raw.room.ceiling_height_m,
-        height_m,
-        6.0,
-    )?;
+    let (kind, width_m, height_m, ceiling) = match raw.surface {
+        RawSurface::Wall { width_m, height_m } => {
+            let width_m = range(file, "surface.width_m", width_m, 0.3, 20.0)?;
+            let height_m = range(file, "surface.height_m", height_m, 0.3, 6.0)?;
+            let c = raw
+                .room
+                .ceiling_height_m
+                .ok_or_else(|| err(file, "room.ceiling_height_m", "is required for a wall job"))?;
+            let c = range(file, "room.ceiling_height_m", c, height_m, 6.0)?;
+            (SurfaceKind::Wall, width_m, height_m, c)
+        }
+        RawSurface::Ceiling { height_m, size_m } => {
+            let h = range(file, "surface.height_m", height_m, 1.0, 6.0)?;
+            let w = range(file, "surface.size_m", size_m[0], 0.3, 20.0)?;
+            let d = range(file, "surface.size_m", size_m[1], 0.3, 20.0)?;
+            if raw.room.ceiling_height_m.is_some() {
+                return Err(err(
+                    file,
+                    "room.ceiling_height_m",
+                    "a ceiling job's ceiling is its surface (surface.height_m)",
+                ));
+            }
+            (SurfaceKind::Ceiling, w, d, h)
+        }
+    };
     let mut keep_outs = Vec::new();
     for (i, k) in raw.keep_outs.iter().enumerate() {
         let f = |s: &str| format!("keep_outs[{i}].{s}");
@@ -172,20 +226,71 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
             rect,
         });
     }
-    let distance = interval(
-        file,
-        "corridor.distance_m",
-        raw.corridor.distance_m,
-        0.3,
-        5.0,
-    )?;
-    let lateral = interval(
-        file,
-        "corridor.lateral_m",
-        raw.corridor.lateral_m,
-        -5.0,
-        width_m + 5.0,
-    )?;
+    let c = &raw.corridor;
+    let need = |v: Option<[f64; 2]>, field: &str| {
+        v.ok_or_else(|| {
+            err(
+                file,
+                field,
+                format!("is required for a {kind:?} job").to_lowercase(),
+            )
+        })
+    };
+    let refuse = |v: Option<[f64; 2]>, field: &str| match v {
+        Some(_) => Err(err(
+            file,
+            field,
+            format!("is not a field of a {kind:?} job").to_lowercase(),
+        )),
+        None => Ok(()),
+    };
+    let (distance, lateral, base_v) = match kind {
+        SurfaceKind::Wall => {
+            refuse(c.u_m, "corridor.u_m")?;
+            refuse(c.v_m, "corridor.v_m")?;
+            let d = interval(
+                file,
+                "corridor.distance_m",
+                need(c.distance_m, "corridor.distance_m")?,
+                0.3,
+                5.0,
+            )?;
+            let l = interval(
+                file,
+                "corridor.lateral_m",
+                need(c.lateral_m, "corridor.lateral_m")?,
+                -5.0,
+                width_m + 5.0,
+            )?;
+            (d, l, [0.0, 0.0])
+        }
+        SurfaceKind::Ceiling => {
+            refuse(c.distance_m, "corridor.distance_m")?;
+            refuse(c.lateral_m, "corridor.lateral_m")?;
+            let u = interval(
+                file,
+                "corridor.u_m",
+                need(c.u_m, "corridor.u_m")?,
+                -5.0,
+                width_m + 5.0,
+            )?;
+            let v = interval(
+                file,
+                "corridor.v_m",
+                need(c.v_m, "corridor.v_m")?,
+                -5.0,
+                height_m + 5.0,
+            )?;
+            if raw.candidates.distance_m.is_some() {
+                return Err(err(
+                    file,
+                    "candidates.distance_m",
+                    "is not a field of a ceiling job (the distance is the ceiling's height)",
+                ));
+            }
+            ([ceiling, ceiling], u, v)
+        }
+    };
     let distances = match raw.candidates.distance_m {
         Some(d) if d.is_empty() => return Err(err(file, "candidates.distance_m", "is empty")),
         Some(d) => d,
@@ -209,6 +314,7 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
     Ok(Job {
         path: path.to_path_buf(),
         robot: dir.join(&raw.robot),
+        kind,
         width_m,
         height_m,
         keep_outs,
@@ -216,6 +322,7 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         side_walls: raw.room.side_walls,
         distance_range_m: distance,
         lateral_range_m: lateral,
+        base_v_range_m: base_v,
         distance_candidates_m: distances,
         slider_candidates_m: sliders,
         tool: raw.tool,

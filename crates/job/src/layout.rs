@@ -19,7 +19,8 @@ use crate::geometry::Rect;
 pub const SNAP_M: f64 = 0.25;
 
 /// One slider level: the configuration's workable disc-centre rectangle (u relative to the
-/// robot's centre line) and the wall band it is responsible for.
+/// robot's centre line) and the wall band it is responsible for. Below a ceiling, one row
+/// of base stops (all at one slider height) and the ceiling band it is responsible for.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Level {
     pub slider_m: Option<f64>,
@@ -27,6 +28,9 @@ pub struct Level {
     pub config: usize,
     pub centre: Rect,
     pub slab_v: [f64; 2],
+    /// Where S stands along v: 0 on a wall (a level is a slider height); below a ceiling a
+    /// level is a row of stops at this v.
+    pub base_v_m: f64,
 }
 
 /// One base stop and the wall band it is responsible for.
@@ -78,6 +82,7 @@ pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: 
             config,
             centre,
             slab_v: centre.v,
+            base_v_m: 0.0,
         })
         .collect();
     for k in 0..n {
@@ -98,6 +103,29 @@ pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: 
         }
     }
     levels
+}
+
+/// The rows of base stops covering a ceiling's `[0, depth]` along v: the stops of
+/// [`choose_stops`] along v as levels of configuration `config` (`centre` relative to S).
+pub fn ceiling_rows(
+    depth: f64,
+    config: usize,
+    slider_m: Option<f64>,
+    centre: Rect,
+    corridor_v: [f64; 2],
+    r: f64,
+    snaps: &[f64],
+) -> Vec<Level> {
+    choose_stops(depth, centre.v, corridor_v, r, snaps)
+        .into_iter()
+        .map(|s| Level {
+            slider_m,
+            config,
+            centre,
+            slab_v: s.slab_u,
+            base_v_m: s.lateral_m,
+        })
+        .collect()
 }
 
 /// The stops covering `[0, width]` with the common workable u-range `[a, b]` (relative to the

@@ -8,6 +8,7 @@ use planner::probe::Exclusion;
 use planner::Plan;
 
 use crate::coverage::Raster;
+use crate::file::SurfaceKind;
 use crate::geometry::Rect;
 use crate::layout::{Level, Stop};
 use crate::reach::{Cell, ReachMap};
@@ -16,6 +17,8 @@ use crate::report::LeftOut;
 /// One planned region, as the classification needs it.
 pub struct RegionOutcome<'a> {
     pub region: Rect,
+    /// Added to the plan's surface coordinates gives the job's.
+    pub uv_offset_m: [f64; 2],
     pub plan: Option<&'a Plan>,
     pub error: Option<&'a str>,
 }
@@ -28,6 +31,8 @@ pub struct Context<'a> {
     pub stops: &'a [Stop],
     pub levels: &'a [Level],
     pub maps: &'a [ReachMap],
+    pub kind: SurfaceKind,
+    pub width_m: f64,
     pub height_m: f64,
     pub r: f64,
 }
@@ -59,9 +64,10 @@ impl Context<'_> {
                 );
             }
             let Some(plan) = reg.plan else { continue };
+            let [du, dv] = reg.uv_offset_m;
             let entry = plan.uncovered.iter().find(|x| {
                 x.reason != Exclusion::DiscShape
-                    && bbox_of(&x.polygon_uv).is_some_and(|b| b.contains(u, v))
+                    && bbox_of(&x.polygon_uv).is_some_and(|b| b.contains(u - du, v - dv))
             });
             if let Some(x) = entry {
                 return (kebab(x.reason), x.reason.to_string());
@@ -92,7 +98,7 @@ impl Context<'_> {
             .iter()
             .min_by(|a, b| (a.lateral_m - u).abs().total_cmp(&(b.lateral_m - u).abs()))
             .zip(self.nearest_level(v))
-            .and_then(|(s, l)| self.maps[l.config].nearest(u - s.lateral_m, v));
+            .and_then(|(s, l)| self.maps[l.config].nearest(u - s.lateral_m, v - l.base_v_m));
         match cell {
             Some(Cell::Excluded(e)) => (kebab(e), format!("{e} from the nearest placement")),
             Some(Cell::DirectionForbidden) => (
@@ -113,7 +119,15 @@ impl Context<'_> {
             .min_by(|a, b| dist(a).total_cmp(&dist(b)))
     }
 
-    fn zone(&self, v: f64) -> &'static str {
+    fn zone(&self, u: f64, v: f64) -> &'static str {
+        if self.kind == SurfaceKind::Ceiling {
+            let edge = u.min(self.width_m - u).min(v).min(self.height_m - v);
+            return if edge < 0.25 {
+                "next to the walls"
+            } else {
+                "on the ceiling"
+            };
+        }
         if v < 0.25 {
             "next to the floor"
         } else if v > self.height_m - 0.25 {
@@ -135,7 +149,7 @@ impl Context<'_> {
                 }
                 let (u, v) = ras.centre(i, j);
                 let (reason, detail) = self.reason(u, v);
-                let zone = self.zone(v);
+                let zone = self.zone(u, v);
                 let half = ras.cell / 2.0;
                 let e = groups
                     .entry((reason.clone(), detail.clone(), zone))

@@ -39,44 +39,74 @@ pub struct ReachMap {
     pub cells: Vec<Cell>,
 }
 
+/// How the probe grid is swept: lines of constant v outwards from u = 0 (a wall: rows out
+/// from the robot's centre line), or lines of constant u outwards from v = 0 (a ceiling:
+/// columns out from the centre line). The lines' seeds are solved along the centre line,
+/// each warm-started from the one before.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sweep {
+    RowsFromU0,
+    ColumnsFromV0,
+}
+
 impl ReachMap {
-    /// Probes `[−REACH_HALF_WIDTH_M, REACH_HALF_WIDTH_M] × [v_lo, v_hi]`; `sc` must stand at
-    /// lateral 0.
+    /// Probes `[−REACH_HALF_WIDTH_M, REACH_HALF_WIDTH_M] × [v_lo, v_hi]` (a wall); `sc` must
+    /// stand at lateral 0.
     pub fn probe(sc: &Scenario, v_lo: f64, v_hi: f64) -> ReachMap {
+        let h = REACH_HALF_WIDTH_M;
+        ReachMap::probe_grid(sc, [-h, h], [v_lo, v_hi], Sweep::RowsFromU0)
+    }
+
+    /// Probes the grid `u × v` (surface coordinates of `sc`) at [`REACH_STEP_M`].
+    pub fn probe_grid(sc: &Scenario, u: [f64; 2], v: [f64; 2], sweep: Sweep) -> ReachMap {
         let step = REACH_STEP_M;
-        let nu = (2.0 * REACH_HALF_WIDTH_M / step).round() as usize + 1;
-        let nv = (((v_hi - v_lo) / step).floor() as usize + 1).max(1);
-        let (u0, v0) = (-REACH_HALF_WIDTH_M, v_lo);
-        let centre = nu / 2;
+        let count = |r: [f64; 2]| (((r[1] - r[0]) / step + 1e-9).floor() as usize + 1).max(1);
+        let (nu, nv) = (count(u), count(v));
+        let (u0, v0) = (u[0], v[0]);
         let uv = |i: usize, j: usize| Vector2::new(u0 + i as f64 * step, v0 + j as f64 * step);
-        // Row seeds up the centre line, each warm-started from the one below (with restarts
-        // where that fails), so that neighbouring rows share a branch.
+        let nearest = |x0: f64, n: usize| ((-x0 / step).round().max(0.0) as usize).min(n - 1);
+        // (lines, points per line, the centre point's index, grid index of (line, point)).
+        let (lines, points, centre) = match sweep {
+            Sweep::RowsFromU0 => (nv, nu, nearest(u0, nu)),
+            Sweep::ColumnsFromV0 => (nu, nv, nearest(v0, nv)),
+        };
+        let at = move |line: usize, point: usize| match sweep {
+            Sweep::RowsFromU0 => (point, line),
+            Sweep::ColumnsFromV0 => (line, point),
+        };
+        let grid = |line: usize, point: usize| {
+            let (i, j) = at(line, point);
+            uv(i, j)
+        };
+        // Line seeds along the centre line, each warm-started from the one before (with
+        // restarts where that fails), so that neighbouring lines share a branch.
         let mut ws = KinState::new(&sc.robot);
         let home = sc.home_q();
         let mut seed = home;
-        let seeds: Vec<JointVector> = (0..nv)
-            .map(|j| {
-                if let Ok(p) = probe_static(sc, &mut ws, &uv(centre, j), &seed, &home, true) {
+        let seeds: Vec<JointVector> = (0..lines)
+            .map(|l| {
+                if let Ok(p) = probe_static(sc, &mut ws, &grid(l, centre), &seed, &home, true) {
                     seed = p.q;
                 }
                 seed
             })
             .collect();
         let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
-        let rows: Vec<Vec<Cell>> = (0..nv)
+        let per_line: Vec<Vec<Cell>> = (0..lines)
             .into_par_iter()
             .map_init(
                 || KinState::new(&sc.robot),
-                |ws, j| {
-                    let mut row = vec![Cell::Excluded(Exclusion::Unreachable); nu];
+                |ws, l| {
+                    let mut line = vec![Cell::Excluded(Exclusion::Unreachable); points];
                     // Outwards from the centre line both ways, warm-starting from the last
                     // solved neighbour.
                     let halves: [Vec<usize>; 2] =
-                        [(centre..nu).collect(), (0..centre).rev().collect()];
+                        [(centre..points).collect(), (0..centre).rev().collect()];
                     for half in halves {
-                        let mut q = seeds[j];
-                        for i in half {
-                            row[i] = match probe_static(sc, ws, &uv(i, j), &q, &seeds[j], false) {
+                        let mut q = seeds[l];
+                        for k in half {
+                            line[k] = match probe_static(sc, ws, &grid(l, k), &q, &seeds[l], false)
+                            {
                                 Ok(p) => {
                                     q = p.q;
                                     groundable(sc, ws, &p.q, accel)
@@ -85,17 +115,24 @@ impl ReachMap {
                             };
                         }
                     }
-                    row
+                    line
                 },
             )
             .collect();
+        let mut cells = vec![Cell::Excluded(Exclusion::Unreachable); nu * nv];
+        for (l, line) in per_line.iter().enumerate() {
+            for (k, c) in line.iter().enumerate() {
+                let (i, j) = at(l, k);
+                cells[j * nu + i] = *c;
+            }
+        }
         ReachMap {
             u0,
             v0,
             step,
             nu,
             nv,
-            cells: rows.concat(),
+            cells,
         }
     }
 

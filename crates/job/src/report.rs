@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::file::{BaseLimits, KeepOut};
+use crate::file::{BaseLimits, KeepOut, SurfaceKind};
 use crate::geometry::Rect;
 use crate::layout::{Level, Stop};
 use crate::scenario_gen::Placement;
@@ -16,6 +16,8 @@ pub struct JobReport {
     pub version: u32,
     pub job: String,
     pub robot: String,
+    pub surface: SurfaceKind,
+    /// The surface's rectangle in its coordinates (the name is the first version's).
     pub wall: Rect,
     pub keep_outs: Vec<KeepOut>,
     pub base_limits: BaseLimits,
@@ -55,6 +57,8 @@ pub struct PlacementInfo {
     pub level: usize,
     pub placement: Placement,
     pub region: Rect,
+    /// Added to the plan's surface coordinates gives the job's (0 on a wall).
+    pub uv_offset_m: [f64; 2],
     /// [left, right, bottom, top] (m).
     pub overrun_m: [f64; 4],
     /// Relative to job.json; null when the planner returned no plan.
@@ -90,14 +94,27 @@ pub struct StowInfo {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BaseMove {
-    pub from_stop: usize,
-    pub to_stop: usize,
-    pub from_lateral_m: f64,
-    pub to_lateral_m: f64,
+    /// The placement after which the base drives (the arm stowed).
+    pub after_placement: usize,
+    /// Where S stands before and after, in surface coordinates (a wall: `[lateral, 0]`).
+    pub from_m: [f64; 2],
+    pub to_m: [f64; 2],
     pub distance_m: f64,
+    /// The drive direction in S's ground plane (x_S forward, y_S left).
+    pub direction_s: [f64; 2],
+    /// The largest acceleration along it keeping both margins ≥ λ_DC, arm stowed.
+    pub zmp_accel_limit_m_s2: f64,
+    /// The smaller of that and the base's drive limit.
     pub accel_m_s2: f64,
     pub peak_speed_m_s: f64,
     pub duration_s: f64,
+    /// Margins while accelerating or braking at `accel_m_s2` along the move.
+    pub drive_s_long: f64,
+    pub drive_s_lat: f64,
+    /// Margins during the base's emergency stop along the move.
+    pub estop_s_long: f64,
+    pub estop_s_lat: f64,
+    pub estop_ok: bool,
 }
 
 /// The arm between plans (to and from the stowed pose, between levels): an estimate, the

@@ -7,17 +7,24 @@ use kinematics::{JointVector, KinState};
 use planner::Plan;
 use planner::Scenario;
 
-use crate::base::{lateral_margins, max_lateral_accel, stowed_pose, trapezoid};
+use crate::base::{
+    lateral_margins, margins_along, max_accel_along, max_lateral_accel, stowed_pose, trapezoid,
+};
 use crate::coverage::Raster;
-use crate::file::{err, Job, JobError};
+use crate::file::{err, Job, JobError, SurfaceKind};
 use crate::geometry::{overrun, subtract_all, Rect};
-use crate::layout::{choose_levels, choose_stops, Level, Stop};
+use crate::layout::{ceiling_rows, choose_levels, choose_stops, Level, Stop};
 use crate::leftout::{Context, RegionOutcome};
-use crate::reach::{Cell, ReachMap};
+use crate::reach::{Cell, ReachMap, Sweep};
 use crate::report::*;
 use crate::scenario_gen::{scenario, Placement};
 
 pub const METHOD: &str = "levels: greedy interval cover of the wall height by the probed configurations' workable v-ranges; stops: fewest equal-width stops covering the width with the levels' common workable u-range, slack spread evenly; distance: the candidate covering most, then fastest by estimate";
+
+/// The ceiling probe grid in the scenario's ceiling frame above S (u towards the rear: the
+/// arm reaches forward, to negative u), generous around what V1 reaches.
+pub const CEILING_PROBE_U_M: [f64; 2] = [-1.8, 0.4];
+pub const CEILING_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
 
 /// The job's report with what it was made of (plans in placement order, the raster, the
 /// probe maps by configuration).
@@ -43,6 +50,32 @@ struct Layout {
     pieces: Vec<(usize, usize, Rect)>,
 }
 
+impl Layout {
+    /// Where the base stands and the slider is set for `stop` × `level`.
+    fn placement(&self, stop: usize, level: usize) -> Placement {
+        Placement {
+            distance_m: self.distance_m,
+            lateral_m: self.stops[stop].lateral_m,
+            base_v_m: self.levels[level].base_v_m,
+            slider_m: self.levels[level].slider_m,
+        }
+    }
+
+    /// The base positions in execution order, each with the index of the first piece
+    /// planned there (levels at one wall stop share a position).
+    fn positions(&self) -> Vec<([f64; 2], usize)> {
+        let mut out: Vec<([f64; 2], usize)> = Vec::new();
+        for (k, &(stop, level, _)) in self.pieces.iter().enumerate() {
+            let at = self.placement(stop, level);
+            let p = [at.lateral_m, at.base_v_m];
+            if out.last().is_none_or(|l| l.0 != p) {
+                out.push((p, k));
+            }
+        }
+        out
+    }
+}
+
 fn job_err(job: &Job, e: planner::ScenarioError) -> JobError {
     err(&job.path.display().to_string(), &e.field, e.reason)
 }
@@ -53,10 +86,14 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let file = job.path.display().to_string();
     // One scenario checks the robot, tool, process and limits fields once.
     let wall = job.wall();
-    let probe_region = Rect::new([-0.2, 0.2], [0.2, job.height_m.min(0.6)]);
+    let probe_region = match job.kind {
+        SurfaceKind::Wall => Rect::new([-0.2, 0.2], [0.2, job.height_m.min(0.6)]),
+        SurfaceKind::Ceiling => Rect::new([-1.0, -0.6], [-0.2, 0.2]),
+    };
     let at0 = |d: f64, h: Option<f64>| Placement {
         distance_m: d,
         lateral_m: 0.0,
+        base_v_m: 0.0,
         slider_m: h,
     };
     let sc0 = scenario(
@@ -96,7 +133,15 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         for &h in &sliders {
             let sc = scenario(job, &at0(d, h), &probe_region, [0.0; 4], false, &file)
                 .map_err(|e| job_err(job, e))?;
-            let map = ReachMap::probe(&sc, r, job.height_m - r);
+            let map = match job.kind {
+                SurfaceKind::Wall => ReachMap::probe(&sc, r, job.height_m - r),
+                SurfaceKind::Ceiling => ReachMap::probe_grid(
+                    &sc,
+                    CEILING_PROBE_U_M,
+                    CEILING_PROBE_V_M,
+                    Sweep::ColumnsFromV0,
+                ),
+            };
             let centre = map.centre_rect();
             configs.push(Config {
                 distance_m: d,
@@ -108,10 +153,18 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     }
     let probe_s = started.elapsed().as_secs_f64();
     let holes: Vec<Rect> = job.keep_outs.iter().map(|k| k.rect).collect();
-    let layout = job
-        .distance_candidates_m
-        .iter()
-        .map(|&d| lay_out(job, &configs, d, r, &holes))
+    let layouts: Vec<Layout> = match job.kind {
+        SurfaceKind::Wall => job
+            .distance_candidates_m
+            .iter()
+            .map(|&d| lay_out(job, &configs, d, r, &holes))
+            .collect(),
+        SurfaceKind::Ceiling => (0..configs.len())
+            .map(|k| lay_out_ceiling(job, &configs, k, r, &holes))
+            .collect(),
+    };
+    let layout = layouts
+        .into_iter()
         .max_by(|a, b| score(job, a, v_tmax, r).total_cmp(&score(job, b, v_tmax, r)))
         .filter(|l| !l.pieces.is_empty())
         .ok_or_else(|| {
@@ -126,11 +179,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let mut placements = Vec::new();
     let mut plans = Vec::new();
     for (index, &(stop, level, region)) in layout.pieces.iter().enumerate() {
-        let at = Placement {
-            distance_m: layout.distance_m,
-            lateral_m: layout.stops[stop].lateral_m,
-            slider_m: layout.levels[level].slider_m,
-        };
+        let at = layout.placement(stop, level);
         let over = overrun(&region, &wall, &holes, r);
         let name = format!("{file} (placement {index})");
         let planned = scenario(job, &at, &region, over, job.side_walls, &name)
@@ -149,6 +198,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             stop,
             level,
             at,
+            job.kind,
             region,
             over,
             plan.as_ref(),
@@ -159,52 +209,30 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
 
     let plan_s = started.elapsed().as_secs_f64() - probe_s;
     // The stowed pose and the base's limits, at the first stop.
+    let (stop0, level0, region0) = layout.pieces[0];
     let first = Placement {
-        distance_m: layout.distance_m,
-        lateral_m: layout.stops[0].lateral_m,
         slider_m: None,
+        ..layout.placement(stop0, level0)
     };
-    let sc_base = scenario(
-        job,
-        &first,
-        &layout.pieces[0].2,
-        [0.0; 4],
-        job.side_walls,
-        &file,
-    )
-    .map_err(|e| job_err(job, e))?;
+    let sc_base = scenario(job, &first, &region0, [0.0; 4], job.side_walls, &file)
+        .map_err(|e| job_err(job, e))?;
     let (stow, stow_q) = stow_info(job, &sc_base)?;
-    let base_moves: Vec<BaseMove> = layout
-        .stops
-        .windows(2)
-        .enumerate()
-        .map(|(k, w)| {
-            let d = (w[1].lateral_m - w[0].lateral_m).abs();
-            let (t, peak) = trapezoid(d, job.base.drive_speed_m_s, stow.drive_accel_m_s2);
-            BaseMove {
-                from_stop: k,
-                to_stop: k + 1,
-                from_lateral_m: w[0].lateral_m,
-                to_lateral_m: w[1].lateral_m,
-                distance_m: d,
-                accel_m_s2: stow.drive_accel_m_s2,
-                peak_speed_m_s: peak,
-                duration_s: t,
-            }
-        })
-        .collect();
+    let base_moves = base_moves(job, &sc_base, &stow_q, &layout);
     let arm_moves = arm_moves(&sc_base, &layout, &plans, &stow_q);
 
     // Coverage over the whole wall.
     let mut raster = Raster::new(&wall, &holes);
-    for p in plans.iter().flatten() {
-        raster.add_plan(p, r);
+    for (pl, p) in placements.iter().zip(&plans) {
+        if let Some(p) = p {
+            raster.add_plan(p, r, pl.uv_offset_m);
+        }
     }
     let regions: Vec<RegionOutcome> = placements
         .iter()
         .zip(&plans)
         .map(|(pl, p)| RegionOutcome {
             region: pl.region,
+            uv_offset_m: pl.uv_offset_m,
             plan: p.as_ref(),
             error: pl.error.as_deref(),
         })
@@ -222,6 +250,8 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         stops: &layout.stops,
         levels: &layout.levels,
         maps: &maps,
+        kind: job.kind,
+        width_m: job.width_m,
         height_m: job.height_m,
         r,
     }
@@ -263,7 +293,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let plans_s: f64 = placements.iter().map(|p| p.duration_s).sum();
     let base_drive_s: f64 = base_moves.iter().map(|m| m.duration_s).sum();
     let arm_s: f64 = arm_moves.iter().map(|m| m.duration_s).sum();
-    let setup_s = layout.stops.len() as f64 * job.base.setup_time_s;
+    let setup_s = layout.positions().len() as f64 * job.base.setup_time_s;
     let total = plans_s + base_drive_s + arm_s + setup_s;
     let summary = JobSummary {
         total_time_s: total,
@@ -284,6 +314,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         version: JOB_VERSION,
         job: file,
         robot: job.robot.display().to_string(),
+        surface: job.kind,
         wall,
         keep_outs: job.keep_outs.clone(),
         base_limits: job.base,
@@ -330,6 +361,50 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
         let snaps: Vec<f64> = holes.iter().flat_map(|h| h.u).collect();
         choose_stops(job.width_m, common, job.lateral_range_m, r, &snaps)
     };
+    let pieces = pieces(&stops, &levels, holes);
+    Layout {
+        distance_m: d,
+        levels,
+        stops,
+        pieces,
+    }
+}
+
+/// A ceiling from configuration `k`: rows of stops along v × stops along u (its workable
+/// rectangle relative to S), every stop at the configuration's slider height; the rows
+/// snake (up the v rows at one u, down at the next).
+fn lay_out_ceiling(job: &Job, configs: &[Config], k: usize, r: f64, holes: &[Rect]) -> Layout {
+    let c = &configs[k];
+    let (levels, stops) = match c.centre {
+        Some(centre) => {
+            let snaps_v: Vec<f64> = holes.iter().flat_map(|h| h.v).collect();
+            let snaps_u: Vec<f64> = holes.iter().flat_map(|h| h.u).collect();
+            (
+                ceiling_rows(
+                    job.height_m,
+                    k,
+                    c.slider_m,
+                    centre,
+                    job.base_v_range_m,
+                    r,
+                    &snaps_v,
+                ),
+                choose_stops(job.width_m, centre.u, job.lateral_range_m, r, &snaps_u),
+            )
+        }
+        None => (Vec::new(), Vec::new()),
+    };
+    let pieces = pieces(&stops, &levels, holes);
+    Layout {
+        distance_m: c.distance_m,
+        levels,
+        stops,
+        pieces,
+    }
+}
+
+/// Every stop × level slab minus the keep-outs, stop by stop, the levels snaking.
+fn pieces(stops: &[Stop], levels: &[Level], holes: &[Rect]) -> Vec<(usize, usize, Rect)> {
     let mut pieces = Vec::new();
     for (s, stop) in stops.iter().enumerate() {
         let order: Vec<usize> = if s % 2 == 0 {
@@ -344,20 +419,15 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
             pieces.extend(parts.into_iter().map(|p| (s, l, p)));
         }
     }
-    Layout {
-        distance_m: d,
-        levels,
-        stops,
-        pieces,
-    }
+    pieces
 }
 
 /// Higher is better: planned area first (to 0.01 m²), then the estimated job time.
 fn score(job: &Job, l: &Layout, v_tmax: f64, r: f64) -> f64 {
     let area: f64 = l.pieces.iter().map(|p| p.2.area()).sum();
     let grinding = area / (v_tmax * 2.0 * r);
-    let moves =
-        l.stops.len() as f64 * job.base.setup_time_s + (job.width_m / job.base.drive_speed_m_s);
+    let moves = l.positions().len() as f64 * job.base.setup_time_s
+        + (job.width_m / job.base.drive_speed_m_s);
     (area * 100.0).round() * 1e6 - (grinding + moves)
 }
 
@@ -367,6 +437,7 @@ fn placement_info(
     stop: usize,
     level: usize,
     placement: Placement,
+    kind: SurfaceKind,
     region: Rect,
     overrun_m: [f64; 4],
     plan: Option<&Plan>,
@@ -379,6 +450,7 @@ fn placement_info(
         level,
         placement,
         region,
+        uv_offset_m: placement.uv_offset(kind),
         overrun_m,
         plan_file: plan.map(|_| plan_file_name(index)),
         error,
@@ -432,6 +504,56 @@ fn stow_info(job: &Job, sc: &Scenario) -> Result<(StowInfo, JointVector), JobErr
     Ok((info, q))
 }
 
+/// The base's drive direction in S's ground plane for a move of `d` in surface coordinates:
+/// a wall's u runs along −y_S; a ceiling's u along −x_S, its v along y_S.
+fn drive_direction(kind: SurfaceKind, d: [f64; 2]) -> [f64; 2] {
+    let n = d[0].hypot(d[1]).max(1e-12);
+    match kind {
+        SurfaceKind::Wall => [0.0, -d[0] / n],
+        SurfaceKind::Ceiling => [-d[0] / n, d[1] / n],
+    }
+}
+
+/// Straight drives between consecutive base positions, the arm stowed: each one's
+/// acceleration the smaller of the base's limit and what keeps the ZMP inside the critical
+/// lines along that direction; the e-stop checked along it.
+fn base_moves(job: &Job, sc: &Scenario, stow: &JointVector, layout: &Layout) -> Vec<BaseMove> {
+    let robot = &sc.robot_desc.robot;
+    let mut ws = KinState::new(robot);
+    let lambda = sc.limits.critical_percent;
+    layout
+        .positions()
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].0, w[1].0);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let dir = drive_direction(job.kind, d);
+            let dist = d[0].hypot(d[1]);
+            let limit = max_accel_along(sc, robot, &mut ws, stow, dir, 20.0, lambda);
+            let accel = job.base.drive_accel_m_s2.min(limit);
+            let (t, peak) = trapezoid(dist, job.base.drive_speed_m_s, accel);
+            let dm = margins_along(sc, robot, &mut ws, stow, dir, accel);
+            let em = margins_along(sc, robot, &mut ws, stow, dir, job.base.estop_decel_m_s2);
+            BaseMove {
+                after_placement: w[1].1 - 1,
+                from_m: a,
+                to_m: b,
+                distance_m: dist,
+                direction_s: dir,
+                zmp_accel_limit_m_s2: limit,
+                accel_m_s2: accel,
+                peak_speed_m_s: peak,
+                duration_s: t,
+                drive_s_long: dm.s_long,
+                drive_s_lat: dm.s_lat,
+                estop_s_long: em.s_long,
+                estop_s_lat: em.s_lat,
+                estop_ok: em.min() >= lambda,
+            }
+        })
+        .collect()
+}
+
 /// Straight joint-space move time with every joint at most at its speed limit.
 fn joint_move_s(robot: &kinematics::Robot, a: &[f64], b: &[f64]) -> f64 {
     (0..robot.dof())
@@ -456,7 +578,9 @@ fn arm_moves(
     let mut out = Vec::new();
     let mut last: (Option<usize>, Vec<f64>) = (None, stow.to_vec());
     let mut prev_stop = None;
-    for (k, (&(stop, _, _), plan)) in layout.pieces.iter().zip(plans).enumerate() {
+    for (k, (&(stop, level, _), plan)) in layout.pieces.iter().zip(plans).enumerate() {
+        let at = layout.placement(stop, level);
+        let stop = [at.lateral_m, at.base_v_m];
         let Some(p) = plan else { continue };
         let (Some(start), Some(end)) = ends(p) else {
             continue;

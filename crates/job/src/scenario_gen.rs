@@ -7,17 +7,31 @@ use std::path::Path;
 use planner::{Scenario, ScenarioError};
 use serde_json::json;
 
-use crate::file::Job;
+use crate::file::{Job, SurfaceKind};
 use crate::geometry::Rect;
 
 /// Where the base stands and how V1's slider is set.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Placement {
-    /// S to the wall along its normal (m).
+    /// S to the surface along its normal (m): a wall's distance, a ceiling's height.
     pub distance_m: f64,
-    /// Where the robot's centre line meets the wall, in wall u (m).
+    /// Wall: where the robot's centre line meets the wall, in wall u; ceiling: S's u (m).
     pub lateral_m: f64,
+    /// Ceiling: S's v (m); 0 for a wall (the base stays on its corridor line).
+    pub base_v_m: f64,
     pub slider_m: Option<f64>,
+}
+
+impl Placement {
+    /// What to add to a plan's surface coordinates to get the job's: a wall scenario's
+    /// frame already sits at the job's origin (`lateral_m` shifts it), a ceiling scenario's
+    /// frame is above S.
+    pub fn uv_offset(&self, kind: SurfaceKind) -> [f64; 2] {
+        match kind {
+            SurfaceKind::Wall => [0.0, 0.0],
+            SurfaceKind::Ceiling => [self.lateral_m, self.base_v_m],
+        }
+    }
 }
 
 /// The scenario text of `region` planned from `at`, with `overrun` [left, right, bottom, top].
@@ -28,18 +42,38 @@ pub fn scenario_text(
     overrun: [f64; 4],
     side_walls: bool,
 ) -> String {
-    let mut room = json!({ "ceiling_height_m": job.ceiling_height_m });
-    if side_walls {
-        room["side_walls_u_m"] = json!([0.0, job.width_m]);
-    }
-    let mut placement = json!({ "distance_m": at.distance_m, "lateral_m": at.lateral_m });
+    let (surface, room, placement, region) = match job.kind {
+        SurfaceKind::Wall => {
+            let mut room = json!({ "ceiling_height_m": job.ceiling_height_m });
+            if side_walls {
+                room["side_walls_u_m"] = json!([0.0, job.width_m]);
+            }
+            let placement = json!({ "distance_m": at.distance_m, "lateral_m": at.lateral_m });
+            (json!({ "kind": "wall" }), room, placement, *region)
+        }
+        SurfaceKind::Ceiling => {
+            // The scenario's ceiling frame sits above S: the region moves by S's position.
+            let [du, dv] = at.uv_offset(job.kind);
+            let rel = Rect::new(
+                [region.u[0] - du, region.u[1] - du],
+                [region.v[0] - dv, region.v[1] - dv],
+            );
+            let mut room = json!({});
+            if side_walls {
+                room["planes"] = json!(ceiling_walls(job, du, dv));
+            }
+            let surface = json!({ "kind": "ceiling", "height_m": job.ceiling_height_m });
+            (surface, room, json!({}), rel)
+        }
+    };
+    let mut placement = placement;
     if let Some(h) = at.slider_m {
         placement["slider_m"] = json!(h);
     }
     let mut s = json!({
         "robot": job.robot,
         "placement": placement,
-        "surface": { "kind": "wall" },
+        "surface": surface,
         "room": room,
         "region": { "u_m": region.u, "v_m": region.v, "overrun_m": overrun },
         "process": yaml_to_json(&job.process),
@@ -50,6 +84,27 @@ pub fn scenario_text(
         s["tool"] = yaml_to_json(t);
     }
     s.to_string()
+}
+
+/// The four walls along a ceiling's edges as room planes in S, for S at ceiling (u, v) =
+/// (`du`, `dv`): ceiling u = du − x_S, v = dv + y_S; normals into the room.
+fn ceiling_walls(job: &Job, du: f64, dv: f64) -> serde_json::Value {
+    let plane =
+        |name: &str, p: [f64; 3], n: [f64; 3]| json!({ "name": name, "point": p, "normal": n });
+    json!([
+        plane("wall at u = 0", [du, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        plane(
+            "wall at u = max",
+            [du - job.width_m, 0.0, 0.0],
+            [1.0, 0.0, 0.0]
+        ),
+        plane("wall at v = 0", [0.0, -dv, 0.0], [0.0, 1.0, 0.0]),
+        plane(
+            "wall at v = max",
+            [0.0, job.height_m - dv, 0.0],
+            [0.0, -1.0, 0.0]
+        ),
+    ])
 }
 
 fn yaml_to_json(v: &serde_yaml_ng::Value) -> serde_json::Value {

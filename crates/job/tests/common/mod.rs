@@ -1,0 +1,227 @@
+//! Checks shared by the job examples' tests, each independent of the job crate's own code:
+//! every plan passes `verify`, the left-out area agrees with an own rasterisation of the disc
+//! along every contact sample, and the base moves' ZMP recomputed by hand from the link CoMs
+//! stays inside the critical lines.
+#![allow(dead_code)]
+
+use std::path::Path;
+
+use job::{plan_job, Job, JobOutcome};
+use kinematics::{forward_kinematics, joint_vector, KinState};
+use zmp::GRAVITY;
+
+pub fn load(file: &str) -> (Job, JobOutcome) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/jobs")
+        .join(file);
+    let job = Job::load(&path).unwrap();
+    let o = plan_job(&job).unwrap();
+    (job, o)
+}
+
+pub fn every_placement_is_planned_and_verifies(o: &JobOutcome) {
+    assert!(!o.plans.is_empty());
+    for (p, plan) in o.report.placements.iter().zip(&o.plans) {
+        let plan = plan
+            .as_ref()
+            .unwrap_or_else(|| panic!("placement {} has no plan: {:?}", p.index, p.error));
+        let rep = verify::verify(plan).unwrap();
+        assert!(rep.ok(), "placement {}: {:?}", p.index, rep);
+    }
+}
+
+/// Cell side of the independent raster (m).
+const CELL: f64 = 0.005;
+
+/// The surface coordinates of a plan's contact point in the job's frame: a wall plan's frame
+/// is the wall's; a ceiling plan's frame sits above S, which stands at (u, v) = (lateral,
+/// base_v) of its placement.
+fn job_uv(job: &Job, p: &job::report::PlacementInfo, uv: [f64; 2]) -> [f64; 2] {
+    match job.kind {
+        job::file::SurfaceKind::Wall => uv,
+        job::file::SurfaceKind::Ceiling => {
+            [uv[0] + p.placement.lateral_m, uv[1] + p.placement.base_v_m]
+        }
+    }
+}
+
+pub fn left_out_area_matches_an_independent_raster(job: &Job, o: &JobOutcome) {
+    let (nu, nv) = (
+        (job.width_m / CELL).round() as usize,
+        (job.height_m / CELL).round() as usize,
+    );
+    let mut ground = vec![false; nu * nv];
+    let r = o
+        .plans
+        .iter()
+        .flatten()
+        .next()
+        .unwrap()
+        .path
+        .disc_diameter_m
+        / 2.0;
+    for (pl, plan) in o.report.placements.iter().zip(&o.plans) {
+        let Some(plan) = plan else { continue };
+        let s = &plan.surface;
+        for smp in plan.samples.iter().filter(|s| s.contact) {
+            let d: Vec<f64> = (0..3).map(|k| smp.tool_position[k] - s.origin[k]).collect();
+            let u: f64 = (0..3).map(|k| d[k] * s.x_axis[k]).sum();
+            let v: f64 = (0..3).map(|k| d[k] * s.y_axis[k]).sum();
+            let [u, v] = job_uv(job, pl, [u, v]);
+            // Every cell whose centre lies within the disc at this sample.
+            let (i0, i1) = (
+                ((u - r) / CELL).floor().max(0.0) as usize,
+                (((u + r) / CELL).ceil() as usize).min(nu),
+            );
+            let (j0, j1) = (
+                ((v - r) / CELL).floor().max(0.0) as usize,
+                (((v + r) / CELL).ceil() as usize).min(nv),
+            );
+            for j in j0..j1 {
+                for i in i0..i1 {
+                    let (cu, cv) = ((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL);
+                    if (cu - u).powi(2) + (cv - v).powi(2) <= r * r {
+                        ground[j * nu + i] = true;
+                    }
+                }
+            }
+        }
+    }
+    let clearable = |i: usize, j: usize| {
+        let (cu, cv) = ((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL);
+        !job.keep_outs.iter().any(|k| {
+            cu >= k.rect.u[0] && cu <= k.rect.u[1] && cv >= k.rect.v[0] && cv <= k.rect.v[1]
+        })
+    };
+    let missed = |i: usize, j: usize| clearable(i, j) && !ground[j * nu + i];
+    let mut left = 0usize;
+    let mut edges = 0usize; // edges between a missed and a ground cell: the left-out's boundary
+    for j in 0..nv {
+        for i in 0..nu {
+            if missed(i, j) {
+                left += 1;
+                for (a, b) in [(i + 1, j), (i, j + 1)] {
+                    if a < nu && b < nv && clearable(a, b) && !missed(a, b) {
+                        edges += 1;
+                    }
+                }
+            } else if clearable(i, j) {
+                for (a, b) in [(i + 1, j), (i, j + 1)] {
+                    if a < nu && b < nv && missed(a, b) {
+                        edges += 1;
+                    }
+                }
+            }
+        }
+    }
+    let left_m2 = left as f64 * CELL * CELL;
+    let perimeter = 2.0 * (job.width_m + job.height_m)
+        + job
+            .keep_outs
+            .iter()
+            .map(|k| 2.0 * (k.rect.width() + k.rect.height()))
+            .sum::<f64>();
+    let boundary_m = perimeter + edges as f64 * CELL;
+    let tolerance = CELL * CELL * boundary_m;
+    let reported = o.report.coverage.left_out_area_m2;
+    println!("independent {left_m2:.5} m², reported {reported:.5} m², boundary {boundary_m:.1} m, tolerance {tolerance:.5} m²");
+    assert!(
+        (left_m2 - reported).abs() <= tolerance,
+        "independent {left_m2} vs reported {reported} (tolerance {tolerance})"
+    );
+    let entries: f64 = o.report.left_out.iter().map(|l| l.area_m2).sum();
+    assert!(
+        (entries - reported).abs() < 1e-9,
+        "entries {entries} vs total {reported}"
+    );
+}
+
+pub fn base_moves_keep_the_zmp_inside_the_critical_lines(o: &JobOutcome) {
+    let first = &o.plans.iter().flatten().next().unwrap();
+    let lambda = first.limits.critical_percent;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/v1.yaml");
+    let desc = kinematics::RobotDescription::load(&path).unwrap();
+    let robot = &desc.robot;
+    let polygon = zmp::SupportPolygon::new(&desc.support_polygon).unwrap();
+    let mut ws = KinState::new(robot);
+    forward_kinematics(robot, &mut ws, &joint_vector(&o.report.stow.q));
+    // At rest with the base accelerating at a along the unit vector d of S's ground plane:
+    // every link feels −m·a·d, so ZMP = Σm(g·c_xy − a·d·c_z) / Σm·g.
+    let zmp_at = |d: [f64; 2], a: f64| {
+        let (mut n, mut x, mut y) = (0.0, 0.0, 0.0);
+        for (k, b) in robot.bodies.iter().enumerate() {
+            let c = ws.com[k];
+            n += b.mass * GRAVITY;
+            x += b.mass * (GRAVITY * c.x - a * d[0] * c.z);
+            y += b.mass * (GRAVITY * c.y - a * d[1] * c.z);
+        }
+        nalgebra::Vector2::new(x / n, y / n)
+    };
+    let worst = |d: [f64; 2], a: f64| {
+        polygon
+            .margins(&zmp_at(d, a))
+            .worst(&polygon.margins(&zmp_at(d, -a)))
+    };
+    assert!(!o.report.base_moves.is_empty());
+    for m in &o.report.base_moves {
+        assert!(m.accel_m_s2 > 0.0 && m.duration_s > 0.0);
+        // The direction is the move's, in S (a wall's u is −y_S; a ceiling's u −x_S, v +y_S).
+        let (du, dv) = (m.to_m[0] - m.from_m[0], m.to_m[1] - m.from_m[1]);
+        let n = du.hypot(dv);
+        assert!((n - m.distance_m).abs() < 1e-12);
+        let d = match o.report.surface {
+            job::file::SurfaceKind::Wall => [0.0, -du / n],
+            job::file::SurfaceKind::Ceiling => [-du / n, dv / n],
+        };
+        assert!((d[0] - m.direction_s[0]).abs() < 1e-12 && (d[1] - m.direction_s[1]).abs() < 1e-12);
+        let drive = worst(d, m.accel_m_s2);
+        assert!(
+            drive.min() >= lambda - 1e-9,
+            "base move {m:?}: margins {drive:?}"
+        );
+        assert!(
+            (drive.s_long - m.drive_s_long).abs() < 1e-9
+                && (drive.s_lat - m.drive_s_lat).abs() < 1e-9
+        );
+        // The reported e-stop margins are what the hand computation gives.
+        let e = worst(d, o.report.stow.estop_decel_m_s2);
+        assert!((e.s_long - m.estop_s_long).abs() < 1e-9 && (e.s_lat - m.estop_s_lat).abs() < 1e-9);
+        assert_eq!(m.estop_ok, e.min() >= lambda);
+        // The ZMP limit: at it the margin is at the line, a little above it is below.
+        if m.zmp_accel_limit_m_s2 < 20.0 {
+            assert!(worst(d, m.zmp_accel_limit_m_s2).min() >= lambda - 1e-6);
+            assert!(worst(d, m.zmp_accel_limit_m_s2 * 1.001 + 1e-6).min() < lambda);
+        }
+    }
+    // The sideways e-stop of the stow summary.
+    let e = o.report.stow.estop_decel_m_s2;
+    let side = worst([0.0, 1.0], e);
+    assert!((side.s_lat - o.report.stow.estop_s_lat).abs() < 1e-9);
+    assert!((side.s_long - o.report.stow.estop_s_long).abs() < 1e-9);
+    assert_eq!(o.report.stow.estop_ok, side.min() >= lambda);
+    // A move's duration follows the trapezoid from the drive limits.
+    for m in &o.report.base_moves {
+        let (v, a) = (m.peak_speed_m_s, m.accel_m_s2);
+        assert!((m.duration_s - (m.distance_m / v + v / a)).abs() < 1e-9);
+    }
+}
+
+pub fn the_job_reports_every_placement_and_its_bounds(o: &JobOutcome) {
+    let r = &o.report;
+    assert!(r.lower_bounds.placements <= r.placements.len());
+    assert!(r.lower_bounds.grinding_time_ratio >= 1.0 - 1e-9);
+    let s = &r.summary;
+    // One set-up per distinct base position, and one base move between consecutive ones.
+    let mut positions: Vec<[f64; 2]> = Vec::new();
+    for p in &r.placements {
+        let at = [p.placement.lateral_m, p.placement.base_v_m];
+        if positions.last() != Some(&at) {
+            positions.push(at);
+        }
+    }
+    assert_eq!(r.base_moves.len() + 1, positions.len());
+    assert!((s.setup_time_s - positions.len() as f64 * r.base_limits.setup_time_s).abs() < 1e-9);
+    let sum = s.plans_time_s + s.base_drive_s + s.arm_moves_s + s.setup_time_s;
+    assert!((s.total_time_s - sum).abs() < 1e-9);
+    assert!(s.coverage_percent > 0.0 && s.coverage_percent <= 100.0);
+}
