@@ -18,7 +18,7 @@ corridor:                   # where the base's centre S may stand
   lateral_m: [0.3, 3.7]     # along the wall (u)
 candidates:
   distance_m: [1.14]        # the thesis's 0.75 m from the base front (README "Distance")
-  slider_m: [0.6, 1.1, 1.675]
+  slider_m: [0.5, 0.6, 1.1, 1.675]   # 0.5: the slider's bottom, for the strip next to the floor
 tool:
   disc_diameter_m: 0.2
   overlap_m: 0.04

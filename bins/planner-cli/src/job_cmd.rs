@@ -12,7 +12,8 @@ use crate::plan_cmd::write_atomic;
 #[derive(clap::Args)]
 pub struct Args {
     job: PathBuf,
-    /// The job directory: job.json, one plan per placement, job.svg/png. Must not hold a job yet.
+    /// The job directory: job.json, one plan per placement, job.mcap, job.svg/png. Must not
+    /// hold a job yet.
     #[arg(long)]
     out: PathBuf,
     /// Do not draw job.svg / job.png.
@@ -28,6 +29,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             out.display()
         );
     }
+    if out.join("job.mcap").exists() {
+        anyhow::bail!(
+            "{}: already exists (a job log is never overwritten); choose another --out or remove it",
+            out.join("job.mcap").display()
+        );
+    }
     let job = job::Job::load(&args.job)?;
     let outcome = job::plan_job(&job)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -36,6 +43,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             write_atomic(&out.join(name), serde_json::to_string(plan)?.as_bytes())?;
         }
     }
+    crate::job_mcap::write(&outcome, &out.join("job.mcap"))?;
     if !args.no_pictures {
         crate::job_plot::draw(&outcome, &out.join("job"))?;
     }
@@ -163,7 +171,7 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     }
     let _ = writeln!(
         o,
-        "  computed in {:.0} ms (probing {:.0} ms, planning the regions {:.0} ms); written to {}",
+        "  computed in {:.0} ms (probing {:.0} ms, planning the regions {:.0} ms); written to {} (job.json, job.mcap, one plan per placement)",
         s.compute_time_s * 1e3,
         s.probe_time_s * 1e3,
         s.plan_compute_s * 1e3,

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod inspect;
 mod job_cmd;
+mod job_mcap;
 mod job_plot;
 mod map;
 mod plan_cmd;

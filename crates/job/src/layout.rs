@@ -160,7 +160,19 @@ pub fn choose_stops(
     (1..=n)
         .map(|k| {
             let (c0, c1) = (c[k - 1], c[k]);
-            let lateral = (0.5 * (c0 + c1) - 0.5 * (a + b)).clamp(corridor[0], corridor[1]);
+            // The end stops stand as close to the surface's ends as still reaches their share
+            // (arm straighter ahead, clear of a side wall); interior ones centred on theirs.
+            let centred = 0.5 * (c0 + c1) - 0.5 * (a + b);
+            let lateral = if n == 1 {
+                centred
+            } else if k == 1 {
+                c1 - b
+            } else if k == n {
+                c0 - a
+            } else {
+                centred
+            }
+            .clamp(corridor[0], corridor[1]);
             // What this stop's disc centre reaches of its share.
             let (lo, hi) = (c0.max(lateral + a), c1.min(lateral + b));
             let lo = if k == 1 && lo <= r + 1e-9 { 0.0 } else { lo };

@@ -24,6 +24,7 @@
 //! state of a log at one instant back), [`writer`] ([`PlanLog`]).
 
 pub mod frames;
+pub mod job_log;
 pub mod json;
 pub mod robot;
 pub mod robot_scene;
@@ -31,6 +32,7 @@ pub mod scene;
 pub mod snapshot;
 pub mod writer;
 
+pub use job_log::JobLog;
 pub use writer::PlanLog;
 
 /// One message per plan: everything of the plan except its samples, plus the request.
@@ -82,4 +84,7 @@ pub enum LogError {
     },
     #[error("the request must be a JSON object or null, got {0}")]
     BadRequest(String),
+    /// A misuse of the writer (a start before the last plan's end, an unknown channel).
+    #[error("{path}: {reason}")]
+    Misuse { path: String, reason: String },
 }

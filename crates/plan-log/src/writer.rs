@@ -56,7 +56,11 @@ pub struct PlanLog {
     channels: [Channel; TOPICS],
     /// Log time (ns) of the next plan's t = 0.
     offset_ns: u64,
+    /// Log time (ns) of the last plan's last sample (0 before the first).
+    end_ns: u64,
     plans: usize,
+    /// Channels added after creation ([`PlanLog::add_json_channel`] and the like).
+    extra: Vec<Channel>,
 }
 
 impl PlanLog {
@@ -115,7 +119,9 @@ impl PlanLog {
             writer: Some(w),
             channels,
             offset_ns: 0,
+            end_ns: 0,
             plans: 0,
+            extra: Vec::new(),
         })
     }
 
@@ -173,8 +179,88 @@ impl PlanLog {
         }
         w.flush().map_err(|e| mcap_error(path, e))?;
         self.offset_ns = end_ns.saturating_add(PLAN_GAP_NS);
+        self.end_ns = end_ns;
         self.plans += 1;
         Ok(())
+    }
+
+    /// Log time (ns) of the last plan's end (0 before the first plan).
+    pub fn last_plan_end_ns(&self) -> u64 {
+        self.end_ns
+    }
+
+    /// Log time (ns) at which the next plan's t = 0 will be logged.
+    pub fn next_offset_ns(&self) -> u64 {
+        self.offset_ns
+    }
+
+    /// Moves the next plan's start to `ns` (instead of [`PLAN_GAP_NS`] after the last one),
+    /// e.g. after the base moves of a job; never before the last plan's end.
+    pub fn set_next_offset_ns(&mut self, ns: u64) -> Result<(), LogError> {
+        if ns < self.end_ns || ns / 1_000_000_000 >= u64::from(u32::MAX) {
+            return Err(LogError::Misuse {
+                path: self.path.display().to_string(),
+                reason: format!(
+                    "the next plan cannot start at {ns} ns (the last plan ends at {} ns)",
+                    self.end_ns
+                ),
+            });
+        }
+        self.offset_ns = ns;
+        Ok(())
+    }
+
+    /// A further JSON channel (schema `schema_name`, a JSON Schema); returns its handle.
+    pub fn add_json_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema: &Value,
+    ) -> Result<usize, LogError> {
+        let path = &self.path;
+        let w = self.writer.as_mut().ok_or_else(|| finished(path))?;
+        let id = add_json(w, topic, schema_name, schema).map_err(|e| mcap_error(path, e))?;
+        self.extra.push(Channel { id, sequence: 0 });
+        Ok(self.extra.len() - 1)
+    }
+
+    /// A further channel of a Foxglove well-known type; returns its handle.
+    pub fn add_foxglove_channel<T: foxglove::Encode>(
+        &mut self,
+        topic: &str,
+    ) -> Result<usize, LogError> {
+        let path = &self.path;
+        let w = self.writer.as_mut().ok_or_else(|| finished(path))?;
+        let id = add_foxglove::<T>(w, topic).map_err(|e| mcap_error(path, e))?;
+        self.extra.push(Channel { id, sequence: 0 });
+        Ok(self.extra.len() - 1)
+    }
+
+    /// Writes one message on a channel added with `add_*_channel` (log time = publish time).
+    pub fn write_message(
+        &mut self,
+        channel: usize,
+        log_time_ns: u64,
+        data: &[u8],
+    ) -> Result<(), LogError> {
+        let path = &self.path;
+        let w = self.writer.as_mut().ok_or_else(|| finished(path))?;
+        let c = self
+            .extra
+            .get_mut(channel)
+            .ok_or_else(|| LogError::Misuse {
+                path: path.display().to_string(),
+                reason: format!("no added channel {channel}"),
+            })?;
+        let header = mcap::records::MessageHeader {
+            channel_id: c.id,
+            sequence: c.sequence,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        c.sequence = c.sequence.wrapping_add(1);
+        w.write_to_known_channel(&header, data)
+            .map_err(|e| mcap_error(path, e))
     }
 
     /// Writes the summary and footer, flushes and syncs the file. Errors are reported here;
@@ -323,6 +409,13 @@ fn kind_of(v: &Value) -> &'static str {
         Value::String(_) => "a string",
         Value::Array(_) => "an array",
         Value::Object(_) => "an object",
+    }
+}
+
+fn finished(path: &Path) -> LogError {
+    LogError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::other("the log is finished"),
     }
 }
 
