@@ -16,6 +16,7 @@ room:
 corridor:                   # where the base's centre S may stand
   distance_m: [1.0, 1.3]    # S to the wall
   lateral_m: [0.3, 3.7]     # along the wall (u)
+  end_stops: pushed         # the first and last stops as near the wall's ends as still reach their share
 candidates:
   distance_m: [1.14]        # the thesis's 0.75 m from the base front (README "Distance")
   slider_m: [0.5, 0.6, 1.1, 1.675]   # 0.5: the slider's bottom, for the strip next to the floor

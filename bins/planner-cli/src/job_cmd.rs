@@ -171,10 +171,14 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     }
     let _ = writeln!(
         o,
-        "  computed in {:.0} ms (probing {:.0} ms, planning the regions {:.0} ms); written to {} (job.json, job.mcap, one plan per placement)",
+        "  computed in {:.0} ms (probing {:.0} ms, layout {:.1} ms, planning the regions {:.0} ms in parallel — slowest region {:.0} ms —, moves {:.1} ms, coverage {:.0} ms); written to {} (job.json, job.mcap, one plan per placement)",
         s.compute_time_s * 1e3,
         s.probe_time_s * 1e3,
+        s.layout_time_s * 1e3,
         s.plan_compute_s * 1e3,
+        r.placements.iter().map(|p| p.compute_s).fold(0.0, f64::max) * 1e3,
+        s.moves_time_s * 1e3,
+        s.coverage_time_s * 1e3,
         args.out.display()
     );
     o

@@ -75,6 +75,18 @@ struct RawCorridor {
     u_m: Option<[f64; 2]>,
     #[serde(default)]
     v_m: Option<[f64; 2]>,
+    /// Where the first and last stops stand: `centred` on their shares (a wall's default)
+    /// or `pushed` as close to the surface's ends as still reaches them (a ceiling's).
+    #[serde(default)]
+    end_stops: Option<EndStops>,
+}
+
+/// See [`RawCorridor::end_stops`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EndStops {
+    Centred,
+    Pushed,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -146,6 +158,7 @@ pub struct Job {
     pub lateral_range_m: [f64; 2],
     /// Where S may stand along v below a ceiling; `[0, 0]` for a wall.
     pub base_v_range_m: [f64; 2],
+    pub end_stops: EndStops,
     pub distance_candidates_m: Vec<f64>,
     /// `None`: the robot has no slider.
     pub slider_candidates_m: Option<Vec<f64>>,
@@ -323,6 +336,10 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         distance_range_m: distance,
         lateral_range_m: lateral,
         base_v_range_m: base_v,
+        end_stops: raw.corridor.end_stops.unwrap_or(match kind {
+            SurfaceKind::Wall => EndStops::Centred,
+            SurfaceKind::Ceiling => EndStops::Pushed,
+        }),
         distance_candidates_m: distances,
         slider_candidates_m: sliders,
         tool: raw.tool,

@@ -115,8 +115,9 @@ pub fn ceiling_rows(
     corridor_v: [f64; 2],
     r: f64,
     snaps: &[f64],
+    push_ends: bool,
 ) -> Vec<Level> {
-    choose_stops(depth, centre.v, corridor_v, r, snaps)
+    choose_stops(depth, centre.v, corridor_v, r, snaps, push_ends)
         .into_iter()
         .map(|s| Level {
             slider_m,
@@ -128,7 +129,8 @@ pub fn ceiling_rows(
         .collect()
 }
 
-/// The stops covering `[0, width]` with the common workable u-range `[a, b]` (relative to the
+/// The stops covering `[0, width]` (`push_ends`: the end stops as close to the ends as
+/// still reaches their share) with the common workable u-range `[a, b]` (relative to the
 /// centre line) of every level; laterals clamped to `corridor`.
 /// Interior boundaries move to a keep-out edge in `snaps` within [`SNAP_M`] where every
 /// stop's share still fits its reach (no sliver of wall between a boundary and a window).
@@ -138,6 +140,7 @@ pub fn choose_stops(
     corridor: [f64; 2],
     r: f64,
     snaps: &[f64],
+    push_ends: bool,
 ) -> Vec<Stop> {
     let w = b - a;
     if w <= 0.0 {
@@ -160,10 +163,11 @@ pub fn choose_stops(
     (1..=n)
         .map(|k| {
             let (c0, c1) = (c[k - 1], c[k]);
-            // The end stops stand as close to the surface's ends as still reaches their share
-            // (arm straighter ahead, clear of a side wall); interior ones centred on theirs.
+            // With `push_ends`, the end stops stand as close to the surface's ends as still
+            // reaches their share (a ceiling's far edges come within the corridor); interior
+            // ones, and all without it, centred on theirs.
             let centred = 0.5 * (c0 + c1) - 0.5 * (a + b);
-            let lateral = if n == 1 {
+            let lateral = if n == 1 || !push_ends {
                 centred
             } else if k == 1 {
                 c1 - b

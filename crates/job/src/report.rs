@@ -73,6 +73,8 @@ pub struct PlacementInfo {
     pub min_s_lat: f64,
     pub min_stop_s_long: f64,
     pub min_stop_s_lat: f64,
+    /// Wall-clock time planning this region (the regions are planned in parallel).
+    pub compute_s: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -172,7 +174,12 @@ pub struct JobSummary {
     pub coverage_percent: f64,
     pub m2_per_h: f64,
     pub compute_time_s: f64,
-    /// Stages of the compute time: probing the configurations, planning every region.
+    /// Stages of the compute time: probing the configurations, the layout, planning every
+    /// region (in parallel; each region's own time is in its placement), the stowed pose
+    /// with the base and arm moves, the coverage raster with the left-out entries.
     pub probe_time_s: f64,
+    pub layout_time_s: f64,
     pub plan_compute_s: f64,
+    pub moves_time_s: f64,
+    pub coverage_time_s: f64,
 }

@@ -6,12 +6,13 @@ use std::time::Instant;
 use kinematics::{JointVector, KinState};
 use planner::Plan;
 use planner::Scenario;
+use rayon::prelude::*;
 
 use crate::base::{
     lateral_margins, margins_along, max_accel_along, max_lateral_accel, stowed_pose, trapezoid,
 };
 use crate::coverage::Raster;
-use crate::file::{err, Job, JobError, SurfaceKind};
+use crate::file::{err, EndStops, Job, JobError, SurfaceKind};
 use crate::geometry::{overrun, subtract_all, Rect};
 use crate::layout::{ceiling_rows, choose_levels, choose_stops, Level, Stop};
 use crate::leftout::{Context, RegionOutcome};
@@ -175,39 +176,54 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             )
         })?;
 
-    // Plan every region.
+    let layout_s = started.elapsed().as_secs_f64() - probe_s;
+
+    // Plan every region, in parallel (each is its own scenario; results keep their order).
+    let planned: Vec<(Option<Plan>, Option<String>, [f64; 4], f64)> = layout
+        .pieces
+        .par_iter()
+        .enumerate()
+        .map(|(index, &(stop, level, region))| {
+            let t0 = Instant::now();
+            let at = layout.placement(stop, level);
+            let over = overrun(&region, &wall, &holes, r);
+            let name = format!("{file} (placement {index})");
+            let planned = scenario(job, &at, &region, over, job.side_walls, &name)
+                .map_err(|e| e.to_string())
+                .and_then(|sc| {
+                    kinematics::contain::contain_panic(|| planner::plan(&sc))
+                        .map_err(|p| format!("internal error while planning: {p}"))?
+                        .map_err(|e| e.to_string())
+                });
+            let (plan, error) = match planned {
+                Ok(p) => (Some(p), None),
+                Err(e) => (None, Some(e)),
+            };
+            (plan, error, over, t0.elapsed().as_secs_f64())
+        })
+        .collect();
     let mut placements = Vec::new();
     let mut plans = Vec::new();
-    for (index, &(stop, level, region)) in layout.pieces.iter().enumerate() {
-        let at = layout.placement(stop, level);
-        let over = overrun(&region, &wall, &holes, r);
-        let name = format!("{file} (placement {index})");
-        let planned = scenario(job, &at, &region, over, job.side_walls, &name)
-            .map_err(|e| e.to_string())
-            .and_then(|sc| {
-                kinematics::contain::contain_panic(|| planner::plan(&sc))
-                    .map_err(|p| format!("internal error while planning: {p}"))?
-                    .map_err(|e| e.to_string())
-            });
-        let (plan, error) = match planned {
-            Ok(p) => (Some(p), None),
-            Err(e) => (None, Some(e)),
-        };
-        placements.push(placement_info(
+    for (index, ((plan, error, over, compute_s), &(stop, level, region))) in
+        planned.into_iter().zip(&layout.pieces).enumerate()
+    {
+        let mut info = placement_info(
             index,
             stop,
             level,
-            at,
+            layout.placement(stop, level),
             job.kind,
             region,
             over,
             plan.as_ref(),
             error,
-        ));
+        );
+        info.compute_s = compute_s;
+        placements.push(info);
         plans.push(plan);
     }
 
-    let plan_s = started.elapsed().as_secs_f64() - probe_s;
+    let plan_s = started.elapsed().as_secs_f64() - probe_s - layout_s;
     // The stowed pose and the base's limits, at the first stop.
     let (stop0, level0, region0) = layout.pieces[0];
     let first = Placement {
@@ -219,6 +235,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let (stow, stow_q) = stow_info(job, &sc_base)?;
     let base_moves = base_moves(job, &sc_base, &stow_q, &layout);
     let arm_moves = arm_moves(&sc_base, &layout, &plans, &stow_q);
+    let moves_s = started.elapsed().as_secs_f64() - probe_s - layout_s - plan_s;
 
     // Coverage over the whole wall.
     let mut raster = Raster::new(&wall, &holes);
@@ -307,7 +324,10 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         m2_per_h: coverage.ground_area_m2 / total * 3600.0,
         compute_time_s: started.elapsed().as_secs_f64(),
         probe_time_s: probe_s,
+        layout_time_s: layout_s,
         plan_compute_s: plan_s,
+        moves_time_s: moves_s,
+        coverage_time_s: started.elapsed().as_secs_f64() - probe_s - layout_s - plan_s - moves_s,
     };
     let report = JobReport {
         format: JOB_FORMAT,
@@ -359,7 +379,10 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
         Vec::new()
     } else {
         let snaps: Vec<f64> = holes.iter().flat_map(|h| h.u).collect();
-        choose_stops(job.width_m, common, job.lateral_range_m, r, &snaps)
+        // Pushed end stops help V1 on the room wall (83.1 % instead of 81.6 %) but not V2,
+        // whose plans fail at the far reach the probes call workable (18 % instead of 45 %).
+        let push = job.end_stops == EndStops::Pushed;
+        choose_stops(job.width_m, common, job.lateral_range_m, r, &snaps, push)
     };
     let pieces = pieces(&stops, &levels, holes);
     Layout {
@@ -388,8 +411,16 @@ fn lay_out_ceiling(job: &Job, configs: &[Config], k: usize, r: f64, holes: &[Rec
                     job.base_v_range_m,
                     r,
                     &snaps_v,
+                    job.end_stops == EndStops::Pushed,
                 ),
-                choose_stops(job.width_m, centre.u, job.lateral_range_m, r, &snaps_u),
+                choose_stops(
+                    job.width_m,
+                    centre.u,
+                    job.lateral_range_m,
+                    r,
+                    &snaps_u,
+                    job.end_stops == EndStops::Pushed,
+                ),
             )
         }
         None => (Vec::new(), Vec::new()),
@@ -463,6 +494,7 @@ fn placement_info(
         min_s_lat: s.min_s_lat,
         min_stop_s_long: s.min_stop_s_long,
         min_stop_s_lat: s.min_stop_s_lat,
+        compute_s: 0.0,
     }
 }
 
