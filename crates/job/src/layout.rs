@@ -105,6 +105,7 @@ pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: 
     levels
 }
 
+#[allow(clippy::too_many_arguments)]
 /// The rows of base stops covering a ceiling's `[0, depth]` along v: the stops of
 /// [`choose_stops`] along v as levels of configuration `config` (`centre` relative to S).
 pub fn ceiling_rows(

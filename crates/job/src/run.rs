@@ -51,6 +51,9 @@ struct Layout {
     pieces: Vec<(usize, usize, Rect)>,
 }
 
+/// One region's outcome: the plan or the planner's error, the overruns, the compute time (s).
+type Planned = (Option<Plan>, Option<String>, [f64; 4], f64);
+
 impl Layout {
     /// Where the base stands and the slider is set for `stop` × `level`.
     fn placement(&self, stop: usize, level: usize) -> Placement {
@@ -179,7 +182,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let layout_s = started.elapsed().as_secs_f64() - probe_s;
 
     // Plan every region, in parallel (each is its own scenario; results keep their order).
-    let planned: Vec<(Option<Plan>, Option<String>, [f64; 4], f64)> = layout
+    let planned: Vec<Planned> = layout
         .pieces
         .par_iter()
         .enumerate()

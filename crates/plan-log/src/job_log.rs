@@ -75,7 +75,7 @@ fn base_transform(xy: [f64; 2], ns: u64) -> FrameTransform {
 }
 
 fn seconds_ns(path: &Path, what: &str, s: f64) -> Result<u64, LogError> {
-    if !(s.is_finite() && s >= 0.0 && s < 1e9) {
+    if !(s.is_finite() && (0.0..1e9).contains(&s)) {
         return Err(LogError::Misuse {
             path: path.display().to_string(),
             reason: format!("{what}: duration {s} s is not finite and ≥ 0"),
@@ -246,12 +246,12 @@ mod tests {
 
     #[test]
     fn the_trapezoid_starts_at_zero_ends_at_the_distance_and_is_monotone() {
-        for (d, v, a) in [(1.25, 0.3, 0.5), (0.05, 0.3, 0.5), (3.0, 1.0, 0.2)] {
+        for (d, v, a) in [(1.25f64, 0.3f64, 0.5f64), (0.05, 0.3, 0.5), (3.0, 1.0, 0.2)] {
             let ta = v / a;
             let total = if d >= v * ta {
                 d / v + ta
             } else {
-                2.0 * (d / a as f64).sqrt()
+                2.0 * (d / a).sqrt()
             };
             let mut last = 0.0;
             for k in 0..=100 {
