@@ -12,7 +12,8 @@ use crate::plan_cmd::write_atomic;
 #[derive(clap::Args)]
 pub struct Args {
     job: PathBuf,
-    /// The job directory: job.json, one plan per placement, job.svg/png. Must not hold a job yet.
+    /// The job directory: job.json, one plan per placement, job.mcap, job.svg/png. Must not
+    /// hold a job yet.
     #[arg(long)]
     out: PathBuf,
     /// Do not draw job.svg / job.png.
@@ -28,6 +29,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             out.display()
         );
     }
+    if out.join("job.mcap").exists() {
+        anyhow::bail!(
+            "{}: already exists (a job log is never overwritten); choose another --out or remove it",
+            out.join("job.mcap").display()
+        );
+    }
     let job = job::Job::load(&args.job)?;
     let outcome = job::plan_job(&job)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -36,6 +43,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             write_atomic(&out.join(name), serde_json::to_string(plan)?.as_bytes())?;
         }
     }
+    crate::job_mcap::write(&outcome, &out.join("job.mcap"))?;
     if !args.no_pictures {
         crate::job_plot::draw(&outcome, &out.join("job"))?;
     }
@@ -54,18 +62,26 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     let c = &r.coverage;
     let _ = writeln!(
         o,
-        "job: {} ({} × {} m wall, {} keep-outs)",
+        "job: {} ({} × {} m {}, {} keep-outs)",
         r.job,
         r.wall.width(),
         r.wall.height(),
+        match r.surface {
+            job::file::SurfaceKind::Wall => "wall",
+            job::file::SurfaceKind::Ceiling => "ceiling",
+        },
         r.keep_outs.len()
     );
     let _ = writeln!(
         o,
-        "  placements      {} ({} base stops × {} slider levels, {} regions around keep-outs); lower bound {} (clearable {:.3} m² ÷ largest placement {:.3} m²)",
+        "  placements      {} ({} base stops × {} {}, {} regions around keep-outs); lower bound {} (clearable {:.3} m² ÷ largest placement {:.3} m²)",
         r.stops.len() * r.levels.len(),
         r.stops.len(),
         r.levels.len(),
+        match r.surface {
+            job::file::SurfaceKind::Wall => "slider levels",
+            job::file::SurfaceKind::Ceiling => "rows",
+        },
         r.placements.len(),
         b.placements,
         c.clearable_area_m2,
@@ -74,9 +90,15 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     let levels: Vec<String> = r
         .levels
         .iter()
-        .map(|l| match l.slider_m {
-            Some(h) => format!("h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
-            None => format!("v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+        .map(|l| {
+            let row = match r.surface {
+                job::file::SurfaceKind::Wall => String::new(),
+                job::file::SurfaceKind::Ceiling => format!("S at v = {:.3}, ", l.base_v_m),
+            };
+            match l.slider_m {
+                Some(h) => format!("{row}h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+                None => format!("{row}v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),
+            }
         })
         .collect();
     let stops: Vec<String> = r
@@ -113,6 +135,24 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         st.drive_accel_m_s2, st.zmp_accel_limit_m_s2, st.drive_s_long, st.drive_s_lat, st.estop_decel_m_s2, st.estop_s_long, st.estop_s_lat,
         if st.estop_ok { "" } else { " — BELOW THE CRITICAL LINE" }
     );
+    if let Some(worst) = r.base_moves.iter().min_by(|a, b| {
+        a.estop_s_long
+            .min(a.estop_s_lat)
+            .total_cmp(&b.estop_s_long.min(b.estop_s_lat))
+    }) {
+        let _ = writeln!(
+            o,
+            "  base moves      {}: {:.2} m in {:.1} s; worst e-stop (along [{:.0}, {:.0}] in S) S_long {:.1} %, S_lat {:.1} %{}",
+            r.base_moves.len(),
+            r.base_moves.iter().map(|m| m.distance_m).sum::<f64>(),
+            r.base_moves.iter().map(|m| m.duration_s).sum::<f64>(),
+            worst.direction_s[0],
+            worst.direction_s[1],
+            worst.estop_s_long,
+            worst.estop_s_lat,
+            if r.base_moves.iter().all(|m| m.estop_ok) { "" } else { " — A MOVE'S E-STOP IS BELOW THE CRITICAL LINE" }
+        );
+    }
     for p in r.placements.iter().filter(|p| p.error.is_some()) {
         let _ = writeln!(
             o,
@@ -131,10 +171,14 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     }
     let _ = writeln!(
         o,
-        "  computed in {:.0} ms (probing {:.0} ms, planning the regions {:.0} ms); written to {}",
+        "  computed in {:.0} ms (probing {:.0} ms, layout {:.1} ms, planning the regions {:.0} ms in parallel — slowest region {:.0} ms —, moves {:.1} ms, coverage {:.0} ms); written to {} (job.json, job.mcap, one plan per placement)",
         s.compute_time_s * 1e3,
         s.probe_time_s * 1e3,
+        s.layout_time_s * 1e3,
         s.plan_compute_s * 1e3,
+        r.placements.iter().map(|p| p.compute_s).fold(0.0, f64::max) * 1e3,
+        s.moves_time_s * 1e3,
+        s.coverage_time_s * 1e3,
         args.out.display()
     );
     o

@@ -19,7 +19,8 @@ use crate::geometry::Rect;
 pub const SNAP_M: f64 = 0.25;
 
 /// One slider level: the configuration's workable disc-centre rectangle (u relative to the
-/// robot's centre line) and the wall band it is responsible for.
+/// robot's centre line) and the wall band it is responsible for. Below a ceiling, one row
+/// of base stops (all at one slider height) and the ceiling band it is responsible for.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Level {
     pub slider_m: Option<f64>,
@@ -27,6 +28,9 @@ pub struct Level {
     pub config: usize,
     pub centre: Rect,
     pub slab_v: [f64; 2],
+    /// Where S stands along v: 0 on a wall (a level is a slider height); below a ceiling a
+    /// level is a row of stops at this v.
+    pub base_v_m: f64,
 }
 
 /// One base stop and the wall band it is responsible for.
@@ -78,6 +82,7 @@ pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: 
             config,
             centre,
             slab_v: centre.v,
+            base_v_m: 0.0,
         })
         .collect();
     for k in 0..n {
@@ -100,7 +105,33 @@ pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: 
     levels
 }
 
-/// The stops covering `[0, width]` with the common workable u-range `[a, b]` (relative to the
+#[allow(clippy::too_many_arguments)]
+/// The rows of base stops covering a ceiling's `[0, depth]` along v: the stops of
+/// [`choose_stops`] along v as levels of configuration `config` (`centre` relative to S).
+pub fn ceiling_rows(
+    depth: f64,
+    config: usize,
+    slider_m: Option<f64>,
+    centre: Rect,
+    corridor_v: [f64; 2],
+    r: f64,
+    snaps: &[f64],
+    push_ends: bool,
+) -> Vec<Level> {
+    choose_stops(depth, centre.v, corridor_v, r, snaps, push_ends)
+        .into_iter()
+        .map(|s| Level {
+            slider_m,
+            config,
+            centre,
+            slab_v: s.slab_u,
+            base_v_m: s.lateral_m,
+        })
+        .collect()
+}
+
+/// The stops covering `[0, width]` (`push_ends`: the end stops as close to the ends as
+/// still reaches their share) with the common workable u-range `[a, b]` (relative to the
 /// centre line) of every level; laterals clamped to `corridor`.
 /// Interior boundaries move to a keep-out edge in `snaps` within [`SNAP_M`] where every
 /// stop's share still fits its reach (no sliver of wall between a boundary and a window).
@@ -110,6 +141,7 @@ pub fn choose_stops(
     corridor: [f64; 2],
     r: f64,
     snaps: &[f64],
+    push_ends: bool,
 ) -> Vec<Stop> {
     let w = b - a;
     if w <= 0.0 {
@@ -132,7 +164,20 @@ pub fn choose_stops(
     (1..=n)
         .map(|k| {
             let (c0, c1) = (c[k - 1], c[k]);
-            let lateral = (0.5 * (c0 + c1) - 0.5 * (a + b)).clamp(corridor[0], corridor[1]);
+            // With `push_ends`, the end stops stand as close to the surface's ends as still
+            // reaches their share (a ceiling's far edges come within the corridor); interior
+            // ones, and all without it, centred on theirs.
+            let centred = 0.5 * (c0 + c1) - 0.5 * (a + b);
+            let lateral = if n == 1 || !push_ends {
+                centred
+            } else if k == 1 {
+                c1 - b
+            } else if k == n {
+                c0 - a
+            } else {
+                centred
+            }
+            .clamp(corridor[0], corridor[1]);
             // What this stop's disc centre reaches of its share.
             let (lo, hi) = (c0.max(lateral + a), c1.min(lateral + b));
             let lo = if k == 1 && lo <= r + 1e-9 { 0.0 } else { lo };
