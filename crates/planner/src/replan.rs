@@ -228,13 +228,18 @@ impl Base {
     /// Prepares `plan` for replanning: loads its robot from the files it names (as verify
     /// does) and makes the rows of every sample.
     pub fn new(plan: &Plan) -> Result<Base, ReplanError> {
+        Base::with_model(&verify::Model::load(plan)?, plan)
+    }
+
+    /// [`Base::new`] on a robot already loaded (a [`crate::Trajectory`]'s): no file is read.
+    pub fn with_model(model: &verify::Model, plan: &Plan) -> Result<Base, ReplanError> {
         if plan.mode != crate::Mode::Optimal {
             return Err(ReplanError::Mode);
         }
         if plan.resampled_rate_hz.is_some() {
             return Err(ReplanError::Resampled);
         }
-        let ctx = verify::load(plan)?;
+        let ctx = verify::Ctx::new(model, plan)?;
         let robot = &ctx.robot;
         let actuators = ActuatorLimits::of(robot);
         let mut legs = Vec::with_capacity(plan.legs.len());
@@ -327,7 +332,7 @@ impl Base {
         Ok(Base {
             plan: plan.clone(),
             ctx,
-            stop_ctx: std::sync::Mutex::new(verify::load(plan)?),
+            stop_ctx: std::sync::Mutex::new(verify::Ctx::new(model, plan)?),
             actuators,
             points,
             rows,

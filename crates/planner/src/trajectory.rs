@@ -74,6 +74,11 @@ impl Trajectory {
         state_at(&mut ws.0, &self.plan, t)
     }
 
+    /// Prepared for replanning from a moving state ([`crate::replan`]) on the shared robot.
+    pub fn replan_base(&self) -> Result<crate::replan::Base, crate::replan::ReplanError> {
+        crate::replan::Base::with_model(&self.model, &self.plan)
+    }
+
     /// The trajectory sampled at `rate_hz` (see [`crate::resample::resample`]), same robot.
     pub fn resample(&self, rate_hz: f64) -> Result<Trajectory, VerifyError> {
         let plan = resample_on(&self.model, &self.plan, rate_hz)?;

@@ -195,3 +195,26 @@ fn overrides_are_validated_with_the_scenario_and_named_as_overrides() {
     assert_eq!(e.field, "limits.static_percent");
     assert!(!e.is_about_an_override());
 }
+
+#[test]
+fn a_replan_from_the_trajectory_is_the_replan_from_its_file() {
+    use planner::replan::{Base, Changes, From};
+    let traj = planner::solve(&short_wall()).unwrap();
+    let t = traj.span().unwrap().1 * 0.4;
+    let changes = Changes {
+        normal_force_n: Some(100.0),
+        ..Default::default()
+    };
+    let from_memory = traj.replan_base().unwrap().replan(From::At(t), &changes);
+    let from_files = Base::new(traj.plan())
+        .unwrap()
+        .replan(From::At(t), &changes);
+    let (mut a, b) = (
+        from_memory.unwrap().into_plan(),
+        from_files.unwrap().into_plan(),
+    );
+    assert!(a.samples.len() > 100);
+    // Equal apart from the time each took.
+    a.summary.compute_time_s = b.summary.compute_time_s;
+    assert!(json(&a) == json(&b), "the replans differ");
+}
