@@ -53,7 +53,8 @@ pub fn parse(req: &ReplanRequest) -> Result<Replan, Rejection> {
         from::AT_TIME => From::At(req.t),
         from::RESUME => From::Resume(req.t),
         from::STATE => {
-            if !req.s.is_finite() || !(req.sd.is_finite() && req.sd >= 0.0) {
+            let a_state = req.s.is_finite() && req.sd.is_finite() && req.sd >= 0.0;
+            if !a_state {
                 return Err(bad(format!(
                     "the state s = {}, sd = {} is not a path position and a speed ≥ 0",
                     req.s, req.sd

@@ -380,14 +380,15 @@ struct Keep {
     own: bool,
 }
 
+/// Where kept plans (by id) are handed to the preparer thread.
+type PrepareQueue = mpsc::Sender<(u64, Arc<Kept>)>;
+
 /// The thread that prepares every kept plan for replanning (`replan::Base::new`: ~0.1 s for
 /// the wall demo) right after its reply is sent, so that the first replan of a plan does not
 /// pay for it. It skips plans the store dropped meanwhile; a replan arriving before it is
 /// done waits for it or, if it has not started, prepares the plan itself. It runs at the
 /// workers' priority: a replan may wait for it, so a lower one would be a priority inversion.
-fn spawn_preparer(
-    log: bool,
-) -> Result<(mpsc::Sender<(u64, Arc<Kept>)>, std::thread::JoinHandle<()>), ServiceError> {
+fn spawn_preparer(log: bool) -> Result<(PrepareQueue, std::thread::JoinHandle<()>), ServiceError> {
     let (tx, rx) = mpsc::channel::<(u64, Arc<Kept>)>();
     let handle = std::thread::Builder::new()
         .name("zmpath-replan-preparer".into())
