@@ -32,11 +32,20 @@ fn scenario_with_polygon(n: usize) -> (tempdir::Dir, String) {
 }
 
 mod tempdir {
-    /// A fresh directory under the system's temporary one, removed on drop.
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// A fresh directory under the system's temporary one, removed on drop. Tests run in
+    /// parallel threads of one process, so the name carries a per-process counter too:
+    /// two tests asking for the same polygon must not share (and delete) one directory.
     pub struct Dir(pub std::path::PathBuf);
     impl Dir {
         pub fn new(name: &str) -> Self {
-            let p = std::env::temp_dir().join(format!("zmpath-{name}-{}", std::process::id()));
+            static NEXT: AtomicUsize = AtomicUsize::new(0);
+            let k = NEXT.fetch_add(1, Ordering::Relaxed);
+            let p = std::env::temp_dir().join(format!(
+                "zmpath-{name}-{}-{k}",
+                std::process::id()
+            ));
             let _ = std::fs::remove_dir_all(&p);
             std::fs::create_dir_all(&p).unwrap();
             Dir(p)
