@@ -132,19 +132,20 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             let why = match tr.kind {
                 TransitionKind::SlowingDown => "faster than the new speed limits: slowing down at the emergency stop's deceleration, every stability row kept".to_string(),
                 TransitionKind::BelowCritical => format!(
-                    "not admissible under the new conditions: the least relaxation of the critical line that continues is {:.3} percentage points",
-                    tr.relaxed_by_percent
+                    "not admissible under the new conditions: the least relaxation that continues moves the critical line out by {:.3} percentage points and raises the actuator limits by {:.3} %",
+                    tr.relaxed_by_percent, tr.relaxed_by_percent
                 ),
             };
             println!("  NOT ADMISSIBLE FROM HERE: {why}");
             println!(
-                "  transition: {} samples, {:.4} m, {:.3} s; worst margin {:.3} %, worst stop margin {:.3} % (λ_DC {} %)",
+                "  transition: {} samples, {:.4} m, {:.3} s; worst margin {:.3} %, worst stop margin {:.3} % (λ_DC {} %); actuators at up to {:.2} % of their limits (stops included)",
                 tr.samples,
                 tr.transition_s,
                 tr.transition_time_s,
                 tr.worst_margin_percent,
                 tr.worst_stop_margin_percent,
-                new.limits.critical_percent
+                new.limits.critical_percent,
+                tr.worst_actuator_use_percent
             );
             ExitCode::from(UNSAFE_EXIT)
         }

@@ -61,6 +61,24 @@ impl ActuatorLimits {
             dof: robot.dof(),
         }
     }
+
+    /// These limits times `factor` (a replan's transition may relax the actuator rows by
+    /// the same percentage as the critical lines).
+    pub fn scaled(&self, factor: f64) -> Self {
+        ActuatorLimits {
+            effort: self.effort * factor,
+            accel: self.accel * factor,
+            dof: self.dof,
+        }
+    }
+
+    /// The largest share (1 = at a limit) of any joint's effort or acceleration limit that
+    /// torques `tau` and joint accelerations `qdd` use.
+    pub fn use_of(&self, tau: &JointVector, qdd: &JointVector) -> f64 {
+        (0..self.dof)
+            .map(|k| (tau[k].abs() / self.effort[k]).max(qdd[k].abs() / self.accel[k]))
+            .fold(0.0, f64::max)
+    }
 }
 
 /// Constraints at one path point.
@@ -550,6 +568,33 @@ pub fn estop_cap(
         true
     });
     cap
+}
+
+/// The largest share of an actuator limit ([`ActuatorLimits::use_of`]) the stop from point
+/// `i` at speed² `v2` needs (at the points of [`estop_cap`]); at rest, standing still.
+pub fn estop_actuator_use(
+    lim: &ActuatorLimits,
+    rows: &[PointRows],
+    points: &[PathPoint],
+    i: usize,
+    d: f64,
+    v2: f64,
+) -> f64 {
+    let use_at = |j: usize, sdd: f64, x: f64| {
+        let (r, t) = (&rows[j], &rows[j].zmp.torque);
+        let tau = t.constant + t.sdd * sdd + t.sd2 * x;
+        lim.use_of(&tau, &(r.dq * sdd + r.ddq * x))
+    };
+    if d <= 0.0 || v2 == 0.0 {
+        return use_at(i, 0.0, 0.0);
+    }
+    let decel = -v2 / (2.0 * d);
+    let mut worst = 0.0f64;
+    stop_points(points, i, d, |x, j| {
+        worst = worst.max(use_at(j, decel, v2 * (1.0 - x / d)));
+        true
+    });
+    worst
 }
 
 /// Worst margins reached by the stop from point `i` at speed² `v2` (at the points of

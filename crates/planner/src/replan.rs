@@ -21,7 +21,7 @@ use zmp::rows::rows_from_terms;
 use zmp::{wrench_terms, Margins, Wrench, ZmpTerms};
 
 use crate::constraints::{
-    actuator_slack, estop_cap, estop_margins, speed_cap, stop_distance, ActuatorLimits,
+    actuator_slack, estop_actuator_use, estop_cap, estop_margins, speed_cap, stop_distance, ActuatorLimits,
     LegConstraints, PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
 };
 use crate::joint_path::PathPoint;
@@ -69,12 +69,17 @@ pub struct Transition {
     /// Why: the state is faster than the new speed limits allow (a lower feed, with every
     /// stability row kept), or the margins must go below λ_DC for a while.
     pub kind: TransitionKind,
-    /// How far (percentage points) the critical line had to be moved out for the state to be
-    /// continued at all: the least that does (0 for [`TransitionKind::SlowingDown`]).
+    /// How far every row had to be relaxed for the state to be continued at all, the least
+    /// that does (0 for [`TransitionKind::SlowingDown`]): the critical line moved out by
+    /// this many percentage points and the actuator limits raised by this many percent.
     pub relaxed_by_percent: f64,
     /// Worst margin (%) at the transition's samples, and of the stops from them.
     pub worst_margin_percent: f64,
     pub worst_stop_margin_percent: f64,
+    /// The largest share (%) of any joint's effort or acceleration limit used at the
+    /// transition's samples and by the stops from them (over 100 only when the relaxation
+    /// had to raise the actuator limits too).
+    pub worst_actuator_use_percent: f64,
     /// Path length (m) and time (s) from the new plan's first sample to the first one that
     /// is admissible again (within every row and limit).
     pub transition_s: f64,
@@ -87,7 +92,8 @@ pub struct Transition {
 pub enum TransitionKind {
     /// Above the new tool or joint speed limit, braking as hard as the rows allow.
     SlowingDown,
-    /// Below λ_DC (or the stop from it would be): the least violation there is.
+    /// Below λ_DC or over an actuator limit (or the stop from it would be): the least
+    /// violation there is, every row relaxed alike.
     BelowCritical,
 }
 
@@ -138,10 +144,15 @@ pub enum ReplanError {
         "leg {leg} of the original plan cannot be time scaled under the new conditions: {source}"
     )]
     Infeasible { leg: usize, source: Infeasible },
-    #[error("no continuation keeps the ZMP inside the support polygon from here (the margin at the state is {margin_percent:.2} %, the stop from it reaches {stop_margin_percent:.2} %)")]
+    #[error("no continuation keeps the ZMP inside the support polygon and the actuators within {actuator_cap_percent:.0} % of their limits from here (the margin at the state is {margin_percent:.2} %, the stop from it reaches {stop_margin_percent:.2} % and needs {stop_actuator_use_percent:.1} % of an actuator's limit)")]
     Unrecoverable {
         margin_percent: f64,
         stop_margin_percent: f64,
+        /// The largest share (%) of a joint's effort or acceleration limit the stop from
+        /// the state needs.
+        stop_actuator_use_percent: f64,
+        /// The most a transition may use (100 + the largest relaxation tried).
+        actuator_cap_percent: f64,
     },
     #[error(transparent)]
     Rows(#[from] zmp::RowCapacity),
@@ -504,7 +515,10 @@ impl Base {
             started,
         );
         let transition = transition
-            .map(|(kind, eps, m)| transition_of(&plan, &work[0], &self.ctx.polygon, kind, eps, m));
+            .map(|(kind, eps, m)| {
+                let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
+                transition_of(&plan, &work[0], polygon, lim, c.stop_distance, kind, eps, m)
+            });
         let replanned = Replanned { plan, stop };
         Ok(match transition {
             None => ReplanOutcome::Safe(replanned),
@@ -609,7 +623,7 @@ impl Base {
             Cow::Borrowed(&self.rows[r.clone()])
         };
         let ds = self.leg_ds[leg];
-        let caps = self.caps(c, &rows, &points, None);
+        let caps = self.caps(c, &self.actuators, &rows, &points, None);
         let start = Start::rest(ds);
         let limits = LegConstraints::new(&rows, &caps, c.tool_accel, &self.actuators);
         let profile = toppra::solve(&limits.set()?, ds, start)
@@ -630,6 +644,7 @@ impl Base {
     fn caps(
         &self,
         c: &Conditions,
+        lim: &ActuatorLimits,
         rows: &[PointRows],
         points: &[PathPoint],
         lifted: Option<&[f64]>,
@@ -643,7 +658,7 @@ impl Base {
                 let speed = lifted.map_or(rows[i].speed_cap, |l| rows[i].speed_cap.max(l[i]));
                 estop_cap(
                     &self.ctx.polygon,
-                    &self.actuators,
+                    lim,
                     rows,
                     points,
                     i,
@@ -714,7 +729,7 @@ impl Base {
         at_state[0] = start
             .x0
             .min(rows[0].speed_cap * (1.0 + 2.0 * plan_format::REL_TOL));
-        let caps = self.caps(c, &rows, &points, Some(&at_state));
+        let caps = self.caps(c, lim, &rows, &points, Some(&at_state));
         let limits = LegConstraints::new(&rows, &caps, a_max, lim);
         let set = limits.set()?;
         let sets = toppra::controllable_sets(&set, ds, start).map_err(infeasible)?;
@@ -748,15 +763,18 @@ impl Base {
             .iter()
             .map(|p| start.x0 * (1.0 - (p.s - s0) / d).max(0.0))
             .collect();
-        let caps_l = self.caps(c, &rows, &points, Some(&brake));
+        let caps_l = self.caps(c, lim, &rows, &points, Some(&brake));
         let limits_l = LegConstraints::new(&rows, &caps_l, a_max, lim);
         let set_l = limits_l.set()?;
         let sets_l = toppra::controllable_sets(&set_l, ds, start).map_err(infeasible)?;
         let (kind, eps, relaxed) = if admissible(&sets_l) {
             (TransitionKind::SlowingDown, 0.0, None)
         } else {
-            // Below the line: the least relaxation ε of the line (percentage points) from
-            // which the state can be continued, by bisection (the sets grow with ε).
+            // Below the line or over an actuator limit: the least relaxation ε from which
+            // the state can be continued, by bisection (the sets grow with ε). Every row is
+            // relaxed by the same ε, in its own percent: the critical line is moved out by
+            // ε points, the actuator limits raised by ε % (a stop from a fast state can need
+            // more torque than the drives have while the ZMP is far inside).
             let lambda = c.lambda_rows();
             let relaxed = |eps: f64| {
                 let rows: Vec<PointRows> = rows
@@ -767,15 +785,16 @@ impl Base {
                         r
                     })
                     .collect();
-                let caps = self.caps(c, &rows, &points, Some(&brake));
-                let limits = LegConstraints::new(&rows, &caps, a_max, lim);
+                let lim = lim.scaled(1.0 + eps / 100.0);
+                let caps = self.caps(c, &lim, &rows, &points, Some(&brake));
+                let limits = LegConstraints::new(&rows, &caps, a_max, &lim);
                 let sets = (limits.set().ok())
                     .and_then(|set| toppra::controllable_sets(&set, ds, start).ok());
-                (rows, caps, sets)
+                (rows, caps, sets, lim)
             };
             let ok = |e: f64| relaxed(e).2.is_some_and(|s| admissible(&s));
             if !ok(lambda) {
-                return Err(self.unrecoverable(&rows, &points, start, c));
+                return Err(self.unrecoverable(&rows, &points, start, c, lambda));
             }
             let (mut lo, mut hi) = (0.0, lambda);
             while hi - lo > 1e-6 {
@@ -794,8 +813,8 @@ impl Base {
         let target: Vec<f64> = sets.iter().map(|s| s.1).collect();
         let toward = Pick::Toward(&target);
         let least = match &relaxed {
-            Some((rr, rc, Some(rs))) => {
-                let limits = LegConstraints::new(rr, rc, a_max, lim);
+            Some((rr, rc, Some(rs), rl)) => {
+                let limits = LegConstraints::new(rr, rc, a_max, rl);
                 toppra::forward(&limits.set()?, rs, ds, start, toward)
             }
             _ => toppra::forward(&set_l, &sets_l, ds, start, Pick::Greatest),
@@ -833,6 +852,7 @@ impl Base {
         points: &[PathPoint],
         start: Start,
         c: &Conditions,
+        relaxed_by: f64,
     ) -> ReplanError {
         let r = &rows[0];
         let polygon = &self.ctx.polygon;
@@ -849,9 +869,12 @@ impl Base {
         let s_end = points[points.len() - 1].s;
         let d = stop_distance(c.stop_distance, r.tool_dir.norm(), points[0].s, s_end);
         let stop = estop_margins(polygon, rows, points, 0, d, start.x0).min();
+        let stop_use = estop_actuator_use(&self.actuators, rows, points, 0, d, start.x0);
         ReplanError::Unrecoverable {
             margin_percent: finite_margin(best),
             stop_margin_percent: finite_margin(stop),
+            stop_actuator_use_percent: 100.0 * stop_use,
+            actuator_cap_percent: 100.0 + relaxed_by,
         }
     }
 
@@ -1067,10 +1090,13 @@ fn summarise(
 /// first points, `w`), the margins at both ends of every segment (each segment's s̈ with the
 /// speed at its start and at its end: the samples show the first only), and of the stops
 /// from the samples.
+#[allow(clippy::too_many_arguments)]
 fn transition_of(
     plan: &Plan,
     w: &LegWork,
     polygon: &zmp::SupportPolygon,
+    lim: &ActuatorLimits,
+    stop_distance_m: f64,
     kind: TransitionKind,
     eps: f64,
     m: usize,
@@ -1096,12 +1122,32 @@ fn transition_of(
         .iter()
         .map(|p| p.stop_s_long.min(p.stop_s_lat))
         .fold(f64::INFINITY, f64::min);
+    // The actuators at the profile's points and in the stops from them (the same points
+    // and stop law as the stop margins above).
+    let s_end = w.points[w.points.len() - 1].s;
+    let actuator_use = (0..=m)
+        .map(|i| {
+            let r = &w.rows[i];
+            let moving = {
+                let t = &r.zmp.torque;
+                let (sdd, x) = (u[i.min(u.len() - 1)], x[i]);
+                lim.use_of(
+                    &(t.constant + t.sdd * sdd + t.sd2 * x),
+                    &(r.dq * sdd + r.ddq * x),
+                )
+            };
+            let d = stop_distance(stop_distance_m, r.tool_dir.norm(), w.points[i].s, s_end);
+            let stop = estop_actuator_use(lim, &w.rows, &w.points, i, d, x[i]);
+            moving.max(stop)
+        })
+        .fold(0.0, f64::max);
     let (a, b) = (&run[0], &run[run.len() - 1]);
     Transition {
         kind,
         relaxed_by_percent: eps,
         worst_margin_percent: worst,
         worst_stop_margin_percent: stop,
+        worst_actuator_use_percent: 100.0 * actuator_use,
         transition_s: b.s - a.s,
         transition_time_s: b.t - a.t,
         samples: run.len(),

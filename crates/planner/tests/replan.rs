@@ -183,9 +183,26 @@ fn random_replans_verify_or_say_why() {
                                 "stop",
                                 "tool-speed",
                                 "joint-speed",
+                                "torque",
+                                "torque-between-samples",
+                                "stop-torque",
+                                "joint-accel",
+                                "joint-accel-between-samples",
                             ],
                         };
                         assert!(allowed.contains(&v.kind), "{what}: {tr:?}: {v:?}");
+                        // An actuator over its limit is one the transition reports, by no
+                        // more than it says (verify's stop points are not the planner's).
+                        if v.kind.contains("torque") || v.kind.contains("accel") {
+                            assert!(
+                                100.0 * v.value / v.limit <= tr.worst_actuator_use_percent + 0.25,
+                                "{what}: {tr:?}: {v:?}"
+                            );
+                            assert!(
+                                tr.worst_actuator_use_percent <= 100.0 + tr.relaxed_by_percent + 1e-6,
+                                "{what}: {tr:?}"
+                            );
+                        }
                         assert!(
                             v.t <= t_end + 1e-9,
                             "{what}: {tr:?}: violation after the transition: {v:?}"
@@ -236,14 +253,19 @@ fn random_replans_verify_or_say_why() {
                 Err(ReplanError::Unrecoverable {
                     margin_percent,
                     stop_margin_percent,
+                    stop_actuator_use_percent,
+                    actuator_cap_percent,
                 }) => {
-                    // Not even the support polygon's edge is kept: the state or its stop
-                    // is at or past it (the guard band aside). Anything else is a wrong
-                    // refusal, collected and failed on below (with every case's tally).
-                    if margin_percent.min(stop_margin_percent) < 0.5 {
+                    // Not even the support polygon's edge (or the most relaxed actuator
+                    // limits) is kept: the state or its stop is at or past it (the guard
+                    // band aside). Anything else is a wrong refusal, collected and failed
+                    // on below (with every case's tally).
+                    if margin_percent.min(stop_margin_percent) < 0.5
+                        || stop_actuator_use_percent > actuator_cap_percent - 0.5
+                    {
                         "unrecoverable"
                     } else {
-                        eprintln!("WRONG REFUSAL {what}: {margin_percent} {stop_margin_percent}");
+                        eprintln!("WRONG REFUSAL {what}: {margin_percent} {stop_margin_percent} {stop_actuator_use_percent}");
                         "wrongly unrecoverable"
                     }
                 }
@@ -422,6 +444,46 @@ fn a_force_jump_at_speed_is_reported() {
         !rep.report.ok(),
         "verify must see what the transition reports"
     );
+}
+
+/// A lower friction coefficient mid-stroke on stress.yaml (the 1 000-pair run's one wrong
+/// refusal): the ZMP stays far inside, but the category-1 stop from the state would need
+/// 0.3 % more than a drive's torque. That is a transition with the actuator rows relaxed
+/// as little as continues, reported with the torque it uses, not "unrecoverable".
+#[test]
+fn a_stop_over_a_torque_limit_is_a_reported_transition() {
+    let plan = planned("stress.yaml");
+    let base = Base::new(&plan).unwrap();
+    let changes = Changes {
+        friction_coefficient: Some(0.21742087709369093),
+        ..Changes::default()
+    };
+    let (tr, r) = match base.replan(From::At(16.903623606137568), &changes) {
+        Ok(ReplanOutcome::UnsafeFromHere {
+            transition,
+            replanned,
+        }) => (transition, replanned),
+        other => panic!("expected a transition, got {other:?}"),
+    };
+    eprintln!("friction drop: {tr:?}");
+    assert_eq!(tr.kind, TransitionKind::BelowCritical);
+    let lambda = plan.limits.critical_percent;
+    // Only the actuators are short: the ZMP (and its stop) keep λ_DC.
+    assert!(tr.worst_margin_percent > lambda && tr.worst_stop_margin_percent > lambda);
+    assert!(tr.worst_actuator_use_percent > 100.0);
+    assert!(tr.worst_actuator_use_percent <= 100.0 + tr.relaxed_by_percent + 1e-9);
+    assert!(tr.relaxed_by_percent > 0.0 && tr.relaxed_by_percent < 2.0, "{tr:?}");
+    // verify (its own dynamics and stop law) sees the torque the transition reports, and
+    // nothing else; every one of them in the transition and no larger than reported.
+    let rep = verify::verify_splice(&plan, &r.plan).unwrap();
+    assert!(rep.problems.is_empty(), "{:?}", rep.problems);
+    assert!(!rep.report.violations.is_empty());
+    let t_end = r.plan.samples[0].t + tr.transition_time_s;
+    for v in &rep.report.violations {
+        assert_eq!(v.kind, "stop-torque", "{v:?}");
+        assert!(v.t <= t_end + 1e-9, "{v:?}");
+        assert!(100.0 * v.value / v.limit <= tr.worst_actuator_use_percent + 1e-6, "{v:?}");
+    }
 }
 
 /// Bad changes name their field; times off the plan are refused.
