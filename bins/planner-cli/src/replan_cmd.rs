@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{anyhow, Result};
+use planner::replan::Skip;
 use planner::replan::{Base, Changes, From, ReplanError, ReplanOutcome, TransitionKind};
 use planner::Plan;
 
@@ -37,9 +38,31 @@ pub struct Args {
     /// Emergency-stop distance from now on (m).
     #[arg(long, value_name = "M")]
     stop_distance: Option<f64>,
+    /// Skip the rest of the current pass (`next-pass`) or sub-path (`next-sub-path`): brake
+    /// to rest on the stroke, lift off, and go on above the next one (needs the scenario).
+    #[arg(long, value_enum)]
+    skip: Option<SkipArg>,
+    /// The plan's scenario, for --skip's air moves (default: the path the plan names).
+    #[arg(long, value_name = "YAML")]
+    scenario: Option<PathBuf>,
     /// Write the remainder as a plan file (same format; its t continues the original's).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SkipArg {
+    NextPass,
+    NextSubPath,
+}
+
+impl SkipArg {
+    fn skip(self) -> Skip {
+        match self {
+            SkipArg::NextPass => Skip::NextPass,
+            SkipArg::NextSubPath => Skip::NextSubPath,
+        }
+    }
 }
 
 /// Exit code of a remainder that starts outside the new limits (it is written all the same).
@@ -54,6 +77,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         disc_torque_nm: args.disc_torque,
         critical_percent: args.critical_percent,
         stop_distance_m: args.stop_distance,
+        skip: args.skip.map(SkipArg::skip),
     };
     let flag_error = |e: ReplanError| match e {
         ReplanError::BadChange { field, why } => anyhow!("--{field}: {why}"),
@@ -74,7 +98,19 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     } else {
         From::At(args.at_time)
     };
-    let outcome = base.replan(from, &changes).map_err(flag_error)?;
+    let outcome = match changes.skip {
+        None => base.replan(from, &changes),
+        Some(_) => {
+            let path = args
+                .scenario
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(&plan.scenario));
+            let sc = planner::Scenario::load(&path)
+                .map_err(|e| anyhow!("--scenario (for --skip): {e}"))?;
+            base.replan_skipping(&sc, from, &changes)
+        }
+    }
+    .map_err(flag_error)?;
     let r = outcome.replanned();
     let new = &r.plan;
     let (Some(first), Some(info)) = (new.samples.first(), new.replan.as_ref()) else {

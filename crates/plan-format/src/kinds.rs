@@ -87,6 +87,8 @@ pub enum Exclusion {
     /// the region's corners and the scallops between passes at stroke ends where no step
     /// runs (less with `region.overrun_m`).
     DiscShape,
+    /// Left by a replan that skipped it (`skip`: the rest of a pass or of a sub-path).
+    Skipped,
 }
 
 impl std::fmt::Display for Exclusion {
@@ -102,6 +104,7 @@ impl std::fmt::Display for Exclusion {
             Exclusion::DiscShape => {
                 "beyond the round disc's footprint (corners, scallops at stroke ends)"
             }
+            Exclusion::Skipped => "skipped when replanning",
         })
     }
 }

@@ -59,6 +59,21 @@ pub struct ReplanInfo {
     pub resume: bool,
     /// The conditions that changed (null: the original's).
     pub changes: Changes,
+    /// With a `skip`: for each of this plan's legs, the original plan's leg it is (a part
+    /// of), or null for a leg the replan added (the retract, transfer and approach that
+    /// skip). Empty when the legs are the original's from `first_leg` on, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub legs_of_original: Vec<Option<usize>>,
+}
+
+/// What a replan may skip of the plan: from the state, brake to rest on the stroke, lift the
+/// disc off, and continue with the next pass, or with the next sub-path (retracting at the
+/// end when there is none).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Skip {
+    NextPass,
+    NextSubPath,
 }
 
 /// Changed conditions for a replan: none set means the original's.
@@ -73,6 +88,9 @@ pub struct Changes {
     /// λ_DC (%).
     pub critical_percent: Option<f64>,
     pub stop_distance_m: Option<f64>,
+    /// Skip the rest of the current pass or sub-path (absent: nothing is skipped).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skip: Option<Skip>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

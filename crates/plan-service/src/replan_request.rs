@@ -90,6 +90,7 @@ pub fn parse(req: &ReplanRequest) -> Result<Replan, Rejection> {
         disc_torque_nm: given(changes::DISC_TORQUE, req.disc_torque_nm),
         critical_percent: given(changes::CRITICAL_PERCENT, req.critical_percent),
         stop_distance_m: given(changes::STOP_DISTANCE, req.stop_distance_m),
+        skip: None,
     };
     check_changes(&ch).map_err(|e| match e {
         ReplanError::BadChange { field, why } => bad(format!("{}: {why}", field_name(field))),

@@ -139,7 +139,12 @@ pub struct Leg {
 }
 
 impl Leg {
-    fn new(start: Vector3<f64>, end: Vector3<f64>, kind: LegKind, sub_path: usize) -> Self {
+    pub(crate) fn new(
+        start: Vector3<f64>,
+        end: Vector3<f64>,
+        kind: LegKind,
+        sub_path: usize,
+    ) -> Self {
         Leg {
             start,
             end,

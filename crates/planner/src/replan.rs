@@ -21,13 +21,16 @@ use zmp::rows::rows_from_terms;
 use zmp::{wrench_terms, Margins, Wrench, ZmpTerms};
 
 use crate::constraints::{
-    actuator_slack, estop_actuator_use, estop_cap, estop_margins, speed_cap, stop_distance, ActuatorLimits,
-    LegConstraints, PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
+    actuator_slack, estop_actuator_use, estop_cap, estop_margins, speed_cap, stop_distance,
+    ActuatorLimits, LegConstraints, PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
 };
 use crate::joint_path::PathPoint;
+use crate::path::LegKind;
+
+mod skip;
 use crate::plan::{finite_margin, LegInfo, Plan, Sample, Summary};
 use crate::toppra::{self, Infeasible, Pick, Profile, Start};
-pub use plan_format::plan::{Changes, ReplanInfo};
+pub use plan_format::plan::{Changes, ReplanInfo, Skip};
 
 /// How much of the rest a replan returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -156,6 +159,10 @@ pub enum ReplanError {
     },
     #[error(transparent)]
     Rows(#[from] zmp::RowCapacity),
+    #[error("a skip needs the plan's scenario (for the air moves it adds): use replan_skipping")]
+    SkipNeedsScenario,
+    #[error("cannot skip from here: {0}")]
+    Skip(String),
 }
 
 /// Everything a plan's replans share.
@@ -445,7 +452,55 @@ impl Base {
         scope: Scope,
     ) -> Result<ReplanOutcome, ReplanError> {
         let started = Instant::now();
+        if changes.skip.is_some() {
+            return Err(ReplanError::SkipNeedsScenario);
+        }
         let c = self.conditions(changes)?;
+        let (loc, stop, at_t) = self.start_at(from)?;
+        let first_leg = loc.leg;
+        let (current, transition) = self.current_leg(&c, &loc, self.legs[loc.leg].end)?;
+        let mut work = vec![current];
+        let last = if scope == Scope::All {
+            self.legs.len()
+        } else {
+            first_leg + 1
+        };
+        let rest: Result<Vec<_>, _> = (first_leg + 1..last)
+            .into_par_iter()
+            .map(|leg| self.whole_leg(&c, leg))
+            .collect();
+        work.extend(rest?);
+        let plan = self.assemble(
+            &c,
+            &work,
+            &loc,
+            ReplanInfo {
+                first_leg,
+                at_t,
+                resume: matches!(from, From::Resume(_)),
+                changes: *changes,
+                legs_of_original: Vec::new(),
+            },
+            started,
+        );
+        let transition = transition.map(|(kind, eps, m)| {
+            let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
+            transition_of(&plan, &work[0], polygon, lim, c.stop_distance, kind, eps, m)
+        });
+        let replanned = Replanned { plan, stop };
+        Ok(match transition {
+            None => ReplanOutcome::Safe(replanned),
+            Some(transition) => ReplanOutcome::UnsafeFromHere {
+                replanned,
+                transition,
+            },
+        })
+    }
+
+    /// Where a replan from `from` starts: the state on the plan (after the planned stop for
+    /// a resume; at a leg's last sample, the next leg's start at rest), the stop, and the
+    /// instant asked for.
+    fn start_at(&self, from: From) -> Result<(Loc, Option<verify::StopFrom>, f64), ReplanError> {
         let samples = &self.plan.samples;
         let (t0, t1) = (samples[0].t, samples[samples.len() - 1].t);
         let at_t = match from {
@@ -476,9 +531,8 @@ impl Base {
             }
         }
         // At a leg's last sample the leg is done: the next one starts there, at rest.
-        let mut first_leg = loc.leg;
         if loc.k + 1 == self.legs[loc.leg].end {
-            first_leg += 1;
+            let first_leg = loc.leg + 1;
             if first_leg == self.legs.len() {
                 return Err(ReplanError::NothingLeft { t: at_t });
             }
@@ -490,43 +544,7 @@ impl Base {
                 t: loc.t,
             };
         }
-        let (current, transition) = self.current_leg(&c, &loc)?;
-        let mut work = vec![current];
-        let last = if scope == Scope::All {
-            self.legs.len()
-        } else {
-            first_leg + 1
-        };
-        let rest: Result<Vec<_>, _> = (first_leg + 1..last)
-            .into_par_iter()
-            .map(|leg| self.whole_leg(&c, leg))
-            .collect();
-        work.extend(rest?);
-        let plan = self.assemble(
-            &c,
-            &work,
-            &loc,
-            ReplanInfo {
-                first_leg,
-                at_t,
-                resume: matches!(from, From::Resume(_)),
-                changes: *changes,
-            },
-            started,
-        );
-        let transition = transition
-            .map(|(kind, eps, m)| {
-                let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
-                transition_of(&plan, &work[0], polygon, lim, c.stop_distance, kind, eps, m)
-            });
-        let replanned = Replanned { plan, stop };
-        Ok(match transition {
-            None => ReplanOutcome::Safe(replanned),
-            Some(transition) => ReplanOutcome::UnsafeFromHere {
-                replanned,
-                transition,
-            },
-        })
+        Ok((loc, stop, at_t))
     }
 
     /// The plan's state at instant `t` (the last sample at or before it, and the offset).
@@ -622,21 +640,37 @@ impl Base {
         } else {
             Cow::Borrowed(&self.rows[r.clone()])
         };
-        let ds = self.leg_ds[leg];
-        let caps = self.caps(c, &self.actuators, &rows, &points, None);
-        let start = Start::rest(ds);
-        let limits = LegConstraints::new(&rows, &caps, c.tool_accel, &self.actuators);
-        let profile = toppra::solve(&limits.set()?, ds, start)
-            .and_then(toppra::check_crossable)
-            .map_err(|source| ReplanError::Infeasible { leg, source })?;
-        Ok(LegWork {
-            leg,
+        let l = &self.plan.legs[leg];
+        let work = LegWork {
+            leg: Some(leg),
+            kind: l.kind,
+            sub_path: l.sub_path,
+            contact: self.plan.samples[r.start].contact,
             points,
             rows,
-            ds,
-            start,
-            profile,
-        })
+            ds: self.leg_ds[leg],
+            start: Start::rest(self.leg_ds[leg]),
+            profile: Profile {
+                x: Vec::new(),
+                u: Vec::new(),
+            },
+        };
+        self.timed_from_rest(c, work, leg)
+    }
+
+    /// `work`'s profile from rest to rest (`leg`: the original leg an error names).
+    fn timed_from_rest<'a>(
+        &self,
+        c: &Conditions,
+        mut work: LegWork<'a>,
+        leg: usize,
+    ) -> Result<LegWork<'a>, ReplanError> {
+        let caps = self.caps(c, &self.actuators, &work.rows, &work.points, None);
+        let limits = LegConstraints::new(&work.rows, &caps, c.tool_accel, &self.actuators);
+        work.profile = toppra::solve(&limits.set()?, work.ds, work.start)
+            .and_then(toppra::check_crossable)
+            .map_err(|source| ReplanError::Infeasible { leg, source })?;
+        Ok(work)
     }
 
     /// ṡ² caps at every point of a leg's remainder: speeds (`lifted` above where braking
@@ -656,15 +690,7 @@ impl Base {
             .map(|i| {
                 let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
                 let speed = lifted.map_or(rows[i].speed_cap, |l| rows[i].speed_cap.max(l[i]));
-                estop_cap(
-                    &self.ctx.polygon,
-                    lim,
-                    rows,
-                    points,
-                    i,
-                    d,
-                    speed,
-                )
+                estop_cap(&self.ctx.polygon, lim, rows, points, i, d, speed)
             })
             .collect()
     }
@@ -676,13 +702,85 @@ impl Base {
         &self,
         c: &Conditions,
         loc: &Loc,
+        end: usize,
     ) -> Result<(LegWork<'_>, Option<(TransitionKind, f64, usize)>), ReplanError> {
         let leg = loc.leg;
-        let r = self.legs[leg].clone();
+        let ds = self.leg_ds[leg];
+        let (points, rows, start) = self.remaining(c, loc, end);
+        let infeasible = |source| ReplanError::Infeasible { leg, source };
+        let a_max = c.tool_accel;
+        let lim = &self.actuators;
+        let caps = self.caps_from_state(c, &rows, &points, start);
+        let limits = LegConstraints::new(&rows, &caps, a_max, lim);
+        let set = limits.set()?;
+        let sets = toppra::controllable_sets(&set, ds, start).map_err(infeasible)?;
+        let admissible = |sets: &[(f64, f64)]| admissible(start, sets);
+        let l = &self.plan.legs[leg];
+        let work = |rows, profile| LegWork {
+            leg: Some(leg),
+            kind: l.kind,
+            sub_path: l.sub_path,
+            contact: self.plan.samples[self.legs[leg].start].contact,
+            points: points.clone(),
+            rows,
+            ds,
+            start,
+            profile,
+        };
+        if admissible(&sets) {
+            let p = toppra::forward(&set, &sets, ds, start, Pick::Greatest);
+            let p = toppra::check_crossable(p).map_err(infeasible)?;
+            return Ok((work(rows, p), None));
+        }
+        self.transition(c, loc, &points, rows, start, &caps, &sets, work)
+    }
+
+    /// Whether the state can come to rest at the remaining current leg's point `end - 1`
+    /// (an index into the plan's points) within every row: a skip's braking.
+    fn rests_before(&self, c: &Conditions, loc: &Loc, end: usize) -> bool {
+        let (points, rows, start) = self.remaining(c, loc, end);
+        if points.len() < 2 {
+            return false;
+        }
+        let caps = self.caps_from_state(c, &rows, &points, start);
+        let limits = LegConstraints::new(&rows, &caps, c.tool_accel, &self.actuators);
+        (limits.set().ok())
+            .and_then(|set| toppra::controllable_sets(&set, self.leg_ds[loc.leg], start).ok())
+            .is_some_and(|sets| admissible(start, &sets))
+    }
+
+    /// The speed and stop caps of a remainder that starts at the state `start`: the state's
+    /// own speed within verify's tolerance of its cap (a state between two samples can be:
+    /// the tool gain is not linear between them) is at it.
+    fn caps_from_state(
+        &self,
+        c: &Conditions,
+        rows: &[PointRows],
+        points: &[PathPoint],
+        start: Start,
+    ) -> Vec<f64> {
+        let mut at_state = vec![0.0; rows.len()];
+        at_state[0] = start
+            .x0
+            .min(rows[0].speed_cap * (1.0 + 2.0 * plan_format::REL_TOL));
+        self.caps(c, &self.actuators, rows, points, Some(&at_state))
+    }
+
+    /// The current leg's points from the state to `end` (exclusive, an index into the
+    /// plan's points), their rows under `c`, and the start.
+    #[allow(clippy::type_complexity)]
+    fn remaining(
+        &self,
+        c: &Conditions,
+        loc: &Loc,
+        end: usize,
+    ) -> (Cow<'_, [PathPoint]>, Cow<'_, [PointRows]>, Start) {
+        let leg = loc.leg;
+        let r = loc.k..end;
         let ds = self.leg_ds[leg];
         let unchanged = !(c.wrench_changed || c.lambda_changed || c.speed_changed);
         // The remaining points: the state's own (interpolated between two samples) first.
-        let (points, rows, start): (Cow<[PathPoint]>, Cow<[PointRows]>, Start) = if loc.off == 0.0 {
+        if loc.off == 0.0 {
             let rows = if unchanged {
                 Cow::Borrowed(&self.rows[loc.k..r.end])
             } else {
@@ -719,36 +817,29 @@ impl Base {
                     first_ds,
                 },
             )
-        };
+        }
+    }
+
+    /// The state is not admissible in the new sets `sets`: the least violation that
+    /// continues, and the time-optimal rest of the leg from where the state is back inside.
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn transition<'a>(
+        &self,
+        c: &Conditions,
+        loc: &Loc,
+        points: &[PathPoint],
+        rows: Cow<'a, [PointRows]>,
+        start: Start,
+        caps: &[f64],
+        sets: &[(f64, f64)],
+        work: impl Fn(Cow<'a, [PointRows]>, Profile) -> LegWork<'a>,
+    ) -> Result<(LegWork<'a>, Option<(TransitionKind, f64, usize)>), ReplanError> {
+        let leg = loc.leg;
+        let ds = self.leg_ds[leg];
         let infeasible = |source| ReplanError::Infeasible { leg, source };
         let a_max = c.tool_accel;
         let lim = &self.actuators;
-        // The state's own speed within verify's tolerance of its cap (a state between two
-        // samples can be: the tool gain is not linear between them) is at it.
-        let mut at_state = vec![0.0; rows.len()];
-        at_state[0] = start
-            .x0
-            .min(rows[0].speed_cap * (1.0 + 2.0 * plan_format::REL_TOL));
-        let caps = self.caps(c, lim, &rows, &points, Some(&at_state));
-        let limits = LegConstraints::new(&rows, &caps, a_max, lim);
-        let set = limits.set()?;
-        let sets = toppra::controllable_sets(&set, ds, start).map_err(infeasible)?;
-        let admissible = |sets: &[(f64, f64)]| {
-            start.x0 >= sets[0].0 && start.x0 <= sets[0].1 * (1.0 + toppra::START_TOL)
-        };
-        let work = |rows, profile| LegWork {
-            leg,
-            points: points.clone(),
-            rows,
-            ds,
-            start,
-            profile,
-        };
-        if admissible(&sets) {
-            let p = toppra::forward(&set, &sets, ds, start, Pick::Greatest);
-            let p = toppra::check_crossable(p).map_err(infeasible)?;
-            return Ok((work(rows, p), None));
-        }
+        let admissible = |sets: &[(f64, f64)]| admissible(start, sets);
         // Faster than the new speed caps allow: lift them above the category-1 stop's
         // deceleration from the state (the plan's stop from here, so its states are the
         // ones the stop caps have kept inside the lines) until it gets below them.
@@ -948,7 +1039,7 @@ impl Base {
             .zip(&times)
             .enumerate()
             .map(|(j, (w, times))| {
-                let contact = old.samples[self.legs[w.leg].start].contact;
+                let contact = w.contact;
                 let (x, u) = (&w.profile.x, &w.profile.u);
                 let s_end = w.points[w.points.len() - 1].s;
                 (0..w.rows.len())
@@ -973,10 +1064,9 @@ impl Base {
         let mut legs = Vec::with_capacity(work.len());
         let mut first = 0;
         for (w, run) in work.iter().zip(&per_leg) {
-            let l = &old.legs[w.leg];
             legs.push(LegInfo {
-                kind: l.kind,
-                sub_path: l.sub_path,
+                kind: w.kind,
+                sub_path: w.sub_path,
                 first_sample: first,
                 end_sample: first + run.len(),
                 start_t: run.first().map(|s| s.t),
@@ -1154,6 +1244,11 @@ fn transition_of(
     }
 }
 
+/// Whether the state `start` lies in the first of the controllable sets `sets`.
+fn admissible(start: Start, sets: &[(f64, f64)]) -> bool {
+    start.x0 >= sets[0].0 && start.x0 <= sets[0].1 * (1.0 + toppra::START_TOL)
+}
+
 /// Points per task of the pool (a stop cap is a few microseconds).
 const CHUNK: usize = 64;
 
@@ -1172,7 +1267,11 @@ struct Loc {
 
 /// One leg of the new plan: the original leg it is, its points and rows, its profile.
 struct LegWork<'a> {
-    leg: usize,
+    /// The original plan's leg this is (a part of), or `None` for a leg a skip added.
+    leg: Option<usize>,
+    kind: LegKind,
+    sub_path: usize,
+    contact: bool,
     points: Cow<'a, [PathPoint]>,
     rows: Cow<'a, [PointRows]>,
     ds: f64,

@@ -472,7 +472,10 @@ fn a_stop_over_a_torque_limit_is_a_reported_transition() {
     assert!(tr.worst_margin_percent > lambda && tr.worst_stop_margin_percent > lambda);
     assert!(tr.worst_actuator_use_percent > 100.0);
     assert!(tr.worst_actuator_use_percent <= 100.0 + tr.relaxed_by_percent + 1e-9);
-    assert!(tr.relaxed_by_percent > 0.0 && tr.relaxed_by_percent < 2.0, "{tr:?}");
+    assert!(
+        tr.relaxed_by_percent > 0.0 && tr.relaxed_by_percent < 2.0,
+        "{tr:?}"
+    );
     // verify (its own dynamics and stop law) sees the torque the transition reports, and
     // nothing else; every one of them in the transition and no larger than reported.
     let rep = verify::verify_splice(&plan, &r.plan).unwrap();
@@ -482,7 +485,10 @@ fn a_stop_over_a_torque_limit_is_a_reported_transition() {
     for v in &rep.report.violations {
         assert_eq!(v.kind, "stop-torque", "{v:?}");
         assert!(v.t <= t_end + 1e-9, "{v:?}");
-        assert!(100.0 * v.value / v.limit <= tr.worst_actuator_use_percent + 1e-6, "{v:?}");
+        assert!(
+            100.0 * v.value / v.limit <= tr.worst_actuator_use_percent + 1e-6,
+            "{v:?}"
+        );
     }
 }
 

@@ -71,22 +71,21 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
             "the old plan is resampled; splice its planner samples".into(),
         ));
     }
-    // The legs must be the old plan's from `first_leg` on.
-    let remaining = old.legs.len().saturating_sub(info.first_leg);
-    // All of them, or the first ones (a replan of the current leg alone).
-    if new.legs.len() > remaining
-        || new
-            .legs
-            .iter()
-            .zip(&old.legs[info.first_leg.min(old.legs.len())..])
-            .any(|(a, b)| a.kind != b.kind || a.sub_path != b.sub_path)
-    {
-        problems.push(format!(
-            "the new plan's {} legs are not the old plan's legs from {} on ({remaining} of them)",
-            new.legs.len(),
-            info.first_leg
-        ));
-    }
+    // Which old leg each new leg is: the old plan's from `first_leg` on, in order, or with
+    // a skip the map the plan gives (`None`: an air leg the skip added).
+    let legs_of_original: Vec<Option<usize>> = if info.legs_of_original.is_empty() {
+        (0..new.legs.len())
+            .map(|j| Some(info.first_leg + j))
+            .collect()
+    } else {
+        info.legs_of_original.clone()
+    };
+    problems.extend(leg_map_problems(
+        old,
+        new,
+        info.first_leg,
+        &legs_of_original,
+    ));
     // The old motion's state at the press (resume) or the switch.
     let t_old = info.at_t;
     let i = old
@@ -133,7 +132,19 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
     let mut max_dev: f64 = 0.0;
     let mut gap_q = f64::NAN;
     for (j, p) in new.samples.iter().enumerate() {
-        let Some(q) = old_at(old, info.first_leg + p.leg, p.s) else {
+        let Some(&under) = legs_of_original.get(p.leg) else {
+            problems.push(format!(
+                "new sample {j} is on leg {}, which the plan has not",
+                p.leg
+            ));
+            break;
+        };
+        // An added air leg has no old path under it (its ends are checked with the leg
+        // map), except its first sample when the plan starts with it: the state, at rest.
+        let Some(under) = under.or((j == 0).then_some(info.first_leg)) else {
+            continue;
+        };
+        let Some(q) = old_at(old, under, p.s) else {
             problems.push(format!(
                 "new sample {j} is on leg {} with no old leg under it",
                 p.leg
@@ -165,4 +176,121 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
         problems,
         report,
     })
+}
+
+/// What is wrong with the map from new legs to old ones: the first new leg must continue
+/// `first_leg`, the old legs must follow in order with the same kind and sub-path, legs the
+/// map calls added must be air moves that join their neighbours at the same joints, and each
+/// old stroke the map leaves out must be reported in the new plan as skipped.
+fn leg_map_problems(
+    old: &Plan,
+    new: &Plan,
+    first_leg: usize,
+    map: &[Option<usize>],
+) -> Vec<String> {
+    use plan_format::LegKind;
+    let mut problems = Vec::new();
+    if map.len() != new.legs.len() {
+        problems.push(format!(
+            "the leg map has {} entries for the new plan's {} legs",
+            map.len(),
+            new.legs.len()
+        ));
+        return problems;
+    }
+    // The first leg continues the old one, or (from rest) is an air leg added there.
+    if !matches!(map.first(), Some(&Some(l)) if l == first_leg) && map.first() != Some(&None) {
+        problems.push(format!(
+            "the new plan's first leg is not old leg {first_leg}"
+        ));
+    }
+    let mut prev: Option<usize> = None;
+    for (j, (m, l)) in map.iter().zip(&new.legs).enumerate() {
+        match *m {
+            Some(o) => {
+                let matches = old
+                    .legs
+                    .get(o)
+                    .is_some_and(|ol| ol.kind == l.kind && ol.sub_path == l.sub_path);
+                if !matches || prev.is_some_and(|p| o <= p) {
+                    problems.push(format!(
+                        "new leg {j} is not old leg {o} in order (kind {:?})",
+                        l.kind
+                    ));
+                }
+                prev = Some(o);
+            }
+            None if !matches!(l.kind, LegKind::Air | LegKind::Transfer) => {
+                problems.push(format!("new leg {j} is added but is a {:?} leg", l.kind));
+            }
+            None => {}
+        }
+    }
+    // Consecutive legs meet at rest at the same joints wherever an added leg is involved.
+    for j in 1..new.legs.len() {
+        if map[j].is_some() && map[j - 1].is_some() {
+            continue;
+        }
+        let (a, b) = (&new.legs[j - 1], &new.legs[j]);
+        let ends = new
+            .samples
+            .get(a.end_sample.wrapping_sub(1))
+            .zip(new.samples.get(b.first_sample));
+        let joined = ends.is_some_and(|(x, y)| {
+            (joint_vector(&x.q) - joint_vector(&y.q)).amax() <= PATH_TOL
+                && x.sd == 0.0
+                && y.sd == 0.0
+        });
+        if !joined {
+            problems.push(format!(
+                "new legs {} and {j} do not meet at rest at the same joints",
+                j - 1
+            ));
+        }
+    }
+    // Old strokes the map leaves out (after the first leg) are reported as skipped, and so is
+    // the rest of a stroke an added leg leaves. Where the new plan leaves an old stroke for an added leg: at the end of new leg j
+    // on old leg o, or at its first sample when it starts with an added leg.
+    let mut cuts: Vec<(usize, usize)> = (0..map.len().saturating_sub(1))
+        .filter_map(|j| match (map[j], map[j + 1]) {
+            (Some(o), None) => Some((new.legs[j].end_sample.wrapping_sub(1), o)),
+            _ => None,
+        })
+        .collect();
+    if map.first() == Some(&None) {
+        cuts.push((0, first_leg));
+    }
+    let kept: Vec<usize> = map.iter().flatten().copied().collect();
+    let left_out = (first_leg..old.legs.len())
+        .filter(|o| !kept.contains(o) && !cuts.iter().any(|c| c.1 == *o))
+        .filter(|&o| old.legs[o].kind == LegKind::Stroke)
+        .count();
+    let tool = |p: &plan_format::plan::Sample| nalgebra::Vector3::from(p.tool_position);
+    let cut_short = cuts
+        .iter()
+        .filter(|&&(i, o)| {
+            let (Some(at), Some(ol)) = (new.samples.get(i), old.legs.get(o)) else {
+                return false;
+            };
+            let end = old.samples.get(ol.end_sample.wrapping_sub(1));
+            ol.kind == LegKind::Stroke && end.is_some_and(|e| (tool(e) - tool(at)).norm() > 1e-9)
+        })
+        .count();
+    let reported = new
+        .uncovered
+        .iter()
+        .filter(|u| u.reason == plan_format::Exclusion::Skipped)
+        .count();
+    let old_reported = old
+        .uncovered
+        .iter()
+        .filter(|u| u.reason == plan_format::Exclusion::Skipped)
+        .count();
+    if reported < old_reported + left_out + cut_short {
+        problems.push(format!(
+            "{left_out} old strokes are left out and {cut_short} cut short, but {} skipped stretches are reported",
+            reported.saturating_sub(old_reported)
+        ));
+    }
+    problems
 }

@@ -1,0 +1,456 @@
+//! Skipping the rest of a pass or of a sub-path in a replan: from the state, brake to rest
+//! on the stroke at the first sample every row allows, lift the disc off along the surface
+//! normal, move straight in joint space above where the plan goes on, approach, and continue
+//! with the original's legs from there. Only these air legs are new: tracked, checked for
+//! collisions and clearance and time scaled as the planner's own; everything after them is
+//! the original joint path, re-timed under the changes.
+
+use std::sync::atomic::AtomicBool;
+
+use plan_format::{Exclusion, Uncovered};
+
+use super::*;
+use crate::clearance::check_leg;
+use crate::joint_path::{collision_at, track_legs};
+use crate::path::{AirMoves, AirStage, Leg, AIR_STAGES};
+use crate::Scenario;
+
+/// Where a skip goes on: the original's leg `leg` and everything after it; with
+/// `own_approach`, `leg` is the original's air approach to a sub-path, which the transfer
+/// goes to the start of (else the skip adds an approach to `leg`'s first point).
+#[derive(Debug, Clone, Copy)]
+struct Target {
+    leg: usize,
+    own_approach: bool,
+}
+
+/// A leg the skip adds: its kind and points, and its segment length.
+struct AirLeg {
+    kind: LegKind,
+    points: Vec<PathPoint>,
+    ds: f64,
+}
+
+impl Base {
+    /// [`Base::replan`] with `changes.skip` set: the rest of the current pass (or sub-path)
+    /// is left, reported in the new plan's `uncovered` as [`Exclusion::Skipped`]. `sc` is the
+    /// plan's scenario (its collision scene and limits shape the air moves).
+    pub fn replan_skipping(
+        &self,
+        sc: &Scenario,
+        from: From,
+        changes: &Changes,
+    ) -> Result<ReplanOutcome, ReplanError> {
+        let started = Instant::now();
+        let Some(skip) = changes.skip else {
+            return self.replan(from, changes);
+        };
+        self.check_scenario(sc)?;
+        let c = self.conditions(changes)?;
+        let (loc, stop, at_t) = self.start_at(from)?;
+        let leg = loc.leg;
+        let kind = self.plan.legs[leg].kind;
+        if kind != LegKind::Stroke {
+            return Err(ReplanError::Skip(format!(
+                "the state is on leg {leg}, a {kind:?} leg; only a stroke's rest can be skipped"
+            )));
+        }
+        let targets = self.skip_targets(leg, skip);
+        // Braking to rest on the stroke first, unless the state is at rest already (a
+        // resume): the air legs then start where it is.
+        let (mut work, transition, rest_at) = if loc.sd > 0.0 {
+            let end = self.braking_end(&c, &loc);
+            let (cut, transition) = self.current_leg(&c, &loc, end)?;
+            let rest_at = cut.points[cut.points.len() - 1];
+            (vec![cut], transition, rest_at)
+        } else if loc.off == 0.0 {
+            (Vec::new(), None, self.points[loc.k])
+        } else {
+            (Vec::new(), None, self.point_between(&c, &loc).0)
+        };
+        let (air, target) = self.air_legs(sc, &rest_at, &targets)?;
+        let sub_path = self.plan.legs[leg].sub_path;
+        for a in air {
+            let rows = self.air_rows(&c, &a.points);
+            let w = LegWork {
+                leg: None,
+                kind: a.kind,
+                sub_path: target.map_or(sub_path, |t| self.plan.legs[t.leg].sub_path),
+                contact: false,
+                points: Cow::Owned(a.points),
+                rows: Cow::Owned(rows),
+                ds: a.ds,
+                start: Start::rest(a.ds),
+                profile: Profile {
+                    x: Vec::new(),
+                    u: Vec::new(),
+                },
+            };
+            work.push(self.timed_from_rest(&c, w, leg)?);
+        }
+        if let Some(t) = target {
+            let rest: Result<Vec<_>, _> = (t.leg..self.legs.len())
+                .into_par_iter()
+                .map(|l| self.whole_leg(&c, l))
+                .collect();
+            work.extend(rest?);
+        }
+        let legs_of_original = work.iter().map(|w| w.leg).collect();
+        let mut plan = self.assemble(
+            &c,
+            &work,
+            &loc,
+            ReplanInfo {
+                first_leg: leg,
+                at_t,
+                resume: matches!(from, From::Resume(_)),
+                changes: *changes,
+                legs_of_original,
+            },
+            started,
+        );
+        self.report_skipped(&mut plan, &rest_at.tool, leg, target.map(|t| t.leg));
+        let transition = transition.map(|(kind, eps, m)| {
+            let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
+            transition_of(&plan, &work[0], polygon, lim, c.stop_distance, kind, eps, m)
+        });
+        let replanned = Replanned { plan, stop };
+        Ok(match transition {
+            None => ReplanOutcome::Safe(replanned),
+            Some(transition) => ReplanOutcome::UnsafeFromHere {
+                replanned,
+                transition,
+            },
+        })
+    }
+
+    /// The scenario must be the plan's: the same joints and the same surface.
+    fn check_scenario(&self, sc: &Scenario) -> Result<(), ReplanError> {
+        let same_joints = sc.robot.dof() == self.ctx.robot.dof();
+        let n: Vector3<f64> = sc.surface.normal.into_inner();
+        let same_surface = (n - Vector3::from(self.plan.surface.normal)).amax() < 1e-9;
+        if same_joints && same_surface {
+            Ok(())
+        } else {
+            Err(ReplanError::Skip(
+                "the scenario given is not the plan's (other joints or another surface)".into(),
+            ))
+        }
+    }
+
+    /// Where the plan goes on: the stroke after the next step of this sub-path (next pass),
+    /// else a later sub-path's approach (the original's own air leg down to its first
+    /// stroke, or the start of the transfers before it), the candidates in the order they
+    /// are tried; `[None]` when nothing is left.
+    fn skip_targets(&self, leg: usize, skip: Skip) -> Vec<Option<Target>> {
+        let legs = &self.plan.legs;
+        let sub_path = legs[leg].sub_path;
+        let next_pass = || {
+            (leg + 1..legs.len())
+                .take_while(|&l| legs[l].sub_path == sub_path)
+                .find(|&l| legs[l].kind == LegKind::Step)
+                .map(|step| step + 1)
+                .filter(|&l| l < legs.len() && legs[l].kind == LegKind::Stroke)
+                .map(|leg| Target {
+                    leg,
+                    own_approach: false,
+                })
+        };
+        let next_sub_path = || {
+            let stroke = (leg + 1..legs.len())
+                .find(|&l| legs[l].sub_path != sub_path && legs[l].kind == LegKind::Stroke)?;
+            if legs[stroke - 1].kind != LegKind::Air {
+                return Some(vec![Target {
+                    leg: stroke,
+                    own_approach: false,
+                }]);
+            }
+            // Straight to the original's approach, else to the start of its transfers
+            // (above the end of the sub-path it leaves) and along them.
+            let mut first_transfer = stroke - 1;
+            while first_transfer > leg + 1 && legs[first_transfer - 1].kind == LegKind::Transfer {
+                first_transfer -= 1;
+            }
+            let own = |leg| Target {
+                leg,
+                own_approach: true,
+            };
+            let mut v = vec![own(stroke - 1)];
+            if first_transfer < stroke - 1 {
+                v.push(own(first_transfer));
+            }
+            Some(v)
+        };
+        match skip {
+            Skip::NextPass => next_pass().map(|t| vec![t]).or_else(next_sub_path),
+            Skip::NextSubPath => next_sub_path(),
+        }
+        .map_or(vec![None], |v| v.into_iter().map(Some).collect())
+    }
+
+    /// The first sample of the current leg (an index into the plan's points, exclusive end)
+    /// at which the state can be at rest within every row: by doubling, then bisection
+    /// (braking further is never harder). The leg's end when no earlier one is.
+    fn braking_end(&self, c: &Conditions, loc: &Loc) -> usize {
+        let leg_end = self.legs[loc.leg].end;
+        let first = (loc.k + 3).min(leg_end);
+        if self.rests_before(c, loc, first) {
+            return first;
+        }
+        let (mut lo, mut step) = (first, 2);
+        let hi = loop {
+            let at = (lo + step).min(leg_end);
+            if at == leg_end || self.rests_before(c, loc, at) {
+                break at;
+            }
+            lo = at;
+            step *= 2;
+        };
+        let (mut lo, mut hi) = (lo, hi);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if self.rests_before(c, loc, mid) {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        hi
+    }
+
+    /// The retract from `rest_at`, and (with a target leg) the joint-space transfer above
+    /// its first sample and the approach to it, for the first of `targets` and the first of
+    /// the planner's air stages
+    /// ([`AIR_STAGES`]: retracted further, through a via posture further out) that keeps
+    /// clear of every plane. The approach is the retract from the target's own posture,
+    /// reversed, so the plan joins the target leg exactly.
+    fn air_legs(
+        &self,
+        sc: &Scenario,
+        rest_at: &PathPoint,
+        targets: &[Option<Target>],
+    ) -> Result<(Vec<AirLeg>, Option<Target>), ReplanError> {
+        let mut last = None;
+        for &target in targets {
+            for stage in &AIR_STAGES {
+                match self.air_legs_in(sc, rest_at, target, stage) {
+                    Ok(legs) => return Ok((legs, target)),
+                    Err(e) => last = Some(e),
+                }
+            }
+        }
+        Err(last.unwrap_or_else(|| ReplanError::Skip("no air stage".into())))
+    }
+
+    /// [`Base::air_legs`] in one air stage.
+    fn air_legs_in(
+        &self,
+        sc: &Scenario,
+        rest_at: &PathPoint,
+        target: Option<Target>,
+        stage: &AirStage,
+    ) -> Result<Vec<AirLeg>, ReplanError> {
+        let normal = sc.surface.normal.into_inner();
+        let lift = normal * (AirMoves::base_lift(sc) + stage.extra_lift_m);
+        let sub_path = self.plan.legs[rest_at.leg].sub_path;
+        let mut ws = KinState::new(&sc.robot);
+        let never = AtomicBool::new(false);
+        let track = |ws: &mut KinState, legs: &[Leg], q: &JointVector| {
+            track_legs(sc, ws, legs, q, q, sc.limits.segment_m, &never, |_, _| {})
+                .map_err(|(_, e)| ReplanError::Skip(format!("the air move: {e}")))
+        };
+        let a = rest_at.tool + lift;
+        let mut legs = vec![Leg::new(rest_at.tool, a, LegKind::Air, sub_path)];
+        let mut approach = None;
+        if let Some(t) = target {
+            let at = &self.points[self.legs[t.leg].start];
+            let (above, b) = if t.own_approach {
+                (at.q, at.tool)
+            } else {
+                let up = Leg::new(at.tool, at.tool + lift, LegKind::Air, sub_path);
+                let path = track(&mut ws, std::slice::from_ref(&up), &at.q)?;
+                approach = Some((reversed(&path.points), path.leg_ds[0]));
+                (path.points[path.points.len() - 1].q, up.end)
+            };
+            if stage.via_m > 0.0 {
+                let m = (a + b) / 2.0 + normal * stage.via_m;
+                let q_m = crate::probe::air_posture(sc, &mut ws, &m, &above).ok_or_else(|| {
+                    ReplanError::Skip(format!("no air posture at the via point {m:?}"))
+                })?;
+                legs.push(Leg {
+                    joint_target: Some(q_m),
+                    ..Leg::new(a, m, LegKind::Transfer, sub_path)
+                });
+            }
+            let from = legs[legs.len() - 1].end;
+            legs.push(Leg {
+                joint_target: Some(above),
+                ..Leg::new(from, b, LegKind::Transfer, sub_path)
+            });
+        }
+        let path = track(&mut ws, &legs, &rest_at.q)?;
+        let mut out: Vec<AirLeg> = path
+            .leg_ranges
+            .iter()
+            .zip(&path.leg_ds)
+            .zip(&legs)
+            .map(|((r, &ds), l)| AirLeg {
+                kind: l.kind,
+                points: rebased(&path.points[r.clone()]),
+                ds,
+            })
+            .collect();
+        if let Some((points, ds)) = approach {
+            out.push(AirLeg {
+                kind: LegKind::Air,
+                points,
+                ds,
+            });
+        }
+        // Each added leg's s continues from the rest on the stroke.
+        let mut s0 = rest_at.s;
+        for a in &mut out {
+            self.check_air(sc, &mut ws, a, a.kind)?;
+            for p in &mut a.points {
+                p.s += s0;
+            }
+            s0 = a.points[a.points.len() - 1].s;
+        }
+        Ok(out)
+    }
+
+    /// Collisions and clearance of an added air leg, as the planner checks its own.
+    fn check_air(
+        &self,
+        sc: &Scenario,
+        ws: &mut KinState,
+        a: &AirLeg,
+        kind: LegKind,
+    ) -> Result<(), ReplanError> {
+        for p in &a.points {
+            forward_kinematics(&sc.robot, ws, &p.q);
+            if let Some(e) = collision_at(sc, ws, p) {
+                return Err(ReplanError::Skip(format!("the air move: {e}")));
+            }
+        }
+        let c = check_leg(
+            &sc.robot,
+            sc.collision(),
+            ws,
+            &sc.planes,
+            sc.contact_plane,
+            &sc.clearance_rules(),
+            kind,
+            &a.points,
+        );
+        match c.shortfall {
+            Some(s) => Err(ReplanError::Skip(format!("the air move: {s}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// Rows of an added air leg's points (no wrench) under the replan's conditions.
+    fn air_rows(&self, c: &Conditions, points: &[PathPoint]) -> Vec<PointRows> {
+        let robot = &self.ctx.robot;
+        let rc = RowContext {
+            robot,
+            polygon: &self.ctx.polygon,
+            actuators: &self.actuators,
+            tool_speed_m_s: c.tool_speed,
+            lambda: c.lambda_rows(),
+        };
+        let mut ws = KinState::new(robot);
+        points
+            .iter()
+            .map(|p| rc.point_rows(&mut ws, p, Wrench::zero(p.tool)))
+            .collect()
+    }
+
+    /// Adds what the skip leaves to `plan.uncovered`: the stroke from tool point `rest`
+    /// to its leg's end, and every stroke between that leg and `target` (all later ones without
+    /// a target). Each stretch's area is its length times the pass spacing.
+    fn report_skipped(
+        &self,
+        plan: &mut Plan,
+        rest: &Vector3<f64>,
+        leg: usize,
+        target: Option<usize>,
+    ) {
+        let old = &self.plan;
+        let spacing = old.path.disc_diameter_m - old.path.overlap_m;
+        let s = &old.surface;
+        let (o, x, y) = (
+            Vector3::from(s.origin),
+            Vector3::from(s.x_axis),
+            Vector3::from(s.y_axis),
+        );
+        let uv = |p: &Vector3<f64>| [(p - o).dot(&x), (p - o).dot(&y)];
+        let t0 = plan.samples.first().map_or(0.0, |p| p.t);
+        let mut stretch = |a: &Vector3<f64>, l: usize| {
+            let b = &self.points[self.legs[l].end - 1].tool;
+            let length = (b - a).norm();
+            if length <= 1e-9 {
+                return;
+            }
+            let area = length * spacing;
+            plan.uncovered.push(Uncovered {
+                pass: self.pass_of(l),
+                from_uv: uv(a),
+                to_uv: uv(b),
+                area_m2: area,
+                reason: Exclusion::Skipped,
+                detail: Some(format!("skipped by a replan at t = {t0:.3} s")),
+                polygon_uv: Vec::new(),
+            });
+            plan.summary.uncovered_area_m2 += area;
+        };
+        stretch(rest, leg);
+        let last = target.unwrap_or(old.legs.len());
+        for l in leg + 1..last {
+            if old.legs[l].kind == LegKind::Stroke {
+                stretch(&self.points[self.legs[l].start].tool, l);
+            }
+        }
+        let sm = &mut plan.summary;
+        let covered = sm.region_area_m2 - sm.uncovered_area_m2;
+        sm.grinding_time_per_m2_s = if covered > 0.0 {
+            sm.grinding_time_s / covered
+        } else {
+            0.0
+        };
+    }
+
+    /// The pass stroke leg `l` runs along: its sub-path's passes in order, one per step.
+    fn pass_of(&self, l: usize) -> usize {
+        let legs = &self.plan.legs;
+        let sp = legs[l].sub_path;
+        let steps = (0..l)
+            .filter(|&k| legs[k].sub_path == sp && legs[k].kind == LegKind::Step)
+            .count();
+        let passes = self.plan.sub_paths.get(sp).map(|p| p.passes.as_slice());
+        passes.and_then(|p| p.get(steps)).copied().unwrap_or(0)
+    }
+}
+
+/// `points` with s starting at 0.
+fn rebased(points: &[PathPoint]) -> Vec<PathPoint> {
+    let s0 = points[0].s;
+    points
+        .iter()
+        .map(|p| PathPoint { s: p.s - s0, ..*p })
+        .collect()
+}
+
+/// A tracked leg travelled backwards: s from 0 again, q′ negated, q″ unchanged.
+fn reversed(points: &[PathPoint]) -> Vec<PathPoint> {
+    let s_end = points[points.len() - 1].s;
+    points
+        .iter()
+        .rev()
+        .map(|p| PathPoint {
+            s: s_end - p.s,
+            dq: -p.dq,
+            ..*p
+        })
+        .collect()
+}
