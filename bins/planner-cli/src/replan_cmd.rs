@@ -162,6 +162,25 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         new.limits.critical_percent,
         sm.compute_time_s * 1e3
     );
+    if !info.legs_of_original.is_empty() {
+        let skipped: Vec<_> = new
+            .uncovered
+            .iter()
+            .filter(|u| u.reason == planner::probe::Exclusion::Skipped)
+            .collect();
+        let added = info.legs_of_original.iter().filter(|l| l.is_none()).count();
+        let goes_on = info.legs_of_original.iter().flatten().nth(1);
+        println!(
+            "  skip: {} air legs added, then {}; {} stretches skipped, {:.4} m² (in uncovered, reason skipped)",
+            added,
+            goes_on.map_or("nothing (the plan ends retracted)".to_string(), |l| format!(
+                "the original from its leg {l} ({:?})",
+                plan.legs[*l].kind
+            )),
+            skipped.len(),
+            skipped.iter().map(|u| u.area_m2).sum::<f64>()
+        );
+    }
     let code = match &outcome {
         ReplanOutcome::Safe(_) => ExitCode::SUCCESS,
         ReplanOutcome::UnsafeFromHere { transition: tr, .. } => {

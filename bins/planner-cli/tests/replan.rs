@@ -162,3 +162,44 @@ fn bad_flags_name_themselves_with_exit_2() {
         .unwrap();
     assert_eq!(missing.status.code(), Some(2));
 }
+
+/// `--skip next-pass` on the demo wall: the remainder verifies as a splice, says what it
+/// skipped, and names the skip in its `replan` field; an unknown skip value is refused.
+#[test]
+fn replan_skip_writes_a_remainder_with_the_skipped_stretch() {
+    let old = planned("wall");
+    let new = tmp_in("replan", "wall-skip.json");
+    let run = cli()
+        .arg("replan")
+        .arg(&old)
+        .args(["--at-time", "2.0", "--skip", "next-pass", "--out"])
+        .arg(&new)
+        .output()
+        .unwrap();
+    common::assert_success(&run);
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        text.contains("skip: ") && text.contains("stretches skipped"),
+        "{text}"
+    );
+    let v = json(&new);
+    assert_eq!(v["replan"]["changes"]["skip"].as_str(), Some("next-pass"));
+    assert!(v["replan"]["legs_of_original"][1].is_null());
+    let skipped = v["uncovered"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|u| u["reason"] == "skipped")
+        .count();
+    assert_eq!(skipped, 1);
+    let check = splice(&new, &old);
+    common::assert_success(&check);
+    let bad = cli()
+        .arg("replan")
+        .arg(&old)
+        .args(["--at-time", "2.0", "--skip", "sideways"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--skip"));
+}

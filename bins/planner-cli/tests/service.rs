@@ -1005,11 +1005,43 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
         first_t >= t2 && first_t < t2 + 1.0 / 250.0 + 1e-9,
         "the 250 Hz grid starts at the remainder ({t2} s), not at {first_t} s"
     );
+    // A skip to the next pass from the middle of the first stroke: the server planned
+    // from the request's scenario and kept it with the plan for the air moves.
+    let stroke = plan
+        .legs
+        .iter()
+        .find(|l| l.kind == planner::path::LegKind::Stroke)
+        .unwrap();
+    let t_skip = 0.5 * (stroke.start_t.unwrap() + stroke.end_t.unwrap()) + 0.0003;
+    let skip = Changes {
+        skip: Some(planner::replan::Skip::NextPass),
+        ..Default::default()
+    };
+    let req = ReplanRequest::at_time(client.next_request_id(), plan_id, t_skip).with_changes(&skip);
+    assert_eq!(req.skip, plan_service::wire::skip::NEXT_PASS);
+    let r = client.replan(&req, Duration::from_secs(60)).unwrap();
+    let sc = planner::Scenario::load(&root().join("examples/ground.yaml")).unwrap();
+    let skipped = base
+        .replan_skipping(&sc, From::At(t_skip), &skip)
+        .unwrap()
+        .into_plan();
+    let samples: Vec<_> = skipped
+        .samples
+        .iter()
+        .map(plan_service::wire::PlanSample::from)
+        .collect();
+    assert_same_reply(&r, Status::Ok, &samples, &skipped, "skip to the next pass");
+    assert!(skipped
+        .replan
+        .as_ref()
+        .unwrap()
+        .legs_of_original
+        .contains(&None));
     println!("replan statuses over IPC: {statuses:?}");
     drop(client);
     let lines = server.stop();
     let stats = stats_of(&lines);
-    assert_eq!(stats["replans"], 7, "{lines:#?}");
+    assert_eq!(stats["replans"], 8, "{lines:#?}");
     assert_no_files_left(&p);
 }
 

@@ -1,10 +1,10 @@
 //! Checks of one replan request as it arrives in shared memory (any bytes a peer may have
 //! written), free of IPC: what the server answers at once, before looking the plan up.
 
-use planner::replan::{check_changes, Changes, From, ReplanError, Scope};
+use planner::replan::{check_changes, Changes, From, ReplanError, Scope, Skip};
 
 use crate::request::Rejection;
-use crate::wire::{changes, from, scope, ReplanRequest, Status, PROTOCOL_VERSION};
+use crate::wire::{changes, from, scope, skip, ReplanRequest, Status, PROTOCOL_VERSION};
 
 /// Highest `rate_hz` of a replan reply (as for plan requests).
 const MAX_RATE_HZ: f64 = 100_000.0;
@@ -90,8 +90,22 @@ pub fn parse(req: &ReplanRequest) -> Result<Replan, Rejection> {
         disc_torque_nm: given(changes::DISC_TORQUE, req.disc_torque_nm),
         critical_percent: given(changes::CRITICAL_PERCENT, req.critical_percent),
         stop_distance_m: given(changes::STOP_DISTANCE, req.stop_distance_m),
-        skip: None,
+        skip: match req.skip {
+            skip::NONE => None,
+            skip::NEXT_PASS => Some(Skip::NextPass),
+            skip::NEXT_SUB_PATH => Some(Skip::NextSubPath),
+            k => {
+                return Err(bad(format!(
+                    "skip {k} is not 0 (none), 1 (next pass) or 2 (next sub-path)"
+                )))
+            }
+        },
     };
+    if ch.skip.is_some() && scope != Scope::All {
+        return Err(bad(
+            "skip: a skip replans every remaining leg (scope 0)".into()
+        ));
+    }
     check_changes(&ch).map_err(|e| match e {
         ReplanError::BadChange { field, why } => bad(format!("{}: {why}", field_name(field))),
         e => bad(e.to_string()),
@@ -169,6 +183,10 @@ mod tests {
             }
         );
         assert_eq!((p.scope, p.rate_hz), (Scope::CurrentLeg, Some(1000.0)));
+        assert_eq!(p.changes.skip, None);
+        let mut r = ok();
+        r.skip = skip::NEXT_SUB_PATH;
+        assert_eq!(parse(&r).unwrap().changes.skip, Some(Skip::NextSubPath));
     }
 
     #[test]
@@ -193,6 +211,15 @@ mod tests {
             ),
             (Box::new(|r| r.from = 3), Status::BadRequest, "from 3"),
             (Box::new(|r| r.scope = 9), Status::BadRequest, "scope 9"),
+            (Box::new(|r| r.skip = 3), Status::BadRequest, "skip 3"),
+            (
+                Box::new(|r| {
+                    r.skip = skip::NEXT_PASS;
+                    r.scope = scope::CURRENT_LEG;
+                }),
+                Status::BadRequest,
+                "skip: a skip replans every remaining leg",
+            ),
             (
                 Box::new(|r| {
                     r.from = from::STATE;

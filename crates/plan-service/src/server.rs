@@ -241,8 +241,10 @@ struct Done {
     ending: Ending,
     /// The plan sent, for `on_plan` (Ok replies to plan requests only).
     plan: Option<Plan>,
-    /// The planner's own plan of an Ok reply (not resampled), to keep for replans.
+    /// The planner's own plan of an Ok reply (not resampled), to keep for replans, and the
+    /// scenario it comes from.
     own: Option<Plan>,
+    scenario: Option<Arc<planner::Scenario>>,
     /// Why, in a few words, for the request log.
     note: String,
 }
@@ -815,7 +817,7 @@ impl State<'_, '_> {
         drop(done.plan.take());
         // Kept for replans under a new id, which the reply (and its cached copy) carries.
         if let Some(own) = done.own.take().filter(replannable) {
-            if let Some((plan_id, kept)) = self.store.insert(own) {
+            if let Some((plan_id, kept)) = self.store.insert(own, done.scenario.take()) {
                 done.reply.header.plan_id = plan_id;
                 if let Some(tx) = &self.preparer {
                     let _ = tx.send((plan_id, kept));
@@ -952,6 +954,7 @@ fn compute(root: &Path, work: Box<Work>, worker: usize) -> Done {
         ending: o.ending,
         plan: o.sent,
         own: o.own,
+        scenario: o.scenario,
         note: o.note,
     }
 }
@@ -962,8 +965,9 @@ struct Outcome {
     ending: Ending,
     /// The plan sent when it differs from `own` (resampled).
     sent: Option<Plan>,
-    /// The planner's own plan (Ok replies).
+    /// The planner's own plan (Ok replies), and its scenario.
     own: Option<Plan>,
+    scenario: Option<Arc<planner::Scenario>>,
     note: String,
 }
 
@@ -974,6 +978,7 @@ impl Outcome {
             ending,
             sent: None,
             own: None,
+            scenario: None,
             note: message,
         }
     }
@@ -1000,13 +1005,15 @@ fn plan_reply(root: &Path, req: &PlanRequest, text: &str, cancel: &AtomicBool) -
     };
     // The scenario's robot, so that resampling reads no file.
     let model = sc.model();
-    drop(sc);
     let rate = (req.overrides & overrides::RATE != 0).then_some(req.rate_hz);
     let header = PlanResponseHeader {
         status: Status::Ok as u32,
         ..Default::default()
     };
-    packed(plan, Some(&model), rate, cancel, header)
+    Outcome {
+        scenario: Some(Arc::new(sc)),
+        ..packed(plan, Some(&model), rate, cancel, header)
+    }
 }
 
 /// A replan of a kept plan, then the reply; its header says how the new plan begins.
@@ -1019,7 +1026,11 @@ fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
             return Outcome::failed(Status::NoPlan, Ending::NoPlan, message);
         }
     };
-    let outcome = match base.replan_scoped(r.from, &r.changes, r.scope) {
+    let outcome = match (r.changes.skip, &kept.scenario) {
+        (Some(_), Some(sc)) => base.replan_skipping(sc, r.from, &r.changes),
+        _ => base.replan_scoped(r.from, &r.changes, r.scope),
+    };
+    let outcome = match outcome {
         Ok(o) => o,
         Err(e) => {
             let status = match e {
@@ -1068,7 +1079,10 @@ fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
         header.resumed = u32::from(info.resume);
     }
     let never = AtomicBool::new(false);
-    packed(replanned.plan, None, r.rate_hz, &never, header)
+    Outcome {
+        scenario: kept.scenario.clone(),
+        ..packed(replanned.plan, None, r.rate_hz, &never, header)
+    }
 }
 
 /// The reply carrying `plan` (resampled at `rate` if given, on `model` when the caller has
@@ -1167,6 +1181,7 @@ fn packed(
         },
         sent: resampled,
         own: Some(plan),
+        scenario: None,
         note,
     }
 }

@@ -13,13 +13,17 @@ use planner::Plan;
 /// that needs it, whichever comes first: the other waits for it).
 pub struct Kept {
     pub plan: Plan,
+    /// The scenario the plan was planned from (a replan's: its original's), for the air
+    /// moves of a skip.
+    pub scenario: Option<Arc<planner::Scenario>>,
     base: OnceLock<Result<Base, String>>,
 }
 
 impl Kept {
-    pub fn new(plan: Plan) -> Kept {
+    pub fn new(plan: Plan, scenario: Option<Arc<planner::Scenario>>) -> Kept {
         Kept {
             plan,
+            scenario,
             base: OnceLock::new(),
         }
     }
@@ -60,8 +64,12 @@ impl Store {
         }
     }
 
-    /// Keeps `plan`; returns its id and entry (None when the store holds nothing).
-    pub fn insert(&mut self, plan: Plan) -> Option<(u64, Arc<Kept>)> {
+    /// Keeps `plan` (and its scenario); returns its id and entry (None when the store holds nothing).
+    pub fn insert(
+        &mut self,
+        plan: Plan,
+        scenario: Option<Arc<planner::Scenario>>,
+    ) -> Option<(u64, Arc<Kept>)> {
         if self.capacity == 0 {
             return None;
         }
@@ -70,7 +78,7 @@ impl Store {
         while self.entries.len() >= self.capacity {
             self.entries.pop_front();
         }
-        let kept = Arc::new(Kept::new(plan));
+        let kept = Arc::new(Kept::new(plan, scenario));
         self.entries.push_back((id, Arc::clone(&kept)));
         Some((id, kept))
     }
@@ -127,16 +135,16 @@ mod tests {
     fn least_recently_used_goes_first_and_ids_are_never_reused() {
         let plan = a_plan();
         let mut s = Store::new(2, 10);
-        let (a, _) = s.insert(plan.clone()).unwrap();
-        let (b, _) = s.insert(plan.clone()).unwrap();
+        let (a, _) = s.insert(plan.clone(), None).unwrap();
+        let (b, _) = s.insert(plan.clone(), None).unwrap();
         assert_eq!((a, b), (10, 11));
         assert!(s.get(a).is_some()); // a is now the most recent: b goes next
-        let (c, _) = s.insert(plan.clone()).unwrap();
+        let (c, _) = s.insert(plan.clone(), None).unwrap();
         assert_eq!(c, 12);
         assert!(s.contains(a) && s.contains(c) && !s.contains(b));
         assert!(s.get(b).is_none());
         assert_eq!(s.len(), 2);
         let mut none = Store::new(0, 1);
-        assert!(none.insert(plan).is_none() && none.is_empty());
+        assert!(none.insert(plan, None).is_none() && none.is_empty());
     }
 }

@@ -135,6 +135,15 @@ pub mod from {
 }
 
 /// Codes of `ReplanRequest::scope`.
+pub mod skip {
+    /// Nothing is skipped.
+    pub const NONE: u32 = 0;
+    /// The rest of the current pass: brake to rest, lift off, go on with the next pass.
+    pub const NEXT_PASS: u32 = 1;
+    /// The rest of the current sub-path: go on with the next one (or retract and end).
+    pub const NEXT_SUB_PATH: u32 = 2;
+}
+
 pub mod scope {
     /// Every remaining leg.
     pub const ALL: u32 = 0;
@@ -166,7 +175,8 @@ pub struct ReplanRequest {
     pub s: f64,
     pub sd: f64,
     pub leg: u32,
-    pub reserved: u32,
+    /// A [`skip`] code.
+    pub skip: u32,
     pub feed_percent: f64,
     pub normal_force_n: f64,
     pub friction_coefficient: f64,
@@ -190,7 +200,7 @@ impl ReplanRequest {
             s: 0.0,
             sd: 0.0,
             leg: 0,
-            reserved: 0,
+            skip: skip::NONE,
             feed_percent: 0.0,
             normal_force_n: 0.0,
             friction_coefficient: 0.0,
@@ -239,6 +249,11 @@ impl ReplanRequest {
             }
         }
         self.changes |= bits;
+        self.skip = match c.skip {
+            None => skip::NONE,
+            Some(planner::replan::Skip::NextPass) => skip::NEXT_PASS,
+            Some(planner::replan::Skip::NextSubPath) => skip::NEXT_SUB_PATH,
+        };
         self
     }
 }
@@ -555,6 +570,7 @@ mod tests {
         assert_eq!(std::mem::offset_of!(ReplanRequest, from), 24);
         assert_eq!(std::mem::offset_of!(ReplanRequest, t), 32);
         assert_eq!(std::mem::offset_of!(ReplanRequest, leg), 56);
+        assert_eq!(std::mem::offset_of!(ReplanRequest, skip), 60);
         assert_eq!(std::mem::offset_of!(ReplanRequest, feed_percent), 64);
         assert_eq!(std::mem::offset_of!(ReplanRequest, stop_distance_m), 104);
         assert_eq!(std::mem::offset_of!(ReplanRequest, rate_hz), 112);
