@@ -43,6 +43,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             write_atomic(&out.join(name), serde_json::to_string(plan)?.as_bytes())?;
         }
     }
+    for (m, plan) in outcome.report.arm_moves.iter().zip(&outcome.arm_plans) {
+        if let (Some(name), Some(plan)) = (&m.plan_file, plan) {
+            write_atomic(&out.join(name), serde_json::to_string(plan)?.as_bytes())?;
+        }
+    }
     crate::job_mcap::write(&outcome, &out.join("job.mcap"))?;
     if !args.no_pictures {
         crate::job_plot::draw(&outcome, &out.join("job"))?;
@@ -120,9 +125,50 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     );
     let _ = writeln!(
         o,
-        "  total time      {:.1} s: grinding {:.1} s (plans {:.1} s with their air moves), base drives {:.1} s, arm moves {:.1} s (estimate), set-up {:.1} s",
-        s.total_time_s, s.grinding_time_s, s.plans_time_s, s.base_drive_s, s.arm_moves_s, s.setup_time_s
+        "  total time      {:.1} s: grinding {:.1} s (plans {:.1} s with their air moves), base drives {:.1} s, arm moves {:.1} s{}, set-up {:.1} s",
+        s.total_time_s, s.grinding_time_s, s.plans_time_s, s.base_drive_s, s.arm_moves_s,
+        match s.arm_moves_unplanned {
+            0 => " (planned)".to_string(),
+            n => format!(" ({n} NOT PLANNED, estimated)"),
+        },
+        s.setup_time_s
     );
+    let st = &r.stow;
+    let _ = writeln!(
+        o,
+        "  stowed pose     static S_long {:.1} %, S_lat {:.1} % (best start candidate {:.1} %; {} postures evaluated)",
+        st.static_s_long, st.static_s_lat, st.start_static_margin, st.candidates_checked
+    );
+    let planned: Vec<&job::report::ArmMove> = r.arm_moves.iter().filter(|m| m.planned).collect();
+    let worst = |f: fn(&job::report::ArmMove) -> f64| {
+        planned.iter().map(|m| f(m)).fold(f64::INFINITY, f64::min)
+    };
+    let _ = writeln!(
+        o,
+        "  arm moves       {} planned of {}: {:.1}–{:.1} s each; worst S_long {:.2} %, S_lat {:.2} %, e-stop S_long {:.2} %, S_lat {:.2} %; min clearance {:.1} mm; max torque {:.1} %, joint speed {:.1} % of the limits",
+        planned.len(),
+        r.arm_moves.len(),
+        worst(|m| m.duration_s),
+        planned.iter().map(|m| m.duration_s).fold(0.0, f64::max),
+        worst(|m| m.min_s_long),
+        worst(|m| m.min_s_lat),
+        worst(|m| m.min_stop_s_long),
+        worst(|m| m.min_stop_s_lat),
+        worst(|m| m.min_air_clearance_m.unwrap_or(f64::INFINITY)) * 1e3,
+        planned.iter().map(|m| m.max_torque_ratio).fold(0.0, f64::max) * 100.0,
+        planned.iter().map(|m| m.max_joint_speed_ratio).fold(0.0, f64::max) * 100.0,
+    );
+    for m in r.arm_moves.iter().filter(|m| !m.planned) {
+        let _ = writeln!(
+            o,
+            "  ARM MOVE NOT PLANNED  {} ({}, after {:?}, before {:?}): {}",
+            m.index,
+            m.what,
+            m.after_placement,
+            m.before_placement,
+            m.error.as_deref().unwrap_or("")
+        );
+    }
     let _ = writeln!(
         o,
         "  rate            {:.2} m²/h; grinding time {:.1} s vs {:.1} s at V_tmax throughout (× {:.2})",

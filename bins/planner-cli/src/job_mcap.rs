@@ -80,13 +80,30 @@ pub fn write(outcome: &JobOutcome, path: &Path) -> Result<()> {
                     base_xy(kind, here),
                 )?
             }
-            Step::Arm(m) => log.pause(
-                "arm-move",
-                m.what,
-                m.before_placement.or(m.after_placement),
-                m.duration_s,
-                base_xy(kind, here),
-            )?,
+            Step::Arm(m) => match outcome.arm_plans.get(m.index).and_then(|p| p.as_ref()) {
+                Some(plan) => {
+                    let request = serde_json::json!({
+                        "job": r.job,
+                        "arm_move": m.index,
+                        "plan_file": m.plan_file,
+                    });
+                    log.arm_move(
+                        m.what,
+                        m.before_placement.or(m.after_placement),
+                        &request,
+                        plan,
+                        base_xy(kind, here),
+                    )?
+                }
+                // Not planned: a pause of its estimated duration (the arm jumps).
+                None => log.pause(
+                    "arm-move",
+                    m.what,
+                    m.before_placement.or(m.after_placement),
+                    m.duration_s,
+                    base_xy(kind, here),
+                )?,
+            },
             Step::Drive(b) => {
                 log.drive(
                     base_xy(kind, b.from_m),

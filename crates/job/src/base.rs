@@ -3,7 +3,7 @@
 //! acceleration keeps the ZMP inside the critical lines, the inertial force of every link
 //! included (zmp's base-acceleration term), and the base's emergency stop checked the same way.
 
-use kinematics::{forward_kinematics, JointVector, KinState, Robot};
+use kinematics::{JointVector, KinState, Robot};
 use nalgebra::Vector3;
 use planner::Scenario;
 use zmp::{evaluate_with_base_accel, Margins, Wrench};
@@ -104,58 +104,4 @@ pub fn trapezoid(d: f64, v: f64, a: f64) -> (f64, f64) {
         let t = (d / a).sqrt();
         (2.0 * t, a * t)
     }
-}
-
-/// A stowed pose: of a few candidates (the sidecar's home posture, its arm joints halved,
-/// each with the slider at home and near its bottom), the collision-free one keeping the
-/// clearance from every room plane but the floor with the best static margin.
-pub fn stowed_pose(
-    sc: &Scenario,
-    robot: &Robot,
-    ws: &mut KinState,
-) -> Option<(JointVector, Margins, usize)> {
-    let home = sc.robot_desc.home_q;
-    let slider = robot.first_prismatic();
-    let mut candidates = Vec::new();
-    for scale in [1.0, 0.5] {
-        for low in [false, true] {
-            let mut q = home;
-            for i in 0..robot.dof() {
-                if Some(i) == slider {
-                    if low {
-                        q[i] = robot.lower[i] + 0.05;
-                    }
-                } else {
-                    q[i] *= scale;
-                }
-            }
-            candidates.push(q);
-        }
-    }
-    let checked = candidates.len();
-    let clear = |ws: &mut KinState, q: &JointVector| {
-        forward_kinematics(robot, ws, q);
-        let model = sc.collision();
-        if model.check(robot, ws, &sc.planes, None).is_some() {
-            return false;
-        }
-        let need = sc.limits.clearance_m;
-        (0..model.shape_count()).all(|k| {
-            sc.planes
-                .iter()
-                .filter(|p| p.name != "ground")
-                .all(|p| model.plane_distance(ws, k, p, need) >= need)
-        })
-    };
-    let mut best: Option<(JointVector, Margins)> = None;
-    for q in candidates {
-        if !clear(ws, &q) {
-            continue;
-        }
-        let m = lateral_margins(sc, robot, ws, &q, 0.0);
-        if best.is_none_or(|b| m.min() > b.1.min()) {
-            best = Some((q, m));
-        }
-    }
-    best.map(|(q, m)| (q, m, checked))
 }

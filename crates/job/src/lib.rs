@@ -3,6 +3,7 @@
 //! planner, base moves between stops checked with the ZMP's base-acceleration term, and the
 //! job's coverage, left-out areas and times. `docs/job-format.md` documents the output.
 
+pub mod arm;
 pub mod base;
 pub mod coverage;
 pub mod file;

@@ -80,7 +80,12 @@ pub struct PlacementInfo {
 #[derive(Debug, Clone, Serialize)]
 pub struct StowInfo {
     pub q: Vec<f64>,
+    /// How it was chosen (see `job::arm::stowed_pose`).
+    pub method: &'static str,
+    /// Postures evaluated by the search.
     pub candidates_checked: usize,
+    /// The best start candidate's worst static margin, before the search (%).
+    pub start_static_margin: f64,
     pub static_s_long: f64,
     pub static_s_lat: f64,
     /// The largest sideways acceleration keeping the ZMP inside the critical lines.
@@ -119,14 +124,36 @@ pub struct BaseMove {
     pub estop_ok: bool,
 }
 
-/// The arm between plans (to and from the stowed pose, between levels): an estimate, the
-/// slowest joint at its speed limit along a straight joint-space line; not planned or checked.
+/// The arm between plans (to and from the stowed pose, between regions at one stop): a
+/// plan of the planner's arm-move machinery (retract, joint-space transfer, approach),
+/// written to `plan_file`. One that could not be planned has `planned: false`, its `error`,
+/// and an estimated duration (the slowest joint at its speed limit on a straight
+/// joint-space line); its other fields are 0.
 #[derive(Debug, Clone, Serialize)]
 pub struct ArmMove {
+    pub index: usize,
     pub after_placement: Option<usize>,
     pub before_placement: Option<usize>,
     pub what: &'static str,
+    pub planned: bool,
+    /// The via posture the move goes through where the straight one failed (null: straight).
+    pub via: Option<&'static str>,
+    /// Relative to job.json; null when the move could not be planned.
+    pub plan_file: Option<String>,
+    pub error: Option<String>,
     pub duration_s: f64,
+    /// Tool path length (m; the transfer's is along its joint-space line).
+    pub path_length_m: f64,
+    pub min_s_long: f64,
+    pub min_s_lat: f64,
+    pub min_stop_s_long: f64,
+    pub min_stop_s_lat: f64,
+    pub max_torque_ratio: f64,
+    /// Largest |q̇ᵢ| ÷ its speed limit over the samples.
+    pub max_joint_speed_ratio: f64,
+    /// Smallest distance of any shape to any room plane where the air clearance applies.
+    pub min_air_clearance_m: Option<f64>,
+    pub samples: usize,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -167,7 +194,10 @@ pub struct JobSummary {
     /// plus the arm moves between plans.
     pub moving_time_s: f64,
     pub base_drive_s: f64,
+    /// Σ arm move durations (planned ones; estimates for any that could not be planned).
     pub arm_moves_s: f64,
+    /// Arm moves that could not be planned (their duration is an estimate).
+    pub arm_moves_unplanned: usize,
     pub setup_time_s: f64,
     /// Σ plan durations (grinding plus each plan's own air moves).
     pub plans_time_s: f64,

@@ -8,9 +8,7 @@ use planner::Plan;
 use planner::Scenario;
 use rayon::prelude::*;
 
-use crate::base::{
-    lateral_margins, margins_along, max_accel_along, max_lateral_accel, stowed_pose, trapezoid,
-};
+use crate::base::{lateral_margins, margins_along, max_accel_along, max_lateral_accel, trapezoid};
 use crate::coverage::Raster;
 use crate::file::{err, EndStops, Job, JobError, SurfaceKind};
 use crate::geometry::{overrun, subtract_all, Rect};
@@ -32,6 +30,8 @@ pub const CEILING_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
 pub struct JobOutcome {
     pub report: JobReport,
     pub plans: Vec<Option<Plan>>,
+    /// The arm moves' plans, as `report.arm_moves` (none where a move could not be planned).
+    pub arm_plans: Vec<Option<Plan>>,
     pub raster: Raster,
     pub maps: Vec<ReachMap>,
 }
@@ -52,7 +52,14 @@ struct Layout {
 }
 
 /// One region's outcome: the plan or the planner's error, the overruns, the compute time (s).
-type Planned = (Option<Plan>, Option<String>, [f64; 4], f64);
+/// The scenario is kept for the arm moves (their retracts from its plan's ends).
+type Planned = (
+    Option<Plan>,
+    Option<String>,
+    [f64; 4],
+    f64,
+    Option<Scenario>,
+);
 
 impl Layout {
     /// Where the base stands and the slider is set for `stop` × `level`.
@@ -191,23 +198,23 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             let at = layout.placement(stop, level);
             let over = overrun(&region, &wall, &holes, r);
             let name = format!("{file} (placement {index})");
-            let planned = scenario(job, &at, &region, over, job.side_walls, &name)
-                .map_err(|e| e.to_string())
-                .and_then(|sc| {
-                    kinematics::contain::contain_panic(|| planner::plan(&sc))
-                        .map_err(|p| format!("internal error while planning: {p}"))?
-                        .map_err(|e| e.to_string())
-                });
+            let sc = scenario(job, &at, &region, over, job.side_walls, &name);
+            let planned = sc.as_ref().map_err(|e| e.to_string()).and_then(|sc| {
+                kinematics::contain::contain_panic(|| planner::plan(sc))
+                    .map_err(|p| format!("internal error while planning: {p}"))?
+                    .map_err(|e| e.to_string())
+            });
             let (plan, error) = match planned {
                 Ok(p) => (Some(p), None),
                 Err(e) => (None, Some(e)),
             };
-            (plan, error, over, t0.elapsed().as_secs_f64())
+            (plan, error, over, t0.elapsed().as_secs_f64(), sc.ok())
         })
         .collect();
     let mut placements = Vec::new();
     let mut plans = Vec::new();
-    for (index, ((plan, error, over, compute_s), &(stop, level, region))) in
+    let mut placement_scenarios = Vec::new();
+    for (index, ((plan, error, over, compute_s, sc), &(stop, level, region))) in
         planned.into_iter().zip(&layout.pieces).enumerate()
     {
         let mut info = placement_info(
@@ -224,20 +231,43 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         info.compute_s = compute_s;
         placements.push(info);
         plans.push(plan);
+        placement_scenarios.push(sc);
     }
 
     let plan_s = started.elapsed().as_secs_f64() - probe_s - layout_s;
-    // The stowed pose and the base's limits, at the first stop.
-    let (stop0, level0, region0) = layout.pieces[0];
-    let first = Placement {
-        slider_m: None,
-        ..layout.placement(stop0, level0)
-    };
-    let sc_base = scenario(job, &first, &region0, [0.0; 4], job.side_walls, &file)
+    // One scenario per base position (the slider free: the arm moves between levels), the
+    // stowed pose clear at all of them, the base drives and the arm moves.
+    let positions = layout.positions();
+    let move_scenarios = positions
+        .iter()
+        .enumerate()
+        .map(|(i, &(_, k))| {
+            let (stop, level, region) = layout.pieces[k];
+            let at = Placement {
+                slider_m: None,
+                ..layout.placement(stop, level)
+            };
+            let name = format!("{file} (arm moves at base position {i})");
+            scenario(job, &at, &region, [0.0; 4], job.side_walls, &name)
+        })
+        .collect::<Result<Vec<_>, _>>()
         .map_err(|e| job_err(job, e))?;
-    let (stow, stow_q) = stow_info(job, &sc_base)?;
-    let base_moves = base_moves(job, &sc_base, &stow_q, &layout);
-    let arm_moves = arm_moves(&sc_base, &layout, &plans, &stow_q);
+    let position_of: Vec<usize> = (0..layout.pieces.len())
+        .map(|k| positions.iter().rposition(|p| p.1 <= k).unwrap_or(0))
+        .collect();
+    let stow = crate::arm::stowed_pose(&move_scenarios).ok_or_else(|| {
+        err(
+            &file,
+            "robot",
+            "no stowed pose is collision-free with the clearance kept at every base position",
+        )
+    })?;
+    let sc_base = &move_scenarios[0];
+    let stow_info = stow_info(job, sc_base, &stow);
+    let base_moves = base_moves(job, sc_base, &stow.q, &layout);
+    let specs = crate::arm::move_specs(&position_of, &plans, &stow.q);
+    let (arm_moves, arm_plans) =
+        crate::arm::plan_moves(&move_scenarios, &placement_scenarios, &specs, &stow.q);
     let moves_s = started.elapsed().as_secs_f64() - probe_s - layout_s - plan_s;
 
     // Coverage over the whole wall.
@@ -313,7 +343,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let plans_s: f64 = placements.iter().map(|p| p.duration_s).sum();
     let base_drive_s: f64 = base_moves.iter().map(|m| m.duration_s).sum();
     let arm_s: f64 = arm_moves.iter().map(|m| m.duration_s).sum();
-    let setup_s = layout.positions().len() as f64 * job.base.setup_time_s;
+    let setup_s = positions.len() as f64 * job.base.setup_time_s;
     let total = plans_s + base_drive_s + arm_s + setup_s;
     let summary = JobSummary {
         total_time_s: total,
@@ -321,6 +351,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         moving_time_s: base_drive_s + arm_s,
         base_drive_s,
         arm_moves_s: arm_s,
+        arm_moves_unplanned: arm_moves.iter().filter(|m| !m.planned).count(),
         setup_time_s: setup_s,
         plans_time_s: plans_s,
         coverage_percent: coverage.coverage_percent,
@@ -347,7 +378,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         levels: layout.levels.clone(),
         stops: layout.stops.clone(),
         placements,
-        stow,
+        stow: stow_info,
         base_moves,
         arm_moves,
         coverage,
@@ -358,6 +389,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     Ok(JobOutcome {
         report,
         plans,
+        arm_plans,
         raster,
         maps,
     })
@@ -506,27 +538,22 @@ pub fn plan_file_name(index: usize) -> String {
     format!("placement-{index:02}.json")
 }
 
-fn stow_info(job: &Job, sc: &Scenario) -> Result<(StowInfo, JointVector), JobError> {
+fn stow_info(job: &Job, sc: &Scenario, stow: &crate::arm::Stow) -> StowInfo {
     let robot = &sc.robot_desc.robot;
     let mut ws = KinState::new(robot);
-    let file = job.path.display().to_string();
-    let (q, m, checked) = stowed_pose(sc, robot, &mut ws).ok_or_else(|| {
-        err(
-            &file,
-            "robot",
-            "none of the stowed-pose candidates is collision-free with the clearance kept",
-        )
-    })?;
+    let q = stow.q;
     let lambda = sc.limits.critical_percent;
     let zmp_limit = max_lateral_accel(sc, robot, &mut ws, &q, 20.0, lambda);
     let drive = job.base.drive_accel_m_s2.min(zmp_limit);
     let dm = lateral_margins(sc, robot, &mut ws, &q, drive);
     let em = lateral_margins(sc, robot, &mut ws, &q, job.base.estop_decel_m_s2);
-    let info = StowInfo {
+    StowInfo {
         q: q.as_slice()[..robot.dof()].to_vec(),
-        candidates_checked: checked,
-        static_s_long: m.s_long,
-        static_s_lat: m.s_lat,
+        method: crate::arm::STOW_METHOD,
+        candidates_checked: stow.evaluated,
+        start_static_margin: stow.start_margin,
+        static_s_long: stow.margins.s_long,
+        static_s_lat: stow.margins.s_lat,
         zmp_accel_limit_m_s2: zmp_limit,
         drive_accel_m_s2: drive,
         drive_s_long: dm.s_long,
@@ -535,8 +562,7 @@ fn stow_info(job: &Job, sc: &Scenario) -> Result<(StowInfo, JointVector), JobErr
         estop_s_long: em.s_long,
         estop_s_lat: em.s_lat,
         estop_ok: em.min() >= lambda,
-    };
-    Ok((info, q))
+    }
 }
 
 /// The base's drive direction in S's ground plane for a move of `d` in surface coordinates:
@@ -587,67 +613,4 @@ fn base_moves(job: &Job, sc: &Scenario, stow: &JointVector, layout: &Layout) -> 
             }
         })
         .collect()
-}
-
-/// Straight joint-space move time with every joint at most at its speed limit.
-fn joint_move_s(robot: &kinematics::Robot, a: &[f64], b: &[f64]) -> f64 {
-    (0..robot.dof())
-        .map(|i| (a[i] - b[i]).abs() / robot.velocity_limit[i])
-        .fold(0.0, f64::max)
-}
-
-fn arm_moves(
-    sc: &Scenario,
-    layout: &Layout,
-    plans: &[Option<Plan>],
-    stow: &JointVector,
-) -> Vec<ArmMove> {
-    let robot = &sc.robot_desc.robot;
-    let stow = &stow.as_slice()[..robot.dof()];
-    let ends = |p: &Plan| {
-        (
-            p.samples.first().map(|s| s.q[..].to_vec()),
-            p.samples.last().map(|s| s.q[..].to_vec()),
-        )
-    };
-    let mut out = Vec::new();
-    let mut last: (Option<usize>, Vec<f64>) = (None, stow.to_vec());
-    let mut prev_stop = None;
-    for (k, (&(stop, level, _), plan)) in layout.pieces.iter().zip(plans).enumerate() {
-        let at = layout.placement(stop, level);
-        let stop = [at.lateral_m, at.base_v_m];
-        let Some(p) = plan else { continue };
-        let (Some(start), Some(end)) = ends(p) else {
-            continue;
-        };
-        if prev_stop.is_some_and(|s| s != stop) {
-            out.push(ArmMove {
-                after_placement: last.0,
-                before_placement: None,
-                what: "stow before the base drives",
-                duration_s: joint_move_s(robot, &last.1, stow),
-            });
-            last = (None, stow.to_vec());
-        }
-        let what = if last.0.is_none() {
-            "unstow after the base stops"
-        } else {
-            "between regions at one stop"
-        };
-        out.push(ArmMove {
-            after_placement: last.0,
-            before_placement: Some(k),
-            what,
-            duration_s: joint_move_s(robot, &last.1, &start),
-        });
-        last = (Some(k), end);
-        prev_stop = Some(stop);
-    }
-    out.push(ArmMove {
-        after_placement: last.0,
-        before_placement: None,
-        what: "stow at the end",
-        duration_s: joint_move_s(robot, &last.1, stow),
-    });
-    out
 }

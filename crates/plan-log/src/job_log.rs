@@ -5,6 +5,9 @@
 //! | topic | encoding | one message per |
 //! |---|---|---|
 //! | [`TOPIC_JOB`] `/zmpath/job` | JSON, schema `zmpath.JobStep` | step (plan, arm move, set-up, base drive) |
+//!
+//! A planned arm move is written as a plan too (its own `plan_index`), so Foxglove shows the
+//! arm moving between plans rather than jumping.
 //! | [`TOPIC_BASE`] `/zmpath/base` | protobuf `foxglove.FrameTransform` `job` → `S` | step start, and every [`BASE_PERIOD_S`] while the base drives |
 //!
 //! The frame `job` is S of a base standing at the surface's origin; the base only
@@ -49,7 +52,7 @@ fn job_step_schema() -> Value {
             "base_xy_m": {"type": "array", "items": {"type": "number"}, "description": "S in frame job at the start (m)"},
             "to_xy_m": {"type": "array", "items": {"type": "number"}, "description": "base drives: S in frame job at the end (m)"},
             "placement": {"type": ["integer", "null"]},
-            "plan_index": {"type": ["integer", "null"], "description": "plans: the plan's plan_index on /zmpath/plan"}
+            "plan_index": {"type": ["integer", "null"], "description": "plans and planned arm moves: the plan's plan_index on /zmpath/plan"}
         },
         "required": ["step", "kind", "what", "start_s", "duration_s", "base_xy_m"]
     })
@@ -167,6 +170,29 @@ impl JobLog {
         let duration = plan.samples.last().map_or(0.0, |s| s.t);
         self.write_step(
             json!({"kind": "plan", "what": plan.scenario, "duration_s": duration,
+                   "placement": placement, "plan_index": index}),
+            base_xy,
+        )?;
+        self.log.write_plan(request, plan)?;
+        self.cursor_ns = self.log.last_plan_end_ns();
+        Ok(())
+    }
+
+    /// A planned arm move (stow, unstow, between regions) at base `base_xy`, starting now:
+    /// its plan is written like a placement's (the robot moves on every plan channel).
+    pub fn arm_move(
+        &mut self,
+        what: &str,
+        placement: Option<usize>,
+        request: &Value,
+        plan: &planner::Plan,
+        base_xy: [f64; 2],
+    ) -> Result<(), LogError> {
+        self.log.set_next_offset_ns(self.cursor_ns)?;
+        let index = self.log.plans_written();
+        let duration = plan.samples.last().map_or(0.0, |s| s.t);
+        self.write_step(
+            json!({"kind": "arm-move", "what": what, "duration_s": duration,
                    "placement": placement, "plan_index": index}),
             base_xy,
         )?;

@@ -7,6 +7,7 @@
 //! ```
 
 pub mod appendix_a;
+pub mod arm_move;
 pub mod band;
 pub mod branches;
 pub mod clearance;

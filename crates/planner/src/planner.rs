@@ -502,7 +502,7 @@ fn map_stops<R: Send>(
 }
 
 /// A plan with a non-finite number is never returned (JSON cannot even hold it).
-fn check_finite(plan: &Plan) -> Result<(), PlanError> {
+pub(crate) fn check_finite(plan: &Plan) -> Result<(), PlanError> {
     if !plan.summary.duration_s.is_finite() {
         return Err(PlanError::NonFinite {
             what: "duration",

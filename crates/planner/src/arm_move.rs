@@ -1,0 +1,300 @@
+//! A planned arm move between two postures of one base placement (a job's stow and unstow,
+//! or a move between regions): retract from the surface along its normal where an end is in
+//! contact, a joint-space transfer (the air moves' [`crate::path::LegKind::Transfer`]), and
+//! the approach back onto the surface. The same machinery as a plan's air moves: tracked
+//! joint path, collision and clearance checks against the scenario's room, rows, time
+//! scaling within the joint speed, acceleration and effort limits and the critical lines
+//! (with its emergency stops), and a plan in the plan format that `verify` checks.
+//!
+//! The approach is the retract from the end posture, reversed, so the move ends exactly in
+//! the posture the next plan starts from (tracking an approach forwards would end wherever
+//! the redundancy resolution takes it).
+
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use kinematics::{forward_kinematics, JointVector, KinState};
+
+use crate::clearance::{check_leg, LegClearance};
+use crate::constraints::{self, GUARD_BAND_PERCENT};
+use crate::joint_path::{check_collisions, track_legs, JointPath, JointPathError, PathPoint};
+use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
+use crate::pipeline::Tracked;
+use crate::planner::{assemble, time_scale, PlanError};
+use crate::scenario::{Mode, Scenario};
+use crate::Plan;
+
+/// Extra retract distances (m, beyond [`AirMoves::base_lift`]) tried in turn when the
+/// transfer collides or comes too close to a surface (the air moves' stages go as far).
+pub const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
+
+/// One end of an arm move: a posture, and where the disc is on a worked surface there (the
+/// first or last sample of a plan), the scenario that plan was planned in: the retract is
+/// tracked in it, its locked joints (a slider) held. `None`: in the air (the stowed pose).
+#[derive(Clone, Copy)]
+pub struct MoveEnd<'a> {
+    pub q: JointVector,
+    pub surface: Option<&'a Scenario>,
+}
+
+/// Plans the move from `from` through the postures `vias` (straight joint-space transfers
+/// between them) to `to` in scenario `sc` (its room, limits and robot, every joint that
+/// moves free; its region is not used). Where a transfer collides or breaks the clearance,
+/// the retracts are made longer ([`EXTRA_LIFTS_M`]); past the last, the first (straight)
+/// stage's error is returned.
+pub fn plan_arm_move(
+    sc: &Scenario,
+    from: &MoveEnd,
+    to: &MoveEnd,
+    vias: &[JointVector],
+) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    let mut ws = KinState::new(&sc.robot);
+    let mut first = None;
+    for extra in EXTRA_LIFTS_M {
+        match try_lift(sc, &mut ws, from, to, vias, extra, started) {
+            Ok(plan) => return Ok(plan),
+            // Only a collision or clearance shortfall may go away with a longer retract.
+            Err(PlanError::JointPath(
+                e @ (JointPathError::Collision { .. } | JointPathError::Clearance { .. }),
+            )) => {
+                first.get_or_insert(PlanError::JointPath(e));
+            }
+            Err(e) => return Err(first.unwrap_or(e)),
+        }
+        if from.surface.is_none() && to.surface.is_none() {
+            break; // nothing to retract
+        }
+    }
+    Err(first.unwrap_or(PlanError::Cancelled))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn try_lift(
+    sc: &Scenario,
+    ws: &mut KinState,
+    from: &MoveEnd,
+    to: &MoveEnd,
+    vias: &[JointVector],
+    extra: f64,
+    started: Instant,
+) -> Result<Plan, PlanError> {
+    let lift = AirMoves::base_lift(sc);
+    let never = AtomicBool::new(false);
+    let retract_from = retract(ws, from, lift, extra, &never)?;
+    let retract_to = retract(ws, to, lift, extra, &never)?;
+    let q_a = retract_from.last().map_or(from.q, |(_, p)| last_q(p));
+    let q_b = retract_to.last().map_or(to.q, |(_, p)| last_q(p));
+    let mut transfers = Vec::new();
+    let tool = |ws: &mut KinState, q: &JointVector| {
+        forward_kinematics(&sc.robot, ws, q);
+        ws.tool_pose(&sc.robot).translation.vector
+    };
+    let mut at = (q_a, tool(ws, &q_a));
+    for q in vias.iter().chain([&q_b]) {
+        let end = tool(ws, q);
+        transfers.push(Leg {
+            start: at.1,
+            end,
+            kind: LegKind::Transfer,
+            sub_path: 0,
+            joint_target: Some(*q),
+            pass: None,
+            reference: None,
+        });
+        at = (*q, end);
+    }
+    let moved = track_legs(sc, ws, &transfers, &q_a, &q_a, 1.0, &never, |_, _| {})
+        .map_err(|(_, e)| PlanError::JointPath(e))?;
+
+    // The whole path: retract, transfer, the reversed retract (the approach).
+    let mut legs = Vec::new();
+    let mut path = JointPath {
+        points: Vec::new(),
+        leg_ranges: Vec::new(),
+        leg_ds: Vec::new(),
+    };
+    for (leg, p) in &retract_from {
+        append(&mut path, &mut legs, *leg, p, false);
+    }
+    for (leg, range) in transfers.iter().zip(&moved.leg_ranges) {
+        append(
+            &mut path,
+            &mut legs,
+            *leg,
+            &moved.points[range.clone()],
+            false,
+        );
+    }
+    for (leg, p) in retract_to.iter().rev() {
+        let approach = Leg {
+            start: leg.end,
+            end: leg.start,
+            ..*leg
+        };
+        append(&mut path, &mut legs, approach, p, true);
+    }
+
+    check_collisions(sc, &path)?;
+    let rules = sc.clearance_rules();
+    let clearance: Vec<LegClearance> = path
+        .leg_ranges
+        .iter()
+        .zip(&legs)
+        .map(|(r, l)| {
+            let points = &path.points[r.clone()];
+            check_leg(
+                &sc.robot,
+                sc.collision(),
+                ws,
+                &sc.planes,
+                sc.contact_plane,
+                &rules,
+                l.kind,
+                points,
+            )
+        })
+        .collect();
+    for (c, r) in clearance.iter().zip(&path.leg_ranges) {
+        if let Some(s) = &c.shortfall {
+            let p = &path.points[r.start + s.point];
+            return Err(PlanError::JointPath(JointPathError::Clearance {
+                at_m: p.s,
+                tool: p.tool.into(),
+                what: s.to_string(),
+            }));
+        }
+    }
+    let guard = if sc.mode == Mode::Optimal {
+        GUARD_BAND_PERCENT
+    } else {
+        0.0
+    };
+    let line = zmp::guarded_line(sc.limits.critical_percent, guard);
+    let rows = constraints::build(sc, &path, &legs, line);
+    let cov = CoveragePath {
+        legs,
+        first_pass: vec![0],
+        sub_paths: vec![SubPathInfo {
+            name: "arm move".to_string(),
+            step_direction: 1.0,
+            passes: Vec::new(),
+        }],
+        uncovered: Vec::new(),
+        region_area_m2: 0.0,
+        split_note: format!("arm move (retract {lift:.3} m)"),
+        start_q: from.q,
+        reference_q: from.q,
+    };
+    let tracked = Tracked {
+        path,
+        rows,
+        clearance,
+        band: None,
+    };
+    let (x, u) = time_scale(sc, ws, &cov, &tracked, &never)?;
+    let plan = assemble(
+        sc,
+        &cov,
+        &tracked.path,
+        &tracked.rows,
+        &tracked.clearance,
+        None,
+        &x,
+        &u,
+        started,
+    );
+    crate::planner::check_finite(&plan)?;
+    Ok(plan)
+}
+
+fn last_q(points: &[PathPoint]) -> JointVector {
+    points.last().map(|p| p.q).unwrap_or_default()
+}
+
+/// The retract of `end` along its surface's normal (tracked in its scenario from its
+/// posture, the redundancy pulled towards it): an air leg of `lift` (the disc leaves the
+/// surface flat, the air moves' rules) and, with `extra` > 0, a further straight stretch
+/// under the transfers' rules (everything at the clearance from every plane); none for an
+/// end in the air. Each leg with its points.
+fn retract(
+    ws: &mut KinState,
+    end: &MoveEnd,
+    lift: f64,
+    extra: f64,
+    never: &AtomicBool,
+) -> Result<Vec<(Leg, Vec<PathPoint>)>, PlanError> {
+    let Some(sc) = end.surface else {
+        return Ok(Vec::new());
+    };
+    forward_kinematics(&sc.robot, ws, &end.q);
+    let start = ws.tool_pose(&sc.robot).translation.vector;
+    let n = sc.surface.normal.into_inner();
+    let leg = |a: f64, b: f64, kind: LegKind| Leg {
+        start: start + n * a,
+        end: start + n * b,
+        kind,
+        sub_path: 0,
+        joint_target: None,
+        pass: None,
+        reference: Some(end.q),
+    };
+    let mut legs = vec![leg(0.0, lift, LegKind::Air)];
+    if extra > 0.0 {
+        legs.push(leg(lift, lift + extra, LegKind::Transfer));
+    }
+    let p = track_legs(
+        sc,
+        ws,
+        &legs,
+        &end.q,
+        &end.q,
+        sc.limits.segment_m,
+        never,
+        |_, _| {},
+    )
+    .map_err(|(_, e)| PlanError::JointPath(e))?;
+    Ok(legs
+        .into_iter()
+        .zip(&p.leg_ranges)
+        .map(|(l, r)| (l, p.points[r.clone()].to_vec()))
+        .collect())
+}
+
+/// Appends one tracked leg's points (s from 0) to `path` as its next leg; `reversed`: run
+/// them backwards (q′ changes sign, q″ does not).
+fn append(path: &mut JointPath, legs: &mut Vec<Leg>, leg: Leg, points: &[PathPoint], rev: bool) {
+    let index = legs.len();
+    let s0 = path.points.last().map_or(0.0, |p| p.s);
+    let (a, b) = match (points.first(), points.last()) {
+        (Some(a), Some(b)) => (a.s, b.s),
+        _ => return,
+    };
+    let first = path.points.len();
+    let ordered: Vec<PathPoint> = if rev {
+        points
+            .iter()
+            .rev()
+            .map(|p| PathPoint {
+                s: s0 + (b - p.s),
+                leg: index,
+                dq: -p.dq,
+                ..*p
+            })
+            .collect()
+    } else {
+        points
+            .iter()
+            .map(|p| PathPoint {
+                s: s0 + (p.s - a),
+                leg: index,
+                ..*p
+            })
+            .collect()
+    };
+    let ds = (b - a) / (points.len().max(2) - 1) as f64;
+    path.points.extend(ordered);
+    path.leg_ranges.push(first..path.points.len());
+    path.leg_ds.push(ds);
+    legs.push(leg);
+}
