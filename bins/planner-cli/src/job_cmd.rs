@@ -74,6 +74,7 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         match r.surface {
             job::file::SurfaceKind::Wall => "wall",
             job::file::SurfaceKind::Ceiling => "ceiling",
+            job::file::SurfaceKind::Floor => "floor",
         },
         r.keep_outs.len()
     );
@@ -85,7 +86,7 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         r.levels.len(),
         match r.surface {
             job::file::SurfaceKind::Wall => "slider levels",
-            job::file::SurfaceKind::Ceiling => "rows",
+            job::file::SurfaceKind::Ceiling | job::file::SurfaceKind::Floor => "rows",
         },
         r.placements.len(),
         b.placements,
@@ -98,7 +99,9 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         .map(|l| {
             let row = match r.surface {
                 job::file::SurfaceKind::Wall => String::new(),
-                job::file::SurfaceKind::Ceiling => format!("S at v = {:.3}, ", l.base_v_m),
+                job::file::SurfaceKind::Ceiling | job::file::SurfaceKind::Floor => {
+                    format!("S at v = {:.3}, ", l.base_v_m)
+                }
             };
             match l.slider_m {
                 Some(h) => format!("{row}h = {h} m → v {:.2}–{:.2}", l.slab_v[0], l.slab_v[1]),

@@ -15,6 +15,7 @@ fn base_xy(kind: SurfaceKind, at: [f64; 2]) -> [f64; 2] {
     match kind {
         SurfaceKind::Wall => [0.0, -at[0]],
         SurfaceKind::Ceiling => [-at[0], at[1]],
+        SurfaceKind::Floor => [at[0], at[1]],
     }
 }
 

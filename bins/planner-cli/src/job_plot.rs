@@ -30,7 +30,9 @@ impl Figure for JobFigure<'_> {
     {
         let r = &self.o.report;
         let (w, h) = (r.wall.width(), r.wall.height());
-        let ceiling = r.surface == job::file::SurfaceKind::Ceiling;
+        use job::file::SurfaceKind;
+        let ceiling = r.surface == SurfaceKind::Ceiling;
+        let floor = r.surface == SurfaceKind::Floor;
         root.fill(&WHITE).map_err(plot_err)?;
         let mut chart = ChartBuilder::on(root)
             .caption(
@@ -50,13 +52,15 @@ impl Figure for JobFigure<'_> {
             .map_err(plot_err)?;
         chart
             .configure_mesh()
-            .x_desc(match ceiling {
-                true => "u along the ceiling, towards the robot's rear (m)",
-                false => "u along the wall (m)",
+            .x_desc(match r.surface {
+                SurfaceKind::Ceiling => "u along the ceiling, towards the robot's rear (m)",
+                SurfaceKind::Floor => "u along the floor, the robot's forward direction (m)",
+                SurfaceKind::Wall => "u along the wall (m)",
             })
-            .y_desc(match ceiling {
-                true => "v along the ceiling, to the robot's left (m)",
-                false => "v up from the floor (m)",
+            .y_desc(match r.surface {
+                SurfaceKind::Ceiling => "v along the ceiling, to the robot's left (m)",
+                SurfaceKind::Floor => "v along the floor, to the robot's left (m)",
+                SurfaceKind::Wall => "v up from the floor (m)",
             })
             .disable_mesh()
             .draw()
@@ -139,7 +143,7 @@ impl Figure for JobFigure<'_> {
             .map_err(plot_err)?
             .label("left out (hatched)")
             .legend(move |(x, y)| PathElement::new(vec![(x, y + 5), (x + 10, y - 5)], red));
-        if ceiling {
+        if ceiling || floor {
             draw_ceiling_stops(&mut chart, r)?;
         } else {
             draw_wall_stops(&mut chart, r)?;
@@ -169,8 +173,8 @@ fn x_range(r: &job::JobReport, w: f64) -> std::ops::Range<f64> {
     lo - 0.3..hi + 0.3
 }
 
-/// Below a ceiling: every base stop's body (0.78 × 0.58 m, x_S along −u) outlined where it
-/// stands, S marked, and the stop's index.
+/// Below a ceiling or on a floor: every base stop's body (0.78 × 0.58 m, x_S along −u
+/// below a ceiling, +u on a floor) outlined where it stands, S marked, and the stop's index.
 fn draw_ceiling_stops<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     r: &job::JobReport,

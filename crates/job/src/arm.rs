@@ -279,7 +279,7 @@ pub fn plan_moves(
                 tries.push(vec![*stow]);
             }
             tries.push(vec![home]);
-            let mut first_error = None;
+            let mut errors = Vec::new();
             for (n, vias) in tries.iter().enumerate() {
                 let r = kinematics::contain::contain_panic(|| {
                     plan_arm_move(sc, &end(&m.from), &end(&m.to), vias)
@@ -288,16 +288,23 @@ pub fn plan_moves(
                 .and_then(|r| r.map_err(|e| e.to_string()));
                 match r {
                     Ok(p) => return (Ok(p), n),
-                    Err(e) => {
-                        first_error.get_or_insert(e);
-                    }
+                    Err(e) => errors.push(e),
                 }
             }
-            let e = first_error.unwrap_or_default();
-            (
-                Err(format!("{e} (also through the via postures tried)")),
-                tries.len(),
-            )
+            let names = [
+                "straight",
+                "through the stowed pose",
+                "through the home posture",
+            ];
+            let named: Vec<String> = errors
+                .iter()
+                .enumerate()
+                .map(|(n, e)| {
+                    let k = if n == 0 || tries.len() == 3 { n } else { 2 };
+                    format!("{}: {e}", names[k])
+                })
+                .collect();
+            (Err(named.join("; ")), tries.len())
         })
         .collect();
     let mut moves = Vec::new();

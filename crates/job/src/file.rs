@@ -42,6 +42,10 @@ enum RawSurface {
         height_m: f64,
         size_m: [f64; 2],
     },
+    /// A floor area; `size_m`: its extent along u (the robot's forward direction) and v.
+    Floor {
+        size_m: [f64; 2],
+    },
 }
 
 #[derive(Debug, Deserialize)]
@@ -133,6 +137,10 @@ pub enum SurfaceKind {
     /// Ceiling coordinates: the scenarios' ceiling frame (u towards the robot's rear, v to
     /// its left), origin at a corner; the base stands below it anywhere in the corridor.
     Ceiling,
+    /// Floor coordinates: the scenarios' ground frame (u along the robot's forward x_S, v
+    /// to its left), origin at a corner; the base stands on the floor behind what it grinds
+    /// and works from the far end back, so it never stands or drives on ground floor.
+    Floor,
 }
 
 /// A validated job.
@@ -224,6 +232,22 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
             }
             (SurfaceKind::Ceiling, w, d, h)
         }
+        RawSurface::Floor { size_m } => {
+            let w = range(file, "surface.size_m", size_m[0], 0.3, 20.0)?;
+            let d = range(file, "surface.size_m", size_m[1], 0.3, 20.0)?;
+            let c = match raw.room.ceiling_height_m {
+                Some(c) => range(file, "room.ceiling_height_m", c, 1.0, 6.0)?,
+                None => f64::INFINITY,
+            };
+            if raw.room.side_walls {
+                return Err(err(
+                    file,
+                    "room.side_walls",
+                    "walls around a floor job are not supported yet",
+                ));
+            }
+            (SurfaceKind::Floor, w, d, c)
+        }
     };
     let mut keep_outs = Vec::new();
     for (i, k) in raw.keep_outs.iter().enumerate() {
@@ -277,7 +301,7 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
             )?;
             (d, l, [0.0, 0.0])
         }
-        SurfaceKind::Ceiling => {
+        SurfaceKind::Ceiling | SurfaceKind::Floor => {
             refuse(c.distance_m, "corridor.distance_m")?;
             refuse(c.lateral_m, "corridor.lateral_m")?;
             let u = interval(
@@ -298,10 +322,15 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
                 return Err(err(
                     file,
                     "candidates.distance_m",
-                    "is not a field of a ceiling job (the distance is the ceiling's height)",
+                    "is not a field of a ceiling or floor job (the distance is the surface's height)",
                 ));
             }
-            ([ceiling, ceiling], u, v)
+            let height = if kind == SurfaceKind::Floor {
+                0.0
+            } else {
+                ceiling
+            };
+            ([height, height], u, v)
         }
     };
     let distances = match raw.candidates.distance_m {
@@ -337,7 +366,7 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         lateral_range_m: lateral,
         base_v_range_m: base_v,
         end_stops: raw.corridor.end_stops.unwrap_or(match kind {
-            SurfaceKind::Wall => EndStops::Centred,
+            SurfaceKind::Wall | SurfaceKind::Floor => EndStops::Centred,
             SurfaceKind::Ceiling => EndStops::Pushed,
         }),
         distance_candidates_m: distances,

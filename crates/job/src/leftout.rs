@@ -120,12 +120,13 @@ impl Context<'_> {
     }
 
     fn zone(&self, u: f64, v: f64) -> &'static str {
-        if self.kind == SurfaceKind::Ceiling {
+        if self.kind != SurfaceKind::Wall {
             let edge = u.min(self.width_m - u).min(v).min(self.height_m - v);
-            return if edge < 0.25 {
-                "next to the walls"
-            } else {
-                "on the ceiling"
+            return match (edge < 0.25, self.kind) {
+                (true, SurfaceKind::Floor) => "next to the edges",
+                (false, SurfaceKind::Floor) => "on the floor",
+                (true, _) => "next to the walls",
+                (false, _) => "on the ceiling",
             };
         }
         if v < 0.25 {

@@ -24,6 +24,10 @@ pub const METHOD: &str = "levels: greedy interval cover of the wall height by th
 /// arm reaches forward, to negative u), generous around what V1 reaches.
 pub const CEILING_PROBE_U_M: [f64; 2] = [-1.8, 0.4];
 pub const CEILING_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
+/// The floor probe grid in the scenario's ground frame (S's x and y): ahead of the base's
+/// front face, generous around what V1 reaches.
+pub const FLOOR_PROBE_U_M: [f64; 2] = [0.4, 1.6];
+pub const FLOOR_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
 
 /// The job's report with what it was made of (plans in placement order, the raster, the
 /// probe maps by configuration).
@@ -100,6 +104,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let probe_region = match job.kind {
         SurfaceKind::Wall => Rect::new([-0.2, 0.2], [0.2, job.height_m.min(0.6)]),
         SurfaceKind::Ceiling => Rect::new([-1.0, -0.6], [-0.2, 0.2]),
+        SurfaceKind::Floor => Rect::new([0.6, 1.0], [-0.2, 0.2]),
     };
     let at0 = |d: f64, h: Option<f64>| Placement {
         distance_m: d,
@@ -152,6 +157,12 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
                     CEILING_PROBE_V_M,
                     Sweep::ColumnsFromV0,
                 ),
+                SurfaceKind::Floor => ReachMap::probe_grid(
+                    &sc,
+                    FLOOR_PROBE_U_M,
+                    FLOOR_PROBE_V_M,
+                    Sweep::ColumnsFromV0,
+                ),
             };
             let centre = map.centre_rect();
             configs.push(Config {
@@ -171,7 +182,11 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             .map(|&d| lay_out(job, &configs, d, r, &holes))
             .collect(),
         SurfaceKind::Ceiling => (0..configs.len())
-            .map(|k| lay_out_ceiling(job, &configs, k, r, &holes))
+            .map(|k| lay_out_ceiling(job, &configs, k, r, &holes, false))
+            .collect(),
+        // Far stops first: the base backs away from what it has ground.
+        SurfaceKind::Floor => (0..configs.len())
+            .map(|k| lay_out_ceiling(job, &configs, k, r, &holes, true))
             .collect(),
     };
     let layout = layouts
@@ -430,8 +445,18 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
 
 /// A ceiling from configuration `k`: rows of stops along v × stops along u (its workable
 /// rectangle relative to S), every stop at the configuration's slider height; the rows
-/// snake (up the v rows at one u, down at the next).
-fn lay_out_ceiling(job: &Job, configs: &[Config], k: usize, r: f64, holes: &[Rect]) -> Layout {
+/// snake (up the v rows at one u, down at the next). A floor (`far_first`) is laid out the
+/// same way with the stops along u in reverse: the base starts at the far end and backs
+/// away, so it stands and drives only on floor still to be ground (its footprint lies behind
+/// the region it works, which the next stops grind).
+fn lay_out_ceiling(
+    job: &Job,
+    configs: &[Config],
+    k: usize,
+    r: f64,
+    holes: &[Rect],
+    far_first: bool,
+) -> Layout {
     let c = &configs[k];
     let (levels, stops) = match c.centre {
         Some(centre) => {
@@ -460,6 +485,10 @@ fn lay_out_ceiling(job: &Job, configs: &[Config], k: usize, r: f64, holes: &[Rec
         }
         None => (Vec::new(), Vec::new()),
     };
+    let mut stops = stops;
+    if far_first {
+        stops.reverse();
+    }
     let pieces = pieces(&stops, &levels, holes);
     Layout {
         distance_m: c.distance_m,
@@ -572,6 +601,7 @@ fn drive_direction(kind: SurfaceKind, d: [f64; 2]) -> [f64; 2] {
     match kind {
         SurfaceKind::Wall => [0.0, -d[0] / n],
         SurfaceKind::Ceiling => [-d[0] / n, d[1] / n],
+        SurfaceKind::Floor => [d[0] / n, d[1] / n],
     }
 }
 

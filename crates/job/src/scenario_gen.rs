@@ -29,7 +29,7 @@ impl Placement {
     pub fn uv_offset(&self, kind: SurfaceKind) -> [f64; 2] {
         match kind {
             SurfaceKind::Wall => [0.0, 0.0],
-            SurfaceKind::Ceiling => [self.lateral_m, self.base_v_m],
+            SurfaceKind::Ceiling | SurfaceKind::Floor => [self.lateral_m, self.base_v_m],
         }
     }
 }
@@ -64,6 +64,19 @@ pub fn scenario_text(
             }
             let surface = json!({ "kind": "ceiling", "height_m": job.ceiling_height_m });
             (surface, room, json!({}), rel)
+        }
+        SurfaceKind::Floor => {
+            // The scenario's ground frame is S's x and y: the region moves by S's position.
+            let [du, dv] = at.uv_offset(job.kind);
+            let rel = Rect::new(
+                [region.u[0] - du, region.u[1] - du],
+                [region.v[0] - dv, region.v[1] - dv],
+            );
+            let mut room = json!({});
+            if job.ceiling_height_m.is_finite() {
+                room["ceiling_height_m"] = json!(job.ceiling_height_m);
+            }
+            (json!({ "kind": "ground" }), room, json!({}), rel)
         }
     };
     let mut placement = placement;

@@ -52,3 +52,15 @@ fn the_ceiling_is_worked_from_a_grid_of_stops() {
 fn the_job_reports_every_placement_and_its_bounds() {
     common::the_job_reports_every_placement_and_its_bounds(&outcome().1);
 }
+
+#[test]
+fn arm_moves_are_planned_within_every_limit() {
+    let o = &outcome().1;
+    let n = common::arm_moves_are_planned_within_every_limit(o);
+    assert!(n > 0);
+}
+
+#[test]
+fn the_stowed_pose_margins_are_the_hand_computed_ones() {
+    common::the_stowed_pose_margins_are_the_hand_computed_ones(&outcome().1);
+}

@@ -33,3 +33,15 @@ fn base_moves_keep_the_zmp_inside_the_critical_lines() {
 fn the_job_reports_every_placement_and_its_bounds() {
     common::the_job_reports_every_placement_and_its_bounds(&outcome().1);
 }
+
+#[test]
+fn arm_moves_are_planned_within_every_limit() {
+    let o = &outcome().1;
+    let n = common::arm_moves_are_planned_within_every_limit(o);
+    assert!(n > 0);
+}
+
+#[test]
+fn the_stowed_pose_margins_are_the_hand_computed_ones() {
+    common::the_stowed_pose_margins_are_the_hand_computed_ones(&outcome().1);
+}

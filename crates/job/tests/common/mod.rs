@@ -39,7 +39,7 @@ const CELL: f64 = 0.005;
 fn job_uv(job: &Job, p: &job::report::PlacementInfo, uv: [f64; 2]) -> [f64; 2] {
     match job.kind {
         job::file::SurfaceKind::Wall => uv,
-        job::file::SurfaceKind::Ceiling => {
+        job::file::SurfaceKind::Ceiling | job::file::SurfaceKind::Floor => {
             [uv[0] + p.placement.lateral_m, uv[1] + p.placement.base_v_m]
         }
     }
@@ -172,6 +172,7 @@ pub fn base_moves_keep_the_zmp_inside_the_critical_lines(o: &JobOutcome) {
         let d = match o.report.surface {
             job::file::SurfaceKind::Wall => [0.0, -du / n],
             job::file::SurfaceKind::Ceiling => [-du / n, dv / n],
+            job::file::SurfaceKind::Floor => [du / n, dv / n],
         };
         assert!((d[0] - m.direction_s[0]).abs() < 1e-12 && (d[1] - m.direction_s[1]).abs() < 1e-12);
         let drive = worst(d, m.accel_m_s2);
@@ -224,4 +225,133 @@ pub fn the_job_reports_every_placement_and_its_bounds(o: &JobOutcome) {
     let sum = s.plans_time_s + s.base_drive_s + s.arm_moves_s + s.setup_time_s;
     assert!((s.total_time_s - sum).abs() < 1e-9);
     assert!(s.coverage_percent > 0.0 && s.coverage_percent <= 100.0);
+}
+
+/// Every planned arm move: it starts and ends exactly where the plans (or the stowed pose)
+/// it joins end and start, stays inside the joint limits, the joint speed and acceleration
+/// limits, passes `verify` (which re-checks the air clearance against the room's planes from
+/// the file), keeps the air clearance, and its ZMP re-evaluated directly with the zmp crate
+/// from every sample's q, q̇, q̈ (no wrench: the disc is off the surface) is the reported one
+/// and at or above the critical line. Returns the number of moves checked.
+pub fn arm_moves_are_planned_within_every_limit(o: &JobOutcome) -> usize {
+    let r = &o.report;
+    assert_eq!(r.arm_moves.len(), o.arm_plans.len());
+    let stow = joint_vector(&r.stow.q);
+    let mut checked = 0;
+    let mut planned_s = 0.0;
+    for (m, plan) in r.arm_moves.iter().zip(&o.arm_plans) {
+        assert_eq!(m.planned, plan.is_some(), "arm move {}", m.index);
+        let Some(plan) = plan else {
+            assert!(
+                m.error.is_some(),
+                "arm move {} unplanned without a reason",
+                m.index
+            );
+            continue;
+        };
+        let rep = verify::verify(plan).unwrap();
+        assert!(rep.ok(), "arm move {}: {:?}", m.index, rep.violation_counts);
+        let q = |s: &planner::Sample| joint_vector(&s.q[..]);
+        let (first, last) = (plan.samples.first().unwrap(), plan.samples.last().unwrap());
+        // Continuity with what the move joins (exact: the approach is the reversed retract).
+        let start = match m.after_placement {
+            Some(k) => q(o.plans[k].as_ref().unwrap().samples.last().unwrap()),
+            None => stow,
+        };
+        let end = match m.before_placement {
+            Some(k) => q(o.plans[k].as_ref().unwrap().samples.first().unwrap()),
+            None => stow,
+        };
+        assert!(
+            (q(first) - start).amax() < 1e-9,
+            "arm move {} start",
+            m.index
+        );
+        assert!((q(last) - end).amax() < 1e-9, "arm move {} end", m.index);
+        assert!(
+            first.sd.abs() < 1e-9 && last.sd.abs() < 1e-9,
+            "rest at both ends"
+        );
+        let info = &plan.robot;
+        let lambda = plan.limits.critical_percent;
+        let desc = kinematics::RobotDescription::load(Path::new(&info.sidecar)).unwrap();
+        let robot = &desc.robot;
+        let polygon = zmp::SupportPolygon::new(&desc.support_polygon).unwrap();
+        let mut ws = KinState::new(robot);
+        for s in &plan.samples {
+            assert!(!s.contact);
+            for i in 0..info.joint_names.len() {
+                assert!(
+                    s.q[i] >= info.lower_limits[i] - 1e-9 && s.q[i] <= info.upper_limits[i] + 1e-9
+                );
+                assert!(
+                    s.qd[i].abs() <= info.velocity_limits[i] * (1.0 + 1e-6),
+                    "speed {i}"
+                );
+                if let Some(a) = info.accel_limits[i] {
+                    assert!(s.qdd[i].abs() <= a * (1.0 + 1e-6), "accel {i}");
+                }
+            }
+            let z = zmp::evaluate(
+                robot,
+                &mut ws,
+                &q(s),
+                &joint_vector(&s.qd[..]),
+                &joint_vector(&s.qdd[..]),
+                &zmp::Wrench::zero(nalgebra::Vector3::zeros()),
+                &polygon,
+            );
+            let mg = z.margins;
+            assert!(
+                mg.min() >= lambda - 1e-6,
+                "arm move {} at t = {}: {mg:?}",
+                m.index,
+                s.t
+            );
+            assert!((mg.s_long - s.s_long).abs() < 1e-6 && (mg.s_lat - s.s_lat).abs() < 1e-6);
+        }
+        let clearance = plan.limits.clearance_m;
+        let air = rep.min_air_clearance_m.expect("an arm move is in the air");
+        assert!(air >= clearance - 1e-9, "arm move {}: {air} m", m.index);
+        assert!((m.duration_s - last.t).abs() < 1e-9);
+        assert!(m.min_s_long.min(m.min_s_lat) >= lambda - 1e-9);
+        planned_s += m.duration_s;
+        checked += 1;
+    }
+    // The summary's arm time is the moves' (planned ones' own durations).
+    let all: f64 = r.arm_moves.iter().map(|m| m.duration_s).sum();
+    assert!((r.summary.arm_moves_s - all).abs() < 1e-9);
+    assert!(planned_s <= all + 1e-9);
+    assert_eq!(
+        r.summary.arm_moves_unplanned,
+        r.arm_moves.iter().filter(|m| !m.planned).count()
+    );
+    checked
+}
+
+/// The stowed pose's static margins, by hand from the link CoMs (the ZMP at rest is the
+/// CoM's ground projection), are the reported ones and no worse than the best start
+/// candidate's (collision-freeness along the moves is `verify`'s, in the arm-move check).
+pub fn the_stowed_pose_margins_are_the_hand_computed_ones(o: &JobOutcome) {
+    let plan = o.plans.iter().flatten().next().unwrap();
+    let desc = kinematics::RobotDescription::load(Path::new(&plan.robot.sidecar)).unwrap();
+    let robot = &desc.robot;
+    let polygon = zmp::SupportPolygon::new(&desc.support_polygon).unwrap();
+    let mut ws = KinState::new(robot);
+    let mut margin = |q: &kinematics::JointVector| {
+        forward_kinematics(robot, &mut ws, q);
+        let (mut n, mut x, mut y) = (0.0, 0.0, 0.0);
+        for (k, b) in robot.bodies.iter().enumerate() {
+            let c = ws.com[k];
+            n += b.mass;
+            x += b.mass * c.x;
+            y += b.mass * c.y;
+        }
+        polygon.margins(&nalgebra::Vector2::new(x / n, y / n))
+    };
+    let stow = joint_vector(&o.report.stow.q);
+    let m = margin(&stow);
+    assert!((m.s_long - o.report.stow.static_s_long).abs() < 1e-9);
+    assert!((m.s_lat - o.report.stow.static_s_lat).abs() < 1e-9);
+    assert!(m.min() >= o.report.stow.start_static_margin - 1e-9);
 }
