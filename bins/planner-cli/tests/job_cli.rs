@@ -122,8 +122,8 @@ fn an_existing_job_is_not_overwritten() {
     );
 }
 
-/// The whole job as one MCAP log: read back with the mcap crate, every placement's plan and
-/// every step of the job on one clock, counted against job.json and the plan files; an
+/// The whole job as one MCAP log: read back with the mcap crate, every placement's plan, every
+/// planned arm move's plan and every step of the job on one clock, counted against job.json and the plan files; an
 /// existing job.mcap is never overwritten.
 #[test]
 fn the_job_log_holds_every_plan_and_move_on_one_clock() {
@@ -164,7 +164,16 @@ fn the_job_log_holds_every_plan_and_move_on_one_clock() {
         .iter()
         .filter_map(|p| p["plan_file"].as_str())
         .collect();
-    let samples: usize = plan_files
+    // Planned arm moves are logged as plans too (the arm moves, it does not jump).
+    let arm_files: Vec<&str> = job["arm_moves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|m| m["plan_file"].as_str())
+        .collect();
+    assert!(!arm_files.is_empty());
+    let logged: Vec<&str> = plan_files.iter().chain(&arm_files).copied().collect();
+    let samples: usize = logged
         .iter()
         .map(|f| {
             let p: serde_json::Value =
@@ -174,9 +183,9 @@ fn the_job_log_holds_every_plan_and_move_on_one_clock() {
         .sum();
     let n = |k: &str| job[k].as_array().unwrap().len();
     let positions = n("base_moves") + 1;
-    assert_eq!(count["/zmpath/plan"], plan_files.len());
+    assert_eq!(count["/zmpath/plan"], logged.len());
     assert_eq!(count["/zmpath/samples"], samples);
-    assert_eq!(count["/zmpath/scene"], plan_files.len());
+    assert_eq!(count["/zmpath/scene"], logged.len());
     assert_eq!(
         count["/zmpath/job"],
         plan_files.len() + n("arm_moves") + n("base_moves") + positions
@@ -210,6 +219,12 @@ fn the_job_log_holds_every_plan_and_move_on_one_clock() {
     let kinds = |k: &str| steps.iter().filter(|s| s.1["kind"] == k).count();
     assert_eq!(kinds("base-drive"), n("base_moves"));
     assert_eq!(kinds("set-up"), positions);
+    assert_eq!(kinds("arm-move"), n("arm_moves"));
+    let arm_logged = steps
+        .iter()
+        .filter(|s| s.1["kind"] == "arm-move" && s.1["plan_index"].is_u64())
+        .count();
+    assert_eq!(arm_logged, arm_files.len());
 
     // Planning into the same directory again is refused before anything is written.
     let again = cli()
