@@ -53,11 +53,7 @@ pub fn scenario_text(
         }
         SurfaceKind::Ceiling => {
             // The scenario's ceiling frame sits above S: the region moves by S's position.
-            let [du, dv] = at.uv_offset(job.kind);
-            let rel = Rect::new(
-                [region.u[0] - du, region.u[1] - du],
-                [region.v[0] - dv, region.v[1] - dv],
-            );
+            let ([du, dv], rel) = relative_to_s(job, at, region);
             let mut room = json!({});
             if side_walls {
                 room["planes"] = json!(ceiling_walls(job, du, dv));
@@ -67,11 +63,7 @@ pub fn scenario_text(
         }
         SurfaceKind::Floor => {
             // The scenario's ground frame is S's x and y: the region moves by S's position.
-            let [du, dv] = at.uv_offset(job.kind);
-            let rel = Rect::new(
-                [region.u[0] - du, region.u[1] - du],
-                [region.v[0] - dv, region.v[1] - dv],
-            );
+            let (_, rel) = relative_to_s(job, at, region);
             let mut room = json!({});
             if job.ceiling_height_m.is_finite() {
                 room["ceiling_height_m"] = json!(job.ceiling_height_m);
@@ -97,6 +89,17 @@ pub fn scenario_text(
         s["tool"] = yaml_to_json(t);
     }
     s.to_string()
+}
+
+/// S's position in the job's surface coordinates, and `region` relative to it (a ceiling's
+/// or floor's scenario frame moves with S).
+fn relative_to_s(job: &Job, at: &Placement, region: &Rect) -> ([f64; 2], Rect) {
+    let [du, dv] = at.uv_offset(job.kind);
+    let rel = Rect::new(
+        [region.u[0] - du, region.u[1] - du],
+        [region.v[0] - dv, region.v[1] - dv],
+    );
+    ([du, dv], rel)
 }
 
 /// The four walls along a ceiling's edges as room planes in S, for S at ceiling (u, v) =

@@ -165,17 +165,8 @@ impl JobLog {
         plan: &planner::Plan,
         base_xy: [f64; 2],
     ) -> Result<(), LogError> {
-        self.log.set_next_offset_ns(self.cursor_ns)?;
-        let index = self.log.plans_written();
-        let duration = plan.samples.last().map_or(0.0, |s| s.t);
-        self.write_step(
-            json!({"kind": "plan", "what": plan.scenario, "duration_s": duration,
-                   "placement": placement, "plan_index": index}),
-            base_xy,
-        )?;
-        self.log.write_plan(request, plan)?;
-        self.cursor_ns = self.log.last_plan_end_ns();
-        Ok(())
+        let what = plan.scenario.clone();
+        self.plan_step("plan", &what, Some(placement), request, plan, base_xy)
     }
 
     /// A planned arm move (stow, unstow, between regions) at base `base_xy`, starting now:
@@ -188,11 +179,24 @@ impl JobLog {
         plan: &planner::Plan,
         base_xy: [f64; 2],
     ) -> Result<(), LogError> {
+        self.plan_step("arm-move", what, placement, request, plan, base_xy)
+    }
+
+    /// A step of `kind` whose motion is `plan`, written with every plan channel from now.
+    fn plan_step(
+        &mut self,
+        kind: &str,
+        what: &str,
+        placement: Option<usize>,
+        request: &Value,
+        plan: &planner::Plan,
+        base_xy: [f64; 2],
+    ) -> Result<(), LogError> {
         self.log.set_next_offset_ns(self.cursor_ns)?;
         let index = self.log.plans_written();
         let duration = plan.samples.last().map_or(0.0, |s| s.t);
         self.write_step(
-            json!({"kind": "arm-move", "what": what, "duration_s": duration,
+            json!({"kind": kind, "what": what, "duration_s": duration,
                    "placement": placement, "plan_index": index}),
             base_xy,
         )?;

@@ -15,11 +15,11 @@ use std::time::Instant;
 
 use kinematics::{forward_kinematics, JointVector, KinState};
 
-use crate::clearance::{check_leg, LegClearance};
+use crate::clearance::LegClearance;
 use crate::constraints::{self, GUARD_BAND_PERCENT};
 use crate::joint_path::{check_collisions, track_legs, JointPath, JointPathError, PathPoint};
 use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
-use crate::pipeline::Tracked;
+use crate::pipeline::{leg_clearance, Tracked};
 use crate::planner::{assemble, time_scale, PlanError};
 use crate::scenario::{Mode, Scenario};
 use crate::Plan;
@@ -136,24 +136,11 @@ fn try_lift(
     }
 
     check_collisions(sc, &path)?;
-    let rules = sc.clearance_rules();
     let clearance: Vec<LegClearance> = path
         .leg_ranges
         .iter()
         .zip(&legs)
-        .map(|(r, l)| {
-            let points = &path.points[r.clone()];
-            check_leg(
-                &sc.robot,
-                sc.collision(),
-                ws,
-                &sc.planes,
-                sc.contact_plane,
-                &rules,
-                l.kind,
-                points,
-            )
-        })
+        .map(|(r, l)| leg_clearance(sc, ws, l, &path.points[r.clone()]))
         .collect();
     for (c, r) in clearance.iter().zip(&path.leg_ranges) {
         if let Some(s) = &c.shortfall {

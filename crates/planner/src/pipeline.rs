@@ -51,7 +51,7 @@ fn clearance_error(c: &LegClearance, points: &[PathPoint]) -> Option<JointPathEr
 }
 
 /// Clearance of one leg's points.
-fn leg_clearance(
+pub(crate) fn leg_clearance(
     sc: &Scenario,
     ws: &mut KinState,
     leg: &Leg,
