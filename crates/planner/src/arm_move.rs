@@ -17,7 +17,9 @@ use kinematics::{forward_kinematics, JointVector, KinState};
 
 use crate::clearance::LegClearance;
 use crate::constraints::{self, GUARD_BAND_PERCENT};
-use crate::joint_path::{check_collisions, track_legs, JointPath, JointPathError, PathPoint};
+use crate::joint_path::{
+    check_collisions, reversed, shifted, track_legs, JointPath, JointPathError, PathPoint,
+};
 use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
 use crate::pipeline::{leg_clearance, Tracked};
 use crate::planner::{assemble, time_scale, PlanError};
@@ -258,27 +260,14 @@ fn append(path: &mut JointPath, legs: &mut Vec<Leg>, leg: Leg, points: &[PathPoi
         _ => return,
     };
     let first = path.points.len();
-    let ordered: Vec<PathPoint> = if rev {
-        points
-            .iter()
-            .rev()
-            .map(|p| PathPoint {
-                s: s0 + (b - p.s),
-                leg: index,
-                dq: -p.dq,
-                ..*p
-            })
-            .collect()
+    let mut ordered = if rev {
+        reversed(points, s0)
     } else {
-        points
-            .iter()
-            .map(|p| PathPoint {
-                s: s0 + (p.s - a),
-                leg: index,
-                ..*p
-            })
-            .collect()
+        shifted(points, s0)
     };
+    for p in &mut ordered {
+        p.leg = index;
+    }
     let ds = (b - a) / (points.len().max(2) - 1) as f64;
     path.points.extend(ordered);
     path.leg_ranges.push(first..path.points.len());

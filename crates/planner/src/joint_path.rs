@@ -451,3 +451,30 @@ fn track_line(
     }
     Ok(())
 }
+
+/// `points` with s moved to start at `s0` (a tracked leg placed after others).
+pub(crate) fn shifted(points: &[PathPoint], s0: f64) -> Vec<PathPoint> {
+    let a = points.first().map_or(0.0, |p| p.s);
+    points
+        .iter()
+        .map(|p| PathPoint {
+            s: s0 + (p.s - a),
+            ..*p
+        })
+        .collect()
+}
+
+/// A tracked leg travelled backwards from `s0` on: q′ changes sign, q″ does not (the
+/// approach that is a retract reversed ends exactly in the posture the retract left).
+pub(crate) fn reversed(points: &[PathPoint], s0: f64) -> Vec<PathPoint> {
+    let b = points.last().map_or(0.0, |p| p.s);
+    points
+        .iter()
+        .rev()
+        .map(|p| PathPoint {
+            s: s0 + (b - p.s),
+            dq: -p.dq,
+            ..*p
+        })
+        .collect()
+}

@@ -57,6 +57,16 @@ pub(crate) fn leg_clearance(
     leg: &Leg,
     points: &[PathPoint],
 ) -> LegClearance {
+    kind_clearance(sc, ws, leg.kind, points)
+}
+
+/// Clearance of the points of a leg of `kind`.
+pub(crate) fn kind_clearance(
+    sc: &Scenario,
+    ws: &mut KinState,
+    kind: crate::path::LegKind,
+    points: &[PathPoint],
+) -> LegClearance {
     check_leg(
         &sc.robot,
         sc.collision(),
@@ -64,7 +74,7 @@ pub(crate) fn leg_clearance(
         &sc.planes,
         sc.contact_plane,
         &sc.clearance_rules(),
-        leg.kind,
+        kind,
         points,
     )
 }

@@ -483,18 +483,31 @@ impl Base {
             },
             started,
         );
+        Ok(self.outcome(&c, plan, &work, transition, stop))
+    }
+
+    /// The replan's result: safe, or unsafe from here with the transition's numbers (over
+    /// the first leg's first `m + 1` samples).
+    fn outcome(
+        &self,
+        c: &Conditions,
+        plan: Plan,
+        work: &[LegWork],
+        transition: Option<(TransitionKind, f64, usize)>,
+        stop: Option<verify::StopFrom>,
+    ) -> ReplanOutcome {
         let transition = transition.map(|(kind, eps, m)| {
             let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
             transition_of(&plan, &work[0], polygon, lim, c.stop_distance, kind, eps, m)
         });
         let replanned = Replanned { plan, stop };
-        Ok(match transition {
+        match transition {
             None => ReplanOutcome::Safe(replanned),
             Some(transition) => ReplanOutcome::UnsafeFromHere {
                 replanned,
                 transition,
             },
-        })
+        }
     }
 
     /// Where a replan from `from` starts: the state on the plan (after the planned stop for

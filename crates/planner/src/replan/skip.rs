@@ -10,9 +10,9 @@ use std::sync::atomic::AtomicBool;
 use plan_format::{Exclusion, Uncovered};
 
 use super::*;
-use crate::clearance::check_leg;
-use crate::joint_path::{collision_at, track_legs};
+use crate::joint_path::{collision_at, reversed, shifted, track_legs};
 use crate::path::{AirMoves, AirStage, Leg, AIR_STAGES};
+use crate::pipeline::kind_clearance;
 use crate::Scenario;
 
 /// Where a skip goes on: the original's leg `leg` and everything after it; with
@@ -110,18 +110,7 @@ impl Base {
             started,
         );
         self.report_skipped(&mut plan, &rest_at.tool, leg, target.map(|t| t.leg));
-        let transition = transition.map(|(kind, eps, m)| {
-            let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
-            transition_of(&plan, &work[0], polygon, lim, c.stop_distance, kind, eps, m)
-        });
-        let replanned = Replanned { plan, stop };
-        Ok(match transition {
-            None => ReplanOutcome::Safe(replanned),
-            Some(transition) => ReplanOutcome::UnsafeFromHere {
-                replanned,
-                transition,
-            },
-        })
+        Ok(self.outcome(&c, plan, &work, transition, stop))
     }
 
     /// The scenario must be the plan's: the same joints and the same surface.
@@ -269,7 +258,7 @@ impl Base {
             } else {
                 let up = Leg::new(at.tool, at.tool + lift, LegKind::Air, sub_path);
                 let path = track(&mut ws, std::slice::from_ref(&up), &at.q)?;
-                approach = Some((reversed(&path.points), path.leg_ds[0]));
+                approach = Some((reversed(&path.points, 0.0), path.leg_ds[0]));
                 (path.points[path.points.len() - 1].q, up.end)
             };
             if stage.via_m > 0.0 {
@@ -296,7 +285,7 @@ impl Base {
             .zip(&legs)
             .map(|((r, &ds), l)| AirLeg {
                 kind: l.kind,
-                points: rebased(&path.points[r.clone()]),
+                points: shifted(&path.points[r.clone()], 0.0),
                 ds,
             })
             .collect();
@@ -333,17 +322,7 @@ impl Base {
                 return Err(ReplanError::Skip(format!("the air move: {e}")));
             }
         }
-        let c = check_leg(
-            &sc.robot,
-            sc.collision(),
-            ws,
-            &sc.planes,
-            sc.contact_plane,
-            &sc.clearance_rules(),
-            kind,
-            &a.points,
-        );
-        match c.shortfall {
+        match kind_clearance(sc, ws, kind, &a.points).shortfall {
             Some(s) => Err(ReplanError::Skip(format!("the air move: {s}"))),
             None => Ok(()),
         }
@@ -430,27 +409,4 @@ impl Base {
         let passes = self.plan.sub_paths.get(sp).map(|p| p.passes.as_slice());
         passes.and_then(|p| p.get(steps)).copied().unwrap_or(0)
     }
-}
-
-/// `points` with s starting at 0.
-fn rebased(points: &[PathPoint]) -> Vec<PathPoint> {
-    let s0 = points[0].s;
-    points
-        .iter()
-        .map(|p| PathPoint { s: p.s - s0, ..*p })
-        .collect()
-}
-
-/// A tracked leg travelled backwards: s from 0 again, q′ negated, q″ unchanged.
-fn reversed(points: &[PathPoint]) -> Vec<PathPoint> {
-    let s_end = points[points.len() - 1].s;
-    points
-        .iter()
-        .rev()
-        .map(|p| PathPoint {
-            s: s_end - p.s,
-            dq: -p.dq,
-            ..*p
-        })
-        .collect()
 }
