@@ -165,8 +165,23 @@ pub struct SurfaceInfo {
     pub y_axis: [f64; 3],
     /// Into the room.
     pub normal: [f64; 3],
-    /// Ground-truth region rectangle in surface coordinates: [u_min, v_min, u_max, v_max].
+    /// Ground-truth region rectangle in surface coordinates: [u_min, v_min, u_max, v_max];
+    /// a polygon region's bounding box.
     pub region: [f64; 4],
+    /// A region that is not a plain rectangle (absent for one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region_polygon: Option<RegionPolygon>,
+}
+
+/// A polygon region in surface coordinates (m): the outline, clipped to `clip` ([u_min,
+/// v_min, u_max, v_max]) if given, with the keep-outs cut out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegionPolygon {
+    pub outline: Vec<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clip: Option<[f64; 4]>,
+    #[serde(default)]
+    pub keep_outs: Vec<Vec<[f64; 2]>>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, Default)]

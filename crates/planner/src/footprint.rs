@@ -33,6 +33,25 @@ impl Footprint {
         }
     }
 
+    /// Leaves out of the count every cell whose centre is outside `shape` (marked covered:
+    /// neither missed nor claimed), so that misses count against the region's own area.
+    pub fn restrict_to(&mut self, shape: &crate::region::RegionShape) {
+        for j in 0..self.nv {
+            let v = self.centre(0, j).y;
+            let mut inside = vec![false; self.nu];
+            for (lo, hi) in shape.row(v) {
+                for i in Self::cells(self.min.x, self.nu, lo, hi) {
+                    inside[i] = true;
+                }
+            }
+            for (i, inside) in inside.into_iter().enumerate() {
+                if !inside {
+                    self.covered[j * self.nu + i] = true;
+                }
+            }
+        }
+    }
+
     fn centre(&self, i: usize, j: usize) -> Vector2<f64> {
         self.min + Vector2::new((i as f64 + 0.5) * CELL_M, (j as f64 + 0.5) * CELL_M)
     }

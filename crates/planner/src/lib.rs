@@ -9,6 +9,7 @@
 pub mod appendix_a;
 pub mod band;
 pub mod branches;
+pub mod chains;
 pub mod clearance;
 pub mod constraints;
 pub mod footprint;
@@ -21,7 +22,9 @@ pub mod plan_figures;
 pub mod plan_figures_dynamic;
 pub mod plan_figures_stop;
 pub mod planner;
+pub mod polygon;
 pub mod probe;
+pub mod region;
 pub mod replan;
 pub mod resample;
 pub mod row_source;

@@ -195,6 +195,9 @@ pub enum PathError {
 struct Pass {
     /// Coordinate along the step axis.
     c: f64,
+    /// The stretch of the pass line probed, along the stroke axis: the region's (a polygon
+    /// region's line can have several, each its own pass).
+    range: (f64, f64),
     /// Workable interval along the stroke axis, if any.
     interval: Option<(f64, f64)>,
     step_plus: bool,
@@ -255,13 +258,24 @@ impl ProbedRegion {
         self.bands[k].1 - self.bands[k].0
     }
 
-    /// The pass whose strip holds surface point `uv` (the nearest at the region's sides).
+    /// The pass whose strip holds surface point `uv` (the nearest at the region's sides),
+    /// of a strip's several passes the one whose stretch is nearest.
     pub fn pass_at(&self, uv: &Vector2<f64>) -> usize {
         let c = uv.dot(&self.geometry.step_axis);
-        self.bands
+        let first = self
+            .bands
             .iter()
             .position(|b| c < b.1)
-            .unwrap_or(self.bands.len() - 1)
+            .unwrap_or(self.bands.len() - 1);
+        let a = uv.dot(&self.geometry.stroke_axis);
+        let off = |k: usize| {
+            let (a0, a1) = self.passes[k].range;
+            (a0 - a).max(a - a1).max(0.0)
+        };
+        (first..self.bands.len())
+            .take_while(|&k| self.bands[k] == self.bands[first])
+            .min_by(|&x, &y| off(x).total_cmp(&off(y)))
+            .unwrap_or(first)
     }
 
     /// The region rectangle a left-out stretch of pass `k` between stroke coordinates `a0`
@@ -272,11 +286,23 @@ impl ProbedRegion {
         let (lo, hi) = (sc.region_min, sc.region_max);
         let (s_lo, s_hi) = (lo.dot(&g.stroke_axis), hi.dot(&g.stroke_axis));
         let (mut b0, mut b1) = (a0.min(a1) - PROBE_SPACING_M, a0.max(a1) + PROBE_SPACING_M);
-        if b0 <= g.a_lo {
-            b0 = s_lo;
+        // Reaching the pass's end: to the region's edge — a polygon's pass a disc radius
+        // past its stretch (not across a keep-out to the pass's other stretch).
+        let (r_lo, r_hi) = self.passes[k].range;
+        let shaped = sc.region_shape.is_some();
+        if b0 <= r_lo {
+            b0 = if shaped && r_lo - g.r > s_lo + 1e-9 {
+                r_lo - g.r
+            } else {
+                s_lo
+            };
         }
-        if b1 >= g.a_hi {
-            b1 = s_hi;
+        if b1 >= r_hi {
+            b1 = if shaped && r_hi + g.r < s_hi - 1e-9 {
+                r_hi + g.r
+            } else {
+                s_hi
+            };
         }
         let (c0, c1) = self.bands[k];
         let corner = |c: f64, a: f64| g.step_axis * c + g.stroke_axis * a;
@@ -290,6 +316,9 @@ impl ProbedRegion {
 /// rectangle, and the rest of the misses are reported as [`Exclusion::DiscShape`].
 pub fn account_footprint(sc: &Scenario, probed: &ProbedRegion, cov: &mut CoveragePath) {
     let mut f = crate::footprint::Footprint::new(sc.region_min, sc.region_max);
+    if let Some(shape) = &sc.region_shape {
+        f.restrict_to(shape);
+    }
     let r = sc.disc_diameter_m / 2.0;
     for leg in cov.legs.iter().filter(|l| l.contact()) {
         let (a, b) = (
@@ -369,31 +398,45 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
     };
     let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
 
-    let n_probe = (((a_hi - a_lo) / PROBE_SPACING_M).ceil() as usize).max(1);
+    // One pass per stretch of a pass line in the region: the rectangle's whole line, a
+    // polygon's every stretch with the disc kept inside it.
+    let lanes: Vec<Lane> = match &sc.region_shape {
+        None => (0..cs.len())
+            .map(|k| Lane::new(k, cs[k], (a_lo, a_hi)))
+            .collect(),
+        Some(shape) => (0..cs.len())
+            .flat_map(|k| {
+                shape
+                    .pass_intervals(&step_axis, &stroke_axis, cs[k], r, &sc.overrun_m)
+                    .into_iter()
+                    .map(move |range| (k, range))
+                    .collect::<Vec<_>>()
+            })
+            .map(|(k, range)| Lane::new(k, cs[k], range))
+            .collect(),
+    };
     let centre = (lo + hi) / 2.0;
     let reference = reference_posture(sc, ws, &centre).unwrap_or(sc.home_q());
     let geometry = PassGeometry {
         stroke_axis,
         step_axis,
-        a_lo,
-        a_hi,
-        n_probe,
         r,
         accel,
     };
     // Passes are probed independently (each warm-started from the reference posture), so
     // they run in parallel.
-    let ks: Vec<usize> = (0..cs.len()).collect();
+    let ks: Vec<usize> = (0..lanes.len()).collect();
     let probed = crate::parallel::map_heavy_chunks(
         &ks,
         |chunk, ws| {
             chunk
                 .iter()
                 .map(|&k| {
+                    let lane = &lanes[k];
                     let probe = |ws: &mut KinState, q: &JointVector| {
-                        probe_pass(sc, ws, &geometry, k, cs[k], band(k), q)
+                        probe_pass(sc, ws, &geometry, k, lane, band(lane.column), q)
                     };
-                    probe_in_best_branch(sc, ws, &geometry, &reference, probe)
+                    probe_in_best_branch(sc, ws, lane, &reference, probe)
                 })
                 .collect::<Vec<_>>()
         },
@@ -413,7 +456,7 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         passes,
         uncovered,
         geometry,
-        bands: (0..cs.len()).map(band_edges).collect(),
+        bands: lanes.iter().map(|l| band_edges(l.column)).collect(),
         reference,
         branches,
     }
@@ -425,13 +468,13 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
 fn probe_in_best_branch(
     sc: &Scenario,
     ws: &mut KinState,
-    g: &PassGeometry,
+    lane: &Lane,
     reference: &JointVector,
     probe: impl Fn(&mut KinState, &JointVector) -> (Pass, Vec<Uncovered>),
 ) -> (Pass, Vec<Uncovered>, Option<JointVector>) {
     let (pass, gaps) = probe(ws, reference);
     let length = |p: &Pass| p.interval.map_or(-1.0, |(a0, a1)| a1 - a0);
-    let full = g.a_hi - g.a_lo;
+    let full = lane.range.1 - lane.range.0;
     let Some(gap) = gaps.first() else {
         return (pass, gaps, None);
     };
@@ -458,7 +501,6 @@ pub fn build_path(
 ) -> Result<CoveragePath, PathError> {
     let g = &probed.geometry;
     let (step_axis, r) = (g.step_axis, g.r);
-    let (a_lo, a_hi) = (g.a_lo, g.a_hi);
     let (lo, hi) = (sc.region_min, sc.region_max);
     let band = |k: usize| probed.band(k);
     let uv = |c: f64, a: f64| probed.uv(c, a);
@@ -468,6 +510,11 @@ pub fn build_path(
     for cut in &air.cuts {
         passes[cut.pass].interval = cut.keep;
         uncovered.push(cut.lost.clone());
+    }
+    if passes.is_empty() {
+        return Err(PathError::NothingWorkable(
+            "no pass fits: the region is narrower than the disc everywhere".into(),
+        ));
     }
     let workable: Vec<usize> = (0..passes.len())
         .filter(|&k| passes[k].interval.is_some())
@@ -549,7 +596,22 @@ pub fn build_path(
         }
     };
 
-    // Sub-paths split where a step could not be tracked.
+    // A polygon's passes: chained where one steps to the next inside the region (each chain
+    // a sub-path). Sub-paths split where a step could not be tracked.
+    let groups: Vec<(Vec<usize>, f64)> = match &sc.region_shape {
+        None => groups,
+        Some(shape) => groups
+            .into_iter()
+            .flat_map(|(group, dir)| {
+                let steps_to = |a: usize, b: usize| {
+                    step_inside(shape, &sc.overrun_m, g, &passes[a], &passes[b])
+                };
+                crate::chains::chains(&group, |k| passes[k].c, |k| passes[k].interval, steps_to)
+                    .into_iter()
+                    .map(move |chain| (chain, dir))
+            })
+            .collect(),
+    };
     let groups: Vec<(Vec<usize>, f64)> = groups
         .into_iter()
         .flat_map(|(group, dir)| {
@@ -578,6 +640,7 @@ pub fn build_path(
         if let Some((_, why)) = air.dropped.iter().find(|(k, _)| *k == key) {
             for &k in group {
                 if let Some((a0, a1)) = passes[k].interval {
+                    let (a_lo, a_hi) = passes[k].range;
                     let extent = (a1 - a0 + 2.0 * r).min(a_hi - a_lo + 2.0 * r);
                     uncovered.push(Uncovered {
                         pass: k,
@@ -705,7 +768,10 @@ pub fn build_path(
             why.join("; ")
         )));
     }
-    let region_area_m2 = (hi.x - lo.x) * (hi.y - lo.y);
+    let region_area_m2 = match &sc.region_shape {
+        Some(shape) => shape.area(),
+        None => (hi.x - lo.x) * (hi.y - lo.y),
+    };
     Ok(CoveragePath {
         legs,
         first_pass: groups.iter().map(|(group, _)| group[0]).collect(),
@@ -718,20 +784,61 @@ pub fn build_path(
     })
 }
 
-/// Where a pass's probes lie.
+/// Whether the zigzag may step from pass `a` to pass `b` (neighbouring columns): their
+/// workable intervals overlap, and the disc stays in the region on the step at either end
+/// of the overlap (where the step runs depends on the zigzag's direction).
+fn step_inside(
+    shape: &crate::region::RegionShape,
+    overrun: &[f64; 4],
+    g: &PassGeometry,
+    a: &Pass,
+    b: &Pass,
+) -> bool {
+    let (Some((a0, a1)), Some((b0, b1))) = (a.interval, b.interval) else {
+        return false;
+    };
+    let (lo, hi) = (a0.max(b0), a1.min(b1));
+    if hi < lo {
+        return false;
+    }
+    let uv = |c: f64, s: f64| g.step_axis * c + g.stroke_axis * s;
+    [lo, hi].iter().all(|&s| {
+        let (p, q) = (uv(a.c, s), uv(b.c, s));
+        shape.segment_clear(&p, &q, g.r, overrun)
+    })
+}
+
+/// The region's pass axes.
 struct PassGeometry {
     stroke_axis: Vector2<f64>,
     step_axis: Vector2<f64>,
-    a_lo: f64,
-    a_hi: f64,
-    n_probe: usize,
     /// Disc radius.
     r: f64,
     /// Tool acceleration of the direction rules.
     accel: f64,
 }
 
-/// Probes one pass at coordinate `c`: its longest workable interval along the stroke axis,
+/// One pass to probe: a stretch of the pass line of column `column` at step coordinate `c`.
+struct Lane {
+    column: usize,
+    c: f64,
+    range: (f64, f64),
+    n_probe: usize,
+}
+
+impl Lane {
+    fn new(column: usize, c: f64, range: (f64, f64)) -> Lane {
+        let n_probe = (((range.1 - range.0) / PROBE_SPACING_M).ceil() as usize).max(1);
+        Lane {
+            column,
+            c,
+            range,
+            n_probe,
+        }
+    }
+}
+
+/// Probes one pass (`lane`): its longest workable interval along the stroke axis,
 /// the step directions allowed all along it, and the stretches left out (with `band` the
 /// width of region the pass covers).
 fn probe_pass(
@@ -739,12 +846,13 @@ fn probe_pass(
     ws: &mut KinState,
     g: &PassGeometry,
     k: usize,
-    c: f64,
+    lane: &Lane,
     band: f64,
     reference: &JointVector,
 ) -> (Pass, Vec<Uncovered>) {
+    let (c, (a_lo, a_hi), n_probe) = (lane.c, lane.range, lane.n_probe);
     let uv = |c: f64, a: f64| g.step_axis * c + g.stroke_axis * a;
-    let a_of = |i: usize| g.a_lo + (g.a_hi - g.a_lo) * i as f64 / g.n_probe as f64;
+    let a_of = |i: usize| a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
     // What holding still must satisfy: in the optimal mode the emergency stop's rows apply
     // at rest too (its extra margin on the guard band, its fraction of the effort limits), and
     // a point that passes the probe but not those could only be crossed at zero speed.
@@ -758,9 +866,9 @@ fn probe_pass(
         crate::scenario::Mode::AppendixA => (sc.limits.critical_percent, 1.0),
     };
     let mut seed = *reference;
-    let mut ok: Vec<Option<JointVector>> = Vec::with_capacity(g.n_probe + 1);
-    let mut reasons = Vec::with_capacity(g.n_probe + 1);
-    for i in 0..=g.n_probe {
+    let mut ok: Vec<Option<JointVector>> = Vec::with_capacity(n_probe + 1);
+    let mut reasons = Vec::with_capacity(n_probe + 1);
+    for i in 0..=n_probe {
         // Restarts only until the pass has a first workable point: after that the joint path
         // follows one branch continuously, so a point reachable only on another branch is not
         // workable for it either.
@@ -849,12 +957,12 @@ fn probe_pass(
             .copied()
             .unwrap_or(Exclusion::Unreachable);
         let (a0, a1) = (a_of(i0), a_of(i1));
-        let len = (a1 - a0).abs() + (g.a_hi - g.a_lo) / g.n_probe as f64;
+        let len = (a1 - a0).abs() + (a_hi - a_lo) / n_probe as f64;
         gaps.push(Uncovered {
             pass: k,
             from_uv: uv(c, a0).into(),
             to_uv: uv(c, a1).into(),
-            area_m2: len.min(g.a_hi - g.a_lo + 2.0 * g.r) * band,
+            area_m2: len.min(a_hi - a_lo + 2.0 * g.r) * band,
             reason,
             detail: None,
             polygon_uv: Vec::new(),
@@ -885,6 +993,7 @@ fn probe_pass(
     (
         Pass {
             c,
+            range: lane.range,
             interval,
             step_plus: plus,
             step_minus: minus,

@@ -817,6 +817,7 @@ pub fn assemble(
                 sc.region_max.x,
                 sc.region_max.y,
             ],
+            region_polygon: sc.region_shape.as_ref().map(|r| r.to_info()),
         },
         room: RoomInfo {
             planes: sc

@@ -112,10 +112,19 @@ struct RawPlane {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawRegion {
-    /// [min, max] along the surface x axis (m).
-    u_m: [f64; 2],
+    /// [min, max] along the surface x axis (m): the region, or with `polygon_m` the
+    /// rectangle its outline is clipped to.
+    #[serde(default)]
+    u_m: Option<[f64; 2]>,
     /// [min, max] along the surface y axis (m).
-    v_m: [f64; 2],
+    #[serde(default)]
+    v_m: Option<[f64; 2]>,
+    /// The region's outline, [u, v] vertices (m).
+    #[serde(default)]
+    polygon_m: Option<Vec<[f64; 2]>>,
+    /// Polygons cut out of the region (a window, a socket, a pipe).
+    #[serde(default)]
+    keep_outs_m: Vec<Vec<[f64; 2]>>,
     /// How far the disc may grind past each edge: one number, or [left, right, bottom, top]
     /// (u min, u max, v min, v max).
     #[serde(default)]
@@ -289,8 +298,11 @@ pub struct Scenario {
     /// Room planes for collision; `planes[contact_plane]` is the worked surface.
     pub planes: Vec<Plane>,
     pub contact_plane: usize,
+    /// The region's bounding box: the region itself unless `region_shape` is given.
     pub region_min: Vector2<f64>,
     pub region_max: Vector2<f64>,
+    /// A region that is not a plain rectangle (an outline, keep-outs); `None`: the box.
+    pub region_shape: Option<crate::region::RegionShape>,
     /// How far the disc's footprint may reach past each region edge, [left, right, bottom,
     /// top] (u min, u max, v min, v max; m, 0 to the disc radius).
     pub overrun_m: [f64; 4],
@@ -674,32 +686,7 @@ fn validate(
     }
 
     // Region.
-    let [u0, u1] = raw.region.u_m;
-    let [v0, v1] = raw.region.v_m;
-    for (f, v) in [
-        ("region.u_m", u0),
-        ("region.u_m", u1),
-        ("region.v_m", v0),
-        ("region.v_m", v1),
-    ] {
-        in_range(file, f, v, -10.0, 10.0)?;
-    }
-    // Both are finite (checked above).
-    if u1 <= u0 {
-        return Err(err(
-            file,
-            "region.u_m",
-            format!("[{u0}, {u1}] has zero or negative size (need min < max)"),
-        ));
-    }
-    if v1 <= v0 {
-        return Err(err(
-            file,
-            "region.v_m",
-            format!("[{v0}, {v1}] has zero or negative size (need min < max)"),
-        ));
-    }
-
+    let (shape, [u0, u1], [v0, v1]) = region_of(file, &raw.region)?;
     // Tool and process.
     let disc = positive(
         file,
@@ -861,6 +848,7 @@ fn validate(
         contact_plane,
         region_min: Vector2::new(u0, v0),
         region_max: Vector2::new(u1, v1),
+        region_shape: shape,
         overrun_m,
         disc_diameter_m: disc,
         overlap_m: overlap,
@@ -872,6 +860,145 @@ fn validate(
         stroke: raw.stroke,
         map,
     })
+}
+
+/// A region's rectangle `u_m` × `v_m` (min < max in both), checked.
+fn rectangle_of(
+    file: &str,
+    u: [f64; 2],
+    v: [f64; 2],
+) -> Result<([f64; 2], [f64; 2]), ScenarioError> {
+    let [u0, u1] = u;
+    let [v0, v1] = v;
+    for (f, x) in [
+        ("region.u_m", u0),
+        ("region.u_m", u1),
+        ("region.v_m", v0),
+        ("region.v_m", v1),
+    ] {
+        in_range(file, f, x, -10.0, 10.0)?;
+    }
+    // Both are finite (checked above).
+    if u1 <= u0 {
+        return Err(err(
+            file,
+            "region.u_m",
+            format!("[{u0}, {u1}] has zero or negative size (need min < max)"),
+        ));
+    }
+    if v1 <= v0 {
+        return Err(err(
+            file,
+            "region.v_m",
+            format!("[{v0}, {v1}] has zero or negative size (need min < max)"),
+        ));
+    }
+    Ok((u, v))
+}
+
+/// A polygon field checked: simple, every vertex within ±10 m; faults name the vertex
+/// (`field[i]`).
+fn polygon_of(
+    file: &str,
+    field: &str,
+    vertices: &[[f64; 2]],
+) -> Result<crate::polygon::Polygon, ScenarioError> {
+    let poly = crate::polygon::check_simple(vertices).map_err(|f| {
+        let at = f
+            .vertex
+            .map_or(field.to_string(), |i| format!("{field}[{i}]"));
+        err(file, &at, f.reason)
+    })?;
+    for (i, v) in vertices.iter().enumerate() {
+        for x in v {
+            in_range(file, &format!("{field}[{i}]"), *x, -10.0, 10.0)?;
+        }
+    }
+    Ok(poly)
+}
+
+/// The region: a rectangle (`u_m`, `v_m`; no shape), or an outline (`polygon_m`, clipped to
+/// `u_m` × `v_m` if given too) and keep-outs cutting it; with its bounding box.
+fn region_of(
+    file: &str,
+    raw: &RawRegion,
+) -> Result<(Option<crate::region::RegionShape>, [f64; 2], [f64; 2]), ScenarioError> {
+    let rect = match (raw.u_m, raw.v_m) {
+        (Some(u), Some(v)) => Some(rectangle_of(file, u, v)?),
+        (None, None) => None,
+        (Some(_), None) => return Err(err(file, "region.v_m", "is required with region.u_m")),
+        (None, Some(_)) => return Err(err(file, "region.u_m", "is required with region.v_m")),
+    };
+    let outline = match &raw.polygon_m {
+        Some(p) => Some(polygon_of(file, "region.polygon_m", p)?),
+        None => None,
+    };
+    let keep_outs = raw
+        .keep_outs_m
+        .iter()
+        .enumerate()
+        .map(|(i, k)| polygon_of(file, &format!("region.keep_outs_m[{i}]"), k))
+        .collect::<Result<Vec<_>, _>>()?;
+    let corners =
+        |([u0, u1], [v0, v1]): ([f64; 2], [f64; 2])| (Vector2::new(u0, v0), Vector2::new(u1, v1));
+    let shape = match (outline, rect) {
+        (None, None) => {
+            return Err(err(
+                file,
+                "region",
+                "needs u_m and v_m (a rectangle) or polygon_m (an outline)",
+            ))
+        }
+        (None, Some(r)) if keep_outs.is_empty() => return Ok((None, r.0, r.1)),
+        (None, Some(r)) => {
+            let (lo, hi) = corners(r);
+            crate::region::RegionShape {
+                outline: crate::polygon::Polygon::rectangle(&lo, &hi),
+                clip: None,
+                keep_outs,
+            }
+        }
+        (Some(outline), clip) => crate::region::RegionShape {
+            outline,
+            clip: clip.map(corners),
+            keep_outs,
+        },
+    };
+    let (lo, hi) = shape.bbox();
+    if hi.x <= lo.x || hi.y <= lo.y {
+        return Err(err(
+            file,
+            "region.u_m",
+            "the rectangle u_m × v_m does not overlap region.polygon_m",
+        ));
+    }
+    // A keep-out that cuts nothing is a typo, not a no-op.
+    let uncut = crate::region::RegionShape {
+        keep_outs: Vec::new(),
+        ..shape.clone()
+    };
+    let full = uncut.area();
+    for (i, k) in shape.keep_outs.iter().enumerate() {
+        let one = crate::region::RegionShape {
+            keep_outs: vec![k.clone()],
+            ..uncut.clone()
+        };
+        if one.area() >= full - 1e-12 {
+            return Err(err(
+                file,
+                &format!("region.keep_outs_m[{i}]"),
+                "lies outside the region: it cuts nothing out of it",
+            ));
+        }
+    }
+    if shape.area() <= 1e-9 {
+        return Err(err(
+            file,
+            "region.keep_outs_m",
+            "the keep-outs cut away the whole region",
+        ));
+    }
+    Ok((Some(shape), [lo.x, hi.x], [lo.y, hi.y]))
 }
 
 /// Overrun of each region edge ([u min, u max, v min, v max]) a round disc may use: the disc radius `r`

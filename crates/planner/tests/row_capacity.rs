@@ -42,10 +42,7 @@ mod tempdir {
         pub fn new(name: &str) -> Self {
             static NEXT: AtomicUsize = AtomicUsize::new(0);
             let k = NEXT.fetch_add(1, Ordering::Relaxed);
-            let p = std::env::temp_dir().join(format!(
-                "zmpath-{name}-{}-{k}",
-                std::process::id()
-            ));
+            let p = std::env::temp_dir().join(format!("zmpath-{name}-{}-{k}", std::process::id()));
             let _ = std::fs::remove_dir_all(&p);
             std::fs::create_dir_all(&p).unwrap();
             Dir(p)
