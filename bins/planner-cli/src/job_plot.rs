@@ -62,12 +62,25 @@ impl Figure for JobFigure<'_> {
             .draw()
             .map_err(plot_err)?;
         let rect = |u: [f64; 2], v: [f64; 2]| [(u[0], v[0]), (u[1], v[1])];
-        chart
-            .draw_series([Rectangle::new(
-                rect(r.wall.u, r.wall.v),
-                BLACK.stroke_width(2),
-            )])
-            .map_err(plot_err)?;
+        let closed = |p: &[[f64; 2]]| -> Vec<(f64, f64)> {
+            p.iter().chain(p.first()).map(|v| (v[0], v[1])).collect()
+        };
+        match &r.outline_m {
+            // The wall's box thin, the clearable outline in it bold.
+            Some(o) => chart
+                .draw_series([
+                    PathElement::new(closed(&corners(&r.wall)), BLACK.stroke_width(1)),
+                    PathElement::new(closed(o), BLACK.stroke_width(2)),
+                ])
+                .map(|_| ()),
+            None => chart
+                .draw_series([Rectangle::new(
+                    rect(r.wall.u, r.wall.v),
+                    BLACK.stroke_width(2),
+                )])
+                .map(|_| ()),
+        }
+        .map_err(plot_err)?;
         let n = r.placements.len().max(2) - 1;
         for (k, p) in r.placements.iter().enumerate() {
             let c = colour(k as f64 / n as f64);
@@ -103,11 +116,15 @@ impl Figure for JobFigure<'_> {
                 .map_err(plot_err)?;
         }
         for k in &r.keep_outs {
+            let pts: Vec<(f64, f64)> = k.polygon_m.iter().map(|v| (v[0], v[1])).collect();
             chart
-                .draw_series([
-                    Rectangle::new(rect(k.rect.u, k.rect.v), RGBColor(200, 200, 200).filled()),
-                    Rectangle::new(rect(k.rect.u, k.rect.v), BLACK.stroke_width(1)),
-                ])
+                .draw_series([Polygon::new(pts, RGBColor(200, 200, 200).filled())])
+                .map_err(plot_err)?;
+            chart
+                .draw_series([PathElement::new(
+                    closed(&k.polygon_m),
+                    BLACK.stroke_width(1),
+                )])
                 .map_err(plot_err)?;
             let at = (k.rect.u[0] + 0.05, 0.5 * (k.rect.v[0] + k.rect.v[1]));
             chart
@@ -249,4 +266,14 @@ where
         }
     }
     Ok(())
+}
+
+/// A rectangle's corners, counter-clockwise.
+fn corners(r: &job::geometry::Rect) -> Vec<[f64; 2]> {
+    vec![
+        [r.u[0], r.v[0]],
+        [r.u[1], r.v[0]],
+        [r.u[1], r.v[1]],
+        [r.u[0], r.v[1]],
+    ]
 }

@@ -2,6 +2,7 @@
 //! placement's plan, rasterised over the surface (cells counted by their centres), and the
 //! clearable cells it misses.
 
+use planner::polygon::Polygon;
 use planner::Plan;
 
 use crate::geometry::Rect;
@@ -20,7 +21,9 @@ pub struct Raster {
 }
 
 impl Raster {
-    pub fn new(wall: &Rect, keep_outs: &[Rect]) -> Raster {
+    /// Over `wall`'s rectangle, a cell clearable where its centre is inside `outline` and
+    /// outside every keep-out.
+    pub fn new(wall: &Rect, outline: &Polygon, keep_outs: &[Polygon]) -> Raster {
         let cell = JOB_CELL_M;
         let nu = (wall.width() / cell).round() as usize;
         let nv = (wall.height() / cell).round() as usize;
@@ -28,7 +31,7 @@ impl Raster {
         for j in 0..nv {
             for i in 0..nu {
                 let (u, v) = ((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
-                clearable[j * nu + i] = !keep_outs.iter().any(|k| k.contains(u, v));
+                clearable[j * nu + i] = crate::shape::clearable(outline, keep_outs, u, v);
             }
         }
         Raster {

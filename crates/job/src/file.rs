@@ -7,6 +7,7 @@ use serde::Deserialize;
 use serde_yaml_ng::Value;
 
 use crate::geometry::Rect;
+use planner::polygon::Polygon;
 
 pub(crate) use planner::scenario::{err, in_range as range, positive};
 /// A job-file error: the file, the field, and what is wrong with it (the scenarios' error).
@@ -36,20 +37,31 @@ enum RawSurface {
     Wall {
         width_m: f64,
         height_m: f64,
+        /// The clearable outline within the width × height, if not all of it (a wall with a
+        /// sloped top under stairs).
+        #[serde(default)]
+        outline_m: Option<Vec<[f64; 2]>>,
     },
     /// A ceiling `height_m` above the floor; `size_m`: its extent along u and v.
     Ceiling {
         height_m: f64,
         size_m: [f64; 2],
+        #[serde(default)]
+        outline_m: Option<Vec<[f64; 2]>>,
     },
 }
 
+/// A keep-out: a rectangle (`u_m`, `v_m`) or a polygon (`polygon_m`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawKeepOut {
     name: String,
-    u_m: [f64; 2],
-    v_m: [f64; 2],
+    #[serde(default)]
+    u_m: Option<[f64; 2]>,
+    #[serde(default)]
+    v_m: Option<[f64; 2]>,
+    #[serde(default)]
+    polygon_m: Option<Vec<[f64; 2]>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -107,11 +119,30 @@ struct RawBase {
     setup_time_s: f64,
 }
 
-/// A keep-out rectangle (window, door, socket) in wall coordinates.
+/// A keep-out (window, door, socket, pipe) in wall coordinates.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct KeepOut {
     pub name: String,
+    /// Its bounding box (the keep-out itself when given as a rectangle).
     pub rect: Rect,
+    /// Its outline, counter-clockwise (a rectangle's four corners).
+    pub polygon_m: Vec<[f64; 2]>,
+}
+
+impl KeepOut {
+    pub fn polygon(&self) -> Polygon {
+        polygon(&self.polygon_m)
+    }
+}
+
+/// A validated vertex list as a polygon.
+pub fn polygon(vertices: &[[f64; 2]]) -> Polygon {
+    Polygon {
+        vertices: vertices
+            .iter()
+            .map(|v| nalgebra::Vector2::new(v[0], v[1]))
+            .collect(),
+    }
 }
 
 /// The holonomic base's drive limits.
@@ -147,6 +178,8 @@ pub struct Job {
     /// The surface's extent along v (a wall's height; a ceiling's depth).
     pub height_m: f64,
     pub keep_outs: Vec<KeepOut>,
+    /// The clearable outline (counter-clockwise) if not the whole width × height.
+    pub outline_m: Option<Vec<[f64; 2]>>,
     /// The ceiling above the floor (a ceiling job's surface).
     pub ceiling_height_m: f64,
     /// Wall: the neighbouring walls at u = 0 and u = width; ceiling: walls along all four
@@ -199,9 +232,36 @@ fn interval(
     Ok([a, b])
 }
 
+/// A polygon field: simple (faults name the vertex, `field[i]`), every vertex on the
+/// surface's width × height; counter-clockwise.
+fn checked_polygon(
+    file: &str,
+    field: &str,
+    vertices: &[[f64; 2]],
+    width: f64,
+    height: f64,
+) -> Result<Vec<[f64; 2]>, JobError> {
+    let poly = planner::polygon::check_simple(vertices).map_err(|f| {
+        let at = f
+            .vertex
+            .map_or(field.to_string(), |i| format!("{field}[{i}]"));
+        err(file, &at, f.reason)
+    })?;
+    for (i, v) in vertices.iter().enumerate() {
+        let at = format!("{field}[{i}]");
+        range(file, &at, v[0], 0.0, width)?;
+        range(file, &at, v[1], 0.0, height)?;
+    }
+    Ok(poly.vertices.iter().map(|v| [v.x, v.y]).collect())
+}
+
 fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
-    let (kind, width_m, height_m, ceiling) = match raw.surface {
-        RawSurface::Wall { width_m, height_m } => {
+    let (kind, width_m, height_m, ceiling, outline) = match raw.surface {
+        RawSurface::Wall {
+            width_m,
+            height_m,
+            outline_m,
+        } => {
             let width_m = range(file, "surface.width_m", width_m, 0.3, 20.0)?;
             let height_m = range(file, "surface.height_m", height_m, 0.3, 6.0)?;
             let c = raw
@@ -209,9 +269,13 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
                 .ceiling_height_m
                 .ok_or_else(|| err(file, "room.ceiling_height_m", "is required for a wall job"))?;
             let c = range(file, "room.ceiling_height_m", c, height_m, 6.0)?;
-            (SurfaceKind::Wall, width_m, height_m, c)
+            (SurfaceKind::Wall, width_m, height_m, c, outline_m)
         }
-        RawSurface::Ceiling { height_m, size_m } => {
+        RawSurface::Ceiling {
+            height_m,
+            size_m,
+            outline_m,
+        } => {
             let h = range(file, "surface.height_m", height_m, 1.0, 6.0)?;
             let w = range(file, "surface.size_m", size_m[0], 0.3, 20.0)?;
             let d = range(file, "surface.size_m", size_m[1], 0.3, 20.0)?;
@@ -222,21 +286,54 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
                     "a ceiling job's ceiling is its surface (surface.height_m)",
                 ));
             }
-            (SurfaceKind::Ceiling, w, d, h)
+            (SurfaceKind::Ceiling, w, d, h, outline_m)
         }
+    };
+    let outline_m = match outline {
+        Some(o) => Some(checked_polygon(
+            file,
+            "surface.outline_m",
+            &o,
+            width_m,
+            height_m,
+        )?),
+        None => None,
     };
     let mut keep_outs = Vec::new();
     for (i, k) in raw.keep_outs.iter().enumerate() {
         let f = |s: &str| format!("keep_outs[{i}].{s}");
-        let u = interval(file, &f("u_m"), k.u_m, 0.0, width_m)?;
-        let v = interval(file, &f("v_m"), k.v_m, 0.0, height_m)?;
-        let rect = Rect::new(u, v);
-        if rect.area() <= 0.0 {
-            return Err(err(file, &f("u_m"), "the keep-out has no area"));
-        }
+        let polygon_m = match (k.u_m, k.v_m, &k.polygon_m) {
+            (Some(u), Some(v), None) => {
+                let u = interval(file, &f("u_m"), u, 0.0, width_m)?;
+                let v = interval(file, &f("v_m"), v, 0.0, height_m)?;
+                if Rect::new(u, v).area() <= 0.0 {
+                    return Err(err(file, &f("u_m"), "the keep-out has no area"));
+                }
+                vec![[u[0], v[0]], [u[1], v[0]], [u[1], v[1]], [u[0], v[1]]]
+            }
+            (None, None, Some(p)) => checked_polygon(file, &f("polygon_m"), p, width_m, height_m)?,
+            (None, None, None) => {
+                return Err(err(
+                    file,
+                    &format!("keep_outs[{i}]"),
+                    "needs u_m and v_m (a rectangle) or polygon_m",
+                ))
+            }
+            (_, _, Some(_)) => {
+                return Err(err(
+                    file,
+                    &f("polygon_m"),
+                    "give either u_m and v_m or polygon_m, not both",
+                ))
+            }
+            (Some(_), None, None) => return Err(err(file, &f("v_m"), "is required with u_m")),
+            (None, Some(_), None) => return Err(err(file, &f("u_m"), "is required with v_m")),
+        };
+        let (lo, hi) = polygon(&polygon_m).bbox();
         keep_outs.push(KeepOut {
             name: k.name.clone(),
-            rect,
+            rect: Rect::new([lo.x, hi.x], [lo.y, hi.y]),
+            polygon_m,
         });
     }
     let c = &raw.corridor;
@@ -331,6 +428,7 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         width_m,
         height_m,
         keep_outs,
+        outline_m,
         ceiling_height_m: ceiling,
         side_walls: raw.room.side_walls,
         distance_range_m: distance,

@@ -4,6 +4,8 @@
 
 use std::collections::BTreeMap;
 
+use nalgebra::Vector2;
+use planner::polygon::Polygon;
 use planner::probe::Exclusion;
 use planner::Plan;
 
@@ -16,7 +18,11 @@ use crate::report::LeftOut;
 
 /// One planned region, as the classification needs it.
 pub struct RegionOutcome<'a> {
+    /// Its slab.
     pub region: Rect,
+    /// The slab's region where it is not the plain slab (outline, keep-outs), in the job's
+    /// coordinates.
+    pub shape: Option<&'a planner::region::RegionShape>,
     /// Added to the plan's surface coordinates gives the job's.
     pub uv_offset_m: [f64; 2],
     pub plan: Option<&'a Plan>,
@@ -27,7 +33,7 @@ pub struct RegionOutcome<'a> {
 pub struct Context<'a> {
     pub raster: &'a Raster,
     pub regions: &'a [RegionOutcome<'a>],
-    pub keep_outs: &'a [(String, Rect)],
+    pub keep_outs: &'a [(String, Polygon)],
     pub stops: &'a [Stop],
     pub levels: &'a [Level],
     pub maps: &'a [ReachMap],
@@ -54,9 +60,15 @@ fn bbox_of(poly: &[[f64; 2]]) -> Option<Rect> {
     Some(r)
 }
 
+impl RegionOutcome<'_> {
+    fn contains(&self, u: f64, v: f64) -> bool {
+        self.region.contains(u, v) && self.shape.is_none_or(|s| s.contains(&Vector2::new(u, v)))
+    }
+}
+
 impl Context<'_> {
     fn reason(&self, u: f64, v: f64) -> (String, String) {
-        for reg in self.regions.iter().filter(|g| g.region.contains(u, v)) {
+        for reg in self.regions.iter().filter(|g| g.contains(u, v)) {
             if let Some(e) = reg.error {
                 return (
                     "no-plan".into(),
@@ -73,18 +85,15 @@ impl Context<'_> {
                 return (kebab(x.reason), x.reason.to_string());
             }
         }
-        if self.regions.iter().any(|g| g.region.contains(u, v)) {
+        if self.regions.iter().any(|g| g.contains(u, v)) {
             return (
                 kebab(Exclusion::DiscShape),
                 Exclusion::DiscShape.to_string(),
             );
         }
         for (name, k) in self.keep_outs {
-            let grown = Rect::new(
-                [k.u[0] - self.r, k.u[1] + self.r],
-                [k.v[0] - self.r, k.v[1] + self.r],
-            );
-            if grown.contains(u, v) {
+            let p = Vector2::new(u, v);
+            if k.contains(&p) || k.boundary_distance(&p) <= self.r {
                 return (
                     "keep-out-edge".into(),
                     format!(

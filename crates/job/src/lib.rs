@@ -13,6 +13,7 @@ pub mod reach;
 pub mod report;
 pub mod run;
 pub mod scenario_gen;
+pub mod shape;
 
 pub use file::{Job, JobError};
 pub use report::JobReport;

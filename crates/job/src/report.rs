@@ -19,6 +19,8 @@ pub struct JobReport {
     pub surface: SurfaceKind,
     /// The surface's rectangle in its coordinates (the name is the first version's).
     pub wall: Rect,
+    /// The clearable outline within `wall`, if not all of it.
+    pub outline_m: Option<Vec<[f64; 2]>>,
     pub keep_outs: Vec<KeepOut>,
     pub base_limits: BaseLimits,
     pub method: &'static str,
@@ -67,7 +69,10 @@ pub struct PlacementInfo {
     pub duration_s: f64,
     pub grinding_time_s: f64,
     pub grinding_length_m: f64,
+    /// The region's area: the slab within the outline, less the keep-outs cutting it.
     pub region_area_m2: f64,
+    /// The keep-outs cut out of this region (by name).
+    pub cut_by: Vec<String>,
     pub plan_left_out_m2: f64,
     pub min_s_long: f64,
     pub min_s_lat: f64,

@@ -13,12 +13,13 @@ use crate::base::{
 };
 use crate::coverage::Raster;
 use crate::file::{err, EndStops, Job, JobError, SurfaceKind};
-use crate::geometry::{overrun, subtract_all, Rect};
+use crate::geometry::{overrun, Rect};
 use crate::layout::{ceiling_rows, choose_levels, choose_stops, Level, Stop};
 use crate::leftout::{Context, RegionOutcome};
 use crate::reach::{Cell, ReachMap, Sweep};
 use crate::report::*;
-use crate::scenario_gen::{scenario, Placement};
+use crate::scenario_gen::{region_scenario, scenario, Placement};
+use crate::shape::{slab_region, SlabRegion, MIN_REGION_M2};
 
 pub const METHOD: &str = "levels: greedy interval cover of the wall height by the probed configurations' workable v-ranges; stops: fewest equal-width stops covering the width with the levels' common workable u-range, slack spread evenly; distance: the candidate covering most, then fastest by estimate";
 
@@ -167,9 +168,12 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             .map(|k| lay_out_ceiling(job, &configs, k, r, &holes))
             .collect(),
     };
+    let scores: Vec<f64> = layouts.iter().map(|l| score(job, l, v_tmax, r)).collect();
     let layout = layouts
         .into_iter()
-        .max_by(|a, b| score(job, a, v_tmax, r).total_cmp(&score(job, b, v_tmax, r)))
+        .zip(scores)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(l, _)| l)
         .filter(|l| !l.pieces.is_empty())
         .ok_or_else(|| {
             err(
@@ -189,9 +193,16 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         .map(|(index, &(stop, level, region))| {
             let t0 = Instant::now();
             let at = layout.placement(stop, level);
-            let over = overrun(&region, &wall, &holes, r);
+            // Keep-outs the planner cuts out of the region keep the disc off by themselves;
+            // the others stop it short of the edges they lie beyond.
+            let cut = slab_region(job, &region).cut;
+            let beyond: Vec<Rect> = (0..holes.len())
+                .filter(|k| !cut.contains(k))
+                .map(|k| holes[k])
+                .collect();
+            let over = overrun(&region, &wall, &beyond, r);
             let name = format!("{file} (placement {index})");
-            let planned = scenario(job, &at, &region, over, job.side_walls, &name)
+            let planned = region_scenario(job, &at, &region, over, job.side_walls, &name)
                 .map_err(|e| e.to_string())
                 .and_then(|sc| {
                     kinematics::contain::contain_panic(|| planner::plan(&sc))
@@ -204,6 +215,12 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             };
             (plan, error, over, t0.elapsed().as_secs_f64())
         })
+        .collect();
+    // Each slab's region in the job's coordinates (the planner's own is in the plan's).
+    let slabs: Vec<SlabRegion> = layout
+        .pieces
+        .iter()
+        .map(|p| slab_region(job, &p.2))
         .collect();
     let mut placements = Vec::new();
     let mut plans = Vec::new();
@@ -222,6 +239,13 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
             error,
         );
         info.compute_s = compute_s;
+        let slab = &slabs[index];
+        info.region_area_m2 = slab.area_m2;
+        info.cut_by = slab
+            .cut
+            .iter()
+            .map(|&k| job.keep_outs[k].name.clone())
+            .collect();
         placements.push(info);
         plans.push(plan);
     }
@@ -241,7 +265,8 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let moves_s = started.elapsed().as_secs_f64() - probe_s - layout_s - plan_s;
 
     // Coverage over the whole wall.
-    let mut raster = Raster::new(&wall, &holes);
+    let keep_out_polygons: Vec<_> = job.keep_outs.iter().map(|k| k.polygon()).collect();
+    let mut raster = Raster::new(&wall, &crate::shape::outline(job), &keep_out_polygons);
     for (pl, p) in placements.iter().zip(&plans) {
         if let Some(p) = p {
             raster.add_plan(p, r, pl.uv_offset_m);
@@ -250,17 +275,19 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
     let regions: Vec<RegionOutcome> = placements
         .iter()
         .zip(&plans)
-        .map(|(pl, p)| RegionOutcome {
+        .zip(&slabs)
+        .map(|((pl, p), slab)| RegionOutcome {
             region: pl.region,
+            shape: slab.shape.as_ref(),
             uv_offset_m: pl.uv_offset_m,
             plan: p.as_ref(),
             error: pl.error.as_deref(),
         })
         .collect();
-    let keep_outs: Vec<(String, Rect)> = job
+    let keep_outs: Vec<(String, planner::polygon::Polygon)> = job
         .keep_outs
         .iter()
-        .map(|k| (k.name.clone(), k.rect))
+        .map(|k| (k.name.clone(), k.polygon()))
         .collect();
     let maps: Vec<ReachMap> = configs.iter().map(|c| c.map.clone()).collect();
     let left_out = Context {
@@ -339,6 +366,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         robot: job.robot.display().to_string(),
         surface: job.kind,
         wall,
+        outline_m: job.outline_m.clone(),
         keep_outs: job.keep_outs.clone(),
         base_limits: job.base,
         method: METHOD,
@@ -387,7 +415,7 @@ fn lay_out(job: &Job, configs: &[Config], d: f64, r: f64, holes: &[Rect]) -> Lay
         let push = job.end_stops == EndStops::Pushed;
         choose_stops(job.width_m, common, job.lateral_range_m, r, &snaps, push)
     };
-    let pieces = pieces(&stops, &levels, holes);
+    let pieces = pieces(job, &stops, &levels);
     Layout {
         distance_m: d,
         levels,
@@ -428,7 +456,7 @@ fn lay_out_ceiling(job: &Job, configs: &[Config], k: usize, r: f64, holes: &[Rec
         }
         None => (Vec::new(), Vec::new()),
     };
-    let pieces = pieces(&stops, &levels, holes);
+    let pieces = pieces(job, &stops, &levels);
     Layout {
         distance_m: c.distance_m,
         levels,
@@ -437,8 +465,9 @@ fn lay_out_ceiling(job: &Job, configs: &[Config], k: usize, r: f64, holes: &[Rec
     }
 }
 
-/// Every stop × level slab minus the keep-outs, stop by stop, the levels snaking.
-fn pieces(stops: &[Stop], levels: &[Level], holes: &[Rect]) -> Vec<(usize, usize, Rect)> {
+/// Every stop × level slab with something to grind (the keep-outs and the outline are cut
+/// out by the planner, [`crate::shape`]), stop by stop, the levels snaking.
+fn pieces(job: &Job, stops: &[Stop], levels: &[Level]) -> Vec<(usize, usize, Rect)> {
     let mut pieces = Vec::new();
     for (s, stop) in stops.iter().enumerate() {
         let order: Vec<usize> = if s % 2 == 0 {
@@ -448,9 +477,12 @@ fn pieces(stops: &[Stop], levels: &[Level], holes: &[Rect]) -> Vec<(usize, usize
         };
         for l in order {
             let slab = Rect::new(stop.slab_u, levels[l].slab_v);
-            let mut parts = subtract_all(&slab, holes);
-            parts.sort_by(|a, b| a.u[0].total_cmp(&b.u[0]).then(a.v[0].total_cmp(&b.v[0])));
-            pieces.extend(parts.into_iter().map(|p| (s, l, p)));
+            if slab.width() >= crate::geometry::MIN_PIECE_M
+                && slab.height() >= crate::geometry::MIN_PIECE_M
+                && slab_region(job, &slab).area_m2 >= MIN_REGION_M2
+            {
+                pieces.push((s, l, slab));
+            }
         }
     }
     pieces
@@ -458,7 +490,11 @@ fn pieces(stops: &[Stop], levels: &[Level], holes: &[Rect]) -> Vec<(usize, usize
 
 /// Higher is better: planned area first (to 0.01 m²), then the estimated job time.
 fn score(job: &Job, l: &Layout, v_tmax: f64, r: f64) -> f64 {
-    let area: f64 = l.pieces.iter().map(|p| p.2.area()).sum();
+    let area: f64 = l
+        .pieces
+        .iter()
+        .map(|p| slab_region(job, &p.2).area_m2)
+        .sum();
     let grinding = area / (v_tmax * 2.0 * r);
     let moves = l.positions().len() as f64 * job.base.setup_time_s
         + (job.width_m / job.base.drive_speed_m_s);
@@ -492,6 +528,7 @@ fn placement_info(
         grinding_time_s: s.grinding_time_s,
         grinding_length_m: s.grinding_length_m,
         region_area_m2: region.area(),
+        cut_by: Vec::new(),
         plan_left_out_m2: s.uncovered_area_m2,
         min_s_long: s.min_s_long,
         min_s_lat: s.min_s_lat,

@@ -34,14 +34,19 @@ impl Placement {
     }
 }
 
-/// The scenario text of `region` planned from `at`, with `overrun` [left, right, bottom, top].
+/// The scenario text of `region` planned from `at`, with `overrun` [left, right, bottom, top];
+/// `shaped`: the region as the job's slab (clipped to the outline, keep-outs cut out,
+/// [`crate::shape`]), else the plain rectangle (probes).
 pub fn scenario_text(
     job: &Job,
     at: &Placement,
     region: &Rect,
     overrun: [f64; 4],
     side_walls: bool,
+    shaped: bool,
 ) -> String {
+    let offset = at.uv_offset(job.kind);
+    let job_region = *region;
     let (surface, room, placement, region) = match job.kind {
         SurfaceKind::Wall => {
             let mut room = json!({ "ceiling_height_m": job.ceiling_height_m });
@@ -70,12 +75,18 @@ pub fn scenario_text(
     if let Some(h) = at.slider_m {
         placement["slider_m"] = json!(h);
     }
+    let mut region = if shaped {
+        crate::shape::region_json(job, &job_region, offset)
+    } else {
+        json!({ "u_m": region.u, "v_m": region.v })
+    };
+    region["overrun_m"] = json!(overrun);
     let mut s = json!({
         "robot": job.robot,
         "placement": placement,
         "surface": surface,
         "room": room,
-        "region": { "u_m": region.u, "v_m": region.v, "overrun_m": overrun },
+        "region": region,
         "process": yaml_to_json(&job.process),
         "limits": yaml_to_json(&job.limits),
         "stroke": "vertical",
@@ -120,7 +131,29 @@ pub fn scenario(
     side_walls: bool,
     name: &str,
 ) -> Result<Scenario, ScenarioError> {
-    let text = scenario_text(job, at, region, overrun, side_walls);
+    from_text(
+        &scenario_text(job, at, region, overrun, side_walls, false),
+        name,
+    )
+}
+
+/// [`scenario`] of a slab planned as the job's region: the outline clipped to it and the
+/// keep-outs cutting it as the planner's polygons.
+pub fn region_scenario(
+    job: &Job,
+    at: &Placement,
+    region: &Rect,
+    overrun: [f64; 4],
+    side_walls: bool,
+    name: &str,
+) -> Result<Scenario, ScenarioError> {
+    from_text(
+        &scenario_text(job, at, region, overrun, side_walls, true),
+        name,
+    )
+}
+
+fn from_text(text: &str, name: &str) -> Result<Scenario, ScenarioError> {
     // `job.robot` is already resolved against the job file's folder.
-    Scenario::from_source(&text, Path::new(name), Path::new(""))
+    Scenario::from_source(text, Path::new(name), Path::new(""))
 }

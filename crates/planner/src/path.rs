@@ -378,6 +378,15 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         c += spacing;
     }
     cs.push(c_hi);
+    if let Some(shape) = &sc.region_shape {
+        // Passes along the inner sides parallel to the strokes, where not one already.
+        for c in shape.side_columns(&step_axis, r) {
+            if c > c_lo && c < c_hi && cs.iter().all(|x| (x - c).abs() > 1e-3) {
+                cs.push(c);
+            }
+        }
+        cs.sort_by(f64::total_cmp);
+    }
     let band_edges = |k: usize| -> (f64, f64) {
         // The region strip this pass is responsible for.
         let left = if k == 0 {

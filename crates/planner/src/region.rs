@@ -155,11 +155,57 @@ impl RegionShape {
         r: f64,
         overrun: &[f64; 4],
     ) -> bool {
-        self.contains(&((p + q) / 2.0))
+        // In the region (its edges included): within one interval of the segment's line.
+        let d = q - p;
+        let len = d.norm();
+        let inside = if len <= EPS {
+            self.contains(p)
+        } else {
+            let dir = d / len;
+            let normal = Vector2::new(-dir.y, dir.x);
+            let (a, b) = (p.dot(&dir), q.dot(&dir));
+            self.line_intervals(&normal, &dir, p.dot(&normal))
+                .iter()
+                .any(|(lo, hi)| *lo <= a.min(b) + EPS && *hi >= a.max(b) - EPS)
+        };
+        inside
             && self
                 .cleared_edges(overrun)
                 .iter()
                 .all(|(a, b, over)| crate::polygon::segment_distance(p, q, a, b) >= r - over - 1e-6)
+    }
+
+    /// Step coordinates of the passes that run along the region's inner sides parallel to
+    /// the strokes (a keep-out's, an outline's edge off the bounding box), a disc radius
+    /// off them on the side the region is: uniformly spaced passes leave a strip beside
+    /// such a side.
+    pub fn side_columns(&self, step: &Vector2<f64>, r: f64) -> Vec<f64> {
+        let (lo, hi) = self.bbox();
+        let (c_lo, c_hi) = (lo.dot(step), hi.dot(step));
+        let mut edges: Vec<(Vector2<f64>, Vector2<f64>)> = self
+            .outline
+            .edges()
+            .filter(|(p, _)| {
+                let c = p.dot(step);
+                (c - c_lo).abs() > EPS && (c - c_hi).abs() > EPS
+            })
+            .collect();
+        for k in &self.keep_outs {
+            edges.extend(k.edges());
+        }
+        // Just beside the side's middle: whether the region is there.
+        const BESIDE_M: f64 = 1e-4;
+        edges
+            .iter()
+            .filter(|(p, q)| (p.dot(step) - q.dot(step)).abs() <= EPS)
+            .flat_map(|(p, q)| {
+                let m = (p + q) / 2.0;
+                [-1.0, 1.0]
+                    .into_iter()
+                    .filter(move |s| self.contains(&(m + step * (s * BESIDE_M))))
+                    .map(move |s| p.dot(step) + s * r)
+            })
+            .collect()
     }
 
     /// The region's area (m²): the lengths of its vertical lines integrated between every
