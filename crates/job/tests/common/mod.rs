@@ -45,6 +45,29 @@ fn job_uv(job: &Job, p: &job::report::PlacementInfo, uv: [f64; 2]) -> [f64; 2] {
     }
 }
 
+/// Even-odd containment of `p` in the polygon `poly`.
+fn inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut c = false;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0])
+        {
+            c = !c;
+        }
+    }
+    c
+}
+
+fn perimeter(poly: &[[f64; 2]]) -> f64 {
+    (0..poly.len())
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            (b[0] - a[0]).hypot(b[1] - a[1])
+        })
+        .sum()
+}
+
 pub fn left_out_area_matches_an_independent_raster(job: &Job, o: &JobOutcome) {
     let (nu, nv) = (
         (job.width_m / CELL).round() as usize,
@@ -87,11 +110,12 @@ pub fn left_out_area_matches_an_independent_raster(job: &Job, o: &JobOutcome) {
             }
         }
     }
+    // Clearable: inside the outline (the whole width × height if none), outside every
+    // keep-out polygon (own even-odd test, not the job crate's).
     let clearable = |i: usize, j: usize| {
-        let (cu, cv) = ((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL);
-        !job.keep_outs.iter().any(|k| {
-            cu >= k.rect.u[0] && cu <= k.rect.u[1] && cv >= k.rect.v[0] && cv <= k.rect.v[1]
-        })
+        let p = [(i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL];
+        job.outline_m.as_ref().is_none_or(|o| inside(o, p))
+            && !job.keep_outs.iter().any(|k| inside(&k.polygon_m, p))
     };
     let missed = |i: usize, j: usize| clearable(i, j) && !ground[j * nu + i];
     let mut left = 0usize;
@@ -115,11 +139,14 @@ pub fn left_out_area_matches_an_independent_raster(job: &Job, o: &JobOutcome) {
         }
     }
     let left_m2 = left as f64 * CELL * CELL;
-    let perimeter = 2.0 * (job.width_m + job.height_m)
+    let perimeter = job
+        .outline_m
+        .as_ref()
+        .map_or(2.0 * (job.width_m + job.height_m), |o| perimeter(o))
         + job
             .keep_outs
             .iter()
-            .map(|k| 2.0 * (k.rect.width() + k.rect.height()))
+            .map(|k| perimeter(&k.polygon_m))
             .sum::<f64>();
     let boundary_m = perimeter + edges as f64 * CELL;
     let tolerance = CELL * CELL * boundary_m;
