@@ -7,7 +7,7 @@ surface:
   kind: ceiling
   height_m: 2.6
   size_m: [3.0, 2.0]        # extent along u and v
-keep_outs:                  # rectangles only
+keep_outs:                  # rectangles (u_m, v_m) or polygons (polygon_m)
   - name: lamp
     u_m: [1.35, 1.65]
     v_m: [0.85, 1.15]

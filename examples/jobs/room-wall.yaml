@@ -6,7 +6,7 @@ surface:
   kind: wall
   width_m: 4.0
   height_m: 2.6
-keep_outs:                  # rectangles only (general polygons are not supported yet)
+keep_outs:                  # rectangles (u_m, v_m) or polygons (polygon_m), see stair-wall.yaml
   - name: window
     u_m: [1.4, 2.6]
     v_m: [0.9, 1.9]

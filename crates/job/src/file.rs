@@ -232,8 +232,7 @@ fn interval(
     Ok([a, b])
 }
 
-/// A polygon field: simple (faults name the vertex, `field[i]`), every vertex on the
-/// surface's width × height; counter-clockwise.
+/// A polygon field on the surface's width × height, counter-clockwise (the scenarios' check).
 fn checked_polygon(
     file: &str,
     field: &str,
@@ -241,17 +240,8 @@ fn checked_polygon(
     width: f64,
     height: f64,
 ) -> Result<Vec<[f64; 2]>, JobError> {
-    let poly = planner::polygon::check_simple(vertices).map_err(|f| {
-        let at = f
-            .vertex
-            .map_or(field.to_string(), |i| format!("{field}[{i}]"));
-        err(file, &at, f.reason)
-    })?;
-    for (i, v) in vertices.iter().enumerate() {
-        let at = format!("{field}[{i}]");
-        range(file, &at, v[0], 0.0, width)?;
-        range(file, &at, v[1], 0.0, height)?;
-    }
+    let poly =
+        planner::scenario::polygon_field(file, field, vertices, [0.0, width], [0.0, height])?;
     Ok(poly.vertices.iter().map(|v| [v.x, v.y]).collect())
 }
 

@@ -1,5 +1,5 @@
-//! Rectangles in wall coordinates (u along the wall, v up): the wall, keep-outs, regions.
-//! General polygons are not supported yet; everything here is axis-aligned.
+//! Rectangles in wall coordinates (u along the wall, v up): the wall, the slabs, keep-outs'
+//! bounding boxes (the polygons themselves are the planner's, [`crate::shape`]).
 
 /// An axis-aligned rectangle [u0, u1] × [v0, v1] (m).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

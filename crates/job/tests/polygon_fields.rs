@@ -9,7 +9,11 @@ fn refused(from: &str, to: &str) -> String {
     let text = text
         .replace(from, to)
         .replace("../../robots/", &format!("{}/robots/", root.display()));
-    let dir = std::env::temp_dir().join(format!("job-poly-{}-{}", std::process::id(), from.len() + to.len()));
+    let dir = std::env::temp_dir().join(format!(
+        "job-poly-{}-{}",
+        std::process::id(),
+        from.len() + to.len()
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("bad.yaml");
     std::fs::write(&path, text).unwrap();
@@ -22,12 +26,32 @@ fn refused(from: &str, to: &str) -> String {
 fn bad_polygons_name_their_field_and_vertex() {
     let pipe = "[[3.0, 0.0], [3.06, 0.0], [2.2, 1.6], [2.14, 1.6]]";
     let cases = [
-        (pipe, "[[3.0, 0.0], [3.06, 0.0], [.nan, 1.6], [2.14, 1.6]]", "keep_outs[0].polygon_m[2]: "),
+        (
+            pipe,
+            "[[3.0, 0.0], [3.06, 0.0], [.nan, 1.6], [2.14, 1.6]]",
+            "keep_outs[0].polygon_m[2]: ",
+        ),
         // A bow tie: the edge from vertex 2 crosses the one from vertex 0.
-        (pipe, "[[3.0, 0.0], [3.06, 1.6], [3.06, 0.0], [3.0, 1.6]]", "keep_outs[0].polygon_m[2]: the edge from vertex 2"),
-        (pipe, "[[3.0, 0.0], [3.06, 0.0]]", "keep_outs[0].polygon_m: needs at least 3 vertices"),
-        (pipe, "[[3.0, 0.0], [4.5, 0.0], [2.2, 1.6]]", "keep_outs[0].polygon_m[1]: 4.5 is out of range"),
-        ("[4.0, 1.5], [1.6, 2.6]", "[4.0, 1.5], [1.6, 2.9]", "surface.outline_m[3]: 2.9 is out of range"),
+        (
+            pipe,
+            "[[3.0, 0.0], [3.06, 1.6], [3.06, 0.0], [3.0, 1.6]]",
+            "keep_outs[0].polygon_m[2]: the edge from vertex 2",
+        ),
+        (
+            pipe,
+            "[[3.0, 0.0], [3.06, 0.0]]",
+            "keep_outs[0].polygon_m: needs at least 3 vertices",
+        ),
+        (
+            pipe,
+            "[[3.0, 0.0], [4.5, 0.0], [2.2, 1.6]]",
+            "keep_outs[0].polygon_m[1]: 4.5 is out of range",
+        ),
+        (
+            "[4.0, 1.5], [1.6, 2.6]",
+            "[4.0, 1.5], [1.6, 2.9]",
+            "surface.outline_m[3]: 2.9 is out of range",
+        ),
         (
             "  - name: socket\n    u_m: [3.5, 3.6]",
             "  - name: socket\n    polygon_m: [[0, 0], [1, 0], [1, 1]]\n    u_m: [3.5, 3.6]",
@@ -36,6 +60,9 @@ fn bad_polygons_name_their_field_and_vertex() {
     ];
     for (from, to, want) in cases {
         let e = refused(from, to);
-        assert!(e.contains("bad.yaml: ") && e.contains(want), "{to}: got '{e}', want '…{want}…'");
+        assert!(
+            e.contains("bad.yaml: ") && e.contains(want),
+            "{to}: got '{e}', want '…{want}…'"
+        );
     }
 }

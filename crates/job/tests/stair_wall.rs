@@ -42,7 +42,11 @@ fn regions_are_polygons_and_the_disc_stays_out_of_the_keep_outs() {
     for (p, plan) in o.report.placements.iter().zip(&o.plans) {
         let plan = plan.as_ref().unwrap();
         // Every region lies under the sloped top: the planner got the outline.
-        let poly = plan.surface.region_polygon.as_ref().expect("a polygon region");
+        let poly = plan
+            .surface
+            .region_polygon
+            .as_ref()
+            .expect("a polygon region");
         shaped += 1;
         // Its area is the polygon's, below the slab's rectangle where the slope cuts it.
         assert!(p.region_area_m2 <= p.region.area() + 1e-9);
@@ -55,7 +59,12 @@ fn regions_are_polygons_and_the_disc_stays_out_of_the_keep_outs() {
             let v: f64 = (0..3).map(|k| d[k] * s.y_axis[k]).sum();
             for k in &job.keep_outs {
                 let dist = distance(&k.polygon_m, [u, v]);
-                assert!(dist >= r - 1e-6, "placement {}: disc {dist} m from '{}'", p.index, k.name);
+                assert!(
+                    dist >= r - 1e-6,
+                    "placement {}: disc {dist} m from '{}'",
+                    p.index,
+                    k.name
+                );
             }
         }
         assert_eq!(poly.keep_outs.len(), p.cut_by.len());

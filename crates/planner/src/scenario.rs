@@ -903,6 +903,18 @@ fn polygon_of(
     field: &str,
     vertices: &[[f64; 2]],
 ) -> Result<crate::polygon::Polygon, ScenarioError> {
+    polygon_field(file, field, vertices, [-10.0, 10.0], [-10.0, 10.0])
+}
+
+/// A polygon field checked: simple (faults name the vertex, `field[i]`), every vertex's u in
+/// `u_range` and v in `v_range` (shared with job files); counter-clockwise.
+pub fn polygon_field(
+    file: &str,
+    field: &str,
+    vertices: &[[f64; 2]],
+    u_range: [f64; 2],
+    v_range: [f64; 2],
+) -> Result<crate::polygon::Polygon, ScenarioError> {
     let poly = crate::polygon::check_simple(vertices).map_err(|f| {
         let at = f
             .vertex
@@ -910,19 +922,19 @@ fn polygon_of(
         err(file, &at, f.reason)
     })?;
     for (i, v) in vertices.iter().enumerate() {
-        for x in v {
-            in_range(file, &format!("{field}[{i}]"), *x, -10.0, 10.0)?;
-        }
+        let at = format!("{field}[{i}]");
+        in_range(file, &at, v[0], u_range[0], u_range[1])?;
+        in_range(file, &at, v[1], v_range[0], v_range[1])?;
     }
     Ok(poly)
 }
 
+/// A region's shape (none: a plain rectangle) and its bounding box's u and v ranges.
+type RegionOf = (Option<crate::region::RegionShape>, [f64; 2], [f64; 2]);
+
 /// The region: a rectangle (`u_m`, `v_m`; no shape), or an outline (`polygon_m`, clipped to
 /// `u_m` × `v_m` if given too) and keep-outs cutting it; with its bounding box.
-fn region_of(
-    file: &str,
-    raw: &RawRegion,
-) -> Result<(Option<crate::region::RegionShape>, [f64; 2], [f64; 2]), ScenarioError> {
+fn region_of(file: &str, raw: &RawRegion) -> Result<RegionOf, ScenarioError> {
     let rect = match (raw.u_m, raw.v_m) {
         (Some(u), Some(v)) => Some(rectangle_of(file, u, v)?),
         (None, None) => None,
