@@ -2,7 +2,8 @@
 //! stretches (passes), and the zigzag can only step between passes of neighbouring columns
 //! that it can reach inside the region. The passes of one direction group (in travel
 //! order, column by column) are chained: each pass continues the open chain of the column
-//! before that steps to it with the longest overlap, or starts a chain of its own; every
+//! before that steps to it with the longest overlap (of equal ones the chain started last),
+//! or starts a chain of its own; every
 //! chain becomes a sub-path (its own zigzag, entered by an air move).
 
 /// The chains of `group` (pass indices in travel order; passes of one column have equal
@@ -89,11 +90,12 @@ mod tests {
         };
         let group: Vec<usize> = (0..passes.len()).collect();
         let out = chains(&group, |k| passes[k].0, |k| Some(passes[k].1), overlaps);
-        assert_eq!(out, vec![vec![0, 1, 2, 4, 6], vec![3, 5]]);
-        // The other way round (a centre-out group's left half): same split.
+        // Column 4 overlaps both stretches equally: the chain started last takes it.
+        assert_eq!(out, vec![vec![0, 1, 2, 4], vec![3, 5, 6]]);
+        // The other way round (a centre-out group's left half): the same split.
         let back: Vec<usize> = group.iter().rev().copied().collect();
         let out = chains(&back, |k| passes[k].0, |k| Some(passes[k].1), overlaps);
-        assert_eq!(out, vec![vec![6, 4, 2, 1, 0], vec![5, 3]]);
+        assert_eq!(out, vec![vec![6, 4, 2], vec![5, 3, 1, 0]]);
     }
 
     #[test]

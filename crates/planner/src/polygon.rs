@@ -7,6 +7,10 @@ use nalgebra::Vector2;
 /// Coordinates closer than this are one (m).
 pub const EPS: f64 = 1e-9;
 
+/// The most vertices a polygon may have: the simplicity check compares every pair of edges
+/// and every pass meets every edge, so a huge list would stall the planner, not inform it.
+pub const MAX_VERTICES: usize = 1000;
+
 /// A closed polygon: the last vertex joins the first; simple (checked by [`check_simple`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Polygon {
@@ -228,6 +232,12 @@ pub fn check_simple(vertices: &[[f64; 2]]) -> Result<Polygon, PolygonFault> {
         return Err(fault(
             None,
             format!("needs at least 3 vertices, has {}", vertices.len()),
+        ));
+    }
+    if vertices.len() > MAX_VERTICES {
+        return Err(fault(
+            None,
+            format!("has {} vertices, at most {MAX_VERTICES}", vertices.len()),
         ));
     }
     for (i, v) in vertices.iter().enumerate() {

@@ -929,6 +929,9 @@ pub fn polygon_field(
     Ok(poly)
 }
 
+/// The most keep-outs a region may have.
+pub const MAX_KEEP_OUTS: usize = 200;
+
 /// A region's shape (none: a plain rectangle) and its bounding box's u and v ranges.
 type RegionOf = (Option<crate::region::RegionShape>, [f64; 2], [f64; 2]);
 
@@ -945,6 +948,17 @@ fn region_of(file: &str, raw: &RawRegion) -> Result<RegionOf, ScenarioError> {
         Some(p) => Some(polygon_of(file, "region.polygon_m", p)?),
         None => None,
     };
+    // Every keep-out's edges meet every pass: bounded like a polygon's vertices.
+    if raw.keep_outs_m.len() > MAX_KEEP_OUTS {
+        return Err(err(
+            file,
+            "region.keep_outs_m",
+            format!(
+                "has {} keep-outs, at most {MAX_KEEP_OUTS}",
+                raw.keep_outs_m.len()
+            ),
+        ));
+    }
     let keep_outs = raw
         .keep_outs_m
         .iter()

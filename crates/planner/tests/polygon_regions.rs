@@ -18,6 +18,14 @@ fn refused(region_text: &str) -> String {
 
 #[test]
 fn bad_polygons_name_the_file_and_the_field() {
+    // A circle of 1001 vertices: refused before the pairwise simplicity check.
+    let circle: Vec<String> = (0..1001)
+        .map(|i| {
+            let a = i as f64 * std::f64::consts::TAU / 1001.0;
+            format!("[{}, {}]", 0.5 * a.cos(), 1.5 + 0.5 * a.sin())
+        })
+        .collect();
+    let big = format!("  polygon_m: [{}]", circle.join(", "));
     let cases: &[(&str, &str)] = &[
         ("  polygon_m: [[0, 1], [0.5, 1]]", "bad.yaml: region.polygon_m: needs at least 3"),
         (
@@ -53,6 +61,7 @@ fn bad_polygons_name_the_file_and_the_field() {
             "  u_m: [-0.69, 0.69]",
             "bad.yaml: region.v_m: is required with region.u_m",
         ),
+        (&big, "bad.yaml: region.polygon_m: has 1001 vertices, at most 1000"),
         (
             "  overrun_m: 0",
             "bad.yaml: region: needs u_m and v_m (a rectangle) or polygon_m",
@@ -246,4 +255,17 @@ fn raster(plan: &planner::Plan, cell: f64) -> (f64, f64, f64) {
     let boundary =
         perimeter(outline) + holes.iter().map(|h| perimeter(h)).sum::<f64>() + edges as f64 * cell;
     (left as f64 * cell2, area as f64 * cell2, boundary)
+}
+
+#[test]
+fn keep_outs_cut_a_rectangle_too() {
+    let from = format!("region:                   # wall coordinates: x_W to the robot's right, y_W up (m)\n{RECT}\ntool:");
+    let to = region(&format!(
+        "{RECT}\n  keep_outs_m: [[[-0.1, 1.5], [0.1, 1.5], [0.1, 1.7], [-0.1, 1.7]]]"
+    ));
+    let sc = scenario("wall.yaml", &[(&from, &to)]);
+    let shape = sc.region_shape.as_ref().expect("a shaped region");
+    assert!(shape.clip.is_none() && shape.keep_outs.len() == 1);
+    assert_eq!((sc.region_min.x, sc.region_max.y), (-0.69, 2.13));
+    assert!((shape.area() - (1.38 * 1.13 - 0.04)).abs() < 1e-12);
 }
