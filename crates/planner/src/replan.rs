@@ -867,7 +867,7 @@ impl Base {
             .iter()
             .map(|p| start.x0 * (1.0 - (p.s - s0) / d).max(0.0))
             .collect();
-        let caps_l = self.caps(c, lim, &rows, &points, Some(&brake));
+        let caps_l = self.caps(c, lim, &rows, points, Some(&brake));
         let limits_l = LegConstraints::new(&rows, &caps_l, a_max, lim);
         let set_l = limits_l.set()?;
         let sets_l = toppra::controllable_sets(&set_l, ds, start).map_err(infeasible)?;
@@ -890,7 +890,7 @@ impl Base {
                     })
                     .collect();
                 let lim = lim.scaled(1.0 + eps / 100.0);
-                let caps = self.caps(c, &lim, &rows, &points, Some(&brake));
+                let caps = self.caps(c, &lim, &rows, points, Some(&brake));
                 let limits = LegConstraints::new(&rows, &caps, a_max, &lim);
                 let sets = (limits.set().ok())
                     .and_then(|set| toppra::controllable_sets(&set, ds, start).ok());
@@ -898,7 +898,7 @@ impl Base {
             };
             let ok = |e: f64| relaxed(e).2.is_some_and(|s| admissible(&s));
             if !ok(lambda) {
-                return Err(self.unrecoverable(&rows, &points, start, c, lambda));
+                return Err(self.unrecoverable(&rows, points, start, c, lambda));
             }
             let (mut lo, mut hi) = (0.0, lambda);
             while hi - lo > 1e-6 {
