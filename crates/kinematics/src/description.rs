@@ -63,6 +63,24 @@ impl RobotDescription {
         self.disc_thickness_m = disc.thickness_m;
         Ok(())
     }
+
+    /// A copy of this description grinding with another disc (the collision model rebuilt
+    /// for it; everything else shared by value).
+    pub fn with_disc(&self, disc: Disc) -> Result<RobotDescription, ModelError> {
+        Ok(RobotDescription {
+            path: self.path.clone(),
+            urdf_path: self.urdf_path.clone(),
+            display_name: self.display_name.clone(),
+            robot: self.robot.clone(),
+            collision: CollisionModel::new(&self.robot, &self.collision_ignore, Some(disc))?,
+            support_polygon: self.support_polygon.clone(),
+            home_q: self.home_q,
+            spindle_sign: self.spindle_sign,
+            disc_diameter_m: disc.diameter_m,
+            disc_thickness_m: disc.thickness_m,
+            collision_ignore: self.collision_ignore.clone(),
+        })
+    }
 }
 
 impl RobotDescription {

@@ -24,7 +24,8 @@ use zmp::{Margins, Wrench, GRAVITY};
 
 use crate::constraints::PathRows;
 use crate::joint_path::JointPath;
-use crate::scenario::Scenario;
+use crate::model::Model;
+use crate::problem::Problem;
 
 /// Quasi-static ZMP of eq. A.9 with CoM accelerations `sign`·Δcᵢ/Δt².
 struct A9 {
@@ -44,8 +45,8 @@ struct A9 {
 }
 
 impl A9 {
-    fn new(sc: &Scenario, ws: &mut KinState, path: &JointPath, i: usize, wrench: &Wrench) -> Self {
-        let robot = &sc.robot;
+    fn new(model: &Model, ws: &mut KinState, path: &JointPath, i: usize, wrench: &Wrench) -> Self {
+        let robot = &model.robot;
         forward_kinematics(robot, ws, &path.points[i + 1].q);
         let next: Vec<Vector3<f64>> = ws.com.clone();
         forward_kinematics(robot, ws, &path.points[i].q);
@@ -110,7 +111,8 @@ impl A9 {
 
 /// Speeds V at each point of one leg (points `range` of the joint path).
 pub fn solve(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     path: &JointPath,
     rows: &PathRows,
@@ -118,9 +120,9 @@ pub fn solve(
     ds: f64,
 ) -> Vec<f64> {
     let n = range.len();
-    let lambda = sc.limits.critical_percent;
-    let v_max = sc.limits.tool_speed_m_s;
-    let poly = &sc.polygon;
+    let lambda = problem.limits.critical_percent;
+    let v_max = problem.limits.tool_speed_m_s;
+    let poly = &model.polygon;
     // Critical ZMP coordinates: the λ lines of the support polygon's x and y extents.
     let k = 1.0 - lambda / 100.0;
     let x_front = poly
@@ -157,7 +159,7 @@ pub fn solve(
         }
         let start = li == 0;
         let base_dt = if start { 2.0 * ds / v_max } else { ds / v_max };
-        let a9 = A9::new(sc, ws, path, i, &rows[i].wrench);
+        let a9 = A9::new(model, ws, path, i, &rows[i].wrench);
         let mut dt = base_dt;
         for sign in [1.0, -1.0] {
             let Some((x, y)) = a9.zmp(base_dt, sign) else {

@@ -20,10 +20,12 @@ use crate::constraints::{self, GUARD_BAND_PERCENT};
 use crate::joint_path::{
     check_collisions, reversed, shifted, track_legs, JointPath, JointPathError, PathPoint,
 };
+use crate::model::Model;
 use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
 use crate::pipeline::{leg_clearance, Tracked};
 use crate::planner::{assemble, time_scale, PlanError};
-use crate::scenario::{Mode, Scenario};
+use crate::problem::Problem;
+use crate::scenario::Mode;
 use crate::Plan;
 
 /// Extra retract distances (m, beyond [`AirMoves::base_lift`]) tried in turn when the
@@ -36,7 +38,8 @@ pub const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
 #[derive(Clone, Copy)]
 pub struct MoveEnd<'a> {
     pub q: JointVector,
-    pub surface: Option<&'a Scenario>,
+    /// The model and problem the plan at this end was planned with.
+    pub surface: Option<(&'a Model, &'a Problem)>,
 }
 
 /// Plans the move from `from` through the postures `vias` (straight joint-space transfers
@@ -45,16 +48,17 @@ pub struct MoveEnd<'a> {
 /// the retracts are made longer ([`EXTRA_LIFTS_M`]); past the last, the first (straight)
 /// stage's error is returned.
 pub fn plan_arm_move(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     from: &MoveEnd,
     to: &MoveEnd,
     vias: &[JointVector],
 ) -> Result<Plan, PlanError> {
     let started = Instant::now();
-    let mut ws = KinState::new(&sc.robot);
+    let mut ws = KinState::new(&model.robot);
     let mut first = None;
     for extra in EXTRA_LIFTS_M {
-        match try_lift(sc, &mut ws, from, to, vias, extra, started) {
+        match try_lift(model, problem, &mut ws, from, to, vias, extra, started) {
             Ok(plan) => return Ok(plan),
             // Only a collision or clearance shortfall may go away with a longer retract.
             Err(PlanError::JointPath(
@@ -73,7 +77,8 @@ pub fn plan_arm_move(
 
 #[allow(clippy::too_many_arguments)]
 fn try_lift(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     from: &MoveEnd,
     to: &MoveEnd,
@@ -81,7 +86,7 @@ fn try_lift(
     extra: f64,
     started: Instant,
 ) -> Result<Plan, PlanError> {
-    let lift = AirMoves::base_lift(sc);
+    let lift = AirMoves::base_lift(&problem.limits);
     let never = AtomicBool::new(false);
     let retract_from = retract(ws, from, lift, extra, &never)?;
     let retract_to = retract(ws, to, lift, extra, &never)?;
@@ -89,8 +94,8 @@ fn try_lift(
     let q_b = retract_to.last().map_or(to.q, |(_, p)| last_q(p));
     let mut transfers = Vec::new();
     let tool = |ws: &mut KinState, q: &JointVector| {
-        forward_kinematics(&sc.robot, ws, q);
-        ws.tool_pose(&sc.robot).translation.vector
+        forward_kinematics(&model.robot, ws, q);
+        ws.tool_pose(&model.robot).translation.vector
     };
     let mut at = (q_a, tool(ws, &q_a));
     for q in vias.iter().chain([&q_b]) {
@@ -106,8 +111,18 @@ fn try_lift(
         });
         at = (*q, end);
     }
-    let moved = track_legs(sc, ws, &transfers, &q_a, &q_a, 1.0, &never, |_, _| {})
-        .map_err(|(_, e)| PlanError::JointPath(e))?;
+    let moved = track_legs(
+        model,
+        problem,
+        ws,
+        &transfers,
+        &q_a,
+        &q_a,
+        1.0,
+        &never,
+        |_, _| {},
+    )
+    .map_err(|(_, e)| PlanError::JointPath(e))?;
 
     // The whole path: retract, transfer, the reversed retract (the approach).
     let mut legs = Vec::new();
@@ -137,12 +152,12 @@ fn try_lift(
         append(&mut path, &mut legs, approach, p, true);
     }
 
-    check_collisions(sc, &path)?;
+    check_collisions(model, problem, &path)?;
     let clearance: Vec<LegClearance> = path
         .leg_ranges
         .iter()
         .zip(&legs)
-        .map(|(r, l)| leg_clearance(sc, ws, l, &path.points[r.clone()]))
+        .map(|(r, l)| leg_clearance(model, problem, ws, l, &path.points[r.clone()]))
         .collect();
     for (c, r) in clearance.iter().zip(&path.leg_ranges) {
         if let Some(s) = &c.shortfall {
@@ -154,13 +169,13 @@ fn try_lift(
             }));
         }
     }
-    let guard = if sc.mode == Mode::Optimal {
+    let guard = if problem.mode == Mode::Optimal {
         GUARD_BAND_PERCENT
     } else {
         0.0
     };
-    let line = zmp::guarded_line(sc.limits.critical_percent, guard);
-    let rows = constraints::build(sc, &path, &legs, line);
+    let line = zmp::guarded_line(problem.limits.critical_percent, guard);
+    let rows = constraints::build(model, problem, &path, &legs, line);
     let cov = CoveragePath {
         legs,
         first_pass: vec![0],
@@ -181,9 +196,10 @@ fn try_lift(
         clearance,
         band: None,
     };
-    let (x, u) = time_scale(sc, ws, &cov, &tracked, &never)?;
+    let (x, u) = time_scale(model, problem, ws, &cov, &tracked, &never)?;
     let plan = assemble(
-        sc,
+        model,
+        problem,
         &cov,
         &tracked.path,
         &tracked.rows,
@@ -213,12 +229,12 @@ fn retract(
     extra: f64,
     never: &AtomicBool,
 ) -> Result<Vec<(Leg, Vec<PathPoint>)>, PlanError> {
-    let Some(sc) = end.surface else {
+    let Some((model, problem)) = end.surface else {
         return Ok(Vec::new());
     };
-    forward_kinematics(&sc.robot, ws, &end.q);
-    let start = ws.tool_pose(&sc.robot).translation.vector;
-    let n = sc.surface.normal.into_inner();
+    forward_kinematics(&model.robot, ws, &end.q);
+    let start = ws.tool_pose(&model.robot).translation.vector;
+    let n = problem.site.surface.normal.into_inner();
     let leg = |a: f64, b: f64, kind: LegKind| Leg {
         start: start + n * a,
         end: start + n * b,
@@ -233,12 +249,13 @@ fn retract(
         legs.push(leg(lift, lift + extra, LegKind::Transfer));
     }
     let p = track_legs(
-        sc,
+        model,
+        problem,
         ws,
         &legs,
         &end.q,
         &end.q,
-        sc.limits.segment_m,
+        problem.limits.segment_m,
         never,
         |_, _| {},
     )

@@ -11,8 +11,9 @@ use zmp::{static_terms, TorqueTerms, Wrench};
 
 use crate::constraints::{actuator_slack, wrench_under, PathRows, PointRows, MIN_NORMAL_FORCE_N};
 use crate::joint_path::{JointPath, PathPoint};
+use crate::model::Model;
 use crate::path::Leg;
-use crate::scenario::Scenario;
+use crate::problem::Problem;
 
 /// The rows of every corner of a band, in [`ForceBand::corners`] order.
 pub struct BandRows {
@@ -24,7 +25,8 @@ impl BandRows {
     /// The corners' rows along `path` (legs `legs`) from its nominal rows `nominal`, for the
     /// critical line `lambda` (%) the nominal rows keep.
     pub fn build(
-        sc: &Scenario,
+        model: &Model,
+        problem: &Problem,
         band: &ForceBand,
         path: &JointPath,
         legs: &[Leg],
@@ -34,7 +36,7 @@ impl BandRows {
         let corners = band.corners();
         let rows = corners
             .iter()
-            .map(|c| corner_rows(sc, c, path, legs, nominal, lambda))
+            .map(|c| corner_rows(model, problem, c, path, legs, nominal, lambda))
             .collect();
         BandRows { corners, rows }
     }
@@ -42,7 +44,7 @@ impl BandRows {
 
 /// The wrench at a point of `leg` at `corner`: none off the surface.
 pub fn corner_wrench(
-    sc: &Scenario,
+    problem: &Problem,
     corner: &Corner,
     leg: &Leg,
     tool: &nalgebra::Vector3<f64>,
@@ -53,13 +55,14 @@ pub fn corner_wrench(
     let process = zmp::ProcessParams {
         normal_force_n: corner.normal_force_n,
         friction_coefficient: corner.friction_coefficient,
-        ..sc.process
+        ..problem.process
     };
-    wrench_under(sc, &process, leg, tool)
+    wrench_under(&problem.site.surface, &process, leg, tool)
 }
 
 fn corner_rows(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     corner: &Corner,
     path: &JointPath,
     legs: &[Leg],
@@ -73,23 +76,23 @@ fn corner_rows(
             chunk
                 .iter()
                 .map(|(p, r)| {
-                    forward_kinematics(&sc.robot, ws, &p.q);
-                    let w = corner_wrench(sc, corner, &legs[p.leg], &p.tool);
+                    forward_kinematics(&model.robot, ws, &p.q);
+                    let w = corner_wrench(problem, corner, &legs[p.leg], &p.tool);
                     let z = &r.zmp;
                     let torque = TorqueTerms {
-                        constant: static_torques(&sc.robot, ws, &w.external()),
+                        constant: static_torques(&model.robot, ws, &w.external()),
                         ..z.torque
                     };
-                    let t0 = static_terms(&sc.robot, ws, &w);
+                    let t0 = static_terms(&model.robot, ws, &w);
                     let zmp = rows_from_terms(
                         [z.terms_sdd, z.terms_sd2, t0],
                         torque,
-                        &sc.polygon,
+                        &model.polygon,
                         lambda,
                         MIN_NORMAL_FORCE_N,
                     );
                     PointRows {
-                        actuator_slack: actuator_slack(&sc.actuators, &torque, &r.dq, &r.ddq),
+                        actuator_slack: actuator_slack(&model.actuators, &torque, &r.dq, &r.ddq),
                         zmp,
                         wrench: w,
                         ..**r
@@ -97,7 +100,7 @@ fn corner_rows(
                 })
                 .collect::<Vec<PointRows>>()
         },
-        &sc.robot,
+        &model.robot,
     );
     let all: Vec<PointRows> = chunks.into_iter().flatten().collect();
     PathRows::from_legs(

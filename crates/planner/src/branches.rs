@@ -8,9 +8,10 @@
 use kinematics::JointVector;
 use nalgebra::Vector2;
 
+use crate::model::Model;
 use crate::path::{AirMoves, PassCut, ProbedRegion};
 use crate::probe::postures_at;
-use crate::scenario::Scenario;
+use crate::problem::Problem;
 
 /// Branches tried for one pass (re-seeding in its own branch included).
 pub const MAX_BRANCHES_PER_PASS: usize = 4;
@@ -55,7 +56,8 @@ impl BranchSearch {
     /// cut (ties to the branch tried first).
     pub fn next(
         &mut self,
-        sc: &Scenario,
+        model: &Model,
+        problem: &Problem,
         probed: &ProbedRegion,
         air: &mut AirMoves,
         failed: &FailedPass,
@@ -67,7 +69,7 @@ impl BranchSearch {
             None if self.tries < MAX_BRANCH_TRIES => {
                 self.passes.push(PassSearch {
                     pass: k,
-                    untried: candidates(sc, probed, failed),
+                    untried: candidates(model, problem, probed, failed),
                     outcomes: Vec::new(),
                     settled: false,
                 });
@@ -111,16 +113,17 @@ fn set_branch(air: &mut AirMoves, k: usize, reference: Option<JointVector>) {
 /// The best-conditioned postures at `uv` in other branches than `reference`'s and each
 /// other's, at most [`MAX_BRANCHES_PER_PASS`] − 1.
 pub fn distinct_branches(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     uv: &Vector2<f64>,
     reference: &JointVector,
 ) -> Vec<JointVector> {
     let mut out: Vec<JointVector> = Vec::new();
-    for q in postures_at(sc, uv) {
+    for q in postures_at(model, problem, uv) {
         if out.len() + 1 >= MAX_BRANCHES_PER_PASS {
             break;
         }
-        if differs(sc, &q, reference) && out.iter().all(|o| differs(sc, &q, o)) {
+        if differs(model, &q, reference) && out.iter().all(|o| differs(model, &q, o)) {
             out.push(q);
         }
     }
@@ -128,16 +131,21 @@ pub fn distinct_branches(
 }
 
 /// True when some free joint of `a` and `b` differs by more than [`BRANCH_SEPARATION`].
-fn differs(sc: &Scenario, a: &JointVector, b: &JointVector) -> bool {
-    let robot = &sc.robot;
+fn differs(model: &Model, a: &JointVector, b: &JointVector) -> bool {
+    let robot = &model.robot;
     (0..robot.dof()).any(|j| !robot.is_locked(j) && (a[j] - b[j]).abs() > BRANCH_SEPARATION)
 }
 
 /// The reference postures to try for a failed pass: its own branch re-seeded from the air
 /// (unless it already was), the path's reference (if the pass had another), then the distinct
 /// best-conditioned postures where it failed and at its middle.
-fn candidates(sc: &Scenario, probed: &ProbedRegion, failed: &FailedPass) -> Vec<JointVector> {
-    let differs = |a: &JointVector, b: &JointVector| differs(sc, a, b);
+fn candidates(
+    model: &Model,
+    problem: &Problem,
+    probed: &ProbedRegion,
+    failed: &FailedPass,
+) -> Vec<JointVector> {
+    let differs = |a: &JointVector, b: &JointVector| differs(model, a, b);
     let mut out = Vec::new();
     if !failed.entered_from_air {
         out.push(failed.reference);
@@ -148,7 +156,7 @@ fn candidates(sc: &Scenario, probed: &ProbedRegion, failed: &FailedPass) -> Vec<
         [failed.at_uv, middle]
             .into_iter()
             .flatten()
-            .flat_map(|uv| postures_at(sc, &uv)),
+            .flat_map(|uv| postures_at(model, problem, &uv)),
     );
     for q in elsewhere {
         if out.len() >= MAX_BRANCHES_PER_PASS {

@@ -9,9 +9,10 @@ use zmp::rows::ZmpRows;
 use zmp::{zmp_rows, LinearRow, Margins, SupportPolygon, Wrench};
 
 use crate::joint_path::{JointPath, PathPoint};
+use crate::model::Model;
 use crate::path::Leg;
+use crate::problem::Problem;
 use crate::row_source::{RowBuf, RowSet, RowSource};
-use crate::scenario::Scenario;
 
 /// The optimal mode plans this far inside the critical lines (percentage points) so that
 /// the ZMP between samples (where rows are not evaluated) stays inside them too.
@@ -346,36 +347,43 @@ impl std::ops::Index<usize> for PathRows {
 }
 
 /// Wrench at a point of `leg`.
-pub fn leg_wrench(sc: &Scenario, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
-    wrench_under(sc, &sc.process, leg, tool)
+pub fn leg_wrench(problem: &Problem, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
+    wrench_under(&problem.site.surface, &problem.process, leg, tool)
 }
 
 /// Wrench at a point of `leg` under process `process` (a band's corner, or the scenario's).
 pub fn wrench_under(
-    sc: &Scenario,
+    surface: &zmp::Surface,
     process: &zmp::ProcessParams,
     leg: &Leg,
     tool: &nalgebra::Vector3<f64>,
 ) -> Wrench {
     if leg.contact() {
-        Wrench::grinding(&sc.surface, process, &(leg.end - leg.start), *tool)
+        Wrench::grinding(surface, process, &(leg.end - leg.start), *tool)
     } else {
         Wrench::zero(*tool)
     }
 }
 
 /// Rows at every point of the joint path, for critical line `lambda` (%).
-pub fn build(sc: &Scenario, path: &JointPath, legs: &[Leg], lambda: f64) -> PathRows {
+pub fn build(
+    model: &Model,
+    problem: &Problem,
+    path: &JointPath,
+    legs: &[Leg],
+    lambda: f64,
+) -> PathRows {
     let chunks = crate::parallel::map_chunks(
         &path.points,
-        |chunk, ws| build_chunk(sc, ws, chunk, legs, lambda),
-        &sc.robot,
+        |chunk, ws| build_chunk(model, problem, ws, chunk, legs, lambda),
+        &model.robot,
     );
     PathRows::split(chunks.into_iter().flatten().collect(), &path.leg_ranges)
 }
 
 fn build_chunk(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     points: &[PathPoint],
     legs: &[Leg],
@@ -383,20 +391,21 @@ fn build_chunk(
 ) -> Vec<PointRows> {
     points
         .iter()
-        .map(|p| point_rows(sc, ws, p, legs, lambda))
+        .map(|p| point_rows(model, problem, ws, p, legs, lambda))
         .collect()
 }
 
 /// Rows at one path point; leaves `ws` at the point's forward kinematics (poses of `p.q`).
 pub fn point_rows(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     p: &PathPoint,
     legs: &[Leg],
     lambda: f64,
 ) -> PointRows {
-    let wrench = leg_wrench(sc, &legs[p.leg], &p.tool);
-    RowContext::of(sc, lambda).point_rows(ws, p, wrench)
+    let wrench = leg_wrench(problem, &legs[p.leg], &p.tool);
+    RowContext::of(model, problem, lambda).point_rows(ws, p, wrench)
 }
 
 /// What the rows at a point are made of besides the point and its wrench: a scenario's, or
@@ -412,12 +421,12 @@ pub struct RowContext<'a> {
 }
 
 impl<'a> RowContext<'a> {
-    pub fn of(sc: &'a Scenario, lambda: f64) -> Self {
+    pub fn of(model: &'a Model, problem: &'a Problem, lambda: f64) -> Self {
         RowContext {
-            robot: &sc.robot,
-            polygon: &sc.polygon,
-            actuators: &sc.actuators,
-            tool_speed_m_s: sc.limits.tool_speed_m_s,
+            robot: &model.robot,
+            polygon: &model.polygon,
+            actuators: &model.actuators,
+            tool_speed_m_s: problem.limits.tool_speed_m_s,
             lambda,
         }
     }

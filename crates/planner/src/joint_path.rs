@@ -15,8 +15,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use kinematics::{forward_kinematics, JointVector, KinState, TaskInverse, TaskVector};
 use nalgebra::Vector3;
 
+use crate::model::Model;
 use crate::path::Leg;
-use crate::scenario::Scenario;
+use crate::problem::Problem;
 
 /// Null-space pull towards the seed posture, per metre of path.
 pub const POSTURE_GAIN_PER_M: f64 = 0.3;
@@ -113,11 +114,16 @@ impl JointPathError {
 /// probes' limit (the tracked posture may differ from the probed one).
 pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * crate::probe::MAX_JOINT_RATE_PER_M;
 
-fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> TaskVector {
-    let pose = ws.tool_pose(&sc.robot);
+fn task_error(
+    model: &Model,
+    problem: &Problem,
+    ws: &KinState,
+    target: &Vector3<f64>,
+) -> TaskVector {
+    let pose = ws.tool_pose(&model.robot);
     let ep = target - pose.translation.vector;
     let z = pose.rotation * Vector3::z();
-    let eo = z.cross(&sc.surface.tool_axis());
+    let eo = z.cross(&problem.site.surface.tool_axis());
     let (x, y) = (pose.rotation * Vector3::x(), pose.rotation * Vector3::y());
     TaskVector::new(ep.x, ep.y, ep.z, x.dot(&eo), y.dot(&eo))
 }
@@ -125,7 +131,8 @@ fn task_error(sc: &Scenario, ws: &KinState, target: &Vector3<f64>) -> TaskVector
 /// Tracks every leg from `start_q` with segments of at most `ds_max`, and checks every
 /// sample for collisions.
 pub fn track(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     legs: &[Leg],
     start_q: &JointVector,
@@ -133,9 +140,19 @@ pub fn track(
     ds_max: f64,
 ) -> Result<JointPath, JointPathError> {
     let never = AtomicBool::new(false);
-    let path = track_legs(sc, ws, legs, start_q, reference, ds_max, &never, |_, _| {})
-        .map_err(|(_, e)| e)?;
-    check_collisions(sc, &path)?;
+    let path = track_legs(
+        model,
+        problem,
+        ws,
+        legs,
+        start_q,
+        reference,
+        ds_max,
+        &never,
+        |_, _| {},
+    )
+    .map_err(|(_, e)| e)?;
+    check_collisions(model, problem, &path)?;
     Ok(path)
 }
 
@@ -146,7 +163,8 @@ pub fn track(
 /// next leg once `cancel` is set.
 #[allow(clippy::too_many_arguments)]
 pub fn track_legs(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     legs: &[Leg],
     start_q: &JointVector,
@@ -155,7 +173,7 @@ pub fn track_legs(
     cancel: &AtomicBool,
     mut on_leg: impl FnMut(usize, &[PathPoint]),
 ) -> Result<JointPath, (usize, JointPathError)> {
-    let robot = &sc.robot;
+    let robot = &model.robot;
     let reference = *reference;
     let mut points = Vec::new();
     let mut leg_ranges = Vec::new();
@@ -204,7 +222,8 @@ pub fn track_legs(
                     q = start;
                     let ds = len / n as f64;
                     track_line(
-                        sc,
+                        model,
+                        problem,
                         ws,
                         leg,
                         li,
@@ -345,16 +364,20 @@ fn differentiate(pts: &mut [PathPoint], ds: f64) {
 
 /// Collision check of every sample, split over the machine's cores (each with its own
 /// workspace); reports the first collision along the path.
-pub(crate) fn check_collisions(sc: &Scenario, path: &JointPath) -> Result<(), JointPathError> {
+pub(crate) fn check_collisions(
+    model: &Model,
+    problem: &Problem,
+    path: &JointPath,
+) -> Result<(), JointPathError> {
     let first_hit = crate::parallel::map_chunks(
         &path.points,
         |chunk, ws| {
             chunk.iter().find_map(|p| {
-                forward_kinematics(&sc.robot, ws, &p.q);
-                collision_at(sc, ws, p)
+                forward_kinematics(&model.robot, ws, &p.q);
+                collision_at(model, problem, ws, p)
             })
         },
-        &sc.robot,
+        &model.robot,
     );
     match first_hit.into_iter().flatten().next() {
         Some(e) => Err(e),
@@ -363,9 +386,20 @@ pub(crate) fn check_collisions(sc: &Scenario, path: &JointPath) -> Result<(), Jo
 }
 
 /// The collision at point `p`, if any, with the state in `ws` already at `p.q`.
-pub fn collision_at(sc: &Scenario, ws: &KinState, p: &PathPoint) -> Option<JointPathError> {
-    sc.collision()
-        .check(&sc.robot, ws, &sc.planes, Some(sc.contact_plane))
+pub fn collision_at(
+    model: &Model,
+    problem: &Problem,
+    ws: &KinState,
+    p: &PathPoint,
+) -> Option<JointPathError> {
+    model
+        .collision()
+        .check(
+            &model.robot,
+            ws,
+            &problem.site.planes,
+            Some(problem.site.contact_plane),
+        )
         .map(|hit| JointPathError::Collision {
             at_m: p.s,
             tool: p.tool.into(),
@@ -376,7 +410,8 @@ pub fn collision_at(sc: &Scenario, ws: &KinState, p: &PathPoint) -> Option<Joint
 /// Samples a straight Cartesian leg from the current `q`, appending to `points`.
 #[allow(clippy::too_many_arguments)]
 fn track_line(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     leg: &Leg,
     li: usize,
@@ -388,7 +423,7 @@ fn track_line(
     names: &[&str],
     points: &mut Vec<PathPoint>,
 ) -> Result<(), JointPathError> {
-    let robot = &sc.robot;
+    let robot = &model.robot;
     let len = leg.length();
     let t = (leg.end - leg.start) / len;
     for i in 0..=n {
@@ -403,7 +438,7 @@ fn track_line(
         let mut last_inv = None;
         for _ in 0..30 {
             forward_kinematics(robot, ws, q);
-            let e = task_error(sc, ws, &target);
+            let e = task_error(model, problem, ws, &target);
             if e.amax() < 1e-11 {
                 converged = true;
                 break;
@@ -415,7 +450,7 @@ fn track_line(
         }
         if !converged {
             forward_kinematics(robot, ws, q);
-            if task_error(sc, ws, &target).amax() > 1e-9 {
+            if task_error(model, problem, ws, &target).amax() > 1e-9 {
                 return Err(lost());
             }
         }

@@ -16,6 +16,7 @@ pub mod constraints;
 pub mod footprint;
 pub mod joint_path;
 pub mod lp2;
+pub mod model;
 pub mod parallel;
 pub mod path;
 pub mod pipeline;
@@ -25,6 +26,7 @@ pub mod plan_figures_stop;
 pub mod planner;
 pub mod polygon;
 pub mod probe;
+pub mod problem;
 pub mod region;
 pub mod replan;
 pub mod resample;
@@ -35,8 +37,10 @@ pub mod trajectory;
 
 // The plan format lives in its own crate (so `verify` can read plans without the planner);
 // its modules are re-exported under their old paths.
+pub use model::{Model, ModelError};
 pub use plan::{Plan, Sample, Summary};
 pub use plan_format::{interp, joint_values, plan, JointValues};
 pub use planner::{plan, plan_cancellable, solve, solve_cancellable, PlanError};
-pub use scenario::{Limits, Mode, Overrides, Scenario, ScenarioError, Split, Stroke};
+pub use problem::{Problem, Region, Site, Tool};
+pub use scenario::{Limits, Mode, Overrides, Scenario, ScenarioError, ScenarioSpec, Split, Stroke};
 pub use trajectory::{Trajectory, Workspace};

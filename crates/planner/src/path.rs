@@ -5,10 +5,12 @@
 use kinematics::{JointVector, KinState};
 use nalgebra::{Vector2, Vector3};
 
+use crate::model::Model;
 use crate::probe::{
     direction_allowed, probe_static, reference_posture, Exclusion, MAX_JOINT_RATE_PER_M,
 };
-use crate::scenario::{Scenario, Split, Stroke};
+use crate::problem::Problem;
+use crate::scenario::{Limits, Split, Stroke};
 
 /// Height of air moves above the surface (m), at least: retract and approach go this far
 /// along the normal, or [`AIR_MARGIN_M`] beyond the scenario's clearance if that is more.
@@ -92,8 +94,8 @@ pub const AIR_STAGES: [AirStage; 6] = [
 
 impl AirMoves {
     /// Retract distance of the first stage (m).
-    pub fn base_lift(sc: &Scenario) -> f64 {
-        AIR_CLEARANCE_M.max(sc.limits.clearance_m + AIR_MARGIN_M)
+    pub fn base_lift(limits: &Limits) -> f64 {
+        AIR_CLEARANCE_M.max(limits.clearance_m + AIR_MARGIN_M)
     }
 
     /// The stage index of the air move to sub-path `g`.
@@ -211,12 +213,13 @@ struct Pass {
 
 /// Builds the coverage path of a scenario.
 pub fn coverage_path(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     air: &AirMoves,
 ) -> Result<CoveragePath, PathError> {
-    let probed = probe_region(sc, ws);
-    build_path(sc, ws, &probed, air)
+    let probed = probe_region(model, problem, ws);
+    build_path(model, problem, ws, &probed, air)
 }
 
 /// The region's passes as probed: where each is workable, its allowed step directions and
@@ -286,15 +289,15 @@ impl ProbedRegion {
     /// The region rectangle a left-out stretch of pass `k` between stroke coordinates `a0`
     /// and `a1` stands for: the pass's strip, from a probe spacing before the stretch to one
     /// after it (to the region's edge where the stretch reaches the pass's end).
-    fn stretch_rect(&self, sc: &Scenario, k: usize, a0: f64, a1: f64) -> [Vector2<f64>; 2] {
+    fn stretch_rect(&self, problem: &Problem, k: usize, a0: f64, a1: f64) -> [Vector2<f64>; 2] {
         let g = &self.geometry;
-        let (lo, hi) = (sc.region_min, sc.region_max);
+        let (lo, hi) = (problem.region.min, problem.region.max);
         let (s_lo, s_hi) = (lo.dot(&g.stroke_axis), hi.dot(&g.stroke_axis));
         let (mut b0, mut b1) = (a0.min(a1) - PROBE_SPACING_M, a0.max(a1) + PROBE_SPACING_M);
         // Reaching the pass's end: to the region's edge — a polygon's pass a disc radius
         // past its stretch (not across a keep-out to the pass's other stretch).
         let (r_lo, r_hi) = self.passes[k].range;
-        let shaped = sc.region_shape.is_some();
+        let shaped = problem.region.shape.is_some();
         if b0 <= r_lo {
             b0 = if shaped && r_lo - g.r > s_lo + 1e-9 {
                 r_lo - g.r
@@ -319,16 +322,16 @@ impl ProbedRegion {
 /// Replaces the left-out entries of `cov` by what the disc's footprint along its contact legs
 /// actually misses ([`crate::footprint`]): each entry keeps the misses in its stretch's
 /// rectangle, and the rest of the misses are reported as [`Exclusion::DiscShape`].
-pub fn account_footprint(sc: &Scenario, probed: &ProbedRegion, cov: &mut CoveragePath) {
-    let mut f = crate::footprint::Footprint::new(sc.region_min, sc.region_max);
-    if let Some(shape) = &sc.region_shape {
+pub fn account_footprint(problem: &Problem, probed: &ProbedRegion, cov: &mut CoveragePath) {
+    let mut f = crate::footprint::Footprint::new(problem.region.min, problem.region.max);
+    if let Some(shape) = &problem.region.shape {
         f.restrict_to(shape);
     }
-    let r = sc.disc_diameter_m / 2.0;
+    let r = problem.tool.disc_diameter_m / 2.0;
     for leg in cov.legs.iter().filter(|l| l.contact()) {
         let (a, b) = (
-            sc.surface.coordinates(&leg.start),
-            sc.surface.coordinates(&leg.end),
+            problem.site.surface.coordinates(&leg.start),
+            problem.site.surface.coordinates(&leg.end),
         );
         f.add_capsule(&a, &b, r);
     }
@@ -337,7 +340,7 @@ pub fn account_footprint(sc: &Scenario, probed: &ProbedRegion, cov: &mut Coverag
         .drain(..)
         .map(|u| {
             let a = |uv: [f64; 2]| probed.stroke_coordinate(&Vector2::from(uv));
-            let rect = probed.stretch_rect(sc, u.pass, a(u.from_uv), a(u.to_uv));
+            let rect = probed.stretch_rect(problem, u.pass, a(u.from_uv), a(u.to_uv));
             (u, rect)
         })
         .collect();
@@ -345,10 +348,10 @@ pub fn account_footprint(sc: &Scenario, probed: &ProbedRegion, cov: &mut Coverag
 }
 
 /// Probes every pass of the region (in parallel).
-pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
-    let [left, right, bottom, top] = sc.overrun_m;
+pub fn probe_region(model: &Model, problem: &Problem, ws: &mut KinState) -> ProbedRegion {
+    let [left, right, bottom, top] = problem.region.overrun_m;
     // Axes, and the overruns at the low and high end of each.
-    let (stroke_axis, step_axis, stroke_over, step_over) = match sc.stroke {
+    let (stroke_axis, step_axis, stroke_over, step_over) = match problem.stroke {
         Stroke::Vertical => (
             Vector2::new(0.0, 1.0),
             Vector2::new(1.0, 0.0),
@@ -362,9 +365,9 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
             (bottom, top),
         ),
     };
-    let (lo, hi) = (sc.region_min, sc.region_max);
-    let r = sc.disc_diameter_m / 2.0;
-    let spacing = sc.disc_diameter_m - sc.overlap_m;
+    let (lo, hi) = (problem.region.min, problem.region.max);
+    let r = problem.tool.disc_diameter_m / 2.0;
+    let spacing = problem.tool.disc_diameter_m - problem.tool.overlap_m;
     // The disc centre's range: its footprint reaches `over` past each edge.
     let inset = |a: f64, b: f64, (over_a, over_b): (f64, f64)| {
         let (a_in, b_in) = (a + r - over_a, b - r + over_b);
@@ -383,7 +386,7 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         c += spacing;
     }
     cs.push(c_hi);
-    if let Some(shape) = &sc.region_shape {
+    if let Some(shape) = &problem.region.shape {
         // Passes along the inner sides parallel to the strokes, where not one already.
         for c in shape.side_columns(&step_axis, r) {
             if c > c_lo && c < c_hi && cs.iter().all(|x| (x - c).abs() > 1e-3) {
@@ -410,18 +413,27 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
         let (left, right) = band_edges(k);
         right - left
     };
-    let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
+    let accel = problem
+        .limits
+        .tool_accel_m_s2
+        .unwrap_or(problem.map.accel_m_s2);
 
     // One pass per stretch of a pass line in the region: the rectangle's whole line, a
     // polygon's every stretch with the disc kept inside it.
-    let lanes: Vec<Lane> = match &sc.region_shape {
+    let lanes: Vec<Lane> = match &problem.region.shape {
         None => (0..cs.len())
             .map(|k| Lane::new(k, cs[k], (a_lo, a_hi)))
             .collect(),
         Some(shape) => (0..cs.len())
             .flat_map(|k| {
                 shape
-                    .pass_intervals(&step_axis, &stroke_axis, cs[k], r, &sc.overrun_m)
+                    .pass_intervals(
+                        &step_axis,
+                        &stroke_axis,
+                        cs[k],
+                        r,
+                        &problem.region.overrun_m,
+                    )
                     .into_iter()
                     .map(move |range| (k, range))
                     .collect::<Vec<_>>()
@@ -430,7 +442,7 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
             .collect(),
     };
     let centre = (lo + hi) / 2.0;
-    let reference = reference_posture(sc, ws, &centre).unwrap_or(sc.home_q());
+    let reference = reference_posture(model, problem, ws, &centre).unwrap_or(model.home_q());
     let geometry = PassGeometry {
         stroke_axis,
         step_axis,
@@ -448,13 +460,13 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
                 .map(|&k| {
                     let lane = &lanes[k];
                     let probe = |ws: &mut KinState, q: &JointVector| {
-                        probe_pass(sc, ws, &geometry, k, lane, band(lane.column), q)
+                        probe_pass(model, problem, ws, &geometry, k, lane, band(lane.column), q)
                     };
-                    probe_in_best_branch(sc, ws, lane, &reference, probe)
+                    probe_in_best_branch(model, problem, ws, lane, &reference, probe)
                 })
                 .collect::<Vec<_>>()
         },
-        &sc.robot,
+        &model.robot,
     );
     let mut uncovered = Vec::new();
     let mut passes = Vec::new();
@@ -480,7 +492,8 @@ pub fn probe_region(sc: &Scenario, ws: &mut KinState) -> ProbedRegion {
 /// the distinct best-conditioned branches at the middle of what is left out: the branch
 /// whose workable interval is longest (its reference posture, if not `reference`).
 fn probe_in_best_branch(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     lane: &Lane,
     reference: &JointVector,
@@ -497,7 +510,7 @@ fn probe_in_best_branch(
     }
     let middle = (Vector2::from(gap.from_uv) + Vector2::from(gap.to_uv)) / 2.0;
     let mut best = (pass, gaps, None);
-    for q in crate::branches::distinct_branches(sc, &middle, reference) {
+    for q in crate::branches::distinct_branches(model, problem, &middle, reference) {
         let (p, gaps) = probe(ws, &q);
         if length(&p) > length(&best.0) + PROBE_SPACING_M {
             best = (p, gaps, Some(q));
@@ -508,14 +521,15 @@ fn probe_in_best_branch(
 
 /// The coverage path over a probed region, with the air moves and pass cuts of `air`.
 pub fn build_path(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     probed: &ProbedRegion,
     air: &AirMoves,
 ) -> Result<CoveragePath, PathError> {
     let g = &probed.geometry;
     let (step_axis, r) = (g.step_axis, g.r);
-    let (lo, hi) = (sc.region_min, sc.region_max);
+    let (lo, hi) = (problem.region.min, problem.region.max);
     let band = |k: usize| probed.band(k);
     let uv = |c: f64, a: f64| probed.uv(c, a);
     let reference = probed.reference;
@@ -553,7 +567,7 @@ pub fn build_path(
     }
 
     // Direction rules → sub-paths (lists of pass indices in travel order).
-    let centre_c = sc.robot_centre_uv().dot(&step_axis);
+    let centre_c = problem.site.robot_centre_uv().dot(&step_axis);
     let nearest_centre = workable
         .iter()
         .enumerate()
@@ -575,7 +589,7 @@ pub fn build_path(
     };
     let plus_all = workable.iter().all(|&k| passes[k].step_plus);
     let minus_all = workable.iter().all(|&k| passes[k].step_minus);
-    let (groups, split_note) = match sc.split {
+    let (groups, split_note) = match problem.split {
         Split::None => (
             vec![(workable.clone(), 1.0)],
             "split: none (one zigzag, steps along +)".to_string(),
@@ -612,13 +626,13 @@ pub fn build_path(
 
     // A polygon's passes: chained where one steps to the next inside the region (each chain
     // a sub-path). Sub-paths split where a step could not be tracked.
-    let groups: Vec<(Vec<usize>, f64)> = match &sc.region_shape {
+    let groups: Vec<(Vec<usize>, f64)> = match &problem.region.shape {
         None => groups,
         Some(shape) => groups
             .into_iter()
             .flat_map(|(group, dir)| {
                 let steps_to = |a: usize, b: usize| {
-                    step_inside(shape, &sc.overrun_m, g, &passes[a], &passes[b])
+                    step_inside(shape, &problem.region.overrun_m, g, &passes[a], &passes[b])
                 };
                 crate::chains::chains(&group, |k| passes[k].c, |k| passes[k].interval, steps_to)
                     .into_iter()
@@ -645,7 +659,7 @@ pub fn build_path(
         .collect();
 
     // Legs.
-    let point = |c: f64, a: f64| sc.surface.point(&uv(c, a));
+    let point = |c: f64, a: f64| problem.site.surface.point(&uv(c, a));
     let mut legs = Vec::new();
     let mut sub_paths = Vec::new();
     let mut start_q = None;
@@ -669,12 +683,12 @@ pub fn build_path(
             }
             continue;
         }
-        let normal = sc.surface.normal.into_inner();
+        let normal = problem.site.surface.normal.into_inner();
         let stage = air.stage(key);
         let own_branch = air.branch_of(key).or(probed.branch_of(key));
         let reference = own_branch.unwrap_or(reference);
         let first_leg = legs.len();
-        let lift = normal * (AirMoves::base_lift(sc) + stage.extra_lift_m);
+        let lift = normal * (AirMoves::base_lift(&problem.limits) + stage.extra_lift_m);
         let mut up = true;
         let mut prev_end: Option<(f64, f64)> = None;
         let mut prev_pass = 0;
@@ -693,7 +707,8 @@ pub fn build_path(
                 // Start in the reference posture's branch, so that the joint path, pulled
                 // towards the reference, stays on it.
                 start_q = crate::probe::probe_static(
-                    sc,
+                    model,
+                    problem,
                     ws,
                     &uv(p.c, from),
                     &reference,
@@ -738,7 +753,7 @@ pub fn build_path(
                         let via = stage.via_m;
                         if via > 0.0 {
                             let m = (a + b) / 2.0 + normal * via;
-                            let q_m = crate::probe::air_posture(sc, ws, &m, &reference)
+                            let q_m = crate::probe::air_posture(model, problem, ws, &m, &reference)
                                 .ok_or_else(|| no_posture(&m))?;
                             legs.push(Leg {
                                 joint_target: Some(q_m),
@@ -746,7 +761,7 @@ pub fn build_path(
                             });
                         }
                         let from = legs.last().map_or(a, |l: &Leg| l.end);
-                        let target = crate::probe::air_posture(sc, ws, &b, &reference)
+                        let target = crate::probe::air_posture(model, problem, ws, &b, &reference)
                             .ok_or_else(|| no_posture(&b))?;
                         legs.push(Leg {
                             joint_target: Some(target),
@@ -782,7 +797,7 @@ pub fn build_path(
             why.join("; ")
         )));
     }
-    let region_area_m2 = match &sc.region_shape {
+    let region_area_m2 = match &problem.region.shape {
         Some(shape) => shape.area(),
         None => (hi.x - lo.x) * (hi.y - lo.y),
     };
@@ -856,7 +871,8 @@ impl Lane {
 /// the step directions allowed all along it, and the stretches left out (with `band` the
 /// width of region the pass covers).
 fn probe_pass(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     g: &PassGeometry,
     k: usize,
@@ -870,14 +886,14 @@ fn probe_pass(
     // What holding still must satisfy: in the optimal mode the emergency stop's rows apply
     // at rest too (its extra margin on the guard band, its fraction of the effort limits), and
     // a point that passes the probe but not those could only be crossed at zero speed.
-    let (lam, torque_use) = match sc.mode {
+    let (lam, torque_use) = match problem.mode {
         crate::scenario::Mode::Optimal => (
-            sc.limits.critical_percent
+            problem.limits.critical_percent
                 + crate::constraints::GUARD_BAND_PERCENT
                 + crate::constraints::STOP_EXTRA_PERCENT,
             crate::constraints::STOP_TORQUE_USE,
         ),
-        crate::scenario::Mode::AppendixA => (sc.limits.critical_percent, 1.0),
+        crate::scenario::Mode::AppendixA => (problem.limits.critical_percent, 1.0),
     };
     let mut seed = *reference;
     let mut ok: Vec<Option<JointVector>> = Vec::with_capacity(n_probe + 1);
@@ -887,27 +903,44 @@ fn probe_pass(
         // follows one branch continuously, so a point reachable only on another branch is not
         // workable for it either.
         let fallback = !ok.iter().any(|p| p.is_some());
-        let res = probe_static(sc, ws, &uv(c, a_of(i)), &seed, reference, fallback).and_then(|p| {
+        let res = probe_static(
+            model,
+            problem,
+            ws,
+            &uv(c, a_of(i)),
+            &seed,
+            reference,
+            fallback,
+        )
+        .and_then(|p| {
             // One forward kinematics for both checks.
-            kinematics::forward_kinematics(&sc.robot, ws, &p.q);
+            kinematics::forward_kinematics(&model.robot, ws, &p.q);
             let rate = [g.stroke_axis, g.step_axis]
                 .iter()
                 .map(|d| {
-                    kinematics::joint_accel_for_tool_accel(&sc.robot, ws, &sc.surface.direction(d))
-                        .amax()
+                    kinematics::joint_accel_for_tool_accel(
+                        &model.robot,
+                        ws,
+                        &problem.site.surface.direction(d),
+                    )
+                    .amax()
                 })
                 .fold(0.0, f64::max);
             if rate > MAX_JOINT_RATE_PER_M {
                 return Err(Exclusion::NearSingular);
             }
             // Grinding at rest: the static terms with each direction's wrench.
-            let tool = ws.tool_pose(&sc.robot).translation.vector;
+            let tool = ws.tool_pose(&model.robot).translation.vector;
             let grind_ok = [g.stroke_axis, -g.stroke_axis].iter().all(|d| {
-                let w =
-                    zmp::Wrench::grinding(&sc.surface, &sc.process, &sc.surface.direction(d), tool);
-                zmp::static_terms(&sc.robot, ws, &w)
+                let w = zmp::Wrench::grinding(
+                    &problem.site.surface,
+                    &problem.process,
+                    &problem.site.surface.direction(d),
+                    tool,
+                );
+                zmp::static_terms(&model.robot, ws, &w)
                     .zmp()
-                    .is_some_and(|z| sc.polygon.margins(&z).min() >= lam)
+                    .is_some_and(|z| model.polygon.margins(&z).min() >= lam)
             });
             if !grind_ok {
                 return Err(Exclusion::UnstableWhileGrinding);
@@ -915,16 +948,17 @@ fn probe_pass(
             // Holding the pose at rest, in the air and grinding in any direction of the
             // zigzag, within `torque_use` of the effort limits.
             let holds = |w: &zmp::Wrench| {
-                let tau = kinematics::static_torques(&sc.robot, ws, &w.external());
-                (0..sc.robot.dof()).all(|k| tau[k].abs() <= torque_use * sc.robot.effort_limit[k])
+                let tau = kinematics::static_torques(&model.robot, ws, &w.external());
+                (0..model.robot.dof())
+                    .all(|k| tau[k].abs() <= torque_use * model.robot.effort_limit[k])
             };
             let dirs = [g.stroke_axis, -g.stroke_axis, g.step_axis, -g.step_axis];
             let torque_ok = holds(&zmp::Wrench::zero(tool))
                 && dirs.iter().all(|d| {
                     holds(&zmp::Wrench::grinding(
-                        &sc.surface,
-                        &sc.process,
-                        &sc.surface.direction(d),
+                        &problem.site.surface,
+                        &problem.process,
+                        &problem.site.surface.direction(d),
                         tool,
                     ))
                 });
@@ -1000,8 +1034,8 @@ fn probe_pass(
     let (mut plus, mut minus) = (interval.is_some(), interval.is_some());
     if let Some((s, e)) = best {
         for q in ok[s..=e].iter().flatten() {
-            plus &= direction_allowed(sc, ws, q, &g.step_axis, g.accel);
-            minus &= direction_allowed(sc, ws, q, &(-g.step_axis), g.accel);
+            plus &= direction_allowed(model, problem, ws, q, &g.step_axis, g.accel);
+            minus &= direction_allowed(model, problem, ws, q, &(-g.step_axis), g.accel);
         }
     }
     (

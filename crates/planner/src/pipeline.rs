@@ -13,8 +13,9 @@ use kinematics::{JointVector, KinState};
 use crate::clearance::{check_leg, LegClearance};
 use crate::constraints::{self, point_rows, PathRows, PointRows};
 use crate::joint_path::{collision_at, track_legs, JointPath, JointPathError, PathPoint};
+use crate::model::Model;
 use crate::path::Leg;
-use crate::scenario::Scenario;
+use crate::problem::Problem;
 
 /// What a worker found on one leg.
 struct LegRows {
@@ -52,28 +53,30 @@ fn clearance_error(c: &LegClearance, points: &[PathPoint]) -> Option<JointPathEr
 
 /// Clearance of one leg's points.
 pub(crate) fn leg_clearance(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     leg: &Leg,
     points: &[PathPoint],
 ) -> LegClearance {
-    kind_clearance(sc, ws, leg.kind, points)
+    kind_clearance(model, problem, ws, leg.kind, points)
 }
 
 /// Clearance of the points of a leg of `kind`.
 pub(crate) fn kind_clearance(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     kind: crate::path::LegKind,
     points: &[PathPoint],
 ) -> LegClearance {
     check_leg(
-        &sc.robot,
-        sc.collision(),
+        &model.robot,
+        model.collision(),
         ws,
-        &sc.planes,
-        sc.contact_plane,
-        &sc.clearance_rules(),
+        &problem.site.planes,
+        problem.site.contact_plane,
+        &problem.clearance_rules(),
         kind,
         points,
     )
@@ -84,7 +87,8 @@ pub(crate) fn kind_clearance(
 /// along the path, else the first clearance shortfall, each with the index of its leg;
 /// [`JointPathError::Cancelled`] once `cancel` is set (checked between legs).
 pub fn track_and_build(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     legs: &[Leg],
     start_q: &JointVector,
@@ -93,14 +97,17 @@ pub fn track_and_build(
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
     let threads = crate::parallel::thread_count();
-    track_and_build_on(sc, ws, legs, start_q, reference, lambda, threads, cancel)
+    track_and_build_on(
+        model, problem, ws, legs, start_q, reference, lambda, threads, cancel,
+    )
 }
 
 /// [`track_and_build`]: with `threads` ≤ 1 the serial `track` then `build` on this thread,
 /// otherwise overlapped on the shared pool.
 #[allow(clippy::too_many_arguments)]
 pub fn track_and_build_on(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     legs: &[Leg],
     start_q: &JointVector,
@@ -109,20 +116,30 @@ pub fn track_and_build_on(
     threads: usize,
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
-    let ds_max = sc.limits.segment_m;
+    let ds_max = problem.limits.segment_m;
     if threads <= 1 {
-        let path = track_legs(sc, ws, legs, start_q, reference, ds_max, cancel, |_, _| {})?;
-        let rows = constraints::build(sc, &path, legs, lambda);
+        let path = track_legs(
+            model,
+            problem,
+            ws,
+            legs,
+            start_q,
+            reference,
+            ds_max,
+            cancel,
+            |_, _| {},
+        )?;
+        let rows = constraints::build(model, problem, &path, legs, lambda);
         let mut clearance = Vec::with_capacity(legs.len());
         for (leg, range) in path.leg_ranges.iter().enumerate() {
             let points = &path.points[range.clone()];
             for p in points {
-                kinematics::forward_kinematics(&sc.robot, ws, &p.q);
-                if let Some(hit) = collision_at(sc, ws, p) {
+                kinematics::forward_kinematics(&model.robot, ws, &p.q);
+                if let Some(hit) = collision_at(model, problem, ws, p) {
                     return Err((leg, hit));
                 }
             }
-            clearance.push(leg_clearance(sc, ws, &legs[leg], points));
+            clearance.push(leg_clearance(model, problem, ws, &legs[leg], points));
         }
         first_clearance_failure(&path, &clearance)?;
         return Ok(Tracked {
@@ -139,7 +156,8 @@ pub fn track_and_build_on(
     let tracked = rayon::in_place_scope(|scope| {
         let (finished, stop) = (&finished, &stop);
         let tracked = track_legs(
-            sc,
+            model,
+            problem,
             ws,
             legs,
             start_q,
@@ -152,7 +170,7 @@ pub fn track_and_build_on(
                     if stop.load(Ordering::Relaxed) {
                         return;
                     }
-                    let rows = leg_rows(sc, legs, lambda, first, &points);
+                    let rows = leg_rows(model, problem, legs, lambda, first, &points);
                     // Poisoned only by a panicking task, which the scope re-raises.
                     if let Ok(mut done) = finished.lock() {
                         done.push(rows);
@@ -200,32 +218,33 @@ fn first_clearance_failure(path: &JointPath, clearance: &[LegClearance]) -> Resu
 /// Rows, the first collision and the clearance of one tracked leg (`first`: its first index
 /// in the path).
 fn leg_rows(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     legs: &[Leg],
     lambda: f64,
     first: usize,
     points: &[PathPoint],
 ) -> LegRows {
-    let mut ws = KinState::new(&sc.robot);
+    let mut ws = KinState::new(&model.robot);
     let mut collision = None;
     let leg = &legs[points[0].leg];
-    let rules = sc.clearance_rules();
+    let rules = problem.clearance_rules();
     let mut clearance = crate::clearance::LegCheck::new(
-        &sc.robot,
-        sc.collision(),
-        &sc.planes,
-        sc.contact_plane,
+        &model.robot,
+        model.collision(),
+        &problem.site.planes,
+        problem.site.contact_plane,
         &rules,
         leg.kind,
     );
     let rows = points
         .iter()
         .map(|p| {
-            let r = point_rows(sc, &mut ws, p, legs, lambda);
+            let r = point_rows(model, problem, &mut ws, p, legs, lambda);
             // point_rows leaves ws at p's poses: the collision and clearance checks
             // reuse them.
             if collision.is_none() {
-                collision = collision_at(sc, &ws, p);
+                collision = collision_at(model, problem, &ws, p);
             }
             clearance.visit(&ws, p);
             r

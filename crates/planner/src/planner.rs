@@ -16,6 +16,7 @@ use crate::constraints::{
 };
 use crate::joint_path::{JointPath, JointPathError};
 use crate::joint_values::JointValues;
+use crate::model::Model;
 use crate::path::{
     build_path, probe_region, AirMoves, CoveragePath, LegKind, PassCut, PathError, ProbedRegion,
     Uncovered,
@@ -26,8 +27,9 @@ use crate::plan::{
     Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
 };
 use crate::probe::Exclusion;
+use crate::problem::Problem;
 use crate::row_source::min_keeping_nan;
-use crate::scenario::{Mode, Scenario};
+use crate::scenario::Mode;
 use crate::toppra::{self, Infeasible};
 use crate::trajectory::Trajectory;
 
@@ -60,35 +62,53 @@ pub enum PlanError {
 }
 
 /// Plans a scenario in its mode: the trajectory, sharing the scenario's robot.
-pub fn solve(sc: &Scenario) -> Result<Trajectory, PlanError> {
-    solve_cancellable(sc, &AtomicBool::new(false))
+pub fn solve(model: &Model, problem: &Problem) -> Result<Trajectory, PlanError> {
+    solve_cancellable(model, problem, &AtomicBool::new(false))
 }
 
 /// [`solve`], cancellable as [`plan_cancellable`].
-pub fn solve_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Trajectory, PlanError> {
-    let plan = plan_cancellable(sc, cancel)?;
-    Trajectory::new(Arc::new(sc.model()), plan).map_err(|e| PlanError::Inconsistent(e.to_string()))
+pub fn solve_cancellable(
+    model: &Model,
+    problem: &Problem,
+    cancel: &AtomicBool,
+) -> Result<Trajectory, PlanError> {
+    let plan = plan_cancellable(model, problem, cancel)?;
+    Trajectory::new(Arc::new(model.checker_model()), plan)
+        .map_err(|e| PlanError::Inconsistent(e.to_string()))
 }
 
 /// Plans a scenario in its mode: the plan file's content.
-pub fn plan(sc: &Scenario) -> Result<Plan, PlanError> {
-    plan_cancellable(sc, &AtomicBool::new(false))
+pub fn plan(model: &Model, problem: &Problem) -> Result<Plan, PlanError> {
+    plan_cancellable(model, problem, &AtomicBool::new(false))
 }
 
 /// [`plan`], giving up with [`PlanError::Cancelled`] once `cancel` is set (checked between
 /// legs while tracking and while time scaling). Reads no clock for it: the caller decides.
-pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, PlanError> {
+pub fn plan_cancellable(
+    model: &Model,
+    problem: &Problem,
+    cancel: &AtomicBool,
+) -> Result<Plan, PlanError> {
     let started = Instant::now();
-    let mut ws = KinState::new(&sc.robot);
-    let probed = probe_region(sc, &mut ws);
+    let mut ws = KinState::new(&model.robot);
+    let probed = probe_region(model, problem, &mut ws);
     let mut air = AirMoves::default();
     let mut branches = BranchSearch::default();
     loop {
-        let (cov, tracked) = track_region(sc, &mut ws, &probed, &mut air, &mut branches, cancel)?;
-        match time_scale(sc, &mut ws, &cov, &tracked, cancel) {
+        let (cov, tracked) = track_region(
+            model,
+            problem,
+            &mut ws,
+            &probed,
+            &mut air,
+            &mut branches,
+            cancel,
+        )?;
+        match time_scale(model, problem, &mut ws, &cov, &tracked, cancel) {
             Ok((profile_x, profile_u)) => {
                 let plan = assemble(
-                    sc,
+                    model,
+                    problem,
                     &cov,
                     &tracked.path,
                     &tracked.rows,
@@ -115,7 +135,16 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
                     reason: Exclusion::UnstableWhileGrinding,
                     detail: format!("leg {leg} ({:?}): {source}", l.kind),
                 };
-                give_up_part(sc, &probed, &mut air, &mut branches, &cov, leg, &failure);
+                give_up_part(
+                    model,
+                    problem,
+                    &probed,
+                    &mut air,
+                    &mut branches,
+                    &cov,
+                    leg,
+                    &failure,
+                );
             }
             Err(e) => return Err(e),
         }
@@ -126,24 +155,25 @@ pub fn plan_cancellable(sc: &Scenario, cancel: &AtomicBool) -> Result<Plan, Plan
 /// scenario's mode (speed and emergency-stop caps, then the passes). A stage of [`plan`],
 /// public for the per-stage bench.
 pub fn time_scale(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     cov: &CoveragePath,
     tracked: &Tracked,
     cancel: &AtomicBool,
 ) -> Result<(Vec<f64>, Vec<f64>), PlanError> {
     let (jp, rows) = (&tracked.path, &tracked.rows);
-    check_static_limit(sc, jp, rows)?;
+    check_static_limit(model, problem, jp, rows)?;
     // The rows the time scaling keeps: the scenario's wrench, or every corner of its band.
     let wrenches: Vec<&PathRows> = match &tracked.band {
-        Some(_) if sc.mode == Mode::AppendixA => return Err(PlanError::BandNeedsOptimal),
+        Some(_) if problem.mode == Mode::AppendixA => return Err(PlanError::BandNeedsOptimal),
         Some(band) => band.rows.iter().collect(),
         None => vec![rows],
     };
-    let caps = match sc.mode {
+    let caps = match problem.mode {
         Mode::Optimal => wrenches
             .iter()
-            .map(|rows| speed_caps(sc, jp, rows))
+            .map(|rows| speed_caps(model, problem, jp, rows))
             .reduce(|a, b| {
                 a.iter()
                     .zip(&b)
@@ -160,12 +190,12 @@ pub fn time_scale(
             return Err(PlanError::Cancelled);
         }
         let ds = jp.leg_ds[leg];
-        match sc.mode {
+        match problem.mode {
             Mode::Optimal => {
                 let caps = &caps[range.clone()];
                 let corners: Vec<&[PointRows]> = wrenches.iter().map(|r| r.leg(leg)).collect();
-                let a_max = sc.limits.tool_accel_m_s2;
-                let limits = LegConstraints::band(&corners, caps, a_max, &sc.actuators);
+                let a_max = problem.limits.tool_accel_m_s2;
+                let limits = LegConstraints::band(&corners, caps, a_max, &model.actuators);
                 let p = toppra::solve(&limits.set()?, ds, toppra::Start::rest(ds))
                     .and_then(toppra::check_crossable)
                     .map_err(|source| PlanError::Infeasible {
@@ -184,7 +214,7 @@ pub fn time_scale(
                 }
             }
             Mode::AppendixA => {
-                let v = crate::appendix_a::solve(sc, ws, jp, rows, range, ds);
+                let v = crate::appendix_a::solve(model, problem, ws, jp, rows, range, ds);
                 for (k, i) in range.clone().enumerate() {
                     profile_x[i] = v[k] * v[k];
                     let seg = if k + 1 < range.len() { k } else { k - 1 };
@@ -205,14 +235,16 @@ pub fn time_scale(
 /// back). The region is probed once; each retry rebuilds and retracks the path. The left-out
 /// entries of the result are what the disc's footprint misses.
 pub fn track_with_safe_air_moves(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     cancel: &AtomicBool,
 ) -> Result<(CoveragePath, Tracked), PlanError> {
-    let probed = probe_region(sc, ws);
+    let probed = probe_region(model, problem, ws);
     let mut branches = BranchSearch::default();
     track_region(
-        sc,
+        model,
+        problem,
         ws,
         &probed,
         &mut AirMoves::default(),
@@ -224,21 +256,22 @@ pub fn track_with_safe_air_moves(
 /// [`track_with_safe_air_moves`] over a probed region, starting from (and adding to) the air
 /// moves and cuts of `air`.
 fn track_region(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     probed: &ProbedRegion,
     air: &mut AirMoves,
     branches: &mut BranchSearch,
     cancel: &AtomicBool,
 ) -> Result<(CoveragePath, Tracked), PlanError> {
-    let lambda = sc.limits.critical_percent;
-    let guard = if sc.mode == Mode::Optimal {
+    let lambda = problem.limits.critical_percent;
+    let guard = if problem.mode == Mode::Optimal {
         GUARD_BAND_PERCENT
     } else {
         0.0
     };
     loop {
-        let cov = match build_path(sc, ws, probed, air) {
+        let cov = match build_path(model, problem, ws, probed, air) {
             Err(PathError::NoTransfer { first_pass, at }) => {
                 escalate(air, first_pass, || {
                     format!("no collision-free posture in the air at {at:.3?}")
@@ -248,7 +281,8 @@ fn track_region(
             other => other?,
         };
         let (leg, error) = match track_and_build(
-            sc,
+            model,
+            problem,
             ws,
             &cov.legs,
             &cov.start_q,
@@ -258,11 +292,13 @@ fn track_region(
         ) {
             Ok(mut tracked) => {
                 let mut cov = cov;
-                crate::path::account_footprint(sc, probed, &mut cov);
-                if let Some(band) = &sc.band {
+                crate::path::account_footprint(problem, probed, &mut cov);
+                if let Some(band) = &problem.band {
                     let (path, rows) = (&tracked.path, &tracked.rows);
                     let line = zmp::guarded_line(lambda, guard);
-                    tracked.band = Some(BandRows::build(sc, band, path, &cov.legs, rows, line));
+                    tracked.band = Some(BandRows::build(
+                        model, problem, band, path, &cov.legs, rows, line,
+                    ));
                 }
                 return Ok((cov, tracked));
             }
@@ -286,7 +322,16 @@ fn track_region(
             // failed; a step no air move can replace cuts back the pass it enters, from that
             // end.
             (LegKind::Stroke | LegKind::Step, Some(_)) if air.cuts.len() < MAX_PASS_CUTS => {
-                give_up_part(sc, probed, air, branches, &cov, leg, &Failure::of(&error));
+                give_up_part(
+                    model,
+                    problem,
+                    probed,
+                    air,
+                    branches,
+                    &cov,
+                    leg,
+                    &Failure::of(&error),
+                );
             }
             _ => return Err(error.into()),
         }
@@ -319,7 +364,8 @@ impl Failure {
 /// After `failure` on pass leg `leg` of `cov`: the pass's next branch to try, or, with none
 /// left (or none to try: a pass no air move reaches), the cut of its best branch.
 fn give_up_part(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     probed: &ProbedRegion,
     air: &mut AirMoves,
     branches: &mut BranchSearch,
@@ -329,7 +375,7 @@ fn give_up_part(
 ) {
     let l = &cov.legs[leg];
     let pass = failed_pass(cov, leg, failure);
-    let cut = cut_pass(sc, probed, air, l, pass, failure);
+    let cut = cut_pass(problem, probed, air, l, pass, failure);
     if air.unsplittable.contains(&pass) {
         air.cuts.push(cut);
         return;
@@ -338,11 +384,11 @@ fn give_up_part(
         pass,
         at_uv: failure
             .tool
-            .map(|p| sc.surface.coordinates(&Vector3::from(p))),
+            .map(|p| problem.site.surface.coordinates(&Vector3::from(p))),
         reference: l.reference.unwrap_or(cov.reference_q),
         entered_from_air: cov.first_pass[l.sub_path] == pass,
     };
-    if let Some(cut) = branches.next(sc, probed, air, &failed, cut) {
+    if let Some(cut) = branches.next(model, problem, probed, air, &failed, cut) {
         air.cuts.push(cut);
     }
 }
@@ -375,7 +421,7 @@ fn failed_pass(cov: &CoveragePath, leg: usize, failure: &Failure) -> usize {
 /// Each further cut of the same pass gives up twice as much, so a pass whose start cannot be
 /// entered is settled in a few tries.
 fn cut_pass(
-    sc: &Scenario,
+    problem: &Problem,
     probed: &ProbedRegion,
     air: &AirMoves,
     leg: &crate::path::Leg,
@@ -390,7 +436,7 @@ fn cut_pass(
         .map_or(probed_interval, |cut| cut.keep);
     let margin = CUT_MARGIN_M * 2f64.powi(earlier.count().min(20) as i32);
     let (a0, a1) = interval.unwrap_or((0.0, 0.0));
-    let coord = |p: &Vector3<f64>| probed.stroke_coordinate(&sc.surface.coordinates(p));
+    let coord = |p: &Vector3<f64>| probed.stroke_coordinate(&problem.site.surface.coordinates(p));
     let (from, to) = (coord(&leg.start), coord(&leg.end));
     let at = error.tool.map_or(from, |tool| coord(&Vector3::from(tool)));
     let forward = leg.kind == LegKind::Step || to >= from;
@@ -449,13 +495,13 @@ fn escalate(air: &mut AirMoves, g: usize, why: impl FnOnce() -> String) {
 }
 
 /// Cap on ṡ² at every point: tool and joint speeds, and the emergency stop from it.
-fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
-    map_stops(sc, jp, rows, |leg, i, d| {
+fn speed_caps(model: &Model, problem: &Problem, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
+    map_stops(model, problem, jp, rows, |leg, i, d| {
         let rows = rows.leg(leg);
         let points = &jp.points[jp.leg_ranges[leg].clone()];
         estop_cap(
-            &sc.polygon,
-            &sc.actuators,
+            &model.polygon,
+            &model.actuators,
             rows,
             points,
             i,
@@ -468,7 +514,8 @@ fn speed_caps(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
 /// `f(leg, point index in the leg, stop distance)` for the stop from every point, in path
 /// order, in one pass over the whole path split over the cores.
 fn map_stops<R: Send>(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     jp: &JointPath,
     rows: &PathRows,
     f: impl Fn(usize, usize, f64) -> R + Sync,
@@ -485,7 +532,7 @@ fn map_stops<R: Send>(
                 .map(|&(leg, i)| {
                     let range = &jp.leg_ranges[leg];
                     let d = stop_distance(
-                        sc.limits.stop_distance_m,
+                        problem.limits.stop_distance_m,
                         rows.leg(leg)[i].tool_dir.norm(),
                         jp.points[range.start + i].s,
                         jp.points[range.end - 1].s,
@@ -494,7 +541,7 @@ fn map_stops<R: Send>(
                 })
                 .collect::<Vec<R>>()
         },
-        &sc.robot,
+        &model.robot,
     )
     .into_iter()
     .flatten()
@@ -540,17 +587,22 @@ pub(crate) fn check_finite(plan: &Plan) -> Result<(), PlanError> {
 
 /// Static margin without the wrench (the pose the unit rests in after any stop) against the
 /// static limit, from the rows' constant terms minus the wrench's share.
-fn check_static_limit(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Result<(), PlanError> {
+fn check_static_limit(
+    model: &Model,
+    problem: &Problem,
+    jp: &JointPath,
+    rows: &PathRows,
+) -> Result<(), PlanError> {
     for (p, r) in jp.points.iter().zip(rows.iter()) {
         let t = r.zmp.terms_const.sub(&zmp::wrench_terms(&r.wrench));
         let m = t
             .zmp()
-            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
-        if m.min() < sc.limits.static_percent {
+            .map_or(Margins::LIFT_OFF, |z| model.polygon.margins(&z));
+        if m.min() < problem.limits.static_percent {
             return Err(PlanError::StaticLimit {
                 at_m: p.s,
                 margin: m.min(),
-                limit: sc.limits.static_percent,
+                limit: problem.limits.static_percent,
             });
         }
     }
@@ -558,18 +610,25 @@ fn check_static_limit(sc: &Scenario, jp: &JointPath, rows: &PathRows) -> Result<
 }
 
 /// Worst margins of the emergency stop from every point at its planned speed.
-fn stop_margins(sc: &Scenario, jp: &JointPath, rows: &PathRows, x: &[f64]) -> Vec<Margins> {
-    map_stops(sc, jp, rows, |leg, i, d| {
+fn stop_margins(
+    model: &Model,
+    problem: &Problem,
+    jp: &JointPath,
+    rows: &PathRows,
+    x: &[f64],
+) -> Vec<Margins> {
+    map_stops(model, problem, jp, rows, |leg, i, d| {
         let range = jp.leg_ranges[leg].clone();
         let v2 = x[range.start + i];
-        estop_margins(&sc.polygon, rows.leg(leg), &jp.points[range], i, d, v2)
+        estop_margins(&model.polygon, rows.leg(leg), &jp.points[range], i, d, v2)
     })
 }
 
 /// The worst of the planned motion at one corner of a band: its rows at every sample's
 /// (s̈, ṡ²), and the stop from every sample.
 fn corner_summary(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     jp: &JointPath,
     rows: &PathRows,
     x: &[f64],
@@ -581,20 +640,20 @@ fn corner_summary(
         s_lat: f64::INFINITY,
     };
     let (mut torque, mut normal) = (0.0f64, f64::INFINITY);
-    let effort = &sc.robot.effort_limit;
+    let effort = &model.robot.effort_limit;
     for (i, r) in rows.iter().enumerate() {
         let t = r.zmp.terms_at(u[i], x[i]);
         let m = t
             .zmp()
-            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z));
+            .map_or(Margins::LIFT_OFF, |z| model.polygon.margins(&z));
         worst = worst.worst(&m);
         normal = normal.min(t.n);
         let tau = r.zmp.torque.at(u[i], x[i]);
-        for k in 0..sc.robot.dof() {
+        for k in 0..model.robot.dof() {
             torque = torque.max(tau[k].abs() / effort[k]);
         }
     }
-    let stop = stop_margins(sc, jp, rows, x).iter().fold(
+    let stop = stop_margins(model, problem, jp, rows, x).iter().fold(
         Margins {
             s_long: f64::INFINITY,
             s_lat: f64::INFINITY,
@@ -674,7 +733,8 @@ pub fn sample_with(
 /// for the per-stage bench.
 #[allow(clippy::too_many_arguments)]
 pub fn assemble(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     cov: &CoveragePath,
     jp: &JointPath,
     rows: &PathRows,
@@ -684,11 +744,11 @@ pub fn assemble(
     u: &[f64],
     started: Instant,
 ) -> Plan {
-    let robot = &sc.robot;
-    let lambda = sc.limits.critical_percent;
+    let robot = &model.robot;
+    let lambda = problem.limits.critical_percent;
     let mut samples = Vec::with_capacity(jp.points.len());
     let mut t = 0.0;
-    let stops = stop_margins(sc, jp, rows, x);
+    let stops = stop_margins(model, problem, jp, rows, x);
     let mut summary = Summary {
         min_s_long: f64::INFINITY,
         min_s_lat: f64::INFINITY,
@@ -708,7 +768,7 @@ pub fn assemble(
                 }
             }
             let (sample, m) = sample_with(
-                &sc.polygon,
+                &model.polygon,
                 robot.dof(),
                 &jp.points[i],
                 &rows[i],
@@ -787,40 +847,41 @@ pub fn assemble(
     summary.split = cov.split_note.clone();
     if let Some(band) = band {
         summary.band_corners = (band.corners.iter().zip(&band.rows))
-            .map(|(corner, rows)| corner_summary(sc, jp, rows, x, u, corner))
+            .map(|(corner, rows)| corner_summary(model, problem, jp, rows, x, u, corner))
             .collect();
     }
     summary.compute_time_s = started.elapsed().as_secs_f64();
     Plan {
         format: PLAN_FORMAT.to_string(),
         version: PLAN_VERSION,
-        robot: robot_info(sc),
-        scenario: sc.path.display().to_string(),
-        mode: sc.mode,
-        limits: sc.limits,
+        robot: robot_info(model),
+        scenario: problem.name.clone(),
+        mode: problem.mode,
+        limits: problem.limits,
         process: ProcessInfo {
-            normal_force_n: sc.process.normal_force_n,
-            friction_coefficient: sc.process.friction_coefficient,
-            torque_nm: sc.process.torque_nm,
-            spindle_sign: sc.process.spindle_sign,
-            band: sc.band,
+            normal_force_n: problem.process.normal_force_n,
+            friction_coefficient: problem.process.friction_coefficient,
+            torque_nm: problem.process.torque_nm,
+            spindle_sign: problem.process.spindle_sign,
+            band: problem.band,
         },
         surface: SurfaceInfo {
-            kind: sc.surface.kind,
-            origin: v3(&sc.surface.origin),
-            x_axis: v3(&sc.surface.x_axis),
-            y_axis: v3(&sc.surface.y_axis),
-            normal: v3(&sc.surface.normal),
+            kind: problem.site.surface.kind,
+            origin: v3(&problem.site.surface.origin),
+            x_axis: v3(&problem.site.surface.x_axis),
+            y_axis: v3(&problem.site.surface.y_axis),
+            normal: v3(&problem.site.surface.normal),
             region: [
-                sc.region_min.x,
-                sc.region_min.y,
-                sc.region_max.x,
-                sc.region_max.y,
+                problem.region.min.x,
+                problem.region.min.y,
+                problem.region.max.x,
+                problem.region.max.y,
             ],
-            region_polygon: sc.region_shape.as_ref().map(|r| r.to_info()),
+            region_polygon: problem.region.shape.as_ref().map(|r| r.to_info()),
         },
         room: RoomInfo {
-            planes: sc
+            planes: problem
+                .site
                 .planes
                 .iter()
                 .map(|p| PlaneInfo {
@@ -829,17 +890,17 @@ pub fn assemble(
                     normal: v3(&p.normal),
                 })
                 .collect(),
-            work_plane: sc.contact_plane,
+            work_plane: problem.site.contact_plane,
         },
         sub_paths: cov.sub_paths.clone(),
         path: PathInfo {
-            stroke: sc.stroke,
-            split: sc.split,
-            disc_diameter_m: sc.disc_diameter_m,
-            disc_thickness_m: sc.robot_desc.disc_thickness_m,
-            overlap_m: sc.overlap_m,
-            overrun_m: sc.overrun_m,
-            step_axis: match sc.stroke {
+            stroke: problem.stroke,
+            split: problem.split,
+            disc_diameter_m: problem.tool.disc_diameter_m,
+            disc_thickness_m: model.description.disc_thickness_m,
+            overlap_m: problem.tool.overlap_m,
+            overrun_m: problem.region.overrun_m,
+            step_axis: match problem.stroke {
                 crate::scenario::Stroke::Vertical => [1.0, 0.0],
                 crate::scenario::Stroke::Horizontal => [0.0, 1.0],
             },
@@ -869,9 +930,9 @@ pub fn assemble(
     }
 }
 
-fn robot_info(sc: &Scenario) -> RobotInfo {
-    let r = &sc.robot;
-    let d = &sc.robot_desc;
+fn robot_info(model: &Model) -> RobotInfo {
+    let r = &model.robot;
+    let d = &model.description;
     let n = r.dof();
     let names: Vec<String> = r.joint_names().map(String::from).collect();
     RobotInfo {

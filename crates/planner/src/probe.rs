@@ -8,7 +8,8 @@ use kinematics::{
 use nalgebra::{Vector2, Vector3};
 use zmp::{evaluate, Margins, Wrench};
 
-use crate::scenario::Scenario;
+use crate::model::Model;
+use crate::problem::Problem;
 
 pub use plan_format::Exclusion;
 
@@ -37,19 +38,20 @@ pub const REFERENCE_SEEDS: usize = 48;
 /// from the home posture and from spread seeds, the best-conditioned one (largest inverse
 /// condition number of the 5-DoF task), so that the joint path starts far from singularities.
 pub fn reference_posture(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     _ws: &mut KinState,
     uv: &Vector2<f64>,
 ) -> Option<JointVector> {
-    postures_at(sc, uv).first().copied()
+    postures_at(model, problem, uv).first().copied()
 }
 
 /// The collision-free IK solutions at `uv` from the home posture and from spread seeds
 /// ([`REFERENCE_SEEDS`]), best-conditioned first (ties to the earlier seed). Several may be
 /// the same posture.
-pub fn postures_at(sc: &Scenario, uv: &Vector2<f64>) -> Vec<JointVector> {
-    let target = sc.tool_target(&sc.surface.point(uv));
-    let scene = sc.collision_scene();
+pub fn postures_at(model: &Model, problem: &Problem, uv: &Vector2<f64>) -> Vec<JointVector> {
+    let target = problem.site.tool_target(&problem.site.surface.point(uv));
+    let scene = problem.site.collision_scene(model.collision());
     let seeds: Vec<usize> = (0..=REFERENCE_SEEDS).collect();
     // Seeds are independent: solve them on all cores, keep the best-conditioned solution
     // (ties to the earliest seed, so the result does not depend on the core count).
@@ -60,12 +62,12 @@ pub fn postures_at(sc: &Scenario, uv: &Vector2<f64>) -> Vec<JointVector> {
                 .iter()
                 .filter_map(|&k| {
                     let seed = if k == 0 {
-                        sc.home_q()
+                        model.home_q()
                     } else {
-                        kinematics::restart_seed(&sc.robot, k)
+                        kinematics::restart_seed(&model.robot, k)
                     };
                     let sol = solve_ik(
-                        &sc.robot,
+                        &model.robot,
                         ws,
                         &target,
                         &seed,
@@ -74,16 +76,16 @@ pub fn postures_at(sc: &Scenario, uv: &Vector2<f64>) -> Vec<JointVector> {
                         Some(&scene),
                     )
                     .ok()?;
-                    kinematics::forward_kinematics(&sc.robot, ws, &sol.q);
+                    kinematics::forward_kinematics(&model.robot, ws, &sol.q);
                     Some((
-                        kinematics::manipulability_5dof(&sc.robot, ws).inverse_condition,
+                        kinematics::manipulability_5dof(&model.robot, ws).inverse_condition,
                         k,
                         sol.q,
                     ))
                 })
                 .collect::<Vec<_>>()
         },
-        &sc.robot,
+        &model.robot,
     );
     let mut found: Vec<_> = found.into_iter().flatten().collect();
     found.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
@@ -94,15 +96,16 @@ pub fn postures_at(sc: &Scenario, uv: &Vector2<f64>) -> Vec<JointVector> {
 /// static check at surface point `uv`. Minimum-norm steps from the warm seed resolve the redundancy by
 /// continuity, as the joint path does.
 pub fn probe_static(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     uv: &Vector2<f64>,
     seed: &JointVector,
     reference: &JointVector,
     fallback: bool,
 ) -> Result<Probe, Exclusion> {
-    let target = sc.tool_target(&sc.surface.point(uv));
-    let scene = sc.collision_scene();
+    let target = problem.site.tool_target(&problem.site.surface.point(uv));
+    let scene = problem.site.collision_scene(model.collision());
     // A probe 2 cm from a solved neighbour converges in a handful of iterations; one that
     // needs dozens is at a singularity or out of reach, so stop early.
     let opts = IkOptions {
@@ -117,7 +120,7 @@ pub fn probe_static(
     };
     for &(s, restarts) in attempts {
         match solve_ik_with_restarts(
-            &sc.robot,
+            &model.robot,
             ws,
             &target,
             &s,
@@ -129,16 +132,16 @@ pub fn probe_static(
             Ok(sol) => {
                 let zero = JointVector::zeros();
                 let m = evaluate(
-                    &sc.robot,
+                    &model.robot,
                     ws,
                     &sol.q,
                     &zero,
                     &zero,
                     &Wrench::zero(target.position),
-                    &sc.polygon,
+                    &model.polygon,
                 )
                 .margins;
-                if m.min() < sc.limits.static_percent {
+                if m.min() < problem.limits.static_percent {
                     return Err(Exclusion::StaticallyUnstable);
                 }
                 return Ok(Probe {
@@ -157,39 +160,41 @@ pub fn probe_static(
 /// accelerations `accels` (m/s², signed along `dir`) from rest: one forward kinematics and
 /// one task inverse (q̈ is linear in the tool acceleration).
 fn grinding_margins_at<const N: usize>(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     q: &JointVector,
     dir: &Vector2<f64>,
     accels: &[f64; N],
 ) -> [Margins; N] {
-    let robot = &sc.robot;
+    let robot = &model.robot;
     kinematics::forward_kinematics(robot, ws, q);
     kinematics::update_world_inertias(robot, ws);
     let tool = ws.tool_pose(robot).translation.vector;
-    let d: Vector3<f64> = sc.surface.direction(dir);
+    let d: Vector3<f64> = problem.site.surface.direction(dir);
     let unit_qdd = joint_accel_for_tool_accel(robot, ws, &d);
-    let w = Wrench::grinding(&sc.surface, &sc.process, &d, tool);
+    let w = Wrench::grinding(&problem.site.surface, &problem.process, &d, tool);
     let zero = JointVector::zeros();
     accels.map(|a| {
         kinematics::motion_at_current_pose(robot, ws, &zero, &(unit_qdd * a));
         zmp::zmp_terms(robot, ws, &w)
             .zmp()
-            .map_or(Margins::LIFT_OFF, |z| sc.polygon.margins(&z))
+            .map_or(Margins::LIFT_OFF, |z| model.polygon.margins(&z))
     })
 }
 
 /// True when moving along `dir` at `q` keeps the ZMP inside the critical lines at rest and
 /// when accelerating or braking at `accel` m/s² (the direction rule of thesis §5.7).
 pub fn direction_allowed(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     q: &JointVector,
     dir: &Vector2<f64>,
     accel: f64,
 ) -> bool {
-    let lambda = sc.limits.critical_percent;
-    grinding_margins_at(sc, ws, q, dir, &[0.0, accel, -accel])
+    let lambda = problem.limits.critical_percent;
+    grinding_margins_at(model, problem, ws, q, dir, &[0.0, accel, -accel])
         .iter()
         .all(|m| m.min() >= lambda)
 }
@@ -197,19 +202,20 @@ pub fn direction_allowed(
 /// A collision-free posture with the tool at `point` (off the surface) and the disc axis
 /// normal to the surface, in the branch of `reference`.
 pub fn air_posture(
-    sc: &Scenario,
+    model: &Model,
+    problem: &Problem,
     ws: &mut KinState,
     point: &Vector3<f64>,
     reference: &JointVector,
 ) -> Option<JointVector> {
-    let target = sc.tool_target(point);
+    let target = problem.site.tool_target(point);
     let posture = PostureObjective {
         reference: *reference,
         gain: 0.05,
     };
-    let scene = sc.collision_scene();
+    let scene = problem.site.collision_scene(model.collision());
     solve_ik_with_restarts(
-        &sc.robot,
+        &model.robot,
         ws,
         &target,
         reference,

@@ -4,10 +4,13 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use kinematics::{CollisionModel, Plane, Robot, RobotDescription};
+use kinematics::Plane;
 use nalgebra::{Vector2, Vector3};
 use serde::Deserialize;
-use zmp::{ProcessParams, SupportPolygon, Surface};
+use zmp::{ProcessParams, Surface};
+
+use crate::model::Model;
+use crate::problem::{Problem, Region, Site, Tool};
 
 pub use plan_format::band::ForceBand;
 pub use plan_format::{Limits, Mode, Split, Stroke};
@@ -21,58 +24,58 @@ pub struct ScenarioError {
     pub reason: String,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawScenario {
-    robot: PathBuf,
-    placement: RawPlacement,
-    surface: RawSurface,
+pub struct ScenarioSpec {
+    pub robot: PathBuf,
+    pub placement: PlacementSpec,
+    pub surface: SurfaceSpec,
     #[serde(default)]
-    room: RawRoom,
-    region: RawRegion,
+    pub room: RoomSpec,
+    pub region: RegionSpec,
     #[serde(default)]
-    tool: RawTool,
-    process: RawProcess,
-    limits: RawLimits,
+    pub tool: ToolSpec,
+    pub process: ProcessSpec,
+    pub limits: LimitsSpec,
     #[serde(default)]
-    mode: Mode,
+    pub mode: Mode,
     #[serde(default)]
-    split: Split,
+    pub split: Split,
     #[serde(default)]
-    stroke: Stroke,
+    pub stroke: Stroke,
     #[serde(default)]
-    map: RawMap,
+    pub map: MapSpec,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawPlacement {
+pub struct PlacementSpec {
     /// Distance from S to the wall / plane along its normal (m); ignored for ceiling/ground.
     #[serde(default)]
-    distance_m: Option<f64>,
+    pub distance_m: Option<f64>,
     #[serde(default)]
-    lateral_m: f64,
+    pub lateral_m: f64,
     /// Height of a prismatic joint (V1's slider): a number, or "free".
     #[serde(default)]
-    slider_m: Option<SliderSetting>,
+    pub slider_m: Option<SliderSpec>,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(untagged)]
-enum SliderSetting {
+pub enum SliderSpec {
     Height(f64),
     Word(FreeWord),
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(rename_all = "lowercase")]
-enum FreeWord {
+pub enum FreeWord {
     Free,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
-enum RawSurface {
+pub enum SurfaceSpec {
     Wall,
     Ceiling {
         height_m: f64,
@@ -85,55 +88,55 @@ enum RawSurface {
     },
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawRoom {
+pub struct RoomSpec {
     /// Ceiling height for collision checks (m); none if omitted.
     #[serde(default)]
-    ceiling_height_m: Option<f64>,
+    pub ceiling_height_m: Option<f64>,
     /// Neighbouring walls across the worked wall or plane, at these surface x coordinates
     /// (m): [left, right] corners of the room.
     #[serde(default)]
-    side_walls_u_m: Option<[f64; 2]>,
+    pub side_walls_u_m: Option<[f64; 2]>,
     /// Further room planes (a pillar face, a cupboard front), in S.
     #[serde(default)]
-    planes: Vec<RawPlane>,
+    pub planes: Vec<PlaneSpec>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawPlane {
-    name: String,
-    point: [f64; 3],
+pub struct PlaneSpec {
+    pub name: String,
+    pub point: [f64; 3],
     /// Into the room (free space).
-    normal: [f64; 3],
+    pub normal: [f64; 3],
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawRegion {
+pub struct RegionSpec {
     /// [min, max] along the surface x axis (m): the region, or with `polygon_m` the
     /// rectangle its outline is clipped to.
     #[serde(default)]
-    u_m: Option<[f64; 2]>,
+    pub u_m: Option<[f64; 2]>,
     /// [min, max] along the surface y axis (m).
     #[serde(default)]
-    v_m: Option<[f64; 2]>,
+    pub v_m: Option<[f64; 2]>,
     /// The region's outline, [u, v] vertices (m).
     #[serde(default)]
-    polygon_m: Option<Vec<[f64; 2]>>,
+    pub polygon_m: Option<Vec<[f64; 2]>>,
     /// Polygons cut out of the region (a window, a socket, a pipe).
     #[serde(default)]
-    keep_outs_m: Vec<Vec<[f64; 2]>>,
+    pub keep_outs_m: Vec<Vec<[f64; 2]>>,
     /// How far the disc may grind past each edge: one number, or [left, right, bottom, top]
     /// (u min, u max, v min, v max).
     #[serde(default)]
-    overrun_m: Option<RawOverrun>,
+    pub overrun_m: Option<OverrunSpec>,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(untagged)]
-enum RawOverrun {
+pub enum OverrunSpec {
     All(f64),
     Edges([f64; 4]),
     Word(AutoWord),
@@ -141,32 +144,32 @@ enum RawOverrun {
 
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(rename_all = "lowercase")]
-enum AutoWord {
+pub enum AutoWord {
     Auto,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-struct RawTool {
+pub struct ToolSpec {
     #[serde(default)]
-    disc_diameter_m: Option<f64>,
+    pub disc_diameter_m: Option<f64>,
     #[serde(default)]
-    overlap_m: Option<f64>,
+    pub overlap_m: Option<f64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawProcess {
-    normal_force_n: RawBand,
-    friction_coefficient: RawBand,
+pub struct ProcessSpec {
+    pub normal_force_n: BandSpec,
+    pub friction_coefficient: BandSpec,
     #[serde(default)]
-    torque_nm: f64,
+    pub torque_nm: f64,
 }
 
 /// A process value, or a band `[low, high]` the plan must hold for (docs/robust-band.md).
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(untagged)]
-enum RawBand {
+pub enum BandSpec {
     One(f64),
     Band([f64; 2]),
 }
@@ -176,13 +179,13 @@ enum RawBand {
 fn band_in_range(
     file: &str,
     field: &str,
-    raw: RawBand,
+    raw: BandSpec,
     lo: f64,
     hi: f64,
 ) -> Result<([f64; 2], bool), ScenarioError> {
     match raw {
-        RawBand::One(v) => in_range(file, field, v, lo, hi).map(|v| ([v, v], false)),
-        RawBand::Band([a, b]) => {
+        BandSpec::One(v) => in_range(file, field, v, lo, hi).map(|v| ([v, v], false)),
+        BandSpec::Band([a, b]) => {
             let a = in_range(file, &format!("{field}[0]"), a, lo, hi)?;
             let b = in_range(file, &format!("{field}[1]"), b, lo, hi)?;
             if a > b {
@@ -197,21 +200,21 @@ fn band_in_range(
     }
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawLimits {
-    tool_speed_m_s: f64,
+pub struct LimitsSpec {
+    pub tool_speed_m_s: f64,
     #[serde(default)]
     tool_accel_m_s2: Option<f64>,
-    critical_percent: f64,
+    pub critical_percent: f64,
     #[serde(default = "default_static")]
-    static_percent: f64,
-    stop_distance_m: f64,
-    segment_m: f64,
+    pub static_percent: f64,
+    pub stop_distance_m: f64,
+    pub segment_m: f64,
     #[serde(default = "default_clearance")]
-    clearance_m: f64,
+    pub clearance_m: f64,
     #[serde(default = "default_contact_tolerance")]
-    contact_tolerance_m: f64,
+    pub contact_tolerance_m: f64,
 }
 
 fn default_clearance() -> f64 {
@@ -226,20 +229,20 @@ fn default_static() -> f64 {
     25.0
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawMap {
+pub struct MapSpec {
     #[serde(default = "default_map_accel")]
     accel_m_s2: f64,
     #[serde(default)]
-    grid: RawGrid,
+    pub grid: GridSpec,
 }
 
-impl Default for RawMap {
+impl Default for MapSpec {
     fn default() -> Self {
-        RawMap {
+        MapSpec {
             accel_m_s2: default_map_accel(),
-            grid: RawGrid::default(),
+            grid: GridSpec::default(),
         }
     }
 }
@@ -248,24 +251,24 @@ fn default_map_accel() -> f64 {
     1.0
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-struct RawGrid {
+pub struct GridSpec {
     /// polar (default) or rect.
     #[serde(default)]
-    kind: GridKind,
+    pub kind: GridKind,
     #[serde(default)]
-    centre_m: Option<[f64; 2]>,
+    pub centre_m: Option<[f64; 2]>,
     #[serde(default)]
-    radius_m: Option<f64>,
+    pub radius_m: Option<f64>,
     #[serde(default)]
-    rings: Option<usize>,
+    pub rings: Option<usize>,
     #[serde(default)]
-    spokes: Option<usize>,
+    pub spokes: Option<usize>,
     #[serde(default)]
-    nu: Option<usize>,
+    pub nu: Option<usize>,
     #[serde(default)]
-    nv: Option<usize>,
+    pub nv: Option<usize>,
 }
 
 #[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq)]
@@ -283,94 +286,32 @@ pub struct MapSettings {
     pub grid: zmp::maps::Grid,
 }
 
-/// A validated scenario with its robot loaded.
+/// A validated scenario file: the robot it names and the task, each planned as its own value
+/// (`planner::solve(&sc.model, &sc.problem)`).
 pub struct Scenario {
     pub path: PathBuf,
     /// Shared with the trajectories planned from it.
-    pub robot_desc: Arc<RobotDescription>,
-    /// The robot with the slider locked if the scenario fixes it.
-    pub robot: Robot,
-    /// The robot's effort and acceleration limits as the rows use them (from `robot`).
-    pub actuators: crate::constraints::ActuatorLimits,
-    pub slider_m: Option<f64>,
-    pub polygon: SupportPolygon,
-    pub surface: Surface,
-    /// Room planes for collision; `planes[contact_plane]` is the worked surface.
-    pub planes: Vec<Plane>,
-    pub contact_plane: usize,
-    /// The region's bounding box: the region itself unless `region_shape` is given.
-    pub region_min: Vector2<f64>,
-    pub region_max: Vector2<f64>,
-    /// A region that is not a plain rectangle (an outline, keep-outs); `None`: the box.
-    pub region_shape: Option<crate::region::RegionShape>,
-    /// How far the disc's footprint may reach past each region edge, [left, right, bottom,
-    /// top] (u min, u max, v min, v max; m, 0 to the disc radius).
-    pub overrun_m: [f64; 4],
-    pub disc_diameter_m: f64,
-    pub overlap_m: f64,
-    /// The process; for a band, at the band's centre (what the samples report).
-    pub process: ProcessParams,
-    /// The normal force and friction band the plan must hold for, if one was given.
-    pub band: Option<ForceBand>,
-    pub limits: Limits,
-    pub mode: Mode,
-    pub split: Split,
-    pub stroke: Stroke,
-    pub map: MapSettings,
+    pub model: Arc<Model>,
+    pub problem: Problem,
 }
 
 impl Scenario {
-    pub fn collision(&self) -> &CollisionModel {
-        &self.robot_desc.collision
-    }
-
-    /// Collision environment: the room's planes, the tool allowed to touch the worked surface.
-    pub fn collision_scene(&self) -> kinematics::CollisionScene<'_> {
-        kinematics::CollisionScene {
-            model: self.collision(),
-            planes: &self.planes,
-            contact_plane: Some(self.contact_plane),
-        }
-    }
-
-    /// What the clearance checks demand.
-    pub fn clearance_rules(&self) -> crate::clearance::ClearanceRules {
-        crate::clearance::ClearanceRules {
-            clearance_m: self.limits.clearance_m,
-            contact_tolerance_m: self.limits.contact_tolerance_m,
-        }
-    }
-
-    /// IK target with the tool at `point` (S) and the disc flat on the worked surface.
-    pub fn tool_target(&self, point: &Vector3<f64>) -> kinematics::IkTarget {
-        kinematics::IkTarget {
-            position: *point,
-            axis: self.surface.tool_axis(),
-        }
-    }
-
-    /// What verify and the trajectory need of the robot: the one planned with (slider locked),
-    /// its support polygon and collision geometry, shared (no file is read again).
-    pub fn model(&self) -> verify::Model {
-        verify::Model {
-            robot: self.robot.clone(),
-            polygon: self.polygon.clone(),
-            collision: Some(self.robot_desc.clone()),
-        }
-    }
-
-    /// The robot's seed posture with the slider at the scenario's height.
-    pub fn home_q(&self) -> kinematics::JointVector {
-        let mut q = self.robot_desc.home_q;
-        if let (Some(h), Some(i)) = (self.slider_m, self.robot.first_prismatic()) {
-            q[i] = h;
-        }
-        q
-    }
-
-    /// Where the robot's centre line (S) meets the surface, in surface coordinates.
-    pub fn robot_centre_uv(&self) -> Vector2<f64> {
-        self.surface.coordinates(&Vector3::zeros())
+    /// The scenario `spec` (built in code, or parsed) planned with `robot` (whose files
+    /// `spec.robot` names; loaded once by the caller): the slider locked and the disc mounted
+    /// as `spec` says, every field checked. `path` names it in errors.
+    pub fn from_spec(
+        spec: &ScenarioSpec,
+        robot: &Model,
+        path: &Path,
+    ) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let model = model_of(spec, robot, &file)?;
+        let problem = problem_of(spec, &model, &file)?;
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            model: Arc::new(model),
+            problem,
+        })
     }
 
     /// Reads and validates a scenario file.
@@ -400,9 +341,9 @@ impl Scenario {
         overrides: &Overrides,
     ) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let mut raw: RawScenario = parse_yaml(text, &file)?;
-        overrides.apply(&mut raw);
-        validate(raw, path, dir, &file).map_err(|mut e| {
+        let mut spec: ScenarioSpec = parse_yaml(text, &file)?;
+        overrides.apply(&mut spec);
+        load_spec(&spec, path, dir, &file).map_err(|mut e| {
             if overrides.covers(&e.field) {
                 e.field.push_str(OVERRIDE_MARK);
             }
@@ -435,7 +376,7 @@ pub struct Overrides {
 const OVERRIDE_MARK: &str = " (override)";
 
 impl Overrides {
-    fn apply(&self, raw: &mut RawScenario) {
+    fn apply(&self, raw: &mut ScenarioSpec) {
         let l = &mut raw.limits;
         // `+ 0.0` turns a −0.0 into 0.0, so that equal requests give equal plans.
         let set = |field: &mut f64, v: Option<f64>| {
@@ -528,57 +469,113 @@ fn finite3(file: &str, field: &str, v: [f64; 3]) -> Result<Vector3<f64>, Scenari
     }
 }
 
-fn validate(
-    raw: RawScenario,
+/// `spec` with the robot it names loaded (relative to `base_dir`).
+fn load_spec(
+    spec: &ScenarioSpec,
     path: &Path,
     base_dir: &Path,
     file: &str,
 ) -> Result<Scenario, ScenarioError> {
-    let robot_path = base_dir.join(&raw.robot);
-    let mut robot_desc =
-        RobotDescription::load(&robot_path).map_err(|e| err(file, "robot", e.to_string()))?;
-    let polygon =
-        SupportPolygon::new(&robot_desc.support_polygon).map_err(|e| err(file, "robot", e))?;
+    let robot =
+        Model::load(&base_dir.join(&spec.robot)).map_err(|e| err(file, "robot", e.to_string()))?;
+    Scenario::from_spec(spec, &robot, path)
+}
 
-    // Placement and slider.
+/// The robot a scenario plans with: `robot` with the slider locked as the placement says
+/// and the tool's disc mounted.
+fn model_of(spec: &ScenarioSpec, robot: &Model, file: &str) -> Result<Model, ScenarioError> {
+    let slider_m = match spec.placement.slider_m {
+        Some(SliderSpec::Height(h)) => Some(h),
+        Some(SliderSpec::Word(FreeWord::Free)) | None => None,
+    };
+    let model = robot
+        .with_slider(slider_m)
+        .map_err(|e| err(file, "placement.slider_m", e.to_string()))?;
+    let disc = positive(
+        file,
+        "tool.disc_diameter_m",
+        spec.tool
+            .disc_diameter_m
+            .unwrap_or(robot.description.disc_diameter_m),
+        1.0,
+    )?;
+    model
+        .with_disc(disc)
+        .map_err(|e| err(file, "tool.disc_diameter_m", e.to_string()))
+}
+
+/// The task of `spec`, validated against the robot `model` it is planned with.
+fn problem_of(spec: &ScenarioSpec, model: &Model, file: &str) -> Result<Problem, ScenarioError> {
+    let site = site_of(spec, model, file)?;
+    let (shape, [u0, u1], [v0, v1]) = region_of(file, &spec.region)?;
+    let tool = tool_of(&spec.tool, model, file)?;
+    let disc = tool.disc_diameter_m;
+    let checked = |edges: [f64; 4]| -> Result<[f64; 4], ScenarioError> {
+        let mut out = [0.0; 4];
+        for (o, v) in out.iter_mut().zip(edges) {
+            *o = in_range(file, "region.overrun_m", v, 0.0, disc / 2.0)?;
+        }
+        Ok(out)
+    };
+    let overrun_m = match spec.region.overrun_m {
+        // Not yet `auto` by default: passes reaching the edges of the bundled walls run into
+        // stretches the joint path cannot follow, which needs the planner to switch IK branch
+        // there first (issue 11).
+        None => [0.0; 4],
+        Some(OverrunSpec::Word(AutoWord::Auto)) => open_edge_overrun(
+            &site.surface,
+            &site.planes,
+            site.contact_plane,
+            [u0, u1, v0, v1],
+            disc / 2.0,
+        ),
+        Some(OverrunSpec::All(v)) => checked([v; 4])?,
+        Some(OverrunSpec::Edges(e)) => checked(e)?,
+    };
+    let (process, band) = process_of(&spec.process, model, file)?;
+    Ok(Problem {
+        name: file.to_string(),
+        site,
+        region: Region {
+            min: Vector2::new(u0, v0),
+            max: Vector2::new(u1, v1),
+            shape,
+            overrun_m,
+        },
+        tool,
+        process,
+        band,
+        limits: limits_of(&spec.limits, file)?,
+        mode: spec.mode,
+        split: spec.split,
+        stroke: spec.stroke,
+        map: map_of(&spec.map, [u0, u1], [v0, v1], file)?,
+    })
+}
+
+/// The worked surface at the placement, and the room's planes (the ground always).
+fn site_of(spec: &ScenarioSpec, model: &Model, file: &str) -> Result<Site, ScenarioError> {
     let lateral = in_range(
         file,
         "placement.lateral_m",
-        raw.placement.lateral_m,
+        spec.placement.lateral_m,
         -5.0,
         5.0,
     )?;
-    let prismatic = robot_desc.robot.first_prismatic();
-    let (robot, slider_m) = match (raw.placement.slider_m, prismatic) {
-        (Some(SliderSetting::Height(h)), Some(i)) => {
-            let (lo, hi) = (robot_desc.robot.lower[i], robot_desc.robot.upper[i]);
-            let h = in_range(file, "placement.slider_m", h, lo, hi)?;
-            (robot_desc.robot.with_locked_joint(i, h), Some(h))
-        }
-        (Some(SliderSetting::Height(_)), None) => {
-            return Err(err(
-                file,
-                "placement.slider_m",
-                "this robot has no slider (no prismatic joint); remove the field or use \"free\"",
-            ));
-        }
-        (Some(SliderSetting::Word(FreeWord::Free)) | None, _) => (robot_desc.robot.clone(), None),
-    };
-
-    // Surface and room planes. The ground is always there.
     let ground_plane = Plane::new("ground", Vector3::zeros(), Vector3::z_axis());
     let mut planes = vec![ground_plane];
     let distance = |field: &str| -> Result<f64, ScenarioError> {
-        let d = raw
+        let d = spec
             .placement
             .distance_m
             .ok_or_else(|| err(file, field, "is required for this surface"))?;
         positive(file, field, d, 5.0)
     };
-    let (surface, contact_plane) = match raw.surface {
-        RawSurface::Wall => {
+    let (surface, contact_plane) = match spec.surface {
+        SurfaceSpec::Wall => {
             let d = distance("placement.distance_m")?;
-            let half_length = polygon
+            let half_length = model
+                .polygon
                 .vertices()
                 .iter()
                 .map(|v| v.x)
@@ -596,14 +593,14 @@ fn validate(
             planes.push(Plane::new("wall", s.origin, s.normal));
             (s, 1)
         }
-        RawSurface::Ceiling { height_m } => {
+        SurfaceSpec::Ceiling { height_m } => {
             let h = positive(file, "surface.height_m", height_m, 6.0)?;
             let s = Surface::ceiling(h, 0.0, lateral);
             planes.push(Plane::new("ceiling", s.origin, s.normal));
             (s, 1)
         }
-        RawSurface::Ground => (Surface::ground(0.0, lateral), 0),
-        RawSurface::Plane {
+        SurfaceSpec::Ground => (Surface::ground(0.0, lateral), 0),
+        SurfaceSpec::Plane {
             point,
             normal,
             x_hint,
@@ -623,7 +620,22 @@ fn validate(
             (s, 1)
         }
     };
-    if let Some(h) = raw.room.ceiling_height_m {
+    room_planes(&spec.room, &surface, &mut planes, file)?;
+    Ok(Site {
+        surface,
+        planes,
+        contact_plane,
+    })
+}
+
+/// The room's planes besides the worked surface and the ground, appended to `planes`.
+fn room_planes(
+    room: &RoomSpec,
+    surface: &Surface,
+    planes: &mut Vec<Plane>,
+    file: &str,
+) -> Result<(), ScenarioError> {
+    if let Some(h) = room.ceiling_height_m {
         let h = positive(file, "room.ceiling_height_m", h, 6.0)?;
         if !matches!(surface.kind, zmp::SurfaceKind::Ceiling) {
             planes.push(Plane::new(
@@ -633,8 +645,7 @@ fn validate(
             ));
         }
     }
-
-    if let Some([left, right]) = raw.room.side_walls_u_m {
+    if let Some([left, right]) = room.side_walls_u_m {
         if !matches!(
             surface.kind,
             zmp::SurfaceKind::Wall | zmp::SurfaceKind::Plane
@@ -667,7 +678,7 @@ fn validate(
             nalgebra::Unit::new_normalize(-x),
         ));
     }
-    for (i, p) in raw.room.planes.iter().enumerate() {
+    for (i, p) in room.planes.iter().enumerate() {
         let field = format!("room.planes[{i}]");
         let point = finite3(file, &format!("{field}.point"), p.point)?;
         let n = finite3(file, &format!("{field}.normal"), p.normal)?;
@@ -684,32 +695,16 @@ fn validate(
         }
         planes.push(plane);
     }
+    Ok(())
+}
 
-    // Region.
-    let (shape, [u0, u1], [v0, v1]) = region_of(file, &raw.region)?;
-    // Tool and process.
-    let disc = positive(
-        file,
-        "tool.disc_diameter_m",
-        raw.tool
-            .disc_diameter_m
-            .unwrap_or(robot_desc.disc_diameter_m),
-        1.0,
-    )?;
-    if disc != robot_desc.disc_diameter_m {
-        // The collision model's disc is the one this scenario grinds with.
-        let thickness = robot_desc.disc_thickness_m;
-        robot_desc
-            .set_disc(kinematics::Disc {
-                diameter_m: disc,
-                thickness_m: thickness,
-            })
-            .map_err(|e| err(file, "tool.disc_diameter_m", e.to_string()))?;
-    }
+/// The disc (the model's, which [`model_of`] mounted) and the passes' overlap.
+fn tool_of(spec: &ToolSpec, model: &Model, file: &str) -> Result<Tool, ScenarioError> {
+    let disc = model.description.disc_diameter_m;
     let overlap = in_range(
         file,
         "tool.overlap_m",
-        raw.tool.overlap_m.unwrap_or(0.2 * disc),
+        spec.overlap_m.unwrap_or(0.2 * disc),
         0.0,
         disc,
     )?;
@@ -720,39 +715,29 @@ fn validate(
             format!("{overlap} must be smaller than the disc diameter {disc}"),
         ));
     }
-    let checked = |edges: [f64; 4]| -> Result<[f64; 4], ScenarioError> {
-        let mut out = [0.0; 4];
-        for (o, v) in out.iter_mut().zip(edges) {
-            *o = in_range(file, "region.overrun_m", v, 0.0, disc / 2.0)?;
-        }
-        Ok(out)
-    };
-    let overrun_m = match raw.region.overrun_m {
-        // Not yet `auto` by default: passes reaching the edges of the bundled walls run into
-        // stretches the joint path cannot follow, which needs the planner to switch IK branch
-        // there first (issue 11).
-        None => [0.0; 4],
-        Some(RawOverrun::Word(AutoWord::Auto)) => open_edge_overrun(
-            &surface,
-            &planes,
-            contact_plane,
-            [u0, u1, v0, v1],
-            disc / 2.0,
-        ),
-        Some(RawOverrun::All(v)) => checked([v; 4])?,
-        Some(RawOverrun::Edges(e)) => checked(e)?,
-    };
+    Ok(Tool {
+        disc_diameter_m: disc,
+        overlap_m: overlap,
+    })
+}
+
+/// The process at the band's centre, and the band if one was given.
+fn process_of(
+    spec: &ProcessSpec,
+    model: &Model,
+    file: &str,
+) -> Result<(ProcessParams, Option<ForceBand>), ScenarioError> {
     let (force, force_band) = band_in_range(
         file,
         "process.normal_force_n",
-        raw.process.normal_force_n,
+        spec.normal_force_n,
         0.0,
         500.0,
     )?;
     let (friction, friction_band) = band_in_range(
         file,
         "process.friction_coefficient",
-        raw.process.friction_coefficient,
+        spec.friction_coefficient,
         0.0,
         2.0,
     )?;
@@ -766,12 +751,13 @@ fn validate(
     let process = ProcessParams {
         normal_force_n,
         friction_coefficient,
-        torque_nm: in_range(file, "process.torque_nm", raw.process.torque_nm, 0.0, 100.0)?,
-        spindle_sign: robot_desc.spindle_sign,
+        torque_nm: in_range(file, "process.torque_nm", spec.torque_nm, 0.0, 100.0)?,
+        spindle_sign: model.description.spindle_sign,
     };
+    Ok((process, band))
+}
 
-    // Limits.
-    let l = &raw.limits;
+fn limits_of(l: &LimitsSpec, file: &str) -> Result<Limits, ScenarioError> {
     let static_percent = in_range(file, "limits.static_percent", l.static_percent, 0.0, 99.0)?;
     let limits = Limits {
         tool_speed_m_s: positive(file, "limits.tool_speed_m_s", l.tool_speed_m_s, 5.0)?,
@@ -807,9 +793,17 @@ fn validate(
             ),
         ));
     }
+    Ok(limits)
+}
 
-    // Map grid (defaults: polar over the region's circumscribed circle).
-    let g = &raw.map.grid;
+/// Map grid (defaults: polar over the region's circumscribed circle).
+fn map_of(
+    spec: &MapSpec,
+    [u0, u1]: [f64; 2],
+    [v0, v1]: [f64; 2],
+    file: &str,
+) -> Result<MapSettings, ScenarioError> {
+    let g = &spec.grid;
     let centre = g
         .centre_m
         .map(|c| Vector2::new(c[0], c[1]))
@@ -831,34 +825,9 @@ fn validate(
         },
     };
     grid.validate().map_err(|e| err(file, "map.grid", e))?;
-    let map = MapSettings {
-        accel_m_s2: positive(file, "map.accel_m_s2", raw.map.accel_m_s2, 50.0)?,
+    Ok(MapSettings {
+        accel_m_s2: positive(file, "map.accel_m_s2", spec.accel_m_s2, 50.0)?,
         grid,
-    };
-
-    Ok(Scenario {
-        path: path.to_path_buf(),
-        robot_desc: Arc::new(robot_desc),
-        actuators: crate::constraints::ActuatorLimits::of(&robot),
-        robot,
-        slider_m,
-        polygon,
-        surface,
-        planes,
-        contact_plane,
-        region_min: Vector2::new(u0, v0),
-        region_max: Vector2::new(u1, v1),
-        region_shape: shape,
-        overrun_m,
-        disc_diameter_m: disc,
-        overlap_m: overlap,
-        process,
-        band,
-        limits,
-        mode: raw.mode,
-        split: raw.split,
-        stroke: raw.stroke,
-        map,
     })
 }
 
@@ -937,7 +906,7 @@ type RegionOf = (Option<crate::region::RegionShape>, [f64; 2], [f64; 2]);
 
 /// The region: a rectangle (`u_m`, `v_m`; no shape), or an outline (`polygon_m`, clipped to
 /// `u_m` × `v_m` if given too) and keep-outs cutting it; with its bounding box.
-fn region_of(file: &str, raw: &RawRegion) -> Result<RegionOf, ScenarioError> {
+fn region_of(file: &str, raw: &RegionSpec) -> Result<RegionOf, ScenarioError> {
     let rect = match (raw.u_m, raw.v_m) {
         (Some(u), Some(v)) => Some(rectangle_of(file, u, v)?),
         (None, None) => None,

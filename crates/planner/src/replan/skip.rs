@@ -13,7 +13,7 @@ use super::*;
 use crate::joint_path::{collision_at, reversed, shifted, track_legs};
 use crate::path::{AirMoves, AirStage, Leg, AIR_STAGES};
 use crate::pipeline::kind_clearance;
-use crate::Scenario;
+use crate::{Model, Problem};
 
 /// Where a skip goes on: the original's leg `leg` and everything after it; with
 /// `own_approach`, `leg` is the original's air approach to a sub-path, which the transfer
@@ -37,7 +37,8 @@ impl Base {
     /// plan's scenario (its collision scene and limits shape the air moves).
     pub fn replan_skipping(
         &self,
-        sc: &Scenario,
+        model: &Model,
+        problem: &Problem,
         from: From,
         changes: &Changes,
     ) -> Result<ReplanOutcome, ReplanError> {
@@ -45,7 +46,7 @@ impl Base {
         let Some(skip) = changes.skip else {
             return self.replan(from, changes);
         };
-        self.check_scenario(sc)?;
+        self.check_scenario(model, problem)?;
         let c = self.conditions(changes)?;
         let (loc, stop, at_t) = self.start_at(from)?;
         let leg = loc.leg;
@@ -68,7 +69,7 @@ impl Base {
         } else {
             (Vec::new(), None, self.point_between(&c, &loc).0)
         };
-        let (air, target) = self.air_legs(sc, &rest_at, &targets)?;
+        let (air, target) = self.air_legs(model, problem, &rest_at, &targets)?;
         let sub_path = self.plan.legs[leg].sub_path;
         for a in air {
             let rows = self.air_rows(&c, &a.points);
@@ -114,9 +115,9 @@ impl Base {
     }
 
     /// The scenario must be the plan's: the same joints and the same surface.
-    fn check_scenario(&self, sc: &Scenario) -> Result<(), ReplanError> {
-        let same_joints = sc.robot.dof() == self.ctx.robot.dof();
-        let n: Vector3<f64> = sc.surface.normal.into_inner();
+    fn check_scenario(&self, model: &Model, problem: &Problem) -> Result<(), ReplanError> {
+        let same_joints = model.robot.dof() == self.ctx.robot.dof();
+        let n: Vector3<f64> = problem.site.surface.normal.into_inner();
         let same_surface = (n - Vector3::from(self.plan.surface.normal)).amax() < 1e-9;
         if same_joints && same_surface {
             Ok(())
@@ -215,14 +216,15 @@ impl Base {
     /// reversed, so the plan joins the target leg exactly.
     fn air_legs(
         &self,
-        sc: &Scenario,
+        model: &Model,
+        problem: &Problem,
         rest_at: &PathPoint,
         targets: &[Option<Target>],
     ) -> Result<(Vec<AirLeg>, Option<Target>), ReplanError> {
         let mut last = None;
         for &target in targets {
             for stage in &AIR_STAGES {
-                match self.air_legs_in(sc, rest_at, target, stage) {
+                match self.air_legs_in(model, problem, rest_at, target, stage) {
                     Ok(legs) => return Ok((legs, target)),
                     Err(e) => last = Some(e),
                 }
@@ -234,19 +236,30 @@ impl Base {
     /// [`Base::air_legs`] in one air stage.
     fn air_legs_in(
         &self,
-        sc: &Scenario,
+        model: &Model,
+        problem: &Problem,
         rest_at: &PathPoint,
         target: Option<Target>,
         stage: &AirStage,
     ) -> Result<Vec<AirLeg>, ReplanError> {
-        let normal = sc.surface.normal.into_inner();
-        let lift = normal * (AirMoves::base_lift(sc) + stage.extra_lift_m);
+        let normal = problem.site.surface.normal.into_inner();
+        let lift = normal * (AirMoves::base_lift(&problem.limits) + stage.extra_lift_m);
         let sub_path = self.plan.legs[rest_at.leg].sub_path;
-        let mut ws = KinState::new(&sc.robot);
+        let mut ws = KinState::new(&model.robot);
         let never = AtomicBool::new(false);
         let track = |ws: &mut KinState, legs: &[Leg], q: &JointVector| {
-            track_legs(sc, ws, legs, q, q, sc.limits.segment_m, &never, |_, _| {})
-                .map_err(|(_, e)| ReplanError::Skip(format!("the air move: {e}")))
+            track_legs(
+                model,
+                problem,
+                ws,
+                legs,
+                q,
+                q,
+                problem.limits.segment_m,
+                &never,
+                |_, _| {},
+            )
+            .map_err(|(_, e)| ReplanError::Skip(format!("the air move: {e}")))
         };
         let a = rest_at.tool + lift;
         let mut legs = vec![Leg::new(rest_at.tool, a, LegKind::Air, sub_path)];
@@ -263,9 +276,10 @@ impl Base {
             };
             if stage.via_m > 0.0 {
                 let m = (a + b) / 2.0 + normal * stage.via_m;
-                let q_m = crate::probe::air_posture(sc, &mut ws, &m, &above).ok_or_else(|| {
-                    ReplanError::Skip(format!("no air posture at the via point {m:?}"))
-                })?;
+                let q_m = crate::probe::air_posture(model, problem, &mut ws, &m, &above)
+                    .ok_or_else(|| {
+                        ReplanError::Skip(format!("no air posture at the via point {m:?}"))
+                    })?;
                 legs.push(Leg {
                     joint_target: Some(q_m),
                     ..Leg::new(a, m, LegKind::Transfer, sub_path)
@@ -299,7 +313,7 @@ impl Base {
         // Each added leg's s continues from the rest on the stroke.
         let mut s0 = rest_at.s;
         for a in &mut out {
-            self.check_air(sc, &mut ws, a, a.kind)?;
+            self.check_air(model, problem, &mut ws, a, a.kind)?;
             for p in &mut a.points {
                 p.s += s0;
             }
@@ -311,18 +325,19 @@ impl Base {
     /// Collisions and clearance of an added air leg, as the planner checks its own.
     fn check_air(
         &self,
-        sc: &Scenario,
+        model: &Model,
+        problem: &Problem,
         ws: &mut KinState,
         a: &AirLeg,
         kind: LegKind,
     ) -> Result<(), ReplanError> {
         for p in &a.points {
-            forward_kinematics(&sc.robot, ws, &p.q);
-            if let Some(e) = collision_at(sc, ws, p) {
+            forward_kinematics(&model.robot, ws, &p.q);
+            if let Some(e) = collision_at(model, problem, ws, p) {
                 return Err(ReplanError::Skip(format!("the air move: {e}")));
             }
         }
-        match kind_clearance(sc, ws, kind, &a.points).shortfall {
+        match kind_clearance(model, problem, ws, kind, &a.points).shortfall {
             Some(s) => Err(ReplanError::Skip(format!("the air move: {s}"))),
             None => Ok(()),
         }

@@ -1,0 +1,121 @@
+//! What the robot is, loaded once and shared by every problem planned with it: the
+//! description (URDF + sidecar: kinematics, inertia, collision geometry, disc, home posture),
+//! the robot with its slider locked, its actuator limits as the rows use them, and the
+//! support polygon. The model/data split of Pinocchio: a `Model` never changes while
+//! planning; the scratch buffers (`KinState`) are per caller.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use kinematics::{CollisionModel, JointVector, Robot, RobotDescription};
+use zmp::SupportPolygon;
+
+use crate::constraints::ActuatorLimits;
+
+/// The robot a plan is made for.
+#[derive(Clone)]
+pub struct Model {
+    /// The files' content; shared with the trajectories planned on this model.
+    pub description: Arc<RobotDescription>,
+    /// The robot with the slider locked at [`Model::slider_m`] if it is set.
+    pub robot: Robot,
+    /// The locked slider height (V1's prismatic joint); `None`: the slider moves.
+    pub slider_m: Option<f64>,
+    /// The robot's effort and acceleration limits as the rows use them (from `robot`).
+    pub actuators: ActuatorLimits,
+    pub polygon: SupportPolygon,
+}
+
+/// Why a model cannot be built: what is wrong, to be reported against the field that named it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    #[error("{0}")]
+    Description(String),
+    #[error("{0}")]
+    SupportPolygon(String),
+    #[error("{h} is out of range (allowed {lo} to {hi})")]
+    SliderRange { h: f64, lo: f64, hi: f64 },
+    #[error("this robot has no slider (no prismatic joint); remove the field or use \"free\"")]
+    NoSlider,
+    #[error("{0}")]
+    Disc(String),
+}
+
+impl Model {
+    /// The robot described at `path` (a sidecar naming its URDF), slider free.
+    pub fn load(path: &Path) -> Result<Model, ModelError> {
+        let d = RobotDescription::load(path).map_err(|e| ModelError::Description(e.to_string()))?;
+        Model::new(Arc::new(d), None)
+    }
+
+    /// `description` with the slider locked at `slider_m` (`None`: free).
+    pub fn new(
+        description: Arc<RobotDescription>,
+        slider_m: Option<f64>,
+    ) -> Result<Model, ModelError> {
+        let polygon = SupportPolygon::new(&description.support_polygon)
+            .map_err(|e| ModelError::SupportPolygon(e.to_string()))?;
+        let robot = match (slider_m, description.robot.first_prismatic()) {
+            (Some(h), Some(i)) => {
+                let (lo, hi) = (description.robot.lower[i], description.robot.upper[i]);
+                if !(h.is_finite() && h >= lo && h <= hi) {
+                    return Err(ModelError::SliderRange { h, lo, hi });
+                }
+                description.robot.with_locked_joint(i, h)
+            }
+            (Some(_), None) => return Err(ModelError::NoSlider),
+            (None, _) => description.robot.clone(),
+        };
+        Ok(Model {
+            actuators: ActuatorLimits::of(&robot),
+            robot,
+            slider_m,
+            polygon,
+            description,
+        })
+    }
+
+    /// This model with the slider locked at `slider_m` (the description is shared, not copied).
+    pub fn with_slider(&self, slider_m: Option<f64>) -> Result<Model, ModelError> {
+        Model::new(self.description.clone(), slider_m)
+    }
+
+    /// This model grinding with a disc of `diameter_m` (the collision geometry's disc); the
+    /// same model if it already does.
+    pub fn with_disc(&self, diameter_m: f64) -> Result<Model, ModelError> {
+        if diameter_m == self.description.disc_diameter_m {
+            return Ok(self.clone());
+        }
+        let d = self
+            .description
+            .with_disc(kinematics::Disc {
+                diameter_m,
+                thickness_m: self.description.disc_thickness_m,
+            })
+            .map_err(|e| ModelError::Disc(e.to_string()))?;
+        Model::new(Arc::new(d), self.slider_m)
+    }
+
+    pub fn collision(&self) -> &CollisionModel {
+        &self.description.collision
+    }
+
+    /// The robot's seed posture with the slider at the model's height.
+    pub fn home_q(&self) -> JointVector {
+        let mut q = self.description.home_q;
+        if let (Some(h), Some(i)) = (self.slider_m, self.robot.first_prismatic()) {
+            q[i] = h;
+        }
+        q
+    }
+
+    /// What verify and the trajectory need of the robot: the one planned with (slider locked),
+    /// its support polygon and collision geometry, shared (no file is read again).
+    pub fn checker_model(&self) -> verify::Model {
+        verify::Model {
+            robot: self.robot.clone(),
+            polygon: self.polygon.clone(),
+            collision: Some(self.description.clone()),
+        }
+    }
+}

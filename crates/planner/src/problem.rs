@@ -1,0 +1,99 @@
+//! What to plan, as plain data: the site (the worked surface and the room's planes), the
+//! region, the tool, the process (or a force band), the limits and the planner's settings.
+//! A `Problem` is built from a scenario file ([`crate::Scenario`]) or in code from a
+//! [`crate::ScenarioSpec`]; either way it is validated once, against the [`crate::Model`] it
+//! is planned with, and trusted inside.
+
+use kinematics::{CollisionModel, Plane};
+use nalgebra::{Vector2, Vector3};
+use zmp::{ProcessParams, Surface};
+
+use crate::clearance::ClearanceRules;
+use crate::region::RegionShape;
+use crate::scenario::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
+
+/// The worked surface and the room around it.
+#[derive(Debug, Clone)]
+pub struct Site {
+    pub surface: Surface,
+    /// Room planes for collision; `planes[contact_plane]` is the worked surface.
+    pub planes: Vec<Plane>,
+    pub contact_plane: usize,
+}
+
+impl Site {
+    /// Collision environment: the room's planes, the tool allowed to touch the worked surface.
+    pub fn collision_scene<'a>(
+        &'a self,
+        model: &'a CollisionModel,
+    ) -> kinematics::CollisionScene<'a> {
+        kinematics::CollisionScene {
+            model,
+            planes: &self.planes,
+            contact_plane: Some(self.contact_plane),
+        }
+    }
+
+    /// IK target with the tool at `point` (S) and the disc flat on the worked surface.
+    pub fn tool_target(&self, point: &Vector3<f64>) -> kinematics::IkTarget {
+        kinematics::IkTarget {
+            position: *point,
+            axis: self.surface.tool_axis(),
+        }
+    }
+
+    /// Where the robot's centre line (S) meets the surface, in surface coordinates.
+    pub fn robot_centre_uv(&self) -> Vector2<f64> {
+        self.surface.coordinates(&Vector3::zeros())
+    }
+}
+
+/// The region to grind, in surface coordinates.
+#[derive(Debug, Clone)]
+pub struct Region {
+    /// The bounding box: the region itself unless `shape` is given.
+    pub min: Vector2<f64>,
+    pub max: Vector2<f64>,
+    /// A region that is not a plain rectangle (an outline, keep-outs); `None`: the box.
+    pub shape: Option<RegionShape>,
+    /// How far the disc's footprint may reach past each region edge, [left, right, bottom,
+    /// top] (u min, u max, v min, v max; m, 0 to the disc radius).
+    pub overrun_m: [f64; 4],
+}
+
+/// The grinding disc as the coverage path uses it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tool {
+    pub disc_diameter_m: f64,
+    /// How much neighbouring passes overlap (m).
+    pub overlap_m: f64,
+}
+
+/// A validated planning task.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// What the plan records as its scenario: the file's path, or a request's name.
+    pub name: String,
+    pub site: Site,
+    pub region: Region,
+    pub tool: Tool,
+    /// The process; for a band, at the band's centre (what the samples report).
+    pub process: ProcessParams,
+    /// The normal force and friction band the plan must hold for, if one was given.
+    pub band: Option<ForceBand>,
+    pub limits: Limits,
+    pub mode: Mode,
+    pub split: Split,
+    pub stroke: Stroke,
+    pub map: MapSettings,
+}
+
+impl Problem {
+    /// What the clearance checks demand.
+    pub fn clearance_rules(&self) -> ClearanceRules {
+        ClearanceRules {
+            clearance_m: self.limits.clearance_m,
+            contact_tolerance_m: self.limits.contact_tolerance_m,
+        }
+    }
+}
