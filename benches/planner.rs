@@ -13,7 +13,11 @@ fn bench(c: &mut Criterion) {
         group.bench_function(format!("ds_{ds}_m"), |b| {
             b.iter(|| {
                 let sc = planner::Scenario::from_str(black_box(&t), &path).expect("scenario");
-                black_box(planner::plan(&sc).expect("plan"))
+                black_box(
+                    sc.solve()
+                        .map(planner::Trajectory::into_plan)
+                        .expect("plan"),
+                )
             })
         });
     }

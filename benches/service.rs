@@ -94,7 +94,10 @@ fn replan_round_trip(c: &mut Criterion, root: &std::path::Path, client: &mut Pla
     let plan_id = reply.header.plan_id;
     let path = root.join("examples/wall.yaml");
     let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
-    let plan = planner::plan(&sc).expect("plan");
+    let plan = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .expect("plan");
     let base = Base::new(&plan).expect("base");
     // Mid-plan, moving, between two samples (as crates/planner/benches/replan.rs).
     let mut k = plan.samples.len() / 2;

@@ -18,13 +18,14 @@ fn stages(c: &mut Criterion) {
     let text = std::fs::read_to_string(&path).expect("example exists");
     let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
     let never = AtomicBool::new(false);
-    let mut ws = KinState::new(&sc.robot);
-    let lambda = sc.limits.critical_percent + GUARD_BAND_PERCENT;
-    let probed = probe_region(&sc, &mut ws);
+    let mut ws = KinState::new(&sc.model.robot);
+    let lambda = sc.problem.limits.critical_percent + GUARD_BAND_PERCENT;
+    let probed = probe_region(&sc.model, &sc.problem, &mut ws);
     let air = AirMoves::default();
-    let cov = build_path(&sc, &mut ws, &probed, &air).expect("path");
+    let cov = build_path(&sc.model, &sc.problem, &mut ws, &probed, &air).expect("path");
     let tracked = track_and_build(
-        &sc,
+        &sc.model,
+        &sc.problem,
         &mut ws,
         &cov.legs,
         &cov.start_q,
@@ -33,21 +34,25 @@ fn stages(c: &mut Criterion) {
         &never,
     )
     .expect("tracked");
-    let (x, u) = time_scale(&sc, &mut ws, &cov, &tracked, &never).expect("scaled");
+    let (x, u) =
+        time_scale(&sc.model, &sc.problem, &mut ws, &cov, &tracked, &never).expect("scaled");
 
     let mut g = c.benchmark_group("stages_v1_wall_1mm");
     g.sample_size(20);
     g.bench_function("1_parse", |b| {
         b.iter(|| planner::Scenario::from_str(black_box(&text), &path).expect("scenario"))
     });
-    g.bench_function("2_probe_region", |b| b.iter(|| probe_region(&sc, &mut ws)));
+    g.bench_function("2_probe_region", |b| {
+        b.iter(|| probe_region(&sc.model, &sc.problem, &mut ws))
+    });
     g.bench_function("3_build_path", |b| {
-        b.iter(|| build_path(&sc, &mut ws, &probed, &air).expect("path"))
+        b.iter(|| build_path(&sc.model, &sc.problem, &mut ws, &probed, &air).expect("path"))
     });
     g.bench_function("4_track_rows_checks", |b| {
         b.iter(|| {
             track_and_build(
-                &sc,
+                &sc.model,
+                &sc.problem,
                 &mut ws,
                 &cov.legs,
                 &cov.start_q,
@@ -61,12 +66,13 @@ fn stages(c: &mut Criterion) {
     g.bench_function("4a_track_only", |b| {
         b.iter(|| {
             planner::joint_path::track_legs(
-                &sc,
+                &sc.model,
+                &sc.problem,
                 &mut ws,
                 &cov.legs,
                 &cov.start_q,
                 &cov.reference_q,
-                sc.limits.segment_m,
+                sc.problem.limits.segment_m,
                 &never,
                 |_, _| {},
             )
@@ -74,13 +80,16 @@ fn stages(c: &mut Criterion) {
         })
     });
     g.bench_function("5_time_scale", |b| {
-        b.iter(|| time_scale(&sc, &mut ws, &cov, &tracked, &never).expect("scaled"))
+        b.iter(|| {
+            time_scale(&sc.model, &sc.problem, &mut ws, &cov, &tracked, &never).expect("scaled")
+        })
     });
     g.bench_function("6_assemble", |b| {
         b.iter(|| {
             let (jp, rows) = (&tracked.path, &tracked.rows);
             assemble(
-                &sc,
+                &sc.model,
+                &sc.problem,
                 &cov,
                 jp,
                 rows,

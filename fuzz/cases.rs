@@ -11,8 +11,8 @@ pub fn scenario_yaml(root: &Path, data: &[u8]) {
     };
     // Anchored in examples/ so that the bundled `robot: ../robots/v1.yaml` resolves.
     if let Ok(mut sc) = planner::Scenario::from_str(text, &root.join("examples/fuzz.yaml")) {
-        sc.limits.segment_m = sc.limits.segment_m.max(0.005);
-        let _ = planner::plan(&sc);
+        sc.problem.limits.segment_m = sc.problem.limits.segment_m.max(0.005);
+        let _ = sc.solve().map(planner::Trajectory::into_plan);
     }
 }
 

@@ -45,7 +45,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let csv = args.out.join("map.csv");
     std::fs::write(&csv, map_csv(&sc, &map))
         .with_context(|| format!("writing {}", csv.display()))?;
-    if let Some(poly) = stable_workspace_polygon(&map, sc.limits.static_percent) {
+    if let Some(poly) = stable_workspace_polygon(&map, sc.problem.limits.static_percent) {
         let mut s = String::from("u_m,v_m\n");
         for p in &poly {
             let _ = writeln!(s, "{:.5},{:.5}", p.x, p.y);
@@ -89,18 +89,18 @@ pub fn run(args: &Args) -> Result<ExitCode> {
 /// Computes the scenario's map with a progress bar on a terminal.
 pub fn compute(sc: &Scenario, dynamic: bool) -> Result<StabilityMap> {
     let setup = MapSetup {
-        robot: &sc.robot,
-        collision: sc.collision(),
-        polygon: &sc.polygon,
-        surface: &sc.surface,
-        planes: &sc.planes,
-        contact_plane: sc.contact_plane,
-        process: sc.process,
-        accel_m_s2: sc.map.accel_m_s2,
-        home_q: sc.home_q(),
+        robot: &sc.model.robot,
+        collision: sc.model.collision(),
+        polygon: &sc.model.polygon,
+        surface: &sc.problem.site.surface,
+        planes: &sc.problem.site.planes,
+        contact_plane: sc.problem.site.contact_plane,
+        process: sc.problem.process,
+        accel_m_s2: sc.problem.map.accel_m_s2,
+        home_q: sc.model.home_q(),
         dynamic,
     };
-    let (ni, nj) = sc.map.grid.shape();
+    let (ni, nj) = sc.problem.map.grid.shape();
     let bar = indicatif::ProgressBar::new((ni * nj) as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -108,7 +108,7 @@ pub fn compute(sc: &Scenario, dynamic: bool) -> Result<StabilityMap> {
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let map = compute_map(&setup, sc.map.grid, &mut |done, _| {
+    let map = compute_map(&setup, sc.problem.map.grid, &mut |done, _| {
         if done % 64 == 0 {
             bar.set_position(done as u64);
         }
@@ -119,7 +119,7 @@ pub fn compute(sc: &Scenario, dynamic: bool) -> Result<StabilityMap> {
 
 fn map_csv(sc: &Scenario, map: &StabilityMap) -> String {
     let mut s = String::from("u_m,v_m,status");
-    for name in sc.robot.joint_names() {
+    for name in sc.model.robot.joint_names() {
         let _ = write!(s, ",q_{name}");
     }
     s.push_str(",static_s_long,static_s_lat");
@@ -138,7 +138,7 @@ fn map_csv(sc: &Scenario, map: &StabilityMap) -> String {
         let _ = write!(s, "{:.5},{:.5},{status}", p.uv.x, p.uv.y);
         let ok = p.status == PointStatus::Ok;
         let num = |v: f64| if ok { format!("{v:.4}") } else { String::new() };
-        for i in 0..sc.robot.dof() {
+        for i in 0..sc.model.robot.dof() {
             let _ = write!(s, ",{}", num(p.q[i]));
         }
         let _ = write!(
@@ -159,21 +159,22 @@ fn map_csv(sc: &Scenario, map: &StabilityMap) -> String {
 }
 
 fn describe(sc: &Scenario) -> String {
-    let surface = format!("{:?}", sc.surface.kind).to_lowercase();
-    let place = match sc.surface.kind {
+    let surface = format!("{:?}", sc.problem.site.surface.kind).to_lowercase();
+    let place = match sc.problem.site.surface.kind {
         zmp::SurfaceKind::Wall | zmp::SurfaceKind::Plane => {
-            format!("b = {:.2} m", sc.surface.distance_of_s())
+            format!("b = {:.2} m", sc.problem.site.surface.distance_of_s())
         }
-        zmp::SurfaceKind::Ceiling => format!("height {:.2} m", sc.surface.origin.z),
+        zmp::SurfaceKind::Ceiling => format!("height {:.2} m", sc.problem.site.surface.origin.z),
         zmp::SurfaceKind::Ground => "ground".to_string(),
     };
     let slider = sc
+        .model
         .slider_m
         .map(|h| format!(", h = {h:.3} m"))
         .unwrap_or_default();
     format!(
         "{} · {surface} · {place}{slider}",
-        sc.robot_desc.display_name
+        sc.model.description.display_name
     )
 }
 
@@ -200,15 +201,15 @@ fn pictures(sc: &Scenario, map: &StabilityMap, args: &Args) -> Result<()> {
     let lines = vec![
         (0.0, "0 %".to_string()),
         (
-            sc.limits.critical_percent,
-            format!("{} % (critical)", sc.limits.critical_percent),
+            sc.problem.limits.critical_percent,
+            format!("{} % (critical)", sc.problem.limits.critical_percent),
         ),
     ];
     let static_lines = vec![
         (0.0, "0 %".to_string()),
         (
-            sc.limits.static_percent,
-            format!("{} % (static limit)", sc.limits.static_percent),
+            sc.problem.limits.static_percent,
+            format!("{} % (static limit)", sc.problem.limits.static_percent),
         ),
     ];
     let draw = |stem: &str,
@@ -251,7 +252,7 @@ fn pictures(sc: &Scenario, map: &StabilityMap, args: &Args) -> Result<()> {
     if matches!(args.kind, Kind::Dynamic | Kind::All) {
         for (c, contact) in ["air", "grind"].iter().enumerate() {
             for (d, (dir, _)) in DIRECTIONS.iter().enumerate() {
-                let a = sc.map.accel_m_s2;
+                let a = sc.problem.map.accel_m_s2;
                 let what = if c == 0 { "in the air" } else { "grinding" };
                 let dn = dir.replace('+', "p").replace('-', "m");
                 draw(
@@ -291,7 +292,7 @@ fn pictures(sc: &Scenario, map: &StabilityMap, args: &Args) -> Result<()> {
 }
 
 fn surface_axes(sc: &Scenario) -> (String, String) {
-    let n = match sc.surface.kind {
+    let n = match sc.problem.site.surface.kind {
         zmp::SurfaceKind::Wall => "W",
         zmp::SurfaceKind::Ceiling => "C",
         zmp::SurfaceKind::Ground => "G",

@@ -67,7 +67,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             "--rate: {r} must be a positive rate up to 100000 Hz"
         );
     }
-    let planned = kinematics::contain::contain_panic(|| planner::solve(&sc)).map_err(|panic| {
+    let planned = kinematics::contain::contain_panic(|| sc.solve()).map_err(|panic| {
         anyhow::anyhow!(
             "{}: internal error while planning (a bug; please report it with this scenario): {panic}",
             args.scenario.display()

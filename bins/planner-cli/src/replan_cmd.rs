@@ -107,7 +107,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 .unwrap_or_else(|| PathBuf::from(&plan.scenario));
             let sc = planner::Scenario::load(&path)
                 .map_err(|e| anyhow!("--scenario (for --skip): {e}"))?;
-            base.replan_skipping(&sc, from, &changes)
+            base.replan_skipping(&sc.model, &sc.problem, from, &changes)
         }
     }
     .map_err(flag_error)?;

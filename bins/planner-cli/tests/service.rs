@@ -192,7 +192,7 @@ fn ask(
 
 fn cli_plan(name: &str) -> planner::Plan {
     let sc = planner::Scenario::load(&root().join("examples").join(name)).unwrap();
-    planner::plan(&sc).unwrap()
+    sc.solve().map(planner::Trajectory::into_plan).unwrap()
 }
 
 #[test]
@@ -1022,7 +1022,7 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
     let r = client.replan(&req, Duration::from_secs(60)).unwrap();
     let sc = planner::Scenario::load(&root().join("examples/ground.yaml")).unwrap();
     let skipped = base
-        .replan_skipping(&sc, From::At(t_skip), &skip)
+        .replan_skipping(&sc.model, &sc.problem, From::At(t_skip), &skip)
         .unwrap()
         .into_plan();
     let samples: Vec<_> = skipped

@@ -37,18 +37,23 @@ pub struct Stow {
 /// True when `q` is collision-free and keeps the clearance from every room plane but the
 /// floor (the base stands on it) in scenario `sc`.
 pub fn clear_in(sc: &Scenario, ws: &mut KinState, q: &JointVector) -> bool {
-    let robot = &sc.robot;
+    let robot = &sc.model.robot;
     if robot.limit_violation(q, 0.0).is_some() {
         return false;
     }
     forward_kinematics(robot, ws, q);
-    let model = sc.collision();
-    if model.check(robot, ws, &sc.planes, None).is_some() {
+    let model = sc.model.collision();
+    if model
+        .check(robot, ws, &sc.problem.site.planes, None)
+        .is_some()
+    {
         return false;
     }
-    let need = sc.limits.clearance_m;
+    let need = sc.problem.limits.clearance_m;
     (0..model.shape_count()).all(|k| {
-        sc.planes
+        sc.problem
+            .site
+            .planes
             .iter()
             .filter(|p| p.name != "ground")
             .all(|p| model.plane_distance(ws, k, p, need) >= need)
@@ -66,9 +71,9 @@ pub fn clear_in(sc: &Scenario, ws: &mut KinState, q: &JointVector) -> bool {
 /// collision-free postures.
 pub fn stowed_pose(scenarios: &[Scenario]) -> Option<Stow> {
     let sc = scenarios.first()?;
-    let robot = &sc.robot;
+    let robot = &sc.model.robot;
     let mut ws = KinState::new(robot);
-    let home = sc.robot_desc.home_q;
+    let home = sc.model.description.home_q;
     let slider = robot.first_prismatic();
     let mut candidates = Vec::new();
     for scale in [1.0, 0.5] {
@@ -104,7 +109,10 @@ pub fn stowed_pose(scenarios: &[Scenario]) -> Option<Stow> {
                 let mut t = *q;
                 t[i] = (t[i] + d).clamp(robot.lower[i], robot.upper[i]);
                 forward_kinematics(robot, ws, &t);
-                sc.collision().check(robot, ws, &sc.planes, None).is_none()
+                sc.model
+                    .collision()
+                    .check(robot, ws, &sc.problem.site.planes, None)
+                    .is_none()
             })
         });
         // Padded poses first, then the worst static margin.
@@ -271,9 +279,12 @@ pub fn plan_moves(
             let sc = &scenarios[m.position];
             let end = |e: &End| MoveEnd {
                 q: e.q,
-                surface: e.placement.and_then(|k| placements.get(k)?.as_ref()),
+                surface: e
+                    .placement
+                    .and_then(|k| placements.get(k)?.as_ref())
+                    .map(|sc| (sc.model.as_ref(), &sc.problem)),
             };
-            let home = sc.robot_desc.home_q;
+            let home = sc.model.description.home_q;
             let mut tries: Vec<Vec<JointVector>> = vec![Vec::new()];
             if m.from.placement.is_some() && m.to.placement.is_some() {
                 tries.push(vec![*stow]);
@@ -282,7 +293,7 @@ pub fn plan_moves(
             let mut errors = Vec::new();
             for (n, vias) in tries.iter().enumerate() {
                 let r = kinematics::contain::contain_panic(|| {
-                    plan_arm_move(sc, &end(&m.from), &end(&m.to), vias)
+                    plan_arm_move(&sc.model, &sc.problem, &end(&m.from), &end(&m.to), vias)
                 })
                 .map_err(|p| format!("internal error while planning the arm move: {p}"))
                 .and_then(|r| r.map_err(|e| e.to_string()));
@@ -311,7 +322,7 @@ pub fn plan_moves(
     let mut plans = Vec::new();
     for (spec, (result, tried)) in specs.iter().zip(planned) {
         let index = moves.len();
-        let robot = &scenarios[spec.position].robot;
+        let robot = &scenarios[spec.position].model.robot;
         let (plan, error) = match result {
             Ok(p) => (Some(p), None),
             Err(e) => (None, Some(e)),

@@ -40,7 +40,7 @@ pub fn margins_along(
             &zero,
             &zero,
             &w,
-            &sc.polygon,
+            &sc.model.polygon,
             &Vector3::new(s * a * dir[0], s * a * dir[1], 0.0),
         )
         .margins

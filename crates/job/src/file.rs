@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use planner::scenario::{LimitsSpec, ProcessSpec, ToolSpec};
 use serde::Deserialize;
-use serde_yaml_ng::Value;
 
 use crate::geometry::Rect;
 use planner::polygon::Polygon;
@@ -25,9 +25,9 @@ struct RawJob {
     #[serde(default)]
     candidates: RawCandidates,
     #[serde(default)]
-    tool: Option<Value>,
-    process: Value,
-    limits: Value,
+    tool: ToolSpec,
+    process: ProcessSpec,
+    limits: LimitsSpec,
     base: RawBase,
 }
 
@@ -206,9 +206,9 @@ pub struct Job {
     /// `None`: the robot has no slider.
     pub slider_candidates_m: Option<Vec<f64>>,
     /// Passed on to every placement's scenario unchanged (validated there).
-    pub tool: Option<Value>,
-    pub process: Value,
-    pub limits: Value,
+    pub tool: ToolSpec,
+    pub process: ProcessSpec,
+    pub limits: LimitsSpec,
     pub base: BaseLimits,
 }
 

@@ -80,22 +80,34 @@ impl ReachMap {
         };
         // Line seeds along the centre line, each warm-started from the one before (with
         // restarts where that fails), so that neighbouring lines share a branch.
-        let mut ws = KinState::new(&sc.robot);
-        let home = sc.home_q();
+        let mut ws = KinState::new(&sc.model.robot);
+        let home = sc.model.home_q();
         let mut seed = home;
         let seeds: Vec<JointVector> = (0..lines)
             .map(|l| {
-                if let Ok(p) = probe_static(sc, &mut ws, &grid(l, centre), &seed, &home, true) {
+                if let Ok(p) = probe_static(
+                    &sc.model,
+                    &sc.problem,
+                    &mut ws,
+                    &grid(l, centre),
+                    &seed,
+                    &home,
+                    true,
+                ) {
                     seed = p.q;
                 }
                 seed
             })
             .collect();
-        let accel = sc.limits.tool_accel_m_s2.unwrap_or(sc.map.accel_m_s2);
+        let accel = sc
+            .problem
+            .limits
+            .tool_accel_m_s2
+            .unwrap_or(sc.problem.map.accel_m_s2);
         let per_line: Vec<Vec<Cell>> = (0..lines)
             .into_par_iter()
             .map_init(
-                || KinState::new(&sc.robot),
+                || KinState::new(&sc.model.robot),
                 |ws, l| {
                     let mut line = vec![Cell::Excluded(Exclusion::Unreachable); points];
                     // Outwards from the centre line both ways, warm-starting from the last
@@ -105,8 +117,15 @@ impl ReachMap {
                     for half in halves {
                         let mut q = seeds[l];
                         for k in half {
-                            line[k] = match probe_static(sc, ws, &grid(l, k), &q, &seeds[l], false)
-                            {
+                            line[k] = match probe_static(
+                                &sc.model,
+                                &sc.problem,
+                                ws,
+                                &grid(l, k),
+                                &q,
+                                &seeds[l],
+                                false,
+                            ) {
                                 Ok(p) => {
                                     q = p.q;
                                     groundable(sc, ws, &p.q, accel)
@@ -199,7 +218,14 @@ impl ReachMap {
 /// Workable if grinding up and down is allowed and stepping at least one way sideways.
 fn groundable(sc: &Scenario, ws: &mut KinState, q: &JointVector, accel: f64) -> Cell {
     let ok = |d: [f64; 2], ws: &mut KinState| {
-        direction_allowed(sc, ws, q, &Vector2::new(d[0], d[1]), accel)
+        direction_allowed(
+            &sc.model,
+            &sc.problem,
+            ws,
+            q,
+            &Vector2::new(d[0], d[1]),
+            accel,
+        )
     };
     let strokes = ok([0.0, 1.0], ws) && ok([0.0, -1.0], ws);
     if strokes && (ok([1.0, 0.0], ws) || ok([-1.0, 0.0], ws)) {

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use kinematics::{JointVector, KinState};
 use planner::Plan;
-use planner::Scenario;
+use planner::{Model, Scenario};
 use rayon::prelude::*;
 
 use crate::base::{lateral_margins, margins_along, max_accel_along, max_lateral_accel, trapezoid};
@@ -113,8 +113,11 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         base_v_m: 0.0,
         slider_m: h,
     };
+    // The robot's files are read once per job; every placement shares them.
+    let robot = Model::load(&job.robot).map_err(|e| err(&file, "robot", e.to_string()))?;
     let sc0 = scenario(
         job,
+        &robot,
         &at0(job.distance_candidates_m[0], None),
         &probe_region,
         [0.0; 4],
@@ -122,7 +125,9 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         &file,
     )
     .map_err(|e| job_err(job, e))?;
-    let has_slider = sc0.robot.first_prismatic().is_some();
+    // With the job's disc mounted: the placements' models differ from it in the slider only.
+    let robot = sc0.model.as_ref().clone();
+    let has_slider = sc0.model.robot.first_prismatic().is_some();
     let sliders: Vec<Option<f64>> = match (&job.slider_candidates_m, has_slider) {
         (Some(s), true) => s.iter().map(|&h| Some(h)).collect(),
         (None, true) => {
@@ -141,15 +146,23 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         }
         (None, false) => vec![None],
     };
-    let r = sc0.disc_diameter_m / 2.0;
-    let v_tmax = sc0.limits.tool_speed_m_s;
+    let r = sc0.problem.tool.disc_diameter_m / 2.0;
+    let v_tmax = sc0.problem.limits.tool_speed_m_s;
 
     // Probe every configuration.
     let mut configs = Vec::new();
     for &d in &job.distance_candidates_m {
         for &h in &sliders {
-            let sc = scenario(job, &at0(d, h), &probe_region, [0.0; 4], false, &file)
-                .map_err(|e| job_err(job, e))?;
+            let sc = scenario(
+                job,
+                &robot,
+                &at0(d, h),
+                &probe_region,
+                [0.0; 4],
+                false,
+                &file,
+            )
+            .map_err(|e| job_err(job, e))?;
             let map = match job.kind {
                 SurfaceKind::Wall => ReachMap::probe(&sc, r, job.height_m - r),
                 SurfaceKind::Ceiling => ReachMap::probe_grid(
@@ -224,11 +237,13 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
                 .collect();
             let over = overrun(&region, &wall, &beyond, r);
             let name = format!("{file} (placement {index})");
-            let sc = region_scenario(job, &at, &region, over, job.side_walls, &name);
+            let sc = region_scenario(job, &robot, &at, &region, over, job.side_walls, &name);
             let planned = sc.as_ref().map_err(|e| e.to_string()).and_then(|sc| {
-                kinematics::contain::contain_panic(|| planner::plan(sc))
-                    .map_err(|p| format!("internal error while planning: {p}"))?
-                    .map_err(|e| e.to_string())
+                kinematics::contain::contain_panic(|| {
+                    planner::solve(&sc.model, &sc.problem).map(planner::Trajectory::into_plan)
+                })
+                .map_err(|p| format!("internal error while planning: {p}"))?
+                .map_err(|e| e.to_string())
             });
             let (plan, error) = match planned {
                 Ok(p) => (Some(p), None),
@@ -287,7 +302,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
                 ..layout.placement(stop, level)
             };
             let name = format!("{file} (arm moves at base position {i})");
-            scenario(job, &at, &region, [0.0; 4], job.side_walls, &name)
+            scenario(job, &robot, &at, &region, [0.0; 4], job.side_walls, &name)
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| job_err(job, e))?;
@@ -605,10 +620,10 @@ pub fn plan_file_name(index: usize) -> String {
 }
 
 fn stow_info(job: &Job, sc: &Scenario, stow: &crate::arm::Stow) -> StowInfo {
-    let robot = &sc.robot_desc.robot;
+    let robot = &sc.model.description.robot;
     let mut ws = KinState::new(robot);
     let q = stow.q;
-    let lambda = sc.limits.critical_percent;
+    let lambda = sc.problem.limits.critical_percent;
     let zmp_limit = max_lateral_accel(sc, robot, &mut ws, &q, 20.0, lambda);
     let drive = job.base.drive_accel_m_s2.min(zmp_limit);
     let dm = lateral_margins(sc, robot, &mut ws, &q, drive);
@@ -646,9 +661,9 @@ fn drive_direction(kind: SurfaceKind, d: [f64; 2]) -> [f64; 2] {
 /// acceleration the smaller of the base's limit and what keeps the ZMP inside the critical
 /// lines along that direction; the e-stop checked along it.
 fn base_moves(job: &Job, sc: &Scenario, stow: &JointVector, layout: &Layout) -> Vec<BaseMove> {
-    let robot = &sc.robot_desc.robot;
+    let robot = &sc.model.description.robot;
     let mut ws = KinState::new(robot);
-    let lambda = sc.limits.critical_percent;
+    let lambda = sc.problem.limits.critical_percent;
     layout
         .positions()
         .windows(2)

@@ -1,11 +1,14 @@
 //! One placement's region as a planner scenario: the job's robot, process and limits, the
-//! base at the placement, the region and its overruns. Built as JSON text (valid YAML) and
-//! read by `Scenario::from_source`, so every scenario field is validated by the planner.
+//! base at the placement, the region and its overruns. Built in code as a
+//! [`ScenarioSpec`] and validated by [`Scenario::from_spec`] against the job's robot (loaded
+//! once per job), so every scenario field is checked by the planner and no text is parsed.
 
 use std::path::Path;
 
-use planner::{Scenario, ScenarioError};
-use serde_json::json;
+use planner::scenario::{
+    OverrunSpec, PlacementSpec, PlaneSpec, RegionSpec, RoomSpec, SliderSpec, SurfaceSpec,
+};
+use planner::{Model, Scenario, ScenarioError, ScenarioSpec, Stroke};
 
 use crate::file::{Job, SurfaceKind};
 use crate::geometry::Rect;
@@ -34,72 +37,85 @@ impl Placement {
     }
 }
 
-/// The scenario text of `region` planned from `at`, with `overrun` [left, right, bottom, top];
+/// The scenario of `region` planned from `at`, with `overrun` [left, right, bottom, top];
 /// `shaped`: the region as the job's slab (clipped to the outline, keep-outs cut out,
 /// [`crate::shape`]), else the plain rectangle (probes).
-pub fn scenario_text(
+pub fn scenario_spec(
     job: &Job,
     at: &Placement,
     region: &Rect,
     overrun: [f64; 4],
     side_walls: bool,
     shaped: bool,
-) -> String {
+) -> ScenarioSpec {
     let offset = at.uv_offset(job.kind);
     let job_region = *region;
-    let (surface, room, placement, region) = match job.kind {
+    let ceiling = job
+        .ceiling_height_m
+        .is_finite()
+        .then_some(job.ceiling_height_m);
+    let no_room = RoomSpec::default();
+    let (surface, room, mut placement, region) = match job.kind {
         SurfaceKind::Wall => {
-            let mut room = json!({ "ceiling_height_m": job.ceiling_height_m });
-            if side_walls {
-                room["side_walls_u_m"] = json!([0.0, job.width_m]);
-            }
-            let placement = json!({ "distance_m": at.distance_m, "lateral_m": at.lateral_m });
-            (json!({ "kind": "wall" }), room, placement, *region)
+            let room = RoomSpec {
+                ceiling_height_m: ceiling,
+                side_walls_u_m: side_walls.then_some([0.0, job.width_m]),
+                ..no_room
+            };
+            let placement = PlacementSpec {
+                distance_m: Some(at.distance_m),
+                lateral_m: at.lateral_m,
+                slider_m: None,
+            };
+            (SurfaceSpec::Wall, room, placement, *region)
         }
         SurfaceKind::Ceiling => {
             // The scenario's ceiling frame sits above S: the region moves by S's position.
             let ([du, dv], rel) = relative_to_s(job, at, region);
-            let mut room = json!({});
-            if side_walls {
-                room["planes"] = json!(ceiling_walls(job, du, dv));
-            }
-            let surface = json!({ "kind": "ceiling", "height_m": job.ceiling_height_m });
-            (surface, room, json!({}), rel)
+            let room = RoomSpec {
+                planes: if side_walls {
+                    ceiling_walls(job, du, dv)
+                } else {
+                    Vec::new()
+                },
+                ..no_room
+            };
+            let surface = SurfaceSpec::Ceiling {
+                height_m: job.ceiling_height_m,
+            };
+            (surface, room, PlacementSpec::default(), rel)
         }
         SurfaceKind::Floor => {
             // The scenario's ground frame is S's x and y: the region moves by S's position.
             let (_, rel) = relative_to_s(job, at, region);
-            let mut room = json!({});
-            if job.ceiling_height_m.is_finite() {
-                room["ceiling_height_m"] = json!(job.ceiling_height_m);
-            }
-            (json!({ "kind": "ground" }), room, json!({}), rel)
+            let room = RoomSpec {
+                ceiling_height_m: ceiling,
+                ..no_room
+            };
+            (SurfaceSpec::Ground, room, PlacementSpec::default(), rel)
         }
     };
-    let mut placement = placement;
-    if let Some(h) = at.slider_m {
-        placement["slider_m"] = json!(h);
-    }
+    placement.slider_m = at.slider_m.map(SliderSpec::Height);
     let mut region = if shaped {
-        crate::shape::region_json(job, &job_region, offset)
+        crate::shape::region_spec(job, &job_region, offset)
     } else {
-        json!({ "u_m": region.u, "v_m": region.v })
+        RegionSpec::rectangle(region.u, region.v)
     };
-    region["overrun_m"] = json!(overrun);
-    let mut s = json!({
-        "robot": job.robot,
-        "placement": placement,
-        "surface": surface,
-        "room": room,
-        "region": region,
-        "process": yaml_to_json(&job.process),
-        "limits": yaml_to_json(&job.limits),
-        "stroke": "vertical",
-    });
-    if let Some(t) = &job.tool {
-        s["tool"] = yaml_to_json(t);
+    region.overrun_m = Some(OverrunSpec::Edges(overrun));
+    ScenarioSpec {
+        robot: job.robot.clone(),
+        placement,
+        surface,
+        room,
+        region,
+        tool: job.tool.clone(),
+        process: job.process.clone(),
+        limits: job.limits.clone(),
+        mode: Default::default(),
+        split: Default::default(),
+        stroke: Stroke::Vertical,
+        map: Default::default(),
     }
-    s.to_string()
 }
 
 /// S's position in the job's surface coordinates, and `region` relative to it (a ceiling's
@@ -115,61 +131,53 @@ fn relative_to_s(job: &Job, at: &Placement, region: &Rect) -> ([f64; 2], Rect) {
 
 /// The four walls along a ceiling's edges as room planes in S, for S at ceiling (u, v) =
 /// (`du`, `dv`): ceiling u = du − x_S, v = dv + y_S; normals into the room.
-fn ceiling_walls(job: &Job, du: f64, dv: f64) -> serde_json::Value {
-    let plane =
-        |name: &str, p: [f64; 3], n: [f64; 3]| json!({ "name": name, "point": p, "normal": n });
-    json!([
+fn ceiling_walls(job: &Job, du: f64, dv: f64) -> Vec<PlaneSpec> {
+    let plane = |name: &str, point: [f64; 3], normal: [f64; 3]| PlaneSpec {
+        name: name.to_string(),
+        point,
+        normal,
+    };
+    vec![
         plane("wall at u = 0", [du, 0.0, 0.0], [-1.0, 0.0, 0.0]),
         plane(
             "wall at u = max",
             [du - job.width_m, 0.0, 0.0],
-            [1.0, 0.0, 0.0]
+            [1.0, 0.0, 0.0],
         ),
         plane("wall at v = 0", [0.0, -dv, 0.0], [0.0, 1.0, 0.0]),
         plane(
             "wall at v = max",
             [0.0, job.height_m - dv, 0.0],
-            [0.0, -1.0, 0.0]
+            [0.0, -1.0, 0.0],
         ),
-    ])
-}
-
-fn yaml_to_json(v: &serde_yaml_ng::Value) -> serde_json::Value {
-    serde_json::to_value(v).unwrap_or(serde_json::Value::Null)
+    ]
 }
 
 /// The scenario itself; `name` names it in errors.
 pub fn scenario(
     job: &Job,
+    robot: &Model,
     at: &Placement,
     region: &Rect,
     overrun: [f64; 4],
     side_walls: bool,
     name: &str,
 ) -> Result<Scenario, ScenarioError> {
-    from_text(
-        &scenario_text(job, at, region, overrun, side_walls, false),
-        name,
-    )
+    let spec = scenario_spec(job, at, region, overrun, side_walls, false);
+    Scenario::from_spec(&spec, robot, Path::new(name))
 }
 
 /// [`scenario`] of a slab planned as the job's region: the outline clipped to it and the
 /// keep-outs cutting it as the planner's polygons.
 pub fn region_scenario(
     job: &Job,
+    robot: &Model,
     at: &Placement,
     region: &Rect,
     overrun: [f64; 4],
     side_walls: bool,
     name: &str,
 ) -> Result<Scenario, ScenarioError> {
-    from_text(
-        &scenario_text(job, at, region, overrun, side_walls, true),
-        name,
-    )
-}
-
-fn from_text(text: &str, name: &str) -> Result<Scenario, ScenarioError> {
-    // `job.robot` is already resolved against the job file's folder.
-    Scenario::from_source(text, Path::new(name), Path::new(""))
+    let spec = scenario_spec(job, at, region, overrun, side_walls, true);
+    Scenario::from_spec(&spec, robot, Path::new(name))
 }

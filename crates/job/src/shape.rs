@@ -6,6 +6,7 @@
 use nalgebra::Vector2;
 use planner::polygon::Polygon;
 use planner::region::RegionShape;
+use planner::scenario::RegionSpec;
 
 use crate::file::{polygon, Job};
 use crate::geometry::Rect;
@@ -85,34 +86,36 @@ pub fn slab_region(job: &Job, slab: &Rect) -> SlabRegion {
     }
 }
 
-/// The scenario's `region` fields of `slab` (without `overrun_m`), shifted by −`offset`
-/// (a ceiling scenario's frame sits above S).
-pub fn region_json(job: &Job, slab: &Rect, offset: [f64; 2]) -> serde_json::Value {
+/// The scenario's region of `slab` (without its overrun), shifted by −`offset` (a ceiling
+/// scenario's frame sits above S): the rectangle, or the outline clipped to it and the
+/// keep-outs cutting it.
+pub fn region_spec(job: &Job, slab: &Rect, offset: [f64; 2]) -> RegionSpec {
     let [du, dv] = offset;
     let shift =
         |p: &[[f64; 2]]| -> Vec<[f64; 2]> { p.iter().map(|v| [v[0] - du, v[1] - dv]).collect() };
-    let rect = serde_json::json!({
-        "u_m": [slab.u[0] - du, slab.u[1] - du],
-        "v_m": [slab.v[0] - dv, slab.v[1] - dv],
-    });
+    let rect = RegionSpec::rectangle(
+        [slab.u[0] - du, slab.u[1] - du],
+        [slab.v[0] - dv, slab.v[1] - dv],
+    );
     let region = slab_region(job, slab);
     let Some(shape) = region.shape else {
         return rect;
     };
     let mut out = match &job.outline_m {
-        Some(o) => {
-            let mut r = rect;
-            r["polygon_m"] = serde_json::json!(shift(o));
-            r
-        }
-        None => serde_json::json!({ "polygon_m": shift(&rect_vertices(slab)) }),
+        Some(o) => RegionSpec {
+            polygon_m: Some(shift(o)),
+            ..rect
+        },
+        None => RegionSpec {
+            polygon_m: Some(shift(&rect_vertices(slab))),
+            ..RegionSpec::default()
+        },
     };
-    let holes: Vec<Vec<[f64; 2]>> = shape
+    out.keep_outs_m = shape
         .keep_outs
         .iter()
         .map(|k| shift(&k.vertices.iter().map(|v| [v.x, v.y]).collect::<Vec<_>>()))
         .collect();
-    out["keep_outs_m"] = serde_json::json!(holes);
     out
 }
 

@@ -22,7 +22,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut log = plan_log::PlanLog::create(Path::new(out))?;
     for scenario in scenarios {
         let sc = planner::Scenario::load(Path::new(scenario))?;
-        let plan = planner::plan(&sc)?;
+        let plan = sc.solve()?.into_plan();
         log.write_plan(&serde_json::json!({"scenario": scenario}), &plan)?;
         println!(
             "{scenario}: {} samples, {:.2} s",

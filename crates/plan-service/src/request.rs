@@ -203,8 +203,8 @@ mod tests {
         req.mode = 1;
         let text = scenario_text(&req).unwrap();
         let sc = request_scenario(&req, text, &root()).unwrap();
-        assert_eq!(sc.limits.tool_speed_m_s, 0.1);
-        assert_eq!(sc.mode, Mode::AppendixA);
+        assert_eq!(sc.problem.limits.tool_speed_m_s, 0.1);
+        assert_eq!(sc.problem.mode, Mode::AppendixA);
     }
 
     #[test]
@@ -359,8 +359,8 @@ mod tests {
         let text = scenario_text(&req).unwrap();
         let mut sc = request_scenario(&req, text, &root()).unwrap();
         // A short plan keeps this test quick: the first two passes of the wall.
-        sc.region_max.x = sc.region_min.x + 0.2;
-        let plan = planner::plan(&sc).unwrap();
+        sc.problem.region.max.x = sc.problem.region.min.x + 0.2;
+        let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
         let last_t = plan.samples.last().unwrap().t;
         assert_eq!(
             reply_samples(plan.samples.len(), 0.0, last_t, None),

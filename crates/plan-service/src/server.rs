@@ -998,13 +998,13 @@ fn plan_reply(root: &Path, req: &PlanRequest, text: &str, cancel: &AtomicBool) -
         Ok(sc) => sc,
         Err(r) => return refused(r.status, r.message),
     };
-    let plan = match planner::plan_cancellable(&sc, cancel) {
-        Ok(p) => p,
+    let plan = match planner::solve_cancellable(&sc.model, &sc.problem, cancel) {
+        Ok(t) => t.into_plan(),
         Err(PlanError::Cancelled) => return cancelled(),
         Err(e) => return Outcome::failed(Status::NoPlan, Ending::NoPlan, e.to_string()),
     };
     // The scenario's robot, so that resampling reads no file.
-    let model = sc.model();
+    let model = sc.model.checker_model();
     let rate = (req.overrides & overrides::RATE != 0).then_some(req.rate_hz);
     let header = PlanResponseHeader {
         status: Status::Ok as u32,
@@ -1027,7 +1027,7 @@ fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
         }
     };
     let outcome = match (r.changes.skip, &kept.scenario) {
-        (Some(_), Some(sc)) => base.replan_skipping(sc, r.from, &r.changes),
+        (Some(_), Some(sc)) => base.replan_skipping(&sc.model, &sc.problem, r.from, &r.changes),
         _ => base.replan_scoped(r.from, &r.changes, r.scope),
     };
     let outcome = match outcome {

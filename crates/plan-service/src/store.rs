@@ -127,8 +127,8 @@ mod tests {
         )
         .unwrap();
         let mut sc = sc;
-        sc.region_max.x = sc.region_min.x + 0.2;
-        planner::plan(&sc).unwrap()
+        sc.problem.region.max.x = sc.problem.region.min.x + 0.2;
+        sc.solve().map(planner::Trajectory::into_plan).unwrap()
     }
 
     #[test]

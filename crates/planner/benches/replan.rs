@@ -9,7 +9,10 @@ fn replan(c: &mut Criterion) {
     let path = root.join("examples/wall.yaml");
     let text = std::fs::read_to_string(&path).expect("example exists");
     let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
-    let plan = planner::plan(&sc).expect("plan");
+    let plan = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .expect("plan");
     let base = Base::new(&plan).expect("base");
     // Mid-plan, moving, between two samples.
     let n = plan.samples.len();

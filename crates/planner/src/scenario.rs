@@ -47,7 +47,7 @@ pub struct ScenarioSpec {
     pub map: MapSpec,
 }
 
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlacementSpec {
     /// Distance from S to the wall / plane along its normal (m); ignored for ceiling/ground.
@@ -112,7 +112,7 @@ pub struct PlaneSpec {
     pub normal: [f64; 3],
 }
 
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RegionSpec {
     /// [min, max] along the surface x axis (m): the region, or with `polygon_m` the
@@ -132,6 +132,17 @@ pub struct RegionSpec {
     /// (u min, u max, v min, v max).
     #[serde(default)]
     pub overrun_m: Option<OverrunSpec>,
+}
+
+impl RegionSpec {
+    /// The rectangle `u_m` × `v_m`, no keep-outs, no overrun.
+    pub fn rectangle(u_m: [f64; 2], v_m: [f64; 2]) -> RegionSpec {
+        RegionSpec {
+            u_m: Some(u_m),
+            v_m: Some(v_m),
+            ..RegionSpec::default()
+        }
+    }
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -312,6 +323,11 @@ impl Scenario {
             model: Arc::new(model),
             problem,
         })
+    }
+
+    /// [`crate::solve`] of this file's model and problem.
+    pub fn solve(&self) -> Result<crate::Trajectory, crate::PlanError> {
+        crate::solve(&self.model, &self.problem)
     }
 
     /// Reads and validates a scenario file.

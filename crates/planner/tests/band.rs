@@ -18,7 +18,10 @@ const BAND: [(&str, &str); 2] = [
 ];
 
 fn band_plan() -> planner::Plan {
-    planner::plan(&scenario("ceiling.yaml", &BAND)).unwrap()
+    scenario("ceiling.yaml", &BAND)
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap()
 }
 
 #[test]
@@ -97,11 +100,11 @@ fn direct(
 fn interior_points_are_no_worse_than_the_corners() {
     let plan = band_plan();
     let sc = scenario("ceiling.yaml", &BAND);
-    let normal = sc.surface.normal.into_inner();
+    let normal = sc.problem.site.surface.normal.into_inner();
     let mut ctx = (
-        sc.robot.clone(),
-        KinState::new(&sc.robot),
-        sc.polygon.clone(),
+        sc.model.robot.clone(),
+        KinState::new(&sc.model.robot),
+        sc.model.polygon.clone(),
     );
     let corners = [(0.0, 0.2), (0.0, 0.4), (110.0, 0.2), (110.0, 0.4)];
     let mut rng = rand::rngs::StdRng::seed_from_u64(13);
@@ -154,7 +157,10 @@ fn a_band_plan_is_no_faster_than_any_single_value() {
         ],
     ];
     for edit in singles {
-        let one = planner::plan(&scenario("ceiling.yaml", edit)).unwrap();
+        let one = scenario("ceiling.yaml", edit)
+            .solve()
+            .map(planner::Trajectory::into_plan)
+            .unwrap();
         // The same path, so the durations compare time scalings alone.
         assert_eq!(one.samples.len(), band.samples.len(), "{edit:?}");
         assert!(
@@ -168,8 +174,11 @@ fn a_band_plan_is_no_faster_than_any_single_value() {
 
 #[test]
 fn a_band_of_zero_width_plans_the_single_value() {
-    let one = planner::plan(&scenario("ground.yaml", &[])).unwrap();
-    let band = planner::plan(&scenario(
+    let one = scenario("ground.yaml", &[])
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap();
+    let band = (scenario(
         "ground.yaml",
         &[
             ("normal_force_n: 80", "normal_force_n: [80, 80]"),
@@ -179,6 +188,8 @@ fn a_band_of_zero_width_plans_the_single_value() {
             ),
         ],
     ))
+    .solve()
+    .map(planner::Trajectory::into_plan)
     .unwrap();
     assert_eq!(band.summary.band_corners.len(), 1);
     assert_eq!(one.samples.len(), band.samples.len());
@@ -191,8 +202,8 @@ fn a_band_of_zero_width_plans_the_single_value() {
 #[test]
 fn appendix_a_refuses_a_band() {
     let mut sc = scenario("ground.yaml", &BAND);
-    sc.mode = planner::Mode::AppendixA;
-    match planner::plan(&sc) {
+    sc.problem.mode = planner::Mode::AppendixA;
+    match sc.solve().map(planner::Trajectory::into_plan) {
         Err(e @ planner::PlanError::BandNeedsOptimal) => {
             assert!(e.to_string().contains("optimal"), "{e}")
         }
@@ -250,5 +261,5 @@ fn bad_bands_name_file_and_field() {
     }
     // The value sets its own band only when it is given as one.
     let sc = scenario("ground.yaml", &[]);
-    assert!(sc.band.is_none());
+    assert!(sc.problem.band.is_none());
 }

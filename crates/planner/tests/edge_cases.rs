@@ -11,13 +11,13 @@ use planner::probe::Exclusion;
 fn strokes_a_tenth_of_a_millimetre_long_plan_and_verify() {
     // Vertical strokes 0.1 mm long (Δs = 1 mm): each is cut into the minimum 4 segments.
     let sc = scenario("wall.yaml", &[("v_m: [1.0, 2.13]", "v_m: [1.5, 1.5001]")]);
-    let plan = planner::plan(&sc).unwrap();
+    let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     let rep = verify::verify(&plan).unwrap();
     assert!(rep.ok(), "{:?}", rep.violation_counts);
     assert!(plan.summary.duration_s.is_finite() && plan.summary.duration_s > 0.0);
     // A region one stroke wide: a single pass.
     let sc = scenario("wall.yaml", &[("u_m: [-0.69, 0.69]", "u_m: [0.1, 0.1001]")]);
-    let plan = planner::plan(&sc).unwrap();
+    let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     assert_eq!(plan.summary.legs, 1, "{:?}", plan.summary);
     assert!(verify::verify(&plan).unwrap().ok());
 }
@@ -26,7 +26,7 @@ fn strokes_a_tenth_of_a_millimetre_long_plan_and_verify() {
 fn a_region_cut_by_the_static_limit_is_ground_up_to_it_and_no_further() {
     // With a 72 % static limit the top of the demo wall is outside the stable zone.
     let sc = scenario("wall.yaml", &[("static_percent: 25", "static_percent: 72")]);
-    let plan = planner::plan(&sc).unwrap();
+    let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     let left_out: f64 = plan
         .uncovered
         .iter()
@@ -37,20 +37,20 @@ fn a_region_cut_by_the_static_limit_is_ground_up_to_it_and_no_further() {
     assert!(verify::verify(&plan).unwrap().ok());
     // Independently of the planner: the pose at every sample, at rest and without the
     // wrench (where any stop ends), keeps the static limit.
-    let mut ws = KinState::new(&sc.robot);
+    let mut ws = KinState::new(&sc.model.robot);
     let zero = joint_vector(&[]);
     let worst = plan
         .samples
         .iter()
         .map(|s| {
             let r = zmp::evaluate(
-                &sc.robot,
+                &sc.model.robot,
                 &mut ws,
                 &joint_vector(&s.q),
                 &zero,
                 &zero,
                 &zmp::Wrench::zero(nalgebra::Vector3::from(s.tool_position)),
-                &sc.polygon,
+                &sc.model.polygon,
             );
             r.margins.min()
         })
@@ -61,6 +61,10 @@ fn a_region_cut_by_the_static_limit_is_ground_up_to_it_and_no_further() {
     );
     // Stricter still: nothing is left to grind, and the refusal says why.
     let sc = scenario("wall.yaml", &[("static_percent: 25", "static_percent: 80")]);
-    let e = planner::plan(&sc).unwrap_err().to_string();
+    let e = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("m² below the static limit"), "{e}");
 }

@@ -8,7 +8,10 @@ use planner::Mode;
 fn bundled_examples_verify() {
     for name in common::EXAMPLES {
         let mut sc = scenario(name, &[]);
-        let optimal = planner::plan(&sc).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let optimal = sc
+            .solve()
+            .map(planner::Trajectory::into_plan)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         let rep = verify::verify(&optimal).unwrap();
         assert!(
             rep.ok(),
@@ -20,11 +23,14 @@ fn bundled_examples_verify() {
             "{name}: too little was checked"
         );
         assert!(
-            rep.worst_s_long >= sc.limits.critical_percent
-                && rep.worst_stop_s_lat.unwrap() >= sc.limits.critical_percent
+            rep.worst_s_long >= sc.problem.limits.critical_percent
+                && rep.worst_stop_s_lat.unwrap() >= sc.problem.limits.critical_percent
         );
-        sc.mode = Mode::AppendixA;
-        let baseline = planner::plan(&sc).unwrap_or_else(|e| panic!("{name} appendix-a: {e}"));
+        sc.problem.mode = Mode::AppendixA;
+        let baseline = sc
+            .solve()
+            .map(planner::Trajectory::into_plan)
+            .unwrap_or_else(|e| panic!("{name} appendix-a: {e}"));
         let rep_a = verify::verify(&baseline).unwrap();
         if rep_a.ok() {
             assert!(
@@ -53,7 +59,7 @@ fn bundled_examples_verify() {
 #[test]
 fn verify_catches_a_tampered_plan() {
     let sc = scenario("ceiling.yaml", &[]);
-    let mut plan = planner::plan(&sc).unwrap();
+    let mut plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     // Twice the speed everywhere without changing the times: speeds, time law and ZMP break.
     for s in &mut plan.samples {
         s.sd *= 2.0;
@@ -74,16 +80,23 @@ fn verify_catches_a_tampered_plan() {
 #[test]
 fn unreachable_and_impossible_requests_are_refused() {
     let sc = scenario("wall.yaml", &[("u_m: [-0.69, 0.69]", "u_m: [4.0, 4.5]")]);
-    let e = planner::plan(&sc).unwrap_err().to_string();
+    let e = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no part of the region"), "{e}");
     let sc = scenario(
         "wall.yaml",
         &[("critical_percent: 10 ", "critical_percent: 95 ")],
     );
-    assert!(planner::plan(&sc).is_err(), "λ = 95 % must leave no motion");
+    assert!(
+        sc.solve().map(planner::Trajectory::into_plan).is_err(),
+        "λ = 95 % must leave no motion"
+    );
     // A region reaching out of the reachable circle is planned where it can be, the rest reported.
     let sc = scenario("wall.yaml", &[("u_m: [-0.69, 0.69]", "u_m: [-0.69, 0.95]")]);
-    let plan = planner::plan(&sc).unwrap();
+    let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     assert!(
         plan.summary.uncovered_area_m2 > 0.01 && !plan.uncovered.is_empty(),
         "{:?}",
@@ -96,7 +109,7 @@ fn unreachable_and_impossible_requests_are_refused() {
             "wall.yaml",
             &[("u_m: [-0.69, 0.69]", &format!("u_m: [-0.69, {u}]"))],
         );
-        match planner::plan(&sc) {
+        match sc.solve().map(planner::Trajectory::into_plan) {
             Ok(plan) => assert!(
                 verify::verify(&plan).unwrap().ok(),
                 "u = {u}: a returned plan must verify"

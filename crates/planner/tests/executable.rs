@@ -17,7 +17,10 @@ fn v3(a: &[f64; 3]) -> Vector3<f64> {
 fn bundled_plans_are_executable() {
     for name in common::EXAMPLES {
         let sc = scenario(name, &[]);
-        let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let plan = sc
+            .solve()
+            .map(planner::Trajectory::into_plan)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         let rep = verify::verify(&plan).unwrap();
         assert!(rep.ok(), "{name}: {:?}", rep.violation_counts);
         let s = &plan.summary;
@@ -28,13 +31,16 @@ fn bundled_plans_are_executable() {
         );
         assert_eq!(s.samples_over_torque, 0);
         if let Some(air) = s.min_air_clearance_m {
-            assert!(air >= sc.limits.clearance_m, "{name}: air clearance {air}");
+            assert!(
+                air >= sc.problem.limits.clearance_m,
+                "{name}: air clearance {air}"
+            );
         }
         // Independent: rim points of the disc face from FK, against the worked surface.
-        let robot = &sc.robot;
+        let robot = &sc.model.robot;
         let mut ws = KinState::new(robot);
-        let work = &sc.planes[sc.contact_plane];
-        let r = sc.disc_diameter_m / 2.0;
+        let work = &sc.problem.site.planes[sc.problem.site.contact_plane];
+        let r = sc.problem.tool.disc_diameter_m / 2.0;
         let mut deepest_contact = f64::INFINITY;
         let mut closest_air = f64::INFINITY;
         let mut worst_tau: f64 = 0.0;
@@ -52,7 +58,7 @@ fn bundled_plans_are_executable() {
                 LegKind::Transfer => closest_air = closest_air.min(d),
                 LegKind::Air => {
                     assert!(
-                        d >= -sc.limits.contact_tolerance_m,
+                        d >= -sc.problem.limits.contact_tolerance_m,
                         "{name}: rim behind the wall on an air leg"
                     )
                 }
@@ -77,11 +83,11 @@ fn bundled_plans_are_executable() {
             }
         }
         assert!(
-            deepest_contact >= -sc.limits.contact_tolerance_m,
+            deepest_contact >= -sc.problem.limits.contact_tolerance_m,
             "{name}: rim {deepest_contact} m behind the surface in contact"
         );
         assert!(
-            closest_air >= sc.limits.clearance_m,
+            closest_air >= sc.problem.limits.clearance_m,
             "{name}: disc rim {closest_air} m from the surface on a transfer"
         );
         assert!(
@@ -94,7 +100,7 @@ fn bundled_plans_are_executable() {
 #[test]
 fn tampered_plans_are_caught() {
     let sc = scenario("stress.yaml", &[]);
-    let plan = planner::plan(&sc).unwrap();
+    let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     // A transfer pushed into the wall: its middle samples take the pose of a stroke's end,
     // with the disc on the wall.
     let transfer = plan

@@ -7,7 +7,10 @@ use common::{contact_centres, missed_area, scenario, EXAMPLES};
 #[test]
 fn reported_left_out_area_is_what_the_disc_misses() {
     for name in EXAMPLES {
-        let plan = planner::plan(&scenario(name, &[])).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let plan = scenario(name, &[])
+            .solve()
+            .map(planner::Trajectory::into_plan)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         let s = &plan.surface;
         let centres = contact_centres(&plan);
         let r = plan.path.disc_diameter_m / 2.0;
@@ -50,14 +53,16 @@ fn reported_left_out_area_is_what_the_disc_misses() {
 fn the_disc_may_grind_past_open_edges() {
     // With the whole disc radius of overrun on every edge of the V2 wall, the corners and the
     // scallops at the stroke ends close: what is left out is only what no pass can reach.
-    let r = 0.5 * scenario("wall-v2.yaml", &[]).disc_diameter_m;
-    let plan = planner::plan(&scenario(
+    let r = 0.5 * scenario("wall-v2.yaml", &[]).problem.tool.disc_diameter_m;
+    let plan = (scenario(
         "wall-v2.yaml",
         &[(
             "v_m: [1.2, 2.1]",
             &format!("v_m: [1.2, 2.1]\n  overrun_m: {r}"),
         )],
     ))
+    .solve()
+    .map(planner::Trajectory::into_plan)
     .unwrap();
     let shape: f64 = plan
         .uncovered

@@ -5,7 +5,10 @@ use common::scenario;
 
 #[test]
 fn samples_off_the_plans_legs_or_joints_are_refused() {
-    let plan = planner::plan(&scenario("ground.yaml", &[])).unwrap();
+    let plan = scenario("ground.yaml", &[])
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap();
     let mut off_leg = plan.clone();
     off_leg.samples[3].leg = plan.legs.len();
     let e = verify::verify(&off_leg).unwrap_err().to_string();

@@ -7,7 +7,10 @@ use common::{scenario, scenario_err};
 /// Plans `edit` of the demo wall, verifies it, and returns (area left out, reasons).
 fn plan_part(edit: &[(&str, &str)]) -> (f64, Vec<String>, usize) {
     let sc = scenario("wall.yaml", edit);
-    let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{edit:?}: {e}"));
+    let plan = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap_or_else(|e| panic!("{edit:?}: {e}"));
     let rep = verify::verify(&plan).unwrap();
     assert!(rep.violations.is_empty(), "{edit:?}: {:?}", rep.violations);
     let reasons = plan
@@ -60,7 +63,7 @@ fn overrun_is_checked_and_auto_stops_at_physical_corners() {
         "wall.yaml",
         &[("v_m: [1.0, 2.13]", "v_m: [1.0, 2.13]\n  overrun_m: 0.05")],
     );
-    assert_eq!(sc.overrun_m, [0.05; 4]);
+    assert_eq!(sc.problem.region.overrun_m, [0.05; 4]);
     let sc = scenario(
         "wall.yaml",
         &[(
@@ -68,7 +71,7 @@ fn overrun_is_checked_and_auto_stops_at_physical_corners() {
             "v_m: [1.0, 2.13]\n  overrun_m: [0, 0.01, 0.02, 0.03]",
         )],
     );
-    assert_eq!(sc.overrun_m, [0.0, 0.01, 0.02, 0.03]);
+    assert_eq!(sc.problem.region.overrun_m, [0.0, 0.01, 0.02, 0.03]);
     let e = scenario_err(
         "wall.yaml",
         &[("v_m: [1.0, 2.13]", "v_m: [1.0, 2.13]\n  overrun_m: 0.5")],
@@ -81,17 +84,17 @@ fn overrun_is_checked_and_auto_stops_at_physical_corners() {
     assert!(e.contains("region.overrun_m"), "{e}");
     // auto: the disc radius past open edges; the floor 0.03 m below the region's bottom edge
     // and the 3 m ceiling 0.02 m above its top edge leave only that much.
-    let r = scenario("wall.yaml", &[]).disc_diameter_m / 2.0;
+    let r = scenario("wall.yaml", &[]).problem.tool.disc_diameter_m / 2.0;
     let sc = scenario(
         "wall.yaml",
         &[("v_m: [1.0, 2.13]", "v_m: [0.03, 2.98]\n  overrun_m: auto")],
     );
-    let [left, right, bottom, top] = sc.overrun_m;
+    let [left, right, bottom, top] = sc.problem.region.overrun_m;
     assert_eq!((left, right), (r, r));
     assert!(
         (bottom - 0.03).abs() < 1e-12 && (top - 0.02).abs() < 1e-12,
         "{:?}",
-        sc.overrun_m
+        sc.problem.region.overrun_m
     );
 }
 

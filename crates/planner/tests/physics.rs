@@ -21,10 +21,10 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
             ("stop_distance_m: 0.03", "stop_distance_m: 0.3"),
         ],
     );
-    let mut ws = KinState::new(&sc.robot);
-    let lift = sc.surface.normal.into_inner() * 0.03;
-    let a = sc.surface.point(&Vector2::new(-0.43, 1.3)) + lift;
-    let b = sc.surface.point(&Vector2::new(-0.43, 1.7)) + lift;
+    let mut ws = KinState::new(&sc.model.robot);
+    let lift = sc.problem.site.surface.normal.into_inner() * 0.03;
+    let a = sc.problem.site.surface.point(&Vector2::new(-0.43, 1.3)) + lift;
+    let b = sc.problem.site.surface.point(&Vector2::new(-0.43, 1.7)) + lift;
     let leg = Leg {
         start: a,
         end: b,
@@ -34,14 +34,33 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
         pass: None,
         reference: None,
     };
-    let reference =
-        planner::probe::reference_posture(&sc, &mut ws, &Vector2::new(-0.43, 1.5)).unwrap();
-    let start = planner::probe::air_posture(&sc, &mut ws, &a, &reference).unwrap();
-    let jp = planner::joint_path::track(&sc, &mut ws, &[leg], &start, &reference, 0.001).unwrap();
-    let rows = planner::constraints::build(&sc, &jp, &[leg], 0.0);
+    let reference = planner::probe::reference_posture(
+        &sc.model,
+        &sc.problem,
+        &mut ws,
+        &Vector2::new(-0.43, 1.5),
+    )
+    .unwrap();
+    let start =
+        planner::probe::air_posture(&sc.model, &sc.problem, &mut ws, &a, &reference).unwrap();
+    let jp = planner::joint_path::track(
+        &sc.model,
+        &sc.problem,
+        &mut ws,
+        &[leg],
+        &start,
+        &reference,
+        0.001,
+    )
+    .unwrap();
+    let rows = planner::constraints::build(&sc.model, &sc.problem, &jp, &[leg], 0.0);
     let caps: Vec<f64> = rows.iter().map(|r| r.speed_cap).collect();
-    let limits =
-        planner::constraints::LegConstraints::new(rows.leg(0), &caps, Some(0.2), &sc.actuators);
+    let limits = planner::constraints::LegConstraints::new(
+        rows.leg(0),
+        &caps,
+        Some(0.2),
+        &sc.model.actuators,
+    );
     let p = planner::toppra::solve(
         &limits.set().unwrap(),
         jp.leg_ds[0],
@@ -79,7 +98,7 @@ fn tightening_the_critical_line_never_shortens_a_plan() {
                 ("tool_speed_m_s: 0.25", "tool_speed_m_s: 0.6"),
             ],
         );
-        let plan = planner::plan(&sc).unwrap();
+        let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
         let d = plan.summary.duration_s;
         assert!(
             d >= last - 1e-9,
@@ -106,14 +125,15 @@ fn process_force_moves_the_zmp_the_way_physics_says() {
                 example,
                 &[("normal_force_n: 80", &format!("normal_force_n: {f}"))],
             );
-            let mut ws = KinState::new(&sc.robot);
-            let centre = (sc.region_min + sc.region_max) / 2.0;
-            let q = planner::probe::reference_posture(&sc, &mut ws, &centre).unwrap();
-            let tool = sc.surface.point(&centre);
-            let dir = sc.surface.direction(&Vector2::new(0.0, 1.0));
-            let w = Wrench::grinding(&sc.surface, &sc.process, &dir, tool);
+            let mut ws = KinState::new(&sc.model.robot);
+            let centre = (sc.problem.region.min + sc.problem.region.max) / 2.0;
+            let q = planner::probe::reference_posture(&sc.model, &sc.problem, &mut ws, &centre)
+                .unwrap();
+            let tool = sc.problem.site.surface.point(&centre);
+            let dir = sc.problem.site.surface.direction(&Vector2::new(0.0, 1.0));
+            let w = Wrench::grinding(&sc.problem.site.surface, &sc.problem.process, &dir, tool);
             let z = JointVector::zeros();
-            let r = evaluate(&sc.robot, &mut ws, &q, &z, &z, &w, &sc.polygon);
+            let r = evaluate(&sc.model.robot, &mut ws, &q, &z, &z, &w, &sc.model.polygon);
             values.push((r.zmp.unwrap().x, r.terms.n));
         }
         match expect {

@@ -13,27 +13,35 @@ use planner::pipeline::track_and_build_on;
 #[test]
 fn overlapped_pass_equals_track_then_build() {
     let sc = scenario("stress.yaml", &[]);
-    let mut ws = KinState::new(&sc.robot);
+    let mut ws = KinState::new(&sc.model.robot);
     // The transfer to SE2 keeps its clearance only retracted further or through a via
     // posture: the coverage path as the planner lays it out.
-    let (cov, _) =
-        planner::planner::track_with_safe_air_moves(&sc, &mut ws, &AtomicBool::new(false)).unwrap();
-    let lambda = sc.limits.critical_percent;
+    let (cov, _) = planner::planner::track_with_safe_air_moves(
+        &sc.model,
+        &sc.problem,
+        &mut ws,
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    let lambda = sc.problem.limits.critical_percent;
     let serial = track(
-        &sc,
+        &sc.model,
+        &sc.problem,
         &mut ws,
         &cov.legs,
         &cov.start_q,
         &cov.reference_q,
-        sc.limits.segment_m,
+        sc.problem.limits.segment_m,
     )
     .unwrap();
-    let serial_rows = planner::constraints::build(&sc, &serial, &cov.legs, lambda);
+    let serial_rows =
+        planner::constraints::build(&sc.model, &sc.problem, &serial, &cov.legs, lambda);
     assert!(cov.legs.len() > 4, "several legs exercise the queue");
     // Two and three threads (whatever this machine has): the queue and its workers run.
     for threads in [2, 3] {
         let t = track_and_build_on(
-            &sc,
+            &sc.model,
+            &sc.problem,
             &mut ws,
             &cov.legs,
             &cov.start_q,
@@ -62,18 +70,24 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
     // An air stroke along the wall normal that pushes the tool into the wall: the tool may
     // touch the surface it grinds, the wrist behind it may not.
     let sc = scenario("wall.yaml", &[]);
-    let mut ws = KinState::new(&sc.robot);
-    let n = sc.surface.normal.into_inner();
-    let at = sc.surface.point(&Vector2::new(-0.43, 1.5));
+    let mut ws = KinState::new(&sc.model.robot);
+    let n = sc.problem.site.surface.normal.into_inner();
+    let at = sc.problem.site.surface.point(&Vector2::new(-0.43, 1.5));
     let start = at + n * 0.1;
-    let reference =
-        planner::probe::reference_posture(&sc, &mut ws, &Vector2::new(-0.43, 1.5)).unwrap();
-    let start_q = planner::probe::air_posture(&sc, &mut ws, &start, &reference).unwrap();
+    let reference = planner::probe::reference_posture(
+        &sc.model,
+        &sc.problem,
+        &mut ws,
+        &Vector2::new(-0.43, 1.5),
+    )
+    .unwrap();
+    let start_q =
+        planner::probe::air_posture(&sc.model, &sc.problem, &mut ws, &start, &reference).unwrap();
     let legs = [
         // A harmless first leg, so the colliding one is not the first handed to a worker.
         Leg {
             start,
-            end: start + sc.surface.y_axis * 0.05,
+            end: start + sc.problem.site.surface.y_axis * 0.05,
             kind: LegKind::Air,
             sub_path: 0,
             joint_target: None,
@@ -81,8 +95,8 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             reference: None,
         },
         Leg {
-            start: start + sc.surface.y_axis * 0.05,
-            end: at + sc.surface.y_axis * 0.05 - n * 0.3,
+            start: start + sc.problem.site.surface.y_axis * 0.05,
+            end: at + sc.problem.site.surface.y_axis * 0.05 - n * 0.3,
             kind: LegKind::Air,
             sub_path: 0,
             joint_target: None,
@@ -90,9 +104,27 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             reference: None,
         },
     ];
-    let serial = track(&sc, &mut ws, &legs, &start_q, &reference, 0.001);
+    let serial = track(
+        &sc.model,
+        &sc.problem,
+        &mut ws,
+        &legs,
+        &start_q,
+        &reference,
+        0.001,
+    );
     let never = AtomicBool::new(false);
-    let overlapped = track_and_build_on(&sc, &mut ws, &legs, &start_q, &reference, 10.0, 2, &never);
+    let overlapped = track_and_build_on(
+        &sc.model,
+        &sc.problem,
+        &mut ws,
+        &legs,
+        &start_q,
+        &reference,
+        10.0,
+        2,
+        &never,
+    );
     let at_m = |r: Result<_, JointPathError>| match r {
         Err(JointPathError::Collision { at_m, what, .. }) => (at_m, what),
         Err(e) => panic!("expected a collision, got: {e}"),
@@ -111,14 +143,17 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
 #[test]
 fn a_set_cancel_flag_stops_planning_and_a_clear_one_changes_nothing() {
     let sc = scenario("ground.yaml", &[]);
-    let cancelled = planner::plan_cancellable(&sc, &AtomicBool::new(true));
+    let cancelled = planner::solve_cancellable(&sc.model, &sc.problem, &AtomicBool::new(true))
+        .map(planner::Trajectory::into_plan);
     assert!(
         matches!(cancelled, Err(planner::PlanError::Cancelled)),
         "{:?}",
         cancelled.map(|p| p.samples.len())
     );
-    let a = planner::plan_cancellable(&sc, &AtomicBool::new(false)).unwrap();
-    let b = planner::plan(&sc).unwrap();
+    let a = planner::solve_cancellable(&sc.model, &sc.problem, &AtomicBool::new(false))
+        .map(planner::Trajectory::into_plan)
+        .unwrap();
+    let b = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     assert_eq!(a.samples.len(), b.samples.len());
     assert!(a
         .samples

@@ -81,8 +81,14 @@ fn bad_polygons_name_the_file_and_the_field() {
 fn a_rectangle_given_as_a_polygon_plans_exactly_as_u_and_v() {
     let from = format!("region:                   # wall coordinates: x_W to the robot's right, y_W up (m)\n{RECT}\ntool:");
     let poly = region("  polygon_m: [[-0.69, 1.0], [0.69, 1.0], [0.69, 2.13], [-0.69, 2.13]]");
-    let a = planner::plan(&scenario("wall.yaml", &[])).unwrap();
-    let b = planner::plan(&scenario("wall.yaml", &[(&from, &poly)])).unwrap();
+    let a = scenario("wall.yaml", &[])
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap();
+    let b = scenario("wall.yaml", &[(&from, &poly)])
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap();
     let json = |p: &planner::Plan| {
         let mut v = serde_json::to_value(p).unwrap();
         v["summary"]["compute_time_s"] = 0.into();
@@ -136,7 +142,7 @@ fn perimeter(poly: &[[f64; 2]]) -> f64 {
 fn a_polygon_region_verifies_and_reports_what_its_disc_misses() {
     let text = example_text("wall-polygon.yaml", &[]);
     let sc = planner::Scenario::from_str(&text, std::path::Path::new("wall-polygon.yaml")).unwrap();
-    let plan = planner::plan(&sc).unwrap();
+    let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     let rep = verify::verify(&plan).unwrap();
     assert!(rep.ok(), "{:?}", rep.violation_counts);
     let poly = plan
@@ -264,8 +270,11 @@ fn keep_outs_cut_a_rectangle_too() {
         "{RECT}\n  keep_outs_m: [[[-0.1, 1.5], [0.1, 1.5], [0.1, 1.7], [-0.1, 1.7]]]"
     ));
     let sc = scenario("wall.yaml", &[(&from, &to)]);
-    let shape = sc.region_shape.as_ref().expect("a shaped region");
+    let shape = sc.problem.region.shape.as_ref().expect("a shaped region");
     assert!(shape.clip.is_none() && shape.keep_outs.len() == 1);
-    assert_eq!((sc.region_min.x, sc.region_max.y), (-0.69, 2.13));
+    assert_eq!(
+        (sc.problem.region.min.x, sc.problem.region.max.y),
+        (-0.69, 2.13)
+    );
     assert!((shape.area() - (1.38 * 1.13 - 0.04)).abs() < 1e-12);
 }

@@ -133,7 +133,7 @@ fn every_plan_verifies_or_is_refused() {
                 )))
             }
         };
-        let plan = match planner::plan(&sc) {
+        let plan = match sc.solve().map(planner::Trajectory::into_plan) {
             Ok(p) => p,
             Err(_) => {
                 refused.set(refused.get() + 1);
@@ -147,8 +147,8 @@ fn every_plan_verifies_or_is_refused() {
             rep.violation_counts,
             text
         );
-        sc.mode = planner::Mode::AppendixA;
-        if let Ok(baseline) = planner::plan(&sc) {
+        sc.problem.mode = planner::Mode::AppendixA;
+        if let Ok(baseline) = sc.solve().map(planner::Trajectory::into_plan) {
             if verify::verify(&baseline).map(|r| r.ok()).unwrap_or(false) {
                 prop_assert!(
                     plan.summary.duration_s <= baseline.summary.duration_s + 1e-9,

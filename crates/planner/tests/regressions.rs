@@ -7,7 +7,10 @@ fn plan_and_verify(fixture: &str) -> (planner::Scenario, planner::Plan, verify::
         .join("tests/fixtures")
         .join(fixture);
     let sc = planner::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let plan = planner::plan(&sc).unwrap_or_else(|e| panic!("{fixture}: {e}"));
+    let plan = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap_or_else(|e| panic!("{fixture}: {e}"));
     let rep = verify::verify(&plan).unwrap_or_else(|e| panic!("{fixture}: {e}"));
     (sc, plan, rep)
 }
@@ -46,7 +49,7 @@ fn singular_whip_on_v2_wall_is_sampled_finely_enough_to_verify() {
         .collect();
     let refined = spacing
         .iter()
-        .filter(|&&d| d < 0.9 * sc.limits.segment_m)
+        .filter(|&&d| d < 0.9 * sc.problem.limits.segment_m)
         .count();
     assert_eq!(
         refined, 1,

@@ -9,7 +9,10 @@ use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
 fn planned(name: &str) -> Plan {
-    planner::plan(&common::scenario(name, &[])).unwrap_or_else(|e| panic!("{name}: {e}"))
+    (common::scenario(name, &[]))
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// |a − b| relative to the larger of the two (0 when both are 0).

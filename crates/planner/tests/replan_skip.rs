@@ -31,9 +31,10 @@ fn skipped_area(p: &Plan) -> f64 {
 #[test]
 fn skipping_to_the_next_pass_continues_there_and_reports_the_rest() {
     let sc = common::scenario("wall.yaml", &[]);
-    let old = planner::plan(&sc).unwrap();
+    let old = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     let base = Base::new(&old).unwrap();
-    let r = match base.replan_skipping(&sc, From::At(2.0), &skip(Skip::NextPass)) {
+    let r = match base.replan_skipping(&sc.model, &sc.problem, From::At(2.0), &skip(Skip::NextPass))
+    {
         Ok(ReplanOutcome::Safe(r)) => r,
         other => panic!("{other:?}"),
     };
@@ -99,7 +100,7 @@ fn skipping_to_the_next_pass_continues_there_and_reports_the_rest() {
 #[test]
 fn skipping_a_sub_path_goes_on_with_the_next_or_retracts() {
     let sc = common::scenario("stress.yaml", &[]);
-    let old = planner::plan(&sc).unwrap();
+    let old = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     let base = Base::new(&old).unwrap();
     let t_in = |leg: usize| {
         let l = &old.legs[leg];
@@ -112,11 +113,15 @@ fn skipping_a_sub_path_goes_on_with_the_next_or_retracts() {
     };
     let (first, last) = (strokes_of(0), strokes_of(1));
     assert!(!first.is_empty() && !last.is_empty());
-    let to_next =
-        match base.replan_skipping(&sc, From::At(t_in(first[0])), &skip(Skip::NextSubPath)) {
-            Ok(o) => o.replanned().plan.clone(),
-            Err(e) => panic!("{e}"),
-        };
+    let to_next = match base.replan_skipping(
+        &sc.model,
+        &sc.problem,
+        From::At(t_in(first[0])),
+        &skip(Skip::NextSubPath),
+    ) {
+        Ok(o) => o.replanned().plan.clone(),
+        Err(e) => panic!("{e}"),
+    };
     let rep = verify::verify_splice(&old, &to_next).unwrap();
     assert!(
         rep.ok(),
@@ -151,7 +156,12 @@ fn skipping_a_sub_path_goes_on_with_the_next_or_retracts() {
     // From the last sub-path: a retract and nothing after it.
     let at = t_in(last[1]);
     let ended = base
-        .replan_skipping(&sc, From::At(at), &skip(Skip::NextSubPath))
+        .replan_skipping(
+            &sc.model,
+            &sc.problem,
+            From::At(at),
+            &skip(Skip::NextSubPath),
+        )
         .unwrap()
         .replanned()
         .plan
@@ -170,7 +180,12 @@ fn skipping_a_sub_path_goes_on_with_the_next_or_retracts() {
     // Next pass from the last pass of the plan is the same: nothing is left to go on with.
     let last_leg = *last.last().unwrap();
     let also = base
-        .replan_skipping(&sc, From::At(t_in(last_leg)), &skip(Skip::NextPass))
+        .replan_skipping(
+            &sc.model,
+            &sc.problem,
+            From::At(t_in(last_leg)),
+            &skip(Skip::NextPass),
+        )
         .unwrap();
     assert_eq!(also.replanned().plan.legs.len(), 2);
 }
@@ -179,7 +194,7 @@ fn skipping_a_sub_path_goes_on_with_the_next_or_retracts() {
 #[test]
 fn a_skip_off_a_stroke_or_without_the_scenario_is_refused() {
     let sc = common::scenario("stress.yaml", &[]);
-    let old = planner::plan(&sc).unwrap();
+    let old = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     let base = Base::new(&old).unwrap();
     let air = old
         .legs
@@ -188,7 +203,7 @@ fn a_skip_off_a_stroke_or_without_the_scenario_is_refused() {
         .unwrap();
     let l = &old.legs[air];
     let t = 0.5 * (l.start_t.unwrap() + l.end_t.unwrap());
-    match base.replan_skipping(&sc, From::At(t), &skip(Skip::NextPass)) {
+    match base.replan_skipping(&sc.model, &sc.problem, From::At(t), &skip(Skip::NextPass)) {
         Err(ReplanError::Skip(why)) => assert!(why.contains("only a stroke"), "{why}"),
         other => panic!("{other:?}"),
     }
@@ -197,7 +212,12 @@ fn a_skip_off_a_stroke_or_without_the_scenario_is_refused() {
         other => panic!("{other:?}"),
     }
     let other = common::scenario("ceiling.yaml", &[]);
-    match base.replan_skipping(&other, From::At(1.0), &skip(Skip::NextPass)) {
+    match base.replan_skipping(
+        &other.model,
+        &other.problem,
+        From::At(1.0),
+        &skip(Skip::NextPass),
+    ) {
         Err(ReplanError::Skip(why)) => assert!(why.contains("not the plan's"), "{why}"),
         other => panic!("{other:?}"),
     }
@@ -211,7 +231,7 @@ fn random_skips_verify_or_say_why() {
     let (mut ok, mut refused) = (0, 0);
     for name in common::EXAMPLES {
         let sc = common::scenario(name, &[]);
-        let old = planner::plan(&sc).unwrap();
+        let old = sc.solve().map(planner::Trajectory::into_plan).unwrap();
         let base = Base::new(&old).unwrap();
         let strokes: Vec<usize> = (0..old.legs.len())
             .filter(|&l| old.legs[l].kind == LegKind::Stroke)
@@ -233,7 +253,7 @@ fn random_skips_verify_or_say_why() {
                 From::At(t)
             };
             let what = format!("{name} {from:?} {changes:?}");
-            match base.replan_skipping(&sc, from, &changes) {
+            match base.replan_skipping(&sc.model, &sc.problem, from, &changes) {
                 Ok(ReplanOutcome::Safe(r)) => {
                     let rep = verify::verify_splice(&old, &r.plan).unwrap();
                     assert!(

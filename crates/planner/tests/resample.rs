@@ -13,7 +13,10 @@ use verify::{verify, VerifyReport, STOP_POINTS};
 const RATES: [f64; 2] = [250.0, 1000.0];
 
 fn planned(name: &str) -> Plan {
-    planner::plan(&scenario(name, &[])).unwrap_or_else(|e| panic!("{name}: {e}"))
+    scenario(name, &[])
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 fn resampled(plan: &Plan, rate: f64) -> Plan {

@@ -61,7 +61,7 @@ fn too_many_polygon_edges_is_a_scenario_error() {
     // At capacity the polygon is taken and every edge has its row.
     let (_dir, text) = scenario_with_polygon(edges);
     let sc = planner::Scenario::from_str(&text, Path::new("ok.yaml")).unwrap();
-    assert_eq!(sc.polygon.edges().len(), edges);
+    assert_eq!(sc.model.polygon.edges().len(), edges);
     // One more is refused where the polygon is made, naming the file and the field.
     let (_dir, text) = scenario_with_polygon(edges + 1);
     let msg = match planner::Scenario::from_str(&text, Path::new("bad.yaml")) {
@@ -102,16 +102,16 @@ fn every_edge_of_a_full_polygon_gets_its_row() {
         let (_dir, text) = scenario_with_polygon(zmp::polygon::MAX_EDGES);
         planner::Scenario::from_str(&text, Path::new("ok.yaml")).unwrap()
     };
-    let robot = &sc.robot;
+    let robot = &sc.model.robot;
     let mut ws = kinematics::KinState::new(robot);
-    let q = sc.home_q();
+    let q = sc.model.home_q();
     let z = kinematics::JointVector::zeros();
     let w = zmp::Wrench::zero(nalgebra::Vector3::zeros());
-    let rows = zmp::zmp_rows(robot, &mut ws, &q, &z, &z, &w, &sc.polygon, 10.0, 1.0);
+    let rows = zmp::zmp_rows(robot, &mut ws, &q, &z, &z, &w, &sc.model.polygon, 10.0, 1.0);
     assert_eq!(rows.as_slice().len(), zmp::polygon::MAX_EDGES + 1);
     let t = rows.terms_at(0.0, 0.0);
     let p = t.zmp().unwrap();
-    for (row, (n, h, _)) in rows.edge_rows().iter().zip(sc.polygon.edges()) {
+    for (row, (n, h, _)) in rows.edge_rows().iter().zip(sc.model.polygon.edges()) {
         let direct = (n.dot(&p) - 0.9 * h) * t.n;
         assert!((row.c - direct).abs() < 1e-9 * t.n, "{} vs {direct}", row.c);
     }

@@ -199,7 +199,7 @@ fn check(
     let path = std::path::Path::new("sub-region.yaml");
     let sc =
         planner::Scenario::from_str(&text, path).map_err(|e| format!("generator: {e}\n{text}"))?;
-    let plan = match planner::plan(&sc) {
+    let plan = match sc.solve().map(planner::Trajectory::into_plan) {
         Ok(p) => p,
         Err(planner::PlanError::Path(planner::path::PathError::NothingWorkable(_))) => {
             tally.nothing += 1;
@@ -218,7 +218,10 @@ fn check(
     );
     let whole = enclosing.entry(key).or_insert_with(|| {
         let t = scenario_text(c, full);
-        planner::plan(&planner::Scenario::from_str(&t, path).unwrap()).ok()
+        (planner::Scenario::from_str(&t, path).unwrap())
+            .solve()
+            .map(planner::Trajectory::into_plan)
+            .ok()
     });
     let left: f64 = plan
         .uncovered

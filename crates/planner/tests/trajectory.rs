@@ -23,9 +23,9 @@ fn json(p: &Plan) -> String {
 #[test]
 fn a_solved_trajectory_resamples_and_verifies_as_its_plan_file_does() {
     let sc = short_wall();
-    let traj = planner::solve(&sc).unwrap();
+    let traj = sc.solve().unwrap();
     // The plan is the one `plan` gives (apart from the time it took).
-    let mut direct = planner::plan(&sc).unwrap();
+    let mut direct = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     direct.summary.compute_time_s = traj.plan().summary.compute_time_s;
     assert_eq!(json(&direct), json(traj.plan()));
 
@@ -48,7 +48,7 @@ fn a_solved_trajectory_resamples_and_verifies_as_its_plan_file_does() {
 
 #[test]
 fn the_state_at_any_instant_is_the_resampled_state_there() {
-    let traj = planner::solve(&short_wall()).unwrap();
+    let traj = short_wall().solve().unwrap();
     let resampled = traj.resample(250.0).unwrap();
     let mut ws = traj.workspace();
     // Every 7th resampled instant, in no particular order (the search does not rely on
@@ -96,10 +96,10 @@ fn the_state_at_any_instant_is_the_resampled_state_there() {
 
 #[test]
 fn a_plan_that_does_not_fit_the_model_is_refused() {
-    let v1 = planner::solve(&short_wall()).unwrap();
+    let v1 = short_wall().solve().unwrap();
     let v2 = scenario("wall-v2.yaml", &[]);
     // V2's robot has other joints than the V1 plan's samples.
-    let err = Trajectory::new(Arc::new(v2.model()), v1.plan().clone())
+    let err = Trajectory::new(Arc::new(v2.model.checker_model()), v1.plan().clone())
         .err()
         .expect("a V1 plan on V2's model must be refused");
     assert!(err.to_string().contains("joint names"), "{err}");
@@ -126,10 +126,13 @@ fn overrides_are_validated_with_the_scenario_and_named_as_overrides() {
         ..Default::default()
     })
     .unwrap();
-    assert_eq!(sc.limits.tool_speed_m_s, 0.1);
-    assert_eq!(sc.mode, planner::Mode::AppendixA);
+    assert_eq!(sc.problem.limits.tool_speed_m_s, 0.1);
+    assert_eq!(sc.problem.mode, planner::Mode::AppendixA);
     // −0 becomes +0: equal requests give equal plans (and cache keys).
-    assert!(sc.limits.critical_percent == 0.0 && sc.limits.critical_percent.is_sign_positive());
+    assert!(
+        sc.problem.limits.critical_percent == 0.0
+            && sc.problem.limits.critical_percent.is_sign_positive()
+    );
 
     // Each range is the scenario file's own: the same value fails the same way in the file
     // and as an override, and only the override is marked as one.
@@ -199,7 +202,7 @@ fn overrides_are_validated_with_the_scenario_and_named_as_overrides() {
 #[test]
 fn a_replan_from_the_trajectory_is_the_replan_from_its_file() {
     use planner::replan::{Base, Changes, From};
-    let traj = planner::solve(&short_wall()).unwrap();
+    let traj = short_wall().solve().unwrap();
     let t = traj.span().unwrap().1 * 0.4;
     let changes = Changes {
         normal_force_n: Some(100.0),

@@ -249,7 +249,7 @@ mod tests {
     fn every_primitive_of_the_log_is_drawn_where_tf_puts_it() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
         let sc = planner::Scenario::load(&root.join("examples/wall.yaml")).unwrap();
-        let plan = planner::plan(&sc).unwrap();
+        let plan = sc.solve().map(planner::Trajectory::into_plan).unwrap();
         let dir = std::env::temp_dir().join(format!("zmpath-pieces-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();

@@ -27,7 +27,9 @@ pub fn example(name: &str) -> PathBuf {
 /// The optimal plan of `examples/<name>`.
 pub fn plan_of(name: &str) -> planner::Plan {
     let sc = planner::Scenario::load(&example(name)).expect("bundled scenario loads");
-    planner::plan(&sc).expect("bundled scenario plans")
+    sc.solve()
+        .map(planner::Trajectory::into_plan)
+        .expect("bundled scenario plans")
 }
 
 /// A fresh, not yet existing `path` in a directory of its own, removed on drop.
