@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use planner::Plan;
-use planner::{plan_figures, plan_figures_dynamic};
+use planner_cli::figures::{self, estop, limit_curves, phase, surface};
 
 fn cli() -> Command {
     let mut c = Command::cargo_bin("planner-cli").unwrap();
@@ -157,7 +157,7 @@ fn closest(cap: &[f64], plan: &Plan, a: usize, b: usize) -> f64 {
 }
 
 /// Which samples of a leg the plan's own state marks as at a limit.
-type Marks = fn(&plan_figures::PhaseLeg) -> &Vec<bool>;
+type Marks = fn(&phase::PhaseLeg) -> &Vec<bool>;
 
 /// The bundled examples, and the ground demo resampled at 100 Hz.
 const PHASE_CASES: [(&str, &[&str]); 6] = [
@@ -178,7 +178,7 @@ const TOUCH: f64 = 0.01;
 fn phase_plane_is_the_plans_samples_and_every_limit_curve_lies_above_it() {
     for (ex, extra) in PHASE_CASES {
         let plan = Plan::read(&plan(ex, extra)).unwrap();
-        let legs = plan_figures::phase_plane(&plan);
+        let legs = phase::phase_plane(&plan);
         let s: Vec<f64> = legs.iter().flat_map(|l| l.s.clone()).collect();
         let sd: Vec<f64> = legs.iter().flat_map(|l| l.sd.clone()).collect();
         assert_eq!(s, plan.samples.iter().map(|p| p.s).collect::<Vec<_>>());
@@ -190,12 +190,12 @@ fn phase_plane_is_the_plans_samples_and_every_limit_curve_lies_above_it() {
         } else {
             1e-6
         };
-        let d = plan_figures_dynamic::dynamic_curves(&plan).unwrap();
+        let d = limit_curves::dynamic_curves(&plan).unwrap();
         assert_eq!(
             d.estop_not_monotone, 0,
             "{ex}: e-stop speeds not one interval"
         );
-        let ranges = plan_figures::leg_ranges(&plan);
+        let ranges = figures::leg_ranges(&plan);
         let tool: Vec<f64> = legs.iter().flat_map(|l| l.tool_speed_cap.clone()).collect();
         let mut curves: Vec<(String, &[f64])> = vec![
             ("tool speed".into(), &tool),
@@ -288,7 +288,7 @@ fn phase_plane_is_the_plans_samples_and_every_limit_curve_lies_above_it() {
 #[test]
 fn zmp_cap_agrees_with_direct_evaluation_of_the_margins() {
     let plan = Plan::read(&plan("stress", &[])).unwrap();
-    let d = plan_figures_dynamic::dynamic_curves(&plan).unwrap();
+    let d = limit_curves::dynamic_curves(&plan).unwrap();
     let (i, cap) = d
         .zmp
         .mvc
@@ -301,7 +301,7 @@ fn zmp_cap_agrees_with_direct_evaluation_of_the_margins() {
     let s = &plan.samples[i];
     let lam = plan.limits.critical_percent;
     let mut c = verify::load(&plan).unwrap();
-    let rows = plan_figures_dynamic::zmp_rows2(&plan_figures_dynamic::sample_rows(&mut c, s, lam));
+    let rows = limit_curves::zmp_rows2(&limit_curves::sample_rows(&mut c, s, lam));
     let (q, d1, d2) = (
         kinematics::joint_vector(&s.q),
         kinematics::joint_vector(&s.dq_ds),
@@ -350,7 +350,7 @@ fn zmp_cap_agrees_with_direct_evaluation_of_the_margins() {
 fn dwell_adds_up_to_the_contact_time_under_the_disc() {
     let plan = Plan::read(&plan("wall", &[])).unwrap();
     let cell = 0.005;
-    let m = plan_figures::dwell(&plan, cell);
+    let m = surface::dwell(&plan, cell);
     let contact: f64 = plan
         .samples
         .windows(2)
@@ -454,7 +454,7 @@ fn without_effort_limits_the_phase_plane_draws_no_torque_curve() {
 fn estop_points_of_the_zmp_figure_are_the_worst_of_verifys_stops() {
     for ex in ["wall", "stress"] {
         let plan = Plan::read(&plan(ex, &[])).unwrap();
-        let points = planner::plan_figures_stop::estop_zmp_points(&plan).unwrap();
+        let points = estop::estop_zmp_points(&plan).unwrap();
         let moving = plan.samples.iter().filter(|s| s.sd > 0.0).count();
         assert!(
             points.len() * 10 >= moving * 9,

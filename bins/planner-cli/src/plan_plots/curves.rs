@@ -4,8 +4,8 @@ use std::path::Path;
 
 use anyhow::Result;
 use planner::path::LegKind;
-use planner::plan_figures::{self, JointSeries, MarginSeries};
 use planner::Plan;
+use planner_cli::figures::curves::{self as data, JointSeries, MarginSeries};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -121,7 +121,7 @@ impl Figure for Margins<'_> {
 }
 
 pub fn margins(plan: &Plan, dir: &Path, stem: &str) -> Result<()> {
-    let m = plan_figures::margins(plan);
+    let m = data::margins(plan);
     write_figure(dir, stem, (1100, 600), &Margins { plan, m })
 }
 
@@ -211,6 +211,6 @@ impl Figure for Joints<'_> {
 }
 
 pub fn joints(plan: &Plan, dir: &Path, stem: &str) -> Result<()> {
-    let j = plan_figures::joints(plan);
+    let j = data::joints(plan);
     write_figure(dir, stem, (1100, 960), &Joints { plan, j })
 }

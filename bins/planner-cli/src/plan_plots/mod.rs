@@ -1,4 +1,4 @@
-//! Drawing of a plan's figures; the data comes from `planner::plan_figures`.
+//! Drawing of a plan's figures; the data comes from `planner_cli::figures`.
 
 use std::path::Path;
 

@@ -3,9 +3,10 @@
 use std::path::Path;
 
 use anyhow::Result;
-use planner::plan_figures::{self, PhaseLeg};
-use planner::plan_figures_dynamic::{dynamic_curves, DynamicCurves};
 use planner::Plan;
+use planner_cli::figures::leg_ranges;
+use planner_cli::figures::limit_curves::{dynamic_curves, DynamicCurves};
+use planner_cli::figures::phase::{self as data, PhaseLeg};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -194,13 +195,10 @@ impl Phase<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let near = plan_figures::LINE_NEAR_PERCENT;
+        let near = data::LINE_NEAR_PERCENT;
         let marks: [Marker; 3] = [
             (
-                format!(
-                    "plan: torque ≥ {} % of effort",
-                    plan_figures::TORQUE_BINDS * 100.0
-                ),
+                format!("plan: torque ≥ {} % of effort", data::TORQUE_BINDS * 100.0),
                 TORQUE,
                 |l| &l.torque_at_limit,
             ),
@@ -417,8 +415,8 @@ impl Figure for Phase<'_> {
 pub fn phase_plane(plan: &Plan, dir: &Path, stem: &str) -> Result<()> {
     let fig = Phase {
         plan,
-        legs: plan_figures::phase_plane(plan),
-        ranges: plan_figures::leg_ranges(plan)
+        legs: data::phase_plane(plan),
+        ranges: leg_ranges(plan)
             .into_iter()
             .map(|(_, a, b)| (a, b))
             .collect(),

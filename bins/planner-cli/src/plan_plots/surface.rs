@@ -4,8 +4,9 @@ use std::path::Path;
 
 use anyhow::Result;
 use nalgebra::Vector3;
-use planner::plan_figures::{self, DwellMap, ZmpFigure};
 use planner::Plan;
+use planner_cli::figures::estop;
+use planner_cli::figures::surface::{self as data, DwellMap, ZmpFigure};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -159,8 +160,8 @@ impl Figure for Zmp<'_> {
 }
 
 pub fn zmp(plan: &Plan, dir: &Path, stem: &str) -> Result<()> {
-    let f = plan_figures::zmp_figure(plan).map_err(anyhow::Error::msg)?;
-    let stops = planner::plan_figures_stop::estop_zmp_points(plan);
+    let f = data::zmp_figure(plan).map_err(anyhow::Error::msg)?;
+    let stops = estop::estop_zmp_points(plan);
     write_figure(dir, stem, (900, 760), &Zmp { plan, f, stops })
 }
 
@@ -264,7 +265,7 @@ impl Figure for ToolPath<'_> {
         let uv: Vec<[f64; 2]> = plan
             .samples
             .iter()
-            .map(|s| plan_figures::surface_uv(plan, &s.tool_position))
+            .map(|s| data::surface_uv(plan, &s.tool_position))
             .collect();
         let v_max = plan.limits.tool_speed_m_s;
         for (i, w) in plan.samples.windows(2).enumerate() {
@@ -376,7 +377,7 @@ impl Figure for Dwell<'_> {
 
 /// Draws the dwell map and returns its spread for the summary.
 pub fn dwell(plan: &Plan, dir: &Path, stem: &str) -> Result<String> {
-    let map = plan_figures::dwell(plan, crate::plot_cmd::DWELL_CELL_M);
+    let map = data::dwell(plan, crate::plot_cmd::DWELL_CELL_M);
     let (p5, p95, max) = (map.percentile(0.05), map.percentile(0.95), map.max());
     let spread = format!("dwell over the region: p5 {p5:.3} s, p95 {p95:.3} s, max {max:.3} s");
     let title = format!(

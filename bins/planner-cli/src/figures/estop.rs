@@ -4,9 +4,8 @@
 //! ([`verify::stop_worst`]). Found by bisection on ṡ², sample by sample.
 
 use kinematics::{forward_kinematics, joint_vector, tool_velocity};
+use planner::plan::{Plan, Sample};
 use verify::{load, stop_worst, stop_worst_point, Ctx, Stop};
-
-use crate::plan::{Plan, Sample};
 
 /// Relative width in ṡ² at which the bisection stops (5e-5 in ṡ).
 pub const ESTOP_REL_TOL: f64 = 1e-4;
@@ -24,7 +23,7 @@ pub struct StopCurve {
 
 /// The trajectory a stop runs along: a resampled plan's knots (the planner's samples, as
 /// verify does), else the samples themselves.
-pub(crate) fn trajectory(plan: &Plan) -> &[Sample] {
+pub(super) fn trajectory(plan: &Plan) -> &[Sample] {
     if plan.resampled_rate_hz.is_some() && !plan.knots.is_empty() {
         &plan.knots
     } else {
@@ -33,7 +32,7 @@ pub(crate) fn trajectory(plan: &Plan) -> &[Sample] {
 }
 
 /// First and last index of `leg`'s run in `path`, or None.
-pub(crate) fn leg_run(path: &[Sample], leg: usize) -> Option<(usize, usize)> {
+pub(super) fn leg_run(path: &[Sample], leg: usize) -> Option<(usize, usize)> {
     let a = path.iter().position(|s| s.leg == leg)?;
     let e = a + path[a..].iter().take_while(|s| s.leg == leg).count() - 1;
     Some((a, e))
@@ -149,7 +148,7 @@ fn cap_at(c: &mut Ctx, plan: &Plan, path: &[Sample], s: &Sample, top: f64) -> (f
 /// Which samples are evaluated: every `stride`-th of each leg and each leg's last
 /// `stride` (where the cap falls to rest and the stop binds the most).
 fn evaluated(plan: &Plan, stride: usize) -> Vec<usize> {
-    crate::plan_figures::leg_ranges(plan)
+    super::leg_ranges(plan)
         .into_iter()
         .flat_map(|(_, a, b)| (a..b).filter(move |&i| (i - a) % stride == 0 || i + stride >= b))
         .collect()
@@ -165,7 +164,7 @@ fn per_evaluated_sample<T: Send>(
     let idx = evaluated(plan, stride);
     let path = trajectory(plan);
     let robot = load(plan).map_err(|e| e.to_string())?.robot;
-    let parts = crate::parallel::map_chunks(
+    let parts = planner::parallel::map_chunks(
         &idx,
         |part, _| {
             let mut c = load(plan).map_err(|e| e.to_string())?;

@@ -1,16 +1,17 @@
 //! The phase plane's limit curves that need the robot's masses: for each sample the
 //! maximum velocity curve of one constraint kind alone — the largest ṡ at which *some* s̈
 //! keeps the ZMP inside the λ_DC critical lines, or every joint torque within its effort
-//! limit — and the e-stop cap ([`crate::plan_figures_stop`]). From the plan file alone: the
+//! limit — and the e-stop cap ([`super::estop`]). From the plan file alone: the
 //! robot is loaded from the files the plan names, as verify does; the rows come from the zmp
 //! crate (never from the planner's own rows).
 
 use kinematics::{joint_vector, JointVector};
+use planner::lp2::{x_range, Row2};
+use planner::plan::{Plan, Sample};
 use verify::{load, wrench_at, Ctx};
 use zmp::{zmp_rows, LinearRow, ZmpRows};
 
-use crate::lp2::{x_range, Row2};
-use crate::plan::{Plan, Sample};
+use super::estop;
 
 /// One constraint kind's limit curves, ṡ per sample (in plan order). +∞ where the limit is
 /// not reached below [`DynamicCurves::sd_top`] (far above the picture); NaN where no ṡ at all
@@ -249,7 +250,7 @@ fn at_samples(plan: &Plan, traj: &[Sample], x: &[f64], x_top: f64) -> Vec<f64> {
     plan.samples
         .iter()
         .map(|p| {
-            let Some((a, e)) = crate::plan_figures_stop::leg_run(traj, p.leg) else {
+            let Some((a, e)) = estop::leg_run(traj, p.leg) else {
                 return f64::NAN;
             };
             let j = (a + traj[a..=e].partition_point(|k| k.s <= p.s).max(1) - 1).min(e);
@@ -286,13 +287,13 @@ pub fn dynamic_curves(plan: &Plan) -> Result<DynamicCurves, String> {
     let effort = plan_efforts(plan);
     let rows = kind_rows(&mut c, &plan.samples, lam, &effort);
     let mvc = |r: &[Vec<Row2>]| r.iter().map(|r| cap_of(r, top)).collect::<Vec<_>>();
-    let traj = crate::plan_figures_stop::trajectory(plan);
+    let traj = estop::trajectory(plan);
     let (zx, tx) = if std::ptr::eq(traj, plan.samples.as_slice()) {
         reach_x(&rows, traj, x_top)
     } else {
         reach_x(&kind_rows(&mut c, traj, lam, &effort), traj, x_top)
     };
-    let stop = crate::plan_figures_stop::estop_curve(plan, top)?;
+    let stop = estop::estop_curve(plan, top)?;
     Ok(DynamicCurves {
         zmp: KindCurve {
             mvc: mvc(&rows.0),
