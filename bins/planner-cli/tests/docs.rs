@@ -598,13 +598,8 @@ fn broken_links_are_reported_each_with_its_line() {
 #[test]
 fn broken_and_unmarked_yaml_blocks_are_reported() {
     let root = repo_root();
-    let good = read(&root, Path::new("docs/scenario-format.md"));
-    let scenario = parse(&good)
-        .fences
-        .into_iter()
-        .find(|f| f.info == "yaml scenario")
-        .expect("scenario-format.md shows a scenario")
-        .body;
+    // The demo wall as a file saved at the root; each variant breaks it in one way.
+    let scenario = read(&root, Path::new("examples/wall.yaml")).replace("../robots/", "robots/");
     let typo = scenario.replace("normal_force_n:", "normal_force:");
     let wrong_robot = scenario.replace("robots/v1.yaml", "../robots/v1.yaml");
     let out_of_range = scenario.replace("critical_percent: 10", "critical_percent: 150");
