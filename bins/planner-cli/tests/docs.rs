@@ -42,7 +42,10 @@ fn fence_open(line: &str) -> Option<(char, usize, &str)> {
         return None;
     }
     let n = rest.chars().take_while(|&x| x == c).count();
-    (n >= 3).then(|| (c, n, rest[n..].trim()))
+    let info = rest[n..].trim();
+    // A backtick fence's info string holds no backtick (CommonMark): "```` ```x ````" at the
+    // start of a line is a code span, not a fence.
+    (n >= 3 && !(c == '`' && info.contains('`'))).then_some((c, n, info))
 }
 
 fn parse(text: &str) -> Parsed {
@@ -564,7 +567,8 @@ fn broken_links_are_reported_each_with_its_line() {
         ![gone](img/no-such.png)\n\
         [wrapped\ntext](nowhere-either.md)\n\
         ```\n[in a block](ignored.md)\n```\n\
-        [ref]: ./missing-ref.md\n";
+        [ref]: ./missing-ref.md\n\n\
+        ```` ```yaml x ```` is a code span, not a fence: [late](late-missing.md)\n";
     let (problems, _) = link_problems(&root, page, text);
     let lines: Vec<&str> = problems
         .iter()
@@ -579,7 +583,8 @@ fn broken_links_are_reported_each_with_its_line() {
             "docs/broken.md:7",
             "docs/broken.md:8",
             "docs/broken.md:10",
-            "docs/broken.md:14"
+            "docs/broken.md:14",
+            "docs/broken.md:16"
         ],
         "{problems:#?}"
     );
