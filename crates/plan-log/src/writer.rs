@@ -43,7 +43,7 @@ struct Channel {
 /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// use std::path::Path;
 /// let sc = planner::Scenario::load(Path::new("examples/wall.yaml"))?;
-/// let plan = planner::plan(&sc)?;
+/// let plan = sc.solve()?.into_plan();
 /// let mut log = plan_log::PlanLog::create(Path::new("wall.mcap"))?;
 /// log.write_plan(&serde_json::json!({"scenario": "examples/wall.yaml"}), &plan)?;
 /// log.finish()?;

@@ -7,7 +7,7 @@
 //! a pool of worker threads over channels, keeping the `ActiveRequest` until the worker's
 //! result comes back. It owns the clock: a computation that exceeds the compute budget is
 //! answered [`Status::Timeout`] and its cancel flag is set (the planner checks it between
-//! legs, see `planner::plan_cancellable`); one whose clients all went away is cancelled
+//! legs, see `planner::solve_cancellable`); one whose clients all went away is cancelled
 //! too. A reply is sized before it is made: an oversize resampled plan is refused from its
 //! duration and rate, before resampling.
 

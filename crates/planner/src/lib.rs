@@ -37,7 +37,7 @@ pub mod trajectory;
 pub use model::{Model, ModelError};
 pub use plan::{Plan, Sample, Summary};
 pub use plan_format::{interp, joint_values, plan, JointValues};
-pub use planner::{plan, plan_cancellable, solve, solve_cancellable, PlanError};
+pub use planner::{solve, solve_cancellable, PlanError};
 pub use problem::{Problem, Region, Site, Tool};
 pub use scenario::{Limits, Mode, Overrides, Scenario, ScenarioError, ScenarioSpec, Split, Stroke};
 pub use trajectory::{Trajectory, Workspace};

@@ -61,12 +61,14 @@ pub enum PlanError {
     BandNeedsOptimal,
 }
 
-/// Plans a scenario in its mode: the trajectory, sharing the scenario's robot.
+/// Plans `problem` for the robot `model` in the problem's mode: the trajectory, sharing the
+/// model. The one entry of the planner; [`solve_cancellable`] beside it.
 pub fn solve(model: &Model, problem: &Problem) -> Result<Trajectory, PlanError> {
     solve_cancellable(model, problem, &AtomicBool::new(false))
 }
 
-/// [`solve`], cancellable as [`plan_cancellable`].
+/// [`solve`], giving up with [`PlanError::Cancelled`] once `cancel` is set (checked between
+/// legs while tracking and while time scaling). Reads no clock for it: the caller decides.
 pub fn solve_cancellable(
     model: &Model,
     problem: &Problem,
@@ -77,14 +79,8 @@ pub fn solve_cancellable(
         .map_err(|e| PlanError::Inconsistent(e.to_string()))
 }
 
-/// Plans a scenario in its mode: the plan file's content.
-pub fn plan(model: &Model, problem: &Problem) -> Result<Plan, PlanError> {
-    plan_cancellable(model, problem, &AtomicBool::new(false))
-}
-
-/// [`plan`], giving up with [`PlanError::Cancelled`] once `cancel` is set (checked between
-/// legs while tracking and while time scaling). Reads no clock for it: the caller decides.
-pub fn plan_cancellable(
+/// The samples [`solve_cancellable`] wraps into its trajectory.
+fn plan_cancellable(
     model: &Model,
     problem: &Problem,
     cancel: &AtomicBool,
@@ -152,7 +148,7 @@ pub fn plan_cancellable(
 }
 
 /// ṡ² at every point and s̈ on every segment of the tracked path, leg by leg, in the
-/// scenario's mode (speed and emergency-stop caps, then the passes). A stage of [`plan`],
+/// scenario's mode (speed and emergency-stop caps, then the passes). A stage of [`solve`],
 /// public for the per-stage bench.
 pub fn time_scale(
     model: &Model,
@@ -729,7 +725,7 @@ pub fn sample_with(
 }
 
 /// The plan from the tracked path and its time scaling: samples with their states, wrench,
-/// torques, margins and stop margins, the legs and the summary. A stage of [`plan`], public
+/// torques, margins and stop margins, the legs and the summary. A stage of [`solve`], public
 /// for the per-stage bench.
 #[allow(clippy::too_many_arguments)]
 pub fn assemble(
