@@ -5,8 +5,20 @@ use kinematics::{joint_vector, JointVector};
 
 use crate::plan::Sample;
 
-/// Joint position, dq/ds, d²q/ds² at fraction `f` ∈ [0, 1] of a segment of length `ds`
-/// whose ends have (q0, d0, dd0) and (q1, d1, dd1).
+/// One end of a segment of the joint path: the joints and their first two derivatives in s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Knot {
+    pub q: JointVector,
+    /// dq/ds.
+    pub dq: JointVector,
+    /// d²q/ds².
+    pub ddq: JointVector,
+}
+
+/// [`quintic_hermite`] with each end's three vectors passed on their own.
+///
+/// Kept for the callers outside this crate's scope (crates/verify) until they call
+/// [`quintic_hermite`]; remove it then.
 #[allow(clippy::too_many_arguments)]
 pub fn hermite5(
     q0: &JointVector,
@@ -15,6 +27,27 @@ pub fn hermite5(
     q1: &JointVector,
     d1: &JointVector,
     dd1: &JointVector,
+    ds: f64,
+    f: f64,
+) -> (JointVector, JointVector, JointVector) {
+    let start = Knot {
+        q: *q0,
+        dq: *d0,
+        ddq: *dd0,
+    };
+    let end = Knot {
+        q: *q1,
+        dq: *d1,
+        ddq: *dd1,
+    };
+    quintic_hermite(&start, &end, ds, f)
+}
+
+/// Joint position, dq/ds, d²q/ds² at fraction `f` ∈ [0, 1] of a segment of length `ds`
+/// from `start` to `end`.
+pub fn quintic_hermite(
+    start: &Knot,
+    end: &Knot,
     ds: f64,
     f: f64,
 ) -> (JointVector, JointVector, JointVector) {
@@ -46,8 +79,9 @@ pub fn hermite5(
         3.0 * t - 12.0 * t2 + 10.0 * t3,
     ];
     // Scale the derivative data to the unit interval: d/df = ds · d/ds.
-    let (a1, b1, c1) = (d0 * ds, dd0 * (ds * ds), q1);
-    let (a2, b2) = (d1 * ds, dd1 * (ds * ds));
+    let q0 = &start.q;
+    let (a1, b1, c1) = (start.dq * ds, start.ddq * (ds * ds), &end.q);
+    let (a2, b2) = (end.dq * ds, end.ddq * (ds * ds));
     let comb = |w: &[f64; 6]| q0 * w[0] + a1 * w[1] + b1 * w[2] + c1 * w[3] + a2 * w[4] + b2 * w[5];
     (comb(&h), comb(&dh) / ds, comb(&ddh) / (ds * ds))
 }
@@ -75,14 +109,51 @@ pub fn between_samples(
     } else {
         0.0
     };
-    hermite5(
-        &joint_vector(&a.q),
-        &joint_vector(&a.dq_ds),
-        &joint_vector(&a.d2q_ds2),
-        &joint_vector(&b.q),
-        &joint_vector(&b.dq_ds),
-        &joint_vector(&b.d2q_ds2),
-        seg.max(1e-12),
-        f,
-    )
+    quintic_hermite(&knot(a), &knot(b), seg.max(1e-12), f)
+}
+
+/// A sample's joint state as a segment end.
+fn knot(s: &Sample) -> Knot {
+    Knot {
+        q: joint_vector(&s.q),
+        dq: joint_vector(&s.dq_ds),
+        ddq: joint_vector(&s.d2q_ds2),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn knot(seed: f64) -> Knot {
+        Knot {
+            q: JointVector::from_fn(|i, _| seed + i as f64),
+            dq: JointVector::from_fn(|i, _| seed * 0.5 - i as f64),
+            ddq: JointVector::from_fn(|i, _| seed * 0.25 + 2.0 * i as f64),
+        }
+    }
+
+    fn assert_near(x: &JointVector, y: &JointVector, tol: f64) {
+        assert!((x - y).amax() < tol, "{x} vs {y}");
+    }
+
+    #[test]
+    fn the_interpolant_meets_both_knots() {
+        let (a, b, ds) = (knot(0.3), knot(-1.7), 0.4);
+        for (f, k) in [(0.0, &a), (1.0, &b)] {
+            let (q, dq, ddq) = quintic_hermite(&a, &b, ds, f);
+            assert_near(&q, &k.q, 1e-12);
+            assert_near(&dq, &k.dq, 1e-12);
+            assert_near(&ddq, &k.ddq, 1e-9);
+        }
+    }
+
+    #[test]
+    fn hermite5_is_quintic_hermite_to_the_bit() {
+        let (a, b) = (knot(0.9), knot(2.1));
+        for f in [0.0, 0.13, 0.5, 0.77, 1.0] {
+            let loose = hermite5(&a.q, &a.dq, &a.ddq, &b.q, &b.dq, &b.ddq, 0.07, f);
+            assert_eq!(loose, quintic_hermite(&a, &b, 0.07, f));
+        }
+    }
 }
