@@ -6,7 +6,7 @@
 use kinematics::{JointVector, KinState, Robot};
 use nalgebra::Vector3;
 use planner::Scenario;
-use zmp::{evaluate_with_base_accel, Margins, Wrench};
+use zmp::{evaluate_with_base_accel, ArmMotion, Margins, Wrench};
 
 /// Worst margins of the unit at rest in pose `q` while the base accelerates or brakes at
 /// `a` m/s² sideways (along ±y of S; the wall runs along y_S).
@@ -30,15 +30,13 @@ pub fn margins_along(
     dir: [f64; 2],
     a: f64,
 ) -> Margins {
-    let zero = JointVector::zeros();
+    let arm = ArmMotion::at_rest(*q);
     let w = Wrench::zero(Vector3::zeros());
     let at = |ws: &mut KinState, s: f64| {
         evaluate_with_base_accel(
             robot,
             ws,
-            q,
-            &zero,
-            &zero,
+            &arm,
             &w,
             &sc.model.polygon,
             &Vector3::new(s * a * dir[0], s * a * dir[1], 0.0),

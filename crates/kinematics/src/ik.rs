@@ -84,7 +84,7 @@ pub struct CollisionScene<'a> {
 #[derive(Debug, Clone, Copy)]
 pub struct IkSolution {
     pub q: JointVector,
-    /// Restart that found it (0: the caller's seed), see [`solve_ik_with_restarts`].
+    /// Restart that found it (0: the caller's seed), see [`IkTask::solve_with_restarts`].
     pub restarts: usize,
     pub iterations: usize,
     pub position_error: f64,
@@ -242,9 +242,65 @@ fn finish(
     })
 }
 
-/// [`solve_ik`] from `seed`, then, if that fails, from up to `restarts` further seeds spread
-/// over the joint ranges (a fixed low-discrepancy sequence, so results are repeatable).
-/// Returns the first solution that converges and does not collide.
+/// What an IK solve looks for: the tool target, the objective the redundancy follows (if
+/// any) and the scene a solution must not collide with (if any).
+#[derive(Clone, Copy)]
+pub struct IkTask<'a> {
+    pub target: &'a IkTarget,
+    pub objective: Option<&'a dyn NullSpaceObjective>,
+    pub scene: Option<&'a CollisionScene<'a>>,
+}
+
+impl IkTask<'_> {
+    /// [`solve_ik`] of this task from `seed`.
+    pub fn solve(
+        &self,
+        robot: &Robot,
+        ws: &mut KinState,
+        seed: &JointVector,
+        opts: &IkOptions,
+    ) -> Result<IkSolution, IkError> {
+        solve_ik(
+            robot,
+            ws,
+            self.target,
+            seed,
+            opts,
+            self.objective,
+            self.scene,
+        )
+    }
+
+    /// [`IkTask::solve`] from `seed`, then, if that fails, from up to `restarts` further
+    /// seeds spread over the joint ranges (a fixed low-discrepancy sequence, so results are
+    /// repeatable). Returns the first solution that converges and does not collide.
+    pub fn solve_with_restarts(
+        &self,
+        robot: &Robot,
+        ws: &mut KinState,
+        seed: &JointVector,
+        opts: &IkOptions,
+        restarts: usize,
+    ) -> Result<IkSolution, IkError> {
+        let mut last = match self.solve(robot, ws, seed, opts) {
+            Ok(s) => return Ok(s),
+            Err(e) => e,
+        };
+        for k in 1..=restarts {
+            let s = restart_seed(robot, k);
+            match self.solve(robot, ws, &s, opts) {
+                Ok(sol) => return Ok(IkSolution { restarts: k, ..sol }),
+                Err(e) => last = e,
+            }
+        }
+        Err(last)
+    }
+}
+
+/// [`IkTask::solve_with_restarts`] with the task's parts passed on their own.
+///
+/// Kept for the callers outside this crate's scope (crates/planner) until they call
+/// [`IkTask::solve_with_restarts`]; remove it then.
 #[allow(clippy::too_many_arguments)]
 pub fn solve_ik_with_restarts(
     robot: &Robot,
@@ -256,18 +312,12 @@ pub fn solve_ik_with_restarts(
     scene: Option<&CollisionScene>,
     restarts: usize,
 ) -> Result<IkSolution, IkError> {
-    let mut last = match solve_ik(robot, ws, target, seed, opts, objective, scene) {
-        Ok(s) => return Ok(s),
-        Err(e) => e,
+    let task = IkTask {
+        target,
+        objective,
+        scene,
     };
-    for k in 1..=restarts {
-        let s = restart_seed(robot, k);
-        match solve_ik(robot, ws, target, &s, opts, objective, scene) {
-            Ok(sol) => return Ok(IkSolution { restarts: k, ..sol }),
-            Err(e) => last = e,
-        }
-    }
-    Err(last)
+    task.solve_with_restarts(robot, ws, seed, opts, restarts)
 }
 
 /// The `k`-th restart seed (k ≥ 1): Van der Corput sequences in distinct prime bases, one

@@ -32,7 +32,7 @@ pub use fk::{
 };
 pub use ik::{
     restart_seed, solve_ik, solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkSolution,
-    IkTarget, NullSpaceObjective, PostureObjective,
+    IkTarget, IkTask, NullSpaceObjective, PostureObjective,
 };
 pub use indices::{manipulability_5dof, task_jacobian_5dof, TaskIndices, TaskJacobian};
 pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian, tool_velocity};

@@ -2,8 +2,8 @@
 mod common;
 use common::{load, random_q, rng};
 use kinematics::{
-    forward_kinematics, solve_ik, solve_ik_with_restarts, CollisionScene, IkOptions, IkTarget,
-    KinState, PostureObjective,
+    forward_kinematics, solve_ik, CollisionScene, IkOptions, IkTarget, IkTask, KinState,
+    PostureObjective,
 };
 use nalgebra::{Unit, Vector3};
 
@@ -41,22 +41,19 @@ fn thousand_random_reachable_targets() {
             let target = target_of(&d, &ws);
             // From the home posture, restarting from spread seeds if that lands in a collision
             // or a local minimum; the generating configuration is never used as a seed.
-            let sol = solve_ik_with_restarts(
-                r,
-                &mut ws,
-                &target,
-                &d.home_q,
-                &opts,
-                None,
-                Some(&scene),
-                4096,
-            )
-            .unwrap_or_else(|e| {
-                panic!(
-                    "{name}: no IK solution for q = {:?}: {e}",
-                    q_true.as_slice()
-                )
-            });
+            let task = IkTask {
+                target: &target,
+                objective: None,
+                scene: Some(&scene),
+            };
+            let sol = task
+                .solve_with_restarts(r, &mut ws, &d.home_q, &opts, 4096)
+                .unwrap_or_else(|e| {
+                    panic!(
+                        "{name}: no IK solution for q = {:?}: {e}",
+                        q_true.as_slice()
+                    )
+                });
             forward_kinematics(r, &mut ws, &sol.q);
             let got = target_of(&d, &ws);
             let pe = (got.position - target.position).norm();

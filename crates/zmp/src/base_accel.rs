@@ -32,20 +32,36 @@ pub fn base_accel_terms(robot: &Robot, ws: &KinState, a: &Vector3<f64>) -> ZmpTe
     t
 }
 
+/// The arm's own motion relative to the base: joint positions, speeds, accelerations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmMotion {
+    pub q: JointVector,
+    pub qd: JointVector,
+    pub qdd: JointVector,
+}
+
+impl ArmMotion {
+    /// The arm held still in pose `q`.
+    pub fn at_rest(q: JointVector) -> ArmMotion {
+        ArmMotion {
+            q,
+            qd: JointVector::zeros(),
+            qdd: JointVector::zeros(),
+        }
+    }
+}
+
 /// [`evaluate`] with the base accelerating at `base_accel` (S, m/s²): the arm's own motion
-/// (q, q̇, q̈) relative to the base plus the rigid translation of the whole unit.
-#[allow(clippy::too_many_arguments)]
+/// relative to the base plus the rigid translation of the whole unit.
 pub fn evaluate_with_base_accel(
     robot: &Robot,
     ws: &mut KinState,
-    q: &JointVector,
-    qd: &JointVector,
-    qdd: &JointVector,
+    arm: &ArmMotion,
     wrench: &Wrench,
     polygon: &SupportPolygon,
     base_accel: &Vector3<f64>,
 ) -> ZmpResult {
-    let arm = evaluate(robot, ws, q, qd, qdd, wrench, polygon);
+    let arm = evaluate(robot, ws, &arm.q, &arm.qd, &arm.qdd, wrench, polygon);
     let b = base_accel_terms(robot, ws, base_accel);
     let terms = ZmpTerms {
         n: arm.terms.n + b.n,

@@ -2,9 +2,8 @@
 //! static and dynamic margins, kinematic indices, or why the point cannot be worked.
 
 use kinematics::{
-    forward_kinematics, joint_accel_for_tool_accel, manipulability_5dof, solve_ik_with_restarts,
-    CollisionModel, CollisionScene, IkError, IkOptions, IkTarget, JointVector, KinState, Plane,
-    Robot,
+    forward_kinematics, joint_accel_for_tool_accel, manipulability_5dof, CollisionModel,
+    CollisionScene, IkError, IkOptions, IkTarget, IkTask, JointVector, KinState, Plane, Robot,
 };
 use nalgebra::Vector2;
 
@@ -237,16 +236,12 @@ pub fn compute_map(
             .map(|q| (*q, 0))
             .chain(std::iter::once((setup.home_q, MAP_RESTARTS)));
         for (seed, restarts) in seeds {
-            result = solve_ik_with_restarts(
-                robot,
-                &mut ws,
-                &target,
-                &seed,
-                &opts,
-                None,
-                Some(&scene),
-                restarts,
-            );
+            let task = IkTask {
+                target: &target,
+                objective: None,
+                scene: Some(&scene),
+            };
+            result = task.solve_with_restarts(robot, &mut ws, &seed, &opts, restarts);
             if result.is_ok() {
                 break;
             }

@@ -141,9 +141,58 @@ impl ZmpRows {
     }
 }
 
-/// Rows of "ZMP inside the λ % critical polygon and N ≥ `min_normal_n`" at one path point
-/// with joint-path derivatives `dq` = q′(s), `ddq` = q″(s) and a fixed wrench;
-/// `lambda_percent` is the line the rows keep, any guard band included ([`guarded_line`]).
+/// What the rows of one path point keep: the ZMP inside the `line_percent` % critical
+/// polygon of `polygon` (any guard band included, [`guarded_line`]) and N ≥ `min_normal_n`.
+#[derive(Debug, Clone, Copy)]
+pub struct SupportCondition<'a> {
+    pub polygon: &'a SupportPolygon,
+    pub line_percent: f64,
+    pub min_normal_n: f64,
+}
+
+impl SupportCondition<'_> {
+    /// The rows of this condition at one path point with joint-path derivatives `dq` =
+    /// q′(s), `ddq` = q″(s) and a fixed wrench.
+    pub fn rows(
+        &self,
+        robot: &Robot,
+        ws: &mut KinState,
+        q: &JointVector,
+        dq: &JointVector,
+        ddq: &JointVector,
+        wrench: &Wrench,
+    ) -> ZmpRows {
+        let zero = JointVector::zeros();
+        forward_kinematics(robot, ws, q);
+        update_world_inertias(robot, ws);
+        // At rest every acceleration and L̇ vanishes: the constant terms need no motion pass.
+        let t0 = static_terms(robot, ws, wrench);
+        let tau0 = static_torques(robot, ws, &wrench.external());
+        motion_at_current_pose(robot, ws, &zero, dq);
+        let ta = zmp_terms(robot, ws, wrench).sub(&t0);
+        let tau_a = inertial_torques(robot, ws);
+        motion_at_current_pose(robot, ws, dq, ddq);
+        let tb = zmp_terms(robot, ws, wrench).sub(&t0);
+        let tau_b = inertial_torques(robot, ws);
+        let torque = TorqueTerms {
+            sdd: tau_a,
+            sd2: tau_b,
+            constant: tau0,
+        };
+        rows_from_terms(
+            [ta, tb, t0],
+            torque,
+            self.polygon,
+            self.line_percent,
+            self.min_normal_n,
+        )
+    }
+}
+
+/// [`SupportCondition::rows`] with the condition's parts passed on their own.
+///
+/// Kept for the callers outside this crate's scope (crates/planner) until they call
+/// [`SupportCondition::rows`]; remove it then.
 #[allow(clippy::too_many_arguments)]
 pub fn zmp_rows(
     robot: &Robot,
@@ -156,27 +205,15 @@ pub fn zmp_rows(
     lambda_percent: f64,
     min_normal_n: f64,
 ) -> ZmpRows {
-    let zero = JointVector::zeros();
-    forward_kinematics(robot, ws, q);
-    update_world_inertias(robot, ws);
-    // At rest every acceleration and L̇ vanishes: the constant terms need no motion pass.
-    let t0 = static_terms(robot, ws, wrench);
-    let tau0 = static_torques(robot, ws, &wrench.external());
-    motion_at_current_pose(robot, ws, &zero, dq);
-    let ta = zmp_terms(robot, ws, wrench).sub(&t0);
-    let tau_a = inertial_torques(robot, ws);
-    motion_at_current_pose(robot, ws, dq, ddq);
-    let tb = zmp_terms(robot, ws, wrench).sub(&t0);
-    let tau_b = inertial_torques(robot, ws);
-    let torque = TorqueTerms {
-        sdd: tau_a,
-        sd2: tau_b,
-        constant: tau0,
+    let condition = SupportCondition {
+        polygon,
+        line_percent: lambda_percent,
+        min_normal_n,
     };
-    rows_from_terms([ta, tb, t0], torque, polygon, lambda_percent, min_normal_n)
+    condition.rows(robot, ws, q, dq, ddq, wrench)
 }
 
-/// The rows of [`zmp_rows`] from its affine sums (`terms` = coefficient of s̈, of ṡ², and
+/// The rows of [`SupportCondition::rows`] from its affine sums (`terms` = coefficient of s̈, of ṡ², and
 /// constant) and torques: no motion pass, so a replan can move the critical line or change
 /// the wrench's share of the constant terms with a few multiply-adds per point. Every edge
 /// gets its row: a [`SupportPolygon`] has at most [`crate::polygon::MAX_EDGES`] edges (it

@@ -6,7 +6,7 @@ use approx::assert_relative_eq;
 use common::{hand, rect};
 use kinematics::{forward_kinematics, joint_vector, total_com, JointVector, KinState, Robot};
 use nalgebra::{Vector2, Vector3};
-use zmp::{evaluate_with_base_accel, Wrench, GRAVITY};
+use zmp::{evaluate_with_base_accel, ArmMotion, Wrench, GRAVITY};
 
 /// One point mass of 10 kg at (0.1, 0.05, 0.8) on the base; the arm link is massless.
 const POINT_MASS: &str = r#"<robot name="point">
@@ -19,13 +19,10 @@ const POINT_MASS: &str = r#"<robot name="point">
 
 /// ZMP of `r` at rest in `q` with the base accelerating at `a`.
 fn at_rest(r: &Robot, ws: &mut KinState, q: &JointVector, a: Vector3<f64>) -> zmp::ZmpResult {
-    let zero = JointVector::zeros();
     evaluate_with_base_accel(
         r,
         ws,
-        q,
-        &zero,
-        &zero,
+        &ArmMotion::at_rest(*q),
         &Wrench::zero(Vector3::zeros()),
         &rect(),
         &a,

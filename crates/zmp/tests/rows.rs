@@ -2,7 +2,7 @@
 use kinematics::{JointVector, KinState, RobotDescription};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
-use zmp::{evaluate, zmp_rows, ProcessParams, SupportPolygon, Surface, Wrench};
+use zmp::{evaluate, ProcessParams, SupportCondition, SupportPolygon, Surface, Wrench};
 
 #[test]
 fn rows_agree_with_direct_evaluation() {
@@ -39,7 +39,12 @@ fn rows_agree_with_direct_evaluation() {
                 Vector3::new(0.75, 0.1, 1.5),
             );
             let lambda = rng.gen_range(0.0..40.0);
-            let rows = zmp_rows(r, &mut ws, &q, &dq, &ddq, &wrench, &poly, lambda, 1.0);
+            let condition = SupportCondition {
+                polygon: &poly,
+                line_percent: lambda,
+                min_normal_n: 1.0,
+            };
+            let rows = condition.rows(r, &mut ws, &q, &dq, &ddq, &wrench);
             for _ in 0..10 {
                 let sd: f64 = rng.gen_range(0.0..0.5);
                 let sdd: f64 = rng.gen_range(-3.0..3.0);

@@ -9,7 +9,7 @@ use kinematics::{joint_vector, JointVector};
 use planner::lp2::{x_range, Row2};
 use planner::plan::{Plan, Sample};
 use verify::{load, wrench_at, Ctx};
-use zmp::{zmp_rows, LinearRow, ZmpRows};
+use zmp::{LinearRow, SupportCondition, ZmpRows};
 
 use super::estop;
 
@@ -56,17 +56,12 @@ pub fn sample_rows(c: &mut Ctx, s: &Sample, lambda: f64) -> ZmpRows {
         joint_vector(&s.d2q_ds2),
     );
     let w = wrench_at(s, nalgebra::Vector3::from(s.contact_point));
-    zmp_rows(
-        &c.robot,
-        &mut c.ws,
-        &q,
-        &d1,
-        &d2,
-        &w,
-        &c.polygon,
-        lambda,
-        MIN_NORMAL_N,
-    )
+    let condition = SupportCondition {
+        polygon: &c.polygon,
+        line_percent: lambda,
+        min_normal_n: MIN_NORMAL_N,
+    };
+    condition.rows(&c.robot, &mut c.ws, &q, &d1, &d2, &w)
 }
 
 /// a·u + b·x + c ≤ 0 as lp2's α·u + β·x ≤ r.
