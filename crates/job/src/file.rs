@@ -256,7 +256,84 @@ fn checked_polygon(
 }
 
 fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
-    let (kind, width_m, height_m, ceiling, outline) = match raw.surface {
+    let extent = surface_extent(raw.surface, &raw.room, file)?;
+    let (kind, width_m, height_m) = (extent.kind, extent.width_m, extent.height_m);
+    let outline_m = match &extent.outline {
+        Some(o) => Some(checked_polygon(
+            file,
+            "surface.outline_m",
+            o,
+            width_m,
+            height_m,
+        )?),
+        None => None,
+    };
+    let keep_outs = raw
+        .keep_outs
+        .iter()
+        .enumerate()
+        .map(|(i, k)| keep_out(i, k, file, width_m, height_m))
+        .collect::<Result<Vec<_>, _>>()?;
+    let corridor = corridor(&raw.corridor, &raw.candidates, &extent, file)?;
+    let distances = match raw.candidates.distance_m {
+        Some(d) if d.is_empty() => return Err(err(file, "candidates.distance_m", "is empty")),
+        Some(d) => d,
+        None => vec![0.5 * (corridor.distance[0] + corridor.distance[1])],
+    };
+    for &d in &distances {
+        range(
+            file,
+            "candidates.distance_m",
+            d,
+            corridor.distance[0],
+            corridor.distance[1],
+        )?;
+    }
+    let sliders = match raw.candidates.slider_m {
+        Some(s) if s.is_empty() => return Err(err(file, "candidates.slider_m", "is empty")),
+        s => s,
+    };
+    let base = base_limits(&raw.base, file)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    Ok(Job {
+        path: path.to_path_buf(),
+        robot: dir.join(&raw.robot),
+        kind,
+        width_m,
+        height_m,
+        keep_outs,
+        outline_m,
+        ceiling_height_m: extent.ceiling_m,
+        side_walls: raw.room.side_walls,
+        distance_range_m: corridor.distance,
+        lateral_range_m: corridor.lateral,
+        base_v_range_m: corridor.base_v,
+        end_stops: raw.corridor.end_stops.unwrap_or(match kind {
+            SurfaceKind::Wall | SurfaceKind::Floor => EndStops::Centred,
+            SurfaceKind::Ceiling => EndStops::Pushed,
+        }),
+        distance_candidates_m: distances,
+        slider_candidates_m: sliders,
+        tool: raw.tool,
+        process: raw.process,
+        limits: raw.limits,
+        base,
+    })
+}
+
+/// The surface's kind and extent, checked with the room around it.
+struct Extent {
+    kind: SurfaceKind,
+    width_m: f64,
+    height_m: f64,
+    /// The ceiling above the floor (∞ for a floor job without one).
+    ceiling_m: f64,
+    /// The outline as given (checked against the extent next).
+    outline: Option<Vec<[f64; 2]>>,
+}
+
+fn surface_extent(surface: RawSurface, room: &RawRoom, file: &str) -> Result<Extent, JobError> {
+    let (kind, width_m, height_m, ceiling_m, outline) = match surface {
         RawSurface::Wall {
             width_m,
             height_m,
@@ -264,8 +341,7 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         } => {
             let width_m = range(file, "surface.width_m", width_m, 0.3, 20.0)?;
             let height_m = range(file, "surface.height_m", height_m, 0.3, 6.0)?;
-            let c = raw
-                .room
+            let c = room
                 .ceiling_height_m
                 .ok_or_else(|| err(file, "room.ceiling_height_m", "is required for a wall job"))?;
             let c = range(file, "room.ceiling_height_m", c, height_m, 6.0)?;
@@ -279,7 +355,7 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
             let h = range(file, "surface.height_m", height_m, 1.0, 6.0)?;
             let w = range(file, "surface.size_m", size_m[0], 0.3, 20.0)?;
             let d = range(file, "surface.size_m", size_m[1], 0.3, 20.0)?;
-            if raw.room.ceiling_height_m.is_some() {
+            if room.ceiling_height_m.is_some() {
                 return Err(err(
                     file,
                     "room.ceiling_height_m",
@@ -291,11 +367,11 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
         RawSurface::Floor { size_m, outline_m } => {
             let w = range(file, "surface.size_m", size_m[0], 0.3, 20.0)?;
             let d = range(file, "surface.size_m", size_m[1], 0.3, 20.0)?;
-            let c = match raw.room.ceiling_height_m {
+            let c = match room.ceiling_height_m {
                 Some(c) => range(file, "room.ceiling_height_m", c, 1.0, 6.0)?,
                 None => f64::INFINITY,
             };
-            if raw.room.side_walls {
+            if room.side_walls {
                 return Err(err(
                     file,
                     "room.side_walls",
@@ -305,109 +381,144 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
             (SurfaceKind::Floor, w, d, c, outline_m)
         }
     };
-    let outline_m = match outline {
-        Some(o) => Some(checked_polygon(
-            file,
-            "surface.outline_m",
-            &o,
-            width_m,
-            height_m,
-        )?),
-        None => None,
-    };
-    let mut keep_outs = Vec::new();
-    for (i, k) in raw.keep_outs.iter().enumerate() {
-        let f = |s: &str| format!("keep_outs[{i}].{s}");
-        let polygon_m = match (k.u_m, k.v_m, &k.polygon_m) {
-            (Some(u), Some(v), None) => {
-                let u = interval(file, &f("u_m"), u, 0.0, width_m)?;
-                let v = interval(file, &f("v_m"), v, 0.0, height_m)?;
-                if Rect::new(u, v).area() <= 0.0 {
-                    return Err(err(file, &f("u_m"), "the keep-out has no area"));
-                }
-                vec![[u[0], v[0]], [u[1], v[0]], [u[1], v[1]], [u[0], v[1]]]
+    Ok(Extent {
+        kind,
+        width_m,
+        height_m,
+        ceiling_m,
+        outline,
+    })
+}
+
+/// Keep-out `i`: a rectangle or a polygon on the surface's width × height.
+fn keep_out(
+    i: usize,
+    k: &RawKeepOut,
+    file: &str,
+    width_m: f64,
+    height_m: f64,
+) -> Result<KeepOut, JobError> {
+    let f = |s: &str| format!("keep_outs[{i}].{s}");
+    let polygon_m = match (k.u_m, k.v_m, &k.polygon_m) {
+        (Some(u), Some(v), None) => {
+            let u = interval(file, &f("u_m"), u, 0.0, width_m)?;
+            let v = interval(file, &f("v_m"), v, 0.0, height_m)?;
+            if Rect::new(u, v).area() <= 0.0 {
+                return Err(err(file, &f("u_m"), "the keep-out has no area"));
             }
-            (None, None, Some(p)) => checked_polygon(file, &f("polygon_m"), p, width_m, height_m)?,
-            (None, None, None) => {
-                return Err(err(
-                    file,
-                    &format!("keep_outs[{i}]"),
-                    "needs u_m and v_m (a rectangle) or polygon_m",
-                ))
-            }
-            (_, _, Some(_)) => {
-                return Err(err(
-                    file,
-                    &f("polygon_m"),
-                    "give either u_m and v_m or polygon_m, not both",
-                ))
-            }
-            (Some(_), None, None) => return Err(err(file, &f("v_m"), "is required with u_m")),
-            (None, Some(_), None) => return Err(err(file, &f("u_m"), "is required with v_m")),
-        };
-        let (lo, hi) = polygon(&polygon_m).bbox();
-        keep_outs.push(KeepOut {
-            name: k.name.clone(),
-            rect: Rect::new([lo.x, hi.x], [lo.y, hi.y]),
-            polygon_m,
-        });
-    }
-    let c = &raw.corridor;
-    let need = |v: Option<[f64; 2]>, field: &str| {
-        v.ok_or_else(|| {
-            err(
+            vec![[u[0], v[0]], [u[1], v[0]], [u[1], v[1]], [u[0], v[1]]]
+        }
+        (None, None, Some(p)) => checked_polygon(file, &f("polygon_m"), p, width_m, height_m)?,
+        (None, None, None) => {
+            return Err(err(
                 file,
-                field,
-                format!("is required for a {kind:?} job").to_lowercase(),
-            )
-        })
+                &format!("keep_outs[{i}]"),
+                "needs u_m and v_m (a rectangle) or polygon_m",
+            ))
+        }
+        (_, _, Some(_)) => {
+            return Err(err(
+                file,
+                &f("polygon_m"),
+                "give either u_m and v_m or polygon_m, not both",
+            ))
+        }
+        (Some(_), None, None) => return Err(err(file, &f("v_m"), "is required with u_m")),
+        (None, Some(_), None) => return Err(err(file, &f("u_m"), "is required with v_m")),
     };
-    let refuse = |v: Option<[f64; 2]>, field: &str| match v {
+    let (lo, hi) = polygon(&polygon_m).bbox();
+    Ok(KeepOut {
+        name: k.name.clone(),
+        rect: Rect::new([lo.x, hi.x], [lo.y, hi.y]),
+        polygon_m,
+    })
+}
+
+/// Where S may stand: the validated ranges of [`Job::distance_range_m`],
+/// [`Job::lateral_range_m`] and [`Job::base_v_range_m`].
+struct Corridor {
+    distance: [f64; 2],
+    lateral: [f64; 2],
+    base_v: [f64; 2],
+}
+
+/// A corridor field the job's kind needs.
+fn need(
+    file: &str,
+    kind: SurfaceKind,
+    v: Option<[f64; 2]>,
+    field: &str,
+) -> Result<[f64; 2], JobError> {
+    v.ok_or_else(|| {
+        err(
+            file,
+            field,
+            format!("is required for a {kind:?} job").to_lowercase(),
+        )
+    })
+}
+
+/// A corridor field the job's kind does not have.
+fn refuse(file: &str, kind: SurfaceKind, v: Option<[f64; 2]>, field: &str) -> Result<(), JobError> {
+    match v {
         Some(_) => Err(err(
             file,
             field,
             format!("is not a field of a {kind:?} job").to_lowercase(),
         )),
         None => Ok(()),
-    };
-    let (distance, lateral, base_v) = match kind {
+    }
+}
+
+fn corridor(
+    c: &RawCorridor,
+    candidates: &RawCandidates,
+    extent: &Extent,
+    file: &str,
+) -> Result<Corridor, JobError> {
+    let kind = extent.kind;
+    match kind {
         SurfaceKind::Wall => {
-            refuse(c.u_m, "corridor.u_m")?;
-            refuse(c.v_m, "corridor.v_m")?;
+            refuse(file, kind, c.u_m, "corridor.u_m")?;
+            refuse(file, kind, c.v_m, "corridor.v_m")?;
             let d = interval(
                 file,
                 "corridor.distance_m",
-                need(c.distance_m, "corridor.distance_m")?,
+                need(file, kind, c.distance_m, "corridor.distance_m")?,
                 0.3,
                 5.0,
             )?;
             let l = interval(
                 file,
                 "corridor.lateral_m",
-                need(c.lateral_m, "corridor.lateral_m")?,
+                need(file, kind, c.lateral_m, "corridor.lateral_m")?,
                 -5.0,
-                width_m + 5.0,
+                extent.width_m + 5.0,
             )?;
-            (d, l, [0.0, 0.0])
+            Ok(Corridor {
+                distance: d,
+                lateral: l,
+                base_v: [0.0, 0.0],
+            })
         }
         SurfaceKind::Ceiling | SurfaceKind::Floor => {
-            refuse(c.distance_m, "corridor.distance_m")?;
-            refuse(c.lateral_m, "corridor.lateral_m")?;
+            refuse(file, kind, c.distance_m, "corridor.distance_m")?;
+            refuse(file, kind, c.lateral_m, "corridor.lateral_m")?;
             let u = interval(
                 file,
                 "corridor.u_m",
-                need(c.u_m, "corridor.u_m")?,
+                need(file, kind, c.u_m, "corridor.u_m")?,
                 -5.0,
-                width_m + 5.0,
+                extent.width_m + 5.0,
             )?;
             let v = interval(
                 file,
                 "corridor.v_m",
-                need(c.v_m, "corridor.v_m")?,
+                need(file, kind, c.v_m, "corridor.v_m")?,
                 -5.0,
-                height_m + 5.0,
+                extent.height_m + 5.0,
             )?;
-            if raw.candidates.distance_m.is_some() {
+            if candidates.distance_m.is_some() {
                 return Err(err(
                     file,
                     "candidates.distance_m",
@@ -417,53 +528,22 @@ fn validate(raw: RawJob, path: &Path, file: &str) -> Result<Job, JobError> {
             let height = if kind == SurfaceKind::Floor {
                 0.0
             } else {
-                ceiling
+                extent.ceiling_m
             };
-            ([height, height], u, v)
+            Ok(Corridor {
+                distance: [height, height],
+                lateral: u,
+                base_v: v,
+            })
         }
-    };
-    let distances = match raw.candidates.distance_m {
-        Some(d) if d.is_empty() => return Err(err(file, "candidates.distance_m", "is empty")),
-        Some(d) => d,
-        None => vec![0.5 * (distance[0] + distance[1])],
-    };
-    for &d in &distances {
-        range(file, "candidates.distance_m", d, distance[0], distance[1])?;
     }
-    let sliders = match raw.candidates.slider_m {
-        Some(s) if s.is_empty() => return Err(err(file, "candidates.slider_m", "is empty")),
-        s => s,
-    };
-    let b = &raw.base;
-    let base = BaseLimits {
+}
+
+fn base_limits(b: &RawBase, file: &str) -> Result<BaseLimits, JobError> {
+    Ok(BaseLimits {
         drive_speed_m_s: positive(file, "base.drive_speed_m_s", b.drive_speed_m_s, 5.0)?,
         drive_accel_m_s2: positive(file, "base.drive_accel_m_s2", b.drive_accel_m_s2, 20.0)?,
         estop_decel_m_s2: positive(file, "base.estop_decel_m_s2", b.estop_decel_m_s2, 20.0)?,
         setup_time_s: range(file, "base.setup_time_s", b.setup_time_s, 0.0, 3600.0)?,
-    };
-    let dir = path.parent().unwrap_or(Path::new("."));
-    Ok(Job {
-        path: path.to_path_buf(),
-        robot: dir.join(&raw.robot),
-        kind,
-        width_m,
-        height_m,
-        keep_outs,
-        outline_m,
-        ceiling_height_m: ceiling,
-        side_walls: raw.room.side_walls,
-        distance_range_m: distance,
-        lateral_range_m: lateral,
-        base_v_range_m: base_v,
-        end_stops: raw.corridor.end_stops.unwrap_or(match kind {
-            SurfaceKind::Wall | SurfaceKind::Floor => EndStops::Centred,
-            SurfaceKind::Ceiling => EndStops::Pushed,
-        }),
-        distance_candidates_m: distances,
-        slider_candidates_m: sliders,
-        tool: raw.tool,
-        process: raw.process,
-        limits: raw.limits,
-        base,
     })
 }

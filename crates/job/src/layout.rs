@@ -40,10 +40,20 @@ pub struct Stop {
     pub slab_u: [f64; 2],
 }
 
-/// The levels covering `[0, height]`, bottom first, from the candidates' centre rectangles
-/// `(config, slider, centre)`; `r` the disc radius.
-pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: f64) -> Vec<Level> {
-    let mut chosen: Vec<(usize, Option<f64>, Rect)> = Vec::new();
+/// A probed configuration that has a workable region: where it can stand a level.
+#[derive(Debug, Clone, Copy)]
+pub struct Candidate {
+    /// Index into the probed configurations.
+    pub config: usize,
+    pub slider_m: Option<f64>,
+    /// Its workable disc-centre rectangle.
+    pub centre: Rect,
+}
+
+/// The levels covering `[0, height]`, bottom first, from the candidates' centre rectangles;
+/// `r` the disc radius.
+pub fn choose_levels(candidates: &[Candidate], height: f64, r: f64) -> Vec<Level> {
+    let mut chosen: Vec<Candidate> = Vec::new();
     // The disc centre must reach r above the floor (no overrun into the floor).
     let mut reach = r;
     let mut first = true;
@@ -57,31 +67,31 @@ pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: 
         };
         let unused = candidates
             .iter()
-            .filter(|c| !chosen.iter().any(|d| d.0 == c.0));
-        let above = unused.clone().filter(|c| c.2.v[1] > reach + 1e-9);
+            .filter(|c| !chosen.iter().any(|d| d.config == c.config));
+        let above = unused.clone().filter(|c| c.centre.v[1] > reach + 1e-9);
         let next = above
             .clone()
-            .filter(|c| joins(&c.2))
-            .max_by(|a, b| a.2.v[1].total_cmp(&b.2.v[1]))
+            .filter(|c| joins(&c.centre))
+            .max_by(|a, b| a.centre.v[1].total_cmp(&b.centre.v[1]))
             // A gap no level closes: the lowest level above it (the gap is left out).
-            .or_else(|| above.min_by(|a, b| a.2.v[0].total_cmp(&b.2.v[0])));
+            .or_else(|| above.min_by(|a, b| a.centre.v[0].total_cmp(&b.centre.v[0])));
         let Some(next) = next else { break };
-        reach = next.2.v[1];
+        reach = next.centre.v[1];
         chosen.push(*next);
         first = false;
         if reach >= height - r - 1e-9 {
             break;
         }
     }
-    chosen.sort_by(|a, b| a.2.v[0].total_cmp(&b.2.v[0]));
+    chosen.sort_by(|a, b| a.centre.v[0].total_cmp(&b.centre.v[0]));
     let n = chosen.len();
     let mut levels: Vec<Level> = chosen
         .iter()
-        .map(|&(config, slider_m, centre)| Level {
-            slider_m,
-            config,
-            centre,
-            slab_v: centre.v,
+        .map(|c| Level {
+            slider_m: c.slider_m,
+            config: c.config,
+            centre: c.centre,
+            slab_v: c.centre.v,
             base_v_m: 0.0,
         })
         .collect();
@@ -105,25 +115,22 @@ pub fn choose_levels(candidates: &[(usize, Option<f64>, Rect)], height: f64, r: 
     levels
 }
 
-#[allow(clippy::too_many_arguments)]
 /// The rows of base stops covering a ceiling's `[0, depth]` along v: the stops of
-/// [`choose_stops`] along v as levels of configuration `config` (`centre` relative to S).
+/// [`choose_stops`] along v as levels of configuration `c` (its centre relative to S).
 pub fn ceiling_rows(
     depth: f64,
-    config: usize,
-    slider_m: Option<f64>,
-    centre: Rect,
+    c: Candidate,
     corridor_v: [f64; 2],
     r: f64,
     snaps: &[f64],
     push_ends: bool,
 ) -> Vec<Level> {
-    choose_stops(depth, centre.v, corridor_v, r, snaps, push_ends)
+    choose_stops(depth, c.centre.v, corridor_v, r, snaps, push_ends)
         .into_iter()
         .map(|s| Level {
-            slider_m,
-            config,
-            centre,
+            slider_m: c.slider_m,
+            config: c.config,
+            centre: c.centre,
             slab_v: s.slab_u,
             base_v_m: s.lateral_m,
         })
