@@ -62,7 +62,17 @@ pub fn run(args: &Args) -> Result<ExitCode> {
 
 fn summary_text(r: &job::JobReport, args: &Args) -> String {
     let mut o = String::new();
-    let s = &r.summary;
+    write_layout(&mut o, r);
+    write_coverage_and_time(&mut o, r);
+    write_arm_moves(&mut o, r);
+    write_base(&mut o, r);
+    write_failures(&mut o, r);
+    write_compute(&mut o, r, args);
+    o
+}
+
+/// The surface, the placements (stops × levels or rows) and where they stand.
+fn write_layout(o: &mut String, r: &job::JobReport) {
     let b = &r.lower_bounds;
     let c = &r.coverage;
     let _ = writeln!(
@@ -121,6 +131,12 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         stops.join(", "),
         levels.join("; ")
     );
+}
+
+/// The coverage and the job's time by what it is spent on.
+fn write_coverage_and_time(o: &mut String, r: &job::JobReport) {
+    let s = &r.summary;
+    let c = &r.coverage;
     let _ = writeln!(
         o,
         "  coverage        {:.3} of {:.3} m² ({:.2} %, {:.3} m² left out)",
@@ -136,6 +152,10 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         },
         s.setup_time_s
     );
+}
+
+/// The stowed pose, the arm moves between plans and any that could not be planned.
+fn write_arm_moves(o: &mut String, r: &job::JobReport) {
     let st = &r.stow;
     let _ = writeln!(
         o,
@@ -172,6 +192,12 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
             m.error.as_deref().unwrap_or("")
         );
     }
+}
+
+/// The rate, the base's drive and e-stop with the arm stowed, and the base moves.
+fn write_base(o: &mut String, r: &job::JobReport) {
+    let s = &r.summary;
+    let b = &r.lower_bounds;
     let _ = writeln!(
         o,
         "  rate            {:.2} m²/h; grinding time {:.1} s vs {:.1} s at V_tmax throughout (× {:.2})",
@@ -202,6 +228,10 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
             if r.base_moves.iter().all(|m| m.estop_ok) { "" } else { " — A MOVE'S E-STOP IS BELOW THE CRITICAL LINE" }
         );
     }
+}
+
+/// Placements without a plan and what is left out.
+fn write_failures(o: &mut String, r: &job::JobReport) {
     for p in r.placements.iter().filter(|p| p.error.is_some()) {
         let _ = writeln!(
             o,
@@ -218,6 +248,11 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
             l.area_m2, l.reason, l.detail, l.bbox.u[0], l.bbox.u[1], l.bbox.v[0], l.bbox.v[1]
         );
     }
+}
+
+/// The compute time by stage and where the job was written.
+fn write_compute(o: &mut String, r: &job::JobReport, args: &Args) {
+    let s = &r.summary;
     let _ = writeln!(
         o,
         "  computed in {:.0} ms (probing {:.0} ms, layout {:.1} ms, planning the regions {:.0} ms in parallel — slowest region {:.0} ms —, moves {:.1} ms, coverage {:.0} ms); written to {} (job.json, job.mcap, one plan per placement)",
@@ -230,5 +265,4 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
         s.coverage_time_s * 1e3,
         args.out.display()
     );
-    o
 }

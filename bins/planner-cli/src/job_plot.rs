@@ -65,101 +65,10 @@ impl Figure for JobFigure<'_> {
             .disable_mesh()
             .draw()
             .map_err(plot_err)?;
-        let rect = |u: [f64; 2], v: [f64; 2]| [(u[0], v[0]), (u[1], v[1])];
-        let closed = |p: &[[f64; 2]]| -> Vec<(f64, f64)> {
-            p.iter().chain(p.first()).map(|v| (v[0], v[1])).collect()
-        };
-        match &r.outline_m {
-            // The wall's box thin, the clearable outline in it bold.
-            Some(o) => chart
-                .draw_series([
-                    PathElement::new(closed(&corners(&r.wall)), BLACK.stroke_width(1)),
-                    PathElement::new(closed(o), BLACK.stroke_width(2)),
-                ])
-                .map(|_| ()),
-            None => chart
-                .draw_series([Rectangle::new(
-                    rect(r.wall.u, r.wall.v),
-                    BLACK.stroke_width(2),
-                )])
-                .map(|_| ()),
-        }
-        .map_err(plot_err)?;
-        let n = r.placements.len().max(2) - 1;
-        for (k, p) in r.placements.iter().enumerate() {
-            let c = colour(k as f64 / n as f64);
-            chart
-                .draw_series([
-                    Rectangle::new(rect(p.region.u, p.region.v), c.mix(0.3).filled()),
-                    Rectangle::new(rect(p.region.u, p.region.v), c.stroke_width(1)),
-                ])
-                .map_err(plot_err)?;
-            if let Some(plan) = &self.o.plans[k] {
-                let uv = job::coverage::surface_uv(plan);
-                let [du, dv] = p.uv_offset_m;
-                let pts: Vec<(f64, f64)> = plan
-                    .samples
-                    .iter()
-                    .step_by(10)
-                    .filter(|s| s.contact)
-                    .map(|s| {
-                        let p = uv(&s.tool_position);
-                        (p[0] + du, p[1] + dv)
-                    })
-                    .collect();
-                chart
-                    .draw_series(pts.iter().map(|&p| Circle::new(p, 1, c.filled())))
-                    .map_err(plot_err)?;
-            }
-            let mid = (
-                0.5 * (p.region.u[0] + p.region.u[1]),
-                0.5 * (p.region.v[0] + p.region.v[1]),
-            );
-            chart
-                .draw_series([Text::new(format!("{k}"), mid, ("sans-serif", 18))])
-                .map_err(plot_err)?;
-        }
-        for k in &r.keep_outs {
-            let pts: Vec<(f64, f64)> = k.polygon_m.iter().map(|v| (v[0], v[1])).collect();
-            chart
-                .draw_series([Polygon::new(pts, RGBColor(200, 200, 200).filled())])
-                .map_err(plot_err)?;
-            chart
-                .draw_series([PathElement::new(
-                    closed(&k.polygon_m),
-                    BLACK.stroke_width(1),
-                )])
-                .map_err(plot_err)?;
-            let at = (k.rect.u[0] + 0.05, 0.5 * (k.rect.v[0] + k.rect.v[1]));
-            chart
-                .draw_series([Text::new(k.name.clone(), at, ("sans-serif", 18))])
-                .map_err(plot_err)?;
-        }
-        // Left out: blocks holding a missed cell, hatched by one diagonal each.
-        let ras = &self.o.raster;
-        let per = (BLOCK_M / ras.cell).round().max(1.0) as usize;
-        let red = RGBColor(200, 0, 0);
-        let mut blocks = Vec::new();
-        for bj in 0..ras.nv.div_ceil(per) {
-            for bi in 0..ras.nu.div_ceil(per) {
-                let missed = (bj * per..((bj + 1) * per).min(ras.nv)).any(|j| {
-                    (bi * per..((bi + 1) * per).min(ras.nu)).any(|i| ras.missed(j * ras.nu + i))
-                });
-                if missed {
-                    blocks.push((bi as f64 * BLOCK_M, bj as f64 * BLOCK_M));
-                }
-            }
-        }
-        chart
-            .draw_series(blocks.iter().map(|&(u, v)| {
-                PathElement::new(
-                    vec![(u, v), (u + BLOCK_M, v + BLOCK_M)],
-                    red.stroke_width(1),
-                )
-            }))
-            .map_err(plot_err)?
-            .label("left out (hatched)")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y + 5), (x + 10, y - 5)], red));
+        draw_outline(&mut chart, r)?;
+        draw_placements(&mut chart, self.o)?;
+        draw_keep_outs(&mut chart, r)?;
+        draw_left_out(&mut chart, &self.o.raster)?;
         if ceiling || floor {
             draw_ceiling_stops(&mut chart, r)?;
         } else {
@@ -188,6 +97,140 @@ fn x_range(r: &job::JobReport, w: f64) -> std::ops::Range<f64> {
         (a.min(s.lateral_m - 0.45), b.max(s.lateral_m + 0.45))
     });
     lo - 0.3..hi + 0.3
+}
+
+/// A rectangle's two opposite corners, as plotters draws it.
+fn rect(u: [f64; 2], v: [f64; 2]) -> [(f64, f64); 2] {
+    [(u[0], v[0]), (u[1], v[1])]
+}
+
+/// A polygon's vertices with the first repeated at the end.
+fn closed(p: &[[f64; 2]]) -> Vec<(f64, f64)> {
+    p.iter().chain(p.first()).map(|v| (v[0], v[1])).collect()
+}
+
+/// The surface: the wall's box thin and the clearable outline in it bold, or the box bold.
+fn draw_outline<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, r: &job::JobReport) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    match &r.outline_m {
+        Some(o) => chart
+            .draw_series([
+                PathElement::new(closed(&corners(&r.wall)), BLACK.stroke_width(1)),
+                PathElement::new(closed(o), BLACK.stroke_width(2)),
+            ])
+            .map(|_| ()),
+        None => chart
+            .draw_series([Rectangle::new(
+                rect(r.wall.u, r.wall.v),
+                BLACK.stroke_width(2),
+            )])
+            .map(|_| ()),
+    }
+    .map_err(plot_err)
+}
+
+/// Each placement's region in its own colour, its plan's strokes and its index.
+fn draw_placements<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, o: &JobOutcome) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let r = &o.report;
+    let n = r.placements.len().max(2) - 1;
+    for (k, p) in r.placements.iter().enumerate() {
+        let c = colour(k as f64 / n as f64);
+        chart
+            .draw_series([
+                Rectangle::new(rect(p.region.u, p.region.v), c.mix(0.3).filled()),
+                Rectangle::new(rect(p.region.u, p.region.v), c.stroke_width(1)),
+            ])
+            .map_err(plot_err)?;
+        if let Some(plan) = &o.plans[k] {
+            let uv = job::coverage::surface_uv(plan);
+            let [du, dv] = p.uv_offset_m;
+            let pts: Vec<(f64, f64)> = plan
+                .samples
+                .iter()
+                .step_by(10)
+                .filter(|s| s.contact)
+                .map(|s| {
+                    let p = uv(&s.tool_position);
+                    (p[0] + du, p[1] + dv)
+                })
+                .collect();
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 1, c.filled())))
+                .map_err(plot_err)?;
+        }
+        let mid = (
+            0.5 * (p.region.u[0] + p.region.u[1]),
+            0.5 * (p.region.v[0] + p.region.v[1]),
+        );
+        chart
+            .draw_series([Text::new(format!("{k}"), mid, ("sans-serif", 18))])
+            .map_err(plot_err)?;
+    }
+    Ok(())
+}
+
+/// The keep-outs filled grey, outlined and named.
+fn draw_keep_outs<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, r: &job::JobReport) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    for k in &r.keep_outs {
+        let pts: Vec<(f64, f64)> = k.polygon_m.iter().map(|v| (v[0], v[1])).collect();
+        chart
+            .draw_series([Polygon::new(pts, RGBColor(200, 200, 200).filled())])
+            .map_err(plot_err)?;
+        chart
+            .draw_series([PathElement::new(
+                closed(&k.polygon_m),
+                BLACK.stroke_width(1),
+            )])
+            .map_err(plot_err)?;
+        let at = (k.rect.u[0] + 0.05, 0.5 * (k.rect.v[0] + k.rect.v[1]));
+        chart
+            .draw_series([Text::new(k.name.clone(), at, ("sans-serif", 18))])
+            .map_err(plot_err)?;
+    }
+    Ok(())
+}
+
+/// Left out: blocks holding a missed cell, hatched by one diagonal each (with the legend's
+/// entry).
+fn draw_left_out<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    ras: &job::coverage::Raster,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let per = (BLOCK_M / ras.cell).round().max(1.0) as usize;
+    let red = RGBColor(200, 0, 0);
+    let mut blocks = Vec::new();
+    for bj in 0..ras.nv.div_ceil(per) {
+        for bi in 0..ras.nu.div_ceil(per) {
+            let missed = (bj * per..((bj + 1) * per).min(ras.nv)).any(|j| {
+                (bi * per..((bi + 1) * per).min(ras.nu)).any(|i| ras.missed(j * ras.nu + i))
+            });
+            if missed {
+                blocks.push((bi as f64 * BLOCK_M, bj as f64 * BLOCK_M));
+            }
+        }
+    }
+    chart
+        .draw_series(blocks.iter().map(|&(u, v)| {
+            PathElement::new(
+                vec![(u, v), (u + BLOCK_M, v + BLOCK_M)],
+                red.stroke_width(1),
+            )
+        }))
+        .map_err(plot_err)?
+        .label("left out (hatched)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y + 5), (x + 10, y - 5)], red));
+    Ok(())
 }
 
 /// Below a ceiling or on a floor: every base stop's body (0.78 × 0.58 m, x_S along −u

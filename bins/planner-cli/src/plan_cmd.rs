@@ -108,8 +108,18 @@ pub fn run(args: &Args) -> Result<ExitCode> {
 }
 
 fn summary_text(p: &Plan, args: &Args) -> String {
-    let s = &p.summary;
     let mut o = String::new();
+    write_totals(&mut o, p);
+    write_band(&mut o, p);
+    write_sub_paths(&mut o, p);
+    write_left_out(&mut o, p);
+    write_outputs(&mut o, p, args);
+    o
+}
+
+/// The plan's name, then its duration, coverage, margins, torques and clearances.
+fn write_totals(o: &mut String, p: &Plan) {
+    let s = &p.summary;
     let mode = match p.mode {
         Mode::Optimal => "optimal",
         Mode::AppendixA => "appendix-a",
@@ -160,33 +170,43 @@ fn summary_text(p: &Plan, args: &Args) -> String {
         mm(s.min_contact_clearance_m, "– (no contact)"),
         p.limits.contact_tolerance_m * 1e3
     );
-    if let Some(b) = &p.process.band {
-        let [f0, f1] = b.normal_force_n;
-        let [m0, m1] = b.friction_coefficient;
+}
+
+/// A band plan's force band and the margins at each of its corners.
+fn write_band(o: &mut String, p: &Plan) {
+    let Some(b) = &p.process.band else {
+        return;
+    };
+    let [f0, f1] = b.normal_force_n;
+    let [m0, m1] = b.friction_coefficient;
+    let _ = writeln!(
+        o,
+        "  force band      F_N {f0} to {f1} N, μ {m0} to {m1}: held at every corner (samples report the centre, F_N {:.1} N, μ {:.3})",
+        p.process.normal_force_n, p.process.friction_coefficient
+    );
+    for c in &p.summary.band_corners {
+        let k = &c.corner;
+        let state = if k.contact {
+            format!("F_N {} N, μ {}", k.normal_force_n, k.friction_coefficient)
+        } else {
+            "disc off the surface".to_string()
+        };
         let _ = writeln!(
             o,
-            "  force band      F_N {f0} to {f1} N, μ {m0} to {m1}: held at every corner (samples report the centre, F_N {:.1} N, μ {:.3})",
-            p.process.normal_force_n, p.process.friction_coefficient
+            "    {state:<22} margins {:.2} / {:.2} %, e-stop {:.2} / {:.2} %, torque {:.1} %, N ≥ {:.0} N",
+            c.min_s_long,
+            c.min_s_lat,
+            c.min_stop_s_long,
+            c.min_stop_s_lat,
+            c.max_torque_ratio * 100.0,
+            c.min_normal_force_n
         );
-        for c in &s.band_corners {
-            let k = &c.corner;
-            let state = if k.contact {
-                format!("F_N {} N, μ {}", k.normal_force_n, k.friction_coefficient)
-            } else {
-                "disc off the surface".to_string()
-            };
-            let _ = writeln!(
-                o,
-                "    {state:<22} margins {:.2} / {:.2} %, e-stop {:.2} / {:.2} %, torque {:.1} %, N ≥ {:.0} N",
-                c.min_s_long,
-                c.min_s_lat,
-                c.min_stop_s_long,
-                c.min_stop_s_lat,
-                c.max_torque_ratio * 100.0,
-                c.min_normal_force_n
-            );
-        }
     }
+}
+
+/// Samples below the critical line (if any), the split and each sub-path's passes.
+fn write_sub_paths(o: &mut String, p: &Plan) {
+    let s = &p.summary;
     if s.samples_below_critical + s.stops_below_critical > 0 {
         let _ = writeln!(
             o,
@@ -204,7 +224,11 @@ fn summary_text(p: &Plan, args: &Args) -> String {
             if sp.step_direction > 0.0 { "+" } else { "-" }
         );
     }
-    // The disc-shape patches (corners, scallops) are many and small: one line for all.
+}
+
+/// What the plan leaves out: the disc-shape patches (corners, scallops) are many and small,
+/// one line for all; then every stretch left out.
+fn write_left_out(o: &mut String, p: &Plan) {
     let (shape, stretches): (Vec<_>, Vec<_>) = p
         .uncovered
         .iter()
@@ -234,6 +258,11 @@ fn summary_text(p: &Plan, args: &Args) -> String {
                 .map_or(String::new(), |d| format!(" ({d})"))
         );
     }
+}
+
+/// The sample count and compute time, and the files written.
+fn write_outputs(o: &mut String, p: &Plan, args: &Args) {
+    let s = &p.summary;
     let _ = writeln!(
         o,
         "  {} samples, computed in {:.1} ms",
@@ -249,7 +278,6 @@ fn summary_text(p: &Plan, args: &Args) -> String {
             let _ = writeln!(o, "  {what} written to {}", path.display());
         }
     }
-    o
 }
 
 fn plan_csv(p: &Plan) -> String {

@@ -6,8 +6,10 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, Result};
 use planner::replan::Skip;
-use planner::replan::{Base, Changes, From, ReplanError, ReplanOutcome, TransitionKind};
-use planner::Plan;
+use planner::replan::{
+    Base, Changes, From, ReplanError, ReplanInfo, ReplanOutcome, Replanned, TransitionKind,
+};
+use planner::{Plan, Sample};
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
@@ -70,47 +72,14 @@ const UNSAFE_EXIT: u8 = 1;
 
 pub fn run(args: &Args) -> Result<ExitCode> {
     let plan = Plan::read(&args.plan)?;
-    let changes = Changes {
-        feed_percent: args.feed,
-        normal_force_n: args.normal_force,
-        friction_coefficient: args.friction,
-        disc_torque_nm: args.disc_torque,
-        critical_percent: args.critical_percent,
-        stop_distance_m: args.stop_distance,
-        skip: args.skip.map(SkipArg::skip),
-    };
-    let flag_error = |e: ReplanError| match e {
-        ReplanError::BadChange { field, why } => anyhow!("--{field}: {why}"),
-        ReplanError::TimeOutside { .. } | ReplanError::NothingLeft { .. } => {
-            anyhow!("--at-time: {e}")
-        }
-        e => anyhow!("{}: {e}", args.plan.display()),
-    };
+    let changes = changes(args);
     if !args.at_time.is_finite() {
         return Err(anyhow!(
             "--at-time: {} is not a number of seconds",
             args.at_time
         ));
     }
-    let base = Base::new(&plan).map_err(flag_error)?;
-    let from = if args.resume {
-        From::Resume(args.at_time)
-    } else {
-        From::At(args.at_time)
-    };
-    let outcome = match changes.skip {
-        None => base.replan(from, &changes),
-        Some(_) => {
-            let path = args
-                .scenario
-                .clone()
-                .unwrap_or_else(|| PathBuf::from(&plan.scenario));
-            let sc = planner::Scenario::load(&path)
-                .map_err(|e| anyhow!("--scenario (for --skip): {e}"))?;
-            base.replan_skipping(&sc.model, &sc.problem, from, &changes)
-        }
-    }
-    .map_err(flag_error)?;
+    let outcome = replan(args, &plan, &changes)?;
     let r = outcome.replanned();
     let new = &r.plan;
     let (Some(first), Some(info)) = (new.samples.first(), new.replan.as_ref()) else {
@@ -119,6 +88,66 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             args.plan.display()
         ));
     };
+    print_remainder(args, &plan, r, first, info);
+    if !info.legs_of_original.is_empty() {
+        print_skip(&plan, new, info);
+    }
+    let code = exit_code(&outcome);
+    if let Some(out) = &args.out {
+        crate::plan_cmd::write_atomic(out, serde_json::to_string(new)?.as_bytes())?;
+        println!("  wrote {}", out.display());
+    }
+    Ok(code)
+}
+
+/// The changed conditions the flags ask for.
+fn changes(args: &Args) -> Changes {
+    Changes {
+        feed_percent: args.feed,
+        normal_force_n: args.normal_force,
+        friction_coefficient: args.friction,
+        disc_torque_nm: args.disc_torque,
+        critical_percent: args.critical_percent,
+        stop_distance_m: args.stop_distance,
+        skip: args.skip.map(SkipArg::skip),
+    }
+}
+
+/// The replan itself; a skip reads the plan's scenario for its air moves. Errors name the
+/// flag they come from.
+fn replan(args: &Args, plan: &Plan, changes: &Changes) -> Result<ReplanOutcome> {
+    let flag_error = |e: ReplanError| match e {
+        ReplanError::BadChange { field, why } => anyhow!("--{field}: {why}"),
+        ReplanError::TimeOutside { .. } | ReplanError::NothingLeft { .. } => {
+            anyhow!("--at-time: {e}")
+        }
+        e => anyhow!("{}: {e}", args.plan.display()),
+    };
+    let base = Base::new(plan).map_err(flag_error)?;
+    let from = if args.resume {
+        From::Resume(args.at_time)
+    } else {
+        From::At(args.at_time)
+    };
+    match changes.skip {
+        None => base.replan(from, changes),
+        Some(_) => {
+            let path = args
+                .scenario
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(&plan.scenario));
+            let sc = planner::Scenario::load(&path)
+                .map_err(|e| anyhow!("--scenario (for --skip): {e}"))?;
+            base.replan_skipping(&sc.model, &sc.problem, from, changes)
+        }
+    }
+    .map_err(flag_error)
+}
+
+/// Where the remainder starts (after the planned stop, if resuming), how long it runs and
+/// its worst margins.
+fn print_remainder(args: &Args, plan: &Plan, r: &Replanned, first: &Sample, info: &ReplanInfo) {
+    let new = &r.plan;
     println!(
         "replan: {} from t = {:.6} s{}: leg {} of {} ({:?}) at s = {:.4} m, ṡ = {:.4} m/s",
         args.plan.display(),
@@ -162,52 +191,53 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         new.limits.critical_percent,
         sm.compute_time_s * 1e3
     );
-    if !info.legs_of_original.is_empty() {
-        let skipped: Vec<_> = new
-            .uncovered
-            .iter()
-            .filter(|u| u.reason == planner::probe::Exclusion::Skipped)
-            .collect();
-        let added = info.legs_of_original.iter().filter(|l| l.is_none()).count();
-        let goes_on = info.legs_of_original.iter().flatten().nth(1);
-        println!(
-            "  skip: {} air legs added, then {}; {} stretches skipped, {:.4} m² (in uncovered, reason skipped)",
-            added,
-            goes_on.map_or("nothing (the plan ends retracted)".to_string(), |l| format!(
-                "the original from its leg {l} ({:?})",
-                plan.legs[*l].kind
-            )),
-            skipped.len(),
-            skipped.iter().map(|u| u.area_m2).sum::<f64>()
-        );
-    }
-    let code = match &outcome {
-        ReplanOutcome::Safe(_) => ExitCode::SUCCESS,
-        ReplanOutcome::UnsafeFromHere { transition: tr, .. } => {
-            let why = match tr.kind {
-                TransitionKind::SlowingDown => "faster than the new speed limits: slowing down at the emergency stop's deceleration, every stability row kept".to_string(),
-                TransitionKind::BelowCritical => format!(
-                    "not admissible under the new conditions: the least relaxation that continues moves the critical line out by {:.3} percentage points and raises the actuator limits by {:.3} %",
-                    tr.relaxed_by_percent, tr.relaxed_by_percent
-                ),
-            };
-            println!("  NOT ADMISSIBLE FROM HERE: {why}");
-            println!(
-                "  transition: {} samples, {:.4} m, {:.3} s; worst margin {:.3} %, worst stop margin {:.3} % (λ_DC {} %); actuators at up to {:.2} % of their limits (stops included)",
-                tr.samples,
-                tr.transition_s,
-                tr.transition_time_s,
-                tr.worst_margin_percent,
-                tr.worst_stop_margin_percent,
-                new.limits.critical_percent,
-                tr.worst_actuator_use_percent
-            );
-            ExitCode::from(UNSAFE_EXIT)
-        }
+}
+
+/// What a skip added and where the remainder goes on with the original.
+fn print_skip(plan: &Plan, new: &Plan, info: &ReplanInfo) {
+    let skipped: Vec<_> = new
+        .uncovered
+        .iter()
+        .filter(|u| u.reason == planner::probe::Exclusion::Skipped)
+        .collect();
+    let added = info.legs_of_original.iter().filter(|l| l.is_none()).count();
+    let goes_on = info.legs_of_original.iter().flatten().nth(1);
+    println!(
+        "  skip: {} air legs added, then {}; {} stretches skipped, {:.4} m² (in uncovered, reason skipped)",
+        added,
+        goes_on.map_or("nothing (the plan ends retracted)".to_string(), |l| format!(
+            "the original from its leg {l} ({:?})",
+            plan.legs[*l].kind
+        )),
+        skipped.len(),
+        skipped.iter().map(|u| u.area_m2).sum::<f64>()
+    );
+}
+
+/// Success for a safe remainder; for one that starts outside the new limits, why and the
+/// transition, and [`UNSAFE_EXIT`].
+fn exit_code(outcome: &ReplanOutcome) -> ExitCode {
+    let ReplanOutcome::UnsafeFromHere { transition: tr, .. } = outcome else {
+        return ExitCode::SUCCESS;
     };
-    if let Some(out) = &args.out {
-        crate::plan_cmd::write_atomic(out, serde_json::to_string(new)?.as_bytes())?;
-        println!("  wrote {}", out.display());
-    }
-    Ok(code)
+    let new = &outcome.replanned().plan;
+    let why = match tr.kind {
+        TransitionKind::SlowingDown => "faster than the new speed limits: slowing down at the emergency stop's deceleration, every stability row kept".to_string(),
+        TransitionKind::BelowCritical => format!(
+            "not admissible under the new conditions: the least relaxation that continues moves the critical line out by {:.3} percentage points and raises the actuator limits by {:.3} %",
+            tr.relaxed_by_percent, tr.relaxed_by_percent
+        ),
+    };
+    println!("  NOT ADMISSIBLE FROM HERE: {why}");
+    println!(
+        "  transition: {} samples, {:.4} m, {:.3} s; worst margin {:.3} %, worst stop margin {:.3} % (λ_DC {} %); actuators at up to {:.2} % of their limits (stops included)",
+        tr.samples,
+        tr.transition_s,
+        tr.transition_time_s,
+        tr.worst_margin_percent,
+        tr.worst_stop_margin_percent,
+        new.limits.critical_percent,
+        tr.worst_actuator_use_percent
+    );
+    ExitCode::from(UNSAFE_EXIT)
 }
