@@ -1090,7 +1090,7 @@ fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
 /// summary goes into `header`, whose status and replan fields are kept.
 fn packed(
     plan: Plan,
-    model: Option<&verify::Model>,
+    model: Option<&model::Model>,
     rate: Option<f64>,
     cancel: &AtomicBool,
     header: PlanResponseHeader,

@@ -40,3 +40,8 @@ pub use plan_format::{interp, joint_values, plan, JointValues};
 pub use planner::{plan, plan_cancellable, solve, solve_cancellable, PlanError};
 pub use scenario::{Limits, Mode, Overrides, Scenario, ScenarioError, Split, Stroke};
 pub use trajectory::{Trajectory, Workspace};
+
+// The figure modules name the model's items `verify::…` (the names verify re-exports): they
+// move to the CLI, which depends on verify. Until then the name points at the model crate,
+// so the planner itself does not depend on verify.
+extern crate model as verify;

@@ -62,7 +62,7 @@ pub enum From {
 pub struct Replanned {
     pub plan: Plan,
     /// For a resume: the planned stop that brought the unit to rest.
-    pub stop: Option<verify::StopFrom>,
+    pub stop: Option<model::StopFrom>,
 }
 
 /// How the continuation gets back inside the limits when the state is not admissible under
@@ -128,7 +128,7 @@ impl ReplanOutcome {
 #[derive(Debug, thiserror::Error)]
 pub enum ReplanError {
     #[error(transparent)]
-    Load(#[from] verify::VerifyError),
+    Load(#[from] model::ModelError),
     #[error("only optimal-mode plans can be replanned")]
     Mode,
     #[error("the plan was resampled (--rate); replan the planner's own plan")]
@@ -168,9 +168,9 @@ pub enum ReplanError {
 /// Everything a plan's replans share.
 pub struct Base {
     pub plan: Plan,
-    ctx: verify::Ctx,
-    /// verify's context for the stop queries (they move its workspace).
-    stop_ctx: std::sync::Mutex<verify::Ctx>,
+    ctx: model::Ctx,
+    /// The evaluator of the stop queries (they move its workspace).
+    stop_ctx: std::sync::Mutex<model::Ctx>,
     actuators: ActuatorLimits,
     /// One per sample: its path point and rows at the plan's own conditions.
     points: Vec<PathPoint>,
@@ -246,18 +246,18 @@ impl Base {
     /// Prepares `plan` for replanning: loads its robot from the files it names (as verify
     /// does) and makes the rows of every sample.
     pub fn new(plan: &Plan) -> Result<Base, ReplanError> {
-        Base::with_model(&verify::Model::load(plan)?, plan)
+        Base::with_model(&model::Model::load(plan)?, plan)
     }
 
     /// [`Base::new`] on a robot already loaded (a [`crate::Trajectory`]'s): no file is read.
-    pub fn with_model(model: &verify::Model, plan: &Plan) -> Result<Base, ReplanError> {
+    pub fn with_model(model: &model::Model, plan: &Plan) -> Result<Base, ReplanError> {
         if plan.mode != crate::Mode::Optimal {
             return Err(ReplanError::Mode);
         }
         if plan.resampled_rate_hz.is_some() {
             return Err(ReplanError::Resampled);
         }
-        let ctx = verify::Ctx::new(model, plan)?;
+        let ctx = model::Ctx::new(model, plan)?;
         let robot = &ctx.robot;
         let actuators = ActuatorLimits::of(robot);
         let mut legs = Vec::with_capacity(plan.legs.len());
@@ -320,7 +320,7 @@ impl Base {
         for (leg, r) in legs.iter().enumerate() {
             for s in &plan.samples[r.clone()] {
                 let p = point_of(s, leg);
-                let w = verify::wrench_at(s, Vector3::from(s.contact_point));
+                let w = model::wrench_at(s, Vector3::from(s.contact_point));
                 let row = rc.point_rows(&mut ws, &p, w);
                 // point_rows leaves ws at p's poses: the unit wrenches' torques there.
                 let unit = if s.contact {
@@ -350,7 +350,7 @@ impl Base {
         Ok(Base {
             plan: plan.clone(),
             ctx,
-            stop_ctx: std::sync::Mutex::new(verify::Ctx::new(model, plan)?),
+            stop_ctx: std::sync::Mutex::new(model::Ctx::new(model, plan)?),
             actuators,
             points,
             rows,
@@ -363,12 +363,12 @@ impl Base {
     }
 
     /// The margins of a category-1 stop from path position `s` at speed `sd` on leg `leg`
-    /// (verify's stop model and evaluation, [`verify::stop_query`]).
-    pub fn stop_query(&self, leg: usize, s: f64, sd: f64) -> Result<verify::StopFrom, String> {
+    /// (the stop model and evaluation verify checks with, [`model::stop_query`]).
+    pub fn stop_query(&self, leg: usize, s: f64, sd: f64) -> Result<model::StopFrom, String> {
         // A poisoned lock only means another query panicked: the workspace is rewritten
         // from q by every query.
         let mut c = self.stop_ctx.lock().unwrap_or_else(|e| e.into_inner());
-        verify::stop_query(&mut c, &self.plan, leg, s, sd)
+        model::stop_query(&mut c, &self.plan, leg, s, sd)
     }
 
     fn conditions(&self, ch: &Changes) -> Result<Conditions, ReplanError> {
@@ -494,7 +494,7 @@ impl Base {
         plan: Plan,
         work: &[LegWork],
         transition: Option<(TransitionKind, f64, usize)>,
-        stop: Option<verify::StopFrom>,
+        stop: Option<model::StopFrom>,
     ) -> ReplanOutcome {
         let transition = transition.map(|(kind, eps, m)| {
             let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
@@ -513,7 +513,7 @@ impl Base {
     /// Where a replan from `from` starts: the state on the plan (after the planned stop for
     /// a resume; at a leg's last sample, the next leg's start at rest), the stop, and the
     /// instant asked for.
-    fn start_at(&self, from: From) -> Result<(Loc, Option<verify::StopFrom>, f64), ReplanError> {
+    fn start_at(&self, from: From) -> Result<(Loc, Option<model::StopFrom>, f64), ReplanError> {
         let samples = &self.plan.samples;
         let (t0, t1) = (samples[0].t, samples[samples.len() - 1].t);
         let at_t = match from {

@@ -9,21 +9,21 @@ use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 use crate::interp::advance;
 use crate::joint_values::JointValues;
 use crate::plan::{finite_margin, Plan, Sample};
-use verify::{load, stop_worst, wrench_at, Ctx, VerifyError};
+use model::{load, stop_worst, wrench_at, Ctx, ModelError};
 
 /// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant), with
 /// the planner's samples kept as `knots` (a resampled plan is resampled from its knots).
 /// Loads the plan's robot from its files; [`crate::Trajectory::resample`] reuses a loaded one.
-pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
+pub fn resample(plan: &Plan, rate_hz: f64) -> Result<Plan, ModelError> {
     resample_with(&mut load(plan)?, plan, rate_hz)
 }
 
 /// The samples a state at any instant is interpolated from: a resampled plan's knots, else
 /// its samples.
-fn sources(plan: &Plan) -> Result<&[Sample], VerifyError> {
+fn sources(plan: &Plan) -> Result<&[Sample], ModelError> {
     if plan.resampled_rate_hz.is_some() {
         if plan.knots.is_empty() && !plan.samples.is_empty() {
-            return Err(VerifyError::Mismatch(
+            return Err(ModelError::Mismatch(
                 "a resampled plan without its knots cannot be resampled again".into(),
             ));
         }
@@ -34,12 +34,12 @@ fn sources(plan: &Plan) -> Result<&[Sample], VerifyError> {
 }
 
 /// [`resample`] on a robot already loaded (no file is read).
-pub fn resample_on(model: &verify::Model, plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
+pub fn resample_on(model: &model::Model, plan: &Plan, rate_hz: f64) -> Result<Plan, ModelError> {
     resample_with(&mut Ctx::new(model, plan)?, plan, rate_hz)
 }
 
 /// [`resample`] with the plan's robot already in `c`.
-pub fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, VerifyError> {
+pub fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, ModelError> {
     let src = sources(plan)?;
     let mut out = Vec::new();
     let Some(last) = src.last() else {
@@ -101,7 +101,7 @@ pub fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, Ver
 /// The state of `plan` at instant `t` (the plan's clock), interpolated as `verify` does and with
 /// its margins, torques and stop margins evaluated directly; `None` outside the plan's span or
 /// for a plan without samples.
-pub fn state_at(c: &mut Ctx, plan: &Plan, t: f64) -> Result<Option<Sample>, VerifyError> {
+pub fn state_at(c: &mut Ctx, plan: &Plan, t: f64) -> Result<Option<Sample>, ModelError> {
     let src = sources(plan)?;
     let (Some(first), Some(last)) = (src.first(), src.last()) else {
         return Ok(None);

@@ -351,8 +351,8 @@ impl Scenario {
 
     /// What verify and the trajectory need of the robot: the one planned with (slider locked),
     /// its support polygon and collision geometry, shared (no file is read again).
-    pub fn model(&self) -> verify::Model {
-        verify::Model {
+    pub fn model(&self) -> model::Model {
+        model::Model {
             robot: self.robot.clone(),
             polygon: self.polygon.clone(),
             collision: Some(self.robot_desc.clone()),

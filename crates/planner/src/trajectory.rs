@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use verify::{Ctx, Model, VerifyError};
+use model::{Ctx, Model, ModelError};
 
 use crate::plan::{Plan, Sample};
 use crate::resample::{resample_on, state_at};
@@ -27,13 +27,13 @@ pub struct Workspace(Ctx);
 impl Trajectory {
     /// `plan` with the robot it was made for; fails if the plan does not fit the robot (joint
     /// names, vector lengths, leg indices).
-    pub fn new(model: Arc<Model>, plan: Plan) -> Result<Trajectory, VerifyError> {
+    pub fn new(model: Arc<Model>, plan: Plan) -> Result<Trajectory, ModelError> {
         Ctx::new(&model, &plan)?;
         Ok(Trajectory { model, plan })
     }
 
     /// A plan read from a file, with the robot its `robot` block names loaded from disk.
-    pub fn from_plan(plan: Plan) -> Result<Trajectory, VerifyError> {
+    pub fn from_plan(plan: Plan) -> Result<Trajectory, ModelError> {
         let model = Arc::new(Model::load(&plan)?);
         Trajectory::new(model, plan)
     }
@@ -70,7 +70,7 @@ impl Trajectory {
     /// The state at instant `t`: position, velocity and acceleration along the path and in
     /// the joints, the tool, the ZMP and its margins, the torques, and the margins of a stop
     /// from there. `None` outside [`Trajectory::span`].
-    pub fn at_time(&self, ws: &mut Workspace, t: f64) -> Result<Option<Sample>, VerifyError> {
+    pub fn at_time(&self, ws: &mut Workspace, t: f64) -> Result<Option<Sample>, ModelError> {
         state_at(&mut ws.0, &self.plan, t)
     }
 
@@ -80,7 +80,7 @@ impl Trajectory {
     }
 
     /// The trajectory sampled at `rate_hz` (see [`crate::resample::resample`]), same robot.
-    pub fn resample(&self, rate_hz: f64) -> Result<Trajectory, VerifyError> {
+    pub fn resample(&self, rate_hz: f64) -> Result<Trajectory, ModelError> {
         let plan = resample_on(&self.model, &self.plan, rate_hz)?;
         Ok(Trajectory {
             model: self.model.clone(),

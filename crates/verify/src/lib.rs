@@ -9,30 +9,28 @@
 //! on the time grid, its s, ṡ, s̈ by the time law, its joints by the interpolant, its wrench)
 //! besides its own state and its own emergency stop.
 
+mod checker;
 mod clearance;
 mod splice;
-mod stop_query;
 
+pub use model::{
+    load, stop_query, stop_worst, stop_worst_point, wrench_at, Ctx, Model, ModelError, Stop,
+    StopFrom, StopHook, StopWorst, STOP_POINTS,
+};
 pub use splice::{verify_splice, SpliceReport};
-pub use stop_query::{stop_query, StopFrom};
 
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
-use kinematics::{
-    forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector, KinState, Robot,
-    RobotDescription,
-};
-use nalgebra::Vector3;
-use zmp::{evaluate, Margins, SupportPolygon, Wrench};
+use kinematics::{forward_kinematics, joint_vector, tool_jacobian, Jacobian6, JointVector};
+use model::{stop_distance, vec3};
+use zmp::Margins;
 
+use checker::{check_torques, Checker, CornerWrench, StopChecks};
 use plan_format::interp::{advance, hermite5};
 use plan_format::plan::{Plan, Sample};
 
 /// Interpolated checks per segment: 4× finer means 3 extra points inside each segment.
 pub const REFINE: usize = 4;
-/// Points along each emergency stop.
-pub const STOP_POINTS: usize = 8;
 /// Numerical slack of the checks (margins in percentage points, others relative).
 pub const MARGIN_TOL: f64 = 1e-6;
 pub use plan_format::REL_TOL;
@@ -134,6 +132,16 @@ pub enum VerifyError {
     Mismatch(String),
 }
 
+/// The model's errors are verify's: the same two cases, the same messages.
+impl From<ModelError> for VerifyError {
+    fn from(e: ModelError) -> Self {
+        match e {
+            ModelError::Robot(why) => VerifyError::Robot(why),
+            ModelError::Mismatch(why) => VerifyError::Mismatch(why),
+        }
+    }
+}
+
 #[derive(Clone, Copy)]
 enum Place {
     Start,
@@ -151,241 +159,6 @@ impl Place {
             (Place::Stop, false) => "zmp-stop-segment",
             (Place::Stop, true) => "zmp-stop-segment-between-samples",
         }
-    }
-}
-
-/// What a plan is checked against: its robot (and workspace), support polygon and, when its
-/// sidecar loads, its collision geometry.
-pub struct Ctx {
-    pub robot: Robot,
-    pub polygon: SupportPolygon,
-    pub collision: Option<Arc<RobotDescription>>,
-    pub ws: KinState,
-    lambda: f64,
-    /// The plan's first sample may be moving: it continues a motion (a replan's remainder,
-    /// checked as part of a splice), so its leg does not start at rest there.
-    moving_start: bool,
-    /// For a band plan's corner pass: the corner whose wrench replaces the samples'.
-    corner: Option<CornerWrench>,
-}
-
-/// The wrench of a band's corner, made from a sample's own (the band's centre): its normal
-/// force is the force's component along the surface normal, its friction the rest (opposite
-/// the motion), so the corner's is n·F + d·μF with d that direction, and the disc torque
-/// stays (all three vanish for the disc off the surface). Verify's own statement of the
-/// band (docs/robust-band.md), independent of the planner's rows.
-#[derive(Debug, Clone, Copy)]
-struct CornerWrench {
-    corner: plan_format::band::Corner,
-    normal: Vector3<f64>,
-}
-
-impl CornerWrench {
-    fn of(&self, s: &Sample, point: Vector3<f64>) -> Wrench {
-        let c = &self.corner;
-        if !s.contact || !c.contact {
-            return Wrench::zero(point);
-        }
-        let f = vec3(&s.force);
-        let along = self.normal * self.normal.dot(&f);
-        let tangential = f - along;
-        let t = tangential.norm();
-        let dir = if t > 1e-12 * f.norm() {
-            tangential / t
-        } else {
-            Vector3::zeros()
-        };
-        Wrench {
-            force: self.normal * c.normal_force_n
-                + dir * (c.friction_coefficient * c.normal_force_n),
-            torque: vec3(&s.torque),
-            point,
-        }
-    }
-}
-
-fn vec3(a: &[f64; 3]) -> Vector3<f64> {
-    Vector3::new(a[0], a[1], a[2])
-}
-
-impl Ctx {
-    /// The wrench that sample `s` is checked under, applied at `point`: its own, or on a band
-    /// corner's pass that corner's.
-    fn wrench(&self, s: &Sample, point: Vector3<f64>) -> Wrench {
-        match &self.corner {
-            None => wrench_at(s, point),
-            Some(c) => c.of(s, point),
-        }
-    }
-
-    /// Joint torques of the motion state left in `ws` by [`Ctx::margins`].
-    pub fn torques(&self, w: &Wrench) -> JointVector {
-        kinematics::joint_torques(&self.robot, &self.ws, &w.external())
-    }
-
-    /// Flags every joint whose torque exceeds its effort limit.
-    fn check_torques(
-        &self,
-        rep: &mut VerifyReport,
-        tau: &JointVector,
-        kind: &'static str,
-        i: usize,
-        t: f64,
-    ) {
-        for k in 0..self.robot.dof() {
-            let limit = self.robot.effort_limit[k];
-            let ratio = tau[k].abs() / limit;
-            if kind == "torque" {
-                rep.max_torque_ratio = rep.max_torque_ratio.max(ratio);
-            }
-            if ratio > 1.0 + REL_TOL {
-                rep.flag(kind, i, t, tau[k].abs(), limit);
-            }
-        }
-    }
-
-    pub fn margins(
-        &mut self,
-        q: &JointVector,
-        qd: &JointVector,
-        qdd: &JointVector,
-        w: &Wrench,
-    ) -> (Margins, f64) {
-        let r = self.evaluate(q, qd, qdd, w);
-        (r.margins, r.terms.n)
-    }
-
-    /// The direct ZMP evaluation (ZMP, margins, normal force) of a state.
-    pub fn evaluate(
-        &mut self,
-        q: &JointVector,
-        qd: &JointVector,
-        qdd: &JointVector,
-        w: &Wrench,
-    ) -> zmp::ZmpResult {
-        evaluate(&self.robot, &mut self.ws, q, qd, qdd, w, &self.polygon)
-    }
-}
-
-/// Wrench of a sample with its force and torque applied at `point`.
-pub fn wrench_at(s: &Sample, point: Vector3<f64>) -> Wrench {
-    Wrench {
-        force: vec3(&s.force),
-        torque: vec3(&s.torque),
-        point,
-    }
-}
-
-/// What a plan is checked against, apart from the workspace: its robot (with the plan's locked
-/// joints), support polygon and, when its sidecar loads, collision geometry. Loaded once (from
-/// the plan's files, or handed over by the planner that made the plan) and shared by every
-/// check, resample or replan of the plan.
-#[derive(Clone)]
-pub struct Model {
-    pub robot: Robot,
-    pub polygon: SupportPolygon,
-    pub collision: Option<Arc<RobotDescription>>,
-}
-
-impl Model {
-    /// The robot, support polygon and collision geometry `plan` names, loaded from its files.
-    pub fn load(plan: &Plan) -> Result<Model, VerifyError> {
-        let r = &plan.robot;
-        // The collision geometry from the sidecar, with the disc the plan was made with.
-        let collision = RobotDescription::load(std::path::Path::new(&r.sidecar))
-            .ok()
-            .and_then(|mut d| {
-                d.set_disc(kinematics::Disc {
-                    diameter_m: plan.path.disc_diameter_m,
-                    thickness_m: plan.path.disc_thickness_m,
-                })
-                .ok()?;
-                Some(d)
-            });
-        let mut robot = match &collision {
-            Some(d) => d.robot.clone(),
-            None => Robot::from_urdf_file(std::path::Path::new(&r.urdf), &r.tool_frame)
-                .map_err(|e| VerifyError::Robot(e.to_string()))?,
-        };
-        let names: Vec<String> = robot.joint_names().map(String::from).collect();
-        check_joint_names(plan, &names)?;
-        for (name, value) in &r.locked {
-            let i = names
-                .iter()
-                .position(|n| n == name)
-                .ok_or_else(|| VerifyError::Mismatch(format!("locked joint '{name}' unknown")))?;
-            robot = robot.with_locked_joint(i, *value);
-        }
-        let polygon =
-            SupportPolygon::new(&r.support_polygon).map_err(|e| VerifyError::Mismatch(e.into()))?;
-        Ok(Model {
-            robot,
-            polygon,
-            collision: collision.map(Arc::new),
-        })
-    }
-}
-
-fn check_joint_names(plan: &Plan, names: &[String]) -> Result<(), VerifyError> {
-    if names != plan.robot.joint_names {
-        return Err(VerifyError::Mismatch(format!(
-            "joint names {:?} in the plan, {:?} in {}",
-            plan.robot.joint_names, names, plan.robot.urdf
-        )));
-    }
-    Ok(())
-}
-
-/// The robot, support polygon and collision geometry a plan names, loaded from its files.
-pub fn load(plan: &Plan) -> Result<Ctx, VerifyError> {
-    Ctx::new(&Model::load(plan)?, plan)
-}
-
-impl Ctx {
-    /// A context for checking `plan` against `model` (no file is read): the plan's joint names
-    /// and every sample's vectors must fit the model's robot.
-    pub fn new(model: &Model, plan: &Plan) -> Result<Ctx, VerifyError> {
-        let robot = model.robot.clone();
-        let names: Vec<String> = robot.joint_names().map(String::from).collect();
-        check_joint_names(plan, &names)?;
-        // Every check indexes the legs and the joints by what the samples say.
-        let n = names.len();
-        let samples = plan.samples.iter().map(|s| ("samples", s));
-        for (i, (field, s)) in samples
-            .chain(plan.knots.iter().map(|s| ("knots", s)))
-            .enumerate()
-        {
-            if s.leg >= plan.legs.len() {
-                return Err(VerifyError::Mismatch(format!(
-                    "{field}: a sample (#{i} counting samples, then knots) is on leg {} of {}",
-                    s.leg,
-                    plan.legs.len()
-                )));
-            }
-            let lens = [
-                s.q.len(),
-                s.qd.len(),
-                s.qdd.len(),
-                s.dq_ds.len(),
-                s.d2q_ds2.len(),
-                s.tau.len(),
-            ];
-            if lens.iter().any(|&l| l != n) {
-                return Err(VerifyError::Mismatch(format!(
-                    "{field}: a sample (#{i} counting samples, then knots) has joint vectors of lengths {lens:?} for {n} joints"
-                )));
-            }
-        }
-        let ws = KinState::new(&robot);
-        Ok(Ctx {
-            robot,
-            polygon: model.polygon.clone(),
-            collision: model.collision.clone(),
-            ws,
-            lambda: plan.limits.critical_percent,
-            moving_start: false,
-            corner: None,
-        })
     }
 }
 
@@ -418,13 +191,6 @@ fn leg_runs(samples: &[Sample]) -> BTreeMap<usize, (usize, usize)> {
     runs
 }
 
-/// Path distance a category-1 stop from path position `s` brakes over (plan-format §4):
-/// d_stop of tool travel at tool gain |J_v·q′|, or what is left of the leg. Verify's own
-/// statement of the definition, independent of the planner's constraint code.
-pub(crate) fn stop_distance(d_stop_m: f64, tool_gain: f64, s: f64, s_leg_end: f64) -> f64 {
-    (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s)
-}
-
 /// Verifies `plan`; violations are listed in the report, not returned as errors.
 ///
 /// A resampled plan is checked in two passes: its knots (the planner's samples) exactly as a
@@ -438,11 +204,11 @@ pub fn verify(plan: &Plan) -> Result<VerifyReport, VerifyError> {
 
 /// [`verify`] against a model already loaded (no file is read).
 pub fn verify_with(model: &Model, plan: &Plan) -> Result<VerifyReport, VerifyError> {
-    let mut rep = verify_loaded(Ctx::new(model, plan)?, plan)?;
+    let mut rep = verify_loaded(Checker::new(Ctx::new(model, plan)?), plan)?;
     if let Some(band) = &plan.process.band {
         let normal = vec3(&plan.surface.normal).normalize();
         for corner in band.corners() {
-            let mut c = Ctx::new(model, plan)?;
+            let mut c = Checker::new(Ctx::new(model, plan)?);
             c.corner = Some(CornerWrench { corner, normal });
             let report = verify_loaded(c, plan)?;
             rep.band_corners.push(CornerReport { corner, report });
@@ -451,13 +217,13 @@ pub fn verify_with(model: &Model, plan: &Plan) -> Result<VerifyReport, VerifyErr
     Ok(rep)
 }
 
-/// [`verify`] with a context already loaded.
-fn verify_loaded(mut c: Ctx, plan: &Plan) -> Result<VerifyReport, VerifyError> {
+/// [`verify`] with a pass's evaluator already loaded.
+fn verify_loaded(mut c: Checker, plan: &Plan) -> Result<VerifyReport, VerifyError> {
     let mut rep = VerifyReport {
         worst_s_long: f64::INFINITY,
         worst_s_lat: f64::INFINITY,
         samples: plan.samples.len(),
-        collision_checked: c.collision.is_some(),
+        collision_checked: c.ctx.collision.is_some(),
         corner_pass: c.corner.is_some(),
         ..Default::default()
     };
@@ -538,7 +304,7 @@ fn verify_loaded(mut c: Ctx, plan: &Plan) -> Result<VerifyReport, VerifyError> {
 /// `source`, the trajectory between them and the stops; returns the smallest air clearance.
 #[allow(clippy::too_many_arguments)]
 fn check_pass(
-    c: &mut Ctx,
+    c: &mut Checker,
     plan: &Plan,
     samples: &[Sample],
     source: Source,
@@ -546,8 +312,8 @@ fn check_pass(
     rep: &mut VerifyReport,
     worst: &mut Worst,
 ) -> Option<f64> {
-    let n = c.robot.dof();
-    let lambda = c.lambda;
+    let n = c.ctx.robot.dof();
+    let lambda = plan.limits.critical_percent;
     let v_max = plan.limits.tool_speed_m_s;
     let mut jac = Jacobian6::zeros();
     let contact_plane = plan.room.work_plane;
@@ -584,16 +350,16 @@ fn check_pass(
         let (dq, ddq) = (joint_vector(&s.dq_ds), joint_vector(&s.d2q_ds2));
         // Limits.
         for k in 0..n {
-            if q[k] < c.robot.lower[k] - 1e-9 || q[k] > c.robot.upper[k] + 1e-9 {
+            if q[k] < c.ctx.robot.lower[k] - 1e-9 || q[k] > c.ctx.robot.upper[k] + 1e-9 {
                 rep.flag(
                     "joint-limit",
                     i,
                     s.t,
                     q[k],
-                    if q[k] < c.robot.lower[k] {
-                        c.robot.lower[k]
+                    if q[k] < c.ctx.robot.lower[k] {
+                        c.ctx.robot.lower[k]
                     } else {
-                        c.robot.upper[k]
+                        c.ctx.robot.upper[k]
                     },
                 );
             }
@@ -602,7 +368,7 @@ fn check_pass(
                     rep.flag("joint-accel", i, s.t, qdd[k].abs(), a);
                 }
             }
-            let ratio = qd[k].abs() / c.robot.velocity_limit[k];
+            let ratio = qd[k].abs() / c.ctx.robot.velocity_limit[k];
             rep.max_joint_speed_ratio = rep.max_joint_speed_ratio.max(ratio);
             if ratio > 1.0 + speed_tol {
                 rep.flag(
@@ -610,21 +376,21 @@ fn check_pass(
                     i,
                     s.t,
                     qd[k].abs(),
-                    c.robot.velocity_limit[k],
+                    c.ctx.robot.velocity_limit[k],
                 );
             }
         }
         // Forward kinematics against the stored tool position; tool speed from J q̇.
-        forward_kinematics(&c.robot, &mut c.ws, &q);
-        let tool = c.ws.tool_pose(&c.robot).translation.vector;
+        forward_kinematics(&c.ctx.robot, &mut c.ctx.ws, &q);
+        let tool = c.ctx.ws.tool_pose(&c.ctx.robot).translation.vector;
         let perr = (tool - vec3(&s.tool_position)).norm();
         rep.max_tool_position_error_m = rep.max_tool_position_error_m.max(perr);
         if perr > 1e-6 {
             rep.flag("tool-position", i, s.t, perr, 1e-6);
         }
-        if let Some(d) = &c.collision {
+        if let Some(d) = &c.ctx.collision {
             if d.collision
-                .check(&c.robot, &c.ws, planes, Some(contact_plane))
+                .check(&c.ctx.robot, &c.ctx.ws, planes, Some(contact_plane))
                 .is_some()
             {
                 rep.flag("collision", i, s.t, 1.0, 0.0);
@@ -634,8 +400,8 @@ fn check_pass(
         // knot; a second, looser bound over a slow rate's longer steps would only add false
         // alarms.
         let sweep = matches!(source, Source::Planner);
-        clearance.at_sample(rep, c, samples, i, leg_start[i], sweep);
-        tool_jacobian(&c.robot, &c.ws, &mut jac);
+        clearance.at_sample(rep, &c.ctx, samples, i, leg_start[i], sweep);
+        tool_jacobian(&c.ctx.robot, &c.ctx.ws, &mut jac);
         let v_tool = (jac.fixed_rows::<3>(0) * qd).norm();
         rep.max_tool_speed_m_s = rep.max_tool_speed_m_s.max(v_tool);
         if v_tool > v_max * (1.0 + speed_tol) + 1e-9 {
@@ -658,9 +424,9 @@ fn check_pass(
         }
         // ZMP at the sample; the torques of the same motion state.
         let w = c.wrench(s, vec3(&s.contact_point));
-        let (m, normal) = c.margins(&q, &qd, &qdd, &w);
-        let tau = c.torques(&w);
-        c.check_torques(rep, &tau, "torque", i, s.t);
+        let (m, normal) = c.ctx.margins(&q, &qd, &qdd, &w);
+        let tau = c.ctx.torques(&w);
+        check_torques(&c.ctx.robot, rep, &tau, "torque", i, s.t);
         let stored = joint_vector(&s.tau);
         if (stored - tau).amax() > 1e-6 * (1.0 + tau.amax()) {
             rep.flag("reported-torque", i, s.t, (stored - tau).amax(), 0.0);
@@ -735,8 +501,14 @@ fn check_pass(
             let gain = (jac.fixed_rows::<3>(0) * dq).norm();
             let d = stop_distance(plan.limits.stop_distance_m, gain, s.s, path[end].s);
             let mut stop_points = 0;
+            let mut checks = StopChecks {
+                corner: c.corner.as_ref(),
+                rep: &mut *rep,
+                i,
+                t: s.t,
+            };
             let stop = stop_worst(
-                c,
+                &mut c.ctx,
                 path,
                 from,
                 end,
@@ -745,7 +517,7 @@ fn check_pass(
                 d,
                 s,
                 &mut stop_points,
-                Some((&mut *rep, i)),
+                Some(&mut checks),
             );
             rep.stop_points += stop_points;
             worst.stop = worst.stop.worst(&stop);
@@ -764,7 +536,7 @@ fn check_pass(
             // with no motion at all (a lift-off written there would be false).
             let zero = JointVector::zeros();
             let w = c.wrench(s, vec3(&s.contact_point));
-            let (m, _) = c.margins(&q, &zero, &zero, &w);
+            let (m, _) = c.ctx.margins(&q, &zero, &zero, &w);
             let (fl, fa) = (
                 plan_format::plan::finite_margin(m.s_long),
                 plan_format::plan::finite_margin(m.s_lat),
@@ -783,7 +555,7 @@ fn check_pass(
 /// accelerations, clearance).
 #[allow(clippy::too_many_arguments)]
 fn check_segment(
-    c: &mut Ctx,
+    c: &mut Checker,
     plan: &Plan,
     rep: &mut VerifyReport,
     clearance: &mut crate::clearance::ClearanceCheck,
@@ -793,7 +565,7 @@ fn check_segment(
     s: &Sample,
     nx: &Sample,
 ) {
-    let lambda = c.lambda;
+    let lambda = plan.limits.critical_percent;
     let ds = nx.s - s.s;
     let dt = nx.t - s.t;
     let law = 0.5 * (s.sd + nx.sd) * dt;
@@ -817,19 +589,28 @@ fn check_segment(
         let (dsk, sdk) = advance(s.sd, s.sdd, tau_t);
         let f = (dsk / ds).clamp(0.0, 1.0);
         let (qk, dqk, ddqk) = hermite5(&q, &dq, &ddq, &q1, &d1, &dd1, ds, f);
-        forward_kinematics(&c.robot, &mut c.ws, &qk);
-        let point = c.ws.tool_pose(&c.robot).translation.vector;
+        forward_kinematics(&c.ctx.robot, &mut c.ctx.ws, &qk);
+        let point = c.ctx.ws.tool_pose(&c.ctx.robot).translation.vector;
         let w = c.wrench(s, point);
-        let (m, _) = c.margins(&qk, &(dqk * sdk), &(dqk * s.sdd + ddqk * (sdk * sdk)), &w);
-        let tau = c.torques(&w);
-        c.check_torques(rep, &tau, "torque-between-samples", i, s.t + tau_t);
+        let (m, _) = c
+            .ctx
+            .margins(&qk, &(dqk * sdk), &(dqk * s.sdd + ddqk * (sdk * sdk)), &w);
+        let tau = c.ctx.torques(&w);
+        check_torques(
+            &c.ctx.robot,
+            rep,
+            &tau,
+            "torque-between-samples",
+            i,
+            s.t + tau_t,
+        );
         let qdd_k = dqk * s.sdd + ddqk * (sdk * sdk);
         for (k, a) in plan.robot.accel_limits.iter().enumerate() {
             if a.is_some_and(|a| qdd_k[k].abs() > a * (1.0 + REL_TOL)) {
                 rep.flag("joint-accel-between-samples", i, s.t + tau_t, qdd_k[k], 0.0);
             }
         }
-        clearance.between(rep, c, s, i, s.t + tau_t);
+        clearance.between(rep, &c.ctx, s, i, s.t + tau_t);
         rep.interpolated_points += 1;
         worst.between = worst.between.worst(&m);
         if m.min() < lambda - MARGIN_TOL {
@@ -982,111 +763,5 @@ fn check_legs(plan: &Plan, trajectory: &[Sample], rep: &mut VerifyReport) {
             plan.legs.len() as f64,
             samples.len() as f64,
         );
-    }
-}
-
-/// Worst margins of a category-1 stop starting at path position `s0` with speed² `v2`,
-/// at or after sample `from` of a leg ending at sample `end`: constant deceleration over
-/// the path distance `d` (see [`stop_distance`]), evaluated directly
-/// at `STOP_POINTS + 1` points. Torques over a limit go to `report`, flagged at the index
-/// given with it (the stopping sample's).
-#[allow(clippy::too_many_arguments)]
-pub fn stop_worst(
-    c: &mut Ctx,
-    samples: &[Sample],
-    from: usize,
-    end: usize,
-    s0: f64,
-    v2: f64,
-    d: f64,
-    wrench_of: &Sample,
-    points: &mut usize,
-    report: Option<(&mut VerifyReport, usize)>,
-) -> Margins {
-    let stop = Stop {
-        from,
-        end,
-        s0,
-        v2,
-        d,
-    };
-    stop_worst_point(c, samples, &stop, wrench_of, points, report).margins
-}
-
-/// A category-1 stop as [`stop_worst`] takes it.
-pub struct Stop {
-    pub from: usize,
-    pub end: usize,
-    pub s0: f64,
-    pub v2: f64,
-    pub d: f64,
-}
-
-/// The worst of one stop: both margins' minima over its points, and the ZMP at the point
-/// where the smaller margin is lowest (None if no point was evaluated or the unit lifts off
-/// there).
-pub struct StopWorst {
-    pub margins: Margins,
-    pub zmp: Option<[f64; 2]>,
-}
-
-/// [`stop_worst`] with the ZMP at the stop's worst point.
-pub fn stop_worst_point(
-    c: &mut Ctx,
-    samples: &[Sample],
-    stop: &Stop,
-    wrench_of: &Sample,
-    points: &mut usize,
-    mut report: Option<(&mut VerifyReport, usize)>,
-) -> StopWorst {
-    let Stop {
-        from,
-        end,
-        s0,
-        v2,
-        d,
-    } = *stop;
-    let d = d.min(samples[end].s - s0);
-    let mut worst = Margins {
-        s_long: f64::INFINITY,
-        s_lat: f64::INFINITY,
-    };
-    let (mut lowest, mut zmp_at_lowest) = (f64::INFINITY, None);
-    if d <= 0.0 {
-        return StopWorst {
-            margins: worst,
-            zmp: None,
-        };
-    }
-    let mut j = from;
-    for k in 0..=STOP_POINTS {
-        let x = d * k as f64 / STOP_POINTS as f64;
-        let target_s = s0 + x;
-        while j + 1 < end && samples[j + 1].s < target_s {
-            j += 1;
-        }
-        let (a, b) = (&samples[j], &samples[(j + 1).min(end)]);
-        let (qk, dqk, ddqk) = plan_format::interp::between_samples(a, b, target_s - a.s);
-        let sd2 = v2 * (1.0 - x / d).max(0.0);
-        let sdd = -v2 / (2.0 * d);
-        forward_kinematics(&c.robot, &mut c.ws, &qk);
-        let point = c.ws.tool_pose(&c.robot).translation.vector;
-        let w = c.wrench(wrench_of, point);
-        let r = c.evaluate(&qk, &(dqk * sd2.sqrt()), &(dqk * sdd + ddqk * sd2), &w);
-        // The torques only where they are reported (a stop query wants the margins alone).
-        if let Some((rep, i)) = report.as_mut() {
-            let tau = c.torques(&w);
-            c.check_torques(rep, &tau, "stop-torque", *i, wrench_of.t);
-        }
-        *points += 1;
-        worst = worst.worst(&r.margins);
-        if r.margins.min() < lowest {
-            lowest = r.margins.min();
-            zmp_at_lowest = r.zmp.map(|z| [z.x, z.y]);
-        }
-    }
-    StopWorst {
-        margins: worst,
-        zmp: zmp_at_lowest,
     }
 }

@@ -9,6 +9,7 @@ use kinematics::joint_vector;
 use plan_format::interp::{advance, between_samples};
 use plan_format::plan::Plan;
 
+use crate::checker::Checker;
 use crate::{load, stop_query, verify_loaded, VerifyError, VerifyReport, REL_TOL};
 
 /// Continuity at the switch and path identity, besides the new part's own report.
@@ -57,7 +58,7 @@ fn old_at(old: &Plan, leg: usize, s: f64) -> Option<kinematics::JointVector> {
 /// Checks `new`, a replanned remainder (its `replan` field says where it joins), as the
 /// continuation of `old`.
 pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError> {
-    let mut c = load(new)?;
+    let mut c = Checker::new(load(new)?);
     let info = new.replan.as_ref().ok_or_else(|| {
         VerifyError::Mismatch("the new plan is not a replan (no `replan` field)".into())
     })?;

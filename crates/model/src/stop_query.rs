@@ -1,11 +1,11 @@
 //! "Can I stop here?": the margins of a category-1 stop from any state on a plan, by the same
-//! model and evaluation as verify's check of the stop from every sample ([`crate::stop_worst`]).
+//! model and evaluation as the stop from every sample ([`crate::stop_worst`]).
 
 use kinematics::{forward_kinematics, tool_jacobian, Jacobian6};
 use plan_format::plan::Plan;
 use zmp::Margins;
 
-use crate::{stop_distance, stop_worst, Ctx};
+use crate::{stop_distance, stop_worst, wrench_at, Ctx};
 
 /// A category-1 stop from a state: constant deceleration over the plan's stop distance of
 /// tool travel, or what is left of the leg.
@@ -13,9 +13,11 @@ use crate::{stop_distance, stop_worst, Ctx};
 pub struct StopFrom {
     /// Worst margins along the stop (at rest: the pose's own, standing still).
     pub margins: Margins,
-    /// Path distance (m) and time (s) it takes, and the path position where it ends.
+    /// Path distance (m) the stop takes.
     pub distance: f64,
+    /// Time (s) the stop takes.
     pub duration_s: f64,
+    /// Path position (m) where the stop ends.
     pub end_s: f64,
 }
 
@@ -57,7 +59,7 @@ pub fn stop_query(
     if v2 == 0.0 {
         let zero = kinematics::JointVector::zeros();
         let point = c.ws.tool_pose(&c.robot).translation.vector;
-        let (m, _) = c.margins(&q, &zero, &zero, &crate::wrench_at(a, point));
+        let (m, _) = c.margins(&q, &zero, &zero, &wrench_at(a, point));
         return Ok(StopFrom {
             margins: m,
             distance: 0.0,
