@@ -8,6 +8,10 @@
 //! exactly as above, and every resampled sample is checked on their trajectory (its instant
 //! on the time grid, its s, ṡ, s̈ by the time law, its joints by the interpolant, its wrench)
 //! besides its own state and its own emergency stop.
+//!
+//! What a plan is checked against and how a state is evaluated ([`Model`], [`Ctx`], the
+//! stop simulation [`stop_worst`] and [`stop_query`]) are the `model` crate's, shared with
+//! the planner and re-exported here; the checks are verify's own.
 
 mod checker;
 mod clearance;
