@@ -1,0 +1,279 @@
+#!/usr/bin/env python3
+"""Compares two trees of planner-cli outputs written by scripts/compare-results.
+
+    compare_outputs.py OLD_DIR NEW_DIR
+
+Each tree holds one directory per case (PART/NAME/) with the files the run wrote, `rc` (the
+exit code), `stdout` and `stderr`. For every case it checks the exit codes and then every
+output file, and prints one PASS/FAIL line per file:
+
+  *.json   parsed and compared field by field; numbers by their JSON text (serde_json prints
+           the shortest text that reads back to the same f64, so equal text is equal bits);
+           keys in COMPUTE_TIME_KEYS are skipped at any depth
+  *.csv    compared line by line, cell by cell, as text (Rust prints floats the same way)
+  stdout   compared as text, with the wall-clock part of each line ("computed in ...") cut
+  stderr   not compared (messages may be reworded); its first line is shown on a failure
+  *.mcap, *.svg, *.png: skipped
+
+A case whose two sides fail with the same exit code and write no files counts as equal and
+is reported as such. Exit status: 0 when everything is equal, 1 otherwise, 2 on bad usage.
+Python 3 standard library only.
+"""
+
+import json
+import os
+import re
+import sys
+
+# Wall-clock times: the only fields that may differ between two runs of one binary.
+COMPUTE_TIME_KEYS = frozenset(
+    {
+        "compute_time_s",  # plan summary, job summary
+        "compute_s",  # job placement
+        "probe_time_s",  # job summary stages
+        "layout_time_s",
+        "plan_compute_s",
+        "moves_time_s",
+        "coverage_time_s",
+    }
+)
+WALL_CLOCK_IN_JSON = re.compile(
+    r'((?<!\\)"(?:' + "|".join(sorted(COMPUTE_TIME_KEYS)) + r')"\s*:\s*)-?[0-9][0-9.eE+-]*'
+)
+SKIPPED_SUFFIXES = (".mcap", ".svg", ".png")
+NOT_OUTPUTS = {"rc", "stderr"}
+WALL_CLOCK_IN_TEXT = re.compile(r"computed in .*$", re.MULTILINE)
+SHOWN_CHARS = 120
+
+
+class Num(str):
+    """A JSON number kept as its text."""
+
+
+def load_json(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f, parse_float=Num, parse_int=Num, parse_constant=Num)
+
+
+def show(value):
+    """A value for a report line: a number or string as it is, a container abbreviated."""
+    if isinstance(value, Num):
+        return str(value)
+    text = json.dumps(value, ensure_ascii=False)
+    return text if len(text) <= SHOWN_CHARS else text[:SHOWN_CHARS] + "…"
+
+
+def kind(value):
+    if isinstance(value, Num):
+        return "number"
+    if isinstance(value, str):
+        return "string"
+    if isinstance(value, bool):
+        return "bool"
+    if value is None:
+        return "null"
+    return type(value).__name__
+
+
+class JsonDiff:
+    """Walks two JSON values in step; keeps the first difference and counts them all."""
+
+    def __init__(self):
+        self.first = None
+        self.count = 0
+
+    def differ(self, path, old, new):
+        self.count += 1
+        if self.first is None:
+            self.first = (path or "(top)", old, new)
+
+    def walk(self, path, old, new):
+        if isinstance(old, dict) and isinstance(new, dict):
+            for key in old:
+                if key in COMPUTE_TIME_KEYS:
+                    continue
+                sub = f"{path}.{key}" if path else key
+                if key not in new:
+                    self.differ(sub, old[key], "(missing)")
+                else:
+                    self.walk(sub, old[key], new[key])
+            for key in new:
+                if key not in old and key not in COMPUTE_TIME_KEYS:
+                    sub = f"{path}.{key}" if path else key
+                    self.differ(sub, "(missing)", new[key])
+        elif isinstance(old, list) and isinstance(new, list):
+            for i, (a, b) in enumerate(zip(old, new)):
+                self.walk(f"{path}[{i}]", a, b)
+            if len(old) != len(new):
+                self.differ(f"{path} (length)", Num(len(old)), Num(len(new)))
+        elif kind(old) != kind(new) or old != new:
+            self.differ(path, old, new)
+
+
+def masked_text(path):
+    """The file's text with every wall-clock value replaced by 0."""
+    with open(path, encoding="utf-8", errors="surrogateescape") as f:
+        return WALL_CLOCK_IN_JSON.sub(r"\g<1>0", f.read())
+
+
+def compare_json(old_path, new_path):
+    # Equal text after masking means equal fields (a key inside a string is escaped, \",
+    # so the mask touches key-value pairs only); parse only when the texts differ, which
+    # keeps a run over ~1 GB of plans in seconds. Key order is not part of the result, so
+    # differing text may still be equal fields: the walk below decides.
+    if masked_text(old_path) == masked_text(new_path):
+        return None
+    try:
+        old, new = load_json(old_path), load_json(new_path)
+    except (ValueError, UnicodeDecodeError) as e:
+        return f"not valid JSON: {e}"
+    d = JsonDiff()
+    d.walk("", old, new)
+    if d.first is None:
+        return None
+    where, a, b = d.first
+    return f"{d.count} fields differ; first {where}: old {show(a)}, new {show(b)}"
+
+
+def read_lines(path):
+    with open(path, encoding="utf-8", errors="replace") as f:
+        return f.read().splitlines()
+
+
+def compare_csv(old_path, new_path):
+    old, new = read_lines(old_path), read_lines(new_path)
+    header = old[0].split(",") if old else []
+    for i, (a, b) in enumerate(zip(old, new)):
+        if a == b:
+            continue
+        ca, cb = a.split(","), b.split(",")
+        for j, (x, y) in enumerate(zip(ca, cb)):
+            if x != y:
+                column = header[j] if j < len(header) else f"column {j + 1}"
+                return f"line {i + 1}, {column}: old {x}, new {y}"
+        return f"line {i + 1}: {len(ca)} vs {len(cb)} cells"
+    if len(old) != len(new):
+        return f"{len(old)} vs {len(new)} lines"
+    return None
+
+
+def compare_text(old_path, new_path):
+    def masked(path):
+        with open(path, encoding="utf-8", errors="replace") as f:
+            return WALL_CLOCK_IN_TEXT.sub("computed in (time)", f.read()).splitlines()
+
+    old, new = masked(old_path), masked(new_path)
+    for i, (a, b) in enumerate(zip(old, new)):
+        if a != b:
+            return f"line {i + 1}: old {a.strip()!r}, new {b.strip()!r}"
+    if len(old) != len(new):
+        return f"{len(old)} vs {len(new)} lines"
+    return None
+
+
+def compare_file(name, old_path, new_path):
+    if name.endswith(".json"):
+        return compare_json(old_path, new_path)
+    if name.endswith(".csv"):
+        return compare_csv(old_path, new_path)
+    return compare_text(old_path, new_path)
+
+
+def outputs(case_dir):
+    """Output files of a case, relative to its directory, pictures and logs left out."""
+    found = set()
+    for root, _, files in os.walk(case_dir):
+        for f in files:
+            rel = os.path.relpath(os.path.join(root, f), case_dir)
+            if rel in NOT_OUTPUTS or rel.endswith(SKIPPED_SUFFIXES):
+                continue
+            found.add(rel)
+    return found
+
+
+def exit_code(case_dir):
+    try:
+        with open(os.path.join(case_dir, "rc"), encoding="utf-8") as f:
+            return f.read().strip()
+    except OSError:
+        return None
+
+
+def first_stderr_line(case_dir):
+    try:
+        lines = read_lines(os.path.join(case_dir, "stderr"))
+    except OSError:
+        return ""
+    return lines[0].strip() if lines else ""
+
+
+class Tally:
+    def __init__(self):
+        self.passed = 0
+        self.failed = []
+        self.both_failed = []
+
+    def line(self, ok, what, detail=""):
+        print(f"{'PASS' if ok else 'FAIL'}  {what}{'  ' + detail if detail else ''}")
+        if ok:
+            self.passed += 1
+        else:
+            self.failed.append(what)
+
+
+def compare_case(case, old_dir, new_dir, tally):
+    a, b = os.path.join(old_dir, case), os.path.join(new_dir, case)
+    rc_a, rc_b = exit_code(a), exit_code(b)
+    if rc_a is None or rc_b is None:
+        tally.line(False, case, "did not run on the " + ("old" if rc_a is None else "new") + " side")
+        return
+    if rc_a != rc_b:
+        why = f"exit code old {rc_a}, new {rc_b}"
+        for side, d in (("old", a), ("new", b)):
+            if first_stderr_line(d):
+                why += f"; {side} stderr: {first_stderr_line(d)}"
+        tally.line(False, case, why)
+        return
+    files_a, files_b = outputs(a), outputs(b)
+    for f in sorted(files_a ^ files_b):
+        tally.line(False, f"{case}/{f}", "written on the " + ("old" if f in files_a else "new") + " side only")
+    written = files_a & files_b
+    if rc_a != "0":
+        # Refusals (exit 2) and unsafe replans (exit 1, remainder written all the same).
+        tally.both_failed.append(case)
+        tally.line(True, case, f"both sides exit with code {rc_a}: {first_stderr_line(a)}")
+    for f in sorted(written):
+        why = compare_file(f, os.path.join(a, f), os.path.join(b, f))
+        tally.line(why is None, f"{case}/{f}", why or "")
+
+
+def cases(tree):
+    """Case directories (PART/NAME) of an output tree."""
+    found = set()
+    for part in sorted(os.listdir(tree)):
+        part_dir = os.path.join(tree, part)
+        if os.path.isdir(part_dir):
+            found.update(f"{part}/{name}" for name in os.listdir(part_dir))
+    return found
+
+
+def main(argv):
+    if len(argv) != 3 or not all(os.path.isdir(d) for d in argv[1:]):
+        print("usage: compare_outputs.py OLD_DIR NEW_DIR (two output trees)", file=sys.stderr)
+        return 2
+    old_dir, new_dir = argv[1], argv[2]
+    tally = Tally()
+    old_cases, new_cases = cases(old_dir), cases(new_dir)
+    for case in sorted(old_cases | new_cases):
+        compare_case(case, old_dir, new_dir, tally)
+    print(
+        f"compared: {tally.passed} passed, {len(tally.failed)} failed"
+        f" ({len(tally.both_failed)} cases exit non-zero alike on both sides, counted as equal)"
+    )
+    for what in tally.failed:
+        print(f"  FAILED {what}")
+    return 1 if tally.failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
