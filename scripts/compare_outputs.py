@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Compares two trees of planner-cli outputs written by scripts/compare-results.
 
-    compare_outputs.py OLD_DIR NEW_DIR
+    compare_outputs.py OLD_DIR NEW_DIR [PART/NAME...]
 
 Each tree holds one directory per case (PART/NAME/) with the files the run wrote, `rc` (the
-exit code), `stdout` and `stderr`. For every case it checks the exit codes and then every
-output file, and prints one PASS/FAIL line per file:
+exit code), `stdout` (or `stdout.json`) and `stderr`. For every case (the ones named, else
+all) it checks the exit codes and then every output file, and prints one PASS/FAIL line
+per file:
 
   *.json   parsed and compared field by field; numbers by their JSON text (serde_json prints
            the shortest text that reads back to the same f64, so equal text is equal bits);
@@ -15,8 +16,9 @@ output file, and prints one PASS/FAIL line per file:
   stderr   not compared (messages may be reworded); its first line is shown on a failure
   *.mcap, *.svg, *.png: skipped
 
-A case whose two sides fail with the same exit code and write no files counts as equal and
-is reported as such. Exit status: 0 when everything is equal, 1 otherwise, 2 on bad usage.
+Two sides that exit with the same non-zero code count as equal (a PASS line says so); their
+files, if any, are compared as usual. Exit status: 0 when everything is equal, 1 otherwise,
+2 on bad usage.
 Python 3 standard library only.
 """
 
@@ -37,9 +39,11 @@ COMPUTE_TIME_KEYS = frozenset(
         "coverage_time_s",
     }
 )
-WALL_CLOCK_IN_JSON = re.compile(
-    r'((?<!\\)"(?:' + "|".join(sorted(COMPUTE_TIME_KEYS)) + r')"\s*:\s*)-?[0-9][0-9.eE+-]*'
-)
+# A wall-clock key and the number after it (a `"` inside a JSON string is escaped, so a
+# match not preceded by a backslash is a key; one that is gets no mask, which can only make
+# the texts differ and send the pair to the field walk).
+WALL_CLOCK_KEY = re.compile(rb'"(?:' + "|".join(sorted(COMPUTE_TIME_KEYS)).encode() + rb')"')
+NUMBER_AFTER_KEY = re.compile(rb"\s*:\s*-?[0-9][0-9.eE+-]*")
 SKIPPED_SUFFIXES = (".mcap", ".svg", ".png")
 NOT_OUTPUTS = {"rc", "stderr"}
 WALL_CLOCK_IN_TEXT = re.compile(r"computed in .*$", re.MULTILINE)
@@ -110,18 +114,27 @@ class JsonDiff:
             self.differ(path, old, new)
 
 
-def masked_text(path):
-    """The file's text with every wall-clock value replaced by 0."""
-    with open(path, encoding="utf-8", errors="surrogateescape") as f:
-        return WALL_CLOCK_IN_JSON.sub(r"\g<1>0", f.read())
+def masked_json(path):
+    """The file's bytes with every wall-clock value replaced by 0."""
+    with open(path, "rb") as f:
+        data = f.read()
+    parts, last = [], 0
+    for key in WALL_CLOCK_KEY.finditer(data):
+        if data[key.start() - 1 : key.start()] == b"\\":
+            continue
+        value = NUMBER_AFTER_KEY.match(data, key.end())
+        if value:
+            parts += [data[last : key.end()], b":0"]
+            last = value.end()
+    parts.append(data[last:])
+    return b"".join(parts)
 
 
 def compare_json(old_path, new_path):
-    # Equal text after masking means equal fields (a key inside a string is escaped, \",
-    # so the mask touches key-value pairs only); parse only when the texts differ, which
-    # keeps a run over ~1 GB of plans in seconds. Key order is not part of the result, so
-    # differing text may still be equal fields: the walk below decides.
-    if masked_text(old_path) == masked_text(new_path):
+    # Equal bytes after masking are equal fields; parsing (ten times slower) only when they
+    # differ keeps gigabytes of plans to a minute. Differing bytes may still be equal
+    # fields (key order is not part of the result): the walk decides.
+    if masked_json(old_path) == masked_json(new_path):
         return None
     try:
         old, new = load_json(old_path), load_json(new_path)
@@ -208,17 +221,14 @@ def first_stderr_line(case_dir):
 
 
 class Tally:
+    """Prints the PASS/FAIL lines and remembers whether any failed."""
+
     def __init__(self):
-        self.passed = 0
-        self.failed = []
-        self.both_failed = []
+        self.failed = False
 
     def line(self, ok, what, detail=""):
         print(f"{'PASS' if ok else 'FAIL'}  {what}{'  ' + detail if detail else ''}")
-        if ok:
-            self.passed += 1
-        else:
-            self.failed.append(what)
+        self.failed = self.failed or not ok
 
 
 def compare_case(case, old_dir, new_dir, tally):
@@ -240,7 +250,6 @@ def compare_case(case, old_dir, new_dir, tally):
     written = files_a & files_b
     if rc_a != "0":
         # Refusals (exit 2) and unsafe replans (exit 1, remainder written all the same).
-        tally.both_failed.append(case)
         tally.line(True, case, f"both sides exit with code {rc_a}: {first_stderr_line(a)}")
     for f in sorted(written):
         why = compare_file(f, os.path.join(a, f), os.path.join(b, f))
@@ -258,20 +267,13 @@ def cases(tree):
 
 
 def main(argv):
-    if len(argv) != 3 or not all(os.path.isdir(d) for d in argv[1:]):
-        print("usage: compare_outputs.py OLD_DIR NEW_DIR (two output trees)", file=sys.stderr)
+    if len(argv) < 3 or not all(os.path.isdir(d) for d in argv[1:3]):
+        print("usage: compare_outputs.py OLD_DIR NEW_DIR [PART/NAME...]", file=sys.stderr)
         return 2
-    old_dir, new_dir = argv[1], argv[2]
+    old_dir, new_dir, chosen = argv[1], argv[2], argv[3:]
     tally = Tally()
-    old_cases, new_cases = cases(old_dir), cases(new_dir)
-    for case in sorted(old_cases | new_cases):
+    for case in chosen or sorted(cases(old_dir) | cases(new_dir)):
         compare_case(case, old_dir, new_dir, tally)
-    print(
-        f"compared: {tally.passed} passed, {len(tally.failed)} failed"
-        f" ({len(tally.both_failed)} cases exit non-zero alike on both sides, counted as equal)"
-    )
-    for what in tally.failed:
-        print(f"  FAILED {what}")
     return 1 if tally.failed else 0
 
 
