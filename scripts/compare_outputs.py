@@ -54,6 +54,9 @@ class Num(str):
     """A JSON number kept as its text."""
 
 
+MISSING = object()  # the value of a key one side does not have
+
+
 def load_json(path):
     with open(path, encoding="utf-8") as f:
         return json.load(f, parse_float=Num, parse_int=Num, parse_constant=Num)
@@ -61,6 +64,8 @@ def load_json(path):
 
 def show(value):
     """A value for a report line: a number or string as it is, a container abbreviated."""
+    if value is MISSING:
+        return "(missing)"
     if isinstance(value, Num):
         return str(value)
     text = json.dumps(value, ensure_ascii=False)
@@ -98,13 +103,13 @@ class JsonDiff:
                     continue
                 sub = f"{path}.{key}" if path else key
                 if key not in new:
-                    self.differ(sub, old[key], "(missing)")
+                    self.differ(sub, old[key], MISSING)
                 else:
                     self.walk(sub, old[key], new[key])
             for key in new:
                 if key not in old and key not in COMPUTE_TIME_KEYS:
                     sub = f"{path}.{key}" if path else key
-                    self.differ(sub, "(missing)", new[key])
+                    self.differ(sub, MISSING, new[key])
         elif isinstance(old, list) and isinstance(new, list):
             for i, (a, b) in enumerate(zip(old, new)):
                 self.walk(f"{path}[{i}]", a, b)
@@ -130,11 +135,16 @@ def masked_json(path):
     return b"".join(parts)
 
 
-def compare_json(old_path, new_path):
+def compare_json(old_path, new_path, may_be_empty):
     # Equal bytes after masking are equal fields; parsing (ten times slower) only when they
     # differ keeps gigabytes of plans to a minute. Differing bytes may still be equal
     # fields (key order is not part of the result): the walk decides.
-    if masked_json(old_path) == masked_json(new_path):
+    old_bytes, new_bytes = masked_json(old_path), masked_json(new_path)
+    if not may_be_empty:
+        for side, data in (("old", old_bytes), ("new", new_bytes)):
+            if not data.strip():
+                return f"empty on the {side} side"
+    if old_bytes == new_bytes:
         return None
     try:
         old, new = load_json(old_path), load_json(new_path)
@@ -145,7 +155,8 @@ def compare_json(old_path, new_path):
     if d.first is None:
         return None
     where, a, b = d.first
-    return f"{d.count} fields differ; first {where}: old {show(a)}, new {show(b)}"
+    fields = "1 field differs" if d.count == 1 else f"{d.count} fields differ"
+    return f"{fields}; first {where}: old {show(a)}, new {show(b)}"
 
 
 def read_lines(path):
@@ -186,7 +197,8 @@ def compare_text(old_path, new_path):
 
 def compare_file(name, old_path, new_path):
     if name.endswith(".json"):
-        return compare_json(old_path, new_path)
+        # A run that fails prints nothing: an empty stdout.json is no output, not a bad one.
+        return compare_json(old_path, new_path, may_be_empty=name.startswith("stdout"))
     if name.endswith(".csv"):
         return compare_csv(old_path, new_path)
     return compare_text(old_path, new_path)
@@ -250,7 +262,8 @@ def compare_case(case, old_dir, new_dir, tally):
     written = files_a & files_b
     if rc_a != "0":
         # Refusals (exit 2) and unsafe replans (exit 1, remainder written all the same).
-        tally.line(True, case, f"both sides exit with code {rc_a}: {first_stderr_line(a)}")
+        stderr = first_stderr_line(a)
+        tally.line(True, case, f"both sides exit with code {rc_a}" + (f": {stderr}" if stderr else ""))
     for f in sorted(written):
         why = compare_file(f, os.path.join(a, f), os.path.join(b, f))
         tally.line(why is None, f"{case}/{f}", why or "")
