@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compares two trees of planner-cli outputs written by scripts/compare-results.
 
-    compare_outputs.py OLD_DIR NEW_DIR [PART/NAME...]
+    compare_outputs.py [--old-root DIR --new-root DIR] OLD_DIR NEW_DIR [PART/NAME...]
 
 Each tree holds one directory per case (PART/NAME/) with the files the run wrote, `rc` (the
 exit code), `stdout` (or `stdout.json`) and `stderr`. For every case (the ones named, else
@@ -15,6 +15,10 @@ per file:
   stdout   compared as text, with the wall-clock part of each line ("computed in ...") cut
   stderr   not compared (messages may be reworded); its first line is shown on a failure
   *.mcap, *.svg, *.png: skipped
+
+--old-root and --new-root name the checkouts the two sides read their inputs from: a path
+one side writes that starts there (the robot's URDF and sidecar, which the planner makes
+absolute) is compared with that start replaced by <tree>, the rest of the path as it is.
 
 Two sides that exit with the same non-zero code count as equal (a PASS line says so); their
 files, if any, are compared as usual. Exit status: 0 when everything is equal, 1 otherwise,
@@ -57,9 +61,20 @@ class Num(str):
 MISSING = object()  # the value of a key one side does not have
 
 
-def load_json(path):
+def load_json(path, side):
+    def relative(value):
+        if isinstance(value, Num):
+            return value
+        if isinstance(value, str):
+            return ROOTS.relative(side, value)
+        if isinstance(value, list):
+            return [relative(v) for v in value]
+        if isinstance(value, dict):
+            return {k: relative(v) for k, v in value.items()}
+        return value
+
     with open(path, encoding="utf-8") as f:
-        return json.load(f, parse_float=Num, parse_int=Num, parse_constant=Num)
+        return relative(json.load(f, parse_float=Num, parse_int=Num, parse_constant=Num))
 
 
 def show(value):
@@ -119,10 +134,35 @@ class JsonDiff:
             self.differ(path, old, new)
 
 
-def masked_json(path):
-    """The file's bytes with every wall-clock value replaced by 0."""
+class Roots:
+    """The checkout each side read from, to compare the paths it writes relative to it."""
+
+    TOKEN = "<tree>/"
+
+    def __init__(self, old=None, new=None):
+        self.old = old.rstrip("/") + "/" if old else None
+        self.new = new.rstrip("/") + "/" if new else None
+
+    def relative(self, side, text):
+        root = self.old if side == "old" else self.new
+        return text.replace(root, self.TOKEN) if root else text
+
+    def relative_bytes(self, side, data):
+        root = self.old if side == "old" else self.new
+        if not root:
+            return data
+        # json.dumps gives the root as serde_json writes it inside a string.
+        quoted = json.dumps(root, ensure_ascii=False)[:-1].encode()
+        return data.replace(quoted, json.dumps(self.TOKEN)[:-1].encode())
+
+
+ROOTS = Roots()
+
+
+def masked_json(path, side):
+    """The file's bytes with every wall-clock value replaced by 0, paths relative to its tree."""
     with open(path, "rb") as f:
-        data = f.read()
+        data = ROOTS.relative_bytes(side, f.read())
     parts, last = [], 0
     for key in WALL_CLOCK_KEY.finditer(data):
         if data[key.start() - 1 : key.start()] == b"\\":
@@ -139,7 +179,7 @@ def compare_json(old_path, new_path, may_be_empty):
     # Equal bytes after masking are equal fields; parsing (ten times slower) only when they
     # differ keeps gigabytes of plans to a minute. Differing bytes may still be equal
     # fields (key order is not part of the result): the walk decides.
-    old_bytes, new_bytes = masked_json(old_path), masked_json(new_path)
+    old_bytes, new_bytes = masked_json(old_path, "old"), masked_json(new_path, "new")
     if not may_be_empty:
         for side, data in (("old", old_bytes), ("new", new_bytes)):
             if not data.strip():
@@ -147,7 +187,7 @@ def compare_json(old_path, new_path, may_be_empty):
     if old_bytes == new_bytes:
         return None
     try:
-        old, new = load_json(old_path), load_json(new_path)
+        old, new = load_json(old_path, "old"), load_json(new_path, "new")
     except (ValueError, UnicodeDecodeError) as e:
         return f"not valid JSON: {e}"
     d = JsonDiff()
@@ -182,11 +222,12 @@ def compare_csv(old_path, new_path):
 
 
 def compare_text(old_path, new_path):
-    def masked(path):
+    def masked(path, side):
         with open(path, encoding="utf-8", errors="replace") as f:
-            return WALL_CLOCK_IN_TEXT.sub("computed in (time)", f.read()).splitlines()
+            text = ROOTS.relative(side, f.read())
+        return WALL_CLOCK_IN_TEXT.sub("computed in (time)", text).splitlines()
 
-    old, new = masked(old_path), masked(new_path)
+    old, new = masked(old_path, "old"), masked(new_path, "new")
     for i, (a, b) in enumerate(zip(old, new)):
         if a != b:
             return f"line {i + 1}: old {a.strip()!r}, new {b.strip()!r}"
@@ -280,10 +321,19 @@ def cases(tree):
 
 
 def main(argv):
-    if len(argv) < 3 or not all(os.path.isdir(d) for d in argv[1:3]):
-        print("usage: compare_outputs.py OLD_DIR NEW_DIR [PART/NAME...]", file=sys.stderr)
+    global ROOTS
+    args, roots = argv[1:], {}
+    while args[:1] in (["--old-root"], ["--new-root"]) and len(args) >= 2:
+        roots[args[0][2:5]] = args[1]
+        args = args[2:]
+    if len(args) < 2 or not all(os.path.isdir(d) for d in args[:2]):
+        print(
+            "usage: compare_outputs.py [--old-root DIR --new-root DIR] OLD_DIR NEW_DIR [PART/NAME...]",
+            file=sys.stderr,
+        )
         return 2
-    old_dir, new_dir, chosen = argv[1], argv[2], argv[3:]
+    ROOTS = Roots(roots.get("old"), roots.get("new"))
+    old_dir, new_dir, chosen = args[0], args[1], args[2:]
     tally = Tally()
     for case in chosen or sorted(cases(old_dir) | cases(new_dir)):
         compare_case(case, old_dir, new_dir, tally)

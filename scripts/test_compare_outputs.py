@@ -36,12 +36,12 @@ class CompareOutputs(unittest.TestCase):
             with open(os.path.join(d, f), "w", encoding="utf-8") as out:
                 out.write(text)
 
-    def compare(self):
+    def compare(self, *roots):
         """(exit status, printed lines) of a run over the two sides."""
         old, new = (os.path.join(self.root.name, s) for s in ("old", "new"))
         printed = io.StringIO()
         with contextlib.redirect_stdout(printed):
-            status = compare_outputs.main(["compare_outputs.py", old, new])
+            status = compare_outputs.main(["compare_outputs.py", *roots, old, new])
         return status, printed.getvalue().splitlines()
 
     def test_equal_but_for_compute_time_and_key_order_passes(self):
@@ -106,6 +106,26 @@ class CompareOutputs(unittest.TestCase):
         self.assertIn("PASS  jobs/j/job.json", lines)
         self.assertIn("FAIL  plans/empty/plan.json  empty on the old side", lines)
         self.assertFalse(any("job.mcap" in line for line in lines), lines)
+
+    def test_paths_compare_relative_to_their_tree(self):
+        robot = '{"robot":{"urdf":"%s/robots/%s.urdf"}}'
+        self.case("old", "plans/same", {"plan.json": robot % ("/x/old", "v1"), "stdout": "read /x/old/robots\n"})
+        self.case("new", "plans/same", {"plan.json": robot % ("/y/new", "v1"), "stdout": "read /y/new/robots\n"})
+        self.case("old", "plans/other", {"plan.json": robot % ("/x/old", "v1")})
+        self.case("new", "plans/other", {"plan.json": robot % ("/y/new", "v2")})
+        roots = ["--old-root", "/x/old", "--new-root", "/y/new/"]
+        status, lines = self.compare(*roots)
+        self.assertEqual(status, 1)
+        self.assertEqual(
+            lines,
+            [
+                'FAIL  plans/other/plan.json  1 field differs; first robot.urdf: old "<tree>/robots/v1.urdf", new "<tree>/robots/v2.urdf"',
+                "PASS  plans/same/plan.json",
+                "PASS  plans/same/stdout",
+            ],
+        )
+        # Without the roots the trees' own paths differ.
+        self.assertIn('FAIL  plans/same/plan.json  1 field differs; first robot.urdf: old "/x/old/robots/v1.urdf", new "/y/new/robots/v1.urdf"', self.compare()[1])
 
 
 if __name__ == "__main__":
