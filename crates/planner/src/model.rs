@@ -109,10 +109,10 @@ impl Model {
         q
     }
 
-    /// What verify and the trajectory need of the robot: the one planned with (slider locked),
+    /// The evaluation model (`model::Model`) verify and the trajectory need of the robot: the one planned with (slider locked),
     /// its support polygon and collision geometry, shared (no file is read again).
-    pub fn checker_model(&self) -> verify::Model {
-        verify::Model {
+    pub fn checker_model(&self) -> ::model::Model {
+        ::model::Model {
             robot: self.robot.clone(),
             polygon: self.polygon.clone(),
             collision: Some(self.description.clone()),

@@ -183,7 +183,7 @@ pub(super) fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
 /// summary goes into `header`, whose status and replan fields are kept.
 pub(super) fn packed(
     plan: Plan,
-    model: Option<&verify::Model>,
+    model: Option<&model::Model>,
     rate: Option<f64>,
     cancel: &AtomicBool,
     header: PlanResponseHeader,
