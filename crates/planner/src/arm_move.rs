@@ -15,17 +15,19 @@ use std::time::Instant;
 
 use kinematics::{forward_kinematics, JointVector, KinState};
 
+use crate::assemble::assemble;
 use crate::clearance::LegClearance;
 use crate::constraints::{self, GUARD_BAND_PERCENT};
+use crate::error::PlanError;
 use crate::joint_path::{
     check_collisions, reversed, shifted, track_legs, JointPath, JointPathError, PathPoint,
 };
 use crate::model::Model;
 use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
 use crate::pipeline::{leg_clearance, Tracked};
-use crate::planner::{assemble, time_scale, PlanError};
 use crate::problem::Problem;
 use crate::scenario::Mode;
+use crate::timing::time_scale;
 use crate::Plan;
 
 /// Extra retract distances (m, beyond [`AirMoves::base_lift`]) tried in turn when the
@@ -196,20 +198,9 @@ fn try_lift(
         clearance,
         band: None,
     };
-    let (x, u) = time_scale(model, problem, ws, &cov, &tracked, &never)?;
-    let plan = assemble(
-        model,
-        problem,
-        &cov,
-        &tracked.path,
-        &tracked.rows,
-        &tracked.clearance,
-        None,
-        &x,
-        &u,
-        started,
-    );
-    crate::planner::check_finite(&plan)?;
+    let profile = time_scale(model, problem, ws, &cov, &tracked, &never)?;
+    let plan = assemble(model, problem, &cov, &tracked, &profile, started);
+    crate::assemble::check_finite(&plan)?;
     Ok(plan)
 }
 

@@ -4,7 +4,7 @@
 //! evaluated at the point's pose. The time scaling then keeps every corner's rows, each
 //! corner through the same row sources as a single value ([`crate::constraints::LegConstraints::band`]).
 
-use kinematics::{forward_kinematics, static_torques};
+use kinematics::{forward_kinematics, static_torques, KinState};
 use plan_format::band::{Corner, ForceBand};
 use zmp::rows::rows_from_terms;
 use zmp::{static_terms, TorqueTerms, Wrench};
@@ -100,7 +100,7 @@ fn corner_rows(
                 })
                 .collect::<Vec<PointRows>>()
         },
-        &model.robot,
+        &KinState::new(&model.robot),
     );
     let all: Vec<PointRows> = chunks.into_iter().flatten().collect();
     PathRows::from_legs(

@@ -9,6 +9,7 @@ use zmp::rows::ZmpRows;
 use zmp::{zmp_rows, LinearRow, Margins, SupportPolygon, Wrench};
 
 use crate::joint_path::{JointPath, PathPoint};
+pub use crate::model::ActuatorLimits;
 use crate::model::Model;
 use crate::path::Leg;
 use crate::problem::Problem;
@@ -37,50 +38,6 @@ pub const TORQUE_USE: f64 = 0.9999;
 pub const STOP_TORQUE_USE: f64 = 0.999;
 /// Most actuator rows at a point: two per joint for torques, two for accelerations.
 pub const MAX_TORQUE_ROWS: usize = 4 * kinematics::MAX_DOF;
-
-/// The actuators' limits the rows come from: effort and acceleration per joint (+inf where
-/// none), locked joints without acceleration rows. Small and `Copy`: rows are made from it and
-/// each point's affine terms when the solver needs them, not stored per point.
-#[derive(Debug, Clone, Copy)]
-pub struct ActuatorLimits {
-    pub effort: JointVector,
-    pub accel: JointVector,
-    pub dof: usize,
-}
-
-impl ActuatorLimits {
-    pub fn of(robot: &kinematics::Robot) -> Self {
-        let mut accel = robot.accel_limit;
-        for i in 0..robot.dof() {
-            if robot.is_locked(i) {
-                accel[i] = f64::INFINITY;
-            }
-        }
-        ActuatorLimits {
-            effort: robot.effort_limit,
-            accel,
-            dof: robot.dof(),
-        }
-    }
-
-    /// These limits times `factor` (a replan's transition may relax the actuator rows by
-    /// the same percentage as the critical lines).
-    pub fn scaled(&self, factor: f64) -> Self {
-        ActuatorLimits {
-            effort: self.effort * factor,
-            accel: self.accel * factor,
-            dof: self.dof,
-        }
-    }
-
-    /// The largest share (1 = at a limit) of any joint's effort or acceleration limit that
-    /// torques `tau` and joint accelerations `qdd` use.
-    pub fn use_of(&self, tau: &JointVector, qdd: &JointVector) -> f64 {
-        (0..self.dof)
-            .map(|k| (tau[k].abs() / self.effort[k]).max(qdd[k].abs() / self.accel[k]))
-            .fold(0.0, f64::max)
-    }
-}
 
 /// Constraints at one path point.
 #[derive(Debug, Clone, Copy)]
@@ -376,7 +333,7 @@ pub fn build(
     let chunks = crate::parallel::map_chunks(
         &path.points,
         |chunk, ws| build_chunk(model, problem, ws, chunk, legs, lambda),
-        &model.robot,
+        &KinState::new(&model.robot),
     );
     PathRows::split(chunks.into_iter().flatten().collect(), &path.leg_ranges)
 }
@@ -604,6 +561,42 @@ pub fn estop_actuator_use(
         true
     });
     worst
+}
+
+/// `f(leg, point index in the leg, stop distance)` for the stop from every point, in path
+/// order, in one pass over the whole path split over the cores.
+pub fn map_stops<R: Send>(
+    d_stop_m: f64,
+    jp: &JointPath,
+    rows: &PathRows,
+    f: impl Fn(usize, usize, f64) -> R + Sync,
+) -> Vec<R> {
+    let mut at = Vec::with_capacity(jp.points.len());
+    for (leg, range) in jp.leg_ranges.iter().enumerate() {
+        at.extend((0..range.len()).map(|i| (leg, i)));
+    }
+    crate::parallel::map_chunks(
+        &at,
+        |chunk, _| {
+            chunk
+                .iter()
+                .map(|&(leg, i)| {
+                    let range = &jp.leg_ranges[leg];
+                    let d = stop_distance(
+                        d_stop_m,
+                        rows.leg(leg)[i].tool_dir.norm(),
+                        jp.points[range.start + i].s,
+                        jp.points[range.end - 1].s,
+                    );
+                    f(leg, i, d)
+                })
+                .collect::<Vec<R>>()
+        },
+        &(),
+    )
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 /// Worst margins reached by the stop from point `i` at speed² `v2` (at the points of

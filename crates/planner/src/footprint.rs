@@ -5,8 +5,9 @@
 
 use nalgebra::Vector2;
 
-use crate::path::Uncovered;
+use crate::path::{CoveragePath, ProbedRegion, Uncovered, PROBE_SPACING_M};
 use crate::probe::Exclusion;
+use crate::problem::{Problem, Region};
 
 /// Raster cell size (m): 2 mm, fine enough that the area's error stays well below 0.1 % of a
 /// region (cells are counted by their centres, so the errors along an edge cancel).
@@ -208,6 +209,72 @@ impl Footprint {
 /// The rectangle `lo`–`hi` as a polygon (counter-clockwise).
 fn rectangle(lo: &Vector2<f64>, hi: &Vector2<f64>) -> Vec<[f64; 2]> {
     vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]]
+}
+
+/// The region rectangle a left-out stretch of pass `k` between stroke coordinates `a0`
+/// and `a1` stands for: the pass's strip, from a probe spacing before the stretch to one
+/// after it (to the region's edge where the stretch reaches the pass's end).
+fn stretch_rect(
+    probed: &ProbedRegion,
+    region: &Region,
+    k: usize,
+    a0: f64,
+    a1: f64,
+) -> [Vector2<f64>; 2] {
+    let g = &probed.geometry;
+    let (lo, hi) = (region.min, region.max);
+    let (s_lo, s_hi) = (lo.dot(&g.stroke_axis), hi.dot(&g.stroke_axis));
+    let (mut b0, mut b1) = (a0.min(a1) - PROBE_SPACING_M, a0.max(a1) + PROBE_SPACING_M);
+    // Reaching the pass's end: to the region's edge — a polygon's pass a disc radius
+    // past its stretch (not across a keep-out to the pass's other stretch).
+    let (r_lo, r_hi) = probed.passes[k].range;
+    let shaped = region.shape.is_some();
+    if b0 <= r_lo {
+        b0 = if shaped && r_lo - g.r > s_lo + 1e-9 {
+            r_lo - g.r
+        } else {
+            s_lo
+        };
+    }
+    if b1 >= r_hi {
+        b1 = if shaped && r_hi + g.r < s_hi - 1e-9 {
+            r_hi + g.r
+        } else {
+            s_hi
+        };
+    }
+    let (c0, c1) = probed.bands[k];
+    let corner = |c: f64, a: f64| g.step_axis * c + g.stroke_axis * a;
+    let (p, q) = (corner(c0, b0.max(s_lo)), corner(c1, b1.min(s_hi)));
+    [p.inf(&q), p.sup(&q)]
+}
+
+/// Replaces the left-out entries of `cov` by what the disc's footprint along its contact legs
+/// actually misses ([`crate::footprint`]): each entry keeps the misses in its stretch's
+/// rectangle, and the rest of the misses are reported as [`Exclusion::DiscShape`].
+pub fn account_footprint(problem: &Problem, probed: &ProbedRegion, cov: &mut CoveragePath) {
+    let mut f = Footprint::new(problem.region.min, problem.region.max);
+    if let Some(shape) = &problem.region.shape {
+        f.restrict_to(shape);
+    }
+    let r = problem.tool.disc_diameter_m / 2.0;
+    for leg in cov.legs.iter().filter(|l| l.contact()) {
+        let (a, b) = (
+            problem.site.surface.coordinates(&leg.start),
+            problem.site.surface.coordinates(&leg.end),
+        );
+        f.add_capsule(&a, &b, r);
+    }
+    let entries = cov
+        .uncovered
+        .drain(..)
+        .map(|u| {
+            let a = |uv: [f64; 2]| probed.stroke_coordinate(&Vector2::from(uv));
+            let rect = stretch_rect(probed, &problem.region, u.pass, a(u.from_uv), a(u.to_uv));
+            (u, rect)
+        })
+        .collect();
+    cov.uncovered = f.account(entries, |uv| probed.pass_at(uv));
 }
 
 #[cfg(test)]

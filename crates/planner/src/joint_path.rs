@@ -377,7 +377,7 @@ pub(crate) fn check_collisions(
                 collision_at(model, problem, ws, p)
             })
         },
-        &model.robot,
+        &KinState::new(&model.robot),
     );
     match first_hit.into_iter().flatten().next() {
         Some(e) => Err(e),

@@ -8,11 +8,13 @@
 
 pub mod appendix_a;
 pub mod arm_move;
+pub mod assemble;
 pub mod band;
 pub mod branches;
 pub mod chains;
 pub mod clearance;
 pub mod constraints;
+pub mod error;
 pub mod footprint;
 pub mod joint_path;
 pub mod lp2;
@@ -27,8 +29,10 @@ pub mod problem;
 pub mod region;
 pub mod replan;
 pub mod resample;
+pub mod retry;
 pub mod row_source;
 pub mod scenario;
+pub mod timing;
 pub mod toppra;
 pub mod trajectory;
 

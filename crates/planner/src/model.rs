@@ -10,8 +10,6 @@ use std::sync::Arc;
 use kinematics::{CollisionModel, JointVector, Robot, RobotDescription};
 use zmp::SupportPolygon;
 
-use crate::constraints::ActuatorLimits;
-
 /// The robot a plan is made for.
 #[derive(Clone)]
 pub struct Model {
@@ -117,5 +115,49 @@ impl Model {
             polygon: self.polygon.clone(),
             collision: Some(self.description.clone()),
         }
+    }
+}
+
+/// The actuators' limits the rows come from: effort and acceleration per joint (+inf where
+/// none), locked joints without acceleration rows. Small and `Copy`: rows are made from it and
+/// each point's affine terms when the solver needs them, not stored per point.
+#[derive(Debug, Clone, Copy)]
+pub struct ActuatorLimits {
+    pub effort: JointVector,
+    pub accel: JointVector,
+    pub dof: usize,
+}
+
+impl ActuatorLimits {
+    pub fn of(robot: &kinematics::Robot) -> Self {
+        let mut accel = robot.accel_limit;
+        for i in 0..robot.dof() {
+            if robot.is_locked(i) {
+                accel[i] = f64::INFINITY;
+            }
+        }
+        ActuatorLimits {
+            effort: robot.effort_limit,
+            accel,
+            dof: robot.dof(),
+        }
+    }
+
+    /// These limits times `factor` (a replan's transition may relax the actuator rows by
+    /// the same percentage as the critical lines).
+    pub fn scaled(&self, factor: f64) -> Self {
+        ActuatorLimits {
+            effort: self.effort * factor,
+            accel: self.accel * factor,
+            dof: self.dof,
+        }
+    }
+
+    /// The largest share (1 = at a limit) of any joint's effort or acceleration limit that
+    /// torques `tau` and joint accelerations `qdd` use.
+    pub fn use_of(&self, tau: &JointVector, qdd: &JointVector) -> f64 {
+        (0..self.dof)
+            .map(|k| (tau[k].abs() / self.effort[k]).max(qdd[k].abs() / self.accel[k]))
+            .fold(0.0, f64::max)
     }
 }

@@ -85,7 +85,7 @@ pub fn postures_at(model: &Model, problem: &Problem, uv: &Vector2<f64>) -> Vec<J
                 })
                 .collect::<Vec<_>>()
         },
-        &model.robot,
+        &KinState::new(&model.robot),
     );
     let mut found: Vec<_> = found.into_iter().flatten().collect();
     found.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));

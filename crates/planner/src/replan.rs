@@ -1066,7 +1066,7 @@ impl Base {
                         let stop = estop_margins(polygon, &w.rows, &w.points, i, d, x[i]);
                         let ui = if i + 1 < w.rows.len() { u[i] } else { u[i - 1] };
                         let p = (&w.points[i], &w.rows[i]);
-                        crate::planner::sample_with(
+                        crate::assemble::sample_with(
                             polygon, n_dof, p.0, p.1, j, contact, times[i], x[i], ui, stop,
                         )
                         .0

@@ -163,14 +163,14 @@ fn per_evaluated_sample<T: Send>(
     let stride = plan.samples.len().div_ceil(ESTOP_SAMPLES).max(1);
     let idx = evaluated(plan, stride);
     let path = trajectory(plan);
-    let robot = load(plan).map_err(|e| e.to_string())?.robot;
+    load(plan).map_err(|e| e.to_string())?;
     let parts = planner::parallel::map_chunks(
         &idx,
         |part, _| {
             let mut c = load(plan).map_err(|e| e.to_string())?;
             Ok::<_, String>(part.iter().map(|&i| f(&mut c, path, i)).collect::<Vec<_>>())
         },
-        &robot,
+        &(),
     );
     let mut out = Vec::with_capacity(idx.len());
     for part in parts {

@@ -1,0 +1,332 @@
+//! Laying the coverage path over a probed region: the passes grouped into sub-paths by the
+//! step-direction rules, chained inside a polygon, and joined by steps and air moves.
+
+use kinematics::KinState;
+use nalgebra::Vector3;
+
+use super::{
+    AirMoves, CoveragePath, Leg, LegKind, Pass, PassGeometry, PathError, ProbedRegion, SubPathInfo,
+    Uncovered,
+};
+use crate::model::Model;
+use crate::probe::Exclusion;
+use crate::problem::Problem;
+use crate::scenario::Split;
+
+/// The coverage path over a probed region, with the air moves and pass cuts of `air`.
+pub fn build_path(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    probed: &ProbedRegion,
+    air: &AirMoves,
+) -> Result<CoveragePath, PathError> {
+    let g = &probed.geometry;
+    let (step_axis, r) = (g.step_axis, g.r);
+    let (lo, hi) = (problem.region.min, problem.region.max);
+    let band = |k: usize| probed.band(k);
+    let uv = |c: f64, a: f64| probed.uv(c, a);
+    let reference = probed.reference;
+    let mut uncovered = probed.uncovered.clone();
+    let mut passes = probed.passes.clone();
+    for cut in &air.cuts {
+        passes[cut.pass].interval = cut.keep;
+        uncovered.push(cut.lost.clone());
+    }
+    if passes.is_empty() {
+        return Err(PathError::NothingWorkable(
+            "no pass fits: the region is narrower than the disc everywhere".into(),
+        ));
+    }
+    let workable: Vec<usize> = (0..passes.len())
+        .filter(|&k| passes[k].interval.is_some())
+        .collect();
+    if workable.is_empty() {
+        // Area left out per reason, in order of first appearance.
+        let mut by_reason: Vec<(Exclusion, f64)> = Vec::new();
+        for u in &uncovered {
+            match by_reason.iter_mut().find(|(r, _)| *r == u.reason) {
+                Some((_, area)) => *area += u.area_m2,
+                None => by_reason.push((u.reason, u.area_m2)),
+            }
+        }
+        let why: Vec<String> = by_reason
+            .iter()
+            .map(|(r, area)| format!("{area:.3} m² {r}"))
+            .collect();
+        return Err(PathError::NothingWorkable(format!(
+            "every pass is excluded: {}",
+            why.join(", ")
+        )));
+    }
+
+    // Direction rules → sub-paths (lists of pass indices in travel order).
+    let centre_c = problem.site.robot_centre_uv().dot(&step_axis);
+    let nearest_centre = workable
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            (passes[*a.1].c - centre_c)
+                .abs()
+                .total_cmp(&(passes[*b.1].c - centre_c).abs())
+        })
+        .map(|(i, _)| i)
+        .unwrap_or(0);
+    let centre_out = |m: usize| -> Vec<(Vec<usize>, f64)> {
+        // Passes [0, m) worked from the centre outwards along −step; [m, n) along +step.
+        let left: Vec<usize> = workable[..m].iter().rev().copied().collect();
+        let right: Vec<usize> = workable[m..].to_vec();
+        [(left, -1.0), (right, 1.0)]
+            .into_iter()
+            .filter(|(p, _)| !p.is_empty())
+            .collect()
+    };
+    let plus_all = workable.iter().all(|&k| passes[k].step_plus);
+    let minus_all = workable.iter().all(|&k| passes[k].step_minus);
+    let (groups, split_note) = match problem.split {
+        Split::None => (
+            vec![(workable.clone(), 1.0)],
+            "split: none (one zigzag, steps along +)".to_string(),
+        ),
+        Split::CentreOut => (
+            centre_out(nearest_centre),
+            "split: centre-out at the robot's centre line".to_string(),
+        ),
+        Split::Auto if plus_all => (
+            vec![(workable.clone(), 1.0)],
+            "split: auto → one zigzag (every step along + is allowed)".to_string(),
+        ),
+        Split::Auto if minus_all => (
+            vec![(workable.iter().rev().copied().collect(), -1.0)],
+            "split: auto → one zigzag (every step along − is allowed)".to_string(),
+        ),
+        Split::Auto => {
+            let fits = |m: usize| {
+                workable[..m].iter().all(|&k| passes[k].step_minus)
+                    && workable[m..].iter().all(|&k| passes[k].step_plus)
+            };
+            let best = (0..=workable.len())
+                .filter(|&m| fits(m))
+                .min_by_key(|&m| m.abs_diff(nearest_centre));
+            match best {
+                Some(m) => (centre_out(m), format!("split: auto → centre-out at pass {} (steps move away from the centre)", workable.get(m).copied().unwrap_or(m))),
+                None => (
+                    centre_out(nearest_centre),
+                    "split: auto → no split moves only in allowed directions; centre-out at the robot's centre line, the time scaling enforces the critical lines".to_string(),
+                ),
+            }
+        }
+    };
+
+    // A polygon's passes: chained where one steps to the next inside the region (each chain
+    // a sub-path). Sub-paths split where a step could not be tracked.
+    let groups: Vec<(Vec<usize>, f64)> = match &problem.region.shape {
+        None => groups,
+        Some(shape) => groups
+            .into_iter()
+            .flat_map(|(group, dir)| {
+                let steps_to = |a: usize, b: usize| {
+                    step_inside(shape, &problem.region.overrun_m, g, &passes[a], &passes[b])
+                };
+                crate::chains::chains(&group, |k| passes[k].c, |k| passes[k].interval, steps_to)
+                    .into_iter()
+                    .map(move |chain| (chain, dir))
+            })
+            .collect(),
+    };
+    let groups: Vec<(Vec<usize>, f64)> = groups
+        .into_iter()
+        .flat_map(|(group, dir)| {
+            let mut pieces: Vec<(Vec<usize>, f64)> = Vec::new();
+            for k in group {
+                match pieces.last_mut() {
+                    Some((piece, _))
+                        if !air.starts_sub_path(k) && probed.branch_of(k).is_none() =>
+                    {
+                        piece.push(k)
+                    }
+                    _ => pieces.push((vec![k], dir)),
+                }
+            }
+            pieces
+        })
+        .collect();
+
+    // Legs.
+    let point = |c: f64, a: f64| problem.site.surface.point(&uv(c, a));
+    let mut legs = Vec::new();
+    let mut sub_paths = Vec::new();
+    let mut start_q = None;
+    for (g, (group, dir)) in groups.iter().enumerate() {
+        let key = group[0];
+        if let Some((_, why)) = air.dropped.iter().find(|(k, _)| *k == key) {
+            for &k in group {
+                if let Some((a0, a1)) = passes[k].interval {
+                    let (a_lo, a_hi) = passes[k].range;
+                    let extent = (a1 - a0 + 2.0 * r).min(a_hi - a_lo + 2.0 * r);
+                    uncovered.push(Uncovered {
+                        pass: k,
+                        from_uv: uv(passes[k].c, a0).into(),
+                        to_uv: uv(passes[k].c, a1).into(),
+                        area_m2: extent * band(k),
+                        reason: Exclusion::NoSafeTransfer,
+                        detail: Some(why.clone()),
+                        polygon_uv: Vec::new(),
+                    });
+                }
+            }
+            continue;
+        }
+        let normal = problem.site.surface.normal.into_inner();
+        let stage = air.stage(key);
+        let own_branch = air.branch_of(key).or(probed.branch_of(key));
+        let reference = own_branch.unwrap_or(reference);
+        let first_leg = legs.len();
+        let lift = normal * (AirMoves::base_lift(&problem.limits) + stage.extra_lift_m);
+        let mut up = true;
+        let mut prev_end: Option<(f64, f64)> = None;
+        let mut prev_pass = 0;
+        let name = if groups.len() == 1 {
+            "SE".to_string()
+        } else {
+            format!("SE{}", g + 1)
+        };
+        for &k in group {
+            let p = &passes[k];
+            let Some((a0, a1)) = p.interval else { continue };
+            let (from, to) = if up { (a0, a1) } else { (a1, a0) };
+            let s = point(p.c, from);
+            let e = point(p.c, to);
+            if start_q.is_none() {
+                // Start in the reference posture's branch, so that the joint path, pulled
+                // towards the reference, stays on it.
+                start_q = crate::probe::probe_static(
+                    model,
+                    problem,
+                    ws,
+                    &uv(p.c, from),
+                    &reference,
+                    &reference,
+                    true,
+                )
+                .ok()
+                .map(|pr| pr.q);
+            }
+            match prev_end {
+                Some((pc, pa)) => {
+                    // Step straight across at a height both passes can work at: retrace
+                    // along the finished pass if the next one does not reach as far, and
+                    // start the next pass with a short stroke to its own end if it reaches
+                    // further. (A diagonal step could cut through unworkable ground.)
+                    let a_step = if up { pa.max(from) } else { pa.min(from) };
+                    if (a_step - pa).abs() > 1e-9 {
+                        legs.push(
+                            Leg::new(point(pc, pa), point(pc, a_step), LegKind::Stroke, g)
+                                .on_pass(prev_pass),
+                        );
+                    }
+                    legs.push(
+                        Leg::new(point(pc, a_step), point(p.c, a_step), LegKind::Step, g)
+                            .on_pass(k),
+                    );
+                    if (a_step - from).abs() > 1e-9 {
+                        legs.push(Leg::new(point(p.c, a_step), s, LegKind::Stroke, g).on_pass(k));
+                    }
+                }
+                None => {
+                    if let Some(last) = legs.last().map(|l: &Leg| l.end) {
+                        // Air move from the previous sub-path's end: retract, transfer in
+                        // joint space to the retracted start (in the reference branch),
+                        // approach.
+                        let (a, b) = (last + lift, s + lift);
+                        let no_posture = |at: &Vector3<f64>| PathError::NoTransfer {
+                            first_pass: key,
+                            at: (*at).into(),
+                        };
+                        legs.push(Leg::new(last, a, LegKind::Air, g));
+                        let via = stage.via_m;
+                        if via > 0.0 {
+                            let m = (a + b) / 2.0 + normal * via;
+                            let q_m = crate::probe::air_posture(model, problem, ws, &m, &reference)
+                                .ok_or_else(|| no_posture(&m))?;
+                            legs.push(Leg {
+                                joint_target: Some(q_m),
+                                ..Leg::new(a, m, LegKind::Transfer, g)
+                            });
+                        }
+                        let from = legs.last().map_or(a, |l: &Leg| l.end);
+                        let target = crate::probe::air_posture(model, problem, ws, &b, &reference)
+                            .ok_or_else(|| no_posture(&b))?;
+                        legs.push(Leg {
+                            joint_target: Some(target),
+                            ..Leg::new(from, b, LegKind::Transfer, g)
+                        });
+                        legs.push(Leg::new(b, s, LegKind::Air, g));
+                    }
+                }
+            }
+            if (e - s).norm() > 1e-9 {
+                legs.push(Leg::new(s, e, LegKind::Stroke, g).on_pass(k));
+            }
+            prev_end = Some((p.c, to));
+            prev_pass = k;
+            up = !up;
+        }
+        if own_branch.is_some() {
+            for leg in &mut legs[first_leg..] {
+                leg.reference = own_branch;
+            }
+        }
+        sub_paths.push(SubPathInfo {
+            name,
+            step_direction: *dir,
+            passes: group.clone(),
+        });
+    }
+    legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
+    if legs.is_empty() {
+        let why: Vec<&str> = air.dropped.iter().map(|(_, w)| w.as_str()).collect();
+        return Err(PathError::NothingWorkable(format!(
+            "no sub-path can be reached safely: {}",
+            why.join("; ")
+        )));
+    }
+    let region_area_m2 = match &problem.region.shape {
+        Some(shape) => shape.area(),
+        None => (hi.x - lo.x) * (hi.y - lo.y),
+    };
+    Ok(CoveragePath {
+        legs,
+        first_pass: groups.iter().map(|(group, _)| group[0]).collect(),
+        sub_paths,
+        uncovered,
+        region_area_m2,
+        split_note,
+        start_q: start_q.unwrap_or(probed.reference),
+        reference_q: probed.reference,
+    })
+}
+
+/// Whether the zigzag may step from pass `a` to pass `b` (neighbouring columns): their
+/// workable intervals overlap, and the disc stays in the region on the step at either end
+/// of the overlap (where the step runs depends on the zigzag's direction).
+fn step_inside(
+    shape: &crate::region::RegionShape,
+    overrun: &[f64; 4],
+    g: &PassGeometry,
+    a: &Pass,
+    b: &Pass,
+) -> bool {
+    let (Some((a0, a1)), Some((b0, b1))) = (a.interval, b.interval) else {
+        return false;
+    };
+    let (lo, hi) = (a0.max(b0), a1.min(b1));
+    if hi < lo {
+        return false;
+    }
+    let uv = |c: f64, s: f64| g.step_axis * c + g.stroke_axis * s;
+    [lo, hi].iter().all(|&s| {
+        let (p, q) = (uv(a.c, s), uv(b.c, s));
+        shape.segment_clear(&p, &q, g.r, overrun)
+    })
+}

@@ -1,0 +1,311 @@
+//! Coverage path (thesis §5.7, A.1–A.2): boustrophedon passes over the region, clipped to
+//! where the unit is statically stable and can grind, split into sub-paths whose lateral
+//! steps only move in directions the dynamic stability allows, joined by air moves.
+//!
+//! The stage's values live here: the probed region ([`probing`]), the path laid over it
+//! ([`build`]) and the air moves and cuts the retries ([`crate::retry`]) add to it.
+
+pub mod build;
+pub mod probing;
+
+use kinematics::JointVector;
+use nalgebra::{Vector2, Vector3};
+
+use crate::scenario::Limits;
+
+pub use build::build_path;
+pub use probing::probe_region;
+
+/// Height of air moves above the surface (m), at least: retract and approach go this far
+/// along the normal, or [`AIR_MARGIN_M`] beyond the scenario's clearance if that is more.
+pub const AIR_CLEARANCE_M: f64 = 0.03;
+/// How much further than the clearance a retract goes (m): the transfer that follows bends
+/// the tool's path, and the clearance must hold over the swept motion too.
+pub const AIR_MARGIN_M: f64 = 0.01;
+/// Spacing of the stability probes along each pass (m).
+pub use plan_format::{LegKind, SubPathInfo, Uncovered};
+
+pub const PROBE_SPACING_M: f64 = 0.02;
+
+/// How the air moves between sub-paths are laid out: a transfer that came too close to a
+/// surface is tried again retracted further and through a via posture further out (the
+/// stages of [`AIR_STAGES`]), and a sub-path no stage reaches safely is left out.
+#[derive(Debug, Clone, Default)]
+pub struct AirMoves {
+    /// (sub-path, stage): the air move to that sub-path uses `AIR_STAGES[stage]`. A sub-path
+    /// is named by its first pass here (splits renumber the sub-paths, not their passes).
+    pub stage: Vec<(usize, usize)>,
+    /// (sub-path, why): sub-paths no air move can reach safely.
+    pub dropped: Vec<(usize, String)>,
+    /// Passes shortened where the joint path could not follow them (in order).
+    pub cuts: Vec<PassCut>,
+    /// Passes entered by an air move instead of a step (the step there could not be
+    /// tracked): each starts a new sub-path.
+    pub splits: Vec<usize>,
+    /// Passes whose split found no safe air move: their step is cut back instead.
+    pub unsplittable: Vec<usize>,
+    /// (pass, posture): the sub-path starting at that pass (entered by an air move) works in
+    /// the branch of that reference posture instead of the path's; tried where the joint
+    /// path could not follow the pass in the branch it came in with.
+    pub branches: Vec<(usize, JointVector)>,
+}
+
+/// A pass shortened after tracking failed on it: what is left of its interval along the
+/// stroke axis (`None`: nothing), and the stretch given up.
+#[derive(Debug, Clone)]
+pub struct PassCut {
+    pub pass: usize,
+    pub keep: Option<(f64, f64)>,
+    pub lost: Uncovered,
+}
+
+/// An air move's shape: extra retract distance beyond [`AirMoves::base_lift`] (m), and the
+/// stand-off of the transfer's via posture beyond the retract height, above the middle of
+/// the transfer's ends (m; 0: straight in joint space, no via).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirStage {
+    pub extra_lift_m: f64,
+    pub via_m: f64,
+}
+
+/// The stages tried in turn for a transfer that fails.
+pub const AIR_STAGES: [AirStage; 6] = [
+    AirStage {
+        extra_lift_m: 0.0,
+        via_m: 0.0,
+    },
+    AirStage {
+        extra_lift_m: 0.0,
+        via_m: 0.05,
+    },
+    AirStage {
+        extra_lift_m: 0.02,
+        via_m: 0.05,
+    },
+    AirStage {
+        extra_lift_m: 0.04,
+        via_m: 0.1,
+    },
+    AirStage {
+        extra_lift_m: 0.08,
+        via_m: 0.2,
+    },
+    AirStage {
+        extra_lift_m: 0.15,
+        via_m: 0.35,
+    },
+];
+
+impl AirMoves {
+    /// Retract distance of the first stage (m).
+    pub fn base_lift(limits: &Limits) -> f64 {
+        AIR_CLEARANCE_M.max(limits.clearance_m + AIR_MARGIN_M)
+    }
+
+    /// The stage index of the air move to sub-path `g`.
+    pub fn stage_of(&self, g: usize) -> usize {
+        self.stage
+            .iter()
+            .rev()
+            .find(|(k, _)| *k == g)
+            .map_or(0, |(_, s)| *s)
+    }
+
+    /// The stage of the air move to sub-path `g`.
+    pub fn stage(&self, g: usize) -> AirStage {
+        AIR_STAGES[self.stage_of(g).min(AIR_STAGES.len() - 1)]
+    }
+
+    /// The reference posture of the sub-path starting at pass `k`, where it has its own.
+    pub fn branch_of(&self, k: usize) -> Option<JointVector> {
+        self.branches.iter().find(|(p, _)| *p == k).map(|(_, q)| *q)
+    }
+
+    /// True when pass `k` starts a sub-path of its own (entered by an air move).
+    pub(crate) fn starts_sub_path(&self, k: usize) -> bool {
+        self.splits.contains(&k) || self.branch_of(k).is_some()
+    }
+}
+
+/// One straight piece of the path, travelled from rest to rest (the path's direction is
+/// discontinuous at its ends, so the tool stops there).
+#[derive(Debug, Clone, Copy)]
+pub struct Leg {
+    pub start: Vector3<f64>,
+    pub end: Vector3<f64>,
+    pub kind: LegKind,
+    pub sub_path: usize,
+    /// Joint configuration at the end of a `Transfer` leg.
+    pub joint_target: Option<JointVector>,
+    /// The pass a stroke runs along, or a step leads to.
+    pub pass: Option<usize>,
+    /// The posture the tracker pulls the redundancy towards on this leg, where its sub-path
+    /// works in another branch than the path's reference (see [`AirMoves::branches`]).
+    pub reference: Option<JointVector>,
+}
+
+impl Leg {
+    pub(crate) fn new(
+        start: Vector3<f64>,
+        end: Vector3<f64>,
+        kind: LegKind,
+        sub_path: usize,
+    ) -> Self {
+        Leg {
+            start,
+            end,
+            kind,
+            sub_path,
+            joint_target: None,
+            pass: None,
+            reference: None,
+        }
+    }
+
+    pub(crate) fn on_pass(self, pass: usize) -> Self {
+        Leg {
+            pass: Some(pass),
+            ..self
+        }
+    }
+    pub fn contact(&self) -> bool {
+        matches!(self.kind, LegKind::Stroke | LegKind::Step)
+    }
+    pub fn length(&self) -> f64 {
+        (self.end - self.start).norm()
+    }
+}
+
+pub struct CoveragePath {
+    pub legs: Vec<Leg>,
+    /// The first pass of each sub-path a leg's `sub_path` indexes (dropped ones included),
+    /// which names it in [`AirMoves`].
+    pub first_pass: Vec<usize>,
+    pub sub_paths: Vec<SubPathInfo>,
+    pub uncovered: Vec<Uncovered>,
+    /// Region area the disc centre path is meant to cover (m²).
+    pub region_area_m2: f64,
+    /// What the split logic decided, for the summary.
+    pub split_note: String,
+    /// IK seed at the path's first point.
+    pub start_q: JointVector,
+    /// Posture the redundancy is pulled towards all along.
+    pub reference_q: JointVector,
+}
+
+/// Failure to build any path.
+#[derive(Debug, thiserror::Error)]
+pub enum PathError {
+    #[error("no part of the region can be ground: {0}")]
+    NothingWorkable(String),
+    #[error("no collision-free posture for the air move to the sub-path starting at pass {first_pass} at {at:?}")]
+    NoTransfer { first_pass: usize, at: [f64; 3] },
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct Pass {
+    /// Coordinate along the step axis.
+    pub(crate) c: f64,
+    /// The stretch of the pass line probed, along the stroke axis: the region's (a polygon
+    /// region's line can have several, each its own pass).
+    pub(crate) range: (f64, f64),
+    /// Workable interval along the stroke axis, if any.
+    pub(crate) interval: Option<(f64, f64)>,
+    pub(crate) step_plus: bool,
+    pub(crate) step_minus: bool,
+}
+
+/// The region's passes as probed: where each is workable, its allowed step directions and
+/// what is left out. The expensive part of the coverage path, done once per plan.
+pub struct ProbedRegion {
+    pub(crate) passes: Vec<Pass>,
+    pub(crate) uncovered: Vec<Uncovered>,
+    pub(crate) geometry: PassGeometry,
+    /// The strip of region (along the step axis) each pass is responsible for.
+    pub(crate) bands: Vec<(f64, f64)>,
+    pub(crate) reference: JointVector,
+    /// (pass, posture): passes workable further in another branch than the reference's.
+    pub(crate) branches: Vec<(usize, JointVector)>,
+}
+
+impl ProbedRegion {
+    /// The pass `k`'s coordinate along the step axis and its interval along the stroke axis.
+    pub fn pass(&self, k: usize) -> (f64, Option<(f64, f64)>) {
+        (self.passes[k].c, self.passes[k].interval)
+    }
+
+    /// Surface coordinates of (step coordinate `c`, stroke coordinate `a`).
+    pub fn uv(&self, c: f64, a: f64) -> Vector2<f64> {
+        self.geometry.step_axis * c + self.geometry.stroke_axis * a
+    }
+
+    /// Stroke coordinate of surface point `uv`.
+    pub fn stroke_coordinate(&self, uv: &Vector2<f64>) -> f64 {
+        uv.dot(&self.geometry.stroke_axis)
+    }
+
+    /// The path's reference posture: best-conditioned at the region's centre.
+    pub fn reference_q(&self) -> JointVector {
+        self.reference
+    }
+
+    /// The reference posture of pass `k`'s branch where probing found it workable further
+    /// in another than the path's.
+    pub fn branch_of(&self, k: usize) -> Option<JointVector> {
+        self.branches.iter().find(|(p, _)| *p == k).map(|(_, q)| *q)
+    }
+
+    pub fn band(&self, k: usize) -> f64 {
+        self.bands[k].1 - self.bands[k].0
+    }
+
+    /// The pass whose strip holds surface point `uv` (the nearest at the region's sides),
+    /// of a strip's several passes the one whose stretch is nearest.
+    pub fn pass_at(&self, uv: &Vector2<f64>) -> usize {
+        let c = uv.dot(&self.geometry.step_axis);
+        let first = self
+            .bands
+            .iter()
+            .position(|b| c < b.1)
+            .unwrap_or(self.bands.len() - 1);
+        let a = uv.dot(&self.geometry.stroke_axis);
+        let off = |k: usize| {
+            let (a0, a1) = self.passes[k].range;
+            (a0 - a).max(a - a1).max(0.0)
+        };
+        (first..self.bands.len())
+            .take_while(|&k| self.bands[k] == self.bands[first])
+            .min_by(|&x, &y| off(x).total_cmp(&off(y)))
+            .unwrap_or(first)
+    }
+}
+
+/// The region's pass axes.
+pub(crate) struct PassGeometry {
+    pub(crate) stroke_axis: Vector2<f64>,
+    pub(crate) step_axis: Vector2<f64>,
+    /// Disc radius.
+    pub(crate) r: f64,
+    /// Tool acceleration of the direction rules.
+    pub(crate) accel: f64,
+}
+
+/// One pass to probe: a stretch of the pass line of column `column` at step coordinate `c`.
+pub(crate) struct Lane {
+    pub(crate) column: usize,
+    pub(crate) c: f64,
+    pub(crate) range: (f64, f64),
+    pub(crate) n_probe: usize,
+}
+
+impl Lane {
+    pub(crate) fn new(column: usize, c: f64, range: (f64, f64)) -> Lane {
+        let n_probe = (((range.1 - range.0) / PROBE_SPACING_M).ceil() as usize).max(1);
+        Lane {
+            column,
+            c,
+            range,
+            n_probe,
+        }
+    }
+}
