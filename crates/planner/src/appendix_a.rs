@@ -22,9 +22,9 @@ use kinematics::{forward_kinematics, KinState};
 use nalgebra::Vector3;
 use zmp::{Margins, Wrench, GRAVITY};
 
-use crate::constraints::PathRows;
 use crate::joint_path::JointPath;
 use crate::model::Model;
+use crate::point_rows::PathRows;
 use crate::problem::Problem;
 
 /// Quasi-static ZMP of eq. A.9 with CoM accelerations `sign`·Δcᵢ/Δt².

@@ -6,8 +6,8 @@ use std::time::Instant;
 use kinematics::JointVector;
 use zmp::Margins;
 
-use crate::constraints::{estop_margins, map_stops, PathRows, PointRows};
 use crate::error::PlanError;
+use crate::estop::{estop_margins, map_stops};
 use crate::joint_path::{JointPath, PathPoint};
 use crate::joint_values::JointValues;
 use crate::model::Model;
@@ -17,6 +17,7 @@ use crate::plan::{
     finite_margin, LegInfo, PathInfo, Plan, PlaneInfo, ProcessInfo, RobotInfo, RoomInfo, Sample,
     Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
 };
+use crate::point_rows::{PathRows, PointRows};
 use crate::problem::Problem;
 use crate::timing::TimeProfile;
 

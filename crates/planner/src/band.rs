@@ -2,17 +2,17 @@
 //! only through their constant terms (the ZMP sums and torques at rest), so each corner's
 //! rows are the nominal rows' motion terms with the constant terms of the corner's wrench,
 //! evaluated at the point's pose. The time scaling then keeps every corner's rows, each
-//! corner through the same row sources as a single value ([`crate::constraints::LegConstraints::band`]).
+//! corner through the same row sources as a single value ([`crate::leg_constraints::LegConstraints::band`]).
 
 use kinematics::{forward_kinematics, static_torques, KinState};
 use plan_format::band::{Corner, ForceBand};
 use zmp::rows::rows_from_terms;
 use zmp::{static_terms, TorqueTerms, Wrench};
 
-use crate::constraints::{actuator_slack, wrench_under, PathRows, PointRows, MIN_NORMAL_FORCE_N};
 use crate::joint_path::{JointPath, PathPoint};
 use crate::model::Model;
 use crate::path::Leg;
+use crate::point_rows::{actuator_slack, wrench_under, PathRows, PointRows, MIN_NORMAL_FORCE_N};
 use crate::problem::Problem;
 
 /// The rows of every corner of a band, in [`ForceBand::corners`] order.

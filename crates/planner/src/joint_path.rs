@@ -80,6 +80,15 @@ pub enum JointPathError {
 }
 
 impl JointPathError {
+    /// The collision `hit` at point `p`.
+    pub fn collision(p: &PathPoint, hit: &kinematics::CollisionHit) -> Self {
+        JointPathError::Collision {
+            at_m: p.s,
+            tool: p.tool.into(),
+            what: hit.to_string(),
+        }
+    }
+
     /// Where the tool was when the joint path failed.
     pub fn tool(&self) -> Option<[f64; 3]> {
         match self {
@@ -400,11 +409,7 @@ pub fn collision_at(
             &problem.site.planes,
             Some(problem.site.contact_plane),
         )
-        .map(|hit| JointPathError::Collision {
-            at_m: p.s,
-            tool: p.tool.into(),
-            what: hit.to_string(),
-        })
+        .map(|hit| JointPathError::collision(p, &hit))
 }
 
 /// Samples a straight Cartesian leg from the current `q`, appending to `points`.

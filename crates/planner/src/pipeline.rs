@@ -2,19 +2,20 @@
 //! warm-started from the one before), so it runs on the calling thread leg by leg while the
 //! shared thread pool (rayon) builds the rows of, and collision-checks, the legs already
 //! tracked. The result
-//! is the same as [`crate::joint_path::track`] followed by [`crate::constraints::build`]
+//! is the same as [`crate::joint_path::track`] followed by [`crate::point_rows::build`]
 //! and [`crate::clearance::check_leg`] on every leg.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
-use kinematics::{JointVector, KinState};
+use kinematics::{CollisionModel, JointVector, KinState, Plane};
+use zmp::{ProcessParams, Surface};
 
-use crate::clearance::{check_leg, LegClearance};
-use crate::constraints::{self, point_rows, PathRows, PointRows};
-use crate::joint_path::{collision_at, track_legs, JointPath, JointPathError, PathPoint};
+use crate::clearance::{check_leg, ClearanceRules, LegCheck, LegClearance};
+use crate::joint_path::{track_legs, JointPath, JointPathError, PathPoint};
 use crate::model::Model;
 use crate::path::Leg;
+use crate::point_rows::{wrench_under, PathRows, PointRows, RowContext};
 use crate::problem::Problem;
 
 /// What a worker found on one leg.
@@ -82,79 +83,57 @@ pub(crate) fn kind_clearance(
     )
 }
 
-/// Tracks `legs` (as [`crate::joint_path::track`] does) and builds their rows for critical
-/// line `lambda` (%). Errors as `track`: a tracking failure first, else the first collision
-/// along the path, else the first clearance shortfall, each with the index of its leg;
-/// [`JointPathError::Cancelled`] once `cancel` is set (checked between legs).
+/// The legs to track: from `start_q`, the redundancy pulled towards `reference`, rows kept
+/// for critical line `lambda` (%).
+#[derive(Clone, Copy)]
+pub struct LegsToTrack<'a> {
+    pub legs: &'a [Leg],
+    pub start_q: &'a JointVector,
+    pub reference: &'a JointVector,
+    pub lambda: f64,
+}
+
+/// Tracks the legs (as [`crate::joint_path::track`] does) and builds their rows. Errors as
+/// `track`: a tracking failure first, else the first collision along the path, else the
+/// first clearance shortfall, each with the index of its leg; [`JointPathError::Cancelled`]
+/// once `cancel` is set (checked between legs).
 pub fn track_and_build(
     model: &Model,
     problem: &Problem,
     ws: &mut KinState,
-    legs: &[Leg],
-    start_q: &JointVector,
-    reference: &JointVector,
-    lambda: f64,
+    to_track: LegsToTrack,
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
     let threads = crate::parallel::thread_count();
-    track_and_build_on(
-        model, problem, ws, legs, start_q, reference, lambda, threads, cancel,
-    )
+    track_and_build_on(model, problem, ws, to_track, threads, cancel)
 }
 
-/// [`track_and_build`]: with `threads` ≤ 1 the serial `track` then `build` on this thread,
-/// otherwise overlapped on the shared pool.
-#[allow(clippy::too_many_arguments)]
+/// [`track_and_build`]: with `threads` ≤ 1 each leg's rows and checks on this thread as soon
+/// as it is tracked, otherwise overlapped on the shared pool.
 pub fn track_and_build_on(
     model: &Model,
     problem: &Problem,
     ws: &mut KinState,
-    legs: &[Leg],
-    start_q: &JointVector,
-    reference: &JointVector,
-    lambda: f64,
+    to_track: LegsToTrack,
     threads: usize,
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
+    let work = LegWork::of(model, problem, to_track);
+    let legs = to_track.legs;
+    let (start_q, reference) = (to_track.start_q, to_track.reference);
     let ds_max = problem.limits.segment_m;
-    if threads <= 1 {
-        let path = track_legs(
-            model,
-            problem,
-            ws,
-            legs,
-            start_q,
-            reference,
-            ds_max,
-            cancel,
-            |_, _| {},
-        )?;
-        let rows = constraints::build(model, problem, &path, legs, lambda);
-        let mut clearance = Vec::with_capacity(legs.len());
-        for (leg, range) in path.leg_ranges.iter().enumerate() {
-            let points = &path.points[range.clone()];
-            for p in points {
-                kinematics::forward_kinematics(&model.robot, ws, &p.q);
-                if let Some(hit) = collision_at(model, problem, ws, p) {
-                    return Err((leg, hit));
-                }
-            }
-            clearance.push(leg_clearance(model, problem, ws, &legs[leg], points));
-        }
-        first_clearance_failure(&path, &clearance)?;
-        return Ok(Tracked {
-            path,
-            rows,
-            clearance,
-            band: None,
-        });
-    }
-    // Each tracked leg becomes a task of the shared pool while tracking goes on here; the
-    // scope returns once every task has finished.
+    // Each tracked leg becomes a task of the shared pool (or is done here, with one thread)
+    // while tracking goes on here; the scope returns once every task has finished.
     let finished = Mutex::new(Vec::with_capacity(legs.len()));
     let stop = AtomicBool::new(false);
     let tracked = rayon::in_place_scope(|scope| {
-        let (finished, stop) = (&finished, &stop);
+        let (finished, stop, work) = (&finished, &stop, &work);
+        let keep = move |rows: LegRows| {
+            // Poisoned only by a panicking task, which the scope re-raises.
+            if let Ok(mut done) = finished.lock() {
+                done.push(rows);
+            }
+        };
         let tracked = track_legs(
             model,
             problem,
@@ -165,15 +144,13 @@ pub fn track_and_build_on(
             ds_max,
             cancel,
             |first, points| {
+                if threads <= 1 {
+                    return keep(work.leg(first, points));
+                }
                 let points = points.to_vec();
                 scope.spawn(move |_| {
-                    if stop.load(Ordering::Relaxed) {
-                        return;
-                    }
-                    let rows = leg_rows(model, problem, legs, lambda, first, &points);
-                    // Poisoned only by a panicking task, which the scope re-raises.
-                    if let Ok(mut done) = finished.lock() {
-                        done.push(rows);
+                    if !stop.load(Ordering::Relaxed) {
+                        keep(work.leg(first, &points));
                     }
                 });
             },
@@ -215,45 +192,70 @@ fn first_clearance_failure(path: &JointPath, clearance: &[LegClearance]) -> Resu
     Ok(())
 }
 
-/// Rows, the first collision and the clearance of one tracked leg (`first`: its first index
-/// in the path).
-fn leg_rows(
-    model: &Model,
-    problem: &Problem,
-    legs: &[Leg],
-    lambda: f64,
-    first: usize,
-    points: &[PathPoint],
-) -> LegRows {
-    let mut ws = KinState::new(&model.robot);
-    let mut collision = None;
-    let leg = &legs[points[0].leg];
-    let rules = problem.clearance_rules();
-    let mut clearance = crate::clearance::LegCheck::new(
-        &model.robot,
-        model.collision(),
-        &problem.site.planes,
-        problem.site.contact_plane,
-        &rules,
-        leg.kind,
-    );
-    let rows = points
-        .iter()
-        .map(|p| {
-            let r = point_rows(model, problem, &mut ws, p, legs, lambda);
-            // point_rows leaves ws at p's poses: the collision and clearance checks
-            // reuse them.
-            if collision.is_none() {
-                collision = collision_at(model, problem, &ws, p);
-            }
-            clearance.visit(&ws, p);
-            r
-        })
-        .collect();
-    LegRows {
-        first,
-        rows,
-        collision,
-        clearance: clearance.finish(),
+/// What is evaluated on every tracked leg, made once per tracking: the rows' context and
+/// wrench law, the room's planes and the clearance rules.
+struct LegWork<'a> {
+    robot: &'a kinematics::Robot,
+    collision: &'a CollisionModel,
+    rows: RowContext<'a>,
+    surface: &'a Surface,
+    process: &'a ProcessParams,
+    planes: &'a [Plane],
+    work_plane: usize,
+    rules: ClearanceRules,
+    legs: &'a [Leg],
+}
+
+impl<'a> LegWork<'a> {
+    fn of(model: &'a Model, problem: &'a Problem, to_track: LegsToTrack<'a>) -> Self {
+        LegWork {
+            robot: &model.robot,
+            collision: model.collision(),
+            rows: RowContext::of(model, problem, to_track.lambda),
+            surface: &problem.site.surface,
+            process: &problem.process,
+            planes: &problem.site.planes,
+            work_plane: problem.site.contact_plane,
+            rules: problem.clearance_rules(),
+            legs: to_track.legs,
+        }
+    }
+
+    /// Rows, the first collision and the clearance of one tracked leg (`first`: its first
+    /// index in the path).
+    fn leg(&self, first: usize, points: &[PathPoint]) -> LegRows {
+        let mut ws = KinState::new(self.robot);
+        let mut collision = None;
+        let leg = &self.legs[points[0].leg];
+        let (planes, work) = (self.planes, self.work_plane);
+        let mut clearance = LegCheck::new(
+            self.robot,
+            self.collision,
+            planes,
+            work,
+            &self.rules,
+            leg.kind,
+        );
+        let rows = points
+            .iter()
+            .map(|p| {
+                let wrench = wrench_under(self.surface, self.process, leg, &p.tool);
+                let r = self.rows.point_rows(&mut ws, p, wrench);
+                // point_rows leaves ws at p's poses: the collision and clearance checks
+                // reuse them.
+                if collision.is_none() {
+                    let hit = self.collision.check(self.robot, &ws, planes, Some(work));
+                    collision = hit.map(|hit| JointPathError::collision(p, &hit));
+                }
+                clearance.visit(&ws, p);
+                r
+            })
+            .collect();
+        LegRows {
+            first,
+            rows,
+            collision,
+            clearance: clearance.finish(),
+        }
     }
 }

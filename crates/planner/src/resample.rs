@@ -169,7 +169,7 @@ fn instant(c: &mut Ctx, plan: &Plan, src: &[Sample], i: usize, leg_end: usize, t
     // evaluate's motion pass is in ws: the torques of the same state.
     let tau = kinematics::joint_torques(&c.robot, &c.ws, &w.external());
     let mut points = 0;
-    let d = crate::constraints::stop_distance(
+    let d = crate::estop::stop_distance(
         plan.limits.stop_distance_m,
         (jac.fixed_rows::<3>(0) * dq).norm(),
         a.s + dsk,

@@ -23,7 +23,7 @@ use crate::path::build::build_path;
 use crate::path::{
     AirMoves, CoveragePath, Leg, LegKind, PassCut, PathError, ProbedRegion, Uncovered,
 };
-use crate::pipeline::{track_and_build, Tracked};
+use crate::pipeline::{track_and_build, LegsToTrack, Tracked};
 use crate::probe::Exclusion;
 use crate::problem::Problem;
 use crate::scenario::Mode;
@@ -122,21 +122,18 @@ fn attempt(
     };
     let lambda = problem.limits.critical_percent;
     let guard = if problem.mode == Mode::Optimal {
-        crate::constraints::GUARD_BAND_PERCENT
+        crate::point_rows::GUARD_BAND_PERCENT
     } else {
         0.0
     };
     let line = zmp::guarded_line(lambda, guard);
-    match track_and_build(
-        model,
-        problem,
-        ws,
-        &cov.legs,
-        &cov.start_q,
-        &cov.reference_q,
-        line,
-        cancel,
-    ) {
+    let to_track = LegsToTrack {
+        legs: &cov.legs,
+        start_q: &cov.start_q,
+        reference: &cov.reference_q,
+        lambda: line,
+    };
+    match track_and_build(model, problem, ws, to_track, cancel) {
         Ok(mut tracked) => {
             let mut cov = cov;
             account_footprint(problem, probed, &mut cov);

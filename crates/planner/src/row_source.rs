@@ -3,14 +3,16 @@
 //! a·s̈ + b·ṡ² + c ≤ 0 into a fixed-capacity [`RowBuf`], and may bound ṡ² at the point or s̈
 //! over the segment from it directly. The solver ([`crate::toppra`]) iterates over a
 //! [`RowSet`] without knowing what physics made a row: adding a constraint never touches it.
-//! The planner's own sources are in [`crate::constraints`].
+//! The planner's own sources are in [`crate::leg_constraints`].
 
 use zmp::{LinearRow, RowCapacity};
 
 /// Most rows all sources of a set may write at one point: the ZMP rows and the actuator
 /// rows of four parameter corners (a band over normal force and friction, see
 /// `docs/robust-band.md`).
-pub const POINT_ROWS: usize = 4 * (zmp::rows::MAX_ROWS + crate::constraints::MAX_TORQUE_ROWS);
+/// Most actuator rows at a point: two per joint for torques, two for accelerations.
+pub const MAX_TORQUE_ROWS: usize = 4 * kinematics::MAX_DOF;
+pub const POINT_ROWS: usize = 4 * (zmp::rows::MAX_ROWS + MAX_TORQUE_ROWS);
 
 /// The rows of one point, in the order the sources wrote them. Fixed capacity, no
 /// allocation: one buffer serves a whole pass.

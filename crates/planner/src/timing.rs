@@ -7,12 +7,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use kinematics::KinState;
 use zmp::Margins;
 
-use crate::constraints::{estop_cap, map_stops, LegConstraints, PathRows, PointRows};
 use crate::error::PlanError;
+use crate::estop::{estop_cap, map_stops};
 use crate::joint_path::JointPath;
+use crate::leg_constraints::LegConstraints;
 use crate::model::Model;
 use crate::path::CoveragePath;
 use crate::pipeline::Tracked;
+use crate::point_rows::{PathRows, PointRows};
 use crate::problem::Problem;
 use crate::row_source::min_keeping_nan;
 use crate::scenario::Mode;

@@ -207,9 +207,9 @@ fn probe_pass(
     let (lam, torque_use) = match problem.mode {
         crate::scenario::Mode::Optimal => (
             problem.limits.critical_percent
-                + crate::constraints::GUARD_BAND_PERCENT
-                + crate::constraints::STOP_EXTRA_PERCENT,
-            crate::constraints::STOP_TORQUE_USE,
+                + crate::point_rows::GUARD_BAND_PERCENT
+                + crate::estop::STOP_EXTRA_PERCENT,
+            crate::point_rows::STOP_TORQUE_USE,
         ),
         crate::scenario::Mode::AppendixA => (problem.limits.critical_percent, 1.0),
     };

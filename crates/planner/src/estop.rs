@@ -1,0 +1,203 @@
+//! The emergency stop from every point: how far it brakes, the cap on ṡ² it puts on the
+//! plan (its ZMP rows kept [`STOP_EXTRA_PERCENT`] inside the planned line, its actuators
+//! within [`STOP_TORQUE_USE`]), and its worst margins at the planned speed.
+
+use zmp::{Margins, SupportPolygon};
+
+use crate::joint_path::{JointPath, PathPoint};
+use crate::model::ActuatorLimits;
+use crate::point_rows::{PathRows, PointRows, STOP_TORQUE_USE};
+
+/// Extra margin (percentage points) the emergency stop keeps on top of the guard band: a stop
+/// brakes hard over a few samples, and the margins along it vary fastest.
+pub const STOP_EXTRA_PERCENT: f64 = 0.3;
+
+/// Path-parameter distance over which a stop from a point brakes: d_stop of tool travel
+/// (`tool_gain` = tool metres per unit of s, 1 on Cartesian legs), or what is left of the
+/// leg if that is shorter (the stop follows the path and the path ends there).
+pub fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) -> f64 {
+    (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s_i)
+}
+
+/// Points along a stop from point `i` of one leg's `points` over distance `d` where it is
+/// evaluated: every sample it passes, and the sample at or after its end (with the end's
+/// speed, ṡ = 0), as (distance from the start at which the state is evaluated, index in the
+/// leg).
+fn stop_points(points: &[PathPoint], i: usize, d: f64, mut visit: impl FnMut(f64, usize) -> bool) {
+    let s_i = points[i].s;
+    for (j, p) in points.iter().enumerate().skip(i) {
+        let x = (p.s - s_i).min(d);
+        if !visit(x, j) || x >= d {
+            return;
+        }
+    }
+}
+
+/// Cap on ṡ² at point `i` (at most `cap`: the point's speed cap, or a replan's lifted one
+/// where a faster state is still braking towards it) so that a category-1 stop (constant
+/// deceleration over the stop distance d, along the path) keeps every row satisfied,
+/// [`STOP_EXTRA_PERCENT`] inside the planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both
+/// linear in v². `rows` and `points` are one leg's, `i` indexes them.
+// The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+pub fn estop_cap(
+    polygon: &SupportPolygon,
+    lim: &ActuatorLimits,
+    rows: &[PointRows],
+    points: &[PathPoint],
+    i: usize,
+    d: f64,
+    cap: f64,
+) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let half_inv_d = 0.5 / d;
+    // Starting from the point's speed cap (the caller takes the minimum anyway) lets the
+    // actuator shortcut below apply from the first stop point on.
+    let mut cap = cap;
+    stop_points(points, i, d, |x, j| {
+        let f = 1.0 - x / d;
+        let z = &rows[j].zmp;
+        // The plan's lines moved in by the stop's extra margin, and N ≥ N_min as it is.
+        let zmp_rows = z
+            .edge_rows_inset(polygon, STOP_EXTRA_PERCENT)
+            .chain(z.normal_row().iter().copied());
+        // Row coef·v² + c ≤ 0: cap ← min(cap, −c/coef), dividing only when the cap shrinks;
+        // written so that a NaN row gives cap 0 (NaN.max(0) = 0), never no cap. False when
+        // the row fails even at rest (cap 0, nothing more to look at).
+        let row = |cap: &mut f64, coef: f64, c: f64| {
+            if coef > 0.0 {
+                if !(-c >= *cap * coef) {
+                    *cap = (-c / coef).max(0.0);
+                }
+            } else if !(c <= 0.0) {
+                *cap = 0.0;
+                return false;
+            }
+            true
+        };
+        for zmp::LinearRow { a, b, c } in zmp_rows {
+            if !row(&mut cap, -a * half_inv_d + b * f, c) {
+                return false;
+            }
+        }
+        // A category-1 stop brakes under power: the drives' torques (and accelerations) stay
+        // within their limits, |value₀ + coef·v²| ≤ limit as two rows per joint.
+        let p = &rows[j];
+        if cap.is_finite() && cap * half_inv_d.max(1.0) <= p.actuator_slack {
+            // Every |s̈| ≤ ṡ²/(2d) and ṡ² ≤ cap along the stop keeps each actuator row slack.
+            return true;
+        }
+        let t = &z.torque;
+        for k in 0..lim.dof {
+            let effort = STOP_TORQUE_USE * lim.effort[k];
+            if effort.is_finite() {
+                let coef = -t.sdd[k] * half_inv_d + t.sd2[k] * f;
+                if !row(&mut cap, coef, t.constant[k] - effort)
+                    || !row(&mut cap, -coef, -t.constant[k] - effort)
+                {
+                    return false;
+                }
+            }
+            let accel = STOP_TORQUE_USE * lim.accel[k];
+            if accel.is_finite() {
+                let coef = -p.dq[k] * half_inv_d + p.ddq[k] * f;
+                if !row(&mut cap, coef, -accel) || !row(&mut cap, -coef, -accel) {
+                    return false;
+                }
+            }
+        }
+        true
+    });
+    cap
+}
+
+/// The largest share of an actuator limit ([`ActuatorLimits::use_of`]) the stop from point
+/// `i` at speed² `v2` needs (at the points of [`estop_cap`]); at rest, standing still.
+pub fn estop_actuator_use(
+    lim: &ActuatorLimits,
+    rows: &[PointRows],
+    points: &[PathPoint],
+    i: usize,
+    d: f64,
+    v2: f64,
+) -> f64 {
+    let use_at = |j: usize, sdd: f64, x: f64| {
+        let (r, t) = (&rows[j], &rows[j].zmp.torque);
+        let tau = t.constant + t.sdd * sdd + t.sd2 * x;
+        lim.use_of(&tau, &(r.dq * sdd + r.ddq * x))
+    };
+    if d <= 0.0 || v2 == 0.0 {
+        return use_at(i, 0.0, 0.0);
+    }
+    let decel = -v2 / (2.0 * d);
+    let mut worst = 0.0f64;
+    stop_points(points, i, d, |x, j| {
+        worst = worst.max(use_at(j, decel, v2 * (1.0 - x / d)));
+        true
+    });
+    worst
+}
+
+/// `f(leg, point index in the leg, stop distance)` for the stop from every point, in path
+/// order, in one pass over the whole path split over the cores.
+pub fn map_stops<R: Send>(
+    d_stop_m: f64,
+    jp: &JointPath,
+    rows: &PathRows,
+    f: impl Fn(usize, usize, f64) -> R + Sync,
+) -> Vec<R> {
+    let mut at = Vec::with_capacity(jp.points.len());
+    for (leg, range) in jp.leg_ranges.iter().enumerate() {
+        at.extend((0..range.len()).map(|i| (leg, i)));
+    }
+    crate::parallel::map_chunks(
+        &at,
+        |chunk, _| {
+            chunk
+                .iter()
+                .map(|&(leg, i)| {
+                    let range = &jp.leg_ranges[leg];
+                    let d = stop_distance(
+                        d_stop_m,
+                        rows.leg(leg)[i].tool_dir.norm(),
+                        jp.points[range.start + i].s,
+                        jp.points[range.end - 1].s,
+                    );
+                    f(leg, i, d)
+                })
+                .collect::<Vec<R>>()
+        },
+        &(),
+    )
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// Worst margins reached by the stop from point `i` at speed² `v2` (at the points of
+/// [`estop_cap`]); at rest, the margins standing still.
+pub fn estop_margins(
+    polygon: &SupportPolygon,
+    rows: &[PointRows],
+    points: &[PathPoint],
+    i: usize,
+    d: f64,
+    v2: f64,
+) -> Margins {
+    let margins = |t: zmp::ZmpTerms| t.zmp().map_or(Margins::LIFT_OFF, |z| polygon.margins(&z));
+    if d <= 0.0 || v2 == 0.0 {
+        return margins(rows[i].zmp.terms_at(0.0, 0.0));
+    }
+    let mut worst = Margins {
+        s_long: f64::INFINITY,
+        s_lat: f64::INFINITY,
+    };
+    let decel = -v2 / (2.0 * d);
+    stop_points(points, i, d, |x, j| {
+        worst = worst.worst(&margins(rows[j].zmp.terms_at(decel, v2 * (1.0 - x / d))));
+        true
+    });
+    worst
+}

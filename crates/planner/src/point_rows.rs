@@ -1,0 +1,300 @@
+//! The rows at each path point (TOPP-RA style: the solver never knows which physics made a
+//! row): the ZMP critical lines and N > 0 from the zmp crate, joint torques and
+//! accelerations, and the tool and joint speeds as a cap on ṡ², built once per tracked path.
+
+use kinematics::{tool_velocity, JointVector, KinState};
+use zmp::rows::ZmpRows;
+use zmp::{zmp_rows, LinearRow, SupportPolygon, Wrench};
+
+use crate::joint_path::{JointPath, PathPoint};
+use crate::model::{ActuatorLimits, Model};
+use crate::path::Leg;
+use crate::problem::Problem;
+pub use crate::row_source::MAX_TORQUE_ROWS;
+
+/// The optimal mode plans this far inside the critical lines (percentage points) so that
+/// the ZMP between samples (where rows are not evaluated) stays inside them too.
+pub const GUARD_BAND_PERCENT: f64 = 0.2;
+/// Fraction of each joint's speed limit the plan uses at its samples, so that the joint
+/// speeds between samples (which vary with the path's curvature) stay within the limit.
+pub const JOINT_SPEED_USE: f64 = 0.999;
+/// Smallest vertical ground reaction accepted (N): well away from lift-off.
+pub const MIN_NORMAL_FORCE_N: f64 = 50.0;
+/// Fraction of each joint's effort (and acceleration) limit the plan uses at its samples,
+/// so that the torques between samples (which curve with the path) stay within the limit:
+/// the sub-region property test found a stretch of `stress.yaml` where the full limit at the
+/// samples gave 330.00096 N·m between them against 330 (2.9e-6 over, verify allows 1e-6);
+/// 1e-4 leaves thirty times that.
+pub const TORQUE_USE: f64 = 0.9999;
+/// Fraction used along an emergency stop: the planner evaluates a stop at the samples it
+/// passes, verify at 9 interpolated points, and a hard stop near a singularity went 1.3e-6
+/// above the limit between samples.
+pub const STOP_TORQUE_USE: f64 = 0.999;
+
+/// Constraints at one path point.
+#[derive(Debug, Clone, Copy)]
+pub struct PointRows {
+    /// ZMP rows, with the joint torques' affine terms.
+    pub zmp: ZmpRows,
+    /// q′ and q″ of the joint path (joint accelerations are q′s̈ + q″ṡ²).
+    pub dq: JointVector,
+    pub ddq: JointVector,
+    /// How much `max(s̈-coefficient scale, 1)·ṡ²` a stop may reach here before any actuator
+    /// row could bind: min over joints of (use·limit − |value at rest|) / (|s̈ coef| + |ṡ² coef|).
+    /// A stop whose bound stays below it skips the actuator rows (an exact shortcut).
+    pub actuator_slack: f64,
+    /// Cap on ṡ² from tool and joint speeds.
+    pub speed_cap: f64,
+    pub wrench: Wrench,
+    /// Tool velocity per unit ṡ: J_v(q)·q′.
+    pub tool_dir: nalgebra::Vector3<f64>,
+}
+
+impl PointRows {
+    /// The actuator rows at this point: |τ_i| ≤ `use_fraction`·effort_i for every joint with
+    /// a finite effort limit, and |q′_i s̈ + q″_i ṡ²| ≤ `use_fraction`·a_i for every joint with
+    /// an acceleration limit (at most [`MAX_TORQUE_ROWS`]).
+    pub fn actuator_rows(
+        &self,
+        lim: &ActuatorLimits,
+        use_fraction: f64,
+        mut row: impl FnMut(LinearRow),
+    ) {
+        let t = &self.zmp.torque;
+        for i in 0..lim.dof {
+            let (effort, accel) = (lim.effort[i], lim.accel[i]);
+            for sign in [1.0, -1.0] {
+                if effort.is_finite() {
+                    row(t.row(i, sign, use_fraction * effort));
+                }
+                if accel.is_finite() {
+                    row(LinearRow {
+                        a: sign * self.dq[i],
+                        b: sign * self.ddq[i],
+                        c: -use_fraction * accel,
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// See [`PointRows::actuator_slack`]: for |v₀ + a·s̈ + b·ṡ²| ≤ L with |s̈| ≤ g·ṡ²
+/// (g ≥ 1 the stop's deceleration per unit ṡ²), no row binds while g·ṡ² ≤ (L − |v₀|)/(|a| + |b|).
+pub fn actuator_slack(
+    lim: &ActuatorLimits,
+    t: &zmp::TorqueTerms,
+    dq: &JointVector,
+    ddq: &JointVector,
+) -> f64 {
+    let mut slack = f64::INFINITY;
+    let mut term = |limit: f64, v0: f64, a: f64, b: f64| {
+        if limit.is_finite() {
+            let room = (limit - v0.abs()) / (a.abs() + b.abs());
+            // A NaN or negative room leaves no slack (the rows are then evaluated).
+            slack = if room >= 0.0 {
+                slack.min(room)
+            } else {
+                f64::NEG_INFINITY
+            };
+        }
+    };
+    for k in 0..lim.dof {
+        term(
+            STOP_TORQUE_USE * lim.effort[k],
+            t.constant[k],
+            t.sdd[k],
+            t.sd2[k],
+        );
+        term(STOP_TORQUE_USE * lim.accel[k], 0.0, dq[k], ddq[k]);
+    }
+    slack
+}
+
+/// The rows of a whole joint path, kept per leg as the legs were built (in parallel): joining
+/// them into one buffer cost a tenth of the demo wall's plan (a 9 MB copy into fresh pages).
+/// Indexing by the path's point index finds the leg; hot loops take [`PathRows::leg`].
+#[derive(Debug, Clone, Default)]
+pub struct PathRows {
+    legs: Vec<Vec<PointRows>>,
+    /// Path index of each leg's first point.
+    starts: Vec<usize>,
+    len: usize,
+}
+
+impl PathRows {
+    /// Rows of consecutive legs, in path order.
+    pub fn from_legs(legs: Vec<Vec<PointRows>>) -> Self {
+        let mut starts = Vec::with_capacity(legs.len());
+        let mut len = 0;
+        for leg in &legs {
+            starts.push(len);
+            len += leg.len();
+        }
+        PathRows { legs, starts, len }
+    }
+
+    /// Rows of the whole path in path order, split into legs at `leg_ranges`.
+    pub fn split(all: Vec<PointRows>, leg_ranges: &[std::ops::Range<usize>]) -> Self {
+        Self::from_legs(leg_ranges.iter().map(|r| all[r.clone()].to_vec()).collect())
+    }
+
+    /// The rows of leg `l`, indexed from its first point.
+    pub fn leg(&self, l: usize) -> &[PointRows] {
+        &self.legs[l]
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Every point's rows in path order.
+    pub fn iter(&self) -> impl Iterator<Item = &PointRows> {
+        self.legs.iter().flatten()
+    }
+}
+
+impl std::ops::Index<usize> for PathRows {
+    type Output = PointRows;
+
+    fn index(&self, i: usize) -> &PointRows {
+        let leg = self.starts.partition_point(|&s| s <= i) - 1;
+        &self.legs[leg][i - self.starts[leg]]
+    }
+}
+
+/// Wrench at a point of `leg`.
+pub fn leg_wrench(problem: &Problem, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
+    wrench_under(&problem.site.surface, &problem.process, leg, tool)
+}
+
+/// Wrench at a point of `leg` under process `process` (a band's corner, or the scenario's).
+pub fn wrench_under(
+    surface: &zmp::Surface,
+    process: &zmp::ProcessParams,
+    leg: &Leg,
+    tool: &nalgebra::Vector3<f64>,
+) -> Wrench {
+    if leg.contact() {
+        Wrench::grinding(surface, process, &(leg.end - leg.start), *tool)
+    } else {
+        Wrench::zero(*tool)
+    }
+}
+
+/// Rows at every point of the joint path, for critical line `lambda` (%).
+pub fn build(
+    model: &Model,
+    problem: &Problem,
+    path: &JointPath,
+    legs: &[Leg],
+    lambda: f64,
+) -> PathRows {
+    let chunks = crate::parallel::map_chunks(
+        &path.points,
+        |chunk, ws| build_chunk(model, problem, ws, chunk, legs, lambda),
+        &KinState::new(&model.robot),
+    );
+    PathRows::split(chunks.into_iter().flatten().collect(), &path.leg_ranges)
+}
+
+fn build_chunk(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    points: &[PathPoint],
+    legs: &[Leg],
+    lambda: f64,
+) -> Vec<PointRows> {
+    points
+        .iter()
+        .map(|p| point_rows(model, problem, ws, p, legs, lambda))
+        .collect()
+}
+
+/// Rows at one path point; leaves `ws` at the point's forward kinematics (poses of `p.q`).
+pub fn point_rows(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    p: &PathPoint,
+    legs: &[Leg],
+    lambda: f64,
+) -> PointRows {
+    let wrench = leg_wrench(problem, &legs[p.leg], &p.tool);
+    RowContext::of(model, problem, lambda).point_rows(ws, p, wrench)
+}
+
+/// What the rows at a point are made of besides the point and its wrench: a scenario's, or
+/// a plan's when it is replanned.
+#[derive(Clone, Copy)]
+pub struct RowContext<'a> {
+    pub robot: &'a kinematics::Robot,
+    pub polygon: &'a SupportPolygon,
+    pub actuators: &'a ActuatorLimits,
+    pub tool_speed_m_s: f64,
+    /// Critical line the rows keep (%, guard band included).
+    pub lambda: f64,
+}
+
+impl<'a> RowContext<'a> {
+    pub fn of(model: &'a Model, problem: &'a Problem, lambda: f64) -> Self {
+        RowContext {
+            robot: &model.robot,
+            polygon: &model.polygon,
+            actuators: &model.actuators,
+            tool_speed_m_s: problem.limits.tool_speed_m_s,
+            lambda,
+        }
+    }
+
+    /// Rows at `p` under `wrench`; leaves `ws` at the point's forward kinematics.
+    pub fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
+        let robot = self.robot;
+        let zmp = zmp_rows(
+            robot,
+            ws,
+            &p.q,
+            &p.dq,
+            &p.ddq,
+            &wrench,
+            self.polygon,
+            self.lambda,
+            MIN_NORMAL_FORCE_N,
+        );
+        let tool_dir = tool_velocity(robot, ws, &p.dq);
+        PointRows {
+            dq: p.dq,
+            ddq: p.ddq,
+            actuator_slack: actuator_slack(self.actuators, &zmp.torque, &p.dq, &p.ddq),
+            zmp,
+            speed_cap: speed_cap(robot, self.tool_speed_m_s, &tool_dir, &p.dq),
+            wrench,
+            tool_dir,
+        }
+    }
+}
+
+/// Cap on ṡ² from the tool speed limit and the joints' speed limits at a point whose tool
+/// moves `tool_dir` per unit ṡ and whose joints `dq`.
+pub fn speed_cap(
+    robot: &kinematics::Robot,
+    tool_speed_m_s: f64,
+    tool_dir: &nalgebra::Vector3<f64>,
+    dq: &JointVector,
+) -> f64 {
+    // s is the tool's arc length, so its speed is ṡ·|J_v q′| with |J_v q′| = 1 up to the
+    // O(Δs²) error of the differenced q′; the cap uses the actual value.
+    let mut cap = (tool_speed_m_s / tool_dir.norm().max(1e-9)).powi(2);
+    for k in 0..robot.dof() {
+        let d = dq[k].abs();
+        if d > 1e-12 && !robot.is_locked(k) {
+            cap = cap.min((JOINT_SPEED_USE * robot.velocity_limit[k] / d).powi(2));
+        }
+    }
+    cap
+}
