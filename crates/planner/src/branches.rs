@@ -10,7 +10,7 @@ use nalgebra::Vector2;
 
 use crate::model::Model;
 use crate::path::{AirMoves, PassCut, ProbedRegion};
-use crate::probe::postures_at;
+use crate::probe::{differs, postures_at};
 use crate::problem::Problem;
 
 /// Branches tried for one pass (re-seeding in its own branch included).
@@ -108,32 +108,6 @@ fn set_branch(air: &mut AirMoves, k: usize, reference: Option<JointVector>) {
     if let Some(q) = reference {
         air.branches.push((k, q));
     }
-}
-
-/// The best-conditioned postures at `uv` in other branches than `reference`'s and each
-/// other's, at most [`MAX_BRANCHES_PER_PASS`] − 1.
-pub fn distinct_branches(
-    model: &Model,
-    problem: &Problem,
-    uv: &Vector2<f64>,
-    reference: &JointVector,
-) -> Vec<JointVector> {
-    let mut out: Vec<JointVector> = Vec::new();
-    for q in postures_at(model, problem, uv) {
-        if out.len() + 1 >= MAX_BRANCHES_PER_PASS {
-            break;
-        }
-        if differs(model, &q, reference) && out.iter().all(|o| differs(model, &q, o)) {
-            out.push(q);
-        }
-    }
-    out
-}
-
-/// True when some free joint of `a` and `b` differs by more than [`BRANCH_SEPARATION`].
-fn differs(model: &Model, a: &JointVector, b: &JointVector) -> bool {
-    let robot = &model.robot;
-    (0..robot.dof()).any(|j| !robot.is_locked(j) && (a[j] - b[j]).abs() > BRANCH_SEPARATION)
 }
 
 /// The reference postures to try for a failed pass: its own branch re-seeded from the air

@@ -33,7 +33,7 @@ pub fn solve_cancellable(
 ) -> Result<Trajectory, PlanError> {
     let started = Instant::now();
     let mut ws = KinState::new(&model.robot);
-    let probed = probe_region(model, problem, &mut ws);
+    let probed = probe_region(model, problem);
     let (cov, tracked, profile) = track_and_time(model, problem, &mut ws, &probed, cancel)?;
     let plan = assemble(model, problem, &cov, &tracked, &profile, started);
     check_finite(&plan)?;

@@ -2,14 +2,18 @@
 //! stable-zone clipping.
 
 use kinematics::{
-    joint_accel_for_tool_accel, solve_ik, solve_ik_with_restarts, IkError, IkOptions, JointVector,
-    KinState, PostureObjective,
+    joint_accel_for_tool_accel, solve_ik, solve_ik_with_restarts, CollisionScene, IkError,
+    IkOptions, IkTarget, JointVector, KinState, PostureObjective,
 };
 use nalgebra::{Vector2, Vector3};
 use zmp::{evaluate, Margins, Wrench};
 
+use crate::estop::STOP_EXTRA_PERCENT;
 use crate::model::Model;
-use crate::problem::Problem;
+use crate::path::{Lane, Pass, PassGeometry, Uncovered, PROBE_SPACING_M};
+use crate::point_rows::{GUARD_BAND_PERCENT, STOP_TORQUE_USE};
+use crate::problem::{Problem, Site};
+use crate::scenario::Mode;
 
 pub use plan_format::Exclusion;
 
@@ -50,8 +54,8 @@ pub fn reference_posture(
 /// ([`REFERENCE_SEEDS`]), best-conditioned first (ties to the earlier seed). Several may be
 /// the same posture.
 pub fn postures_at(model: &Model, problem: &Problem, uv: &Vector2<f64>) -> Vec<JointVector> {
-    let target = problem.site.tool_target(&problem.site.surface.point(uv));
-    let scene = problem.site.collision_scene(model.collision());
+    let target = tool_target(&problem.site, &problem.site.surface.point(uv));
+    let scene = collision_scene(&problem.site, model);
     let seeds: Vec<usize> = (0..=REFERENCE_SEEDS).collect();
     // Seeds are independent: solve them on all cores, keep the best-conditioned solution
     // (ties to the earliest seed, so the result does not depend on the core count).
@@ -104,8 +108,8 @@ pub fn probe_static(
     reference: &JointVector,
     fallback: bool,
 ) -> Result<Probe, Exclusion> {
-    let target = problem.site.tool_target(&problem.site.surface.point(uv));
-    let scene = problem.site.collision_scene(model.collision());
+    let target = tool_target(&problem.site, &problem.site.surface.point(uv));
+    let scene = collision_scene(&problem.site, model);
     // A probe 2 cm from a solved neighbour converges in a handful of iterations; one that
     // needs dozens is at a singularity or out of reach, so stop early.
     let opts = IkOptions {
@@ -208,12 +212,12 @@ pub fn air_posture(
     point: &Vector3<f64>,
     reference: &JointVector,
 ) -> Option<JointVector> {
-    let target = problem.site.tool_target(point);
+    let target = tool_target(&problem.site, point);
     let posture = PostureObjective {
         reference: *reference,
         gain: 0.05,
     };
-    let scene = problem.site.collision_scene(model.collision());
+    let scene = collision_scene(&problem.site, model);
     solve_ik_with_restarts(
         &model.robot,
         ws,
@@ -226,4 +230,302 @@ pub fn air_posture(
     )
     .ok()
     .map(|s| s.q)
+}
+
+/// Collision environment: the room's planes, the tool allowed to touch the worked surface.
+fn collision_scene<'a>(site: &'a Site, model: &'a Model) -> CollisionScene<'a> {
+    CollisionScene {
+        model: model.collision(),
+        planes: &site.planes,
+        contact_plane: Some(site.contact_plane),
+    }
+}
+
+/// IK target with the tool at `point` (S) and the disc flat on the worked surface.
+fn tool_target(site: &Site, point: &Vector3<f64>) -> IkTarget {
+    IkTarget {
+        position: *point,
+        axis: site.surface.tool_axis(),
+    }
+}
+
+/// A probed pass: what of it is workable, the stretches left out, and the reference posture
+/// of its branch where that is not the path's.
+pub(crate) type ProbedLane = (Pass, Vec<Uncovered>, Option<JointVector>);
+
+/// Every lane probed (in parallel: each is warm-started from the reference posture alone) in
+/// its best branch, and that reference: the best-conditioned posture at the region's
+/// `centre` (the home posture if none is found there).
+pub(crate) fn probe_lanes(
+    model: &Model,
+    problem: &Problem,
+    g: &PassGeometry,
+    lanes: &[Lane],
+    centre: &Vector2<f64>,
+) -> (JointVector, Vec<ProbedLane>) {
+    let reference = postures_at(model, problem, centre)
+        .first()
+        .copied()
+        .unwrap_or(model.home_q());
+    let ks: Vec<usize> = (0..lanes.len()).collect();
+    let probed = crate::parallel::map_heavy_chunks(
+        &ks,
+        |chunk, ws| {
+            chunk
+                .iter()
+                .map(|&k| probe_in_best_branch(model, problem, ws, g, k, &lanes[k], &reference))
+                .collect::<Vec<_>>()
+        },
+        &KinState::new(&model.robot),
+    );
+    (reference, probed.into_iter().flatten().collect())
+}
+
+/// Pass `k` (`lane`) probed in the branch of `reference`, and where that leaves part of it
+/// out, in the distinct best-conditioned branches at the middle of what is left out: the
+/// branch whose workable interval is longest (its reference posture, if not `reference`).
+fn probe_in_best_branch(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    g: &PassGeometry,
+    k: usize,
+    lane: &Lane,
+    reference: &JointVector,
+) -> ProbedLane {
+    let (pass, gaps) = probe_pass(model, problem, ws, g, k, lane, reference);
+    let length = |p: &Pass| p.interval.map_or(-1.0, |(a0, a1)| a1 - a0);
+    let full = lane.range.1 - lane.range.0;
+    let Some(gap) = gaps.first() else {
+        return (pass, gaps, None);
+    };
+    if length(&pass) >= full - 1e-9 {
+        return (pass, gaps, None);
+    }
+    let middle = (Vector2::from(gap.from_uv) + Vector2::from(gap.to_uv)) / 2.0;
+    let mut best = (pass, gaps, None);
+    for q in distinct_branches(model, problem, &middle, reference) {
+        let (p, gaps) = probe_pass(model, problem, ws, g, k, lane, &q);
+        if length(&p) > length(&best.0) + PROBE_SPACING_M {
+            best = (p, gaps, Some(q));
+        }
+    }
+    best
+}
+
+/// What holding still must satisfy at a probed point: the critical line (%) and the fraction
+/// of the effort limits. In the optimal mode the emergency stop's rows apply at rest too (its
+/// extra margin on the guard band, its fraction of the effort limits): a point that passes
+/// the probe but not those could only be crossed at zero speed.
+struct Hold {
+    lam: f64,
+    torque_use: f64,
+}
+
+impl Hold {
+    fn of(problem: &Problem) -> Self {
+        match problem.mode {
+            Mode::Optimal => Hold {
+                lam: problem.limits.critical_percent + GUARD_BAND_PERCENT + STOP_EXTRA_PERCENT,
+                torque_use: STOP_TORQUE_USE,
+            },
+            Mode::AppendixA => Hold {
+                lam: problem.limits.critical_percent,
+                torque_use: 1.0,
+            },
+        }
+    }
+}
+
+/// Probes pass `k` (`lane`): its longest workable interval along the stroke axis, the step
+/// directions allowed all along it, and the stretches left out.
+fn probe_pass(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    g: &PassGeometry,
+    k: usize,
+    lane: &Lane,
+    reference: &JointVector,
+) -> (Pass, Vec<Uncovered>) {
+    let (c, (a_lo, a_hi), n_probe) = (lane.c, lane.range, lane.n_probe);
+    let uv = |c: f64, a: f64| g.step_axis * c + g.stroke_axis * a;
+    let a_of = |i: usize| a_lo + (a_hi - a_lo) * i as f64 / n_probe as f64;
+    let hold = Hold::of(problem);
+    let mut seed = *reference;
+    let mut ok: Vec<Option<JointVector>> = Vec::with_capacity(n_probe + 1);
+    let mut reasons = Vec::with_capacity(n_probe + 1);
+    for i in 0..=n_probe {
+        // Restarts only until the pass has a first workable point: after that the joint path
+        // follows one branch continuously, so a point reachable only on another branch is not
+        // workable for it either.
+        let fallback = !ok.iter().any(|p| p.is_some());
+        let res = probe_static(
+            model,
+            problem,
+            ws,
+            &uv(c, a_of(i)),
+            &seed,
+            reference,
+            fallback,
+        )
+        .and_then(|p| workable(model, problem, ws, g, &hold, p));
+        match res {
+            Ok(p) => {
+                seed = p.q;
+                ok.push(Some(p.q));
+                reasons.push(None);
+            }
+            Err(e) => {
+                ok.push(None);
+                reasons.push(Some(e));
+            }
+        }
+    }
+    let best = longest_run(&ok);
+    let mut gaps = Vec::new();
+    let mut report = |i0: usize, i1: usize| {
+        // Probes i0..=i1 are outside the run.
+        let reason = reasons[i0..=i1]
+            .iter()
+            .flatten()
+            .next()
+            .copied()
+            .unwrap_or(Exclusion::Unreachable);
+        let (a0, a1) = (a_of(i0), a_of(i1));
+        let len = (a1 - a0).abs() + (a_hi - a_lo) / n_probe as f64;
+        gaps.push(Uncovered {
+            pass: k,
+            from_uv: uv(c, a0).into(),
+            to_uv: uv(c, a1).into(),
+            area_m2: len.min(a_hi - a_lo + 2.0 * g.r) * lane.width,
+            reason,
+            detail: None,
+            polygon_uv: Vec::new(),
+        });
+    };
+    let interval = match best {
+        Some((s, e)) => {
+            if s > 0 {
+                report(0, s - 1);
+            }
+            if e < ok.len() - 1 {
+                report(e + 1, ok.len() - 1);
+            }
+            Some((a_of(s), a_of(e)))
+        }
+        None => {
+            report(0, ok.len() - 1);
+            None
+        }
+    };
+    let (mut plus, mut minus) = (interval.is_some(), interval.is_some());
+    if let Some((s, e)) = best {
+        for q in ok[s..=e].iter().flatten() {
+            plus &= direction_allowed(model, problem, ws, q, &g.step_axis, g.accel);
+            minus &= direction_allowed(model, problem, ws, q, &(-g.step_axis), g.accel);
+        }
+    }
+    let pass = Pass {
+        c,
+        range: lane.range,
+        interval,
+        step_plus: plus,
+        step_minus: minus,
+    };
+    (pass, gaps)
+}
+
+/// The first and last index of the longest run of workable probes, if any (ties to the
+/// first).
+fn longest_run(ok: &[Option<JointVector>]) -> Option<(usize, usize)> {
+    let (mut best, mut run_start) = (None::<(usize, usize)>, None);
+    for i in 0..=ok.len() {
+        let good = i < ok.len() && ok[i].is_some();
+        match (good, run_start) {
+            (true, None) => run_start = Some(i),
+            (false, Some(s)) => {
+                if best.is_none_or(|(bs, be)| i - 1 - s > be - bs) {
+                    best = Some((s, i - 1));
+                }
+                run_start = None;
+            }
+            _ => {}
+        }
+    }
+    best
+}
+
+/// A statically stable probe `p` checked for the rest of what makes it workable: not near a
+/// singularity, stable while grinding along the strokes at rest, and holding the pose at
+/// rest (in the air and grinding in any direction of the zigzag) within the effort limits.
+fn workable(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    g: &PassGeometry,
+    hold: &Hold,
+    p: Probe,
+) -> Result<Probe, Exclusion> {
+    // One forward kinematics for both checks.
+    kinematics::forward_kinematics(&model.robot, ws, &p.q);
+    let surface = &problem.site.surface;
+    let rate = [g.stroke_axis, g.step_axis]
+        .iter()
+        .map(|d| joint_accel_for_tool_accel(&model.robot, ws, &surface.direction(d)).amax())
+        .fold(0.0, f64::max);
+    if rate > MAX_JOINT_RATE_PER_M {
+        return Err(Exclusion::NearSingular);
+    }
+    // Grinding at rest: the static terms with each direction's wrench.
+    let tool = ws.tool_pose(&model.robot).translation.vector;
+    let grinding =
+        |d: &Vector2<f64>| Wrench::grinding(surface, &problem.process, &surface.direction(d), tool);
+    let grind_ok = [g.stroke_axis, -g.stroke_axis].iter().all(|d| {
+        zmp::static_terms(&model.robot, ws, &grinding(d))
+            .zmp()
+            .is_some_and(|z| model.polygon.margins(&z).min() >= hold.lam)
+    });
+    if !grind_ok {
+        return Err(Exclusion::UnstableWhileGrinding);
+    }
+    let holds = |w: &Wrench| {
+        let tau = kinematics::static_torques(&model.robot, ws, &w.external());
+        (0..model.robot.dof())
+            .all(|k| tau[k].abs() <= hold.torque_use * model.robot.effort_limit[k])
+    };
+    let dirs = [g.stroke_axis, -g.stroke_axis, g.step_axis, -g.step_axis];
+    let torque_ok = holds(&Wrench::zero(tool)) && dirs.iter().all(|d| holds(&grinding(d)));
+    if torque_ok {
+        Ok(p)
+    } else {
+        Err(Exclusion::Torque)
+    }
+}
+
+/// The best-conditioned postures at `uv` in other branches than `reference`'s and each
+/// other's, at most [`crate::branches::MAX_BRANCHES_PER_PASS`] − 1.
+pub fn distinct_branches(
+    model: &Model,
+    problem: &Problem,
+    uv: &Vector2<f64>,
+    reference: &JointVector,
+) -> Vec<JointVector> {
+    let mut out: Vec<JointVector> = Vec::new();
+    for q in postures_at(model, problem, uv) {
+        if out.len() + 1 >= crate::branches::MAX_BRANCHES_PER_PASS {
+            break;
+        }
+        if differs(model, &q, reference) && out.iter().all(|o| differs(model, &q, o)) {
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// True when some free joint of `a` and `b` differs by more than [`crate::branches::BRANCH_SEPARATION`].
+pub(crate) fn differs(model: &Model, a: &JointVector, b: &JointVector) -> bool {
+    let robot = &model.robot;
+    (0..robot.dof())
+        .any(|j| !robot.is_locked(j) && (a[j] - b[j]).abs() > crate::branches::BRANCH_SEPARATION)
 }

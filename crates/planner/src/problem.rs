@@ -4,7 +4,7 @@
 //! [`crate::ScenarioSpec`]; either way it is validated once, against the [`crate::Model`] it
 //! is planned with, and trusted inside.
 
-use kinematics::{CollisionModel, Plane};
+use kinematics::Plane;
 use nalgebra::{Vector2, Vector3};
 use zmp::{ProcessParams, Surface};
 
@@ -22,26 +22,6 @@ pub struct Site {
 }
 
 impl Site {
-    /// Collision environment: the room's planes, the tool allowed to touch the worked surface.
-    pub fn collision_scene<'a>(
-        &'a self,
-        model: &'a CollisionModel,
-    ) -> kinematics::CollisionScene<'a> {
-        kinematics::CollisionScene {
-            model,
-            planes: &self.planes,
-            contact_plane: Some(self.contact_plane),
-        }
-    }
-
-    /// IK target with the tool at `point` (S) and the disc flat on the worked surface.
-    pub fn tool_target(&self, point: &Vector3<f64>) -> kinematics::IkTarget {
-        kinematics::IkTarget {
-            position: *point,
-            axis: self.surface.tool_axis(),
-        }
-    }
-
     /// Where the robot's centre line (S) meets the surface, in surface coordinates.
     pub fn robot_centre_uv(&self) -> Vector2<f64> {
         self.surface.coordinates(&Vector3::zeros())

@@ -256,7 +256,8 @@ impl RegionShape {
 
     /// The region's intervals along the horizontal line v = `v` (a raster row), in u.
     pub fn row(&self, v: f64) -> Vec<Interval> {
-        union(self.line_intervals(&Vector2::new(0.0, 1.0), &Vector2::new(1.0, 0.0), v))
+        let intervals = self.line_intervals(&Vector2::new(0.0, 1.0), &Vector2::new(1.0, 0.0), v);
+        union(intervals)
     }
 }
 

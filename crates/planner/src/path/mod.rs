@@ -293,16 +293,19 @@ pub(crate) struct PassGeometry {
 /// One pass to probe: a stretch of the pass line of column `column` at step coordinate `c`.
 pub(crate) struct Lane {
     pub(crate) column: usize,
+    /// Width of the region strip the pass covers (m).
+    pub(crate) width: f64,
     pub(crate) c: f64,
     pub(crate) range: (f64, f64),
     pub(crate) n_probe: usize,
 }
 
 impl Lane {
-    pub(crate) fn new(column: usize, c: f64, range: (f64, f64)) -> Lane {
+    pub(crate) fn new(column: usize, c: f64, range: (f64, f64), width: f64) -> Lane {
         let n_probe = (((range.1 - range.0) / PROBE_SPACING_M).ceil() as usize).max(1);
         Lane {
             column,
+            width,
             c,
             range,
             n_probe,
