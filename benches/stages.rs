@@ -8,9 +8,12 @@ use std::time::Instant;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::KinState;
 use planner::constraints::GUARD_BAND_PERCENT;
-use planner::path::{build_path, probe_region, AirMoves};
-use planner::pipeline::track_and_build;
-use planner::planner::{assemble, time_scale};
+use planner::assemble::assemble;
+use planner::path::build::build_path;
+use planner::path::probing::probe_region;
+use planner::path::AirMoves;
+use planner::pipeline::{track_and_build, LegsToTrack};
+use planner::timing::time_scale;
 
 fn stages(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -20,21 +23,18 @@ fn stages(c: &mut Criterion) {
     let never = AtomicBool::new(false);
     let mut ws = KinState::new(&sc.model.robot);
     let lambda = sc.problem.limits.critical_percent + GUARD_BAND_PERCENT;
-    let probed = probe_region(&sc.model, &sc.problem, &mut ws);
+    let probed = probe_region(&sc.model, &sc.problem);
     let air = AirMoves::default();
     let cov = build_path(&sc.model, &sc.problem, &mut ws, &probed, &air).expect("path");
-    let tracked = track_and_build(
-        &sc.model,
-        &sc.problem,
-        &mut ws,
-        &cov.legs,
-        &cov.start_q,
-        &cov.reference_q,
+    let to_track = LegsToTrack {
+        legs: &cov.legs,
+        start_q: &cov.start_q,
+        reference: &cov.reference_q,
         lambda,
-        &never,
-    )
-    .expect("tracked");
-    let (x, u) =
+    };
+    let tracked =
+        track_and_build(&sc.model, &sc.problem, &mut ws, to_track, &never).expect("tracked");
+    let profile =
         time_scale(&sc.model, &sc.problem, &mut ws, &cov, &tracked, &never).expect("scaled");
 
     let mut g = c.benchmark_group("stages_v1_wall_1mm");
@@ -43,24 +43,14 @@ fn stages(c: &mut Criterion) {
         b.iter(|| planner::Scenario::from_str(black_box(&text), &path).expect("scenario"))
     });
     g.bench_function("2_probe_region", |b| {
-        b.iter(|| probe_region(&sc.model, &sc.problem, &mut ws))
+        b.iter(|| probe_region(&sc.model, &sc.problem))
     });
     g.bench_function("3_build_path", |b| {
         b.iter(|| build_path(&sc.model, &sc.problem, &mut ws, &probed, &air).expect("path"))
     });
     g.bench_function("4_track_rows_checks", |b| {
         b.iter(|| {
-            track_and_build(
-                &sc.model,
-                &sc.problem,
-                &mut ws,
-                &cov.legs,
-                &cov.start_q,
-                &cov.reference_q,
-                lambda,
-                &never,
-            )
-            .expect("tracked")
+            track_and_build(&sc.model, &sc.problem, &mut ws, to_track, &never).expect("tracked")
         })
     });
     g.bench_function("4a_track_only", |b| {
@@ -86,17 +76,12 @@ fn stages(c: &mut Criterion) {
     });
     g.bench_function("6_assemble", |b| {
         b.iter(|| {
-            let (jp, rows) = (&tracked.path, &tracked.rows);
             assemble(
                 &sc.model,
                 &sc.problem,
                 &cov,
-                jp,
-                rows,
-                &tracked.clearance,
-                tracked.band.as_ref(),
-                &x,
-                &u,
+                &tracked,
+                &profile,
                 Instant::now(),
             )
         })

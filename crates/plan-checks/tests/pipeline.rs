@@ -8,7 +8,7 @@ use kinematics::KinState;
 use nalgebra::Vector2;
 use planner::joint_path::{track, JointPathError};
 use planner::path::{Leg, LegKind};
-use planner::pipeline::track_and_build_on;
+use planner::pipeline::{track_and_build_on, LegsToTrack};
 
 #[test]
 fn overlapped_pass_equals_track_then_build() {
@@ -16,10 +16,12 @@ fn overlapped_pass_equals_track_then_build() {
     let mut ws = KinState::new(&sc.model.robot);
     // The transfer to SE2 keeps its clearance only retracted further or through a via
     // posture: the coverage path as the planner lays it out.
-    let (cov, _) = planner::planner::track_with_safe_air_moves(
+    let probed = planner::path::probing::probe_region(&sc.model, &sc.problem);
+    let (cov, _) = planner::retry::track_with_safe_air_moves(
         &sc.model,
         &sc.problem,
         &mut ws,
+        &probed,
         &AtomicBool::new(false),
     )
     .unwrap();
@@ -37,16 +39,20 @@ fn overlapped_pass_equals_track_then_build() {
     let serial_rows =
         planner::constraints::build(&sc.model, &sc.problem, &serial, &cov.legs, lambda);
     assert!(cov.legs.len() > 4, "several legs exercise the queue");
-    // Two and three threads (whatever this machine has): the queue and its workers run.
-    for threads in [2, 3] {
+    // One thread (each leg's rows as soon as it is tracked), two and three (whatever this
+    // machine has: the queue and its workers run).
+    for threads in [1, 2, 3] {
+        let to_track = LegsToTrack {
+            legs: &cov.legs,
+            start_q: &cov.start_q,
+            reference: &cov.reference_q,
+            lambda,
+        };
         let t = track_and_build_on(
             &sc.model,
             &sc.problem,
             &mut ws,
-            &cov.legs,
-            &cov.start_q,
-            &cov.reference_q,
-            lambda,
+            to_track,
             threads,
             &AtomicBool::new(false),
         )
@@ -114,17 +120,13 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
         0.001,
     );
     let never = AtomicBool::new(false);
-    let overlapped = track_and_build_on(
-        &sc.model,
-        &sc.problem,
-        &mut ws,
-        &legs,
-        &start_q,
-        &reference,
-        10.0,
-        2,
-        &never,
-    );
+    let to_track = LegsToTrack {
+        legs: &legs,
+        start_q: &start_q,
+        reference: &reference,
+        lambda: 10.0,
+    };
+    let overlapped = track_and_build_on(&sc.model, &sc.problem, &mut ws, to_track, 2, &never);
     let at_m = |r: Result<_, JointPathError>| match r {
         Err(JointPathError::Collision { at_m, what, .. }) => (at_m, what),
         Err(e) => panic!("expected a collision, got: {e}"),
