@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::KinState;
-use planner::constraints::GUARD_BAND_PERCENT;
 use planner::assemble::assemble;
+use planner::constraints::GUARD_BAND_PERCENT;
 use planner::path::build::build_path;
 use planner::path::probing::probe_region;
 use planner::path::AirMoves;

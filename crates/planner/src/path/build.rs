@@ -1,7 +1,7 @@
 //! Laying the coverage path over a probed region: the passes grouped into sub-paths by the
 //! step-direction rules, chained inside a polygon, and joined by steps and air moves.
 
-use kinematics::KinState;
+use kinematics::{JointVector, KinState};
 use nalgebra::Vector3;
 
 use super::{
@@ -11,6 +11,7 @@ use super::{
 use crate::model::Model;
 use crate::probe::Exclusion;
 use crate::problem::Problem;
+use crate::region::RegionShape;
 use crate::scenario::Split;
 
 /// The coverage path over a probed region, with the air moves and pass cuts of `air`.
@@ -21,12 +22,79 @@ pub fn build_path(
     probed: &ProbedRegion,
     air: &AirMoves,
 ) -> Result<CoveragePath, PathError> {
-    let g = &probed.geometry;
-    let (step_axis, r) = (g.step_axis, g.r);
+    let (passes, mut uncovered, workable) = workable_passes(probed, air)?;
+    let centre_c = problem
+        .site
+        .robot_centre_uv()
+        .dot(&probed.geometry.step_axis);
+    let (groups, split_note) = direction_groups(problem.split, &passes, &workable, centre_c);
+    let groups = match &problem.region.shape {
+        None => groups,
+        Some(shape) => chain_groups(shape, &problem.region.overrun_m, probed, &passes, groups),
+    };
+    let groups = split_groups(probed, air, groups);
+    let mut layout = Layout {
+        probed,
+        air,
+        passes: &passes,
+        legs: Vec::new(),
+        sub_paths: Vec::new(),
+        start_q: None,
+    };
+    for (g, (group, dir)) in groups.iter().enumerate() {
+        let key = group[0];
+        if let Some((_, why)) = air.dropped.iter().find(|(k, _)| *k == key) {
+            uncovered.extend(dropped_passes(probed, &passes, group, why));
+            continue;
+        }
+        let name = if groups.len() == 1 {
+            "SE".to_string()
+        } else {
+            format!("SE{}", g + 1)
+        };
+        let sub_path = SubPath {
+            index: g,
+            passes: group,
+            dir: *dir,
+            name,
+        };
+        layout.add(model, problem, ws, sub_path)?;
+    }
+    let (mut legs, sub_paths, start_q) = (layout.legs, layout.sub_paths, layout.start_q);
+    legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
+    if legs.is_empty() {
+        let why: Vec<&str> = air.dropped.iter().map(|(_, w)| w.as_str()).collect();
+        return Err(PathError::NothingWorkable(format!(
+            "no sub-path can be reached safely: {}",
+            why.join("; ")
+        )));
+    }
     let (lo, hi) = (problem.region.min, problem.region.max);
-    let band = |k: usize| probed.band(k);
-    let uv = |c: f64, a: f64| probed.uv(c, a);
-    let reference = probed.reference;
+    let region_area_m2 = match &problem.region.shape {
+        Some(shape) => shape.area(),
+        None => (hi.x - lo.x) * (hi.y - lo.y),
+    };
+    Ok(CoveragePath {
+        legs,
+        first_pass: groups.iter().map(|(group, _)| group[0]).collect(),
+        sub_paths,
+        uncovered,
+        region_area_m2,
+        split_note,
+        start_q: start_q.unwrap_or(probed.reference),
+        reference_q: probed.reference,
+    })
+}
+
+/// Sub-paths as lists of pass indices in travel order, with the direction of their steps.
+type Groups = Vec<(Vec<usize>, f64)>;
+
+/// The probed passes with the cuts of `air` applied, what is left out so far, and the
+/// passes left with a workable interval; an error where none is.
+fn workable_passes(
+    probed: &ProbedRegion,
+    air: &AirMoves,
+) -> Result<(Vec<Pass>, Vec<Uncovered>, Vec<usize>), PathError> {
     let mut uncovered = probed.uncovered.clone();
     let mut passes = probed.passes.clone();
     for cut in &air.cuts {
@@ -59,9 +127,18 @@ pub fn build_path(
             why.join(", ")
         )));
     }
+    Ok((passes, uncovered, workable))
+}
 
-    // Direction rules → sub-paths (lists of pass indices in travel order).
-    let centre_c = problem.site.robot_centre_uv().dot(&step_axis);
+/// The direction rules: the workable passes grouped into sub-paths whose steps move only in
+/// allowed directions where the split allows it (`centre_c`: the robot's centre line along
+/// the step axis), and the note saying what was decided.
+fn direction_groups(
+    split: Split,
+    passes: &[Pass],
+    workable: &[usize],
+    centre_c: f64,
+) -> (Groups, String) {
     let nearest_centre = workable
         .iter()
         .enumerate()
@@ -72,7 +149,7 @@ pub fn build_path(
         })
         .map(|(i, _)| i)
         .unwrap_or(0);
-    let centre_out = |m: usize| -> Vec<(Vec<usize>, f64)> {
+    let centre_out = |m: usize| -> Groups {
         // Passes [0, m) worked from the centre outwards along −step; [m, n) along +step.
         let left: Vec<usize> = workable[..m].iter().rev().copied().collect();
         let right: Vec<usize> = workable[m..].to_vec();
@@ -83,9 +160,9 @@ pub fn build_path(
     };
     let plus_all = workable.iter().all(|&k| passes[k].step_plus);
     let minus_all = workable.iter().all(|&k| passes[k].step_minus);
-    let (groups, split_note) = match problem.split {
+    match split {
         Split::None => (
-            vec![(workable.clone(), 1.0)],
+            vec![(workable.to_vec(), 1.0)],
             "split: none (one zigzag, steps along +)".to_string(),
         ),
         Split::CentreOut => (
@@ -93,7 +170,7 @@ pub fn build_path(
             "split: centre-out at the robot's centre line".to_string(),
         ),
         Split::Auto if plus_all => (
-            vec![(workable.clone(), 1.0)],
+            vec![(workable.to_vec(), 1.0)],
             "split: auto → one zigzag (every step along + is allowed)".to_string(),
         ),
         Split::Auto if minus_all => (
@@ -116,28 +193,38 @@ pub fn build_path(
                 ),
             }
         }
-    };
+    }
+}
 
-    // A polygon's passes: chained where one steps to the next inside the region (each chain
-    // a sub-path). Sub-paths split where a step could not be tracked.
-    let groups: Vec<(Vec<usize>, f64)> = match &problem.region.shape {
-        None => groups,
-        Some(shape) => groups
-            .into_iter()
-            .flat_map(|(group, dir)| {
-                let steps_to = |a: usize, b: usize| {
-                    step_inside(shape, &problem.region.overrun_m, g, &passes[a], &passes[b])
-                };
-                crate::chains::chains(&group, |k| passes[k].c, |k| passes[k].interval, steps_to)
-                    .into_iter()
-                    .map(move |chain| (chain, dir))
-            })
-            .collect(),
-    };
-    let groups: Vec<(Vec<usize>, f64)> = groups
+/// A polygon's passes: chained where one steps to the next inside the region (each chain a
+/// sub-path).
+fn chain_groups(
+    shape: &RegionShape,
+    overrun: &[f64; 4],
+    probed: &ProbedRegion,
+    passes: &[Pass],
+    groups: Groups,
+) -> Groups {
+    let g = &probed.geometry;
+    groups
         .into_iter()
         .flat_map(|(group, dir)| {
-            let mut pieces: Vec<(Vec<usize>, f64)> = Vec::new();
+            let steps_to =
+                |a: usize, b: usize| step_inside(shape, overrun, g, &passes[a], &passes[b]);
+            crate::chains::chains(&group, |k| passes[k].c, |k| passes[k].interval, steps_to)
+                .into_iter()
+                .map(move |chain| (chain, dir))
+        })
+        .collect()
+}
+
+/// Sub-paths split where a pass is entered by an air move (a step there could not be
+/// tracked, or it works in another branch).
+fn split_groups(probed: &ProbedRegion, air: &AirMoves, groups: Groups) -> Groups {
+    groups
+        .into_iter()
+        .flat_map(|(group, dir)| {
+            let mut pieces: Groups = Vec::new();
             for k in group {
                 match pieces.last_mut() {
                     Some((piece, _))
@@ -150,64 +237,83 @@ pub fn build_path(
             }
             pieces
         })
-        .collect();
+        .collect()
+}
 
-    // Legs.
-    let point = |c: f64, a: f64| problem.site.surface.point(&uv(c, a));
-    let mut legs = Vec::new();
-    let mut sub_paths = Vec::new();
-    let mut start_q = None;
-    for (g, (group, dir)) in groups.iter().enumerate() {
-        let key = group[0];
-        if let Some((_, why)) = air.dropped.iter().find(|(k, _)| *k == key) {
-            for &k in group {
-                if let Some((a0, a1)) = passes[k].interval {
-                    let (a_lo, a_hi) = passes[k].range;
-                    let extent = (a1 - a0 + 2.0 * r).min(a_hi - a_lo + 2.0 * r);
-                    uncovered.push(Uncovered {
-                        pass: k,
-                        from_uv: uv(passes[k].c, a0).into(),
-                        to_uv: uv(passes[k].c, a1).into(),
-                        area_m2: extent * band(k),
-                        reason: Exclusion::NoSafeTransfer,
-                        detail: Some(why.clone()),
-                        polygon_uv: Vec::new(),
-                    });
-                }
-            }
-            continue;
-        }
-        let normal = problem.site.surface.normal.into_inner();
-        let stage = air.stage(key);
+/// What a sub-path no air move reaches leaves out: each of its passes' workable stretch.
+fn dropped_passes<'a>(
+    probed: &'a ProbedRegion,
+    passes: &'a [Pass],
+    group: &'a [usize],
+    why: &'a str,
+) -> impl Iterator<Item = Uncovered> + 'a {
+    let r = probed.geometry.r;
+    group.iter().filter_map(move |&k| {
+        let (a0, a1) = passes[k].interval?;
+        let (a_lo, a_hi) = passes[k].range;
+        let extent = (a1 - a0 + 2.0 * r).min(a_hi - a_lo + 2.0 * r);
+        Some(Uncovered {
+            pass: k,
+            from_uv: probed.uv(passes[k].c, a0).into(),
+            to_uv: probed.uv(passes[k].c, a1).into(),
+            area_m2: extent * probed.band(k),
+            reason: Exclusion::NoSafeTransfer,
+            detail: Some(why.to_string()),
+            polygon_uv: Vec::new(),
+        })
+    })
+}
+
+/// One sub-path to lay out: its index, passes in travel order, step direction and name.
+struct SubPath<'a> {
+    index: usize,
+    passes: &'a [usize],
+    dir: f64,
+    name: String,
+}
+
+/// The legs laid out so far over the probed passes, the sub-paths they make, and the IK
+/// seed at the first point.
+struct Layout<'a> {
+    probed: &'a ProbedRegion,
+    air: &'a AirMoves,
+    passes: &'a [Pass],
+    legs: Vec<Leg>,
+    sub_paths: Vec<SubPathInfo>,
+    start_q: Option<JointVector>,
+}
+
+impl Layout<'_> {
+    /// Adds sub-path `sp`: reached by an air move from the end of the last one (if any),
+    /// then its passes as strokes joined by steps.
+    fn add(
+        &mut self,
+        model: &Model,
+        problem: &Problem,
+        ws: &mut KinState,
+        sp: SubPath,
+    ) -> Result<(), PathError> {
+        let (probed, air, g) = (self.probed, self.air, sp.index);
+        let point = |c: f64, a: f64| problem.site.surface.point(&probed.uv(c, a));
+        let key = sp.passes[0];
         let own_branch = air.branch_of(key).or(probed.branch_of(key));
-        let reference = own_branch.unwrap_or(reference);
-        let first_leg = legs.len();
-        let lift = normal * (AirMoves::base_lift(&problem.limits) + stage.extra_lift_m);
+        let reference = own_branch.unwrap_or(probed.reference);
+        let first_leg = self.legs.len();
         let mut up = true;
         let mut prev_end: Option<(f64, f64)> = None;
         let mut prev_pass = 0;
-        let name = if groups.len() == 1 {
-            "SE".to_string()
-        } else {
-            format!("SE{}", g + 1)
-        };
-        for &k in group {
-            let p = &passes[k];
+        for &k in sp.passes {
+            let p = &self.passes[k];
             let Some((a0, a1)) = p.interval else { continue };
             let (from, to) = if up { (a0, a1) } else { (a1, a0) };
             let s = point(p.c, from);
             let e = point(p.c, to);
-            if start_q.is_none() {
+            if self.start_q.is_none() {
                 // Start in the reference posture's branch, so that the joint path, pulled
                 // towards the reference, stays on it.
-                start_q = crate::probe::probe_static(
-                    model,
-                    problem,
-                    ws,
-                    &uv(p.c, from),
-                    &reference,
-                    &reference,
-                    true,
+                let uv = probed.uv(p.c, from);
+                self.start_q = crate::probe::probe_static(
+                    model, problem, ws, &uv, &reference, &reference, true,
                 )
                 .ok()
                 .map(|pr| pr.q);
@@ -220,98 +326,111 @@ pub fn build_path(
                     // further. (A diagonal step could cut through unworkable ground.)
                     let a_step = if up { pa.max(from) } else { pa.min(from) };
                     if (a_step - pa).abs() > 1e-9 {
-                        legs.push(
+                        self.legs.push(
                             Leg::new(point(pc, pa), point(pc, a_step), LegKind::Stroke, g)
                                 .on_pass(prev_pass),
                         );
                     }
-                    legs.push(
+                    self.legs.push(
                         Leg::new(point(pc, a_step), point(p.c, a_step), LegKind::Step, g)
                             .on_pass(k),
                     );
                     if (a_step - from).abs() > 1e-9 {
-                        legs.push(Leg::new(point(p.c, a_step), s, LegKind::Stroke, g).on_pass(k));
+                        let leg = Leg::new(point(p.c, a_step), s, LegKind::Stroke, g);
+                        self.legs.push(leg.on_pass(k));
                     }
                 }
                 None => {
-                    if let Some(last) = legs.last().map(|l: &Leg| l.end) {
-                        // Air move from the previous sub-path's end: retract, transfer in
-                        // joint space to the retracted start (in the reference branch),
-                        // approach.
-                        let (a, b) = (last + lift, s + lift);
-                        let no_posture = |at: &Vector3<f64>| PathError::NoTransfer {
+                    if let Some(last) = self.legs.last().map(|l: &Leg| l.end) {
+                        let to = AirMoveTo {
                             first_pass: key,
-                            at: (*at).into(),
+                            sub_path: g,
+                            reference,
+                            from: last,
+                            to: s,
                         };
-                        legs.push(Leg::new(last, a, LegKind::Air, g));
-                        let via = stage.via_m;
-                        if via > 0.0 {
-                            let m = (a + b) / 2.0 + normal * via;
-                            let q_m = crate::probe::air_posture(model, problem, ws, &m, &reference)
-                                .ok_or_else(|| no_posture(&m))?;
-                            legs.push(Leg {
-                                joint_target: Some(q_m),
-                                ..Leg::new(a, m, LegKind::Transfer, g)
-                            });
-                        }
-                        let from = legs.last().map_or(a, |l: &Leg| l.end);
-                        let target = crate::probe::air_posture(model, problem, ws, &b, &reference)
-                            .ok_or_else(|| no_posture(&b))?;
-                        legs.push(Leg {
-                            joint_target: Some(target),
-                            ..Leg::new(from, b, LegKind::Transfer, g)
-                        });
-                        legs.push(Leg::new(b, s, LegKind::Air, g));
+                        self.legs.extend(air_move(model, problem, ws, air, &to)?);
                     }
                 }
             }
             if (e - s).norm() > 1e-9 {
-                legs.push(Leg::new(s, e, LegKind::Stroke, g).on_pass(k));
+                self.legs
+                    .push(Leg::new(s, e, LegKind::Stroke, g).on_pass(k));
             }
             prev_end = Some((p.c, to));
             prev_pass = k;
             up = !up;
         }
         if own_branch.is_some() {
-            for leg in &mut legs[first_leg..] {
+            for leg in &mut self.legs[first_leg..] {
                 leg.reference = own_branch;
             }
         }
-        sub_paths.push(SubPathInfo {
-            name,
-            step_direction: *dir,
-            passes: group.clone(),
+        self.sub_paths.push(SubPathInfo {
+            name: sp.name,
+            step_direction: sp.dir,
+            passes: sp.passes.to_vec(),
+        });
+        Ok(())
+    }
+}
+
+/// An air move to lay out: from the end of the last sub-path to the start of sub-path
+/// `sub_path` (whose first pass is `first_pass`), arriving in the branch of `reference`.
+struct AirMoveTo {
+    first_pass: usize,
+    sub_path: usize,
+    reference: JointVector,
+    from: Vector3<f64>,
+    to: Vector3<f64>,
+}
+
+/// The legs of an air move at the stage `air` gives it: retract, transfer in joint space
+/// (through a via posture at the later stages) to the retracted start in the reference
+/// branch, approach.
+fn air_move(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    air: &AirMoves,
+    to: &AirMoveTo,
+) -> Result<Vec<Leg>, PathError> {
+    let (g, reference) = (to.sub_path, &to.reference);
+    let normal = problem.site.surface.normal.into_inner();
+    let stage = air.stage(to.first_pass);
+    let lift = normal * (AirMoves::base_lift(&problem.limits) + stage.extra_lift_m);
+    let (a, b) = (to.from + lift, to.to + lift);
+    let no_posture = |at: &Vector3<f64>| PathError::NoTransfer {
+        first_pass: to.first_pass,
+        at: (*at).into(),
+    };
+    let mut legs = vec![Leg::new(to.from, a, LegKind::Air, g)];
+    let via = stage.via_m;
+    if via > 0.0 {
+        let m = (a + b) / 2.0 + normal * via;
+        let q_m = crate::probe::air_posture(model, problem, ws, &m, reference)
+            .ok_or_else(|| no_posture(&m))?;
+        legs.push(Leg {
+            joint_target: Some(q_m),
+            ..Leg::new(a, m, LegKind::Transfer, g)
         });
     }
-    legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
-    if legs.is_empty() {
-        let why: Vec<&str> = air.dropped.iter().map(|(_, w)| w.as_str()).collect();
-        return Err(PathError::NothingWorkable(format!(
-            "no sub-path can be reached safely: {}",
-            why.join("; ")
-        )));
-    }
-    let region_area_m2 = match &problem.region.shape {
-        Some(shape) => shape.area(),
-        None => (hi.x - lo.x) * (hi.y - lo.y),
-    };
-    Ok(CoveragePath {
-        legs,
-        first_pass: groups.iter().map(|(group, _)| group[0]).collect(),
-        sub_paths,
-        uncovered,
-        region_area_m2,
-        split_note,
-        start_q: start_q.unwrap_or(probed.reference),
-        reference_q: probed.reference,
-    })
+    let from = legs.last().map_or(a, |l: &Leg| l.end);
+    let target = crate::probe::air_posture(model, problem, ws, &b, reference)
+        .ok_or_else(|| no_posture(&b))?;
+    legs.push(Leg {
+        joint_target: Some(target),
+        ..Leg::new(from, b, LegKind::Transfer, g)
+    });
+    legs.push(Leg::new(b, to.to, LegKind::Air, g));
+    Ok(legs)
 }
 
 /// Whether the zigzag may step from pass `a` to pass `b` (neighbouring columns): their
 /// workable intervals overlap, and the disc stays in the region on the step at either end
 /// of the overlap (where the step runs depends on the zigzag's direction).
 fn step_inside(
-    shape: &crate::region::RegionShape,
+    shape: &RegionShape,
     overrun: &[f64; 4],
     g: &PassGeometry,
     a: &Pass,
