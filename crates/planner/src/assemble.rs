@@ -6,6 +6,7 @@ use std::time::Instant;
 use kinematics::JointVector;
 use zmp::Margins;
 
+use crate::clearance::LegClearance;
 use crate::error::PlanError;
 use crate::estop::{estop_margins, map_stops};
 use crate::joint_path::{JointPath, PathPoint};
@@ -87,22 +88,36 @@ fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-/// The plan sample at path point `p` with rows `r` on leg `leg`, at time `t`, ṡ² = `x` and
-/// s̈ = `u`, with the margins of its stop; and its own margins (not yet made finite). Takes
-/// the support polygon and the number of joints, not a scenario: a replan has none.
-#[allow(clippy::too_many_arguments)]
+/// Where and how a sample is taken: on leg `leg` (in contact or not), at time `t`, with
+/// ṡ² = `x` and s̈ = `u`, and the margins of its stop.
+#[derive(Debug, Clone, Copy)]
+pub struct SampleAt {
+    pub leg: usize,
+    pub contact: bool,
+    pub t: f64,
+    pub x: f64,
+    pub u: f64,
+    pub stop: Margins,
+}
+
+/// The plan sample at path point `p` with rows `r`, taken `at`; and its own margins (not
+/// yet made finite). Takes the support polygon and the number of joints, not a problem: a
+/// replan has none.
 pub fn sample_with(
     polygon: &zmp::SupportPolygon,
     n: usize,
     p: &PathPoint,
     r: &PointRows,
-    leg: usize,
-    contact: bool,
-    t: f64,
-    x: f64,
-    u: f64,
-    stop: Margins,
+    at: &SampleAt,
 ) -> (Sample, Margins) {
+    let SampleAt {
+        leg,
+        contact,
+        t,
+        x,
+        u,
+        stop,
+    } = *at;
     let (sd, sdd) = (x.sqrt(), u);
     let qd = p.dq * sd;
     let qdd = p.dq * sdd + p.ddq * (sd * sd);
@@ -141,8 +156,8 @@ pub fn sample_with(
 }
 
 /// The plan from the tracked path and its time scaling: samples with their states, wrench,
-/// torques, margins and stop margins, the legs and the summary. A stage of [`crate::solve`], public
-/// for the per-stage bench.
+/// torques, margins and stop margins, the legs and the summary. A stage of [`crate::solve`],
+/// public for the per-stage bench.
 pub fn assemble(
     model: &Model,
     problem: &Problem,
@@ -151,14 +166,78 @@ pub fn assemble(
     profile: &TimeProfile,
     started: Instant,
 ) -> Plan {
-    let (jp, rows, clearance) = (&tracked.path, &tracked.rows, &tracked.clearance);
-    let band = tracked.band.as_ref();
+    let (jp, rows) = (&tracked.path, &tracked.rows);
+    let stops = stop_margins(model, problem, jp, rows, &profile.x);
+    let lambda = problem.limits.critical_percent;
+    let (samples, mut summary) = samples(model, cov, tracked, profile, &stops, lambda);
+    summarise_coverage(&mut summary, cov);
+    summarise_clearance(&mut summary, &tracked.clearance);
+    summary.legs = cov.legs.len();
+    summary.sample_count = samples.len();
+    summary.split = cov.split_note.clone();
+    if let Some(band) = &tracked.band {
+        let (x, u) = (&profile.x[..], &profile.u[..]);
+        summary.band_corners = (band.corners.iter().zip(&band.rows))
+            .map(|(corner, rows)| corner_summary(model, problem, jp, rows, x, u, corner))
+            .collect();
+    }
+    summary.compute_time_s = started.elapsed().as_secs_f64();
+    let legs = leg_infos(cov, jp, &samples);
+    Plan {
+        format: PLAN_FORMAT.to_string(),
+        version: PLAN_VERSION,
+        robot: robot_info(model),
+        scenario: problem.name.clone(),
+        mode: problem.mode,
+        limits: problem.limits,
+        process: ProcessInfo {
+            normal_force_n: problem.process.normal_force_n,
+            friction_coefficient: problem.process.friction_coefficient,
+            torque_nm: problem.process.torque_nm,
+            spindle_sign: problem.process.spindle_sign,
+            band: problem.band,
+        },
+        surface: surface_info(problem),
+        room: RoomInfo {
+            planes: problem
+                .site
+                .planes
+                .iter()
+                .map(|p| PlaneInfo {
+                    name: p.name.clone(),
+                    point: v3(&p.point),
+                    normal: v3(&p.normal),
+                })
+                .collect(),
+            work_plane: problem.site.contact_plane,
+        },
+        sub_paths: cov.sub_paths.clone(),
+        path: path_info(model, problem),
+        legs,
+        uncovered: cov.uncovered.clone(),
+        summary,
+        resampled_rate_hz: None,
+        samples,
+        knots: Vec::new(),
+        replan: None,
+    }
+}
+
+/// Every sample of the plan, with the summary of their times, lengths, margins and torques
+/// (margins not yet made finite).
+fn samples(
+    model: &Model,
+    cov: &CoveragePath,
+    tracked: &Tracked,
+    profile: &TimeProfile,
+    stops: &[Margins],
+    lambda: f64,
+) -> (Vec<Sample>, Summary) {
+    let (jp, rows) = (&tracked.path, &tracked.rows);
     let (x, u) = (&profile.x[..], &profile.u[..]);
     let robot = &model.robot;
-    let lambda = problem.limits.critical_percent;
     let mut samples = Vec::with_capacity(jp.points.len());
     let mut t = 0.0;
-    let stops = stop_margins(model, problem, jp, rows, x);
     let mut summary = Summary {
         min_s_long: f64::INFINITY,
         min_s_lat: f64::INFINITY,
@@ -177,19 +256,17 @@ pub fn assemble(
                     summary.grinding_time_s += dt;
                 }
             }
-            let (sample, m) = sample_with(
-                &model.polygon,
-                robot.dof(),
-                &jp.points[i],
-                &rows[i],
+            let stop = stops[i];
+            let at = SampleAt {
                 leg,
                 contact,
                 t,
-                x[i],
-                u[i],
-                stops[i],
-            );
-            let stop = stops[i];
+                x: x[i],
+                u: u[i],
+                stop,
+            };
+            let (sample, m) =
+                sample_with(&model.polygon, robot.dof(), &jp.points[i], &rows[i], &at);
             if m.min() < lambda {
                 summary.samples_below_critical += 1;
             }
@@ -215,6 +292,11 @@ pub fn assemble(
         }
     }
     summary.duration_s = t;
+    (samples, summary)
+}
+
+/// The summary's areas and grinding time per area, and its margins made finite.
+fn summarise_coverage(summary: &mut Summary, cov: &CoveragePath) {
     summary.region_area_m2 = cov.region_area_m2;
     summary.uncovered_area_m2 = cov
         .uncovered
@@ -239,6 +321,10 @@ pub fn assemble(
     ] {
         *v = finite_margin(*v);
     }
+}
+
+/// The least clearance in the air and in contact over every leg.
+fn summarise_clearance(summary: &mut Summary, clearance: &[LegClearance]) {
     let finite = |v: f64| v.is_finite().then_some(v);
     summary.min_air_clearance_m = finite(
         clearance
@@ -252,91 +338,59 @@ pub fn assemble(
             .map(|c| c.min_contact_m)
             .fold(f64::INFINITY, f64::min),
     );
-    summary.legs = cov.legs.len();
-    summary.sample_count = samples.len();
-    summary.split = cov.split_note.clone();
-    if let Some(band) = band {
-        summary.band_corners = (band.corners.iter().zip(&band.rows))
-            .map(|(corner, rows)| corner_summary(model, problem, jp, rows, x, u, corner))
-            .collect();
+}
+
+/// Each leg's kind, sub-path, samples and times.
+fn leg_infos(cov: &CoveragePath, jp: &JointPath, samples: &[Sample]) -> Vec<LegInfo> {
+    jp.leg_ranges
+        .iter()
+        .zip(&cov.legs)
+        .map(|(r, l)| {
+            let own = &samples[r.clone()];
+            LegInfo {
+                kind: l.kind,
+                sub_path: l.sub_path,
+                first_sample: r.start,
+                end_sample: r.end,
+                start_t: own.first().map(|s| s.t),
+                end_t: own.last().map(|s| s.t),
+            }
+        })
+        .collect()
+}
+
+/// The worked surface and its region.
+fn surface_info(problem: &Problem) -> SurfaceInfo {
+    let surface = &problem.site.surface;
+    SurfaceInfo {
+        kind: surface.kind,
+        origin: v3(&surface.origin),
+        x_axis: v3(&surface.x_axis),
+        y_axis: v3(&surface.y_axis),
+        normal: v3(&surface.normal),
+        region: [
+            problem.region.min.x,
+            problem.region.min.y,
+            problem.region.max.x,
+            problem.region.max.y,
+        ],
+        region_polygon: problem.region.shape.as_ref().map(|r| r.to_info()),
     }
-    summary.compute_time_s = started.elapsed().as_secs_f64();
-    Plan {
-        format: PLAN_FORMAT.to_string(),
-        version: PLAN_VERSION,
-        robot: robot_info(model),
-        scenario: problem.name.clone(),
-        mode: problem.mode,
-        limits: problem.limits,
-        process: ProcessInfo {
-            normal_force_n: problem.process.normal_force_n,
-            friction_coefficient: problem.process.friction_coefficient,
-            torque_nm: problem.process.torque_nm,
-            spindle_sign: problem.process.spindle_sign,
-            band: problem.band,
+}
+
+/// How the path was laid out: strokes, split, disc, overlap and overruns.
+fn path_info(model: &Model, problem: &Problem) -> PathInfo {
+    PathInfo {
+        stroke: problem.stroke,
+        split: problem.split,
+        disc_diameter_m: problem.tool.disc_diameter_m,
+        disc_thickness_m: model.description.disc_thickness_m,
+        overlap_m: problem.tool.overlap_m,
+        overrun_m: problem.region.overrun_m,
+        step_axis: match problem.stroke {
+            crate::scenario::Stroke::Vertical => [1.0, 0.0],
+            crate::scenario::Stroke::Horizontal => [0.0, 1.0],
         },
-        surface: SurfaceInfo {
-            kind: problem.site.surface.kind,
-            origin: v3(&problem.site.surface.origin),
-            x_axis: v3(&problem.site.surface.x_axis),
-            y_axis: v3(&problem.site.surface.y_axis),
-            normal: v3(&problem.site.surface.normal),
-            region: [
-                problem.region.min.x,
-                problem.region.min.y,
-                problem.region.max.x,
-                problem.region.max.y,
-            ],
-            region_polygon: problem.region.shape.as_ref().map(|r| r.to_info()),
-        },
-        room: RoomInfo {
-            planes: problem
-                .site
-                .planes
-                .iter()
-                .map(|p| PlaneInfo {
-                    name: p.name.clone(),
-                    point: v3(&p.point),
-                    normal: v3(&p.normal),
-                })
-                .collect(),
-            work_plane: problem.site.contact_plane,
-        },
-        sub_paths: cov.sub_paths.clone(),
-        path: PathInfo {
-            stroke: problem.stroke,
-            split: problem.split,
-            disc_diameter_m: problem.tool.disc_diameter_m,
-            disc_thickness_m: model.description.disc_thickness_m,
-            overlap_m: problem.tool.overlap_m,
-            overrun_m: problem.region.overrun_m,
-            step_axis: match problem.stroke {
-                crate::scenario::Stroke::Vertical => [1.0, 0.0],
-                crate::scenario::Stroke::Horizontal => [0.0, 1.0],
-            },
-        },
-        legs: jp
-            .leg_ranges
-            .iter()
-            .zip(&cov.legs)
-            .map(|(r, l)| {
-                let own = &samples[r.clone()];
-                LegInfo {
-                    kind: l.kind,
-                    sub_path: l.sub_path,
-                    first_sample: r.start,
-                    end_sample: r.end,
-                    start_t: own.first().map(|s| s.t),
-                    end_t: own.last().map(|s| s.t),
-                }
-            })
-            .collect(),
-        uncovered: cov.uncovered.clone(),
-        summary,
-        resampled_rate_hz: None,
-        samples,
-        knots: Vec::new(),
-        replan: None,
     }
 }
 

@@ -1066,10 +1066,15 @@ impl Base {
                         let stop = estop_margins(polygon, &w.rows, &w.points, i, d, x[i]);
                         let ui = if i + 1 < w.rows.len() { u[i] } else { u[i - 1] };
                         let p = (&w.points[i], &w.rows[i]);
-                        crate::assemble::sample_with(
-                            polygon, n_dof, p.0, p.1, j, contact, times[i], x[i], ui, stop,
-                        )
-                        .0
+                        let at = crate::assemble::SampleAt {
+                            leg: j,
+                            contact,
+                            t: times[i],
+                            x: x[i],
+                            u: ui,
+                            stop,
+                        };
+                        crate::assemble::sample_with(polygon, n_dof, p.0, p.1, &at).0
                     })
                     .collect()
             })
