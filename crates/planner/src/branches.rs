@@ -11,15 +11,11 @@ use nalgebra::Vector2;
 use crate::model::Model;
 use crate::path::{AirMoves, PassCut, ProbedRegion};
 use crate::probe::{differs, postures_at};
+pub use crate::probe::{BRANCH_SEPARATION, MAX_BRANCHES_PER_PASS};
 use crate::problem::Problem;
 
-/// Branches tried for one pass (re-seeding in its own branch included).
-pub const MAX_BRANCHES_PER_PASS: usize = 4;
 /// Branch tries (each a re-tracking of the path) in one plan, over all passes.
 pub const MAX_BRANCH_TRIES: usize = 16;
-/// Two reference postures count as different branches when some free joint differs by more
-/// than this (rad, or m for a slider).
-pub const BRANCH_SEPARATION: f64 = 0.3;
 
 /// What was tried on one pass.
 #[derive(Debug, Clone)]

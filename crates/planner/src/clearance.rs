@@ -21,15 +21,7 @@ use kinematics::{CollisionModel, JointVector, KinState, Part, Plane, Robot};
 
 use crate::joint_path::PathPoint;
 use crate::path::LegKind;
-
-/// How a leg may approach the planes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClearanceRules {
-    /// Distance everything keeps from every plane in the air (m).
-    pub clearance_m: f64,
-    /// How far the disc and grinder body may reach behind the worked surface (m).
-    pub contact_tolerance_m: f64,
-}
+pub use crate::problem::ClearanceRules;
 
 /// A place where a rule is broken.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,8 +6,8 @@
 use nalgebra::Vector2;
 
 use crate::path::{CoveragePath, ProbedRegion, Uncovered, PROBE_SPACING_M};
-use crate::probe::Exclusion;
 use crate::problem::{Problem, Region};
+use plan_format::Exclusion;
 
 /// Raster cell size (m): 2 mm, fine enough that the area's error stays well below 0.1 % of a
 /// region (cells are counted by their centres, so the errors along an edge cancel).

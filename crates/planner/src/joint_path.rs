@@ -18,6 +18,7 @@ use nalgebra::Vector3;
 use crate::model::Model;
 use crate::path::Leg;
 use crate::problem::Problem;
+use plan_format::Exclusion;
 
 /// Null-space pull towards the seed posture, per metre of path.
 pub const POSTURE_GAIN_PER_M: f64 = 0.3;
@@ -103,8 +104,7 @@ impl JointPathError {
     }
 
     /// The reason a stretch given up after this failure is reported with.
-    pub fn exclusion(&self) -> crate::probe::Exclusion {
-        use crate::probe::Exclusion;
+    pub fn exclusion(&self) -> Exclusion {
         match self {
             JointPathError::JointLimit { .. } | JointPathError::Lost { .. } => {
                 Exclusion::Unreachable
@@ -121,7 +121,12 @@ impl JointPathError {
 
 /// Joint rate per metre of tool motion beyond which a tracked leg is refused: twice the
 /// probes' limit (the tracked posture may differ from the probed one).
-pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * crate::probe::MAX_JOINT_RATE_PER_M;
+pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
+
+/// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
+/// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
+/// path's curvature outgrows any practical segment length.
+pub const MAX_JOINT_RATE_PER_M: f64 = 12.0;
 
 fn task_error(
     model: &Model,

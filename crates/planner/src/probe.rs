@@ -17,10 +17,7 @@ use crate::scenario::Mode;
 
 pub use plan_format::Exclusion;
 
-/// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
-/// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
-/// path's curvature outgrows any practical segment length.
-pub const MAX_JOINT_RATE_PER_M: f64 = 12.0;
+pub use crate::joint_path::MAX_JOINT_RATE_PER_M;
 
 /// What a probe found at one point.
 #[derive(Debug, Clone, Copy)]
@@ -503,8 +500,14 @@ fn workable(
     }
 }
 
+/// Branches tried for one pass (re-seeding in its own branch included).
+pub const MAX_BRANCHES_PER_PASS: usize = 4;
+/// Two reference postures count as different branches when some free joint differs by more
+/// than this (rad, or m for a slider).
+pub const BRANCH_SEPARATION: f64 = 0.3;
+
 /// The best-conditioned postures at `uv` in other branches than `reference`'s and each
-/// other's, at most [`crate::branches::MAX_BRANCHES_PER_PASS`] − 1.
+/// other's, at most [`MAX_BRANCHES_PER_PASS`] − 1.
 pub fn distinct_branches(
     model: &Model,
     problem: &Problem,
@@ -513,7 +516,7 @@ pub fn distinct_branches(
 ) -> Vec<JointVector> {
     let mut out: Vec<JointVector> = Vec::new();
     for q in postures_at(model, problem, uv) {
-        if out.len() + 1 >= crate::branches::MAX_BRANCHES_PER_PASS {
+        if out.len() + 1 >= MAX_BRANCHES_PER_PASS {
             break;
         }
         if differs(model, &q, reference) && out.iter().all(|o| differs(model, &q, o)) {
@@ -523,9 +526,8 @@ pub fn distinct_branches(
     out
 }
 
-/// True when some free joint of `a` and `b` differs by more than [`crate::branches::BRANCH_SEPARATION`].
+/// True when some free joint of `a` and `b` differs by more than [`BRANCH_SEPARATION`].
 pub(crate) fn differs(model: &Model, a: &JointVector, b: &JointVector) -> bool {
     let robot = &model.robot;
-    (0..robot.dof())
-        .any(|j| !robot.is_locked(j) && (a[j] - b[j]).abs() > crate::branches::BRANCH_SEPARATION)
+    (0..robot.dof()).any(|j| !robot.is_locked(j) && (a[j] - b[j]).abs() > BRANCH_SEPARATION)
 }

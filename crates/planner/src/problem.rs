@@ -8,7 +8,6 @@ use kinematics::Plane;
 use nalgebra::{Vector2, Vector3};
 use zmp::{ProcessParams, Surface};
 
-use crate::clearance::ClearanceRules;
 use crate::region::RegionShape;
 use crate::scenario::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
 
@@ -76,4 +75,13 @@ impl Problem {
             contact_tolerance_m: self.limits.contact_tolerance_m,
         }
     }
+}
+
+/// How a leg may approach the planes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClearanceRules {
+    /// Distance everything keeps from every plane in the air (m).
+    pub clearance_m: f64,
+    /// How far the disc and grinder body may reach behind the worked surface (m).
+    pub contact_tolerance_m: f64,
 }

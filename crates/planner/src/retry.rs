@@ -24,10 +24,10 @@ use crate::path::{
     AirMoves, CoveragePath, Leg, LegKind, PassCut, PathError, ProbedRegion, Uncovered,
 };
 use crate::pipeline::{track_and_build, LegsToTrack, Tracked};
-use crate::probe::Exclusion;
 use crate::problem::Problem;
 use crate::scenario::Mode;
 use crate::timing::{time_scale, TimeProfile};
+use plan_format::Exclusion;
 
 /// What the retries have changed so far: the air moves, cuts and splits of the path, and the
 /// branches tried per pass.

@@ -9,10 +9,10 @@ use super::{
     Uncovered,
 };
 use crate::model::Model;
-use crate::probe::Exclusion;
 use crate::problem::Problem;
 use crate::region::RegionShape;
 use crate::scenario::Split;
+use plan_format::Exclusion;
 
 /// The coverage path over a probed region, with the air moves and pass cuts of `air`.
 pub fn build_path(
