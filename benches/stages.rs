@@ -9,10 +9,10 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::KinState;
 use planner::assemble::assemble;
 use planner::constraints::GUARD_BAND_PERCENT;
-use planner::path::build::build_path;
-use planner::path::probing::probe_region;
 use planner::path::AirMoves;
+use planner::path_layout::build_path;
 use planner::pipeline::{track_and_build, LegsToTrack};
+use planner::probing::probe_region;
 use planner::timing::time_scale;
 
 fn stages(c: &mut Criterion) {

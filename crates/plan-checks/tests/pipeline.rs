@@ -16,8 +16,8 @@ fn overlapped_pass_equals_track_then_build() {
     let mut ws = KinState::new(&sc.model.robot);
     // The transfer to SE2 keeps its clearance only retracted further or through a via
     // posture: the coverage path as the planner lays it out.
-    let probed = planner::path::probing::probe_region(&sc.model, &sc.problem);
-    let (cov, _) = planner::retry::track_with_safe_air_moves(
+    let probed = planner::probing::probe_region(&sc.model, &sc.problem);
+    let (cov, _, _) = planner::retry::track_and_time(
         &sc.model,
         &sc.problem,
         &mut ws,

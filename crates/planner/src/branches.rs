@@ -6,10 +6,11 @@
 //! tried keeps the whole pass is it cut, on the branch that keeps the most of it.
 
 use kinematics::JointVector;
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
+use plan_format::Exclusion;
 
 use crate::model::Model;
-use crate::path::{AirMoves, PassCut, ProbedRegion};
+use crate::path::{AirMoves, Leg, LegKind, PassCut, ProbedRegion, Uncovered};
 use crate::probe::{differs, postures_at};
 pub use crate::probe::{BRANCH_SEPARATION, MAX_BRANCHES_PER_PASS};
 use crate::problem::Problem;
@@ -37,7 +38,7 @@ pub struct BranchSearch {
 
 /// Where a pass failed: the surface point (if known) and the posture the tracker was pulled
 /// towards there.
-pub struct FailedPass {
+struct FailedPass {
     pub pass: usize,
     pub at_uv: Option<Vector2<f64>>,
     pub reference: JointVector,
@@ -46,11 +47,40 @@ pub struct FailedPass {
 }
 
 impl BranchSearch {
+    /// After `failure`: the pass's next branch to try (set in `air`), or, with none left (or
+    /// none to try: a pass no air move reaches), the cut of its best branch (added to `air`).
+    pub(crate) fn give_up(
+        &mut self,
+        model: &Model,
+        problem: &Problem,
+        probed: &ProbedRegion,
+        air: &mut AirMoves,
+        failure: &Failure,
+    ) {
+        let pass = failure.pass;
+        let cut = cut_pass(problem, probed, air, failure);
+        if air.unsplittable.contains(&pass) {
+            air.cuts.push(cut);
+            return;
+        }
+        let failed = FailedPass {
+            pass,
+            at_uv: failure
+                .tool
+                .map(|p| problem.site.surface.coordinates(&Vector3::from(p))),
+            reference: failure.reference,
+            entered_from_air: failure.entered_from_air,
+        };
+        if let Some(cut) = self.next(model, problem, probed, air, &failed, cut) {
+            air.cuts.push(cut);
+        }
+    }
+
     /// After tracking failed on a pass with `cut` the cut its current branch needs: switches
     /// the pass to its next untried branch in `air` and returns `None` (track again), or,
     /// with none left, sets the pass to the branch whose cut keeps the most and returns that
     /// cut (ties to the branch tried first).
-    pub fn next(
+    fn next(
         &mut self,
         model: &Model,
         problem: &Problem,
@@ -94,6 +124,76 @@ impl BranchSearch {
             .map(|(_, o)| o.clone())?;
         set_branch(air, k, best.0);
         Some(best.1)
+    }
+}
+
+/// How much of a pass a cut gives up beyond where the joint path failed (m): the cause
+/// (a singularity, a joint limit) builds up before the point where tracking gives up.
+const CUT_MARGIN_M: f64 = 2.0 * crate::path::PROBE_SPACING_M;
+
+/// Why and where a pass leg failed, with what of the path a cut and the branch search need.
+pub(crate) struct Failure {
+    /// The leg that failed.
+    pub(crate) leg: Leg,
+    /// The pass it belongs to (for a step, the one it enters or leaves).
+    pub(crate) pass: usize,
+    /// True when that pass starts its own sub-path (entered by an air move).
+    pub(crate) entered_from_air: bool,
+    /// The posture the tracker was pulled towards on the leg.
+    pub(crate) reference: kinematics::JointVector,
+    pub(crate) tool: Option<[f64; 3]>,
+    pub(crate) reason: Exclusion,
+    pub(crate) detail: String,
+}
+
+/// The cut of `pass` after tracking failed on `leg` (a stroke along it, or a step onto or off it)
+/// with `error`: the part of the pass already tracked, up to [`CUT_MARGIN_M`] before the
+/// failure; where it failed right where it entered the pass, the part beyond the failure.
+/// Each further cut of the same pass gives up twice as much, so a pass whose start cannot be
+/// entered is settled in a few tries.
+fn cut_pass(problem: &Problem, probed: &ProbedRegion, air: &AirMoves, error: &Failure) -> PassCut {
+    let (leg, pass) = (&error.leg, error.pass);
+    let (c, probed_interval) = probed.pass(pass);
+    let earlier = air.cuts.iter().filter(|cut| cut.pass == pass);
+    let interval = earlier
+        .clone()
+        .next_back()
+        .map_or(probed_interval, |cut| cut.keep);
+    let margin = CUT_MARGIN_M * 2f64.powi(earlier.count().min(20) as i32);
+    let (a0, a1) = interval.unwrap_or((0.0, 0.0));
+    let coord = |p: &Vector3<f64>| probed.stroke_coordinate(&problem.site.surface.coordinates(p));
+    let (from, to) = (coord(&leg.start), coord(&leg.end));
+    let at = error.tool.map_or(from, |tool| coord(&Vector3::from(tool)));
+    let forward = leg.kind == LegKind::Step || to >= from;
+    let entered = leg.kind == LegKind::Stroke && (at - from).abs() > crate::path::PROBE_SPACING_M;
+    // Keep below the failure when the stroke came up to it, or when a step entered the pass
+    // at its upper end (the step's stroke coordinate is `at` then).
+    let keep_below = if leg.kind == LegKind::Step {
+        (at - a0).abs() > (at - a1).abs()
+    } else {
+        forward == entered
+    };
+    let (keep, lost) = if keep_below {
+        let top = (at - margin).min(a1);
+        ((a0, top), (top.max(a0), a1))
+    } else {
+        let bottom = (at + margin).max(a0);
+        ((bottom, a1), (a0, bottom.min(a1)))
+    };
+    let keep = (keep.1 - keep.0 >= crate::path::PROBE_SPACING_M).then_some(keep);
+    let lost = if keep.is_some() { lost } else { (a0, a1) };
+    PassCut {
+        pass,
+        keep,
+        lost: Uncovered {
+            pass,
+            from_uv: probed.uv(c, lost.0).into(),
+            to_uv: probed.uv(c, lost.1).into(),
+            area_m2: (lost.1 - lost.0).abs() * probed.band(pass),
+            reason: error.reason,
+            detail: Some(error.detail.clone()),
+            polygon_uv: Vec::new(),
+        },
     }
 }
 

@@ -8,24 +8,15 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
-use kinematics::{CollisionModel, JointVector, KinState, Plane};
-use zmp::{ProcessParams, Surface};
+use kinematics::{JointVector, KinState};
 
-use crate::clearance::{check_leg, ClearanceRules, LegCheck, LegClearance};
+use crate::clearance::{check_leg, LegClearance};
 use crate::joint_path::{track_legs, JointPath, JointPathError, PathPoint};
+use crate::leg_work::{LegRows, LegWork};
 use crate::model::Model;
 use crate::path::Leg;
-use crate::point_rows::{wrench_under, PathRows, PointRows, RowContext};
+use crate::point_rows::PathRows;
 use crate::problem::Problem;
-
-/// What a worker found on one leg.
-struct LegRows {
-    first: usize,
-    rows: Vec<PointRows>,
-    /// The first collision along the leg.
-    collision: Option<JointPathError>,
-    clearance: LegClearance,
-}
 
 /// A tracked joint path with its rows and each leg's clearance.
 pub struct Tracked {
@@ -118,7 +109,7 @@ pub fn track_and_build_on(
     threads: usize,
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
-    let work = LegWork::of(model, problem, to_track);
+    let work = LegWork::of(model, problem, to_track.legs, to_track.lambda);
     let legs = to_track.legs;
     let (start_q, reference) = (to_track.start_q, to_track.reference);
     let ds_max = problem.limits.segment_m;
@@ -144,15 +135,17 @@ pub fn track_and_build_on(
             ds_max,
             cancel,
             |first, points| {
-                if threads <= 1 {
-                    return keep(work.leg(first, points));
-                }
                 let points = points.to_vec();
-                scope.spawn(move |_| {
+                let task = move || {
                     if !stop.load(Ordering::Relaxed) {
                         keep(work.leg(first, &points));
                     }
-                });
+                };
+                if threads <= 1 {
+                    task()
+                } else {
+                    scope.spawn(move |_| task())
+                }
             },
         );
         if tracked.is_err() {
@@ -190,72 +183,4 @@ fn first_clearance_failure(path: &JointPath, clearance: &[LegClearance]) -> Resu
         }
     }
     Ok(())
-}
-
-/// What is evaluated on every tracked leg, made once per tracking: the rows' context and
-/// wrench law, the room's planes and the clearance rules.
-struct LegWork<'a> {
-    robot: &'a kinematics::Robot,
-    collision: &'a CollisionModel,
-    rows: RowContext<'a>,
-    surface: &'a Surface,
-    process: &'a ProcessParams,
-    planes: &'a [Plane],
-    work_plane: usize,
-    rules: ClearanceRules,
-    legs: &'a [Leg],
-}
-
-impl<'a> LegWork<'a> {
-    fn of(model: &'a Model, problem: &'a Problem, to_track: LegsToTrack<'a>) -> Self {
-        LegWork {
-            robot: &model.robot,
-            collision: model.collision(),
-            rows: RowContext::of(model, problem, to_track.lambda),
-            surface: &problem.site.surface,
-            process: &problem.process,
-            planes: &problem.site.planes,
-            work_plane: problem.site.contact_plane,
-            rules: problem.clearance_rules(),
-            legs: to_track.legs,
-        }
-    }
-
-    /// Rows, the first collision and the clearance of one tracked leg (`first`: its first
-    /// index in the path).
-    fn leg(&self, first: usize, points: &[PathPoint]) -> LegRows {
-        let mut ws = KinState::new(self.robot);
-        let mut collision = None;
-        let leg = &self.legs[points[0].leg];
-        let (planes, work) = (self.planes, self.work_plane);
-        let mut clearance = LegCheck::new(
-            self.robot,
-            self.collision,
-            planes,
-            work,
-            &self.rules,
-            leg.kind,
-        );
-        let rows = points
-            .iter()
-            .map(|p| {
-                let wrench = wrench_under(self.surface, self.process, leg, &p.tool);
-                let r = self.rows.point_rows(&mut ws, p, wrench);
-                // point_rows leaves ws at p's poses: the collision and clearance checks
-                // reuse them.
-                if collision.is_none() {
-                    let hit = self.collision.check(self.robot, &ws, planes, Some(work));
-                    collision = hit.map(|hit| JointPathError::collision(p, &hit));
-                }
-                clearance.visit(&ws, p);
-                r
-            })
-            .collect();
-        LegRows {
-            first,
-            rows,
-            collision,
-            clearance: clearance.finish(),
-        }
-    }
 }

@@ -1,5 +1,5 @@
 //! The planner's one entry, [`solve`]: the stages in turn — the region probed
-//! ([`crate::path::probing`]), the coverage path laid out, tracked with its rows and time
+//! ([`crate::probing`]), the coverage path laid out, tracked with its rows and time
 //! scaled under the retries ([`crate::retry`], [`crate::pipeline`], [`crate::timing`]), and
 //! the plan assembled ([`crate::assemble`]).
 
@@ -11,7 +11,7 @@ use kinematics::KinState;
 
 use crate::assemble::{assemble, check_finite};
 use crate::model::Model;
-use crate::path::probing::probe_region;
+use crate::probing::probe_region;
 use crate::problem::Problem;
 use crate::retry::track_and_time;
 use crate::trajectory::Trajectory;

@@ -14,28 +14,18 @@ use kinematics::KinState;
 use nalgebra::Vector3;
 
 use crate::band::BandRows;
-use crate::branches::{BranchSearch, FailedPass};
+use crate::branches::{BranchSearch, Failure};
 use crate::error::PlanError;
 use crate::footprint::account_footprint;
 use crate::joint_path::JointPathError;
 use crate::model::Model;
-use crate::path::build::build_path;
-use crate::path::{
-    AirMoves, CoveragePath, Leg, LegKind, PassCut, PathError, ProbedRegion, Uncovered,
-};
+use crate::path::{AirMoves, CoveragePath, LegKind, PathError, ProbedRegion};
+use crate::path_layout::build_path;
 use crate::pipeline::{track_and_build, LegsToTrack, Tracked};
 use crate::problem::Problem;
 use crate::scenario::Mode;
 use crate::timing::{time_scale, TimeProfile};
 use plan_format::Exclusion;
-
-/// What the retries have changed so far: the air moves, cuts and splits of the path, and the
-/// branches tried per pass.
-#[derive(Default)]
-struct Retries {
-    air: AirMoves,
-    branches: BranchSearch,
-}
 
 /// Why an attempt failed, and what the next one changes.
 enum Retry {
@@ -58,44 +48,21 @@ pub fn track_and_time(
     probed: &ProbedRegion,
     cancel: &AtomicBool,
 ) -> Result<(CoveragePath, Tracked, TimeProfile), PlanError> {
-    retry_until(model, problem, probed, |air| {
-        let (cov, tracked) = attempt(model, problem, ws, probed, air, cancel)?;
-        match time_scale(model, problem, ws, &cov, &tracked, cancel) {
-            Ok(profile) => Ok((cov, tracked, profile)),
-            Err(e) => Err(timing_failure(&cov, &tracked, air, e)),
-        }
-    })
-}
-
-/// [`track_and_time`] without the time scaling: the path tracked with its rows and
-/// clearances, after the retries tracking needs.
-pub fn track_with_safe_air_moves(
-    model: &Model,
-    problem: &Problem,
-    ws: &mut KinState,
-    probed: &ProbedRegion,
-    cancel: &AtomicBool,
-) -> Result<(CoveragePath, Tracked), PlanError> {
-    retry_until(model, problem, probed, |air| {
-        attempt(model, problem, ws, probed, air, cancel)
-    })
-}
-
-/// Runs `attempt` with the path's retries so far until it succeeds or fails for good.
-fn retry_until<T>(
-    model: &Model,
-    problem: &Problem,
-    probed: &ProbedRegion,
-    mut attempt: impl FnMut(&AirMoves) -> Result<T, Retry>,
-) -> Result<T, PlanError> {
-    let mut retries = Retries::default();
+    let (mut air, mut branches) = (AirMoves::default(), BranchSearch::default());
     loop {
-        match attempt(&retries.air) {
+        let outcome =
+            attempt(model, problem, ws, probed, &air, cancel).and_then(|(cov, tracked)| {
+                match time_scale(model, problem, ws, &cov, &tracked, cancel) {
+                    Ok(profile) => Ok((cov, tracked, profile)),
+                    Err(e) => Err(timing_failure(&cov, &tracked, &air, e)),
+                }
+            });
+        match outcome {
             Ok(done) => return Ok(done),
-            Err(Retry::Escalate(first_pass, why)) => escalate(&mut retries.air, first_pass, why),
-            Err(Retry::Split(pass)) => retries.air.splits.push(pass),
+            Err(Retry::Escalate(first_pass, why)) => air.escalate(first_pass, why),
+            Err(Retry::Split(pass)) => air.splits.push(pass),
             Err(Retry::GiveUp(failure)) => {
-                give_up_part(model, problem, probed, &mut retries, &failure)
+                branches.give_up(model, problem, probed, &mut air, &failure)
             }
             Err(Retry::Fatal(e)) => return Err(e),
         }
@@ -172,7 +139,7 @@ fn tracking_failure(
         // failed; a step no air move can replace cuts back the pass it enters, from that
         // end.
         (LegKind::Stroke | LegKind::Step, Some(_)) if air.cuts.len() < MAX_PASS_CUTS => {
-            Retry::GiveUp(Failure::of(cov, leg, &error))
+            Retry::GiveUp(failure_of(cov, leg, &error))
         }
         _ => Retry::Fatal(error.into()),
     }
@@ -196,7 +163,7 @@ fn timing_failure(
             let point = &tracked.path.points[tracked.path.leg_ranges[leg].start + source.index];
             let detail = format!("leg {leg} ({:?}): {source}", cov.legs[leg].kind);
             let reason = Exclusion::UnstableWhileGrinding;
-            Retry::GiveUp(Failure::on(
+            Retry::GiveUp(failure_on(
                 cov,
                 leg,
                 Some(point.tool.into()),
@@ -210,82 +177,31 @@ fn timing_failure(
 
 /// Most passes cut (or cut again) in one plan before its tracking failure is returned.
 const MAX_PASS_CUTS: usize = 64;
-/// How much of a pass a cut gives up beyond where the joint path failed (m): the cause
-/// (a singularity, a joint limit) builds up before the point where tracking gives up.
-const CUT_MARGIN_M: f64 = 2.0 * crate::path::PROBE_SPACING_M;
 
-/// Why and where a pass leg failed, with what of the path a cut and the branch search need.
-struct Failure {
-    /// The leg that failed.
-    leg: Leg,
-    /// The pass it belongs to ([`failed_pass`]).
-    pass: usize,
-    /// True when that pass starts its own sub-path (entered by an air move).
-    entered_from_air: bool,
-    /// The posture the tracker was pulled towards on the leg.
-    reference: kinematics::JointVector,
+/// The failure of leg `leg` of `cov` at `tool` (if known).
+fn failure_on(
+    cov: &CoveragePath,
+    leg: usize,
     tool: Option<[f64; 3]>,
     reason: Exclusion,
     detail: String,
-}
-
-impl Failure {
-    /// The failure of leg `leg` of `cov` at `tool` (if known).
-    fn on(
-        cov: &CoveragePath,
-        leg: usize,
-        tool: Option<[f64; 3]>,
-        reason: Exclusion,
-        detail: String,
-    ) -> Self {
-        let l = cov.legs[leg];
-        let pass = failed_pass(cov, leg, tool);
-        Failure {
-            leg: l,
-            pass,
-            entered_from_air: cov.first_pass[l.sub_path] == pass,
-            reference: l.reference.unwrap_or(cov.reference_q),
-            tool,
-            reason,
-            detail,
-        }
-    }
-
-    fn of(cov: &CoveragePath, leg: usize, error: &JointPathError) -> Self {
-        Failure::on(cov, leg, error.tool(), error.exclusion(), error.to_string())
-    }
-}
-
-/// After `failure`: the pass's next branch to try, or, with none left (or none to try: a
-/// pass no air move reaches), the cut of its best branch.
-fn give_up_part(
-    model: &Model,
-    problem: &Problem,
-    probed: &ProbedRegion,
-    retries: &mut Retries,
-    failure: &Failure,
-) {
-    let air = &mut retries.air;
-    let pass = failure.pass;
-    let cut = cut_pass(problem, probed, air, failure);
-    if air.unsplittable.contains(&pass) {
-        air.cuts.push(cut);
-        return;
-    }
-    let failed = FailedPass {
+) -> Failure {
+    let l = cov.legs[leg];
+    let pass = failed_pass(cov, leg, tool);
+    Failure {
+        leg: l,
         pass,
-        at_uv: failure
-            .tool
-            .map(|p| problem.site.surface.coordinates(&Vector3::from(p))),
-        reference: failure.reference,
-        entered_from_air: failure.entered_from_air,
-    };
-    if let Some(cut) = retries
-        .branches
-        .next(model, problem, probed, air, &failed, cut)
-    {
-        air.cuts.push(cut);
+        entered_from_air: cov.first_pass[l.sub_path] == pass,
+        reference: l.reference.unwrap_or(cov.reference_q),
+        tool,
+        reason,
+        detail,
     }
+}
+
+/// The failure of leg `leg` of `cov` with the tracking error `error`.
+fn failure_of(cov: &CoveragePath, leg: usize, error: &JointPathError) -> Failure {
+    failure_on(cov, leg, error.tool(), error.exclusion(), error.to_string())
 }
 
 /// The pass a failure on leg `leg` at `tool` belongs to: a stroke's own; for a step, the
@@ -307,78 +223,5 @@ fn failed_pass(cov: &CoveragePath, leg: usize, tool: Option<[f64; 3]>) -> usize 
     match left {
         Some(k) if (at - l.start).norm() < (at - l.end).norm() => k,
         _ => entered,
-    }
-}
-
-/// The cut of `pass` after tracking failed on `leg` (a stroke along it, or a step onto or off it)
-/// with `error`: the part of the pass already tracked, up to [`CUT_MARGIN_M`] before the
-/// failure; where it failed right where it entered the pass, the part beyond the failure.
-/// Each further cut of the same pass gives up twice as much, so a pass whose start cannot be
-/// entered is settled in a few tries.
-fn cut_pass(problem: &Problem, probed: &ProbedRegion, air: &AirMoves, error: &Failure) -> PassCut {
-    let (leg, pass) = (&error.leg, error.pass);
-    let (c, probed_interval) = probed.pass(pass);
-    let earlier = air.cuts.iter().filter(|cut| cut.pass == pass);
-    let interval = earlier
-        .clone()
-        .next_back()
-        .map_or(probed_interval, |cut| cut.keep);
-    let margin = CUT_MARGIN_M * 2f64.powi(earlier.count().min(20) as i32);
-    let (a0, a1) = interval.unwrap_or((0.0, 0.0));
-    let coord = |p: &Vector3<f64>| probed.stroke_coordinate(&problem.site.surface.coordinates(p));
-    let (from, to) = (coord(&leg.start), coord(&leg.end));
-    let at = error.tool.map_or(from, |tool| coord(&Vector3::from(tool)));
-    let forward = leg.kind == LegKind::Step || to >= from;
-    let entered = leg.kind == LegKind::Stroke && (at - from).abs() > crate::path::PROBE_SPACING_M;
-    // Keep below the failure when the stroke came up to it, or when a step entered the pass
-    // at its upper end (the step's stroke coordinate is `at` then).
-    let keep_below = if leg.kind == LegKind::Step {
-        (at - a0).abs() > (at - a1).abs()
-    } else {
-        forward == entered
-    };
-    let (keep, lost) = if keep_below {
-        let top = (at - margin).min(a1);
-        ((a0, top), (top.max(a0), a1))
-    } else {
-        let bottom = (at + margin).max(a0);
-        ((bottom, a1), (a0, bottom.min(a1)))
-    };
-    let keep = (keep.1 - keep.0 >= crate::path::PROBE_SPACING_M).then_some(keep);
-    let lost = if keep.is_some() { lost } else { (a0, a1) };
-    PassCut {
-        pass,
-        keep,
-        lost: Uncovered {
-            pass,
-            from_uv: probed.uv(c, lost.0).into(),
-            to_uv: probed.uv(c, lost.1).into(),
-            area_m2: (lost.1 - lost.0).abs() * probed.band(pass),
-            reason: error.reason,
-            detail: Some(error.detail.clone()),
-            polygon_uv: Vec::new(),
-        },
-    }
-}
-
-/// The next stage of the air move to the sub-path starting at pass `g`, or, past the last,
-/// that sub-path left out with `why`.
-/// A sub-path that only a split made is not dropped: the split is undone, and the step it
-/// replaced is cut back instead (the next failure of that step does it).
-fn escalate(air: &mut AirMoves, g: usize, why: String) {
-    let next = air.stage_of(g) + 1;
-    if next < crate::path::AIR_STAGES.len() {
-        air.stage.push((g, next));
-    } else if air.branch_of(g).is_some() {
-        // No air move reaches the branch tried for it: back to the path's (the next failure
-        // there tries the next branch).
-        air.branches.retain(|(k, _)| *k != g);
-        air.stage.retain(|(k, _)| *k != g);
-    } else if let Some(i) = air.splits.iter().position(|&p| p == g) {
-        air.splits.remove(i);
-        air.unsplittable.push(g);
-        air.stage.retain(|(k, _)| *k != g);
-    } else {
-        air.dropped.push((g, why));
     }
 }

@@ -2,19 +2,14 @@
 //! where the unit is statically stable and can grind, split into sub-paths whose lateral
 //! steps only move in directions the dynamic stability allows, joined by air moves.
 //!
-//! The stage's values live here: the probed region ([`probing`]), the path laid over it
-//! ([`build`]) and the air moves and cuts the retries ([`crate::retry`]) add to it.
-
-pub mod build;
-pub mod probing;
+//! The stage's values live here: the probed region ([`crate::probing`]), the path laid over
+//! it ([`crate::path_layout`]) and the air moves and cuts the retries ([`crate::retry`]) add
+//! to it.
 
 use kinematics::JointVector;
 use nalgebra::{Vector2, Vector3};
 
 use crate::scenario::Limits;
-
-pub use build::build_path;
-pub use probing::probe_region;
 
 /// Height of air moves above the surface (m), at least: retract and approach go this far
 /// along the normal, or [`AIR_MARGIN_M`] beyond the scenario's clearance if that is more.
@@ -121,6 +116,28 @@ impl AirMoves {
         self.branches.iter().find(|(p, _)| *p == k).map(|(_, q)| *q)
     }
 
+    /// Moves the air move to the sub-path starting at pass `g` to its next stage, or, past the last,
+    /// that sub-path left out with `why`.
+    /// A sub-path that only a split made is not dropped: the split is undone, and the step it
+    /// replaced is cut back instead (the next failure of that step does it).
+    pub fn escalate(&mut self, g: usize, why: String) {
+        let next = self.stage_of(g) + 1;
+        if next < AIR_STAGES.len() {
+            self.stage.push((g, next));
+        } else if self.branch_of(g).is_some() {
+            // No air move reaches the branch tried for it: back to the path's (the next failure
+            // there tries the next branch).
+            self.branches.retain(|(k, _)| *k != g);
+            self.stage.retain(|(k, _)| *k != g);
+        } else if let Some(i) = self.splits.iter().position(|&p| p == g) {
+            self.splits.remove(i);
+            self.unsplittable.push(g);
+            self.stage.retain(|(k, _)| *k != g);
+        } else {
+            self.dropped.push((g, why));
+        }
+    }
+
     /// True when pass `k` starts a sub-path of its own (entered by an air move).
     pub(crate) fn starts_sub_path(&self, k: usize) -> bool {
         self.splits.contains(&k) || self.branch_of(k).is_some()
@@ -162,12 +179,6 @@ impl Leg {
         }
     }
 
-    pub(crate) fn on_pass(self, pass: usize) -> Self {
-        Leg {
-            pass: Some(pass),
-            ..self
-        }
-    }
     pub fn contact(&self) -> bool {
         matches!(self.kind, LegKind::Stroke | LegKind::Step)
     }

@@ -2,13 +2,13 @@
 //! step-direction rules, chained inside a polygon, and joined by steps and air moves.
 
 use kinematics::{JointVector, KinState};
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 
-use super::{
+use crate::model::Model;
+use crate::path::{
     AirMoves, CoveragePath, Leg, LegKind, Pass, PassGeometry, PathError, ProbedRegion, SubPathInfo,
     Uncovered,
 };
-use crate::model::Model;
 use crate::problem::Problem;
 use crate::region::RegionShape;
 use crate::scenario::Split;
@@ -39,7 +39,7 @@ pub fn build_path(
         passes: &passes,
         legs: Vec::new(),
         sub_paths: Vec::new(),
-        start_q: None,
+        start: None,
     };
     for (g, (group, dir)) in groups.iter().enumerate() {
         let key = group[0];
@@ -60,7 +60,7 @@ pub fn build_path(
         };
         layout.add(model, problem, ws, sub_path)?;
     }
-    let (mut legs, sub_paths, start_q) = (layout.legs, layout.sub_paths, layout.start_q);
+    let (mut legs, sub_paths, start) = (layout.legs, layout.sub_paths, layout.start);
     legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
     if legs.is_empty() {
         let why: Vec<&str> = air.dropped.iter().map(|(_, w)| w.as_str()).collect();
@@ -69,6 +69,13 @@ pub fn build_path(
             why.join("; ")
         )));
     }
+    // Start in the reference posture's branch, so that the joint path, pulled towards the
+    // reference, stays on it.
+    let start_q = start.and_then(|(uv, reference)| {
+        crate::probe::probe_static(model, problem, ws, &uv, &reference, &reference, true)
+            .ok()
+            .map(|pr| pr.q)
+    });
     let (lo, hi) = (problem.region.min, problem.region.max);
     let region_area_m2 = match &problem.region.shape {
         Some(shape) => shape.area(),
@@ -272,15 +279,16 @@ struct SubPath<'a> {
     name: String,
 }
 
-/// The legs laid out so far over the probed passes, the sub-paths they make, and the IK
-/// seed at the first point.
+/// The legs laid out so far over the probed passes, the sub-paths they make, and where the
+/// path starts.
 struct Layout<'a> {
     probed: &'a ProbedRegion,
     air: &'a AirMoves,
     passes: &'a [Pass],
     legs: Vec<Leg>,
     sub_paths: Vec<SubPathInfo>,
-    start_q: Option<JointVector>,
+    /// The path's first point and the reference posture of its branch.
+    start: Option<(Vector2<f64>, JointVector)>,
 }
 
 impl Layout<'_> {
@@ -308,15 +316,8 @@ impl Layout<'_> {
             let (from, to) = if up { (a0, a1) } else { (a1, a0) };
             let s = point(p.c, from);
             let e = point(p.c, to);
-            if self.start_q.is_none() {
-                // Start in the reference posture's branch, so that the joint path, pulled
-                // towards the reference, stays on it.
-                let uv = probed.uv(p.c, from);
-                self.start_q = crate::probe::probe_static(
-                    model, problem, ws, &uv, &reference, &reference, true,
-                )
-                .ok()
-                .map(|pr| pr.q);
+            if self.start.is_none() {
+                self.start = Some((probed.uv(p.c, from), reference));
             }
             match prev_end {
                 Some((pc, pa)) => {
@@ -326,18 +327,18 @@ impl Layout<'_> {
                     // further. (A diagonal step could cut through unworkable ground.)
                     let a_step = if up { pa.max(from) } else { pa.min(from) };
                     if (a_step - pa).abs() > 1e-9 {
-                        self.legs.push(
-                            Leg::new(point(pc, pa), point(pc, a_step), LegKind::Stroke, g)
-                                .on_pass(prev_pass),
-                        );
+                        self.legs.push(on_pass(
+                            Leg::new(point(pc, pa), point(pc, a_step), LegKind::Stroke, g),
+                            prev_pass,
+                        ));
                     }
-                    self.legs.push(
-                        Leg::new(point(pc, a_step), point(p.c, a_step), LegKind::Step, g)
-                            .on_pass(k),
-                    );
+                    self.legs.push(on_pass(
+                        Leg::new(point(pc, a_step), point(p.c, a_step), LegKind::Step, g),
+                        k,
+                    ));
                     if (a_step - from).abs() > 1e-9 {
                         let leg = Leg::new(point(p.c, a_step), s, LegKind::Stroke, g);
-                        self.legs.push(leg.on_pass(k));
+                        self.legs.push(on_pass(leg, k));
                     }
                 }
                 None => {
@@ -355,7 +356,7 @@ impl Layout<'_> {
             }
             if (e - s).norm() > 1e-9 {
                 self.legs
-                    .push(Leg::new(s, e, LegKind::Stroke, g).on_pass(k));
+                    .push(on_pass(Leg::new(s, e, LegKind::Stroke, g), k));
             }
             prev_end = Some((p.c, to));
             prev_pass = k;
@@ -372,6 +373,14 @@ impl Layout<'_> {
             passes: sp.passes.to_vec(),
         });
         Ok(())
+    }
+}
+
+/// `leg` running along (a stroke) or onto (a step) pass `pass`.
+fn on_pass(leg: Leg, pass: usize) -> Leg {
+    Leg {
+        pass: Some(pass),
+        ..leg
     }
 }
 

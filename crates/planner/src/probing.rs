@@ -5,8 +5,8 @@
 
 use nalgebra::Vector2;
 
-use super::{Lane, PassGeometry, ProbedRegion};
 use crate::model::Model;
+use crate::path::{Lane, PassGeometry, ProbedRegion};
 use crate::probe::probe_lanes;
 use crate::problem::Problem;
 use crate::scenario::Stroke;
