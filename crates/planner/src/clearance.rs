@@ -86,22 +86,10 @@ enum Rule {
     Keep(f64),
 }
 
-/// Checks one leg's points (the state of `ws` is overwritten). `work` indexes the worked
-/// surface in `planes`.
-#[allow(clippy::too_many_arguments)]
-pub fn check_leg(
-    robot: &Robot,
-    model: &CollisionModel,
-    ws: &mut KinState,
-    planes: &[Plane],
-    work: usize,
-    rules: &ClearanceRules,
-    kind: LegKind,
-    points: &[PathPoint],
-) -> LegClearance {
-    let mut check = LegCheck::new(robot, model, planes, work, rules, kind);
+/// Checks one leg's points with a fresh `check` (the state of `ws` is overwritten).
+pub fn check_leg(mut check: LegCheck, ws: &mut KinState, points: &[PathPoint]) -> LegClearance {
     for p in points {
-        kinematics::forward_kinematics(robot, ws, &p.q);
+        kinematics::forward_kinematics(check.robot, ws, &p.q);
         check.visit(ws, p);
     }
     check.finish()

@@ -12,7 +12,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use kinematics::{forward_kinematics, JointVector, KinState, TaskInverse, TaskVector};
+use kinematics::{forward_kinematics, JointVector, KinState, Robot, TaskInverse, TaskVector};
 use nalgebra::Vector3;
 
 use crate::model::Model;
@@ -128,16 +128,18 @@ pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
 /// path's curvature outgrows any practical segment length.
 pub const MAX_JOINT_RATE_PER_M: f64 = 12.0;
 
+/// The task's error at the pose in `ws`: the tool's position from `target`, and its disc axis
+/// from `tool_axis` (the two tilts; the spin about it is free).
 fn task_error(
-    model: &Model,
-    problem: &Problem,
+    robot: &Robot,
+    tool_axis: &Vector3<f64>,
     ws: &KinState,
     target: &Vector3<f64>,
 ) -> TaskVector {
-    let pose = ws.tool_pose(&model.robot);
+    let pose = ws.tool_pose(robot);
     let ep = target - pose.translation.vector;
     let z = pose.rotation * Vector3::z();
-    let eo = z.cross(&problem.site.surface.tool_axis());
+    let eo = z.cross(tool_axis);
     let (x, y) = (pose.rotation * Vector3::x(), pose.rotation * Vector3::y());
     TaskVector::new(ep.x, ep.y, ep.z, x.dot(&eo), y.dot(&eo))
 }
@@ -188,13 +190,17 @@ pub fn track_legs(
     mut on_leg: impl FnMut(usize, &[PathPoint]),
 ) -> Result<JointPath, (usize, JointPathError)> {
     let robot = &model.robot;
-    let reference = *reference;
+    let tracker = Tracker {
+        robot,
+        tool_axis: problem.site.surface.tool_axis(),
+        reference: *reference,
+        names: robot.joint_names().collect(),
+    };
     let mut points = Vec::new();
     let mut leg_ranges = Vec::new();
     let mut leg_ds = Vec::new();
     let mut q = *start_q;
     let mut s0 = 0.0;
-    let names: Vec<&str> = robot.joint_names().collect();
     for (li, leg) in legs.iter().enumerate() {
         if cancel.load(Ordering::Relaxed) {
             return Err((li, JointPathError::Cancelled));
@@ -235,21 +241,8 @@ pub fn track_legs(
                     points.truncate(first);
                     q = start;
                     let ds = len / n as f64;
-                    track_line(
-                        model,
-                        problem,
-                        ws,
-                        leg,
-                        li,
-                        &mut q,
-                        &reference,
-                        s0,
-                        n,
-                        ds,
-                        &names,
-                        &mut points,
-                    )
-                    .map_err(|e| (li, e))?;
+                    let line = Line { leg, li, s0, n, ds };
+                    track_line(&tracker, ws, &line, &mut q, &mut points).map_err(|e| (li, e))?;
                     differentiate(&mut points[first..], ds);
                     // Near a singularity refining would not help: refuse at once.
                     check_joint_rates(&points[first..]).map_err(|e| (li, e))?;
@@ -417,23 +410,35 @@ pub fn collision_at(
         .map(|hit| JointPathError::collision(p, &hit))
 }
 
-/// Samples a straight Cartesian leg from the current `q`, appending to `points`.
-#[allow(clippy::too_many_arguments)]
-fn track_line(
-    model: &Model,
-    problem: &Problem,
-    ws: &mut KinState,
-    leg: &Leg,
+/// What tracking a Cartesian leg needs besides the leg: the robot, the disc axis the task
+/// holds, the posture the redundancy is pulled towards, and the joints' names (for errors).
+struct Tracker<'a> {
+    robot: &'a Robot,
+    tool_axis: nalgebra::Unit<Vector3<f64>>,
+    reference: JointVector,
+    names: Vec<&'a str>,
+}
+
+/// One straight leg to sample: leg `li` of the path from path parameter `s0`, in `n`
+/// segments of `ds`.
+struct Line<'a> {
+    leg: &'a Leg,
     li: usize,
-    q: &mut JointVector,
-    reference: &JointVector,
     s0: f64,
     n: usize,
     ds: f64,
-    names: &[&str],
+}
+
+/// Samples a straight Cartesian leg from the current `q`, appending to `points`.
+fn track_line(
+    tracker: &Tracker,
+    ws: &mut KinState,
+    line: &Line,
+    q: &mut JointVector,
     points: &mut Vec<PathPoint>,
 ) -> Result<(), JointPathError> {
-    let robot = &model.robot;
+    let Line { leg, li, s0, n, ds } = *line;
+    let (robot, reference, names) = (tracker.robot, &tracker.reference, &tracker.names);
     let len = leg.length();
     let t = (leg.end - leg.start) / len;
     for i in 0..=n {
@@ -448,7 +453,7 @@ fn track_line(
         let mut last_inv = None;
         for _ in 0..30 {
             forward_kinematics(robot, ws, q);
-            let e = task_error(model, problem, ws, &target);
+            let e = task_error(robot, &tracker.tool_axis, ws, &target);
             if e.amax() < 1e-11 {
                 converged = true;
                 break;
@@ -460,7 +465,7 @@ fn track_line(
         }
         if !converged {
             forward_kinematics(robot, ws, q);
-            if task_error(model, problem, ws, &target).amax() > 1e-9 {
+            if task_error(robot, &tracker.tool_axis, ws, &target).amax() > 1e-9 {
                 return Err(lost());
             }
         }

@@ -10,7 +10,7 @@ use std::sync::Mutex;
 
 use kinematics::{JointVector, KinState};
 
-use crate::clearance::{check_leg, LegClearance};
+use crate::clearance::{check_leg, LegCheck, LegClearance};
 use crate::joint_path::{track_legs, JointPath, JointPathError, PathPoint};
 use crate::leg_work::{LegRows, LegWork};
 use crate::model::Model;
@@ -62,16 +62,10 @@ pub(crate) fn kind_clearance(
     kind: crate::path::LegKind,
     points: &[PathPoint],
 ) -> LegClearance {
-    check_leg(
-        &model.robot,
-        model.collision(),
-        ws,
-        &problem.site.planes,
-        problem.site.contact_plane,
-        &problem.clearance_rules(),
-        kind,
-        points,
-    )
+    let rules = problem.clearance_rules();
+    let (planes, work) = (&problem.site.planes, problem.site.contact_plane);
+    let check = LegCheck::new(&model.robot, model.collision(), planes, work, &rules, kind);
+    check_leg(check, ws, points)
 }
 
 /// The legs to track: from `start_q`, the redundancy pulled towards `reference`, rows kept
