@@ -4,6 +4,8 @@
 //! [`Trajectory::from_plan`] (the only place its robot files are read). Everything a caller
 //! asks of a trajectory — the state at an instant, a resampled copy, the plan file — reuses
 //! the loaded robot, so a service answering many rate requests for one plan reads no file.
+//! (The base of a replan, `Trajectory::replan_base`, is made in the replan module, which
+//! stands above this one.)
 //! The state at any instant is interpolated and evaluated exactly as `verify` does it.
 
 use std::sync::Arc;
@@ -72,11 +74,6 @@ impl Trajectory {
     /// from there. `None` outside [`Trajectory::span`].
     pub fn at_time(&self, ws: &mut Workspace, t: f64) -> Result<Option<Sample>, ModelError> {
         state_at(&mut ws.0, &self.plan, t)
-    }
-
-    /// Prepared for replanning from a moving state ([`crate::replan`]) on the shared robot.
-    pub fn replan_base(&self) -> Result<crate::replan::Base, crate::replan::ReplanError> {
-        crate::replan::Base::with_model(&self.model, &self.plan)
     }
 
     /// The trajectory sampled at `rate_hz` (see [`crate::resample::resample`]), same robot.

@@ -5,14 +5,28 @@
 //! collisions and clearance and time scaled as the planner's own; everything after them is
 //! the original joint path, re-timed under the changes.
 
+use std::borrow::Cow;
 use std::sync::atomic::AtomicBool;
+use std::time::Instant;
 
+use kinematics::{forward_kinematics, JointVector, KinState};
+use nalgebra::Vector3;
+use plan_format::plan::{Changes, ReplanInfo, Skip};
 use plan_format::{Exclusion, Uncovered};
+use rayon::prelude::*;
+use zmp::Wrench;
 
-use super::*;
-use crate::joint_path::{collision_at, reversed, shifted, track_legs};
-use crate::path::{AirMoves, AirStage, Leg, AIR_STAGES};
+use super::base::Base;
+use super::continuation::{no_profile, LegWork};
+use super::locate::{Loc, StartAt};
+use super::outcome::ReplanOutcome;
+use super::request::{Conditions, From, ReplanError};
+use crate::constraints::PointRows;
+use crate::joint_path::{collision_at, reversed, shifted, track_legs, PathPoint};
+use crate::path::{AirMoves, AirStage, Leg, LegKind, AIR_STAGES};
 use crate::pipeline::kind_clearance;
+use crate::plan::Plan;
+use crate::toppra::Start;
 use crate::{Model, Problem};
 
 /// Where a skip goes on: the original's leg `leg` and everything after it; with
@@ -47,8 +61,8 @@ impl Base {
             return self.replan(from, changes);
         };
         self.check_scenario(model, problem)?;
-        let c = self.conditions(changes)?;
-        let (loc, stop, at_t) = self.start_at(from)?;
+        let c = Conditions::of(&self.plan, changes)?;
+        let StartAt { loc, stop, at_t } = self.start_at(from)?;
         let leg = loc.leg;
         let kind = self.plan.legs[leg].kind;
         if kind != LegKind::Stroke {
@@ -82,10 +96,7 @@ impl Base {
                 rows: Cow::Owned(rows),
                 ds: a.ds,
                 start: Start::rest(a.ds),
-                profile: Profile {
-                    x: Vec::new(),
-                    u: Vec::new(),
-                },
+                profile: no_profile(),
             };
             work.push(self.timed_from_rest(&c, w, leg)?);
         }
@@ -345,15 +356,8 @@ impl Base {
 
     /// Rows of an added air leg's points (no wrench) under the replan's conditions.
     fn air_rows(&self, c: &Conditions, points: &[PathPoint]) -> Vec<PointRows> {
-        let robot = &self.ctx.robot;
-        let rc = RowContext {
-            robot,
-            polygon: &self.ctx.polygon,
-            actuators: &self.actuators,
-            tool_speed_m_s: c.tool_speed,
-            lambda: c.lambda_rows(),
-        };
-        let mut ws = KinState::new(robot);
+        let rc = self.row_context(c);
+        let mut ws = KinState::new(&self.ctx.robot);
         points
             .iter()
             .map(|p| rc.point_rows(&mut ws, p, Wrench::zero(p.tool)))

@@ -1,0 +1,334 @@
+//! The base of a plan's replans, made once per plan: its robot and, at every sample, the
+//! path point, the rows at the plan's own conditions and the wrench's share of the torques;
+//! and from these the rows of a sample, or of a state between two, under new conditions.
+
+use std::ops::Range;
+use std::sync::Mutex;
+
+use kinematics::{forward_kinematics, static_torques, JointVector, KinState, Robot};
+use nalgebra::Vector3;
+use zmp::rows::rows_from_terms;
+use zmp::{wrench_terms, Wrench, ZmpTerms};
+
+use super::locate::Loc;
+use super::request::{Conditions, ReplanError};
+use crate::constraints::{
+    actuator_slack, speed_cap, ActuatorLimits, PointRows, RowContext, GUARD_BAND_PERCENT,
+    MIN_NORMAL_FORCE_N,
+};
+use crate::joint_path::PathPoint;
+use crate::plan::{Plan, Sample};
+use crate::trajectory::Trajectory;
+
+/// Everything a plan's replans share.
+pub struct Base {
+    pub plan: Plan,
+    pub(super) ctx: model::Ctx,
+    /// The evaluator of the stop queries (they move its workspace).
+    stop_ctx: Mutex<model::Ctx>,
+    pub(super) actuators: ActuatorLimits,
+    /// One per sample: its path point and rows at the plan's own conditions.
+    pub(super) points: Vec<PathPoint>,
+    pub(super) rows: Vec<PointRows>,
+    /// Torques per unit of normal force, of friction force (μ·F_N) and of disc torque (s·T)
+    /// at each contact sample (zero in the air): the wrench's share of the constant torques.
+    unit_tau: Vec<[JointVector; 3]>,
+    /// Each leg's sample range, segment length and (contact legs) friction direction.
+    pub(super) legs: Vec<Range<usize>>,
+    pub(super) leg_ds: Vec<f64>,
+    friction_dir: Vec<Vector3<f64>>,
+    normal: Vector3<f64>,
+}
+
+/// The path points, rows and unit-wrench torques of every sample (see [`Base`]).
+struct SampleRows {
+    points: Vec<PathPoint>,
+    rows: Vec<PointRows>,
+    unit_tau: Vec<[JointVector; 3]>,
+}
+
+impl Trajectory {
+    /// Prepared for replanning from a moving state ([`crate::replan`]) on the shared robot.
+    pub fn replan_base(&self) -> Result<Base, ReplanError> {
+        Base::with_model(self.model(), self.plan())
+    }
+}
+
+impl Base {
+    /// Prepares `plan` for replanning: loads its robot from the files it names (as verify
+    /// does) and makes the rows of every sample.
+    pub fn new(plan: &Plan) -> Result<Base, ReplanError> {
+        Base::with_model(&model::Model::load(plan)?, plan)
+    }
+
+    /// [`Base::new`] on a robot already loaded (a [`crate::Trajectory`]'s): no file is read.
+    pub fn with_model(model: &model::Model, plan: &Plan) -> Result<Base, ReplanError> {
+        if plan.mode != crate::Mode::Optimal {
+            return Err(ReplanError::Mode);
+        }
+        if plan.resampled_rate_hz.is_some() {
+            return Err(ReplanError::Resampled);
+        }
+        let ctx = model::Ctx::new(model, plan)?;
+        let actuators = ActuatorLimits::of(&ctx.robot);
+        let (legs, leg_ds) = leg_ranges(plan)?;
+        let normal = Vector3::from(plan.surface.normal).normalize();
+        let friction_dir = friction_dirs(plan, &legs, normal);
+        let at_plan = SampleRows::of(&ctx, &actuators, plan, &legs, &friction_dir, normal);
+        let stop_ctx = Mutex::new(model::Ctx::new(model, plan)?);
+        Ok(Base {
+            plan: plan.clone(),
+            ctx,
+            stop_ctx,
+            actuators,
+            points: at_plan.points,
+            rows: at_plan.rows,
+            unit_tau: at_plan.unit_tau,
+            legs,
+            leg_ds,
+            friction_dir,
+            normal,
+        })
+    }
+
+    /// The margins of a category-1 stop from path position `s` at speed `sd` on leg `leg`
+    /// (the stop model and evaluation verify checks with, [`model::stop_query`]).
+    pub fn stop_query(&self, leg: usize, s: f64, sd: f64) -> Result<model::StopFrom, String> {
+        // A poisoned lock only means another query panicked: the workspace is rewritten
+        // from q by every query.
+        let mut c = self.stop_ctx.lock().unwrap_or_else(|e| e.into_inner());
+        model::stop_query(&mut c, &self.plan, leg, s, sd)
+    }
+
+    /// The grinding wrench under `c` at `point` on contact leg `leg`.
+    fn wrench(&self, c: &Conditions, leg: usize, point: Vector3<f64>) -> Wrench {
+        let d = self.friction_dir[leg];
+        Wrench {
+            force: self.normal * c.normal_force + d * (c.friction * c.normal_force),
+            torque: self.normal * c.disc_torque,
+            point,
+        }
+    }
+
+    /// The rows of sample `i` under `c`, from its rows at the plan's conditions: the
+    /// wrench's share of the constant terms swapped, the rows recombined for the line.
+    pub(super) fn rows_under(&self, c: &Conditions, i: usize, leg: usize) -> PointRows {
+        let mut r = self.rows[i];
+        let contact = self.plan.samples[i].contact;
+        if c.wrench_changed && contact {
+            let old = r.wrench;
+            let new = self.wrench(c, leg, old.point);
+            let p = &self.plan.process;
+            let t0 = add(
+                &r.zmp.terms_const.sub(&wrench_terms(&old)),
+                &wrench_terms(&new),
+            );
+            let u = &self.unit_tau[i];
+            let mut torque = r.zmp.torque;
+            torque.constant += u[0] * (c.normal_force - p.normal_force_n)
+                + u[1] * (c.friction * c.normal_force - p.friction_coefficient * p.normal_force_n)
+                + u[2] * (c.disc_torque - p.spindle_sign * p.torque_nm);
+            r.zmp.terms_const = t0;
+            r.zmp.torque = torque;
+            r.wrench = new;
+        }
+        if (c.wrench_changed && contact) || c.lambda_changed {
+            r.zmp = relined(&r, &self.ctx.polygon, c.lambda_rows());
+            r.actuator_slack = actuator_slack(&self.actuators, &r.zmp.torque, &r.dq, &r.ddq);
+        }
+        if c.speed_changed {
+            r.speed_cap = speed_cap(&self.ctx.robot, c.tool_speed, &r.tool_dir, &r.dq);
+        }
+        r
+    }
+
+    /// The path point at the state between two samples and its rows under `c`.
+    pub(super) fn point_between(&self, c: &Conditions, loc: &Loc) -> (PathPoint, PointRows) {
+        let samples = &self.plan.samples;
+        let (a, b) = (&samples[loc.k], &samples[loc.k + 1]);
+        let (q, dq, ddq) = plan_format::interp::between_samples(a, b, loc.off);
+        let robot = &self.ctx.robot;
+        let mut ws = KinState::new(robot);
+        forward_kinematics(robot, &mut ws, &q);
+        let tool = ws.tool_pose(robot).translation.vector;
+        let p = PathPoint {
+            s: a.s + loc.off,
+            leg: loc.leg,
+            q,
+            dq,
+            ddq,
+            tool,
+        };
+        let w = if a.contact {
+            self.wrench(c, loc.leg, tool)
+        } else {
+            Wrench::zero(tool)
+        };
+        let row = self.row_context(c).point_rows(&mut ws, &p, w);
+        (p, row)
+    }
+
+    /// How rows are made under `c` (a state's, an added air leg's).
+    pub(super) fn row_context(&self, c: &Conditions) -> RowContext<'_> {
+        RowContext {
+            robot: &self.ctx.robot,
+            polygon: &self.ctx.polygon,
+            actuators: &self.actuators,
+            tool_speed_m_s: c.tool_speed,
+            lambda: c.lambda_rows(),
+        }
+    }
+}
+
+/// Each leg's sample range and segment length, checked to tile the samples.
+fn leg_ranges(plan: &Plan) -> Result<(Vec<Range<usize>>, Vec<f64>), ReplanError> {
+    let mut legs = Vec::with_capacity(plan.legs.len());
+    let mut leg_ds = Vec::with_capacity(plan.legs.len());
+    let mut next = 0;
+    for (k, l) in plan.legs.iter().enumerate() {
+        let r = l.first_sample..l.end_sample;
+        if r.start != next || r.len() < 2 || r.end > plan.samples.len() {
+            return Err(ReplanError::Inconsistent(format!(
+                "leg {k}'s samples {r:?}"
+            )));
+        }
+        next = r.end;
+        let (a, b) = (&plan.samples[r.start], &plan.samples[r.end - 1]);
+        leg_ds.push((b.s - a.s) / (r.len() - 1) as f64);
+        legs.push(r);
+    }
+    if next != plan.samples.len() {
+        return Err(ReplanError::Inconsistent(
+            "samples after the last leg".into(),
+        ));
+    }
+    Ok((legs, leg_ds))
+}
+
+/// Each leg's friction direction: the friction force the plan applied, or (none) opposite
+/// the leg's motion.
+fn friction_dirs(plan: &Plan, legs: &[Range<usize>], normal: Vector3<f64>) -> Vec<Vector3<f64>> {
+    let p = &plan.process;
+    legs.iter()
+        .map(|r| {
+            let s = &plan.samples[r.start];
+            let f = Vector3::from(s.force);
+            let tangential = f - normal * normal.dot(&f);
+            if p.friction_coefficient * p.normal_force_n > 0.0 && tangential.norm() > 1e-12 {
+                tangential.normalize()
+            } else {
+                let d = Vector3::from(plan.samples[r.end - 1].tool_position)
+                    - Vector3::from(s.tool_position);
+                let t = d - normal * normal.dot(&d);
+                if t.norm() > 1e-12 {
+                    -t.normalize()
+                } else {
+                    Vector3::zeros()
+                }
+            }
+        })
+        .collect()
+}
+
+impl SampleRows {
+    /// Every sample's point, rows at the plan's conditions and unit-wrench torques.
+    fn of(
+        ctx: &model::Ctx,
+        actuators: &ActuatorLimits,
+        plan: &Plan,
+        legs: &[Range<usize>],
+        friction_dir: &[Vector3<f64>],
+        normal: Vector3<f64>,
+    ) -> SampleRows {
+        let robot = &ctx.robot;
+        let rc = RowContext {
+            robot,
+            polygon: &ctx.polygon,
+            actuators,
+            tool_speed_m_s: plan.limits.tool_speed_m_s,
+            lambda: (plan.limits.critical_percent + GUARD_BAND_PERCENT).min(99.9),
+        };
+        let mut ws = KinState::new(robot);
+        let n = plan.samples.len();
+        let mut out = SampleRows {
+            points: Vec::with_capacity(n),
+            rows: Vec::with_capacity(n),
+            unit_tau: Vec::with_capacity(n),
+        };
+        for (leg, r) in legs.iter().enumerate() {
+            for s in &plan.samples[r.clone()] {
+                let p = point_of(s, leg);
+                let w = model::wrench_at(s, Vector3::from(s.contact_point));
+                let row = rc.point_rows(&mut ws, &p, w);
+                // point_rows leaves ws at p's poses: the unit wrenches' torques there.
+                let unit = if s.contact {
+                    unit_torques(robot, &ws, p.tool, normal, friction_dir[leg])
+                } else {
+                    [JointVector::zeros(); 3]
+                };
+                out.points.push(p);
+                out.rows.push(row);
+                out.unit_tau.push(unit);
+            }
+        }
+        out
+    }
+}
+
+/// The torques (at `ws`'s poses) of a unit normal force, a unit friction force along `d`
+/// and a unit disc torque, applied at `tool`.
+fn unit_torques(
+    robot: &Robot,
+    ws: &KinState,
+    tool: Vector3<f64>,
+    normal: Vector3<f64>,
+    d: Vector3<f64>,
+) -> [JointVector; 3] {
+    let at = |force: Vector3<f64>, torque: Vector3<f64>| {
+        let w = Wrench {
+            force,
+            torque,
+            point: tool,
+        };
+        static_torques(robot, ws, &w.external())
+    };
+    let zero = at(Vector3::zeros(), Vector3::zeros());
+    [
+        at(normal, Vector3::zeros()) - zero,
+        at(d, Vector3::zeros()) - zero,
+        at(Vector3::zeros(), normal) - zero,
+    ]
+}
+
+/// A sample's path point (its q, q′, q″ and tool point as the plan has them).
+fn point_of(s: &Sample, leg: usize) -> PathPoint {
+    let v = |x: &plan_format::JointValues| kinematics::joint_vector(x);
+    PathPoint {
+        s: s.s,
+        leg,
+        q: v(&s.q),
+        dq: v(&s.dq_ds),
+        ddq: v(&s.d2q_ds2),
+        tool: Vector3::from(s.tool_position),
+    }
+}
+
+fn add(a: &ZmpTerms, b: &ZmpTerms) -> ZmpTerms {
+    ZmpTerms {
+        n: a.n + b.n,
+        num_x: a.num_x + b.num_x,
+        num_y: a.num_y + b.num_y,
+    }
+}
+
+/// The ZMP rows of `r` recombined for critical line `lambda`.
+pub(super) fn relined(r: &PointRows, polygon: &zmp::SupportPolygon, lambda: f64) -> zmp::ZmpRows {
+    let z = &r.zmp;
+    rows_from_terms(
+        [z.terms_sdd, z.terms_sd2, z.terms_const],
+        z.torque,
+        polygon,
+        lambda,
+        MIN_NORMAL_FORCE_N,
+    )
+}

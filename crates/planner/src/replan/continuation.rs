@@ -1,0 +1,236 @@
+//! The continuation's legs, time scaled under the new conditions: the current leg from the
+//! state (its remainder's points and rows, the speed and stop caps, the profile), and each
+//! later leg from rest to rest.
+
+use std::borrow::Cow;
+
+use rayon::prelude::*;
+
+use super::base::Base;
+use super::locate::Loc;
+use super::request::{Conditions, ReplanError};
+use super::transition::TransitionAt;
+use crate::constraints::{estop_cap, stop_distance, ActuatorLimits, LegConstraints, PointRows};
+use crate::joint_path::PathPoint;
+use crate::path::LegKind;
+use crate::toppra::{self, Pick, Profile, Start};
+
+/// Points per task of the pool (a stop cap is a few microseconds).
+const CHUNK: usize = 64;
+
+/// One leg of the new plan: the original leg it is, its points and rows, its profile.
+pub(super) struct LegWork<'a> {
+    /// The original plan's leg this is (a part of), or `None` for a leg a skip added.
+    pub(super) leg: Option<usize>,
+    pub(super) kind: LegKind,
+    pub(super) sub_path: usize,
+    pub(super) contact: bool,
+    pub(super) points: Cow<'a, [PathPoint]>,
+    pub(super) rows: Cow<'a, [PointRows]>,
+    pub(super) ds: f64,
+    pub(super) start: Start,
+    pub(super) profile: Profile,
+}
+
+/// The current leg from the state on: its points (the state's own first), their rows under
+/// the replan's conditions, and the state.
+pub(super) struct Remainder<'a> {
+    pub(super) points: Cow<'a, [PathPoint]>,
+    pub(super) rows: Cow<'a, [PointRows]>,
+    pub(super) start: Start,
+}
+
+/// Whether the state `start` lies in the first of the controllable sets `sets`.
+pub(super) fn admissible(start: Start, sets: &[(f64, f64)]) -> bool {
+    start.x0 >= sets[0].0 && start.x0 <= sets[0].1 * (1.0 + toppra::START_TOL)
+}
+
+/// A profile not solved yet.
+pub(super) fn no_profile() -> Profile {
+    Profile {
+        x: Vec::new(),
+        u: Vec::new(),
+    }
+}
+
+impl Base {
+    /// Rows and points of a whole leg after the current one, and its profile from rest.
+    pub(super) fn whole_leg(&self, c: &Conditions, leg: usize) -> Result<LegWork<'_>, ReplanError> {
+        let r = self.legs[leg].clone();
+        let points = Cow::Borrowed(&self.points[r.clone()]);
+        let rows: Cow<[PointRows]> = if c.rows_changed() {
+            Cow::Owned(r.clone().map(|i| self.rows_under(c, i, leg)).collect())
+        } else {
+            Cow::Borrowed(&self.rows[r.clone()])
+        };
+        let l = &self.plan.legs[leg];
+        let work = LegWork {
+            leg: Some(leg),
+            kind: l.kind,
+            sub_path: l.sub_path,
+            contact: self.plan.samples[r.start].contact,
+            points,
+            rows,
+            ds: self.leg_ds[leg],
+            start: Start::rest(self.leg_ds[leg]),
+            profile: no_profile(),
+        };
+        self.timed_from_rest(c, work, leg)
+    }
+
+    /// `work`'s profile from rest to rest (`leg`: the original leg an error names).
+    pub(super) fn timed_from_rest<'a>(
+        &self,
+        c: &Conditions,
+        mut work: LegWork<'a>,
+        leg: usize,
+    ) -> Result<LegWork<'a>, ReplanError> {
+        let caps = self.caps(c, &self.actuators, &work.rows, &work.points, None);
+        let limits = LegConstraints::new(&work.rows, &caps, c.tool_accel, &self.actuators);
+        work.profile = toppra::solve(&limits.set()?, work.ds, work.start)
+            .and_then(toppra::check_crossable)
+            .map_err(|source| ReplanError::Infeasible { leg, source })?;
+        Ok(work)
+    }
+
+    /// ṡ² caps at every point of a leg's remainder: speeds (`lifted` above where braking
+    /// from a faster state has not reached them yet), and the stop from each point.
+    pub(super) fn caps(
+        &self,
+        c: &Conditions,
+        lim: &ActuatorLimits,
+        rows: &[PointRows],
+        points: &[PathPoint],
+        lifted: Option<&[f64]>,
+    ) -> Vec<f64> {
+        let s_end = points[points.len() - 1].s;
+        (0..rows.len())
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|i| {
+                let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
+                let speed = lifted.map_or(rows[i].speed_cap, |l| rows[i].speed_cap.max(l[i]));
+                estop_cap(&self.ctx.polygon, lim, rows, points, i, d, speed)
+            })
+            .collect()
+    }
+
+    /// The current leg from `loc` to the plan's point `end` (exclusive): its profile from the
+    /// state, or the transition back into the limits followed by the profile from there.
+    pub(super) fn current_leg(
+        &self,
+        c: &Conditions,
+        loc: &Loc,
+        end: usize,
+    ) -> Result<(LegWork<'_>, Option<TransitionAt>), ReplanError> {
+        let leg = loc.leg;
+        let ds = self.leg_ds[leg];
+        let rem = self.remaining(c, loc, end);
+        let infeasible = |source| ReplanError::Infeasible { leg, source };
+        let caps = self.caps_from_state(c, &rem);
+        let limits = LegConstraints::new(&rem.rows, &caps, c.tool_accel, &self.actuators);
+        let set = limits.set()?;
+        let sets = toppra::controllable_sets(&set, ds, rem.start).map_err(infeasible)?;
+        if admissible(rem.start, &sets) {
+            let p = toppra::forward(&set, &sets, ds, rem.start, Pick::Greatest);
+            let p = toppra::check_crossable(p).map_err(infeasible)?;
+            return Ok((self.current_work(leg, rem, p), None));
+        }
+        self.transition(c, leg, rem, &caps, &sets)
+    }
+
+    /// The current leg `leg`'s remainder `rem` with its profile.
+    pub(super) fn current_work<'a>(
+        &self,
+        leg: usize,
+        rem: Remainder<'a>,
+        profile: Profile,
+    ) -> LegWork<'a> {
+        let l = &self.plan.legs[leg];
+        LegWork {
+            leg: Some(leg),
+            kind: l.kind,
+            sub_path: l.sub_path,
+            contact: self.plan.samples[self.legs[leg].start].contact,
+            points: rem.points,
+            rows: rem.rows,
+            ds: self.leg_ds[leg],
+            start: rem.start,
+            profile,
+        }
+    }
+
+    /// Whether the state can come to rest at the remaining current leg's point `end - 1`
+    /// (an index into the plan's points) within every row: a skip's braking.
+    pub(super) fn rests_before(&self, c: &Conditions, loc: &Loc, end: usize) -> bool {
+        let rem = self.remaining(c, loc, end);
+        if rem.points.len() < 2 {
+            return false;
+        }
+        let caps = self.caps_from_state(c, &rem);
+        let limits = LegConstraints::new(&rem.rows, &caps, c.tool_accel, &self.actuators);
+        (limits.set().ok())
+            .and_then(|set| toppra::controllable_sets(&set, self.leg_ds[loc.leg], rem.start).ok())
+            .is_some_and(|sets| admissible(rem.start, &sets))
+    }
+
+    /// The speed and stop caps of a remainder: the state's own speed within verify's
+    /// tolerance of its cap (a state between two samples can be: the tool gain is not linear
+    /// between them) is at it.
+    fn caps_from_state(&self, c: &Conditions, rem: &Remainder) -> Vec<f64> {
+        let mut at_state = vec![0.0; rem.rows.len()];
+        at_state[0] = rem
+            .start
+            .x0
+            .min(rem.rows[0].speed_cap * (1.0 + 2.0 * plan_format::REL_TOL));
+        self.caps(c, &self.actuators, &rem.rows, &rem.points, Some(&at_state))
+    }
+
+    /// The current leg's remainder from the state to `end` (exclusive, an index into the
+    /// plan's points), its rows under `c`.
+    fn remaining(&self, c: &Conditions, loc: &Loc, end: usize) -> Remainder<'_> {
+        let leg = loc.leg;
+        let r = loc.k..end;
+        let ds = self.leg_ds[leg];
+        let unchanged = !c.rows_changed();
+        // The remaining points: the state's own (interpolated between two samples) first.
+        if loc.off == 0.0 {
+            let rows = if unchanged {
+                Cow::Borrowed(&self.rows[loc.k..r.end])
+            } else {
+                Cow::Owned((loc.k..r.end).map(|i| self.rows_under(c, i, leg)).collect())
+            };
+            Remainder {
+                points: Cow::Borrowed(&self.points[loc.k..r.end]),
+                rows,
+                start: Start {
+                    x0: loc.sd * loc.sd,
+                    first_ds: ds,
+                },
+            }
+        } else {
+            let (p, row) = self.point_between(c, loc);
+            // A first segment much shorter than the grid's would turn any rounding of the
+            // state into a large s̈ on it: the state then joins the sample after the next.
+            let mut next = loc.k + 1;
+            if self.points[next].s - p.s < 0.5 * ds && next + 1 < r.end {
+                next += 1;
+            }
+            let mut points = Vec::with_capacity(r.end - next + 1);
+            points.push(p);
+            points.extend_from_slice(&self.points[next..r.end]);
+            let mut rows = Vec::with_capacity(r.end - next + 1);
+            rows.push(row);
+            rows.extend((next..r.end).map(|i| self.rows_under(c, i, leg)));
+            let first_ds = self.points[next].s - p.s;
+            Remainder {
+                points: Cow::Owned(points),
+                rows: Cow::Owned(rows),
+                start: Start {
+                    x0: loc.sd * loc.sd,
+                    first_ds,
+                },
+            }
+        }
+    }
+}
