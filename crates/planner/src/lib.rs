@@ -29,6 +29,7 @@ pub mod replan;
 pub mod resample;
 pub mod row_source;
 pub mod scenario;
+pub mod settings;
 pub mod toppra;
 pub mod trajectory;
 
@@ -39,5 +40,6 @@ pub use plan::{Plan, Sample, Summary};
 pub use plan_format::{interp, joint_values, plan, JointValues};
 pub use planner::{solve, solve_cancellable, PlanError};
 pub use problem::{Problem, Region, Site, Tool};
-pub use scenario::{Limits, Mode, Overrides, Scenario, ScenarioError, ScenarioSpec, Split, Stroke};
+pub use scenario::{Overrides, Scenario, ScenarioError, ScenarioSpec};
+pub use settings::{Limits, Mode, Split, Stroke};
 pub use trajectory::{Trajectory, Workspace};

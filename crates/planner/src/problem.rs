@@ -10,7 +10,7 @@ use zmp::{ProcessParams, Surface};
 
 use crate::clearance::ClearanceRules;
 use crate::region::RegionShape;
-use crate::scenario::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
+use crate::settings::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
 
 /// The worked surface and the room around it.
 #[derive(Debug, Clone)]

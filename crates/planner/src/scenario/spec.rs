@@ -1,0 +1,248 @@
+//! A scenario as read from YAML: every part's fields as the file gives them, with their
+//! defaults; nothing is checked here (the `validate`, `site` and `region` modules do).
+
+use std::path::PathBuf;
+
+use serde::Deserialize;
+
+use crate::settings::{Mode, Split, Stroke};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    pub robot: PathBuf,
+    pub placement: PlacementSpec,
+    pub surface: SurfaceSpec,
+    #[serde(default)]
+    pub room: RoomSpec,
+    pub region: RegionSpec,
+    #[serde(default)]
+    pub tool: ToolSpec,
+    pub process: ProcessSpec,
+    pub limits: LimitsSpec,
+    #[serde(default)]
+    pub mode: Mode,
+    #[serde(default)]
+    pub split: Split,
+    #[serde(default)]
+    pub stroke: Stroke,
+    #[serde(default)]
+    pub map: MapSpec,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlacementSpec {
+    /// Distance from S to the wall / plane along its normal (m); ignored for ceiling/ground.
+    #[serde(default)]
+    pub distance_m: Option<f64>,
+    #[serde(default)]
+    pub lateral_m: f64,
+    /// Height of a prismatic joint (V1's slider): a number, or "free".
+    #[serde(default)]
+    pub slider_m: Option<SliderSpec>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(untagged)]
+pub enum SliderSpec {
+    Height(f64),
+    Word(FreeWord),
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+pub enum FreeWord {
+    Free,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
+pub enum SurfaceSpec {
+    Wall,
+    Ceiling {
+        height_m: f64,
+    },
+    Ground,
+    Plane {
+        point: [f64; 3],
+        normal: [f64; 3],
+        x_hint: [f64; 3],
+    },
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoomSpec {
+    /// Ceiling height for collision checks (m); none if omitted.
+    #[serde(default)]
+    pub ceiling_height_m: Option<f64>,
+    /// Neighbouring walls across the worked wall or plane, at these surface x coordinates
+    /// (m): [left, right] corners of the room.
+    #[serde(default)]
+    pub side_walls_u_m: Option<[f64; 2]>,
+    /// Further room planes (a pillar face, a cupboard front), in S.
+    #[serde(default)]
+    pub planes: Vec<PlaneSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    pub name: String,
+    pub point: [f64; 3],
+    /// Into the room (free space).
+    pub normal: [f64; 3],
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionSpec {
+    /// [min, max] along the surface x axis (m): the region, or with `polygon_m` the
+    /// rectangle its outline is clipped to.
+    #[serde(default)]
+    pub u_m: Option<[f64; 2]>,
+    /// [min, max] along the surface y axis (m).
+    #[serde(default)]
+    pub v_m: Option<[f64; 2]>,
+    /// The region's outline, [u, v] vertices (m).
+    #[serde(default)]
+    pub polygon_m: Option<Vec<[f64; 2]>>,
+    /// Polygons cut out of the region (a window, a socket, a pipe).
+    #[serde(default)]
+    pub keep_outs_m: Vec<Vec<[f64; 2]>>,
+    /// How far the disc may grind past each edge: one number, or [left, right, bottom, top]
+    /// (u min, u max, v min, v max).
+    #[serde(default)]
+    pub overrun_m: Option<OverrunSpec>,
+}
+
+impl RegionSpec {
+    /// The rectangle `u_m` × `v_m`, no keep-outs, no overrun.
+    pub fn rectangle(u_m: [f64; 2], v_m: [f64; 2]) -> RegionSpec {
+        RegionSpec {
+            u_m: Some(u_m),
+            v_m: Some(v_m),
+            ..RegionSpec::default()
+        }
+    }
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(untagged)]
+pub enum OverrunSpec {
+    All(f64),
+    Edges([f64; 4]),
+    Word(AutoWord),
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoWord {
+    Auto,
+}
+
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ToolSpec {
+    #[serde(default)]
+    pub disc_diameter_m: Option<f64>,
+    #[serde(default)]
+    pub overlap_m: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProcessSpec {
+    pub normal_force_n: BandSpec,
+    pub friction_coefficient: BandSpec,
+    #[serde(default)]
+    pub torque_nm: f64,
+}
+
+/// A process value, or a band `[low, high]` the plan must hold for (docs/robust-band.md).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+pub enum BandSpec {
+    One(f64),
+    Band([f64; 2]),
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    pub tool_speed_m_s: f64,
+    #[serde(default)]
+    pub(super) tool_accel_m_s2: Option<f64>,
+    pub critical_percent: f64,
+    #[serde(default = "default_static")]
+    pub static_percent: f64,
+    pub stop_distance_m: f64,
+    pub segment_m: f64,
+    #[serde(default = "default_clearance")]
+    pub clearance_m: f64,
+    #[serde(default = "default_contact_tolerance")]
+    pub contact_tolerance_m: f64,
+}
+
+fn default_clearance() -> f64 {
+    0.02
+}
+
+fn default_contact_tolerance() -> f64 {
+    0.001
+}
+
+fn default_static() -> f64 {
+    25.0
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSpec {
+    #[serde(default = "default_map_accel")]
+    pub(super) accel_m_s2: f64,
+    #[serde(default)]
+    pub grid: GridSpec,
+}
+
+impl Default for MapSpec {
+    fn default() -> Self {
+        MapSpec {
+            accel_m_s2: default_map_accel(),
+            grid: GridSpec::default(),
+        }
+    }
+}
+
+fn default_map_accel() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// polar (default) or rect.
+    #[serde(default)]
+    pub kind: GridKind,
+    #[serde(default)]
+    pub centre_m: Option<[f64; 2]>,
+    #[serde(default)]
+    pub radius_m: Option<f64>,
+    #[serde(default)]
+    pub rings: Option<usize>,
+    #[serde(default)]
+    pub spokes: Option<usize>,
+    #[serde(default)]
+    pub nu: Option<usize>,
+    #[serde(default)]
+    pub nv: Option<usize>,
+}
+
+#[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum GridKind {
+    #[default]
+    Polar,
+    Rect,
+}

@@ -1,0 +1,14 @@
+//! The planner's settings a [`crate::Problem`] carries as plain values: the limits, the
+//! mode, how the region is split and stroked, the force band and the stability maps. They
+//! live below the scenario module (which reads them from YAML) so that the pipeline
+//! depends on the values alone.
+
+pub use plan_format::band::ForceBand;
+pub use plan_format::{Limits, Mode, Split, Stroke};
+
+/// Map settings of a scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct MapSettings {
+    pub accel_m_s2: f64,
+    pub grid: zmp::maps::Grid,
+}
