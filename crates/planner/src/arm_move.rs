@@ -25,7 +25,7 @@ use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
 use crate::pipeline::{leg_clearance, Tracked};
 use crate::planner::{assemble, time_scale, PlanError};
 use crate::problem::Problem;
-use crate::scenario::Mode;
+use crate::settings::Mode;
 use crate::Plan;
 
 /// Extra retract distances (m, beyond [`AirMoves::base_lift`]) tried in turn when the
@@ -54,11 +54,18 @@ pub fn plan_arm_move(
     to: &MoveEnd,
     vias: &[JointVector],
 ) -> Result<Plan, PlanError> {
-    let started = Instant::now();
+    let req = MoveRequest {
+        model,
+        problem,
+        from,
+        to,
+        vias,
+        started: Instant::now(),
+    };
     let mut ws = KinState::new(&model.robot);
     let mut first = None;
     for extra in EXTRA_LIFTS_M {
-        match try_lift(model, problem, &mut ws, from, to, vias, extra, started) {
+        match try_lift(&req, &mut ws, extra) {
             Ok(plan) => return Ok(plan),
             // Only a collision or clearance shortfall may go away with a longer retract.
             Err(PlanError::JointPath(
@@ -75,42 +82,86 @@ pub fn plan_arm_move(
     Err(first.unwrap_or(PlanError::Cancelled))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn try_lift(
-    model: &Model,
-    problem: &Problem,
-    ws: &mut KinState,
-    from: &MoveEnd,
-    to: &MoveEnd,
-    vias: &[JointVector],
-    extra: f64,
+/// What an arm move is planned from: the scenario, its ends and the postures between.
+struct MoveRequest<'a> {
+    model: &'a Model,
+    problem: &'a Problem,
+    from: &'a MoveEnd<'a>,
+    to: &'a MoveEnd<'a>,
+    vias: &'a [JointVector],
     started: Instant,
-) -> Result<Plan, PlanError> {
+}
+
+/// The move with its retracts made `extra` longer: the joint path, checked for collisions
+/// and clearance, then time scaled into a plan.
+fn try_lift(req: &MoveRequest, ws: &mut KinState, extra: f64) -> Result<Plan, PlanError> {
+    let (model, problem) = (req.model, req.problem);
     let lift = AirMoves::base_lift(&problem.limits);
     let never = AtomicBool::new(false);
-    let retract_from = retract(ws, from, lift, extra, &never)?;
-    let retract_to = retract(ws, to, lift, extra, &never)?;
+    let (path, legs) = joint_path_of(req, ws, lift, extra, &never)?;
+    check_collisions(model, problem, &path)?;
+    let clearance = checked_clearance(model, problem, ws, &path, &legs)?;
+    let guard = if problem.mode == Mode::Optimal {
+        GUARD_BAND_PERCENT
+    } else {
+        0.0
+    };
+    let line = zmp::guarded_line(problem.limits.critical_percent, guard);
+    let rows = constraints::build(model, problem, &path, &legs, line);
+    let cov = CoveragePath {
+        legs,
+        first_pass: vec![0],
+        sub_paths: vec![SubPathInfo {
+            name: "arm move".to_string(),
+            step_direction: 1.0,
+            passes: Vec::new(),
+        }],
+        uncovered: Vec::new(),
+        region_area_m2: 0.0,
+        split_note: format!("arm move (retract {lift:.3} m)"),
+        start_q: req.from.q,
+        reference_q: req.from.q,
+    };
+    let tracked = Tracked {
+        path,
+        rows,
+        clearance,
+        band: None,
+    };
+    let started = req.started;
+    let (x, u) = time_scale(model, problem, ws, &cov, &tracked, &never)?;
+    let plan = assemble(
+        model,
+        problem,
+        &cov,
+        &tracked.path,
+        &tracked.rows,
+        &tracked.clearance,
+        None,
+        &x,
+        &u,
+        started,
+    );
+    crate::planner::check_finite(&plan)?;
+    Ok(plan)
+}
+
+/// The whole joint path and its legs: the retract from the start, the transfers through
+/// the vias, the reversed retract from the end (the approach).
+fn joint_path_of(
+    req: &MoveRequest,
+    ws: &mut KinState,
+    lift: f64,
+    extra: f64,
+    never: &AtomicBool,
+) -> Result<(JointPath, Vec<Leg>), PlanError> {
+    let (model, problem) = (req.model, req.problem);
+    let (from, to) = (req.from, req.to);
+    let retract_from = retract(ws, from, lift, extra, never)?;
+    let retract_to = retract(ws, to, lift, extra, never)?;
     let q_a = retract_from.last().map_or(from.q, |(_, p)| last_q(p));
     let q_b = retract_to.last().map_or(to.q, |(_, p)| last_q(p));
-    let mut transfers = Vec::new();
-    let tool = |ws: &mut KinState, q: &JointVector| {
-        forward_kinematics(&model.robot, ws, q);
-        ws.tool_pose(&model.robot).translation.vector
-    };
-    let mut at = (q_a, tool(ws, &q_a));
-    for q in vias.iter().chain([&q_b]) {
-        let end = tool(ws, q);
-        transfers.push(Leg {
-            start: at.1,
-            end,
-            kind: LegKind::Transfer,
-            sub_path: 0,
-            joint_target: Some(*q),
-            pass: None,
-            reference: None,
-        });
-        at = (*q, end);
-    }
+    let transfers = transfers(model, ws, q_a, req.vias, q_b);
     let moved = track_legs(
         model,
         problem,
@@ -119,12 +170,11 @@ fn try_lift(
         &q_a,
         &q_a,
         1.0,
-        &never,
+        never,
         |_, _| {},
     )
     .map_err(|(_, e)| PlanError::JointPath(e))?;
 
-    // The whole path: retract, transfer, the reversed retract (the approach).
     let mut legs = Vec::new();
     let mut path = JointPath {
         points: Vec::new(),
@@ -151,12 +201,51 @@ fn try_lift(
         };
         append(&mut path, &mut legs, approach, p, true);
     }
+    Ok((path, legs))
+}
 
-    check_collisions(model, problem, &path)?;
+/// Straight joint-space transfers from `q_a` through the postures `vias` to `q_b`.
+fn transfers(
+    model: &Model,
+    ws: &mut KinState,
+    q_a: JointVector,
+    vias: &[JointVector],
+    q_b: JointVector,
+) -> Vec<Leg> {
+    let mut transfers = Vec::new();
+    let tool = |ws: &mut KinState, q: &JointVector| {
+        forward_kinematics(&model.robot, ws, q);
+        ws.tool_pose(&model.robot).translation.vector
+    };
+    let mut at = (q_a, tool(ws, &q_a));
+    for q in vias.iter().chain([&q_b]) {
+        let end = tool(ws, q);
+        transfers.push(Leg {
+            start: at.1,
+            end,
+            kind: LegKind::Transfer,
+            sub_path: 0,
+            joint_target: Some(*q),
+            pass: None,
+            reference: None,
+        });
+        at = (*q, end);
+    }
+    transfers
+}
+
+/// Each leg's clearance; the first shortfall is an error.
+fn checked_clearance(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    path: &JointPath,
+    legs: &[Leg],
+) -> Result<Vec<LegClearance>, PlanError> {
     let clearance: Vec<LegClearance> = path
         .leg_ranges
         .iter()
-        .zip(&legs)
+        .zip(legs)
         .map(|(r, l)| leg_clearance(model, problem, ws, l, &path.points[r.clone()]))
         .collect();
     for (c, r) in clearance.iter().zip(&path.leg_ranges) {
@@ -169,48 +258,7 @@ fn try_lift(
             }));
         }
     }
-    let guard = if problem.mode == Mode::Optimal {
-        GUARD_BAND_PERCENT
-    } else {
-        0.0
-    };
-    let line = zmp::guarded_line(problem.limits.critical_percent, guard);
-    let rows = constraints::build(model, problem, &path, &legs, line);
-    let cov = CoveragePath {
-        legs,
-        first_pass: vec![0],
-        sub_paths: vec![SubPathInfo {
-            name: "arm move".to_string(),
-            step_direction: 1.0,
-            passes: Vec::new(),
-        }],
-        uncovered: Vec::new(),
-        region_area_m2: 0.0,
-        split_note: format!("arm move (retract {lift:.3} m)"),
-        start_q: from.q,
-        reference_q: from.q,
-    };
-    let tracked = Tracked {
-        path,
-        rows,
-        clearance,
-        band: None,
-    };
-    let (x, u) = time_scale(model, problem, ws, &cov, &tracked, &never)?;
-    let plan = assemble(
-        model,
-        problem,
-        &cov,
-        &tracked.path,
-        &tracked.rows,
-        &tracked.clearance,
-        None,
-        &x,
-        &u,
-        started,
-    );
-    crate::planner::check_finite(&plan)?;
-    Ok(plan)
+    Ok(clearance)
 }
 
 fn last_q(points: &[PathPoint]) -> JointVector {
