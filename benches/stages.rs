@@ -9,9 +9,10 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::KinState;
 use planner::assemble::assemble;
 use planner::constraints::GUARD_BAND_PERCENT;
+use planner::joint_path::LegsToTrack;
 use planner::path::AirMoves;
 use planner::path_layout::build_path;
-use planner::pipeline::{track_and_build, LegsToTrack};
+use planner::pipeline::track_and_build;
 use planner::probing::probe_region;
 use planner::timing::time_scale;
 
@@ -30,10 +31,10 @@ fn stages(c: &mut Criterion) {
         legs: &cov.legs,
         start_q: &cov.start_q,
         reference: &cov.reference_q,
-        lambda,
+        ds_max: sc.problem.limits.segment_m,
     };
-    let tracked =
-        track_and_build(&sc.model, &sc.problem, &mut ws, to_track, &never).expect("tracked");
+    let tracked = track_and_build(&sc.model, &sc.problem, &mut ws, to_track, lambda, &never)
+        .expect("tracked");
     let profile =
         time_scale(&sc.model, &sc.problem, &mut ws, &cov, &tracked, &never).expect("scaled");
 
@@ -50,7 +51,8 @@ fn stages(c: &mut Criterion) {
     });
     g.bench_function("4_track_rows_checks", |b| {
         b.iter(|| {
-            track_and_build(&sc.model, &sc.problem, &mut ws, to_track, &never).expect("tracked")
+            track_and_build(&sc.model, &sc.problem, &mut ws, to_track, lambda, &never)
+                .expect("tracked")
         })
     });
     g.bench_function("4a_track_only", |b| {
@@ -59,10 +61,7 @@ fn stages(c: &mut Criterion) {
                 &sc.model,
                 &sc.problem,
                 &mut ws,
-                &cov.legs,
-                &cov.start_q,
-                &cov.reference_q,
-                sc.problem.limits.segment_m,
+                to_track,
                 &never,
                 |_, _| {},
             )

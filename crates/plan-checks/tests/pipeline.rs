@@ -6,9 +6,10 @@ mod common;
 use common::scenario;
 use kinematics::KinState;
 use nalgebra::Vector2;
+use planner::joint_path::LegsToTrack;
 use planner::joint_path::{track, JointPathError};
 use planner::path::{Leg, LegKind};
-use planner::pipeline::{track_and_build_on, LegsToTrack};
+use planner::pipeline::track_and_build_on;
 
 #[test]
 fn overlapped_pass_equals_track_then_build() {
@@ -46,13 +47,14 @@ fn overlapped_pass_equals_track_then_build() {
             legs: &cov.legs,
             start_q: &cov.start_q,
             reference: &cov.reference_q,
-            lambda,
+            ds_max: sc.problem.limits.segment_m,
         };
         let t = track_and_build_on(
             &sc.model,
             &sc.problem,
             &mut ws,
             to_track,
+            lambda,
             threads,
             &AtomicBool::new(false),
         )
@@ -124,9 +126,9 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
         legs: &legs,
         start_q: &start_q,
         reference: &reference,
-        lambda: 10.0,
+        ds_max: sc.problem.limits.segment_m,
     };
-    let overlapped = track_and_build_on(&sc.model, &sc.problem, &mut ws, to_track, 2, &never);
+    let overlapped = track_and_build_on(&sc.model, &sc.problem, &mut ws, to_track, 10.0, 2, &never);
     let at_m = |r: Result<_, JointPathError>| match r {
         Err(JointPathError::Collision { at_m, what, .. }) => (at_m, what),
         Err(e) => panic!("expected a collision, got: {e}"),

@@ -10,17 +10,17 @@ use crate::clearance::LegClearance;
 use crate::error::PlanError;
 use crate::estop::{estop_margins, map_stops};
 use crate::joint_path::{JointPath, PathPoint};
-use crate::joint_values::JointValues;
 use crate::model::Model;
 use crate::path::CoveragePath;
 use crate::pipeline::Tracked;
-use crate::plan::{
-    finite_margin, LegInfo, PathInfo, Plan, PlaneInfo, ProcessInfo, RobotInfo, RoomInfo, Sample,
-    Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
-};
 use crate::point_rows::{PathRows, PointRows};
 use crate::problem::Problem;
 use crate::timing::TimeProfile;
+use plan_format::joint_values::JointValues;
+use plan_format::plan::{
+    finite_margin, LegInfo, PathInfo, Plan, PlaneInfo, ProcessInfo, RobotInfo, RoomInfo, Sample,
+    Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
+};
 
 /// Worst margins of the emergency stop from every point at its planned speed.
 fn stop_margins(
@@ -250,7 +250,7 @@ fn samples(
         let contact = cov.legs[leg].contact();
         for i in range.clone() {
             if i > range.start {
-                let dt = crate::interp::segment_time(ds, x[i - 1].sqrt(), x[i].sqrt());
+                let dt = plan_format::interp::segment_time(ds, x[i - 1].sqrt(), x[i].sqrt());
                 t += dt;
                 if contact {
                     summary.grinding_time_s += dt;
@@ -388,8 +388,8 @@ fn path_info(model: &Model, problem: &Problem) -> PathInfo {
         overlap_m: problem.tool.overlap_m,
         overrun_m: problem.region.overrun_m,
         step_axis: match problem.stroke {
-            crate::scenario::Stroke::Vertical => [1.0, 0.0],
-            crate::scenario::Stroke::Horizontal => [0.0, 1.0],
+            crate::settings::Stroke::Vertical => [1.0, 0.0],
+            crate::settings::Stroke::Horizontal => [0.0, 1.0],
         },
     }
 }

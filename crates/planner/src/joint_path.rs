@@ -160,10 +160,12 @@ pub fn track(
         model,
         problem,
         ws,
-        legs,
-        start_q,
-        reference,
-        ds_max,
+        LegsToTrack {
+            legs: legs,
+            start_q: start_q,
+            reference: reference,
+            ds_max: ds_max,
+        },
         &never,
         |_, _| {},
     )
@@ -172,23 +174,35 @@ pub fn track(
     Ok(path)
 }
 
+/// The legs to track: from `start_q`, the redundancy pulled towards `reference` (a leg's own
+/// reference where it has one), Cartesian legs in segments of at most `ds_max` (m).
+#[derive(Debug, Clone, Copy)]
+pub struct LegsToTrack<'a> {
+    pub legs: &'a [Leg],
+    pub start_q: &'a JointVector,
+    pub reference: &'a JointVector,
+    pub ds_max: f64,
+}
+
 /// Tracks every leg like [`track`] without the collision check, handing each leg's finished
 /// points (with their index in the whole path) to `on_leg` as soon as they are known, so
 /// that other threads can work on them while the next leg is tracked. An error comes with
 /// the index of the leg that failed; stops with [`JointPathError::Cancelled`] before the
 /// next leg once `cancel` is set.
-#[allow(clippy::too_many_arguments)]
 pub fn track_legs(
     model: &Model,
     problem: &Problem,
     ws: &mut KinState,
-    legs: &[Leg],
-    start_q: &JointVector,
-    reference: &JointVector,
-    ds_max: f64,
+    to_track: LegsToTrack,
     cancel: &AtomicBool,
     mut on_leg: impl FnMut(usize, &[PathPoint]),
 ) -> Result<JointPath, (usize, JointPathError)> {
+    let LegsToTrack {
+        legs,
+        start_q,
+        reference,
+        ds_max,
+    } = to_track;
     let robot = &model.robot;
     let tracker = Tracker {
         robot,

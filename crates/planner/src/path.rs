@@ -9,7 +9,7 @@
 use kinematics::JointVector;
 use nalgebra::{Vector2, Vector3};
 
-use crate::scenario::Limits;
+use crate::settings::Limits;
 
 /// Height of air moves above the surface (m), at least: retract and approach go this far
 /// along the normal, or [`AIR_MARGIN_M`] beyond the scenario's clearance if that is more.

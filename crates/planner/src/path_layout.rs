@@ -11,7 +11,7 @@ use crate::path::{
 };
 use crate::problem::Problem;
 use crate::region::RegionShape;
-use crate::scenario::Split;
+use crate::settings::Split;
 use plan_format::Exclusion;
 
 /// The coverage path over a probed region, with the air moves and pass cuts of `air`.

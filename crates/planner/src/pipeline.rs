@@ -8,10 +8,10 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
-use kinematics::{JointVector, KinState};
+use kinematics::KinState;
 
 use crate::clearance::{check_leg, LegCheck, LegClearance};
-use crate::joint_path::{track_legs, JointPath, JointPathError, PathPoint};
+use crate::joint_path::{track_legs, JointPath, JointPathError, LegsToTrack, PathPoint};
 use crate::leg_work::{LegRows, LegWork};
 use crate::model::Model;
 use crate::path::Leg;
@@ -68,17 +68,8 @@ pub(crate) fn kind_clearance(
     check_leg(check, ws, points)
 }
 
-/// The legs to track: from `start_q`, the redundancy pulled towards `reference`, rows kept
-/// for critical line `lambda` (%).
-#[derive(Clone, Copy)]
-pub struct LegsToTrack<'a> {
-    pub legs: &'a [Leg],
-    pub start_q: &'a JointVector,
-    pub reference: &'a JointVector,
-    pub lambda: f64,
-}
-
-/// Tracks the legs (as [`crate::joint_path::track`] does) and builds their rows. Errors as
+/// Tracks the legs (as [`crate::joint_path::track`] does) and builds their rows for critical
+/// line `lambda` (%). Errors as
 /// `track`: a tracking failure first, else the first collision along the path, else the
 /// first clearance shortfall, each with the index of its leg; [`JointPathError::Cancelled`]
 /// once `cancel` is set (checked between legs).
@@ -87,10 +78,11 @@ pub fn track_and_build(
     problem: &Problem,
     ws: &mut KinState,
     to_track: LegsToTrack,
+    lambda: f64,
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
     let threads = crate::parallel::thread_count();
-    track_and_build_on(model, problem, ws, to_track, threads, cancel)
+    track_and_build_on(model, problem, ws, to_track, lambda, threads, cancel)
 }
 
 /// [`track_and_build`]: with `threads` ≤ 1 each leg's rows and checks on this thread as soon
@@ -100,13 +92,12 @@ pub fn track_and_build_on(
     problem: &Problem,
     ws: &mut KinState,
     to_track: LegsToTrack,
+    lambda: f64,
     threads: usize,
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
-    let work = LegWork::of(model, problem, to_track.legs, to_track.lambda);
     let legs = to_track.legs;
-    let (start_q, reference) = (to_track.start_q, to_track.reference);
-    let ds_max = problem.limits.segment_m;
+    let work = LegWork::of(model, problem, legs, lambda);
     // Each tracked leg becomes a task of the shared pool (or is done here, with one thread)
     // while tracking goes on here; the scope returns once every task has finished.
     let finished = Mutex::new(Vec::with_capacity(legs.len()));
@@ -119,29 +110,19 @@ pub fn track_and_build_on(
                 done.push(rows);
             }
         };
-        let tracked = track_legs(
-            model,
-            problem,
-            ws,
-            legs,
-            start_q,
-            reference,
-            ds_max,
-            cancel,
-            |first, points| {
-                let points = points.to_vec();
-                let task = move || {
-                    if !stop.load(Ordering::Relaxed) {
-                        keep(work.leg(first, &points));
-                    }
-                };
-                if threads <= 1 {
-                    task()
-                } else {
-                    scope.spawn(move |_| task())
+        let tracked = track_legs(model, problem, ws, to_track, cancel, |first, points| {
+            let points = points.to_vec();
+            let task = move || {
+                if !stop.load(Ordering::Relaxed) {
+                    keep(work.leg(first, &points));
                 }
-            },
-        );
+            };
+            if threads <= 1 {
+                task()
+            } else {
+                scope.spawn(move |_| task())
+            }
+        });
         if tracked.is_err() {
             stop.store(true, Ordering::Relaxed);
         }

@@ -13,7 +13,7 @@ use crate::model::Model;
 use crate::path::{Lane, Pass, PassGeometry, Uncovered, PROBE_SPACING_M};
 use crate::point_rows::{GUARD_BAND_PERCENT, STOP_TORQUE_USE};
 use crate::problem::{Problem, Site};
-use crate::scenario::Mode;
+use crate::settings::Mode;
 
 pub use plan_format::Exclusion;
 

@@ -9,7 +9,7 @@ use crate::model::Model;
 use crate::path::{Lane, PassGeometry, ProbedRegion};
 use crate::probe::probe_lanes;
 use crate::problem::Problem;
-use crate::scenario::Stroke;
+use crate::settings::Stroke;
 
 /// Probes every pass of the region (in parallel).
 pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {

@@ -9,7 +9,7 @@ use nalgebra::{Vector2, Vector3};
 use zmp::{ProcessParams, Surface};
 
 use crate::region::RegionShape;
-use crate::scenario::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
+use crate::settings::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
 
 /// The worked surface and the room around it.
 #[derive(Debug, Clone)]

@@ -6,10 +6,10 @@
 
 use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 
-use crate::interp::advance;
-use crate::joint_values::JointValues;
-use crate::plan::{finite_margin, Plan, Sample};
 use model::{load, stop_worst, wrench_at, Ctx, ModelError};
+use plan_format::interp::advance;
+use plan_format::joint_values::JointValues;
+use plan_format::plan::{finite_margin, Plan, Sample};
 
 /// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant), with
 /// the planner's samples kept as `knots` (a resampled plan is resampled from its knots).
@@ -154,7 +154,7 @@ fn instant(c: &mut Ctx, plan: &Plan, src: &[Sample], i: usize, leg_end: usize, t
     } else {
         advance(a.sd, a.sdd, tau)
     };
-    let (q, dq, ddq) = crate::interp::between_samples(a, b, dsk);
+    let (q, dq, ddq) = plan_format::interp::between_samples(a, b, dsk);
     let sd = if i == leg_end { 0.0 } else { sd };
     let qd = dq * sd;
     let qdd = dq * a.sdd + ddq * (sd * sd);
@@ -224,7 +224,7 @@ fn instant(c: &mut Ctx, plan: &Plan, src: &[Sample], i: usize, leg_end: usize, t
 /// and coverage stay those of the plan): sample count, worst margins and stop margins, counts
 /// below `lambda`, torques against `effort`.
 pub(crate) fn summarise(
-    summary: &mut crate::plan::Summary,
+    summary: &mut plan_format::plan::Summary,
     samples: &[Sample],
     effort: &kinematics::JointVector,
     lambda: f64,

@@ -18,12 +18,13 @@ use crate::branches::{BranchSearch, Failure};
 use crate::error::PlanError;
 use crate::footprint::account_footprint;
 use crate::joint_path::JointPathError;
+use crate::joint_path::LegsToTrack;
 use crate::model::Model;
 use crate::path::{AirMoves, CoveragePath, LegKind, PathError, ProbedRegion};
 use crate::path_layout::build_path;
-use crate::pipeline::{track_and_build, LegsToTrack, Tracked};
+use crate::pipeline::{track_and_build, Tracked};
 use crate::problem::Problem;
-use crate::scenario::Mode;
+use crate::settings::Mode;
 use crate::timing::{time_scale, TimeProfile};
 use plan_format::Exclusion;
 
@@ -98,9 +99,9 @@ fn attempt(
         legs: &cov.legs,
         start_q: &cov.start_q,
         reference: &cov.reference_q,
-        lambda: line,
+        ds_max: problem.limits.segment_m,
     };
-    match track_and_build(model, problem, ws, to_track, cancel) {
+    match track_and_build(model, problem, ws, to_track, line, cancel) {
         Ok(mut tracked) => {
             let mut cov = cov;
             account_footprint(problem, probed, &mut cov);

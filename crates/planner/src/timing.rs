@@ -17,7 +17,7 @@ use crate::pipeline::Tracked;
 use crate::point_rows::{PathRows, PointRows};
 use crate::problem::Problem;
 use crate::row_source::min_keeping_nan;
-use crate::scenario::Mode;
+use crate::settings::Mode;
 use crate::toppra;
 
 /// The time law along the tracked path: ṡ² at every point and s̈ from it (the last point of
