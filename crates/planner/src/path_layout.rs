@@ -303,6 +303,11 @@ impl Layout<'_> {
     ) -> Result<(), PathError> {
         let (probed, air, g) = (self.probed, self.air, sp.index);
         let point = |c: f64, a: f64| problem.site.surface.point(&probed.uv(c, a));
+        // A leg of this sub-path running along (a stroke) or onto (a step) a pass.
+        let pass_leg = |(start, end, kind): (Vector3<f64>, Vector3<f64>, LegKind), pass| Leg {
+            pass: Some(pass),
+            ..Leg::new(start, end, kind, g)
+        };
         let key = sp.passes[0];
         let own_branch = air.branch_of(key).or(probed.branch_of(key));
         let reference = own_branch.unwrap_or(probed.reference);
@@ -327,18 +332,14 @@ impl Layout<'_> {
                     // further. (A diagonal step could cut through unworkable ground.)
                     let a_step = if up { pa.max(from) } else { pa.min(from) };
                     if (a_step - pa).abs() > 1e-9 {
-                        self.legs.push(on_pass(
-                            Leg::new(point(pc, pa), point(pc, a_step), LegKind::Stroke, g),
-                            prev_pass,
-                        ));
+                        let stroke = (point(pc, pa), point(pc, a_step), LegKind::Stroke);
+                        self.legs.push(pass_leg(stroke, prev_pass));
                     }
-                    self.legs.push(on_pass(
-                        Leg::new(point(pc, a_step), point(p.c, a_step), LegKind::Step, g),
-                        k,
-                    ));
+                    let step = (point(pc, a_step), point(p.c, a_step), LegKind::Step);
+                    self.legs.push(pass_leg(step, k));
                     if (a_step - from).abs() > 1e-9 {
-                        let leg = Leg::new(point(p.c, a_step), s, LegKind::Stroke, g);
-                        self.legs.push(on_pass(leg, k));
+                        self.legs
+                            .push(pass_leg((point(p.c, a_step), s, LegKind::Stroke), k));
                     }
                 }
                 None => {
@@ -355,8 +356,7 @@ impl Layout<'_> {
                 }
             }
             if (e - s).norm() > 1e-9 {
-                self.legs
-                    .push(on_pass(Leg::new(s, e, LegKind::Stroke, g), k));
+                self.legs.push(pass_leg((s, e, LegKind::Stroke), k));
             }
             prev_end = Some((p.c, to));
             prev_pass = k;
@@ -373,14 +373,6 @@ impl Layout<'_> {
             passes: sp.passes.to_vec(),
         });
         Ok(())
-    }
-}
-
-/// `leg` running along (a stroke) or onto (a step) pass `pass`.
-fn on_pass(leg: Leg, pass: usize) -> Leg {
-    Leg {
-        pass: Some(pass),
-        ..leg
     }
 }
 
