@@ -3,7 +3,7 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::{JointVector, KinState, RobotDescription};
 use nalgebra::{Vector2, Vector3};
 use zmp::maps::{compute_map, Grid, MapSetup};
-use zmp::{evaluate, zmp_rows, ProcessParams, SupportPolygon, Surface, Wrench};
+use zmp::{evaluate, ProcessParams, SupportCondition, SupportPolygon, Surface, Wrench};
 
 fn bench(c: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/v1.yaml");
@@ -36,17 +36,12 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("v1/zmp_linear_rows", |b| {
         b.iter(|| {
-            black_box(zmp_rows(
-                r,
-                &mut ws,
-                black_box(&q),
-                &qd,
-                &qdd,
-                &w,
-                &poly,
-                25.0,
-                50.0,
-            ))
+            let condition = SupportCondition {
+                polygon: &poly,
+                line_percent: 25.0,
+                min_normal_n: 50.0,
+            };
+            black_box(condition.rows(r, &mut ws, black_box(&q), &qd, &qdd, &w))
         })
     });
     let robot = r.with_locked_joint(0, 1.675);

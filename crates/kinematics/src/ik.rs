@@ -297,29 +297,6 @@ impl IkTask<'_> {
     }
 }
 
-/// [`IkTask::solve_with_restarts`] with the task's parts passed on their own.
-///
-/// Kept for the callers outside this crate's scope (crates/planner) until they call
-/// [`IkTask::solve_with_restarts`]; remove it then.
-#[allow(clippy::too_many_arguments)]
-pub fn solve_ik_with_restarts(
-    robot: &Robot,
-    ws: &mut KinState,
-    target: &IkTarget,
-    seed: &JointVector,
-    opts: &IkOptions,
-    objective: Option<&dyn NullSpaceObjective>,
-    scene: Option<&CollisionScene>,
-    restarts: usize,
-) -> Result<IkSolution, IkError> {
-    let task = IkTask {
-        target,
-        objective,
-        scene,
-    };
-    task.solve_with_restarts(robot, ws, seed, opts, restarts)
-}
-
 /// The `k`-th restart seed (k ≥ 1): Van der Corput sequences in distinct prime bases, one
 /// per joint, spread over the joint ranges (continuous joints over ±π).
 pub fn restart_seed(robot: &Robot, k: usize) -> JointVector {

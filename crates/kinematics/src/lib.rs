@@ -31,8 +31,8 @@ pub use fk::{
     forward_kinematics, motion, motion_at_current_pose, total_com, update_world_inertias, KinState,
 };
 pub use ik::{
-    restart_seed, solve_ik, solve_ik_with_restarts, CollisionScene, IkError, IkOptions, IkSolution,
-    IkTarget, IkTask, NullSpaceObjective, PostureObjective,
+    restart_seed, solve_ik, CollisionScene, IkError, IkOptions, IkSolution, IkTarget, IkTask,
+    NullSpaceObjective, PostureObjective,
 };
 pub use indices::{manipulability_5dof, task_jacobian_5dof, TaskIndices, TaskJacobian};
 pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian, tool_velocity};

@@ -7,8 +7,8 @@
 //!   evaluation owns its scratch space).
 //! - [`Ctx`]: the state evaluator of one plan: the model's parts and a kinematic workspace;
 //!   the direct ZMP evaluation ([`Ctx::evaluate`]) and the joint torques of a state.
-//! - The category-1 emergency stop from a state on a plan: [`stop_worst`] /
-//!   [`stop_worst_point`] along the plan's samples, [`stop_query`] from any (s, ṡ).
+//! - The category-1 emergency stop from a state on a plan: [`stop_worst`] along the plan's
+//!   samples, [`stop_query`] from any (s, ṡ).
 //!
 //! The planner resamples plans and answers stop queries with these; `verify` checks plans
 //! with the same evaluation, so a resampled plan reports exactly what verify recomputes.
@@ -24,7 +24,5 @@ mod stop_query;
 pub use ctx::{load, vec3, wrench_at, Ctx};
 pub use error::ModelError;
 pub use robot_model::Model;
-pub use stop::{
-    stop_distance, stop_worst, stop_worst_point, Stop, StopHook, StopWorst, STOP_POINTS,
-};
+pub use stop::{stop_distance, stop_worst, Stop, StopHook, StopWorst, STOP_POINTS};
 pub use stop_query::{stop_query, StopFrom};

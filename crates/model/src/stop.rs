@@ -32,7 +32,7 @@ pub trait StopHook {
     fn at_point(&mut self, c: &Ctx, w: &Wrench);
 }
 
-/// A category-1 stop as [`stop_worst_point`] takes it.
+/// A category-1 stop as [`stop_worst`] takes it: where it starts on a leg of the samples.
 #[derive(Debug, Clone, Copy)]
 pub struct Stop {
     /// The sample that starts the segment the stop begins on.
@@ -58,36 +58,11 @@ pub struct StopWorst {
     pub zmp: Option<[f64; 2]>,
 }
 
-/// Worst margins of a category-1 stop starting at path position `s0` with speed² `v2`,
-/// at or after sample `from` of a leg ending at sample `end`: constant deceleration over
-/// the path distance `d` (see [`stop_distance`]), evaluated directly at
-/// `STOP_POINTS + 1` points under the wrench of `wrench_of` (or the hook's). `points` counts
-/// the points evaluated; `hook` sees every one.
-#[allow(clippy::too_many_arguments)]
+/// The worst of a category-1 `stop` along `samples`: constant deceleration over the stop's
+/// path distance (see [`stop_distance`]), evaluated directly at `STOP_POINTS + 1` points
+/// under the wrench of `wrench_of` (or the hook's). `points` counts the points evaluated;
+/// `hook` sees every one.
 pub fn stop_worst(
-    c: &mut Ctx,
-    samples: &[Sample],
-    from: usize,
-    end: usize,
-    s0: f64,
-    v2: f64,
-    d: f64,
-    wrench_of: &Sample,
-    points: &mut usize,
-    hook: Option<&mut dyn StopHook>,
-) -> Margins {
-    let stop = Stop {
-        from,
-        end,
-        s0,
-        v2,
-        d,
-    };
-    stop_worst_point(c, samples, &stop, wrench_of, points, hook).margins
-}
-
-/// [`stop_worst`] with the ZMP at the stop's worst point.
-pub fn stop_worst_point(
     c: &mut Ctx,
     samples: &[Sample],
     stop: &Stop,

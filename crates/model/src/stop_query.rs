@@ -5,7 +5,7 @@ use kinematics::{forward_kinematics, tool_jacobian, Jacobian6};
 use plan_format::plan::Plan;
 use zmp::Margins;
 
-use crate::{stop_distance, stop_worst, wrench_at, Ctx};
+use crate::{stop_distance, stop_worst, wrench_at, Ctx, Stop};
 
 /// A category-1 stop from a state: constant deceleration over the plan's stop distance of
 /// tool travel, or what is left of the leg.
@@ -72,9 +72,16 @@ pub fn stop_query(
     let gain = (jac.fixed_rows::<3>(0) * dq).norm();
     let d = stop_distance(plan.limits.stop_distance_m, gain, s, s1);
     let mut points = 0;
-    let margins = stop_worst(c, samples, from, end, s, v2, d, a, &mut points, None);
+    let stop = Stop {
+        from,
+        end,
+        s0: s,
+        v2,
+        d,
+    };
+    let worst = stop_worst(c, samples, &stop, a, &mut points, None);
     Ok(StopFrom {
-        margins,
+        margins: worst.margins,
         distance: d.max(0.0),
         // Constant deceleration from ṡ to rest over d: mean speed ṡ/2.
         duration_s: 2.0 * d.max(0.0) / sd,

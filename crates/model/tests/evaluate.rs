@@ -4,7 +4,8 @@
 
 use kinematics::{joint_vector, JointVector};
 use model::{
-    load, stop_query, stop_worst, vec3, wrench_at, Ctx, Model, ModelError, StopHook, STOP_POINTS,
+    load, stop_query, stop_worst, vec3, wrench_at, Ctx, Model, ModelError, Stop, StopHook,
+    STOP_POINTS,
 };
 use plan_format::plan::{finite_margin, Plan, Sample};
 use zmp::Wrench;
@@ -75,18 +76,14 @@ fn a_moving_stop_brakes_at_constant_deceleration_along_the_samples() {
     assert_eq!(stop.end_s, s.s + stop.distance);
     // From a sample the query is the simulation from that sample, point for point.
     let mut points = 0;
-    let along = stop_worst(
-        &mut c,
-        &plan.samples,
-        i,
+    let from_sample = Stop {
+        from: i,
         end,
-        s.s,
-        s.sd * s.sd,
-        stop.distance,
-        s,
-        &mut points,
-        None,
-    );
+        s0: s.s,
+        v2: s.sd * s.sd,
+        d: stop.distance,
+    };
+    let along = stop_worst(&mut c, &plan.samples, &from_sample, s, &mut points, None).margins;
     assert_eq!(points, STOP_POINTS + 1);
     assert_eq!(along.s_long, stop.margins.s_long);
     assert_eq!(along.s_lat, stop.margins.s_lat);
@@ -123,18 +120,14 @@ fn stop_with(c: &mut Ctx, plan: &Plan, hook: Option<&mut dyn StopHook>) -> zmp::
     let (i, end) = (5, plan.samples.len() - 1);
     let s = &plan.samples[i];
     let mut points = 0;
-    stop_worst(
-        c,
-        &plan.samples,
-        i,
+    let stop = Stop {
+        from: i,
         end,
-        s.s,
-        s.sd * s.sd,
-        0.004,
-        s,
-        &mut points,
-        hook,
-    )
+        s0: s.s,
+        v2: s.sd * s.sd,
+        d: 0.004,
+    };
+    stop_worst(c, &plan.samples, &stop, s, &mut points, hook).margins
 }
 
 #[test]

@@ -107,7 +107,12 @@ fn every_edge_of_a_full_polygon_gets_its_row() {
     let q = sc.model.home_q();
     let z = kinematics::JointVector::zeros();
     let w = zmp::Wrench::zero(nalgebra::Vector3::zeros());
-    let rows = zmp::zmp_rows(robot, &mut ws, &q, &z, &z, &w, &sc.model.polygon, 10.0, 1.0);
+    let condition = zmp::SupportCondition {
+        polygon: &sc.model.polygon,
+        line_percent: 10.0,
+        min_normal_n: 1.0,
+    };
+    let rows = condition.rows(robot, &mut ws, &q, &z, &z, &w);
     assert_eq!(rows.as_slice().len(), zmp::polygon::MAX_EDGES + 1);
     let t = rows.terms_at(0.0, 0.0);
     let p = t.zmp().unwrap();

@@ -8,39 +8,12 @@ use crate::plan::Sample;
 /// One end of a segment of the joint path: the joints and their first two derivatives in s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Knot {
+    /// The joints.
     pub q: JointVector,
     /// dq/ds.
     pub dq: JointVector,
     /// d²q/ds².
     pub ddq: JointVector,
-}
-
-/// [`quintic_hermite`] with each end's three vectors passed on their own.
-///
-/// Kept for the callers outside this crate's scope (crates/verify) until they call
-/// [`quintic_hermite`]; remove it then.
-#[allow(clippy::too_many_arguments)]
-pub fn hermite5(
-    q0: &JointVector,
-    d0: &JointVector,
-    dd0: &JointVector,
-    q1: &JointVector,
-    d1: &JointVector,
-    dd1: &JointVector,
-    ds: f64,
-    f: f64,
-) -> (JointVector, JointVector, JointVector) {
-    let start = Knot {
-        q: *q0,
-        dq: *d0,
-        ddq: *dd0,
-    };
-    let end = Knot {
-        q: *q1,
-        dq: *d1,
-        ddq: *dd1,
-    };
-    quintic_hermite(&start, &end, ds, f)
 }
 
 /// Joint position, dq/ds, d²q/ds² at fraction `f` ∈ [0, 1] of a segment of length `ds`
@@ -109,15 +82,17 @@ pub fn between_samples(
     } else {
         0.0
     };
-    quintic_hermite(&knot(a), &knot(b), seg.max(1e-12), f)
+    quintic_hermite(&Knot::from(a), &Knot::from(b), seg.max(1e-12), f)
 }
 
 /// A sample's joint state as a segment end.
-fn knot(s: &Sample) -> Knot {
-    Knot {
-        q: joint_vector(&s.q),
-        dq: joint_vector(&s.dq_ds),
-        ddq: joint_vector(&s.d2q_ds2),
+impl From<&Sample> for Knot {
+    fn from(s: &Sample) -> Knot {
+        Knot {
+            q: joint_vector(&s.q),
+            dq: joint_vector(&s.dq_ds),
+            ddq: joint_vector(&s.d2q_ds2),
+        }
     }
 }
 
@@ -145,15 +120,6 @@ mod tests {
             assert_near(&q, &k.q, 1e-12);
             assert_near(&dq, &k.dq, 1e-12);
             assert_near(&ddq, &k.ddq, 1e-9);
-        }
-    }
-
-    #[test]
-    fn hermite5_is_quintic_hermite_to_the_bit() {
-        let (a, b) = (knot(0.9), knot(2.1));
-        for f in [0.0, 0.13, 0.5, 0.77, 1.0] {
-            let loose = hermite5(&a.q, &a.dq, &a.ddq, &b.q, &b.dq, &b.ddq, 0.07, f);
-            assert_eq!(loose, quintic_hermite(&a, &b, 0.07, f));
         }
     }
 }

@@ -6,7 +6,7 @@
 
 use kinematics::{tool_velocity, JointVector, KinState};
 use zmp::rows::ZmpRows;
-use zmp::{zmp_rows, LinearRow, Margins, SupportPolygon, Wrench};
+use zmp::{LinearRow, Margins, SupportCondition, SupportPolygon, Wrench};
 
 use crate::joint_path::{JointPath, PathPoint};
 use crate::model::Model;
@@ -434,17 +434,12 @@ impl<'a> RowContext<'a> {
     /// Rows at `p` under `wrench`; leaves `ws` at the point's forward kinematics.
     pub fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
         let robot = self.robot;
-        let zmp = zmp_rows(
-            robot,
-            ws,
-            &p.q,
-            &p.dq,
-            &p.ddq,
-            &wrench,
-            self.polygon,
-            self.lambda,
-            MIN_NORMAL_FORCE_N,
-        );
+        let condition = SupportCondition {
+            polygon: self.polygon,
+            line_percent: self.lambda,
+            min_normal_n: MIN_NORMAL_FORCE_N,
+        };
+        let zmp = condition.rows(robot, ws, &p.q, &p.dq, &p.ddq, &wrench);
         let tool_dir = tool_velocity(robot, ws, &p.dq);
         PointRows {
             dq: p.dq,

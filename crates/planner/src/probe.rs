@@ -2,8 +2,8 @@
 //! stable-zone clipping.
 
 use kinematics::{
-    joint_accel_for_tool_accel, solve_ik, solve_ik_with_restarts, IkError, IkOptions, JointVector,
-    KinState, PostureObjective,
+    joint_accel_for_tool_accel, solve_ik, IkError, IkOptions, IkTask, JointVector, KinState,
+    PostureObjective,
 };
 use nalgebra::{Vector2, Vector3};
 use zmp::{evaluate, Margins, Wrench};
@@ -119,16 +119,12 @@ pub fn probe_static(
         &[(*seed, 0)]
     };
     for &(s, restarts) in attempts {
-        match solve_ik_with_restarts(
-            &model.robot,
-            ws,
-            &target,
-            &s,
-            &opts,
-            None,
-            Some(&scene),
-            restarts,
-        ) {
+        let task = IkTask {
+            target: &target,
+            objective: None,
+            scene: Some(&scene),
+        };
+        match task.solve_with_restarts(&model.robot, ws, &s, &opts, restarts) {
             Ok(sol) => {
                 let zero = JointVector::zeros();
                 let m = evaluate(
@@ -214,14 +210,16 @@ pub fn air_posture(
         gain: 0.05,
     };
     let scene = problem.site.collision_scene(model.collision());
-    solve_ik_with_restarts(
+    let task = IkTask {
+        target: &target,
+        objective: Some(&posture),
+        scene: Some(&scene),
+    };
+    task.solve_with_restarts(
         &model.robot,
         ws,
-        &target,
         reference,
         &IkOptions::default(),
-        Some(&posture),
-        Some(&scene),
         PROBE_RESTARTS,
     )
     .ok()

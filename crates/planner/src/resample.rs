@@ -9,7 +9,7 @@ use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
 use crate::interp::advance;
 use crate::joint_values::JointValues;
 use crate::plan::{finite_margin, Plan, Sample};
-use model::{load, stop_worst, wrench_at, Ctx, ModelError};
+use model::{load, stop_worst, wrench_at, Ctx, ModelError, Stop};
 
 /// A copy of `plan` whose samples are at t = k / `rate_hz` (plus the final instant), with
 /// the planner's samples kept as `knots` (a resampled plan is resampled from its knots).
@@ -176,18 +176,14 @@ fn instant(c: &mut Ctx, plan: &Plan, src: &[Sample], i: usize, leg_end: usize, t
         src[leg_end].s,
     );
     let stop = if sd > 0.0 {
-        stop_worst(
-            c,
-            src,
-            i,
-            leg_end,
-            a.s + dsk,
-            sd * sd,
+        let from_here = Stop {
+            from: i,
+            end: leg_end,
+            s0: a.s + dsk,
+            v2: sd * sd,
             d,
-            a,
-            &mut points,
-            None,
-        )
+        };
+        stop_worst(c, src, &from_here, a, &mut points, None).margins
     } else {
         // At rest the "stop" is standing still: the margins with no motion at all.
         let zero = JointVector::zeros();

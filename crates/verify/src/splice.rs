@@ -7,7 +7,7 @@
 
 use kinematics::joint_vector;
 use plan_format::interp::{advance, between_samples};
-use plan_format::plan::Plan;
+use plan_format::plan::{Plan, ReplanInfo};
 
 use crate::checker::Checker;
 use crate::{load, stop_query, verify_loaded, VerifyError, VerifyReport, REL_TOL};
@@ -72,22 +72,70 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
             "the old plan is resampled; splice its planner samples".into(),
         ));
     }
-    // Which old leg each new leg is: the old plan's from `first_leg` on, in order, or with
-    // a skip the map the plan gives (`None`: an air leg the skip added).
-    let legs_of_original: Vec<Option<usize>> = if info.legs_of_original.is_empty() {
-        (0..new.legs.len())
-            .map(|j| Some(info.first_leg + j))
-            .collect()
-    } else {
-        info.legs_of_original.clone()
-    };
+    let legs_of_original = old_leg_of_each(new, info);
     problems.extend(leg_map_problems(
         old,
         new,
         info.first_leg,
         &legs_of_original,
     ));
-    // The old motion's state at the press (resume) or the switch.
+    let (want, resume_stop_margin) = state_at_switch(old, info, &mut problems)?;
+    let gap_t = (first.t - want.t).abs();
+    let gap_s = (first.s - want.s).abs();
+    let gap_sd = (first.sd - want.sd).abs();
+    let scale = 1.0 + want.t.abs();
+    if gap_t > 1e-9 * scale
+        || gap_s > 1e-9 * (1.0 + want.s.abs())
+        || gap_sd > 1e-9 + REL_TOL * want.sd
+    {
+        problems.push(format!(
+            "discontinuity at the switch: Δt {gap_t:.3e} s, Δs {gap_s:.3e} m, Δṡ {gap_sd:.3e} m/s"
+        ));
+    }
+    let path = path_identity(old, new, info.first_leg, &legs_of_original, &mut problems);
+    c.moving_start = first.sd > 0.0;
+    let report = verify_loaded(c, new)?;
+    Ok(SpliceReport {
+        switch_t: first.t,
+        first_leg: info.first_leg,
+        gap_t,
+        gap_s,
+        gap_sd,
+        gap_q: path.gap_q,
+        resume_stop_margin,
+        max_path_deviation: path.max_dev,
+        problems,
+        report,
+    })
+}
+
+/// Which old leg each new leg is: the old plan's from `first_leg` on, in order, or with a
+/// skip the map the plan gives (`None`: an air leg the skip added).
+fn old_leg_of_each(new: &Plan, info: &ReplanInfo) -> Vec<Option<usize>> {
+    if info.legs_of_original.is_empty() {
+        (0..new.legs.len())
+            .map(|j| Some(info.first_leg + j))
+            .collect()
+    } else {
+        info.legs_of_original.clone()
+    }
+}
+
+/// Where the new plan must start: time, path position and path speed.
+struct Want {
+    t: f64,
+    s: f64,
+    sd: f64,
+}
+
+/// The old motion's state at the switch; for a resume, the end of the planned stop from the
+/// old state when the stop was pressed, with the stop's worst margin (a stop below the
+/// critical line is one of the `problems`).
+fn state_at_switch(
+    old: &Plan,
+    info: &ReplanInfo,
+    problems: &mut Vec<String>,
+) -> Result<(Want, Option<f64>), VerifyError> {
     let t_old = info.at_t;
     let i = old
         .samples
@@ -102,34 +150,49 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
         _ => (0.0, a.sd),
     };
     let s_old = a.s + off;
-    let (mut want_t, mut want_s, mut want_sd) = (t_old, s_old, sd_old);
-    let mut resume_stop_margin = None;
-    if info.resume {
-        let mut vc = load(old)?;
-        let stop = stop_query(&mut vc, old, a.leg, s_old, sd_old).map_err(VerifyError::Mismatch)?;
-        resume_stop_margin = stop.margins.min().is_finite().then(|| stop.margins.min());
-        if stop.margins.min() < old.limits.critical_percent - crate::MARGIN_TOL {
-            problems.push(format!(
-                "the planned stop before the resume reaches margin {:.3} % (λ_DC {} %)",
-                stop.margins.min(),
-                old.limits.critical_percent
-            ));
-        }
-        (want_t, want_s, want_sd) = (t_old + stop.duration_s, stop.end_s, 0.0);
+    if !info.resume {
+        let want = Want {
+            t: t_old,
+            s: s_old,
+            sd: sd_old,
+        };
+        return Ok((want, None));
     }
-    let gap_t = (first.t - want_t).abs();
-    let gap_s = (first.s - want_s).abs();
-    let gap_sd = (first.sd - want_sd).abs();
-    let scale = 1.0 + want_t.abs();
-    if gap_t > 1e-9 * scale
-        || gap_s > 1e-9 * (1.0 + want_s.abs())
-        || gap_sd > 1e-9 + REL_TOL * want_sd
-    {
+    let mut vc = load(old)?;
+    let stop = stop_query(&mut vc, old, a.leg, s_old, sd_old).map_err(VerifyError::Mismatch)?;
+    let margin = stop.margins.min().is_finite().then(|| stop.margins.min());
+    if stop.margins.min() < old.limits.critical_percent - crate::MARGIN_TOL {
         problems.push(format!(
-            "discontinuity at the switch: Δt {gap_t:.3e} s, Δs {gap_s:.3e} m, Δṡ {gap_sd:.3e} m/s"
+            "the planned stop before the resume reaches margin {:.3} % (λ_DC {} %)",
+            stop.margins.min(),
+            old.limits.critical_percent
         ));
     }
-    // The same joint path under every new sample (its first one included: continuity of q).
+    let want = Want {
+        t: t_old + stop.duration_s,
+        s: stop.end_s,
+        sd: 0.0,
+    };
+    Ok((want, margin))
+}
+
+/// How far the new samples are from the old joint path.
+struct PathIdentity {
+    /// At the new plan's first sample (NaN if it has no old path under it).
+    gap_q: f64,
+    /// Over every new sample with an old path under it.
+    max_dev: f64,
+}
+
+/// The same joint path under every new sample (its first one included: continuity of q);
+/// what does not hold goes to `problems`.
+fn path_identity(
+    old: &Plan,
+    new: &Plan,
+    first_leg: usize,
+    legs_of_original: &[Option<usize>],
+    problems: &mut Vec<String>,
+) -> PathIdentity {
     let mut max_dev: f64 = 0.0;
     let mut gap_q = f64::NAN;
     for (j, p) in new.samples.iter().enumerate() {
@@ -142,7 +205,7 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
         };
         // An added air leg has no old path under it (its ends are checked with the leg
         // map), except its first sample when the plan starts with it: the state, at rest.
-        let Some(under) = under.or((j == 0).then_some(info.first_leg)) else {
+        let Some(under) = under.or((j == 0).then_some(first_leg)) else {
             continue;
         };
         let Some(q) = old_at(old, under, p.s) else {
@@ -163,20 +226,7 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
             "the new plan leaves the old joint path by {max_dev:.3e}"
         ));
     }
-    c.moving_start = first.sd > 0.0;
-    let report = verify_loaded(c, new)?;
-    Ok(SpliceReport {
-        switch_t: first.t,
-        first_leg: info.first_leg,
-        gap_t,
-        gap_s,
-        gap_sd,
-        gap_q,
-        resume_stop_margin,
-        max_path_deviation: max_dev,
-        problems,
-        report,
-    })
+    PathIdentity { gap_q, max_dev }
 }
 
 /// What is wrong with the map from new legs to old ones: the first new leg must continue

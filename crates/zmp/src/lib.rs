@@ -20,9 +20,7 @@ pub mod zmp;
 
 pub use base_accel::{base_accel_terms, evaluate_with_base_accel, ArmMotion};
 pub use polygon::{Margins, PolygonError, SupportPolygon};
-pub use rows::{
-    guarded_line, zmp_rows, LinearRow, RowCapacity, SupportCondition, TorqueTerms, ZmpRows,
-};
+pub use rows::{guarded_line, LinearRow, RowCapacity, SupportCondition, TorqueTerms, ZmpRows};
 pub use surface::{Surface, SurfaceKind};
 pub use wrench::{ProcessParams, Wrench};
 pub use zmp::{evaluate, static_terms, wrench_terms, zmp_terms, ZmpResult, ZmpTerms};

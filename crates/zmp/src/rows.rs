@@ -189,30 +189,6 @@ impl SupportCondition<'_> {
     }
 }
 
-/// [`SupportCondition::rows`] with the condition's parts passed on their own.
-///
-/// Kept for the callers outside this crate's scope (crates/planner) until they call
-/// [`SupportCondition::rows`]; remove it then.
-#[allow(clippy::too_many_arguments)]
-pub fn zmp_rows(
-    robot: &Robot,
-    ws: &mut KinState,
-    q: &JointVector,
-    dq: &JointVector,
-    ddq: &JointVector,
-    wrench: &Wrench,
-    polygon: &SupportPolygon,
-    lambda_percent: f64,
-    min_normal_n: f64,
-) -> ZmpRows {
-    let condition = SupportCondition {
-        polygon,
-        line_percent: lambda_percent,
-        min_normal_n,
-    };
-    condition.rows(robot, ws, q, dq, ddq, wrench)
-}
-
 /// The rows of [`SupportCondition::rows`] from its affine sums (`terms` = coefficient of s̈, of ṡ², and
 /// constant) and torques: no motion pass, so a replan can move the critical line or change
 /// the wrench's share of the constant terms with a few multiply-adds per point. Every edge

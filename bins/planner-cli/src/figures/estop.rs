@@ -5,7 +5,7 @@
 
 use kinematics::{forward_kinematics, joint_vector, tool_velocity};
 use planner::plan::{Plan, Sample};
-use verify::{load, stop_worst, stop_worst_point, Ctx, Stop};
+use verify::{load, stop_worst, Ctx, Stop};
 
 /// Relative width in ṡ² at which the bisection stops (5e-5 in ṡ).
 pub const ESTOP_REL_TOL: f64 = 1e-4;
@@ -59,18 +59,14 @@ fn start(c: &mut Ctx, plan: &Plan, path: &[Sample], s: &Sample) -> Option<Start>
 /// The worse stop margin of the stop from `s` at ṡ² = `v2`, less λ_DC.
 fn stop_slack(c: &mut Ctx, plan: &Plan, path: &[Sample], s: &Sample, st: &Start, v2: f64) -> f64 {
     let mut points = 0;
-    let m = stop_worst(
-        c,
-        path,
-        st.from,
-        st.end,
-        s.s,
+    let stop = Stop {
+        from: st.from,
+        end: st.end,
+        s0: s.s,
         v2,
-        st.d,
-        s,
-        &mut points,
-        None,
-    );
+        d: st.d,
+    };
+    let m = stop_worst(c, path, &stop, s, &mut points, None).margins;
     m.min() - plan.limits.critical_percent
 }
 
@@ -222,6 +218,6 @@ fn worst_stop_zmp(
         v2: s.sd * s.sd,
         d: st.d,
     };
-    let z = stop_worst_point(c, path, &stop, s, &mut 0, None).zmp?;
+    let z = stop_worst(c, path, &stop, s, &mut 0, None).zmp?;
     Some((s.t, z[0], z[1]))
 }
