@@ -13,20 +13,20 @@ use crate::base::lateral_margins;
 use crate::report::ArmMove;
 
 /// How the stowed pose is chosen, as job.json reports it.
-pub const STOW_METHOD: &str = "the start candidate (home posture, arm joints halved, slider at home or near its bottom) with the best worst static margin that is collision-free with the clearance at every base position, improved by a compass search (steps 0.2, 0.1, 0.05, 0.02 rad or m per joint, 0.05 inside the limits, preferring poses where every joint can move 0.1 either way without a collision, never giving that up) that accepts only steps raising the worst static margin while staying clear everywhere: a local maximum of the static margin";
+pub(crate) const STOW_METHOD: &str = "the start candidate (home posture, arm joints halved, slider at home or near its bottom) with the best worst static margin that is collision-free with the clearance at every base position, improved by a compass search (steps 0.2, 0.1, 0.05, 0.02 rad or m per joint, 0.05 inside the limits, preferring poses where every joint can move 0.1 either way without a collision, never giving that up) that accepts only steps raising the worst static margin while staying clear everywhere: a local maximum of the static margin";
 
 /// Compass-search steps of the stow search (rad, or m for a slider), coarse to fine.
-pub const STOW_STEPS: [f64; 4] = [0.2, 0.1, 0.05, 0.02];
+pub(crate) const STOW_STEPS: [f64; 4] = [0.2, 0.1, 0.05, 0.02];
 /// How far inside its limits a stowed joint stays (rad or m).
-pub const STOW_LIMIT_MARGIN: f64 = 0.05;
+pub(crate) const STOW_LIMIT_MARGIN: f64 = 0.05;
 /// How far every joint of the stowed pose may move either way and stay collision-free (rad
 /// or m).
-pub const STOW_PAD: f64 = 0.1;
+pub(crate) const STOW_PAD: f64 = 0.1;
 /// Most compass-search rounds per step size.
 const STOW_ROUNDS: usize = 50;
 
 /// The stowed pose found: posture, static margin (worst of both), postures evaluated.
-pub struct Stow {
+pub(crate) struct Stow {
     pub q: JointVector,
     pub margins: zmp::Margins,
     pub evaluated: usize,
@@ -36,7 +36,7 @@ pub struct Stow {
 
 /// True when `q` is collision-free and keeps the clearance from every room plane but the
 /// floor (the base stands on it) in scenario `sc`.
-pub fn clear_in(sc: &Scenario, ws: &mut KinState, q: &JointVector) -> bool {
+pub(crate) fn clear_in(sc: &Scenario, ws: &mut KinState, q: &JointVector) -> bool {
     let robot = &sc.model.robot;
     if robot.limit_violation(q, 0.0).is_some() {
         return false;
@@ -69,7 +69,7 @@ pub fn clear_in(sc: &Scenario, ws: &mut KinState, q: &JointVector) -> bool {
 /// collision rank above all others (and the search never leaves them once in). It ends where
 /// no step of the finest size improves it: a local maximum of the static margin over
 /// collision-free postures.
-pub fn stowed_pose(scenarios: &[Scenario]) -> Option<Stow> {
+pub(crate) fn stowed_pose(scenarios: &[Scenario]) -> Option<Stow> {
     let sc = scenarios.first()?;
     let robot = &sc.model.robot;
     let mut ws = KinState::new(robot);
@@ -161,7 +161,7 @@ pub fn stowed_pose(scenarios: &[Scenario]) -> Option<Stow> {
 /// One end of a move: a posture and, where the disc is on the surface there, the placement
 /// whose plan starts or ends there (its scenario tracks the retract).
 #[derive(Debug, Clone, Copy)]
-pub struct End {
+pub(crate) struct End {
     pub q: JointVector,
     pub placement: Option<usize>,
 }
@@ -169,7 +169,7 @@ pub struct End {
 /// One arm move to plan: at base position `position` (index into the scenarios), from
 /// `from` to `to`.
 #[derive(Debug, Clone)]
-pub struct MoveSpec {
+pub(crate) struct MoveSpec {
     pub position: usize,
     pub after_placement: Option<usize>,
     pub before_placement: Option<usize>,
@@ -179,7 +179,7 @@ pub struct MoveSpec {
 }
 
 /// Where arm move `index`'s plan is written, relative to job.json.
-pub fn arm_move_file_name(index: usize) -> String {
+pub(crate) fn arm_move_file_name(index: usize) -> String {
     format!("arm-move-{index:02}.json")
 }
 
@@ -196,7 +196,7 @@ fn vector(q: &[f64]) -> JointVector {
 /// The moves between the plans, in execution order: `plans[k]` stands at base position
 /// `positions[k]`. The arm unstows after every base stop, moves directly between regions
 /// planned at one stop, and stows before every base drive and at the end.
-pub fn move_specs(
+pub(crate) fn move_specs(
     positions: &[usize],
     plans: &[Option<Plan>],
     stow: &JointVector,
@@ -267,7 +267,7 @@ pub fn move_specs(
 /// in the placements' own (`placements`, by placement index). Each move is tried straight,
 /// then through via postures: the stowed pose (between regions) and the sidecar's home
 /// posture. Returns the report entries and plans in execution order.
-pub fn plan_moves(
+pub(crate) fn plan_moves(
     scenarios: &[Scenario],
     placements: &[Option<Scenario>],
     specs: &[MoveSpec],
@@ -343,7 +343,7 @@ pub fn plan_moves(
 
 /// Straight joint-space move time with every joint at most at its speed limit: what an
 /// arm move that could not be planned is counted with.
-pub fn estimate_s(robot: &kinematics::Robot, a: &JointVector, b: &JointVector) -> f64 {
+pub(crate) fn estimate_s(robot: &kinematics::Robot, a: &JointVector, b: &JointVector) -> f64 {
     (0..robot.dof())
         .map(|i| (a[i] - b[i]).abs() / robot.velocity_limit[i])
         .fold(0.0, f64::max)

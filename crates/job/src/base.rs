@@ -10,7 +10,7 @@ use zmp::{evaluate_with_base_accel, ArmMotion, Margins, Wrench};
 
 /// Worst margins of the unit at rest in pose `q` while the base accelerates or brakes at
 /// `a` m/s² sideways (along ±y of S; the wall runs along y_S).
-pub fn lateral_margins(
+pub(crate) fn lateral_margins(
     sc: &Scenario,
     robot: &Robot,
     ws: &mut KinState,
@@ -22,7 +22,7 @@ pub fn lateral_margins(
 
 /// Worst margins of the unit at rest in pose `q` while the base accelerates or brakes at
 /// `a` m/s² along ±`dir` (a unit vector in S's ground plane).
-pub fn margins_along(
+pub(crate) fn margins_along(
     sc: &Scenario,
     robot: &Robot,
     ws: &mut KinState,
@@ -50,7 +50,7 @@ pub fn margins_along(
 /// The largest sideways acceleration up to `limit` that keeps both margins at or above
 /// `lambda`: margins are concave in a and symmetric, so bisection finds it; 0 if even rest
 /// is below the line.
-pub fn max_lateral_accel(
+pub(crate) fn max_lateral_accel(
     sc: &Scenario,
     robot: &Robot,
     ws: &mut KinState,
@@ -62,7 +62,7 @@ pub fn max_lateral_accel(
 }
 
 /// [`max_lateral_accel`] along ±`dir` (a unit vector in S's ground plane).
-pub fn max_accel_along(
+pub(crate) fn max_accel_along(
     sc: &Scenario,
     robot: &Robot,
     ws: &mut KinState,
@@ -92,7 +92,7 @@ pub fn max_accel_along(
 
 /// Trapezoidal (or triangular) move of `d` m at speed ≤ `v`, acceleration `a`: duration and
 /// peak speed.
-pub fn trapezoid(d: f64, v: f64, a: f64) -> (f64, f64) {
+pub(crate) fn trapezoid(d: f64, v: f64, a: f64) -> (f64, f64) {
     if d <= 0.0 {
         return (0.0, 0.0);
     }

@@ -8,7 +8,7 @@ use planner::Plan;
 use crate::geometry::Rect;
 
 /// Raster cell of the job's coverage (m).
-pub const JOB_CELL_M: f64 = 0.005;
+pub(crate) const JOB_CELL_M: f64 = 0.005;
 
 /// A raster over the wall: which cells are clearable and which the footprint covers.
 #[derive(Debug, Clone)]
@@ -23,7 +23,7 @@ pub struct Raster {
 impl Raster {
     /// Over `wall`'s rectangle, a cell clearable where its centre is inside `outline` and
     /// outside every keep-out.
-    pub fn new(wall: &Rect, outline: &Polygon, keep_outs: &[Polygon]) -> Raster {
+    pub(crate) fn new(wall: &Rect, outline: &Polygon, keep_outs: &[Polygon]) -> Raster {
         let cell = JOB_CELL_M;
         let nu = (wall.width() / cell).round() as usize;
         let nv = (wall.height() / cell).round() as usize;
@@ -43,12 +43,12 @@ impl Raster {
         }
     }
 
-    pub fn centre(&self, i: usize, j: usize) -> (f64, f64) {
+    pub(crate) fn centre(&self, i: usize, j: usize) -> (f64, f64) {
         ((i as f64 + 0.5) * self.cell, (j as f64 + 0.5) * self.cell)
     }
 
     /// Marks what a disc of radius `r` covers moving straight from `a` to `b` (uv).
-    pub fn add_capsule(&mut self, a: [f64; 2], b: [f64; 2], r: f64) {
+    pub(crate) fn add_capsule(&mut self, a: [f64; 2], b: [f64; 2], r: f64) {
         let d = [b[0] - a[0], b[1] - a[1]];
         let len2 = d[0] * d[0] + d[1] * d[1];
         let idx = |x: f64, n: usize| ((x / self.cell - 0.5).max(0.0) as usize).min(n);
@@ -79,7 +79,7 @@ impl Raster {
     /// Every contact leg of `plan`: legs are straight, so one capsule from a leg's first to
     /// its last contact sample (consecutive samples of one leg); `offset` added to the plan's
     /// surface coordinates gives the raster's.
-    pub fn add_plan(&mut self, plan: &Plan, r: f64, offset: [f64; 2]) {
+    pub(crate) fn add_plan(&mut self, plan: &Plan, r: f64, offset: [f64; 2]) {
         let uv = surface_uv(plan);
         let mut run: Option<(usize, [f64; 2], [f64; 2])> = None;
         for s in &plan.samples {
@@ -104,11 +104,11 @@ impl Raster {
         self.clearable[k] && !self.covered[k]
     }
 
-    pub fn clearable_m2(&self) -> f64 {
+    pub(crate) fn clearable_m2(&self) -> f64 {
         self.clearable.iter().filter(|c| **c).count() as f64 * self.cell * self.cell
     }
 
-    pub fn missed_m2(&self) -> f64 {
+    pub(crate) fn missed_m2(&self) -> f64 {
         (0..self.covered.len()).filter(|&k| self.missed(k)).count() as f64 * self.cell * self.cell
     }
 }

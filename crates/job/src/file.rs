@@ -136,13 +136,13 @@ pub struct KeepOut {
 }
 
 impl KeepOut {
-    pub fn polygon(&self) -> Polygon {
+    pub(crate) fn polygon(&self) -> Polygon {
         polygon(&self.polygon_m)
     }
 }
 
 /// A validated vertex list as a polygon.
-pub fn polygon(vertices: &[[f64; 2]]) -> Polygon {
+pub(crate) fn polygon(vertices: &[[f64; 2]]) -> Polygon {
     Polygon {
         vertices: vertices
             .iter()
@@ -214,7 +214,7 @@ pub struct Job {
 
 impl Job {
     /// The wall's rectangle in wall coordinates (u from its left end, v up from the floor).
-    pub fn wall(&self) -> Rect {
+    pub(crate) fn wall(&self) -> Rect {
         Rect::new([0.0, self.width_m], [0.0, self.height_m])
     }
 

@@ -9,10 +9,10 @@ pub struct Rect {
 }
 
 /// Pieces thinner than this are not planned (they are reported through the coverage).
-pub const MIN_PIECE_M: f64 = 0.01;
+pub(crate) const MIN_PIECE_M: f64 = 0.01;
 
 impl Rect {
-    pub fn new(u: [f64; 2], v: [f64; 2]) -> Self {
+    pub(crate) fn new(u: [f64; 2], v: [f64; 2]) -> Self {
         Rect { u, v }
     }
 
@@ -28,54 +28,24 @@ impl Rect {
         self.width().max(0.0) * self.height().max(0.0)
     }
 
-    pub fn contains_rect(&self, o: &Rect) -> bool {
-        o.u[0] >= self.u[0] && o.u[1] <= self.u[1] && o.v[0] >= self.v[0] && o.v[1] <= self.v[1]
-    }
-
-    pub fn contains(&self, u: f64, v: f64) -> bool {
+    pub(crate) fn contains(&self, u: f64, v: f64) -> bool {
         u >= self.u[0] && u <= self.u[1] && v >= self.v[0] && v <= self.v[1]
     }
 
     /// Open-interior overlap (touching edges do not count).
-    pub fn intersection(&self, o: &Rect) -> Option<Rect> {
+    pub(crate) fn intersection(&self, o: &Rect) -> Option<Rect> {
         let r = Rect::new(
             [self.u[0].max(o.u[0]), self.u[1].min(o.u[1])],
             [self.v[0].max(o.v[0]), self.v[1].min(o.v[1])],
         );
         (r.width() > 0.0 && r.height() > 0.0).then_some(r)
     }
-
-    /// `self` minus `hole` as up to four rectangles: full-height strips left and right of the
-    /// hole (so that vertical strokes run the whole height beside a window), and the parts
-    /// below and above it.
-    pub fn minus(&self, hole: &Rect) -> Vec<Rect> {
-        let Some(h) = self.intersection(hole) else {
-            return vec![*self];
-        };
-        let pieces = [
-            Rect::new([self.u[0], h.u[0]], self.v),
-            Rect::new([h.u[1], self.u[1]], self.v),
-            Rect::new(h.u, [self.v[0], h.v[0]]),
-            Rect::new(h.u, [h.v[1], self.v[1]]),
-        ];
-        pieces.into_iter().filter(|p| p.area() > 0.0).collect()
-    }
-}
-
-/// `r` minus every hole, dropping pieces thinner than [`MIN_PIECE_M`].
-pub fn subtract_all(r: &Rect, holes: &[Rect]) -> Vec<Rect> {
-    let mut pieces = vec![*r];
-    for h in holes {
-        pieces = pieces.iter().flat_map(|p| p.minus(h)).collect();
-    }
-    pieces.retain(|p| p.width() >= MIN_PIECE_M && p.height() >= MIN_PIECE_M);
-    pieces
 }
 
 /// How far the disc may grind past each edge of `piece` ([left, right, bottom, top], 0 to
 /// `r`): up to `r` where the wall goes on clear of keep-outs, less where the wall ends or a
 /// keep-out begins within `r` of the edge.
-pub fn overrun(piece: &Rect, wall: &Rect, holes: &[Rect], r: f64) -> [f64; 4] {
+pub(crate) fn overrun(piece: &Rect, wall: &Rect, holes: &[Rect], r: f64) -> [f64; 4] {
     // Outward bands of depth r beside each edge, and the distance from the edge to a
     // blocking rectangle overlapping the band.
     let bands = [

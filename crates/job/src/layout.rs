@@ -16,7 +16,7 @@
 use crate::geometry::Rect;
 
 /// How far a stop boundary may move to meet a keep-out's edge (m).
-pub const SNAP_M: f64 = 0.25;
+pub(crate) const SNAP_M: f64 = 0.25;
 
 /// One slider level: the configuration's workable disc-centre rectangle (u relative to the
 /// robot's centre line) and the wall band it is responsible for. Below a ceiling, one row
@@ -42,7 +42,7 @@ pub struct Stop {
 
 /// A probed configuration that has a workable region: where it can stand a level.
 #[derive(Debug, Clone, Copy)]
-pub struct Candidate {
+pub(crate) struct Candidate {
     /// Index into the probed configurations.
     pub config: usize,
     pub slider_m: Option<f64>,
@@ -52,7 +52,7 @@ pub struct Candidate {
 
 /// The levels covering `[0, height]`, bottom first, from the candidates' centre rectangles;
 /// `r` the disc radius.
-pub fn choose_levels(candidates: &[Candidate], height: f64, r: f64) -> Vec<Level> {
+pub(crate) fn choose_levels(candidates: &[Candidate], height: f64, r: f64) -> Vec<Level> {
     let mut chosen: Vec<Candidate> = Vec::new();
     // The disc centre must reach r above the floor (no overrun into the floor).
     let mut reach = r;
@@ -117,7 +117,7 @@ pub fn choose_levels(candidates: &[Candidate], height: f64, r: f64) -> Vec<Level
 
 /// The rows of base stops covering a ceiling's `[0, depth]` along v: the stops of
 /// [`choose_stops`] along v as levels of configuration `c` (its centre relative to S).
-pub fn ceiling_rows(
+pub(crate) fn ceiling_rows(
     depth: f64,
     c: Candidate,
     corridor_v: [f64; 2],
@@ -142,7 +142,7 @@ pub fn ceiling_rows(
 /// centre line) of every level; laterals clamped to `corridor`.
 /// Interior boundaries move to a keep-out edge in `snaps` within [`SNAP_M`] where every
 /// stop's share still fits its reach (no sliver of wall between a boundary and a window).
-pub fn choose_stops(
+pub(crate) fn choose_stops(
     width: f64,
     [a, b]: [f64; 2],
     corridor: [f64; 2],

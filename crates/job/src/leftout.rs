@@ -17,7 +17,7 @@ use crate::reach::{Cell, ReachMap};
 use crate::report::LeftOut;
 
 /// One planned region, as the classification needs it.
-pub struct RegionOutcome<'a> {
+pub(crate) struct RegionOutcome<'a> {
     /// Its slab.
     pub region: Rect,
     /// The slab's region where it is not the plain slab (outline, keep-outs), in the job's
@@ -30,7 +30,7 @@ pub struct RegionOutcome<'a> {
 }
 
 /// Everything the classification looks at.
-pub struct Context<'a> {
+pub(crate) struct Context<'a> {
     pub raster: &'a Raster,
     pub regions: &'a [RegionOutcome<'a>],
     pub keep_outs: &'a [(String, Polygon)],
@@ -148,7 +148,7 @@ impl Context<'_> {
     }
 
     /// The left-out entries, largest first.
-    pub fn entries(&self) -> Vec<LeftOut> {
+    pub(crate) fn entries(&self) -> Vec<LeftOut> {
         let ras = self.raster;
         let area = ras.cell * ras.cell;
         let mut groups: BTreeMap<(String, String, &'static str), LeftOut> = BTreeMap::new();

@@ -3,18 +3,18 @@
 //! planner, base moves between stops checked with the ZMP's base-acceleration term, and the
 //! job's coverage, left-out areas and times. `docs/job-format.md` documents the output.
 
-pub mod arm;
-pub mod base;
+mod arm;
+mod base;
 pub mod coverage;
 pub mod file;
 pub mod geometry;
 pub mod layout;
-pub mod leftout;
+mod leftout;
 pub mod reach;
 pub mod report;
-pub mod run;
+mod run;
 pub mod scenario_gen;
-pub mod shape;
+mod shape;
 
 pub use file::{Job, JobError};
 pub use report::JobReport;

@@ -13,9 +13,9 @@ use rayon::prelude::*;
 use crate::geometry::Rect;
 
 /// Probe spacing of the reach grid (m).
-pub const REACH_STEP_M: f64 = 0.04;
+pub(crate) const REACH_STEP_M: f64 = 0.04;
 /// How far sideways from the robot's centre line the grid reaches (m).
-pub const REACH_HALF_WIDTH_M: f64 = 1.0;
+pub(crate) const REACH_HALF_WIDTH_M: f64 = 1.0;
 
 /// What a probe found at one grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -44,7 +44,7 @@ pub struct ReachMap {
 /// columns out from the centre line). The lines' seeds are solved along the centre line,
 /// each warm-started from the one before.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Sweep {
+pub(crate) enum Sweep {
     RowsFromU0,
     ColumnsFromV0,
 }
@@ -52,13 +52,13 @@ pub enum Sweep {
 impl ReachMap {
     /// Probes `[−REACH_HALF_WIDTH_M, REACH_HALF_WIDTH_M] × [v_lo, v_hi]` (a wall); `sc` must
     /// stand at lateral 0.
-    pub fn probe(sc: &Scenario, v_lo: f64, v_hi: f64) -> ReachMap {
+    pub(crate) fn probe(sc: &Scenario, v_lo: f64, v_hi: f64) -> ReachMap {
         let h = REACH_HALF_WIDTH_M;
         ReachMap::probe_grid(sc, [-h, h], [v_lo, v_hi], Sweep::RowsFromU0)
     }
 
     /// Probes the grid `u × v` (surface coordinates of `sc`) at [`REACH_STEP_M`].
-    pub fn probe_grid(sc: &Scenario, u: [f64; 2], v: [f64; 2], sweep: Sweep) -> ReachMap {
+    pub(crate) fn probe_grid(sc: &Scenario, u: [f64; 2], v: [f64; 2], sweep: Sweep) -> ReachMap {
         let step = REACH_STEP_M;
         let count = |r: [f64; 2]| (((r[1] - r[0]) / step + 1e-9).floor() as usize + 1).max(1);
         let (nu, nv) = (count(u), count(v));
@@ -155,12 +155,12 @@ impl ReachMap {
         }
     }
 
-    pub fn cell(&self, i: usize, j: usize) -> Cell {
+    pub(crate) fn cell(&self, i: usize, j: usize) -> Cell {
         self.cells[j * self.nu + i]
     }
 
     /// The grid point nearest (u relative to the centre line, v), if inside the grid.
-    pub fn nearest(&self, u: f64, v: f64) -> Option<Cell> {
+    pub(crate) fn nearest(&self, u: f64, v: f64) -> Option<Cell> {
         let i = ((u - self.u0) / self.step).round();
         let j = ((v - self.v0) / self.step).round();
         (i >= 0.0 && j >= 0.0 && (i as usize) < self.nu && (j as usize) < self.nv)
@@ -169,7 +169,7 @@ impl ReachMap {
 
     /// The largest rectangle whose grid points are all workable (disc-centre positions, u
     /// relative to the centre line), or `None` if no point is.
-    pub fn centre_rect(&self) -> Option<Rect> {
+    pub(crate) fn centre_rect(&self) -> Option<Rect> {
         let (mut heights, mut best) = (vec![0usize; self.nu], None::<(usize, [usize; 4])>);
         for j in 0..self.nv {
             for (i, h) in heights.iter_mut().enumerate() {

@@ -7,8 +7,8 @@ use crate::geometry::Rect;
 use crate::layout::{Level, Stop};
 use crate::scenario_gen::Placement;
 
-pub const JOB_FORMAT: &str = "zmpath-job";
-pub const JOB_VERSION: u32 = 2;
+pub(crate) const JOB_FORMAT: &str = "zmpath-job";
+pub(crate) const JOB_VERSION: u32 = 2;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct JobReport {

@@ -29,7 +29,7 @@ impl Placement {
     /// What to add to a plan's surface coordinates to get the job's: a wall scenario's
     /// frame already sits at the job's origin (`lateral_m` shifts it), a ceiling scenario's
     /// frame is above S.
-    pub fn uv_offset(&self, kind: SurfaceKind) -> [f64; 2] {
+    pub(crate) fn uv_offset(&self, kind: SurfaceKind) -> [f64; 2] {
         match kind {
             SurfaceKind::Wall => [0.0, 0.0],
             SurfaceKind::Ceiling | SurfaceKind::Floor => [self.lateral_m, self.base_v_m],
@@ -40,7 +40,7 @@ impl Placement {
 /// The scenario of `region` planned from `at`, with `overrun` [left, right, bottom, top];
 /// `shaped`: the region as the job's slab (clipped to the outline, keep-outs cut out,
 /// [`crate::shape`]), else the plain rectangle (probes).
-pub fn scenario_spec(
+pub(crate) fn scenario_spec(
     job: &Job,
     at: &Placement,
     region: &Rect,
@@ -154,7 +154,7 @@ fn ceiling_walls(job: &Job, du: f64, dv: f64) -> Vec<PlaneSpec> {
 }
 
 /// The scenario itself; `name` names it in errors.
-pub fn scenario(
+pub(crate) fn scenario(
     job: &Job,
     robot: &Model,
     at: &Placement,
@@ -169,7 +169,7 @@ pub fn scenario(
 
 /// [`scenario`] of a slab planned as the job's region: the outline clipped to it and the
 /// keep-outs cutting it as the planner's polygons.
-pub fn region_scenario(
+pub(crate) fn region_scenario(
     job: &Job,
     robot: &Model,
     at: &Placement,

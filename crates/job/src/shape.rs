@@ -13,11 +13,11 @@ use crate::geometry::Rect;
 
 /// Slabs with less area than this are not planned (m²; what they hold is reported through
 /// the coverage).
-pub const MIN_REGION_M2: f64 = 1e-4;
+pub(crate) const MIN_REGION_M2: f64 = 1e-4;
 
 /// One slab's region.
 #[derive(Debug, Clone)]
-pub struct SlabRegion {
+pub(crate) struct SlabRegion {
     /// `None`: the slab itself, a plain rectangle (no outline, no keep-out cuts it).
     pub shape: Option<RegionShape>,
     /// Indices of the keep-outs cutting it.
@@ -26,7 +26,7 @@ pub struct SlabRegion {
 }
 
 /// The surface's clearable outline: `outline_m`, or its width × height.
-pub fn outline(job: &Job) -> Polygon {
+pub(crate) fn outline(job: &Job) -> Polygon {
     match &job.outline_m {
         Some(o) => polygon(o),
         None => Polygon::rectangle(&Vector2::zeros(), &Vector2::new(job.width_m, job.height_m)),
@@ -34,13 +34,13 @@ pub fn outline(job: &Job) -> Polygon {
 }
 
 /// Whether the point (u, v) is to be ground: inside the outline, outside every keep-out.
-pub fn clearable(outline: &Polygon, keep_outs: &[Polygon], u: f64, v: f64) -> bool {
+pub(crate) fn clearable(outline: &Polygon, keep_outs: &[Polygon], u: f64, v: f64) -> bool {
     let p = Vector2::new(u, v);
     outline.contains(&p) && !keep_outs.iter().any(|k| k.contains(&p))
 }
 
 /// What of `slab` is planned: the outline clipped to it, the keep-outs that cut it.
-pub fn slab_region(job: &Job, slab: &Rect) -> SlabRegion {
+pub(crate) fn slab_region(job: &Job, slab: &Rect) -> SlabRegion {
     let (lo, hi) = (
         Vector2::new(slab.u[0], slab.v[0]),
         Vector2::new(slab.u[1], slab.v[1]),
@@ -89,7 +89,7 @@ pub fn slab_region(job: &Job, slab: &Rect) -> SlabRegion {
 /// The scenario's region of `slab` (without its overrun), shifted by −`offset` (a ceiling
 /// scenario's frame sits above S): the rectangle, or the outline clipped to it and the
 /// keep-outs cutting it.
-pub fn region_spec(job: &Job, slab: &Rect, offset: [f64; 2]) -> RegionSpec {
+pub(crate) fn region_spec(job: &Job, slab: &Rect, offset: [f64; 2]) -> RegionSpec {
     let [du, dv] = offset;
     let shift =
         |p: &[[f64; 2]]| -> Vec<[f64; 2]> { p.iter().map(|v| [v[0] - du, v[1] - dv]).collect() };

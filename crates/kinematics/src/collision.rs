@@ -206,11 +206,6 @@ impl CollisionModel {
         Ok(CollisionModel { shapes, pairs })
     }
 
-    /// Number of shape pairs tested for self-collision.
-    pub fn pair_count(&self) -> usize {
-        self.pairs.len()
-    }
-
     /// Number of collision shapes (URDF primitives plus the disc).
     pub fn shape_count(&self) -> usize {
         self.shapes.len()

@@ -60,7 +60,7 @@ impl KinState {
     }
 
     /// Inertia of body `k` about its CoM in world axes.
-    pub fn inertia_world(&self, robot: &Robot, k: usize) -> Matrix3<f64> {
+    pub(crate) fn inertia_world(&self, robot: &Robot, k: usize) -> Matrix3<f64> {
         let r = self.pose[k].rotation.to_rotation_matrix();
         r.matrix() * robot.bodies[k].inertia_local * r.matrix().transpose()
     }

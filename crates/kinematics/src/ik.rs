@@ -253,7 +253,7 @@ pub struct IkTask<'a> {
 
 impl IkTask<'_> {
     /// [`solve_ik`] of this task from `seed`.
-    pub fn solve(
+    pub(crate) fn solve(
         &self,
         robot: &Robot,
         ws: &mut KinState,

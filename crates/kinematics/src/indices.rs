@@ -15,7 +15,7 @@ use crate::{Jacobian6, MAX_DOF};
 pub type TaskJacobian = SMatrix<f64, 5, MAX_DOF>;
 
 /// Fills the 5-DoF task Jacobian (after forward kinematics).
-pub fn task_jacobian_5dof(robot: &Robot, ws: &KinState, out: &mut TaskJacobian) {
+pub(crate) fn task_jacobian_5dof(robot: &Robot, ws: &KinState, out: &mut TaskJacobian) {
     let mut j6 = Jacobian6::zeros();
     tool_jacobian(robot, ws, &mut j6);
     task_rows_from(&j6, ws, robot, out);

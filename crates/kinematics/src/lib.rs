@@ -8,18 +8,18 @@
 //! All quantities are SI and expressed in the URDF root frame, which zmpath requires to be
 //! S: the support-polygon centre on the ground, x forward, y left, z up.
 
-pub mod collision;
+mod collision;
 pub mod contain;
-pub mod description;
-pub mod dynamics;
-pub mod error;
-pub mod files;
-pub mod fk;
-pub mod ik;
-pub mod indices;
-pub mod jacobian;
+mod description;
+mod dynamics;
+mod error;
+mod files;
+mod fk;
+mod ik;
+mod indices;
+mod jacobian;
 pub mod model;
-pub mod task_inverse;
+mod task_inverse;
 mod urdf;
 
 pub use collision::{CollisionHit, CollisionModel, Disc, Part, Plane};
@@ -34,12 +34,10 @@ pub use ik::{
     restart_seed, solve_ik, CollisionScene, IkError, IkOptions, IkSolution, IkTarget, IkTask,
     NullSpaceObjective, PostureObjective,
 };
-pub use indices::{manipulability_5dof, task_jacobian_5dof, TaskIndices, TaskJacobian};
+pub use indices::{manipulability_5dof, TaskIndices, TaskJacobian};
 pub use jacobian::{com_jacobian, point_jacobian, tool_jacobian, tool_velocity};
 pub use model::{Body, ChainJoint, JointKind, Robot};
-pub use task_inverse::{
-    joint_accel_for_tool_accel, locked_joints, JointMask, TaskInverse, TaskVector,
-};
+pub use task_inverse::{joint_accel_for_tool_accel, TaskInverse, TaskVector};
 
 /// Largest number of movable joints a model may have. Fixed so that joint vectors and
 /// Jacobians are stack-allocated nalgebra types.

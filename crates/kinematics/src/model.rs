@@ -126,12 +126,12 @@ impl Robot {
     }
 
     /// Index of the body with this name.
-    pub fn body_index(&self, name: &str) -> Option<usize> {
+    pub(crate) fn body_index(&self, name: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.name == name)
     }
 
     /// The joint vector clamped into the position limits.
-    pub fn clamp_to_limits(&self, q: &JointVector) -> JointVector {
+    pub(crate) fn clamp_to_limits(&self, q: &JointVector) -> JointVector {
         let mut out = *q;
         for i in 0..self.dof() {
             out[i] = out[i].clamp(self.lower[i], self.upper[i]);

@@ -15,14 +15,14 @@ use crate::model::Robot;
 use crate::{JointVector, MAX_DOF};
 
 /// Which joints a task step leaves where they are (`true`: frozen).
-pub type JointMask = [bool; MAX_DOF];
+pub(crate) type JointMask = [bool; MAX_DOF];
 
 /// Task error or task velocity: tool position (3), then the disc axis's tilt about the tool
 /// frame's x and y axes (2).
 pub type TaskVector = SVector<f64, 5>;
 
 /// The joints that can never move: the locked ones and the entries past [`Robot::dof`].
-pub fn locked_joints(robot: &Robot) -> JointMask {
+pub(crate) fn locked_joints(robot: &Robot) -> JointMask {
     let mut frozen = [true; MAX_DOF];
     for (i, f) in frozen.iter_mut().enumerate().take(robot.dof()) {
         *f = robot.is_locked(i);

@@ -303,7 +303,7 @@ pub fn finite_margin(v: f64) -> f64 {
 /// Largest plan file read (bytes): about 730 000 samples and knots at 1.47 kB each, a
 /// 9.7-minute plan resampled at 1 kHz with its knots (the bundled wall plan is 38.6 s,
 /// 13.6 MB; 71 MB at 1 kHz).
-pub const MAX_PLAN_FILE_BYTES: u64 = 1 << 30;
+pub(crate) const MAX_PLAN_FILE_BYTES: u64 = 1 << 30;
 
 /// Errors reading a plan file.
 #[derive(Debug, thiserror::Error)]

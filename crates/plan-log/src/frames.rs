@@ -9,13 +9,13 @@ use nalgebra::Isometry3;
 use crate::FRAME_S;
 
 /// Forward kinematics of a plan's robot, for `/tf`.
-pub struct LinkFrames {
+pub(crate) struct LinkFrames {
     robot: kinematics::Robot,
     ws: kinematics::KinState,
 }
 
 impl LinkFrames {
-    pub fn new(robot: &kinematics::Robot) -> LinkFrames {
+    pub(crate) fn new(robot: &kinematics::Robot) -> LinkFrames {
         LinkFrames {
             robot: robot.clone(),
             ws: kinematics::KinState::new(robot),
@@ -23,13 +23,13 @@ impl LinkFrames {
     }
 
     /// Number of movable joints.
-    pub fn dof(&self) -> usize {
+    pub(crate) fn dof(&self) -> usize {
         self.robot.dof()
     }
 
     /// One transform per link at joint positions `q`: body k in body k − 1 (the chain is
     /// serial), the root body in S. A root link named `S` is S itself and is skipped.
-    pub fn transforms(&mut self, q: &[f64], ts: Timestamp) -> Vec<FrameTransform> {
+    pub(crate) fn transforms(&mut self, q: &[f64], ts: Timestamp) -> Vec<FrameTransform> {
         kinematics::forward_kinematics(&self.robot, &mut self.ws, &kinematics::joint_vector(q));
         let bodies = &self.robot.bodies;
         let poses = &self.ws.pose;

@@ -21,14 +21,14 @@ use std::path::Path;
 use crate::{scene, LogError, PlanLog, FRAME_S};
 
 /// One message per job step: what it is, when it starts and ends (log time, s).
-pub const TOPIC_JOB: &str = "/zmpath/job";
+pub(crate) const TOPIC_JOB: &str = "/zmpath/job";
 /// The base's pose: `job` → `S`.
-pub const TOPIC_BASE: &str = "/zmpath/base";
+pub(crate) const TOPIC_BASE: &str = "/zmpath/base";
 /// The job's fixed frame.
-pub const FRAME_JOB: &str = "job";
+pub(crate) const FRAME_JOB: &str = "job";
 /// `/zmpath/base` period while the base drives (s).
-pub const BASE_PERIOD_S: f64 = 0.05;
-pub const JOB_STEP_SCHEMA_NAME: &str = "zmpath.JobStep";
+pub(crate) const BASE_PERIOD_S: f64 = 0.05;
+pub(crate) const JOB_STEP_SCHEMA_NAME: &str = "zmpath.JobStep";
 
 /// A job's log: plans and the moves between them laid end to end in log time.
 pub struct JobLog {
@@ -128,13 +128,8 @@ impl JobLog {
         })
     }
 
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         self.log.path()
-    }
-
-    /// Steps written so far.
-    pub fn steps_written(&self) -> usize {
-        self.steps
     }
 
     fn write_step(&mut self, mut step: Value, base_xy: [f64; 2]) -> Result<(), LogError> {

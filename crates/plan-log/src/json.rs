@@ -19,13 +19,13 @@
 
 use serde_json::{json, Map, Value};
 
-pub const SCHEMA_ENCODING: &str = "jsonschema";
-pub const MESSAGE_ENCODING: &str = "json";
-pub const PLAN_SCHEMA_NAME: &str = "zmpath.Plan";
-pub const SAMPLE_SCHEMA_NAME: &str = "zmpath.Sample";
+pub(crate) const SCHEMA_ENCODING: &str = "jsonschema";
+pub(crate) const MESSAGE_ENCODING: &str = "json";
+pub(crate) const PLAN_SCHEMA_NAME: &str = "zmpath.Plan";
+pub(crate) const SAMPLE_SCHEMA_NAME: &str = "zmpath.Sample";
 /// Foxglove's URDF layer takes a robot description from a topic whose schema is named
 /// `std_msgs/String` (or `std_msgs/msg/String`), and reads its string field `data`.
-pub const ROBOT_DESCRIPTION_SCHEMA_NAME: &str = "std_msgs/String";
+pub(crate) const ROBOT_DESCRIPTION_SCHEMA_NAME: &str = "std_msgs/String";
 
 /// Keys whose `null` means "none" and is left out of a message.
 const OPTIONAL_KEYS: [&str; 6] = [
@@ -38,7 +38,7 @@ const OPTIONAL_KEYS: [&str; 6] = [
 ];
 
 /// The `/zmpath/samples` message: the sample as in the plan file plus `plan_index`.
-pub fn sample_message(
+pub(crate) fn sample_message(
     plan_index: usize,
     sample_index: usize,
     sample: &planner::Sample,
@@ -60,7 +60,7 @@ pub fn robot_description_message(urdf: &str) -> Result<Vec<u8>, String> {
 /// The `/zmpath/plan` message: everything of the plan except its samples, plus
 /// `plan_index`, `log_offset_s` (log time of the plan's t = 0) and the `request` (an
 /// object).
-pub fn plan_message(
+pub(crate) fn plan_message(
     plan_index: usize,
     log_offset_s: f64,
     request: &Value,
@@ -214,7 +214,7 @@ pub fn robot_description_schema() -> Value {
 }
 
 /// JSON Schema of `/zmpath/samples` (docs/plan-format.md §4; all SI, frame S).
-pub fn sample_schema() -> Value {
+pub(crate) fn sample_schema() -> Value {
     let v3 = |d: &str| vector(3, d);
     root(
         SAMPLE_SCHEMA_NAME,

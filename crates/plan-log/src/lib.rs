@@ -23,41 +23,41 @@
 //! [`robot_scene`] (its collision shapes), [`frames`] (`/tf`), [`snapshot`] (reading the
 //! state of a log at one instant back), [`writer`] ([`PlanLog`]).
 
-pub mod frames;
-pub mod job_log;
+mod frames;
+mod job_log;
 pub mod json;
-pub mod robot;
+mod robot;
 pub mod robot_scene;
 pub mod scene;
 pub mod snapshot;
-pub mod writer;
+mod writer;
 
 pub use job_log::JobLog;
 pub use writer::PlanLog;
 
 /// One message per plan: everything of the plan except its samples, plus the request.
-pub const TOPIC_PLAN: &str = "/zmpath/plan";
+pub(crate) const TOPIC_PLAN: &str = "/zmpath/plan";
 /// One message per sample: the sample as in the plan file, plus `plan_index`.
-pub const TOPIC_SAMPLES: &str = "/zmpath/samples";
+pub(crate) const TOPIC_SAMPLES: &str = "/zmpath/samples";
 /// Per plan: support polygon, critical lines, work surface and tool path (frame `S`).
-pub const TOPIC_SCENE: &str = "/zmpath/scene";
+pub(crate) const TOPIC_SCENE: &str = "/zmpath/scene";
 /// Per plan: the robot's collision shapes, each in its link's frame.
-pub const TOPIC_ROBOT: &str = "/zmpath/robot";
+pub(crate) const TOPIC_ROBOT: &str = "/zmpath/robot";
 /// Per plan: the URDF text, where Foxglove's URDF layer looks for it.
-pub const TOPIC_ROBOT_DESCRIPTION: &str = "/robot_description";
+pub(crate) const TOPIC_ROBOT_DESCRIPTION: &str = "/robot_description";
 /// The ZMP as a sphere on the ground: green inside the critical lines, red outside.
-pub const TOPIC_ZMP: &str = "/zmpath/zmp";
+pub(crate) const TOPIC_ZMP: &str = "/zmpath/zmp";
 /// Pose of every robot link in its URDF parent link, of the root link in `S` (child frame =
 /// URDF link name).
-pub const TOPIC_TF: &str = "/tf";
+pub(crate) const TOPIC_TF: &str = "/tf";
 /// The root frame of every pose: the support-polygon frame S of the plan format.
-pub const FRAME_S: &str = "S";
+pub(crate) const FRAME_S: &str = "S";
 /// `/tf` and `/zmpath/zmp` are written for a sample only if it is at least this much plan
 /// time after the last one written for them (the first sample of a plan always is);
 /// `/zmpath/samples` has every sample.
 pub const MARKER_PERIOD_S: f64 = 0.01;
 /// Log-time gap between the end of one plan and the start of the next.
-pub const PLAN_GAP_NS: u64 = 1_000_000_000;
+pub(crate) const PLAN_GAP_NS: u64 = 1_000_000_000;
 
 /// Why a log could not be created or written. Each message names the file or the plan.
 #[derive(Debug, thiserror::Error)]

@@ -9,7 +9,7 @@ use kinematics::{CollisionModel, Disc, Robot};
 use crate::FRAME_S;
 
 /// The robot of one plan.
-pub struct PlanRobot {
+pub(crate) struct PlanRobot {
     /// The URDF file's text, unchanged.
     pub urdf: String,
     pub model: Robot,
@@ -20,7 +20,7 @@ pub struct PlanRobot {
 impl PlanRobot {
     /// Loads `robot.urdf` with `robot.tool_frame` and the disc of `path`. The URDF's movable
     /// joints must be `robot.joint_names`, in that order.
-    pub fn load(
+    pub(crate) fn load(
         info: &planner::plan::RobotInfo,
         path: &planner::plan::PathInfo,
     ) -> Result<PlanRobot, String> {
@@ -55,7 +55,7 @@ impl PlanRobot {
     }
 
     /// Name of body `k`.
-    pub fn link_name(&self, k: usize) -> &str {
+    pub(crate) fn link_name(&self, k: usize) -> &str {
         self.model.bodies.get(k).map_or("", |b| b.name.as_str())
     }
 }

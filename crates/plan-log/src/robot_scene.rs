@@ -27,7 +27,7 @@ pub const DISC_ENTITY: &str = "disc";
 /// model's order. Ids are `<link>/collision/<k>` (k-th shape of that link, from 0) and
 /// [`DISC_ENTITY`]; metadata names the link, the part (base, link, tool, disc) and the
 /// shape.
-pub fn robot_scene(plan_index: usize, robot: &PlanRobot, ts: Timestamp) -> SceneUpdate {
+pub(crate) fn robot_scene(plan_index: usize, robot: &PlanRobot, ts: Timestamp) -> SceneUpdate {
     let mut entities: Vec<SceneEntity> = Vec::new();
     let mut per_link = vec![0usize; robot.model.bodies.len()];
     for (body, part, primitive) in robot.collision.primitives() {

@@ -29,7 +29,7 @@ const WORK_PLANE_MARGIN_M: f64 = 0.5;
 /// the region drawn on the surface itself (both are translucent).
 const WORK_PLANE_BEHIND_M: f64 = 0.002;
 /// Entity id of the ZMP marker on `/zmpath/zmp`.
-pub const ZMP_ENTITY: &str = "zmp";
+pub(crate) const ZMP_ENTITY: &str = "zmp";
 
 pub(crate) const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
     Color { r, g, b, a }
@@ -37,7 +37,7 @@ pub(crate) const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
 
 /// Foxglove timestamp of a log time in ns. Saturates past the year 2106 (the writer rejects
 /// such times before it gets here).
-pub fn timestamp(ns: u64) -> Timestamp {
+pub(crate) fn timestamp(ns: u64) -> Timestamp {
     let sec = u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX);
     Timestamp::new_checked(sec, (ns % 1_000_000_000) as u32).unwrap_or(Timestamp::MAX)
 }
@@ -133,7 +133,7 @@ pub(crate) fn entity_in(
 /// region (translucent grey, [`WORK_PLANE_MARGIN_M`] beyond it), the region rectangle on it
 /// (two translucent blue triangles and its outline) and the tool path through every
 /// sample's `tool_position` (yellow while grinding, grey in the air).
-pub fn plan_scene(
+pub(crate) fn plan_scene(
     plan_index: usize,
     plan: &planner::Plan,
     ts: Timestamp,
@@ -229,7 +229,11 @@ fn quad([a, b, c, d]: [Point3; 4], color: Color) -> TriangleListPrimitive {
 
 /// The ZMP of a sample as a sphere at (x, y, 0): green when min(s_long, s_lat) ≥ the
 /// critical line, red otherwise. On lift-off (no ZMP) the marker is deleted instead.
-pub fn zmp_marker(sample: &planner::Sample, critical_percent: f64, ts: Timestamp) -> SceneUpdate {
+pub(crate) fn zmp_marker(
+    sample: &planner::Sample,
+    critical_percent: f64,
+    ts: Timestamp,
+) -> SceneUpdate {
     let Some([x, y]) = sample.zmp else {
         return SceneUpdate {
             deletions: vec![SceneEntityDeletion {

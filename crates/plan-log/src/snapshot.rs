@@ -14,7 +14,7 @@ use serde_json::Value;
 use crate::{FRAME_S, TOPIC_PLAN, TOPIC_SAMPLES};
 
 /// Largest log read (bytes): the whole file is held in memory.
-pub const MAX_LOG_BYTES: u64 = 1 << 30;
+pub(crate) const MAX_LOG_BYTES: u64 = 1 << 30;
 
 const SCENE_UPDATE: &str = "foxglove.SceneUpdate";
 const FRAME_TRANSFORM: &str = "foxglove.FrameTransform";

@@ -126,7 +126,7 @@ impl PlanLog {
     }
 
     /// The file being written.
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.path
     }
 
@@ -185,18 +185,13 @@ impl PlanLog {
     }
 
     /// Log time (ns) of the last plan's end (0 before the first plan).
-    pub fn last_plan_end_ns(&self) -> u64 {
+    pub(crate) fn last_plan_end_ns(&self) -> u64 {
         self.end_ns
-    }
-
-    /// Log time (ns) at which the next plan's t = 0 will be logged.
-    pub fn next_offset_ns(&self) -> u64 {
-        self.offset_ns
     }
 
     /// Moves the next plan's start to `ns` (instead of [`PLAN_GAP_NS`] after the last one),
     /// e.g. after the base moves of a job; never before the last plan's end.
-    pub fn set_next_offset_ns(&mut self, ns: u64) -> Result<(), LogError> {
+    pub(crate) fn set_next_offset_ns(&mut self, ns: u64) -> Result<(), LogError> {
         if ns < self.end_ns || ns / 1_000_000_000 >= u64::from(u32::MAX) {
             return Err(LogError::Misuse {
                 path: self.path.display().to_string(),
@@ -211,7 +206,7 @@ impl PlanLog {
     }
 
     /// A further JSON channel (schema `schema_name`, a JSON Schema); returns its handle.
-    pub fn add_json_channel(
+    pub(crate) fn add_json_channel(
         &mut self,
         topic: &str,
         schema_name: &str,
@@ -225,7 +220,7 @@ impl PlanLog {
     }
 
     /// A further channel of a Foxglove well-known type; returns its handle.
-    pub fn add_foxglove_channel<T: foxglove::Encode>(
+    pub(crate) fn add_foxglove_channel<T: foxglove::Encode>(
         &mut self,
         topic: &str,
     ) -> Result<usize, LogError> {
@@ -237,7 +232,7 @@ impl PlanLog {
     }
 
     /// Writes one message on a channel added with `add_*_channel` (log time = publish time).
-    pub fn write_message(
+    pub(crate) fn write_message(
         &mut self,
         channel: usize,
         log_time_ns: u64,

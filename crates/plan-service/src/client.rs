@@ -109,7 +109,7 @@ impl PlanClient {
 
     /// Sends `request` (its `request_id` is used as given) and waits for the matching reply,
     /// handing the zero-copy header and samples to `read`.
-    pub fn request_with<R>(
+    pub(crate) fn request_with<R>(
         &mut self,
         request: &PlanRequest,
         timeout: Duration,
@@ -120,7 +120,7 @@ impl PlanClient {
     }
 
     /// A replan request (service [`crate::REPLAN_SERVICE_NAME`]), as [`PlanClient::request_with`].
-    pub fn replan_with<R>(
+    pub(crate) fn replan_with<R>(
         &mut self,
         request: &ReplanRequest,
         timeout: Duration,

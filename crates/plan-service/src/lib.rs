@@ -4,10 +4,10 @@
 //! languages is docs/ipc.md.
 
 pub mod client;
-pub mod replan_request;
+mod replan_request;
 pub mod request;
 pub mod server;
-pub mod store;
+mod store;
 pub mod wire;
 
 use iceoryx2::prelude::*;
@@ -21,14 +21,14 @@ pub const SERVICE_NAME: &str = "zmpath/plan/v3";
 pub const REPLAN_SERVICE_NAME: &str = "zmpath/replan/v3";
 
 /// Service limits, chosen so the shared memory stays small (see docs/ipc.md).
-pub mod limits {
-    pub const MAX_CLIENTS: usize = 16;
-    pub const MAX_SERVERS: usize = 1;
-    pub const MAX_NODES: usize = 20;
-    pub const MAX_ACTIVE_REQUESTS_PER_CLIENT: usize = 1;
-    pub const MAX_RESPONSE_BUFFER_SIZE: usize = 1;
-    pub const MAX_BORROWED_RESPONSES_PER_PENDING_RESPONSE: usize = 1;
-    pub const MAX_LOANED_REQUESTS: usize = 1;
+mod limits {
+    pub(crate) const MAX_CLIENTS: usize = 16;
+    pub(crate) const MAX_SERVERS: usize = 1;
+    pub(crate) const MAX_NODES: usize = 20;
+    pub(crate) const MAX_ACTIVE_REQUESTS_PER_CLIENT: usize = 1;
+    pub(crate) const MAX_RESPONSE_BUFFER_SIZE: usize = 1;
+    pub(crate) const MAX_BORROWED_RESPONSES_PER_PENDING_RESPONSE: usize = 1;
+    pub(crate) const MAX_LOANED_REQUESTS: usize = 1;
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -46,7 +46,7 @@ pub enum ServiceError {
 }
 
 /// A service of requests `Req` answered with the plan reply (header and samples).
-pub type Service<Req> = iceoryx2::service::port_factory::request_response::PortFactory<
+pub(crate) type Service<Req> = iceoryx2::service::port_factory::request_response::PortFactory<
     ipc::Service,
     Req,
     (),
@@ -55,10 +55,10 @@ pub type Service<Req> = iceoryx2::service::port_factory::request_response::PortF
 >;
 
 /// The plan service both sides open.
-pub type PlanService = Service<PlanRequest>;
+pub(crate) type PlanService = Service<PlanRequest>;
 
 /// The replan service both sides open.
-pub type ReplanService = Service<ReplanRequest>;
+pub(crate) type ReplanService = Service<ReplanRequest>;
 
 /// The iceoryx2 configuration of the domain of `prefix` (None: iceoryx2's default `iox2_`).
 fn domain_config(prefix: Option<&str>) -> Result<iceoryx2::config::Config, ServiceError> {
@@ -75,7 +75,10 @@ fn domain_config(prefix: Option<&str>) -> Result<iceoryx2::config::Config, Servi
 }
 
 /// A node in the domain of `prefix` (None: iceoryx2's default `iox2_`).
-pub fn open_node(prefix: Option<&str>, name: &str) -> Result<Node<ipc::Service>, ServiceError> {
+pub(crate) fn open_node(
+    prefix: Option<&str>,
+    name: &str,
+) -> Result<Node<ipc::Service>, ServiceError> {
     let config = domain_config(prefix)?;
     let node_name: NodeName = name
         .try_into()
@@ -109,17 +112,19 @@ pub fn reap_dead_nodes(prefix: Option<&str>) -> Result<u64, ServiceError> {
 
 /// The same while serving, through the server's node (iceoryx2 also does it whenever a node
 /// is created or a service opened, not otherwise); returns how many.
-pub fn reap_dead_nodes_of(node: &Node<ipc::Service>) -> u64 {
+pub(crate) fn reap_dead_nodes_of(node: &Node<ipc::Service>) -> u64 {
     node.try_cleanup_dead_nodes().cleanups
 }
 
 /// Opens (or creates) the plan service with its limits.
-pub fn open_service(node: &Node<ipc::Service>) -> Result<PlanService, ServiceError> {
+pub(crate) fn open_service(node: &Node<ipc::Service>) -> Result<PlanService, ServiceError> {
     open(node, SERVICE_NAME)
 }
 
 /// Opens (or creates) the replan service, with the same limits.
-pub fn open_replan_service(node: &Node<ipc::Service>) -> Result<ReplanService, ServiceError> {
+pub(crate) fn open_replan_service(
+    node: &Node<ipc::Service>,
+) -> Result<ReplanService, ServiceError> {
     open(node, REPLAN_SERVICE_NAME)
 }
 

@@ -11,7 +11,7 @@ const MAX_RATE_HZ: f64 = 100_000.0;
 
 /// A replan request, checked.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Replan {
+pub(crate) struct Replan {
     pub plan_id: u64,
     pub from: From,
     pub changes: Changes,
@@ -30,7 +30,7 @@ fn bad(message: String) -> Rejection {
 /// that is used finite and in range. A field whose bit is clear (or that its `from` does not
 /// use) is ignored whatever it holds. Whether the plan is kept, the leg exists and `s` or `t`
 /// lie on the plan is the server's to say.
-pub fn parse(req: &ReplanRequest) -> Result<Replan, Rejection> {
+pub(crate) fn parse(req: &ReplanRequest) -> Result<Replan, Rejection> {
     if req.protocol_version != PROTOCOL_VERSION {
         return Err(Rejection {
             status: Status::BadVersion,

@@ -51,7 +51,7 @@ pub fn scenario_text(req: &PlanRequest) -> Result<&str, Rejection> {
 }
 
 /// What names an inline scenario in error messages (and in the plan's `scenario` field).
-pub const REQUEST_NAME: &str = "<request>";
+pub(crate) const REQUEST_NAME: &str = "<request>";
 
 /// The scenario a request asks for: its text parsed and validated with its overrides in
 /// place of the text's own values (one validation, so an override is range-checked exactly
@@ -72,7 +72,7 @@ pub fn request_scenario(req: &PlanRequest, text: &str, root: &Path) -> Result<Sc
 
 /// The overrides whose bit is set (fields whose bit is clear are ignored, whatever they
 /// hold); the rate, which is not a scenario value, is checked here.
-pub fn request_overrides(req: &PlanRequest) -> Result<Overrides, String> {
+pub(crate) fn request_overrides(req: &PlanRequest) -> Result<Overrides, String> {
     let o = req.overrides;
     let flagged = |bit: u32, v: f64| (o & bit != 0).then_some(v);
     let mode = match (o & overrides::MODE != 0).then_some(req.mode) {
@@ -108,14 +108,14 @@ fn check_rate(v: f64) -> Result<f64, String> {
 /// and the value of each override whose bit is set (a field whose bit is clear is ignored,
 /// so it does not enter the key either). The request id and protocol version do not count.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct RequestKey {
+pub(crate) struct RequestKey {
     text: Vec<u8>,
     overrides: u32,
     values: [u64; 6],
 }
 
 /// The cache key of a request whose fixed fields passed [`scenario_text`].
-pub fn request_key(req: &PlanRequest, text: &str) -> RequestKey {
+pub(crate) fn request_key(req: &PlanRequest, text: &str) -> RequestKey {
     RequestKey {
         text: text.as_bytes().to_vec(),
         overrides: req.overrides,
@@ -126,7 +126,7 @@ pub fn request_key(req: &PlanRequest, text: &str) -> RequestKey {
 impl RequestKey {
     /// Whether `req` (with its scenario `text`) has this key; allocates nothing, so that a
     /// cache hit needs no memory.
-    pub fn matches(&self, req: &PlanRequest, text: &str) -> bool {
+    pub(crate) fn matches(&self, req: &PlanRequest, text: &str) -> bool {
         self.overrides == req.overrides
             && self.values == override_values(req)
             && self.text == text.as_bytes()
@@ -157,7 +157,12 @@ fn override_values(req: &PlanRequest) -> [u64; 6] {
 /// unless it falls on one of those), which is ⌈duration × rate⌉ + 1 for a plan from t = 0.
 /// Known as soon as the plan's duration is, so that an oversize reply is refused before it
 /// is resampled. A float, as a peer's rate can make it astronomically large.
-pub fn reply_samples(plan_samples: usize, first_t: f64, last_t: f64, rate_hz: Option<f64>) -> f64 {
+pub(crate) fn reply_samples(
+    plan_samples: usize,
+    first_t: f64,
+    last_t: f64,
+    rate_hz: Option<f64>,
+) -> f64 {
     match rate_hz {
         Some(rate) if plan_samples > 0 => {
             let dt = 1.0 / rate;

@@ -11,7 +11,7 @@ use planner::Plan;
 
 /// A kept plan; its `Base` is made once (by the preparer thread, or by the first replan
 /// that needs it, whichever comes first: the other waits for it).
-pub struct Kept {
+pub(crate) struct Kept {
     pub plan: Plan,
     /// The scenario the plan was planned from (a replan's: its original's), for the air
     /// moves of a skip.
@@ -20,7 +20,7 @@ pub struct Kept {
 }
 
 impl Kept {
-    pub fn new(plan: Plan, scenario: Option<Arc<planner::Scenario>>) -> Kept {
+    pub(crate) fn new(plan: Plan, scenario: Option<Arc<planner::Scenario>>) -> Kept {
         Kept {
             plan,
             scenario,
@@ -29,25 +29,25 @@ impl Kept {
     }
 
     /// The prepared plan (made now if it is not yet).
-    pub fn base(&self) -> Result<&Base, &str> {
+    pub(crate) fn base(&self) -> Result<&Base, &str> {
         self.base
             .get_or_init(|| Base::new(&self.plan).map_err(|e| e.to_string()))
             .as_ref()
             .map_err(String::as_str)
     }
 
-    pub fn is_prepared(&self) -> bool {
+    pub(crate) fn is_prepared(&self) -> bool {
         self.base.get().is_some()
     }
 }
 
 /// Whether a plan can be replanned at all (what `Base::new` refuses without loading
 /// anything): only those are kept.
-pub fn replannable(plan: &Plan) -> bool {
+pub(crate) fn replannable(plan: &Plan) -> bool {
     plan.mode == planner::Mode::Optimal && plan.resampled_rate_hz.is_none()
 }
 
-pub struct Store {
+pub(crate) struct Store {
     capacity: usize,
     next_id: u64,
     /// Most recently used last.
@@ -56,7 +56,7 @@ pub struct Store {
 
 impl Store {
     /// A store of at most `capacity` plans; ids start at `first_id` (≥ 1: 0 means "not kept").
-    pub fn new(capacity: usize, first_id: u64) -> Store {
+    pub(crate) fn new(capacity: usize, first_id: u64) -> Store {
         Store {
             capacity,
             next_id: first_id.max(1),
@@ -65,7 +65,7 @@ impl Store {
     }
 
     /// Keeps `plan` (and its scenario); returns its id and entry (None when the store holds nothing).
-    pub fn insert(
+    pub(crate) fn insert(
         &mut self,
         plan: Plan,
         scenario: Option<Arc<planner::Scenario>>,
@@ -84,7 +84,7 @@ impl Store {
     }
 
     /// The plan kept under `id`, now the most recently used.
-    pub fn get(&mut self, id: u64) -> Option<Arc<Kept>> {
+    pub(crate) fn get(&mut self, id: u64) -> Option<Arc<Kept>> {
         let at = self.entries.iter().position(|(k, _)| *k == id)?;
         let entry = self.entries.remove(at)?;
         let kept = Arc::clone(&entry.1);
@@ -93,22 +93,25 @@ impl Store {
     }
 
     /// Whether `id` is kept (without touching its place).
-    pub fn contains(&self, id: u64) -> bool {
+    #[cfg(test)]
+    pub(crate) fn contains(&self, id: u64) -> bool {
         self.entries.iter().any(|(k, _)| *k == id)
     }
 
-    pub fn len(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> usize {
         self.entries.len()
     }
 
-    pub fn is_empty(&self) -> bool {
+    #[cfg(test)]
+    pub(crate) fn is_empty(&self) -> bool {
         self.entries.is_empty()
     }
 }
 
 /// A first plan id for this run: from the clock, so that ids of an earlier run (which a
 /// controller may still hold after a restart) are unknown to this one.
-pub fn first_id_of_this_run() -> u64 {
+pub(crate) fn first_id_of_this_run() -> u64 {
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(1, |d| d.as_nanos() as u64);

@@ -8,21 +8,21 @@ pub const PROTOCOL_VERSION: u32 = 3;
 /// Largest inline scenario (bytes of UTF-8 YAML).
 pub const MAX_SCENARIO_BYTES: usize = 16 * 1024;
 /// Joint vectors hold this many entries; entries past the robot's joint count are 0.
-pub const MAX_JOINTS: usize = 8;
+pub(crate) const MAX_JOINTS: usize = 8;
 /// Largest plan the service returns (samples); larger plans get `Status::TooLarge`.
-pub const MAX_SAMPLES: usize = 64 * 1024;
+pub(crate) const MAX_SAMPLES: usize = 64 * 1024;
 /// Length of the error message in the response header.
-pub const MESSAGE_BYTES: usize = 256;
+pub(crate) const MESSAGE_BYTES: usize = 256;
 
 /// Which request fields override the scenario (bit flags of `PlanRequest::overrides`).
 pub mod overrides {
-    pub const MODE: u32 = 1 << 0;
-    pub const TOOL_SPEED: u32 = 1 << 1;
-    pub const CRITICAL_PERCENT: u32 = 1 << 2;
-    pub const STOP_DISTANCE: u32 = 1 << 3;
+    pub(crate) const MODE: u32 = 1 << 0;
+    pub(crate) const TOOL_SPEED: u32 = 1 << 1;
+    pub(crate) const CRITICAL_PERCENT: u32 = 1 << 2;
+    pub(crate) const STOP_DISTANCE: u32 = 1 << 3;
     pub const SEGMENT: u32 = 1 << 4;
     pub const RATE: u32 = 1 << 5;
-    pub const ALL: u32 = (1 << 6) - 1;
+    pub(crate) const ALL: u32 = (1 << 6) - 1;
 }
 
 /// A plan request.
@@ -115,19 +115,19 @@ impl PlanRequest {
 pub mod changes {
     pub const FEED: u32 = 1 << 0;
     pub const NORMAL_FORCE: u32 = 1 << 1;
-    pub const FRICTION: u32 = 1 << 2;
-    pub const DISC_TORQUE: u32 = 1 << 3;
+    pub(crate) const FRICTION: u32 = 1 << 2;
+    pub(crate) const DISC_TORQUE: u32 = 1 << 3;
     pub const CRITICAL_PERCENT: u32 = 1 << 4;
-    pub const STOP_DISTANCE: u32 = 1 << 5;
+    pub(crate) const STOP_DISTANCE: u32 = 1 << 5;
     /// Not a change of conditions: resample the reply at `rate_hz`.
     pub const RATE: u32 = 1 << 6;
-    pub const ALL: u32 = (1 << 7) - 1;
+    pub(crate) const ALL: u32 = (1 << 7) - 1;
 }
 
 /// Codes of `ReplanRequest::from`: where the new plan starts.
 pub mod from {
     /// The plan's state at instant `t` (its own s, ṡ there).
-    pub const AT_TIME: u32 = 0;
+    pub(crate) const AT_TIME: u32 = 0;
     /// An emergency stop was pressed at `t`: at rest where the planned stop ends.
     pub const RESUME: u32 = 1;
     /// A measured state: path position `s` on leg `leg` at speed `sd`, at instant `t`.
@@ -137,16 +137,16 @@ pub mod from {
 /// Codes of `ReplanRequest::scope`.
 pub mod skip {
     /// Nothing is skipped.
-    pub const NONE: u32 = 0;
+    pub(crate) const NONE: u32 = 0;
     /// The rest of the current pass: brake to rest, lift off, go on with the next pass.
     pub const NEXT_PASS: u32 = 1;
     /// The rest of the current sub-path: go on with the next one (or retract and end).
-    pub const NEXT_SUB_PATH: u32 = 2;
+    pub(crate) const NEXT_SUB_PATH: u32 = 2;
 }
 
 pub mod scope {
     /// Every remaining leg.
-    pub const ALL: u32 = 0;
+    pub(crate) const ALL: u32 = 0;
     /// The rest of the current leg only (the later legs start from rest: a second request
     /// from the leg's end gets them).
     pub const CURRENT_LEG: u32 = 1;
@@ -380,16 +380,16 @@ pub struct PlanResponseHeader {
 /// Codes of [`PlanResponseHeader::replan_outcome`].
 pub mod replan_outcome {
     /// A plan reply (or an error).
-    pub const NONE: u32 = 0;
+    pub(crate) const NONE: u32 = 0;
     /// The state is admissible: every limit kept from the first sample on.
-    pub const SAFE: u32 = 1;
+    pub(crate) const SAFE: u32 = 1;
     /// Status `UnsafeFromHere`: the first samples are the transition described.
     pub const UNSAFE_FROM_HERE: u32 = 2;
 }
 
 /// Codes of [`PlanResponseHeader::transition_kind`].
 pub mod transition_kind {
-    pub const NONE: u32 = 0;
+    pub(crate) const NONE: u32 = 0;
     /// Faster than the new speed limits: braking at the e-stop's deceleration, every
     /// stability row kept.
     pub const SLOWING_DOWN: u32 = 1;
@@ -436,7 +436,7 @@ impl Default for PlanResponseHeader {
 
 impl PlanResponseHeader {
     /// Sets the message (truncated at a character boundary to fit).
-    pub fn set_message(&mut self, text: &str) {
+    pub(crate) fn set_message(&mut self, text: &str) {
         let mut end = text.len().min(MESSAGE_BYTES);
         while !text.is_char_boundary(end) {
             end -= 1;

@@ -34,9 +34,9 @@ use pass::{Passes, Source, Worst};
 use plan_format::plan::{Plan, Sample};
 
 /// Interpolated checks per segment: 4× finer means 3 extra points inside each segment.
-pub const REFINE: usize = 4;
+pub(crate) const REFINE: usize = 4;
 /// Numerical slack of the checks (margins in percentage points, others relative).
-pub const MARGIN_TOL: f64 = 1e-6;
+pub(crate) const MARGIN_TOL: f64 = 1e-6;
 pub use plan_format::REL_TOL;
 
 #[derive(Debug, Clone, serde::Serialize)]
@@ -108,7 +108,14 @@ impl VerifyReport {
     pub fn ok(&self) -> bool {
         self.violation_counts.is_empty() && self.band_corners.iter().all(|c| c.report.ok())
     }
-    pub fn flag(&mut self, kind: &'static str, sample: usize, t: f64, value: f64, limit: f64) {
+    pub(crate) fn flag(
+        &mut self,
+        kind: &'static str,
+        sample: usize,
+        t: f64,
+        value: f64,
+        limit: f64,
+    ) {
         // The stored values are the band centre's: a corner's pass does not compare them.
         if self.corner_pass && kind.starts_with("reported-") {
             return;

@@ -11,7 +11,7 @@ use crate::zmp::{evaluate, ZmpResult, ZmpTerms};
 
 /// The share of one point mass `m` at `c` in the ZMP sums when every CoM acceleration gains
 /// `a` (the same terms as [`crate::zmp_terms`] with a → a + base, linear in the base part).
-pub fn point_mass_base_terms(m: f64, c: &Vector3<f64>, a: &Vector3<f64>) -> ZmpTerms {
+pub(crate) fn point_mass_base_terms(m: f64, c: &Vector3<f64>, a: &Vector3<f64>) -> ZmpTerms {
     ZmpTerms {
         n: m * a.z,
         num_x: m * (a.z * c.x - a.x * c.z),
@@ -21,7 +21,7 @@ pub fn point_mass_base_terms(m: f64, c: &Vector3<f64>, a: &Vector3<f64>) -> ZmpT
 
 /// The base-acceleration share of the ZMP sums over every body, for the CoMs in `ws`
 /// (after forward kinematics).
-pub fn base_accel_terms(robot: &Robot, ws: &KinState, a: &Vector3<f64>) -> ZmpTerms {
+pub(crate) fn base_accel_terms(robot: &Robot, ws: &KinState, a: &Vector3<f64>) -> ZmpTerms {
     let mut t = ZmpTerms::default();
     for (k, body) in robot.bodies.iter().enumerate() {
         let p = point_mass_base_terms(body.mass, &ws.com[k], a);

@@ -10,15 +10,15 @@
 //! ```
 //! where (f, τ) is the wrench the surface exerts on the tool at the contact point p.
 
-pub mod base_accel;
+mod base_accel;
 pub mod maps;
 pub mod polygon;
 pub mod rows;
-pub mod surface;
-pub mod wrench;
-pub mod zmp;
+mod surface;
+mod wrench;
+mod zmp;
 
-pub use base_accel::{base_accel_terms, evaluate_with_base_accel, ArmMotion};
+pub use base_accel::{evaluate_with_base_accel, ArmMotion};
 pub use polygon::{Margins, PolygonError, SupportPolygon};
 pub use rows::{guarded_line, LinearRow, RowCapacity, SupportCondition, TorqueTerms, ZmpRows};
 pub use surface::{Surface, SurfaceKind};

@@ -41,7 +41,7 @@ impl Grid {
     }
 
     /// Surface coordinates of grid index (i, j).
-    pub fn uv(&self, i: usize, j: usize) -> Vector2<f64> {
+    pub(crate) fn uv(&self, i: usize, j: usize) -> Vector2<f64> {
         self.uv_frac(i as f64, j as f64)
     }
 
@@ -111,7 +111,7 @@ impl Grid {
 }
 
 /// IK restarts before a map point is declared unreachable or colliding.
-pub const MAP_RESTARTS: usize = 16;
+pub(crate) const MAP_RESTARTS: usize = 16;
 
 /// Why a grid point has no values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -168,7 +168,7 @@ pub struct StabilityMap {
 }
 
 impl StabilityMap {
-    pub fn at(&self, i: usize, j: usize) -> &MapPoint {
+    pub(crate) fn at(&self, i: usize, j: usize) -> &MapPoint {
         &self.points[i * self.grid.shape().1 + j]
     }
 }

@@ -88,7 +88,7 @@ pub struct ZmpResult {
 
 impl ZmpResult {
     /// The ZMP and margins of `terms`.
-    pub fn of(terms: ZmpTerms, polygon: &SupportPolygon) -> Self {
+    pub(crate) fn of(terms: ZmpTerms, polygon: &SupportPolygon) -> Self {
         let zmp = terms.zmp();
         ZmpResult {
             terms,

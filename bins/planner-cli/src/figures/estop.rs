@@ -8,13 +8,13 @@ use planner::plan::{Plan, Sample};
 use verify::{load, stop_worst, Ctx, Stop};
 
 /// Relative width in ṡ² at which the bisection stops (5e-5 in ṡ).
-pub const ESTOP_REL_TOL: f64 = 1e-4;
+pub(crate) const ESTOP_REL_TOL: f64 = 1e-4;
 /// Samples evaluated per plan at most, about: beyond, every k-th sample of a leg is.
-pub const ESTOP_SAMPLES: usize = 20000;
+pub(crate) const ESTOP_SAMPLES: usize = 20000;
 /// Points below the cap re-checked per sample (the feasible speeds must be one interval).
 const MONOTONE_CHECKS: usize = 3;
 
-pub struct StopCurve {
+pub(crate) struct StopCurve {
     /// ṡ cap per sample; NaN where not evaluated or where even the sample's own speed fails.
     pub cap: Vec<f64>,
     pub stride: usize,
@@ -175,7 +175,7 @@ fn per_evaluated_sample<T: Send>(
     Ok((out, stride))
 }
 
-pub fn estop_curve(plan: &Plan, top: f64) -> Result<StopCurve, String> {
+pub(crate) fn estop_curve(plan: &Plan, top: f64) -> Result<StopCurve, String> {
     let (caps, stride) = per_evaluated_sample(plan, |c, path, i| {
         (i, cap_at(c, plan, path, &plan.samples[i], top))
     })?;

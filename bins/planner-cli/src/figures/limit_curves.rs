@@ -74,7 +74,7 @@ fn row2(r: &LinearRow) -> Row2 {
 }
 
 /// The torque rows |τ_k| ≤ effort_k of every joint with a finite effort limit.
-pub fn torque_rows(rows: &ZmpRows, effort: &JointVector, dof: usize) -> Vec<Row2> {
+pub(crate) fn torque_rows(rows: &ZmpRows, effort: &JointVector, dof: usize) -> Vec<Row2> {
     let mut out = Vec::with_capacity(2 * dof);
     for k in (0..dof).filter(|&k| effort[k].is_finite()) {
         for sign in [1.0, -1.0] {
@@ -91,14 +91,14 @@ pub fn zmp_rows2(rows: &ZmpRows) -> Vec<Row2> {
 
 /// The largest ṡ = √x with x ∈ [0, sd_top²] for which some s̈ satisfies every row: +∞ if
 /// that is the top itself, NaN if no x is feasible.
-pub fn cap_of(rows: &[Row2], sd_top: f64) -> f64 {
+pub(crate) fn cap_of(rows: &[Row2], sd_top: f64) -> f64 {
     let x_top = sd_top * sd_top;
     sd_of(x_range(rows, 0.0, x_top).map(|r| r.1), x_top)
 }
 
 /// Top of the search: twice the fastest ṡ of the plan or the tool-speed limit, above the
 /// picture (which shows up to 1.6 times that).
-pub fn sd_top(plan: &Plan) -> f64 {
+pub(crate) fn sd_top(plan: &Plan) -> f64 {
     let sd_max = plan.samples.iter().map(|s| s.sd).fold(0.0, f64::max);
     2.0 * sd_max.max(plan.limits.tool_speed_m_s)
 }
@@ -197,7 +197,7 @@ fn reachable(rows: &[Vec<Row2>], s: &[f64], x_top: f64) -> Vec<Option<(f64, f64)
 
 /// Per point of one leg: the largest ṡ² both reachable and controllable (NaN where either
 /// set is empty, which the plan's own feasible profile rules out but for rounding).
-pub fn reach(rows: &[Vec<Row2>], s: &[f64], x_top: f64) -> Vec<f64> {
+pub(crate) fn reach(rows: &[Vec<Row2>], s: &[f64], x_top: f64) -> Vec<f64> {
     let (k, r) = (controllable(rows, s, x_top), reachable(rows, s, x_top));
     k.iter()
         .zip(&r)

@@ -36,7 +36,7 @@ pub(super) struct Layout {
 
 impl Layout {
     /// Where the base stands and the slider is set for `stop` × `level`.
-    pub fn placement(&self, stop: usize, level: usize) -> Placement {
+    pub(crate) fn placement(&self, stop: usize, level: usize) -> Placement {
         Placement {
             distance_m: self.distance_m,
             lateral_m: self.stops[stop].lateral_m,
@@ -47,7 +47,7 @@ impl Layout {
 
     /// The base positions in execution order, each with the index of the first piece
     /// planned there (levels at one wall stop share a position).
-    pub fn positions(&self) -> Vec<([f64; 2], usize)> {
+    pub(crate) fn positions(&self) -> Vec<([f64; 2], usize)> {
         let mut out: Vec<([f64; 2], usize)> = Vec::new();
         for (k, p) in self.pieces.iter().enumerate() {
             let at = self.placement(p.stop, p.level);

@@ -21,18 +21,16 @@ use crate::scenario_gen::{scenario, Placement};
 use layouts::{choose_layout, Config};
 use totals::StageTimes;
 
-pub use regions::plan_file_name;
-
-pub const METHOD: &str = "levels: greedy interval cover of the wall height by the probed configurations' workable v-ranges; stops: fewest equal-width stops covering the width with the levels' common workable u-range, slack spread evenly; distance: the candidate covering most, then fastest by estimate";
+pub(crate) const METHOD: &str = "levels: greedy interval cover of the wall height by the probed configurations' workable v-ranges; stops: fewest equal-width stops covering the width with the levels' common workable u-range, slack spread evenly; distance: the candidate covering most, then fastest by estimate";
 
 /// The ceiling probe grid in the scenario's ceiling frame above S (u towards the rear: the
 /// arm reaches forward, to negative u), generous around what V1 reaches.
-pub const CEILING_PROBE_U_M: [f64; 2] = [-1.8, 0.4];
-pub const CEILING_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
+pub(crate) const CEILING_PROBE_U_M: [f64; 2] = [-1.8, 0.4];
+pub(crate) const CEILING_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
 /// The floor probe grid in the scenario's ground frame (S's x and y): ahead of the base's
 /// front face, generous around what V1 reaches.
-pub const FLOOR_PROBE_U_M: [f64; 2] = [0.4, 1.6];
-pub const FLOOR_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
+pub(crate) const FLOOR_PROBE_U_M: [f64; 2] = [0.4, 1.6];
+pub(crate) const FLOOR_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
 
 /// The job's report with what it was made of (plans in placement order, the raster, the
 /// probe maps by configuration).

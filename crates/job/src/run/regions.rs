@@ -35,7 +35,7 @@ struct RegionPlan {
 }
 
 /// Where placement `index`'s plan is written, relative to job.json.
-pub fn plan_file_name(index: usize) -> String {
+pub(crate) fn plan_file_name(index: usize) -> String {
     format!("placement-{index:02}.json")
 }
 

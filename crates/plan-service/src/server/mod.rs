@@ -41,7 +41,7 @@ use state::State;
 use work::{spawn_preparer, spawn_worker, Done, Ending, Keep};
 
 /// Default compute budget of one request (`serve --max-compute-ms`).
-pub const DEFAULT_MAX_COMPUTE: Duration = Duration::from_millis(2000);
+pub(crate) const DEFAULT_MAX_COMPUTE: Duration = Duration::from_millis(2000);
 
 /// How the server runs.
 pub struct ServerOptions {
