@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use job::{plan_job, Job};
 
 fn stages(o: &job::JobOutcome) {
@@ -49,5 +49,9 @@ fn jobs(c: &mut Criterion) {
     bench_job(c, "room_ceiling_end_to_end", "room-ceiling.yaml");
 }
 
-criterion_group!(benches, jobs);
-criterion_main!(benches);
+/// The group `criterion_main!` runs (a module of its own: `criterion_group!` defines a public
+/// function it gives no doc comment).
+mod group {
+    criterion::criterion_group!(benches, super::jobs);
+}
+criterion_main!(group::benches);

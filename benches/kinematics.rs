@@ -1,6 +1,6 @@
 //! Kinematics hot-loop costs: FK + CoMs, tool Jacobian, warm IK, collision check, inverse
 //! dynamics.
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, Criterion};
 use kinematics::{
     forward_kinematics, joint_torques, motion, solve_ik, tool_jacobian, ExternalWrench, IkOptions,
     IkTarget, Jacobian6, JointVector, KinState, RobotDescription,
@@ -57,5 +57,9 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// The group `criterion_main!` runs (a module of its own: `criterion_group!` defines a public
+/// function it gives no doc comment).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+criterion_main!(group::benches);

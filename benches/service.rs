@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use plan_service::client::PlanClient;
 use plan_service::server::{serve, ServerOptions};
 use plan_service::wire::{overrides, PlanRequest, Status};
@@ -150,5 +150,9 @@ fn replan_round_trip(c: &mut Criterion, root: &std::path::Path, client: &mut Pla
     });
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// The group `criterion_main!` runs (a module of its own: `criterion_group!` defines a public
+/// function it gives no doc comment).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+criterion_main!(group::benches);

@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use plan_service::client::PlanClient;
 use plan_service::server::{serve, ServerOptions};
 use plan_service::wire::{overrides, PlanRequest, Status};
@@ -227,5 +227,9 @@ fn bench(c: &mut Criterion) {
     let _ = server.join();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// The group `criterion_main!` runs (a module of its own: `criterion_group!` defines a public
+/// function it gives no doc comment).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+criterion_main!(group::benches);

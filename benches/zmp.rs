@@ -1,5 +1,5 @@
 //! ZMP costs: one full evaluation, one set of linear rows, a 100 × 100 static map.
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, Criterion};
 use kinematics::{JointVector, KinState, RobotDescription};
 use nalgebra::{Vector2, Vector3};
 use zmp::maps::{compute_map, Grid, MapSetup};
@@ -79,5 +79,9 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// The group `criterion_main!` runs (a module of its own: `criterion_group!` defines a public
+/// function it gives no doc comment).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+criterion_main!(group::benches);

@@ -12,13 +12,16 @@ use crate::JointVector;
 /// A room surface: points with `normal · (x − point) < 0` are inside the wall/floor/ceiling.
 #[derive(Debug, Clone)]
 pub struct Plane {
+    /// The plane's name (for messages).
     pub name: String,
+    /// A point on the plane.
     pub point: Vector3<f64>,
     /// Unit normal pointing into the room (free space).
     pub normal: Unit<Vector3<f64>>,
 }
 
 impl Plane {
+    /// The plane through `point` with room-side normal `normal`.
     pub fn new(name: &str, point: Vector3<f64>, normal: Unit<Vector3<f64>>) -> Self {
         Plane {
             name: name.to_string(),
@@ -36,8 +39,20 @@ impl Plane {
 /// What collides with what.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum CollisionHit {
-    Links { a: String, b: String },
-    Plane { link: String, plane: String },
+    /// Two links of the robot touch.
+    Links {
+        /// One link's name.
+        a: String,
+        /// The other's.
+        b: String,
+    },
+    /// A link reaches behind a room plane.
+    Plane {
+        /// The link's name.
+        link: String,
+        /// The plane's name.
+        plane: String,
+    },
 }
 
 impl std::fmt::Display for CollisionHit {
@@ -70,7 +85,9 @@ pub enum Part {
 /// thickness behind the face (along the tool's −z).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Disc {
+    /// Disc diameter (m).
     pub diameter_m: f64,
+    /// Disc thickness behind its face (m).
     pub thickness_m: f64,
 }
 

@@ -39,9 +39,13 @@ fn default_disc_thickness() -> f64 {
 pub struct RobotDescription {
     /// The sidecar file this came from.
     pub path: PathBuf,
+    /// The URDF file the sidecar names.
     pub urdf_path: PathBuf,
+    /// The robot's name as the sidecar gives it (for messages and pictures).
     pub display_name: String,
+    /// The kinematic and inertial model.
     pub robot: Robot,
+    /// The collision shapes, disc included.
     pub collision: CollisionModel,
     /// Convex support polygon in S (x, y), counter-clockwise.
     pub support_polygon: Vec<[f64; 2]>,
@@ -49,7 +53,9 @@ pub struct RobotDescription {
     pub home_q: JointVector,
     /// +1 or −1: sign of the spindle's reaction torque about the tool axis.
     pub spindle_sign: f64,
+    /// Diameter of the grinding disc (m).
     pub disc_diameter_m: f64,
+    /// Thickness of the grinding disc (m).
     pub disc_thickness_m: f64,
     /// Link pairs that may touch by design (the sidecar's `collision_ignore`).
     pub collision_ignore: Vec<(String, String)>,

@@ -21,8 +21,11 @@ pub const GRAVITY: f64 = 9.81;
 /// pure `moment` (e.g. the surface pushing back and the disc's drag torque while grinding).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExternalWrench {
+    /// Force on the tool (N).
     pub force: Vector3<f64>,
+    /// Where the force acts (m, in S).
     pub point: Vector3<f64>,
+    /// Pure moment on the tool (N·m).
     pub moment: Vector3<f64>,
 }
 

@@ -5,16 +5,38 @@ use thiserror::Error;
 /// Why a URDF could not become a [`crate::Robot`].
 #[derive(Debug, Error)]
 pub enum ModelError {
+    /// The file could not be read.
     #[error("{file}: cannot read: {reason}")]
-    Io { file: String, reason: String },
+    Io {
+        /// The file.
+        file: String,
+        /// What reading it reported.
+        reason: String,
+    },
+    /// The file is not a URDF zmpath can read.
     #[error("{file}: malformed URDF: {reason}")]
-    Parse { file: String, reason: String },
+    Parse {
+        /// The file.
+        file: String,
+        /// What the parser reported.
+        reason: String,
+    },
+    /// The robot's sidecar file is malformed.
     #[error("{file}: malformed robot sidecar: {reason}")]
-    Sidecar { file: String, reason: String },
+    Sidecar {
+        /// The file.
+        file: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An element of the model is unusable (a joint, a link, a limit…).
     #[error("{file}: {element}: {reason}")]
     Invalid {
+        /// The file.
         file: String,
+        /// The element at fault.
         element: String,
+        /// What is wrong with it.
         reason: String,
     },
 }

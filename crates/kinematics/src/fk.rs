@@ -10,8 +10,11 @@ use crate::JointVector;
 /// [`KinState::new`], reuse for every call: no algorithm allocates.
 #[derive(Debug, Clone)]
 pub struct KinState {
+    /// Joint positions of the last [`forward_kinematics`].
     pub q: JointVector,
+    /// Joint speeds of the last motion pass.
     pub qd: JointVector,
+    /// Joint accelerations of the last motion pass.
     pub qdd: JointVector,
     /// World pose of every body frame.
     pub pose: Vec<Isometry3<f64>>,
@@ -21,12 +24,15 @@ pub struct KinState {
     pub axis: [Vector3<f64>; crate::MAX_DOF],
     /// Angular velocity / acceleration of every body.
     pub omega: Vec<Vector3<f64>>,
+    /// Angular acceleration of every body.
     pub alpha: Vec<Vector3<f64>>,
     /// Linear velocity / acceleration of every body's frame origin.
     pub origin_vel: Vec<Vector3<f64>>,
+    /// Linear acceleration of every body's frame origin.
     pub origin_acc: Vec<Vector3<f64>>,
     /// Linear velocity / acceleration of every body's CoM.
     pub com_vel: Vec<Vector3<f64>>,
+    /// Linear acceleration of every body's CoM.
     pub com_acc: Vec<Vector3<f64>>,
     /// Inertia of every body about its CoM in world axes (set by [`motion`] and
     /// [`update_world_inertias`], not by plain forward kinematics).
@@ -34,6 +40,7 @@ pub struct KinState {
 }
 
 impl KinState {
+    /// Buffers sized for `robot`.
     pub fn new(robot: &Robot) -> Self {
         let n = robot.bodies.len();
         let zeros = vec![Vector3::zeros(); n];

@@ -17,13 +17,16 @@ use crate::{JointVector, MAX_DOF};
 /// Desired tool position and disc axis (the tool frame's +z, pointing at the surface).
 #[derive(Debug, Clone, Copy)]
 pub struct IkTarget {
+    /// Tool position in frame S (m).
     pub position: Vector3<f64>,
+    /// Disc axis in frame S (unit).
     pub axis: Unit<Vector3<f64>>,
 }
 
 /// Tuning of [`solve_ik`]; the defaults meet 0.1 mm / 0.1° with a wide margin.
 #[derive(Debug, Clone, Copy)]
 pub struct IkOptions {
+    /// Iterations before the solve gives up.
     pub max_iterations: usize,
     /// Converged when the position error is below this (m)…
     pub position_tolerance: f64,
@@ -60,7 +63,9 @@ pub trait NullSpaceObjective {
 /// Pulls the joints towards a reference posture: step = gain · (q_ref − q).
 #[derive(Debug, Clone, Copy)]
 pub struct PostureObjective {
+    /// The posture pulled towards.
     pub reference: JointVector,
+    /// Fraction of the difference taken per iteration.
     pub gain: f64,
 }
 
@@ -75,32 +80,46 @@ impl NullSpaceObjective for PostureObjective {
 
 /// What the environment is for the collision check at the solution.
 pub struct CollisionScene<'a> {
+    /// The robot's collision shapes.
     pub model: &'a CollisionModel,
+    /// The room's planes the robot must stay in front of.
     pub planes: &'a [Plane],
     /// Index into `planes` of the surface the tool touches, if any.
     pub contact_plane: Option<usize>,
 }
 
+/// A converged, collision-free IK solution.
 #[derive(Debug, Clone, Copy)]
 pub struct IkSolution {
+    /// The joints.
     pub q: JointVector,
     /// Restart that found it (0: the caller's seed), see [`IkTask::solve_with_restarts`].
     pub restarts: usize,
+    /// Iterations taken.
     pub iterations: usize,
+    /// Tool position error at the solution (m).
     pub position_error: f64,
+    /// Disc-axis error at the solution (rad).
     pub angle_error: f64,
 }
 
+/// Why an IK solve found no solution.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum IkError {
+    /// No convergence within the iterations.
     #[error("IK did not converge: position error {position_error:.3e} m, axis error {angle_error:.3e} rad (target out of reach or blocked by joint limits)")]
     NotConverged {
+        /// Tool position error where the solve stopped (m).
         position_error: f64,
+        /// Disc-axis error where the solve stopped (rad).
         angle_error: f64,
+        /// The joints where the solve stopped.
         q: JointVector,
     },
+    /// Converged to a pose that collides.
     #[error("IK solution collides: {0}")]
     Collision(CollisionHit),
+    /// The target has a non-finite coordinate.
     #[error("IK target is not finite")]
     NonFiniteTarget,
 }
@@ -246,8 +265,11 @@ fn finish(
 /// any) and the scene a solution must not collide with (if any).
 #[derive(Clone, Copy)]
 pub struct IkTask<'a> {
+    /// The tool target.
     pub target: &'a IkTarget,
+    /// The objective the redundancy follows, if any.
     pub objective: Option<&'a dyn NullSpaceObjective>,
+    /// The scene a solution must not collide with, if any.
     pub scene: Option<&'a CollisionScene<'a>>,
 }
 

@@ -34,7 +34,9 @@ fn task_rows_from(j6: &Jacobian6, ws: &KinState, robot: &Robot, out: &mut TaskJa
 /// Manipulability w = √det(J Jᵀ) and inverse condition number κ⁻¹ = σ_min / σ_max.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaskIndices {
+    /// w = √det(J Jᵀ).
     pub manipulability: f64,
+    /// κ⁻¹ = σ_min / σ_max, in [0, 1]: 0 at a singularity.
     pub inverse_condition: f64,
 }
 

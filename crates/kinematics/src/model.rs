@@ -8,17 +8,22 @@ use crate::JointVector;
 /// Kind of the joint between a body and its parent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
+    /// A rigid attachment: no degree of freedom.
     Fixed,
+    /// Rotation about the axis, within the position limits.
     Revolute,
     /// Revolute without position limits.
     Continuous,
+    /// Translation along the axis, within the position limits.
     Prismatic,
 }
 
 /// The joint that attaches `bodies[k + 1]` to `bodies[k]`.
 #[derive(Debug, Clone)]
 pub struct ChainJoint {
+    /// The URDF joint name.
     pub name: String,
+    /// How the joint moves.
     pub kind: JointKind,
     /// Pose of the child frame in the parent frame at q = 0.
     pub origin: Isometry3<f64>,
@@ -31,7 +36,9 @@ pub struct ChainJoint {
 /// One rigid body (URDF link) with its inertial data, expressed in the link frame.
 #[derive(Debug, Clone)]
 pub struct Body {
+    /// The URDF link name.
     pub name: String,
+    /// Mass (kg).
     pub mass: f64,
     /// CoM in the link frame.
     pub com_local: Vector3<f64>,
@@ -44,27 +51,37 @@ pub struct Body {
 /// A convex collision primitive as URDF describes it.
 #[derive(Debug, Clone)]
 pub struct CollisionPrimitive {
+    /// Pose of the primitive in the link frame.
     pub origin: Isometry3<f64>,
+    /// Its shape.
     pub geometry: Primitive,
 }
 
 /// URDF geometry kinds zmpath can collide.
 #[derive(Debug, Clone, Copy)]
 pub enum Primitive {
+    /// A box centred on its origin.
     Box {
+        /// Edge lengths along the box's local x, y, z (m).
         size: Vector3<f64>,
     },
     /// Axis along the primitive's local z, as in URDF.
     Cylinder {
+        /// Radius (m).
         radius: f64,
+        /// Length along the axis (m).
         length: f64,
     },
     /// Axis along the primitive's local z.
     Capsule {
+        /// Radius of the cylinder and of its end caps (m).
         radius: f64,
+        /// Length of the cylinder part, caps excluded (m).
         length: f64,
     },
+    /// A sphere centred on its origin.
     Sphere {
+        /// Radius (m).
         radius: f64,
     },
 }
@@ -73,14 +90,19 @@ pub enum Primitive {
 /// connects `bodies[k]` to `bodies[k + 1]`.
 #[derive(Debug, Clone)]
 pub struct Robot {
+    /// The URDF robot name.
     pub name: String,
     /// Where the model came from (for messages).
     pub source: String,
+    /// The rigid bodies, root first, in chain order.
     pub bodies: Vec<Body>,
+    /// The joints, `joints[k]` between `bodies[k]` and `bodies[k + 1]`.
     pub joints: Vec<ChainJoint>,
     /// For each degree of freedom, the index into `joints`.
     pub dof_joint: Vec<usize>,
+    /// Lower position limits (rad or m), −inf for continuous joints.
     pub lower: JointVector,
+    /// Upper position limits (rad or m), +inf for continuous joints.
     pub upper: JointVector,
     /// Speed limits (rad/s or m/s), +inf where none is given.
     pub velocity_limit: JointVector,
