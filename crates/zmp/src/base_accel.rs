@@ -35,8 +35,11 @@ pub(crate) fn base_accel_terms(robot: &Robot, ws: &KinState, a: &Vector3<f64>) -
 /// The arm's own motion relative to the base: joint positions, speeds, accelerations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArmMotion {
+    /// Joint positions.
     pub q: JointVector,
+    /// Joint speeds.
     pub qd: JointVector,
+    /// Joint accelerations.
     pub qdd: JointVector,
 }
 

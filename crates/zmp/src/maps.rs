@@ -17,16 +17,24 @@ use crate::zmp::evaluate;
 pub enum Grid {
     /// Polar grid of eq. 5.1: rings r = radius·i/(rings−1), spokes θ = 2π·j/spokes.
     Polar {
+        /// Centre of the rings (m).
         centre: Vector2<f64>,
+        /// Radius of the outermost ring (m).
         radius: f64,
+        /// Number of rings, the centre's included.
         rings: usize,
+        /// Number of spokes.
         spokes: usize,
     },
     /// Rectangle [min, max] sampled nu × nv (corners included).
     Rect {
+        /// Lower corner (m).
         min: Vector2<f64>,
+        /// Upper corner (m).
         max: Vector2<f64>,
+        /// Samples along u.
         nu: usize,
+        /// Samples along v.
         nv: usize,
     },
 }
@@ -117,8 +125,11 @@ pub(crate) const MAP_RESTARTS: usize = 16;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PointStatus {
+    /// IK reached the point: its values are set.
     Ok,
+    /// IK found no pose that reaches the point.
     Unreachable,
+    /// Every pose IK found at the point collides.
     Colliding,
 }
 
@@ -130,15 +141,22 @@ pub const DIRECTIONS: [(&str, [f64; 2]); 4] = [
     ("-y", [0.0, -1.0]),
 ];
 
+/// The values at one grid point.
 #[derive(Debug, Clone, Copy)]
 pub struct MapPoint {
+    /// Surface coordinates of the point (m).
     pub uv: Vector2<f64>,
+    /// Whether the point could be worked.
     pub status: PointStatus,
+    /// The joints IK found there.
     pub q: JointVector,
+    /// Margins of the pose at rest, with no tool wrench.
     pub static_margins: Margins,
     /// Dynamic margins `[air, grinding][direction]` for the directions of [`DIRECTIONS`].
     pub dynamic: [[Margins; 4]; 2],
+    /// Manipulability of the 5-DoF task there.
     pub manipulability: f64,
+    /// Inverse condition number of the 5-DoF task there.
     pub inverse_condition: f64,
 }
 
@@ -146,12 +164,17 @@ pub struct MapPoint {
 pub struct MapSetup<'a> {
     /// The robot with any locked joints (e.g. V1's slider at the map's height).
     pub robot: &'a Robot,
+    /// The robot's collision shapes.
     pub collision: &'a CollisionModel,
+    /// The support polygon the margins are taken against.
     pub polygon: &'a SupportPolygon,
+    /// The surface the map covers.
     pub surface: &'a Surface,
     /// Room planes for collision; `contact_plane` indexes the surface being worked.
     pub planes: &'a [Plane],
+    /// Index into `planes` of the surface being worked.
     pub contact_plane: usize,
+    /// The grinding process (its wrench for the grinding dynamic margins).
     pub process: ProcessParams,
     /// Tool acceleration magnitude of the dynamic maps (m/s²).
     pub accel_m_s2: f64,
@@ -161,7 +184,9 @@ pub struct MapSetup<'a> {
     pub dynamic: bool,
 }
 
+/// The values over one grid.
 pub struct StabilityMap {
+    /// Where the points lie.
     pub grid: Grid,
     /// Row-major over [`Grid::shape`].
     pub points: Vec<MapPoint>,

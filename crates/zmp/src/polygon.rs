@@ -8,14 +8,17 @@ pub const MAX_EDGES: usize = crate::rows::MAX_ROWS - 1;
 /// Why a support polygon was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PolygonError {
+    /// Fewer than 3 vertices.
     #[error("support polygon needs at least 3 vertices")]
     TooFewVertices,
     /// More edges than the fixed-capacity ZMP rows hold: refused here, where the polygon is
     /// made, so that the rows never drop an edge.
     #[error("support polygon: {0}")]
     TooManyEdges(#[from] crate::rows::RowCapacity),
+    /// Edge k (1-based) has zero length.
     #[error("support polygon edge {0} has zero length")]
     ZeroEdge(usize),
+    /// S is not strictly inside the polygon.
     #[error("the support polygon must contain S (its centre) strictly inside")]
     CentreOutside,
 }
@@ -46,11 +49,14 @@ pub struct SupportPolygon {
 /// Signed stability percentages of one ZMP.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Margins {
+    /// Longitudinal margin S_long (%): the minimum over the edges facing mostly ±x.
     pub s_long: f64,
+    /// Lateral margin S_lat (%): the minimum over the other edges.
     pub s_lat: f64,
 }
 
 impl Margins {
+    /// The smaller of the two margins.
     pub fn min(&self) -> f64 {
         self.s_long.min(self.s_lat)
     }

@@ -17,12 +17,16 @@ use crate::zmp::{static_terms, zmp_terms, ZmpTerms};
 /// One constraint a·s̈ + b·ṡ² + c ≤ 0.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LinearRow {
+    /// Coefficient of s̈.
     pub a: f64,
+    /// Coefficient of ṡ².
     pub b: f64,
+    /// Constant term.
     pub c: f64,
 }
 
 impl LinearRow {
+    /// a·s̈ + b·ṡ² + c (≤ 0 where the row holds).
     pub fn value(&self, sdd: f64, sd2: f64) -> f64 {
         self.a * sdd + self.b * sd2 + self.c
     }
@@ -37,8 +41,11 @@ pub const MAX_ROWS: usize = 17;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{what} need {needed} rows at a path point; the row buffer holds {capacity}")]
 pub struct RowCapacity {
+    /// What the rows are for (for the message).
     pub what: &'static str,
+    /// Rows needed.
     pub needed: usize,
+    /// Rows the buffer holds.
     pub capacity: usize,
 }
 
@@ -56,8 +63,11 @@ pub fn guarded_line(critical_percent: f64, guard_percent: f64) -> f64 {
 /// τ = τ_sdd·s̈ + τ_sd2·ṡ² + τ_const (M q′, M q″ + C(q′)q′, and g(q) − Jᵀw).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorqueTerms {
+    /// Coefficient of s̈ (M q′).
     pub sdd: JointVector,
+    /// Coefficient of ṡ² (M q″ + C(q′)q′).
     pub sd2: JointVector,
+    /// Constant part (g(q) − Jᵀw).
     pub constant: JointVector,
 }
 
@@ -80,11 +90,15 @@ impl TorqueTerms {
 /// Fixed-capacity set of rows (no allocation).
 #[derive(Debug, Clone, Copy)]
 pub struct ZmpRows {
+    /// The rows; the first `len` are set.
     pub rows: [LinearRow; MAX_ROWS],
+    /// Rows set.
     pub len: usize,
     /// The affine ZMP sums themselves: coefficient of s̈, of ṡ², and constant.
     pub terms_sdd: ZmpTerms,
+    /// Coefficient of ṡ² of the ZMP sums.
     pub terms_sd2: ZmpTerms,
+    /// Constant part of the ZMP sums.
     pub terms_const: ZmpTerms,
     /// Joint torques from the same motion passes.
     pub torque: TorqueTerms,
@@ -145,8 +159,11 @@ impl ZmpRows {
 /// polygon of `polygon` (any guard band included, [`guarded_line`]) and N ≥ `min_normal_n`.
 #[derive(Debug, Clone, Copy)]
 pub struct SupportCondition<'a> {
+    /// The support polygon.
     pub polygon: &'a SupportPolygon,
+    /// The critical line kept (%).
     pub line_percent: f64,
+    /// Smallest normal ground reaction kept (N).
     pub min_normal_n: f64,
 }
 

@@ -2,12 +2,17 @@
 
 use nalgebra::{Unit, Vector2, Vector3};
 
+/// Which kind of surface a scenario works: it picks the surface frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SurfaceKind {
+    /// A wall in front of the robot (frame W).
     Wall,
+    /// A ceiling above it (frame C).
     Ceiling,
+    /// The ground in front of it.
     Ground,
+    /// Any plane, from a point, a normal and a hint for its x axis.
     Plane,
 }
 
@@ -15,10 +20,15 @@ pub enum SurfaceKind {
 /// `normal` = x × y pointing into the room.
 #[derive(Debug, Clone)]
 pub struct Surface {
+    /// Which kind of surface this is.
     pub kind: SurfaceKind,
+    /// Origin of the surface frame, in S (m).
     pub origin: Vector3<f64>,
+    /// The frame's x axis, in the plane (unit).
     pub x_axis: Vector3<f64>,
+    /// The frame's y axis, in the plane (unit).
     pub y_axis: Vector3<f64>,
+    /// The frame's z axis, x × y, pointing into the room.
     pub normal: Unit<Vector3<f64>>,
 }
 

@@ -21,8 +21,11 @@ pub struct ProcessParams {
 /// Force `force` applied at `point` plus a pure moment `torque`, all in S.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wrench {
+    /// Force (N).
     pub force: Vector3<f64>,
+    /// Pure moment (N·m).
     pub torque: Vector3<f64>,
+    /// Where the force acts (m).
     pub point: Vector3<f64>,
 }
 

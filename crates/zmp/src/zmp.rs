@@ -12,7 +12,9 @@ use crate::GRAVITY;
 pub struct ZmpTerms {
     /// Vertical ground reaction N (newtons).
     pub n: f64,
+    /// Numerator of x_zmp (N·m).
     pub num_x: f64,
+    /// Numerator of y_zmp (N·m).
     pub num_y: f64,
 }
 
@@ -22,6 +24,7 @@ impl ZmpTerms {
         (self.n > 0.0).then(|| Vector2::new(self.num_x / self.n, self.num_y / self.n))
     }
 
+    /// The sums of `self` less those of `o`.
     pub fn sub(&self, o: &ZmpTerms) -> ZmpTerms {
         ZmpTerms {
             n: self.n - o.n,
@@ -79,6 +82,7 @@ pub fn wrench_terms(wrench: &Wrench) -> ZmpTerms {
 /// One direct ZMP evaluation.
 #[derive(Debug, Clone, Copy)]
 pub struct ZmpResult {
+    /// The ZMP sums.
     pub terms: ZmpTerms,
     /// `None` on lift-off.
     pub zmp: Option<Vector2<f64>>,
