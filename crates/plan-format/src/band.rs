@@ -17,7 +17,9 @@ pub struct ForceBand {
 /// One process state of a band at which every row takes its extreme.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Corner {
+    /// Normal force F_N (N).
     pub normal_force_n: f64,
+    /// Friction coefficient μ.
     pub friction_coefficient: f64,
     /// False for the disc off the surface (no force, no friction and no disc torque), a
     /// band's extra case when it reaches F = 0.
@@ -74,11 +76,16 @@ fn distinct([lo, hi]: [f64; 2]) -> Vec<f64> {
 /// its nominal state).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CornerSummary {
+    /// The corner.
     #[serde(flatten)]
     pub corner: Corner,
+    /// Smallest longitudinal margin over the samples (%).
     pub min_s_long: f64,
+    /// Smallest lateral margin over the samples (%).
     pub min_s_lat: f64,
+    /// Smallest longitudinal stop margin over the samples (%).
     pub min_stop_s_long: f64,
+    /// Smallest lateral stop margin over the samples (%).
     pub min_stop_s_lat: f64,
     /// Largest |τ_i| / effort_i over the samples.
     pub max_torque_ratio: f64,

@@ -18,9 +18,12 @@ pub enum Mode {
 #[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Split {
+    /// Split where the steps' allowed directions say, nearest the robot's centre line.
     #[default]
     Auto,
+    /// Work outwards from the robot's centre line, in two sub-paths.
     CentreOut,
+    /// One zigzag, stepping along +.
     None,
 }
 
@@ -39,11 +42,17 @@ pub enum Stroke {
 /// Limits of the plan (SI).
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Limits {
+    /// V_tmax, the cap on the tool speed (m/s).
     pub tool_speed_m_s: f64,
+    /// Optional cap on |s̈| in the optimal time scaling (m/s²).
     pub tool_accel_m_s2: Option<f64>,
+    /// λ_DC, the critical line the ZMP stays inside (%).
     pub critical_percent: f64,
+    /// The static limit every pose at rest meets (%).
     pub static_percent: f64,
+    /// Tool travel of a category-1 emergency stop (m).
     pub stop_distance_m: f64,
+    /// Largest Δs between samples on Cartesian legs (m).
     pub segment_m: f64,
     /// Distance everything keeps from every surface in the air (m).
     pub clearance_m: f64,
@@ -51,6 +60,7 @@ pub struct Limits {
     pub contact_tolerance_m: f64,
 }
 
+/// What a leg of the path does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LegKind {
@@ -69,8 +79,11 @@ pub enum LegKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Exclusion {
+    /// No IK solution reaches it.
     Unreachable,
+    /// Only colliding postures reach it.
     Colliding,
+    /// Its static margin is below the static limit.
     StaticallyUnstable,
     /// Grinding there is below the critical line even at rest.
     UnstableWhileGrinding,
@@ -112,11 +125,16 @@ impl std::fmt::Display for Exclusion {
 /// A stretch of a pass that is not ground, and why.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Uncovered {
+    /// Index of the pass.
     pub pass: usize,
-    /// Surface coordinates of the stretch's ends (tool centre).
+    /// Surface coordinates of the tool centre at the stretch's first excluded probe (for a
+    /// `disc-shape` patch: its bounding box's lower corner).
     pub from_uv: [f64; 2],
+    /// The same at its last (for a patch: the upper corner).
     pub to_uv: [f64; 2],
+    /// What the disc misses of the region inside `polygon_uv` (m²).
     pub area_m2: f64,
+    /// Why it is left out.
     pub reason: Exclusion,
     /// What is in the way, where a reason needs it said (e.g. which link meets which wall).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -127,10 +145,13 @@ pub struct Uncovered {
     pub polygon_uv: Vec<[f64; 2]>,
 }
 
+/// One sub-path of the zigzag.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SubPathInfo {
+    /// `"SE"`, or `"SE1"`, `"SE2"`… when there are several.
     pub name: String,
     /// Step direction along the surface axis perpendicular to the strokes: +1 or −1.
     pub step_direction: f64,
+    /// Pass indices in travel order.
     pub passes: Vec<usize>,
 }

@@ -5,35 +5,49 @@ use serde::{Deserialize, Serialize};
 
 /// Identifies the format; bumped on any incompatible change.
 pub const PLAN_FORMAT: &str = "zmpath-plan";
+/// The format version this build reads and writes.
 pub const PLAN_VERSION: u32 = 2;
 /// Margin value written when the wheels lift off (N ≤ 0) and no ZMP exists.
 pub const LIFT_OFF_MARGIN: f64 = -1000.0;
 
+/// A timed trajectory and everything it was computed from (docs/plan-format.md).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Plan {
+    /// Always [`PLAN_FORMAT`].
     pub format: String,
+    /// [`PLAN_VERSION`] of the build that wrote it.
     pub version: u32,
+    /// The robot the plan is for.
     pub robot: RobotInfo,
+    /// The scenario file, as given to the planner.
     pub scenario: String,
+    /// The time scaling used.
     pub mode: crate::Mode,
+    /// The limits the plan was computed under.
     pub limits: crate::Limits,
+    /// The grinding process.
     pub process: ProcessInfo,
+    /// The worked surface.
     pub surface: SurfaceInfo,
     /// The planes the robot must keep clear of (the ground, the worked surface, the room's
     /// ceiling and walls), with the worked surface's index.
     pub room: RoomInfo,
+    /// The zigzag's sub-paths, in travel order.
     pub sub_paths: Vec<crate::SubPathInfo>,
     /// How the coverage path was laid out.
     pub path: PathInfo,
     /// The straight legs, travelled rest to rest, with their sample ranges.
     pub legs: Vec<LegInfo>,
+    /// Stretches of the region left out, with the reason.
     pub uncovered: Vec<crate::Uncovered>,
+    /// Totals and minima.
     pub summary: Summary,
     /// Set when the samples were resampled uniformly in time (`--rate`): then samples do
     /// not fall on leg ends or segment boundaries, and the time law holds between the
     /// planner's own samples, kept in `knots`.
     #[serde(default)]
     pub resampled_rate_hz: Option<f64>,
+    /// The trajectory, in time order, grouped by leg.
     pub samples: Vec<Sample>,
     /// A resampled plan's source: the planner's own samples, unchanged. Between two
     /// consecutive knots of one leg s̈ is constant and q(s) is their quintic interpolant, so
@@ -56,6 +70,7 @@ pub struct ReplanInfo {
     /// with `resume`, when the emergency stop was pressed (the plan starts where that stop
     /// ends, at rest).
     pub at_t: f64,
+    /// Whether an emergency stop was pressed at `at_t` (the plan starts at rest where it ends).
     pub resume: bool,
     /// The conditions that changed (null: the original's).
     pub changes: Changes,
@@ -72,7 +87,9 @@ pub struct ReplanInfo {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum Skip {
+    /// Brake to rest and continue with the next pass of the sub-path.
     NextPass,
+    /// Brake to rest and continue with the next sub-path.
     NextSubPath,
 }
 
@@ -82,44 +99,62 @@ pub struct Changes {
     /// Feed override, % of the tool speed limit (0 < feed ≤ 100); the tool acceleration
     /// limit is scaled with it.
     pub feed_percent: Option<f64>,
+    /// Normal force (N).
     pub normal_force_n: Option<f64>,
+    /// Friction coefficient.
     pub friction_coefficient: Option<f64>,
+    /// Disc reaction torque (N·m).
     pub disc_torque_nm: Option<f64>,
     /// λ_DC (%).
     pub critical_percent: Option<f64>,
+    /// Emergency-stop distance (m).
     pub stop_distance_m: Option<f64>,
     /// Skip the rest of the current pass or sub-path (absent: nothing is skipped).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub skip: Option<Skip>,
 }
 
+/// The robot a plan is for.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RobotInfo {
+    /// Display name from the robot sidecar.
     pub name: String,
     /// URDF and sidecar paths as given to the planner.
     pub urdf: String,
+    /// The robot sidecar's path.
     pub sidecar: String,
+    /// The joints, in the order of every joint vector of the samples.
     pub joint_names: Vec<String>,
+    /// Name of the tool body (its origin the disc centre, its +z into the surface).
     pub tool_frame: String,
     /// Counter-clockwise vertices (x, y) in S (m).
     pub support_polygon: Vec<[f64; 2]>,
     /// Locked joint values (V1's slider height), by joint name.
     pub locked: Vec<(String, f64)>,
+    /// Joint speed limits (rad/s or m/s).
     pub velocity_limits: Vec<f64>,
     /// Joint effort limits (N·m, or N for prismatic joints) from the URDF; null where none.
     pub effort_limits: Vec<Option<f64>>,
     /// Joint acceleration limits (rad/s² or m/s²) from the robot sidecar; null where none.
     pub accel_limits: Vec<Option<f64>>,
+    /// Joint lower limits of the robot description, without the lock (rad or m).
     pub lower_limits: Vec<f64>,
+    /// Joint upper limits, likewise.
     pub upper_limits: Vec<f64>,
 }
 
+/// How the coverage path was laid out.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PathInfo {
+    /// The direction of the strokes.
     pub stroke: crate::Stroke,
+    /// How the direction rules may split the zigzag.
     pub split: crate::Split,
+    /// Diameter of the grinding disc (m).
     pub disc_diameter_m: f64,
+    /// Thickness of the grinding disc (m).
     pub disc_thickness_m: f64,
+    /// Overlap of neighbouring passes (m).
     pub overlap_m: f64,
     /// How far the disc centre's path reaches towards each region edge beyond the disc radius
     /// inset, [left, right, bottom, top] (the scenario's `region.overrun_m`; older files: 0).
@@ -129,8 +164,10 @@ pub struct PathInfo {
     pub step_axis: [f64; 2],
 }
 
+/// The planes the robot keeps clear of.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RoomInfo {
+    /// Every plane: the ground, the worked surface, the room's ceiling and walls.
     pub planes: Vec<PlaneInfo>,
     /// Index of the worked surface in `planes`.
     pub work_plane: usize,
@@ -139,47 +176,63 @@ pub struct RoomInfo {
 /// A plane: points with normal · (x − point) < 0 are behind it (solid).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlaneInfo {
+    /// The plane's name.
     pub name: String,
+    /// A point on the plane, in S (m).
     pub point: [f64; 3],
     /// Unit normal into the room.
     pub normal: [f64; 3],
 }
 
+/// One straight leg of the path, travelled rest to rest.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LegInfo {
+    /// What the leg does.
     pub kind: crate::LegKind,
+    /// Index into `sub_paths` of the sub-path it belongs to.
     pub sub_path: usize,
     /// Its samples are `samples[first_sample..end_sample]` (end exclusive; empty for a leg
     /// shorter than one period of a resampled plan).
     pub first_sample: usize,
+    /// One past its last sample.
     pub end_sample: usize,
     /// The exact instants (s) at which the leg starts and ends at rest: the `t` of its first
     /// and last planner sample (in a resampled plan they fall between samples). Written by
     /// every plan; absent in files written before them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_t: Option<f64>,
+    /// The instant it ends at rest (s): the `t` of its last planner sample.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_t: Option<f64>,
 }
 
+/// The grinding process a plan is for.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ProcessInfo {
     /// The normal force and friction the samples' wrenches are made with: the scenario's,
     /// or for a band the band's centre.
     pub normal_force_n: f64,
+    /// Friction coefficient μ.
     pub friction_coefficient: f64,
+    /// Magnitude of the reaction torque about the disc axis (N·m).
     pub torque_nm: f64,
+    /// +1 or −1: the sign of the surface's torque on the tool along the surface normal.
     pub spindle_sign: f64,
     /// The force band the plan holds for (every corner of it); absent for one value.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub band: Option<crate::band::ForceBand>,
 }
 
+/// The worked surface and its frame, in S.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SurfaceInfo {
+    /// Which kind of surface.
     pub kind: zmp::SurfaceKind,
+    /// Origin of the surface frame (m).
     pub origin: [f64; 3],
+    /// The surface u axis (unit).
     pub x_axis: [f64; 3],
+    /// The surface v axis (unit).
     pub y_axis: [f64; 3],
     /// Into the room.
     pub normal: [f64; 3],
@@ -195,26 +248,40 @@ pub struct SurfaceInfo {
 /// v_min, u_max, v_max]) if given, with the keep-outs cut out.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RegionPolygon {
+    /// Outline, counter-clockwise (m).
     pub outline: Vec<[f64; 2]>,
+    /// The rectangle [u_min, v_min, u_max, v_max] the outline is clipped to, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clip: Option<[f64; 4]>,
+    /// Polygons cut out of the region.
     #[serde(default)]
     pub keep_outs: Vec<Vec<[f64; 2]>>,
 }
 
+/// Totals and minima of a plan.
 #[derive(Debug, Clone, Serialize, Deserialize, Default)]
 pub struct Summary {
+    /// `t` of the last sample (s).
     pub duration_s: f64,
+    /// Tool travel, summed within each leg (m).
     pub path_length_m: f64,
+    /// Tool travel on the contact legs (m).
     pub grinding_length_m: f64,
+    /// Time on the contact legs (s).
     pub grinding_time_s: f64,
+    /// Area of the region (m²).
     pub region_area_m2: f64,
+    /// Area left out, Σ of `uncovered` (m²), capped at the region's.
     pub uncovered_area_m2: f64,
     /// Grinding time per m² of region actually covered (s/m²).
     pub grinding_time_per_m2_s: f64,
+    /// Smallest longitudinal margin over the samples (%).
     pub min_s_long: f64,
+    /// Smallest lateral margin over the samples (%).
     pub min_s_lat: f64,
+    /// Smallest longitudinal stop margin over the samples (%).
     pub min_stop_s_long: f64,
+    /// Smallest lateral stop margin over the samples (%).
     pub min_stop_s_lat: f64,
     /// Largest |τ_i| / effort_i over the samples.
     pub max_torque_ratio: f64,
@@ -228,10 +295,15 @@ pub struct Summary {
     /// Samples whose own state or emergency stop is below the critical line (appendix-a
     /// can have them; optimal has none).
     pub samples_below_critical: usize,
+    /// Samples whose emergency stop is below the critical line.
     pub stops_below_critical: usize,
+    /// Number of legs.
     pub legs: usize,
+    /// Number of samples.
     pub sample_count: usize,
+    /// Wall-clock time of planning (s).
     pub compute_time_s: f64,
+    /// How the zigzag was split, in words.
     pub split: String,
     /// For a band plan, the worst at each corner of the band (in [`crate::band::ForceBand::corners`]
     /// order); absent for one value.
@@ -256,42 +328,57 @@ impl Summary {
 /// One instant of the plan.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Sample {
+    /// Time since the start of the plan (s).
     pub t: f64,
     /// Arc length of the tool path from the plan's start (m).
     pub s: f64,
-    /// Path speed ṡ (= tool speed, m/s) and path acceleration s̈ of the segment that
-    /// starts here (the last sample of a leg: of the segment that ends here).
+    /// Path speed ṡ (= tool speed, m/s).
     pub sd: f64,
+    /// Path acceleration s̈ of the segment that starts here (the last sample of a leg: of
+    /// the segment that ends here).
     pub sdd: f64,
     /// Index of the straight leg (rest to rest) this sample belongs to.
     pub leg: usize,
+    /// Joint positions (rad or m).
     pub q: JointValues,
+    /// Joint speeds q̇ = q′·ṡ.
     pub qd: JointValues,
+    /// Joint accelerations q̈ = q′·s̈ + q″·ṡ².
     pub qdd: JointValues,
-    /// dq/ds and d²q/ds² of the joint path (for interpolation between samples).
+    /// dq/ds of the joint path (for interpolation between samples).
     pub dq_ds: JointValues,
+    /// d²q/ds² of the joint path.
     pub d2q_ds2: JointValues,
+    /// Disc centre (the tool frame's origin) in S (m).
     pub tool_position: [f64; 3],
+    /// Tool linear velocity in S (m/s).
     pub tool_velocity: [f64; 3],
+    /// Whether the disc is on the surface (stroke and step legs).
     pub contact: bool,
     /// What the surface exerts on the tool, applied at `contact_point`.
     pub force: [f64; 3],
+    /// Pure moment the surface exerts on the tool (N·m).
     pub torque: [f64; 3],
+    /// Where `force` acts (m).
     pub contact_point: [f64; 3],
     /// Vertical ground reaction (N).
     pub normal_force: f64,
     /// ZMP (x, y) on the ground; null on lift-off.
     pub zmp: Option<[f64; 2]>,
+    /// Longitudinal margin of the sample's state (%; −1000 on lift-off).
     pub s_long: f64,
+    /// Lateral margin of the sample's state (%; −1000 on lift-off).
     pub s_lat: f64,
-    /// Worst margins during a category-1 stop from this sample.
+    /// Worst longitudinal margin during a category-1 stop from this sample (%).
     pub stop_s_long: f64,
+    /// Worst lateral margin during that stop (%).
     pub stop_s_lat: f64,
     /// Joint torques (N·m, or N for prismatic joints) the actuators apply: inverse dynamics
     /// with the process wrench, base at rest.
     pub tau: JointValues,
 }
 
+/// `v`, or [`LIFT_OFF_MARGIN`] where it is not finite.
 pub fn finite_margin(v: f64) -> f64 {
     if v.is_finite() {
         v
@@ -308,10 +395,22 @@ pub(crate) const MAX_PLAN_FILE_BYTES: u64 = 1 << 30;
 /// Errors reading a plan file.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanReadError {
+    /// The file could not be read.
     #[error("{file}: cannot read: {reason}")]
-    Io { file: String, reason: String },
+    Io {
+        /// The file.
+        file: String,
+        /// What reading it reported.
+        reason: String,
+    },
+    /// The file is not a plan this build reads.
     #[error("{file}: not a zmpath plan: {reason}")]
-    Format { file: String, reason: String },
+    Format {
+        /// The file.
+        file: String,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 impl Plan {
@@ -327,6 +426,7 @@ impl Plan {
         Self::from_json(&text).map_err(|reason| PlanReadError::Format { file, reason })
     }
 
+    /// Parses and checks a plan from JSON text (format, version, consistent sample sizes).
     pub fn from_json(text: &str) -> Result<Plan, String> {
         let plan: Plan = serde_json::from_str(text).map_err(|e| e.to_string())?;
         if plan.format != PLAN_FORMAT {
