@@ -39,45 +39,65 @@ pub(crate) const REFINE: usize = 4;
 pub(crate) const MARGIN_TOL: f64 = 1e-6;
 pub use plan_format::REL_TOL;
 
+/// One check that failed.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Violation {
+    /// The check, e.g. `zmp`, `joint-speed`, `time-law` (docs/plan-format.md §6).
     pub kind: &'static str,
     /// Index into `samples`, or into `knots` when `knot` is true.
     pub sample: usize,
+    /// Whether `sample` indexes the knots.
     pub knot: bool,
+    /// The instant of the failure (s): the sample's, or one between samples or on a stop.
     pub t: f64,
+    /// The value found.
     pub value: f64,
+    /// The limit it breaks (or the value expected).
     pub limit: f64,
 }
 
+/// What verify found in a plan: the counts of what it evaluated, the worst values, and the
+/// violations by kind.
 #[derive(Debug, Clone, serde::Serialize, Default)]
 pub struct VerifyReport {
-    /// Samples checked, and knots (the planner's samples a resampled plan keeps; 0 for a
-    /// plan that was not resampled), each checked like a sample.
+    /// Samples checked.
     pub samples: usize,
+    /// Knots checked, each like a sample (the planner's samples a resampled plan keeps; 0
+    /// for a plan that was not resampled).
     pub knots: usize,
     /// Interpolated instants checked between consecutive planner samples (a resampled
     /// plan's knots).
     pub interpolated_points: usize,
     /// Points evaluated along emergency stops (from every moving sample and knot).
     pub stop_points: usize,
+    /// Smallest longitudinal margin at the samples (%).
     pub worst_s_long: f64,
+    /// Smallest lateral margin at the samples (%).
     pub worst_s_lat: f64,
-    /// None when nothing was evaluated (no segment, no moving sample).
+    /// Smallest longitudinal margin between samples (%); None when no segment was
+    /// evaluated.
     pub worst_between_s_long: Option<f64>,
+    /// Smallest lateral margin between samples (%); None likewise.
     pub worst_between_s_lat: Option<f64>,
+    /// Smallest longitudinal margin along the emergency stops (%); None when no sample
+    /// moves.
     pub worst_stop_s_long: Option<f64>,
+    /// Smallest lateral margin along the emergency stops (%); None likewise.
     pub worst_stop_s_lat: Option<f64>,
+    /// Largest tool speed at the samples (m/s).
     pub max_tool_speed_m_s: f64,
     /// Largest |q̇ₖ| / q̇ₖ,max.
     pub max_joint_speed_ratio: f64,
+    /// Largest distance of the stored tool position from forward kinematics (m).
     pub max_tool_position_error_m: f64,
     /// Largest |τ_i| / effort_i at the samples.
     pub max_torque_ratio: f64,
     /// Smallest distance to a plane where the air clearance applies (m), over samples and
     /// the swept motion between them; None if the plan has no air move.
     pub min_air_clearance_m: Option<f64>,
+    /// Largest difference of the stored margins from the recomputed ones (percentage points).
     pub max_reported_margin_error: f64,
+    /// Violations by kind (empty: the plan passes).
     pub violation_counts: BTreeMap<String, usize>,
     /// False when the robot's sidecar (collision geometry) could not be loaded.
     pub collision_checked: bool,
@@ -99,7 +119,9 @@ pub struct VerifyReport {
 /// Verify's checks of a band plan under one corner's wrench.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct CornerReport {
+    /// The corner.
     pub corner: plan_format::band::Corner,
+    /// The checks under its wrench.
     pub report: VerifyReport,
 }
 
@@ -135,10 +157,14 @@ impl VerifyReport {
     }
 }
 
+/// Why a plan could not be checked at all (its violations are in the report instead).
 #[derive(Debug, thiserror::Error)]
 pub enum VerifyError {
+    /// The robot files the plan names do not load.
     #[error("cannot load the plan's robot: {0}")]
     Robot(String),
+    /// The plan does not fit its robot (joints, sizes, locks), or a splice's plans cannot be
+    /// checked as one motion.
     #[error("the plan is inconsistent with its robot: {0}")]
     Mismatch(String),
 }

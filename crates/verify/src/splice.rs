@@ -15,13 +15,16 @@ use crate::{load, stop_query, verify_loaded, VerifyError, VerifyReport, REL_TOL}
 /// Continuity at the switch and path identity, besides the new part's own report.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SpliceReport {
-    /// The new plan's first instant, and the old leg it continues.
+    /// The new plan's first instant (s).
     pub switch_t: f64,
+    /// The old leg it continues.
     pub first_leg: usize,
-    /// Differences at the switch between the new plan's first sample and the old motion's
-    /// state there (t for a resume: against the planned stop's end).
+    /// |Δt| at the switch between the new plan's first sample and the old motion's state
+    /// there (s; for a resume: against the planned stop's end).
     pub gap_t: f64,
+    /// |Δs| there (m).
     pub gap_s: f64,
+    /// |Δṡ| there (m/s).
     pub gap_sd: f64,
     /// Largest |Δq| (rad or m).
     pub gap_q: f64,
@@ -31,10 +34,12 @@ pub struct SpliceReport {
     pub max_path_deviation: f64,
     /// What is wrong with the splice itself (empty: nothing).
     pub problems: Vec<String>,
+    /// Every check of [`crate::verify`] on the new plan.
     pub report: VerifyReport,
 }
 
 impl SpliceReport {
+    /// No problem with the splice and no violation in the new plan.
     pub fn ok(&self) -> bool {
         self.problems.is_empty() && self.report.ok()
     }
