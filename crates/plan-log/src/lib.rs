@@ -10,18 +10,18 @@
 //!
 //! | topic | encoding | one message per |
 //! |---|---|---|
-//! | [`TOPIC_PLAN`] `/zmpath/plan` | JSON, schema `zmpath.Plan` (JSON Schema) | plan |
-//! | [`TOPIC_SAMPLES`] `/zmpath/samples` | JSON, schema `zmpath.Sample` (JSON Schema) | sample |
-//! | [`TOPIC_SCENE`] `/zmpath/scene` | protobuf `foxglove.SceneUpdate` | plan (static geometry) |
-//! | [`TOPIC_ROBOT`] `/zmpath/robot` | protobuf `foxglove.SceneUpdate` | plan (collision shapes in the link frames) |
-//! | [`TOPIC_ROBOT_DESCRIPTION`] `/robot_description` | JSON, schema `std_msgs/String` (JSON Schema) | plan (the URDF text) |
-//! | [`TOPIC_ZMP`] `/zmpath/zmp` | protobuf `foxglove.SceneUpdate` | sample, at most every [`MARKER_PERIOD_S`] |
-//! | [`TOPIC_TF`] `/tf` | protobuf `foxglove.FrameTransform` | link and sample, at most every [`MARKER_PERIOD_S`] |
+//! | `/zmpath/plan` | JSON, schema `zmpath.Plan` (JSON Schema) | plan |
+//! | `/zmpath/samples` | JSON, schema `zmpath.Sample` (JSON Schema) | sample |
+//! | `/zmpath/scene` | protobuf `foxglove.SceneUpdate` | plan (static geometry) |
+//! | `/zmpath/robot` | protobuf `foxglove.SceneUpdate` | plan (collision shapes in the link frames) |
+//! | `/robot_description` | JSON, schema `std_msgs/String` (JSON Schema) | plan (the URDF text) |
+//! | `/zmpath/zmp` | protobuf `foxglove.SceneUpdate` | sample, at most every [`MARKER_PERIOD_S`] |
+//! | `/tf` | protobuf `foxglove.FrameTransform` | link and sample, at most every [`MARKER_PERIOD_S`] |
 //!
 //! Modules: [`json`] (the JSON channels' schemas and messages), [`scene`] (the plan's
-//! Foxglove scene and the ZMP marker), [`robot`] (the plan's robot, loaded once),
-//! [`robot_scene`] (its collision shapes), [`frames`] (`/tf`), [`snapshot`] (reading the
-//! state of a log at one instant back), [`writer`] ([`PlanLog`]).
+//! Foxglove scene and the ZMP marker), `robot` (the plan's robot, loaded once),
+//! [`robot_scene`] (its collision shapes), `frames` (`/tf`), [`snapshot`] (reading the
+//! state of a log at one instant back), `writer` ([`PlanLog`]), `job_log` ([`JobLog`]).
 
 mod frames;
 mod job_log;
@@ -62,29 +62,49 @@ pub(crate) const PLAN_GAP_NS: u64 = 1_000_000_000;
 /// Why a log could not be created or written. Each message names the file or the plan.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
+    /// The log file exists already.
     #[error("{path}: already exists (a plan log never overwrites a file)")]
-    Exists { path: String },
+    Exists {
+        /// The file.
+        path: String,
+    },
+    /// Creating, writing or flushing the file failed.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: String,
+        /// What the system reported.
         #[source]
         source: std::io::Error,
     },
+    /// The MCAP writer failed.
     #[error("{path}: MCAP: {source}")]
     Mcap {
+        /// The file.
         path: String,
+        /// What the writer reported.
         #[source]
         source: mcap::McapError,
     },
+    /// A plan that cannot be logged (its robot files, its sizes).
     #[error("plan {plan} ({scenario}): {reason}")]
     BadPlan {
+        /// The plan's index in the log.
         plan: usize,
+        /// Its scenario.
         scenario: String,
+        /// What is wrong.
         reason: String,
     },
+    /// The request logged with a plan is neither a JSON object nor null.
     #[error("the request must be a JSON object or null, got {0}")]
     BadRequest(String),
     /// A misuse of the writer (a start before the last plan's end, an unknown channel).
     #[error("{path}: {reason}")]
-    Misuse { path: String, reason: String },
+    Misuse {
+        /// The file.
+        path: String,
+        /// What was wrong.
+        reason: String,
+    },
 }

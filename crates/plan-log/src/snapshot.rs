@@ -22,6 +22,7 @@ const FRAME_TRANSFORM: &str = "foxglove.FrameTransform";
 /// What a log shows at [`Snapshot::log_time_ns`].
 #[derive(Debug, Default)]
 pub struct Snapshot {
+    /// The log time (ns) the snapshot is taken at.
     pub log_time_ns: u64,
     /// `(topic, entity)` of every `foxglove.SceneUpdate` topic after its updates up to the
     /// log time (each update's deletions first, then its entities), by topic and id.
