@@ -12,16 +12,22 @@ use crate::{
     open_node, open_replan_service, open_service, PlanService, ReplanService, ServiceError,
 };
 
+/// Why a request got no reply.
 #[derive(Debug, thiserror::Error)]
 pub enum ClientError {
+    /// The service could not be opened.
     #[error(transparent)]
     Service(#[from] ServiceError),
+    /// No server offers the service.
     #[error("no plan server is running (service '{}')", crate::SERVICE_NAME)]
     NoServer,
+    /// The server went away while the request was pending.
     #[error("the plan server went away while the request was pending")]
     ServerGone,
+    /// No reply within the timeout.
     #[error("no reply within {0:?}")]
     Timeout(Duration),
+    /// The iceoryx2 transport failed (a client port, sending, receiving).
     #[error("iceoryx2: {0}")]
     Transport(String),
 }
@@ -29,11 +35,14 @@ pub enum ClientError {
 /// A reply copied out of shared memory.
 #[derive(Debug, Clone)]
 pub struct PlanReply {
+    /// The response header: status, ids, the plan's summary.
     pub header: PlanResponseHeader,
+    /// The samples of the response slice.
     pub samples: Vec<PlanSample>,
 }
 
 impl PlanReply {
+    /// The header's status, or None for a code this build does not know.
     pub fn status(&self) -> Option<Status> {
         Status::from_code(self.header.status)
     }

@@ -31,16 +31,22 @@ mod limits {
     pub(crate) const MAX_LOANED_REQUESTS: usize = 1;
 }
 
+/// Why the service could not be set up.
 #[derive(Debug, thiserror::Error)]
 pub enum ServiceError {
+    /// The iceoryx2 configuration of the domain is unusable.
     #[error("iceoryx2 configuration: {0}")]
     Config(String),
+    /// The node could not be created.
     #[error("iceoryx2 node: {0}")]
     Node(String),
+    /// The service could not be opened or created.
     #[error("iceoryx2 service: {0}")]
     Service(String),
+    /// A port (client or server side) could not be created.
     #[error("iceoryx2 port: {0}")]
     Port(String),
+    /// The server's plan log failed.
     #[error("plan log: {0}")]
     Log(String),
 }

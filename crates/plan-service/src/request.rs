@@ -10,7 +10,9 @@ use crate::wire::{overrides, PlanRequest, Status, MAX_SCENARIO_BYTES, PROTOCOL_V
 /// Why a request is answered with an error status.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rejection {
+    /// The status the reply carries.
     pub status: Status,
+    /// The message it carries (why).
     pub message: String,
 }
 

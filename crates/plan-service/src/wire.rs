@@ -8,21 +8,28 @@ pub const PROTOCOL_VERSION: u32 = 3;
 /// Largest inline scenario (bytes of UTF-8 YAML).
 pub const MAX_SCENARIO_BYTES: usize = 16 * 1024;
 /// Joint vectors hold this many entries; entries past the robot's joint count are 0.
-pub(crate) const MAX_JOINTS: usize = 8;
+pub const MAX_JOINTS: usize = 8;
 /// Largest plan the service returns (samples); larger plans get `Status::TooLarge`.
-pub(crate) const MAX_SAMPLES: usize = 64 * 1024;
+pub const MAX_SAMPLES: usize = 64 * 1024;
 /// Length of the error message in the response header.
-pub(crate) const MESSAGE_BYTES: usize = 256;
+pub const MESSAGE_BYTES: usize = 256;
 
 /// Which request fields override the scenario (bit flags of `PlanRequest::overrides`).
 pub mod overrides {
-    pub(crate) const MODE: u32 = 1 << 0;
-    pub(crate) const TOOL_SPEED: u32 = 1 << 1;
-    pub(crate) const CRITICAL_PERCENT: u32 = 1 << 2;
-    pub(crate) const STOP_DISTANCE: u32 = 1 << 3;
+    /// `mode` overrides the scenario's mode.
+    pub const MODE: u32 = 1 << 0;
+    /// `tool_speed_m_s` overrides the scenario's tool speed limit.
+    pub const TOOL_SPEED: u32 = 1 << 1;
+    /// `critical_percent` overrides the scenario's λ_DC.
+    pub const CRITICAL_PERCENT: u32 = 1 << 2;
+    /// `stop_distance_m` overrides the scenario's emergency-stop distance.
+    pub const STOP_DISTANCE: u32 = 1 << 3;
+    /// `segment_m` overrides the scenario's segment length.
     pub const SEGMENT: u32 = 1 << 4;
+    /// `rate_hz` asks for the plan resampled at that rate.
     pub const RATE: u32 = 1 << 5;
-    pub(crate) const ALL: u32 = (1 << 6) - 1;
+    /// Every bit defined.
+    pub const ALL: u32 = (1 << 6) - 1;
 }
 
 /// A plan request.
@@ -30,6 +37,7 @@ pub mod overrides {
 #[repr(C)]
 #[type_name("zmpath_PlanRequest_v3")]
 pub struct PlanRequest {
+    /// [`PROTOCOL_VERSION`] of the client.
     pub protocol_version: u32,
     /// Bits of [`overrides`].
     pub overrides: u32,
@@ -39,9 +47,13 @@ pub struct PlanRequest {
     pub mode: u32,
     /// Bytes of `scenario_yaml` in use.
     pub scenario_len: u32,
+    /// Tool speed limit (m/s), with `overrides::TOOL_SPEED`.
     pub tool_speed_m_s: f64,
+    /// λ_DC (%), with `overrides::CRITICAL_PERCENT`.
     pub critical_percent: f64,
+    /// Emergency-stop distance (m), with `overrides::STOP_DISTANCE`.
     pub stop_distance_m: f64,
+    /// Largest Δs between samples (m), with `overrides::SEGMENT`.
     pub segment_m: f64,
     /// Resample uniformly in time at this rate (Hz) (with `overrides::RATE`).
     pub rate_hz: f64,
@@ -113,40 +125,48 @@ impl PlanRequest {
 /// Which changes a replan request applies (bit flags of `ReplanRequest::changes`); a field
 /// whose bit is clear keeps the plan's value, whatever it holds.
 pub mod changes {
+    /// `feed_percent` applies.
     pub const FEED: u32 = 1 << 0;
+    /// `normal_force_n` applies.
     pub const NORMAL_FORCE: u32 = 1 << 1;
-    pub(crate) const FRICTION: u32 = 1 << 2;
-    pub(crate) const DISC_TORQUE: u32 = 1 << 3;
+    /// `friction_coefficient` applies.
+    pub const FRICTION: u32 = 1 << 2;
+    /// `disc_torque_nm` applies.
+    pub const DISC_TORQUE: u32 = 1 << 3;
+    /// `critical_percent` applies.
     pub const CRITICAL_PERCENT: u32 = 1 << 4;
-    pub(crate) const STOP_DISTANCE: u32 = 1 << 5;
+    /// `stop_distance_m` applies.
+    pub const STOP_DISTANCE: u32 = 1 << 5;
     /// Not a change of conditions: resample the reply at `rate_hz`.
     pub const RATE: u32 = 1 << 6;
-    pub(crate) const ALL: u32 = (1 << 7) - 1;
+    /// Every bit defined.
+    pub const ALL: u32 = (1 << 7) - 1;
 }
 
 /// Codes of `ReplanRequest::from`: where the new plan starts.
 pub mod from {
     /// The plan's state at instant `t` (its own s, ṡ there).
-    pub(crate) const AT_TIME: u32 = 0;
+    pub const AT_TIME: u32 = 0;
     /// An emergency stop was pressed at `t`: at rest where the planned stop ends.
     pub const RESUME: u32 = 1;
     /// A measured state: path position `s` on leg `leg` at speed `sd`, at instant `t`.
     pub const STATE: u32 = 2;
 }
 
-/// Codes of `ReplanRequest::scope`.
+/// Codes of `ReplanRequest::skip`: what of the plan the replan skips.
 pub mod skip {
     /// Nothing is skipped.
-    pub(crate) const NONE: u32 = 0;
+    pub const NONE: u32 = 0;
     /// The rest of the current pass: brake to rest, lift off, go on with the next pass.
     pub const NEXT_PASS: u32 = 1;
     /// The rest of the current sub-path: go on with the next one (or retract and end).
-    pub(crate) const NEXT_SUB_PATH: u32 = 2;
+    pub const NEXT_SUB_PATH: u32 = 2;
 }
 
+/// Codes of `ReplanRequest::scope`: how much of the plan the reply covers.
 pub mod scope {
     /// Every remaining leg.
-    pub(crate) const ALL: u32 = 0;
+    pub const ALL: u32 = 0;
     /// The rest of the current leg only (the later legs start from rest: a second request
     /// from the leg's end gets them).
     pub const CURRENT_LEG: u32 = 1;
@@ -158,6 +178,7 @@ pub mod scope {
 #[repr(C)]
 #[type_name("zmpath_ReplanRequest_v3")]
 pub struct ReplanRequest {
+    /// [`PROTOCOL_VERSION`] of the client.
     pub protocol_version: u32,
     /// Bits of [`changes`].
     pub changes: u32,
@@ -173,16 +194,25 @@ pub struct ReplanRequest {
     pub t: f64,
     /// With `from::STATE`: path position (m; rad on transfer legs) and speed on `leg`.
     pub s: f64,
+    /// With `from::STATE`: the path speed ṡ there.
     pub sd: f64,
+    /// With `from::STATE`: the leg the state is on.
     pub leg: u32,
     /// A [`skip`] code.
     pub skip: u32,
+    /// Feed override, % of the plan's tool speed limit (with `changes::FEED`).
     pub feed_percent: f64,
+    /// Normal force from now on (N; with `changes::NORMAL_FORCE`).
     pub normal_force_n: f64,
+    /// Friction coefficient from now on (with `changes::FRICTION`).
     pub friction_coefficient: f64,
+    /// Disc reaction torque from now on (N·m; with `changes::DISC_TORQUE`).
     pub disc_torque_nm: f64,
+    /// λ_DC from now on (%; with `changes::CRITICAL_PERCENT`).
     pub critical_percent: f64,
+    /// Emergency-stop distance from now on (m; with `changes::STOP_DISTANCE`).
     pub stop_distance_m: f64,
+    /// Resample the reply at this rate (Hz; with `changes::RATE`).
     pub rate_hz: f64,
 }
 
@@ -262,6 +292,7 @@ impl ReplanRequest {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
 pub enum Status {
+    /// A plan (or replan) in the slice.
     Ok = 0,
     /// `protocol_version` is not [`PROTOCOL_VERSION`].
     BadVersion = 1,
@@ -306,6 +337,7 @@ impl Status {
         }
     }
 
+    /// The status of a code, or None for a code not listed.
     pub fn from_code(code: u32) -> Option<Status> {
         [
             Status::Ok,
@@ -329,20 +361,31 @@ impl Status {
 #[repr(C)]
 #[type_name("zmpath_PlanResponseHeader_v3")]
 pub struct PlanResponseHeader {
+    /// [`PROTOCOL_VERSION`] of the server.
     pub protocol_version: u32,
     /// A [`Status`] code.
     pub status: u32,
+    /// The request's `request_id`.
     pub request_id: u64,
     /// Samples in the response slice (0 on error).
     pub sample_count: u64,
+    /// Joints per sample in use (the rest of each joint vector is 0).
     pub joint_count: u32,
+    /// Bytes of `message` in use.
     pub message_len: u32,
+    /// The plan's duration (s).
     pub duration_s: f64,
+    /// Tool travel (m).
     pub path_length_m: f64,
+    /// Smallest longitudinal margin over the samples (%).
     pub min_s_long: f64,
+    /// Smallest lateral margin over the samples (%).
     pub min_s_lat: f64,
+    /// Smallest longitudinal stop margin over the samples (%).
     pub min_stop_s_long: f64,
+    /// Smallest lateral stop margin over the samples (%).
     pub min_stop_s_lat: f64,
+    /// Wall-clock time of planning (s).
     pub compute_time_s: f64,
     /// Largest |τ_i| / effort_i over the samples.
     pub max_torque_ratio: f64,
@@ -363,33 +406,38 @@ pub struct PlanResponseHeader {
     pub resumed: u32,
     /// Percentage points the critical line had to be moved out (0 for a slow-down).
     pub transition_relaxed_by_percent: f64,
-    /// Worst margin at the transition's samples and between them (%), and of the stops
-    /// from them.
+    /// Worst margin at the transition's samples and between them (%).
     pub transition_worst_margin_percent: f64,
+    /// Worst margin of the stops from the transition's samples (%).
     pub transition_worst_stop_margin_percent: f64,
-    /// Path length (m; rad on transfer legs) and time (s) of the transition, its samples.
+    /// Path length of the transition (m; rad on transfer legs).
     pub transition_length: f64,
+    /// Its duration (s).
     pub transition_time_s: f64,
+    /// Its samples.
     pub transition_samples: u64,
-    /// A resume: the planned stop's length along the path, its duration and worst margin.
+    /// A resume: the planned stop's length along the path (m; rad on transfer legs).
     pub stop_length: f64,
+    /// Its duration (s).
     pub stop_duration_s: f64,
+    /// Its worst margin (%).
     pub stop_min_margin_percent: f64,
 }
 
 /// Codes of [`PlanResponseHeader::replan_outcome`].
 pub mod replan_outcome {
     /// A plan reply (or an error).
-    pub(crate) const NONE: u32 = 0;
+    pub const NONE: u32 = 0;
     /// The state is admissible: every limit kept from the first sample on.
-    pub(crate) const SAFE: u32 = 1;
+    pub const SAFE: u32 = 1;
     /// Status `UnsafeFromHere`: the first samples are the transition described.
     pub const UNSAFE_FROM_HERE: u32 = 2;
 }
 
 /// Codes of [`PlanResponseHeader::transition_kind`].
 pub mod transition_kind {
-    pub(crate) const NONE: u32 = 0;
+    /// No transition (the status is not `UnsafeFromHere`).
+    pub const NONE: u32 = 0;
     /// Faster than the new speed limits: braking at the e-stop's deceleration, every
     /// stability row kept.
     pub const SLOWING_DOWN: u32 = 1;
@@ -446,6 +494,7 @@ impl PlanResponseHeader {
         self.message_len = end as u32;
     }
 
+    /// The message, as text.
     pub fn message(&self) -> String {
         let n = (self.message_len as usize).min(MESSAGE_BYTES);
         String::from_utf8_lossy(&self.message[..n]).into_owned()
@@ -458,29 +507,49 @@ impl PlanResponseHeader {
 #[repr(C)]
 #[type_name("zmpath_PlanSample_v3")]
 pub struct PlanSample {
+    /// Time since the start of the plan (s).
     pub t: f64,
+    /// Path position (m; rad on transfer legs).
     pub s: f64,
+    /// Path speed ṡ.
     pub sd: f64,
+    /// Path acceleration s̈ of the segment that starts here.
     pub sdd: f64,
+    /// Joint positions (rad or m).
     pub q: [f64; MAX_JOINTS],
+    /// Joint speeds.
     pub qd: [f64; MAX_JOINTS],
+    /// Joint accelerations.
     pub qdd: [f64; MAX_JOINTS],
+    /// Disc centre in S (m).
     pub tool_position: [f64; 3],
+    /// Tool linear velocity in S (m/s).
     pub tool_velocity: [f64; 3],
+    /// Force the surface exerts on the tool (N).
     pub force: [f64; 3],
+    /// Pure moment the surface exerts on the tool (N·m).
     pub torque: [f64; 3],
+    /// Where `force` acts (m).
     pub contact_point: [f64; 3],
     /// Valid when `zmp_valid` is 1 (0 on lift-off).
     pub zmp: [f64; 2],
+    /// Vertical ground reaction (N).
     pub normal_force: f64,
+    /// Longitudinal margin (%).
     pub s_long: f64,
+    /// Lateral margin (%).
     pub s_lat: f64,
+    /// Worst longitudinal margin of the emergency stop from here (%).
     pub stop_s_long: f64,
+    /// Worst lateral margin of that stop (%).
     pub stop_s_lat: f64,
+    /// Index of the leg.
     pub leg: u32,
     /// 1 while grinding, 0 in the air.
     pub contact: u32,
+    /// 1 when `zmp` holds the ZMP, 0 on lift-off.
     pub zmp_valid: u32,
+    /// Padding (0).
     pub reserved: u32,
     /// Joint torques (N·m, or N for prismatic joints).
     pub tau: [f64; MAX_JOINTS],
