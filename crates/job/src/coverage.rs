@@ -13,10 +13,15 @@ pub(crate) const JOB_CELL_M: f64 = 0.005;
 /// A raster over the wall: which cells are clearable and which the footprint covers.
 #[derive(Debug, Clone)]
 pub struct Raster {
+    /// Cell size (m).
     pub cell: f64,
+    /// Cells along u.
     pub nu: usize,
+    /// Cells along v.
     pub nv: usize,
+    /// Per cell (row-major, v rows): inside the outline and outside every keep-out.
     pub clearable: Vec<bool>,
+    /// Per cell: under the footprint.
     pub covered: Vec<bool>,
 }
 
@@ -100,6 +105,7 @@ impl Raster {
         }
     }
 
+    /// Cell `k` is clearable and not covered.
     pub fn missed(&self, k: usize) -> bool {
         self.clearable[k] && !self.covered[k]
     }

@@ -99,11 +99,13 @@ struct RawCorridor {
     end_stops: Option<EndStops>,
 }
 
-/// See [`RawCorridor::end_stops`].
+/// Where the first and last base stops stand.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EndStops {
+    /// Centred on their shares.
     Centred,
+    /// As close to the surface's ends as still reaches their shares.
     Pushed,
 }
 
@@ -128,6 +130,7 @@ struct RawBase {
 /// A keep-out (window, door, socket, pipe) in wall coordinates.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct KeepOut {
+    /// Its name (for messages and the report).
     pub name: String,
     /// Its bounding box (the keep-out itself when given as a rectangle).
     pub rect: Rect,
@@ -154,9 +157,13 @@ pub(crate) fn polygon(vertices: &[[f64; 2]]) -> Polygon {
 /// The holonomic base's drive limits.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct BaseLimits {
+    /// Drive speed (m/s).
     pub drive_speed_m_s: f64,
+    /// Drive acceleration (m/s²).
     pub drive_accel_m_s2: f64,
+    /// Emergency-stop deceleration (m/s²).
     pub estop_decel_m_s2: f64,
+    /// Set-up time per base stop (s).
     pub setup_time_s: f64,
 }
 
@@ -179,14 +186,17 @@ pub enum SurfaceKind {
 /// A validated job.
 #[derive(Debug, Clone)]
 pub struct Job {
+    /// The job file.
     pub path: PathBuf,
     /// The robot sidecar, resolved against the job file's folder.
     pub robot: PathBuf,
+    /// Which surface the job clears.
     pub kind: SurfaceKind,
     /// The surface's extent along u (a wall's width).
     pub width_m: f64,
     /// The surface's extent along v (a wall's height; a ceiling's depth).
     pub height_m: f64,
+    /// The keep-outs, validated.
     pub keep_outs: Vec<KeepOut>,
     /// The clearable outline (counter-clockwise) if not the whole width × height.
     pub outline_m: Option<Vec<[f64; 2]>>,
@@ -201,14 +211,19 @@ pub struct Job {
     pub lateral_range_m: [f64; 2],
     /// Where S may stand along v below a ceiling; `[0, 0]` for a wall.
     pub base_v_range_m: [f64; 2],
+    /// Where the first and last stops stand.
     pub end_stops: EndStops,
+    /// The distances from the surface to choose among (m).
     pub distance_candidates_m: Vec<f64>,
     /// `None`: the robot has no slider.
     pub slider_candidates_m: Option<Vec<f64>>,
     /// Passed on to every placement's scenario unchanged (validated there).
     pub tool: ToolSpec,
+    /// The grinding process, as the job file gives it.
     pub process: ProcessSpec,
+    /// The limits, as the job file gives it.
     pub limits: LimitsSpec,
+    /// The base's drive limits.
     pub base: BaseLimits,
 }
 
@@ -218,6 +233,7 @@ impl Job {
         Rect::new([0.0, self.width_m], [0.0, self.height_m])
     }
 
+    /// Reads and validates a job file (errors name the file and the field).
     pub fn load(path: &Path) -> Result<Job, JobError> {
         let file = path.display().to_string();
         let text = kinematics::read_text_file(path, kinematics::MAX_MODEL_FILE_BYTES)

@@ -4,7 +4,9 @@
 /// An axis-aligned rectangle [u0, u1] × [v0, v1] (m).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Rect {
+    /// [u0, u1] (m).
     pub u: [f64; 2],
+    /// [v0, v1] (m).
     pub v: [f64; 2],
 }
 
@@ -16,14 +18,17 @@ impl Rect {
         Rect { u, v }
     }
 
+    /// u1 − u0 (m).
     pub fn width(&self) -> f64 {
         self.u[1] - self.u[0]
     }
 
+    /// v1 − v0 (m).
     pub fn height(&self) -> f64 {
         self.v[1] - self.v[0]
     }
 
+    /// Area, 0 for an empty rectangle (m²).
     pub fn area(&self) -> f64 {
         self.width().max(0.0) * self.height().max(0.0)
     }

@@ -23,10 +23,13 @@ pub(crate) const SNAP_M: f64 = 0.25;
 /// of base stops (all at one slider height) and the ceiling band it is responsible for.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Level {
+    /// The slider height (m); None for a robot without a slider.
     pub slider_m: Option<f64>,
     /// Index into the probed configurations.
     pub config: usize,
+    /// The configuration's workable disc-centre rectangle (u relative to the centre line).
     pub centre: Rect,
+    /// The band of v it is responsible for (m).
     pub slab_v: [f64; 2],
     /// Where S stands along v: 0 on a wall (a level is a slider height); below a ceiling a
     /// level is a row of stops at this v.
@@ -36,7 +39,9 @@ pub struct Level {
 /// One base stop and the wall band it is responsible for.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Stop {
+    /// Where the robot's centre line stands along u (m).
     pub lateral_m: f64,
+    /// The band of u it is responsible for (m).
     pub slab_u: [f64; 2],
 }
 

@@ -21,7 +21,9 @@ pub(crate) const REACH_HALF_WIDTH_M: f64 = 1.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Cell {
+    /// Reachable, statically stable, and every required grinding direction allowed.
     Workable,
+    /// Not workable, and why.
     Excluded(Exclusion),
     /// Reachable and statically stable, but grinding along some required direction breaks
     /// the critical lines when accelerating or braking.
@@ -31,11 +33,17 @@ pub enum Cell {
 /// The probe grid of one configuration (u relative to the robot's centre line, v absolute).
 #[derive(Debug, Clone)]
 pub struct ReachMap {
+    /// u of the first column, relative to the centre line (m).
     pub u0: f64,
+    /// v of the first row (m).
     pub v0: f64,
+    /// Grid spacing (m).
     pub step: f64,
+    /// Columns.
     pub nu: usize,
+    /// Rows.
     pub nv: usize,
+    /// Every point, row-major (`cells[j * nu + i]`).
     pub cells: Vec<Cell>,
 }
 

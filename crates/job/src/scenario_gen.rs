@@ -22,6 +22,7 @@ pub struct Placement {
     pub lateral_m: f64,
     /// Ceiling: S's v (m); 0 for a wall (the base stays on its corridor line).
     pub base_v_m: f64,
+    /// The slider height (m); None for a robot without a slider.
     pub slider_m: Option<f64>,
 }
 

@@ -35,11 +35,15 @@ pub(crate) const FLOOR_PROBE_V_M: [f64; 2] = [-1.0, 1.0];
 /// The job's report with what it was made of (plans in placement order, the raster, the
 /// probe maps by configuration).
 pub struct JobOutcome {
+    /// The report (`job.json`).
     pub report: JobReport,
+    /// Each placement's plan, in placement order (None where the planner returned none).
     pub plans: Vec<Option<Plan>>,
     /// The arm moves' plans, as `report.arm_moves` (none where a move could not be planned).
     pub arm_plans: Vec<Option<Plan>>,
+    /// The coverage raster.
     pub raster: Raster,
+    /// Each probed configuration's probe grid.
     pub maps: Vec<ReachMap>,
 }
 
