@@ -7,15 +7,21 @@ use super::{leg_kind, leg_ranges};
 
 /// Margins over time; lift-off rows (no ZMP) are NaN rather than −1000 %.
 pub struct MarginSeries {
+    /// Sample times (s).
     pub t: Vec<f64>,
+    /// Longitudinal margin per sample (%).
     pub s_long: Vec<f64>,
+    /// Lateral margin per sample (%).
     pub s_lat: Vec<f64>,
+    /// Longitudinal stop margin per sample (%).
     pub stop_s_long: Vec<f64>,
+    /// Lateral stop margin per sample (%).
     pub stop_s_lat: Vec<f64>,
     /// (start t, end t, kind) per leg.
     pub legs: Vec<(f64, f64, LegKind)>,
 }
 
+/// The margins of `plan`'s samples over time.
 pub fn margins(plan: &Plan) -> MarginSeries {
     let m = |v: f64| if v <= LIFT_OFF_MARGIN { f64::NAN } else { v };
     let col = |f: fn(&Sample) -> f64| plan.samples.iter().map(|s| m(f(s))).collect();
@@ -41,12 +47,17 @@ pub fn margins(plan: &Plan) -> MarginSeries {
 /// and +1 at the upper limit; speed and torque as signed fractions of the limit (torque
 /// None for a joint without an effort limit).
 pub struct JointSeries {
+    /// Sample times (s).
     pub t: Vec<f64>,
+    /// Per joint: the position per sample, −1 at the lower limit, +1 at the upper.
     pub position: Vec<Vec<f64>>,
+    /// Per joint: the speed per sample as a signed fraction of its limit.
     pub speed: Vec<Vec<f64>>,
+    /// Per joint: the torque per sample as a signed fraction of its effort limit.
     pub torque: Vec<Option<Vec<f64>>>,
 }
 
+/// The joints of `plan`'s samples over time.
 pub fn joints(plan: &Plan) -> JointSeries {
     let r = &plan.robot;
     let n = r.joint_names.len();

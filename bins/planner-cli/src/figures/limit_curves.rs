@@ -26,8 +26,11 @@ pub struct KindCurve {
     pub reach: Vec<f64>,
 }
 
+/// The limit curves the robot's masses give, for the phase plane.
 pub struct DynamicCurves {
+    /// The ZMP rows' curves.
     pub zmp: KindCurve,
+    /// The joint torque rows' curves.
     pub torque: KindCurve,
     /// The e-stop cap per sample; NaN where not evaluated (see `estop_stride`) or where even
     /// the sample's own speed fails.
@@ -274,6 +277,7 @@ fn plan_efforts(plan: &Plan) -> JointVector {
     e
 }
 
+/// The limit curves of `plan` (its robot loaded from the files it names).
 pub fn dynamic_curves(plan: &Plan) -> Result<DynamicCurves, String> {
     let mut c = load(plan).map_err(|e| e.to_string())?;
     let lam = plan.limits.critical_percent;

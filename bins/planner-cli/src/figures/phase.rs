@@ -11,18 +11,24 @@ use super::{leg_kind, leg_ranges};
 /// gives, sample by sample. NaN where a limit does not bind (e.g. a joint that does not
 /// move along the path there).
 pub struct PhaseLeg {
+    /// The leg's index.
     pub leg: usize,
+    /// Its kind.
     pub kind: LegKind,
+    /// Path position per sample.
     pub s: Vec<f64>,
+    /// Path speed per sample.
     pub sd: Vec<f64>,
     /// ṡ at which the tool speed |J_v q′| ṡ equals `limits.tool_speed_m_s`.
     pub tool_speed_cap: Vec<f64>,
     /// Per joint: ṡ at which |q′_i| ṡ equals the joint's velocity limit.
     pub joint_speed_cap: Vec<Vec<f64>>,
-    /// Samples where a limit whose ṡ cap the file cannot give is reached: a joint torque
-    /// at its effort limit, the sample's margins or its e-stop's near λ_DC.
+    /// Samples where a limit whose ṡ cap the file cannot give is reached (this one and the
+    /// next two): a joint torque at its effort limit (from [`TORQUE_BINDS`] of it).
     pub torque_at_limit: Vec<bool>,
+    /// Samples whose smaller margin is at most λ_DC + [`LINE_NEAR_PERCENT`].
     pub zmp_near_line: Vec<bool>,
+    /// Samples whose smaller e-stop margin is at most λ_DC + [`LINE_NEAR_PERCENT`].
     pub stop_near_line: Vec<bool>,
 }
 
@@ -52,6 +58,7 @@ fn tool_gain(samples: &[Sample], i: usize, leg: (usize, usize)) -> f64 {
     (Vector3::from(b.tool_position) - Vector3::from(a.tool_position)).norm() / ds
 }
 
+/// The phase plane of every leg with samples, in order.
 pub fn phase_plane(plan: &Plan) -> Vec<PhaseLeg> {
     let n = plan.robot.joint_names.len();
     let v_max = plan.limits.tool_speed_m_s;

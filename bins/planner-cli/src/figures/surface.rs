@@ -9,11 +9,15 @@ use planner::plan::Plan;
 pub struct ZmpFigure {
     /// (t, x, y) of every sample with a ZMP.
     pub trace: Vec<(f64, f64, f64)>,
+    /// The support polygon's vertices (m, in S).
     pub polygon: Vec<[f64; 2]>,
+    /// The λ_DC line's vertices.
     pub critical: Vec<[f64; 2]>,
+    /// The static limit's line's vertices.
     pub static_line: Vec<[f64; 2]>,
 }
 
+/// The ZMP figure of `plan`.
 pub fn zmp_figure(plan: &Plan) -> Result<ZmpFigure, String> {
     let poly = zmp::SupportPolygon::new(&plan.robot.support_polygon)
         .map_err(|e| format!("robot.support_polygon: {e}"))?;
@@ -43,8 +47,11 @@ pub fn surface_uv(plan: &Plan, p: &[f64; 3]) -> [f64; 2] {
 pub struct DwellMap {
     /// Region corner [u_min, v_min] and cell size (m).
     pub origin: [f64; 2],
+    /// Cell size (m).
     pub cell_m: f64,
+    /// Cells along u.
     pub nu: usize,
+    /// Cells along v.
     pub nv: usize,
     /// Seconds, row-major: index `iv * nu + iu`.
     pub seconds: Vec<f64>,
@@ -60,6 +67,7 @@ impl DwellMap {
         }
         v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)]
     }
+    /// The largest value (NaN for no cells).
     pub fn max(&self) -> f64 {
         self.seconds.iter().copied().fold(f64::NAN, f64::max)
     }
