@@ -1,5 +1,5 @@
 //! Rectangles in wall coordinates (u along the wall, v up): the wall, the slabs, keep-outs'
-//! bounding boxes (the polygons themselves are the planner's, [`crate::shape`]).
+//! bounding boxes (the polygons themselves are the planner's, see the `shape` module).
 
 /// An axis-aligned rectangle [u0, u1] × [v0, v1] (m).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

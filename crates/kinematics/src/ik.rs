@@ -275,7 +275,7 @@ pub struct IkTask<'a> {
 
 impl IkTask<'_> {
     /// [`solve_ik`] of this task from `seed`.
-    pub(crate) fn solve(
+    pub fn solve(
         &self,
         robot: &Robot,
         ws: &mut KinState,

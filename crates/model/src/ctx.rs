@@ -106,7 +106,7 @@ impl Ctx {
     }
 
     /// The direct ZMP evaluation (ZMP, margins, normal force) of a state.
-    pub(crate) fn evaluate(
+    pub fn evaluate(
         &mut self,
         q: &JointVector,
         qd: &JointVector,

@@ -1,5 +1,5 @@
 //! The Foxglove well-known messages (protobuf, types and schemas from the `foxglove` crate)
-//! of the plan's scene and the ZMP marker, in frame [`FRAME_S`](crate::FRAME_S), and the
+//! of the plan's scene and the ZMP marker, in frame `S`, and the
 //! helpers the robot's scene shares.
 
 use foxglove::schemas::{

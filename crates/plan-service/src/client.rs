@@ -139,7 +139,8 @@ impl PlanClient {
         exchange(&self.node, &self.replan_client, request, id, timeout, read)
     }
 
-    /// [`PlanClient::replan_with`], copying the reply out.
+    /// Sends a replan `request` (its `request_id` is used as given) and waits for the
+    /// matching reply, copied out of shared memory.
     pub fn replan(
         &mut self,
         request: &ReplanRequest,
@@ -151,7 +152,8 @@ impl PlanClient {
         })
     }
 
-    /// [`PlanClient::request_with`], copying the reply out.
+    /// Sends `request` (its `request_id` is used as given) and waits for the matching
+    /// reply, copied out of shared memory.
     pub fn request(
         &mut self,
         request: &PlanRequest,

@@ -58,7 +58,7 @@ pub(crate) const REQUEST_NAME: &str = "<request>";
 /// The scenario a request asks for: its text parsed and validated with its overrides in
 /// place of the text's own values (one validation, so an override is range-checked exactly
 /// as a value in the file; relative robot paths resolved against `root`, errors naming
-/// [`REQUEST_NAME`]). An error about an override is a bad request, one about the text a bad
+/// `<request>`). An error about an override is a bad request, one about the text a bad
 /// scenario.
 pub fn request_scenario(req: &PlanRequest, text: &str, root: &Path) -> Result<Scenario, Rejection> {
     let o = request_overrides(req).map_err(|m| reject(Status::BadRequest, m))?;

@@ -50,7 +50,7 @@ pub struct RowCapacity {
 }
 
 /// Highest critical line the rows keep (%): at 100 % the critical polygon shrinks to S.
-pub(crate) const MAX_LINE_PERCENT: f64 = 99.9;
+pub const MAX_LINE_PERCENT: f64 = 99.9;
 
 /// The line the rows keep for critical line `critical_percent` with `guard_percent` more
 /// (percentage points, e.g. a planner's band for the ZMP between samples), at most
