@@ -1,9 +1,9 @@
 //! ZMP costs: one full evaluation, one set of linear rows, a 100 × 100 static map.
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, Criterion};
 use kinematics::{JointVector, KinState, RobotDescription};
 use nalgebra::{Vector2, Vector3};
 use zmp::maps::{compute_map, Grid, MapSetup};
-use zmp::{evaluate, zmp_rows, ProcessParams, SupportPolygon, Surface, Wrench};
+use zmp::{evaluate, ProcessParams, SupportCondition, SupportPolygon, Surface, Wrench};
 
 fn bench(c: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/v1.yaml");
@@ -36,17 +36,12 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("v1/zmp_linear_rows", |b| {
         b.iter(|| {
-            black_box(zmp_rows(
-                r,
-                &mut ws,
-                black_box(&q),
-                &qd,
-                &qdd,
-                &w,
-                &poly,
-                25.0,
-                50.0,
-            ))
+            let condition = SupportCondition {
+                polygon: &poly,
+                line_percent: 25.0,
+                min_normal_n: 50.0,
+            };
+            black_box(condition.rows(r, &mut ws, black_box(&q), &qd, &qdd, &w))
         })
     });
     let robot = r.with_locked_joint(0, 1.675);
@@ -84,5 +79,9 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// The group `criterion_main!` runs (a module of its own: `criterion_group!` defines a public
+/// function it gives no doc comment).
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+criterion_main!(group::benches);

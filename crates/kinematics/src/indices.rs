@@ -15,7 +15,7 @@ use crate::{Jacobian6, MAX_DOF};
 pub type TaskJacobian = SMatrix<f64, 5, MAX_DOF>;
 
 /// Fills the 5-DoF task Jacobian (after forward kinematics).
-pub fn task_jacobian_5dof(robot: &Robot, ws: &KinState, out: &mut TaskJacobian) {
+pub(crate) fn task_jacobian_5dof(robot: &Robot, ws: &KinState, out: &mut TaskJacobian) {
     let mut j6 = Jacobian6::zeros();
     tool_jacobian(robot, ws, &mut j6);
     task_rows_from(&j6, ws, robot, out);
@@ -34,7 +34,9 @@ fn task_rows_from(j6: &Jacobian6, ws: &KinState, robot: &Robot, out: &mut TaskJa
 /// Manipulability w = √det(J Jᵀ) and inverse condition number κ⁻¹ = σ_min / σ_max.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaskIndices {
+    /// w = √det(J Jᵀ).
     pub manipulability: f64,
+    /// κ⁻¹ = σ_min / σ_max, in [0, 1]: 0 at a singularity.
     pub inverse_condition: f64,
 }
 
