@@ -8,7 +8,7 @@ use std::time::Instant;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::KinState;
 use planner::assemble::assemble;
-use planner::constraints::GUARD_BAND_PERCENT;
+use planner::point_rows::GUARD_BAND_PERCENT;
 use planner::joint_path::LegsToTrack;
 use planner::path::AirMoves;
 use planner::path_layout::build_path;

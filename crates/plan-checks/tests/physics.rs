@@ -53,9 +53,9 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
         0.001,
     )
     .unwrap();
-    let rows = planner::constraints::build(&sc.model, &sc.problem, &jp, &[leg], 0.0);
+    let rows = planner::point_rows::build(&sc.model, &sc.problem, &jp, &[leg], 0.0);
     let caps: Vec<f64> = rows.iter().map(|r| r.speed_cap).collect();
-    let limits = planner::constraints::LegConstraints::new(
+    let limits = planner::leg_constraints::LegConstraints::new(
         rows.leg(0),
         &caps,
         Some(0.2),

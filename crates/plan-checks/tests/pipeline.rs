@@ -38,7 +38,7 @@ fn overlapped_pass_equals_track_then_build() {
     )
     .unwrap();
     let serial_rows =
-        planner::constraints::build(&sc.model, &sc.problem, &serial, &cov.legs, lambda);
+        planner::point_rows::build(&sc.model, &sc.problem, &serial, &cov.legs, lambda);
     assert!(cov.legs.len() > 4, "several legs exercise the queue");
     // One thread (each leg's rows as soon as it is tracked), two and three (whatever this
     // machine has: the queue and its workers run).

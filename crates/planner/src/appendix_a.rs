@@ -110,7 +110,7 @@ impl A9 {
 }
 
 /// Speeds V at each point of one leg (points `range` of the joint path).
-pub fn solve(
+pub(crate) fn solve(
     model: &Model,
     problem: &Problem,
     ws: &mut KinState,

@@ -17,7 +17,7 @@ use kinematics::{forward_kinematics, JointVector, KinState};
 
 use crate::assemble::assemble;
 use crate::clearance::LegClearance;
-use crate::constraints::{self, GUARD_BAND_PERCENT};
+use crate::point_rows::{self, GUARD_BAND_PERCENT};
 use crate::error::PlanError;
 use crate::joint_path::{
     check_collisions, reversed, shifted, track_legs, JointPath, JointPathError, LegsToTrack,
@@ -33,7 +33,7 @@ use plan_format::plan::Plan;
 
 /// Extra retract distances (m, beyond [`AirMoves::base_lift`]) tried in turn when the
 /// transfer collides or comes too close to a surface (the air moves' stages go as far).
-pub const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
+pub(crate) const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
 
 /// One end of an arm move: a posture, and where the disc is on a worked surface there (the
 /// first or last sample of a plan), the scenario that plan was planned in: the retract is
@@ -110,7 +110,7 @@ fn try_lift(req: &MoveRequest, ws: &mut KinState, extra: f64) -> Result<Plan, Pl
         0.0
     };
     let line = zmp::guarded_line(problem.limits.critical_percent, guard);
-    let rows = constraints::build(model, problem, &path, &legs, line);
+    let rows = point_rows::build(model, problem, &path, &legs, line);
     let cov = CoveragePath {
         legs,
         first_pass: vec![0],

@@ -91,19 +91,19 @@ fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
 /// Where and how a sample is taken: on leg `leg` (in contact or not), at time `t`, with
 /// ṡ² = `x` and s̈ = `u`, and the margins of its stop.
 #[derive(Debug, Clone, Copy)]
-pub struct SampleAt {
-    pub leg: usize,
-    pub contact: bool,
-    pub t: f64,
-    pub x: f64,
-    pub u: f64,
-    pub stop: Margins,
+pub(crate) struct SampleAt {
+    pub(crate) leg: usize,
+    pub(crate) contact: bool,
+    pub(crate) t: f64,
+    pub(crate) x: f64,
+    pub(crate) u: f64,
+    pub(crate) stop: Margins,
 }
 
 /// The plan sample at path point `p` with rows `r`, taken `at`; and its own margins (not
 /// yet made finite). Takes the support polygon and the number of joints, not a problem: a
 /// replan has none.
-pub fn sample_with(
+pub(crate) fn sample_with(
     polygon: &zmp::SupportPolygon,
     n: usize,
     p: &PathPoint,

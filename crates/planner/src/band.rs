@@ -16,15 +16,15 @@ use crate::point_rows::{actuator_slack, wrench_under, PathRows, PointRows, MIN_N
 use crate::problem::Problem;
 
 /// The rows of every corner of a band, in [`ForceBand::corners`] order.
-pub struct BandRows {
-    pub corners: Vec<Corner>,
-    pub rows: Vec<PathRows>,
+pub(crate) struct BandRows {
+    pub(crate) corners: Vec<Corner>,
+    pub(crate) rows: Vec<PathRows>,
 }
 
 impl BandRows {
     /// The corners' rows along `path` (legs `legs`) from its nominal rows `nominal`, for the
     /// critical line `lambda` (%) the nominal rows keep.
-    pub fn build(
+    pub(crate) fn build(
         model: &Model,
         problem: &Problem,
         band: &ForceBand,
@@ -43,7 +43,7 @@ impl BandRows {
 }
 
 /// The wrench at a point of `leg` at `corner`: none off the surface.
-pub fn corner_wrench(
+pub(crate) fn corner_wrench(
     problem: &Problem,
     corner: &Corner,
     leg: &Leg,

@@ -12,11 +12,11 @@ use plan_format::Exclusion;
 use crate::model::Model;
 use crate::path::{AirMoves, Leg, LegKind, PassCut, ProbedRegion, Uncovered};
 use crate::probe::{differs, postures_at};
-pub use crate::probe::{BRANCH_SEPARATION, MAX_BRANCHES_PER_PASS};
+pub(crate) use crate::probe::{BRANCH_SEPARATION, MAX_BRANCHES_PER_PASS};
 use crate::problem::Problem;
 
 /// Branch tries (each a re-tracking of the path) in one plan, over all passes.
-pub const MAX_BRANCH_TRIES: usize = 16;
+pub(crate) const MAX_BRANCH_TRIES: usize = 16;
 
 /// What was tried on one pass.
 #[derive(Debug, Clone)]
@@ -31,7 +31,7 @@ struct PassSearch {
 
 /// The branch search over a plan's passes, kept across re-trackings.
 #[derive(Debug, Clone, Default)]
-pub struct BranchSearch {
+pub(crate) struct BranchSearch {
     passes: Vec<PassSearch>,
     tries: usize,
 }
@@ -39,11 +39,11 @@ pub struct BranchSearch {
 /// Where a pass failed: the surface point (if known) and the posture the tracker was pulled
 /// towards there.
 struct FailedPass {
-    pub pass: usize,
-    pub at_uv: Option<Vector2<f64>>,
-    pub reference: JointVector,
+    pub(crate) pass: usize,
+    pub(crate) at_uv: Option<Vector2<f64>>,
+    pub(crate) reference: JointVector,
     /// True when the pass already starts its own sub-path (entered by an air move).
-    pub entered_from_air: bool,
+    pub(crate) entered_from_air: bool,
 }
 
 impl BranchSearch {

@@ -9,7 +9,7 @@
 /// The chains of `group` (pass indices in travel order; passes of one column have equal
 /// `c_of`), in the order they start; `interval_of` a pass's workable interval, `steps_to`
 /// whether the zigzag may step from one pass to another.
-pub fn chains(
+pub(crate) fn chains(
     group: &[usize],
     c_of: impl Fn(usize) -> f64,
     interval_of: impl Fn(usize) -> Option<(f64, f64)>,

@@ -21,18 +21,18 @@ use kinematics::{CollisionModel, JointVector, KinState, Part, Plane, Robot};
 
 use crate::joint_path::PathPoint;
 use crate::path::LegKind;
-pub use crate::problem::ClearanceRules;
+pub(crate) use crate::problem::ClearanceRules;
 
 /// A place where a rule is broken.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Shortfall {
+pub(crate) struct Shortfall {
     /// Index of the sample in the leg's points (for a sweep: the segment's first sample).
-    pub point: usize,
-    pub between_samples: bool,
-    pub body: String,
-    pub plane: String,
-    pub distance_m: f64,
-    pub required_m: f64,
+    pub(crate) point: usize,
+    pub(crate) between_samples: bool,
+    pub(crate) body: String,
+    pub(crate) plane: String,
+    pub(crate) distance_m: f64,
+    pub(crate) required_m: f64,
 }
 
 impl std::fmt::Display for Shortfall {
@@ -55,15 +55,15 @@ impl std::fmt::Display for Shortfall {
 
 /// What one leg's check found.
 #[derive(Debug, Clone, Default)]
-pub struct LegClearance {
+pub(crate) struct LegClearance {
     /// Smallest distance of any shape to any plane where the air clearance applies (m;
     /// +inf when it applies nowhere on the leg).
-    pub min_air_m: f64,
+    pub(crate) min_air_m: f64,
     /// Smallest distance of the disc or grinder body to the worked surface in contact (m;
     /// +inf off contact).
-    pub min_contact_m: f64,
+    pub(crate) min_contact_m: f64,
     /// The first rule broken along the leg.
-    pub shortfall: Option<Shortfall>,
+    pub(crate) shortfall: Option<Shortfall>,
 }
 
 /// Required distance of `part` from plane `plane` (index, `work` the worked surface) in a
@@ -87,7 +87,7 @@ enum Rule {
 }
 
 /// Checks one leg's points with a fresh `check` (the state of `ws` is overwritten).
-pub fn check_leg(mut check: LegCheck, ws: &mut KinState, points: &[PathPoint]) -> LegClearance {
+pub(crate) fn check_leg(mut check: LegCheck, ws: &mut KinState, points: &[PathPoint]) -> LegClearance {
     for p in points {
         kinematics::forward_kinematics(check.robot, ws, &p.q);
         check.visit(ws, p);
@@ -96,7 +96,7 @@ pub fn check_leg(mut check: LegCheck, ws: &mut KinState, points: &[PathPoint]) -
 }
 
 /// [`check_leg`] point by point, for callers that already have each point's poses.
-pub struct LegCheck<'a> {
+pub(crate) struct LegCheck<'a> {
     robot: &'a Robot,
     model: &'a CollisionModel,
     planes: &'a [Plane],
@@ -114,7 +114,7 @@ pub struct LegCheck<'a> {
 }
 
 impl<'a> LegCheck<'a> {
-    pub fn new(
+    pub(crate) fn new(
         robot: &'a Robot,
         model: &'a CollisionModel,
         planes: &'a [Plane],
@@ -147,7 +147,7 @@ impl<'a> LegCheck<'a> {
         }
     }
 
-    pub fn finish(self) -> LegClearance {
+    pub(crate) fn finish(self) -> LegClearance {
         self.out
     }
 
@@ -158,7 +158,7 @@ impl<'a> LegCheck<'a> {
     }
 
     /// The next point of the leg, with `ws` at its poses (forward kinematics done).
-    pub fn visit(&mut self, ws: &KinState, p: &PathPoint) {
+    pub(crate) fn visit(&mut self, ws: &KinState, p: &PathPoint) {
         let (robot, model, planes, kind) = (self.robot, self.model, self.planes, self.kind);
         let i = self.index;
         let tool_frame = ws.tool_pose(robot).translation.vector;

@@ -10,12 +10,12 @@ use crate::point_rows::{PathRows, PointRows, STOP_TORQUE_USE};
 
 /// Extra margin (percentage points) the emergency stop keeps on top of the guard band: a stop
 /// brakes hard over a few samples, and the margins along it vary fastest.
-pub const STOP_EXTRA_PERCENT: f64 = 0.3;
+pub(crate) const STOP_EXTRA_PERCENT: f64 = 0.3;
 
 /// Path-parameter distance over which a stop from a point brakes: d_stop of tool travel
 /// (`tool_gain` = tool metres per unit of s, 1 on Cartesian legs), or what is left of the
 /// leg if that is shorter (the stop follows the path and the path ends there).
-pub fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) -> f64 {
+pub(crate) fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: f64) -> f64 {
     (d_stop_m / tool_gain.max(1e-9)).min(s_leg_end - s_i)
 }
 
@@ -40,7 +40,7 @@ fn stop_points(points: &[PathPoint], i: usize, d: f64, mut visit: impl FnMut(f64
 /// linear in v². `rows` and `points` are one leg's, `i` indexes them.
 // The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
-pub fn estop_cap(
+pub(crate) fn estop_cap(
     polygon: &SupportPolygon,
     lim: &ActuatorLimits,
     rows: &[PointRows],
@@ -115,7 +115,7 @@ pub fn estop_cap(
 
 /// The largest share of an actuator limit ([`ActuatorLimits::use_of`]) the stop from point
 /// `i` at speed² `v2` needs (at the points of [`estop_cap`]); at rest, standing still.
-pub fn estop_actuator_use(
+pub(crate) fn estop_actuator_use(
     lim: &ActuatorLimits,
     rows: &[PointRows],
     points: &[PathPoint],
@@ -142,7 +142,7 @@ pub fn estop_actuator_use(
 
 /// `f(leg, point index in the leg, stop distance)` for the stop from every point, in path
 /// order, in one pass over the whole path split over the cores.
-pub fn map_stops<R: Send>(
+pub(crate) fn map_stops<R: Send>(
     d_stop_m: f64,
     jp: &JointPath,
     rows: &PathRows,
@@ -178,7 +178,7 @@ pub fn map_stops<R: Send>(
 
 /// Worst margins reached by the stop from point `i` at speed² `v2` (at the points of
 /// [`estop_cap`]); at rest, the margins standing still.
-pub fn estop_margins(
+pub(crate) fn estop_margins(
     polygon: &SupportPolygon,
     rows: &[PointRows],
     points: &[PathPoint],

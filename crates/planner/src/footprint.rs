@@ -11,10 +11,10 @@ use plan_format::Exclusion;
 
 /// Raster cell size (m): 2 mm, fine enough that the area's error stays well below 0.1 % of a
 /// region (cells are counted by their centres, so the errors along an edge cancel).
-pub const CELL_M: f64 = 0.002;
+pub(crate) const CELL_M: f64 = 0.002;
 
 /// Which cells of the region the disc's footprint covers.
-pub struct Footprint {
+pub(crate) struct Footprint {
     min: Vector2<f64>,
     nu: usize,
     nv: usize,
@@ -23,7 +23,7 @@ pub struct Footprint {
 
 impl Footprint {
     /// An empty footprint over the rectangle `min`–`max` (surface coordinates).
-    pub fn new(min: Vector2<f64>, max: Vector2<f64>) -> Self {
+    pub(crate) fn new(min: Vector2<f64>, max: Vector2<f64>) -> Self {
         let nu = (((max.x - min.x) / CELL_M).round() as usize).max(1);
         let nv = (((max.y - min.y) / CELL_M).round() as usize).max(1);
         Footprint {
@@ -36,7 +36,7 @@ impl Footprint {
 
     /// Leaves out of the count every cell whose centre is outside `shape` (marked covered:
     /// neither missed nor claimed), so that misses count against the region's own area.
-    pub fn restrict_to(&mut self, shape: &crate::region::RegionShape) {
+    pub(crate) fn restrict_to(&mut self, shape: &crate::region::RegionShape) {
         for j in 0..self.nv {
             let v = self.centre(0, j).y;
             let mut inside = vec![false; self.nu];
@@ -65,7 +65,7 @@ impl Footprint {
     }
 
     /// Marks what a disc of radius `r` covers with its centre moving from `a` to `b`.
-    pub fn add_capsule(&mut self, a: &Vector2<f64>, b: &Vector2<f64>, r: f64) {
+    pub(crate) fn add_capsule(&mut self, a: &Vector2<f64>, b: &Vector2<f64>, r: f64) {
         // Strokes and steps run along the surface axes: then each row's covered cells are one
         // interval, found without a distance test per cell.
         const STRAIGHT: f64 = 1e-9;
@@ -119,7 +119,7 @@ impl Footprint {
     }
 
     /// Area of the region the footprint misses (m²).
-    pub fn missed_m2(&self) -> f64 {
+    pub(crate) fn missed_m2(&self) -> f64 {
         self.covered.iter().filter(|c| !**c).count() as f64 * CELL_M * CELL_M
     }
 
@@ -128,7 +128,7 @@ impl Footprint {
     /// a cell keeps it; entries left with nothing are dropped), then one entry per connected
     /// patch of misses no entry claims, with reason [`Exclusion::DiscShape`]; `pass_of`
     /// gives the pass nearest a point.
-    pub fn account(
+    pub(crate) fn account(
         &self,
         entries: Vec<(Uncovered, [Vector2<f64>; 2])>,
         pass_of: impl Fn(&Vector2<f64>) -> usize,
@@ -252,7 +252,7 @@ fn stretch_rect(
 /// Replaces the left-out entries of `cov` by what the disc's footprint along its contact legs
 /// actually misses ([`crate::footprint`]): each entry keeps the misses in its stretch's
 /// rectangle, and the rest of the misses are reported as [`Exclusion::DiscShape`].
-pub fn account_footprint(problem: &Problem, probed: &ProbedRegion, cov: &mut CoveragePath) {
+pub(crate) fn account_footprint(problem: &Problem, probed: &ProbedRegion, cov: &mut CoveragePath) {
     let mut f = Footprint::new(problem.region.min, problem.region.max);
     if let Some(shape) = &problem.region.shape {
         f.restrict_to(shape);

@@ -21,27 +21,27 @@ use crate::problem::Problem;
 use plan_format::Exclusion;
 
 /// Null-space pull towards the seed posture, per metre of path.
-pub const POSTURE_GAIN_PER_M: f64 = 0.3;
+pub(crate) const POSTURE_GAIN_PER_M: f64 = 0.3;
 /// Largest joint step between samples of a joint-space transfer (rad).
-pub const JOINT_STEP_RAD: f64 = 0.001;
+pub(crate) const JOINT_STEP_RAD: f64 = 0.001;
 
 #[derive(Debug, Clone, Copy)]
 pub struct PathPoint {
     /// Arc length from the start of the whole path (m).
-    pub s: f64,
-    pub leg: usize,
+    pub(crate) s: f64,
+    pub(crate) leg: usize,
     pub q: JointVector,
     /// dq/ds and d²q/ds².
-    pub dq: JointVector,
-    pub ddq: JointVector,
-    pub tool: Vector3<f64>,
+    pub(crate) dq: JointVector,
+    pub(crate) ddq: JointVector,
+    pub(crate) tool: Vector3<f64>,
 }
 
 pub struct JointPath {
     pub points: Vec<PathPoint>,
     /// For each leg, the index range of its points (both ends included; consecutive legs
     /// share no point: the junction appears as the end of one and the start of the next).
-    pub leg_ranges: Vec<std::ops::Range<usize>>,
+    pub(crate) leg_ranges: Vec<std::ops::Range<usize>>,
     /// Segment length of each leg (the leg length divided into equal parts, eq. A.1).
     pub leg_ds: Vec<f64>,
 }
@@ -82,7 +82,7 @@ pub enum JointPathError {
 
 impl JointPathError {
     /// The collision `hit` at point `p`.
-    pub fn collision(p: &PathPoint, hit: &kinematics::CollisionHit) -> Self {
+    pub(crate) fn collision(p: &PathPoint, hit: &kinematics::CollisionHit) -> Self {
         JointPathError::Collision {
             at_m: p.s,
             tool: p.tool.into(),
@@ -91,7 +91,7 @@ impl JointPathError {
     }
 
     /// Where the tool was when the joint path failed.
-    pub fn tool(&self) -> Option<[f64; 3]> {
+    pub(crate) fn tool(&self) -> Option<[f64; 3]> {
         match self {
             JointPathError::JointLimit { tool, .. }
             | JointPathError::Collision { tool, .. }
@@ -104,7 +104,7 @@ impl JointPathError {
     }
 
     /// The reason a stretch given up after this failure is reported with.
-    pub fn exclusion(&self) -> Exclusion {
+    pub(crate) fn exclusion(&self) -> Exclusion {
         match self {
             JointPathError::JointLimit { .. } | JointPathError::Lost { .. } => {
                 Exclusion::Unreachable
@@ -121,12 +121,12 @@ impl JointPathError {
 
 /// Joint rate per metre of tool motion beyond which a tracked leg is refused: twice the
 /// probes' limit (the tracked posture may differ from the probed one).
-pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
+pub(crate) const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
 
 /// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
 /// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
 /// path's curvature outgrows any practical segment length.
-pub const MAX_JOINT_RATE_PER_M: f64 = 12.0;
+pub(crate) const MAX_JOINT_RATE_PER_M: f64 = 12.0;
 
 /// The task's error at the pose in `ws`: the tool's position from `target`, and its disc axis
 /// from `tool_axis` (the two tilts; the spin about it is free).
@@ -304,13 +304,13 @@ fn check_joint_rates(pts: &[PathPoint]) -> Result<(), JointPathError> {
 }
 
 /// Largest factor by which a leg's segments are refined below Δs (see [`resolves_curvature`]).
-pub const MAX_REFINEMENT: usize = 16;
+pub(crate) const MAX_REFINEMENT: usize = 16;
 /// Largest change of a joint's q″ from one sample to the next, relative to the largest |q″|
 /// of that joint along the leg (at least [`CURVATURE_FLOOR`]), for the samples to resolve
 /// the joint path.
-pub const MAX_CURVATURE_CHANGE: f64 = 0.25;
+pub(crate) const MAX_CURVATURE_CHANGE: f64 = 0.25;
 /// Scale below which q″ counts as small (rad/m² or m/m²).
-pub const CURVATURE_FLOOR: f64 = 20.0;
+pub(crate) const CURVATURE_FLOOR: f64 = 20.0;
 
 /// Whether the samples resolve the joint path: no joint's q″ changes by more than a quarter
 /// of its peak along the leg from one sample to the next. Near a singularity the arm can
@@ -407,7 +407,7 @@ pub(crate) fn check_collisions(
 }
 
 /// The collision at point `p`, if any, with the state in `ws` already at `p.q`.
-pub fn collision_at(
+pub(crate) fn collision_at(
     model: &Model,
     problem: &Problem,
     ws: &KinState,

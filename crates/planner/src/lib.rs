@@ -13,7 +13,6 @@ pub mod band;
 pub mod branches;
 pub mod chains;
 pub mod clearance;
-pub mod constraints;
 pub mod error;
 pub mod estop;
 pub mod footprint;

@@ -32,9 +32,9 @@ pub struct Row2 {
 /// Relative tolerance of a row's residual (see the module docs).
 pub const TOL: f64 = 1e-12;
 /// Relative size under which a cross product of two rows counts as zero.
-pub const TOL_PARALLEL: f64 = 1e-12;
+pub(crate) const TOL_PARALLEL: f64 = 1e-12;
 /// Bound on |u| that keeps every subproblem bounded.
-pub const U_BOX: f64 = 1e6;
+pub(crate) const U_BOX: f64 = 1e6;
 
 /// No row: a vertex made by the box.
 const NONE: usize = usize::MAX;

@@ -47,7 +47,7 @@ impl Model {
     }
 
     /// `description` with the slider locked at `slider_m` (`None`: free).
-    pub fn new(
+    pub(crate) fn new(
         description: Arc<RobotDescription>,
         slider_m: Option<f64>,
     ) -> Result<Model, ModelError> {
@@ -74,13 +74,13 @@ impl Model {
     }
 
     /// This model with the slider locked at `slider_m` (the description is shared, not copied).
-    pub fn with_slider(&self, slider_m: Option<f64>) -> Result<Model, ModelError> {
+    pub(crate) fn with_slider(&self, slider_m: Option<f64>) -> Result<Model, ModelError> {
         Model::new(self.description.clone(), slider_m)
     }
 
     /// This model grinding with a disc of `diameter_m` (the collision geometry's disc); the
     /// same model if it already does.
-    pub fn with_disc(&self, diameter_m: f64) -> Result<Model, ModelError> {
+    pub(crate) fn with_disc(&self, diameter_m: f64) -> Result<Model, ModelError> {
         if diameter_m == self.description.disc_diameter_m {
             return Ok(self.clone());
         }
@@ -123,13 +123,13 @@ impl Model {
 /// each point's affine terms when the solver needs them, not stored per point.
 #[derive(Debug, Clone, Copy)]
 pub struct ActuatorLimits {
-    pub effort: JointVector,
-    pub accel: JointVector,
-    pub dof: usize,
+    pub(crate) effort: JointVector,
+    pub(crate) accel: JointVector,
+    pub(crate) dof: usize,
 }
 
 impl ActuatorLimits {
-    pub fn of(robot: &kinematics::Robot) -> Self {
+    pub(crate) fn of(robot: &kinematics::Robot) -> Self {
         let mut accel = robot.accel_limit;
         for i in 0..robot.dof() {
             if robot.is_locked(i) {
@@ -145,7 +145,7 @@ impl ActuatorLimits {
 
     /// These limits times `factor` (a replan's transition may relax the actuator rows by
     /// the same percentage as the critical lines).
-    pub fn scaled(&self, factor: f64) -> Self {
+    pub(crate) fn scaled(&self, factor: f64) -> Self {
         ActuatorLimits {
             effort: self.effort * factor,
             accel: self.accel * factor,
@@ -155,7 +155,7 @@ impl ActuatorLimits {
 
     /// The largest share (1 = at a limit) of any joint's effort or acceleration limit that
     /// torques `tau` and joint accelerations `qdd` use.
-    pub fn use_of(&self, tau: &JointVector, qdd: &JointVector) -> f64 {
+    pub(crate) fn use_of(&self, tau: &JointVector, qdd: &JointVector) -> f64 {
         (0..self.dof)
             .map(|k| (tau[k].abs() / self.effort[k]).max(qdd[k].abs() / self.accel[k]))
             .fold(0.0, f64::max)

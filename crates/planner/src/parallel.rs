@@ -4,11 +4,11 @@
 use rayon::prelude::*;
 
 /// Below this many items the work is done on the calling thread (spawning costs more).
-pub const MIN_PARALLEL_ITEMS: usize = 16;
+pub(crate) const MIN_PARALLEL_ITEMS: usize = 16;
 
 /// Threads of the shared pool (the machine's cores unless `RAYON_NUM_THREADS` says
 /// otherwise), used at most 8 at a time.
-pub fn thread_count() -> usize {
+pub(crate) fn thread_count() -> usize {
     rayon::current_num_threads().clamp(1, 8)
 }
 
@@ -24,7 +24,7 @@ pub fn map_chunks<T: Sync, R: Send, W: Clone + Send + Sync>(
 
 /// [`map_chunks`] for items heavy enough (a whole pass of IK probes) to be spread over the
 /// cores from two on.
-pub fn map_heavy_chunks<T: Sync, R: Send, W: Clone + Send + Sync>(
+pub(crate) fn map_heavy_chunks<T: Sync, R: Send, W: Clone + Send + Sync>(
     items: &[T],
     f: impl Fn(&[T], &mut W) -> R + Sync,
     ws: &W,

@@ -13,14 +13,14 @@ use crate::settings::Limits;
 
 /// Height of air moves above the surface (m), at least: retract and approach go this far
 /// along the normal, or [`AIR_MARGIN_M`] beyond the scenario's clearance if that is more.
-pub const AIR_CLEARANCE_M: f64 = 0.03;
+pub(crate) const AIR_CLEARANCE_M: f64 = 0.03;
 /// How much further than the clearance a retract goes (m): the transfer that follows bends
 /// the tool's path, and the clearance must hold over the swept motion too.
-pub const AIR_MARGIN_M: f64 = 0.01;
+pub(crate) const AIR_MARGIN_M: f64 = 0.01;
 /// Spacing of the stability probes along each pass (m).
 pub use plan_format::{LegKind, SubPathInfo, Uncovered};
 
-pub const PROBE_SPACING_M: f64 = 0.02;
+pub(crate) const PROBE_SPACING_M: f64 = 0.02;
 
 /// How the air moves between sub-paths are laid out: a transfer that came too close to a
 /// surface is tried again retracted further and through a via posture further out (the
@@ -29,42 +29,42 @@ pub const PROBE_SPACING_M: f64 = 0.02;
 pub struct AirMoves {
     /// (sub-path, stage): the air move to that sub-path uses `AIR_STAGES[stage]`. A sub-path
     /// is named by its first pass here (splits renumber the sub-paths, not their passes).
-    pub stage: Vec<(usize, usize)>,
+    pub(crate) stage: Vec<(usize, usize)>,
     /// (sub-path, why): sub-paths no air move can reach safely.
-    pub dropped: Vec<(usize, String)>,
+    pub(crate) dropped: Vec<(usize, String)>,
     /// Passes shortened where the joint path could not follow them (in order).
-    pub cuts: Vec<PassCut>,
+    pub(crate) cuts: Vec<PassCut>,
     /// Passes entered by an air move instead of a step (the step there could not be
     /// tracked): each starts a new sub-path.
-    pub splits: Vec<usize>,
+    pub(crate) splits: Vec<usize>,
     /// Passes whose split found no safe air move: their step is cut back instead.
-    pub unsplittable: Vec<usize>,
+    pub(crate) unsplittable: Vec<usize>,
     /// (pass, posture): the sub-path starting at that pass (entered by an air move) works in
     /// the branch of that reference posture instead of the path's; tried where the joint
     /// path could not follow the pass in the branch it came in with.
-    pub branches: Vec<(usize, JointVector)>,
+    pub(crate) branches: Vec<(usize, JointVector)>,
 }
 
 /// A pass shortened after tracking failed on it: what is left of its interval along the
 /// stroke axis (`None`: nothing), and the stretch given up.
 #[derive(Debug, Clone)]
-pub struct PassCut {
-    pub pass: usize,
-    pub keep: Option<(f64, f64)>,
-    pub lost: Uncovered,
+pub(crate) struct PassCut {
+    pub(crate) pass: usize,
+    pub(crate) keep: Option<(f64, f64)>,
+    pub(crate) lost: Uncovered,
 }
 
 /// An air move's shape: extra retract distance beyond [`AirMoves::base_lift`] (m), and the
 /// stand-off of the transfer's via posture beyond the retract height, above the middle of
 /// the transfer's ends (m; 0: straight in joint space, no via).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AirStage {
-    pub extra_lift_m: f64,
-    pub via_m: f64,
+pub(crate) struct AirStage {
+    pub(crate) extra_lift_m: f64,
+    pub(crate) via_m: f64,
 }
 
 /// The stages tried in turn for a transfer that fails.
-pub const AIR_STAGES: [AirStage; 6] = [
+pub(crate) const AIR_STAGES: [AirStage; 6] = [
     AirStage {
         extra_lift_m: 0.0,
         via_m: 0.0,
@@ -93,12 +93,12 @@ pub const AIR_STAGES: [AirStage; 6] = [
 
 impl AirMoves {
     /// Retract distance of the first stage (m).
-    pub fn base_lift(limits: &Limits) -> f64 {
+    pub(crate) fn base_lift(limits: &Limits) -> f64 {
         AIR_CLEARANCE_M.max(limits.clearance_m + AIR_MARGIN_M)
     }
 
     /// The stage index of the air move to sub-path `g`.
-    pub fn stage_of(&self, g: usize) -> usize {
+    pub(crate) fn stage_of(&self, g: usize) -> usize {
         self.stage
             .iter()
             .rev()
@@ -107,12 +107,12 @@ impl AirMoves {
     }
 
     /// The stage of the air move to sub-path `g`.
-    pub fn stage(&self, g: usize) -> AirStage {
+    pub(crate) fn stage(&self, g: usize) -> AirStage {
         AIR_STAGES[self.stage_of(g).min(AIR_STAGES.len() - 1)]
     }
 
     /// The reference posture of the sub-path starting at pass `k`, where it has its own.
-    pub fn branch_of(&self, k: usize) -> Option<JointVector> {
+    pub(crate) fn branch_of(&self, k: usize) -> Option<JointVector> {
         self.branches.iter().find(|(p, _)| *p == k).map(|(_, q)| *q)
     }
 
@@ -120,7 +120,7 @@ impl AirMoves {
     /// that sub-path left out with `why`.
     /// A sub-path that only a split made is not dropped: the split is undone, and the step it
     /// replaced is cut back instead (the next failure of that step does it).
-    pub fn escalate(&mut self, g: usize, why: String) {
+    pub(crate) fn escalate(&mut self, g: usize, why: String) {
         let next = self.stage_of(g) + 1;
         if next < AIR_STAGES.len() {
             self.stage.push((g, next));
@@ -179,10 +179,10 @@ impl Leg {
         }
     }
 
-    pub fn contact(&self) -> bool {
+    pub(crate) fn contact(&self) -> bool {
         matches!(self.kind, LegKind::Stroke | LegKind::Step)
     }
-    pub fn length(&self) -> f64 {
+    pub(crate) fn length(&self) -> f64 {
         (self.end - self.start).norm()
     }
 }
@@ -191,13 +191,13 @@ pub struct CoveragePath {
     pub legs: Vec<Leg>,
     /// The first pass of each sub-path a leg's `sub_path` indexes (dropped ones included),
     /// which names it in [`AirMoves`].
-    pub first_pass: Vec<usize>,
-    pub sub_paths: Vec<SubPathInfo>,
-    pub uncovered: Vec<Uncovered>,
+    pub(crate) first_pass: Vec<usize>,
+    pub(crate) sub_paths: Vec<SubPathInfo>,
+    pub(crate) uncovered: Vec<Uncovered>,
     /// Region area the disc centre path is meant to cover (m²).
-    pub region_area_m2: f64,
+    pub(crate) region_area_m2: f64,
     /// What the split logic decided, for the summary.
-    pub split_note: String,
+    pub(crate) split_note: String,
     /// IK seed at the path's first point.
     pub start_q: JointVector,
     /// Posture the redundancy is pulled towards all along.
@@ -241,38 +241,38 @@ pub struct ProbedRegion {
 
 impl ProbedRegion {
     /// The pass `k`'s coordinate along the step axis and its interval along the stroke axis.
-    pub fn pass(&self, k: usize) -> (f64, Option<(f64, f64)>) {
+    pub(crate) fn pass(&self, k: usize) -> (f64, Option<(f64, f64)>) {
         (self.passes[k].c, self.passes[k].interval)
     }
 
     /// Surface coordinates of (step coordinate `c`, stroke coordinate `a`).
-    pub fn uv(&self, c: f64, a: f64) -> Vector2<f64> {
+    pub(crate) fn uv(&self, c: f64, a: f64) -> Vector2<f64> {
         self.geometry.step_axis * c + self.geometry.stroke_axis * a
     }
 
     /// Stroke coordinate of surface point `uv`.
-    pub fn stroke_coordinate(&self, uv: &Vector2<f64>) -> f64 {
+    pub(crate) fn stroke_coordinate(&self, uv: &Vector2<f64>) -> f64 {
         uv.dot(&self.geometry.stroke_axis)
     }
 
     /// The path's reference posture: best-conditioned at the region's centre.
-    pub fn reference_q(&self) -> JointVector {
+    pub(crate) fn reference_q(&self) -> JointVector {
         self.reference
     }
 
     /// The reference posture of pass `k`'s branch where probing found it workable further
     /// in another than the path's.
-    pub fn branch_of(&self, k: usize) -> Option<JointVector> {
+    pub(crate) fn branch_of(&self, k: usize) -> Option<JointVector> {
         self.branches.iter().find(|(p, _)| *p == k).map(|(_, q)| *q)
     }
 
-    pub fn band(&self, k: usize) -> f64 {
+    pub(crate) fn band(&self, k: usize) -> f64 {
         self.bands[k].1 - self.bands[k].0
     }
 
     /// The pass whose strip holds surface point `uv` (the nearest at the region's sides),
     /// of a strip's several passes the one whose stretch is nearest.
-    pub fn pass_at(&self, uv: &Vector2<f64>) -> usize {
+    pub(crate) fn pass_at(&self, uv: &Vector2<f64>) -> usize {
         let c = uv.dot(&self.geometry.step_axis);
         let first = self
             .bands

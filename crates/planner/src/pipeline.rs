@@ -22,14 +22,14 @@ use crate::problem::Problem;
 pub struct Tracked {
     pub path: JointPath,
     pub rows: PathRows,
-    pub clearance: Vec<LegClearance>,
+    pub(crate) clearance: Vec<LegClearance>,
     /// For a force band, the rows of its corners (the planner adds them once the path is
     /// final).
-    pub band: Option<crate::band::BandRows>,
+    pub(crate) band: Option<crate::band::BandRows>,
 }
 
 /// Why tracking failed, and on which leg.
-pub type LegFailure = (usize, JointPathError);
+pub(crate) type LegFailure = (usize, JointPathError);
 
 /// The clearance shortfall of a checked leg as an error.
 fn clearance_error(c: &LegClearance, points: &[PathPoint]) -> Option<JointPathError> {

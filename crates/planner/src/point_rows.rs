@@ -10,26 +10,26 @@ use crate::joint_path::{JointPath, PathPoint};
 use crate::model::{ActuatorLimits, Model};
 use crate::path::Leg;
 use crate::problem::Problem;
-pub use crate::row_source::MAX_TORQUE_ROWS;
+pub(crate) use crate::row_source::MAX_TORQUE_ROWS;
 
 /// The optimal mode plans this far inside the critical lines (percentage points) so that
 /// the ZMP between samples (where rows are not evaluated) stays inside them too.
 pub const GUARD_BAND_PERCENT: f64 = 0.2;
 /// Fraction of each joint's speed limit the plan uses at its samples, so that the joint
 /// speeds between samples (which vary with the path's curvature) stay within the limit.
-pub const JOINT_SPEED_USE: f64 = 0.999;
+pub(crate) const JOINT_SPEED_USE: f64 = 0.999;
 /// Smallest vertical ground reaction accepted (N): well away from lift-off.
-pub const MIN_NORMAL_FORCE_N: f64 = 50.0;
+pub(crate) const MIN_NORMAL_FORCE_N: f64 = 50.0;
 /// Fraction of each joint's effort (and acceleration) limit the plan uses at its samples,
 /// so that the torques between samples (which curve with the path) stay within the limit:
 /// the sub-region property test found a stretch of `stress.yaml` where the full limit at the
 /// samples gave 330.00096 N·m between them against 330 (2.9e-6 over, verify allows 1e-6);
 /// 1e-4 leaves thirty times that.
-pub const TORQUE_USE: f64 = 0.9999;
+pub(crate) const TORQUE_USE: f64 = 0.9999;
 /// Fraction used along an emergency stop: the planner evaluates a stop at the samples it
 /// passes, verify at 9 interpolated points, and a hard stop near a singularity went 1.3e-6
 /// above the limit between samples.
-pub const STOP_TORQUE_USE: f64 = 0.999;
+pub(crate) const STOP_TORQUE_USE: f64 = 0.999;
 
 /// Constraints at one path point.
 #[derive(Debug, Clone, Copy)]
@@ -37,15 +37,15 @@ pub struct PointRows {
     /// ZMP rows, with the joint torques' affine terms.
     pub zmp: ZmpRows,
     /// q′ and q″ of the joint path (joint accelerations are q′s̈ + q″ṡ²).
-    pub dq: JointVector,
-    pub ddq: JointVector,
+    pub(crate) dq: JointVector,
+    pub(crate) ddq: JointVector,
     /// How much `max(s̈-coefficient scale, 1)·ṡ²` a stop may reach here before any actuator
     /// row could bind: min over joints of (use·limit − |value at rest|) / (|s̈ coef| + |ṡ² coef|).
     /// A stop whose bound stays below it skips the actuator rows (an exact shortcut).
     pub actuator_slack: f64,
     /// Cap on ṡ² from tool and joint speeds.
     pub speed_cap: f64,
-    pub wrench: Wrench,
+    pub(crate) wrench: Wrench,
     /// Tool velocity per unit ṡ: J_v(q)·q′.
     pub tool_dir: nalgebra::Vector3<f64>,
 }
@@ -54,7 +54,7 @@ impl PointRows {
     /// The actuator rows at this point: |τ_i| ≤ `use_fraction`·effort_i for every joint with
     /// a finite effort limit, and |q′_i s̈ + q″_i ṡ²| ≤ `use_fraction`·a_i for every joint with
     /// an acceleration limit (at most [`MAX_TORQUE_ROWS`]).
-    pub fn actuator_rows(
+    pub(crate) fn actuator_rows(
         &self,
         lim: &ActuatorLimits,
         use_fraction: f64,
@@ -81,7 +81,7 @@ impl PointRows {
 
 /// See [`PointRows::actuator_slack`]: for |v₀ + a·s̈ + b·ṡ²| ≤ L with |s̈| ≤ g·ṡ²
 /// (g ≥ 1 the stop's deceleration per unit ṡ²), no row binds while g·ṡ² ≤ (L − |v₀|)/(|a| + |b|).
-pub fn actuator_slack(
+pub(crate) fn actuator_slack(
     lim: &ActuatorLimits,
     t: &zmp::TorqueTerms,
     dq: &JointVector,
@@ -124,7 +124,7 @@ pub struct PathRows {
 
 impl PathRows {
     /// Rows of consecutive legs, in path order.
-    pub fn from_legs(legs: Vec<Vec<PointRows>>) -> Self {
+    pub(crate) fn from_legs(legs: Vec<Vec<PointRows>>) -> Self {
         let mut starts = Vec::with_capacity(legs.len());
         let mut len = 0;
         for leg in &legs {
@@ -135,7 +135,7 @@ impl PathRows {
     }
 
     /// Rows of the whole path in path order, split into legs at `leg_ranges`.
-    pub fn split(all: Vec<PointRows>, leg_ranges: &[std::ops::Range<usize>]) -> Self {
+    pub(crate) fn split(all: Vec<PointRows>, leg_ranges: &[std::ops::Range<usize>]) -> Self {
         Self::from_legs(leg_ranges.iter().map(|r| all[r.clone()].to_vec()).collect())
     }
 
@@ -148,7 +148,7 @@ impl PathRows {
         self.len
     }
 
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.len == 0
     }
 
@@ -168,12 +168,12 @@ impl std::ops::Index<usize> for PathRows {
 }
 
 /// Wrench at a point of `leg`.
-pub fn leg_wrench(problem: &Problem, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
+pub(crate) fn leg_wrench(problem: &Problem, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
     wrench_under(&problem.site.surface, &problem.process, leg, tool)
 }
 
 /// Wrench at a point of `leg` under process `process` (a band's corner, or the scenario's).
-pub fn wrench_under(
+pub(crate) fn wrench_under(
     surface: &zmp::Surface,
     process: &zmp::ProcessParams,
     leg: &Leg,
@@ -217,7 +217,7 @@ fn build_chunk(
 }
 
 /// Rows at one path point; leaves `ws` at the point's forward kinematics (poses of `p.q`).
-pub fn point_rows(
+pub(crate) fn point_rows(
     model: &Model,
     problem: &Problem,
     ws: &mut KinState,
@@ -232,17 +232,17 @@ pub fn point_rows(
 /// What the rows at a point are made of besides the point and its wrench: a scenario's, or
 /// a plan's when it is replanned.
 #[derive(Clone, Copy)]
-pub struct RowContext<'a> {
-    pub robot: &'a kinematics::Robot,
-    pub polygon: &'a SupportPolygon,
-    pub actuators: &'a ActuatorLimits,
-    pub tool_speed_m_s: f64,
+pub(crate) struct RowContext<'a> {
+    pub(crate) robot: &'a kinematics::Robot,
+    pub(crate) polygon: &'a SupportPolygon,
+    pub(crate) actuators: &'a ActuatorLimits,
+    pub(crate) tool_speed_m_s: f64,
     /// Critical line the rows keep (%, guard band included).
-    pub lambda: f64,
+    pub(crate) lambda: f64,
 }
 
 impl<'a> RowContext<'a> {
-    pub fn of(model: &'a Model, problem: &'a Problem, lambda: f64) -> Self {
+    pub(crate) fn of(model: &'a Model, problem: &'a Problem, lambda: f64) -> Self {
         RowContext {
             robot: &model.robot,
             polygon: &model.polygon,
@@ -253,7 +253,7 @@ impl<'a> RowContext<'a> {
     }
 
     /// Rows at `p` under `wrench`; leaves `ws` at the point's forward kinematics.
-    pub fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
+    pub(crate) fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
         let robot = self.robot;
         let zmp = zmp_rows(
             robot,
@@ -281,7 +281,7 @@ impl<'a> RowContext<'a> {
 
 /// Cap on ṡ² from the tool speed limit and the joints' speed limits at a point whose tool
 /// moves `tool_dir` per unit ṡ and whose joints `dq`.
-pub fn speed_cap(
+pub(crate) fn speed_cap(
     robot: &kinematics::Robot,
     tool_speed_m_s: f64,
     tool_dir: &nalgebra::Vector3<f64>,

@@ -5,11 +5,11 @@
 use nalgebra::Vector2;
 
 /// Coordinates closer than this are one (m).
-pub const EPS: f64 = 1e-9;
+pub(crate) const EPS: f64 = 1e-9;
 
 /// The most vertices a polygon may have: the simplicity check compares every pair of edges
 /// and every pass meets every edge, so a huge list would stall the planner, not inform it.
-pub const MAX_VERTICES: usize = 1000;
+pub(crate) const MAX_VERTICES: usize = 1000;
 
 /// A closed polygon: the last vertex joins the first; simple (checked by [`check_simple`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -19,13 +19,13 @@ pub struct Polygon {
 
 /// Why a vertex list is not a simple polygon: `vertex` names the offending one.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PolygonFault {
-    pub vertex: Option<usize>,
-    pub reason: String,
+pub(crate) struct PolygonFault {
+    pub(crate) vertex: Option<usize>,
+    pub(crate) reason: String,
 }
 
 /// A closed interval [lo, hi] along a line.
-pub type Interval = (f64, f64);
+pub(crate) type Interval = (f64, f64);
 
 impl Polygon {
     /// The rectangle `lo`–`hi`, counter-clockwise from `lo`.
@@ -41,13 +41,13 @@ impl Polygon {
     }
 
     /// The edges (start, end), the closing one last.
-    pub fn edges(&self) -> impl Iterator<Item = (Vector2<f64>, Vector2<f64>)> + '_ {
+    pub(crate) fn edges(&self) -> impl Iterator<Item = (Vector2<f64>, Vector2<f64>)> + '_ {
         let n = self.vertices.len();
         (0..n).map(move |i| (self.vertices[i], self.vertices[(i + 1) % n]))
     }
 
     /// Shoelace area, positive counter-clockwise.
-    pub fn signed_area(&self) -> f64 {
+    pub(crate) fn signed_area(&self) -> f64 {
         0.5 * self
             .edges()
             .map(|(p, q)| p.x * q.y - q.x * p.y)
@@ -86,7 +86,7 @@ impl Polygon {
     /// The parts of the line {x · `step` = c} inside the polygon, as intervals of x · `stroke`
     /// (`step`, `stroke`: the unit surface axes). A line through a vertex or along an edge
     /// counts as inside there (the even-odd crossings of the line nudged either way, united).
-    pub fn line_intervals(
+    pub(crate) fn line_intervals(
         &self,
         step: &Vector2<f64>,
         stroke: &Vector2<f64>,
@@ -115,7 +115,7 @@ impl Polygon {
 }
 
 /// The union of `intervals` as disjoint sorted intervals.
-pub fn union(mut intervals: Vec<Interval>) -> Vec<Interval> {
+pub(crate) fn union(mut intervals: Vec<Interval>) -> Vec<Interval> {
     intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out: Vec<Interval> = Vec::with_capacity(intervals.len());
     for (lo, hi) in intervals {
@@ -128,7 +128,7 @@ pub fn union(mut intervals: Vec<Interval>) -> Vec<Interval> {
 }
 
 /// `set` (disjoint, sorted) with the open interval `cut` taken out.
-pub fn subtract(set: &[Interval], (lo, hi): Interval) -> Vec<Interval> {
+pub(crate) fn subtract(set: &[Interval], (lo, hi): Interval) -> Vec<Interval> {
     let mut out = Vec::with_capacity(set.len() + 1);
     for &(a, b) in set {
         if hi <= a || lo >= b {
@@ -146,7 +146,7 @@ pub fn subtract(set: &[Interval], (lo, hi): Interval) -> Vec<Interval> {
 }
 
 /// `a` ∩ `b` (both disjoint, sorted).
-pub fn intersect(a: &[Interval], b: &[Interval]) -> Vec<Interval> {
+pub(crate) fn intersect(a: &[Interval], b: &[Interval]) -> Vec<Interval> {
     let mut out = Vec::new();
     for &(a0, a1) in a {
         for &(b0, b1) in b {
@@ -159,7 +159,7 @@ pub fn intersect(a: &[Interval], b: &[Interval]) -> Vec<Interval> {
     union(out)
 }
 
-pub fn point_segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+pub(crate) fn point_segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
     let d = b - a;
     let len2 = d.norm_squared();
     let t = if len2 > 0.0 {
@@ -171,7 +171,7 @@ pub fn point_segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f6
 }
 
 /// Whether the closed segments a–b and c–d share a point.
-pub fn segments_touch(
+pub(crate) fn segments_touch(
     a: &Vector2<f64>,
     b: &Vector2<f64>,
     c: &Vector2<f64>,
@@ -208,7 +208,7 @@ pub fn segments_touch(
 }
 
 /// Distance between the segments a–b and c–d.
-pub fn segment_distance(
+pub(crate) fn segment_distance(
     a: &Vector2<f64>,
     b: &Vector2<f64>,
     c: &Vector2<f64>,
@@ -226,7 +226,7 @@ pub fn segment_distance(
 /// Checks `vertices` form a simple polygon: at least three, finite, no repeated neighbour,
 /// no two edges touching but neighbours at their shared vertex, a non-zero area. Returns it
 /// counter-clockwise.
-pub fn check_simple(vertices: &[[f64; 2]]) -> Result<Polygon, PolygonFault> {
+pub(crate) fn check_simple(vertices: &[[f64; 2]]) -> Result<Polygon, PolygonFault> {
     let fault = |vertex: Option<usize>, reason: String| PolygonFault { vertex, reason };
     if vertices.len() < 3 {
         return Err(fault(

@@ -17,23 +17,23 @@ use crate::settings::Mode;
 
 pub use plan_format::Exclusion;
 
-pub use crate::joint_path::MAX_JOINT_RATE_PER_M;
+pub(crate) use crate::joint_path::MAX_JOINT_RATE_PER_M;
 
 /// What a probe found at one point.
 #[derive(Debug, Clone, Copy)]
 pub struct Probe {
     pub q: JointVector,
-    pub static_margins: Margins,
+    pub(crate) static_margins: Margins,
 }
 
 /// IK iterations a probe may take.
-pub const PROBE_IK_ITERATIONS: usize = 40;
+pub(crate) const PROBE_IK_ITERATIONS: usize = 40;
 
 /// Restarts tried before a point is declared unreachable or colliding.
-pub const PROBE_RESTARTS: usize = 24;
+pub(crate) const PROBE_RESTARTS: usize = 24;
 
 /// Seeds tried for the reference posture.
-pub const REFERENCE_SEEDS: usize = 48;
+pub(crate) const REFERENCE_SEEDS: usize = 48;
 
 /// The posture the redundancy is pulled towards: of the collision-free IK solutions at `uv`
 /// from the home posture and from spread seeds, the best-conditioned one (largest inverse
@@ -50,7 +50,7 @@ pub fn reference_posture(
 /// The collision-free IK solutions at `uv` from the home posture and from spread seeds
 /// ([`REFERENCE_SEEDS`]), best-conditioned first (ties to the earlier seed). Several may be
 /// the same posture.
-pub fn postures_at(model: &Model, problem: &Problem, uv: &Vector2<f64>) -> Vec<JointVector> {
+pub(crate) fn postures_at(model: &Model, problem: &Problem, uv: &Vector2<f64>) -> Vec<JointVector> {
     let target = tool_target(&problem.site, &problem.site.surface.point(uv));
     let scene = collision_scene(&problem.site, model);
     let seeds: Vec<usize> = (0..=REFERENCE_SEEDS).collect();
@@ -501,14 +501,14 @@ fn workable(
 }
 
 /// Branches tried for one pass (re-seeding in its own branch included).
-pub const MAX_BRANCHES_PER_PASS: usize = 4;
+pub(crate) const MAX_BRANCHES_PER_PASS: usize = 4;
 /// Two reference postures count as different branches when some free joint differs by more
 /// than this (rad, or m for a slider).
-pub const BRANCH_SEPARATION: f64 = 0.3;
+pub(crate) const BRANCH_SEPARATION: f64 = 0.3;
 
 /// The best-conditioned postures at `uv` in other branches than `reference`'s and each
 /// other's, at most [`MAX_BRANCHES_PER_PASS`] − 1.
-pub fn distinct_branches(
+pub(crate) fn distinct_branches(
     model: &Model,
     problem: &Problem,
     uv: &Vector2<f64>,

@@ -22,7 +22,7 @@ pub struct Site {
 
 impl Site {
     /// Where the robot's centre line (S) meets the surface, in surface coordinates.
-    pub fn robot_centre_uv(&self) -> Vector2<f64> {
+    pub(crate) fn robot_centre_uv(&self) -> Vector2<f64> {
         self.surface.coordinates(&Vector3::zeros())
     }
 }
@@ -45,14 +45,14 @@ pub struct Region {
 pub struct Tool {
     pub disc_diameter_m: f64,
     /// How much neighbouring passes overlap (m).
-    pub overlap_m: f64,
+    pub(crate) overlap_m: f64,
 }
 
 /// A validated planning task.
 #[derive(Debug, Clone)]
 pub struct Problem {
     /// What the plan records as its scenario: the file's path, or a request's name.
-    pub name: String,
+    pub(crate) name: String,
     pub site: Site,
     pub region: Region,
     pub tool: Tool,
@@ -62,14 +62,14 @@ pub struct Problem {
     pub band: Option<ForceBand>,
     pub limits: Limits,
     pub mode: Mode,
-    pub split: Split,
-    pub stroke: Stroke,
+    pub(crate) split: Split,
+    pub(crate) stroke: Stroke,
     pub map: MapSettings,
 }
 
 impl Problem {
     /// What the clearance checks demand.
-    pub fn clearance_rules(&self) -> ClearanceRules {
+    pub(crate) fn clearance_rules(&self) -> ClearanceRules {
         ClearanceRules {
             clearance_m: self.limits.clearance_m,
             contact_tolerance_m: self.limits.contact_tolerance_m,
@@ -79,9 +79,9 @@ impl Problem {
 
 /// How a leg may approach the planes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClearanceRules {
+pub(crate) struct ClearanceRules {
     /// Distance everything keeps from every plane in the air (m).
-    pub clearance_m: f64,
+    pub(crate) clearance_m: f64,
     /// How far the disc and grinder body may reach behind the worked surface (m).
-    pub contact_tolerance_m: f64,
+    pub(crate) contact_tolerance_m: f64,
 }

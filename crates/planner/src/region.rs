@@ -12,7 +12,7 @@ use nalgebra::Vector2;
 use crate::polygon::{intersect, subtract, union, Interval, Polygon, EPS};
 
 /// Pass stretches shorter than this are not kept (m): the disc would only dab a spot.
-pub const MIN_STRETCH_M: f64 = 1e-6;
+pub(crate) const MIN_STRETCH_M: f64 = 1e-6;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct RegionShape {
@@ -27,7 +27,7 @@ type ClearedEdge = (Vector2<f64>, Vector2<f64>, f64);
 
 impl RegionShape {
     /// The bounding box [min, max]: the outline's, within the clip rectangle.
-    pub fn bbox(&self) -> (Vector2<f64>, Vector2<f64>) {
+    pub(crate) fn bbox(&self) -> (Vector2<f64>, Vector2<f64>) {
         let (lo, hi) = self.outline.bbox();
         match self.clip {
             Some((a, b)) => (lo.sup(&a), hi.inf(&b)),
@@ -36,7 +36,7 @@ impl RegionShape {
     }
 
     /// As the plan file records it.
-    pub fn to_info(&self) -> plan_format::plan::RegionPolygon {
+    pub(crate) fn to_info(&self) -> plan_format::plan::RegionPolygon {
         let pts = |p: &Polygon| p.vertices.iter().map(|v| [v.x, v.y]).collect();
         plan_format::plan::RegionPolygon {
             outline: pts(&self.outline),
@@ -57,7 +57,7 @@ impl RegionShape {
     }
 
     /// The parts of the line {x · `step` = c} in the region, as intervals of x · `stroke`.
-    pub fn line_intervals(
+    pub(crate) fn line_intervals(
         &self,
         step: &Vector2<f64>,
         stroke: &Vector2<f64>,
@@ -117,7 +117,7 @@ impl RegionShape {
     /// Where on the line {x · `step` = c} a disc of radius `r` may have its centre, as
     /// intervals of x · `stroke`: in the region, and closer than `r` less the edge's
     /// overrun to no edge.
-    pub fn pass_intervals(
+    pub(crate) fn pass_intervals(
         &self,
         step: &Vector2<f64>,
         stroke: &Vector2<f64>,
@@ -148,7 +148,7 @@ impl RegionShape {
 
     /// Whether a disc of radius `r` moving from `p` to `q` stays in the region: the segment
     /// is in it and no closer than `r` less the edge's overrun to any edge.
-    pub fn segment_clear(
+    pub(crate) fn segment_clear(
         &self,
         p: &Vector2<f64>,
         q: &Vector2<f64>,
@@ -179,7 +179,7 @@ impl RegionShape {
     /// the strokes (a keep-out's, an outline's edge off the bounding box), a disc radius
     /// off them on the side the region is: uniformly spaced passes leave a strip beside
     /// such a side.
-    pub fn side_columns(&self, step: &Vector2<f64>, r: f64) -> Vec<f64> {
+    pub(crate) fn side_columns(&self, step: &Vector2<f64>, r: f64) -> Vec<f64> {
         let (lo, hi) = self.bbox();
         let (c_lo, c_hi) = (lo.dot(step), hi.dot(step));
         let mut edges: Vec<(Vector2<f64>, Vector2<f64>)> = self
@@ -255,7 +255,7 @@ impl RegionShape {
     }
 
     /// The region's intervals along the horizontal line v = `v` (a raster row), in u.
-    pub fn row(&self, v: f64) -> Vec<Interval> {
+    pub(crate) fn row(&self, v: f64) -> Vec<Interval> {
         let intervals = self.line_intervals(&Vector2::new(0.0, 1.0), &Vector2::new(1.0, 0.0), v);
         union(intervals)
     }

@@ -39,7 +39,7 @@ pub fn resample_on(model: &model::Model, plan: &Plan, rate_hz: f64) -> Result<Pl
 }
 
 /// [`resample`] with the plan's robot already in `c`.
-pub fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, ModelError> {
+pub(crate) fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, ModelError> {
     let src = sources(plan)?;
     let mut out = Vec::new();
     let Some(last) = src.last() else {
@@ -101,7 +101,7 @@ pub fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, Mod
 /// The state of `plan` at instant `t` (the plan's clock), interpolated as `verify` does and with
 /// its margins, torques and stop margins evaluated directly; `None` outside the plan's span or
 /// for a plan without samples.
-pub fn state_at(c: &mut Ctx, plan: &Plan, t: f64) -> Result<Option<Sample>, ModelError> {
+pub(crate) fn state_at(c: &mut Ctx, plan: &Plan, t: f64) -> Result<Option<Sample>, ModelError> {
     let src = sources(plan)?;
     let (Some(first), Some(last)) = (src.first(), src.last()) else {
         return Ok(None);

@@ -11,13 +11,13 @@ use zmp::{LinearRow, RowCapacity};
 /// rows of four parameter corners (a band over normal force and friction, see
 /// `docs/robust-band.md`).
 /// Most actuator rows at a point: two per joint for torques, two for accelerations.
-pub const MAX_TORQUE_ROWS: usize = 4 * kinematics::MAX_DOF;
-pub const POINT_ROWS: usize = 4 * (zmp::rows::MAX_ROWS + MAX_TORQUE_ROWS);
+pub(crate) const MAX_TORQUE_ROWS: usize = 4 * kinematics::MAX_DOF;
+pub(crate) const POINT_ROWS: usize = 4 * (zmp::rows::MAX_ROWS + MAX_TORQUE_ROWS);
 
 /// The rows of one point, in the order the sources wrote them. Fixed capacity, no
 /// allocation: one buffer serves a whole pass.
 #[derive(Debug, Clone)]
-pub struct RowBuf {
+pub(crate) struct RowBuf {
     rows: [LinearRow; POINT_ROWS],
     len: usize,
 }
@@ -35,27 +35,27 @@ impl RowBuf {
     /// Appends a row. A [`RowSet`] checks its sources' [`RowSource::max_rows`] against
     /// [`POINT_ROWS`] when it is made, so this fits; a source that writes more than it
     /// declared panics on the index here (a bug), it never loses a row.
-    pub fn push(&mut self, row: LinearRow) {
+    pub(crate) fn push(&mut self, row: LinearRow) {
         self.rows[self.len] = row;
         self.len += 1;
     }
 
-    pub fn extend_from_slice(&mut self, rows: &[LinearRow]) {
+    pub(crate) fn extend_from_slice(&mut self, rows: &[LinearRow]) {
         self.rows[self.len..self.len + rows.len()].copy_from_slice(rows);
         self.len += rows.len();
     }
 
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.len = 0;
     }
 
-    pub fn as_slice(&self) -> &[LinearRow] {
+    pub(crate) fn as_slice(&self) -> &[LinearRow] {
         &self.rows[..self.len]
     }
 }
 
 /// One kind of limit as rows at every point of a leg (indexed from the leg's first point).
-pub trait RowSource: Sync {
+pub(crate) trait RowSource: Sync {
     /// Most rows [`RowSource::rows`] writes at any point.
     fn max_rows(&self) -> usize;
 
@@ -91,7 +91,7 @@ pub struct RowSet<'a> {
 impl<'a> RowSet<'a> {
     /// The sources over a leg of `len` points; a typed error when their rows could exceed
     /// a point's buffer.
-    pub fn new(sources: Vec<&'a dyn RowSource>, len: usize) -> Result<Self, RowCapacity> {
+    pub(crate) fn new(sources: Vec<&'a dyn RowSource>, len: usize) -> Result<Self, RowCapacity> {
         let needed: usize = sources.iter().map(|s| s.max_rows()).sum();
         if needed > POINT_ROWS {
             return Err(RowCapacity {
@@ -104,17 +104,17 @@ impl<'a> RowSet<'a> {
     }
 
     /// Points of the leg.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.len
     }
 
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.len == 0
     }
 
     /// The rows at point `k`: every source's, or (`with_lazy` false) only those without a
     /// slack.
-    pub fn rows(&self, k: usize, with_lazy: bool, out: &mut RowBuf) {
+    pub(crate) fn rows(&self, k: usize, with_lazy: bool, out: &mut RowBuf) {
         for s in &self.sources {
             if with_lazy || s.slack(k).is_none() {
                 s.rows(k, out);
@@ -123,7 +123,7 @@ impl<'a> RowSet<'a> {
     }
 
     /// Least slack of the sources that have one at point `k` (+∞: none has).
-    pub fn slack(&self, k: usize) -> f64 {
+    pub(crate) fn slack(&self, k: usize) -> f64 {
         self.sources
             .iter()
             .filter_map(|s| s.slack(k))
@@ -132,7 +132,7 @@ impl<'a> RowSet<'a> {
 
     /// Least bound on ṡ² at point `k` (a NaN bound is kept: it must stop the solver, not
     /// vanish in a minimum).
-    pub fn x_cap(&self, k: usize) -> f64 {
+    pub(crate) fn x_cap(&self, k: usize) -> f64 {
         self.sources
             .iter()
             .map(|s| s.x_cap(k))
@@ -140,7 +140,7 @@ impl<'a> RowSet<'a> {
     }
 
     /// Intersection of the sources' bounds on s̈ over the segment from point `k`.
-    pub fn u_bounds(&self, k: usize) -> (f64, f64) {
+    pub(crate) fn u_bounds(&self, k: usize) -> (f64, f64) {
         self.sources
             .iter()
             .map(|s| s.u_bounds(k))
@@ -150,7 +150,7 @@ impl<'a> RowSet<'a> {
     }
 
     /// Every point's ṡ² bound.
-    pub fn x_caps(&self) -> Vec<f64> {
+    pub(crate) fn x_caps(&self) -> Vec<f64> {
         (0..self.len).map(|k| self.x_cap(k)).collect()
     }
 }

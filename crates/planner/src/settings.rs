@@ -3,7 +3,7 @@
 //! live below the scenario module (which reads them from YAML) so that the pipeline
 //! depends on the values alone.
 
-pub use plan_format::band::ForceBand;
+pub(crate) use plan_format::band::ForceBand;
 pub use plan_format::{Limits, Mode, Split, Stroke};
 
 /// Map settings of a scenario.

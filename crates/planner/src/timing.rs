@@ -24,8 +24,8 @@ use crate::toppra;
 /// a leg repeats its last segment's).
 #[derive(Debug, Clone)]
 pub struct TimeProfile {
-    pub x: Vec<f64>,
-    pub u: Vec<f64>,
+    pub(crate) x: Vec<f64>,
+    pub(crate) u: Vec<f64>,
 }
 
 /// ṡ² at every point and s̈ on every segment of the tracked path, leg by leg, in the

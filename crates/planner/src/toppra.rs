@@ -19,8 +19,8 @@ pub struct Profile {
 #[derive(Debug, thiserror::Error)]
 #[error("no safe speed profile exists from point {index} of the leg on: {why}")]
 pub struct Infeasible {
-    pub index: usize,
-    pub why: String,
+    pub(crate) index: usize,
+    pub(crate) why: String,
 }
 
 /// The buffers of one pass: a point's rows as the sources write them, and a segment's in
@@ -122,8 +122,8 @@ fn lazy_rows_slack(set: &RowSet<'_>, i: usize, ds: f64, u: f64, x: f64) -> bool 
 /// state starts between two grid points: the first segment is then shorter than the others.
 #[derive(Debug, Clone, Copy)]
 pub struct Start {
-    pub x0: f64,
-    pub first_ds: f64,
+    pub(crate) x0: f64,
+    pub(crate) first_ds: f64,
 }
 
 impl Start {
@@ -140,7 +140,7 @@ impl Start {
 /// state read back from a plan file (ṡ, not ṡ², to 17 digits) lies a rounding above the set
 /// it was planned in, and one between two samples up to about 1e-9 above the speed cap
 /// there (the tool gain |J_v q′| is not linear between samples).
-pub const START_TOL: f64 = 1e-7;
+pub(crate) const START_TOL: f64 = 1e-7;
 
 /// Minimum-time profile over one leg under the rows of `set` from `start` to rest.
 ///
@@ -180,7 +180,7 @@ fn seg_ds(ds: f64, start: Start, i: usize) -> f64 {
 /// Backward pass: K_{n−1} = {0}; K_i = x reachable into K_{i+1}, as (lowest, highest ṡ²).
 /// Each row set (without and with the lazy sources) starts from the rows that bounded it at
 /// the point before.
-pub fn controllable_sets(
+pub(crate) fn controllable_sets(
     set: &RowSet<'_>,
     ds: f64,
     start: Start,
@@ -221,7 +221,7 @@ pub fn controllable_sets(
 
 /// Which s̈ the forward pass takes among those that stay controllable.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Pick<'a> {
+pub(crate) enum Pick<'a> {
     /// The greatest: the time-optimal profile.
     Greatest,
     /// The one closest to reaching ṡ² = `target[i + 1]` at the next point: a transition back
@@ -231,7 +231,7 @@ pub enum Pick<'a> {
 
 /// Forward pass from `start.x0` through `sets` (from [`controllable_sets`] of the same set)
 /// to rest at the last point.
-pub fn forward(
+pub(crate) fn forward(
     set: &RowSet<'_>,
     sets: &[(f64, f64)],
     ds: f64,
@@ -276,7 +276,7 @@ pub fn forward(
 
 /// Two points at rest inside a leg: the path cannot be crossed there (a stop cap of zero),
 /// and the time to it would be infinite.
-pub fn check_crossable(p: Profile) -> Result<Profile, Infeasible> {
+pub(crate) fn check_crossable(p: Profile) -> Result<Profile, Infeasible> {
     match (1..p.x.len().saturating_sub(1)).find(|&k| p.x[k] <= 0.0 && p.x[k - 1] <= 0.0) {
         Some(index) => Err(Infeasible {
             index,

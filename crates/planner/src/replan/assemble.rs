@@ -12,7 +12,7 @@ use super::base::Base;
 use super::parts::LegWork;
 use super::parts::Loc;
 use super::request::Conditions;
-use crate::constraints::{estop_margins, stop_distance};
+use crate::estop::{estop_margins, stop_distance};
 use plan_format::plan::ReplanInfo;
 use plan_format::plan::{LegInfo, Plan, Sample, Summary};
 

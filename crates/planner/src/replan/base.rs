@@ -12,9 +12,9 @@ use zmp::{wrench_terms, Wrench, ZmpTerms};
 
 use super::parts::Loc;
 use super::request::{Conditions, ReplanError};
-use crate::constraints::{
-    actuator_slack, speed_cap, ActuatorLimits, PointRows, RowContext, GUARD_BAND_PERCENT,
-    MIN_NORMAL_FORCE_N,
+use crate::model::ActuatorLimits;
+use crate::point_rows::{
+    actuator_slack, speed_cap, PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
 };
 use crate::joint_path::PathPoint;
 use crate::trajectory::Trajectory;
@@ -22,7 +22,7 @@ use plan_format::plan::{Plan, Sample};
 
 /// Everything a plan's replans share.
 pub struct Base {
-    pub plan: Plan,
+    pub(crate) plan: Plan,
     pub(super) ctx: model::Ctx,
     /// The evaluator of the stop queries (they move its workspace).
     stop_ctx: Mutex<model::Ctx>,
@@ -62,7 +62,7 @@ impl Base {
     }
 
     /// [`Base::new`] on a robot already loaded (a [`crate::Trajectory`]'s): no file is read.
-    pub fn with_model(model: &model::Model, plan: &Plan) -> Result<Base, ReplanError> {
+    pub(crate) fn with_model(model: &model::Model, plan: &Plan) -> Result<Base, ReplanError> {
         if plan.mode != crate::settings::Mode::Optimal {
             return Err(ReplanError::Mode);
         }

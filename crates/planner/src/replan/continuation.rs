@@ -9,7 +9,10 @@ use rayon::prelude::*;
 use super::base::Base;
 use super::parts::{admissible, no_profile, LegWork, Loc, Remainder, TransitionAt};
 use super::request::{Conditions, ReplanError};
-use crate::constraints::{estop_cap, stop_distance, ActuatorLimits, LegConstraints, PointRows};
+use crate::estop::{estop_cap, stop_distance};
+use crate::leg_constraints::LegConstraints;
+use crate::model::ActuatorLimits;
+use crate::point_rows::PointRows;
 use crate::joint_path::PathPoint;
 use crate::toppra::{self, Pick, Profile, Start};
 

@@ -6,7 +6,7 @@ use zmp::Margins;
 use super::base::Base;
 use super::parts::{LegWork, TransitionAt, TransitionKind};
 use super::request::Conditions;
-use crate::constraints::{estop_actuator_use, stop_distance};
+use crate::estop::{estop_actuator_use, stop_distance};
 use plan_format::plan::{finite_margin, Plan};
 
 /// A replanned remainder and how it begins.

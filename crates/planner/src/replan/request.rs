@@ -4,7 +4,7 @@
 
 use plan_format::plan::Changes;
 
-use crate::constraints::GUARD_BAND_PERCENT;
+use crate::point_rows::GUARD_BAND_PERCENT;
 use crate::toppra::Infeasible;
 use plan_format::plan::Plan;
 

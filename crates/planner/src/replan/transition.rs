@@ -8,9 +8,10 @@ use zmp::Margins;
 use super::base::{relined, Base};
 use super::parts::{admissible, LegWork, Remainder, TransitionAt, TransitionKind};
 use super::request::{Conditions, ReplanError};
-use crate::constraints::{
-    estop_actuator_use, estop_margins, stop_distance, ActuatorLimits, LegConstraints, PointRows,
-};
+use crate::estop::{estop_actuator_use, estop_margins, stop_distance};
+use crate::leg_constraints::LegConstraints;
+use crate::model::ActuatorLimits;
+use crate::point_rows::PointRows;
 use crate::toppra::{self, Pick, Profile, Start};
 use plan_format::plan::finite_margin;
 

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 #[derive(Debug, thiserror::Error)]
 #[error("{file}: {field}: {reason}")]
 pub struct ScenarioError {
-    pub file: String,
+    pub(crate) file: String,
     pub field: String,
     pub reason: String,
 }

@@ -14,7 +14,7 @@ use crate::problem::Problem;
 /// A validated scenario file: the robot it names and the task, each planned as its own value
 /// (`planner::solve(&sc.model, &sc.problem)`).
 pub struct Scenario {
-    pub path: PathBuf,
+    pub(crate) path: PathBuf,
     /// Shared with the trajectories planned from it.
     pub model: Arc<Model>,
     pub problem: Problem,

@@ -163,7 +163,7 @@ fn room_planes(
 /// where the surface goes on past the edge, less where another room plane (the floor, the
 /// ceiling, a side wall) meets the surface closer than that — 0 at a physical corner. The
 /// distance is measured along the surface from both ends of the edge.
-pub fn open_edge_overrun(
+pub(crate) fn open_edge_overrun(
     surface: &Surface,
     planes: &[Plane],
     work: usize,

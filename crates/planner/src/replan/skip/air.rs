@@ -8,7 +8,7 @@ use kinematics::{forward_kinematics, JointVector, KinState};
 use zmp::Wrench;
 
 use super::Target;
-use crate::constraints::PointRows;
+use crate::point_rows::PointRows;
 use crate::joint_path::{collision_at, reversed, shifted, track_legs, LegsToTrack, PathPoint};
 use crate::model::Model;
 use crate::path::{AirMoves, AirStage, Leg, LegKind, AIR_STAGES};
