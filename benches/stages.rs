@@ -8,11 +8,11 @@ use std::time::Instant;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::KinState;
 use planner::assemble::assemble;
-use planner::point_rows::GUARD_BAND_PERCENT;
 use planner::joint_path::LegsToTrack;
 use planner::path::AirMoves;
 use planner::path_layout::build_path;
 use planner::pipeline::track_and_build;
+use planner::point_rows::GUARD_BAND_PERCENT;
 use planner::probing::probe_region;
 use planner::timing::time_scale;
 

@@ -17,7 +17,6 @@ use kinematics::{forward_kinematics, JointVector, KinState};
 
 use crate::assemble::assemble;
 use crate::clearance::LegClearance;
-use crate::point_rows::{self, GUARD_BAND_PERCENT};
 use crate::error::PlanError;
 use crate::joint_path::{
     check_collisions, reversed, shifted, track_legs, JointPath, JointPathError, LegsToTrack,
@@ -26,6 +25,7 @@ use crate::joint_path::{
 use crate::model::Model;
 use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
 use crate::pipeline::{leg_clearance, Tracked};
+use crate::point_rows::{self, GUARD_BAND_PERCENT};
 use crate::problem::Problem;
 use crate::settings::Mode;
 use crate::timing::time_scale;

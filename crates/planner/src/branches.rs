@@ -11,8 +11,8 @@ use plan_format::Exclusion;
 
 use crate::model::Model;
 use crate::path::{AirMoves, Leg, LegKind, PassCut, ProbedRegion, Uncovered};
+use crate::probe::MAX_BRANCHES_PER_PASS;
 use crate::probe::{differs, postures_at};
-pub(crate) use crate::probe::{BRANCH_SEPARATION, MAX_BRANCHES_PER_PASS};
 use crate::problem::Problem;
 
 /// Branch tries (each a re-tracking of the path) in one plan, over all passes.

@@ -87,7 +87,11 @@ enum Rule {
 }
 
 /// Checks one leg's points with a fresh `check` (the state of `ws` is overwritten).
-pub(crate) fn check_leg(mut check: LegCheck, ws: &mut KinState, points: &[PathPoint]) -> LegClearance {
+pub(crate) fn check_leg(
+    mut check: LegCheck,
+    ws: &mut KinState,
+    points: &[PathPoint],
+) -> LegClearance {
     for p in points {
         kinematics::forward_kinematics(check.robot, ws, &p.q);
         check.visit(ws, p);

@@ -118,8 +118,9 @@ impl Footprint {
         }
     }
 
-    /// Area of the region the footprint misses (m²).
-    pub(crate) fn missed_m2(&self) -> f64 {
+    /// Area of the region the footprint misses (m²); the tests' measure of coverage.
+    #[cfg(test)]
+    fn missed_m2(&self) -> f64 {
         self.covered.iter().filter(|c| !**c).count() as f64 * CELL_M * CELL_M
     }
 

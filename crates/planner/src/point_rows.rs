@@ -10,7 +10,6 @@ use crate::joint_path::{JointPath, PathPoint};
 use crate::model::{ActuatorLimits, Model};
 use crate::path::Leg;
 use crate::problem::Problem;
-pub(crate) use crate::row_source::MAX_TORQUE_ROWS;
 
 /// The optimal mode plans this far inside the critical lines (percentage points) so that
 /// the ZMP between samples (where rows are not evaluated) stays inside them too.
@@ -53,7 +52,7 @@ pub struct PointRows {
 impl PointRows {
     /// The actuator rows at this point: |τ_i| ≤ `use_fraction`·effort_i for every joint with
     /// a finite effort limit, and |q′_i s̈ + q″_i ṡ²| ≤ `use_fraction`·a_i for every joint with
-    /// an acceleration limit (at most [`MAX_TORQUE_ROWS`]).
+    /// an acceleration limit (at most [`crate::row_source::MAX_TORQUE_ROWS`]).
     pub(crate) fn actuator_rows(
         &self,
         lim: &ActuatorLimits,
@@ -148,7 +147,7 @@ impl PathRows {
         self.len
     }
 
-    pub(crate) fn is_empty(&self) -> bool {
+    pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 

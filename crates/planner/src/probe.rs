@@ -23,7 +23,6 @@ pub(crate) use crate::joint_path::MAX_JOINT_RATE_PER_M;
 #[derive(Debug, Clone, Copy)]
 pub struct Probe {
     pub q: JointVector,
-    pub(crate) static_margins: Margins,
 }
 
 /// IK iterations a probe may take.
@@ -145,10 +144,7 @@ pub fn probe_static(
                 if m.min() < problem.limits.static_percent {
                     return Err(Exclusion::StaticallyUnstable);
                 }
-                return Ok(Probe {
-                    q: sol.q,
-                    static_margins: m,
-                });
+                return Ok(Probe { q: sol.q });
             }
             Err(IkError::Collision(_)) => last = Exclusion::Colliding,
             Err(_) => {}

@@ -30,8 +30,7 @@ mod skip;
 mod transition;
 
 pub use base::Base;
-pub use outcome::{ReplanOutcome, Replanned};
-pub(crate) use outcome::Transition;
+pub use outcome::{ReplanOutcome, Replanned, Transition};
 pub use parts::TransitionKind;
 pub use plan_format::plan::{Changes, ReplanInfo, Skip};
 pub use request::{check_changes, From, ReplanError, Scope};

@@ -108,10 +108,6 @@ impl<'a> RowSet<'a> {
         self.len
     }
 
-    pub(crate) fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
     /// The rows at point `k`: every source's, or (`with_lazy` false) only those without a
     /// slack.
     pub(crate) fn rows(&self, k: usize, with_lazy: bool, out: &mut RowBuf) {
@@ -147,11 +143,6 @@ impl<'a> RowSet<'a> {
             .fold((f64::NEG_INFINITY, f64::INFINITY), |(lo, hi), (l, h)| {
                 (-min_keeping_nan(-lo, -l), min_keeping_nan(hi, h))
             })
-    }
-
-    /// Every point's ṡ² bound.
-    pub(crate) fn x_caps(&self) -> Vec<f64> {
-        (0..self.len).map(|k| self.x_cap(k)).collect()
     }
 }
 

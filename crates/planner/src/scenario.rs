@@ -16,13 +16,10 @@ mod site;
 mod spec;
 mod validate;
 
-pub(crate) use crate::settings::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
 pub use check::{err, in_range, parse_yaml, positive, ScenarioError};
 pub use load::Scenario;
 pub use overrides::Overrides;
 pub use region::polygon_field;
-pub(crate) use region::MAX_KEEP_OUTS;
-pub(crate) use site::open_edge_overrun;
 pub use spec::{
     AutoWord, BandSpec, FreeWord, GridKind, GridSpec, LimitsSpec, MapSpec, OverrunSpec,
     PlacementSpec, PlaneSpec, ProcessSpec, RegionSpec, RoomSpec, ScenarioSpec, SliderSpec,

@@ -12,11 +12,11 @@ use zmp::{wrench_terms, Wrench, ZmpTerms};
 
 use super::parts::Loc;
 use super::request::{Conditions, ReplanError};
+use crate::joint_path::PathPoint;
 use crate::model::ActuatorLimits;
 use crate::point_rows::{
     actuator_slack, speed_cap, PointRows, RowContext, GUARD_BAND_PERCENT, MIN_NORMAL_FORCE_N,
 };
-use crate::joint_path::PathPoint;
 use crate::trajectory::Trajectory;
 use plan_format::plan::{Plan, Sample};
 

@@ -10,10 +10,10 @@ use super::base::Base;
 use super::parts::{admissible, no_profile, LegWork, Loc, Remainder, TransitionAt};
 use super::request::{Conditions, ReplanError};
 use crate::estop::{estop_cap, stop_distance};
+use crate::joint_path::PathPoint;
 use crate::leg_constraints::LegConstraints;
 use crate::model::ActuatorLimits;
 use crate::point_rows::PointRows;
-use crate::joint_path::PathPoint;
 use crate::toppra::{self, Pick, Profile, Start};
 
 /// Points per task of the pool (a stop cap is a few microseconds).

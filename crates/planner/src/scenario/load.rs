@@ -1,7 +1,7 @@
 //! A validated scenario and the ways to make one: from a spec built in code, from text, or
 //! from a file, with or without overrides.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 use super::check::{err, parse_yaml, ScenarioError};
@@ -14,7 +14,6 @@ use crate::problem::Problem;
 /// A validated scenario file: the robot it names and the task, each planned as its own value
 /// (`planner::solve(&sc.model, &sc.problem)`).
 pub struct Scenario {
-    pub(crate) path: PathBuf,
     /// Shared with the trajectories planned from it.
     pub model: Arc<Model>,
     pub problem: Problem,
@@ -33,7 +32,6 @@ impl Scenario {
         let model = model_of(spec, robot, &file)?;
         let problem = problem_of(spec, &model, &file)?;
         Ok(Scenario {
-            path: path.to_path_buf(),
             model: Arc::new(model),
             problem,
         })

@@ -8,11 +8,11 @@ use kinematics::{forward_kinematics, JointVector, KinState};
 use zmp::Wrench;
 
 use super::Target;
-use crate::point_rows::PointRows;
 use crate::joint_path::{collision_at, reversed, shifted, track_legs, LegsToTrack, PathPoint};
 use crate::model::Model;
 use crate::path::{AirMoves, AirStage, Leg, LegKind, AIR_STAGES};
 use crate::pipeline::kind_clearance;
+use crate::point_rows::PointRows;
 use crate::problem::Problem;
 use crate::replan::base::Base;
 use crate::replan::request::{Conditions, ReplanError};
