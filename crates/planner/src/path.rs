@@ -18,7 +18,8 @@ pub(crate) const AIR_CLEARANCE_M: f64 = 0.03;
 /// the tool's path, and the clearance must hold over the swept motion too.
 pub(crate) const AIR_MARGIN_M: f64 = 0.01;
 /// Spacing of the stability probes along each pass (m).
-pub use plan_format::{LegKind, SubPathInfo, Uncovered};
+pub use plan_format::{LegKind, Uncovered};
+pub(crate) use plan_format::SubPathInfo;
 
 pub(crate) const PROBE_SPACING_M: f64 = 0.02;
 

@@ -4,7 +4,8 @@
 //! depends on the values alone.
 
 pub(crate) use plan_format::band::ForceBand;
-pub use plan_format::{Limits, Mode, Split, Stroke};
+pub use plan_format::{Mode, Stroke};
+pub(crate) use plan_format::{Limits, Split};
 
 /// Map settings of a scenario.
 #[derive(Debug, Clone, Copy)]
