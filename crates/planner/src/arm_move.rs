@@ -33,7 +33,7 @@ use plan_format::plan::Plan;
 
 /// Extra retract distances (m, beyond [`AirMoves::base_lift`]) tried in turn when the
 /// transfer collides or comes too close to a surface (the air moves' stages go as far).
-pub(crate) const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
+const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
 
 /// One end of an arm move: a posture, and where the disc is on a worked surface there (the
 /// first or last sample of a plan), the scenario that plan was planned in: the retract is

@@ -43,7 +43,7 @@ impl BandRows {
 }
 
 /// The wrench at a point of `leg` at `corner`: none off the surface.
-pub(crate) fn corner_wrench(
+fn corner_wrench(
     problem: &Problem,
     corner: &Corner,
     leg: &Leg,

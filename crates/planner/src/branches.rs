@@ -16,7 +16,7 @@ use crate::probe::{differs, postures_at};
 use crate::problem::Problem;
 
 /// Branch tries (each a re-tracking of the path) in one plan, over all passes.
-pub(crate) const MAX_BRANCH_TRIES: usize = 16;
+const MAX_BRANCH_TRIES: usize = 16;
 
 /// What was tried on one pass.
 #[derive(Debug, Clone)]
@@ -39,11 +39,11 @@ pub(crate) struct BranchSearch {
 /// Where a pass failed: the surface point (if known) and the posture the tracker was pulled
 /// towards there.
 struct FailedPass {
-    pub(crate) pass: usize,
-    pub(crate) at_uv: Option<Vector2<f64>>,
-    pub(crate) reference: JointVector,
+    pass: usize,
+    at_uv: Option<Vector2<f64>>,
+    reference: JointVector,
     /// True when the pass already starts its own sub-path (entered by an air move).
-    pub(crate) entered_from_air: bool,
+    entered_from_air: bool,
 }
 
 impl BranchSearch {

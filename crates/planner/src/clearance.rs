@@ -28,11 +28,11 @@ pub(crate) use crate::problem::ClearanceRules;
 pub(crate) struct Shortfall {
     /// Index of the sample in the leg's points (for a sweep: the segment's first sample).
     pub(crate) point: usize,
-    pub(crate) between_samples: bool,
-    pub(crate) body: String,
-    pub(crate) plane: String,
-    pub(crate) distance_m: f64,
-    pub(crate) required_m: f64,
+    between_samples: bool,
+    body: String,
+    plane: String,
+    distance_m: f64,
+    required_m: f64,
 }
 
 impl std::fmt::Display for Shortfall {

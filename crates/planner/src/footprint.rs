@@ -11,10 +11,10 @@ use plan_format::Exclusion;
 
 /// Raster cell size (m): 2 mm, fine enough that the area's error stays well below 0.1 % of a
 /// region (cells are counted by their centres, so the errors along an edge cancel).
-pub(crate) const CELL_M: f64 = 0.002;
+const CELL_M: f64 = 0.002;
 
 /// Which cells of the region the disc's footprint covers.
-pub(crate) struct Footprint {
+struct Footprint {
     min: Vector2<f64>,
     nu: usize,
     nv: usize,
@@ -23,7 +23,7 @@ pub(crate) struct Footprint {
 
 impl Footprint {
     /// An empty footprint over the rectangle `min`–`max` (surface coordinates).
-    pub(crate) fn new(min: Vector2<f64>, max: Vector2<f64>) -> Self {
+    fn new(min: Vector2<f64>, max: Vector2<f64>) -> Self {
         let nu = (((max.x - min.x) / CELL_M).round() as usize).max(1);
         let nv = (((max.y - min.y) / CELL_M).round() as usize).max(1);
         Footprint {
@@ -36,7 +36,7 @@ impl Footprint {
 
     /// Leaves out of the count every cell whose centre is outside `shape` (marked covered:
     /// neither missed nor claimed), so that misses count against the region's own area.
-    pub(crate) fn restrict_to(&mut self, shape: &crate::region::RegionShape) {
+    fn restrict_to(&mut self, shape: &crate::region::RegionShape) {
         for j in 0..self.nv {
             let v = self.centre(0, j).y;
             let mut inside = vec![false; self.nu];
@@ -65,7 +65,7 @@ impl Footprint {
     }
 
     /// Marks what a disc of radius `r` covers with its centre moving from `a` to `b`.
-    pub(crate) fn add_capsule(&mut self, a: &Vector2<f64>, b: &Vector2<f64>, r: f64) {
+    fn add_capsule(&mut self, a: &Vector2<f64>, b: &Vector2<f64>, r: f64) {
         // Strokes and steps run along the surface axes: then each row's covered cells are one
         // interval, found without a distance test per cell.
         const STRAIGHT: f64 = 1e-9;
@@ -129,7 +129,7 @@ impl Footprint {
     /// a cell keeps it; entries left with nothing are dropped), then one entry per connected
     /// patch of misses no entry claims, with reason [`Exclusion::DiscShape`]; `pass_of`
     /// gives the pass nearest a point.
-    pub(crate) fn account(
+    fn account(
         &self,
         entries: Vec<(Uncovered, [Vector2<f64>; 2])>,
         pass_of: impl Fn(&Vector2<f64>) -> usize,

@@ -21,9 +21,9 @@ use crate::problem::Problem;
 use plan_format::Exclusion;
 
 /// Null-space pull towards the seed posture, per metre of path.
-pub(crate) const POSTURE_GAIN_PER_M: f64 = 0.3;
+const POSTURE_GAIN_PER_M: f64 = 0.3;
 /// Largest joint step between samples of a joint-space transfer (rad).
-pub(crate) const JOINT_STEP_RAD: f64 = 0.001;
+const JOINT_STEP_RAD: f64 = 0.001;
 
 #[derive(Debug, Clone, Copy)]
 pub struct PathPoint {
@@ -121,7 +121,7 @@ impl JointPathError {
 
 /// Joint rate per metre of tool motion beyond which a tracked leg is refused: twice the
 /// probes' limit (the tracked posture may differ from the probed one).
-pub(crate) const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
+const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
 
 /// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
 /// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
@@ -304,13 +304,13 @@ fn check_joint_rates(pts: &[PathPoint]) -> Result<(), JointPathError> {
 }
 
 /// Largest factor by which a leg's segments are refined below Δs (see [`resolves_curvature`]).
-pub(crate) const MAX_REFINEMENT: usize = 16;
+const MAX_REFINEMENT: usize = 16;
 /// Largest change of a joint's q″ from one sample to the next, relative to the largest |q″|
 /// of that joint along the leg (at least [`CURVATURE_FLOOR`]), for the samples to resolve
 /// the joint path.
-pub(crate) const MAX_CURVATURE_CHANGE: f64 = 0.25;
+const MAX_CURVATURE_CHANGE: f64 = 0.25;
 /// Scale below which q″ counts as small (rad/m² or m/m²).
-pub(crate) const CURVATURE_FLOOR: f64 = 20.0;
+const CURVATURE_FLOOR: f64 = 20.0;
 
 /// Whether the samples resolve the joint path: no joint's q″ changes by more than a quarter
 /// of its peak along the leg from one sample to the next. Near a singularity the arm can

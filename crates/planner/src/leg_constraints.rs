@@ -7,7 +7,7 @@ use crate::point_rows::{PointRows, TORQUE_USE};
 use crate::row_source::{RowBuf, RowSet, RowSource, MAX_TORQUE_ROWS};
 
 /// The ZMP critical lines at each point: one row per support polygon edge (zmp crate).
-pub(crate) struct CriticalLines<'a>(pub(crate) &'a [PointRows]);
+struct CriticalLines<'a>(&'a [PointRows]);
 
 impl RowSource for CriticalLines<'_> {
     fn max_rows(&self) -> usize {
@@ -19,7 +19,7 @@ impl RowSource for CriticalLines<'_> {
 }
 
 /// N ≥ [`MIN_NORMAL_FORCE_N`]: the wheels stay loaded (zmp crate).
-pub(crate) struct NormalForce<'a>(pub(crate) &'a [PointRows]);
+struct NormalForce<'a>(&'a [PointRows]);
 
 impl RowSource for NormalForce<'_> {
     fn max_rows(&self) -> usize {
@@ -33,9 +33,9 @@ impl RowSource for NormalForce<'_> {
 /// Joint torques and accelerations within [`TORQUE_USE`] of their limits: many rows that
 /// rarely bind, so lazy (their slack is [`PointRows::actuator_slack`], taken at the stop's
 /// 99.9 % of each limit, so it holds at the plan's 99.99 % with room to spare for rounding).
-pub(crate) struct Actuators<'a> {
-    pub(crate) rows: &'a [PointRows],
-    pub(crate) limits: &'a ActuatorLimits,
+struct Actuators<'a> {
+    rows: &'a [PointRows],
+    limits: &'a ActuatorLimits,
 }
 
 impl RowSource for Actuators<'_> {
@@ -51,7 +51,7 @@ impl RowSource for Actuators<'_> {
 }
 
 /// |s̈| ≤ the tool acceleration limit (s is the tool's arc length), where there is one.
-pub(crate) struct ToolAccel(pub(crate) Option<f64>);
+struct ToolAccel(Option<f64>);
 
 impl RowSource for ToolAccel {
     fn max_rows(&self) -> usize {
@@ -66,7 +66,7 @@ impl RowSource for ToolAccel {
 
 /// Caps on ṡ² per point: the tool and joint speeds and the emergency stop from the point
 /// ([`estop_cap`] folds the speed cap into the stop's).
-pub(crate) struct SpeedAndStopCaps<'a>(pub(crate) &'a [f64]);
+struct SpeedAndStopCaps<'a>(&'a [f64]);
 
 impl RowSource for SpeedAndStopCaps<'_> {
     fn max_rows(&self) -> usize {

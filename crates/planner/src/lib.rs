@@ -8,41 +8,41 @@
 
 #![warn(unnameable_types)]
 
-pub(crate) mod appendix_a;
+mod appendix_a;
 pub mod arm_move;
 pub mod assemble;
-pub(crate) mod band;
-pub(crate) mod branches;
-pub(crate) mod chains;
-pub(crate) mod clearance;
-pub(crate) mod error;
-pub(crate) mod estop;
-pub(crate) mod footprint;
+mod band;
+mod branches;
+mod chains;
+mod clearance;
+mod error;
+mod estop;
+mod footprint;
 pub mod joint_path;
 pub mod leg_constraints;
-pub(crate) mod leg_work;
+mod leg_work;
 pub mod lp2;
-pub(crate) mod model;
+mod model;
 pub mod parallel;
 pub mod path;
 pub mod path_layout;
 pub mod pipeline;
-pub(crate) mod planner;
+mod planner;
 pub mod point_rows;
 pub mod polygon;
 pub mod probe;
 pub mod probing;
-pub(crate) mod problem;
+mod problem;
 pub mod region;
 pub mod replan;
 pub mod resample;
 pub mod retry;
 pub mod row_source;
 pub mod scenario;
-pub(crate) mod settings;
+mod settings;
 pub mod timing;
 pub mod toppra;
-pub(crate) mod trajectory;
+mod trajectory;
 
 // The plan format lives in its own crate (so `verify` can read plans without the planner);
 // its modules are re-exported under their old paths.

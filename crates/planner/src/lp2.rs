@@ -32,9 +32,9 @@ pub struct Row2 {
 /// Relative tolerance of a row's residual (see the module docs).
 pub const TOL: f64 = 1e-12;
 /// Relative size under which a cross product of two rows counts as zero.
-pub(crate) const TOL_PARALLEL: f64 = 1e-12;
+const TOL_PARALLEL: f64 = 1e-12;
 /// Bound on |u| that keeps every subproblem bounded.
-pub(crate) const U_BOX: f64 = 1e6;
+const U_BOX: f64 = 1e6;
 
 /// No row: a vertex made by the box.
 const NONE: usize = usize::MAX;

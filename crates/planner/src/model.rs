@@ -47,10 +47,7 @@ impl Model {
     }
 
     /// `description` with the slider locked at `slider_m` (`None`: free).
-    pub(crate) fn new(
-        description: Arc<RobotDescription>,
-        slider_m: Option<f64>,
-    ) -> Result<Model, ModelError> {
+    fn new(description: Arc<RobotDescription>, slider_m: Option<f64>) -> Result<Model, ModelError> {
         let polygon = SupportPolygon::new(&description.support_polygon)
             .map_err(|e| ModelError::SupportPolygon(e.to_string()))?;
         let robot = match (slider_m, description.robot.first_prismatic()) {

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 /// Below this many items the work is done on the calling thread (spawning costs more).
-pub(crate) const MIN_PARALLEL_ITEMS: usize = 16;
+const MIN_PARALLEL_ITEMS: usize = 16;
 
 /// Threads of the shared pool (the machine's cores unless `RAYON_NUM_THREADS` says
 /// otherwise), used at most 8 at a time.

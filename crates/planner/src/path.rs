@@ -13,13 +13,13 @@ use crate::settings::Limits;
 
 /// Height of air moves above the surface (m), at least: retract and approach go this far
 /// along the normal, or [`AIR_MARGIN_M`] beyond the scenario's clearance if that is more.
-pub(crate) const AIR_CLEARANCE_M: f64 = 0.03;
+const AIR_CLEARANCE_M: f64 = 0.03;
 /// How much further than the clearance a retract goes (m): the transfer that follows bends
 /// the tool's path, and the clearance must hold over the swept motion too.
-pub(crate) const AIR_MARGIN_M: f64 = 0.01;
+const AIR_MARGIN_M: f64 = 0.01;
+pub(crate) use plan_format::SubPathInfo;
 /// Spacing of the stability probes along each pass (m).
 pub use plan_format::{LegKind, Uncovered};
-pub(crate) use plan_format::SubPathInfo;
 
 pub(crate) const PROBE_SPACING_M: f64 = 0.02;
 
@@ -99,7 +99,7 @@ impl AirMoves {
     }
 
     /// The stage index of the air move to sub-path `g`.
-    pub(crate) fn stage_of(&self, g: usize) -> usize {
+    fn stage_of(&self, g: usize) -> usize {
         self.stage
             .iter()
             .rev()

@@ -29,7 +29,7 @@ pub struct Tracked {
 }
 
 /// Why tracking failed, and on which leg.
-pub(crate) type LegFailure = (usize, JointPathError);
+type LegFailure = (usize, JointPathError);
 
 /// The clearance shortfall of a checked leg as an error.
 fn clearance_error(c: &LegClearance, points: &[PathPoint]) -> Option<JointPathError> {

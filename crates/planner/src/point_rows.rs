@@ -16,7 +16,7 @@ use crate::problem::Problem;
 pub const GUARD_BAND_PERCENT: f64 = 0.2;
 /// Fraction of each joint's speed limit the plan uses at its samples, so that the joint
 /// speeds between samples (which vary with the path's curvature) stay within the limit.
-pub(crate) const JOINT_SPEED_USE: f64 = 0.999;
+const JOINT_SPEED_USE: f64 = 0.999;
 /// Smallest vertical ground reaction accepted (N): well away from lift-off.
 pub(crate) const MIN_NORMAL_FORCE_N: f64 = 50.0;
 /// Fraction of each joint's effort (and acceleration) limit the plan uses at its samples,
@@ -134,7 +134,7 @@ impl PathRows {
     }
 
     /// Rows of the whole path in path order, split into legs at `leg_ranges`.
-    pub(crate) fn split(all: Vec<PointRows>, leg_ranges: &[std::ops::Range<usize>]) -> Self {
+    fn split(all: Vec<PointRows>, leg_ranges: &[std::ops::Range<usize>]) -> Self {
         Self::from_legs(leg_ranges.iter().map(|r| all[r.clone()].to_vec()).collect())
     }
 
@@ -167,7 +167,7 @@ impl std::ops::Index<usize> for PathRows {
 }
 
 /// Wrench at a point of `leg`.
-pub(crate) fn leg_wrench(problem: &Problem, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
+fn leg_wrench(problem: &Problem, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
     wrench_under(&problem.site.surface, &problem.process, leg, tool)
 }
 
@@ -216,7 +216,7 @@ fn build_chunk(
 }
 
 /// Rows at one path point; leaves `ws` at the point's forward kinematics (poses of `p.q`).
-pub(crate) fn point_rows(
+fn point_rows(
     model: &Model,
     problem: &Problem,
     ws: &mut KinState,

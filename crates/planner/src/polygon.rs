@@ -9,7 +9,7 @@ pub(crate) const EPS: f64 = 1e-9;
 
 /// The most vertices a polygon may have: the simplicity check compares every pair of edges
 /// and every pass meets every edge, so a huge list would stall the planner, not inform it.
-pub(crate) const MAX_VERTICES: usize = 1000;
+const MAX_VERTICES: usize = 1000;
 
 /// A closed polygon: the last vertex joins the first; simple (checked by [`check_simple`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -47,7 +47,7 @@ impl Polygon {
     }
 
     /// Shoelace area, positive counter-clockwise.
-    pub(crate) fn signed_area(&self) -> f64 {
+    fn signed_area(&self) -> f64 {
         0.5 * self
             .edges()
             .map(|(p, q)| p.x * q.y - q.x * p.y)
@@ -159,7 +159,7 @@ pub(crate) fn intersect(a: &[Interval], b: &[Interval]) -> Vec<Interval> {
     union(out)
 }
 
-pub(crate) fn point_segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+fn point_segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
     let d = b - a;
     let len2 = d.norm_squared();
     let t = if len2 > 0.0 {
@@ -171,12 +171,7 @@ pub(crate) fn point_segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vec
 }
 
 /// Whether the closed segments a–b and c–d share a point.
-pub(crate) fn segments_touch(
-    a: &Vector2<f64>,
-    b: &Vector2<f64>,
-    c: &Vector2<f64>,
-    d: &Vector2<f64>,
-) -> bool {
+fn segments_touch(a: &Vector2<f64>, b: &Vector2<f64>, c: &Vector2<f64>, d: &Vector2<f64>) -> bool {
     let cross = |o: &Vector2<f64>, p: &Vector2<f64>, q: &Vector2<f64>| {
         // The distance of q from the line o–p, against the tolerance.
         let v = (p - o).perp(&(q - o));

@@ -26,13 +26,13 @@ pub struct Probe {
 }
 
 /// IK iterations a probe may take.
-pub(crate) const PROBE_IK_ITERATIONS: usize = 40;
+const PROBE_IK_ITERATIONS: usize = 40;
 
 /// Restarts tried before a point is declared unreachable or colliding.
-pub(crate) const PROBE_RESTARTS: usize = 24;
+const PROBE_RESTARTS: usize = 24;
 
 /// Seeds tried for the reference posture.
-pub(crate) const REFERENCE_SEEDS: usize = 48;
+const REFERENCE_SEEDS: usize = 48;
 
 /// The posture the redundancy is pulled towards: of the collision-free IK solutions at `uv`
 /// from the home posture and from spread seeds, the best-conditioned one (largest inverse
@@ -244,7 +244,7 @@ fn tool_target(site: &Site, point: &Vector3<f64>) -> IkTarget {
 
 /// A probed pass: what of it is workable, the stretches left out, and the reference posture
 /// of its branch where that is not the path's.
-pub(crate) type ProbedLane = (Pass, Vec<Uncovered>, Option<JointVector>);
+type ProbedLane = (Pass, Vec<Uncovered>, Option<JointVector>);
 
 /// Every lane probed (in parallel: each is warm-started from the reference posture alone) in
 /// its best branch, and that reference: the best-conditioned posture at the region's
@@ -500,11 +500,11 @@ fn workable(
 pub(crate) const MAX_BRANCHES_PER_PASS: usize = 4;
 /// Two reference postures count as different branches when some free joint differs by more
 /// than this (rad, or m for a slider).
-pub(crate) const BRANCH_SEPARATION: f64 = 0.3;
+const BRANCH_SEPARATION: f64 = 0.3;
 
 /// The best-conditioned postures at `uv` in other branches than `reference`'s and each
 /// other's, at most [`MAX_BRANCHES_PER_PASS`] − 1.
-pub(crate) fn distinct_branches(
+fn distinct_branches(
     model: &Model,
     problem: &Problem,
     uv: &Vector2<f64>,

@@ -12,7 +12,7 @@ use nalgebra::Vector2;
 use crate::polygon::{intersect, subtract, union, Interval, Polygon, EPS};
 
 /// Pass stretches shorter than this are not kept (m): the disc would only dab a spot.
-pub(crate) const MIN_STRETCH_M: f64 = 1e-6;
+const MIN_STRETCH_M: f64 = 1e-6;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct RegionShape {
@@ -57,12 +57,7 @@ impl RegionShape {
     }
 
     /// The parts of the line {x · `step` = c} in the region, as intervals of x · `stroke`.
-    pub(crate) fn line_intervals(
-        &self,
-        step: &Vector2<f64>,
-        stroke: &Vector2<f64>,
-        c: f64,
-    ) -> Vec<Interval> {
+    fn line_intervals(&self, step: &Vector2<f64>, stroke: &Vector2<f64>, c: f64) -> Vec<Interval> {
         let mut set = self.outline.line_intervals(step, stroke, c);
         if let Some((lo, hi)) = self.clip {
             let clip = Polygon::rectangle(&lo, &hi).line_intervals(step, stroke, c);

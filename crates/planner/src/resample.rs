@@ -39,7 +39,7 @@ pub fn resample_on(model: &model::Model, plan: &Plan, rate_hz: f64) -> Result<Pl
 }
 
 /// [`resample`] with the plan's robot already in `c`.
-pub(crate) fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, ModelError> {
+fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, ModelError> {
     let src = sources(plan)?;
     let mut out = Vec::new();
     let Some(last) = src.last() else {

@@ -4,8 +4,8 @@
 //! depends on the values alone.
 
 pub(crate) use plan_format::band::ForceBand;
-pub use plan_format::{Mode, Stroke};
 pub(crate) use plan_format::{Limits, Split};
+pub use plan_format::{Mode, Stroke};
 
 /// Map settings of a scenario.
 #[derive(Debug, Clone, Copy)]

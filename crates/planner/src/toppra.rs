@@ -20,7 +20,7 @@ pub struct Profile {
 #[error("no safe speed profile exists from point {index} of the leg on: {why}")]
 pub struct Infeasible {
     pub(crate) index: usize,
-    pub(crate) why: String,
+    why: String,
 }
 
 /// The buffers of one pass: a point's rows as the sources write them, and a segment's in

@@ -62,7 +62,7 @@ impl Base {
     }
 
     /// [`Base::new`] on a robot already loaded (a [`crate::Trajectory`]'s): no file is read.
-    pub(crate) fn with_model(model: &model::Model, plan: &Plan) -> Result<Base, ReplanError> {
+    fn with_model(model: &model::Model, plan: &Plan) -> Result<Base, ReplanError> {
         if plan.mode != crate::settings::Mode::Optimal {
             return Err(ReplanError::Mode);
         }

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 #[derive(Debug, thiserror::Error)]
 #[error("{file}: {field}: {reason}")]
 pub struct ScenarioError {
-    pub(crate) file: String,
+    file: String,
     pub field: String,
     pub reason: String,
 }

@@ -74,7 +74,7 @@ pub fn polygon_field(
 }
 
 /// The most keep-outs a region may have.
-pub(crate) const MAX_KEEP_OUTS: usize = 200;
+const MAX_KEEP_OUTS: usize = 200;
 
 /// A region's shape (none: a plain rectangle) and its bounding box's u and v ranges.
 type RegionOf = (Option<crate::region::RegionShape>, [f64; 2], [f64; 2]);
