@@ -146,24 +146,24 @@ pub enum AutoWord {
 #[serde(deny_unknown_fields)]
 pub struct ToolSpec {
     #[serde(default)]
-    pub disc_diameter_m: Option<f64>,
+    pub(crate) disc_diameter_m: Option<f64>,
     #[serde(default)]
-    pub overlap_m: Option<f64>,
+    pub(crate) overlap_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProcessSpec {
-    pub normal_force_n: BandSpec,
-    pub friction_coefficient: BandSpec,
+    pub(crate) normal_force_n: BandSpec,
+    pub(crate) friction_coefficient: BandSpec,
     #[serde(default)]
-    pub torque_nm: f64,
+    pub(crate) torque_nm: f64,
 }
 
 /// A process value, or a band `[low, high]` the plan must hold for (docs/robust-band.md).
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(untagged)]
-pub enum BandSpec {
+pub(crate) enum BandSpec {
     One(f64),
     Band([f64; 2]),
 }
@@ -171,18 +171,18 @@ pub enum BandSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
-    pub tool_speed_m_s: f64,
+    pub(crate) tool_speed_m_s: f64,
     #[serde(default)]
     pub(super) tool_accel_m_s2: Option<f64>,
-    pub critical_percent: f64,
+    pub(crate) critical_percent: f64,
     #[serde(default = "default_static")]
-    pub static_percent: f64,
-    pub stop_distance_m: f64,
-    pub segment_m: f64,
+    pub(crate) static_percent: f64,
+    pub(crate) stop_distance_m: f64,
+    pub(crate) segment_m: f64,
     #[serde(default = "default_clearance")]
-    pub clearance_m: f64,
+    pub(crate) clearance_m: f64,
     #[serde(default = "default_contact_tolerance")]
-    pub contact_tolerance_m: f64,
+    pub(crate) contact_tolerance_m: f64,
 }
 
 fn default_clearance() -> f64 {
@@ -203,7 +203,7 @@ pub struct MapSpec {
     #[serde(default = "default_map_accel")]
     pub(super) accel_m_s2: f64,
     #[serde(default)]
-    pub grid: GridSpec,
+    pub(crate) grid: GridSpec,
 }
 
 impl Default for MapSpec {
@@ -221,27 +221,27 @@ fn default_map_accel() -> f64 {
 
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-pub struct GridSpec {
+pub(crate) struct GridSpec {
     /// polar (default) or rect.
     #[serde(default)]
-    pub kind: GridKind,
+    pub(crate) kind: GridKind,
     #[serde(default)]
-    pub centre_m: Option<[f64; 2]>,
+    pub(crate) centre_m: Option<[f64; 2]>,
     #[serde(default)]
-    pub radius_m: Option<f64>,
+    pub(crate) radius_m: Option<f64>,
     #[serde(default)]
-    pub rings: Option<usize>,
+    pub(crate) rings: Option<usize>,
     #[serde(default)]
-    pub spokes: Option<usize>,
+    pub(crate) spokes: Option<usize>,
     #[serde(default)]
-    pub nu: Option<usize>,
+    pub(crate) nu: Option<usize>,
     #[serde(default)]
-    pub nv: Option<usize>,
+    pub(crate) nv: Option<usize>,
 }
 
 #[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
-pub enum GridKind {
+pub(crate) enum GridKind {
     #[default]
     Polar,
     Rect,
