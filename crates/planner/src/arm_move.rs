@@ -40,6 +40,7 @@ const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
 /// tracked in it, its locked joints (a slider) held. `None`: in the air (the stowed pose).
 #[derive(Clone, Copy)]
 pub struct MoveEnd<'a> {
+    /// The joint positions at this end.
     pub q: JointVector,
     /// The model and problem the plan at this end was planned with.
     pub surface: Option<(&'a Model, &'a Problem)>,
@@ -48,7 +49,7 @@ pub struct MoveEnd<'a> {
 /// Plans the move from `from` through the postures `vias` (straight joint-space transfers
 /// between them) to `to` in scenario `sc` (its room, limits and robot, every joint that
 /// moves free; its region is not used). Where a transfer collides or breaks the clearance,
-/// the retracts are made longer ([`EXTRA_LIFTS_M`]); past the last, the first (straight)
+/// the retracts are made longer (`EXTRA_LIFTS_M`); past the last, the first (straight)
 /// stage's error is returned.
 pub fn plan_arm_move(
     model: &Model,

@@ -4,7 +4,7 @@
 //! q′ = J⁺·[t; 0; 0] + (I − J⁺J)·k·(q_ref − q) (t: the leg's unit direction, the disc axis
 //! fixed), integrated per sample and corrected onto the task by minimum-norm Newton steps
 //! to 1e-11. The stored q′ and q″ are five-point differences of the samples themselves
-//! (fourth order in q′, see [`differentiate`]), so they are the derivatives of the curve the
+//! (fourth order in q′, see `differentiate`), so they are the derivatives of the curve the
 //! samples lie on (not of the integration law, which differs from it by the integration
 //! error): interpolating q, q′, q″ between samples then reproduces that curve. The Newton
 //! tolerance keeps the difference noise near 1e-4 rad/m² at Δs = 0.5 mm. A leg whose samples
@@ -25,11 +25,14 @@ const POSTURE_GAIN_PER_M: f64 = 0.3;
 /// Largest joint step between samples of a joint-space transfer (rad).
 const JOINT_STEP_RAD: f64 = 0.001;
 
+/// One point of the joint path: where along the path, the joint positions and their
+/// derivatives in s, and the tool's position.
 #[derive(Debug, Clone, Copy)]
 pub struct PathPoint {
     /// Arc length from the start of the whole path (m).
     pub(crate) s: f64,
     pub(crate) leg: usize,
+    /// The joint positions (rad, or m for a prismatic joint).
     pub q: JointVector,
     /// dq/ds and d²q/ds².
     pub(crate) dq: JointVector,
@@ -37,7 +40,9 @@ pub struct PathPoint {
     pub(crate) tool: Vector3<f64>,
 }
 
+/// The coverage path in joint space: q(s) sampled along every leg.
 pub struct JointPath {
+    /// Every leg's points in path order.
     pub points: Vec<PathPoint>,
     /// For each leg, the index range of its points (both ends included; consecutive legs
     /// share no point: the junction appears as the end of one and the start of the next).
@@ -46,36 +51,70 @@ pub struct JointPath {
     pub leg_ds: Vec<f64>,
 }
 
+/// Why the coverage path could not be tracked in joint space. Every variant says where:
+/// `at_m` is the arc length along the whole path (m), `tool` the tool's position there (m,
+/// world frame).
 #[derive(Debug, thiserror::Error)]
 pub enum JointPathError {
+    /// A joint would leave its range.
     #[error("the joint path leaves the range of joint '{joint}' at {at_m:.3} m along the path (tool at {tool:?})")]
     JointLimit {
+        /// The joint's name.
         joint: String,
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
     },
+    /// The arm would collide with itself or a plane.
     #[error("the arm would collide at {at_m:.3} m along the path (tool at {tool:?}): {what}")]
     Collision {
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
+        /// What collides with what.
         what: String,
     },
+    /// The inverse kinematics lost the path (a singularity, or out of reach).
     #[error("the arm cannot follow the path at {at_m:.3} m (tool at {tool:?}): near a singularity or out of reach")]
-    Lost { at_m: f64, tool: [f64; 3] },
+    Lost {
+        /// Where along the path (m).
+        at_m: f64,
+        /// The tool's position (m).
+        tool: [f64; 3],
+    },
+    /// The leg's joint path curves faster than the finest segments can sample.
     #[error("the joint path of the leg starting at {at_m:.3} m (tool at {tool:?}) curves too fast to be sampled even at {ds:.2e} m segments; shrink the region or move the base")]
-    Unresolved { at_m: f64, tool: [f64; 3], ds: f64 },
+    Unresolved {
+        /// Where the leg starts along the path (m).
+        at_m: f64,
+        /// The tool's position there (m).
+        tool: [f64; 3],
+        /// The finest segment length tried (m).
+        ds: f64,
+    },
+    /// The arm would come closer to a plane than the clearance allows.
     #[error("the arm would come too close to a surface at {at_m:.3} m along the path (tool at {tool:?}): {what}")]
     Clearance {
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
+        /// Which part and which plane, and how close.
         what: String,
     },
+    /// The joints would have to move too fast per metre of tool motion.
     #[error("the joint path comes too close to a singularity at {at_m:.3} m (tool at {tool:?}): {rate:.1} rad per metre of tool motion; shrink the region or move the base")]
     NearSingular {
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
+        /// The joint rate (rad per metre of tool motion).
         rate: f64,
     },
+    /// The caller's cancel flag was set.
     #[error("planning was cancelled")]
     Cancelled,
 }
@@ -161,10 +200,10 @@ pub fn track(
         problem,
         ws,
         LegsToTrack {
-            legs: legs,
-            start_q: start_q,
-            reference: reference,
-            ds_max: ds_max,
+            legs,
+            start_q,
+            reference,
+            ds_max,
         },
         &never,
         |_, _| {},
@@ -178,9 +217,13 @@ pub fn track(
 /// reference where it has one), Cartesian legs in segments of at most `ds_max` (m).
 #[derive(Debug, Clone, Copy)]
 pub struct LegsToTrack<'a> {
+    /// The legs, in path order.
     pub legs: &'a [Leg],
+    /// The joint positions the first leg starts from.
     pub start_q: &'a JointVector,
+    /// The posture the redundancy is pulled towards.
     pub reference: &'a JointVector,
+    /// Longest segment of a Cartesian leg (m).
     pub ds_max: f64,
 }
 

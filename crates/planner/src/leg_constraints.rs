@@ -1,4 +1,4 @@
-//! The time scaling's constraints on one leg: every limit at each point as a [`RowSource`]
+//! The time scaling's constraints on one leg: every limit at each point as a `RowSource`
 //! (the critical lines, N > 0, the actuators, the tool acceleration, the speed and
 //! emergency-stop caps), listed for the solver by [`LegConstraints`].
 

@@ -6,7 +6,8 @@
 //!     thesis Algorithm 2) → Trajectory (samples + the shared robot) → Plan → JSON / CSV
 //! ```
 
-#![warn(unnameable_types)]
+// Every public item documented, and every type a public signature shows nameable.
+#![warn(missing_docs, unnameable_types)]
 
 mod appendix_a;
 pub mod arm_move;

@@ -15,17 +15,20 @@
 //!   angle between them, so ~4500 ε never mistakes rounding for a violation (which would
 //!   send a degenerate vertex through one-variable LPs of noise), and it is far below anything
 //!   physical (the ZMP rows keep a guard band of 0.2 % of the polygon's half-width).
-//! - [`TOL_PARALLEL`] = 1e-12: two rows are parallel when their cross product is within
+//! - `TOL_PARALLEL` = 1e-12: two rows are parallel when their cross product is within
 //!   TOL_PARALLEL of its terms' size. Rounding leaves a few ε there (rows scaled by 3), and
 //!   the "intersection" computed from that noise would be an arbitrary bound.
-//! - [`U_BOX`] = 1e6: |u| ≤ U_BOX bounds every subproblem. No real optimum comes near it
+//! - `U_BOX` = 1e6: |u| ≤ U_BOX bounds every subproblem. No real optimum comes near it
 //!   (10⁵ g); the planner's rows bound u anyway (the next point's controllable set does).
 
 /// α·u + β·x ≤ r.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Row2 {
+    /// Coefficient of u (s̈).
     pub alpha: f64,
+    /// Coefficient of x (ṡ²).
     pub beta: f64,
+    /// Right-hand side.
     pub r: f64,
 }
 
@@ -75,7 +78,9 @@ pub fn u_interval(rows: &[Row2], x: f64) -> (f64, f64) {
 /// One end of the feasible range: x, and u's interval there as [`u_interval`] gives it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct End {
+    /// The end's ṡ².
     pub x: f64,
+    /// The interval of s̈ feasible at `x`, (low, high).
     pub u: (f64, f64),
 }
 

@@ -21,20 +21,33 @@ pub struct Model {
     pub slider_m: Option<f64>,
     /// The robot's effort and acceleration limits as the rows use them (from `robot`).
     pub actuators: ActuatorLimits,
+    /// The support polygon the ZMP must stay inside (base frame).
     pub polygon: SupportPolygon,
 }
 
 /// Why a model cannot be built: what is wrong, to be reported against the field that named it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
+    /// The robot description (sidecar or URDF) could not be read: why.
     #[error("{0}")]
     Description(String),
+    /// The description's support polygon is not a valid polygon: why.
     #[error("{0}")]
     SupportPolygon(String),
+    /// The slider height is outside the prismatic joint's range.
     #[error("{h} is out of range (allowed {lo} to {hi})")]
-    SliderRange { h: f64, lo: f64, hi: f64 },
+    SliderRange {
+        /// The height asked for (m).
+        h: f64,
+        /// The joint's lower limit (m).
+        lo: f64,
+        /// The joint's upper limit (m).
+        hi: f64,
+    },
+    /// A slider height was given for a robot without a prismatic joint.
     #[error("this robot has no slider (no prismatic joint); remove the field or use \"free\"")]
     NoSlider,
+    /// The disc asked for cannot be mounted: why.
     #[error("{0}")]
     Disc(String),
 }
@@ -91,6 +104,7 @@ impl Model {
         Model::new(Arc::new(d), self.slider_m)
     }
 
+    /// The collision geometry of the robot's links and disc.
     pub fn collision(&self) -> &CollisionModel {
         &self.description.collision
     }

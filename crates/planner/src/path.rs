@@ -25,7 +25,7 @@ pub(crate) const PROBE_SPACING_M: f64 = 0.02;
 
 /// How the air moves between sub-paths are laid out: a transfer that came too close to a
 /// surface is tried again retracted further and through a via posture further out (the
-/// stages of [`AIR_STAGES`]), and a sub-path no stage reaches safely is left out.
+/// stages of `AIR_STAGES`), and a sub-path no stage reaches safely is left out.
 #[derive(Debug, Clone, Default)]
 pub struct AirMoves {
     /// (sub-path, stage): the air move to that sub-path uses `AIR_STAGES[stage]`. A sub-path
@@ -149,16 +149,20 @@ impl AirMoves {
 /// discontinuous at its ends, so the tool stops there).
 #[derive(Debug, Clone, Copy)]
 pub struct Leg {
+    /// Where the tool starts (m, world frame).
     pub start: Vector3<f64>,
+    /// Where the tool ends (m, world frame).
     pub end: Vector3<f64>,
+    /// What the leg does: grind a pass, step to the next, or move through the air.
     pub kind: LegKind,
+    /// The sub-path the leg belongs to (an index into the plan's sub-paths).
     pub sub_path: usize,
     /// Joint configuration at the end of a `Transfer` leg.
     pub joint_target: Option<JointVector>,
     /// The pass a stroke runs along, or a step leads to.
     pub pass: Option<usize>,
     /// The posture the tracker pulls the redundancy towards on this leg, where its sub-path
-    /// works in another branch than the path's reference (see [`AirMoves::branches`]).
+    /// works in another branch than the path's reference (see `AirMoves::branches`).
     pub reference: Option<JointVector>,
 }
 
@@ -188,7 +192,9 @@ impl Leg {
     }
 }
 
+/// The tool's path over the region: its legs in order, with what the layout decided.
 pub struct CoveragePath {
+    /// The legs, in the order the tool travels them.
     pub legs: Vec<Leg>,
     /// The first pass of each sub-path a leg's `sub_path` indexes (dropped ones included),
     /// which names it in [`AirMoves`].
@@ -208,10 +214,17 @@ pub struct CoveragePath {
 /// Failure to build any path.
 #[derive(Debug, thiserror::Error)]
 pub enum PathError {
+    /// The probes found no pass of the region workable: why.
     #[error("no part of the region can be ground: {0}")]
     NothingWorkable(String),
+    /// No air move reaches a sub-path's start without a collision.
     #[error("no collision-free posture for the air move to the sub-path starting at pass {first_pass} at {at:?}")]
-    NoTransfer { first_pass: usize, at: [f64; 3] },
+    NoTransfer {
+        /// The sub-path's first pass.
+        first_pass: usize,
+        /// Where the sub-path starts (m, world frame).
+        at: [f64; 3],
+    },
 }
 
 #[derive(Debug, Clone)]

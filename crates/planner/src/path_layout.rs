@@ -96,12 +96,13 @@ pub fn build_path(
 /// Sub-paths as lists of pass indices in travel order, with the direction of their steps.
 type Groups = Vec<(Vec<usize>, f64)>;
 
+/// The passes with the cuts applied, what is left out so far, and the indices of the passes
+/// left with a workable interval.
+type Workable = (Vec<Pass>, Vec<Uncovered>, Vec<usize>);
+
 /// The probed passes with the cuts of `air` applied, what is left out so far, and the
 /// passes left with a workable interval; an error where none is.
-fn workable_passes(
-    probed: &ProbedRegion,
-    air: &AirMoves,
-) -> Result<(Vec<Pass>, Vec<Uncovered>, Vec<usize>), PathError> {
+fn workable_passes(probed: &ProbedRegion, air: &AirMoves) -> Result<Workable, PathError> {
     let mut uncovered = probed.uncovered.clone();
     let mut passes = probed.passes.clone();
     for cut in &air.cuts {

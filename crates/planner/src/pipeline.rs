@@ -3,7 +3,7 @@
 //! shared thread pool (rayon) builds the rows of, and collision-checks, the legs already
 //! tracked. The result
 //! is the same as [`crate::joint_path::track`] followed by [`crate::point_rows::build`]
-//! and [`crate::clearance::check_leg`] on every leg.
+//! and `clearance::check_leg` on every leg.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
@@ -20,7 +20,9 @@ use crate::problem::Problem;
 
 /// A tracked joint path with its rows and each leg's clearance.
 pub struct Tracked {
+    /// The joint path.
     pub path: JointPath,
+    /// Every point's constraint rows.
     pub rows: PathRows,
     pub(crate) clearance: Vec<LegClearance>,
     /// For a force band, the rows of its corners (the planner adds them once the path is

@@ -143,10 +143,12 @@ impl PathRows {
         &self.legs[l]
     }
 
+    /// Points of the whole path.
     pub fn len(&self) -> usize {
         self.len
     }
 
+    /// True when the path has no point.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }

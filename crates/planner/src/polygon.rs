@@ -11,9 +11,10 @@ pub(crate) const EPS: f64 = 1e-9;
 /// and every pass meets every edge, so a huge list would stall the planner, not inform it.
 const MAX_VERTICES: usize = 1000;
 
-/// A closed polygon: the last vertex joins the first; simple (checked by [`check_simple`]).
+/// A closed polygon: the last vertex joins the first; simple (checked by `check_simple`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Polygon {
+    /// The vertices in order (surface coordinates, m).
     pub vertices: Vec<Vector2<f64>>,
 }
 

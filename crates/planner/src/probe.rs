@@ -22,6 +22,7 @@ pub(crate) use crate::joint_path::MAX_JOINT_RATE_PER_M;
 /// What a probe found at one point.
 #[derive(Debug, Clone, Copy)]
 pub struct Probe {
+    /// The posture found: the joint positions with the disc at the point.
     pub q: JointVector,
 }
 

@@ -14,9 +14,11 @@ use crate::settings::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
 /// The worked surface and the room around it.
 #[derive(Debug, Clone)]
 pub struct Site {
+    /// The worked surface: its frame, and the contact's geometry.
     pub surface: Surface,
     /// Room planes for collision; `planes[contact_plane]` is the worked surface.
     pub planes: Vec<Plane>,
+    /// Index of the worked surface in `planes`.
     pub contact_plane: usize,
 }
 
@@ -30,8 +32,10 @@ impl Site {
 /// The region to grind, in surface coordinates.
 #[derive(Debug, Clone)]
 pub struct Region {
-    /// The bounding box: the region itself unless `shape` is given.
+    /// The bounding box's near corner (m): the box is the region itself unless `shape` is
+    /// given.
     pub min: Vector2<f64>,
+    /// The bounding box's far corner (m).
     pub max: Vector2<f64>,
     /// A region that is not a plain rectangle (an outline, keep-outs); `None`: the box.
     pub shape: Option<RegionShape>,
@@ -43,6 +47,7 @@ pub struct Region {
 /// The grinding disc as the coverage path uses it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tool {
+    /// The disc's diameter (m).
     pub disc_diameter_m: f64,
     /// How much neighbouring passes overlap (m).
     pub(crate) overlap_m: f64,
@@ -53,17 +58,23 @@ pub struct Tool {
 pub struct Problem {
     /// What the plan records as its scenario: the file's path, or a request's name.
     pub(crate) name: String,
+    /// Where: the surface and the room.
     pub site: Site,
+    /// What to grind.
     pub region: Region,
+    /// The disc.
     pub tool: Tool,
     /// The process; for a band, at the band's centre (what the samples report).
     pub process: ProcessParams,
     /// The normal force and friction band the plan must hold for, if one was given.
     pub band: Option<ForceBand>,
+    /// The speed, stability and clearance limits.
     pub limits: Limits,
+    /// Which time scaling plans it.
     pub mode: Mode,
     pub(crate) split: Split,
     pub(crate) stroke: Stroke,
+    /// How the stability maps are drawn.
     pub map: MapSettings,
 }
 

@@ -14,11 +14,15 @@ use crate::polygon::{intersect, subtract, union, Interval, Polygon, EPS};
 /// Pass stretches shorter than this are not kept (m): the disc would only dab a spot.
 const MIN_STRETCH_M: f64 = 1e-6;
 
+/// A region that is not a plain rectangle: an outline, clipped to a rectangle or not, less
+/// its keep-outs (surface coordinates, m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RegionShape {
+    /// The region's outline.
     pub outline: Polygon,
     /// The rectangle [min, max] the outline is clipped to, if any.
     pub clip: Option<(Vector2<f64>, Vector2<f64>)>,
+    /// Areas inside the outline that must not be ground.
     pub keep_outs: Vec<Polygon>,
 }
 

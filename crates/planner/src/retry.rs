@@ -1,7 +1,7 @@
 //! The retries of a plan, as their own stage: the coverage path is laid out, tracked into
 //! joint space with its rows and clearances, and time scaled; where a leg fails, the path is
 //! changed and the attempt repeated. An air move that comes too close to a surface (or
-//! collides, or cannot be tracked) is tried at the next of [`crate::path::AIR_STAGES`]
+//! collides, or cannot be tracked) is tried at the next of `path::AIR_STAGES`
 //! (retracted further, through a via posture); past the last, the sub-path it leads to is
 //! left out with what was in the way. A stroke the joint path cannot follow (or whose postures
 //! cannot hold the critical lines even at rest) is tried in other branches, then cut before
@@ -34,8 +34,8 @@ enum Retry {
     Escalate(usize, String),
     /// The pass is entered by an air move instead of its step.
     Split(usize),
-    /// A pass leg failed: another branch, or a cut.
-    GiveUp(Failure),
+    /// A pass leg failed: another branch, or a cut (boxed: the other variants are small).
+    GiveUp(Box<Failure>),
     /// No retry helps.
     Fatal(PlanError),
 }
@@ -140,7 +140,7 @@ fn tracking_failure(
         // failed; a step no air move can replace cuts back the pass it enters, from that
         // end.
         (LegKind::Stroke | LegKind::Step, Some(_)) if air.cuts.len() < MAX_PASS_CUTS => {
-            Retry::GiveUp(failure_of(cov, leg, &error))
+            Retry::GiveUp(Box::new(failure_of(cov, leg, &error)))
         }
         _ => Retry::Fatal(error.into()),
     }
@@ -164,13 +164,13 @@ fn timing_failure(
             let point = &tracked.path.points[tracked.path.leg_ranges[leg].start + source.index];
             let detail = format!("leg {leg} ({:?}): {source}", cov.legs[leg].kind);
             let reason = Exclusion::UnstableWhileGrinding;
-            Retry::GiveUp(failure_on(
+            Retry::GiveUp(Box::new(failure_on(
                 cov,
                 leg,
                 Some(point.tool.into()),
                 reason,
                 detail,
-            ))
+            )))
         }
         e => Retry::Fatal(e),
     }

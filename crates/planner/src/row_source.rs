@@ -1,6 +1,6 @@
 //! The one interface through which every limit reaches the time scaling (TOPP-RA's path /
-//! constraint / solver split): a [`RowSource`] writes, at each path point, rows
-//! a·s̈ + b·ṡ² + c ≤ 0 into a fixed-capacity [`RowBuf`], and may bound ṡ² at the point or s̈
+//! constraint / solver split): a `RowSource` writes, at each path point, rows
+//! a·s̈ + b·ṡ² + c ≤ 0 into a fixed-capacity `RowBuf`, and may bound ṡ² at the point or s̈
 //! over the segment from it directly. The solver ([`crate::toppra`]) iterates over a
 //! [`RowSet`] without knowing what physics made a row: adding a constraint never touches it.
 //! The planner's own sources are in [`crate::leg_constraints`].

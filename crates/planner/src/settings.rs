@@ -10,6 +10,8 @@ pub use plan_format::{Mode, Stroke};
 /// Map settings of a scenario.
 #[derive(Debug, Clone, Copy)]
 pub struct MapSettings {
+    /// The tool acceleration the dynamic maps apply (m/s²).
     pub accel_m_s2: f64,
+    /// The points the maps are evaluated at.
     pub grid: zmp::maps::Grid,
 }

@@ -12,10 +12,13 @@ const MAX_ROWS: usize = 2 * POINT_ROWS + 5;
 
 /// Result over one leg: ṡ² at every point and s̈ on every segment (len − 1).
 pub struct Profile {
+    /// ṡ² at every point (m²/s²).
     pub x: Vec<f64>,
+    /// s̈ on every segment (m/s²).
     pub u: Vec<f64>,
 }
 
+/// Why the time scaling found no profile: the point of the leg it got stuck at, and why.
 #[derive(Debug, thiserror::Error)]
 #[error("no safe speed profile exists from point {index} of the leg on: {why}")]
 pub struct Infeasible {

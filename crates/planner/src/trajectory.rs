@@ -40,6 +40,7 @@ impl Trajectory {
         Trajectory::new(model, plan)
     }
 
+    /// The evaluation model the samples move (shared).
     pub fn model(&self) -> &Arc<Model> {
         &self.model
     }
@@ -49,6 +50,7 @@ impl Trajectory {
         &self.plan
     }
 
+    /// The plan file's content, the trajectory consumed.
     pub fn into_plan(self) -> Plan {
         self.plan
     }

@@ -12,6 +12,7 @@ use plan_format::plan::{finite_margin, Plan};
 /// A replanned remainder and how it begins.
 #[derive(Debug, Clone)]
 pub struct Replanned {
+    /// The new plan: the rest of the old one from the replan's instant.
     pub plan: Plan,
     /// For a resume: the planned stop that brought the unit to rest.
     pub stop: Option<model::StopFrom>,
@@ -28,39 +29,46 @@ pub struct Transition {
     /// that does (0 for [`TransitionKind::SlowingDown`]): the critical line moved out by
     /// this many percentage points and the actuator limits raised by this many percent.
     pub relaxed_by_percent: f64,
-    /// Worst margin (%) at the transition's samples, and of the stops from them.
+    /// Worst margin (%) at the transition's samples.
     pub worst_margin_percent: f64,
+    /// Worst margin (%) of the stops from the transition's samples.
     pub worst_stop_margin_percent: f64,
     /// The largest share (%) of any joint's effort or acceleration limit used at the
     /// transition's samples and by the stops from them (over 100 only when the relaxation
     /// had to raise the actuator limits too).
     pub worst_actuator_use_percent: f64,
-    /// Path length (m) and time (s) from the new plan's first sample to the first one that
-    /// is admissible again (within every row and limit).
+    /// Path length (m) from the new plan's first sample to the first one that is admissible
+    /// again (within every row and limit).
     pub transition_s: f64,
+    /// Time (s) from the new plan's first sample to the first one that is admissible again.
     pub transition_time_s: f64,
     /// Samples of the new plan in the transition (its first ones).
     pub samples: usize,
 }
 
+/// What a replan made: the new plan, and whether it keeps every limit from its start.
 #[derive(Debug, Clone)]
 pub enum ReplanOutcome {
     /// The state is admissible: the new plan keeps every limit from its first sample on.
     Safe(Replanned),
     /// The state is not: the new plan's first samples are the transition described.
     UnsafeFromHere {
+        /// The new plan.
         replanned: Replanned,
+        /// How its first samples get back inside the limits.
         transition: Transition,
     },
 }
 
 impl ReplanOutcome {
+    /// The new plan, safe or not.
     pub fn replanned(&self) -> &Replanned {
         match self {
             ReplanOutcome::Safe(r) | ReplanOutcome::UnsafeFromHere { replanned: r, .. } => r,
         }
     }
 
+    /// The new plan's file content.
     pub fn into_plan(self) -> Plan {
         match self {
             ReplanOutcome::Safe(r) | ReplanOutcome::UnsafeFromHere { replanned: r, .. } => r.plan,

@@ -72,6 +72,7 @@ pub(super) struct TransitionAt {
     pub(super) back_at: usize,
 }
 
+/// Why a continuation needs a transition before it is admissible.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TransitionKind {
     /// Above the new tool or joint speed limit, braking as hard as the rows allow.

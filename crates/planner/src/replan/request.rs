@@ -30,34 +30,76 @@ pub enum From {
     /// A measured state: path position `s` on leg `leg` at speed `sd` (≥ 0), at instant `t`
     /// of the plan's clock (the new plan's first sample; the plan's own state there need
     /// not be this one).
-    State { t: f64, leg: usize, s: f64, sd: f64 },
+    State {
+        /// The instant (s, the plan's clock).
+        t: f64,
+        /// The leg's index.
+        leg: usize,
+        /// Path position from the leg's start (m).
+        s: f64,
+        /// Path speed ṡ (m/s).
+        sd: f64,
+    },
 }
 
+/// Why a plan cannot be replanned as asked.
 #[derive(Debug, thiserror::Error)]
 pub enum ReplanError {
+    /// The plan's robot could not be loaded.
     #[error(transparent)]
     Load(#[from] model::ModelError),
+    /// The plan was made in the appendix-a mode.
     #[error("only optimal-mode plans can be replanned")]
     Mode,
+    /// The plan is a resampled copy, not the planner's own.
     #[error("the plan was resampled (--rate); replan the planner's own plan")]
     Resampled,
+    /// The plan's legs and samples do not match: how.
     #[error("the plan's legs and samples disagree: {0}")]
     Inconsistent(String),
+    /// A change is out of range.
     #[error("{field}: {why}")]
-    BadChange { field: &'static str, why: String },
+    BadChange {
+        /// The change's field.
+        field: &'static str,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// A measured state is not on the plan's path: why.
     #[error("the state: {0}")]
     BadState(String),
+    /// The instant is outside the plan.
     #[error("t = {t} s is not on the plan (it runs from {start} s to {end} s)")]
-    TimeOutside { t: f64, start: f64, end: f64 },
+    TimeOutside {
+        /// The instant asked for (s).
+        t: f64,
+        /// The plan's first instant (s).
+        start: f64,
+        /// The plan's last instant (s).
+        end: f64,
+    },
+    /// The instant is at or after the plan's end.
     #[error("nothing is left to plan after t = {t} s")]
-    NothingLeft { t: f64 },
+    NothingLeft {
+        /// The instant asked for (s).
+        t: f64,
+    },
+    /// A leg has no speed profile under the new conditions.
     #[error(
         "leg {leg} of the original plan cannot be time scaled under the new conditions: {source}"
     )]
-    Infeasible { leg: usize, source: Infeasible },
+    Infeasible {
+        /// The leg's index in the original plan.
+        leg: usize,
+        /// Where and why the solver gave up.
+        source: Infeasible,
+    },
+    /// No transition brings the state back inside the limits.
     #[error("no continuation keeps the ZMP inside the support polygon and the actuators within {actuator_cap_percent:.0} % of their limits from here (the margin at the state is {margin_percent:.2} %, the stop from it reaches {stop_margin_percent:.2} % and needs {stop_actuator_use_percent:.1} % of an actuator's limit)")]
     Unrecoverable {
+        /// The ZMP margin at the state (%).
         margin_percent: f64,
+        /// The worst ZMP margin of the stop from the state (%).
         stop_margin_percent: f64,
         /// The largest share (%) of a joint's effort or acceleration limit the stop from
         /// the state needs.
@@ -65,10 +107,13 @@ pub enum ReplanError {
         /// The most a transition may use (100 + the largest relaxation tried).
         actuator_cap_percent: f64,
     },
+    /// A point had more constraint rows than the row buffer holds.
     #[error(transparent)]
     Rows(#[from] zmp::RowCapacity),
+    /// A skip was asked for without the plan's scenario.
     #[error("a skip needs the plan's scenario (for the air moves it adds): use replan_skipping")]
     SkipNeedsScenario,
+    /// The skip cannot be made from this state: why.
     #[error("cannot skip from here: {0}")]
     Skip(String),
 }

@@ -8,7 +8,9 @@ use nalgebra::Vector3;
 #[error("{file}: {field}: {reason}")]
 pub struct ScenarioError {
     file: String,
+    /// The field, as a path into the file (`limits.segment_m`, `region.polygon_m[2]`).
     pub field: String,
+    /// What is wrong with it.
     pub reason: String,
 }
 

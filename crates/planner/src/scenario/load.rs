@@ -16,6 +16,7 @@ use crate::problem::Problem;
 pub struct Scenario {
     /// Shared with the trajectories planned from it.
     pub model: Arc<Model>,
+    /// The task, validated against `model`.
     pub problem: Problem,
 }
 
@@ -53,7 +54,7 @@ impl Scenario {
     }
 
     /// [`Scenario::from_str`] for text that is not a file (an inline request): `path` only
-    /// names it (in errors and as [`Scenario::path`]), relative paths resolve against `dir`.
+    /// names it (in errors and as the plan's scenario), relative paths resolve against `dir`.
     pub fn from_source(text: &str, path: &Path, dir: &Path) -> Result<Scenario, ScenarioError> {
         Self::from_source_with(text, path, dir, &Overrides::default())
     }

@@ -9,10 +9,15 @@ use crate::settings::Mode;
 /// command line's overrides. `None` keeps the scenario's value.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Overrides {
+    /// The time scaling.
     pub mode: Option<Mode>,
+    /// The tool speed limit (m/s).
     pub tool_speed_m_s: Option<f64>,
+    /// λ_DC, the critical line the ZMP keeps inside (%).
     pub critical_percent: Option<f64>,
+    /// The emergency stop's braking distance (m).
     pub stop_distance_m: Option<f64>,
+    /// The path's segment length Δs (m).
     pub segment_m: Option<f64>,
 }
 

@@ -7,35 +7,50 @@ use serde::Deserialize;
 
 use crate::settings::{Mode, Split, Stroke};
 
+/// A whole scenario as the file gives it (docs/scenario-format.md), or as built in code.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioSpec {
+    /// The robot's sidecar (which names its URDF), relative to the scenario.
     pub robot: PathBuf,
+    /// Where the robot stands.
     pub placement: PlacementSpec,
+    /// The worked surface.
     pub surface: SurfaceSpec,
+    /// The room's other planes.
     #[serde(default)]
     pub room: RoomSpec,
+    /// What to grind.
     pub region: RegionSpec,
+    /// The disc.
     #[serde(default)]
     pub tool: ToolSpec,
+    /// The grinding process: force, friction, torque.
     pub process: ProcessSpec,
+    /// The speed, stability and clearance limits.
     pub limits: LimitsSpec,
+    /// The time scaling.
     #[serde(default)]
     pub mode: Mode,
+    /// How the region is split into sub-paths.
     #[serde(default)]
     pub split: Split,
+    /// Which way the strokes run.
     #[serde(default)]
     pub stroke: Stroke,
+    /// How the stability maps are drawn.
     #[serde(default)]
     pub map: MapSpec,
 }
 
+/// Where the robot stands in front of the surface.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlacementSpec {
     /// Distance from S to the wall / plane along its normal (m); ignored for ceiling/ground.
     #[serde(default)]
     pub distance_m: Option<f64>,
+    /// Where the robot's centre line meets the surface, along surface x (m).
     #[serde(default)]
     pub lateral_m: f64,
     /// Height of a prismatic joint (V1's slider): a number, or "free".
@@ -43,34 +58,49 @@ pub struct PlacementSpec {
     pub slider_m: Option<SliderSpec>,
 }
 
+/// The slider's setting: locked at a height, or free.
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(untagged)]
 pub enum SliderSpec {
+    /// Locked at this height (m).
     Height(f64),
+    /// The word `free`: the planner moves it.
     Word(FreeWord),
 }
 
+/// The word `free`.
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(rename_all = "lowercase")]
 pub enum FreeWord {
+    /// `free`.
     Free,
 }
 
+/// Which surface is ground: its `kind` and where it is.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
 pub enum SurfaceSpec {
+    /// The wall in front of the robot (at `placement.distance_m`).
     Wall,
+    /// The ceiling above it.
     Ceiling {
+        /// Its height above the floor (m).
         height_m: f64,
     },
+    /// The floor.
     Ground,
+    /// Any plane, in S.
     Plane {
+        /// A point on it (m).
         point: [f64; 3],
+        /// Its normal, into the room.
         normal: [f64; 3],
+        /// The direction surface x (u) follows, projected on the plane.
         x_hint: [f64; 3],
     },
 }
 
+/// The room's planes besides the worked surface and the ground, all kept clear of.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoomSpec {
@@ -86,15 +116,19 @@ pub struct RoomSpec {
     pub planes: Vec<PlaneSpec>,
 }
 
+/// A named room plane, in S.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlaneSpec {
+    /// What errors and collisions call it.
     pub name: String,
+    /// A point on it (m).
     pub point: [f64; 3],
     /// Into the room (free space).
     pub normal: [f64; 3],
 }
 
+/// The region to grind, in surface coordinates: a rectangle or an outline, less keep-outs.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RegionSpec {
@@ -128,20 +162,27 @@ impl RegionSpec {
     }
 }
 
+/// How far the disc may grind past the region's edges (m, each 0 to the disc radius).
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(untagged)]
 pub enum OverrunSpec {
+    /// The same past every edge.
     All(f64),
+    /// [left, right, bottom, top] (u min, u max, v min, v max).
     Edges([f64; 4]),
+    /// The word `auto`: the radius where the surface goes on past an edge, 0 where it ends.
     Word(AutoWord),
 }
 
+/// The word `auto`.
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(rename_all = "lowercase")]
 pub enum AutoWord {
+    /// `auto`.
     Auto,
 }
 
+/// The disc: its diameter and the passes' overlap (the robot's own where omitted).
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ToolSpec {
@@ -151,6 +192,7 @@ pub struct ToolSpec {
     pub(crate) overlap_m: Option<f64>,
 }
 
+/// The grinding process: normal force and friction (each a value or a band) and torque.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProcessSpec {
@@ -168,6 +210,8 @@ pub(crate) enum BandSpec {
     Band([f64; 2]),
 }
 
+/// The limits as the file gives them: tool speed (and acceleration), λ_DC, the static limit,
+/// the stop distance, Δs, the clearances.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
@@ -197,6 +241,7 @@ fn default_static() -> f64 {
     25.0
 }
 
+/// The stability maps' settings: the tool acceleration they apply and their grid.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapSpec {

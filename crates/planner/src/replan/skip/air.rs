@@ -70,7 +70,7 @@ impl Base {
                 problem,
                 ws,
                 LegsToTrack {
-                    legs: legs,
+                    legs,
                     start_q: q,
                     reference: q,
                     ds_max: problem.limits.segment_m,
