@@ -2,6 +2,7 @@
 //! a seeded sequence of 64 sets of 32 rows drifting like the planner's from point to point:
 //! with both bounds inside the feasible range (the planner's case at every point of the
 //! bundled examples) and with both outside it (both ends are LP vertices).
+#![allow(missing_docs)] // criterion_group! makes a public fn that cannot carry a doc comment
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use planner::lp2::{x_range, x_range_warm, Row2, Warm};
 use rand::{Rng, SeedableRng};

@@ -1,5 +1,6 @@
 //! End-to-end planning of the V1 demo wall (scenario parsed, IK, rows, scaling, e-stop) at
 //! Δs = 4, 2, 1, 0.5 mm in optimal mode.
+#![allow(missing_docs)] // criterion_group! makes a public fn that cannot carry a doc comment
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn bench(c: &mut Criterion) {

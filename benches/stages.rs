@@ -2,6 +2,7 @@
 //! `plan_v1_wall/ds_0.001_m` can be read as a sum: parse, probes, path layout, tracking with
 //! rows and checks overlapped (and tracking alone, its serial floor), time scaling (speed
 //! and e-stop caps, backward and forward passes), assembly.
+#![allow(missing_docs)] // criterion_group! makes a public fn that cannot carry a doc comment
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 

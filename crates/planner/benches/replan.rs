@@ -1,6 +1,7 @@
 //! Replanning on the demo wall (issue 13): the rest of the current leg after a force change,
 //! the rest of the whole plan from its middle after a force change, the "can I stop here?"
 //! query, and the once-per-plan preparation they share.
+#![allow(missing_docs)] // criterion_group! makes a public fn that cannot carry a doc comment
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use planner::replan::{Base, Changes, From, Scope};
 
