@@ -2,17 +2,18 @@
 //! `plan_v1_wall/ds_0.001_m` can be read as a sum: parse, probes, path layout, tracking with
 //! rows and checks overlapped (and tracking alone, its serial floor), time scaling (speed
 //! and e-stop caps, backward and forward passes), assembly.
+#![allow(missing_docs)] // criterion_group! makes a public fn that cannot carry a doc comment
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use kinematics::KinState;
 use planner::assemble::assemble;
-use planner::constraints::GUARD_BAND_PERCENT;
 use planner::joint_path::LegsToTrack;
 use planner::path::AirMoves;
 use planner::path_layout::build_path;
 use planner::pipeline::track_and_build;
+use planner::point_rows::GUARD_BAND_PERCENT;
 use planner::probing::probe_region;
 use planner::timing::time_scale;
 

@@ -17,7 +17,6 @@ use kinematics::{forward_kinematics, JointVector, KinState};
 
 use crate::assemble::assemble;
 use crate::clearance::LegClearance;
-use crate::constraints::{self, GUARD_BAND_PERCENT};
 use crate::error::PlanError;
 use crate::joint_path::{
     check_collisions, reversed, shifted, track_legs, JointPath, JointPathError, LegsToTrack,
@@ -26,6 +25,7 @@ use crate::joint_path::{
 use crate::model::Model;
 use crate::path::{AirMoves, CoveragePath, Leg, LegKind, SubPathInfo};
 use crate::pipeline::{leg_clearance, Tracked};
+use crate::point_rows::{self, GUARD_BAND_PERCENT};
 use crate::problem::Problem;
 use crate::settings::Mode;
 use crate::timing::time_scale;
@@ -33,13 +33,14 @@ use plan_format::plan::Plan;
 
 /// Extra retract distances (m, beyond [`AirMoves::base_lift`]) tried in turn when the
 /// transfer collides or comes too close to a surface (the air moves' stages go as far).
-pub const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
+const EXTRA_LIFTS_M: [f64; 3] = [0.0, 0.05, 0.15];
 
 /// One end of an arm move: a posture, and where the disc is on a worked surface there (the
 /// first or last sample of a plan), the scenario that plan was planned in: the retract is
 /// tracked in it, its locked joints (a slider) held. `None`: in the air (the stowed pose).
 #[derive(Clone, Copy)]
 pub struct MoveEnd<'a> {
+    /// The joint positions at this end.
     pub q: JointVector,
     /// The model and problem the plan at this end was planned with.
     pub surface: Option<(&'a Model, &'a Problem)>,
@@ -48,7 +49,7 @@ pub struct MoveEnd<'a> {
 /// Plans the move from `from` through the postures `vias` (straight joint-space transfers
 /// between them) to `to` in scenario `sc` (its room, limits and robot, every joint that
 /// moves free; its region is not used). Where a transfer collides or breaks the clearance,
-/// the retracts are made longer ([`EXTRA_LIFTS_M`]); past the last, the first (straight)
+/// the retracts are made longer (`EXTRA_LIFTS_M`); past the last, the first (straight)
 /// stage's error is returned.
 pub fn plan_arm_move(
     model: &Model,
@@ -110,7 +111,7 @@ fn try_lift(req: &MoveRequest, ws: &mut KinState, extra: f64) -> Result<Plan, Pl
         0.0
     };
     let line = zmp::guarded_line(problem.limits.critical_percent, guard);
-    let rows = constraints::build(model, problem, &path, &legs, line);
+    let rows = point_rows::build(model, problem, &path, &legs, line);
     let cov = CoveragePath {
         legs,
         first_pass: vec![0],

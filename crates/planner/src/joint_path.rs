@@ -4,7 +4,7 @@
 //! q′ = J⁺·[t; 0; 0] + (I − J⁺J)·k·(q_ref − q) (t: the leg's unit direction, the disc axis
 //! fixed), integrated per sample and corrected onto the task by minimum-norm Newton steps
 //! to 1e-11. The stored q′ and q″ are five-point differences of the samples themselves
-//! (fourth order in q′, see [`differentiate`]), so they are the derivatives of the curve the
+//! (fourth order in q′, see `differentiate`), so they are the derivatives of the curve the
 //! samples lie on (not of the integration law, which differs from it by the integration
 //! error): interpolating q, q′, q″ between samples then reproduces that curve. The Newton
 //! tolerance keeps the difference noise near 1e-4 rad/m² at Δs = 0.5 mm. A leg whose samples
@@ -21,68 +21,107 @@ use crate::problem::Problem;
 use plan_format::Exclusion;
 
 /// Null-space pull towards the seed posture, per metre of path.
-pub const POSTURE_GAIN_PER_M: f64 = 0.3;
+const POSTURE_GAIN_PER_M: f64 = 0.3;
 /// Largest joint step between samples of a joint-space transfer (rad).
-pub const JOINT_STEP_RAD: f64 = 0.001;
+const JOINT_STEP_RAD: f64 = 0.001;
 
+/// One point of the joint path: where along the path, the joint positions and their
+/// derivatives in s, and the tool's position.
 #[derive(Debug, Clone, Copy)]
 pub struct PathPoint {
     /// Arc length from the start of the whole path (m).
-    pub s: f64,
-    pub leg: usize,
+    pub(crate) s: f64,
+    pub(crate) leg: usize,
+    /// The joint positions (rad, or m for a prismatic joint).
     pub q: JointVector,
     /// dq/ds and d²q/ds².
-    pub dq: JointVector,
-    pub ddq: JointVector,
-    pub tool: Vector3<f64>,
+    pub(crate) dq: JointVector,
+    pub(crate) ddq: JointVector,
+    pub(crate) tool: Vector3<f64>,
 }
 
+/// The coverage path in joint space: q(s) sampled along every leg.
 pub struct JointPath {
+    /// Every leg's points in path order.
     pub points: Vec<PathPoint>,
     /// For each leg, the index range of its points (both ends included; consecutive legs
     /// share no point: the junction appears as the end of one and the start of the next).
-    pub leg_ranges: Vec<std::ops::Range<usize>>,
+    pub(crate) leg_ranges: Vec<std::ops::Range<usize>>,
     /// Segment length of each leg (the leg length divided into equal parts, eq. A.1).
     pub leg_ds: Vec<f64>,
 }
 
+/// Why the coverage path could not be tracked in joint space. Every variant says where:
+/// `at_m` is the arc length along the whole path (m), `tool` the tool's position there (m,
+/// world frame).
 #[derive(Debug, thiserror::Error)]
 pub enum JointPathError {
+    /// A joint would leave its range.
     #[error("the joint path leaves the range of joint '{joint}' at {at_m:.3} m along the path (tool at {tool:?})")]
     JointLimit {
+        /// The joint's name.
         joint: String,
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
     },
+    /// The arm would collide with itself or a plane.
     #[error("the arm would collide at {at_m:.3} m along the path (tool at {tool:?}): {what}")]
     Collision {
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
+        /// What collides with what.
         what: String,
     },
+    /// The inverse kinematics lost the path (a singularity, or out of reach).
     #[error("the arm cannot follow the path at {at_m:.3} m (tool at {tool:?}): near a singularity or out of reach")]
-    Lost { at_m: f64, tool: [f64; 3] },
+    Lost {
+        /// Where along the path (m).
+        at_m: f64,
+        /// The tool's position (m).
+        tool: [f64; 3],
+    },
+    /// The leg's joint path curves faster than the finest segments can sample.
     #[error("the joint path of the leg starting at {at_m:.3} m (tool at {tool:?}) curves too fast to be sampled even at {ds:.2e} m segments; shrink the region or move the base")]
-    Unresolved { at_m: f64, tool: [f64; 3], ds: f64 },
+    Unresolved {
+        /// Where the leg starts along the path (m).
+        at_m: f64,
+        /// The tool's position there (m).
+        tool: [f64; 3],
+        /// The finest segment length tried (m).
+        ds: f64,
+    },
+    /// The arm would come closer to a plane than the clearance allows.
     #[error("the arm would come too close to a surface at {at_m:.3} m along the path (tool at {tool:?}): {what}")]
     Clearance {
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
+        /// Which part and which plane, and how close.
         what: String,
     },
+    /// The joints would have to move too fast per metre of tool motion.
     #[error("the joint path comes too close to a singularity at {at_m:.3} m (tool at {tool:?}): {rate:.1} rad per metre of tool motion; shrink the region or move the base")]
     NearSingular {
+        /// Where along the path (m).
         at_m: f64,
+        /// The tool's position (m).
         tool: [f64; 3],
+        /// The joint rate (rad per metre of tool motion).
         rate: f64,
     },
+    /// The caller's cancel flag was set.
     #[error("planning was cancelled")]
     Cancelled,
 }
 
 impl JointPathError {
     /// The collision `hit` at point `p`.
-    pub fn collision(p: &PathPoint, hit: &kinematics::CollisionHit) -> Self {
+    pub(crate) fn collision(p: &PathPoint, hit: &kinematics::CollisionHit) -> Self {
         JointPathError::Collision {
             at_m: p.s,
             tool: p.tool.into(),
@@ -91,7 +130,7 @@ impl JointPathError {
     }
 
     /// Where the tool was when the joint path failed.
-    pub fn tool(&self) -> Option<[f64; 3]> {
+    pub(crate) fn tool(&self) -> Option<[f64; 3]> {
         match self {
             JointPathError::JointLimit { tool, .. }
             | JointPathError::Collision { tool, .. }
@@ -104,7 +143,7 @@ impl JointPathError {
     }
 
     /// The reason a stretch given up after this failure is reported with.
-    pub fn exclusion(&self) -> Exclusion {
+    pub(crate) fn exclusion(&self) -> Exclusion {
         match self {
             JointPathError::JointLimit { .. } | JointPathError::Lost { .. } => {
                 Exclusion::Unreachable
@@ -121,12 +160,12 @@ impl JointPathError {
 
 /// Joint rate per metre of tool motion beyond which a tracked leg is refused: twice the
 /// probes' limit (the tracked posture may differ from the probed one).
-pub const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
+const MAX_TRACKED_RATE_PER_M: f64 = 2.0 * MAX_JOINT_RATE_PER_M;
 
 /// Largest joint motion per metre of tool motion accepted on the path (rad/m or m/m). Beyond
 /// it the arm is near a singularity: joint speeds would cap the tool to a crawl and the joint
 /// path's curvature outgrows any practical segment length.
-pub const MAX_JOINT_RATE_PER_M: f64 = 12.0;
+pub(crate) const MAX_JOINT_RATE_PER_M: f64 = 12.0;
 
 /// The task's error at the pose in `ws`: the tool's position from `target`, and its disc axis
 /// from `tool_axis` (the two tilts; the spin about it is free).
@@ -161,10 +200,10 @@ pub fn track(
         problem,
         ws,
         LegsToTrack {
-            legs: legs,
-            start_q: start_q,
-            reference: reference,
-            ds_max: ds_max,
+            legs,
+            start_q,
+            reference,
+            ds_max,
         },
         &never,
         |_, _| {},
@@ -178,9 +217,13 @@ pub fn track(
 /// reference where it has one), Cartesian legs in segments of at most `ds_max` (m).
 #[derive(Debug, Clone, Copy)]
 pub struct LegsToTrack<'a> {
+    /// The legs, in path order.
     pub legs: &'a [Leg],
+    /// The joint positions the first leg starts from.
     pub start_q: &'a JointVector,
+    /// The posture the redundancy is pulled towards.
     pub reference: &'a JointVector,
+    /// Longest segment of a Cartesian leg (m).
     pub ds_max: f64,
 }
 
@@ -304,13 +347,13 @@ fn check_joint_rates(pts: &[PathPoint]) -> Result<(), JointPathError> {
 }
 
 /// Largest factor by which a leg's segments are refined below Δs (see [`resolves_curvature`]).
-pub const MAX_REFINEMENT: usize = 16;
+const MAX_REFINEMENT: usize = 16;
 /// Largest change of a joint's q″ from one sample to the next, relative to the largest |q″|
 /// of that joint along the leg (at least [`CURVATURE_FLOOR`]), for the samples to resolve
 /// the joint path.
-pub const MAX_CURVATURE_CHANGE: f64 = 0.25;
+const MAX_CURVATURE_CHANGE: f64 = 0.25;
 /// Scale below which q″ counts as small (rad/m² or m/m²).
-pub const CURVATURE_FLOOR: f64 = 20.0;
+const CURVATURE_FLOOR: f64 = 20.0;
 
 /// Whether the samples resolve the joint path: no joint's q″ changes by more than a quarter
 /// of its peak along the leg from one sample to the next. Near a singularity the arm can
@@ -407,7 +450,7 @@ pub(crate) fn check_collisions(
 }
 
 /// The collision at point `p`, if any, with the state in `ws` already at `p.q`.
-pub fn collision_at(
+pub(crate) fn collision_at(
     model: &Model,
     problem: &Problem,
     ws: &KinState,

@@ -6,50 +6,52 @@
 //!     thesis Algorithm 2) → Trajectory (samples + the shared robot) → Plan → JSON / CSV
 //! ```
 
-pub mod appendix_a;
+// Every public item documented, and every type a public signature shows nameable.
+#![warn(missing_docs, unnameable_types)]
+
+mod appendix_a;
 pub mod arm_move;
 pub mod assemble;
-pub mod band;
-pub mod branches;
-pub mod chains;
-pub mod clearance;
-pub mod constraints;
-pub mod error;
-pub mod estop;
-pub mod footprint;
+mod band;
+mod branches;
+mod chains;
+mod clearance;
+mod error;
+mod estop;
+mod footprint;
 pub mod joint_path;
 pub mod leg_constraints;
-pub mod leg_work;
+mod leg_work;
 pub mod lp2;
-pub mod model;
+mod model;
 pub mod parallel;
 pub mod path;
 pub mod path_layout;
 pub mod pipeline;
-pub mod planner;
+mod planner;
 pub mod point_rows;
 pub mod polygon;
 pub mod probe;
 pub mod probing;
-pub mod problem;
+mod problem;
 pub mod region;
 pub mod replan;
 pub mod resample;
 pub mod retry;
 pub mod row_source;
 pub mod scenario;
-pub mod settings;
+mod settings;
 pub mod timing;
 pub mod toppra;
-pub mod trajectory;
+mod trajectory;
 
 // The plan format lives in its own crate (so `verify` can read plans without the planner);
 // its modules are re-exported under their old paths.
-pub use model::{Model, ModelError};
-pub use plan::{Plan, Sample, Summary};
-pub use plan_format::{interp, joint_values, plan, JointValues};
+pub use model::{ActuatorLimits, Model, ModelError};
+pub use plan::{Plan, Sample};
+pub use plan_format::{interp, plan, JointValues};
 pub use planner::{solve, solve_cancellable, PlanError};
 pub use problem::{Problem, Region, Site, Tool};
 pub use scenario::{Overrides, Scenario, ScenarioError, ScenarioSpec};
-pub use settings::{Limits, Mode, Split, Stroke};
+pub use settings::{MapSettings, Mode, Stroke};
 pub use trajectory::{Trajectory, Workspace};

@@ -21,20 +21,33 @@ pub struct Model {
     pub slider_m: Option<f64>,
     /// The robot's effort and acceleration limits as the rows use them (from `robot`).
     pub actuators: ActuatorLimits,
+    /// The support polygon the ZMP must stay inside (base frame).
     pub polygon: SupportPolygon,
 }
 
 /// Why a model cannot be built: what is wrong, to be reported against the field that named it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
+    /// The robot description (sidecar or URDF) could not be read: why.
     #[error("{0}")]
     Description(String),
+    /// The description's support polygon is not a valid polygon: why.
     #[error("{0}")]
     SupportPolygon(String),
+    /// The slider height is outside the prismatic joint's range.
     #[error("{h} is out of range (allowed {lo} to {hi})")]
-    SliderRange { h: f64, lo: f64, hi: f64 },
+    SliderRange {
+        /// The height asked for (m).
+        h: f64,
+        /// The joint's lower limit (m).
+        lo: f64,
+        /// The joint's upper limit (m).
+        hi: f64,
+    },
+    /// A slider height was given for a robot without a prismatic joint.
     #[error("this robot has no slider (no prismatic joint); remove the field or use \"free\"")]
     NoSlider,
+    /// The disc asked for cannot be mounted: why.
     #[error("{0}")]
     Disc(String),
 }
@@ -47,10 +60,7 @@ impl Model {
     }
 
     /// `description` with the slider locked at `slider_m` (`None`: free).
-    pub fn new(
-        description: Arc<RobotDescription>,
-        slider_m: Option<f64>,
-    ) -> Result<Model, ModelError> {
+    fn new(description: Arc<RobotDescription>, slider_m: Option<f64>) -> Result<Model, ModelError> {
         let polygon = SupportPolygon::new(&description.support_polygon)
             .map_err(|e| ModelError::SupportPolygon(e.to_string()))?;
         let robot = match (slider_m, description.robot.first_prismatic()) {
@@ -74,13 +84,13 @@ impl Model {
     }
 
     /// This model with the slider locked at `slider_m` (the description is shared, not copied).
-    pub fn with_slider(&self, slider_m: Option<f64>) -> Result<Model, ModelError> {
+    pub(crate) fn with_slider(&self, slider_m: Option<f64>) -> Result<Model, ModelError> {
         Model::new(self.description.clone(), slider_m)
     }
 
     /// This model grinding with a disc of `diameter_m` (the collision geometry's disc); the
     /// same model if it already does.
-    pub fn with_disc(&self, diameter_m: f64) -> Result<Model, ModelError> {
+    pub(crate) fn with_disc(&self, diameter_m: f64) -> Result<Model, ModelError> {
         if diameter_m == self.description.disc_diameter_m {
             return Ok(self.clone());
         }
@@ -94,6 +104,7 @@ impl Model {
         Model::new(Arc::new(d), self.slider_m)
     }
 
+    /// The collision geometry of the robot's links and disc.
     pub fn collision(&self) -> &CollisionModel {
         &self.description.collision
     }
@@ -123,13 +134,13 @@ impl Model {
 /// each point's affine terms when the solver needs them, not stored per point.
 #[derive(Debug, Clone, Copy)]
 pub struct ActuatorLimits {
-    pub effort: JointVector,
-    pub accel: JointVector,
-    pub dof: usize,
+    pub(crate) effort: JointVector,
+    pub(crate) accel: JointVector,
+    pub(crate) dof: usize,
 }
 
 impl ActuatorLimits {
-    pub fn of(robot: &kinematics::Robot) -> Self {
+    pub(crate) fn of(robot: &kinematics::Robot) -> Self {
         let mut accel = robot.accel_limit;
         for i in 0..robot.dof() {
             if robot.is_locked(i) {
@@ -145,7 +156,7 @@ impl ActuatorLimits {
 
     /// These limits times `factor` (a replan's transition may relax the actuator rows by
     /// the same percentage as the critical lines).
-    pub fn scaled(&self, factor: f64) -> Self {
+    pub(crate) fn scaled(&self, factor: f64) -> Self {
         ActuatorLimits {
             effort: self.effort * factor,
             accel: self.accel * factor,
@@ -155,7 +166,7 @@ impl ActuatorLimits {
 
     /// The largest share (1 = at a limit) of any joint's effort or acceleration limit that
     /// torques `tau` and joint accelerations `qdd` use.
-    pub fn use_of(&self, tau: &JointVector, qdd: &JointVector) -> f64 {
+    pub(crate) fn use_of(&self, tau: &JointVector, qdd: &JointVector) -> f64 {
         (0..self.dof)
             .map(|k| (tau[k].abs() / self.effort[k]).max(qdd[k].abs() / self.accel[k]))
             .fold(0.0, f64::max)

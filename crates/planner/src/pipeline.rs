@@ -3,7 +3,7 @@
 //! shared thread pool (rayon) builds the rows of, and collision-checks, the legs already
 //! tracked. The result
 //! is the same as [`crate::joint_path::track`] followed by [`crate::point_rows::build`]
-//! and [`crate::clearance::check_leg`] on every leg.
+//! and `clearance::check_leg` on every leg.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
@@ -20,16 +20,18 @@ use crate::problem::Problem;
 
 /// A tracked joint path with its rows and each leg's clearance.
 pub struct Tracked {
+    /// The joint path.
     pub path: JointPath,
+    /// Every point's constraint rows.
     pub rows: PathRows,
-    pub clearance: Vec<LegClearance>,
+    pub(crate) clearance: Vec<LegClearance>,
     /// For a force band, the rows of its corners (the planner adds them once the path is
     /// final).
-    pub band: Option<crate::band::BandRows>,
+    pub(crate) band: Option<crate::band::BandRows>,
 }
 
 /// Why tracking failed, and on which leg.
-pub type LegFailure = (usize, JointPathError);
+type LegFailure = (usize, JointPathError);
 
 /// The clearance shortfall of a checked leg as an error.
 fn clearance_error(c: &LegClearance, points: &[PathPoint]) -> Option<JointPathError> {

@@ -3,12 +3,15 @@
 //! live below the scenario module (which reads them from YAML) so that the pipeline
 //! depends on the values alone.
 
-pub use plan_format::band::ForceBand;
-pub use plan_format::{Limits, Mode, Split, Stroke};
+pub(crate) use plan_format::band::ForceBand;
+pub(crate) use plan_format::{Limits, Split};
+pub use plan_format::{Mode, Stroke};
 
 /// Map settings of a scenario.
 #[derive(Debug, Clone, Copy)]
 pub struct MapSettings {
+    /// The tool acceleration the dynamic maps apply (m/s²).
     pub accel_m_s2: f64,
+    /// The points the maps are evaluated at.
     pub grid: zmp::maps::Grid,
 }

@@ -7,8 +7,10 @@ use nalgebra::Vector3;
 #[derive(Debug, thiserror::Error)]
 #[error("{file}: {field}: {reason}")]
 pub struct ScenarioError {
-    pub file: String,
+    file: String,
+    /// The field, as a path into the file (`limits.segment_m`, `region.polygon_m[2]`).
     pub field: String,
+    /// What is wrong with it.
     pub reason: String,
 }
 

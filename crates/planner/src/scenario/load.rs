@@ -1,7 +1,7 @@
 //! A validated scenario and the ways to make one: from a spec built in code, from text, or
 //! from a file, with or without overrides.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 use super::check::{err, parse_yaml, ScenarioError};
@@ -14,9 +14,9 @@ use crate::problem::Problem;
 /// A validated scenario file: the robot it names and the task, each planned as its own value
 /// (`planner::solve(&sc.model, &sc.problem)`).
 pub struct Scenario {
-    pub path: PathBuf,
     /// Shared with the trajectories planned from it.
     pub model: Arc<Model>,
+    /// The task, validated against `model`.
     pub problem: Problem,
 }
 
@@ -33,7 +33,6 @@ impl Scenario {
         let model = model_of(spec, robot, &file)?;
         let problem = problem_of(spec, &model, &file)?;
         Ok(Scenario {
-            path: path.to_path_buf(),
             model: Arc::new(model),
             problem,
         })
@@ -55,7 +54,7 @@ impl Scenario {
     }
 
     /// [`Scenario::from_str`] for text that is not a file (an inline request): `path` only
-    /// names it (in errors and as [`Scenario::path`]), relative paths resolve against `dir`.
+    /// names it (in errors and as the plan's scenario), relative paths resolve against `dir`.
     pub fn from_source(text: &str, path: &Path, dir: &Path) -> Result<Scenario, ScenarioError> {
         Self::from_source_with(text, path, dir, &Overrides::default())
     }
