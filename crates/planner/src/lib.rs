@@ -53,5 +53,5 @@ pub use plan_format::{interp, plan, JointValues};
 pub use planner::{solve, solve_cancellable, PlanError};
 pub use problem::{Problem, Region, Site, Tool};
 pub use scenario::{Overrides, Scenario, ScenarioError, ScenarioSpec};
-pub use settings::{MapSettings, Mode, Stroke};
+pub use settings::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
 pub use trajectory::{Trajectory, Workspace};

@@ -50,14 +50,14 @@ pub struct Tool {
     /// The disc's diameter (m).
     pub disc_diameter_m: f64,
     /// How much neighbouring passes overlap (m).
-    pub(crate) overlap_m: f64,
+    pub overlap_m: f64,
 }
 
 /// A validated planning task.
 #[derive(Debug, Clone)]
 pub struct Problem {
     /// What the plan records as its scenario: the file's path, or a request's name.
-    pub(crate) name: String,
+    pub name: String,
     /// Where: the surface and the room.
     pub site: Site,
     /// What to grind.
@@ -72,8 +72,10 @@ pub struct Problem {
     pub limits: Limits,
     /// Which time scaling plans it.
     pub mode: Mode,
-    pub(crate) split: Split,
-    pub(crate) stroke: Stroke,
+    /// How the passes are split into sub-paths.
+    pub split: Split,
+    /// The direction of the strokes.
+    pub stroke: Stroke,
     /// How the stability maps are drawn.
     pub map: MapSettings,
 }

@@ -21,6 +21,7 @@ pub use load::Scenario;
 pub use overrides::Overrides;
 pub use region::polygon_field;
 pub use spec::{
-    AutoWord, FreeWord, LimitsSpec, MapSpec, OverrunSpec, PlacementSpec, PlaneSpec, ProcessSpec,
-    RegionSpec, RoomSpec, ScenarioSpec, SliderSpec, SurfaceSpec, ToolSpec,
+    AutoWord, BandSpec, FreeWord, GridKind, GridSpec, LimitsSpec, MapSpec, OverrunSpec,
+    PlacementSpec, PlaneSpec, ProcessSpec, RegionSpec, RoomSpec, ScenarioSpec, SliderSpec,
+    SurfaceSpec, ToolSpec,
 };

@@ -3,8 +3,8 @@
 //! live below the scenario module (which reads them from YAML) so that the pipeline
 //! depends on the values alone.
 
-pub(crate) use plan_format::band::ForceBand;
-pub(crate) use plan_format::{Limits, Split};
+pub use plan_format::band::ForceBand;
+pub use plan_format::{Limits, Split};
 pub use plan_format::{Mode, Stroke};
 
 /// Map settings of a scenario.

@@ -186,27 +186,34 @@ pub enum AutoWord {
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ToolSpec {
+    /// Disc diameter (m).
     #[serde(default)]
-    pub(crate) disc_diameter_m: Option<f64>,
+    pub disc_diameter_m: Option<f64>,
+    /// How much neighbouring passes overlap (m).
     #[serde(default)]
-    pub(crate) overlap_m: Option<f64>,
+    pub overlap_m: Option<f64>,
 }
 
 /// The grinding process: normal force and friction (each a value or a band) and torque.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProcessSpec {
-    pub(crate) normal_force_n: BandSpec,
-    pub(crate) friction_coefficient: BandSpec,
+    /// Normal force the disc presses with (N).
+    pub normal_force_n: BandSpec,
+    /// Coulomb friction coefficient between disc and surface.
+    pub friction_coefficient: BandSpec,
+    /// Spindle reaction torque (N·m).
     #[serde(default)]
-    pub(crate) torque_nm: f64,
+    pub torque_nm: f64,
 }
 
 /// A process value, or a band `[low, high]` the plan must hold for (docs/robust-band.md).
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(untagged)]
-pub(crate) enum BandSpec {
+pub enum BandSpec {
+    /// One value.
     One(f64),
+    /// Every value from the first to the second.
     Band([f64; 2]),
 }
 
@@ -215,18 +222,26 @@ pub(crate) enum BandSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
-    pub(crate) tool_speed_m_s: f64,
+    /// Tool speed limit (m/s).
+    pub tool_speed_m_s: f64,
+    /// Tool acceleration limit (m/s²), if any.
     #[serde(default)]
-    pub(super) tool_accel_m_s2: Option<f64>,
-    pub(crate) critical_percent: f64,
+    pub tool_accel_m_s2: Option<f64>,
+    /// The critical lines λ_DC (% of the support polygon).
+    pub critical_percent: f64,
+    /// Static limit (%): the least margin any pose may have at rest.
     #[serde(default = "default_static")]
-    pub(crate) static_percent: f64,
-    pub(crate) stop_distance_m: f64,
-    pub(crate) segment_m: f64,
+    pub static_percent: f64,
+    /// Tool travel of an emergency stop (m).
+    pub stop_distance_m: f64,
+    /// Longest path segment Δs (m).
+    pub segment_m: f64,
+    /// Clearance kept from every plane in the air (m).
     #[serde(default = "default_clearance")]
-    pub(crate) clearance_m: f64,
+    pub clearance_m: f64,
+    /// How far disc and grinder may reach behind the worked surface (m).
     #[serde(default = "default_contact_tolerance")]
-    pub(crate) contact_tolerance_m: f64,
+    pub contact_tolerance_m: f64,
 }
 
 fn default_clearance() -> f64 {
@@ -245,10 +260,12 @@ fn default_static() -> f64 {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapSpec {
+    /// Tool acceleration the maps apply (m/s²).
     #[serde(default = "default_map_accel")]
-    pub(super) accel_m_s2: f64,
+    pub accel_m_s2: f64,
+    /// The maps' grid.
     #[serde(default)]
-    pub(crate) grid: GridSpec,
+    pub grid: GridSpec,
 }
 
 impl Default for MapSpec {
@@ -264,30 +281,40 @@ fn default_map_accel() -> f64 {
     1.0
 }
 
+/// The stability maps' grid of tool positions.
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct GridSpec {
+pub struct GridSpec {
     /// polar (default) or rect.
     #[serde(default)]
-    pub(crate) kind: GridKind,
+    pub kind: GridKind,
+    /// Centre of a polar grid in surface coordinates (m).
     #[serde(default)]
-    pub(crate) centre_m: Option<[f64; 2]>,
+    pub centre_m: Option<[f64; 2]>,
+    /// Radius of a polar grid (m).
     #[serde(default)]
-    pub(crate) radius_m: Option<f64>,
+    pub radius_m: Option<f64>,
+    /// Rings of a polar grid.
     #[serde(default)]
-    pub(crate) rings: Option<usize>,
+    pub rings: Option<usize>,
+    /// Spokes of a polar grid.
     #[serde(default)]
-    pub(crate) spokes: Option<usize>,
+    pub spokes: Option<usize>,
+    /// Columns of a rectangular grid.
     #[serde(default)]
-    pub(crate) nu: Option<usize>,
+    pub nu: Option<usize>,
+    /// Rows of a rectangular grid.
     #[serde(default)]
-    pub(crate) nv: Option<usize>,
+    pub nv: Option<usize>,
 }
 
+/// The shape of the maps' grid.
 #[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
-pub(crate) enum GridKind {
+pub enum GridKind {
+    /// Rings and spokes around a centre.
     #[default]
     Polar,
+    /// Rows and columns over the region.
     Rect,
 }
