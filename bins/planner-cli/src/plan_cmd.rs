@@ -136,6 +136,7 @@ fn write_totals(o: &mut String, p: &Plan) {
         "  coverage        {:.3} of {:.3} m² ({:.3} m² left out)",
         covered, s.region_area_m2, s.uncovered_area_m2
     );
+    write_removal(o, p);
     let _ = writeln!(
         o,
         "  grinding time   {:.2} s, {:.1} s per m²",
@@ -170,6 +171,35 @@ fn write_totals(o: &mut String, p: &Plan) {
         mm(s.min_contact_clearance_m, "– (no contact)"),
         p.limits.contact_tolerance_m * 1e3
     );
+}
+
+/// The removal figures: cleared, under, untouched, over, and the duration per cleared m².
+fn write_removal(o: &mut String, p: &Plan) {
+    let Some(r) = &p.summary.removal else {
+        return;
+    };
+    let pct = |a: f64| 100.0 * a / r.region_m2.max(f64::MIN_POSITIVE);
+    let _ = writeln!(
+        o,
+        "  removal         cleared {:.1} % (≥ {}), under {:.1} %, untouched {:.1} %, over {:.1} % (> {}); p95 {:.2}, peak {:.2} ({} model)",
+        pct(r.cleared_m2),
+        r.min,
+        pct(r.under_m2),
+        pct(r.untouched_m2),
+        pct(r.over_m2),
+        r.max,
+        r.p95,
+        r.peak,
+        r.influence.name()
+    );
+    if r.cleared_m2 > 0.0 {
+        let _ = writeln!(
+            o,
+            "                  {:.1} s per cleared m² ({:.3} m² cleared)",
+            p.summary.duration_s / r.cleared_m2,
+            r.cleared_m2
+        );
+    }
 }
 
 /// A band plan's force band and the margins at each of its corners.

@@ -58,6 +58,10 @@ pub struct Limits {
     pub clearance_m: f64,
     /// How far the disc and the grinder body may reach behind the worked surface (m).
     pub contact_tolerance_m: f64,
+    /// How far a blend may cut a corner of the zigzag in contact (m); 0: the disc stops at
+    /// every corner (the only value before plan format 3).
+    #[serde(default)]
+    pub corner_tolerance_m: f64,
 }
 
 /// What a leg of the path does.

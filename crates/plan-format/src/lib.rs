@@ -6,6 +6,7 @@ pub mod interp;
 pub mod joint_values;
 mod kinds;
 pub mod plan;
+pub mod removal;
 
 pub use joint_values::JointValues;
 pub use kinds::*;

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 /// Identifies the format; bumped on any incompatible change.
 pub const PLAN_FORMAT: &str = "zmpath-plan";
 /// The format version this build reads and writes.
-pub const PLAN_VERSION: u32 = 2;
+pub const PLAN_VERSION: u32 = 3;
 /// Margin value written when the wheels lift off (N ≤ 0) and no ZMP exists.
 pub const LIFT_OFF_MARGIN: f64 = -1000.0;
 
@@ -309,6 +309,10 @@ pub struct Summary {
     /// order); absent for one value.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub band_corners: Vec<crate::band::CornerSummary>,
+    /// The removal over the region, from the samples' contact motion (docs/removal.md):
+    /// written by every plan the planner makes; absent from a replanned remainder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub removal: Option<crate::removal::RemovalSummary>,
 }
 
 impl Summary {

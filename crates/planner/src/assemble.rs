@@ -181,6 +181,7 @@ pub fn assemble(
             .map(|(corner, rows)| corner_summary(model, problem, jp, rows, x, u, corner))
             .collect();
     }
+    summary.removal = Some(crate::removal::of_plan(problem, &samples, &cov.uncovered));
     summary.compute_time_s = started.elapsed().as_secs_f64();
     let legs = leg_infos(cov, jp, &samples);
     Plan {

@@ -9,7 +9,7 @@ use nalgebra::{Vector2, Vector3};
 use zmp::{ProcessParams, Surface};
 
 use crate::region::RegionShape;
-use crate::settings::{ForceBand, Limits, MapSettings, Mode, Split, Stroke};
+use crate::settings::{ForceBand, Limits, MapSettings, Mode, RemovalTargets, Split, Stroke};
 
 /// The worked surface and the room around it.
 #[derive(Debug, Clone)]
@@ -51,6 +51,8 @@ pub struct Tool {
     pub disc_diameter_m: f64,
     /// How much neighbouring passes overlap (m).
     pub overlap_m: f64,
+    /// How the removal rate is spread under the disc.
+    pub influence: plan_format::removal::Influence,
 }
 
 /// A validated planning task.
@@ -78,6 +80,8 @@ pub struct Problem {
     pub stroke: Stroke,
     /// How the stability maps are drawn.
     pub map: MapSettings,
+    /// The removal every cell of the region should get.
+    pub removal: RemovalTargets,
 }
 
 impl Problem {

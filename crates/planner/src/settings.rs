@@ -15,3 +15,18 @@ pub struct MapSettings {
     /// The points the maps are evaluated at.
     pub grid: zmp::maps::Grid,
 }
+
+/// The removal a cell of the region should get, in nominal passes (docs/removal.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RemovalTargets {
+    /// Least removal that clears the coating.
+    pub min: f64,
+    /// Most removal before the substrate is gouged.
+    pub max: f64,
+}
+
+impl Default for RemovalTargets {
+    fn default() -> Self {
+        RemovalTargets { min: 0.75, max: 1.5 }
+    }
+}

@@ -192,6 +192,10 @@ pub struct ToolSpec {
     /// How much neighbouring passes overlap (m).
     #[serde(default)]
     pub overlap_m: Option<f64>,
+    /// How the removal rate is spread under the disc (docs/removal.md): `uniform` (the
+    /// default) or `preston`.
+    #[serde(default)]
+    pub influence: Option<plan_format::removal::Influence>,
 }
 
 /// The grinding process: normal force and friction (each a value or a band) and torque.
@@ -205,6 +209,12 @@ pub struct ProcessSpec {
     /// Spindle reaction torque (N·m).
     #[serde(default)]
     pub torque_nm: f64,
+    /// Least removal that clears the coating (nominal passes, docs/removal.md; default 0.75).
+    #[serde(default)]
+    pub removal_min: Option<f64>,
+    /// Most removal before the substrate is gouged (default 1.5).
+    #[serde(default)]
+    pub removal_max: Option<f64>,
 }
 
 /// A process value, or a band `[low, high]` the plan must hold for (docs/robust-band.md).
@@ -242,6 +252,9 @@ pub struct LimitsSpec {
     /// How far disc and grinder may reach behind the worked surface (m).
     #[serde(default = "default_contact_tolerance")]
     pub contact_tolerance_m: f64,
+    /// How far a blend may cut a zigzag corner in contact (m, 0 to 0.05; 0: stop there).
+    #[serde(default)]
+    pub corner_tolerance_m: Option<f64>,
 }
 
 fn default_clearance() -> f64 {

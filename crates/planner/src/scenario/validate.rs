@@ -14,7 +14,7 @@ use super::spec::{
 };
 use crate::model::Model;
 use crate::problem::{Problem, Region, Tool};
-use crate::settings::{ForceBand, Limits, MapSettings};
+use crate::settings::{ForceBand, Limits, MapSettings, RemovalTargets};
 
 /// The robot a scenario plans with: `robot` with the slider locked as the placement says
 /// and the tool's disc mounted.
@@ -93,7 +93,29 @@ pub(super) fn problem_of(
         split: spec.split,
         stroke: spec.stroke,
         map: map_of(&spec.map, [u0, u1], [v0, v1], file)?,
+        removal: removal_of(&spec.process, file)?,
     })
+}
+
+/// How far a blend may cut a zigzag corner by default (m). 0 until the planner blends
+/// corners (issue 22): then 0.01.
+const DEFAULT_CORNER_TOLERANCE_M: f64 = 0.0;
+
+/// The removal targets: 0 < min < max ≤ 10 nominal passes.
+fn removal_of(spec: &ProcessSpec, file: &str) -> Result<RemovalTargets, ScenarioError> {
+    let default = RemovalTargets::default();
+    let min = spec.removal_min.unwrap_or(default.min);
+    let max = spec.removal_max.unwrap_or(default.max);
+    let min = in_range(file, "process.removal_min", min, 0.0, 10.0)?;
+    let max = in_range(file, "process.removal_max", max, 0.0, 10.0)?;
+    if min <= 0.0 || min >= max {
+        return Err(err(
+            file,
+            "process.removal_min",
+            format!("{min} must be above 0 and below process.removal_max ({max})"),
+        ));
+    }
+    Ok(RemovalTargets { min, max })
 }
 
 /// A value of `raw` checked like [`in_range`], and for a band both ends so and low ≤ high:
@@ -142,6 +164,7 @@ fn tool_of(spec: &ToolSpec, model: &Model, file: &str) -> Result<Tool, ScenarioE
     Ok(Tool {
         disc_diameter_m: disc,
         overlap_m: overlap,
+        influence: spec.influence.unwrap_or_default(),
     })
 }
 
@@ -205,6 +228,13 @@ fn limits_of(l: &LimitsSpec, file: &str) -> Result<Limits, ScenarioError> {
             "limits.contact_tolerance_m",
             l.contact_tolerance_m,
             0.01,
+        )?,
+        corner_tolerance_m: in_range(
+            file,
+            "limits.corner_tolerance_m",
+            l.corner_tolerance_m.unwrap_or(DEFAULT_CORNER_TOLERANCE_M),
+            0.0,
+            0.05,
         )?,
     };
     if limits.segment_m < 1e-4 {
