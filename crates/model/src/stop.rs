@@ -102,9 +102,12 @@ pub fn stop_worst(
         let sdd = -v2 / (2.0 * d);
         forward_kinematics(&c.robot, &mut c.ws, &qk);
         let point = c.ws.tool_pose(&c.robot).translation.vector;
+        // The wrench the stop meets where it is: a stop on a grind leg's blend turns with
+        // it, and its friction with it (on a straight leg every sample has the same).
+        let here = if a.contact && wrench_of.contact { a } else { wrench_of };
         let w = match hook.as_deref() {
-            Some(h) => h.wrench(wrench_of, point),
-            None => wrench_at(wrench_of, point),
+            Some(h) => h.wrench(here, point),
+            None => wrench_at(here, point),
         };
         let r = c.evaluate(&qk, &(dqk * sd2.sqrt()), &(dqk * sdd + ddqk * sd2), &w);
         if let Some(h) = hook.as_deref_mut() {

@@ -77,6 +77,36 @@ pub enum LegKind {
     /// A move in the air between sub-paths, straight in joint space to `joint_target`
     /// (a Cartesian line across the workspace could cross a wrist singularity).
     Transfer,
+    /// A sub-path's grinding from landing to lift-off without a stop: its strokes and steps
+    /// with the zigzag's corners rounded by blends (its pieces say which is where).
+    Grind,
+    /// A rounded corner between a stroke and a step (a piece of a `grind` leg only).
+    Blend,
+}
+
+impl LegKind {
+    /// Whether the disc is on the surface.
+    pub fn contact(self) -> bool {
+        matches!(
+            self,
+            LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend
+        )
+    }
+}
+
+/// A piece of a `grind` leg: a stroke, a step or a blend, from path position `s_start` to
+/// `s_end` (m, the plan's `s`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PieceInfo {
+    /// `stroke`, `step` or `blend`.
+    pub kind: LegKind,
+    /// The pass a stroke runs along, a step leads to, or a blend belongs to (the stroke's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pass: Option<usize>,
+    /// Where it starts along the path (m).
+    pub s_start: f64,
+    /// Where it ends (m).
+    pub s_end: f64,
 }
 
 /// Why a point of the region cannot be worked.

@@ -204,6 +204,9 @@ pub struct LegInfo {
     /// The instant it ends at rest (s): the `t` of its last planner sample.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_t: Option<f64>,
+    /// A `grind` leg's strokes, steps and blends in order (empty for every other kind).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pieces: Vec<crate::PieceInfo>,
 }
 
 /// The grinding process a plan is for.

@@ -177,13 +177,13 @@ fn joint_path_of(
         leg_ds: Vec::new(),
     };
     for (leg, p) in &retract_from {
-        append(&mut path, &mut legs, *leg, p, false);
+        append(&mut path, &mut legs, leg.clone(), p, false);
     }
     for (leg, range) in transfers.iter().zip(&moved.leg_ranges) {
         append(
             &mut path,
             &mut legs,
-            *leg,
+            leg.clone(),
             &moved.points[range.clone()],
             false,
         );
@@ -192,7 +192,7 @@ fn joint_path_of(
         let approach = Leg {
             start: leg.end,
             end: leg.start,
-            ..*leg
+            ..leg.clone()
         };
         append(&mut path, &mut legs, approach, p, true);
     }
@@ -223,6 +223,7 @@ fn transfers(
             joint_target: Some(*q),
             pass: None,
             reference: None,
+            pieces: Vec::new(),
         });
         at = (*q, end);
     }
@@ -286,6 +287,7 @@ fn retract(
         joint_target: None,
         pass: None,
         reference: Some(end.q),
+        pieces: Vec::new(),
     };
     let mut legs = vec![leg(0.0, lift, LegKind::Air)];
     if extra > 0.0 {

@@ -355,7 +355,21 @@ fn leg_infos(cov: &CoveragePath, jp: &JointPath, samples: &[Sample]) -> Vec<LegI
                 end_sample: r.end,
                 start_t: own.first().map(|s| s.t),
                 end_t: own.last().map(|s| s.t),
+                pieces: piece_infos(l, jp.points[r.start].s),
             }
+        })
+        .collect()
+}
+
+/// A grind leg's pieces along the path, the leg starting at path position `s0`.
+fn piece_infos(leg: &crate::path::Leg, s0: f64) -> Vec<plan_format::PieceInfo> {
+    leg.pieces
+        .iter()
+        .map(|p| plan_format::PieceInfo {
+            kind: p.kind,
+            pass: p.pass,
+            s_start: s0 + p.s0,
+            s_end: s0 + p.s0 + p.length(),
         })
         .collect()
 }

@@ -47,17 +47,17 @@ fn corner_wrench(
     problem: &Problem,
     corner: &Corner,
     leg: &Leg,
-    tool: &nalgebra::Vector3<f64>,
+    p: &PathPoint,
 ) -> Wrench {
     if !corner.contact {
-        return Wrench::zero(*tool);
+        return Wrench::zero(p.tool);
     }
     let process = zmp::ProcessParams {
         normal_force_n: corner.normal_force_n,
         friction_coefficient: corner.friction_coefficient,
         ..problem.process
     };
-    wrench_under(&problem.site.surface, &process, leg, tool)
+    wrench_under(&problem.site.surface, &process, leg, p)
 }
 
 fn corner_rows(
@@ -77,7 +77,7 @@ fn corner_rows(
                 .iter()
                 .map(|(p, r)| {
                     forward_kinematics(&model.robot, ws, &p.q);
-                    let w = corner_wrench(problem, corner, &legs[p.leg], &p.tool);
+                    let w = corner_wrench(problem, corner, &legs[p.leg], p);
                     let z = &r.zmp;
                     let torque = TorqueTerms {
                         constant: static_torques(&model.robot, ws, &w.external()),

@@ -71,8 +71,12 @@ pub(crate) struct LegClearance {
 fn required(rules: &ClearanceRules, kind: LegKind, part: Part, on_work: bool) -> Rule {
     let tool = matches!(part, Part::Disc | Part::Tool);
     match kind {
-        LegKind::Stroke | LegKind::Step if tool && on_work => Rule::Contact,
-        LegKind::Stroke | LegKind::Step => Rule::Keep(0.0),
+        LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend
+            if tool && on_work =>
+        {
+            Rule::Contact
+        }
+        LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend => Rule::Keep(0.0),
         LegKind::Air if tool && on_work => Rule::Contact,
         LegKind::Air | LegKind::Transfer => Rule::Keep(rules.clearance_m),
     }

@@ -3,6 +3,7 @@
 //! left out with their reasons, and what a round disc cannot reach (the region's corners,
 //! the scallops between passes at stroke ends where no step runs).
 
+use plan_format::LegKind;
 use nalgebra::Vector2;
 
 use crate::path::{CoveragePath, ProbedRegion, Uncovered, PROBE_SPACING_M};
@@ -259,12 +260,24 @@ pub(crate) fn account_footprint(problem: &Problem, probed: &ProbedRegion, cov: &
         f.restrict_to(shape);
     }
     let r = problem.tool.disc_diameter_m / 2.0;
+    let uv = |p: &nalgebra::Vector3<f64>| problem.site.surface.coordinates(p);
     for leg in cov.legs.iter().filter(|l| l.contact()) {
-        let (a, b) = (
-            problem.site.surface.coordinates(&leg.start),
-            problem.site.surface.coordinates(&leg.end),
-        );
-        f.add_capsule(&a, &b, r);
+        if leg.pieces.is_empty() {
+            f.add_capsule(&uv(&leg.start), &uv(&leg.end), r);
+            continue;
+        }
+        // A grind leg's pieces, a blend as chords of at most a millimetre.
+        for p in &leg.pieces {
+            let n = match p.kind {
+                LegKind::Blend => ((p.length() / 1e-3).ceil() as usize).max(1),
+                _ => 1,
+            };
+            for k in 0..n {
+                let a = p.at(p.length() * k as f64 / n as f64).0;
+                let b = p.at(p.length() * (k + 1) as f64 / n as f64).0;
+                f.add_capsule(&uv(&a), &uv(&b), r);
+            }
+        }
     }
     let entries = cov
         .uncovered

@@ -38,6 +38,9 @@ pub struct PathPoint {
     pub(crate) dq: JointVector,
     pub(crate) ddq: JointVector,
     pub(crate) tool: Vector3<f64>,
+    /// The direction the tool moves in along the leg here (not unit on straight legs:
+    /// their `end − start`; zero where the tool does not move along the surface).
+    pub(crate) dir: Vector3<f64>,
 }
 
 /// The coverage path in joint space: q(s) sampled along every leg.
@@ -282,6 +285,7 @@ pub fn track_legs(
                         dq: JointVector::zeros(),
                         ddq: JointVector::zeros(),
                         tool,
+                        dir: Vector3::zeros(),
                     });
                 }
                 differentiate(&mut points[first..], ds);
@@ -497,9 +501,16 @@ fn track_line(
     let Line { leg, li, s0, n, ds } = *line;
     let (robot, reference, names) = (tracker.robot, &tracker.reference, &tracker.names);
     let len = leg.length();
-    let t = (leg.end - leg.start) / len;
+    let straight = (leg.end - leg.start) / len;
     for i in 0..=n {
-        let target = leg.start + t * (ds * i as f64);
+        // A straight leg's points as they always were; a grind leg's along its pieces.
+        let (target, t, dir) = if leg.pieces.is_empty() {
+            let target = leg.start + straight * (ds * i as f64);
+            (target, straight, leg.end - leg.start)
+        } else {
+            let (target, dir) = leg.at(ds * i as f64);
+            (target, dir.normalize(), dir)
+        };
         let at = s0 + ds * i as f64;
         let lost = || JointPathError::Lost {
             at_m: at,
@@ -551,6 +562,7 @@ fn track_line(
             dq,
             ddq: JointVector::zeros(),
             tool: target,
+            dir,
         });
         if i < n {
             *q += dq * ds; // predictor; the next sample's Newton steps correct the task part

@@ -68,7 +68,7 @@ impl<'a> LegWork<'a> {
         let rows = points
             .iter()
             .map(|p| {
-                let wrench = wrench_under(self.surface, self.process, leg, &p.tool);
+                let wrench = wrench_under(self.surface, self.process, leg, p);
                 let r = self.rows.point_rows(&mut ws, p, wrench);
                 // point_rows leaves ws at p's poses: the collision and clearance checks
                 // reuse them.

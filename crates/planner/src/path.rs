@@ -145,9 +145,10 @@ impl AirMoves {
     }
 }
 
-/// One straight piece of the path, travelled from rest to rest (the path's direction is
-/// discontinuous at its ends, so the tool stops there).
-#[derive(Debug, Clone, Copy)]
+/// One leg of the path, travelled from rest to rest: a straight line, or for a `Grind` leg a
+/// sub-path's strokes and steps joined by blends (its `pieces`), so that the tool stops only
+/// where it lands and lifts off.
+#[derive(Debug, Clone)]
 pub struct Leg {
     /// Where the tool starts (m, world frame).
     pub start: Vector3<f64>,
@@ -159,11 +160,13 @@ pub struct Leg {
     pub sub_path: usize,
     /// Joint configuration at the end of a `Transfer` leg.
     pub joint_target: Option<JointVector>,
-    /// The pass a stroke runs along, or a step leads to.
+    /// The pass a stroke runs along, or a step leads to (a grind leg's first piece's).
     pub pass: Option<usize>,
     /// The posture the tracker pulls the redundancy towards on this leg, where its sub-path
     /// works in another branch than the path's reference (see `AirMoves::branches`).
     pub reference: Option<JointVector>,
+    /// A `Grind` leg's pieces in order (empty for a straight leg).
+    pub pieces: Vec<Piece>,
 }
 
 impl Leg {
@@ -181,14 +184,88 @@ impl Leg {
             joint_target: None,
             pass: None,
             reference: None,
+            pieces: Vec::new(),
         }
     }
 
     pub(crate) fn contact(&self) -> bool {
-        matches!(self.kind, LegKind::Stroke | LegKind::Step)
+        self.kind.contact()
     }
+
+    /// Tool travel along the leg (m).
     pub(crate) fn length(&self) -> f64 {
-        (self.end - self.start).norm()
+        match self.pieces.last() {
+            Some(p) => p.s0 + p.length(),
+            None => (self.end - self.start).norm(),
+        }
+    }
+
+    /// The tool's position at arc length `s` from the leg's start, and the direction of
+    /// motion there: unit on a blend, the leg's `end − start` on a straight leg or piece
+    /// (what the wrench and the tracker take, normalised by them).
+    pub(crate) fn at(&self, s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        if self.pieces.is_empty() {
+            let len = self.length();
+            let t = (self.end - self.start) / len;
+            return (self.start + t * s, self.end - self.start);
+        }
+        let k = self.pieces.partition_point(|p| p.s0 <= s).max(1) - 1;
+        let p = &self.pieces[k];
+        p.at(s - p.s0)
+    }
+
+    /// The piece at arc length `s` from the leg's start (a grind leg's), as a leg of its own.
+    pub(crate) fn piece_leg(&self, s: f64) -> Option<Leg> {
+        let k = self.pieces.partition_point(|p| p.s0 <= s).max(1) - 1;
+        let p = self.pieces.get(k)?;
+        let (start, end) = (p.at(0.0).0, p.at(p.length()).0);
+        Some(Leg {
+            pass: p.pass,
+            pieces: Vec::new(),
+            ..Leg::new(start, end, p.kind, self.sub_path)
+        })
+    }
+}
+
+/// A piece of a grinding leg: a stroke or a step along a line, or a blend round a corner.
+#[derive(Debug, Clone)]
+pub struct Piece {
+    /// `Stroke`, `Step` or `Blend`.
+    pub kind: LegKind,
+    /// The pass a stroke runs along, a step leads to, or a blend's stroke's.
+    pub pass: Option<usize>,
+    /// Arc length from the leg's start where it begins (m).
+    pub(crate) s0: f64,
+    pub(crate) shape: PieceShape,
+}
+
+/// A piece's geometry.
+#[derive(Debug, Clone)]
+pub(crate) enum PieceShape {
+    Line {
+        start: Vector3<f64>,
+        end: Vector3<f64>,
+    },
+    Blend(Box<crate::blend::Blend>),
+}
+
+impl Piece {
+    pub(crate) fn length(&self) -> f64 {
+        match &self.shape {
+            PieceShape::Line { start, end } => (end - start).norm(),
+            PieceShape::Blend(b) => b.length(),
+        }
+    }
+
+    /// Position and direction of motion at arc length `s` into the piece.
+    pub(crate) fn at(&self, s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        match &self.shape {
+            PieceShape::Line { start, end } => {
+                let d = end - start;
+                (start + d * (s / d.norm()), d)
+            }
+            PieceShape::Blend(b) => b.at(s),
+        }
     }
 }
 

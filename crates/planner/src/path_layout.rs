@@ -62,6 +62,11 @@ pub fn build_path(
     }
     let (mut legs, sub_paths, start) = (layout.legs, layout.sub_paths, layout.start);
     legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
+    // The thesis's algorithm (appendix-a) times rest-to-rest legs: its corners stay stops.
+    let tolerance = problem.limits.corner_tolerance_m;
+    if tolerance > 0.0 && problem.mode == crate::settings::Mode::Optimal {
+        legs = crate::corners::join_runs(legs, tolerance);
+    }
     if legs.is_empty() {
         let why: Vec<&str> = air.dropped.iter().map(|(_, w)| w.as_str()).collect();
         return Err(PathError::NothingWorkable(format!(

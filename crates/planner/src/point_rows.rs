@@ -168,9 +168,9 @@ impl std::ops::Index<usize> for PathRows {
     }
 }
 
-/// Wrench at a point of `leg`.
-fn leg_wrench(problem: &Problem, leg: &Leg, tool: &nalgebra::Vector3<f64>) -> Wrench {
-    wrench_under(&problem.site.surface, &problem.process, leg, tool)
+/// Wrench at point `p` of `leg`.
+fn leg_wrench(problem: &Problem, leg: &Leg, p: &PathPoint) -> Wrench {
+    wrench_under(&problem.site.surface, &problem.process, leg, p)
 }
 
 /// Wrench at a point of `leg` under process `process` (a band's corner, or the scenario's).
@@ -178,12 +178,13 @@ pub(crate) fn wrench_under(
     surface: &zmp::Surface,
     process: &zmp::ProcessParams,
     leg: &Leg,
-    tool: &nalgebra::Vector3<f64>,
+    p: &PathPoint,
 ) -> Wrench {
     if leg.contact() {
-        Wrench::grinding(surface, process, &(leg.end - leg.start), *tool)
+        // Friction opposes the motion along the path at the point (a grind leg turns).
+        Wrench::grinding(surface, process, &p.dir, p.tool)
     } else {
-        Wrench::zero(*tool)
+        Wrench::zero(p.tool)
     }
 }
 
@@ -226,7 +227,7 @@ fn point_rows(
     legs: &[Leg],
     lambda: f64,
 ) -> PointRows {
-    let wrench = leg_wrench(problem, &legs[p.leg], &p.tool);
+    let wrench = leg_wrench(problem, &legs[p.leg], p);
     RowContext::of(model, problem, lambda).point_rows(ws, p, wrench)
 }
 

@@ -19,7 +19,7 @@ use crate::error::PlanError;
 use crate::footprint::account_footprint;
 use crate::joint_path::{JointPathError, LegsToTrack};
 use crate::model::Model;
-use crate::path::{AirMoves, CoveragePath, LegKind, PathError, ProbedRegion};
+use crate::path::{Leg, AirMoves, CoveragePath, LegKind, PathError, ProbedRegion};
 use crate::path_layout::build_path;
 use crate::pipeline::{track_and_build, Tracked};
 use crate::problem::Problem;
@@ -186,13 +186,15 @@ fn failure_on(
     reason: Exclusion,
     detail: String,
 ) -> Failure {
-    let l = cov.legs[leg];
-    let pass = failed_pass(cov, leg, tool);
+    let (l, pass) = match cov.legs[leg].kind {
+        LegKind::Grind => failed_piece(cov, leg, tool),
+        _ => (cov.legs[leg].clone(), failed_pass(cov, leg, tool)),
+    };
     Failure {
+        entered_from_air: cov.first_pass[l.sub_path] == pass,
+        reference: l.reference.or(cov.legs[leg].reference).unwrap_or(cov.reference_q),
         leg: l,
         pass,
-        entered_from_air: cov.first_pass[l.sub_path] == pass,
-        reference: l.reference.unwrap_or(cov.reference_q),
         tool,
         reason,
         detail,
@@ -202,6 +204,50 @@ fn failure_on(
 /// The failure of leg `leg` of `cov` with the tracking error `error`.
 fn failure_of(cov: &CoveragePath, leg: usize, error: &JointPathError) -> Failure {
     failure_on(cov, leg, error.tool(), error.exclusion(), error.to_string())
+}
+
+/// The piece of grind leg `leg` a failure at `tool` is on, as a straight leg of its own, and
+/// its pass: a stroke's own; for a step or a blend (which belongs to the turn), the step's
+/// as [`failed_pass`] picks it (the pass it enters, or the one it leaves nearer that end).
+fn failed_piece(cov: &CoveragePath, leg: usize, tool: Option<[f64; 3]>) -> (Leg, usize) {
+    let grind = &cov.legs[leg];
+    let at = tool.map(Vector3::from);
+    let distance = |p: &crate::path::Piece| match at {
+        Some(at) => (0..=8)
+            .map(|k| (p.at(p.length() * k as f64 / 8.0).0 - at).norm())
+            .fold(f64::INFINITY, f64::min),
+        None => 0.0,
+    };
+    let nearest = (0..grind.pieces.len())
+        .min_by(|&a, &b| distance(&grind.pieces[a]).total_cmp(&distance(&grind.pieces[b])))
+        .unwrap_or(0);
+    // A blend's failure is its turn's: the step beside it.
+    let k = match grind.pieces[nearest].kind {
+        LegKind::Blend => [nearest + 1, nearest.wrapping_sub(1)]
+            .into_iter()
+            .find(|&j| grind.pieces.get(j).is_some_and(|p| p.kind == LegKind::Step))
+            .unwrap_or(nearest),
+        _ => nearest,
+    };
+    let piece = &grind.pieces[k];
+    let mut l = grind
+        .piece_leg(piece.s0 + 0.5 * piece.length())
+        .unwrap_or_else(|| grind.clone());
+    l.reference = grind.reference;
+    let entered = piece.pass.unwrap_or(0);
+    if piece.kind != LegKind::Step {
+        return (l, entered);
+    }
+    let left = grind.pieces[..k]
+        .iter()
+        .rev()
+        .find(|p| p.kind == LegKind::Stroke)
+        .and_then(|p| p.pass);
+    let pass = match (left, at) {
+        (Some(left), Some(at)) if (at - l.start).norm() < (at - l.end).norm() => left,
+        _ => entered,
+    };
+    (l, pass)
 }
 
 /// The pass a failure on leg `leg` at `tool` belongs to: a stroke's own; for a step, the

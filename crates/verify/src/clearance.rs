@@ -31,8 +31,9 @@ fn keep(kind: LegKind, part: Part, on_work: bool, clearance: f64) -> Option<f64>
     let tool = part == Part::Disc || part == Part::Tool;
     match kind {
         _ if part == Part::Base => None,
-        LegKind::Stroke | LegKind::Step | LegKind::Air if tool && on_work => None,
-        LegKind::Stroke | LegKind::Step => Some(0.0),
+        LegKind::Air if tool && on_work => None,
+        k if k.contact() && tool && on_work => None,
+        LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend => Some(0.0),
         LegKind::Air | LegKind::Transfer => Some(clearance),
     }
 }

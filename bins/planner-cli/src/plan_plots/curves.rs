@@ -15,7 +15,8 @@ use crate::plot::{plot_err, write_figure, Figure};
 /// Light fills of the leg kinds, behind the curves.
 pub(crate) fn leg_fill(kind: LegKind) -> RGBColor {
     match kind {
-        LegKind::Stroke => RGBColor(225, 238, 250),
+        LegKind::Stroke | LegKind::Grind => RGBColor(225, 238, 250),
+        LegKind::Blend => RGBColor(238, 244, 220),
         LegKind::Step => RGBColor(250, 236, 210),
         LegKind::Air => RGBColor(228, 228, 228),
         LegKind::Transfer => RGBColor(236, 222, 246),

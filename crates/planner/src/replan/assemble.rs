@@ -134,6 +134,7 @@ fn leg_infos(work: &[LegWork], per_leg: &[Vec<Sample>]) -> Vec<LegInfo> {
             end_sample: first + run.len(),
             start_t: run.first().map(|s| s.t),
             end_t: run.last().map(|s| s.t),
+            pieces: Vec::new(),
         });
         first += run.len();
     }

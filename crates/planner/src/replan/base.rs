@@ -19,6 +19,7 @@ use crate::point_rows::{
 };
 use crate::trajectory::Trajectory;
 use plan_format::plan::{Plan, Sample};
+use plan_format::LegKind;
 
 /// Everything a plan's replans share.
 pub struct Base {
@@ -100,9 +101,9 @@ impl Base {
         model::stop_query(&mut c, &self.plan, leg, s, sd)
     }
 
-    /// The grinding wrench under `c` at `point` on contact leg `leg`.
-    fn wrench(&self, c: &Conditions, leg: usize, point: Vector3<f64>) -> Wrench {
-        let d = self.friction_dir[leg];
+    /// The grinding wrench under `c` at `point` at (or just after) contact sample `i`.
+    fn wrench(&self, c: &Conditions, i: usize, point: Vector3<f64>) -> Wrench {
+        let d = self.friction_dir[i];
         Wrench {
             force: self.normal * c.normal_force + d * (c.friction * c.normal_force),
             torque: self.normal * c.disc_torque,
@@ -117,7 +118,7 @@ impl Base {
         let contact = self.plan.samples[i].contact;
         if c.wrench_changed && contact {
             let old = r.wrench;
-            let new = self.wrench(c, leg, old.point);
+            let new = self.wrench(c, i, old.point);
             let p = &self.plan.process;
             let t0 = add(
                 &r.zmp.terms_const.sub(&wrench_terms(&old)),
@@ -158,9 +159,10 @@ impl Base {
             dq,
             ddq,
             tool,
+            dir: Vector3::from(a.tool_velocity),
         };
         let w = if a.contact {
-            self.wrench(c, loc.leg, tool)
+            self.wrench(c, loc.k, tool)
         } else {
             Wrench::zero(tool)
         };
@@ -205,29 +207,37 @@ fn leg_ranges(plan: &Plan) -> Result<(Vec<Range<usize>>, Vec<f64>), ReplanError>
     Ok((legs, leg_ds))
 }
 
-/// Each leg's friction direction: the friction force the plan applied, or (none) opposite
-/// the leg's motion.
+/// Each sample's friction direction: the friction force the plan applied, or (none)
+/// opposite the motion — a straight leg's one for all its samples, a grind leg's (whose
+/// direction turns at the blends) each sample's own.
 fn friction_dirs(plan: &Plan, legs: &[Range<usize>], normal: Vector3<f64>) -> Vec<Vector3<f64>> {
     let p = &plan.process;
-    legs.iter()
-        .map(|r| {
-            let s = &plan.samples[r.start];
-            let f = Vector3::from(s.force);
-            let tangential = f - normal * normal.dot(&f);
-            if p.friction_coefficient * p.normal_force_n > 0.0 && tangential.norm() > 1e-12 {
-                tangential.normalize()
-            } else {
-                let d = Vector3::from(plan.samples[r.end - 1].tool_position)
-                    - Vector3::from(s.tool_position);
-                let t = d - normal * normal.dot(&d);
-                if t.norm() > 1e-12 {
-                    -t.normalize()
-                } else {
-                    Vector3::zeros()
-                }
+    let along = |v: Vector3<f64>| {
+        let t = v - normal * normal.dot(&v);
+        (t.norm() > 1e-12).then(|| t.normalize())
+    };
+    let at = |i: usize| Vector3::from(plan.samples[i].tool_position);
+    let dir = |i: usize, motion: Vector3<f64>| {
+        let f = Vector3::from(plan.samples[i].force);
+        match along(f) {
+            Some(d) if p.friction_coefficient * p.normal_force_n > 0.0 => d,
+            _ => along(motion).map_or(Vector3::zeros(), |t| -t),
+        }
+    };
+    let mut out = vec![Vector3::zeros(); plan.samples.len()];
+    for (leg, r) in legs.iter().enumerate() {
+        let grind = plan.legs.get(leg).is_some_and(|l| l.kind == LegKind::Grind);
+        if grind {
+            for i in r.clone() {
+                let (a, b) = if i + 1 < r.end { (i, i + 1) } else { (i - 1, i) };
+                out[i] = dir(i, at(b) - at(a));
             }
-        })
-        .collect()
+        } else if !r.is_empty() {
+            let d = dir(r.start, at(r.end - 1) - at(r.start));
+            out[r.clone()].fill(d);
+        }
+    }
+    out
 }
 
 impl SampleRows {
@@ -256,13 +266,14 @@ impl SampleRows {
             unit_tau: Vec::with_capacity(n),
         };
         for (leg, r) in legs.iter().enumerate() {
-            for s in &plan.samples[r.clone()] {
+            for i in r.clone() {
+                let s = &plan.samples[i];
                 let p = point_of(s, leg);
                 let w = model::wrench_at(s, Vector3::from(s.contact_point));
                 let row = rc.point_rows(&mut ws, &p, w);
                 // point_rows leaves ws at p's poses: the unit wrenches' torques there.
                 let unit = if s.contact {
-                    unit_torques(robot, &ws, p.tool, normal, friction_dir[leg])
+                    unit_torques(robot, &ws, p.tool, normal, friction_dir[i])
                 } else {
                     [JointVector::zeros(); 3]
                 };
@@ -310,6 +321,7 @@ fn point_of(s: &Sample, leg: usize) -> PathPoint {
         dq: v(&s.dq_ds),
         ddq: v(&s.d2q_ds2),
         tool: Vector3::from(s.tool_position),
+        dir: Vector3::from(s.tool_velocity),
     }
 }
 
