@@ -104,7 +104,11 @@ pub fn stop_worst(
         let point = c.ws.tool_pose(&c.robot).translation.vector;
         // The wrench the stop meets where it is: a stop on a grind leg's blend turns with
         // it, and its friction with it (on a straight leg every sample has the same).
-        let here = if a.contact && wrench_of.contact { a } else { wrench_of };
+        let here = if a.contact && wrench_of.contact {
+            a
+        } else {
+            wrench_of
+        };
         let w = match hook.as_deref() {
             Some(h) => h.wrench(here, point),
             None => wrench_at(here, point),

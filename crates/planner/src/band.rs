@@ -43,12 +43,7 @@ impl BandRows {
 }
 
 /// The wrench at a point of `leg` at `corner`: none off the surface.
-fn corner_wrench(
-    problem: &Problem,
-    corner: &Corner,
-    leg: &Leg,
-    p: &PathPoint,
-) -> Wrench {
+fn corner_wrench(problem: &Problem, corner: &Corner, leg: &Leg, p: &PathPoint) -> Wrench {
     if !corner.contact {
         return Wrench::zero(p.tool);
     }

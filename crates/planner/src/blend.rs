@@ -114,7 +114,13 @@ impl Blend {
     fn derivative(&self, t: f64) -> Vector3<f64> {
         let c = &self.ctrl;
         let u = 1.0 - t;
-        let b = [u.powi(4), 4.0 * t * u.powi(3), 6.0 * t * t * u * u, 4.0 * t.powi(3) * u, t.powi(4)];
+        let b = [
+            u.powi(4),
+            4.0 * t * u.powi(3),
+            6.0 * t * t * u * u,
+            4.0 * t.powi(3) * u,
+            t.powi(4),
+        ];
         (0..5).map(|i| (c[i + 1] - c[i]) * (5.0 * b[i])).sum()
     }
 
@@ -125,7 +131,10 @@ impl Blend {
     /// Arc length from parameter `t0` to `t1`.
     fn arc(&self, t0: f64, t1: f64) -> f64 {
         let h = t1 - t0;
-        GL.iter().map(|(x, w)| w * self.speed(t0 + h * x)).sum::<f64>() * h
+        GL.iter()
+            .map(|(x, w)| w * self.speed(t0 + h * x))
+            .sum::<f64>()
+            * h
     }
 }
 

@@ -71,9 +71,7 @@ pub(crate) struct LegClearance {
 fn required(rules: &ClearanceRules, kind: LegKind, part: Part, on_work: bool) -> Rule {
     let tool = matches!(part, Part::Disc | Part::Tool);
     match kind {
-        LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend
-            if tool && on_work =>
-        {
+        LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend if tool && on_work => {
             Rule::Contact
         }
         LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend => Rule::Keep(0.0),

@@ -90,7 +90,12 @@ fn grind_leg(run: Vec<Leg>, tolerance: f64) -> Leg {
         let start = leg.start + dirs[k] * back_in;
         let end = leg.end - dirs[k] * back_out;
         if (end - start).norm() > 1e-12 {
-            push(leg.kind, leg.pass, PieceShape::Line { start, end }, &mut pieces);
+            push(
+                leg.kind,
+                leg.pass,
+                PieceShape::Line { start, end },
+                &mut pieces,
+            );
         }
         if back_out > 0.0 {
             let blend = Blend::new(&leg.end, &dirs[k], &dirs[k + 1], back_out);
@@ -99,7 +104,12 @@ fn grind_leg(run: Vec<Leg>, tolerance: f64) -> Leg {
             } else {
                 run[k + 1].pass
             };
-            push(LegKind::Blend, pass, PieceShape::Blend(Box::new(blend)), &mut pieces);
+            push(
+                LegKind::Blend,
+                pass,
+                PieceShape::Blend(Box::new(blend)),
+                &mut pieces,
+            );
         }
     }
     let first = &run[0];
@@ -154,7 +164,11 @@ mod tests {
             let (a, da) = g.at(h * k as f64);
             let (b, db) = g.at(h * (k + 1) as f64);
             assert!(((b - a).norm() - h).abs() < 1e-9, "at {}", h * k as f64);
-            assert!((da.normalize() - db.normalize()).norm() < 0.1, "at {}", h * k as f64);
+            assert!(
+                (da.normalize() - db.normalize()).norm() < 0.1,
+                "at {}",
+                h * k as f64
+            );
         }
         assert!((g.at(0.0).0 - Vector3::zeros()).norm() < 1e-12);
         assert!((g.at(g.length()).0 - Vector3::new(0.16, 0.0, 0.0)).norm() < 1e-9);
@@ -165,7 +179,12 @@ mod tests {
         let legs = vec![
             leg([0.0, 0.0, 0.0], [0.0, 1.0, 0.0], LegKind::Stroke, 0),
             leg([0.0, 1.0, 0.0], [0.0, 0.9, 0.0], LegKind::Stroke, 0),
-            Leg::new(Vector3::new(0.0, 0.9, 0.0), Vector3::new(0.0, 0.9, 0.1), LegKind::Air, 0),
+            Leg::new(
+                Vector3::new(0.0, 0.9, 0.0),
+                Vector3::new(0.0, 0.9, 0.1),
+                LegKind::Air,
+                0,
+            ),
         ];
         let out = join_runs(legs, 0.01);
         let kinds: Vec<LegKind> = out.iter().map(|l| l.kind).collect();

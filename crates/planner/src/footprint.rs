@@ -3,8 +3,8 @@
 //! left out with their reasons, and what a round disc cannot reach (the region's corners,
 //! the scallops between passes at stroke ends where no step runs).
 
-use plan_format::LegKind;
 use nalgebra::Vector2;
+use plan_format::LegKind;
 
 use crate::path::{CoveragePath, ProbedRegion, Uncovered, PROBE_SPACING_M};
 use crate::problem::{Problem, Region};

@@ -224,9 +224,8 @@ impl RemovalGrid {
             })
             .collect();
         let cell_area = self.cell * self.cell;
-        let count = |f: &dyn Fn(Class) -> bool| {
-            class.iter().filter(|c| f(**c)).count() as f64 * cell_area
-        };
+        let count =
+            |f: &dyn Fn(Class) -> bool| class.iter().filter(|c| f(**c)).count() as f64 * cell_area;
         let mut inside: Vec<f64> = removal
             .iter()
             .zip(&class)
@@ -236,9 +235,11 @@ impl RemovalGrid {
         let peak = inside.iter().copied().fold(0.0, f64::max);
         let p95 = match inside.len() {
             0 => 0.0,
-            n => *inside
-                .select_nth_unstable_by(((n as f64 * 0.95) as usize).min(n - 1), f64::total_cmp)
-                .1,
+            n => {
+                *inside
+                    .select_nth_unstable_by(((n as f64 * 0.95) as usize).min(n - 1), f64::total_cmp)
+                    .1
+            }
         };
         let pieces = self.pieces(&class, &removal, ctx);
         RemovalSummary {
@@ -434,7 +435,9 @@ pub(crate) fn of_plan(
     let to_uv = |p: &[f64; 3]| surface.coordinates(&nalgebra::Vector3::from(*p));
     let in_region = |p: &Vector2<f64>| match &region.shape {
         Some(shape) => shape.contains(p),
-        None => p.x >= region.min.x && p.x <= region.max.x && p.y >= region.min.y && p.y <= region.max.y,
+        None => {
+            p.x >= region.min.x && p.x <= region.max.x && p.y >= region.min.y && p.y <= region.max.y
+        }
     };
     let tool = RemovalTool {
         r: problem.tool.disc_diameter_m / 2.0,

@@ -19,7 +19,7 @@ use crate::error::PlanError;
 use crate::footprint::account_footprint;
 use crate::joint_path::{JointPathError, LegsToTrack};
 use crate::model::Model;
-use crate::path::{Leg, AirMoves, CoveragePath, LegKind, PathError, ProbedRegion};
+use crate::path::{AirMoves, CoveragePath, Leg, LegKind, PathError, ProbedRegion};
 use crate::path_layout::build_path;
 use crate::pipeline::{track_and_build, Tracked};
 use crate::problem::Problem;
@@ -126,7 +126,15 @@ fn tracking_failure(
 ) -> Retry {
     let l = &cov.legs[leg];
     let first_pass = cov.first_pass[l.sub_path];
-    match (l.kind, l.pass) {
+    // On a grind leg, what failed is the piece there (a blend's is its turn's step).
+    let (kind, pass) = match l.kind {
+        LegKind::Grind => {
+            let (piece, _) = failed_piece(cov, leg, error.tool());
+            (piece.kind, piece.pass)
+        }
+        kind => (kind, l.pass),
+    };
+    match (kind, pass) {
         (LegKind::Air | LegKind::Transfer, _) => Retry::Escalate(first_pass, error.to_string()),
         // A step that fails crosses ground between two passes the joint path cannot
         // follow: reach the next pass by an air move instead.
@@ -154,10 +162,27 @@ fn timing_failure(
     air: &AirMoves,
     error: PlanError,
 ) -> Retry {
+    let piece_at = |leg: usize, index: usize| {
+        let point = &tracked.path.points[tracked.path.leg_ranges[leg].start + index];
+        match cov.legs[leg].kind {
+            LegKind::Grind => failed_piece(cov, leg, Some(point.tool.into())).0,
+            _ => cov.legs[leg].clone(),
+        }
+    };
     match error {
         PlanError::Infeasible { leg, source, .. }
-            if cov.legs[leg].kind == LegKind::Stroke
-                && cov.legs[leg].pass.is_some()
+            if cov.legs[leg].contact()
+                && matches!(piece_at(leg, source.index).kind, LegKind::Step)
+                && piece_at(leg, source.index).pass.is_some_and(|p| {
+                    !air.splits.contains(&p) && !air.unsplittable.contains(&p)
+                }) =>
+        {
+            // A grind leg's turn that cannot be timed: reach the next pass by air instead.
+            Retry::Split(piece_at(leg, source.index).pass.unwrap_or(0))
+        }
+        PlanError::Infeasible { leg, source, .. }
+            if piece_at(leg, source.index).kind == LegKind::Stroke
+                && piece_at(leg, source.index).pass.is_some()
                 && air.cuts.len() < MAX_PASS_CUTS =>
         {
             let point = &tracked.path.points[tracked.path.leg_ranges[leg].start + source.index];
@@ -192,7 +217,10 @@ fn failure_on(
     };
     Failure {
         entered_from_air: cov.first_pass[l.sub_path] == pass,
-        reference: l.reference.or(cov.legs[leg].reference).unwrap_or(cov.reference_q),
+        reference: l
+            .reference
+            .or(cov.legs[leg].reference)
+            .unwrap_or(cov.reference_q),
         leg: l,
         pass,
         tool,

@@ -27,6 +27,9 @@ pub struct RemovalTargets {
 
 impl Default for RemovalTargets {
     fn default() -> Self {
-        RemovalTargets { min: 0.75, max: 1.5 }
+        RemovalTargets {
+            min: 0.75,
+            max: 1.5,
+        }
     }
 }

@@ -92,7 +92,9 @@ fn one_pass_at_the_speed_limit_gives_the_chord_profile() {
 #[test]
 fn removal_scales_with_time_under_the_disc() {
     let (g, removal) = grid_with(&pass(0.0, V / 2.0, 0.0), Influence::Uniform);
-    assert!((at(&g, &removal, 0.0, 0.0025) - 2.0 * (1.0f64 - 0.025f64.powi(2)).sqrt()).abs() < 0.02);
+    assert!(
+        (at(&g, &removal, 0.0, 0.0025) - 2.0 * (1.0f64 - 0.025f64.powi(2)).sqrt()).abs() < 0.02
+    );
     // A rest of 0.4 s at one point adds 0.4 / (2r/V) = 0.5 under the whole disc.
     let rest = [sample(0.0, 0.0, 0.0, 0.0), sample(0.4, 0.0, 0.0, 0.0)];
     let (g, removal) = grid_with(&rest, Influence::Uniform);

@@ -113,7 +113,7 @@ impl Base {
 
     /// The rows of sample `i` under `c`, from its rows at the plan's conditions: the
     /// wrench's share of the constant terms swapped, the rows recombined for the line.
-    pub(super) fn rows_under(&self, c: &Conditions, i: usize, leg: usize) -> PointRows {
+    pub(super) fn rows_under(&self, c: &Conditions, i: usize) -> PointRows {
         let mut r = self.rows[i];
         let contact = self.plan.samples[i].contact;
         if c.wrench_changed && contact {
@@ -229,7 +229,11 @@ fn friction_dirs(plan: &Plan, legs: &[Range<usize>], normal: Vector3<f64>) -> Ve
         let grind = plan.legs.get(leg).is_some_and(|l| l.kind == LegKind::Grind);
         if grind {
             for i in r.clone() {
-                let (a, b) = if i + 1 < r.end { (i, i + 1) } else { (i - 1, i) };
+                let (a, b) = if i + 1 < r.end {
+                    (i, i + 1)
+                } else {
+                    (i - 1, i)
+                };
                 out[i] = dir(i, at(b) - at(a));
             }
         } else if !r.is_empty() {

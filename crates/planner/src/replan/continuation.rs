@@ -25,7 +25,7 @@ impl Base {
         let r = self.legs[leg].clone();
         let points = Cow::Borrowed(&self.points[r.clone()]);
         let rows: Cow<[PointRows]> = if c.rows_changed() {
-            Cow::Owned(r.clone().map(|i| self.rows_under(c, i, leg)).collect())
+            Cow::Owned(r.clone().map(|i| self.rows_under(c, i)).collect())
         } else {
             Cow::Borrowed(&self.rows[r.clone()])
         };
@@ -164,7 +164,7 @@ impl Base {
             let rows = if unchanged {
                 Cow::Borrowed(&self.rows[loc.k..r.end])
             } else {
-                Cow::Owned((loc.k..r.end).map(|i| self.rows_under(c, i, leg)).collect())
+                Cow::Owned((loc.k..r.end).map(|i| self.rows_under(c, i)).collect())
             };
             Remainder {
                 points: Cow::Borrowed(&self.points[loc.k..r.end]),
@@ -187,7 +187,7 @@ impl Base {
             points.extend_from_slice(&self.points[next..r.end]);
             let mut rows = Vec::with_capacity(r.end - next + 1);
             rows.push(row);
-            rows.extend((next..r.end).map(|i| self.rows_under(c, i, leg)));
+            rows.extend((next..r.end).map(|i| self.rows_under(c, i)));
             let first_ds = self.points[next].s - p.s;
             Remainder {
                 points: Cow::Owned(points),

@@ -97,8 +97,9 @@ pub(super) fn problem_of(
     })
 }
 
-/// How far a blend may cut a zigzag corner by default (m).
-const DEFAULT_CORNER_TOLERANCE_M: f64 = 0.01;
+/// How far a blend may cut a zigzag corner by default (m): 0 (a stop at every corner) until
+/// blended plans replan, skip and meet the removal targets (issue 22); then 0.01.
+const DEFAULT_CORNER_TOLERANCE_M: f64 = 0.0;
 
 /// The removal targets: 0 < min < max ≤ 10 nominal passes.
 fn removal_of(spec: &ProcessSpec, file: &str) -> Result<RemovalTargets, ScenarioError> {
