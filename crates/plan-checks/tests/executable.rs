@@ -54,7 +54,9 @@ fn bundled_plans_are_executable() {
             });
             let d = rim.fold(f64::INFINITY, f64::min);
             match plan.legs[smp.leg].kind {
-                LegKind::Stroke | LegKind::Step => deepest_contact = deepest_contact.min(d),
+                LegKind::Stroke | LegKind::Step | LegKind::Grind | LegKind::Blend => {
+                    deepest_contact = deepest_contact.min(d)
+                }
                 LegKind::Transfer => closest_air = closest_air.min(d),
                 LegKind::Air => {
                     assert!(

@@ -33,6 +33,7 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
         joint_target: None,
         pass: None,
         reference: None,
+        pieces: Vec::new(),
     };
     let reference = planner::probe::reference_posture(
         &sc.model,
@@ -47,7 +48,7 @@ fn straight_air_stroke_without_binding_stability_is_the_analytic_trapezoid() {
         &sc.model,
         &sc.problem,
         &mut ws,
-        &[leg],
+        std::slice::from_ref(&leg),
         &start,
         &reference,
         0.001,

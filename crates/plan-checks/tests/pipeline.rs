@@ -101,6 +101,7 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             joint_target: None,
             pass: None,
             reference: None,
+            pieces: Vec::new(),
         },
         Leg {
             start: start + sc.problem.site.surface.y_axis * 0.05,
@@ -110,6 +111,7 @@ fn overlapped_pass_reports_the_first_collision_like_track() {
             joint_target: None,
             pass: None,
             reference: None,
+            pieces: Vec::new(),
         },
     ];
     let serial = track(

@@ -56,7 +56,7 @@ pub(super) fn rings(cells: &[usize], nx: usize, ny: usize) -> Vec<Vec<Corner>> {
             out.push(simplified(ring));
         }
     }
-    out.sort_by(|a, b| area2(b).abs().cmp(&area2(a).abs()));
+    out.sort_by_key(|ring| std::cmp::Reverse(area2(ring).abs()));
     out
 }
 
