@@ -11,8 +11,9 @@
 //!   `Option` field as `None`, so a sample message parses back into [`planner::Sample`].
 //! - In the plan message, `robot.support_polygon` (`[[x, y], …]` in the plan file) is written
 //!   as `[{"x": …, "y": …}, …]` and `robot.locked` (`[[name, value], …]`) as
-//!   `[{"joint": …, "value": …}, …]`, and `uncovered[].polygon_uv` (`[[u, v], …]`) as
-//!   `[{"u": …, "v": …}, …]`.
+//!   `[{"joint": …, "value": …}, …]`, `uncovered[].polygon_uv` (`[[u, v], …]`) as
+//!   `[{"u": …, "v": …}, …]`, and `summary.removal.pieces[].rings` (`[[[u, v], …], …]`) as
+//!   `[{"points": [{"u": …, "v": …}, …]}, …]`.
 //! - Unsigned integers have `"minimum": 0`.
 //!
 //! Any other `null` (serde_json writes a non-finite number as `null`) is an error.
@@ -104,7 +105,7 @@ pub(crate) fn plan_message(
         ("path", value(&plan.path)?),
         ("legs", value(&plan.legs)?),
         ("uncovered", uncovered_message(&plan.uncovered)?),
-        ("summary", value(&plan.summary)?),
+        ("summary", summary_message(&plan.summary)?),
         ("resampled_rate_hz", json!(plan.resampled_rate_hz)),
     ] {
         map.insert(key.into(), v);
@@ -126,6 +127,25 @@ fn uncovered_message(uncovered: &[planner::path::Uncovered]) -> Result<Value, St
                 .polygon_uv
                 .iter()
                 .map(|p| json!({"u": p[0], "v": p[1]}))
+                .collect();
+        }
+    }
+    Ok(v)
+}
+
+/// The summary with each removal piece's rings as `{"points": [{"u": …, "v": …}, …]}`.
+fn summary_message(summary: &planner::plan::Summary) -> Result<Value, String> {
+    let mut v = serde_json::to_value(summary).map_err(|e| e.to_string())?;
+    if let (Some(r), Some(pieces)) = (&summary.removal, v["removal"]["pieces"].as_array_mut()) {
+        for (entry, piece) in pieces.iter_mut().zip(&r.pieces) {
+            entry["rings"] = piece
+                .rings
+                .iter()
+                .map(|ring| {
+                    let points: Vec<Value> =
+                        ring.iter().map(|p| json!({"u": p[0], "v": p[1]})).collect();
+                    json!({ "points": points })
+                })
                 .collect();
         }
     }
@@ -252,6 +272,58 @@ pub(crate) fn sample_schema() -> Value {
     )
 }
 
+/// The summary's removal figures (docs/removal.md).
+fn removal_schema() -> Value {
+    let point = object(
+        "a corner in surface coordinates (m)",
+        vec![("u", number("m")), ("v", number("m"))],
+        &[],
+    );
+    let ring = object(
+        "an outline along the raster's cell edges",
+        vec![("points", array(point, "its corners"))],
+        &[],
+    );
+    let piece = object(
+        "a connected piece of under-, un- or over-ground cells",
+        vec![
+            (
+                "kind",
+                one_of(&["under", "untouched", "over"], "what it got"),
+            ),
+            (
+                "rings",
+                array(ring, "outer outline (counter-clockwise), then holes"),
+            ),
+            ("area_m2", number("m²")),
+            ("extreme", number("its largest (over) or smallest removal")),
+            ("reason", text("why")),
+        ],
+        &[],
+    );
+    object(
+        "the removal over the region (docs/removal.md)",
+        vec![
+            (
+                "influence",
+                one_of(&["uniform", "preston"], "influence function"),
+            ),
+            ("min", number("least removal that clears a cell")),
+            ("max", number("most removal before a cell is over-ground")),
+            ("cell_m", number("raster cell side (m)")),
+            ("region_m2", number("m²")),
+            ("cleared_m2", number("cells ≥ min (m²)")),
+            ("under_m2", number("touched cells < min (m²)")),
+            ("untouched_m2", number("m²")),
+            ("over_m2", number("cells > max (m²)")),
+            ("p95", number("95th percentile of the removal")),
+            ("peak", number("largest removal")),
+            ("pieces", array(piece, "the pieces")),
+        ],
+        &[],
+    )
+}
+
 /// JSON Schema of `/zmpath/plan` (docs/plan-format.md §1–3, with the changes listed in
 /// the module documentation).
 pub fn plan_schema() -> Value {
@@ -334,6 +406,10 @@ pub fn plan_schema() -> Value {
                 "contact_tolerance_m",
                 number("how far the disc and grinder body may reach behind the worked surface (m)"),
             ),
+            (
+                "corner_tolerance_m",
+                number("how far a blend may cut a zigzag corner in contact (m; 0: a stop at every corner)"),
+            ),
         ],
         &["tool_accel_m_s2"],
     );
@@ -408,12 +484,29 @@ pub fn plan_schema() -> Value {
         ],
         &[],
     );
+    let piece = object(
+        "a piece of a grind leg (plan-format §3.7)",
+        vec![
+            ("kind", one_of(&["stroke", "step", "blend"], "piece kind")),
+            (
+                "pass",
+                count("the pass it runs along, leads to or belongs to"),
+            ),
+            ("s_start", number("path position where it starts (m)")),
+            ("s_end", number("path position where it ends (m)")),
+        ],
+        &["pass"],
+    );
     let leg = object(
-        "a straight leg (plan-format §3.7)",
+        "a leg, travelled rest to rest (plan-format §3.7)",
         vec![
             (
                 "kind",
-                one_of(&["stroke", "step", "air", "transfer"], "leg kind"),
+                one_of(&["stroke", "step", "air", "transfer", "grind"], "leg kind"),
+            ),
+            (
+                "pieces",
+                array(piece, "a grind leg's strokes, steps and blends"),
             ),
             ("sub_path", count("index into sub_paths")),
             ("first_sample", count("index of the leg's first sample")),
@@ -421,7 +514,7 @@ pub fn plan_schema() -> Value {
             ("start_t", number("instant the leg starts at rest (s)")),
             ("end_t", number("instant the leg ends at rest (s)")),
         ],
-        &["start_t", "end_t"],
+        &["start_t", "end_t", "pieces"],
     );
     let uncovered = object(
         "a stretch of the region left out (plan-format §3.8)",
@@ -520,8 +613,9 @@ pub fn plan_schema() -> Value {
             ("sample_count", count("number of samples")),
             ("compute_time_s", number("planning wall-clock time (s)")),
             ("split", text("how the zigzag was split")),
+            ("removal", removal_schema()),
         ],
-        &["min_air_clearance_m", "min_contact_clearance_m"],
+        &["min_air_clearance_m", "min_contact_clearance_m", "removal"],
     );
     root(
         PLAN_SCHEMA_NAME,

@@ -261,6 +261,28 @@ fn plan_message_is_the_plan_without_samples() {
                 .map(|p| json!({"u": p[0], "v": p[1]}))
                 .collect();
         }
+        // The removal pieces' rings as objects of points (no arrays of arrays).
+        let removal = plan
+            .summary
+            .removal
+            .as_ref()
+            .expect("a plan has its removal");
+        for (entry, piece) in w["summary"]["removal"]["pieces"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .zip(&removal.pieces)
+        {
+            entry["rings"] = piece
+                .rings
+                .iter()
+                .map(|ring| {
+                    let points: Vec<Value> =
+                        ring.iter().map(|p| json!({"u": p[0], "v": p[1]})).collect();
+                    json!({ "points": points })
+                })
+                .collect();
+        }
         assert!(values_close(&got, &want), "plan {k}:\n{got}\n{want}");
     }
 }
