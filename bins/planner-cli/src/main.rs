@@ -13,6 +13,7 @@ mod plan_cmd;
 mod plan_plots;
 mod plot;
 mod plot_cmd;
+mod removal_cmd;
 mod replan_cmd;
 mod service_cmd;
 mod still;
@@ -44,6 +45,8 @@ enum Command {
     Job(job_cmd::Args),
     /// Re-evaluate a plan independently; exit code 1 on any violation.
     Verify(verify_cmd::Args),
+    /// Verify's removal raster of a plan (format 2 or 3) or a job: cleared, under, untouched, over, p95, peak, time per cleared m².
+    Removal(removal_cmd::Args),
     /// Pictures of a plan (SVG + PNG): phase plane, ZMP, margins, tool path, joints, dwell.
     Plot(plot_cmd::Args),
     /// A picture of a plan log (MCAP) in the README's Foxglove layout: the 3D scene and plots at one instant.
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         Command::Replan(args) => replan_cmd::run(&args),
         Command::Job(args) => job_cmd::run(&args),
         Command::Verify(args) => verify_cmd::run(&args),
+        Command::Removal(args) => removal_cmd::run(&args),
         Command::Plot(args) => plot_cmd::run(&args),
         Command::Still(args) => still_cmd::run(&args),
         Command::Serve(args) => service_cmd::run_serve(&args),

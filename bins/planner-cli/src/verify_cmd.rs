@@ -113,6 +113,7 @@ fn print_report(args: &Args, plan: &Plan, rep: &verify::VerifyReport) {
             "  max tool position error {:.2e} m; max reported-margin error {:.2e} %",
             rep.max_tool_position_error_m, rep.max_reported_margin_error
         );
+        print_removal(rep);
         if plan.resampled_rate_hz.is_some() {
             println!("  resampled plan: every sample checked on the trajectory of the planner's knots (time, time law, joint path, wrench); the states between knots and the stops from every knot and sample checked as well");
         }
@@ -141,6 +142,17 @@ fn print_report(args: &Args, plan: &Plan, rep: &verify::VerifyReport) {
                 println!("  VIOLATION {kind}: {n}");
             }
             for v in rep.violations.iter().take(10) {
+                if let Some(tol) = v.tolerance {
+                    println!(
+                        "    {}: verify {:.6} vs the plan's {:.6} (|Δ| {:.6}, tolerance {:.6})",
+                        v.kind,
+                        v.value,
+                        v.limit,
+                        (v.value - v.limit).abs(),
+                        tol
+                    );
+                    continue;
+                }
                 println!(
                     "    {} at {} {} (t = {:.3} s): {:.4} vs limit {:.4}",
                     v.kind,
@@ -153,4 +165,44 @@ fn print_report(args: &Args, plan: &Plan, rep: &verify::VerifyReport) {
             }
         }
     }
+}
+
+/// Verify's removal figures and how far the plan's are from them.
+fn print_removal(rep: &verify::VerifyReport) {
+    use verify::removal::Class;
+    let Some(check) = &rep.removal else {
+        println!("  removal                 not checked: the plan reports none (no summary.removal: a replanned remainder)");
+        return;
+    };
+    let Some(f) = &check.figures else {
+        println!(
+            "  removal                 NO RASTER: {}",
+            check.problem.as_deref().unwrap_or("")
+        );
+        return;
+    };
+    println!(
+        "  removal (verify's)      cleared {:.1} %, under {:.1} %, untouched {:.1} %, over {:.1} % of {:.4} m² ({}, ≥ {}, > {}); p95 {:.2}, peak {:.2}",
+        f.percent(Class::Cleared),
+        f.percent(Class::Under),
+        f.percent(Class::Untouched),
+        f.percent(Class::Over),
+        f.region_m2,
+        f.influence.name(),
+        f.targets.min,
+        f.targets.max,
+        f.p95,
+        f.peak
+    );
+    let diffs: Vec<String> = check
+        .areas
+        .iter()
+        .map(|a| format!("{} {:.6}", a.class, a.difference_m2()))
+        .collect();
+    println!(
+        "    vs the plan's         |Δ| m²: {}; tolerance {:.6} m² ({:.3} m of piece outlines × 5 mm)",
+        diffs.join(", "),
+        check.tolerance_m2,
+        check.boundary_m
+    );
 }

@@ -9,6 +9,11 @@
 //! on the time grid, its s, ṡ, s̈ by the time law, its joints by the interpolant, its wrench)
 //! besides its own state and its own emergency stop.
 //!
+//! The removal map is recomputed from the contact motion alone with verify's own raster
+//! ([`removal`]) and compared with the plan's `summary.removal`; a disc at rest in contact
+//! is allowed only where a run of contact samples begins or ends (and, while the corner
+//! tolerance is 0, where two contact legs meet).
+//!
 //! What a plan is checked against and how a state is evaluated ([`Model`], [`Ctx`], the
 //! stop simulation [`stop_worst`] and [`stop_query`]) are the `model` crate's, shared with
 //! the planner and re-exported here; the checks are verify's own.
@@ -16,6 +21,8 @@
 mod checker;
 mod clearance;
 mod pass;
+pub mod removal;
+mod rest;
 mod splice;
 
 pub use model::{
@@ -54,6 +61,10 @@ pub struct Violation {
     pub value: f64,
     /// The limit it breaks (or the value expected).
     pub limit: f64,
+    /// How far `value` may be from `limit`, where the check is a comparison within a
+    /// tolerance (the removal areas, m²).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
 }
 
 /// What verify found in a plan: the counts of what it evaluated, the worst values, and the
@@ -103,6 +114,9 @@ pub struct VerifyReport {
     pub collision_checked: bool,
     /// The first violations of each kind (at most 20 per kind).
     pub violations: Vec<Violation>,
+    /// Verify's removal map against the plan's `summary.removal`; None for a plan that
+    /// reports none (a replanned remainder): then nothing of the removal is checked.
+    pub removal: Option<removal::RemovalCheck>,
     /// Set while the knots are checked: violations then index them.
     #[serde(skip)]
     on_knots: bool,
@@ -138,6 +152,30 @@ impl VerifyReport {
         value: f64,
         limit: f64,
     ) {
+        self.push(kind, sample, t, value, limit, None);
+    }
+
+    /// Flags a figure of the whole plan (not of a sample: sample 0, t 0) that is off the
+    /// expected value by more than `tolerance`.
+    pub(crate) fn flag_within(
+        &mut self,
+        kind: &'static str,
+        value: f64,
+        limit: f64,
+        tolerance: f64,
+    ) {
+        self.push(kind, 0, 0.0, value, limit, Some(tolerance));
+    }
+
+    fn push(
+        &mut self,
+        kind: &'static str,
+        sample: usize,
+        t: f64,
+        value: f64,
+        limit: f64,
+        tolerance: Option<f64>,
+    ) {
         // The stored values are the band centre's: a corner's pass does not compare them.
         if self.corner_pass && kind.starts_with("reported-") {
             return;
@@ -152,6 +190,7 @@ impl VerifyReport {
                 t,
                 value,
                 limit,
+                tolerance,
             });
         }
     }
@@ -270,6 +309,13 @@ fn verify_loaded(c: Checker, plan: &Plan) -> Result<VerifyReport, VerifyError> {
     };
     let Passes { mut rep, worst, .. } = passes;
     check_legs(plan, trajectory, &mut rep);
+    // Rests and removal depend on the motion alone, not on a band corner's wrench.
+    if !rep.corner_pass {
+        rep.on_knots = plan.resampled_rate_hz.is_some();
+        rest::check_rests(plan, trajectory, &mut rep);
+        rep.on_knots = false;
+        rep.removal = removal::check_plan(plan, &mut rep);
+    }
     rep.min_air_clearance_m = min_air;
     for v in [&mut rep.worst_s_long, &mut rep.worst_s_lat] {
         *v = plan_format::plan::finite_margin(*v);

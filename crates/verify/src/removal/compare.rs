@@ -1,0 +1,187 @@
+//! Verify's removal map of a plan against the figures the plan reports
+//! (`summary.removal`): each area within the pieces' boundary length × the cell size, the
+//! pieces consistent with the areas they claim.
+
+use plan_format::plan::Plan;
+use plan_format::removal::{PieceKind, RemovalPiece, RemovalSummary, REMOVAL_CELL_M};
+use serde::Serialize;
+
+use super::{measure, Class, RemovalError, RemovalFigures, Targets, MAX_CELLS};
+use crate::VerifyReport;
+
+/// One area as verify measured it and as the plan reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct AreaCheck {
+    /// `region`, `cleared`, `under`, `untouched` or `over`.
+    pub class: &'static str,
+    /// Verify's area (m²).
+    pub verify_m2: f64,
+    /// The plan's (m²).
+    pub plan_m2: f64,
+}
+
+impl AreaCheck {
+    /// |verify − plan| (m²).
+    pub fn difference_m2(&self) -> f64 {
+        (self.verify_m2 - self.plan_m2).abs()
+    }
+}
+
+/// The removal check of a plan that reports its removal.
+#[derive(Debug, Clone, Serialize)]
+pub struct RemovalCheck {
+    /// Verify's figures, for the influence and targets the plan reports them for (None:
+    /// no raster could be made, `problem` says why).
+    pub figures: Option<RemovalFigures>,
+    /// Why there are no figures.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub problem: Option<String>,
+    /// Σ of the ring lengths of the plan's pieces (m).
+    pub boundary_m: f64,
+    /// How far each area may differ: `boundary_m` × 5 mm + 1e-9 (m²).
+    pub tolerance_m2: f64,
+    /// The areas compared.
+    pub areas: Vec<AreaCheck>,
+}
+
+/// Checks `plan.summary.removal` against verify's own raster of the plan's contact motion
+/// (None, and nothing checked, for a plan without one: a replanned remainder).
+pub(crate) fn check_plan(plan: &Plan, rep: &mut VerifyReport) -> Option<RemovalCheck> {
+    let summary = plan.summary.removal.as_ref()?;
+    if (summary.cell_m - REMOVAL_CELL_M).abs() > 1e-12 {
+        rep.flag("removal-cell", 0, 0.0, summary.cell_m, REMOVAL_CELL_M);
+    }
+    let boundary_m: f64 = summary.pieces.iter().map(RemovalPiece::boundary_m).sum();
+    let tolerance_m2 = boundary_m * REMOVAL_CELL_M + 1e-9;
+    check_pieces(summary, boundary_m, rep);
+    let targets = Targets {
+        min: summary.min,
+        max: summary.max,
+    };
+    let mut check = RemovalCheck {
+        figures: None,
+        problem: None,
+        boundary_m,
+        tolerance_m2,
+        areas: Vec::new(),
+    };
+    let figures = match measure(plan, summary.influence, targets) {
+        Ok(f) => f,
+        Err(e) => {
+            let (kind, value, limit) = match &e {
+                RemovalError::Targets(_) => ("removal-targets", summary.min, summary.max),
+                RemovalError::TooLarge { cells } => {
+                    ("removal-raster", *cells as f64, MAX_CELLS as f64)
+                }
+                _ => ("removal-raster", 0.0, 0.0),
+            };
+            rep.flag(kind, 0, 0.0, value, limit);
+            check.problem = Some(e.to_string());
+            return Some(check);
+        }
+    };
+    let classes = [
+        ("region", None),
+        ("cleared", Some(Class::Cleared)),
+        ("under", Some(Class::Under)),
+        ("untouched", Some(Class::Untouched)),
+        ("over", Some(Class::Over)),
+    ];
+    for (name, class) in classes {
+        let (verify_m2, plan_m2) = match class {
+            None => (figures.region_m2, summary.region_m2),
+            Some(c) => (figures.area_m2(c), reported(summary, c)),
+        };
+        let area = AreaCheck {
+            class: name,
+            verify_m2,
+            plan_m2,
+        };
+        if !within(verify_m2, plan_m2, tolerance_m2) {
+            rep.flag_within(kind_of(name), verify_m2, plan_m2, tolerance_m2);
+        }
+        check.areas.push(area);
+    }
+    check.figures = Some(figures);
+    Some(check)
+}
+
+/// |a − b| ≤ `tolerance`, and false where either is NaN.
+fn within(a: f64, b: f64, tolerance: f64) -> bool {
+    (a - b).abs() <= tolerance
+}
+
+/// The violation kind of a class's area.
+fn kind_of(class: &str) -> &'static str {
+    match class {
+        "region" => "removal-region",
+        "cleared" => "removal-cleared",
+        "under" => "removal-under",
+        "untouched" => "removal-untouched",
+        _ => "removal-over",
+    }
+}
+
+/// The plan's area of a class.
+fn reported(summary: &RemovalSummary, class: Class) -> f64 {
+    match class {
+        Class::Cleared => summary.cleared_m2,
+        Class::Under => summary.under_m2,
+        Class::Untouched => summary.untouched_m2,
+        Class::Over => summary.over_m2,
+    }
+}
+
+/// The pieces add up to the areas of their kinds, each piece's rings enclose its area, and
+/// no ring is longer than its cells' edges could be: the tolerance the pieces set is what
+/// the plan's own map gives, not inflated (`removal-pieces`).
+fn check_pieces(summary: &RemovalSummary, boundary_m: f64, rep: &mut VerifyReport) {
+    let kinds = [
+        (PieceKind::Under, summary.under_m2),
+        (PieceKind::Untouched, summary.untouched_m2),
+        (PieceKind::Over, summary.over_m2),
+    ];
+    let mut pieces_m2 = 0.0;
+    for (kind, area) in kinds {
+        let sum: f64 = summary
+            .pieces
+            .iter()
+            .filter(|p| p.kind == kind)
+            .map(|p| p.area_m2)
+            .sum();
+        pieces_m2 += sum;
+        if !within(sum, area, 1e-9 + 1e-9 * area.abs()) {
+            rep.flag("removal-pieces", 0, 0.0, sum, area);
+        }
+    }
+    for p in &summary.pieces {
+        let enclosed = enclosed_m2(&p.rings);
+        if !within(enclosed, p.area_m2, 1e-9 + 1e-6 * p.area_m2.abs()) {
+            rep.flag("removal-pieces", 0, 0.0, enclosed, p.area_m2);
+        }
+    }
+    // A piece of n cells has at most 4n cell edges around it.
+    let longest = 4.0 * pieces_m2 / REMOVAL_CELL_M;
+    // (a NaN length makes the tolerance NaN, and every area comparison fails)
+    if boundary_m > longest * (1.0 + 1e-9) + 1e-9 {
+        rep.flag("removal-pieces", 0, 0.0, boundary_m, longest);
+    }
+}
+
+/// The area the rings enclose: the outer ring's less its holes' (m²).
+fn enclosed_m2(rings: &[Vec<[f64; 2]>]) -> f64 {
+    let area = |ring: &Vec<[f64; 2]>| {
+        let n = ring.len();
+        0.5 * (0..n)
+            .map(|k| {
+                let (a, b) = (ring[k], ring[(k + 1) % n]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum::<f64>()
+            .abs()
+    };
+    match rings.split_first() {
+        Some((outer, holes)) => area(outer) - holes.iter().map(area).sum::<f64>(),
+        None => 0.0,
+    }
+}
