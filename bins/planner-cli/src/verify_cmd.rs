@@ -205,4 +205,15 @@ fn print_removal(rep: &verify::VerifyReport) {
         check.tolerance_m2,
         check.boundary_m
     );
+    if let Some(m) = &check.map {
+        println!(
+            "    vs the plan's pieces  cells of another class {:.6} m²; off the plan's boundaries (verify's class): cleared {:.6}, under {:.6}, untouched {:.6}, over {:.6} m² (tolerance {:.6} m² each)",
+            m.differing_m2,
+            m.unexplained_m2.cleared,
+            m.unexplained_m2.under,
+            m.unexplained_m2.untouched,
+            m.unexplained_m2.over,
+            verify::removal::MAP_TOLERANCE_M2
+        );
+    }
 }

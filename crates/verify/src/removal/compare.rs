@@ -6,8 +6,15 @@ use plan_format::plan::Plan;
 use plan_format::removal::{PieceKind, RemovalPiece, RemovalSummary, REMOVAL_CELL_M};
 use serde::Serialize;
 
-use super::{measure, Class, RemovalError, RemovalFigures, Targets, MAX_CELLS};
+use super::map::{compare_map, MapComparison};
+use super::MAX_CELLS;
+use super::{check_targets, figures, raster_of, Class, RemovalError, RemovalFigures, Targets};
 use crate::VerifyReport;
+
+/// How much of the region may differ from the plan's map away from the plan's own
+/// boundaries (m²): 16 cells, a 2 cm square, for isolated cells whose removal lies within
+/// the two integrations' difference of a threshold at a local extreme.
+pub const MAP_TOLERANCE_M2: f64 = 16.0 * REMOVAL_CELL_M * REMOVAL_CELL_M + 1e-12;
 
 /// One area as verify measured it and as the plan reports it.
 #[derive(Debug, Clone, Serialize)]
@@ -42,6 +49,8 @@ pub struct RemovalCheck {
     pub tolerance_m2: f64,
     /// The areas compared.
     pub areas: Vec<AreaCheck>,
+    /// Verify's cells against the plan's pieces.
+    pub map: Option<MapComparison>,
 }
 
 /// Checks `plan.summary.removal` against verify's own raster of the plan's contact motion
@@ -64,9 +73,12 @@ pub(crate) fn check_plan(plan: &Plan, rep: &mut VerifyReport) -> Option<RemovalC
         boundary_m,
         tolerance_m2,
         areas: Vec::new(),
+        map: None,
     };
-    let figures = match measure(plan, summary.influence, targets) {
-        Ok(f) => f,
+    let rasterised =
+        check_targets(targets).and_then(|t| Ok((t, raster_of(plan, summary.influence)?)));
+    let (raster, region) = match rasterised {
+        Ok((_, r)) => r,
         Err(e) => {
             let (kind, value, limit) = match &e {
                 RemovalError::Targets(_) => ("removal-targets", summary.min, summary.max),
@@ -80,6 +92,20 @@ pub(crate) fn check_plan(plan: &Plan, rep: &mut VerifyReport) -> Option<RemovalC
             return Some(check);
         }
     };
+    let figures = figures(&raster, &region, targets, summary.influence);
+    let map = compare_map(summary, &raster, &region, targets);
+    for (kind, class) in [
+        ("removal-map-cleared", Class::Cleared),
+        ("removal-map-under", Class::Under),
+        ("removal-map-untouched", Class::Untouched),
+        ("removal-map-over", Class::Over),
+    ] {
+        let misplaced = map.unexplained_m2.of(class);
+        if !within(misplaced, 0.0, MAP_TOLERANCE_M2) {
+            rep.flag_within(kind, misplaced, 0.0, MAP_TOLERANCE_M2);
+        }
+    }
+    check.map = Some(map);
     let classes = [
         ("region", None),
         ("cleared", Some(Class::Cleared)),

@@ -26,7 +26,8 @@ impl Default for Targets {
     }
 }
 
-/// What a class of cells is: its share of the region.
+/// A class of cells. As an area, `Cleared` includes the over-ground cells; as one cell's
+/// class ([`class_of`]), it is min ≤ removal ≤ max.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Class {
     /// Removal ≥ min (over-ground cells included).
@@ -87,6 +88,20 @@ impl RemovalFigures {
     }
 }
 
+/// The class of cell (i, j): untouched, under, cleared (min ≤ removal ≤ max) or over.
+pub fn class_of(raster: &Raster, i: usize, j: usize, targets: Targets) -> Class {
+    let v = raster.removal(i, j);
+    if !raster.touched(i, j) {
+        Class::Untouched
+    } else if v < targets.min {
+        Class::Under
+    } else if v > targets.max {
+        Class::Over
+    } else {
+        Class::Cleared
+    }
+}
+
 /// Classifies the cells of `raster` whose centres lie in `region`.
 pub fn figures(
     raster: &Raster,
@@ -102,18 +117,12 @@ pub fn figures(
             if !region.contains(raster.centre(i, j)) {
                 continue;
             }
-            let v = raster.removal(i, j);
-            inside.push(v);
-            let class = if !raster.touched(i, j) {
-                Class::Untouched
-            } else if v < targets.min {
-                Class::Under
-            } else {
-                Class::Cleared
-            };
+            inside.push(raster.removal(i, j));
+            let class = class_of(raster, i, j, targets);
             counts[class as usize] += 1;
-            if class == Class::Cleared && v > targets.max {
-                counts[Class::Over as usize] += 1;
+            // An over-ground cell is cleared as well.
+            if class == Class::Over {
+                counts[Class::Cleared as usize] += 1;
             }
         }
     }

@@ -144,6 +144,17 @@ impl Raster {
         self.touched[j * self.nx + i]
     }
 
+    /// The cells whose centres lie in `bounds` = [u_min, v_min, u_max, v_max]: their index
+    /// ranges ((i0, i1), (j0, j1)), inclusive; None if there are none.
+    pub fn cells_in_box(&self, bounds: &[f64; 4]) -> Option<((usize, usize), (usize, usize))> {
+        if !bounds.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let i = index_range(bounds[0], bounds[2], self.origin[0], self.cell, self.nx)?;
+        let j = index_range(bounds[1], bounds[3], self.origin[1], self.cell, self.ny)?;
+        Some((i, j))
+    }
+
     /// Seconds of contact motion added so far.
     pub fn contact_time_s(&self) -> f64 {
         self.contact_time_s
@@ -174,12 +185,13 @@ impl Raster {
         self.contact_time_s += seg.dt;
         let r = tool.radius_m;
         let (p, d) = (seg.from, seg.chord);
-        let lo = [p[0].min(p[0] + d[0]) - r, p[1].min(p[1] + d[1]) - r];
-        let hi = [p[0].max(p[0] + d[0]) + r, p[1].max(p[1] + d[1]) + r];
-        let Some((i0, i1)) = index_range(lo[0], hi[0], self.origin[0], self.cell, self.nx) else {
-            return;
-        };
-        let Some((j0, j1)) = index_range(lo[1], hi[1], self.origin[1], self.cell, self.ny) else {
+        let reach = [
+            p[0].min(p[0] + d[0]) - r,
+            p[1].min(p[1] + d[1]) - r,
+            p[0].max(p[0] + d[0]) + r,
+            p[1].max(p[1] + d[1]) + r,
+        ];
+        let Some(((i0, i1), (j0, j1))) = self.cells_in_box(&reach) else {
             return;
         };
         let a = d[0] * d[0] + d[1] * d[1];

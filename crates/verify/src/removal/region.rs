@@ -53,7 +53,10 @@ impl Region {
 }
 
 /// Whether the closed polygon `poly` winds around `p` (non-zero winding number).
-fn winds_around(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+pub(crate) fn winds_around(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    if poly.is_empty() {
+        return false;
+    }
     let mut winding = 0i32;
     for (k, a) in poly.iter().enumerate() {
         let b = poly[(k + 1) % poly.len()];
