@@ -1,8 +1,10 @@
 //! Property test: random but physical scenarios — both robots, wall / ceiling / ground, base
 //! distance, slider height, region size and position, F_N, μ, V_tmax, λ_DC, d_stop, Δs — are
 //! either refused with a typed error or planned into a plan that the independent `verify`
-//! accepts, and never slower than an appendix-a plan that also passes. Fixed seed, bounded
-//! case count; a failure prints the scenario YAML to replay it.
+//! accepts, and never slower than an appendix-a plan that also passes; verify's removal raster
+//! agrees with every plan's reported removal (the verify report holds it; the largest
+//! disagreements are printed). Fixed seed, bounded case count; a failure prints the scenario
+//! YAML to replay it.
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -122,8 +124,15 @@ fn every_plan_verifies_or_is_refused() {
     let mut runner =
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]));
     let (planned, refused) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    // The largest |ΔA| / tolerance over the areas, and the largest area off the plan's map.
+    let (area_ratio, off_map) = (std::cell::Cell::new(0.0f64), std::cell::Cell::new(0.0f64));
+    // By hand, ZMPATH_PROPTEST_INFLUENCE=preston runs the cases with Preston's influence.
+    let influence = std::env::var("ZMPATH_PROPTEST_INFLUENCE").ok();
     let result = runner.run(&case(), |c| {
-        let text = yaml(&c);
+        let mut text = yaml(&c);
+        if let Some(name) = &influence {
+            text = text.replace("tool:\n", &format!("tool:\n  influence: {name}\n"));
+        }
         let path = std::path::Path::new("property.yaml");
         let mut sc = match planner::Scenario::from_str(&text, path) {
             Ok(sc) => sc,
@@ -147,6 +156,19 @@ fn every_plan_verifies_or_is_refused() {
             rep.violation_counts,
             text
         );
+        let removal = rep.removal.as_ref().and_then(|r| r.map.map(|m| (r, m)));
+        let Some((check, map)) = removal else {
+            return Err(TestCaseError::fail(format!("removal not checked\n{text}")));
+        };
+        for a in &check.areas {
+            area_ratio.set(area_ratio.get().max(a.difference_m2() / check.tolerance_m2));
+        }
+        let m = map.unexplained_m2;
+        off_map.set(
+            off_map
+                .get()
+                .max(m.cleared + m.under + m.untouched + m.over),
+        );
         sc.problem.mode = planner::Mode::AppendixA;
         if let Ok(baseline) = sc.solve().map(planner::Trajectory::into_plan) {
             if verify::verify(&baseline).map(|r| r.ok()).unwrap_or(false) {
@@ -164,6 +186,11 @@ fn every_plan_verifies_or_is_refused() {
     });
     let (planned, refused) = (planned.get(), refused.get());
     println!("property cases: {planned} planned and verified, {refused} refused");
+    println!(
+        "removal: largest |ΔA| / tolerance {:.4}, largest area off the plan's map {:.6} m²",
+        area_ratio.get(),
+        off_map.get()
+    );
     if let Err(e) = result {
         panic!("{e}");
     }

@@ -13,7 +13,7 @@ mod region;
 
 pub use compare::{AreaCheck, RemovalCheck, MAP_TOLERANCE_M2};
 pub use figures::{class_of, figures, Class, RemovalFigures, Targets};
-pub use map::{ByClass, MapComparison};
+pub use map::{ByClass, MapComparison, THRESHOLD_SLACK};
 pub use plan_format::removal::{Influence, RemovalSummary, REMOVAL_CELL_M};
 pub use raster::{Raster, Tool, MAX_CELLS};
 pub use region::Region;

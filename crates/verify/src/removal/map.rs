@@ -1,8 +1,10 @@
 //! Verify's cells against the plan's own map: the plan's pieces drawn on verify's cells (a
 //! region cell is its piece's kind where its centre lies inside the piece's rings, cleared
 //! elsewhere), and every cell whose class differs from verify's counted as unexplained
-//! unless the plan's map gives verify's class to one of its 8 neighbours: a cell on the
-//! plan's own boundary of that class, where two integrations may round a threshold apart.
+//! unless two integrations may honestly round it apart: the plan's map gives verify's class
+//! to one of its 8 neighbours (the cell is on the plan's own boundary of that class), or
+//! verify's removal there lies within [`THRESHOLD_SLACK`] of the threshold between the two
+//! classes (a plateau at a threshold, e.g. Preston's single-pass rows at 0.7507).
 //! An area check alone lets a change smaller than the pieces' boundary band pass (one rest
 //! of the disc changes at most a disc's area); the map check does not.
 
@@ -12,6 +14,11 @@ use serde::Serialize;
 use super::figures::class_of;
 use super::region::winds_around;
 use super::{Class, Raster, Region, Targets};
+
+/// How close to a threshold (relative; of `min` for the untouched/under one at 0) verify's
+/// removal may lie for the plan's raster to put a cell on its other side: a 1 mm stepping's
+/// half step at each end of a 10 cm chord.
+pub const THRESHOLD_SLACK: f64 = 0.01;
 
 /// How verify's cells compare with the plan's map.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -83,7 +90,7 @@ pub(crate) fn compare_map(
                 (i.saturating_sub(1)..=(i + 1).min(nx - 1))
                     .any(|ii| plan[jj * nx + ii] == Some(ours))
             });
-            if !near {
+            if !near && !at_threshold(raster.removal(i, j), ours, theirs, targets) {
                 unexplained.add(ours, cell_m2);
             }
         }
@@ -92,6 +99,29 @@ pub(crate) fn compare_map(
         differing_m2: differing as f64 * cell_m2,
         unexplained_m2: unexplained,
     }
+}
+
+/// Whether a cell of removal `v` that verify puts in class `ours` and the plan in `theirs`
+/// lies within [`THRESHOLD_SLACK`] of the one threshold between them.
+fn at_threshold(v: f64, ours: Class, theirs: Class, targets: Targets) -> bool {
+    let rank = |c: Class| -> u8 {
+        match c {
+            Class::Untouched => 0,
+            Class::Under => 1,
+            Class::Cleared => 2,
+            Class::Over => 3,
+        }
+    };
+    let (a, b) = (rank(ours), rank(theirs));
+    if a.abs_diff(b) != 1 {
+        return false;
+    }
+    let threshold = match a.min(b) {
+        0 => 0.0,
+        1 => targets.min,
+        _ => targets.max,
+    };
+    (v - threshold).abs() <= THRESHOLD_SLACK * threshold.max(targets.min)
 }
 
 /// The plan's class of every cell of the raster (None outside the region).
@@ -151,4 +181,95 @@ fn bounding_box(ring: &[[f64; 2]]) -> [f64; 4] {
             ]
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::removal::{figures, Influence, Tool};
+    use plan_format::removal::RemovalSummary;
+
+    const TARGETS: Targets = Targets {
+        min: 0.75,
+        max: 1.5,
+    };
+
+    #[test]
+    fn a_threshold_plateau_is_explained_a_jump_of_classes_is_not() {
+        let t = TARGETS;
+        assert!(at_threshold(0.7507, Class::Cleared, Class::Under, t));
+        assert!(!at_threshold(0.80, Class::Cleared, Class::Under, t));
+        assert!(at_threshold(1.51, Class::Over, Class::Cleared, t));
+        assert!(at_threshold(0.005, Class::Under, Class::Untouched, t));
+        assert!(!at_threshold(0.05, Class::Under, Class::Untouched, t));
+        // Two thresholds apart: never rounding.
+        assert!(!at_threshold(0.7501, Class::Cleared, Class::Untouched, t));
+        assert!(!at_threshold(1.5001, Class::Over, Class::Under, t));
+    }
+
+    #[test]
+    fn cells_the_plans_map_calls_otherwise_away_from_its_boundaries_are_counted() {
+        // A disc at rest 0.8 s (1.0 under it) in a 0.4 m square; the plan claims no piece.
+        let mut raster = Raster::new([-0.2, -0.2, 0.2, 0.2], 0.005).unwrap();
+        let z = plan_format::JointValues::default();
+        let at = |t: f64| plan_format::plan::Sample {
+            t,
+            s: 0.0,
+            sd: 0.0,
+            sdd: 0.0,
+            leg: 0,
+            q: z,
+            qd: z,
+            qdd: z,
+            dq_ds: z,
+            d2q_ds2: z,
+            tool_position: [0.0; 3],
+            tool_velocity: [0.0; 3],
+            contact: true,
+            force: [0.0; 3],
+            torque: [0.0; 3],
+            contact_point: [0.0; 3],
+            normal_force: 0.0,
+            zmp: None,
+            s_long: 0.0,
+            s_lat: 0.0,
+            stop_s_long: 0.0,
+            stop_s_lat: 0.0,
+            tau: z,
+        };
+        let tool = Tool {
+            radius_m: 0.1,
+            reference_speed_m_s: 0.25,
+            influence: Influence::Uniform,
+        };
+        raster.add_contact_motion(&[at(0.0), at(0.8)], &|p| [p[0], p[1]], &tool);
+        let region = Region {
+            bounds: [-0.2, -0.2, 0.2, 0.2],
+            outline: None,
+            keep_outs: vec![],
+        };
+        let f = figures(&raster, &region, TARGETS, Influence::Uniform);
+        let summary = RemovalSummary {
+            influence: Influence::Uniform,
+            min: 0.75,
+            max: 1.5,
+            cell_m: 0.005,
+            region_m2: f.region_m2,
+            cleared_m2: f.region_m2,
+            under_m2: 0.0,
+            untouched_m2: 0.0,
+            over_m2: 0.0,
+            p95: 1.0,
+            peak: 1.0,
+            pieces: vec![],
+        };
+        let m = compare_map(&summary, &raster, &region, TARGETS);
+        // Every untouched cell is one the plan calls cleared, none next to a plan's untouched.
+        assert!(
+            (m.unexplained_m2.untouched - f.untouched_m2).abs() < 1e-12,
+            "{m:?} {f:?}"
+        );
+        assert!((m.differing_m2 - f.untouched_m2).abs() < 1e-12);
+        assert_eq!(m.unexplained_m2.cleared + m.unexplained_m2.over, 0.0);
+    }
 }
