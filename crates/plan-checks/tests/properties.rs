@@ -127,7 +127,9 @@ fn every_plan_verifies_or_is_refused() {
     // The largest |ΔA| / tolerance over the areas, and the largest area off the plan's map.
     let (area_ratio, off_map) = (std::cell::Cell::new(0.0f64), std::cell::Cell::new(0.0f64));
     // By hand, ZMPATH_PROPTEST_INFLUENCE=preston runs the cases with Preston's influence.
-    let influence = std::env::var("ZMPATH_PROPTEST_INFLUENCE").ok();
+    let influence = std::env::var("ZMPATH_PROPTEST_INFLUENCE")
+        .ok()
+        .filter(|v| !v.is_empty());
     let result = runner.run(&case(), |c| {
         let mut text = yaml(&c);
         if let Some(name) = &influence {
