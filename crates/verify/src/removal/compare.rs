@@ -75,25 +75,37 @@ pub(crate) fn check_plan(plan: &Plan, rep: &mut VerifyReport) -> Option<RemovalC
         areas: Vec::new(),
         map: None,
     };
-    let rasterised =
-        check_targets(targets).and_then(|t| Ok((t, raster_of(plan, summary.influence)?)));
+    let rasterised = check_targets(targets).and_then(|_| raster_of(plan, summary.influence));
     let (raster, region) = match rasterised {
-        Ok((_, r)) => r,
+        Ok(r) => r,
         Err(e) => {
-            let (kind, value, limit) = match &e {
-                RemovalError::Targets(_) => ("removal-targets", summary.min, summary.max),
-                RemovalError::TooLarge { cells } => {
-                    ("removal-raster", *cells as f64, MAX_CELLS as f64)
-                }
-                _ => ("removal-raster", 0.0, 0.0),
-            };
-            rep.flag(kind, 0, 0.0, value, limit);
+            flag_no_raster(&e, summary, rep);
             check.problem = Some(e.to_string());
             return Some(check);
         }
     };
     let figures = figures(&raster, &region, targets, summary.influence);
     let map = compare_map(summary, &raster, &region, targets);
+    flag_off_map(&map, rep);
+    check.map = Some(map);
+    check.areas = compare_areas(&figures, summary, tolerance_m2, rep);
+    check.figures = Some(figures);
+    Some(check)
+}
+
+/// Why there is no raster, as a violation.
+fn flag_no_raster(e: &RemovalError, summary: &RemovalSummary, rep: &mut VerifyReport) {
+    let (kind, value, limit) = match e {
+        RemovalError::Targets(_) => ("removal-targets", summary.min, summary.max),
+        RemovalError::TooLarge { cells } => ("removal-raster", *cells as f64, MAX_CELLS as f64),
+        _ => ("removal-raster", 0.0, 0.0),
+    };
+    rep.flag(kind, 0, 0.0, value, limit);
+}
+
+/// `removal-map-<class>` where verify finds more of a class off the plan's map than the
+/// tolerance.
+fn flag_off_map(map: &MapComparison, rep: &mut VerifyReport) {
     for (kind, class) in [
         ("removal-map-cleared", Class::Cleared),
         ("removal-map-under", Class::Under),
@@ -105,7 +117,15 @@ pub(crate) fn check_plan(plan: &Plan, rep: &mut VerifyReport) -> Option<RemovalC
             rep.flag_within(kind, misplaced, 0.0, MAP_TOLERANCE_M2);
         }
     }
-    check.map = Some(map);
+}
+
+/// Each area of verify's against the plan's, flagged beyond `tolerance_m2`.
+fn compare_areas(
+    figures: &RemovalFigures,
+    summary: &RemovalSummary,
+    tolerance_m2: f64,
+    rep: &mut VerifyReport,
+) -> Vec<AreaCheck> {
     let classes = [
         ("region", None),
         ("cleared", Some(Class::Cleared)),
@@ -113,23 +133,23 @@ pub(crate) fn check_plan(plan: &Plan, rep: &mut VerifyReport) -> Option<RemovalC
         ("untouched", Some(Class::Untouched)),
         ("over", Some(Class::Over)),
     ];
-    for (name, class) in classes {
-        let (verify_m2, plan_m2) = match class {
-            None => (figures.region_m2, summary.region_m2),
-            Some(c) => (figures.area_m2(c), reported(summary, c)),
-        };
-        let area = AreaCheck {
-            class: name,
-            verify_m2,
-            plan_m2,
-        };
-        if !within(verify_m2, plan_m2, tolerance_m2) {
-            rep.flag_within(kind_of(name), verify_m2, plan_m2, tolerance_m2);
-        }
-        check.areas.push(area);
-    }
-    check.figures = Some(figures);
-    Some(check)
+    classes
+        .into_iter()
+        .map(|(name, class)| {
+            let (verify_m2, plan_m2) = match class {
+                None => (figures.region_m2, summary.region_m2),
+                Some(c) => (figures.area_m2(c), reported(summary, c)),
+            };
+            if !within(verify_m2, plan_m2, tolerance_m2) {
+                rep.flag_within(kind_of(name), verify_m2, plan_m2, tolerance_m2);
+            }
+            AreaCheck {
+                class: name,
+                verify_m2,
+                plan_m2,
+            }
+        })
+        .collect()
 }
 
 /// |a − b| ≤ `tolerance`, and false where either is NaN.
