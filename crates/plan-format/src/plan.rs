@@ -385,6 +385,41 @@ pub struct Sample {
     pub tau: JointValues,
 }
 
+impl Sample {
+    /// A sample of the tool's motion alone: at time `t`, path speed `sd`, the disc centre at
+    /// `tool_position` (in contact or not), every joint value, wrench and margin zero. For
+    /// building a motion by hand (tests of what only the tool's motion decides, such as the
+    /// removal map).
+    pub fn tool_motion(t: f64, tool_position: [f64; 3], sd: f64, contact: bool) -> Sample {
+        let z = JointValues::default();
+        Sample {
+            t,
+            s: 0.0,
+            sd,
+            sdd: 0.0,
+            leg: 0,
+            q: z,
+            qd: z,
+            qdd: z,
+            dq_ds: z,
+            d2q_ds2: z,
+            tool_position,
+            tool_velocity: [0.0; 3],
+            contact,
+            force: [0.0; 3],
+            torque: [0.0; 3],
+            contact_point: [0.0; 3],
+            normal_force: 0.0,
+            zmp: None,
+            s_long: 0.0,
+            s_lat: 0.0,
+            stop_s_long: 0.0,
+            stop_s_lat: 0.0,
+            tau: z,
+        }
+    }
+}
+
 /// `v`, or [`LIFT_OFF_MARGIN`] where it is not finite.
 pub fn finite_margin(v: f64) -> f64 {
     if v.is_finite() {

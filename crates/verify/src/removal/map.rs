@@ -211,32 +211,7 @@ mod tests {
     fn cells_the_plans_map_calls_otherwise_away_from_its_boundaries_are_counted() {
         // A disc at rest 0.8 s (1.0 under it) in a 0.4 m square; the plan claims no piece.
         let mut raster = Raster::new([-0.2, -0.2, 0.2, 0.2], 0.005).unwrap();
-        let z = plan_format::JointValues::default();
-        let at = |t: f64| plan_format::plan::Sample {
-            t,
-            s: 0.0,
-            sd: 0.0,
-            sdd: 0.0,
-            leg: 0,
-            q: z,
-            qd: z,
-            qdd: z,
-            dq_ds: z,
-            d2q_ds2: z,
-            tool_position: [0.0; 3],
-            tool_velocity: [0.0; 3],
-            contact: true,
-            force: [0.0; 3],
-            torque: [0.0; 3],
-            contact_point: [0.0; 3],
-            normal_force: 0.0,
-            zmp: None,
-            s_long: 0.0,
-            s_lat: 0.0,
-            stop_s_long: 0.0,
-            stop_s_lat: 0.0,
-            tau: z,
-        };
+        let at = |t: f64| plan_format::plan::Sample::tool_motion(t, [0.0; 3], 0.0, true);
         let tool = Tool {
             radius_m: 0.1,
             reference_speed_m_s: 0.25,

@@ -2,38 +2,12 @@
 //! Preston's profile and mean, a rest's spot, a pass that slows down, the classes.
 
 use super::*;
-use plan_format::JointValues;
 
 const R: f64 = 0.1;
 const V: f64 = 0.25;
 
 fn sample(t: f64, u: f64, v: f64, sd: f64, contact: bool) -> Sample {
-    let z = JointValues::default();
-    Sample {
-        t,
-        s: 0.0,
-        sd,
-        sdd: 0.0,
-        leg: 0,
-        q: z,
-        qd: z,
-        qdd: z,
-        dq_ds: z,
-        d2q_ds2: z,
-        tool_position: [u, v, 0.0],
-        tool_velocity: [0.0; 3],
-        contact,
-        force: [0.0; 3],
-        torque: [0.0; 3],
-        contact_point: [0.0; 3],
-        normal_force: 0.0,
-        zmp: None,
-        s_long: 0.0,
-        s_lat: 0.0,
-        stop_s_long: 0.0,
-        stop_s_lat: 0.0,
-        tau: z,
-    }
+    Sample::tool_motion(t, [u, v, 0.0], sd, contact)
 }
 
 /// A straight pass along u at height `v` from u = −0.5 to 0.5 at constant `speed`, in
