@@ -64,6 +64,7 @@ fn summary_text(r: &job::JobReport, args: &Args) -> String {
     let mut o = String::new();
     write_layout(&mut o, r);
     write_coverage_and_time(&mut o, r);
+    write_removal(&mut o, r);
     write_arm_moves(&mut o, r);
     write_base(&mut o, r);
     write_failures(&mut o, r);
@@ -152,6 +153,36 @@ fn write_coverage_and_time(o: &mut String, r: &job::JobReport) {
         },
         s.setup_time_s
     );
+}
+
+/// The removal over the whole surface (every placement's added): cleared, under, untouched,
+/// over, and the job's time per cleared m².
+fn write_removal(o: &mut String, r: &job::JobReport) {
+    let m = &r.coverage.removal;
+    let pct = |a: f64| 100.0 * a / m.region_m2.max(f64::MIN_POSITIVE);
+    let _ = writeln!(
+        o,
+        "  removal         cleared {:.1} % (≥ {}), under {:.1} %, untouched {:.1} %, over {:.1} % (> {}); p95 {:.2}, peak {:.2} ({} model, {} pieces)",
+        pct(m.cleared_m2),
+        m.min,
+        pct(m.under_m2),
+        pct(m.untouched_m2),
+        pct(m.over_m2),
+        m.max,
+        m.p95,
+        m.peak,
+        m.influence.name(),
+        m.pieces.len()
+    );
+    if m.cleared_m2 > 0.0 {
+        let _ = writeln!(
+            o,
+            "                  {:.1} s of the job per cleared m² ({:.3} m² cleared, {:.2} m²/h)",
+            r.summary.total_time_s / m.cleared_m2,
+            m.cleared_m2,
+            r.summary.cleared_m2_per_h
+        );
+    }
 }
 
 /// The stowed pose, the arm moves between plans and any that could not be planned.

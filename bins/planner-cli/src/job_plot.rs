@@ -1,5 +1,6 @@
-//! The job's picture: the wall with each placement's region in its own colour, the strokes,
-//! the keep-outs, what is left out hatched, and the base stops drawn below the floor line.
+//! The job's pictures: the wall with each placement's region in its own colour, the strokes,
+//! the keep-outs, what is left out hatched, and the base stops drawn below the floor line;
+//! and the removal over the whole surface, every placement's added.
 
 use std::path::Path;
 
@@ -7,13 +8,111 @@ use anyhow::Result;
 use job::JobOutcome;
 use plotters::prelude::*;
 
+use crate::plan_plots::removal;
 use crate::plot::{colour, plot_err, write_figure, Figure};
 
-/// Writes `stem.svg` and `stem.png`.
+/// Writes `stem.svg` and `stem.png` (the layout), `stem-removal.svg` and `.png` (the
+/// removal map).
 pub fn draw(outcome: &JobOutcome, stem: &Path) -> Result<()> {
     let dir = stem.parent().unwrap_or(Path::new("."));
     let name = stem.file_name().and_then(|n| n.to_str()).unwrap_or("job");
-    write_figure(dir, name, (1400, 1000), &JobFigure { o: outcome })
+    write_figure(dir, name, (1400, 1000), &JobFigure { o: outcome })?;
+    let removal = JobRemovalFigure {
+        o: outcome,
+        map: planner_cli::figures::removal::job_removal(outcome),
+    };
+    write_figure(dir, &format!("{name}-removal"), removal.size(), &removal)
+}
+
+/// The removal over the whole surface: the heat map on the clearable cells, the surface's
+/// outline, keep-outs and placements' regions, the pieces outlined, the key and the bar.
+struct JobRemovalFigure<'a> {
+    o: &'a JobOutcome,
+    map: planner_cli::figures::removal::RemovalMap,
+}
+
+/// Width of the removal picture's map (px).
+const REMOVAL_MAP_PX: f64 = 1100.0;
+
+impl JobRemovalFigure<'_> {
+    /// The map about [`REMOVAL_MAP_PX`] wide (one metre as long on both axes), the key and
+    /// the bar beside it.
+    fn size(&self) -> (u32, u32) {
+        let w = &self.o.report.wall;
+        let aspect = (w.height() / w.width().max(1e-6)).clamp(0.3, 1.5);
+        (
+            REMOVAL_MAP_PX as u32 + removal::KEY_PX + removal::BAR_PX,
+            (REMOVAL_MAP_PX * aspect) as u32 + 110,
+        )
+    }
+}
+
+impl Figure for JobRemovalFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let r = &self.o.report;
+        let s = &self.map.summary;
+        root.fill(&WHITE).map_err(plot_err)?;
+        let width = root.dim_in_pixel().0;
+        let (main, rest) = root.split_horizontally(width - removal::KEY_PX - removal::BAR_PX);
+        let (key, bar) = rest.split_horizontally(removal::KEY_PX);
+        let (pw, ph) = main.dim_in_pixel();
+        let ((x0, x1), (y0, y1)) =
+            crate::plan_plots::equal_aspect(&corners(&r.wall), pw as f64 - 90.0, ph as f64 - 100.0);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(
+                format!(
+                    "{}: removal, every placement's added — cleared {:.1} %, over {:.1} % ({:.1} % under the footprint)",
+                    r.job,
+                    s.cleared_percent(),
+                    s.over_percent(),
+                    r.coverage.coverage_percent
+                ),
+                ("sans-serif", 18),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("u (m)")
+            .y_desc("v (m)")
+            .disable_mesh()
+            .draw()
+            .map_err(plot_err)?;
+        removal::draw_heat(&mut chart, &self.map)?;
+        draw_outline(&mut chart, r)?;
+        for k in &r.keep_outs {
+            chart
+                .draw_series([PathElement::new(
+                    closed(&k.polygon_m),
+                    BLACK.stroke_width(1),
+                )])
+                .map_err(plot_err)?;
+        }
+        for p in &r.placements {
+            chart
+                .draw_series([Rectangle::new(
+                    rect(p.region.u, p.region.v),
+                    RGBColor(90, 90, 90).stroke_width(1),
+                )])
+                .map_err(plot_err)?;
+            chart
+                .draw_series([Text::new(
+                    format!("{}", p.index),
+                    (p.region.u[0] + 0.03, p.region.v[1] - 0.03),
+                    ("sans-serif", 16),
+                )])
+                .map_err(plot_err)?;
+        }
+        removal::draw_pieces(&mut chart, &s.pieces)?;
+        removal::draw_key(&key, "grey rectangles: the placements' regions", s)?;
+        removal::draw_bar(&bar, s)
+    }
 }
 
 struct JobFigure<'a> {

@@ -244,6 +244,22 @@ pub(crate) fn colour_bar<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
+    colour_bar_marked(area, lo, hi, unit, decimals, &[])
+}
+
+/// A colour bar from `lo` to `hi` with a black line at each of `marks` and its label beside
+/// the bar (which then takes half the area's width).
+pub(crate) fn colour_bar_marked<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+    decimals: usize,
+    marks: &[(f64, String)],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
     let mut chart: ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>> =
         ChartBuilder::on(area)
             .margin_top(40)
@@ -251,7 +267,7 @@ where
             .margin_right(10)
             .y_label_area_size(60)
             .caption(unit, ("sans-serif", 15))
-            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .build_cartesian_2d(0.0..if marks.is_empty() { 1.0 } else { 2.0 }, lo..hi)
             .map_err(|e| anyhow::anyhow!("{e:?}"))?;
     chart
         .configure_mesh()
@@ -272,6 +288,26 @@ where
             )
         }))
         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    for (at, label) in marks.iter().filter(|(at, _)| (lo..=hi).contains(at)) {
+        chart
+            .draw_series([PathElement::new(
+                vec![(0.0, *at), (1.1, *at)],
+                BLACK.stroke_width(3),
+            )])
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        chart
+            .draw_series([Text::new(
+                label.clone(),
+                (1.15, *at),
+                ("sans-serif", 13).into_font().color(&BLACK).pos(
+                    plotters::style::text_anchor::Pos::new(
+                        plotters::style::text_anchor::HPos::Left,
+                        plotters::style::text_anchor::VPos::Center,
+                    ),
+                ),
+            )])
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    }
     Ok(())
 }
 

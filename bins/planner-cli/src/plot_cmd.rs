@@ -16,7 +16,8 @@ pub struct Args {
     /// Directory the pictures are written to (created if missing).
     #[arg(long)]
     out: PathBuf,
-    /// Comma-separated figures: phase-plane, zmp, margins, tool-path, joints, dwell (default: all).
+    /// Comma-separated figures: phase-plane, zmp, margins, tool-path, joints, dwell, removal
+    /// (default: all; removal is skipped for a plan without removal figures unless asked for).
     #[arg(long)]
     kind: Option<String>,
 }
@@ -24,9 +25,10 @@ pub struct Args {
 /// Dwell map cell size (m): a few mm, fine against a disc of 100–200 mm.
 pub const DWELL_CELL_M: f64 = 0.005;
 
-fn kinds(arg: Option<&str>) -> Result<Vec<Kind>> {
+/// The figures asked for, and whether they were named (`--kind`) rather than all by default.
+fn kinds(arg: Option<&str>) -> Result<(Vec<Kind>, bool)> {
     let Some(arg) = arg else {
-        return Ok(Kind::ALL.to_vec());
+        return Ok((Kind::ALL.to_vec(), false));
     };
     let mut out = Vec::new();
     for name in arg.split(',').map(str::trim) {
@@ -41,13 +43,13 @@ fn kinds(arg: Option<&str>) -> Result<Vec<Kind>> {
             out.push(*k);
         }
     }
-    Ok(out)
+    Ok((out, true))
 }
 
 pub fn run(args: &Args) -> Result<ExitCode> {
-    let kinds = kinds(args.kind.as_deref())?;
+    let (kinds, named) = kinds(args.kind.as_deref())?;
     if !args.plan.is_dir() {
-        plot_plan(&args.plan, &args.out, &kinds)?;
+        plot_plan(&args.plan, &args.out, &kinds, named)?;
         return Ok(ExitCode::SUCCESS);
     }
     let plans = job_plans(&args.plan)?;
@@ -61,7 +63,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         let stem = plan
             .file_stem()
             .map_or("plan".into(), |s| s.to_string_lossy());
-        plot_plan(&plan, &args.out.join(stem.as_ref()), &kinds)?;
+        plot_plan(&plan, &args.out.join(stem.as_ref()), &kinds, named)?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -88,7 +90,9 @@ fn job_plans(dir: &Path) -> Result<Vec<PathBuf>> {
         .collect())
 }
 
-fn plot_plan(path: &Path, out: &Path, kinds: &[Kind]) -> Result<()> {
+/// Draws `kinds` of the plan at `path` into `out`; `named`: the kinds were asked for, so a
+/// figure the plan lacks the data for is an error rather than skipped.
+fn plot_plan(path: &Path, out: &Path, kinds: &[Kind], named: bool) -> Result<()> {
     let plan = Plan::read(path)?;
     if plan.samples.len() < 2 {
         bail!("{}: samples: a plan needs at least 2", path.display());
@@ -104,6 +108,19 @@ fn plot_plan(path: &Path, out: &Path, kinds: &[Kind]) -> Result<()> {
             .map_or(String::new(), |r| format!(" at {r} Hz"))
     );
     for &kind in kinds {
+        if kind == Kind::Removal && plan.summary.removal.is_none() {
+            if named {
+                bail!(
+                    "{}: summary.removal: absent (a replanned remainder has none), so there is no removal map to draw",
+                    path.display()
+                );
+            }
+            println!(
+                "  {:<12} skipped: the plan has no summary.removal (a replanned remainder)",
+                kind.name()
+            );
+            continue;
+        }
         let note = plan_plots::write(kind, &plan, out)
             .with_context(|| format!("{}: writing {}", out.display(), kind.name()))?;
         println!(

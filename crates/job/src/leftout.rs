@@ -43,7 +43,8 @@ pub(crate) struct Context<'a> {
     pub r: f64,
 }
 
-fn kebab(e: Exclusion) -> String {
+/// An exclusion's name in files (kebab-case).
+pub(crate) fn kebab(e: Exclusion) -> String {
     serde_json::to_value(e)
         .ok()
         .and_then(|v| v.as_str().map(String::from))
@@ -67,7 +68,8 @@ impl RegionOutcome<'_> {
 }
 
 impl Context<'_> {
-    fn reason(&self, u: f64, v: f64) -> (String, String) {
+    /// Why the cell centred at (u, v) is left out: (kebab-case reason, in words).
+    pub(crate) fn reason(&self, u: f64, v: f64) -> (String, String) {
         for reg in self.regions.iter().filter(|g| g.contains(u, v)) {
             if let Some(e) = reg.error {
                 return (
@@ -128,7 +130,8 @@ impl Context<'_> {
             .min_by(|a, b| dist(a).total_cmp(&dist(b)))
     }
 
-    fn zone(&self, u: f64, v: f64) -> &'static str {
+    /// Where (u, v) lies, in words.
+    pub(crate) fn zone(&self, u: f64, v: f64) -> &'static str {
         if self.kind != SurfaceKind::Wall {
             let edge = u.min(self.width_m - u).min(v).min(self.height_m - v);
             return match (edge < 0.25, self.kind) {

@@ -11,6 +11,7 @@ pub mod geometry;
 pub mod layout;
 mod leftout;
 pub mod reach;
+pub mod removal;
 pub mod report;
 mod run;
 pub mod scenario_gen;

@@ -8,14 +8,14 @@ use crate::layout::{Level, Stop};
 use crate::scenario_gen::Placement;
 
 pub(crate) const JOB_FORMAT: &str = "zmpath-job";
-pub(crate) const JOB_VERSION: u32 = 2;
+pub(crate) const JOB_VERSION: u32 = 3;
 
 /// A planned job (`job.json`).
 #[derive(Debug, Clone, Serialize)]
 pub struct JobReport {
     /// Always `"zmpath-job"`.
     pub format: &'static str,
-    /// The format version (2).
+    /// The format version (3).
     pub version: u32,
     /// The job file.
     pub job: String,
@@ -232,7 +232,8 @@ pub struct ArmMove {
     pub samples: usize,
 }
 
-/// The disc's footprint along every contact segment, rasterised over the surface.
+/// The disc's footprint along every contact segment, rasterised over the surface, and the
+/// removal on the same cells.
 #[derive(Debug, Clone, Serialize)]
 pub struct CoverageInfo {
     /// Raster cell size (m).
@@ -245,6 +246,10 @@ pub struct CoverageInfo {
     pub left_out_area_m2: f64,
     /// `ground_area_m2` as a percentage of `clearable_area_m2`.
     pub coverage_percent: f64,
+    /// The removal over the clearable area, every placement's added (docs/removal.md): the
+    /// cleared, under-, un- and over-ground areas and their pieces, in the job's
+    /// coordinates, as a plan's `summary.removal`.
+    pub removal: plan_format::removal::RemovalSummary,
 }
 
 /// Area left out for one reason in one zone.
@@ -297,8 +302,14 @@ pub struct JobSummary {
     pub plans_time_s: f64,
     /// Coverage of the clearable area (%).
     pub coverage_percent: f64,
+    /// Cleared share of the clearable area: removal ≥ `process.removal_min` (%).
+    pub cleared_percent: f64,
+    /// Over-ground share of the clearable area: removal > `process.removal_max` (%).
+    pub over_percent: f64,
     /// Ground area per hour of `total_time_s` (m²/h).
     pub m2_per_h: f64,
+    /// Cleared area per hour of `total_time_s` (m²/h).
+    pub cleared_m2_per_h: f64,
     /// Wall-clock time of the whole computation (s).
     pub compute_time_s: f64,
     /// The stages of `compute_time_s`: probing the configurations (s).

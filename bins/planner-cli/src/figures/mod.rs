@@ -10,6 +10,7 @@ pub mod curves;
 pub mod estop;
 pub mod limit_curves;
 pub mod phase;
+pub mod removal;
 pub mod surface;
 
 /// Sample ranges `[start, end)` of each leg that has samples, in order.

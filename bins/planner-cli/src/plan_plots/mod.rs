@@ -8,6 +8,7 @@ use plotters::prelude::*;
 
 mod curves;
 mod phase;
+pub(crate) mod removal;
 mod surface;
 
 pub(crate) use surface::{equal_aspect, legend_at};
@@ -20,16 +21,18 @@ pub enum Kind {
     ToolPath,
     Joints,
     Dwell,
+    Removal,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 6] = [
+    pub const ALL: [Kind; 7] = [
         Kind::PhasePlane,
         Kind::Zmp,
         Kind::Margins,
         Kind::ToolPath,
         Kind::Joints,
         Kind::Dwell,
+        Kind::Removal,
     ];
     /// The `--kind` name, also the file stem.
     pub fn name(self) -> &'static str {
@@ -40,12 +43,13 @@ impl Kind {
             Kind::ToolPath => "tool-path",
             Kind::Joints => "joints",
             Kind::Dwell => "dwell",
+            Kind::Removal => "removal",
         }
     }
 }
 
 /// Writes `DIR/<kind>.svg` and `.png`; returns a line for the summary where the figure has
-/// numbers worth printing (the dwell spread).
+/// numbers worth printing (the dwell spread, the removal figures).
 pub fn write(kind: Kind, plan: &Plan, dir: &Path) -> Result<Option<String>> {
     let stem = kind.name();
     match kind {
@@ -55,6 +59,7 @@ pub fn write(kind: Kind, plan: &Plan, dir: &Path) -> Result<Option<String>> {
         Kind::Zmp => surface::zmp(plan, dir, stem).map(|_| None),
         Kind::ToolPath => surface::tool_path(plan, dir, stem).map(|_| None),
         Kind::Dwell => surface::dwell(plan, dir, stem).map(Some),
+        Kind::Removal => removal::removal(plan, dir, stem).map(Some),
     }
 }
 

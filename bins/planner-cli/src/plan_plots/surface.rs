@@ -170,8 +170,22 @@ fn region_poly(plan: &Plan) -> [[f64; 2]; 4] {
     [[u0, v0], [u1, v0], [u1, v1], [u0, v1]]
 }
 
+/// The region's outlines: its rectangle, or its polygon's outline (with the rectangle it is
+/// clipped to) and keep-outs.
+pub(crate) fn region_outlines(plan: &Plan) -> Vec<Vec<[f64; 2]>> {
+    let Some(p) = &plan.surface.region_polygon else {
+        return vec![region_poly(plan).to_vec()];
+    };
+    let mut out = vec![p.outline.clone()];
+    if let Some([u0, v0, u1, v1]) = p.clip {
+        out.push(vec![[u0, v0], [u1, v0], [u1, v1], [u0, v1]]);
+    }
+    out.extend(p.keep_outs.iter().cloned());
+    out
+}
+
 /// Pixel size of a surface figure: about 800 px on the region's longer side plus the bar.
-fn surface_size(plan: &Plan) -> (u32, u32) {
+pub(crate) fn surface_size(plan: &Plan) -> (u32, u32) {
     let [u0, v0, u1, v1] = plan.surface.region;
     let aspect = ((v1 - v0) / (u1 - u0).max(1e-6)).clamp(0.4, 2.5);
     let (w, h) = if aspect > 1.0 {
@@ -183,7 +197,7 @@ fn surface_size(plan: &Plan) -> (u32, u32) {
 }
 
 /// Axes in surface coordinates around `region`, one metre as long on both, with its mesh.
-fn surface_chart<'a, DB: DrawingBackend>(
+pub(crate) fn surface_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     title: &str,
     title_size: u32,

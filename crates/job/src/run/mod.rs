@@ -9,6 +9,7 @@ mod totals;
 
 use std::time::Instant;
 
+use planner::removal::RemovalGrid;
 use planner::{Model, Plan};
 
 use crate::coverage::Raster;
@@ -43,6 +44,9 @@ pub struct JobOutcome {
     pub arm_plans: Vec<Option<Plan>>,
     /// The coverage raster.
     pub raster: Raster,
+    /// The removal map, cell (i, j) the raster's (i, j); its figures are
+    /// `report.coverage.removal`.
+    pub removal: RemovalGrid,
     /// Each probed configuration's probe grid.
     pub maps: Vec<ReachMap>,
 }
@@ -61,6 +65,10 @@ struct Setup<'a> {
     r: f64,
     /// The tool speed limit (m/s).
     v_tmax: f64,
+    /// How the disc removes (the removal map's influence function).
+    influence: plan_format::removal::Influence,
+    /// The removal the job aims at (`process.removal_min` / `removal_max`).
+    targets: planner::RemovalTargets,
     wall: Rect,
     /// The keep-outs' bounding boxes.
     holes: Vec<Rect>,
@@ -93,6 +101,8 @@ impl Setup<'_> {
             sliders,
             r: sc0.problem.tool.disc_diameter_m / 2.0,
             v_tmax: sc0.problem.limits.tool_speed_m_s,
+            influence: sc0.problem.tool.influence,
+            targets: sc0.problem.removal,
             wall,
             holes: job.keep_outs.iter().map(|k| k.rect).collect(),
         })
@@ -240,6 +250,7 @@ pub fn plan_job(job: &Job) -> Result<JobOutcome, JobError> {
         plans: planned.plans,
         arm_plans: moves.arm_plans,
         raster: coverage.raster,
+        removal: coverage.removal,
         maps,
     })
 }

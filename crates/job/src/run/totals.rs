@@ -3,9 +3,12 @@
 
 use std::time::Instant;
 
+use planner::removal::{RemovalGrid, RemovalTool};
+
 use crate::coverage::Raster;
 use crate::leftout::{Context, RegionOutcome};
 use crate::reach::{Cell, ReachMap};
+use crate::removal::{job_removal, Placed};
 use crate::report::{ConfigInfo, CoverageInfo, JobSummary, LeftOut, LowerBounds};
 
 use super::layouts::{Config, Layout};
@@ -15,6 +18,7 @@ use super::Setup;
 
 pub(super) struct Coverage {
     pub raster: Raster,
+    pub removal: RemovalGrid,
     pub left_out: Vec<LeftOut>,
     pub info: CoverageInfo,
 }
@@ -28,7 +32,7 @@ pub(super) struct StageTimes {
     pub moves_s: f64,
 }
 
-/// Coverage over the whole surface and what is left out, and why.
+/// Coverage over the whole surface and what is left out, and why; the removal map over it.
 pub(super) fn cover(
     setup: &Setup,
     layout: &Layout,
@@ -61,7 +65,7 @@ pub(super) fn cover(
         .iter()
         .map(|k| (k.name.clone(), k.polygon()))
         .collect();
-    let left_out = Context {
+    let ctx = Context {
         raster: &raster,
         regions: &regions,
         keep_outs: &keep_outs,
@@ -72,17 +76,37 @@ pub(super) fn cover(
         width_m: job.width_m,
         height_m: job.height_m,
         r,
-    }
-    .entries();
+    };
+    let left_out = ctx.entries();
+    let placed: Vec<Placed> = planned
+        .placements
+        .iter()
+        .zip(&planned.plans)
+        .filter_map(|(pl, p)| {
+            Some(Placed {
+                index: pl.index,
+                plan: p.as_ref()?,
+                offset: pl.uv_offset_m,
+            })
+        })
+        .collect();
+    let tool = RemovalTool {
+        r,
+        v_ref: setup.v_tmax,
+        influence: setup.influence,
+    };
+    let (removal, removal_summary) = job_removal(&placed, tool, setup.targets, &ctx);
     let info = CoverageInfo {
         cell_m: raster.cell,
         clearable_area_m2: raster.clearable_m2(),
         ground_area_m2: raster.clearable_m2() - raster.missed_m2(),
         left_out_area_m2: raster.missed_m2(),
         coverage_percent: 100.0 * (1.0 - raster.missed_m2() / raster.clearable_m2()),
+        removal: removal_summary,
     };
     Coverage {
         raster,
+        removal,
         left_out,
         info,
     }
@@ -155,7 +179,10 @@ pub(super) fn summary(
         setup_time_s: setup_s,
         plans_time_s: plans_s,
         coverage_percent: coverage.coverage_percent,
+        cleared_percent: coverage.removal.cleared_percent(),
+        over_percent: coverage.removal.over_percent(),
         m2_per_h: coverage.ground_area_m2 / total * 3600.0,
+        cleared_m2_per_h: coverage.removal.cleared_m2 / total * 3600.0,
         compute_time_s: elapsed(),
         probe_time_s: times.probe_s,
         layout_time_s: times.layout_s,
