@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use job::file::SurfaceKind;
 use job::JobOutcome;
-use plan_log::JobLog;
+use plan_log::{JobLog, JobRemovalTotals, JobTotals};
 
 /// S of a base standing at `(lateral, base_v)` in frame `job` (S of a base at the surface's
 /// origin): a wall's u runs along −y_S; a ceiling's u along −x_S, its v along y_S.
@@ -16,6 +16,33 @@ fn base_xy(kind: SurfaceKind, at: [f64; 2]) -> [f64; 2] {
         SurfaceKind::Wall => [0.0, -at[0]],
         SurfaceKind::Ceiling => [-at[0], at[1]],
         SurfaceKind::Floor => [at[0], at[1]],
+    }
+}
+
+/// The job's totals for `/zmpath/job_summary`.
+fn totals(r: &job::JobReport) -> JobTotals {
+    let m = &r.coverage.removal;
+    JobTotals {
+        job: r.job.clone(),
+        placements: r.placements.len(),
+        total_time_s: r.summary.total_time_s,
+        grinding_time_s: r.summary.grinding_time_s,
+        clearable_m2: r.coverage.clearable_area_m2,
+        coverage_percent: r.coverage.coverage_percent,
+        removal: JobRemovalTotals {
+            influence: m.influence.name().to_string(),
+            min: m.min,
+            max: m.max,
+            cleared_m2: m.cleared_m2,
+            under_m2: m.under_m2,
+            untouched_m2: m.untouched_m2,
+            over_m2: m.over_m2,
+            cleared_percent: m.cleared_percent(),
+            over_percent: m.over_percent(),
+            p95: m.p95,
+            peak: m.peak,
+            pieces: m.pieces.len(),
+        },
     }
 }
 
@@ -68,6 +95,7 @@ pub fn write(outcome: &JobOutcome, path: &Path) -> Result<()> {
     steps.sort_by_key(|s| s.0);
 
     let mut log = JobLog::create(path)?;
+    log.totals(&totals(r))?;
     let mut here = if n > 0 { at(0) } else { [0.0, 0.0] };
     for (_, step) in &steps {
         match step {

@@ -149,6 +149,7 @@ fn the_job_log_holds_every_plan_and_move_on_one_clock() {
     let bytes = std::fs::read(out.join("job.mcap")).unwrap();
     let mut count: BTreeMap<String, usize> = BTreeMap::new();
     let mut steps = Vec::new();
+    let mut totals = Vec::new();
     let mut last_ns = 0u64;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
@@ -158,7 +159,31 @@ fn the_job_log_holds_every_plan_and_move_on_one_clock() {
             let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
             steps.push((m.log_time, v));
         }
+        if m.channel.topic == "/zmpath/job_summary" {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            totals.push((m.log_time, v));
+        }
     }
+    // One summary, at the start, with the whole surface's removal as job.json has it.
+    assert_eq!(totals.len(), 1);
+    let (at, t) = &totals[0];
+    assert_eq!(*at, 0);
+    let removal = &job["coverage"]["removal"];
+    for key in [
+        "cleared_m2",
+        "under_m2",
+        "untouched_m2",
+        "over_m2",
+        "p95",
+        "peak",
+    ] {
+        assert_eq!(t["removal"][key], removal[key], "{key}");
+    }
+    assert_eq!(
+        t["removal"]["pieces"].as_u64(),
+        Some(removal["pieces"].as_array().unwrap().len() as u64)
+    );
+    assert_eq!(t["coverage_percent"], job["coverage"]["coverage_percent"]);
     let placements = job["placements"].as_array().unwrap();
     let plan_files: Vec<&str> = placements
         .iter()

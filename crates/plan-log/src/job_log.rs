@@ -6,9 +6,13 @@
 //! |---|---|---|
 //! | [`TOPIC_JOB`] `/zmpath/job` | JSON, schema `zmpath.JobStep` | step (plan, arm move, set-up, base drive) |
 //!
-//! A planned arm move is written as a plan too (its own `plan_index`), so Foxglove shows the
-//! arm moving between plans rather than jumping.
 //! | [`TOPIC_BASE`] `/zmpath/base` | protobuf `foxglove.FrameTransform` `job` → `S` | step start, and every [`BASE_PERIOD_S`] while the base drives |
+//! | [`TOPIC_JOB_SUMMARY`] `/zmpath/job_summary` | JSON, schema `zmpath.JobSummary` ([`JobTotals`]) | job, at log time 0 |
+//!
+//! A planned arm move is written as a plan too (its own `plan_index`), so Foxglove shows the
+//! arm moving between plans rather than jumping. Each plan's own removal figures are in its
+//! `/zmpath/plan` summary; `/zmpath/job_summary` has the whole surface's, every placement's
+//! removal added.
 //!
 //! The frame `job` is S of a base standing at the surface's origin; the base only
 //! translates (heading fixed), so `job` → `S` is a translation. With Foxglove's display
@@ -29,12 +33,66 @@ pub(crate) const FRAME_JOB: &str = "job";
 /// `/zmpath/base` period while the base drives (s).
 pub(crate) const BASE_PERIOD_S: f64 = 0.05;
 pub(crate) const JOB_STEP_SCHEMA_NAME: &str = "zmpath.JobStep";
+/// One message per job: its totals, coverage and removal over the whole surface.
+pub(crate) const TOPIC_JOB_SUMMARY: &str = "/zmpath/job_summary";
+pub(crate) const JOB_SUMMARY_SCHEMA_NAME: &str = "zmpath.JobSummary";
+
+/// The job's totals as `/zmpath/job_summary` carries them (docs/job-format.md's `summary`
+/// and `coverage`, without the pieces' outlines).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct JobTotals {
+    /// The job file.
+    pub job: String,
+    /// Placements planned (with or without a plan).
+    pub placements: usize,
+    /// Plans, base drives, arm moves and set-ups (s).
+    pub total_time_s: f64,
+    /// Time grinding (s).
+    pub grinding_time_s: f64,
+    /// The clearable area (m²).
+    pub clearable_m2: f64,
+    /// The part of it under the disc's footprint (%).
+    pub coverage_percent: f64,
+    /// The removal over the clearable area, every placement's added.
+    pub removal: JobRemovalTotals,
+}
+
+/// The whole surface's removal figures (docs/removal.md): 1.0 is one pass's centre line at
+/// V_tmax.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct JobRemovalTotals {
+    /// The influence function: `uniform` or `preston`.
+    pub influence: String,
+    /// Least removal that clears a cell.
+    pub min: f64,
+    /// Most removal before a cell is over-ground.
+    pub max: f64,
+    /// Cells with removal ≥ `min`, over-ground ones included (m²).
+    pub cleared_m2: f64,
+    /// Cells touched with removal < `min` (m²).
+    pub under_m2: f64,
+    /// Cells never under the disc (m²).
+    pub untouched_m2: f64,
+    /// Cells with removal > `max` (m²).
+    pub over_m2: f64,
+    /// `cleared_m2` as a share of the clearable area (%).
+    pub cleared_percent: f64,
+    /// `over_m2` as a share of the clearable area (%).
+    pub over_percent: f64,
+    /// The 95th percentile of the removal over the clearable cells.
+    pub p95: f64,
+    /// The largest removal.
+    pub peak: f64,
+    /// Under-, un- and over-ground pieces (their outlines are in job.json).
+    pub pieces: usize,
+}
 
 /// A job's log: plans and the moves between them laid end to end in log time.
 pub struct JobLog {
     log: PlanLog,
     step: usize,
     base: usize,
+    summary: usize,
     /// Log time (ns) where the next step starts.
     cursor_ns: u64,
     steps: usize,
@@ -51,10 +109,52 @@ fn job_step_schema() -> Value {
             "duration_s": {"type": "number"},
             "base_xy_m": {"type": "array", "items": {"type": "number"}, "description": "S in frame job at the start (m)"},
             "to_xy_m": {"type": "array", "items": {"type": "number"}, "description": "base drives: S in frame job at the end (m)"},
-            "placement": {"type": ["integer", "null"]},
-            "plan_index": {"type": ["integer", "null"], "description": "plans and planned arm moves: the plan's plan_index on /zmpath/plan"}
+            "placement": {"type": "integer", "minimum": 0, "description": "the placement the step belongs to; absent for none (Foxglove's parser takes one type per property)"},
+            "plan_index": {"type": "integer", "minimum": 0, "description": "plans and planned arm moves: the plan's plan_index on /zmpath/plan; absent otherwise"}
         },
         "required": ["step", "kind", "what", "start_s", "duration_s", "base_xy_m"]
+    })
+}
+
+fn job_summary_schema() -> Value {
+    let number = |d: &str| json!({"type": "number", "description": d});
+    let count = |d: &str| json!({"type": "integer", "minimum": 0, "description": d});
+    let removal = json!({
+        "type": "object",
+        "description": "removal over the clearable area, every placement's added; 1.0 is one pass's centre line at V_tmax",
+        "properties": {
+            "influence": {"type": "string", "enum": ["uniform", "preston"]},
+            "min": number("least removal that clears a cell"),
+            "max": number("most removal before a cell is over-ground"),
+            "cleared_m2": number("removal ≥ min, over-ground included (m²)"),
+            "under_m2": number("touched, removal < min (m²)"),
+            "untouched_m2": number("never under the disc (m²)"),
+            "over_m2": number("removal > max (m²)"),
+            "cleared_percent": number("cleared share of the clearable area (%)"),
+            "over_percent": number("over-ground share of the clearable area (%)"),
+            "p95": number("95th percentile of the removal"),
+            "peak": number("largest removal"),
+            "pieces": count("under-, un- and over-ground pieces (outlines in job.json)")
+        },
+        "required": ["influence", "min", "max", "cleared_m2", "under_m2", "untouched_m2",
+                     "over_m2", "cleared_percent", "over_percent", "p95", "peak", "pieces"],
+        "additionalProperties": false
+    });
+    json!({
+        "type": "object",
+        "description": "the job's totals (docs/job-format.md)",
+        "properties": {
+            "job": {"type": "string", "description": "the job file"},
+            "placements": count("placements"),
+            "total_time_s": number("plans, base drives, arm moves and set-ups (s)"),
+            "grinding_time_s": number("time grinding (s)"),
+            "clearable_m2": number("the clearable area (m²)"),
+            "coverage_percent": number("the part of it under the footprint (%)"),
+            "removal": removal
+        },
+        "required": ["job", "placements", "total_time_s", "grinding_time_s", "clearable_m2",
+                     "coverage_percent", "removal"],
+        "additionalProperties": false
     })
 }
 
@@ -85,6 +185,21 @@ fn seconds_ns(path: &Path, what: &str, s: f64) -> Result<u64, LogError> {
         });
     }
     Ok((s * 1e9).round() as u64)
+}
+
+/// The path of the first `null` in `v` (serde_json writes a non-finite number as `null`).
+fn first_null(v: &Value, path: &str) -> Option<String> {
+    match v {
+        Value::Null => Some(path.to_string()),
+        Value::Object(m) => m
+            .iter()
+            .find_map(|(k, x)| first_null(x, &format!("{path}.{k}"))),
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| first_null(x, &format!("{path}[{i}]"))),
+        _ => None,
+    }
 }
 
 /// Position along a trapezoidal (or triangular) profile of length `d`, peak speed `v`,
@@ -119,10 +234,16 @@ impl JobLog {
         let mut log = PlanLog::create(path)?;
         let step = log.add_json_channel(TOPIC_JOB, JOB_STEP_SCHEMA_NAME, &job_step_schema())?;
         let base = log.add_foxglove_channel::<FrameTransform>(TOPIC_BASE)?;
+        let summary = log.add_json_channel(
+            TOPIC_JOB_SUMMARY,
+            JOB_SUMMARY_SCHEMA_NAME,
+            &job_summary_schema(),
+        )?;
         Ok(JobLog {
             log,
             step,
             base,
+            summary,
             cursor_ns: 0,
             steps: 0,
         })
@@ -133,6 +254,10 @@ impl JobLog {
     }
 
     fn write_step(&mut self, mut step: Value, base_xy: [f64; 2]) -> Result<(), LogError> {
+        // "none" is left out, not null: one type per property.
+        if let Value::Object(m) = &mut step {
+            m.retain(|_, v| !v.is_null());
+        }
         step["step"] = json!(self.steps);
         step["start_s"] = json!(self.cursor_ns as f64 * 1e-9);
         step["base_xy_m"] = json!(base_xy);
@@ -150,6 +275,27 @@ impl JobLog {
         self.log.write_message(self.base, self.cursor_ns, &tf)?;
         self.steps += 1;
         Ok(())
+    }
+
+    /// The job's totals on `/zmpath/job_summary`, at the current log time (write them
+    /// first: at 0, a Raw Messages panel shows them throughout the job). Non-finite
+    /// figures are an error.
+    pub fn totals(&mut self, totals: &JobTotals) -> Result<(), LogError> {
+        let value = serde_json::to_value(totals).map_err(|e| LogError::Misuse {
+            path: self.path().display().to_string(),
+            reason: e.to_string(),
+        })?;
+        if let Some(key) = first_null(&value, "totals") {
+            return Err(LogError::Misuse {
+                path: self.path().display().to_string(),
+                reason: format!("{key} is not a finite number"),
+            });
+        }
+        let bytes = serde_json::to_vec(&value).map_err(|e| LogError::Misuse {
+            path: self.path().display().to_string(),
+            reason: e.to_string(),
+        })?;
+        self.log.write_message(self.summary, self.cursor_ns, &bytes)
     }
 
     /// A placement's plan, its base at `base_xy` (S in frame `job`), starting now.

@@ -12,7 +12,9 @@
 //! - In the plan message, `robot.support_polygon` (`[[x, y], …]` in the plan file) is written
 //!   as `[{"x": …, "y": …}, …]` and `robot.locked` (`[[name, value], …]`) as
 //!   `[{"joint": …, "value": …}, …]`, and `uncovered[].polygon_uv` (`[[u, v], …]`) as
-//!   `[{"u": …, "v": …}, …]`.
+//!   `[{"u": …, "v": …}, …]`; `surface.region_polygon.outline` likewise, its `keep_outs`
+//!   (`[[[u, v], …], …]`) and each `summary.removal.pieces[].rings` as
+//!   `[{"points": [{"u": …, "v": …}, …]}, …]`.
 //! - Unsigned integers have `"minimum": 0`.
 //!
 //! Any other `null` (serde_json writes a non-finite number as `null`) is an error.
@@ -98,13 +100,13 @@ pub(crate) fn plan_message(
         ("mode", value(&plan.mode)?),
         ("limits", value(&plan.limits)?),
         ("process", value(&plan.process)?),
-        ("surface", value(&plan.surface)?),
+        ("surface", surface_message(&plan.surface)?),
         ("room", value(&plan.room)?),
         ("sub_paths", value(&plan.sub_paths)?),
         ("path", value(&plan.path)?),
         ("legs", value(&plan.legs)?),
         ("uncovered", uncovered_message(&plan.uncovered)?),
-        ("summary", value(&plan.summary)?),
+        ("summary", summary_message(&plan.summary)?),
         ("resampled_rate_hz", json!(plan.resampled_rate_hz)),
     ] {
         map.insert(key.into(), v);
@@ -127,6 +129,47 @@ fn uncovered_message(uncovered: &[planner::path::Uncovered]) -> Result<Value, St
                 .iter()
                 .map(|p| json!({"u": p[0], "v": p[1]}))
                 .collect();
+        }
+    }
+    Ok(v)
+}
+
+/// Surface coordinates `[u, v]` as `{"u": …, "v": …}`.
+fn uv_points(points: &[[f64; 2]]) -> Value {
+    points
+        .iter()
+        .map(|p| json!({"u": p[0], "v": p[1]}))
+        .collect()
+}
+
+/// Rings of `[u, v]` as `[{"points": [{"u": …, "v": …}, …]}, …]`.
+fn uv_rings(rings: &[Vec<[f64; 2]>]) -> Value {
+    rings
+        .iter()
+        .map(|ring| json!({"points": uv_points(ring)}))
+        .collect()
+}
+
+/// The surface with a polygon region's outline and keep-outs as objects.
+fn surface_message(surface: &planner::plan::SurfaceInfo) -> Result<Value, String> {
+    let mut v = serde_json::to_value(surface).map_err(|e| e.to_string())?;
+    if let (Some(p), Some(entry)) = (&surface.region_polygon, v.get_mut("region_polygon")) {
+        entry["outline"] = uv_points(&p.outline);
+        entry["keep_outs"] = uv_rings(&p.keep_outs);
+    }
+    Ok(v)
+}
+
+/// The summary with each removal piece's rings as objects.
+fn summary_message(summary: &planner::plan::Summary) -> Result<Value, String> {
+    let mut v = serde_json::to_value(summary).map_err(|e| e.to_string())?;
+    let pieces = v
+        .get_mut("removal")
+        .and_then(|r| r.get_mut("pieces"))
+        .and_then(Value::as_array_mut);
+    if let (Some(removal), Some(pieces)) = (&summary.removal, pieces) {
+        for (entry, piece) in pieces.iter_mut().zip(&removal.pieces) {
+            entry["rings"] = uv_rings(&piece.rings);
         }
     }
     Ok(v)
@@ -252,6 +295,91 @@ pub(crate) fn sample_schema() -> Value {
     )
 }
 
+/// An array of `{"u": …, "v": …}` points.
+fn uv_array(description: &str) -> Value {
+    array(
+        object(
+            "a point in surface coordinates (m)",
+            vec![("u", number("m")), ("v", number("m"))],
+            &[],
+        ),
+        description,
+    )
+}
+
+/// An array of rings, each `{"points": [{"u": …, "v": …}, …]}`.
+fn rings_array(description: &str) -> Value {
+    array(
+        object(
+            "a closed ring",
+            vec![("points", uv_array("its vertices (surface coordinates, m)"))],
+            &[],
+        ),
+        description,
+    )
+}
+
+/// One corner of a band plan's `summary.band_corners`.
+fn band_corner() -> Value {
+    object(
+        "the margins at one corner of the band (plan-format §3.9)",
+        vec![
+            ("normal_force_n", number("F_N at the corner (N)")),
+            ("friction_coefficient", number("μ at the corner")),
+            (
+                "contact",
+                json!({"type": "boolean", "description": "false: the disc off the surface"}),
+            ),
+            ("min_s_long", number("%")),
+            ("min_s_lat", number("%")),
+            ("min_stop_s_long", number("%")),
+            ("min_stop_s_lat", number("%")),
+            ("max_torque_ratio", number("largest |τ_i| / effort_i")),
+            (
+                "min_normal_force_n",
+                number("smallest vertical ground reaction (N)"),
+            ),
+        ],
+        &[],
+    )
+}
+
+/// `summary.removal` (plan-format §3.9, docs/removal.md).
+fn removal_schema() -> Value {
+    let piece = object(
+        "a connected piece of under-, un- or over-ground cells",
+        vec![
+            ("kind", one_of(&["under", "untouched", "over"], "what it got")),
+            (
+                "rings",
+                rings_array("its outline along the cells' edges (counter-clockwise), then its holes' (clockwise); the plan file's [[[u, v], …], …]"),
+            ),
+            ("area_m2", number("its area (m²)")),
+            ("extreme", number("the largest (over) or smallest (under, untouched) removal in it")),
+            ("reason", text("why, in words")),
+        ],
+        &[],
+    );
+    object(
+        "the removal over the region from the samples' contact motion; 1.0 is one pass's centre line at V_tmax; absent from a replanned remainder",
+        vec![
+            ("influence", one_of(&["uniform", "preston"], "how the rate is spread under the disc")),
+            ("min", number("least removal that clears a cell (process.removal_min)")),
+            ("max", number("most removal before a cell is over-ground (process.removal_max)")),
+            ("cell_m", number("side of the raster's cells (m)")),
+            ("region_m2", number("area of the region's cells (m²)")),
+            ("cleared_m2", number("cells with removal ≥ min, over-ground ones included (m²)")),
+            ("under_m2", number("cells touched with removal < min (m²)")),
+            ("untouched_m2", number("cells never under the disc (m²)")),
+            ("over_m2", number("cells with removal > max (m²)")),
+            ("p95", number("95th percentile of the removal over the region's cells")),
+            ("peak", number("the largest removal in the region")),
+            ("pieces", array(piece, "the under-, un- and over-ground pieces")),
+        ],
+        &[],
+    )
+}
+
 /// JSON Schema of `/zmpath/plan` (docs/plan-format.md §1–3, with the changes listed in
 /// the module documentation).
 pub fn plan_schema() -> Value {
@@ -334,6 +462,10 @@ pub fn plan_schema() -> Value {
                 "contact_tolerance_m",
                 number("how far the disc and grinder body may reach behind the worked surface (m)"),
             ),
+            (
+                "corner_tolerance_m",
+                number("how far a blend may cut a zigzag corner in contact (m); 0: the disc stops at every corner"),
+            ),
         ],
         &["tool_accel_m_s2"],
     );
@@ -344,8 +476,19 @@ pub fn plan_schema() -> Value {
             ("friction_coefficient", number("μ")),
             ("torque_nm", number("reaction torque T (N·m)")),
             ("spindle_sign", number("+1 or -1")),
+            (
+                "band",
+                object(
+                    "the force band the plan holds for (plan-format §3.3); absent for one value",
+                    vec![
+                        ("normal_force_n", vector(2, "F_N low and high (N)")),
+                        ("friction_coefficient", vector(2, "μ low and high")),
+                    ],
+                    &[],
+                ),
+            ),
         ],
-        &[],
+        &["band"],
     );
     let surface = object(
         "the worked surface (plan-format §3.4)",
@@ -362,8 +505,20 @@ pub fn plan_schema() -> Value {
                 "region",
                 vector(4, "[u_min, v_min, u_max, v_max] in surface coordinates (m)"),
             ),
+            (
+                "region_polygon",
+                object(
+                    "a region that is not a plain rectangle (plan-format §3.4); absent for one",
+                    vec![
+                        ("outline", uv_array("the outline, counter-clockwise (the plan file's [[u, v], …])")),
+                        ("clip", vector(4, "the rectangle [u_min, v_min, u_max, v_max] the outline is clipped to; absent if none")),
+                        ("keep_outs", rings_array("polygons cut out of the region (the plan file's [[[u, v], …], …])")),
+                    ],
+                    &["clip"],
+                ),
+            ),
         ],
-        &[],
+        &["region_polygon"],
     );
     let sub_path = object(
         "a sub-path of the zigzag (plan-format §3.5)",
@@ -448,6 +603,7 @@ pub fn plan_schema() -> Value {
                         "no-safe-transfer",
                         "torque",
                         "disc-shape",
+                        "skipped",
                     ],
                     "why it is left out",
                 ),
@@ -520,8 +676,18 @@ pub fn plan_schema() -> Value {
             ("sample_count", count("number of samples")),
             ("compute_time_s", number("planning wall-clock time (s)")),
             ("split", text("how the zigzag was split")),
+            (
+                "band_corners",
+                array(band_corner(), "band plans: the margins at each corner of process.band"),
+            ),
+            ("removal", removal_schema()),
         ],
-        &["min_air_clearance_m", "min_contact_clearance_m"],
+        &[
+            "min_air_clearance_m",
+            "min_contact_clearance_m",
+            "band_corners",
+            "removal",
+        ],
     );
     root(
         PLAN_SCHEMA_NAME,

@@ -32,7 +32,7 @@ pub mod scene;
 pub mod snapshot;
 mod writer;
 
-pub use job_log::JobLog;
+pub use job_log::{JobLog, JobRemovalTotals, JobTotals};
 pub use writer::PlanLog;
 
 /// One message per plan: everything of the plan except its samples, plus the request.

@@ -202,6 +202,40 @@ fn json_messages_follow_their_schemas_and_foxglove_can_parse_them() {
     assert_eq!(file_schema, plan_log::json::plan_schema());
 }
 
+/// A polygon region (its outline and keep-outs) and the removal pieces' rings, logged as
+/// objects, follow the schema too.
+#[test]
+fn a_polygon_region_plan_follows_the_schema() {
+    let plan = plan_of("wall-polygon.yaml");
+    let polygon = plan
+        .surface
+        .region_polygon
+        .as_ref()
+        .expect("a polygon region");
+    assert!(!polygon.keep_outs.is_empty(), "keep-outs to convert");
+    let tmp = temp_path("polygon.mcap");
+    let mut log = plan_log::PlanLog::create(&tmp.path).expect("create");
+    log.write_plan(&json!({}), &plan).expect("write_plan");
+    log.finish().expect("finish");
+    let msgs = read_all(&std::fs::read(&tmp.path).unwrap());
+    let m = on(&msgs, "/zmpath/plan")[0];
+    let schema: Value = serde_json::from_slice(&m.schema).unwrap();
+    let mut errors = Vec::new();
+    validate(&schema, &json_of(m), "/zmpath/plan", &mut errors);
+    assert!(errors.is_empty(), "{errors:#?}");
+    let got = json_of(m);
+    let outline = &got["surface"]["region_polygon"]["outline"];
+    assert_eq!(
+        outline[0],
+        json!({"u": polygon.outline[0][0], "v": polygon.outline[0][1]})
+    );
+    let hole = &got["surface"]["region_polygon"]["keep_outs"][0]["points"][0];
+    assert_eq!(
+        hole,
+        &json!({"u": polygon.keep_outs[0][0][0], "v": polygon.keep_outs[0][0][1]})
+    );
+}
+
 #[test]
 fn plan_message_is_the_plan_without_samples() {
     let plans = two_plans();
@@ -261,7 +295,45 @@ fn plan_message_is_the_plan_without_samples() {
                 .map(|p| json!({"u": p[0], "v": p[1]}))
                 .collect();
         }
+        let removal = plan
+            .summary
+            .removal
+            .as_ref()
+            .expect("a planned plan's removal");
+        assert!(!removal.pieces.is_empty(), "plan {k}: pieces to convert");
+        for (entry, piece) in w["summary"]["removal"]["pieces"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .zip(&removal.pieces)
+        {
+            entry["rings"] = piece
+                .rings
+                .iter()
+                .map(|ring| {
+                    let points: Vec<Value> =
+                        ring.iter().map(|p| json!({"u": p[0], "v": p[1]})).collect();
+                    json!({ "points": points })
+                })
+                .collect();
+        }
         assert!(values_close(&got, &want), "plan {k}:\n{got}\n{want}");
+        // The removal figures are on the summary topic as the plan has them.
+        let r = &got["summary"]["removal"];
+        for (key, v) in [
+            ("cleared_m2", removal.cleared_m2),
+            ("under_m2", removal.under_m2),
+            ("untouched_m2", removal.untouched_m2),
+            ("over_m2", removal.over_m2),
+            ("p95", removal.p95),
+            ("peak", removal.peak),
+        ] {
+            assert!(
+                values_close(&r[key], &json!(v)),
+                "plan {k}: summary.removal.{key} {} ≠ {v}",
+                r[key]
+            );
+        }
     }
 }
 
