@@ -286,3 +286,42 @@ fn an_existing_job_log_is_not_overwritten() {
     // Refused before planning: nothing else was written.
     assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1);
 }
+
+/// The job's removal over the whole surface: printed as job.json has it, and drawn
+/// (job-removal.svg/png beside job.svg/png).
+#[test]
+fn the_job_prints_and_draws_its_removal() {
+    let out = tmp_in("job-cli", "removal");
+    let o = cli()
+        .args([
+            "job",
+            "examples/jobs/room-ceiling.yaml",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let job: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("job.json")).unwrap()).unwrap();
+    assert_eq!(job["version"], 3);
+    let r = &job["coverage"]["removal"];
+    let pct = |k: &str| 100.0 * r[k].as_f64().unwrap() / r["region_m2"].as_f64().unwrap();
+    let line = format!(
+        "removal         cleared {:.1} % (≥ {}), under {:.1} %, untouched {:.1} %, over {:.1} %",
+        pct("cleared_m2"),
+        r["min"],
+        pct("under_m2"),
+        pct("untouched_m2"),
+        pct("over_m2")
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains(&line), "{line}\nnot in\n{text}");
+    for f in ["job.png", "job-removal.png"] {
+        let png = std::fs::read(out.join(f)).unwrap();
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("job-removal.svg")).unwrap();
+    assert!(svg.contains("removal, every placement"), "the caption");
+    assert!(svg.contains(&format!("cleared {:.1} %", pct("cleared_m2"))));
+}

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use planner::Plan;
-use planner_cli::figures::{self, estop, limit_curves, phase, surface};
+use planner_cli::figures::{self, estop, limit_curves, phase, removal, surface};
 
 fn cli() -> Command {
     let mut c = Command::cargo_bin("planner-cli").unwrap();
@@ -37,13 +37,14 @@ fn plan(example: &str, extra: &[&str]) -> PathBuf {
 }
 
 /// Each figure's stem and a piece of its title.
-const FIGURES: [(&str, &str); 6] = [
+const FIGURES: [(&str, &str); 7] = [
     ("phase-plane", "Phase plane"),
     ("zmp", "ZMP trace"),
     ("margins", "Stability margins"),
     ("tool-path", "Tool path on the surface"),
     ("joints", "joint speed"),
     ("dwell", "Time under the disc"),
+    ("removal", "Removal"),
 ];
 
 fn check_pictures(dir: &Path, scenario: &str) {
@@ -112,6 +113,7 @@ fn plot_writes_every_figure_for_every_example() {
         common::assert_success(&o);
         let text = String::from_utf8_lossy(&o.stdout);
         assert!(text.contains("dwell over the region: p5"), "{text}");
+        assert!(text.contains("removal over the region: cleared"), "{text}");
         let scenario = Plan::read(&plan_file).unwrap().scenario;
         check_pictures(&dir, &scenario);
     }
@@ -365,6 +367,115 @@ fn dwell_adds_up_to_the_contact_time_under_the_disc() {
     assert!(integral >= full * 0.5, "{integral} ≪ {full}");
     let (p5, p95, max) = (m.percentile(0.05), m.percentile(0.95), m.max());
     assert!(0.0 <= p5 && p5 <= p95 && p95 <= max && max > 0.0);
+}
+
+/// The removal picture of the wall demo: its map, recomputed from the samples, has the
+/// summary's class areas exactly (the same raster and tool); the PNG is written, the SVG
+/// outlines the over-ground pieces and names the figures; a plan without `summary.removal`
+/// (a replanned remainder) fails `--kind removal` with one line naming the file and the
+/// field, and is skipped with a note when every figure is drawn.
+#[test]
+fn removal_picture_is_the_plans_summary_and_needs_it() {
+    let plan_file = plan("wall", &[]);
+    let plan = Plan::read(&plan_file).unwrap();
+    let s = plan
+        .summary
+        .removal
+        .clone()
+        .expect("the wall demo's removal");
+    let map = removal::plan_removal(&plan).unwrap();
+    let a = map.class_areas();
+    for (name, got, want) in [
+        ("cleared", a.cleared_m2, s.cleared_m2),
+        ("under", a.under_m2, s.under_m2),
+        ("untouched", a.untouched_m2, s.untouched_m2),
+        ("over", a.over_m2, s.over_m2),
+    ] {
+        assert!(
+            (got - want).abs() < 1e-9,
+            "{name}: map {got} vs summary {want}"
+        );
+    }
+    let peak = map
+        .values
+        .iter()
+        .zip(&map.in_region)
+        .filter(|(_, r)| **r)
+        .map(|(v, _)| *v)
+        .fold(0.0, f64::max);
+    assert!((peak - s.peak).abs() < 1e-12, "peak {peak} vs {}", s.peak);
+
+    let dir = tmp("pictures-removal");
+    let o = cli()
+        .arg("plot")
+        .arg(&plan_file)
+        .args(["--kind", "removal", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    common::assert_success(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = format!("cleared {:.1} %", s.cleared_percent());
+    assert!(text.contains(&line), "{text}");
+    let png = std::fs::read(dir.join("removal.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
+    let svg = std::fs::read_to_string(dir.join("removal.svg")).unwrap();
+    assert!(s
+        .pieces
+        .iter()
+        .any(|p| p.kind == plan_format::removal::PieceKind::Over));
+    assert!(
+        svg.contains("#C800AA"),
+        "the over-ground pieces' outline colour"
+    );
+    for needle in [format!("over (&gt; {})", s.max), format!("min {}", s.min)] {
+        assert!(svg.contains(&needle), "{needle} not in the SVG");
+    }
+
+    // The same plan without its removal figures.
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan_file).unwrap()).unwrap();
+    v["summary"].as_object_mut().unwrap().remove("removal");
+    let bare = tmp("wall-no-removal.json");
+    std::fs::write(&bare, v.to_string()).unwrap();
+    let o = cli()
+        .arg("plot")
+        .arg(&bare)
+        .args(["--kind", "removal", "--out"])
+        .arg(tmp("err-removal"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("wall-no-removal.json") && err.contains("summary.removal"),
+        "{err}"
+    );
+    let o = cli()
+        .arg("plot")
+        .arg(&bare)
+        .args(["--kind", "dwell,removal,zmp"])
+        .arg("--out")
+        .arg(tmp("err-removal-named"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "named among others it is still an error"
+    );
+    let all = tmp("pictures-no-removal");
+    let o = cli()
+        .arg("plot")
+        .arg(&bare)
+        .arg("--out")
+        .arg(&all)
+        .output()
+        .unwrap();
+    common::assert_success(&o);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("removal      skipped"));
+    assert!(all.join("dwell.png").exists() && !all.join("removal.png").exists());
 }
 
 #[test]

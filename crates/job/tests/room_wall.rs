@@ -19,6 +19,12 @@ fn every_placement_is_planned_and_verifies() {
 }
 
 #[test]
+fn removal_over_the_whole_surface_matches_an_independent_raster() {
+    let (job, o) = outcome();
+    common::removal_matches_an_independent_raster(job, o);
+}
+
+#[test]
 fn left_out_area_matches_an_independent_raster_of_every_contact_sample() {
     let (job, o) = outcome();
     common::left_out_area_matches_an_independent_raster(job, o);

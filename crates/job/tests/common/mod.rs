@@ -163,6 +163,153 @@ pub fn left_out_area_matches_an_independent_raster(job: &Job, o: &JobOutcome) {
     );
 }
 
+/// The job's removal map recomputed from every placement's samples alone (own raster,
+/// own time law): between two contact samples the disc centre moves straight with
+/// constant path acceleration; each 1/m of the segment's time, at its mid-instant, deposits
+/// `v_ref / 2r` per second on every cell centre within r (uniform influence; 1.0 is one
+/// pass's centre line at V_tmax). Placements add. The cleared, under, untouched and over
+/// areas over the clearable cells agree with `coverage.removal` within a quarter of the
+/// pieces' boundary length × one cell (a cell on a piece's edge may fall either way; few
+/// do: verify's bound is the whole boundary × cell); every piece has a reason, and the
+/// job's totals are the removal's.
+pub fn removal_matches_an_independent_raster(job: &Job, o: &JobOutcome) {
+    let rem = &o.report.coverage.removal;
+    assert_eq!(o.report.version, 3);
+    assert_eq!(rem.influence.name(), "uniform", "the examples' default");
+    let (nu, nv) = (
+        (job.width_m / CELL).round() as usize,
+        (job.height_m / CELL).round() as usize,
+    );
+    let mut removal = vec![0.0f64; nu * nv];
+    let first = o.plans.iter().flatten().next().unwrap();
+    let r = first.path.disc_diameter_m / 2.0;
+    let rate = first.limits.tool_speed_m_s / (2.0 * r);
+    for (pl, plan) in o.report.placements.iter().zip(&o.plans) {
+        let Some(plan) = plan else { continue };
+        let s = &plan.surface;
+        let uv = |p: &[f64; 3]| {
+            let d: Vec<f64> = (0..3).map(|k| p[k] - s.origin[k]).collect();
+            let u: f64 = (0..3).map(|k| d[k] * s.x_axis[k]).sum();
+            let v: f64 = (0..3).map(|k| d[k] * s.y_axis[k]).sum();
+            job_uv(job, pl, [u, v])
+        };
+        for w in plan.samples.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let dt = b.t - a.t;
+            if !(a.contact && b.contact) || dt <= 0.0 {
+                continue;
+            }
+            let (pa, pb) = (uv(&a.tool_position), uv(&b.tool_position));
+            let len = (pb[0] - pa[0]).hypot(pb[1] - pa[1]);
+            // Constant acceleration over the segment: s(t) = v0 t + ½ acc t², s(dt) = len.
+            let (v0, v1) = (a.sd.max(0.0), b.sd.max(0.0));
+            let acc = (v1 - v0) / dt;
+            let travelled = |t: f64| v0 * t + 0.5 * acc * t * t;
+            let scale = {
+                let end = travelled(dt);
+                if end > 1e-12 {
+                    len / end
+                } else {
+                    0.0
+                }
+            };
+            let m = ((len / 0.0005).ceil() as usize).max(1);
+            for k in 0..m {
+                let t = dt * (k as f64 + 0.5) / m as f64;
+                let f = if len > 0.0 {
+                    (travelled(t) * scale / len).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let c = [pa[0] + f * (pb[0] - pa[0]), pa[1] + f * (pb[1] - pa[1])];
+                let dose = rate * dt / m as f64;
+                let (i0, i1) = (
+                    ((c[0] - r) / CELL).floor().max(0.0) as usize,
+                    (((c[0] + r) / CELL).ceil().max(0.0) as usize).min(nu),
+                );
+                let (j0, j1) = (
+                    ((c[1] - r) / CELL).floor().max(0.0) as usize,
+                    (((c[1] + r) / CELL).ceil().max(0.0) as usize).min(nv),
+                );
+                for j in j0..j1 {
+                    for i in i0..i1 {
+                        let (cu, cv) = ((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL);
+                        if (cu - c[0]).powi(2) + (cv - c[1]).powi(2) <= r * r {
+                            removal[j * nu + i] += dose;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let clearable = |i: usize, j: usize| {
+        let p = [(i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL];
+        job.outline_m.as_ref().is_none_or(|o| inside(o, p))
+            && !job.keep_outs.iter().any(|k| inside(&k.polygon_m, p))
+    };
+    let (mut region, mut cleared, mut under, mut untouched, mut over) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let a = CELL * CELL;
+    for j in 0..nv {
+        for i in 0..nu {
+            if !clearable(i, j) {
+                continue;
+            }
+            let v = removal[j * nu + i];
+            region += a;
+            if v < 1e-9 {
+                untouched += a;
+            } else if v < rem.min {
+                under += a;
+            } else {
+                cleared += a;
+                if v > rem.max {
+                    over += a;
+                }
+            }
+        }
+    }
+    let boundary: f64 = rem.pieces.iter().map(|p| p.boundary_m()).sum();
+    let tol = 0.25 * boundary * CELL;
+    println!(
+        "removal: cleared {cleared:.4} (job {:.4}), under {under:.4} ({:.4}), untouched \
+         {untouched:.4} ({:.4}), over {over:.4} ({:.4}) m², tolerance {tol:.4} m²",
+        rem.cleared_m2, rem.under_m2, rem.untouched_m2, rem.over_m2
+    );
+    assert!(
+        (region - rem.region_m2).abs() <= 2.0 * a,
+        "{region} vs {}",
+        rem.region_m2
+    );
+    for (name, own, job_m2) in [
+        ("cleared", cleared, rem.cleared_m2),
+        ("under", under, rem.under_m2),
+        ("untouched", untouched, rem.untouched_m2),
+        ("over", over, rem.over_m2),
+    ] {
+        assert!(
+            (own - job_m2).abs() <= tol,
+            "{name}: {own:.4} m² by the own raster, {job_m2:.4} m² in job.json (tolerance {tol:.4})"
+        );
+    }
+    // Placements overlapping add: the peak is the own raster's within a tenth.
+    let peak = removal.iter().copied().fold(0.0, f64::max);
+    assert!(
+        (peak - rem.peak).abs() <= 0.1 * peak,
+        "peak {peak} vs {}",
+        rem.peak
+    );
+    let pieces: f64 = rem.pieces.iter().map(|p| p.area_m2).sum();
+    assert!(
+        (pieces - (rem.under_m2 + rem.untouched_m2 + rem.over_m2)).abs() < 1e-6,
+        "the pieces are the uncleared and over-ground cells"
+    );
+    assert!(rem.pieces.iter().all(|p| !p.reason.is_empty()));
+    let s = &o.report.summary;
+    assert!((s.cleared_percent - 100.0 * rem.cleared_m2 / rem.region_m2).abs() < 1e-9);
+    assert!((s.over_percent - 100.0 * rem.over_m2 / rem.region_m2).abs() < 1e-9);
+    assert!((s.cleared_m2_per_h - rem.cleared_m2 / s.total_time_s * 3600.0).abs() < 1e-9);
+}
+
 pub fn base_moves_keep_the_zmp_inside_the_critical_lines(o: &JobOutcome) {
     let first = &o.plans.iter().flatten().next().unwrap();
     let lambda = first.limits.critical_percent;
