@@ -46,6 +46,10 @@ pub(crate) fn grid_on(ras: &Raster) -> RemovalGrid {
     )
 }
 
+/// Share of an over-ground piece, over-ground only by the placements' sum, that its reason
+/// mentions.
+const MENTIONED_SHARE: f64 = 0.05;
+
 /// The job's removal map on `ctx.raster`'s cells (cell (i, j) the raster's (i, j)) and its
 /// figures over the clearable ones.
 pub(crate) fn job_removal(
@@ -261,7 +265,8 @@ impl JobMap<'_> {
     }
 
     /// The piece's reason in the job: an over-ground piece most of which no placement
-    /// over-grinds alone is the placements' overlap; under- and untouched pieces most of
+    /// over-grinds alone is the placements' overlap (a smaller share of it is mentioned);
+    /// under- and untouched pieces most of
     /// whose cells lie where the job leaves them out (outside every region, no plan, by a
     /// keep-out) say why, as the left-out entries do; the planner's reason otherwise.
     fn reason(&self, piece: &RemovalPiece, cells: &[usize]) -> String {
@@ -282,22 +287,27 @@ impl JobMap<'_> {
                 .copied()
                 .max_by(|a, b| self.removal[*a].total_cmp(&self.removal[*b]))
         };
-        if 2 * by_sum.len() > cells.len() {
-            if let Some(k) = most(&by_sum) {
-                let by = placements_over(self.placed, self.centre(k), self.r);
-                return format!(
-                    "placements {} overlap here: none grinds it past {} alone, together up to {:.2}",
-                    list(&by),
-                    self.max,
-                    self.removal[k]
-                );
-            }
-        }
-        let Some(k) = most(cells) else {
-            return piece.reason.clone();
-        };
-        match placements_over(self.placed, self.centre(k), self.r) {
-            by if by.len() >= 2 => format!("{}; placements {} grind it", piece.reason, list(&by)),
+        let grinders = |k: usize| placements_over(self.placed, self.centre(k), self.r);
+        let share = by_sum.len() as f64 / cells.len().max(1) as f64;
+        match (most(&by_sum), most(cells)) {
+            (Some(k), _) if share > 0.5 => format!(
+                "placements {} overlap here: none grinds it past {} alone, together up to {:.2}",
+                list(&grinders(k)),
+                self.max,
+                self.removal[k]
+            ),
+            (Some(k), _) if share >= MENTIONED_SHARE => format!(
+                "{}; {:.0} % of it only where placements {} overlap",
+                piece.reason,
+                100.0 * share,
+                list(&grinders(k))
+            ),
+            (_, Some(k)) => match grinders(k) {
+                by if by.len() >= 2 => {
+                    format!("{}; placements {} grind it", piece.reason, list(&by))
+                }
+                _ => piece.reason.clone(),
+            },
             _ => piece.reason.clone(),
         }
     }
