@@ -1,6 +1,7 @@
 //! What the whole job grinds: the disc's footprint along every contact segment of every
 //! placement's plan, rasterised over the surface (cells counted by their centres), and the
-//! clearable cells it misses.
+//! clearable cells it misses. The footprint follows the samples, so a leg that curves
+//! (a blended corner) is covered along its curve, not its chord.
 
 use planner::polygon::Polygon;
 use planner::Plan;
@@ -81,27 +82,41 @@ impl Raster {
         }
     }
 
-    /// Every contact leg of `plan`: legs are straight, so one capsule from a leg's first to
-    /// its last contact sample (consecutive samples of one leg); `offset` added to the plan's
-    /// surface coordinates gives the raster's.
+    /// Every contact stretch of `plan` (consecutive contact samples of one leg): a capsule
+    /// along each straight run of it, a run ending where the path leaves the line the run
+    /// started along by more than [`RUN_TOLERANCE_M`] (a blended corner, a curve), so a
+    /// straight leg is one capsule and a curved one a chain of short ones; `offset` added to
+    /// the plan's surface coordinates gives the raster's.
     pub(crate) fn add_plan(&mut self, plan: &Plan, r: f64, offset: [f64; 2]) {
         let uv = surface_uv(plan);
-        let mut run: Option<(usize, [f64; 2], [f64; 2])> = None;
-        for s in &plan.samples {
+        let at = |s: &planner::Sample| {
             let p = uv(&s.tool_position);
-            let p = [p[0] + offset[0], p[1] + offset[1]];
-            run = match run {
-                Some((leg, a, _)) if s.contact && s.leg == leg => Some((leg, a, p)),
-                other => {
-                    if let Some((_, a, b)) = other {
-                        self.add_capsule(a, b, r);
+            [p[0] + offset[0], p[1] + offset[1]]
+        };
+        let mut run: Option<Run> = None;
+        for (k, s) in plan.samples.iter().enumerate() {
+            let joins = k > 0 && s.contact && plan.samples[k - 1].contact;
+            let same_leg = k > 0 && plan.samples[k - 1].leg == s.leg;
+            let p = at(s);
+            run = match run.take() {
+                Some(mut open) if joins && same_leg => {
+                    if open.strays(p) {
+                        self.add_capsule(open.start, open.end, r);
+                        open = Run::new(open.end);
                     }
-                    s.contact.then_some((s.leg, p, p))
+                    open.extend(p);
+                    Some(open)
+                }
+                other => {
+                    if let Some(open) = other {
+                        self.add_capsule(open.start, open.end, r);
+                    }
+                    s.contact.then(|| Run::new(p))
                 }
             };
         }
-        if let Some((_, a, b)) = run {
-            self.add_capsule(a, b, r);
+        if let Some(open) = run {
+            self.add_capsule(open.start, open.end, r);
         }
     }
 
@@ -116,6 +131,118 @@ impl Raster {
 
     pub(crate) fn missed_m2(&self) -> f64 {
         (0..self.covered.len()).filter(|&k| self.missed(k)).count() as f64 * self.cell * self.cell
+    }
+}
+
+/// How far a straight run of the footprint may leave the line it started along (m): well
+/// under a raster cell, so the chord of a run covers what the disc covers.
+pub(crate) const RUN_TOLERANCE_M: f64 = 0.0005;
+
+/// A straight run of contact samples: where it starts, its direction, where it ends now.
+#[derive(Debug)]
+struct Run {
+    start: [f64; 2],
+    /// Unit direction of its first step (none before it moves).
+    dir: Option<[f64; 2]>,
+    /// How far along `dir` it has come (m).
+    reach: f64,
+    end: [f64; 2],
+}
+
+impl Run {
+    fn new(start: [f64; 2]) -> Run {
+        Run {
+            start,
+            dir: None,
+            reach: 0.0,
+            end: start,
+        }
+    }
+
+    /// `p` relative to the start: (along the run's direction, across it).
+    fn local(&self, p: [f64; 2], d: [f64; 2]) -> (f64, f64) {
+        let (x, y) = (p[0] - self.start[0], p[1] - self.start[1]);
+        (x * d[0] + y * d[1], x * d[1] - y * d[0])
+    }
+
+    /// Whether `p` leaves the run: farther than the tolerance from its line, or back along
+    /// it (a reversal). Along a convex curve the distance from the start's tangent grows
+    /// monotonically, so every sample before `p` is within the tolerance of the chord too.
+    fn strays(&self, p: [f64; 2]) -> bool {
+        let Some(d) = self.dir else { return false };
+        let (along, across) = self.local(p, d);
+        across.abs() > RUN_TOLERANCE_M || along < self.reach - RUN_TOLERANCE_M
+    }
+
+    fn extend(&mut self, p: [f64; 2]) {
+        if self.dir.is_none() {
+            let (x, y) = (p[0] - self.start[0], p[1] - self.start[1]);
+            let n = x.hypot(y);
+            if n > 1e-9 {
+                self.dir = Some([x / n, y / n]);
+            }
+        }
+        if let Some(d) = self.dir {
+            self.reach = self.reach.max(self.local(p, d).0);
+        }
+        self.end = p;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The runs a polyline is cut into: their (start, end).
+    fn runs(points: &[[f64; 2]]) -> Vec<([f64; 2], [f64; 2])> {
+        let mut out = Vec::new();
+        let mut run = Run::new(points[0]);
+        for &p in &points[1..] {
+            if run.strays(p) {
+                out.push((run.start, run.end));
+                run = Run::new(run.end);
+            }
+            run.extend(p);
+        }
+        out.push((run.start, run.end));
+        out
+    }
+
+    #[test]
+    fn a_straight_leg_is_one_run() {
+        let pts: Vec<[f64; 2]> = (0..=1000).map(|k| [0.1, k as f64 * 0.001]).collect();
+        assert_eq!(runs(&pts), vec![([0.1, 0.0], [0.1, 1.0])]);
+    }
+
+    #[test]
+    fn a_curve_is_chords_within_the_tolerance_and_a_reversal_cuts() {
+        // A quarter circle of 5 cm in 1 mm steps: every sample within the tolerance of its
+        // run's chord.
+        let rho = 0.05;
+        let n = (rho * std::f64::consts::FRAC_PI_2 / 0.001) as usize;
+        let pts: Vec<[f64; 2]> = (0..=n)
+            .map(|k| {
+                let a = k as f64 / n as f64 * std::f64::consts::FRAC_PI_2;
+                [rho * a.sin(), rho * (1.0 - a.cos())]
+            })
+            .collect();
+        let cut = runs(&pts);
+        assert!(cut.len() > 3, "{}", cut.len());
+        for p in &pts {
+            let near = cut.iter().any(|(a, b)| {
+                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                let len2 = dx * dx + dy * dy;
+                let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2.max(1e-18)).clamp(0.0, 1.0);
+                (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy) <= RUN_TOLERANCE_M + 1e-12
+            });
+            assert!(near, "{p:?} is off every run");
+        }
+        // Down 10 cm and back up 5 cm on one line: two runs, the first reaching the bottom.
+        let mut line: Vec<[f64; 2]> = (0..=100).map(|k| [0.0, -(k as f64) * 0.001]).collect();
+        line.extend((1..=50).map(|k| [0.0, -0.1 + k as f64 * 0.001]));
+        let cut = runs(&line);
+        assert_eq!(cut.len(), 2);
+        assert!((cut[0].1[1] + 0.1).abs() < 1e-12, "{cut:?}");
     }
 }
 

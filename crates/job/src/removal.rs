@@ -1,9 +1,10 @@
 //! What the whole job removes (docs/removal.md): one removal map over the surface on the
 //! coverage raster's cells, every placement's contact motion added in the job's coordinates
 //! (where placements overlap, their removals add), and the figures over the clearable area.
-//! The planner's summary names each piece's reason; a piece mostly outside every planned
-//! region gets the job's reason instead (the left-out entries'), and an over-ground piece
-//! that several placements grind says which.
+//! The planner's summary names each piece's reason; an uncleared piece mostly where the job
+//! leaves the surface out gets the job's reason instead (the left-out entries'), and an
+//! over-ground piece says how much of it is over-ground only because placements overlap,
+//! and which.
 
 use std::collections::BTreeMap;
 
@@ -133,8 +134,8 @@ impl Window {
         let cell = |x: f64, n: usize| ((x / ras.cell).floor().max(0.0) as usize).min(n);
         let (i0, j0) = (cell(lo.x - grow, ras.nu), cell(lo.y - grow, ras.nv));
         let (i1, j1) = (
-            cell(hi.x + grow, ras.nu - 1) + 1,
-            cell(hi.y + grow, ras.nv - 1) + 1,
+            cell(hi.x + grow, ras.nu.saturating_sub(1)) + 1,
+            cell(hi.y + grow, ras.nv.saturating_sub(1)) + 1,
         );
         (i1 > i0 && j1 > j0).then_some(Window {
             i0,
