@@ -149,6 +149,7 @@ fn the_job_log_holds_every_plan_and_move_on_one_clock() {
     let bytes = std::fs::read(out.join("job.mcap")).unwrap();
     let mut count: BTreeMap<String, usize> = BTreeMap::new();
     let mut steps = Vec::new();
+    let mut totals = Vec::new();
     let mut last_ns = 0u64;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
@@ -158,7 +159,31 @@ fn the_job_log_holds_every_plan_and_move_on_one_clock() {
             let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
             steps.push((m.log_time, v));
         }
+        if m.channel.topic == "/zmpath/job_summary" {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            totals.push((m.log_time, v));
+        }
     }
+    // One summary, at the start, with the whole surface's removal as job.json has it.
+    assert_eq!(totals.len(), 1);
+    let (at, t) = &totals[0];
+    assert_eq!(*at, 0);
+    let removal = &job["coverage"]["removal"];
+    for key in [
+        "cleared_m2",
+        "under_m2",
+        "untouched_m2",
+        "over_m2",
+        "p95",
+        "peak",
+    ] {
+        assert_eq!(t["removal"][key], removal[key], "{key}");
+    }
+    assert_eq!(
+        t["removal"]["pieces"].as_u64(),
+        Some(removal["pieces"].as_array().unwrap().len() as u64)
+    );
+    assert_eq!(t["coverage_percent"], job["coverage"]["coverage_percent"]);
     let placements = job["placements"].as_array().unwrap();
     let plan_files: Vec<&str> = placements
         .iter()
@@ -260,4 +285,43 @@ fn an_existing_job_log_is_not_overwritten() {
     );
     // Refused before planning: nothing else was written.
     assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1);
+}
+
+/// The job's removal over the whole surface: printed as job.json has it, and drawn
+/// (job-removal.svg/png beside job.svg/png).
+#[test]
+fn the_job_prints_and_draws_its_removal() {
+    let out = tmp_in("job-cli", "removal");
+    let o = cli()
+        .args([
+            "job",
+            "examples/jobs/room-ceiling.yaml",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let job: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("job.json")).unwrap()).unwrap();
+    assert_eq!(job["version"], 3);
+    let r = &job["coverage"]["removal"];
+    let pct = |k: &str| 100.0 * r[k].as_f64().unwrap() / r["region_m2"].as_f64().unwrap();
+    let line = format!(
+        "removal         cleared {:.1} % (≥ {}), under {:.1} %, untouched {:.1} %, over {:.1} %",
+        pct("cleared_m2"),
+        r["min"],
+        pct("under_m2"),
+        pct("untouched_m2"),
+        pct("over_m2")
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains(&line), "{line}\nnot in\n{text}");
+    for f in ["job.png", "job-removal.png"] {
+        let png = std::fs::read(out.join(f)).unwrap();
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("job-removal.svg")).unwrap();
+    assert!(svg.contains("removal, every placement"), "the caption");
+    assert!(svg.contains(&format!("cleared {:.1} %", pct("cleared_m2"))));
 }
