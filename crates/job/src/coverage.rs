@@ -189,6 +189,16 @@ impl Run {
     }
 }
 
+/// Surface coordinates of a point of the plan's frame S on its worked surface.
+pub fn surface_uv(plan: &Plan) -> impl Fn(&[f64; 3]) -> [f64; 2] + '_ {
+    let s = &plan.surface;
+    move |p| {
+        let d = [p[0] - s.origin[0], p[1] - s.origin[1], p[2] - s.origin[2]];
+        let dot = |a: &[f64; 3]| d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+        [dot(&s.x_axis), dot(&s.y_axis)]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,15 +253,5 @@ mod tests {
         let cut = runs(&line);
         assert_eq!(cut.len(), 2);
         assert!((cut[0].1[1] + 0.1).abs() < 1e-12, "{cut:?}");
-    }
-}
-
-/// Surface coordinates of a point of the plan's frame S on its worked surface.
-pub fn surface_uv(plan: &Plan) -> impl Fn(&[f64; 3]) -> [f64; 2] + '_ {
-    let s = &plan.surface;
-    move |p| {
-        let d = [p[0] - s.origin[0], p[1] - s.origin[1], p[2] - s.origin[2]];
-        let dot = |a: &[f64; 3]| d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
-        [dot(&s.x_axis), dot(&s.y_axis)]
     }
 }
