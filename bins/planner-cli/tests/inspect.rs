@@ -106,8 +106,7 @@ fn bad_q_values_give_one_clear_line() {
 
 #[test]
 fn malformed_urdfs_give_one_line_naming_file_and_element() {
-    let dir = std::env::temp_dir().join(format!("zmpath-inspect-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmp_in("inspect", "");
     let good = std::fs::read_to_string(root().join("tests/fixtures/hand.urdf")).unwrap();
     let cases = [
         (

@@ -13,9 +13,7 @@ fn cli() -> Command {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("zmpath-plot-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    common::tmp_in("plot", name)
 }
 
 /// Plans a bundled example (extra args e.g. `--rate`) into the temp dir, each call into its

@@ -307,8 +307,7 @@ fn malformed_requests_get_error_statuses_and_the_server_keeps_serving() {
 fn clients_killed_mid_request_a_hundred_times_disturb_nobody_and_leave_no_files() {
     let p = prefix("kc");
     let server = Server::start(&p);
-    let dir = std::env::temp_dir().join(format!("zmpath-kc-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmp_in("kc", "");
     let wall = example("wall.yaml");
     let mut mid_request = 0;
     for i in 0..100 {
@@ -474,8 +473,7 @@ fn two_plans(prefix: &str) {
 
 #[test]
 fn served_plans_are_logged_and_the_log_is_finished_on_sigterm_and_readable_after_sigkill() {
-    let dir = std::env::temp_dir().join(format!("zmpath-svc-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmp_in("svc", "");
     for (sig, finished) in [("-TERM", true), ("-KILL", false)] {
         let log = dir.join(format!("serve{sig}.mcap"));
         let _ = std::fs::remove_file(&log);

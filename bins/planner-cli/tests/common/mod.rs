@@ -13,9 +13,18 @@ pub fn cli() -> assert_cmd::Command {
     c
 }
 
-/// `name` in a temporary directory of this test process, `zmpath-<group>-<pid>`.
+/// `name` in the scratch folder `zmpath-<group>` under cargo's target tmp (not the system
+/// temp): the folder is emptied the first time a test process asks for it, so repeated runs
+/// replace their files instead of piling up copies (the plot tests write 256 MB a run).
+/// Each group belongs to one test binary.
 pub fn tmp_in(group: &str, name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("zmpath-{group}-{}", std::process::id()));
+    static EMPTIED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("zmpath-{group}"));
+    let mut emptied = EMPTIED.lock().unwrap_or_else(|e| e.into_inner());
+    if !emptied.iter().any(|g| g == group) {
+        let _ = std::fs::remove_dir_all(&d);
+        emptied.push(group.to_string());
+    }
     std::fs::create_dir_all(&d).unwrap();
     d.join(name)
 }
