@@ -11,6 +11,20 @@ use crate::probe::probe_lanes;
 use crate::problem::Problem;
 use crate::settings::Stroke;
 
+/// The pass lines from `c_lo` to `c_hi`, equally spaced at most `spacing` apart: every seam
+/// gets the same removal, and no last pass squeezed in beside its neighbour re-grinds most
+/// of it (docs/removal.md).
+fn pass_columns(c_lo: f64, c_hi: f64, spacing: f64) -> Vec<f64> {
+    let width = c_hi - c_lo;
+    if width <= 1e-9 {
+        return vec![c_hi];
+    }
+    let gaps = ((width / spacing) - 1e-9).ceil().max(1.0) as usize;
+    (0..=gaps)
+        .map(|k| if k == gaps { c_hi } else { c_lo + width * k as f64 / gaps as f64 })
+        .collect()
+}
+
 /// Probes every pass of the region (in parallel).
 pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {
     let [left, right, bottom, top] = problem.region.overrun_m;
@@ -43,13 +57,7 @@ pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {
     };
     let (a_lo, a_hi) = inset(lo.dot(&stroke_axis), hi.dot(&stroke_axis), stroke_over);
     let (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis), step_over);
-    let mut cs = Vec::new();
-    let mut c = c_lo;
-    while c < c_hi - 1e-9 {
-        cs.push(c);
-        c += spacing;
-    }
-    cs.push(c_hi);
+    let mut cs = pass_columns(c_lo, c_hi, spacing);
     if let Some(shape) = &problem.region.shape {
         // Passes along the inner sides parallel to the strokes, where not one already.
         for c in shape.side_columns(&step_axis, r) {
@@ -130,5 +138,25 @@ pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {
         bands: lanes.iter().map(|l| band_edges(l.column)).collect(),
         reference,
         branches,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pass_columns;
+
+    #[test]
+    fn passes_are_spaced_equally_and_never_wider_than_asked() {
+        // 1.18 m at most 0.16 apart: 8 gaps of 0.1475 (not 7 of 0.16 and one of 0.06).
+        let cs = pass_columns(-0.59, 0.59, 0.16);
+        assert_eq!(cs.len(), 9);
+        for w in cs.windows(2) {
+            assert!((w[1] - w[0] - 0.1475).abs() < 1e-12);
+        }
+        assert_eq!(cs[8], 0.59);
+        // A width that is a whole number of spacings keeps them.
+        assert_eq!(pass_columns(0.0, 0.32, 0.16).len(), 3);
+        // A strip as narrow as the disc: one pass.
+        assert_eq!(pass_columns(0.3, 0.3, 0.16), vec![0.3]);
     }
 }
