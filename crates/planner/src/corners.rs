@@ -8,8 +8,10 @@ use nalgebra::Vector3;
 use crate::blend::Blend;
 use crate::path::{Leg, LegKind, Piece, PieceShape};
 
-/// Largest turn rounded (rad): a sharper one (a stroke retracing its pass) stops there.
-const MAX_TURN_RAD: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
+/// Largest turn rounded (rad): 160° (a diagonal step onto a pass that reaches much further
+/// than the one before; a 1 cm tolerance sets that blend back 1.9 cm along both lines). A
+/// sharper one (a stroke retracing its pass) stops there.
+const MAX_TURN_RAD: f64 = 160.0 * std::f64::consts::PI / 180.0;
 /// Turns below this are straight on: joined without a blend (rad).
 const STRAIGHT_RAD: f64 = 1e-9;
 /// Most of a straight piece a blend at either end may take: a share is left straight so

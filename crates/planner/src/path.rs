@@ -40,6 +40,9 @@ pub struct AirMoves {
     pub(crate) splits: Vec<usize>,
     /// Passes whose split found no safe air move: their step is cut back instead.
     pub(crate) unsplittable: Vec<usize>,
+    /// Passes whose diagonal step could not be tracked or timed: entered straight across
+    /// instead, with a reversal on the pass before or after.
+    pub(crate) retraces: Vec<usize>,
     /// (pass, posture): the sub-path starting at that pass (entered by an air move) works in
     /// the branch of that reference posture instead of the path's; tried where the joint
     /// path could not follow the pass in the branch it came in with.
@@ -282,6 +285,11 @@ pub struct CoveragePath {
     pub(crate) region_area_m2: f64,
     /// What the split logic decided, for the summary.
     pub(crate) split_note: String,
+    /// Passes entered by a diagonal step (blended corners where neighbouring passes end at
+    /// different heights).
+    pub(crate) diagonal_steps: Vec<usize>,
+    /// Passes entered by a step that makes the disc reverse along a pass: a stop in contact.
+    pub(crate) reversals: Vec<usize>,
     /// IK seed at the path's first point.
     pub start_q: JointVector,
     /// Posture the redundancy is pulled towards all along.

@@ -40,6 +40,8 @@ pub fn build_path(
         legs: Vec::new(),
         sub_paths: Vec::new(),
         start: None,
+        diagonal_steps: Vec::new(),
+        reversals: Vec::new(),
     };
     for (g, (group, dir)) in groups.iter().enumerate() {
         let key = group[0];
@@ -61,6 +63,7 @@ pub fn build_path(
         layout.add(model, problem, ws, sub_path)?;
     }
     let (mut legs, sub_paths, start) = (layout.legs, layout.sub_paths, layout.start);
+    let (diagonal_steps, reversals) = (layout.diagonal_steps, layout.reversals);
     legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
     // The thesis's algorithm (appendix-a) times rest-to-rest legs: its corners stay stops.
     let tolerance = problem.limits.corner_tolerance_m;
@@ -93,6 +96,8 @@ pub fn build_path(
         uncovered,
         region_area_m2,
         split_note,
+        diagonal_steps,
+        reversals,
         start_q: start_q.unwrap_or(probed.reference),
         reference_q: probed.reference,
     })
@@ -295,9 +300,36 @@ struct Layout<'a> {
     sub_paths: Vec<SubPathInfo>,
     /// The path's first point and the reference posture of its branch.
     start: Option<(Vector2<f64>, JointVector)>,
+    /// Passes entered by a diagonal step.
+    diagonal_steps: Vec<usize>,
+    /// Passes entered by a step that makes the disc reverse along a pass.
+    reversals: Vec<usize>,
 }
 
 impl Layout<'_> {
+    /// Whether the step from the finished pass's end `(pc, pa)` to pass `k`'s start
+    /// `(c, a)` (step and stroke coordinates) runs straight between them: only where the
+    /// corners are blended (the straight-across step would make a reversal there, a stop in
+    /// contact), the ends differ along the stroke axis, the diagonal has not failed before,
+    /// and the disc stays in the region along it.
+    fn diagonal_step(&self, problem: &Problem, k: usize, (pc, pa): (f64, f64), (c, a): (f64, f64)) -> bool {
+        let blended = problem.limits.corner_tolerance_m > 0.0
+            && problem.mode == crate::settings::Mode::Optimal;
+        if !blended || (a - pa).abs() <= 1e-9 || self.air.retraces.contains(&k) {
+            return false;
+        }
+        let (probed, region) = (self.probed, &problem.region);
+        match &region.shape {
+            None => true,
+            Some(shape) => shape.segment_clear(
+                &probed.uv(pc, pa),
+                &probed.uv(c, a),
+                probed.geometry.r,
+                &region.overrun_m,
+            ),
+        }
+    }
+
     /// Adds sub-path `sp`: reached by an air move from the end of the last one (if any),
     /// then its passes as strokes joined by steps.
     fn add(
@@ -331,12 +363,24 @@ impl Layout<'_> {
                 self.start = Some((probed.uv(p.c, from), reference));
             }
             match prev_end {
+                Some((pc, pa)) if self.diagonal_step(problem, k, (pc, pa), (p.c, from)) => {
+                    // Blended corners: straight from the finished pass's end to the next
+                    // one's start, so that the disc turns less than half round at both
+                    // ends and need not stop (spec §7c).
+                    self.legs
+                        .push(pass_leg((point(pc, pa), s, LegKind::Step), k));
+                    self.diagonal_steps.push(k);
+                }
                 Some((pc, pa)) => {
                     // Step straight across at a height both passes can work at: retrace
                     // along the finished pass if the next one does not reach as far, and
                     // start the next pass with a short stroke to its own end if it reaches
-                    // further. (A diagonal step could cut through unworkable ground.)
+                    // further. (A diagonal step could cut through unworkable ground; with
+                    // stops at the corners these reversals cost nothing more.)
                     let a_step = if up { pa.max(from) } else { pa.min(from) };
+                    if (a_step - pa).abs() > 1e-9 || (a_step - from).abs() > 1e-9 {
+                        self.reversals.push(k);
+                    }
                     if (a_step - pa).abs() > 1e-9 {
                         let stroke = (point(pc, pa), point(pc, a_step), LegKind::Stroke);
                         self.legs.push(pass_leg(stroke, prev_pass));

@@ -25,6 +25,15 @@ fn pass_columns(c_lo: f64, c_hi: f64, spacing: f64) -> Vec<f64> {
         .collect()
 }
 
+/// How far past a side edge (one parallel to the strokes) the disc of radius `r` must reach
+/// for the edge to get `min`: one straight pass removes √(1 − (x/r)²) at a distance x from
+/// its centre line (the uniform model, docs/removal.md), so its centre may stay
+/// r·√(1 − min²) inside the edge. Going further out would cost a pass's time and re-grind
+/// nothing that needs it.
+fn side_over(r: f64, min: f64) -> f64 {
+    r * (1.0 - (1.0 - min * min).max(0.0).sqrt())
+}
+
 /// Probes every pass of the region (in parallel).
 pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {
     let [left, right, bottom, top] = problem.region.overrun_m;
@@ -56,6 +65,10 @@ pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {
         }
     };
     let (a_lo, a_hi) = inset(lo.dot(&stroke_axis), hi.dot(&stroke_axis), stroke_over);
+    // The outer passes need not go as far out as allowed: their centre may stay inside the
+    // edge by as much as one pass's removal stays above the target.
+    let side = side_over(r, problem.removal.min);
+    let step_over = (step_over.0.min(side), step_over.1.min(side));
     let (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis), step_over);
     let mut cs = pass_columns(c_lo, c_hi, spacing);
     if let Some(shape) = &problem.region.shape {
@@ -144,6 +157,16 @@ pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {
 #[cfg(test)]
 mod tests {
     use super::pass_columns;
+
+    #[test]
+    fn a_side_pass_reaches_out_as_far_as_its_edge_needs() {
+        // r = 0.1, min 0.75: the centre 0.0661 inside the edge, where √(1 − 0.661²) = 0.75.
+        let over = super::side_over(0.1, 0.75);
+        let x = 0.1 - over;
+        assert!(((1.0 - (x / 0.1) * (x / 0.1)).sqrt() - 0.75).abs() < 1e-12);
+        assert_eq!(super::side_over(0.1, 1.0), 0.1);
+        assert_eq!(super::side_over(0.1, 2.0), 0.1);
+    }
 
     #[test]
     fn passes_are_spaced_equally_and_never_wider_than_asked() {

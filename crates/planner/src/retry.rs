@@ -33,6 +33,8 @@ enum Retry {
     Escalate(usize, String),
     /// The pass is entered by an air move instead of its step.
     Split(usize),
+    /// The pass is entered straight across instead of by its diagonal step.
+    Retrace(usize),
     /// A pass leg failed: another branch, or a cut (boxed: the other variants are small).
     GiveUp(Box<Failure>),
     /// No retry helps.
@@ -57,10 +59,14 @@ pub fn track_and_time(
                     Err(e) => Err(timing_failure(&cov, &tracked, &air, e)),
                 }
             });
+        if std::env::var_os("ZMPATH_DEBUG_RETRY").is_some() {
+            match &outcome { Ok(_) => eprintln!("attempt ok"), Err(Retry::Escalate(p, w)) => eprintln!("escalate {p} {w}"), Err(Retry::Split(p)) => eprintln!("split {p}"), Err(Retry::Retrace(p)) => eprintln!("retrace {p}"), Err(Retry::GiveUp(f)) => eprintln!("giveup pass {} {}", f.pass, f.detail), Err(Retry::Fatal(e)) => eprintln!("fatal {e}") }
+        }
         match outcome {
             Ok(done) => return Ok(done),
             Err(Retry::Escalate(first_pass, why)) => air.escalate(first_pass, why),
             Err(Retry::Split(pass)) => air.splits.push(pass),
+            Err(Retry::Retrace(pass)) => air.retraces.push(pass),
             Err(Retry::GiveUp(failure)) => {
                 branches.give_up(model, problem, probed, &mut air, &failure)
             }
@@ -87,6 +93,16 @@ fn attempt(
         }
         other => other.map_err(|e| Retry::Fatal(e.into()))?,
     };
+    // With blended corners a reversal would be the only stop in contact: enter that pass by
+    // an air move instead, unless none reaches it.
+    let blended = problem.limits.corner_tolerance_m > 0.0 && problem.mode == Mode::Optimal;
+    let reversal = cov
+        .reversals
+        .iter()
+        .find(|p| !air.splits.contains(p) && !air.unsplittable.contains(p));
+    if let (true, Some(&pass)) = (blended, reversal) {
+        return Err(Retry::Split(pass));
+    }
     let lambda = problem.limits.critical_percent;
     let guard = if problem.mode == Mode::Optimal {
         crate::point_rows::GUARD_BAND_PERCENT
@@ -136,6 +152,8 @@ fn tracking_failure(
     };
     match (kind, pass) {
         (LegKind::Air | LegKind::Transfer, _) => Retry::Escalate(first_pass, error.to_string()),
+        // A diagonal step crosses ground no probe looked at: step straight across instead.
+        (LegKind::Step, Some(pass)) if cov.diagonal_steps.contains(&pass) => Retry::Retrace(pass),
         // A step that fails crosses ground between two passes the joint path cannot
         // follow: reach the next pass by an air move instead.
         (LegKind::Step, Some(pass))
@@ -169,7 +187,17 @@ fn timing_failure(
             _ => cov.legs[leg].clone(),
         }
     };
+    let diagonal = |leg: usize, index: usize| {
+        let piece = piece_at(leg, index);
+        (piece.kind == LegKind::Step)
+            .then_some(piece.pass)
+            .flatten()
+            .filter(|p| cov.diagonal_steps.contains(p))
+    };
     match error {
+        PlanError::Infeasible { leg, source, .. } if diagonal(leg, source.index).is_some() => {
+            Retry::Retrace(diagonal(leg, source.index).unwrap_or(0))
+        }
         PlanError::Infeasible { leg, source, .. }
             if cov.legs[leg].contact()
                 && matches!(piece_at(leg, source.index).kind, LegKind::Step)

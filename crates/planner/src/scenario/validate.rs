@@ -61,11 +61,8 @@ pub(super) fn problem_of(
         Ok(out)
     };
     let overrun_m = match spec.region.overrun_m {
-        // Not yet `auto` by default: passes reaching the edges of the bundled walls run into
-        // stretches the joint path cannot follow, which needs the planner to switch IK branch
-        // there first (issue 11).
-        None => [0.0; 4],
-        Some(OverrunSpec::Word(AutoWord::Auto)) => open_edge_overrun(
+        // `auto` by default: an edge is ground evenly only with the disc past it.
+        None | Some(OverrunSpec::Word(AutoWord::Auto)) => open_edge_overrun(
             &site.surface,
             &site.planes,
             site.contact_plane,
@@ -97,9 +94,9 @@ pub(super) fn problem_of(
     })
 }
 
-/// How far a blend may cut a zigzag corner by default (m): 0 (a stop at every corner) until
-/// blended plans replan, skip and meet the removal targets (issue 22); then 0.01.
-const DEFAULT_CORNER_TOLERANCE_M: f64 = 0.0;
+/// How far a blend may cut a zigzag corner by default (m): 1 cm (a right-angled corner's
+/// blend then curves at most 44/m, docs/removal.md).
+const DEFAULT_CORNER_TOLERANCE_M: f64 = 0.01;
 
 /// The removal targets: 0 < min < max ≤ 10 nominal passes.
 fn removal_of(spec: &ProcessSpec, file: &str) -> Result<RemovalTargets, ScenarioError> {
