@@ -12,6 +12,13 @@ use crate::path::{Leg, LegKind, Piece, PieceShape};
 /// than the one before; a 1 cm tolerance sets that blend back 1.9 cm along both lines). A
 /// sharper one (a stroke retracing its pass) stops there.
 const MAX_TURN_RAD: f64 = 160.0 * std::f64::consts::PI / 180.0;
+
+/// Whether the turn from direction `a` to `b` (in the surface plane, any length) is rounded
+/// by a blend rather than stopped at.
+pub(crate) fn blendable(a: [f64; 2], b: [f64; 2]) -> bool {
+    let (na, nb) = (a[0].hypot(a[1]), b[0].hypot(b[1]));
+    na > 0.0 && nb > 0.0 && ((a[0] * b[0] + a[1] * b[1]) / (na * nb)).clamp(-1.0, 1.0).acos() < MAX_TURN_RAD
+}
 /// Turns below this are straight on: joined without a blend (rad).
 const STRAIGHT_RAD: f64 = 1e-9;
 /// Most of a straight piece a blend at either end may take: a share is left straight so

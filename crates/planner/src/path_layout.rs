@@ -307,15 +307,51 @@ struct Layout<'a> {
 }
 
 impl Layout<'_> {
+    /// How many steps of a zigzag over `passes` (its first running up if `first_up`) make
+    /// the disc reverse along a pass: neighbours ending at different heights where no
+    /// diagonal step can join them.
+    fn reversals(&self, problem: &Problem, passes: &[usize], first_up: bool) -> usize {
+        let (mut up, mut prev, mut count): (bool, Option<(f64, f64)>, usize) = (first_up, None, 0);
+        for &k in passes {
+            let p = &self.passes[k];
+            let Some((a0, a1)) = p.interval else { continue };
+            let (from, to) = if up { (a0, a1) } else { (a1, a0) };
+            if let Some((pc, pa)) = prev {
+                let level = (pa - from).abs() <= 1e-9;
+                if !level && !self.diagonal_step(problem, k, (pc, pa), (p.c, from), to - from) {
+                    count += 1;
+                }
+            }
+            prev = Some((p.c, to));
+            up = !up;
+        }
+        count
+    }
+
     /// Whether the step from the finished pass's end `(pc, pa)` to pass `k`'s start
     /// `(c, a)` (step and stroke coordinates) runs straight between them: only where the
     /// corners are blended (the straight-across step would make a reversal there, a stop in
-    /// contact), the ends differ along the stroke axis, the diagonal has not failed before,
-    /// and the disc stays in the region along it.
-    fn diagonal_step(&self, problem: &Problem, k: usize, (pc, pa): (f64, f64), (c, a): (f64, f64)) -> bool {
+    /// contact), the ends differ along the stroke axis, both its corners can be blended (the
+    /// finished pass ran the other way from `next`, the next stroke's length along the
+    /// stroke axis), the diagonal has not failed before, and the disc stays in the region
+    /// along it.
+    fn diagonal_step(
+        &self,
+        problem: &Problem,
+        k: usize,
+        (pc, pa): (f64, f64),
+        (c, a): (f64, f64),
+        next: f64,
+    ) -> bool {
         let blended = problem.limits.corner_tolerance_m > 0.0
             && problem.mode == crate::settings::Mode::Optimal;
         if !blended || (a - pa).abs() <= 1e-9 || self.air.retraces.contains(&k) {
+            return false;
+        }
+        let diagonal = [c - pc, a - pa];
+        let turns = crate::corners::blendable([0.0, -next.signum()], diagonal)
+            && (next.abs() <= 1e-9 || crate::corners::blendable(diagonal, [0.0, next]));
+        if !turns {
             return false;
         }
         let (probed, region) = (self.probed, &problem.region);
@@ -350,7 +386,11 @@ impl Layout<'_> {
         let own_branch = air.branch_of(key).or(probed.branch_of(key));
         let reference = own_branch.unwrap_or(probed.reference);
         let first_leg = self.legs.len();
-        let mut up = true;
+        // Where corners blend, the zigzag starts down if that makes fewer reversals (stops).
+        let blended = problem.limits.corner_tolerance_m > 0.0
+            && problem.mode == crate::settings::Mode::Optimal;
+        let mut up = !(blended
+            && self.reversals(problem, sp.passes, false) < self.reversals(problem, sp.passes, true));
         let mut prev_end: Option<(f64, f64)> = None;
         let mut prev_pass = 0;
         for &k in sp.passes {
@@ -363,7 +403,9 @@ impl Layout<'_> {
                 self.start = Some((probed.uv(p.c, from), reference));
             }
             match prev_end {
-                Some((pc, pa)) if self.diagonal_step(problem, k, (pc, pa), (p.c, from)) => {
+                Some((pc, pa))
+                    if self.diagonal_step(problem, k, (pc, pa), (p.c, from), to - from) =>
+                {
                     // Blended corners: straight from the finished pass's end to the next
                     // one's start, so that the disc turns less than half round at both
                     // ends and need not stop (spec §7c).
