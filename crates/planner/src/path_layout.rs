@@ -66,9 +66,8 @@ pub fn build_path(
     let (diagonal_steps, reversals) = (layout.diagonal_steps, layout.reversals);
     legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
     // The thesis's algorithm (appendix-a) times rest-to-rest legs: its corners stay stops.
-    let tolerance = problem.limits.corner_tolerance_m;
-    if tolerance > 0.0 && problem.mode == crate::settings::Mode::Optimal {
-        legs = crate::corners::join_runs(legs, tolerance);
+    if problem.blended() {
+        legs = crate::corners::join_runs(legs, problem.limits.corner_tolerance_m);
     }
     if legs.is_empty() {
         let why: Vec<&str> = air.dropped.iter().map(|(_, w)| w.as_str()).collect();
@@ -343,9 +342,7 @@ impl Layout<'_> {
         (c, a): (f64, f64),
         next: f64,
     ) -> bool {
-        let blended = problem.limits.corner_tolerance_m > 0.0
-            && problem.mode == crate::settings::Mode::Optimal;
-        if !blended || (a - pa).abs() <= 1e-9 || self.air.retraces.contains(&k) {
+        if !problem.blended() || (a - pa).abs() <= 1e-9 || self.air.retraces.contains(&k) {
             return false;
         }
         let diagonal = [c - pc, a - pa];
@@ -387,9 +384,7 @@ impl Layout<'_> {
         let reference = own_branch.unwrap_or(probed.reference);
         let first_leg = self.legs.len();
         // Where corners blend, the zigzag starts down if that makes fewer reversals (stops).
-        let blended = problem.limits.corner_tolerance_m > 0.0
-            && problem.mode == crate::settings::Mode::Optimal;
-        let mut up = !(blended
+        let mut up = !(problem.blended()
             && self.reversals(problem, sp.passes, false) < self.reversals(problem, sp.passes, true));
         let mut prev_end: Option<(f64, f64)> = None;
         let mut prev_pass = 0;

@@ -67,10 +67,23 @@ pub fn probe_region(model: &Model, problem: &Problem) -> ProbedRegion {
     let (a_lo, a_hi) = inset(lo.dot(&stroke_axis), hi.dot(&stroke_axis), stroke_over);
     // The outer passes need not go as far out as allowed: their centre may stay inside the
     // edge by as much as one pass's removal stays above the target.
-    let side = side_over(r, problem.removal.min);
-    let step_over = (step_over.0.min(side), step_over.1.min(side));
-    let (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis), step_over);
-    let mut cs = pass_columns(c_lo, c_hi, spacing);
+    let (c_lo, c_hi, mut cs);
+    if problem.blended() {
+        let side = side_over(r, problem.removal.min);
+        let step_over = (step_over.0.min(side), step_over.1.min(side));
+        (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis), step_over);
+        cs = pass_columns(c_lo, c_hi, spacing);
+    } else {
+        // Stops at the corners: passes `spacing` apart from one side, the last at the other.
+        (c_lo, c_hi) = inset(lo.dot(&step_axis), hi.dot(&step_axis), step_over);
+        cs = Vec::new();
+        let mut c = c_lo;
+        while c < c_hi - 1e-9 {
+            cs.push(c);
+            c += spacing;
+        }
+        cs.push(c_hi);
+    }
     if let Some(shape) = &problem.region.shape {
         // Passes along the inner sides parallel to the strokes, where not one already.
         for c in shape.side_columns(&step_axis, r) {

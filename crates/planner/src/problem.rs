@@ -85,6 +85,14 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// Whether the zigzag's corners are blended (a corner tolerance, optimal timing): then
+    /// the layout is the even-grinding one too (passes spaced equally, side passes only as
+    /// far out as the removal target needs, diagonal steps instead of reversals), since a
+    /// stop in contact is what it avoids (docs/removal.md).
+    pub(crate) fn blended(&self) -> bool {
+        self.limits.corner_tolerance_m > 0.0 && self.mode == crate::settings::Mode::Optimal
+    }
+
     /// What the clearance checks demand.
     pub(crate) fn clearance_rules(&self) -> ClearanceRules {
         ClearanceRules {

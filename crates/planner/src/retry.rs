@@ -95,12 +95,11 @@ fn attempt(
     };
     // With blended corners a reversal would be the only stop in contact: enter that pass by
     // an air move instead, unless none reaches it.
-    let blended = problem.limits.corner_tolerance_m > 0.0 && problem.mode == Mode::Optimal;
     let reversal = cov
         .reversals
         .iter()
         .find(|p| !air.splits.contains(p) && !air.unsplittable.contains(p));
-    if let (true, Some(&pass)) = (blended, reversal) {
+    if let (true, Some(&pass)) = (problem.blended(), reversal) {
         return Err(Retry::Split(pass));
     }
     let lambda = problem.limits.critical_percent;

@@ -61,8 +61,10 @@ pub(super) fn problem_of(
         Ok(out)
     };
     let overrun_m = match spec.region.overrun_m {
-        // `auto` by default: an edge is ground evenly only with the disc past it.
-        None | Some(OverrunSpec::Word(AutoWord::Auto)) => open_edge_overrun(
+        // Not yet `auto` by default (an edge is ground evenly only with the disc past it):
+        // with it, blended corners must be the default too (issue 22).
+        None => [0.0; 4],
+        Some(OverrunSpec::Word(AutoWord::Auto)) => open_edge_overrun(
             &site.surface,
             &site.planes,
             site.contact_plane,
@@ -94,9 +96,10 @@ pub(super) fn problem_of(
     })
 }
 
-/// How far a blend may cut a zigzag corner by default (m): 1 cm (a right-angled corner's
-/// blend then curves at most 44/m, docs/removal.md).
-const DEFAULT_CORNER_TOLERANCE_M: f64 = 0.01;
+/// How far a blend may cut a zigzag corner by default (m): 0 (a stop at every corner) until
+/// replanning and skipping work on grind legs and the tests that look for stroke legs are
+/// rewritten (issue 22); then 0.01 (a right-angled corner's blend curves at most 44/m).
+const DEFAULT_CORNER_TOLERANCE_M: f64 = 0.0;
 
 /// The removal targets: 0 < min < max ≤ 10 nominal passes.
 fn removal_of(spec: &ProcessSpec, file: &str) -> Result<RemovalTargets, ScenarioError> {
