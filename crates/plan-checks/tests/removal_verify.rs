@@ -337,3 +337,31 @@ fn a_summary_that_inflates_its_pieces_is_flagged() {
     let rep = verify::verify(&tampered).unwrap();
     assert!(kinds(&rep).contains(&"removal-pieces"), "{:?}", kinds(&rep));
 }
+
+/// The even-grinding settings: corners blended within 1 cm, the disc past the open edges.
+const EVEN: [(&str, &str); 2] = [
+    ("limits:", "limits:\n  corner_tolerance_m: 0.01"),
+    ("\nregion:", "\nregion:\n  overrun_m: auto"),
+];
+
+#[test]
+fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
+    for name in ["wall.yaml", "ceiling.yaml", "ground.yaml", "wall-v2.yaml"] {
+        let plan = planned(name, &EVEN);
+        assert!(
+            plan.legs.iter().any(|l| l.kind == LegKind::Grind && !l.pieces.is_empty()),
+            "{name}: no grind leg"
+        );
+        let rep = verify::verify(&plan).unwrap();
+        assert!(rep.ok(), "{name}: {:?}", rep.violation_counts);
+        assert_removal_agrees(name, &rep);
+        let f = rep.removal.as_ref().unwrap().figures.as_ref().unwrap();
+        let (cleared, over) = (f.cleared_m2 / f.region_m2, f.over_m2 / f.region_m2);
+        // Measured (verify's raster): wall 97.6 / 1.3 %, ceiling 96.3 / 1.8 %, ground
+        // 96.6 / 5.9 %, wall-v2 93.7 / 0.9 % cleared / over.
+        assert!(cleared > 0.93, "{name}: cleared {cleared}");
+        if name == "wall.yaml" {
+            assert!(cleared >= 0.95 && over <= 0.03, "{name}: {cleared} / {over}");
+        }
+    }
+}

@@ -59,9 +59,6 @@ pub fn track_and_time(
                     Err(e) => Err(timing_failure(&cov, &tracked, &air, e)),
                 }
             });
-        if std::env::var_os("ZMPATH_DEBUG_RETRY").is_some() {
-            match &outcome { Ok(_) => eprintln!("attempt ok"), Err(Retry::Escalate(p, w)) => eprintln!("escalate {p} {w}"), Err(Retry::Split(p)) => eprintln!("split {p}"), Err(Retry::Retrace(p)) => eprintln!("retrace {p}"), Err(Retry::GiveUp(f)) => eprintln!("giveup pass {} {}", f.pass, f.detail), Err(Retry::Fatal(e)) => eprintln!("fatal {e}") }
-        }
         match outcome {
             Ok(done) => return Ok(done),
             Err(Retry::Escalate(first_pass, why)) => air.escalate(first_pass, why),
