@@ -87,7 +87,12 @@ fn corner_rows(
                         MIN_NORMAL_FORCE_N,
                     );
                     PointRows {
-                        actuator_slack: actuator_slack(&model.actuators, &torque, &r.dq, &r.ddq),
+                        actuator_slack: actuator_slack(
+                            &model.actuators,
+                            &torque,
+                            (&r.dq, &r.ddq),
+                            r.stop_torque_use(),
+                        ),
                         zmp,
                         wrench: w,
                         ..**r

@@ -1,12 +1,12 @@
 //! The emergency stop from every point: how far it brakes, the cap on ṡ² it puts on the
 //! plan (its ZMP rows kept [`STOP_EXTRA_PERCENT`] inside the planned line, its actuators
-//! within [`STOP_TORQUE_USE`]), and its worst margins at the planned speed.
+//! within [`crate::point_rows::STOP_TORQUE_USE`]), and its worst margins at the planned speed.
 
 use zmp::{Margins, SupportPolygon};
 
 use crate::joint_path::{JointPath, PathPoint};
 use crate::model::ActuatorLimits;
-use crate::point_rows::{PathRows, PointRows, STOP_TORQUE_USE};
+use crate::point_rows::{PathRows, PointRows};
 
 /// Extra margin (percentage points) the emergency stop keeps on top of the guard band: a stop
 /// brakes hard over a few samples, and the margins along it vary fastest.
@@ -91,7 +91,7 @@ pub(crate) fn estop_cap(
         }
         let t = &z.torque;
         for k in 0..lim.dof {
-            let effort = STOP_TORQUE_USE * lim.effort[k];
+            let effort = p.stop_torque_use() * lim.effort[k];
             if effort.is_finite() {
                 let coef = -t.sdd[k] * half_inv_d + t.sd2[k] * f;
                 if !row(&mut cap, coef, t.constant[k] - effort)
@@ -100,7 +100,7 @@ pub(crate) fn estop_cap(
                     return false;
                 }
             }
-            let accel = STOP_TORQUE_USE * lim.accel[k];
+            let accel = p.stop_torque_use() * lim.accel[k];
             if accel.is_finite() {
                 let coef = -p.dq[k] * half_inv_d + p.ddq[k] * f;
                 if !row(&mut cap, coef, -accel) || !row(&mut cap, -coef, -accel) {

@@ -41,6 +41,16 @@ pub struct PathPoint {
     /// The direction the tool moves in along the leg here (not unit on straight legs:
     /// their `end − start`; zero where the tool does not move along the surface).
     pub(crate) dir: Vector3<f64>,
+    /// Whether two pieces of a grind leg meet within one segment of it: the motion
+    /// interpolated between samples there follows the path less closely, so its rows keep a
+    /// margin ([`crate::point_rows::JUNCTION_TORQUE_USE`]).
+    pub(crate) near_break: bool,
+}
+
+/// Whether a point at `x` along a leg sampled `ds` apart lies within one segment of one of
+/// its pieces' junctions `breaks` (same origin as `x`).
+pub(crate) fn near_break(x: f64, ds: f64, breaks: impl IntoIterator<Item = f64>) -> bool {
+    breaks.into_iter().any(|b| (x - b).abs() < ds * (1.0 + 1e-9))
 }
 
 /// The coverage path in joint space: q(s) sampled along every leg.
@@ -286,14 +296,16 @@ pub fn track_legs(
                         ddq: JointVector::zeros(),
                         tool,
                         dir: Vector3::zeros(),
+                        near_break: false,
                     });
                 }
-                differentiate(&mut points[first..], ds);
+                differentiate(&mut points[first..], ds, &[]);
                 q = goal;
                 (ds, len)
             }
             None => {
                 let len = leg.length();
+                let breaks: Vec<f64> = leg.pieces.iter().skip(1).map(|p| p.s0).collect();
                 let coarsest = ((len / ds_max).ceil() as usize).max(4);
                 let start = q;
                 let mut n = coarsest;
@@ -304,7 +316,7 @@ pub fn track_legs(
                     let ds = len / n as f64;
                     let line = Line { leg, li, s0, n, ds };
                     track_line(&tracker, ws, &line, &mut q, &mut points).map_err(|e| (li, e))?;
-                    differentiate(&mut points[first..], ds);
+                    differentiate(&mut points[first..], ds, &breaks);
                     // Near a singularity refining would not help: refuse at once.
                     check_joint_rates(&points[first..]).map_err(|e| (li, e))?;
                     if resolves_curvature(&points[first..]) {
@@ -408,15 +420,39 @@ const D2_STENCIL: [[f64; 5]; 5] = [
 /// between its sample values, where q″ changes fast (near singular poses): the ZMP there
 /// dipped 0.3 points below the rows' value at both samples. With ε = O(Δs⁴) the swing is
 /// negligible and the interpolated curve is the one the rows describe.
-fn differentiate(pts: &mut [PathPoint], ds: f64) {
+///
+/// `breaks`: where a grind leg's pieces meet (m from the leg's start). The path's third
+/// derivative jumps there (a blend's curvature starts rising), so a window across one gave
+/// q″ errors of a few per cent next to it and torques 0.8 N·m over the limit between
+/// samples on `stress.yaml`; each sample's window stays within its own piece where that
+/// piece has five samples.
+fn differentiate(pts: &mut [PathPoint], ds: f64, breaks: &[f64]) {
     let m = pts.len();
     if m < 5 {
         return; // legs have at least 4 segments; keep the predictor's q′ otherwise
     }
     let (s1, s2) = (1.0 / (12.0 * ds), 1.0 / (12.0 * ds * ds));
+    // The samples [lo, hi] of the piece that sample `i` (at i·ds) lies in.
+    let piece_of = |i: usize| -> (usize, usize) {
+        let x = i as f64 * ds;
+        let k = breaks.partition_point(|&b| b <= x + 1e-12);
+        let (a, b) = (
+            if k == 0 { f64::NEG_INFINITY } else { breaks[k - 1] },
+            breaks.get(k).copied().unwrap_or(f64::INFINITY),
+        );
+        let lo = ((a / ds - 1e-9).ceil().max(0.0) as usize).min(m - 1);
+        let hi = ((b / ds + 1e-9).floor().min((m - 1) as f64)) as usize;
+        (lo, hi)
+    };
     for i in 0..m {
-        // Window of five samples around i, shifted inwards at the leg's ends.
-        let w0 = i.saturating_sub(2).min(m - 5);
+        // Window of five samples around i, shifted inwards at the leg's ends (and its
+        // piece's).
+        let (lo, hi) = piece_of(i);
+        let w0 = if hi >= lo + 4 {
+            i.saturating_sub(2).clamp(lo, hi - 4)
+        } else {
+            i.saturating_sub(2).min(m - 5)
+        };
         let j = i - w0;
         let mut d = JointVector::zeros();
         let mut dd = JointVector::zeros();
@@ -563,6 +599,7 @@ fn track_line(
             ddq: JointVector::zeros(),
             tool: target,
             dir,
+            near_break: near_break(ds * i as f64, ds, leg.pieces.iter().skip(1).map(|p| p.s0)),
         });
         if i < n {
             *q += dq * ds; // predictor; the next sample's Newton steps correct the task part

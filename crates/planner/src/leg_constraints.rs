@@ -3,7 +3,7 @@
 //! emergency-stop caps), listed for the solver by [`LegConstraints`].
 
 use crate::model::ActuatorLimits;
-use crate::point_rows::{PointRows, TORQUE_USE};
+use crate::point_rows::PointRows;
 use crate::row_source::{RowBuf, RowSet, RowSource, MAX_TORQUE_ROWS};
 
 /// The ZMP critical lines at each point: one row per support polygon edge (zmp crate).
@@ -30,7 +30,7 @@ impl RowSource for NormalForce<'_> {
     }
 }
 
-/// Joint torques and accelerations within [`TORQUE_USE`] of their limits: many rows that
+/// Joint torques and accelerations within [`crate::point_rows::TORQUE_USE`] of their limits: many rows that
 /// rarely bind, so lazy (their slack is [`PointRows::actuator_slack`], taken at the stop's
 /// 99.9 % of each limit, so it holds at the plan's 99.99 % with room to spare for rounding).
 struct Actuators<'a> {
@@ -43,7 +43,8 @@ impl RowSource for Actuators<'_> {
         MAX_TORQUE_ROWS
     }
     fn rows(&self, k: usize, out: &mut RowBuf) {
-        self.rows[k].actuator_rows(self.limits, TORQUE_USE, |row| out.push(row));
+        let r = &self.rows[k];
+        r.actuator_rows(self.limits, r.torque_use(), |row| out.push(row));
     }
     fn slack(&self, k: usize) -> Option<f64> {
         Some(self.rows[k].actuator_slack)

@@ -29,6 +29,13 @@ pub(crate) const TORQUE_USE: f64 = 0.9999;
 /// passes, verify at 9 interpolated points, and a hard stop near a singularity went 1.3e-6
 /// above the limit between samples.
 pub(crate) const STOP_TORQUE_USE: f64 = 0.999;
+/// Fraction of each actuator limit used, in the plan and in its stops, at points within one
+/// segment of a junction of a grind leg's pieces, where the path's third derivative jumps
+/// and the motion interpolated between samples swings more: on `stress.yaml` the samples'
+/// 99.99 % gave 330.15 N·m between them against 330 (4.5e-4 over).
+pub(crate) const JUNCTION_TORQUE_USE: f64 = 0.998;
+/// Extra guard on the critical lines at those points (percentage points).
+pub(crate) const JUNCTION_GUARD_PERCENT: f64 = 0.3;
 
 /// Constraints at one path point.
 #[derive(Debug, Clone, Copy)]
@@ -47,9 +54,25 @@ pub struct PointRows {
     pub(crate) wrench: Wrench,
     /// Tool velocity per unit ṡ: J_v(q)·q′.
     pub tool_dir: nalgebra::Vector3<f64>,
+    /// Within one segment of a junction of a grind leg's pieces.
+    pub(crate) near_break: bool,
 }
 
 impl PointRows {
+    /// The fraction of the actuator limits the plan uses here.
+    pub(crate) fn torque_use(&self) -> f64 {
+        if self.near_break {
+            JUNCTION_TORQUE_USE
+        } else {
+            TORQUE_USE
+        }
+    }
+
+    /// The fraction its emergency stops use here.
+    pub(crate) fn stop_torque_use(&self) -> f64 {
+        stop_torque_use(self.near_break)
+    }
+
     /// The actuator rows at this point: |τ_i| ≤ `use_fraction`·effort_i for every joint with
     /// a finite effort limit, and |q′_i s̈ + q″_i ṡ²| ≤ `use_fraction`·a_i for every joint with
     /// an acceleration limit (at most [`crate::row_source::MAX_TORQUE_ROWS`]).
@@ -78,13 +101,24 @@ impl PointRows {
     }
 }
 
+/// The fraction of the actuator limits a stop uses at a point (`near_break`: see
+/// [`PathPoint::near_break`]).
+pub(crate) fn stop_torque_use(near_break: bool) -> f64 {
+    if near_break {
+        JUNCTION_TORQUE_USE
+    } else {
+        STOP_TORQUE_USE
+    }
+}
+
 /// See [`PointRows::actuator_slack`]: for |v₀ + a·s̈ + b·ṡ²| ≤ L with |s̈| ≤ g·ṡ²
 /// (g ≥ 1 the stop's deceleration per unit ṡ²), no row binds while g·ṡ² ≤ (L − |v₀|)/(|a| + |b|).
+/// L is the stop's share `use_fraction` of each limit (the plan's is larger).
 pub(crate) fn actuator_slack(
     lim: &ActuatorLimits,
     t: &zmp::TorqueTerms,
-    dq: &JointVector,
-    ddq: &JointVector,
+    (dq, ddq): (&JointVector, &JointVector),
+    use_fraction: f64,
 ) -> f64 {
     let mut slack = f64::INFINITY;
     let mut term = |limit: f64, v0: f64, a: f64, b: f64| {
@@ -100,12 +134,12 @@ pub(crate) fn actuator_slack(
     };
     for k in 0..lim.dof {
         term(
-            STOP_TORQUE_USE * lim.effort[k],
+            use_fraction * lim.effort[k],
             t.constant[k],
             t.sdd[k],
             t.sd2[k],
         );
-        term(STOP_TORQUE_USE * lim.accel[k], 0.0, dq[k], ddq[k]);
+        term(use_fraction * lim.accel[k], 0.0, dq[k], ddq[k]);
     }
     slack
 }
@@ -257,9 +291,10 @@ impl<'a> RowContext<'a> {
     /// Rows at `p` under `wrench`; leaves `ws` at the point's forward kinematics.
     pub(crate) fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
         let robot = self.robot;
+        let guard = if p.near_break { JUNCTION_GUARD_PERCENT } else { 0.0 };
         let condition = SupportCondition {
             polygon: self.polygon,
-            line_percent: self.lambda,
+            line_percent: (self.lambda + guard).min(99.9),
             min_normal_n: MIN_NORMAL_FORCE_N,
         };
         let zmp = condition.rows(robot, ws, &p.q, &p.dq, &p.ddq, &wrench);
@@ -267,11 +302,17 @@ impl<'a> RowContext<'a> {
         PointRows {
             dq: p.dq,
             ddq: p.ddq,
-            actuator_slack: actuator_slack(self.actuators, &zmp.torque, &p.dq, &p.ddq),
+            actuator_slack: actuator_slack(
+                self.actuators,
+                &zmp.torque,
+                (&p.dq, &p.ddq),
+                stop_torque_use(p.near_break),
+            ),
             zmp,
             speed_cap: speed_cap(robot, self.tool_speed_m_s, &tool_dir, &p.dq),
             wrench,
             tool_dir,
+            near_break: p.near_break,
         }
     }
 }

@@ -75,7 +75,7 @@ impl Base {
         let (legs, leg_ds) = leg_ranges(plan)?;
         let normal = Vector3::from(plan.surface.normal).normalize();
         let friction_dir = friction_dirs(plan, &legs, normal);
-        let at_plan = SampleRows::of(&ctx, &actuators, plan, &legs, &friction_dir, normal);
+        let at_plan = SampleRows::of(&ctx, &actuators, plan, (&legs, &leg_ds), &friction_dir, normal);
         let stop_ctx = Mutex::new(model::Ctx::new(model, plan)?);
         Ok(Base {
             plan: plan.clone(),
@@ -135,12 +135,20 @@ impl Base {
         }
         if (c.wrench_changed && contact) || c.lambda_changed {
             r.zmp = relined(&r, &self.ctx.polygon, c.lambda_rows());
-            r.actuator_slack = actuator_slack(&self.actuators, &r.zmp.torque, &r.dq, &r.ddq);
+            r.actuator_slack =
+                actuator_slack(&self.actuators, &r.zmp.torque, (&r.dq, &r.ddq), r.stop_torque_use());
         }
         if c.speed_changed {
             r.speed_cap = speed_cap(&self.ctx.robot, c.tool_speed, &r.tool_dir, &r.dq);
         }
         r
+    }
+
+    /// Whether path position `s` of leg `leg` is within one segment of a junction of its
+    /// pieces (as the planner marked its points).
+    fn near_break(&self, leg: usize, s: f64) -> bool {
+        let breaks = self.plan.legs[leg].pieces.iter().skip(1).map(|p| p.s_start);
+        crate::joint_path::near_break(s, self.leg_ds[leg], breaks)
     }
 
     /// The path point at the state between two samples and its rows under `c`.
@@ -160,6 +168,7 @@ impl Base {
             ddq,
             tool,
             dir: Vector3::from(a.tool_velocity),
+            near_break: self.near_break(loc.leg, a.s + loc.off),
         };
         let w = if a.contact {
             self.wrench(c, loc.k, tool)
@@ -250,7 +259,7 @@ impl SampleRows {
         ctx: &model::Ctx,
         actuators: &ActuatorLimits,
         plan: &Plan,
-        legs: &[Range<usize>],
+        (legs, leg_ds): (&[Range<usize>], &[f64]),
         friction_dir: &[Vector3<f64>],
         normal: Vector3<f64>,
     ) -> SampleRows {
@@ -272,7 +281,9 @@ impl SampleRows {
         for (leg, r) in legs.iter().enumerate() {
             for i in r.clone() {
                 let s = &plan.samples[i];
-                let p = point_of(s, leg);
+                let breaks = plan.legs[leg].pieces.iter().skip(1).map(|p| p.s_start);
+                let ds = leg_ds.get(leg).copied().unwrap_or(0.0);
+                let p = point_of(s, leg, crate::joint_path::near_break(s.s, ds, breaks));
                 let w = model::wrench_at(s, Vector3::from(s.contact_point));
                 let row = rc.point_rows(&mut ws, &p, w);
                 // point_rows leaves ws at p's poses: the unit wrenches' torques there.
@@ -316,7 +327,7 @@ fn unit_torques(
 }
 
 /// A sample's path point (its q, q′, q″ and tool point as the plan has them).
-fn point_of(s: &Sample, leg: usize) -> PathPoint {
+fn point_of(s: &Sample, leg: usize, near_break: bool) -> PathPoint {
     let v = |x: &plan_format::JointValues| kinematics::joint_vector(x);
     PathPoint {
         s: s.s,
@@ -326,6 +337,7 @@ fn point_of(s: &Sample, leg: usize) -> PathPoint {
         ddq: v(&s.d2q_ds2),
         tool: Vector3::from(s.tool_position),
         dir: Vector3::from(s.tool_velocity),
+        near_break,
     }
 }
 
