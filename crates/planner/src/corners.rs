@@ -19,6 +19,10 @@ pub(crate) fn blendable(a: [f64; 2], b: [f64; 2]) -> bool {
     let (na, nb) = (a[0].hypot(a[1]), b[0].hypot(b[1]));
     na > 0.0 && nb > 0.0 && ((a[0] * b[0] + a[1] * b[1]) / (na * nb)).clamp(-1.0, 1.0).acos() < MAX_TURN_RAD
 }
+/// Shortest straight leg a blend may round a corner of (m): a blend squeezed into a shorter
+/// one curves so tightly that neither the samples nor the stops along it resolve it (a
+/// 0.2 mm step between two passes gave stops 1 450 points below the critical line).
+pub(crate) const MIN_BLEND_LEG_M: f64 = 0.01;
 /// Turns below this are straight on: joined without a blend (rad).
 const STRAIGHT_RAD: f64 = 1e-9;
 /// Most of a straight piece a blend at either end may take: a share is left straight so
@@ -53,6 +57,8 @@ fn continues(last: &Leg, next: &Leg) -> bool {
         && next.sub_path == last.sub_path
         && (next.start - last.end).norm() < 1e-9
         && turn(&direction(last), &direction(next)) < MAX_TURN_RAD
+        && (turn(&direction(last), &direction(next)) < STRAIGHT_RAD
+            || last.length().min(next.length()) >= MIN_BLEND_LEG_M)
 }
 
 fn direction(leg: &Leg) -> Vector3<f64> {

@@ -16,8 +16,10 @@ use crate::settings::Stroke;
 /// of it (docs/removal.md).
 fn pass_columns(c_lo: f64, c_hi: f64, spacing: f64) -> Vec<f64> {
     let width = c_hi - c_lo;
-    if width <= 1e-9 {
-        return vec![c_hi];
+    if width < crate::corners::MIN_BLEND_LEG_M {
+        // Two passes closer than that would turn on a step too short to blend: one in the
+        // middle (its edges a few millimetres short of the target, reported).
+        return vec![0.5 * (c_lo + c_hi)];
     }
     let gaps = ((width / spacing) - 1e-9).ceil().max(1.0) as usize;
     (0..=gaps)
@@ -192,7 +194,8 @@ mod tests {
         assert_eq!(cs[8], 0.59);
         // A width that is a whole number of spacings keeps them.
         assert_eq!(pass_columns(0.0, 0.32, 0.16).len(), 3);
-        // A strip as narrow as the disc: one pass.
+        // A strip as narrow as the disc: one pass; barely wider, still one, in the middle.
         assert_eq!(pass_columns(0.3, 0.3, 0.16), vec![0.3]);
+        assert_eq!(pass_columns(0.3, 0.302, 0.16), vec![0.301]);
     }
 }
