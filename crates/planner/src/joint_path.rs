@@ -41,16 +41,18 @@ pub struct PathPoint {
     /// The direction the tool moves in along the leg here (not unit on straight legs:
     /// their `end − start`; zero where the tool does not move along the surface).
     pub(crate) dir: Vector3<f64>,
-    /// Whether two pieces of a grind leg meet within one segment of it: the motion
-    /// interpolated between samples there follows the path less closely, so its rows keep a
-    /// margin ([`crate::point_rows::JUNCTION_TORQUE_USE`]).
-    pub(crate) near_break: bool,
+    /// Whether the point is on a blend of a grind leg or within one segment of one: the
+    /// motion interpolated between samples follows the curve less closely there (its third
+    /// derivative jumps where the blend meets a line), so its rows keep a margin
+    /// ([`crate::point_rows::BLEND_TORQUE_USE`]).
+    pub(crate) near_blend: bool,
 }
 
-/// Whether a point at `x` along a leg sampled `ds` apart lies within one segment of one of
-/// its pieces' junctions `breaks` (same origin as `x`).
-pub(crate) fn near_break(x: f64, ds: f64, breaks: impl IntoIterator<Item = f64>) -> bool {
-    breaks.into_iter().any(|b| (x - b).abs() < ds * (1.0 + 1e-9))
+/// Whether a point at `x` along a leg sampled `ds` apart lies on one of the `blends`
+/// ((start, end), same origin as `x`) or within one segment of one.
+pub(crate) fn near_blend(x: f64, ds: f64, blends: impl IntoIterator<Item = (f64, f64)>) -> bool {
+    let d = ds * (1.0 + 1e-9);
+    blends.into_iter().any(|(a, b)| x > a - d && x < b + d)
 }
 
 /// The coverage path in joint space: q(s) sampled along every leg.
@@ -296,7 +298,7 @@ pub fn track_legs(
                         ddq: JointVector::zeros(),
                         tool,
                         dir: Vector3::zeros(),
-                        near_break: false,
+                        near_blend: false,
                     });
                 }
                 differentiate(&mut points[first..], ds, &[]);
@@ -599,7 +601,7 @@ fn track_line(
             ddq: JointVector::zeros(),
             tool: target,
             dir,
-            near_break: near_break(ds * i as f64, ds, leg.pieces.iter().skip(1).map(|p| p.s0)),
+            near_blend: near_blend(ds * i as f64, ds, leg.blend_spans()),
         });
         if i < n {
             *q += dq * ds; // predictor; the next sample's Newton steps correct the task part

@@ -195,6 +195,14 @@ impl Leg {
         self.kind.contact()
     }
 
+    /// Where the leg's blends start and end (m from its start).
+    pub(crate) fn blend_spans(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.pieces
+            .iter()
+            .filter(|p| p.kind == LegKind::Blend)
+            .map(|p| (p.s0, p.s0 + p.length()))
+    }
+
     /// Tool travel along the leg (m).
     pub(crate) fn length(&self) -> f64 {
         match self.pieces.last() {

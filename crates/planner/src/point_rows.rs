@@ -29,13 +29,14 @@ pub(crate) const TORQUE_USE: f64 = 0.9999;
 /// passes, verify at 9 interpolated points, and a hard stop near a singularity went 1.3e-6
 /// above the limit between samples.
 pub(crate) const STOP_TORQUE_USE: f64 = 0.999;
-/// Fraction of each actuator limit used, in the plan and in its stops, at points within one
-/// segment of a junction of a grind leg's pieces, where the path's third derivative jumps
-/// and the motion interpolated between samples swings more: on `stress.yaml` the samples'
-/// 99.99 % gave 330.15 N·m between them against 330 (4.5e-4 over).
-pub(crate) const JUNCTION_TORQUE_USE: f64 = 0.998;
+/// Fraction of each actuator limit used, in the plan and in its stops, on a grind leg's
+/// blends and within one segment of them, where the path curves and its third derivative
+/// jumps, so the motion interpolated between samples swings more: the samples' 99.99 % gave
+/// 330.15 N·m between them against 330 on `stress.yaml` (next to a junction) and 330.20 in
+/// a random scenario's tight turn (inside a blend).
+pub(crate) const BLEND_TORQUE_USE: f64 = 0.998;
 /// Extra guard on the critical lines at those points (percentage points).
-pub(crate) const JUNCTION_GUARD_PERCENT: f64 = 0.3;
+pub(crate) const BLEND_GUARD_PERCENT: f64 = 0.3;
 
 /// Constraints at one path point.
 #[derive(Debug, Clone, Copy)]
@@ -54,15 +55,15 @@ pub struct PointRows {
     pub(crate) wrench: Wrench,
     /// Tool velocity per unit ṡ: J_v(q)·q′.
     pub tool_dir: nalgebra::Vector3<f64>,
-    /// Within one segment of a junction of a grind leg's pieces.
-    pub(crate) near_break: bool,
+    /// On a blend or within one segment of one.
+    pub(crate) near_blend: bool,
 }
 
 impl PointRows {
     /// The fraction of the actuator limits the plan uses here.
     pub(crate) fn torque_use(&self) -> f64 {
-        if self.near_break {
-            JUNCTION_TORQUE_USE
+        if self.near_blend {
+            BLEND_TORQUE_USE
         } else {
             TORQUE_USE
         }
@@ -70,7 +71,7 @@ impl PointRows {
 
     /// The fraction its emergency stops use here.
     pub(crate) fn stop_torque_use(&self) -> f64 {
-        stop_torque_use(self.near_break)
+        stop_torque_use(self.near_blend)
     }
 
     /// The actuator rows at this point: |τ_i| ≤ `use_fraction`·effort_i for every joint with
@@ -101,11 +102,11 @@ impl PointRows {
     }
 }
 
-/// The fraction of the actuator limits a stop uses at a point (`near_break`: see
-/// [`PathPoint::near_break`]).
-pub(crate) fn stop_torque_use(near_break: bool) -> f64 {
-    if near_break {
-        JUNCTION_TORQUE_USE
+/// The fraction of the actuator limits a stop uses at a point (`near_blend`: see
+/// [`PathPoint::near_blend`]).
+pub(crate) fn stop_torque_use(near_blend: bool) -> f64 {
+    if near_blend {
+        BLEND_TORQUE_USE
     } else {
         STOP_TORQUE_USE
     }
@@ -291,7 +292,7 @@ impl<'a> RowContext<'a> {
     /// Rows at `p` under `wrench`; leaves `ws` at the point's forward kinematics.
     pub(crate) fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
         let robot = self.robot;
-        let guard = if p.near_break { JUNCTION_GUARD_PERCENT } else { 0.0 };
+        let guard = if p.near_blend { BLEND_GUARD_PERCENT } else { 0.0 };
         let condition = SupportCondition {
             polygon: self.polygon,
             line_percent: (self.lambda + guard).min(99.9),
@@ -306,13 +307,13 @@ impl<'a> RowContext<'a> {
                 self.actuators,
                 &zmp.torque,
                 (&p.dq, &p.ddq),
-                stop_torque_use(p.near_break),
+                stop_torque_use(p.near_blend),
             ),
             zmp,
             speed_cap: speed_cap(robot, self.tool_speed_m_s, &tool_dir, &p.dq),
             wrench,
             tool_dir,
-            near_break: p.near_break,
+            near_blend: p.near_blend,
         }
     }
 }

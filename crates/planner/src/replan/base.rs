@@ -144,11 +144,10 @@ impl Base {
         r
     }
 
-    /// Whether path position `s` of leg `leg` is within one segment of a junction of its
-    /// pieces (as the planner marked its points).
-    fn near_break(&self, leg: usize, s: f64) -> bool {
-        let breaks = self.plan.legs[leg].pieces.iter().skip(1).map(|p| p.s_start);
-        crate::joint_path::near_break(s, self.leg_ds[leg], breaks)
+    /// Whether path position `s` of leg `leg` is on a blend or within one segment of one
+    /// (as the planner marked its points).
+    fn near_blend(&self, leg: usize, s: f64) -> bool {
+        near_blend_of(&self.plan, leg, s, self.leg_ds[leg])
     }
 
     /// The path point at the state between two samples and its rows under `c`.
@@ -168,7 +167,7 @@ impl Base {
             ddq,
             tool,
             dir: Vector3::from(a.tool_velocity),
-            near_break: self.near_break(loc.leg, a.s + loc.off),
+            near_blend: self.near_blend(loc.leg, a.s + loc.off),
         };
         let w = if a.contact {
             self.wrench(c, loc.k, tool)
@@ -281,9 +280,8 @@ impl SampleRows {
         for (leg, r) in legs.iter().enumerate() {
             for i in r.clone() {
                 let s = &plan.samples[i];
-                let breaks = plan.legs[leg].pieces.iter().skip(1).map(|p| p.s_start);
                 let ds = leg_ds.get(leg).copied().unwrap_or(0.0);
-                let p = point_of(s, leg, crate::joint_path::near_break(s.s, ds, breaks));
+                let p = point_of(s, leg, near_blend_of(plan, leg, s.s, ds));
                 let w = model::wrench_at(s, Vector3::from(s.contact_point));
                 let row = rc.point_rows(&mut ws, &p, w);
                 // point_rows leaves ws at p's poses: the unit wrenches' torques there.
@@ -327,7 +325,18 @@ fn unit_torques(
 }
 
 /// A sample's path point (its q, q′, q″ and tool point as the plan has them).
-fn point_of(s: &Sample, leg: usize, near_break: bool) -> PathPoint {
+/// Whether position `s` of the plan's leg `leg` (sampled `ds` apart) is on one of its blends
+/// or within one segment of one.
+fn near_blend_of(plan: &Plan, leg: usize, s: f64, ds: f64) -> bool {
+    let blends = plan.legs[leg]
+        .pieces
+        .iter()
+        .filter(|p| p.kind == LegKind::Blend)
+        .map(|p| (p.s_start, p.s_end));
+    crate::joint_path::near_blend(s, ds, blends)
+}
+
+fn point_of(s: &Sample, leg: usize, near_blend: bool) -> PathPoint {
     let v = |x: &plan_format::JointValues| kinematics::joint_vector(x);
     PathPoint {
         s: s.s,
@@ -337,7 +346,7 @@ fn point_of(s: &Sample, leg: usize, near_break: bool) -> PathPoint {
         ddq: v(&s.d2q_ds2),
         tool: Vector3::from(s.tool_position),
         dir: Vector3::from(s.tool_velocity),
-        near_break,
+        near_blend,
     }
 }
 
