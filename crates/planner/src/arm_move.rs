@@ -124,7 +124,7 @@ fn try_lift(req: &MoveRequest, ws: &mut KinState, extra: f64) -> Result<Plan, Pl
         region_area_m2: 0.0,
         split_note: format!("arm move (retract {lift:.3} m)"),
         diagonal_steps: Vec::new(),
-        reversals: Vec::new(),
+        contact_stops: Vec::new(),
         start_q: req.from.q,
         reference_q: req.from.q,
     };

@@ -51,6 +51,59 @@ pub(crate) fn join_runs(legs: Vec<Leg>, tolerance: f64) -> Vec<Leg> {
     out
 }
 
+/// The passes a sub-path of `legs` (joined by [`join_runs`]) still reaches through a stop in
+/// contact, in travel order: where two contact legs of one sub-path meet, the pass entered
+/// there — a step's (the pass it leads to) or a stroke's; where the disc reverses along a
+/// pass, that pass if a step entered it just before (a short stroke to its end), else the
+/// pass of the next step (the finished pass retraced to where the step can run).
+pub(crate) fn contact_stops(legs: &[Leg]) -> Vec<usize> {
+    // Every leg's straight parts (a grind leg's pieces) as (leg, kind, pass), in order.
+    let mut parts: Vec<(usize, LegKind, Option<usize>)> = Vec::new();
+    let mut first_part = Vec::with_capacity(legs.len());
+    for (k, l) in legs.iter().enumerate() {
+        first_part.push(parts.len());
+        if l.pieces.is_empty() {
+            parts.push((k, l.kind, l.pass));
+        } else {
+            parts.extend(l.pieces.iter().map(|p| (k, p.kind, p.pass)));
+        }
+    }
+    let mut out = Vec::new();
+    for (k, w) in legs.windows(2).enumerate() {
+        let (a, b) = (&w[0], &w[1]);
+        let at_rest_in_contact = a.contact()
+            && b.contact()
+            && a.sub_path == b.sub_path
+            && (b.start - a.end).norm() < 1e-9;
+        if !at_rest_in_contact {
+            continue;
+        }
+        let j = first_part[k + 1];
+        let ((_, prev, p_pass), (_, next, n_pass)) = (parts[j - 1], parts[j]);
+        let entered = if prev == LegKind::Stroke && next == LegKind::Stroke && p_pass == n_pass {
+            let entered_before = j >= 2 && parts[j - 2].1 == LegKind::Step && parts[j - 2].2 == p_pass;
+            let next_step = parts[j..]
+                .iter()
+                .take_while(|(l, _, _)| legs[*l].contact() && legs[*l].sub_path == b.sub_path)
+                .find(|(_, kind, _)| *kind == LegKind::Step)
+                .and_then(|(_, _, pass)| *pass);
+            if entered_before {
+                p_pass
+            } else {
+                next_step.or(p_pass)
+            }
+        } else {
+            n_pass
+        };
+        if let Some(pass) = entered {
+            if !out.contains(&pass) {
+                out.push(pass);
+            }
+        }
+    }
+    out
+}
+
 /// Whether `next` continues the contact run ending with `last` without a stop.
 fn continues(last: &Leg, next: &Leg) -> bool {
     matches!(next.kind, LegKind::Stroke | LegKind::Step)

@@ -296,8 +296,10 @@ pub struct CoveragePath {
     /// Passes entered by a diagonal step (blended corners where neighbouring passes end at
     /// different heights).
     pub(crate) diagonal_steps: Vec<usize>,
-    /// Passes entered by a step that makes the disc reverse along a pass: a stop in contact.
-    pub(crate) reversals: Vec<usize>,
+    /// With blended corners, the passes entered where the disc would still stop in contact
+    /// (a reversal, a corner too sharp or between legs too short to blend): each is to be
+    /// entered by an air move instead.
+    pub(crate) contact_stops: Vec<usize>,
     /// IK seed at the path's first point.
     pub start_q: JointVector,
     /// Posture the redundancy is pulled towards all along.

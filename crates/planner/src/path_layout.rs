@@ -41,7 +41,6 @@ pub fn build_path(
         sub_paths: Vec::new(),
         start: None,
         diagonal_steps: Vec::new(),
-        reversals: Vec::new(),
     };
     for (g, (group, dir)) in groups.iter().enumerate() {
         let key = group[0];
@@ -63,11 +62,13 @@ pub fn build_path(
         layout.add(model, problem, ws, sub_path)?;
     }
     let (mut legs, sub_paths, start) = (layout.legs, layout.sub_paths, layout.start);
-    let (diagonal_steps, reversals) = (layout.diagonal_steps, layout.reversals);
+    let diagonal_steps = layout.diagonal_steps;
     legs.retain(|l| l.kind == LegKind::Transfer || l.length() > 1e-9);
     // The thesis's algorithm (appendix-a) times rest-to-rest legs: its corners stay stops.
+    let mut contact_stops = Vec::new();
     if problem.blended() {
         legs = crate::corners::join_runs(legs, problem.limits.corner_tolerance_m);
+        contact_stops = crate::corners::contact_stops(&legs);
     }
     if legs.is_empty() {
         let why: Vec<&str> = air.dropped.iter().map(|(_, w)| w.as_str()).collect();
@@ -96,7 +97,7 @@ pub fn build_path(
         region_area_m2,
         split_note,
         diagonal_steps,
-        reversals,
+        contact_stops,
         start_q: start_q.unwrap_or(probed.reference),
         reference_q: probed.reference,
     })
@@ -301,15 +302,13 @@ struct Layout<'a> {
     start: Option<(Vector2<f64>, JointVector)>,
     /// Passes entered by a diagonal step.
     diagonal_steps: Vec<usize>,
-    /// Passes entered by a step that makes the disc reverse along a pass.
-    reversals: Vec<usize>,
 }
 
 impl Layout<'_> {
     /// How many steps of a zigzag over `passes` (its first running up if `first_up`) make
     /// the disc reverse along a pass: neighbours ending at different heights where no
     /// diagonal step can join them.
-    fn reversals(&self, problem: &Problem, passes: &[usize], first_up: bool) -> usize {
+    fn reversal_count(&self, problem: &Problem, passes: &[usize], first_up: bool) -> usize {
         let (mut up, mut prev, mut count): (bool, Option<(f64, f64)>, usize) = (first_up, None, 0);
         for &k in passes {
             let p = &self.passes[k];
@@ -385,7 +384,8 @@ impl Layout<'_> {
         let first_leg = self.legs.len();
         // Where corners blend, the zigzag starts down if that makes fewer reversals (stops).
         let mut up = !(problem.blended()
-            && self.reversals(problem, sp.passes, false) < self.reversals(problem, sp.passes, true));
+            && self.reversal_count(problem, sp.passes, false)
+                < self.reversal_count(problem, sp.passes, true));
         let mut prev_end: Option<(f64, f64)> = None;
         let mut prev_pass = 0;
         for &k in sp.passes {
@@ -415,9 +415,6 @@ impl Layout<'_> {
                     // further. (A diagonal step could cut through unworkable ground; with
                     // stops at the corners these reversals cost nothing more.)
                     let a_step = if up { pa.max(from) } else { pa.min(from) };
-                    if (a_step - pa).abs() > 1e-9 || (a_step - from).abs() > 1e-9 {
-                        self.reversals.push(k);
-                    }
                     if (a_step - pa).abs() > 1e-9 {
                         let stroke = (point(pc, pa), point(pc, a_step), LegKind::Stroke);
                         self.legs.push(pass_leg(stroke, prev_pass));

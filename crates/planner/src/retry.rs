@@ -90,10 +90,10 @@ fn attempt(
         }
         other => other.map_err(|e| Retry::Fatal(e.into()))?,
     };
-    // With blended corners a reversal would be the only stop in contact: enter that pass by
-    // an air move instead, unless none reaches it.
+    // With blended corners, a pass reached only through a stop in contact is entered by an
+    // air move instead, unless none reaches it.
     let reversal = cov
-        .reversals
+        .contact_stops
         .iter()
         .find(|p| !air.splits.contains(p) && !air.unsplittable.contains(p));
     if let (true, Some(&pass)) = (problem.blended(), reversal) {
