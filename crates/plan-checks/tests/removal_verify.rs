@@ -346,7 +346,13 @@ const EVEN: [(&str, &str); 2] = [
 
 #[test]
 fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
-    for name in ["wall.yaml", "ceiling.yaml", "ground.yaml", "wall-v2.yaml"] {
+    for name in [
+        "wall.yaml",
+        "ceiling.yaml",
+        "ground.yaml",
+        "wall-v2.yaml",
+        "stress.yaml",
+    ] {
         let plan = planned(name, &EVEN);
         assert!(
             plan.legs.iter().any(|l| l.kind == LegKind::Grind && !l.pieces.is_empty()),
@@ -358,7 +364,7 @@ fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
         let f = rep.removal.as_ref().unwrap().figures.as_ref().unwrap();
         let (cleared, over) = (f.cleared_m2 / f.region_m2, f.over_m2 / f.region_m2);
         // Measured (verify's raster): wall 97.6 / 1.3 %, ceiling 96.3 / 1.8 %, ground
-        // 96.6 / 5.9 %, wall-v2 93.7 / 0.9 % cleared / over.
+        // 96.6 / 5.9 %, wall-v2 93.7 / 0.9 %, stress 98.9 / 4.3 % cleared / over.
         assert!(cleared > 0.93, "{name}: cleared {cleared}");
         if name == "wall.yaml" {
             assert!(cleared >= 0.95 && over <= 0.03, "{name}: {cleared} / {over}");
