@@ -280,6 +280,19 @@ pub fn track_legs(
         let first = points.len();
         let (ds, len) = match leg.joint_target {
             Some(goal) => {
+                // The goal settled onto the next leg's first task point as that leg's tracking
+                // will settle it, so that the junction's q is the same bit for bit (the goal
+                // was solved to a looser tolerance: 2.3e-7 rad apart on stress.yaml).
+                let goal = match legs.get(li + 1) {
+                    Some(next) if next.joint_target.is_none() => {
+                        let mut settled = goal;
+                        match onto_task(&tracker, ws, &mut settled, &next.at(0.0).0) {
+                            Some((true, _)) => settled,
+                            _ => goal,
+                        }
+                    }
+                    _ => goal,
+                };
                 // Straight in joint space: s advances by the joint distance (max-norm, rad).
                 let len = (goal - q).amax().max(1e-9);
                 let n = ((len / JOINT_STEP_RAD).ceil() as usize).max(4);
@@ -287,7 +300,12 @@ pub fn track_legs(
                 let start = q;
                 for i in 0..=n {
                     let at = s0 + ds * i as f64;
-                    let qi = start + (goal - start) * (i as f64 / n as f64);
+                    // The last point is the goal itself (start + (goal − start) rounds).
+                    let qi = if i == n {
+                        goal
+                    } else {
+                        start + (goal - start) * (i as f64 / n as f64)
+                    };
                     forward_kinematics(robot, ws, &qi);
                     let tool = ws.tool_pose(robot).translation.vector;
                     points.push(PathPoint {
@@ -528,6 +546,30 @@ struct Line<'a> {
     ds: f64,
 }
 
+/// Newton onto the task at `target` from `q` (minimum-norm steps keep the null-space
+/// coordinate): whether it converged within 30 steps, and the inverse of its last step (none
+/// if `q` was on the task already); `None` where the Jacobian is singular.
+fn onto_task(
+    tracker: &Tracker,
+    ws: &mut KinState,
+    q: &mut JointVector,
+    target: &Vector3<f64>,
+) -> Option<(bool, Option<TaskInverse>)> {
+    let robot = tracker.robot;
+    let mut last_inv = None;
+    for _ in 0..30 {
+        forward_kinematics(robot, ws, q);
+        let e = task_error(robot, &tracker.tool_axis, ws, target);
+        if e.amax() < 1e-11 {
+            return Some((true, last_inv));
+        }
+        let inv = TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION)?;
+        *q += inv.solve(&e);
+        last_inv = Some(inv);
+    }
+    Some((false, last_inv))
+}
+
 /// Samples a straight Cartesian leg from the current `q`, appending to `points`.
 fn track_line(
     tracker: &Tracker,
@@ -554,21 +596,7 @@ fn track_line(
             at_m: at,
             tool: target.into(),
         };
-        // Newton onto the task (minimum-norm steps keep the null-space coordinate).
-        let mut converged = false;
-        let mut last_inv = None;
-        for _ in 0..30 {
-            forward_kinematics(robot, ws, q);
-            let e = task_error(robot, &tracker.tool_axis, ws, &target);
-            if e.amax() < 1e-11 {
-                converged = true;
-                break;
-            }
-            let inv =
-                TaskInverse::at_pose(robot, ws, TaskInverse::REGULARISATION).ok_or_else(lost)?;
-            *q += inv.solve(&e);
-            last_inv = Some(inv);
-        }
+        let (converged, last_inv) = onto_task(tracker, ws, q, &target).ok_or_else(lost)?;
         if !converged {
             forward_kinematics(robot, ws, q);
             if task_error(robot, &tracker.tool_axis, ws, &target).amax() > 1e-9 {

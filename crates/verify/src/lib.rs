@@ -309,6 +309,10 @@ fn verify_loaded(c: Checker, plan: &Plan) -> Result<VerifyReport, VerifyError> {
     };
     let Passes { mut rep, worst, .. } = passes;
     check_legs(plan, trajectory, &mut rep);
+    check_joins(trajectory, &mut rep);
+    if plan.resampled_rate_hz.is_some() {
+        check_joins(&plan.samples, &mut rep);
+    }
     // Rests and removal depend on the motion alone, not on a band corner's wrench.
     if !rep.corner_pass {
         rep.on_knots = plan.resampled_rate_hz.is_some();
@@ -326,6 +330,27 @@ fn verify_loaded(c: Checker, plan: &Plan) -> Result<VerifyReport, VerifyError> {
     rep.worst_stop_s_long = evaluated(worst.stop.s_long);
     rep.worst_stop_s_lat = evaluated(worst.stop.s_lat);
     Ok(rep)
+}
+
+/// Two samples at one instant (a leg junction) hold the same joint positions and speeds bit
+/// for bit: a controller switching legs there must see no step, however small.
+fn check_joins(samples: &[Sample], rep: &mut VerifyReport) {
+    for (k, w) in samples.windows(2).enumerate() {
+        let (a, b) = (&w[0], &w[1]);
+        if a.t != b.t {
+            continue;
+        }
+        let step = a
+            .q
+            .iter()
+            .zip(b.q.iter())
+            .chain(a.qd.iter().zip(b.qd.iter()))
+            .map(|(x, y)| if x == y { 0.0 } else { (x - y).abs().max(f64::MIN_POSITIVE) })
+            .fold(0.0, f64::max);
+        if step > 0.0 {
+            rep.flag("join-step", k + 1, b.t, step, 0.0);
+        }
+    }
 }
 
 /// A resampled plan's samples are at t = k / rate, the last one at the trajectory's end
