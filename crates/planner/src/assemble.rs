@@ -119,7 +119,13 @@ pub(crate) fn sample_with(
         stop,
     } = *at;
     let (sd, sdd) = (x.sqrt(), u);
-    let qd = p.dq * sd;
+    // At rest q̇ is +0 in every entry (q′·0 would be −0 where q′ < 0): the two samples of
+    // a leg junction are then the same bit for bit.
+    let qd = if sd == 0.0 {
+        JointVector::zeros()
+    } else {
+        p.dq * sd
+    };
     let qdd = p.dq * sdd + p.ddq * (sd * sd);
     let terms = r.zmp.terms_at(sdd, sd * sd);
     let zmp = terms.zmp();
