@@ -159,18 +159,10 @@ fn write_coverage_and_time(o: &mut String, r: &job::JobReport) {
 /// over, and the job's time per cleared m².
 fn write_removal(o: &mut String, r: &job::JobReport) {
     let m = &r.coverage.removal;
-    let pct = |a: f64| 100.0 * a / m.region_m2.max(f64::MIN_POSITIVE);
     let _ = writeln!(
         o,
-        "  removal         cleared {:.1} % (≥ {}), under {:.1} %, untouched {:.1} %, over {:.1} % (> {}); p95 {:.2}, peak {:.2} ({} model, {} pieces)",
-        pct(m.cleared_m2),
-        m.min,
-        pct(m.under_m2),
-        pct(m.untouched_m2),
-        pct(m.over_m2),
-        m.max,
-        m.p95,
-        m.peak,
+        "  removal         {} ({} model, {} pieces)",
+        m.figures_line(),
         m.influence.name(),
         m.pieces.len()
     );

@@ -178,18 +178,10 @@ fn write_removal(o: &mut String, p: &Plan) {
     let Some(r) = &p.summary.removal else {
         return;
     };
-    let pct = |a: f64| 100.0 * a / r.region_m2.max(f64::MIN_POSITIVE);
     let _ = writeln!(
         o,
-        "  removal         cleared {:.1} % (≥ {}), under {:.1} %, untouched {:.1} %, over {:.1} % (> {}); p95 {:.2}, peak {:.2} ({} model)",
-        pct(r.cleared_m2),
-        r.min,
-        pct(r.under_m2),
-        pct(r.untouched_m2),
-        pct(r.over_m2),
-        r.max,
-        r.p95,
-        r.peak,
+        "  removal         {} ({} model)",
+        r.figures_line(),
         r.influence.name()
     );
     if r.cleared_m2 > 0.0 {

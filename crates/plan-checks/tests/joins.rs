@@ -24,17 +24,12 @@ fn steps(plan: &Plan) -> Vec<(usize, f64)> {
         .collect()
 }
 
-/// The blended settings of the even-grinding layout.
-const EVEN: [(&str, &str); 2] = [
-    ("limits:", "limits:\n  corner_tolerance_m: 0.01"),
-    ("\nregion:", "\nregion:\n  overrun_m: auto"),
-];
 
 #[test]
 fn every_junction_of_plans_and_their_replans_is_exact() {
     let mut junctions = 0;
     for name in common::EXAMPLES.iter().copied().chain(["wall-polygon.yaml"]) {
-        for edit in [&[][..], &EVEN[..]] {
+        for edit in [&[][..], &common::EVEN[..]] {
             let plan = common::scenario(name, edit)
                 .solve()
                 .map(planner::Trajectory::into_plan)

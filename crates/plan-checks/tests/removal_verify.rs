@@ -338,11 +338,6 @@ fn a_summary_that_inflates_its_pieces_is_flagged() {
     assert!(kinds(&rep).contains(&"removal-pieces"), "{:?}", kinds(&rep));
 }
 
-/// The even-grinding settings: corners blended within 1 cm, the disc past the open edges.
-const EVEN: [(&str, &str); 2] = [
-    ("limits:", "limits:\n  corner_tolerance_m: 0.01"),
-    ("\nregion:", "\nregion:\n  overrun_m: auto"),
-];
 
 #[test]
 fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
@@ -353,7 +348,7 @@ fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
         "wall-v2.yaml",
         "stress.yaml",
     ] {
-        let plan = planned(name, &EVEN);
+        let plan = planned(name, &common::EVEN);
         assert!(
             plan.legs.iter().any(|l| l.kind == LegKind::Grind && !l.pieces.is_empty()),
             "{name}: no grind leg"

@@ -113,6 +113,23 @@ impl RemovalSummary {
     pub fn over_percent(&self) -> f64 {
         percent(self.over_m2, self.region_m2)
     }
+
+    /// The figures in one line, as the CLI prints them: "cleared 79.1 % (≥ 0.75), under
+    /// 16.1 %, untouched 4.8 %, over 12.2 % (> 1.5); p95 1.85, peak 2.32".
+    pub fn figures_line(&self) -> String {
+        let of = |a: f64| percent(a, self.region_m2);
+        format!(
+            "cleared {:.1} % (≥ {}), under {:.1} %, untouched {:.1} %, over {:.1} % (> {}); p95 {:.2}, peak {:.2}",
+            of(self.cleared_m2),
+            self.min,
+            of(self.under_m2),
+            of(self.untouched_m2),
+            of(self.over_m2),
+            self.max,
+            self.p95,
+            self.peak
+        )
+    }
 }
 
 fn percent(a: f64, of: f64) -> f64 {

@@ -14,6 +14,13 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// Edits for a bundled example giving the even-grinding settings: corners blended within
+/// 1 cm, the disc past the open edges.
+pub const EVEN: [(&str, &str); 2] = [
+    ("limits:", "limits:\n  corner_tolerance_m: 0.01"),
+    ("\nregion:", "\nregion:\n  overrun_m: auto"),
+];
+
 /// A bundled example's text with its robot path made absolute, edited by `edit`.
 pub fn example_text(name: &str, edit: &[(&str, &str)]) -> String {
     let mut t = std::fs::read_to_string(root().join("examples").join(name)).unwrap();
