@@ -281,8 +281,9 @@ pub fn track_legs(
         let (ds, len) = match leg.joint_target {
             Some(goal) => {
                 // The goal settled onto the next leg's first task point as that leg's tracking
-                // will settle it, so that the junction's q is the same bit for bit (the goal
-                // was solved to a looser tolerance: 2.3e-7 rad apart on stress.yaml).
+                // will settle it, so that the junction's q is the same bit for bit (the air
+                // move's own goal was 2.3e-7 rad from where those Newton steps took it on
+                // stress.yaml).
                 let goal = match legs.get(li + 1) {
                     Some(next) if next.joint_target.is_none() => {
                         let mut settled = goal;
