@@ -261,3 +261,28 @@ fn knots_and_rest_instants_round_trip_through_the_file() {
     assert_eq!(again.knots, plan.samples);
     assert_eq!(again.samples, resampled(&plan, 250.0).samples);
 }
+
+/// A resampled plan is replanned from its knots: the same remainder as the plan it was
+/// resampled from, bit for bit; without knots it is a typed error saying so.
+#[test]
+fn a_resampled_plan_replans_from_its_knots() {
+    use planner::replan::{Base, Changes, From, ReplanError};
+    let plan = planned("wall.yaml");
+    let r = resampled(&plan, 250.0);
+    let changes = Changes {
+        normal_force_n: Some(100.0),
+        ..Default::default()
+    };
+    let (own, from_knots) = (Base::new(&plan).unwrap(), Base::new(&r).unwrap());
+    for at in [1.0, 12.345, 30.0] {
+        let a = own.replan(From::At(at), &changes).unwrap().into_plan();
+        let b = from_knots.replan(From::At(at), &changes).unwrap().into_plan();
+        assert_eq!(a.samples.len(), b.samples.len(), "at {at}");
+        for (x, y) in a.samples.iter().zip(&b.samples) {
+            assert_eq!((x.t, &x.q, &x.qd), (y.t, &y.q, &y.qd), "at {at}");
+        }
+    }
+    let mut bare = r.clone();
+    bare.knots.clear();
+    assert!(matches!(Base::new(&bare), Err(ReplanError::Resampled)));
+}

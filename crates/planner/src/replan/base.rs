@@ -68,7 +68,8 @@ impl Base {
             return Err(ReplanError::Mode);
         }
         if plan.resampled_rate_hz.is_some() {
-            return Err(ReplanError::Resampled);
+            // Replanned from its knots: the planner's own samples it was resampled from.
+            return Base::with_model(model, &knots_plan(plan)?);
         }
         let ctx = model::Ctx::new(model, plan)?;
         let actuators = ActuatorLimits::of(&ctx.robot);
@@ -188,6 +189,34 @@ impl Base {
             lambda: c.lambda_rows(),
         }
     }
+}
+
+/// A resampled plan as the planner made it: its knots as the samples, each leg's range over
+/// them.
+fn knots_plan(plan: &Plan) -> Result<Plan, ReplanError> {
+    if plan.knots.is_empty() {
+        return Err(ReplanError::Resampled);
+    }
+    let mut legs = plan.legs.clone();
+    let mut k = 0;
+    for (i, leg) in legs.iter_mut().enumerate() {
+        let first = k;
+        while k < plan.knots.len() && plan.knots[k].leg == i {
+            k += 1;
+        }
+        (leg.first_sample, leg.end_sample) = (first, k);
+    }
+    if k != plan.knots.len() {
+        return Err(ReplanError::Inconsistent(format!(
+            "knot {k} is on leg {} out of order",
+            plan.knots[k].leg
+        )));
+    }
+    let mut own = plan.clone();
+    own.samples = std::mem::take(&mut own.knots);
+    own.resampled_rate_hz = None;
+    own.legs = legs;
+    Ok(own)
 }
 
 /// Each leg's sample range and segment length, checked to tile the samples.

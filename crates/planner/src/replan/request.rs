@@ -49,10 +49,10 @@ pub enum ReplanError {
     #[error(transparent)]
     Load(#[from] model::ModelError),
     /// The plan was made in the appendix-a mode.
-    #[error("only optimal-mode plans can be replanned")]
+    #[error("an appendix-a plan cannot be replanned: its legs are timed rest to rest by the thesis's per-segment Δt, not by the rows a replan rebuilds; plan the scenario again with mode: optimal")]
     Mode,
-    /// The plan is a resampled copy, not the planner's own.
-    #[error("the plan was resampled (--rate); replan the planner's own plan")]
+    /// The plan is a resampled copy without the planner's samples (its knots) to replan from.
+    #[error("the plan was resampled (--rate) and has no knots to replan from; replan the planner's own plan")]
     Resampled,
     /// The plan's legs and samples do not match: how.
     #[error("the plan's legs and samples disagree: {0}")]
