@@ -242,7 +242,8 @@ mod tests {
             let near = cut.iter().any(|(a, b)| {
                 let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
                 let len2 = dx * dx + dy * dy;
-                let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2.max(1e-18)).clamp(0.0, 1.0);
+                let t =
+                    (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2.max(1e-18)).clamp(0.0, 1.0);
                 (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy) <= RUN_TOLERANCE_M + 1e-12
             });
             assert!(near, "{p:?} is off every run");

@@ -24,11 +24,14 @@ fn steps(plan: &Plan) -> Vec<(usize, f64)> {
         .collect()
 }
 
-
 #[test]
 fn every_junction_of_plans_and_their_replans_is_exact() {
     let mut junctions = 0;
-    for name in common::EXAMPLES.iter().copied().chain(["wall-polygon.yaml"]) {
+    for name in common::EXAMPLES
+        .iter()
+        .copied()
+        .chain(["wall-polygon.yaml"])
+    {
         for edit in [&[][..], &common::EVEN[..]] {
             let plan = common::scenario(name, edit)
                 .solve()

@@ -338,7 +338,6 @@ fn a_summary_that_inflates_its_pieces_is_flagged() {
     assert!(kinds(&rep).contains(&"removal-pieces"), "{:?}", kinds(&rep));
 }
 
-
 #[test]
 fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
     for name in [
@@ -350,7 +349,9 @@ fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
     ] {
         let plan = planned(name, &common::EVEN);
         assert!(
-            plan.legs.iter().any(|l| l.kind == LegKind::Grind && !l.pieces.is_empty()),
+            plan.legs
+                .iter()
+                .any(|l| l.kind == LegKind::Grind && !l.pieces.is_empty()),
             "{name}: no grind leg"
         );
         let rep = verify::verify(&plan).unwrap();
@@ -362,7 +363,10 @@ fn blended_plans_rest_only_where_they_land_and_the_demo_wall_grinds_evenly() {
         // 96.6 / 5.9 %, wall-v2 93.7 / 0.9 %, stress 98.9 / 4.3 % cleared / over.
         assert!(cleared > 0.93, "{name}: cleared {cleared}");
         if name == "wall.yaml" {
-            assert!(cleared >= 0.95 && over <= 0.03, "{name}: {cleared} / {over}");
+            assert!(
+                cleared >= 0.95 && over <= 0.03,
+                "{name}: {cleared} / {over}"
+            );
         }
     }
 }

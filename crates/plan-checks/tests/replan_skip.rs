@@ -204,7 +204,7 @@ fn a_skip_off_a_stroke_or_without_the_scenario_is_refused() {
     let l = &old.legs[air];
     let t = 0.5 * (l.start_t.unwrap() + l.end_t.unwrap());
     match base.replan_skipping(&sc.model, &sc.problem, From::At(t), &skip(Skip::NextPass)) {
-        Err(ReplanError::Skip(why)) => assert!(why.contains("only a stroke"), "{why}"),
+        Err(ReplanError::Skip(why)) => assert!(why.contains("can be skipped"), "{why}"),
         other => panic!("{other:?}"),
     }
     match base.replan(From::At(1.0), &skip(Skip::NextPass)) {
@@ -223,20 +223,121 @@ fn a_skip_off_a_stroke_or_without_the_scenario_is_refused() {
     }
 }
 
-/// Random instants on the strokes of every bundled plan, each skip kind, with a changed
-/// force now and then: each gives a spliced plan verify accepts, or a typed refusal.
+/// The demo wall with blended corners (one grind leg per sub-path): skipping to the next
+/// pass from the middle of stroke 0 brakes on the grind leg, lifts off and lands on the same
+/// leg at the start of stroke 1; only the rest of stroke 0 is skipped. Skipping the
+/// sub-path goes on with the next one; verify accepts both and notices a hidden skip.
+#[test]
+fn a_blended_plan_skips_within_its_grind_leg() {
+    let sc = common::scenario("wall.yaml", &common::EVEN);
+    let old = sc.solve().map(planner::Trajectory::into_plan).unwrap();
+    assert_eq!(old.legs[0].kind, LegKind::Grind);
+    let pieces = &old.legs[0].pieces;
+    let strokes: Vec<_> = pieces
+        .iter()
+        .filter(|p| p.kind == LegKind::Stroke)
+        .collect();
+    let base = Base::new(&old).unwrap();
+    // Halfway along stroke 0.
+    let mid = 0.5 * (strokes[0].s_start + strokes[0].s_end);
+    let k = old.samples.partition_point(|p| p.s < mid);
+    let r = match base.replan_skipping(
+        &sc.model,
+        &sc.problem,
+        From::At(old.samples[k].t),
+        &skip(Skip::NextPass),
+    ) {
+        Ok(ReplanOutcome::Safe(r)) => r,
+        other => panic!("{other:?}"),
+    };
+    let new = &r.plan;
+    let rep = verify::verify_splice(&old, new).unwrap();
+    assert!(
+        rep.ok(),
+        "{:?} {:?}",
+        rep.problems,
+        rep.report.violations.first()
+    );
+    let map = &new.replan.as_ref().unwrap().legs_of_original;
+    let again = map.iter().rposition(|m| *m == Some(0)).unwrap();
+    assert!(
+        again > 1 && map[1..again].iter().all(Option::is_none),
+        "{map:?}"
+    );
+    // It lands on the first sample of stroke 1 and keeps the grind leg's later pieces.
+    let landing = &new.samples[new.legs[again].first_sample];
+    assert!(landing.s >= strokes[1].s_start && landing.s < strokes[1].s_start + 1e-3);
+    assert_eq!(landing.sd, 0.0);
+    assert_eq!(new.legs[again].pieces[0].kind, LegKind::Stroke);
+    assert_eq!(new.legs[again].pieces[0].pass, strokes[1].pass);
+    // Skipped: the rest of stroke 0 from where it came to rest, times the spacing.
+    let cut = &new.samples[new.legs[0].end_sample - 1];
+    assert_eq!(cut.sd, 0.0);
+    let end0 = old.samples.partition_point(|p| p.s <= strokes[0].s_end) - 1;
+    let length = (nalgebra::Vector3::from(old.samples[end0].tool_position)
+        - nalgebra::Vector3::from(cut.tool_position))
+    .norm();
+    let spacing = old.path.disc_diameter_m - old.path.overlap_m;
+    assert!(
+        (skipped_area(new) - length * spacing).abs() < 1e-12,
+        "{}",
+        skipped_area(new)
+    );
+    let mut hidden = new.clone();
+    hidden.uncovered.retain(|u| u.reason != Exclusion::Skipped);
+    let rep = verify::verify_splice(&old, &hidden).unwrap();
+    assert!(
+        rep.problems.iter().any(|p| p.contains("skipped")),
+        "{:?}",
+        rep.problems
+    );
+    // The sub-path: every stroke piece after the rest is skipped, the plan goes on with the
+    // next grind leg.
+    let sub = base
+        .replan_skipping(
+            &sc.model,
+            &sc.problem,
+            From::At(old.samples[k].t),
+            &skip(Skip::NextSubPath),
+        )
+        .unwrap();
+    let sub = &sub.replanned().plan;
+    let rep = verify::verify_splice(&old, sub).unwrap();
+    assert!(
+        rep.ok(),
+        "{:?} {:?}",
+        rep.problems,
+        rep.report.violations.first()
+    );
+    let skipped = sub
+        .uncovered
+        .iter()
+        .filter(|u| u.reason == Exclusion::Skipped)
+        .count();
+    assert_eq!(skipped, strokes.len());
+    let map = &sub.replan.as_ref().unwrap().legs_of_original;
+    assert!(map
+        .iter()
+        .flatten()
+        .any(|&l| l > 0 && old.legs[l].kind == LegKind::Grind));
+}
+
+/// Random instants on the strokes (or grind legs) of every bundled plan, as it is and with
+/// blended corners, each skip kind, with a changed force now and then: each gives a spliced
+/// plan verify accepts, or a typed refusal.
 #[test]
 fn random_skips_verify_or_say_why() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(15);
     let (mut ok, mut refused) = (0, 0);
-    for name in common::EXAMPLES {
-        let sc = common::scenario(name, &[]);
+    let edits: [&[(&str, &str)]; 2] = [&[], &common::EVEN];
+    for (name, edit) in common::EXAMPLES.iter().flat_map(|n| edits.map(|e| (n, e))) {
+        let sc = common::scenario(name, edit);
         let old = sc.solve().map(planner::Trajectory::into_plan).unwrap();
         let base = Base::new(&old).unwrap();
         let strokes: Vec<usize> = (0..old.legs.len())
-            .filter(|&l| old.legs[l].kind == LegKind::Stroke)
+            .filter(|&l| matches!(old.legs[l].kind, LegKind::Stroke | LegKind::Grind))
             .collect();
-        for _ in 0..6 {
+        for _ in 0..4 {
             let l = &old.legs[strokes[rng.gen_range(0..strokes.len())]];
             let t = rng.gen_range(l.start_t.unwrap()..l.end_t.unwrap());
             let mut changes = skip(if rng.gen_bool(0.5) {
@@ -282,5 +383,6 @@ fn random_skips_verify_or_say_why() {
         }
     }
     eprintln!("random skips: {ok} planned and verified, {refused} refused with a reason");
-    assert!(ok >= 20, "{ok} of 30");
+    let draws = 2 * 4 * common::EXAMPLES.len();
+    assert!(ok >= draws * 2 / 3, "{ok} of {draws}");
 }

@@ -276,7 +276,10 @@ fn a_resampled_plan_replans_from_its_knots() {
     let (own, from_knots) = (Base::new(&plan).unwrap(), Base::new(&r).unwrap());
     for at in [1.0, 12.345, 30.0] {
         let a = own.replan(From::At(at), &changes).unwrap().into_plan();
-        let b = from_knots.replan(From::At(at), &changes).unwrap().into_plan();
+        let b = from_knots
+            .replan(From::At(at), &changes)
+            .unwrap()
+            .into_plan();
         assert_eq!(a.samples.len(), b.samples.len(), "at {at}");
         for (x, y) in a.samples.iter().zip(&b.samples) {
             assert_eq!((x.t, &x.q, &x.qd), (y.t, &y.q, &y.qd), "at {at}");

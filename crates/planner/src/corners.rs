@@ -17,7 +17,12 @@ const MAX_TURN_RAD: f64 = 160.0 * std::f64::consts::PI / 180.0;
 /// by a blend rather than stopped at.
 pub(crate) fn blendable(a: [f64; 2], b: [f64; 2]) -> bool {
     let (na, nb) = (a[0].hypot(a[1]), b[0].hypot(b[1]));
-    na > 0.0 && nb > 0.0 && ((a[0] * b[0] + a[1] * b[1]) / (na * nb)).clamp(-1.0, 1.0).acos() < MAX_TURN_RAD
+    na > 0.0
+        && nb > 0.0
+        && ((a[0] * b[0] + a[1] * b[1]) / (na * nb))
+            .clamp(-1.0, 1.0)
+            .acos()
+            < MAX_TURN_RAD
 }
 /// Shortest straight leg a blend may round a corner of (m): a blend squeezed into a shorter
 /// one curves so tightly that neither the samples nor the stops along it resolve it (a
@@ -81,7 +86,8 @@ pub(crate) fn contact_stops(legs: &[Leg]) -> Vec<usize> {
         let j = first_part[k + 1];
         let ((_, prev, p_pass), (_, next, n_pass)) = (parts[j - 1], parts[j]);
         let entered = if prev == LegKind::Stroke && next == LegKind::Stroke && p_pass == n_pass {
-            let entered_before = j >= 2 && parts[j - 2].1 == LegKind::Step && parts[j - 2].2 == p_pass;
+            let entered_before =
+                j >= 2 && parts[j - 2].1 == LegKind::Step && parts[j - 2].2 == p_pass;
             let next_step = parts[j..]
                 .iter()
                 .take_while(|(l, _, _)| legs[*l].contact() && legs[*l].sub_path == b.sub_path)

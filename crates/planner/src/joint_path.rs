@@ -56,6 +56,7 @@ pub(crate) fn near_blend(x: f64, ds: f64, blends: impl IntoIterator<Item = (f64,
 }
 
 /// The coverage path in joint space: q(s) sampled along every leg.
+#[derive(Default)]
 pub struct JointPath {
     /// Every leg's points in path order.
     pub points: Vec<PathPoint>,
@@ -69,7 +70,7 @@ pub struct JointPath {
 /// Why the coverage path could not be tracked in joint space. Every variant says where:
 /// `at_m` is the arc length along the whole path (m), `tool` the tool's position there (m,
 /// world frame).
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum JointPathError {
     /// A joint would leave its range.
     #[error("the joint path leaves the range of joint '{joint}' at {at_m:.3} m along the path (tool at {tool:?})")]
@@ -255,6 +256,38 @@ pub fn track_legs(
     cancel: &AtomicBool,
     mut on_leg: impl FnMut(usize, &[PathPoint]),
 ) -> Result<JointPath, (usize, JointPathError)> {
+    let on_leg = |first: usize, points: &[PathPoint], _: f64, _: f64| on_leg(first, points);
+    track_legs_after(
+        model,
+        problem,
+        ws,
+        to_track,
+        KnownLegs::default(),
+        cancel,
+        on_leg,
+    )
+}
+
+/// The first legs of a path, tracked already (by an earlier attempt whose legs were the same
+/// up to there): their points, ranges and segment lengths, and the arc length after them.
+#[derive(Default)]
+pub(crate) struct KnownLegs {
+    pub(crate) path: JointPath,
+    pub(crate) s_end: f64,
+}
+
+/// [`track_legs`] after the legs `known` holds (the same points as tracking them again),
+/// handing `on_leg` each leg's first index, points, segment length and the arc length at its
+/// end.
+pub(crate) fn track_legs_after(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    to_track: LegsToTrack,
+    known: KnownLegs,
+    cancel: &AtomicBool,
+    mut on_leg: impl FnMut(usize, &[PathPoint], f64, f64),
+) -> Result<JointPath, (usize, JointPathError)> {
     let LegsToTrack {
         legs,
         start_q,
@@ -268,12 +301,14 @@ pub fn track_legs(
         reference: *reference,
         names: robot.joint_names().collect(),
     };
-    let mut points = Vec::new();
-    let mut leg_ranges = Vec::new();
-    let mut leg_ds = Vec::new();
-    let mut q = *start_q;
-    let mut s0 = 0.0;
-    for (li, leg) in legs.iter().enumerate() {
+    let JointPath {
+        mut points,
+        mut leg_ranges,
+        mut leg_ds,
+    } = known.path;
+    let mut q = points.last().map_or(*start_q, |p| p.q);
+    let mut s0 = known.s_end;
+    for (li, leg) in legs.iter().enumerate().skip(leg_ranges.len()) {
         if cancel.load(Ordering::Relaxed) {
             return Err((li, JointPathError::Cancelled));
         }
@@ -358,10 +393,10 @@ pub fn track_legs(
                 }
             }
         };
-        on_leg(first, &points[first..]);
+        s0 += len;
+        on_leg(first, &points[first..], ds, s0);
         leg_ranges.push(first..points.len());
         leg_ds.push(ds);
-        s0 += len;
     }
     Ok(JointPath {
         points,
@@ -458,7 +493,11 @@ fn differentiate(pts: &mut [PathPoint], ds: f64, breaks: &[f64]) {
         let x = i as f64 * ds;
         let k = breaks.partition_point(|&b| b <= x + 1e-12);
         let (a, b) = (
-            if k == 0 { f64::NEG_INFINITY } else { breaks[k - 1] },
+            if k == 0 {
+                f64::NEG_INFINITY
+            } else {
+                breaks[k - 1]
+            },
             breaks.get(k).copied().unwrap_or(f64::INFINITY),
         );
         let lo = ((a / ds - 1e-9).ceil().max(0.0) as usize).min(m - 1);

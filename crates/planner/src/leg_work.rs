@@ -13,9 +13,10 @@ use crate::point_rows::{wrench_under, PointRows, RowContext};
 use crate::problem::Problem;
 
 /// What a worker found on one leg.
+#[derive(Clone)]
 pub(crate) struct LegRows {
     pub(crate) first: usize,
-    pub(crate) rows: Vec<PointRows>,
+    pub(crate) rows: std::sync::Arc<[PointRows]>,
     /// The first collision along the leg.
     pub(crate) collision: Option<JointPathError>,
     pub(crate) clearance: LegClearance,

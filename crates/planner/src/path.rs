@@ -151,7 +151,7 @@ impl AirMoves {
 /// One leg of the path, travelled from rest to rest: a straight line, or for a `Grind` leg a
 /// sub-path's strokes and steps joined by blends (its `pieces`), so that the tool stops only
 /// where it lands and lifts off.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Leg {
     /// Where the tool starts (m, world frame).
     pub start: Vector3<f64>,
@@ -239,7 +239,7 @@ impl Leg {
 }
 
 /// A piece of a grinding leg: a stroke or a step along a line, or a blend round a corner.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Piece {
     /// `Stroke`, `Step` or `Blend`.
     pub kind: LegKind,
@@ -251,7 +251,7 @@ pub struct Piece {
 }
 
 /// A piece's geometry.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) enum PieceShape {
     Line {
         start: Vector3<f64>,

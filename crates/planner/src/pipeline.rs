@@ -5,13 +5,17 @@
 //! is the same as [`crate::joint_path::track`] followed by [`crate::point_rows::build`]
 //! and `clearance::check_leg` on every leg.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Mutex;
 
 use kinematics::KinState;
 
 use crate::clearance::{check_leg, LegCheck, LegClearance};
-use crate::joint_path::{track_legs, JointPath, JointPathError, LegsToTrack, PathPoint};
+use kinematics::JointVector;
+
+use crate::joint_path::{
+    track_legs_after, JointPath, JointPathError, KnownLegs, LegsToTrack, PathPoint,
+};
 use crate::leg_work::{LegRows, LegWork};
 use crate::model::Model;
 use crate::path::Leg;
@@ -98,66 +102,162 @@ pub fn track_and_build_on(
     threads: usize,
     cancel: &AtomicBool,
 ) -> Result<Tracked, LegFailure> {
+    let mut fresh = TrackCache::default();
+    let settings = (lambda, threads);
+    track_and_build_cached(model, problem, ws, to_track, settings, cancel, &mut fresh)
+}
+
+/// What an attempt tracked, for the next: a retry changes the path from some pass on, so a
+/// later attempt whose first legs are the same (from the same start, pulled towards the same
+/// reference, with the same segments and critical line) takes their points, rows and checks
+/// from here instead of tracking them again. The result is the same bit for bit.
+#[derive(Default)]
+pub(crate) struct TrackCache {
+    key: Option<CacheKey>,
+    legs: Vec<Leg>,
+    done: Vec<DoneLeg>,
+}
+
+/// What the legs tracked depend on besides the legs themselves.
+#[derive(PartialEq)]
+struct CacheKey {
+    start_q: JointVector,
+    reference: JointVector,
+    ds_max: f64,
+    lambda: f64,
+}
+
+/// One tracked leg with its rows and checks, and the arc length at its end.
+struct DoneLeg {
+    points: Vec<PathPoint>,
+    ds: f64,
+    s_end: f64,
+    work: LegRows,
+}
+
+impl TrackCache {
+    /// How many of `legs`' first legs were tracked by the last attempt, under `key`. A
+    /// transfer's goal is settled onto the next leg's start, so one counts only with its
+    /// successor.
+    fn reusable(&self, key: &CacheKey, legs: &[Leg]) -> usize {
+        if self.key.as_ref() != Some(key) {
+            return 0;
+        }
+        let same = (self.legs.iter().zip(legs))
+            .take(self.done.len())
+            .take_while(|(a, b)| a == b)
+            .count();
+        match same.checked_sub(1) {
+            Some(last) if same < legs.len() && legs[last].joint_target.is_some() => last,
+            _ => same,
+        }
+    }
+}
+
+/// [`track_and_build_on`] with `settings` (the critical line λ in %, the threads), reusing
+/// what `cache` holds of an earlier attempt and leaving this one's there.
+pub(crate) fn track_and_build_cached(
+    model: &Model,
+    problem: &Problem,
+    ws: &mut KinState,
+    to_track: LegsToTrack,
+    (lambda, threads): (f64, usize),
+    cancel: &AtomicBool,
+    cache: &mut TrackCache,
+) -> Result<Tracked, LegFailure> {
     let legs = to_track.legs;
+    let key = CacheKey {
+        start_q: *to_track.start_q,
+        reference: *to_track.reference,
+        ds_max: to_track.ds_max,
+        lambda,
+    };
+    let reused = cache.reusable(&key, legs);
+    let mut done = std::mem::take(&mut cache.done);
+    done.truncate(reused);
+    let known = known_legs(&done);
     let work = LegWork::of(model, problem, legs, lambda);
     // Each tracked leg becomes a task of the shared pool (or is done here, with one thread)
-    // while tracking goes on here; the scope returns once every task has finished.
+    // while tracking goes on here; the scope returns once every task has finished (after a
+    // tracking failure too: the legs before it are kept for the next attempt).
     let finished = Mutex::new(Vec::with_capacity(legs.len()));
-    let stop = AtomicBool::new(false);
     let tracked = rayon::in_place_scope(|scope| {
-        let (finished, stop, work) = (&finished, &stop, &work);
-        let keep = move |rows: LegRows| {
+        let (finished, work) = (&finished, &work);
+        let keep = move |leg: DoneLeg| {
             // Poisoned only by a panicking task, which the scope re-raises.
             if let Ok(mut done) = finished.lock() {
-                done.push(rows);
+                done.push(leg);
             }
         };
-        let tracked = track_legs(model, problem, ws, to_track, cancel, |first, points| {
+        let on_leg = |first: usize, points: &[PathPoint], ds: f64, s_end: f64| {
             let points = points.to_vec();
             let task = move || {
-                if !stop.load(Ordering::Relaxed) {
-                    keep(work.leg(first, &points));
-                }
+                let work = work.leg(first, &points);
+                keep(DoneLeg {
+                    points,
+                    ds,
+                    s_end,
+                    work,
+                })
             };
             if threads <= 1 {
                 task()
             } else {
                 scope.spawn(move |_| task())
             }
-        });
-        if tracked.is_err() {
-            stop.store(true, Ordering::Relaxed);
-        }
-        tracked
+        };
+        track_legs_after(model, problem, ws, to_track, known, cancel, on_leg)
     });
-    let mut done = finished
+    let mut fresh = finished
         .into_inner()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
-    let path = tracked?;
-    done.sort_by_key(|leg| leg.first);
-    for (leg, d) in done.iter_mut().enumerate() {
-        if let Some(hit) = d.collision.take() {
-            return Err((leg, hit));
-        }
+    fresh.sort_by_key(|leg| leg.work.first);
+    done.extend(fresh);
+    // A tracking failure first, else the first collision along the path, else the first
+    // clearance shortfall.
+    let tracking_failed_at = tracked.as_ref().err().map_or(legs.len(), |(leg, _)| *leg);
+    let collision = || {
+        (done.iter().enumerate()).find_map(|(leg, d)| d.work.collision.clone().map(|e| (leg, e)))
+    };
+    let shortfall = || {
+        (done.iter().enumerate())
+            .find_map(|(leg, d)| clearance_error(&d.work.clearance, &d.points).map(|e| (leg, e)))
+    };
+    let failure = match &tracked {
+        Err(_) => None,
+        Ok(_) => collision().or_else(shortfall),
+    };
+    let result = match (failure, tracked) {
+        (Some(failure), _) => Err(failure),
+        (None, Err(failure)) => Err(failure),
+        (None, Ok(path)) => Ok(Tracked {
+            rows: PathRows::from_shared(done.iter().map(|d| d.work.rows.clone()).collect()),
+            clearance: done.iter().map(|d| d.work.clearance.clone()).collect(),
+            path,
+            band: None,
+        }),
+    };
+    if let Ok(t) = &result {
+        debug_assert_eq!(t.rows.len(), t.path.points.len());
     }
-    let clearance: Vec<LegClearance> = done.iter().map(|d| d.clearance.clone()).collect();
-    first_clearance_failure(&path, &clearance)?;
-    let rows = PathRows::from_legs(done.into_iter().map(|leg| leg.rows).collect());
-    debug_assert_eq!(rows.len(), path.points.len());
-    Ok(Tracked {
-        path,
-        rows,
-        clearance,
-        band: None,
-    })
+    done.truncate(tracking_failed_at);
+    *cache = TrackCache {
+        key: Some(key),
+        legs: legs[..done.len()].to_vec(),
+        done,
+    };
+    result
 }
 
-/// The first leg whose clearance check failed, as an error.
-fn first_clearance_failure(path: &JointPath, clearance: &[LegClearance]) -> Result<(), LegFailure> {
-    for (leg, (c, range)) in clearance.iter().zip(&path.leg_ranges).enumerate() {
-        if let Some(e) = clearance_error(c, &path.points[range.clone()]) {
-            return Err((leg, e));
-        }
+/// The legs of `done` as tracking's starting point.
+fn known_legs(done: &[DoneLeg]) -> KnownLegs {
+    let mut path = JointPath::default();
+    for d in done {
+        let first = path.points.len();
+        path.points.extend_from_slice(&d.points);
+        path.leg_ranges.push(first..path.points.len());
+        path.leg_ds.push(d.ds);
     }
-    Ok(())
+    let s_end = done.last().map_or(0.0, |d| d.s_end);
+    KnownLegs { path, s_end }
 }

@@ -150,7 +150,8 @@ pub(crate) fn actuator_slack(
 /// Indexing by the path's point index finds the leg; hot loops take [`PathRows::leg`].
 #[derive(Debug, Clone, Default)]
 pub struct PathRows {
-    legs: Vec<Vec<PointRows>>,
+    /// Shared: a retry reuses the legs an earlier attempt built (see `pipeline::TrackCache`).
+    legs: Vec<std::sync::Arc<[PointRows]>>,
     /// Path index of each leg's first point.
     starts: Vec<usize>,
     len: usize,
@@ -159,6 +160,11 @@ pub struct PathRows {
 impl PathRows {
     /// Rows of consecutive legs, in path order.
     pub(crate) fn from_legs(legs: Vec<Vec<PointRows>>) -> Self {
+        Self::from_shared(legs.into_iter().map(Into::into).collect())
+    }
+
+    /// Rows of consecutive legs, in path order, shared with whoever else holds them.
+    pub(crate) fn from_shared(legs: Vec<std::sync::Arc<[PointRows]>>) -> Self {
         let mut starts = Vec::with_capacity(legs.len());
         let mut len = 0;
         for leg in &legs {
@@ -190,7 +196,7 @@ impl PathRows {
 
     /// Every point's rows in path order.
     pub fn iter(&self) -> impl Iterator<Item = &PointRows> {
-        self.legs.iter().flatten()
+        self.legs.iter().flat_map(|leg| leg.iter())
     }
 }
 
@@ -292,7 +298,11 @@ impl<'a> RowContext<'a> {
     /// Rows at `p` under `wrench`; leaves `ws` at the point's forward kinematics.
     pub(crate) fn point_rows(&self, ws: &mut KinState, p: &PathPoint, wrench: Wrench) -> PointRows {
         let robot = self.robot;
-        let guard = if p.near_blend { BLEND_GUARD_PERCENT } else { 0.0 };
+        let guard = if p.near_blend {
+            BLEND_GUARD_PERCENT
+        } else {
+            0.0
+        };
         let condition = SupportCondition {
             polygon: self.polygon,
             line_percent: (self.lambda + guard).min(99.9),

@@ -23,7 +23,13 @@ fn pass_columns(c_lo: f64, c_hi: f64, spacing: f64) -> Vec<f64> {
     }
     let gaps = ((width / spacing) - 1e-9).ceil().max(1.0) as usize;
     (0..=gaps)
-        .map(|k| if k == gaps { c_hi } else { c_lo + width * k as f64 / gaps as f64 })
+        .map(|k| {
+            if k == gaps {
+                c_hi
+            } else {
+                c_lo + width * k as f64 / gaps as f64
+            }
+        })
         .collect()
 }
 

@@ -21,7 +21,7 @@ use crate::joint_path::{JointPathError, LegsToTrack};
 use crate::model::Model;
 use crate::path::{AirMoves, CoveragePath, Leg, LegKind, PathError, ProbedRegion};
 use crate::path_layout::build_path;
-use crate::pipeline::{track_and_build, Tracked};
+use crate::pipeline::{track_and_build_cached, TrackCache, Tracked};
 use crate::problem::Problem;
 use crate::settings::Mode;
 use crate::timing::{time_scale, TimeProfile};
@@ -51,14 +51,15 @@ pub fn track_and_time(
     cancel: &AtomicBool,
 ) -> Result<(CoveragePath, Tracked, TimeProfile), PlanError> {
     let (mut air, mut branches) = (AirMoves::default(), BranchSearch::default());
+    // What one attempt tracked, for the next (whose path is the same up to its change).
+    let mut cache = TrackCache::default();
     loop {
-        let outcome =
-            attempt(model, problem, ws, probed, &air, cancel).and_then(|(cov, tracked)| {
-                match time_scale(model, problem, ws, &cov, &tracked, cancel) {
-                    Ok(profile) => Ok((cov, tracked, profile)),
-                    Err(e) => Err(timing_failure(&cov, &tracked, &air, e)),
-                }
-            });
+        let outcome = attempt(model, problem, ws, probed, &air, cancel, &mut cache).and_then(
+            |(cov, tracked)| match time_scale(model, problem, ws, &cov, &tracked, cancel) {
+                Ok(profile) => Ok((cov, tracked, profile)),
+                Err(e) => Err(timing_failure(&cov, &tracked, &air, e)),
+            },
+        );
         match outcome {
             Ok(done) => return Ok(done),
             Err(Retry::Escalate(first_pass, why)) => air.escalate(first_pass, why),
@@ -82,6 +83,7 @@ fn attempt(
     probed: &ProbedRegion,
     air: &AirMoves,
     cancel: &AtomicBool,
+    cache: &mut TrackCache,
 ) -> Result<(CoveragePath, Tracked), Retry> {
     let cov = match build_path(model, problem, ws, probed, air) {
         Err(PathError::NoTransfer { first_pass, at }) => {
@@ -112,7 +114,8 @@ fn attempt(
         reference: &cov.reference_q,
         ds_max: problem.limits.segment_m,
     };
-    match track_and_build(model, problem, ws, to_track, line, cancel) {
+    let settings = (line, crate::parallel::thread_count());
+    match track_and_build_cached(model, problem, ws, to_track, settings, cancel, cache) {
         Ok(mut tracked) => {
             let mut cov = cov;
             account_footprint(problem, probed, &mut cov);

@@ -340,13 +340,18 @@ fn check_joins(samples: &[Sample], rep: &mut VerifyReport) {
         if a.t != b.t {
             continue;
         }
-        let step = a
-            .q
-            .iter()
-            .zip(b.q.iter())
-            .chain(a.qd.iter().zip(b.qd.iter()))
-            .map(|(x, y)| if x == y { 0.0 } else { (x - y).abs().max(f64::MIN_POSITIVE) })
-            .fold(0.0, f64::max);
+        let step =
+            a.q.iter()
+                .zip(b.q.iter())
+                .chain(a.qd.iter().zip(b.qd.iter()))
+                .map(|(x, y)| {
+                    if x == y {
+                        0.0
+                    } else {
+                        (x - y).abs().max(f64::MIN_POSITIVE)
+                    }
+                })
+                .fold(0.0, f64::max);
         if step > 0.0 {
             rep.flag("join-step", k + 1, b.t, step, 0.0);
         }

@@ -268,7 +268,12 @@ fn leg_map_problems(
                     .legs
                     .get(o)
                     .is_some_and(|ol| ol.kind == l.kind && ol.sub_path == l.sub_path);
-                if !matches || prev.is_some_and(|p| o <= p) {
+                // A skip may leave a grind leg for an added air move and land on it again.
+                let lands_again = o == prev.unwrap_or(usize::MAX)
+                    && j > 0
+                    && map[j - 1].is_none()
+                    && old.legs[o].kind == LegKind::Grind;
+                if !matches || (prev.is_some_and(|p| o <= p) && !lands_again) {
                     problems.push(format!(
                         "new leg {j} is not old leg {o} in order (kind {:?})",
                         l.kind
@@ -317,21 +322,47 @@ fn leg_map_problems(
         cuts.push((0, first_leg));
     }
     let kept: Vec<usize> = map.iter().flatten().copied().collect();
-    let left_out = (first_leg..old.legs.len())
+    // Strokes of old leg `o` between path positions `a` and `b`: a stroke leg counts once, a
+    // grind leg each stroke piece longer than a segment there (a landing on a grind leg is
+    // at its first sample on the stroke).
+    let strokes_between = |o: usize, a: f64, b: f64| -> usize {
+        let ol = &old.legs[o];
+        let seg = old.limits.segment_m;
+        match ol.kind {
+            LegKind::Stroke => 1,
+            LegKind::Grind => (ol.pieces.iter())
+                .filter(|p| p.kind == LegKind::Stroke && p.s_end.min(b) - p.s_start.max(a) > seg)
+                .count(),
+            _ => 0,
+        }
+    };
+    let left_out: usize = (first_leg..old.legs.len())
         .filter(|o| !kept.contains(o) && !cuts.iter().any(|c| c.1 == *o))
-        .filter(|&o| old.legs[o].kind == LegKind::Stroke)
-        .count();
+        .map(|o| strokes_between(o, f64::NEG_INFINITY, f64::INFINITY))
+        .sum();
     let tool = |p: &plan_format::plan::Sample| nalgebra::Vector3::from(p.tool_position);
-    let cut_short = cuts
+    let cut_short: usize = cuts
         .iter()
-        .filter(|&&(i, o)| {
+        .map(|&(i, o)| {
             let (Some(at), Some(ol)) = (new.samples.get(i), old.legs.get(o)) else {
-                return false;
+                return 0;
             };
-            let end = old.samples.get(ol.end_sample.wrapping_sub(1));
-            ol.kind == LegKind::Stroke && end.is_some_and(|e| (tool(e) - tool(at)).norm() > 1e-9)
+            match ol.kind {
+                LegKind::Stroke => {
+                    let end = old.samples.get(ol.end_sample.wrapping_sub(1));
+                    usize::from(end.is_some_and(|e| (tool(e) - tool(at)).norm() > 1e-9))
+                }
+                // From the cut to where a later new leg lands on it again, or to its end.
+                _ => {
+                    let again = (new.legs.iter().zip(map))
+                        .filter(|(l, m)| **m == Some(o) && l.first_sample > i)
+                        .find_map(|(l, _)| new.samples.get(l.first_sample))
+                        .map_or(f64::INFINITY, |p| p.s);
+                    strokes_between(o, at.s, again)
+                }
+            }
         })
-        .count();
+        .sum();
     let reported = new
         .uncovered
         .iter()

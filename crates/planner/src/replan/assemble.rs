@@ -15,6 +15,7 @@ use super::request::Conditions;
 use crate::estop::{estop_margins, stop_distance};
 use plan_format::plan::ReplanInfo;
 use plan_format::plan::{LegInfo, Plan, Sample, Summary};
+use plan_format::PieceInfo;
 
 impl Base {
     /// The new plan from the legs' profiles.
@@ -29,7 +30,7 @@ impl Base {
         let old = &self.plan;
         let times = clock(work, loc.t);
         let per_leg = self.leg_samples(c, work, &times);
-        let legs = leg_infos(work, &per_leg);
+        let legs = leg_infos(old, work, &per_leg);
         let samples = per_leg.concat();
         let mut limits = old.limits;
         limits.tool_speed_m_s = c.tool_speed;
@@ -122,11 +123,23 @@ fn clock(work: &[LegWork], mut t: f64) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The legs of the new plan: each one's kind, sub-path, samples and span.
-fn leg_infos(work: &[LegWork], per_leg: &[Vec<Sample>]) -> Vec<LegInfo> {
+/// The legs of the new plan: each one's kind, sub-path, samples and span; a grind leg's
+/// pieces those of the original's leg it is (a part of), cut to its samples.
+fn leg_infos(old: &Plan, work: &[LegWork], per_leg: &[Vec<Sample>]) -> Vec<LegInfo> {
     let mut legs = Vec::with_capacity(work.len());
     let mut first = 0;
     for (w, run) in work.iter().zip(per_leg) {
+        let pieces = match (w.leg.map(|l| &old.legs[l]), run.first().zip(run.last())) {
+            (Some(o), Some((a, b))) => (o.pieces.iter())
+                .filter(|p| p.s_end > a.s && p.s_start < b.s)
+                .map(|p| PieceInfo {
+                    s_start: p.s_start.max(a.s),
+                    s_end: p.s_end.min(b.s),
+                    ..p.clone()
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
         legs.push(LegInfo {
             kind: w.kind,
             sub_path: w.sub_path,
@@ -134,7 +147,7 @@ fn leg_infos(work: &[LegWork], per_leg: &[Vec<Sample>]) -> Vec<LegInfo> {
             end_sample: first + run.len(),
             start_t: run.first().map(|s| s.t),
             end_t: run.last().map(|s| s.t),
-            pieces: Vec::new(),
+            pieces,
         });
         first += run.len();
     }

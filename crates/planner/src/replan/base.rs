@@ -76,7 +76,14 @@ impl Base {
         let (legs, leg_ds) = leg_ranges(plan)?;
         let normal = Vector3::from(plan.surface.normal).normalize();
         let friction_dir = friction_dirs(plan, &legs, normal);
-        let at_plan = SampleRows::of(&ctx, &actuators, plan, (&legs, &leg_ds), &friction_dir, normal);
+        let at_plan = SampleRows::of(
+            &ctx,
+            &actuators,
+            plan,
+            (&legs, &leg_ds),
+            &friction_dir,
+            normal,
+        );
         let stop_ctx = Mutex::new(model::Ctx::new(model, plan)?);
         Ok(Base {
             plan: plan.clone(),
@@ -136,8 +143,12 @@ impl Base {
         }
         if (c.wrench_changed && contact) || c.lambda_changed {
             r.zmp = relined(&r, &self.ctx.polygon, c.lambda_rows());
-            r.actuator_slack =
-                actuator_slack(&self.actuators, &r.zmp.torque, (&r.dq, &r.ddq), r.stop_torque_use());
+            r.actuator_slack = actuator_slack(
+                &self.actuators,
+                &r.zmp.torque,
+                (&r.dq, &r.ddq),
+                r.stop_torque_use(),
+            );
         }
         if c.speed_changed {
             r.speed_cap = speed_cap(&self.ctx.robot, c.tool_speed, &r.tool_dir, &r.dq);

@@ -22,7 +22,18 @@ const CHUNK: usize = 64;
 impl Base {
     /// Rows and points of a whole leg after the current one, and its profile from rest.
     pub(super) fn whole_leg(&self, c: &Conditions, leg: usize) -> Result<LegWork<'_>, ReplanError> {
-        let r = self.legs[leg].clone();
+        self.leg_from(c, leg, self.legs[leg].start)
+    }
+
+    /// [`Base::whole_leg`] from its point `first` on (an index into the plan's points: where
+    /// a skip lands on a grind leg), from rest.
+    pub(super) fn leg_from(
+        &self,
+        c: &Conditions,
+        leg: usize,
+        first: usize,
+    ) -> Result<LegWork<'_>, ReplanError> {
+        let r = first..self.legs[leg].end;
         let points = Cow::Borrowed(&self.points[r.clone()]);
         let rows: Cow<[PointRows]> = if c.rows_changed() {
             Cow::Owned(r.clone().map(|i| self.rows_under(c, i)).collect())

@@ -84,7 +84,7 @@ impl Base {
         let mut legs = vec![Leg::new(rest_at.tool, a, LegKind::Air, sub_path)];
         let mut approach = None;
         if let Some(t) = target {
-            let at = &self.points[self.legs[t.leg].start];
+            let at = &self.points[t.point];
             let (above, b) = if t.own_approach {
                 (at.q, at.tool)
             } else {
