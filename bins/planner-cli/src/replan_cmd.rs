@@ -222,7 +222,7 @@ fn exit_code(outcome: &ReplanOutcome) -> ExitCode {
     };
     let new = &outcome.replanned().plan;
     let why = match tr.kind {
-        TransitionKind::SlowingDown => "faster than the new speed limits: slowing down at the emergency stop's deceleration, every stability row kept".to_string(),
+        TransitionKind::SlowingDown => "faster than the new speed limits: braking as hard as the plan's rows allow (the original's speed limits until back under the new ones), every stability row kept".to_string(),
         TransitionKind::BelowCritical => format!(
             "not admissible under the new conditions: the least relaxation that continues moves the critical line out by {:.3} percentage points and raises the actuator limits by {:.3} %",
             tr.relaxed_by_percent, tr.relaxed_by_percent

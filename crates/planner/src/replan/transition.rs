@@ -11,7 +11,7 @@ use super::request::{Conditions, ReplanError};
 use crate::estop::{estop_actuator_use, estop_margins, stop_distance};
 use crate::leg_constraints::LegConstraints;
 use crate::model::ActuatorLimits;
-use crate::point_rows::PointRows;
+use crate::point_rows::{speed_cap, PointRows};
 use crate::toppra::{self, Pick, Profile, Start};
 use plan_format::plan::finite_margin;
 
@@ -41,10 +41,16 @@ impl Base {
         let a_max = c.tool_accel;
         let lim = &self.actuators;
         let (points, rows, start) = (&rem.points[..], &rem.rows[..], rem.start);
-        // Faster than the new speed caps allow: lift them above the category-1 stop's
-        // deceleration from the state.
+        // Faster than the new speed caps allow: until the state is back under them, the
+        // original's speed limits hold (and the category-1 stop's deceleration from the
+        // state, where the rows changed too), and it brakes as hard as the rows allow.
         let brake = braking(c, &rem);
-        let caps_l = self.caps(c, lim, rows, points, Some(&brake));
+        let v_old = self.plan.limits.tool_speed_m_s;
+        let robot = &self.ctx.robot;
+        let lift: Vec<f64> = (rows.iter().zip(&brake))
+            .map(|(r, b)| speed_cap(robot, v_old, &r.tool_dir, &r.dq).max(*b))
+            .collect();
+        let caps_l = self.caps(c, lim, rows, points, Some(&lift));
         let limits_l = LegConstraints::new(rows, &caps_l, a_max, lim);
         let set_l = limits_l.set()?;
         let sets_l = toppra::controllable_sets(&set_l, ds, start).map_err(infeasible)?;
@@ -69,7 +75,7 @@ impl Base {
                 let limits = LegConstraints::new(rr, rc, a_max, rl);
                 toppra::forward(&limits.set()?, rs, ds, start, toward)
             }
-            _ => toppra::forward(&set_l, &sets_l, ds, start, Pick::Greatest),
+            _ => toppra::forward(&set_l, &sets_l, ds, start, toward),
         };
         // Back inside the new limits where the state enters the sets of the new rows and
         // speed caps.
