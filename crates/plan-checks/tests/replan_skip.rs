@@ -18,6 +18,34 @@ fn skip(s: Skip) -> Changes {
     }
 }
 
+/// The skip `s` of `old` from instant `t`: a safe remainder that verifies as its splice.
+fn verified_skip(sc: &planner::Scenario, old: &Plan, base: &Base, t: f64, s: Skip) -> Plan {
+    let r = match base.replan_skipping(&sc.model, &sc.problem, From::At(t), &skip(s)) {
+        Ok(ReplanOutcome::Safe(r)) => r,
+        other => panic!("{other:?}"),
+    };
+    let rep = verify::verify_splice(old, &r.plan).unwrap();
+    assert!(
+        rep.ok(),
+        "{:?} {:?}",
+        rep.problems,
+        rep.report.violations.first()
+    );
+    r.plan
+}
+
+/// verify notices a skip replan `new` of `old` that hides what it skips.
+fn assert_hiding_the_skip_is_caught(old: &Plan, new: &Plan) {
+    let mut hidden = new.clone();
+    hidden.uncovered.retain(|u| u.reason != Exclusion::Skipped);
+    let rep = verify::verify_splice(old, &hidden).unwrap();
+    assert!(
+        rep.problems.iter().any(|p| p.contains("skipped")),
+        "{:?}",
+        rep.problems
+    );
+}
+
 fn skipped_area(p: &Plan) -> f64 {
     p.uncovered
         .iter()
@@ -33,19 +61,7 @@ fn skipping_to_the_next_pass_continues_there_and_reports_the_rest() {
     let sc = common::scenario("wall.yaml", &[]);
     let old = sc.solve().map(planner::Trajectory::into_plan).unwrap();
     let base = Base::new(&old).unwrap();
-    let r = match base.replan_skipping(&sc.model, &sc.problem, From::At(2.0), &skip(Skip::NextPass))
-    {
-        Ok(ReplanOutcome::Safe(r)) => r,
-        other => panic!("{other:?}"),
-    };
-    let new = &r.plan;
-    let rep = verify::verify_splice(&old, new).unwrap();
-    assert!(
-        rep.ok(),
-        "{:?} {:?}",
-        rep.problems,
-        rep.report.violations.first()
-    );
+    let new = &verified_skip(&sc, &old, &base, 2.0, Skip::NextPass);
     // Stroke 0 cut, the air legs, then the original from stroke 2 (the pass after step 1).
     let map = &new.replan.as_ref().unwrap().legs_of_original;
     assert_eq!(map[0], Some(0));
@@ -72,14 +88,7 @@ fn skipping_to_the_next_pass_continues_there_and_reports_the_rest() {
     let grown = new.summary.uncovered_area_m2 - old.summary.uncovered_area_m2;
     assert!((grown - skipped_area(new)).abs() < 1e-12);
     // verify notices a skip that hides what it skips, or that claims an old leg it is not.
-    let mut hidden = new.clone();
-    hidden.uncovered.retain(|u| u.reason != Exclusion::Skipped);
-    let rep = verify::verify_splice(&old, &hidden).unwrap();
-    assert!(
-        rep.problems.iter().any(|p| p.contains("skipped")),
-        "{:?}",
-        rep.problems
-    );
+    assert_hiding_the_skip_is_caught(&old, new);
     let mut misnamed = new.clone();
     misnamed.replan.as_mut().unwrap().legs_of_original[1] = Some(1);
     let rep = verify::verify_splice(&old, &misnamed).unwrap();
@@ -241,23 +250,7 @@ fn a_blended_plan_skips_within_its_grind_leg() {
     // Halfway along stroke 0.
     let mid = 0.5 * (strokes[0].s_start + strokes[0].s_end);
     let k = old.samples.partition_point(|p| p.s < mid);
-    let r = match base.replan_skipping(
-        &sc.model,
-        &sc.problem,
-        From::At(old.samples[k].t),
-        &skip(Skip::NextPass),
-    ) {
-        Ok(ReplanOutcome::Safe(r)) => r,
-        other => panic!("{other:?}"),
-    };
-    let new = &r.plan;
-    let rep = verify::verify_splice(&old, new).unwrap();
-    assert!(
-        rep.ok(),
-        "{:?} {:?}",
-        rep.problems,
-        rep.report.violations.first()
-    );
+    let new = &verified_skip(&sc, &old, &base, old.samples[k].t, Skip::NextPass);
     let map = &new.replan.as_ref().unwrap().legs_of_original;
     let again = map.iter().rposition(|m| *m == Some(0)).unwrap();
     assert!(
@@ -283,32 +276,10 @@ fn a_blended_plan_skips_within_its_grind_leg() {
         "{}",
         skipped_area(new)
     );
-    let mut hidden = new.clone();
-    hidden.uncovered.retain(|u| u.reason != Exclusion::Skipped);
-    let rep = verify::verify_splice(&old, &hidden).unwrap();
-    assert!(
-        rep.problems.iter().any(|p| p.contains("skipped")),
-        "{:?}",
-        rep.problems
-    );
+    assert_hiding_the_skip_is_caught(&old, new);
     // The sub-path: every stroke piece after the rest is skipped, the plan goes on with the
     // next grind leg.
-    let sub = base
-        .replan_skipping(
-            &sc.model,
-            &sc.problem,
-            From::At(old.samples[k].t),
-            &skip(Skip::NextSubPath),
-        )
-        .unwrap();
-    let sub = &sub.replanned().plan;
-    let rep = verify::verify_splice(&old, sub).unwrap();
-    assert!(
-        rep.ok(),
-        "{:?} {:?}",
-        rep.problems,
-        rep.report.violations.first()
-    );
+    let sub = &verified_skip(&sc, &old, &base, old.samples[k].t, Skip::NextSubPath);
     let skipped = sub
         .uncovered
         .iter()
