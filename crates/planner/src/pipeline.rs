@@ -8,11 +8,9 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Mutex;
 
-use kinematics::KinState;
+use kinematics::{JointVector, KinState};
 
 use crate::clearance::{check_leg, LegCheck, LegClearance};
-use kinematics::JointVector;
-
 use crate::joint_path::{
     track_legs_after, JointPath, JointPathError, KnownLegs, LegsToTrack, PathPoint,
 };
