@@ -85,6 +85,33 @@ fn no_change_reproduces_the_remainder() {
 }
 
 /// Random changes for a random state, from a fixed seed.
+/// A plan read back from its file replans bit for bit as the one in memory (the service
+/// replans the plan it keeps; `planner-cli replan` the file): the file's round trip changes
+/// nothing, the parse of its numbers included.
+#[test]
+fn a_plan_read_back_from_its_file_replans_bit_for_bit() {
+    let plan = planned("wall.yaml");
+    let read = Plan::from_json(&serde_json::to_string(&plan).unwrap()).unwrap();
+    let (a, b) = (Base::new(&plan).unwrap(), Base::new(&read).unwrap());
+    let force = Changes {
+        normal_force_n: Some(100.0),
+        ..Changes::default()
+    };
+    for (t, changes) in [(0.0, Changes::default()), (1.0, force), (19.3, force)] {
+        let ra = a.replan(From::At(t), &changes).unwrap().into_plan();
+        let rb = b.replan(From::At(t), &changes).unwrap().into_plan();
+        assert_eq!(ra.samples.len(), rb.samples.len(), "from t = {t}");
+        for (x, y) in ra.samples.iter().zip(&rb.samples) {
+            let bits = |s: &planner::plan::Sample| {
+                let mut v = vec![s.t.to_bits(), s.s.to_bits(), s.sd.to_bits()];
+                v.extend(s.q.iter().chain(s.qd.iter()).map(|x| x.to_bits()));
+                v
+            };
+            assert_eq!(bits(x), bits(y), "from t = {t}, at t = {} s", x.t);
+        }
+    }
+}
+
 fn random_changes(rng: &mut rand::rngs::StdRng, plan: &Plan) -> Changes {
     let mut c = Changes::default();
     let l = &plan.limits;
