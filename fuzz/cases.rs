@@ -43,6 +43,41 @@ pub fn ipc_request(root: &Path, data: &[u8]) {
     }
 }
 
+/// The plan the replan-request target replans: the ground example on a 0.5 × 0.3 m region at
+/// Δs = 4 mm (a few hundred samples, so that a replan takes well under a millisecond),
+/// planned and prepared once per process.
+fn kept_for_replans(root: &Path) -> &'static plan_service::server::KeptPlan {
+    static KEPT: std::sync::OnceLock<plan_service::server::KeptPlan> = std::sync::OnceLock::new();
+    KEPT.get_or_init(|| {
+        let path = root.join("examples/ground.yaml");
+        let text = std::fs::read_to_string(&path)
+            .expect("examples/ground.yaml")
+            .replace("v_m: [-0.4, 0.4]", "v_m: [-0.15, 0.15]")
+            .replace("segment_m: 0.001", "segment_m: 0.004");
+        let sc = planner::Scenario::from_str(&text, &path).expect("the edited ground scenario");
+        let plan = sc.solve().expect("the edited ground plan").into_plan();
+        plan_service::server::KeptPlan::new(plan, Some(sc)).expect("replannable")
+    })
+}
+
+/// The plan service's replan requests: any bytes a peer writes into a replan request's
+/// shared memory go through the server's checks and, if they pass, the worker's replan of a
+/// kept plan and its reply (resampling included) — an answer with a status, never a panic,
+/// and an Ok or UnsafeFromHere reply carries samples.
+pub fn replan_request(root: &Path, data: &[u8]) {
+    use plan_service::wire::Status;
+    let (header, samples) = plan_service::server::answer_replan_bytes(kept_for_replans(root), data);
+    let status = Status::from_code(header.status).expect("a status code");
+    if matches!(status, Status::Ok | Status::UnsafeFromHere) {
+        assert!(!samples.is_empty() && samples.len() as u64 == header.sample_count);
+    } else {
+        assert!(
+            samples.is_empty() && header.message_len > 0,
+            "{status:?} without a message"
+        );
+    }
+}
+
 /// The plan reader `verify` uses: any text is read into a plan or refused, and a plan that
 /// reads is verified; neither panics.
 pub fn plan_json(_root: &Path, data: &[u8]) {

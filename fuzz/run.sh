@@ -9,7 +9,7 @@ cd "$(dirname "$0")"
 seconds=${1:-300}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(scenario_yaml urdf ipc_request plan_json)
+[ ${#targets[@]} -eq 0 ] && targets=(scenario_yaml urdf ipc_request plan_json replan_request)
 for t in "${targets[@]}"; do
   mkdir -p "corpus/$t"
   log="corpus/$t.log"

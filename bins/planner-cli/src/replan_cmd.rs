@@ -7,7 +7,8 @@ use std::process::ExitCode;
 use anyhow::{anyhow, Result};
 use planner::replan::Skip;
 use planner::replan::{
-    Base, Changes, From, ReplanError, ReplanInfo, ReplanOutcome, Replanned, TransitionKind,
+    Base, Changes, From, ReplanError, ReplanInfo, ReplanOutcome, Replanned, Transition,
+    TransitionKind,
 };
 use planner::{Plan, Sample};
 
@@ -92,7 +93,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     if !info.legs_of_original.is_empty() {
         print_skip(&plan, new, info);
     }
-    let code = exit_code(&outcome);
+    let code = exit_code(&plan, &outcome);
     if let Some(out) = &args.out {
         crate::plan_cmd::write_atomic(out, serde_json::to_string(new)?.as_bytes())?;
         println!("  wrote {}", out.display());
@@ -214,21 +215,59 @@ fn print_skip(plan: &Plan, new: &Plan, info: &ReplanInfo) {
     );
 }
 
-/// Success for a safe remainder; for one that starts outside the new limits, why and the
-/// transition, and [`UNSAFE_EXIT`].
-fn exit_code(outcome: &ReplanOutcome) -> ExitCode {
-    let ReplanOutcome::UnsafeFromHere { transition: tr, .. } = outcome else {
-        return ExitCode::SUCCESS;
-    };
+/// Success for a remainder that keeps every limit (a slow-down to a lower feed included,
+/// described); for one that starts outside the new limits, why, the transition, what braking
+/// at the e-stop's deceleration would violate instead, and [`UNSAFE_EXIT`].
+fn exit_code(plan: &Plan, outcome: &ReplanOutcome) -> ExitCode {
     let new = &outcome.replanned().plan;
+    let tr = match outcome {
+        ReplanOutcome::Safe(r) => {
+            if let Some(tr) = &r.transition {
+                let how = match tr.kind {
+                    TransitionKind::SlowingDown => {
+                        "a slow-down: braking as hard as the plan's rows allow"
+                    }
+                    TransitionKind::BelowCritical => {
+                        "outside the new rows by less than the limits allow"
+                    }
+                    TransitionKind::StopBraking => {
+                        "braking at the e-stop's deceleration until back inside the new rows"
+                    }
+                };
+                println!("  transition within every limit, {how}");
+                if let Some(v) = new.replan.as_ref().and_then(|i| i.slow_down) {
+                    println!(
+                        "  the tool speed limit {:.4} m/s until t = {:.6} s (the one in force at the state), then {:.4} m/s",
+                        v.tool_speed_m_s, v.until_t, new.limits.tool_speed_m_s
+                    );
+                }
+                print_transition(new, tr);
+            }
+            return ExitCode::SUCCESS;
+        }
+        ReplanOutcome::UnsafeFromHere { transition, .. } => transition,
+    };
     let why = match tr.kind {
-        TransitionKind::SlowingDown => "faster than the new speed limits: braking as hard as the plan's rows allow (the original's speed limits until back under the new ones), every stability row kept".to_string(),
+        TransitionKind::SlowingDown | TransitionKind::StopBraking => "faster than the speed limits allow even while braking as hard as the plan's rows allow, every stability row kept".to_string(),
         TransitionKind::BelowCritical => format!(
             "not admissible under the new conditions: the least relaxation that continues moves the critical line out by {:.3} percentage points and raises the actuator limits by {:.3} %",
             tr.relaxed_by_percent, tr.relaxed_by_percent
         ),
     };
     println!("  NOT ADMISSIBLE FROM HERE: {why}");
+    print_transition(new, tr);
+    if tr.brake.is_empty() {
+        println!("  braking at the e-stop's deceleration from here would violate no limit");
+    }
+    for b in &tr.brake {
+        let b = b.describe(&plan.robot.joint_names);
+        println!("  braking at the e-stop's deceleration would violate {b}");
+    }
+    ExitCode::from(UNSAFE_EXIT)
+}
+
+/// A transition's length, duration and worst figures.
+fn print_transition(new: &Plan, tr: &Transition) {
     println!(
         "  transition: {} samples, {:.4} m, {:.3} s; worst margin {:.3} %, worst stop margin {:.3} % (λ_DC {} %); actuators at up to {:.2} % of their limits (stops included)",
         tr.samples,
@@ -239,5 +278,4 @@ fn exit_code(outcome: &ReplanOutcome) -> ExitCode {
         new.limits.critical_percent,
         tr.worst_actuator_use_percent
     );
-    ExitCode::from(UNSAFE_EXIT)
 }

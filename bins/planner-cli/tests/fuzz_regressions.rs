@@ -9,11 +9,12 @@ type Case = fn(&std::path::Path, &[u8]);
 #[test]
 fn fuzz_regressions_and_seeds_run_clean() {
     let root = common::root();
-    let targets: [(&str, Case); 4] = [
+    let targets: [(&str, Case); 5] = [
         ("scenario_yaml", cases::scenario_yaml),
         ("urdf", cases::urdf),
         ("ipc_request", cases::ipc_request),
         ("plan_json", cases::plan_json),
+        ("replan_request", cases::replan_request),
     ];
     for (name, case) in targets {
         let mut ran = 0;

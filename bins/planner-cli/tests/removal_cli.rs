@@ -33,7 +33,7 @@ fn a_plan_of_either_format_is_measured_and_agrees_with_its_summary() {
     assert_success(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     for line in [
-        "plan format 3",
+        "plan format 4",
         "cleared ",
         "under ",
         "untouched ",

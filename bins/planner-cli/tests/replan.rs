@@ -78,8 +78,11 @@ fn replan_writes_a_remainder_that_verifies_as_a_splice() {
     assert_ne!(wrong.status.code(), Some(0));
 }
 
+/// A lower feed at cruise is a plan (exit 0): a slow-down that keeps every limit, the old
+/// speed limit recorded for the samples before it is back under the new one; without that
+/// record verify sees the tool over the new limit.
 #[test]
-fn a_lower_feed_at_speed_is_a_reported_slow_down() {
+fn a_lower_feed_at_speed_is_a_slow_down_that_keeps_every_limit() {
     let old = planned("ceiling");
     let new = tmp_in("replan", "ceiling-feed.json");
     let run = cli()
@@ -90,29 +93,44 @@ fn a_lower_feed_at_speed_is_a_reported_slow_down() {
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&run.stdout);
-    assert_eq!(run.status.code(), Some(1), "{text}");
+    assert_eq!(run.status.code(), Some(0), "{text}");
     assert!(
-        text.contains("NOT ADMISSIBLE FROM HERE") && text.contains("transition:"),
+        text.contains("transition within every limit, a slow-down") && text.contains("transition:"),
         "{text}"
     );
-    // verify sees the same: the tool above the new limit during the slow-down, nothing else.
-    let check = cli()
-        .arg("verify")
-        .arg(&new)
-        .arg("--splice-of")
-        .arg(&old)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert_eq!(check.status.code(), Some(1));
-    let rep: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+    let verify_splice = |plan: &std::path::Path| {
+        let check = (cli().arg("verify").arg(plan).arg("--splice-of").arg(&old))
+            .arg("--json")
+            .output()
+            .unwrap();
+        let rep: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        (check.status.code(), rep)
+    };
+    let (code, rep) = verify_splice(&new);
+    assert_eq!(code, Some(0), "{rep}");
+    let mut plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&new).unwrap()).unwrap();
+    let slow = &plan["replan"]["slow_down"];
+    let original: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&old).unwrap()).unwrap();
+    assert_eq!(slow["tool_speed_m_s"], original["limits"]["tool_speed_m_s"]);
+    let (t0, until) = (
+        plan["samples"][0]["t"].as_f64().unwrap(),
+        slow["until_t"].as_f64().unwrap(),
+    );
+    assert!(until > t0 && until < t0 + 0.5, "{slow}");
+    // The record is what lets the first samples above the new limit through.
+    plan["replan"].as_object_mut().unwrap().remove("slow_down");
+    let tampered = tmp_in("replan", "ceiling-feed-no-slow-down.json");
+    std::fs::write(&tampered, serde_json::to_string(&plan).unwrap()).unwrap();
+    let (code, rep) = verify_splice(&tampered);
+    assert_eq!(code, Some(1));
     let kinds: Vec<&String> = rep["report"]["violation_counts"]
         .as_object()
         .unwrap()
         .keys()
         .collect();
     assert_eq!(kinds, ["tool-speed"], "{rep}");
-    assert!(rep["problems"].as_array().unwrap().is_empty());
 }
 
 #[test]

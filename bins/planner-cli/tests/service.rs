@@ -829,25 +829,40 @@ fn a_plan_over_the_compute_budget_is_answered_timeout_and_the_server_still_answe
 use plan_service::wire::{changes as change_bits, from as from_code, ReplanRequest};
 use planner::replan::{Base, Changes, From, ReplanOutcome, Scope};
 
-/// The in-process replan a replan request asks for, and its outcome as the reply's status.
+/// The in-process replan a replan request asks for, its outcome as the reply's status and
+/// the reply's `transition_kind` code.
 fn in_process(
     base: &Base,
     from: From,
     changes: &Changes,
     scope: Scope,
-) -> (Status, Vec<plan_service::wire::PlanSample>, planner::Plan) {
+) -> (
+    Status,
+    Vec<plan_service::wire::PlanSample>,
+    planner::Plan,
+    u32,
+) {
+    use plan_service::wire::transition_kind as code;
+    use planner::replan::TransitionKind;
     let outcome = base.replan_scoped(from, changes, scope).unwrap();
-    let status = match &outcome {
-        ReplanOutcome::Safe(_) => Status::Ok,
-        ReplanOutcome::UnsafeFromHere { .. } => Status::UnsafeFromHere,
+    let (status, transition) = match &outcome {
+        ReplanOutcome::Safe(r) => (Status::Ok, r.transition.as_ref()),
+        ReplanOutcome::UnsafeFromHere { transition, .. } => {
+            (Status::UnsafeFromHere, Some(transition))
+        }
     };
+    let kind = transition.map_or(code::NONE, |t| match t.kind {
+        TransitionKind::SlowingDown => code::SLOWING_DOWN,
+        TransitionKind::BelowCritical => code::BELOW_CRITICAL,
+        TransitionKind::StopBraking => code::STOP_BRAKING,
+    });
     let plan = outcome.into_plan();
     let samples = plan
         .samples
         .iter()
         .map(plan_service::wire::PlanSample::from)
         .collect();
-    (status, samples, plan)
+    (status, samples, plan, kind)
 }
 
 /// Asserts that `reply` carries exactly `samples` (every field, every bit) and the plan's
@@ -955,8 +970,9 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
             req.scope = plan_service::wire::scope::CURRENT_LEG;
         }
         let r = client.replan(&req, Duration::from_secs(60)).unwrap();
-        let (status, samples, new) = in_process(&base, *from, changes, *scope);
+        let (status, samples, new, kind) = in_process(&base, *from, changes, *scope);
         assert_same_reply(&r, status, &samples, &new, &format!("case {k} {from:?}"));
+        assert_eq!(r.header.transition_kind, kind, "case {k} {from:?}");
         let info = new.replan.as_ref().unwrap();
         assert_eq!(r.header.first_leg as usize, info.first_leg);
         assert_eq!(r.header.resumed == 1, matches!(from, From::Resume(_)));
@@ -967,7 +983,7 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
     let mut req = ReplanRequest::at_time(client.next_request_id(), plan_id, end * 0.3 + 0.0007)
         .with_changes(&force);
     let first = client.replan(&req, Duration::from_secs(60)).unwrap();
-    let (_, _, remainder) = in_process(&base, From::At(req.t), &force, Scope::All);
+    let (_, _, remainder, _) = in_process(&base, From::At(req.t), &force, Scope::All);
     let t2 = (req.t + end) / 2.0 + 0.0005;
     req = ReplanRequest::at_time(client.next_request_id(), first.header.plan_id, t2).with_changes(
         &Changes {
@@ -983,7 +999,7 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
         feed_percent: Some(60.0),
         ..Default::default()
     };
-    let (status2, _, new2) = in_process(&base2, From::At(t2), &changes2, Scope::All);
+    let (status2, _, new2, _) = in_process(&base2, From::At(t2), &changes2, Scope::All);
     // Asked at 250 Hz: the in-process remainder resampled on the same grid.
     let resampled = planner::resample::resample(&new2, 250.0).unwrap();
     let samples2: Vec<_> = resampled
@@ -1130,6 +1146,13 @@ fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
             Status::BadVersion,
             "protocol_version",
         ),
+        // A version-3 client reaches the same services (the layouts did not change) and is
+        // told, rather than misreading a slow-down's Ok.
+        (
+            Box::new(|r| r.protocol_version = 3),
+            Status::BadVersion,
+            "protocol_version 3 is not supported; this server speaks 4",
+        ),
         (Box::new(|r| r.t = f64::NAN), Status::BadRequest, "t = NaN"),
         (
             Box::new(|r| r.changes = 1 << 30),
@@ -1152,7 +1175,7 @@ fn malformed_replan_requests_get_error_statuses_and_the_server_keeps_serving() {
                 r.feed_percent = 150.0;
             }),
             Status::BadRequest,
-            "feed_percent: 150 is outside (0, 100]",
+            "feed_percent: 150 % is above 100 %: the plan's tool speed limit V_tmax is the process's limit (a feed override can only lower it)",
         ),
         (
             Box::new(|r| {

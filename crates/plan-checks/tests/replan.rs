@@ -156,8 +156,23 @@ fn random_pair_count() -> usize {
 #[test]
 fn random_replans_verify_or_say_why() {
     let pairs = random_pair_count();
-    let plans: Vec<(&str, Plan)> = common::EXAMPLES.iter().map(|n| (*n, planned(n))).collect();
-    let bases: Vec<Base> = plans.iter().map(|(_, p)| Base::new(p).unwrap()).collect();
+    // The bundled plans, the demo wall blended (instants on grind legs and blends) and the
+    // demo wall resampled at 250 Hz (replanned from its knots, checked against the plan it
+    // was resampled from).
+    let mut plans: Vec<(String, Plan, Plan)> = (common::EXAMPLES.iter())
+        .map(|n| (n.to_string(), planned(n), planned(n)))
+        .collect();
+    let even = (common::scenario("wall.yaml", &common::EVEN).solve())
+        .map(planner::Trajectory::into_plan)
+        .unwrap();
+    plans.push(("wall.yaml (even)".into(), even.clone(), even));
+    let wall = planned("wall.yaml");
+    let resampled = planner::resample::resample(&wall, 250.0).unwrap();
+    plans.push(("wall.yaml at 250 Hz".into(), resampled, wall));
+    let bases: Vec<Base> = plans
+        .iter()
+        .map(|(_, p, _)| Base::new(p).unwrap())
+        .collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(13);
     let cases: Vec<(usize, From, Changes)> = (0..pairs)
         .map(|k| {
@@ -176,7 +191,7 @@ fn random_replans_verify_or_say_why() {
     let results: Vec<&'static str> = cases
         .par_iter()
         .map(|(i, from, changes)| {
-            let (name, old) = (&plans[*i].0, &plans[*i].1);
+            let (name, old) = (&plans[*i].0, &plans[*i].2);
             let what = format!("{name} {from:?} {changes:?}");
             match bases[*i].replan(*from, changes) {
                 Ok(ReplanOutcome::Safe(r)) => {
@@ -188,6 +203,13 @@ fn random_replans_verify_or_say_why() {
                         rep.report.violation_counts,
                         rep.report.violations.first()
                     );
+                    // A slow-down only where a lower feed was asked for, and the plan says so.
+                    let slow = r.plan.replan.as_ref().and_then(|i| i.slow_down);
+                    assert!(slow.is_none() || r.transition.is_some(), "{what}");
+                    if slow.is_some() {
+                        assert!(changes.feed_percent.is_some_and(|f| f < 100.0), "{what}");
+                        return "slow-down";
+                    }
                     "safe"
                 }
                 Ok(ReplanOutcome::UnsafeFromHere {
@@ -203,6 +225,9 @@ fn random_replans_verify_or_say_why() {
                     for v in &rep.report.violations {
                         let allowed: &[&str] = match tr.kind {
                             TransitionKind::SlowingDown => &["tool-speed", "joint-speed"],
+                            TransitionKind::StopBraking => {
+                                panic!("{what}: braking at the e-stop's rate is only chosen when it keeps every limit")
+                            }
                             TransitionKind::BelowCritical => &[
                                 "zmp",
                                 "zmp-between-samples",
@@ -277,6 +302,12 @@ fn random_replans_verify_or_say_why() {
                     } else {
                         assert!(tr.relaxed_by_percent > 0.0, "{what}: {tr:?}");
                     }
+                    assert!(
+                        brake_violation_found(&tr, &r.plan, &rep.report),
+                        "{what}: braking at the e-stop's deceleration: {:?}; verify: {:?}",
+                        tr.brake,
+                        rep.report.violation_counts
+                    );
                     "unsafe"
                 }
                 Err(ReplanError::Infeasible { .. }) => "infeasible",
@@ -306,8 +337,8 @@ fn random_replans_verify_or_say_why() {
         .collect();
     let count = |k: &str| results.iter().filter(|r| **r == k).count();
     eprintln!(
-        "random replans ({pairs} pairs): {} safe, {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left, {} wrongly unrecoverable",
-        count("safe"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left"), count("wrongly unrecoverable")
+        "random replans ({pairs} pairs): {} safe ({} of them slow-downs), {} unsafe from here, {} infeasible, {} unrecoverable, {} nothing left, {} wrongly unrecoverable",
+        count("safe") + count("slow-down"), count("slow-down"), count("unsafe"), count("infeasible"), count("unrecoverable"), count("nothing left"), count("wrongly unrecoverable")
     );
     assert_eq!(
         count("wrongly unrecoverable"),
@@ -315,8 +346,102 @@ fn random_replans_verify_or_say_why() {
         "refused as unrecoverable from a state with margins (see WRONG REFUSAL above)"
     );
     // Most random changes are modest: the test would prove little if few plans came out.
-    assert!(count("safe") >= pairs / 2, "{results:?}");
+    assert!(
+        count("safe") + count("slow-down") >= pairs / 2,
+        "{results:?}"
+    );
     assert!(count("unsafe") >= 1, "no transition was exercised");
+}
+
+/// Feed overrides of 30–100 % from cruise (the tool at its speed limit in contact, between
+/// two samples) are plans that keep every limit, each verified as the continuation: a
+/// slow-down is not a refusal. `ZMPATH_FEED_PAIRS` cases (default 60) over the bundled plans
+/// and the blended demo wall.
+#[test]
+fn feed_overrides_from_cruise_keep_every_limit() {
+    let count: usize = std::env::var("ZMPATH_FEED_PAIRS").map_or(60, |v| v.parse().unwrap());
+    let mut plans: Vec<(String, Plan)> = (common::EXAMPLES.iter())
+        .map(|n| (n.to_string(), planned(n)))
+        .collect();
+    let even = (common::scenario("wall.yaml", &common::EVEN).solve())
+        .map(planner::Trajectory::into_plan)
+        .unwrap();
+    plans.push(("wall.yaml (even)".into(), even));
+    let cruising: Vec<Vec<usize>> = (plans.iter())
+        .map(|(_, p)| {
+            let v = p.limits.tool_speed_m_s;
+            (0..p.samples.len() - 1)
+                .filter(|&k| {
+                    let (a, b) = (&p.samples[k], &p.samples[k + 1]);
+                    let speed =
+                        |s: &planner::Sample| nalgebra::Vector3::from(s.tool_velocity).norm();
+                    a.contact && a.leg == b.leg && speed(a).min(speed(b)) >= 0.999 * v
+                })
+                .collect()
+        })
+        .collect();
+    let bases: Vec<Base> = plans.iter().map(|(_, p)| Base::new(p).unwrap()).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(23);
+    let cases: Vec<(usize, f64, f64)> = (0..count)
+        .map(|k| {
+            let i = k % plans.len();
+            let at = cruising[i][rng.gen_range(0..cruising[i].len())];
+            let (a, b) = (&plans[i].1.samples[at], &plans[i].1.samples[at + 1]);
+            (
+                i,
+                a.t + rng.gen_range(0.0..1.0) * (b.t - a.t),
+                rng.gen_range(30.0..=100.0),
+            )
+        })
+        .collect();
+    let slow_downs: usize = cases
+        .par_iter()
+        .map(|&(i, t, feed)| {
+            let (name, old) = (&plans[i].0, &plans[i].1);
+            let changes = Changes {
+                feed_percent: Some(feed),
+                ..Changes::default()
+            };
+            let what = format!("{name} from t = {t} at {feed} %");
+            let r = match bases[i].replan(From::At(t), &changes) {
+                Ok(ReplanOutcome::Safe(r)) => r,
+                other => panic!("{what}: {other:?}"),
+            };
+            let rep = verify::verify_splice(old, &r.plan).unwrap();
+            assert!(
+                rep.ok(),
+                "{what}: {:?} {:?}",
+                rep.problems,
+                rep.report.violations.first()
+            );
+            usize::from(r.plan.replan.as_ref().unwrap().slow_down.is_some())
+        })
+        .sum();
+    eprintln!("feed overrides from cruise: {count} cases, all plans that keep every limit, {slow_downs} with a slow-down");
+    assert!(
+        slow_downs * 2 >= count,
+        "most lower feeds from cruise need a slow-down"
+    );
+}
+
+/// Whether a row that braking at the e-stop's deceleration from the state is said to
+/// violate is one verify finds at the new plan's first sample (the state): its stop from
+/// there for a margin or an actuator, the state itself for a speed.
+fn brake_violation_found(
+    tr: &planner::replan::Transition,
+    plan: &Plan,
+    rep: &verify::VerifyReport,
+) -> bool {
+    use planner::replan::LimitRow;
+    let t0 = plan.samples[0].t;
+    let at_state =
+        |kind: &str| (rep.violations.iter()).any(|v| v.kind == kind && v.t <= t0 + 1e-12);
+    tr.brake.iter().any(|b| match b.row {
+        LimitRow::SLong | LimitRow::SLat => at_state("stop"),
+        LimitRow::Torque(_) | LimitRow::JointAccel(_) => at_state("stop-torque"),
+        LimitRow::ToolSpeed => at_state("tool-speed"),
+        LimitRow::JointSpeed(_) => at_state("joint-speed"),
+    })
 }
 
 /// (c) A feed override of 50 % on a stroke: at most twice the time (the original profile

@@ -6,7 +6,10 @@ use serde::{Deserialize, Serialize};
 /// Identifies the format; bumped on any incompatible change.
 pub const PLAN_FORMAT: &str = "zmpath-plan";
 /// The format version this build reads and writes.
-pub const PLAN_VERSION: u32 = 3;
+pub const PLAN_VERSION: u32 = 4;
+/// The oldest version this build reads: version 3 files mean the same under version 4 (a
+/// version 3 replan has no slow-down).
+pub const OLDEST_PLAN_VERSION: u32 = 3;
 /// Margin value written when the wheels lift off (N ≤ 0) and no ZMP exists.
 pub const LIFT_OFF_MARGIN: f64 = -1000.0;
 
@@ -79,6 +82,31 @@ pub struct ReplanInfo {
     /// skip). Empty when the legs are the original's from `first_leg` on, in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub legs_of_original: Vec<Option<usize>>,
+    /// Version 4: a lower feed asked for while the state was faster than it allows. The plan's
+    /// first samples, before `until_t`, brake towards the new speed limits under the
+    /// original's (`tool_speed_m_s`); from `until_t` on, `limits.tool_speed_m_s` holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slow_down: Option<SlowDown>,
+}
+
+/// A slow-down to a lower feed at the start of a replanned remainder.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct SlowDown {
+    /// The instant (the plan's clock) of the first sample within the new speed limits.
+    pub until_t: f64,
+    /// The tool speed limit (m/s) of the samples before it: the original plan's.
+    pub tool_speed_m_s: f64,
+}
+
+impl Plan {
+    /// The tool speed limit (m/s) of a sample at `t`: the original's during a slow-down,
+    /// else `limits.tool_speed_m_s`.
+    pub fn tool_speed_limit_at(&self, t: f64) -> f64 {
+        match self.replan.as_ref().and_then(|r| r.slow_down) {
+            Some(sd) if t < sd.until_t => sd.tool_speed_m_s,
+            _ => self.limits.tool_speed_m_s,
+        }
+    }
 }
 
 /// What a replan may skip of the plan: from the state, brake to rest on the stroke, lift the
@@ -477,11 +505,20 @@ impl Plan {
                 plan.format
             ));
         }
-        if plan.version != PLAN_VERSION {
+        if !(OLDEST_PLAN_VERSION..=PLAN_VERSION).contains(&plan.version) {
             return Err(format!(
-                "version {} is not supported (this build reads {PLAN_VERSION})",
+                "version {} is not supported (this build reads {OLDEST_PLAN_VERSION} to {PLAN_VERSION})",
                 plan.version
             ));
+        }
+        if let Some(sd) = plan.replan.as_ref().and_then(|r| r.slow_down) {
+            let v = plan.limits.tool_speed_m_s;
+            if !(sd.until_t.is_finite() && sd.tool_speed_m_s.is_finite() && sd.tool_speed_m_s >= v)
+            {
+                return Err(format!(
+                    "replan.slow_down: until_t must be finite and tool_speed_m_s finite and at least limits.tool_speed_m_s ({v})"
+                ));
+            }
         }
         let n = plan.robot.joint_names.len();
         if n == 0 || n > kinematics::MAX_DOF {

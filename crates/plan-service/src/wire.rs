@@ -4,7 +4,7 @@
 use iceoryx2::prelude::*;
 
 /// Bumped on any incompatible change of these types or their meaning.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 /// Largest inline scenario (bytes of UTF-8 YAML).
 pub const MAX_SCENARIO_BYTES: usize = 16 * 1024;
 /// Joint vectors hold this many entries; entries past the robot's joint count are 0.
@@ -93,19 +93,11 @@ impl PlanRequest {
     /// being integers, floats and bytes). Missing bytes read as zero, extra ones are ignored.
     pub fn from_wire_bytes(bytes: &[u8]) -> PlanRequest {
         use std::mem::offset_of;
-        let mut b = vec![0u8; std::mem::size_of::<PlanRequest>()];
-        let n = bytes.len().min(b.len());
-        b[..n].copy_from_slice(&bytes[..n]);
-        let word = |at: usize| u32::from_ne_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
-        let long = |at: usize| {
-            let mut w = [0u8; 8];
-            w.copy_from_slice(&b[at..at + 8]);
-            u64::from_ne_bytes(w)
-        };
-        let real = |at: usize| f64::from_bits(long(at));
+        let b = WireBytes::of::<PlanRequest>(bytes);
+        let (word, long, real) = (|at| b.word(at), |at| b.long(at), |at| b.real(at));
         let mut scenario_yaml = [0u8; MAX_SCENARIO_BYTES];
         let yaml_at = offset_of!(PlanRequest, scenario_yaml);
-        scenario_yaml.copy_from_slice(&b[yaml_at..yaml_at + MAX_SCENARIO_BYTES]);
+        scenario_yaml.copy_from_slice(&b.0[yaml_at..yaml_at + MAX_SCENARIO_BYTES]);
         PlanRequest {
             protocol_version: word(offset_of!(PlanRequest, protocol_version)),
             overrides: word(offset_of!(PlanRequest, overrides)),
@@ -119,6 +111,34 @@ impl PlanRequest {
             rate_hz: real(offset_of!(PlanRequest, rate_hz)),
             scenario_yaml,
         }
+    }
+}
+
+/// A request's bytes as a peer wrote them into shared memory, padded with zeros (or cut) to
+/// the size of its type, read field by field at their offsets.
+struct WireBytes(Vec<u8>);
+
+impl WireBytes {
+    fn of<T>(bytes: &[u8]) -> WireBytes {
+        let mut b = vec![0u8; std::mem::size_of::<T>()];
+        let n = bytes.len().min(b.len());
+        b[..n].copy_from_slice(&bytes[..n]);
+        WireBytes(b)
+    }
+
+    fn word(&self, at: usize) -> u32 {
+        let b = &self.0;
+        u32::from_ne_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
+    }
+
+    fn long(&self, at: usize) -> u64 {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(&self.0[at..at + 8]);
+        u64::from_ne_bytes(w)
+    }
+
+    fn real(&self, at: usize) -> f64 {
+        f64::from_bits(self.long(at))
     }
 }
 
@@ -217,6 +237,35 @@ pub struct ReplanRequest {
 }
 
 impl ReplanRequest {
+    /// The request that `bytes`, laid out as in shared memory, amount to (every bit pattern
+    /// is a valid `ReplanRequest`: integers and floats). Missing bytes read as zero, extra
+    /// ones are ignored.
+    pub fn from_wire_bytes(bytes: &[u8]) -> ReplanRequest {
+        use std::mem::offset_of;
+        let b = WireBytes::of::<ReplanRequest>(bytes);
+        let (word, long, real) = (|at| b.word(at), |at| b.long(at), |at| b.real(at));
+        ReplanRequest {
+            protocol_version: word(offset_of!(ReplanRequest, protocol_version)),
+            changes: word(offset_of!(ReplanRequest, changes)),
+            request_id: long(offset_of!(ReplanRequest, request_id)),
+            plan_id: long(offset_of!(ReplanRequest, plan_id)),
+            from: word(offset_of!(ReplanRequest, from)),
+            scope: word(offset_of!(ReplanRequest, scope)),
+            t: real(offset_of!(ReplanRequest, t)),
+            s: real(offset_of!(ReplanRequest, s)),
+            sd: real(offset_of!(ReplanRequest, sd)),
+            leg: word(offset_of!(ReplanRequest, leg)),
+            skip: word(offset_of!(ReplanRequest, skip)),
+            feed_percent: real(offset_of!(ReplanRequest, feed_percent)),
+            normal_force_n: real(offset_of!(ReplanRequest, normal_force_n)),
+            friction_coefficient: real(offset_of!(ReplanRequest, friction_coefficient)),
+            disc_torque_nm: real(offset_of!(ReplanRequest, disc_torque_nm)),
+            critical_percent: real(offset_of!(ReplanRequest, critical_percent)),
+            stop_distance_m: real(offset_of!(ReplanRequest, stop_distance_m)),
+            rate_hz: real(offset_of!(ReplanRequest, rate_hz)),
+        }
+    }
+
     /// A request to continue plan `plan_id` from its state at `t`, with no change.
     pub fn at_time(request_id: u64, plan_id: u64, t: f64) -> ReplanRequest {
         ReplanRequest {
@@ -313,9 +362,11 @@ pub enum Status {
     /// A replan request names a plan this server does not keep (never served, evicted from
     /// its store of recent plans, served by an earlier run, or not replannable).
     UnknownPlan = 8,
-    /// A replan whose state is not admissible under the new conditions: the slice holds the
-    /// continuation, whose first samples are the transition the header's `transition_*`
-    /// fields describe (margins below λ_DC, or faster than the new feed). Not an error.
+    /// A replan whose state is not admissible under the new conditions and that no
+    /// continuation keeps every limit from: the slice holds the continuation, whose first
+    /// samples are the transition the header's `transition_*` fields describe, and `message`
+    /// says what braking at the e-stop's deceleration would violate instead. Not an error.
+    /// (A slow-down to a lower feed within every limit is `Ok`.)
     UnsafeFromHere = 9,
 }
 
@@ -391,7 +442,8 @@ pub struct PlanResponseHeader {
     pub max_torque_ratio: f64,
     /// Smallest distance to a surface in the air (m); −1 when the plan has no air move.
     pub min_air_clearance_m: f64,
-    /// UTF-8 error message (`message_len` bytes), empty on success.
+    /// UTF-8 error message (`message_len` bytes), empty on success; with `UnsafeFromHere`,
+    /// what braking at the e-stop's deceleration would violate.
     pub message: [u8; MESSAGE_BYTES],
     /// The id under which the server keeps this reply's plan for replan requests; 0 when it
     /// is not kept (an error, an appendix-a plan, `serve --keep-plans 0`).
@@ -400,7 +452,8 @@ pub struct PlanResponseHeader {
     pub replan_outcome: u32,
     /// The original plan's leg that the reply's leg 0 is.
     pub first_leg: u32,
-    /// [`transition_kind`] code (0 unless the status is `UnsafeFromHere`).
+    /// [`transition_kind`] code: 0 without a transition; a slow-down (status `Ok`) or the
+    /// transition of an `UnsafeFromHere` reply.
     pub transition_kind: u32,
     /// 1 when the reply starts at rest after the planned emergency stop.
     pub resumed: u32,
@@ -428,7 +481,8 @@ pub struct PlanResponseHeader {
 pub mod replan_outcome {
     /// A plan reply (or an error).
     pub const NONE: u32 = 0;
-    /// The state is admissible: every limit kept from the first sample on.
+    /// Every limit kept from the first sample on (the state is admissible, or slows down to
+    /// a lower feed within every limit: `transition_kind` says which).
     pub const SAFE: u32 = 1;
     /// Status `UnsafeFromHere`: the first samples are the transition described.
     pub const UNSAFE_FROM_HERE: u32 = 2;
@@ -436,13 +490,17 @@ pub mod replan_outcome {
 
 /// Codes of [`PlanResponseHeader::transition_kind`].
 pub mod transition_kind {
-    /// No transition (the status is not `UnsafeFromHere`).
+    /// No transition.
     pub const NONE: u32 = 0;
-    /// Faster than the new speed limits: braking at the e-stop's deceleration, every
-    /// stability row kept.
+    /// Faster than the new speed limits: braking as hard as the rows allow, every stability
+    /// row kept (status `Ok` when the speed limits in force at the state are kept too).
     pub const SLOWING_DOWN: u32 = 1;
-    /// The margins go below λ_DC (by `transition_relaxed_by_percent` at most) for a while.
+    /// Outside the new rows: every row relaxed alike by `transition_relaxed_by_percent`, for
+    /// a while (status `Ok` when that stays within λ_DC and the actuators' limits).
     pub const BELOW_CRITICAL: u32 = 2;
+    /// Outside the new rows: braking at the e-stop's deceleration until back inside them,
+    /// every limit kept (status `Ok`).
+    pub const STOP_BRAKING: u32 = 3;
 }
 
 impl Default for PlanResponseHeader {

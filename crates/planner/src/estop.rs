@@ -23,7 +23,12 @@ pub(crate) fn stop_distance(d_stop_m: f64, tool_gain: f64, s_i: f64, s_leg_end: 
 /// evaluated: every sample it passes, and the sample at or after its end (with the end's
 /// speed, ṡ = 0), as (distance from the start at which the state is evaluated, index in the
 /// leg).
-fn stop_points(points: &[PathPoint], i: usize, d: f64, mut visit: impl FnMut(f64, usize) -> bool) {
+pub(crate) fn stop_points(
+    points: &[PathPoint],
+    i: usize,
+    d: f64,
+    mut visit: impl FnMut(f64, usize) -> bool,
+) {
     let s_i = points[i].s;
     for (j, p) in points.iter().enumerate().skip(i) {
         let x = (p.s - s_i).min(d);

@@ -21,6 +21,7 @@ use rayon::prelude::*;
 
 mod assemble;
 mod base;
+mod braking;
 mod continuation;
 mod locate;
 mod outcome;
@@ -30,6 +31,7 @@ mod skip;
 mod transition;
 
 pub use base::Base;
+pub use braking::{BrakeViolation, LimitRow};
 pub use outcome::{ReplanOutcome, Replanned, Transition};
 pub use parts::TransitionKind;
 pub use plan_format::plan::{Changes, ReplanInfo, Skip};
@@ -79,6 +81,7 @@ impl Base {
                 resume: matches!(from, From::Resume(_)),
                 changes: *changes,
                 legs_of_original: Vec::new(),
+                slow_down: None,
             },
             started,
         );

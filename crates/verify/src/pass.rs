@@ -16,6 +16,10 @@ use crate::checker::{check_torques, Checker, StopChecks};
 use crate::clearance::ClearanceCheck;
 use crate::{leg_runs, VerifyReport, MARGIN_TOL, REFINE, REL_TOL};
 
+/// Relative slack of the speed limits at samples taken between a plan's own (a resampled
+/// plan's, a splice's moving first): the interpolation error of the speeds there.
+const BETWEEN_SAMPLES_SPEED_TOL: f64 = 1e-4;
+
 /// Where in its leg a sample is, which names its ZMP violations: Appendix A accelerates from
 /// rest in one segment (A.7) and stops in one (A.13), and those are where it breaks the lines.
 #[derive(Clone, Copy)]
@@ -83,7 +87,7 @@ impl Passes<'_> {
             // interpolation error (the planner holds them at its own samples).
             speed_tol: match source {
                 Source::Planner => REL_TOL,
-                Source::Knots(_) => 1e-4,
+                Source::Knots(_) => BETWEEN_SAMPLES_SPEED_TOL,
             },
             knot_legs: match source {
                 Source::Planner => BTreeMap::new(),
@@ -202,7 +206,7 @@ impl<'a> Pass<'a> {
             }
             let ratio = at.qd[k].abs() / robot.velocity_limit[k];
             self.rep.max_joint_speed_ratio = self.rep.max_joint_speed_ratio.max(ratio);
-            if ratio > 1.0 + self.speed_tol {
+            if ratio > 1.0 + self.speed_tol_at(i) {
                 let limit = robot.velocity_limit[k];
                 self.rep.flag("joint-speed", i, s.t, at.qd[k].abs(), limit);
             }
@@ -240,9 +244,20 @@ impl<'a> Pass<'a> {
         tool_jacobian(&ctx.robot, &ctx.ws, &mut self.jac);
         let v_tool = (self.jac.fixed_rows::<3>(0) * at.qd).norm();
         self.rep.max_tool_speed_m_s = self.rep.max_tool_speed_m_s.max(v_tool);
-        let v_max = self.plan.limits.tool_speed_m_s;
-        if v_tool > v_max * (1.0 + self.speed_tol) + 1e-9 {
+        let v_max = self.plan.tool_speed_limit_at(s.t);
+        if v_tool > v_max * (1.0 + self.speed_tol_at(i)) + 1e-9 {
             self.rep.flag("tool-speed", i, s.t, v_tool, v_max);
+        }
+    }
+
+    /// The relative slack of the speed limits at sample `i`: a splice's moving first sample
+    /// is the old plan's motion between two of its samples (continuity is checked), whose
+    /// speeds can exceed the limits there by the interpolation error, as a resampled plan's.
+    fn speed_tol_at(&self, i: usize) -> f64 {
+        if i == 0 && self.c.moving_start {
+            self.speed_tol.max(BETWEEN_SAMPLES_SPEED_TOL)
+        } else {
+            self.speed_tol
         }
     }
 

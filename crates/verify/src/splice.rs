@@ -84,6 +84,7 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
         info.first_leg,
         &legs_of_original,
     ));
+    problems.extend(slow_down_problem(old, new, info));
     let (want, resume_stop_margin) = state_at_switch(old, info, &mut problems)?;
     let gap_t = (first.t - want.t).abs();
     let gap_s = (first.s - want.s).abs();
@@ -112,6 +113,30 @@ pub fn verify_splice(old: &Plan, new: &Plan) -> Result<SpliceReport, VerifyError
         problems,
         report,
     })
+}
+
+/// A slow-down may keep only the old plan's tool speed limit at the switch, and only on the
+/// new plan's first leg (where the state brakes towards the new feed).
+fn slow_down_problem(old: &Plan, new: &Plan, info: &ReplanInfo) -> Option<String> {
+    let sd = info.slow_down?;
+    let v_old = old.tool_speed_limit_at(info.at_t);
+    if sd.tool_speed_m_s > v_old * (1.0 + REL_TOL) {
+        return Some(format!(
+            "replan.slow_down.tool_speed_m_s {} is above the old plan's limit {v_old} at the switch",
+            sd.tool_speed_m_s
+        ));
+    }
+    let first_leg_end = new
+        .legs
+        .first()
+        .and_then(|l| new.samples.get(l.end_sample - 1));
+    match first_leg_end {
+        Some(end) if sd.until_t <= end.t => None,
+        _ => Some(format!(
+            "replan.slow_down.until_t {} is past the new plan's first leg",
+            sd.until_t
+        )),
+    }
 }
 
 /// Which old leg each new leg is: the old plan's from `first_leg` on, in order, or with a

@@ -109,6 +109,32 @@ pub(super) fn plan_reply(
     }
 }
 
+/// A plan kept for replan requests outside a running server, prepared for replanning: what
+/// [`answer_replan_bytes`] answers requests about.
+pub struct KeptPlan(Kept);
+
+impl KeptPlan {
+    /// `plan` (with the scenario it was planned from, for a skip's air moves), prepared.
+    pub fn new(plan: Plan, scenario: Option<planner::Scenario>) -> Result<KeptPlan, String> {
+        let kept = Kept::new(plan, scenario.map(Arc::new));
+        kept.base().map_err(str::to_string)?;
+        Ok(KeptPlan(kept))
+    }
+}
+
+/// The server's answer to replan-request `bytes` (laid out as in shared memory) as if they
+/// named `kept`: its checks on arrival, then a worker's replan and reply (resampling
+/// included), as the header and the samples sent. For the fuzz target of replan requests
+/// and its regression test.
+pub fn answer_replan_bytes(kept: &KeptPlan, bytes: &[u8]) -> (PlanResponseHeader, Vec<PlanSample>) {
+    let req = crate::wire::ReplanRequest::from_wire_bytes(bytes);
+    let reply = match crate::replan_request::parse(&req) {
+        Ok(r) => replan_reply(&r, 1, &kept.0).reply,
+        Err(r) => Reply::error(r.status, &r.message),
+    };
+    (reply.header, reply.samples.to_vec())
+}
+
 /// A replan of a kept plan, then the reply; its header says how the new plan begins.
 pub(super) fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
     use planner::replan::{ReplanError, ReplanOutcome, TransitionKind};
@@ -141,27 +167,36 @@ pub(super) fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
         replan_outcome: replan_outcome::SAFE,
         ..Default::default()
     };
-    let replanned = match outcome {
-        ReplanOutcome::Safe(r) => r,
+    // A slow-down keeps every limit (status Ok); an unsafe continuation says what braking
+    // at the e-stop's deceleration would violate instead, in `message`.
+    let (replanned, transition, brake) = match outcome {
+        ReplanOutcome::Safe(mut r) => {
+            let t = r.transition.take();
+            (r, t, None)
+        }
         ReplanOutcome::UnsafeFromHere {
             replanned,
             transition: t,
         } => {
             header.status = Status::UnsafeFromHere as u32;
             header.replan_outcome = replan_outcome::UNSAFE_FROM_HERE;
-            header.transition_kind = match t.kind {
-                TransitionKind::SlowingDown => transition_kind::SLOWING_DOWN,
-                TransitionKind::BelowCritical => transition_kind::BELOW_CRITICAL,
-            };
-            header.transition_relaxed_by_percent = t.relaxed_by_percent;
-            header.transition_worst_margin_percent = t.worst_margin_percent;
-            header.transition_worst_stop_margin_percent = t.worst_stop_margin_percent;
-            header.transition_length = t.transition_s;
-            header.transition_time_s = t.transition_time_s;
-            header.transition_samples = t.samples as u64;
-            replanned
+            let brake = brake_message(&t.brake, &replanned.plan.robot.joint_names);
+            (replanned, Some(t), Some(brake))
         }
     };
+    if let Some(t) = &transition {
+        header.transition_kind = match t.kind {
+            TransitionKind::SlowingDown => transition_kind::SLOWING_DOWN,
+            TransitionKind::BelowCritical => transition_kind::BELOW_CRITICAL,
+            TransitionKind::StopBraking => transition_kind::STOP_BRAKING,
+        };
+        header.transition_relaxed_by_percent = t.relaxed_by_percent;
+        header.transition_worst_margin_percent = t.worst_margin_percent;
+        header.transition_worst_stop_margin_percent = t.worst_stop_margin_percent;
+        header.transition_length = t.transition_s;
+        header.transition_time_s = t.transition_time_s;
+        header.transition_samples = t.samples as u64;
+    }
     if let Some(stop) = &replanned.stop {
         header.stop_length = stop.distance;
         header.stop_duration_s = stop.duration_s;
@@ -172,10 +207,29 @@ pub(super) fn replan_reply(r: &Replan, plan_id: u64, kept: &Kept) -> Outcome {
         header.resumed = u32::from(info.resume);
     }
     let never = AtomicBool::new(false);
-    Outcome {
+    let mut out = Outcome {
         scenario: kept.scenario.clone(),
         ..packed(replanned.plan, None, r.rate_hz, &never, header)
+    };
+    let header = &mut out.reply.header;
+    if let (Some(text), true) = (brake, header.status == Status::UnsafeFromHere as u32) {
+        header.set_message(&text);
     }
+    out
+}
+
+/// What braking at the e-stop's deceleration would violate, for an UnsafeFromHere reply's
+/// `message`: `braking at the e-stop's deceleration would violate: ROW by X points|% for T s
+/// from L; …` (docs/ipc.md).
+fn brake_message(brake: &[planner::replan::BrakeViolation], joints: &[String]) -> String {
+    if brake.is_empty() {
+        return "braking at the e-stop's deceleration would violate: nothing".into();
+    }
+    let rows: Vec<String> = brake.iter().map(|b| b.describe(joints)).collect();
+    format!(
+        "braking at the e-stop's deceleration would violate: {}",
+        rows.join("; ")
+    )
 }
 
 /// The reply carrying `plan` (resampled at `rate` if given, on `model` when the caller has

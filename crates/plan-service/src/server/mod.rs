@@ -36,6 +36,7 @@ use crate::{
     open_node, open_replan_service, open_service, reap_dead_nodes, reap_dead_nodes_of, ServiceError,
 };
 
+pub use compute::{answer_replan_bytes, KeptPlan};
 pub use memory::tune_allocator;
 use state::State;
 use work::{spawn_preparer, spawn_worker, Done, Ending, Keep};

@@ -113,7 +113,8 @@ impl Base {
             let p = toppra::check_crossable(p).map_err(infeasible)?;
             return Ok((self.current_work(leg, rem, p), None));
         }
-        self.transition(c, leg, rem, &caps, &sets)
+        let v_old = self.plan.tool_speed_limit_at(loc.t);
+        self.transition(c, leg, v_old, rem, &caps, &sets)
     }
 
     /// The current leg `leg`'s remainder `rem` with its profile.

@@ -4,10 +4,11 @@
 use zmp::Margins;
 
 use super::base::Base;
+use super::braking::{brake_violations, BrakeViolation, Limits};
 use super::parts::{LegWork, TransitionAt, TransitionKind};
 use super::request::Conditions;
 use crate::estop::{estop_actuator_use, stop_distance};
-use plan_format::plan::{finite_margin, Plan};
+use plan_format::plan::{finite_margin, Plan, SlowDown};
 
 /// A replanned remainder and how it begins.
 #[derive(Debug, Clone)]
@@ -16,11 +17,16 @@ pub struct Replanned {
     pub plan: Plan,
     /// For a resume: the planned stop that brought the unit to rest.
     pub stop: Option<model::StopFrom>,
+    /// A state outside the new rows from which the plan still keeps every limit: the
+    /// transition it begins with — a slow-down to a lower feed (the speed limit in force at
+    /// the state until back under the new one, as `plan.replan.slow_down` says), a
+    /// relaxation that stays within the limits, or braking at the e-stop's deceleration.
+    pub transition: Option<Transition>,
 }
 
 /// How the continuation gets back inside the limits when the state is not admissible under
 /// the new conditions. Never hidden: every number is what the new plan's samples reach.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Transition {
     /// Why: the state is faster than the new speed limits allow (a lower feed, with every
     /// stability row kept), or the margins must go below λ_DC for a while.
@@ -44,14 +50,21 @@ pub struct Transition {
     pub transition_time_s: f64,
     /// Samples of the new plan in the transition (its first ones).
     pub samples: usize,
+    /// What braking at the e-stop's deceleration from the state would violate instead
+    /// (under the new conditions, the speed limits in force at the state): every row it
+    /// leaves, the first to be left first. Empty for a slow-down that keeps every limit.
+    pub brake: Vec<BrakeViolation>,
 }
 
 /// What a replan made: the new plan, and whether it keeps every limit from its start.
 #[derive(Debug, Clone)]
 pub enum ReplanOutcome {
-    /// The state is admissible: the new plan keeps every limit from its first sample on.
+    /// The new plan keeps every limit from its first sample on: the state is admissible,
+    /// or the transition back inside the new rows keeps every limit
+    /// ([`Replanned::transition`]).
     Safe(Replanned),
-    /// The state is not: the new plan's first samples are the transition described.
+    /// The state is not admissible and no continuation keeps every limit: the new plan's
+    /// first samples are the transition described.
     UnsafeFromHere {
         /// The new plan.
         replanned: Replanned,
@@ -87,15 +100,56 @@ impl Base {
         transition: Option<TransitionAt>,
         stop: Option<model::StopFrom>,
     ) -> ReplanOutcome {
-        let transition =
-            transition.map(|at| self.transition_of(&plan, &work[0], c.stop_distance, at));
-        let replanned = Replanned { plan, stop };
-        match transition {
-            None => ReplanOutcome::Safe(replanned),
-            Some(transition) => ReplanOutcome::UnsafeFromHere {
-                replanned,
-                transition,
+        let mut plan = plan;
+        let Some(at) = transition else {
+            return ReplanOutcome::Safe(Replanned {
+                plan,
+                stop,
+                transition: None,
+            });
+        };
+        let w = &work[0];
+        let mut transition = self.transition_of(&plan, w, c.stop_distance, at);
+        if at.keeps_every_limit {
+            // Under a lower feed, the samples before the first one back under the new speed
+            // limits keep the old one: the plan records it, for verify.
+            if at.tool_speed_before > c.tool_speed {
+                if let Some(info) = plan.replan.as_mut() {
+                    info.slow_down = Some(SlowDown {
+                        until_t: plan.samples[at.back_at.min(w.rows.len() - 1)].t,
+                        tool_speed_m_s: at.tool_speed_before,
+                    });
+                }
+            }
+            return ReplanOutcome::Safe(Replanned {
+                plan,
+                stop,
+                transition: Some(transition),
+            });
+        }
+        let s_end = w.points[w.points.len() - 1].s;
+        let d = stop_distance(
+            c.stop_distance,
+            w.rows[0].tool_dir.norm(),
+            w.points[0].s,
+            s_end,
+        );
+        let joint_speed = self.ctx.robot.velocity_limit;
+        let limits = Limits {
+            critical: c.critical,
+            tool_speed: at.tool_speed_before,
+            joint_speed: joint_speed.as_slice(),
+        };
+        let (polygon, lim) = (&self.ctx.polygon, &self.actuators);
+        transition.brake =
+            brake_violations(polygon, lim, limits, &w.rows, &w.points, d, w.start.x0);
+        ReplanOutcome::UnsafeFromHere {
+            replanned: Replanned {
+                plan,
+                stop,
+                transition: None,
             },
+            transition,
         }
     }
 
@@ -161,6 +215,7 @@ impl Base {
             transition_s: b.s - a.s,
             transition_time_s: b.t - a.t,
             samples: run.len(),
+            brake: Vec::new(),
         }
     }
 }

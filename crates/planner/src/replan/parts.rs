@@ -70,6 +70,11 @@ pub(super) struct TransitionAt {
     pub(super) kind: TransitionKind,
     pub(super) relaxed_by: f64,
     pub(super) back_at: usize,
+    /// The tool speed limit (m/s) in force at the state: the plan's own.
+    pub(super) tool_speed_before: f64,
+    /// Whether the transition keeps every limit (λ_DC, the actuators', the speed limits in
+    /// force at the state), not only the relaxed rows.
+    pub(super) keeps_every_limit: bool,
 }
 
 /// Why a continuation needs a transition before it is admissible.
@@ -80,4 +85,8 @@ pub enum TransitionKind {
     /// Below λ_DC or over an actuator limit (or the stop from it would be): the least
     /// violation there is, every row relaxed alike.
     BelowCritical,
+    /// Outside the new rows, but braking at the e-stop's deceleration until back inside
+    /// them keeps every limit (the rows are stricter: the guard band, their share of the
+    /// actuators, the stops' extra margin), where the least relaxation of the rows would not.
+    StopBraking,
 }

@@ -198,6 +198,14 @@ fn in_range(
 /// (0, 100] %, normal force [0, 500] N, friction [0, 2], disc torque [0, 100] N·m, λ_DC
 /// [0, 99] %, stop distance (0, 1] m; NaN and infinities are refused.
 pub fn check_changes(ch: &Changes) -> Result<(), ReplanError> {
+    if let Some(f) = ch.feed_percent.filter(|f| *f > 100.0) {
+        return Err(ReplanError::BadChange {
+            field: "feed",
+            why: format!(
+                "{f} % is above 100 %: the plan's tool speed limit V_tmax is the process's limit (a feed override can only lower it)"
+            ),
+        });
+    }
     in_range("feed", ch.feed_percent, 0.0, 100.0, true)?;
     in_range("normal-force", ch.normal_force_n, 0.0, 500.0, false)?;
     in_range("friction", ch.friction_coefficient, 0.0, 2.0, false)?;

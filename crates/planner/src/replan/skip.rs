@@ -117,6 +117,7 @@ impl Base {
                 resume: matches!(from, From::Resume(_)),
                 changes: *changes,
                 legs_of_original,
+                slow_down: None,
             },
             started,
         );

@@ -27,11 +27,13 @@ struct Relaxed {
 impl Base {
     /// The state is not admissible in the new sets `sets` (under the speed and stop caps
     /// `caps`) of current leg `leg`'s remainder `rem`: the least violation that continues,
-    /// and the time-optimal rest of the leg from where the state is back inside.
+    /// and the time-optimal rest of the leg from where the state is back inside. `v_old` is
+    /// the tool speed limit in force at the state.
     pub(super) fn transition<'a>(
         &self,
         c: &Conditions,
         leg: usize,
+        v_old: f64,
         rem: Remainder<'a>,
         caps: &[f64],
         sets: &[(f64, f64)],
@@ -45,11 +47,11 @@ impl Base {
         // original's speed limits hold (and the category-1 stop's deceleration from the
         // state, where the rows changed too), and it brakes as hard as the rows allow.
         let brake = braking(c, &rem);
-        let v_old = self.plan.limits.tool_speed_m_s;
         let robot = &self.ctx.robot;
-        let lift: Vec<f64> = (rows.iter().zip(&brake))
-            .map(|(r, b)| speed_cap(robot, v_old, &r.tool_dir, &r.dq).max(*b))
+        let before: Vec<f64> = (rows.iter())
+            .map(|r| speed_cap(robot, v_old, &r.tool_dir, &r.dq))
             .collect();
+        let lift: Vec<f64> = before.iter().zip(&brake).map(|(a, b)| a.max(*b)).collect();
         let caps_l = self.caps(c, lim, rows, points, Some(&lift));
         let limits_l = LegConstraints::new(rows, &caps_l, a_max, lim);
         let set_l = limits_l.set()?;
@@ -77,34 +79,147 @@ impl Base {
             }
             _ => toppra::forward(&set_l, &sets_l, ds, start, toward),
         };
-        // Back inside the new limits where the state enters the sets of the new rows and
-        // speed caps.
         let n = rows.len();
-        let back = (1..n).find(|&m| least.x[m] <= sets[m].1 && least.x[m] >= sets[m].0);
-        let profile = match back {
-            Some(m) if m + 1 < n => {
-                let rest = Start {
-                    x0: least.x[m],
-                    first_ds: ds,
-                };
-                let limits = LegConstraints::new(&rows[m..], &caps[m..], a_max, lim);
-                let tail = toppra::forward(&limits.set()?, &sets[m..], ds, rest, Pick::Greatest);
-                let mut x = least.x[..m].to_vec();
-                x.extend_from_slice(&tail.x);
-                let mut u = least.u[..m].to_vec();
-                u.extend_from_slice(&tail.u);
-                Profile { x, u }
+        let (mut kind, mut profile, mut back_at) = (kind, least, n - 1);
+        // Back inside the new limits where the state enters the sets of the new rows and
+        // speed caps; from there the time-optimal profile.
+        if let Some(m) = (1..n).find(|&m| profile.x[m] <= sets[m].1 && profile.x[m] >= sets[m].0) {
+            profile = self.then_greatest(c, rows, caps, sets, profile, m, ds)?;
+            back_at = m;
+        }
+        let mut profile = toppra::check_crossable(profile).map_err(infeasible)?;
+        let mut keeps = self.keeps_limits(c, &rem, &profile, back_at, &before);
+        // Relaxing the rows leaves a limit: braking at the e-stop's deceleration until back
+        // inside may keep them all (the rows are stricter than the limits: the guard band,
+        // the rows' share of the actuators, the stops' extra margin).
+        if kind == TransitionKind::BelowCritical && !keeps {
+            if let Some((p, m)) = self.stop_braking(c, &rem, caps, sets, ds)? {
+                if self.keeps_limits(c, &rem, &p, m, &before) {
+                    (kind, profile, back_at, keeps) = (TransitionKind::StopBraking, p, m, true);
+                }
             }
-            _ => least,
-        };
-        let back_at = back.unwrap_or(n - 1);
-        let profile = toppra::check_crossable(profile).map_err(infeasible)?;
+        }
         let at = TransitionAt {
             kind,
-            relaxed_by: eps,
+            relaxed_by: if kind == TransitionKind::StopBraking {
+                0.0
+            } else {
+                eps
+            },
             back_at,
+            tool_speed_before: v_old,
+            keeps_every_limit: keeps,
         };
         Ok((self.current_work(leg, rem, profile), Some(at)))
+    }
+
+    /// `head` up to point `m` (where it is back inside the new sets `sets`), then the
+    /// time-optimal profile from there under the new rows and caps.
+    #[allow(clippy::too_many_arguments)]
+    fn then_greatest(
+        &self,
+        c: &Conditions,
+        rows: &[PointRows],
+        caps: &[f64],
+        sets: &[(f64, f64)],
+        head: Profile,
+        m: usize,
+        ds: f64,
+    ) -> Result<Profile, ReplanError> {
+        if m + 1 >= rows.len() {
+            return Ok(head);
+        }
+        let rest = Start {
+            x0: head.x[m],
+            first_ds: ds,
+        };
+        let limits = LegConstraints::new(&rows[m..], &caps[m..], c.tool_accel, &self.actuators);
+        let tail = toppra::forward(&limits.set()?, &sets[m..], ds, rest, Pick::Greatest);
+        let mut x = head.x[..m].to_vec();
+        x.extend_from_slice(&tail.x);
+        let mut u = head.u[..m].to_vec();
+        u.extend_from_slice(&tail.u);
+        Ok(Profile { x, u })
+    }
+
+    /// The category-1 stop's braking from the state (ṡ² = ṡ₀²(1 − Δs/d)) until it is back
+    /// inside the new sets, then the time-optimal profile; with that point. None when the
+    /// stop comes to rest first outside them.
+    fn stop_braking(
+        &self,
+        c: &Conditions,
+        rem: &Remainder,
+        caps: &[f64],
+        sets: &[(f64, f64)],
+        ds: f64,
+    ) -> Result<Option<(Profile, usize)>, ReplanError> {
+        let (points, rows, x0) = (&rem.points[..], &rem.rows[..], rem.start.x0);
+        let s0 = points[0].s;
+        let s_end = points[points.len() - 1].s;
+        let d = stop_distance(c.stop_distance, rows[0].tool_dir.norm(), s0, s_end);
+        if d <= 0.0 {
+            return Ok(None);
+        }
+        let x: Vec<f64> = (points.iter())
+            .map(|p| x0 * (1.0 - (p.s - s0) / d).max(0.0))
+            .collect();
+        let Some(m) = (1..x.len()).find(|&m| x[m] <= sets[m].1 && x[m] >= sets[m].0) else {
+            return Ok(None);
+        };
+        let u: Vec<f64> = (0..x.len() - 1)
+            .map(|i| (x[i + 1] - x[i]) / (2.0 * (points[i + 1].s - points[i].s)))
+            .collect();
+        let p = self.then_greatest(c, rows, caps, sets, Profile { x, u }, m, ds)?;
+        Ok(Some((p, m)))
+    }
+
+    /// Whether profile `p` over `rem` up to point `m` keeps every limit — not the rows'
+    /// guard band, share of the actuators or the stops' extra margin, but what verify holds
+    /// a plan to: margins ≥ λ_DC at both ends of every segment and of the stops from every
+    /// point, the actuators within their limits (moving and stopping), and the speed caps
+    /// `before` (with verify's slack: the state's own speed within the interpolation error).
+    fn keeps_limits(
+        &self,
+        c: &Conditions,
+        rem: &Remainder,
+        p: &Profile,
+        m: usize,
+        before: &[f64],
+    ) -> bool {
+        let (points, rows) = (&rem.points[..], &rem.rows[..]);
+        let (polygon, lim, lambda) = (&self.ctx.polygon, &self.actuators, c.critical);
+        let margin = |i: usize, u: f64, x: f64| {
+            let t = rows[i].zmp.terms_at(u, x);
+            finite_margin(
+                t.zmp()
+                    .map_or(Margins::LIFT_OFF, |z| polygon.margins(&z))
+                    .min(),
+            )
+        };
+        let s_end = points[points.len() - 1].s;
+        let m = m.min(rows.len() - 1);
+        (0..=m).all(|i| {
+            let (u, x) = (p.u[i.min(p.u.len() - 1)], p.x[i]);
+            let segment = i == m || margin(i + 1, u, p.x[i + 1]) >= lambda;
+            let t = &rows[i].zmp.torque;
+            let moving = lim.use_of(
+                &(t.constant + t.sdd * u + t.sd2 * x),
+                &(rows[i].dq * u + rows[i].ddq * x),
+            );
+            let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
+            let stop_m = estop_margins(polygon, rows, points, i, d, x).min();
+            let stop_use = estop_actuator_use(lim, rows, points, i, d, x);
+            // The state is the old plan's motion between two of its samples, over the cap
+            // the rows give there by at most the interpolation's error, which verify allows.
+            let tol = if i == 0 { 1e-4 } else { plan_format::REL_TOL };
+            let speed = x <= before[i] * (1.0 + tol).powi(2);
+            margin(i, u, x) >= lambda
+                && segment
+                && moving <= 1.0
+                && finite_margin(stop_m) >= lambda
+                && stop_use <= 1.0
+                && speed
+        })
     }
 
     /// Below the line or over an actuator limit: the least relaxation ε from which the
