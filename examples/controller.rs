@@ -1,11 +1,11 @@
-//! A robot controller talking to the plan service (issue 13's demo): it requests the bundled
-//! wall plan resampled at 1 kHz and plays it back in simulated time; at t = 10 s the measured
-//! normal force jumps from 80 to 120 N → it asks for a replan from its moving state and
-//! continues on the new trajectory; at t = 15 s the operator turns the feed override to 50 %
-//! → replan, continue; at t = 20 s the emergency stop is pressed → the category-1 stop as
-//! planned, then a replan that resumes from rest where it ends, to the end of the job. Each
-//! transition is printed with its margins (and, when the state is not admissible under the
-//! new conditions, the transition the server returned, with how far below λ_DC it goes).
+//! A robot controller talking to the plan service (issues 13 and 23): it streams the bundled
+//! wall plan at a 250 Hz control tick in simulated time; at t = 10 s the measured normal force
+//! jumps from 80 to 120 N and at t = 15 s the operator turns the feed override to 50 % — each
+//! replanned for a switch a few ticks ahead while the old trajectory goes on, a reply later
+//! than its switch dropped and asked again further ahead — and at t = 20 s the emergency stop
+//! is pressed → the category-1 stop as planned, then a replan that resumes from rest where it
+//! ends, to the end of the job. Every step is printed with its margins, and the run fails
+//! unless what it executed is continuous in t, q and q̇ (see `controller_demo.rs`).
 //!
 //! Start a server first: `planner-cli serve --root examples`, then
 //! `cargo run --release -p plan-service --example controller -- [--prefix P]`.

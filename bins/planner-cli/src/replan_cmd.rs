@@ -89,13 +89,16 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             args.plan.display()
         ));
     };
+    // Written before anything is printed: a reader that closes the pipe early loses nothing.
+    if let Some(out) = &args.out {
+        crate::plan_cmd::write_atomic(out, serde_json::to_string(new)?.as_bytes())?;
+    }
     print_remainder(args, &plan, r, first, info);
     if !info.legs_of_original.is_empty() {
         print_skip(&plan, new, info);
     }
     let code = exit_code(&plan, &outcome);
     if let Some(out) = &args.out {
-        crate::plan_cmd::write_atomic(out, serde_json::to_string(new)?.as_bytes())?;
         println!("  wrote {}", out.display());
     }
     Ok(code)

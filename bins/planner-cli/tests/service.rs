@@ -1055,7 +1055,32 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
     drop(client);
     let lines = server.stop();
     let stats = stats_of(&lines);
-    assert_eq!(stats["replans"], 8, "{lines:#?}");
+    // Eight replans, each counted once more if the client had to send it again (a request
+    // dropped with a dead client's state in its slot, docs/ipc.md): as many as the distinct
+    // request ids computed, the plan's aside.
+    let computed: std::collections::BTreeSet<&str> = (lines.iter())
+        .filter_map(|l| {
+            l.strip_prefix("request ")?
+                .strip_suffix(": computing on worker 0")
+        })
+        .chain(lines.iter().filter_map(|l| {
+            l.strip_prefix("request ")?
+                .strip_suffix(": computing on worker 1")
+        }))
+        .collect();
+    assert_eq!(
+        computed.len(),
+        1 + 1 + 8,
+        "the bad scenario, the plan, 8 replans: {lines:#?}"
+    );
+    let resent = lines
+        .iter()
+        .filter(|l| {
+            l.ends_with(": computing on worker 0") || l.ends_with(": computing on worker 1")
+        })
+        .count()
+        - computed.len();
+    assert_eq!(stats["replans"], 8 + resent as u64, "{lines:#?}");
     assert_no_files_left(&p);
 }
 
@@ -1277,65 +1302,72 @@ mod controller_demo;
 #[test]
 fn the_controller_example_replans_through_a_force_jump_a_feed_override_and_an_emergency_stop() {
     let p = prefix("ctl");
-    // The wall at 1 kHz takes ~0.1 s alone, but other tests plan in parallel on two cores.
+    // The wall at 250 Hz takes ~0.1 s alone, but other tests plan in parallel on two cores.
     let server = Server::start_with(&p, &["--max-compute-ms", "60000"]);
     let script = controller_demo::Script::default();
-    let steps = controller_demo::run(Some(&p), &example("wall.yaml"), &script).unwrap();
+    // `run` itself fails unless every tick was sent once, every switch is exact to 1e-9 in
+    // q and q̇ and q is continuous from tick to tick.
+    let run = controller_demo::run(Some(&p), &example("wall.yaml"), &script).unwrap();
+    let steps = &run.steps;
     assert_eq!(steps.len(), 4, "the plan and three replans");
+    assert!(run.max_switch_gap <= controller_demo::JOIN_TOL);
     let original = &steps[0];
     assert_ne!(original.header.plan_id, 0);
-    let switch_at = [script.force_at_s, script.feed_at_s, script.stop_at_s];
+    assert!(
+        original.attempts.is_empty(),
+        "attempts belong to the trajectory they led to"
+    );
+    // The continuity check sees a step of 1 mrad in one joint, and a tick sent twice.
+    controller_demo::check_continuity(&run).unwrap();
+    let mut stepped = run.clone();
+    stepped.executed[3000].q[2] += 1e-3;
+    assert!(controller_demo::check_continuity(&stepped).is_err());
+    let mut twice = run.clone();
+    twice.executed.insert(2000, twice.executed[2000]);
+    twice.stop_gap = twice.stop_gap.map(|g| g + 1);
+    assert!(controller_demo::check_continuity(&twice).is_err());
+    let tick = 1.0 / controller_demo::RATE_HZ;
     for (k, s) in steps.iter().enumerate().skip(1) {
-        let asked = s.asked_at.unwrap();
         let h = &s.header;
         assert!(h.plan_id != 0 && h.plan_id != steps[k - 1].header.plan_id);
+        // Every limit kept: the force jump is admissible, the lower feed a slow-down.
+        assert_eq!(Status::from_code(h.status), Some(Status::Ok), "step {k}");
         assert!(
-            (asked.t - switch_at[k - 1]).abs() <= 1e-9,
-            "step {k} asked at {}",
-            asked.t
+            s.executed_min_margin >= 10.0 - 1e-9,
+            "step {k}: {}",
+            s.executed_min_margin
         );
-        let status = Status::from_code(h.status);
-        assert!(
-            matches!(status, Some(Status::Ok | Status::UnsafeFromHere)),
-            "step {k}: {status:?}"
-        );
-        // An unsafe start says what it does; a safe one keeps λ_DC (10 %) on the samples it
-        // executed.
-        if status == Some(Status::UnsafeFromHere) {
-            assert!(
-                h.transition_kind != 0 && h.transition_time_s > 0.0,
-                "step {k}"
-            );
-        } else {
-            assert!(
-                s.executed_min_margin >= 10.0 - 1e-9,
-                "step {k}: {}",
-                s.executed_min_margin
-            );
-        }
-        let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0);
         if k < 3 {
-            // Continues from the moving state at the tick: the state the old trajectory's
-            // time law gives there.
-            assert!(asked.sd > 0.0, "step {k}: the switch is at speed");
-            assert!(
-                s.first.t == asked.t && near(s.first.s, asked.s) && near(s.first.sd, asked.sd),
-                "step {k}: {:?} after {asked:?}",
-                s.first
-            );
+            // A replan one tick ahead is late (a replan of the wall's rest takes longer than
+            // 4 ms): dropped, the old trajectory goes on, and the one asked further ahead is
+            // taken at its switch tick, where the old trajectory was moving.
+            let tried = &s.attempts;
+            assert!(tried.len() >= 2 && !tried[0].taken, "step {k}: {tried:?}");
+            let taken = tried.last().unwrap();
+            assert!(taken.taken && taken.arrived_tick <= taken.switch_tick);
+            assert!(tried[..tried.len() - 1].iter().all(|t| !t.taken));
+            assert!((s.first.t - taken.switch_tick as f64 * tick).abs() <= 1e-9);
+            assert!(s.first.sd > 0.0, "step {k}: the switch is at speed");
         } else {
-            // The resume: at rest where the planned stop from the press ends, when it ends.
+            // The resume: from rest where the planned stop from the press ends, when it ends;
+            // its first sample the first tick of the grid from there.
             assert_eq!(h.resumed, 1);
             assert!(h.stop_length > 0.0 && h.stop_duration_s > 0.0);
-            assert_eq!(s.first.sd, 0.0);
-            assert!(near(s.first.s, asked.s + h.stop_length), "{:?}", s.first);
+            let last_sent = run.executed[run.stop_gap.unwrap() - 1];
+            assert!((last_sent.t + tick - script.stop_at_s).abs() <= 1e-9);
+            let stop_end = script.stop_at_s + h.stop_duration_s;
             assert!(
-                near(s.first.t, asked.t + h.stop_duration_s),
+                s.first.t >= stop_end - 1e-9 && s.first.t < stop_end + tick + 1e-9,
                 "{:?}",
                 s.first
             );
         }
     }
+    // The feed override slowed down (a transition, every limit kept).
+    assert_eq!(
+        steps[2].header.transition_kind,
+        plan_service::wire::transition_kind::SLOWING_DOWN
+    );
     // 120 N from 10 s, then half the feed: the job ends later than planned.
     assert!(steps[3].last.t > original.header.duration_s + 1.0);
     assert!(steps[3].last.sd == 0.0);

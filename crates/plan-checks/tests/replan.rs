@@ -353,6 +353,31 @@ fn random_replans_verify_or_say_why() {
     assert!(count("unsafe") >= 1, "no transition was exercised");
 }
 
+/// A resume whose planned stop ends inside a leg's last segment (the demo wall's stroke 2,
+/// 1.44 mm before its end, found by the 1 000-pair run) is refused by name: from rest to
+/// rest over one segment of constant s̈ the time is infinite (a plan with an infinite
+/// duration came back before).
+#[test]
+fn a_resume_stopping_in_a_legs_last_segment_is_refused() {
+    let plan = planned("wall.yaml");
+    let base = Base::new(&plan).unwrap();
+    let changes = Changes {
+        critical_percent: Some(11.49331837782107),
+        stop_distance_m: Some(0.04099074473656148),
+        ..Changes::default()
+    };
+    match base.replan(From::Resume(8.008993385786333), &changes) {
+        Err(e @ ReplanError::Infeasible { .. }) => {
+            assert!(
+                e.to_string()
+                    .contains("too short to move from rest to rest"),
+                "{e}"
+            )
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
 /// Feed overrides of 30–100 % from cruise (the tool at its speed limit in contact, between
 /// two samples) are plans that keep every limit, each verified as the continuation: a
 /// slow-down is not a refusal. `ZMPATH_FEED_PAIRS` cases (default 60) over the bundled plans

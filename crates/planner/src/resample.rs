@@ -48,12 +48,18 @@ fn resample_with(c: &mut Ctx, plan: &Plan, rate_hz: f64) -> Result<Plan, ModelEr
     let dt = 1.0 / rate_hz;
     let n_out = (last.t / dt).floor() as usize;
     // A replanned remainder starts later on its original's clock: its grid starts at its
-    // first sample (0 for a plan from the planner).
-    let k0 = (src[0].t / dt).ceil().max(0.0) as usize;
+    // first sample (0 for a plan from the planner). One that starts on the grid (t/dt within
+    // 1e-9 of a whole number: a controller's switch tick) starts with its own first sample,
+    // the state itself, rather than a tick later.
+    let k0 = (src[0].t / dt - 1e-9).ceil().max(0.0) as usize;
     let mut i = 0;
     let mut leg_end = usize::MAX;
     for k in k0..=n_out + 1 {
-        let t = if k <= n_out { k as f64 * dt } else { last.t };
+        let t = if k <= n_out {
+            (k as f64 * dt).max(src[0].t)
+        } else {
+            last.t
+        };
         if k == n_out + 1 && (t - n_out as f64 * dt).abs() < 1e-12 {
             break;
         }

@@ -23,7 +23,7 @@ pub struct Profile {
 #[error("no safe speed profile exists from point {index} of the leg on: {why}")]
 pub struct Infeasible {
     pub(crate) index: usize,
-    why: String,
+    pub(crate) why: String,
 }
 
 /// The buffers of one pass: a point's rows as the sources write them, and a segment's in
@@ -277,10 +277,10 @@ pub(crate) fn forward(
     Profile { x, u }
 }
 
-/// Two points at rest inside a leg: the path cannot be crossed there (a stop cap of zero),
-/// and the time to it would be infinite.
+/// Two consecutive points at rest (the last segment's included): the path cannot be crossed
+/// there (a stop cap of zero), and the time to it would be infinite.
 pub(crate) fn check_crossable(p: Profile) -> Result<Profile, Infeasible> {
-    match (1..p.x.len().saturating_sub(1)).find(|&k| p.x[k] <= 0.0 && p.x[k - 1] <= 0.0) {
+    match (1..p.x.len()).find(|&k| p.x[k] <= 0.0 && p.x[k - 1] <= 0.0) {
         Some(index) => Err(Infeasible {
             index,
             why: "no speed keeps the emergency stop safe here, even creeping".into(),

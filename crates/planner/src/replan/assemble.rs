@@ -78,7 +78,11 @@ impl Base {
                 let contact = w.contact;
                 let (x, u) = (&w.profile.x, &w.profile.u);
                 let s_end = w.points[w.points.len() - 1].s;
+                // Each sample's stop is evaluated on its own: split over the pool too (one
+                // leg is most of a current-leg replan).
                 (0..w.rows.len())
+                    .into_par_iter()
+                    .with_min_len(SAMPLES_PER_TASK)
                     .map(|i| {
                         let d = stop_distance(
                             c.stop_distance,
@@ -104,6 +108,9 @@ impl Base {
             .collect()
     }
 }
+
+/// Samples per task of the pool (a sample's stop margins are a few microseconds).
+const SAMPLES_PER_TASK: usize = 64;
 
 /// Every leg's sample instants from `t` on, in order (a running sum, as the planner's).
 fn clock(work: &[LegWork], mut t: f64) -> Vec<Vec<f64>> {

@@ -36,7 +36,7 @@ impl Base {
         let r = first..self.legs[leg].end;
         let points = Cow::Borrowed(&self.points[r.clone()]);
         let rows: Cow<[PointRows]> = if c.rows_changed() {
-            Cow::Owned(r.clone().map(|i| self.rows_under(c, i)).collect())
+            Cow::Owned(self.rows_over(c, r.clone()))
         } else {
             Cow::Borrowed(&self.rows[r.clone()])
         };
@@ -70,6 +70,15 @@ impl Base {
         Ok(work)
     }
 
+    /// The rows of the plan's points `range` under `c`, made on the pool.
+    fn rows_over(&self, c: &Conditions, range: std::ops::Range<usize>) -> Vec<PointRows> {
+        range
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|i| self.rows_under(c, i))
+            .collect()
+    }
+
     /// ṡ² caps at every point of a leg's remainder: speeds (`lifted` above where braking
     /// from a faster state has not reached them yet), and the stop from each point.
     pub(super) fn caps(
@@ -101,9 +110,20 @@ impl Base {
         end: usize,
     ) -> Result<(LegWork<'_>, Option<TransitionAt>), ReplanError> {
         let leg = loc.leg;
-        let ds = self.leg_ds[leg];
         let rem = self.remaining(c, loc, end);
+        let ds = rem.ds;
         let infeasible = |source| ReplanError::Infeasible { leg, source };
+        if rem.points.len() == 2 && rem.start.x0 == 0.0 {
+            // From rest to rest over one segment of constant s̈ the time is infinite (a
+            // resume whose stop ended inside the leg's last segment).
+            let left = rem.points[1].s - rem.points[0].s;
+            return Err(infeasible(toppra::Infeasible {
+                index: 0,
+                why: format!(
+                    "the state is at rest {left:.3e} before the leg's end, less than one segment: too short to move from rest to rest"
+                ),
+            }));
+        }
         let caps = self.caps_from_state(c, &rem);
         let limits = LegConstraints::new(&rem.rows, &caps, c.tool_accel, &self.actuators);
         let set = limits.set()?;
@@ -132,7 +152,7 @@ impl Base {
             contact: self.plan.samples[self.legs[leg].start].contact,
             points: rem.points,
             rows: rem.rows,
-            ds: self.leg_ds[leg],
+            ds: rem.ds,
             start: rem.start,
             profile,
         }
@@ -148,7 +168,7 @@ impl Base {
         let caps = self.caps_from_state(c, &rem);
         let limits = LegConstraints::new(&rem.rows, &caps, c.tool_accel, &self.actuators);
         (limits.set().ok())
-            .and_then(|set| toppra::controllable_sets(&set, self.leg_ds[loc.leg], rem.start).ok())
+            .and_then(|set| toppra::controllable_sets(&set, rem.ds, rem.start).ok())
             .is_some_and(|sets| admissible(rem.start, &sets))
     }
 
@@ -176,7 +196,7 @@ impl Base {
             let rows = if unchanged {
                 Cow::Borrowed(&self.rows[loc.k..r.end])
             } else {
-                Cow::Owned((loc.k..r.end).map(|i| self.rows_under(c, i)).collect())
+                Cow::Owned(self.rows_over(c, loc.k..r.end))
             };
             Remainder {
                 points: Cow::Borrowed(&self.points[loc.k..r.end]),
@@ -185,6 +205,7 @@ impl Base {
                     x0: loc.sd * loc.sd,
                     first_ds: ds,
                 },
+                ds,
             }
         } else {
             let (p, row) = self.point_between(c, loc);
@@ -199,7 +220,7 @@ impl Base {
             points.extend_from_slice(&self.points[next..r.end]);
             let mut rows = Vec::with_capacity(r.end - next + 1);
             rows.push(row);
-            rows.extend((next..r.end).map(|i| self.rows_under(c, i)));
+            rows.extend(self.rows_over(c, next..r.end));
             let first_ds = self.points[next].s - p.s;
             Remainder {
                 points: Cow::Owned(points),
@@ -208,6 +229,7 @@ impl Base {
                     x0: loc.sd * loc.sd,
                     first_ds,
                 },
+                ds,
             }
         }
     }
