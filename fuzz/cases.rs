@@ -69,7 +69,12 @@ pub fn replan_request(root: &Path, data: &[u8]) {
     let (header, samples) = plan_service::server::answer_replan_bytes(kept_for_replans(root), data);
     let status = Status::from_code(header.status).expect("a status code");
     if matches!(status, Status::Ok | Status::UnsafeFromHere) {
-        assert!(!samples.is_empty() && samples.len() as u64 == header.sample_count);
+        assert!(
+            !samples.is_empty() && samples.len() as u64 == header.sample_count,
+            "{status:?} with {} samples, sample_count {}",
+            samples.len(),
+            header.sample_count
+        );
     } else {
         assert!(
             samples.is_empty() && header.message_len > 0,

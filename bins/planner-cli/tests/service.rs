@@ -651,8 +651,16 @@ fn a_100_khz_wall_request_is_refused_too_large_without_building_the_resampled_pl
     let stats = stats_of(&lines);
     assert_eq!(stats["resampled"], 0, "{stats:?}");
     assert_eq!(stats["resamples_skipped"], 1, "{stats:?}");
-    assert_eq!(stats["too_large"], 2, "{stats:?}");
-    assert_eq!(stats["cached"], 1, "{stats:?}");
+    // The request asked again is answered from the cache (once more if the client had to
+    // send it again: a request dropped with a dead client's state in its slot, docs/ipc.md).
+    assert_eq!(stats["computed"], 2, "{stats:?}");
+    assert!(stats["cached"] >= 1, "{stats:?}");
+    assert_eq!(
+        stats["requests"],
+        stats["computed"] + stats["cached"],
+        "{stats:?}"
+    );
+    assert_eq!(stats["too_large"], 1 + stats["cached"], "{stats:?}");
     assert_no_files_left(&p);
 }
 

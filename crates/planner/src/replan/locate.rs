@@ -8,6 +8,10 @@ use super::request::{From, ReplanError};
 /// Path positions closer than this (m) to a sample are that sample.
 const SNAP_M: f64 = 1e-12;
 
+/// The latest instant (s) a replan may start at: its samples' clock keeps a resolution of
+/// 1e-10 s there (one ulp of 1e6 is 1.2e-10).
+const MAX_CLOCK_S: f64 = 1e6;
+
 impl Base {
     /// Where a replan from `from` starts: the state on the plan (after the planned stop for
     /// a resume; at a leg's last sample, the next leg's start at rest), the stop, and the
@@ -38,7 +42,17 @@ impl Base {
                 let st = self
                     .stop_query(loc.leg, s, sd)
                     .map_err(ReplanError::Inconsistent)?;
-                loc = self.locate_s(loc.leg, st.end_s, at_t + st.duration_s);
+                // The stop brakes at constant deceleration over its distance d, so it takes
+                // 2d/ṡ: from a crawl (a hair after a start) it ends past what the clock of a
+                // plan resolves, and the resumed samples would all share one instant.
+                let t_end = at_t + st.duration_s;
+                if t_end.is_nan() || t_end > MAX_CLOCK_S {
+                    return Err(ReplanError::BadState(format!(
+                        "the planned stop from ṡ = {sd:.3e} takes {:.3e} s: the resume would start at t = {t_end:.3e} s, past what a plan's clock resolves ({MAX_CLOCK_S:e} s)",
+                        st.duration_s
+                    )));
+                }
+                loc = self.locate_s(loc.leg, st.end_s, t_end);
                 stop = Some(st);
             }
         }
