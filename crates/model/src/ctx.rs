@@ -115,4 +115,14 @@ impl Ctx {
     ) -> zmp::ZmpResult {
         evaluate(&self.robot, &mut self.ws, q, qd, qdd, w, &self.polygon)
     }
+
+    /// [`Ctx::evaluate`] at the pose forward kinematics left in the workspace (of the same q).
+    pub fn evaluate_at_current_pose(
+        &mut self,
+        qd: &JointVector,
+        qdd: &JointVector,
+        w: &Wrench,
+    ) -> zmp::ZmpResult {
+        zmp::evaluate_at_current_pose(&self.robot, &mut self.ws, qd, qdd, w, &self.polygon)
+    }
 }

@@ -113,7 +113,8 @@ pub fn stop_worst(
             Some(h) => h.wrench(here, point),
             None => wrench_at(here, point),
         };
-        let r = c.evaluate(&qk, &(dqk * sd2.sqrt()), &(dqk * sdd + ddqk * sd2), &w);
+        // The pose is in the workspace already (the wrench's point needed it).
+        let r = c.evaluate_at_current_pose(&(dqk * sd2.sqrt()), &(dqk * sdd + ddqk * sd2), &w);
         if let Some(h) = hook.as_deref_mut() {
             h.at_point(c, &w);
         }

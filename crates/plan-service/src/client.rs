@@ -180,6 +180,10 @@ fn exchange<Req: std::fmt::Debug + ZeroCopySend + Copy, R>(
     let mut resends = 0;
     let mut pending = send(port, request)?;
     loop {
+        // Whether the connection was gone before this receive: a server that answers and
+        // drops the request at once is disconnected by the time its reply can be read, so
+        // the reply is looked for once more before the request counts as dropped.
+        let was_connected = pending.is_connected();
         match pending.receive() {
             Ok(Some(response)) => {
                 if response.user_header().request_id == request_id {
@@ -191,7 +195,7 @@ fn exchange<Req: std::fmt::Debug + ZeroCopySend + Copy, R>(
             Ok(None) => {}
             Err(e) => return Err(ClientError::Transport(format!("receive: {e:?}"))),
         }
-        if !pending.is_connected() {
+        if !was_connected {
             // Either the server died, or the request was dropped with a dead client's
             // state in this slot: reap for a while, then tell the two apart.
             let reap_until = Instant::now() + SERVER_DEATH_GRACE;

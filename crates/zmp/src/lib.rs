@@ -23,7 +23,9 @@ pub use polygon::{Margins, PolygonError, SupportPolygon};
 pub use rows::{guarded_line, LinearRow, RowCapacity, SupportCondition, TorqueTerms, ZmpRows};
 pub use surface::{Surface, SurfaceKind};
 pub use wrench::{ProcessParams, Wrench};
-pub use zmp::{evaluate, static_terms, wrench_terms, zmp_terms, ZmpResult, ZmpTerms};
+pub use zmp::{
+    evaluate, evaluate_at_current_pose, static_terms, wrench_terms, zmp_terms, ZmpResult, ZmpTerms,
+};
 
 /// Standard gravity (m/s²), shared with the joint torques of [`kinematics::joint_torques`].
 pub use kinematics::GRAVITY;

@@ -102,6 +102,21 @@ impl ZmpResult {
     }
 }
 
+/// [`evaluate`] for the pose already in `ws` (after [`kinematics::forward_kinematics`] of
+/// the same q): the caller that needed the pose first pays for one forward kinematics.
+pub fn evaluate_at_current_pose(
+    robot: &Robot,
+    ws: &mut KinState,
+    qd: &JointVector,
+    qdd: &JointVector,
+    wrench: &Wrench,
+    polygon: &SupportPolygon,
+) -> ZmpResult {
+    kinematics::update_world_inertias(robot, ws);
+    kinematics::motion_at_current_pose(robot, ws, qd, qdd);
+    ZmpResult::of(zmp_terms(robot, ws, wrench), polygon)
+}
+
 /// Kinematics + CoM accelerations + ZMP + margins for (q, q̇, q̈) and a wrench.
 pub fn evaluate(
     robot: &Robot,
