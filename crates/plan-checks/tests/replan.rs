@@ -15,6 +15,14 @@ fn planned(name: &str) -> Plan {
         .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
+/// The demo wall blended (corners within 1 cm, the disc past the open edges): grind legs and
+/// blends to replan on.
+fn planned_even_wall() -> Plan {
+    (common::scenario("wall.yaml", &common::EVEN).solve())
+        .map(planner::Trajectory::into_plan)
+        .unwrap_or_else(|e| panic!("wall.yaml (even): {e}"))
+}
+
 /// |a − b| relative to the larger of the two (0 when both are 0).
 fn rel(a: f64, b: f64) -> f64 {
     let m = a.abs().max(b.abs());
@@ -162,9 +170,7 @@ fn random_replans_verify_or_say_why() {
     let mut plans: Vec<(String, Plan, Plan)> = (common::EXAMPLES.iter())
         .map(|n| (n.to_string(), planned(n), planned(n)))
         .collect();
-    let even = (common::scenario("wall.yaml", &common::EVEN).solve())
-        .map(planner::Trajectory::into_plan)
-        .unwrap();
+    let even = planned_even_wall();
     plans.push(("wall.yaml (even)".into(), even.clone(), even));
     let wall = planned("wall.yaml");
     let resampled = planner::resample::resample(&wall, 250.0).unwrap();
@@ -388,9 +394,7 @@ fn feed_overrides_from_cruise_keep_every_limit() {
     let mut plans: Vec<(String, Plan)> = (common::EXAMPLES.iter())
         .map(|n| (n.to_string(), planned(n)))
         .collect();
-    let even = (common::scenario("wall.yaml", &common::EVEN).solve())
-        .map(planner::Trajectory::into_plan)
-        .unwrap();
+    let even = planned_even_wall();
     plans.push(("wall.yaml (even)".into(), even));
     let cruising: Vec<Vec<usize>> = (plans.iter())
         .map(|(_, p)| {

@@ -111,7 +111,7 @@ impl Base {
     ) -> Result<(LegWork<'_>, Option<TransitionAt>), ReplanError> {
         let leg = loc.leg;
         let rem = self.remaining(c, loc, end);
-        let ds = rem.ds;
+        let ds = self.leg_ds[leg];
         let infeasible = |source| ReplanError::Infeasible { leg, source };
         if rem.points.len() == 2 && rem.start.x0 == 0.0 {
             // From rest to rest over one segment of constant s̈ the time is infinite (a
@@ -152,7 +152,7 @@ impl Base {
             contact: self.plan.samples[self.legs[leg].start].contact,
             points: rem.points,
             rows: rem.rows,
-            ds: rem.ds,
+            ds: self.leg_ds[leg],
             start: rem.start,
             profile,
         }
@@ -168,7 +168,7 @@ impl Base {
         let caps = self.caps_from_state(c, &rem);
         let limits = LegConstraints::new(&rem.rows, &caps, c.tool_accel, &self.actuators);
         (limits.set().ok())
-            .and_then(|set| toppra::controllable_sets(&set, rem.ds, rem.start).ok())
+            .and_then(|set| toppra::controllable_sets(&set, self.leg_ds[loc.leg], rem.start).ok())
             .is_some_and(|sets| admissible(rem.start, &sets))
     }
 
@@ -205,7 +205,6 @@ impl Base {
                     x0: loc.sd * loc.sd,
                     first_ds: ds,
                 },
-                ds,
             }
         } else {
             let (p, row) = self.point_between(c, loc);
@@ -229,7 +228,6 @@ impl Base {
                     x0: loc.sd * loc.sd,
                     first_ds,
                 },
-                ds,
             }
         }
     }

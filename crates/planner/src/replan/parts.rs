@@ -47,8 +47,6 @@ pub(super) struct Remainder<'a> {
     pub(super) points: Cow<'a, [PathPoint]>,
     pub(super) rows: Cow<'a, [PointRows]>,
     pub(super) start: Start,
-    /// The points' spacing after the first segment (the leg's grid, or half a sliver's).
-    pub(super) ds: f64,
 }
 
 /// Whether the state `start` lies in the first of the controllable sets `sets`.

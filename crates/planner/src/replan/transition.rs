@@ -38,7 +38,7 @@ impl Base {
         caps: &[f64],
         sets: &[(f64, f64)],
     ) -> Result<(LegWork<'a>, Option<TransitionAt>), ReplanError> {
-        let ds = rem.ds;
+        let ds = self.leg_ds[leg];
         let infeasible = |source| ReplanError::Infeasible { leg, source };
         let a_max = c.tool_accel;
         let lim = &self.actuators;
