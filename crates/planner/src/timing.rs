@@ -8,7 +8,8 @@ use kinematics::KinState;
 use zmp::Margins;
 
 use crate::error::PlanError;
-use crate::estop::{estop_cap, map_stops};
+use crate::estop::leg_stop_caps;
+use rayon::prelude::*;
 use crate::joint_path::JointPath;
 use crate::leg_constraints::LegConstraints;
 use crate::model::Model;
@@ -106,21 +107,20 @@ pub fn time_scale(
     })
 }
 
-/// Cap on ṡ² at every point: tool and joint speeds, and the emergency stop from it.
+/// Cap on ṡ² at every point: tool and joint speeds, and the emergency stop from it (the
+/// legs on the pool, each leg's points too).
 fn speed_caps(model: &Model, problem: &Problem, jp: &JointPath, rows: &PathRows) -> Vec<f64> {
-    map_stops(problem.limits.stop_distance_m, jp, rows, |leg, i, d| {
-        let rows = rows.leg(leg);
-        let points = &jp.points[jp.leg_ranges[leg].clone()];
-        estop_cap(
-            &model.polygon,
-            &model.actuators,
-            rows,
-            points,
-            i,
-            d,
-            rows[i].speed_cap,
-        )
-    })
+    let per_leg: Vec<Vec<f64>> = (0..jp.leg_ranges.len())
+        .into_par_iter()
+        .map(|leg| {
+            let rows = rows.leg(leg);
+            let points = &jp.points[jp.leg_ranges[leg].clone()];
+            let start: Vec<f64> = rows.iter().map(|r| r.speed_cap).collect();
+            let d_stop = problem.limits.stop_distance_m;
+            leg_stop_caps(&model.polygon, &model.actuators, rows, points, d_stop, &start)
+        })
+        .collect();
+    per_leg.concat()
 }
 
 /// Static margin without the wrench (the pose the unit rests in after any stop) against the

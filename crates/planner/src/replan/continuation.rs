@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use super::base::Base;
 use super::parts::{admissible, no_profile, LegWork, Loc, Remainder, TransitionAt};
 use super::request::{Conditions, ReplanError};
-use crate::estop::{estop_cap, stop_distance};
+use crate::estop::leg_stop_caps;
 use crate::joint_path::PathPoint;
 use crate::leg_constraints::LegConstraints;
 use crate::model::ActuatorLimits;
@@ -89,16 +89,11 @@ impl Base {
         points: &[PathPoint],
         lifted: Option<&[f64]>,
     ) -> Vec<f64> {
-        let s_end = points[points.len() - 1].s;
-        (0..rows.len())
-            .into_par_iter()
-            .with_min_len(CHUNK)
-            .map(|i| {
-                let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
-                let speed = lifted.map_or(rows[i].speed_cap, |l| rows[i].speed_cap.max(l[i]));
-                estop_cap(&self.ctx.polygon, lim, rows, points, i, d, speed)
-            })
-            .collect()
+        let start: Vec<f64> = match lifted {
+            Some(l) => rows.iter().zip(l).map(|(r, l)| r.speed_cap.max(*l)).collect(),
+            None => rows.iter().map(|r| r.speed_cap).collect(),
+        };
+        leg_stop_caps(&self.ctx.polygon, lim, rows, points, c.stop_distance, &start)
     }
 
     /// The current leg from `loc` to the plan's point `end` (exclusive): its profile from the
@@ -230,5 +225,56 @@ impl Base {
                 },
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estop::{estop_cap, stop_distance};
+    use plan_format::plan::Changes;
+
+    /// Every leg's stop caps of the demo wall, at the plan's conditions and after a force
+    /// change, with some caps lifted and one row poisoned: [`leg_stop_caps`] leaves rows out
+    /// and must give [`estop_cap`]'s caps to the last bit.
+    #[test]
+    fn leg_caps_equal_the_stop_by_stop_caps() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let path = root.join("examples/wall.yaml");
+        let text = std::fs::read_to_string(&path).expect("example");
+        let sc = crate::Scenario::from_str(&text, &path).expect("scenario");
+        let plan = sc.solve().map(crate::Trajectory::into_plan).expect("plan");
+        let base = Base::new(&plan).expect("base");
+        let force = Changes {
+            normal_force_n: Some(plan.process.normal_force_n * 1.6),
+            ..Default::default()
+        };
+        let (mut compared, mut below_speed_cap) = (0, 0);
+        for changes in [Changes::default(), force] {
+            let c = Conditions::of(&plan, &changes).expect("conditions");
+            for (leg, r) in base.legs.iter().enumerate() {
+                let points = &base.points[r.clone()];
+                let mut rows: Vec<PointRows> = r.clone().map(|i| base.rows_under(&c, i)).collect();
+                if leg == 3 {
+                    let mid = rows.len() / 2;
+                    rows[mid].zmp.rows[0].b = f64::NAN;
+                }
+                let lifted: Vec<f64> = (0..rows.len())
+                    .map(|i| if i % 7 == 0 { 3.0 * rows[i].speed_cap } else { 0.0 })
+                    .collect();
+                let caps = base.caps(&c, &base.actuators, &rows, points, Some(&lifted));
+                let s_end = points[points.len() - 1].s;
+                for (i, cap) in caps.iter().enumerate() {
+                    let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
+                    let start = rows[i].speed_cap.max(lifted[i]);
+                    let want = estop_cap(&base.ctx.polygon, &base.actuators, &rows, points, i, d, start);
+                    assert_eq!(cap.to_bits(), want.to_bits(), "leg {leg} point {i}: {cap} vs {want}");
+                    compared += 1;
+                    below_speed_cap += usize::from(want < start);
+                }
+            }
+        }
+        // The stop binds somewhere, so the comparison covers rows that cap.
+        assert!(compared > 10_000 && below_speed_cap > 100, "{compared} {below_speed_cap}");
     }
 }

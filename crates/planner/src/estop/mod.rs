@@ -38,13 +38,17 @@ pub(crate) fn stop_points(
     }
 }
 
+mod caps;
+
+pub(crate) use caps::leg_stop_caps;
+
 /// Cap on ṡ² at point `i` (at most `cap`: the point's speed cap, or a replan's lifted one
 /// where a faster state is still braking towards it) so that a category-1 stop (constant
 /// deceleration over the stop distance d, along the path) keeps every row satisfied,
 /// [`STOP_EXTRA_PERCENT`] inside the planned line: ṡ²(x) = v²(1 − x/d), s̈ = −v²/(2d), both
-/// linear in v². `rows` and `points` are one leg's, `i` indexes them.
-// The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
-#[allow(clippy::neg_cmp_op_on_partial_ord)]
+/// linear in v². `rows` and `points` are one leg's, `i` indexes them. (A whole leg's caps
+/// are [`leg_stop_caps`]: the same values, each point's rows made once.)
+#[cfg(test)]
 pub(crate) fn estop_cap(
     polygon: &SupportPolygon,
     lim: &ActuatorLimits,
@@ -68,54 +72,68 @@ pub(crate) fn estop_cap(
         let zmp_rows = z
             .edge_rows_inset(polygon, STOP_EXTRA_PERCENT)
             .chain(z.normal_row().iter().copied());
-        // Row coef·v² + c ≤ 0: cap ← min(cap, −c/coef), dividing only when the cap shrinks;
-        // written so that a NaN row gives cap 0 (NaN.max(0) = 0), never no cap. False when
-        // the row fails even at rest (cap 0, nothing more to look at).
-        let row = |cap: &mut f64, coef: f64, c: f64| {
-            if coef > 0.0 {
-                if !(-c >= *cap * coef) {
-                    *cap = (-c / coef).max(0.0);
-                }
-            } else if !(c <= 0.0) {
-                *cap = 0.0;
-                return false;
-            }
-            true
-        };
         for zmp::LinearRow { a, b, c } in zmp_rows {
-            if !row(&mut cap, -a * half_inv_d + b * f, c) {
+            if !lower_cap(&mut cap, -a * half_inv_d + b * f, c) {
                 return false;
             }
         }
-        // A category-1 stop brakes under power: the drives' torques (and accelerations) stay
-        // within their limits, |value₀ + coef·v²| ≤ limit as two rows per joint.
-        let p = &rows[j];
-        if cap.is_finite() && cap * half_inv_d.max(1.0) <= p.actuator_slack {
-            // Every |s̈| ≤ ṡ²/(2d) and ṡ² ≤ cap along the stop keeps each actuator row slack.
-            return true;
-        }
-        let t = &z.torque;
-        for k in 0..lim.dof {
-            let effort = p.stop_torque_use() * lim.effort[k];
-            if effort.is_finite() {
-                let coef = -t.sdd[k] * half_inv_d + t.sd2[k] * f;
-                if !row(&mut cap, coef, t.constant[k] - effort)
-                    || !row(&mut cap, -coef, -t.constant[k] - effort)
-                {
-                    return false;
-                }
-            }
-            let accel = p.stop_torque_use() * lim.accel[k];
-            if accel.is_finite() {
-                let coef = -p.dq[k] * half_inv_d + p.ddq[k] * f;
-                if !row(&mut cap, coef, -accel) || !row(&mut cap, -coef, -accel) {
-                    return false;
-                }
-            }
-        }
-        true
+        actuator_rows_cap(lim, &rows[j], &mut cap, half_inv_d, f)
     });
     cap
+}
+
+/// Row coef·v² + c ≤ 0 of a stop: cap ← min(cap, −c/coef), dividing only when the cap
+/// shrinks; written so that a NaN row gives cap 0 (NaN.max(0) = 0), never no cap. False
+/// when the row fails even at rest (cap 0, nothing more to look at).
+// The negated comparisons are deliberate: a NaN row must cap the speed, not vanish.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+fn lower_cap(cap: &mut f64, coef: f64, c: f64) -> bool {
+    if coef > 0.0 {
+        if !(-c >= *cap * coef) {
+            *cap = (-c / coef).max(0.0);
+        }
+    } else if !(c <= 0.0) {
+        *cap = 0.0;
+        return false;
+    }
+    true
+}
+
+/// The actuator rows of a stop at point `p` (1/(2d) = `half_inv_d`, ṡ² = v²·`f`): a
+/// category-1 stop brakes under power, the drives' torques (and accelerations) stay within
+/// their limits, |value₀ + coef·v²| ≤ limit as two rows per joint. False as
+/// [`lower_cap`].
+fn actuator_rows_cap(
+    lim: &ActuatorLimits,
+    p: &PointRows,
+    cap: &mut f64,
+    half_inv_d: f64,
+    f: f64,
+) -> bool {
+    if cap.is_finite() && *cap * half_inv_d.max(1.0) <= p.actuator_slack {
+        // Every |s̈| ≤ ṡ²/(2d) and ṡ² ≤ cap along the stop keeps each actuator row slack.
+        return true;
+    }
+    let t = &p.zmp.torque;
+    for k in 0..lim.dof {
+        let effort = p.stop_torque_use() * lim.effort[k];
+        if effort.is_finite() {
+            let coef = -t.sdd[k] * half_inv_d + t.sd2[k] * f;
+            if !lower_cap(cap, coef, t.constant[k] - effort)
+                || !lower_cap(cap, -coef, -t.constant[k] - effort)
+            {
+                return false;
+            }
+        }
+        let accel = p.stop_torque_use() * lim.accel[k];
+        if accel.is_finite() {
+            let coef = -p.dq[k] * half_inv_d + p.ddq[k] * f;
+            if !lower_cap(cap, coef, -accel) || !lower_cap(cap, -coef, -accel) {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// The largest share of an actuator limit ([`ActuatorLimits::use_of`]) the stop from point
