@@ -1,6 +1,7 @@
 //! The last stage: the plan from the tracked path and its time profile — samples with their
 //! states, wrench, torques, margins and stop margins, the legs and the summary.
 
+use rayon::prelude::*;
 use std::time::Instant;
 
 use kinematics::JointVector;
@@ -8,7 +9,7 @@ use zmp::Margins;
 
 use crate::clearance::LegClearance;
 use crate::error::PlanError;
-use crate::estop::{estop_margins, map_stops};
+use crate::estop::leg_stop_margins;
 use crate::joint_path::{JointPath, PathPoint};
 use crate::model::Model;
 use crate::path::CoveragePath;
@@ -22,7 +23,8 @@ use plan_format::plan::{
     Summary, SurfaceInfo, PLAN_FORMAT, PLAN_VERSION,
 };
 
-/// Worst margins of the emergency stop from every point at its planned speed.
+/// Worst margins of the emergency stop from every point at its planned speed (the legs on
+/// the pool).
 fn stop_margins(
     model: &Model,
     problem: &Problem,
@@ -30,11 +32,14 @@ fn stop_margins(
     rows: &PathRows,
     x: &[f64],
 ) -> Vec<Margins> {
-    map_stops(problem.limits.stop_distance_m, jp, rows, |leg, i, d| {
-        let range = jp.leg_ranges[leg].clone();
-        let v2 = x[range.start + i];
-        estop_margins(&model.polygon, rows.leg(leg), &jp.points[range], i, d, v2)
-    })
+    let per_leg: Vec<Vec<Margins>> = (jp.leg_ranges.par_iter().enumerate())
+        .map(|(leg, range)| {
+            let (points, x) = (&jp.points[range.clone()], &x[range.clone()]);
+            let d_stop = problem.limits.stop_distance_m;
+            leg_stop_margins(&model.polygon, rows.leg(leg), points, d_stop, x)
+        })
+        .collect();
+    per_leg.concat()
 }
 
 /// The worst of the planned motion at one corner of a band: its rows at every sample's

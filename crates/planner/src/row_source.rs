@@ -82,10 +82,21 @@ pub(crate) trait RowSource: Sync {
     }
 }
 
-/// The sources a leg is time scaled under, in the order their rows reach the solver.
+/// The sources a leg is time scaled under, in the order their rows reach the solver. What
+/// the solver asks at every point of both passes (the rows of the sources without a slack,
+/// the least slack, the caps and the s̈ bounds) is asked of the sources once per point when
+/// the set is made and kept in a table: a pass then reads arrays instead of calling every
+/// source twice per segment.
 pub struct RowSet<'a> {
     sources: Vec<&'a dyn RowSource>,
     len: usize,
+    /// The rows of the sources without a slack at each point, point after point: point
+    /// k's are `eager[first[k]..first[k + 1]]`.
+    eager: Vec<LinearRow>,
+    first: Vec<usize>,
+    slack: Vec<f64>,
+    x_cap: Vec<f64>,
+    u_bounds: Vec<(f64, f64)>,
 }
 
 impl<'a> RowSet<'a> {
@@ -100,7 +111,44 @@ impl<'a> RowSet<'a> {
                 capacity: POINT_ROWS,
             });
         }
-        Ok(RowSet { sources, len })
+        let mut set = RowSet {
+            sources,
+            len,
+            eager: Vec::with_capacity(len * 6),
+            first: Vec::with_capacity(len + 1),
+            slack: Vec::with_capacity(len),
+            x_cap: Vec::with_capacity(len),
+            u_bounds: Vec::with_capacity(len),
+        };
+        set.tabulate();
+        Ok(set)
+    }
+
+    /// Fills the table, folding the sources in their order (as the solver would).
+    fn tabulate(&mut self) {
+        let mut buf = RowBuf::default();
+        for k in 0..self.len {
+            self.first.push(self.eager.len());
+            let (mut slack, mut cap) = (f64::INFINITY, f64::INFINITY);
+            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+            for s in &self.sources {
+                match s.slack(k) {
+                    Some(v) => slack = min_keeping_nan(slack, v),
+                    None => {
+                        buf.clear();
+                        s.rows(k, &mut buf);
+                        self.eager.extend_from_slice(buf.as_slice());
+                    }
+                }
+                cap = min_keeping_nan(cap, s.x_cap(k));
+                let (l, h) = s.u_bounds(k);
+                (lo, hi) = (-min_keeping_nan(-lo, -l), min_keeping_nan(hi, h));
+            }
+            self.slack.push(slack);
+            self.x_cap.push(cap);
+            self.u_bounds.push((lo, hi));
+        }
+        self.first.push(self.eager.len());
     }
 
     /// Points of the leg.
@@ -108,41 +156,37 @@ impl<'a> RowSet<'a> {
         self.len
     }
 
+    /// The rows at point `k` of the sources without a slack there.
+    pub(crate) fn eager_rows(&self, k: usize) -> &[LinearRow] {
+        &self.eager[self.first[k]..self.first[k + 1]]
+    }
+
     /// The rows at point `k`: every source's, or (`with_lazy` false) only those without a
     /// slack.
     pub(crate) fn rows(&self, k: usize, with_lazy: bool, out: &mut RowBuf) {
+        if !with_lazy {
+            out.extend_from_slice(self.eager_rows(k));
+            return;
+        }
         for s in &self.sources {
-            if with_lazy || s.slack(k).is_none() {
-                s.rows(k, out);
-            }
+            s.rows(k, out);
         }
     }
 
     /// Least slack of the sources that have one at point `k` (+∞: none has).
     pub(crate) fn slack(&self, k: usize) -> f64 {
-        self.sources
-            .iter()
-            .filter_map(|s| s.slack(k))
-            .fold(f64::INFINITY, min_keeping_nan)
+        self.slack[k]
     }
 
     /// Least bound on ṡ² at point `k` (a NaN bound is kept: it must stop the solver, not
     /// vanish in a minimum).
     pub(crate) fn x_cap(&self, k: usize) -> f64 {
-        self.sources
-            .iter()
-            .map(|s| s.x_cap(k))
-            .fold(f64::INFINITY, min_keeping_nan)
+        self.x_cap[k]
     }
 
     /// Intersection of the sources' bounds on s̈ over the segment from point `k`.
     pub(crate) fn u_bounds(&self, k: usize) -> (f64, f64) {
-        self.sources
-            .iter()
-            .map(|s| s.u_bounds(k))
-            .fold((f64::NEG_INFINITY, f64::INFINITY), |(lo, hi), (l, h)| {
-                (-min_keeping_nan(-lo, -l), min_keeping_nan(hi, h))
-            })
+        self.u_bounds[k]
     }
 }
 

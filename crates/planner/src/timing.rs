@@ -9,7 +9,6 @@ use zmp::Margins;
 
 use crate::error::PlanError;
 use crate::estop::leg_stop_caps;
-use rayon::prelude::*;
 use crate::joint_path::JointPath;
 use crate::leg_constraints::LegConstraints;
 use crate::model::Model;
@@ -20,6 +19,7 @@ use crate::problem::Problem;
 use crate::row_source::min_keeping_nan;
 use crate::settings::Mode;
 use crate::toppra;
+use rayon::prelude::*;
 
 /// The time law along the tracked path: ṡ² at every point and s̈ from it (the last point of
 /// a leg repeats its last segment's).
@@ -117,7 +117,14 @@ fn speed_caps(model: &Model, problem: &Problem, jp: &JointPath, rows: &PathRows)
             let points = &jp.points[jp.leg_ranges[leg].clone()];
             let start: Vec<f64> = rows.iter().map(|r| r.speed_cap).collect();
             let d_stop = problem.limits.stop_distance_m;
-            leg_stop_caps(&model.polygon, &model.actuators, rows, points, d_stop, &start)
+            leg_stop_caps(
+                &model.polygon,
+                &model.actuators,
+                rows,
+                points,
+                d_stop,
+                &start,
+            )
         })
         .collect();
     per_leg.concat()

@@ -63,9 +63,14 @@ fn segment_rows(
         n += 1;
     };
     for (end, k) in [i, i + 1].into_iter().enumerate() {
-        buf.point.clear();
-        set.rows(k, with_lazy, &mut buf.point);
-        for row in buf.point.as_slice() {
+        let rows = if with_lazy {
+            buf.point.clear();
+            set.rows(k, true, &mut buf.point);
+            buf.point.as_slice()
+        } else {
+            set.eager_rows(k)
+        };
+        for row in rows {
             // At the far end x_{i+1} = x + 2·ds·u.
             let alpha = if end == 0 {
                 row.a

@@ -124,6 +124,12 @@ impl SupportPolygon {
         &self.edges
     }
 
+    /// nₑ·100/hₑ per edge, in the order of [`SupportPolygon::edges`]: the margin of a ZMP z
+    /// to edge e is 100 − gradientₑ·z.
+    pub fn gradients(&self) -> &[Vector2<f64>] {
+        &self.gradient
+    }
+
     /// The l × w rectangle centred on S (l, w > 0).
     pub fn rectangle(length: f64, width: f64) -> Result<Self, PolygonError> {
         let (a, b) = (length / 2.0, width / 2.0);

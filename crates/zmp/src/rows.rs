@@ -155,6 +155,28 @@ impl ZmpRows {
     }
 }
 
+impl ZmpRows {
+    /// The rows of [`rows_from_terms`] with new constant sums `t0` (a changed wrench) and the
+    /// same coefficient sums: only each row's constant is made again, with the arithmetic
+    /// of [`rows_from_terms`] (so the rows are the same to the last bit as made anew, when
+    /// `self` was made by it with the same polygon and line).
+    pub fn set_constant(
+        &mut self,
+        t0: ZmpTerms,
+        polygon: &SupportPolygon,
+        lambda_percent: f64,
+        min_normal_n: f64,
+    ) {
+        let k = 1.0 - lambda_percent / 100.0;
+        let edges = self.len - 1;
+        for (row, (n, h, _)) in self.rows[..edges].iter_mut().zip(polygon.edges()) {
+            row.c = n.x * t0.num_x + n.y * t0.num_y - k * h * t0.n;
+        }
+        self.rows[edges].c = min_normal_n - t0.n;
+        self.terms_const = t0;
+    }
+}
+
 /// What the rows of one path point keep: the ZMP inside the `line_percent` % critical
 /// polygon of `polygon` (any guard band included, [`guarded_line`]) and N ≥ `min_normal_n`.
 #[derive(Debug, Clone, Copy)]

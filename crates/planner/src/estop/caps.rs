@@ -8,11 +8,10 @@
 //! to the last bit (the rows kept are evaluated in the same order, the rows left out would
 //! not have changed the cap).
 
-use std::collections::VecDeque;
-
 use zmp::{LinearRow, SupportPolygon};
 
-use super::{stop_distance, STOP_EXTRA_PERCENT};
+use super::window::LegWindows;
+use super::STOP_EXTRA_PERCENT;
 use crate::joint_path::PathPoint;
 use crate::model::ActuatorLimits;
 use crate::point_rows::PointRows;
@@ -62,18 +61,19 @@ impl<'a> LegStops<'a> {
         start: &[f64],
     ) -> Self {
         let n = rows.len();
-        let s_end = points[n - 1].s;
-        let d: Vec<f64> = (0..n)
-            .map(|i| stop_distance(d_stop_m, rows[i].tool_dir.norm(), points[i].s, s_end))
-            .collect();
+        let w = LegWindows::new(rows, points, d_stop_m);
         // Points from which no stop is evaluated (d ≤ 0: the cap is 0) are left out of the
-        // bounds; a NaN anywhere spreads to the bounds of the points it may reach, which
-        // then keep all their rows.
-        let h = |i: usize| if d[i] <= 0.0 { None } else { Some(0.5 / d[i]) };
-        let lo = window_starts(points, &d);
-        let h_max = window_max(&lo, |i| h(i).unwrap_or(0.0));
-        let h_min = window_max(&lo, |i| h(i).map_or(f64::NEG_INFINITY, |h| -h));
-        let cap_max = window_max(&lo, |i| if h(i).is_some() { start[i] } else { 0.0 });
+        // bounds; a NaN spreads to the bounds of the points it may reach, which then keep
+        // all their rows.
+        let h_max = w.max_over(|i| w.half_inv_d(i).unwrap_or(0.0));
+        let h_min = w.max_over(|i| w.half_inv_d(i).map_or(f64::NEG_INFINITY, |h| -h));
+        let cap_max = w.max_over(|i| {
+            if w.half_inv_d(i).is_some() {
+                start[i]
+            } else {
+                0.0
+            }
+        });
         let mut zmp_rows = Vec::with_capacity(n * 2);
         let mut first = Vec::with_capacity(n + 1);
         let mut actuators = Vec::with_capacity(n);
@@ -99,7 +99,7 @@ impl<'a> LegStops<'a> {
             lim,
             rows,
             points,
-            d,
+            d: w.d,
             zmp_rows,
             first,
             actuators,
@@ -152,55 +152,4 @@ fn may_cap(r: &LinearRow, h_lo: f64, h_hi: f64, cap: f64) -> bool {
     let coef = -r.a * h + r.b.max(0.0);
     let holds = r.c <= 0.0 && (coef <= 0.0 || -r.c >= cap * coef);
     !holds
-}
-
-/// For each point j, the first point i whose stop may reach j: every stop from i reaching
-/// j (j > i) passes j − 1 less than its distance from i, at most the leg's largest (one
-/// point earlier than that bound, for rounding).
-fn window_starts(points: &[PathPoint], d: &[f64]) -> Vec<usize> {
-    let any_nan = d.iter().any(|x| x.is_nan());
-    let d_max = d.iter().copied().fold(0.0f64, f64::max);
-    let mut lo = 0;
-    (0..points.len())
-        .map(|j| {
-            if any_nan {
-                return 0;
-            }
-            if j > 0 {
-                while lo < j && !(points[lo].s > points[j - 1].s - d_max) {
-                    lo += 1;
-                }
-            }
-            lo.saturating_sub(1)
-        })
-        .collect()
-}
-
-/// For each j, the largest `value(i)` over i in `lo[j]..=j` (`lo` non-decreasing), NaN if
-/// any is NaN: a sliding-window maximum.
-fn window_max(lo: &[usize], value: impl Fn(usize) -> f64) -> Vec<f64> {
-    let mut out = Vec::with_capacity(lo.len());
-    // Indices of decreasing values; the last NaN seen, which poisons its windows.
-    let mut queue: VecDeque<(usize, f64)> = VecDeque::new();
-    let mut nan_at: Option<usize> = None;
-    for (j, &start) in lo.iter().enumerate() {
-        let v = value(j);
-        if v.is_nan() {
-            nan_at = Some(j);
-        } else {
-            while queue.back().is_some_and(|&(_, b)| b <= v) {
-                queue.pop_back();
-            }
-            queue.push_back((j, v));
-        }
-        while queue.front().is_some_and(|&(i, _)| i < start) {
-            queue.pop_front();
-        }
-        out.push(if nan_at.is_some_and(|k| k >= start) {
-            f64::NAN
-        } else {
-            queue.front().map_or(f64::NEG_INFINITY, |&(_, v)| v)
-        });
-    }
-    out
 }

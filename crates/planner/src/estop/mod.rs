@@ -4,9 +4,9 @@
 
 use zmp::{Margins, SupportPolygon};
 
-use crate::joint_path::{JointPath, PathPoint};
+use crate::joint_path::PathPoint;
 use crate::model::ActuatorLimits;
-use crate::point_rows::{PathRows, PointRows};
+use crate::point_rows::PointRows;
 
 /// Extra margin (percentage points) the emergency stop keeps on top of the guard band: a stop
 /// brakes hard over a few samples, and the margins along it vary fastest.
@@ -39,8 +39,11 @@ pub(crate) fn stop_points(
 }
 
 mod caps;
+mod margins;
+mod window;
 
 pub(crate) use caps::leg_stop_caps;
+pub(crate) use margins::leg_stop_margins;
 
 /// Cap on ṡ² at point `i` (at most `cap`: the point's speed cap, or a replan's lifted one
 /// where a faster state is still braking towards it) so that a category-1 stop (constant
@@ -161,42 +164,6 @@ pub(crate) fn estop_actuator_use(
         true
     });
     worst
-}
-
-/// `f(leg, point index in the leg, stop distance)` for the stop from every point, in path
-/// order, in one pass over the whole path split over the cores.
-pub(crate) fn map_stops<R: Send>(
-    d_stop_m: f64,
-    jp: &JointPath,
-    rows: &PathRows,
-    f: impl Fn(usize, usize, f64) -> R + Sync,
-) -> Vec<R> {
-    let mut at = Vec::with_capacity(jp.points.len());
-    for (leg, range) in jp.leg_ranges.iter().enumerate() {
-        at.extend((0..range.len()).map(|i| (leg, i)));
-    }
-    crate::parallel::map_chunks(
-        &at,
-        |chunk, _| {
-            chunk
-                .iter()
-                .map(|&(leg, i)| {
-                    let range = &jp.leg_ranges[leg];
-                    let d = stop_distance(
-                        d_stop_m,
-                        rows.leg(leg)[i].tool_dir.norm(),
-                        jp.points[range.start + i].s,
-                        jp.points[range.end - 1].s,
-                    );
-                    f(leg, i, d)
-                })
-                .collect::<Vec<R>>()
-        },
-        &(),
-    )
-    .into_iter()
-    .flatten()
-    .collect()
 }
 
 /// Worst margins reached by the stop from point `i` at speed² `v2` (at the points of

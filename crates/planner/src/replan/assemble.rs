@@ -12,7 +12,7 @@ use super::base::Base;
 use super::parts::LegWork;
 use super::parts::Loc;
 use super::request::Conditions;
-use crate::estop::{estop_margins, stop_distance};
+use crate::estop::leg_stop_margins;
 use plan_format::plan::ReplanInfo;
 use plan_format::plan::{LegInfo, Plan, Sample, Summary};
 use plan_format::PieceInfo;
@@ -77,20 +77,12 @@ impl Base {
             .map(|(j, (w, times))| {
                 let contact = w.contact;
                 let (x, u) = (&w.profile.x, &w.profile.u);
-                let s_end = w.points[w.points.len() - 1].s;
-                // Each sample's stop is evaluated on its own: split over the pool too (one
-                // leg is most of a current-leg replan).
+                let stops = leg_stop_margins(polygon, &w.rows, &w.points, c.stop_distance, x);
                 (0..w.rows.len())
                     .into_par_iter()
                     .with_min_len(SAMPLES_PER_TASK)
                     .map(|i| {
-                        let d = stop_distance(
-                            c.stop_distance,
-                            w.rows[i].tool_dir.norm(),
-                            w.points[i].s,
-                            s_end,
-                        );
-                        let stop = estop_margins(polygon, &w.rows, &w.points, i, d, x[i]);
+                        let stop = stops[i];
                         let ui = if i + 1 < w.rows.len() { u[i] } else { u[i - 1] };
                         let p = (&w.points[i], &w.rows[i]);
                         let at = crate::assemble::SampleAt {
@@ -109,7 +101,7 @@ impl Base {
     }
 }
 
-/// Samples per task of the pool (a sample's stop margins are a few microseconds).
+/// Samples per task of the pool.
 const SAMPLES_PER_TASK: usize = 64;
 
 /// Every leg's sample instants from `t` on, in order (a running sum, as the planner's).

@@ -137,12 +137,20 @@ impl Base {
             torque.constant += u[0] * (c.normal_force - p.normal_force_n)
                 + u[1] * (c.friction * c.normal_force - p.friction_coefficient * p.normal_force_n)
                 + u[2] * (c.disc_torque - p.spindle_sign * p.torque_nm);
+            if !c.lambda_changed {
+                // The same line: only the rows' constants change.
+                let polygon = &self.ctx.polygon;
+                r.zmp
+                    .set_constant(t0, polygon, c.lambda_rows(), MIN_NORMAL_FORCE_N);
+            }
             r.zmp.terms_const = t0;
             r.zmp.torque = torque;
             r.wrench = new;
         }
-        if (c.wrench_changed && contact) || c.lambda_changed {
+        if c.lambda_changed {
             r.zmp = relined(&r, &self.ctx.polygon, c.lambda_rows());
+        }
+        if (c.wrench_changed && contact) || c.lambda_changed {
             r.actuator_slack = actuator_slack(
                 &self.actuators,
                 &r.zmp.torque,

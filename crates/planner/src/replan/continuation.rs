@@ -72,11 +72,19 @@ impl Base {
 
     /// The rows of the plan's points `range` under `c`, made on the pool.
     fn rows_over(&self, c: &Conditions, range: std::ops::Range<usize>) -> Vec<PointRows> {
+        self.rows_on_pool(c, range).collect()
+    }
+
+    /// [`Base::rows_over`] as they are made, to be collected where they are kept.
+    fn rows_on_pool<'s>(
+        &'s self,
+        c: &'s Conditions,
+        range: std::ops::Range<usize>,
+    ) -> impl IndexedParallelIterator<Item = PointRows> + 's {
         range
             .into_par_iter()
             .with_min_len(CHUNK)
             .map(|i| self.rows_under(c, i))
-            .collect()
     }
 
     /// ṡ² caps at every point of a leg's remainder: speeds (`lifted` above where braking
@@ -90,10 +98,21 @@ impl Base {
         lifted: Option<&[f64]>,
     ) -> Vec<f64> {
         let start: Vec<f64> = match lifted {
-            Some(l) => rows.iter().zip(l).map(|(r, l)| r.speed_cap.max(*l)).collect(),
+            Some(l) => rows
+                .iter()
+                .zip(l)
+                .map(|(r, l)| r.speed_cap.max(*l))
+                .collect(),
             None => rows.iter().map(|r| r.speed_cap).collect(),
         };
-        leg_stop_caps(&self.ctx.polygon, lim, rows, points, c.stop_distance, &start)
+        leg_stop_caps(
+            &self.ctx.polygon,
+            lim,
+            rows,
+            points,
+            c.stop_distance,
+            &start,
+        )
     }
 
     /// The current leg from `loc` to the plan's point `end` (exclusive): its profile from the
@@ -214,7 +233,7 @@ impl Base {
             points.extend_from_slice(&self.points[next..r.end]);
             let mut rows = Vec::with_capacity(r.end - next + 1);
             rows.push(row);
-            rows.extend(self.rows_over(c, next..r.end));
+            rows.par_extend(self.rows_on_pool(c, next..r.end));
             let first_ds = self.points[next].s - p.s;
             Remainder {
                 points: Cow::Owned(points),
@@ -231,50 +250,149 @@ impl Base {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estop::{estop_cap, stop_distance};
+    use crate::estop::{estop_cap, estop_margins, leg_stop_margins, stop_distance};
     use plan_format::plan::Changes;
 
-    /// Every leg's stop caps of the demo wall, at the plan's conditions and after a force
-    /// change, with some caps lifted and one row poisoned: [`leg_stop_caps`] leaves rows out
-    /// and must give [`estop_cap`]'s caps to the last bit.
-    #[test]
-    fn leg_caps_equal_the_stop_by_stop_caps() {
+    /// The demo wall's plan and its base.
+    fn demo_wall() -> (plan_format::plan::Plan, Base) {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
         let path = root.join("examples/wall.yaml");
         let text = std::fs::read_to_string(&path).expect("example");
         let sc = crate::Scenario::from_str(&text, &path).expect("scenario");
         let plan = sc.solve().map(crate::Trajectory::into_plan).expect("plan");
         let base = Base::new(&plan).expect("base");
+        (plan, base)
+    }
+
+    /// Each leg's rows under the plan's own conditions and after a force change, one row
+    /// poisoned with a NaN on leg 3.
+    fn leg_rows(
+        plan: &plan_format::plan::Plan,
+        base: &Base,
+    ) -> Vec<(Conditions, usize, Vec<PointRows>)> {
         let force = Changes {
             normal_force_n: Some(plan.process.normal_force_n * 1.6),
             ..Default::default()
         };
-        let (mut compared, mut below_speed_cap) = (0, 0);
+        let mut out = Vec::new();
         for changes in [Changes::default(), force] {
-            let c = Conditions::of(&plan, &changes).expect("conditions");
+            let c = Conditions::of(plan, &changes).expect("conditions");
             for (leg, r) in base.legs.iter().enumerate() {
-                let points = &base.points[r.clone()];
                 let mut rows: Vec<PointRows> = r.clone().map(|i| base.rows_under(&c, i)).collect();
                 if leg == 3 {
                     let mid = rows.len() / 2;
                     rows[mid].zmp.rows[0].b = f64::NAN;
+                    rows[mid + 5].zmp.terms_sd2.num_x = f64::NAN;
                 }
-                let lifted: Vec<f64> = (0..rows.len())
-                    .map(|i| if i % 7 == 0 { 3.0 * rows[i].speed_cap } else { 0.0 })
-                    .collect();
-                let caps = base.caps(&c, &base.actuators, &rows, points, Some(&lifted));
-                let s_end = points[points.len() - 1].s;
-                for (i, cap) in caps.iter().enumerate() {
-                    let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
-                    let start = rows[i].speed_cap.max(lifted[i]);
-                    let want = estop_cap(&base.ctx.polygon, &base.actuators, &rows, points, i, d, start);
-                    assert_eq!(cap.to_bits(), want.to_bits(), "leg {leg} point {i}: {cap} vs {want}");
-                    compared += 1;
-                    below_speed_cap += usize::from(want < start);
-                }
+                out.push((c, leg, rows));
+            }
+        }
+        out
+    }
+
+    /// After a force change a sample's rows get new constants only; they equal the rows
+    /// made anew from the changed sums for the plan's line to the last bit.
+    #[test]
+    fn a_force_change_swaps_the_constants_of_the_rows() {
+        let (plan, base) = demo_wall();
+        let force = Changes {
+            normal_force_n: Some(plan.process.normal_force_n * 1.6),
+            ..Default::default()
+        };
+        let c = Conditions::of(&plan, &force).expect("conditions");
+        let mut contact = 0;
+        for i in 0..plan.samples.len() {
+            let r = base.rows_under(&c, i);
+            let anew = super::super::base::relined(&r, &base.ctx.polygon, c.lambda_rows());
+            assert_eq!(r.zmp.as_slice(), anew.as_slice(), "sample {i}");
+            contact += usize::from(
+                plan.samples[i].contact && r.zmp.rows[0].c != base.rows[i].zmp.rows[0].c,
+            );
+        }
+        assert!(contact > 1000, "{contact}");
+    }
+
+    /// Every leg's stop caps of the demo wall, with some caps lifted: [`leg_stop_caps`]
+    /// leaves rows out and must give [`estop_cap`]'s caps to the last bit.
+    #[test]
+    fn leg_caps_equal_the_stop_by_stop_caps() {
+        let (plan, base) = demo_wall();
+        let (mut compared, mut below_speed_cap) = (0, 0);
+        for (c, leg, rows) in leg_rows(&plan, &base) {
+            let points = &base.points[base.legs[leg].clone()];
+            let lifted: Vec<f64> = (0..rows.len())
+                .map(|i| {
+                    if i % 7 == 0 {
+                        3.0 * rows[i].speed_cap
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let caps = base.caps(&c, &base.actuators, &rows, points, Some(&lifted));
+            let s_end = points[points.len() - 1].s;
+            for (i, cap) in caps.iter().enumerate() {
+                let d = stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
+                let start = rows[i].speed_cap.max(lifted[i]);
+                let want = estop_cap(
+                    &base.ctx.polygon,
+                    &base.actuators,
+                    &rows,
+                    points,
+                    i,
+                    d,
+                    start,
+                );
+                assert_eq!(
+                    cap.to_bits(),
+                    want.to_bits(),
+                    "leg {leg} point {i}: {cap} vs {want}"
+                );
+                compared += 1;
+                below_speed_cap += usize::from(want < start);
             }
         }
         // The stop binds somewhere, so the comparison covers rows that cap.
-        assert!(compared > 10_000 && below_speed_cap > 100, "{compared} {below_speed_cap}");
+        assert!(
+            compared > 10_000 && below_speed_cap > 100,
+            "{compared} {below_speed_cap}"
+        );
+    }
+
+    /// Every leg's stop margins of the demo wall at its planned speeds, and at speeds that
+    /// vary from point to point: [`leg_stop_margins`] evaluates the ZMP's margins from sums
+    /// projected on the edges and must give [`estop_margins`]'s within rounding.
+    #[test]
+    fn leg_stop_margins_equal_the_stop_by_stop_margins() {
+        let (plan, base) = demo_wall();
+        let mut compared = 0;
+        for (c, leg, rows) in leg_rows(&plan, &base) {
+            let r = base.legs[leg].clone();
+            let points = &base.points[r.clone()];
+            let planned: Vec<f64> = plan.samples[r].iter().map(|s| s.sd * s.sd).collect();
+            let uneven: Vec<f64> = (planned.iter().enumerate())
+                .map(|(i, x)| x * (1.0 + 0.5 * ((i % 13) as f64 / 13.0 - 0.5)))
+                .collect();
+            let s_end = points[points.len() - 1].s;
+            for x in [planned, uneven] {
+                let got = leg_stop_margins(&base.ctx.polygon, &rows, points, c.stop_distance, &x);
+                for (i, m) in got.iter().enumerate() {
+                    let d =
+                        stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
+                    let want = estop_margins(&base.ctx.polygon, &rows, points, i, d, x[i]);
+                    let close = |a: f64, b: f64| {
+                        a == b
+                            || (a - b).abs() <= 1e-12 * (1.0 + a.abs())
+                            || (a.is_nan() && b.is_nan())
+                    };
+                    assert!(
+                        close(m.s_long, want.s_long) && close(m.s_lat, want.s_lat),
+                        "leg {leg} point {i}: {m:?} vs {want:?}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 20_000, "{compared}");
     }
 }
