@@ -16,6 +16,7 @@ use crate::estop::leg_stop_margins;
 use plan_format::plan::ReplanInfo;
 use plan_format::plan::{LegInfo, Plan, Sample, Summary};
 use plan_format::PieceInfo;
+use zmp::Margins;
 
 impl Base {
     /// The new plan from the legs' profiles.
@@ -29,9 +30,8 @@ impl Base {
     ) -> Plan {
         let old = &self.plan;
         let times = clock(work, loc.t);
-        let per_leg = self.leg_samples(c, work, &times);
-        let legs = leg_infos(old, work, &per_leg);
-        let samples = per_leg.concat();
+        let samples = self.samples(c, work, &times);
+        let legs = leg_infos(old, work, &samples);
         let mut limits = old.limits;
         limits.tool_speed_m_s = c.tool_speed;
         limits.tool_accel_m_s2 = c.tool_accel;
@@ -62,40 +62,32 @@ impl Base {
         }
     }
 
-    /// Each leg's samples (on the pool), at the instants `times`.
-    fn leg_samples(
-        &self,
-        c: &Conditions,
-        work: &[LegWork],
-        times: &[Vec<f64>],
-    ) -> Vec<Vec<Sample>> {
+    /// Every leg's samples in order (on the pool), at the instants `times`: each leg's stop
+    /// margins, then the samples made straight into the plan's list.
+    fn samples(&self, c: &Conditions, work: &[LegWork], times: &[Vec<f64>]) -> Vec<Sample> {
         let polygon = &self.ctx.polygon;
         let n_dof = self.ctx.robot.dof();
-        work.par_iter()
-            .zip(times)
-            .enumerate()
-            .map(|(j, (w, times))| {
-                let contact = w.contact;
+        let stops: Vec<Vec<Margins>> = work
+            .par_iter()
+            .map(|w| leg_stop_margins(polygon, &w.rows, &w.points, c.stop_distance, &w.profile.x))
+            .collect();
+        let at: Vec<(usize, usize)> = (work.iter().enumerate())
+            .flat_map(|(j, w)| (0..w.rows.len()).map(move |i| (j, i)))
+            .collect();
+        at.par_iter()
+            .with_min_len(SAMPLES_PER_TASK)
+            .map(|&(j, i)| {
+                let w = &work[j];
                 let (x, u) = (&w.profile.x, &w.profile.u);
-                let stops = leg_stop_margins(polygon, &w.rows, &w.points, c.stop_distance, x);
-                (0..w.rows.len())
-                    .into_par_iter()
-                    .with_min_len(SAMPLES_PER_TASK)
-                    .map(|i| {
-                        let stop = stops[i];
-                        let ui = if i + 1 < w.rows.len() { u[i] } else { u[i - 1] };
-                        let p = (&w.points[i], &w.rows[i]);
-                        let at = crate::assemble::SampleAt {
-                            leg: j,
-                            contact,
-                            t: times[i],
-                            x: x[i],
-                            u: ui,
-                            stop,
-                        };
-                        crate::assemble::sample_with(polygon, n_dof, p.0, p.1, &at).0
-                    })
-                    .collect()
+                let at = crate::assemble::SampleAt {
+                    leg: j,
+                    contact: w.contact,
+                    t: times[j][i],
+                    x: x[i],
+                    u: if i + 1 < w.rows.len() { u[i] } else { u[i - 1] },
+                    stop: stops[j][i],
+                };
+                crate::assemble::sample_with(polygon, n_dof, &w.points[i], &w.rows[i], &at).0
             })
             .collect()
     }
@@ -124,10 +116,11 @@ fn clock(work: &[LegWork], mut t: f64) -> Vec<Vec<f64>> {
 
 /// The legs of the new plan: each one's kind, sub-path, samples and span; a grind leg's
 /// pieces those of the original's leg it is (a part of), cut to its samples.
-fn leg_infos(old: &Plan, work: &[LegWork], per_leg: &[Vec<Sample>]) -> Vec<LegInfo> {
+fn leg_infos(old: &Plan, work: &[LegWork], samples: &[Sample]) -> Vec<LegInfo> {
     let mut legs = Vec::with_capacity(work.len());
     let mut first = 0;
-    for (w, run) in work.iter().zip(per_leg) {
+    for w in work {
+        let run = &samples[first..first + w.rows.len()];
         let pieces = match (w.leg.map(|l| &old.legs[l]), run.first().zip(run.last())) {
             (Some(o), Some((a, b))) => (o.pieces.iter())
                 .filter(|p| p.s_end > a.s && p.s_start < b.s)
