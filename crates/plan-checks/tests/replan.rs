@@ -754,23 +754,45 @@ fn bad_inputs_are_refused_by_name() {
     ));
 }
 
-/// The stop query is verify's stop model: from a sample it gives verify's stop margins.
+/// The stop query is the plan's own stop model: from a sample it gives the sample's stored
+/// stop margins, and between samples verify's stop model agrees within its resolution.
 #[test]
 fn stop_query_matches_the_plans_stop_margins() {
     let plan = planned("wall.yaml");
     let base = Base::new(&plan).unwrap();
-    for k in (1..plan.samples.len() - 1).step_by(397) {
+    let mut verify = verify::load(&plan).unwrap();
+    let (mut moving, mut between) = (0, 0);
+    for k in (1..plan.samples.len() - 1).step_by(37) {
         let p = &plan.samples[k];
         let q = base.stop_query(p.leg, p.s, p.sd).unwrap();
-        // The planner's stored stop margins come from its rows on its own grid; verify
-        // accepts them within its resolution (0.5 points and 1 %).
-        let stored = p.stop_s_long.min(p.stop_s_lat);
+        let m = planner::plan::finite_margin;
+        let (long, lat) = (m(q.margins.s_long), m(q.margins.s_lat));
         assert!(
-            (stored - q.margins.min()).abs() <= 0.5 + 0.01 * stored.abs(),
-            "sample {k}: {stored} vs {}",
-            q.margins.min()
+            (long - p.stop_s_long).abs() <= 1e-9 && (lat - p.stop_s_lat).abs() <= 1e-9,
+            "sample {k}: ({long}, {lat}) vs stored ({}, {})",
+            p.stop_s_long,
+            p.stop_s_lat
         );
+        moving += usize::from(p.sd > 0.0);
+        // Halfway to the next sample of the leg, against verify's stop model: it evaluates
+        // its own points (0.5 points and 1 %, verify's resolution).
+        let next = &plan.samples[k + 1];
+        if next.leg == p.leg {
+            let (s, sd) = (0.5 * (p.s + next.s), 0.5 * (p.sd + next.sd));
+            let ours = base.stop_query(p.leg, s, sd).unwrap().margins.min();
+            let theirs = verify::stop_query(&mut verify, &plan, p.leg, s, sd)
+                .unwrap()
+                .margins
+                .min();
+            assert!(
+                (ours - theirs).abs() <= 0.5 + 0.01 * theirs.abs(),
+                "between samples {k} and {}: {ours} vs verify's {theirs}",
+                k + 1
+            );
+            between += 1;
+        }
     }
+    assert!(moving > 100 && between > 100, "{moving} {between}");
     assert!(base.stop_query(plan.legs.len(), 0.0, 0.1).is_err());
     assert!(base.stop_query(0, -5.0, 0.1).is_err());
 }

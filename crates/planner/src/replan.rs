@@ -28,6 +28,7 @@ mod outcome;
 mod parts;
 mod request;
 mod skip;
+mod stop_query;
 mod transition;
 
 pub use base::Base;

@@ -26,7 +26,7 @@ pub struct Base {
     pub(crate) plan: Plan,
     pub(super) ctx: model::Ctx,
     /// The evaluator of the stop queries (they move its workspace).
-    stop_ctx: Mutex<model::Ctx>,
+    pub(super) stop_ctx: Mutex<model::Ctx>,
     pub(super) actuators: ActuatorLimits,
     /// One per sample: its path point and rows at the plan's own conditions.
     pub(super) points: Vec<PathPoint>,
@@ -98,15 +98,6 @@ impl Base {
             friction_dir,
             normal,
         })
-    }
-
-    /// The margins of a category-1 stop from path position `s` at speed `sd` on leg `leg`
-    /// (the stop model and evaluation verify checks with, [`model::stop_query`]).
-    pub fn stop_query(&self, leg: usize, s: f64, sd: f64) -> Result<model::StopFrom, String> {
-        // A poisoned lock only means another query panicked: the workspace is rewritten
-        // from q by every query.
-        let mut c = self.stop_ctx.lock().unwrap_or_else(|e| e.into_inner());
-        model::stop_query(&mut c, &self.plan, leg, s, sd)
     }
 
     /// The grinding wrench under `c` at `point` at (or just after) contact sample `i`.

@@ -1,0 +1,80 @@
+//! "Can I stop here?" by the plan's own stop model: the margins of a category-1 stop from a
+//! state on the plan, evaluated as the planner evaluates the stop from every sample (the
+//! samples' `stop_s_long` and `stop_s_lat`): the state's own point by the dynamics there
+//! (one forward kinematics), then every sample the stop passes from its stored rows, and
+//! the sample at or after its end at rest. From a sample, the query gives that sample's
+//! stop margins; verify's own stop model (`model::stop_query`, direct dynamics at evenly
+//! spaced points) agrees within its resolution.
+
+use kinematics::{forward_kinematics, tool_jacobian, Jacobian6, JointVector};
+use zmp::Margins;
+
+use super::base::Base;
+
+impl Base {
+    /// The stop from path position `s` at speed `sd` on leg `leg`: its worst margins, path
+    /// distance, duration and end. Allocates nothing.
+    pub fn stop_query(&self, leg: usize, s: f64, sd: f64) -> Result<model::StopFrom, String> {
+        let samples = &self.plan.samples;
+        let r = self
+            .legs
+            .get(leg)
+            .ok_or_else(|| format!("leg {leg} is not in the plan ({} legs)", self.legs.len()))?;
+        let (first, end) = (r.start, r.end - 1);
+        let (s0, s1) = (samples[first].s, samples[end].s);
+        if !((s0..=s1).contains(&s) && sd.is_finite() && sd >= 0.0) {
+            return Err(format!(
+                "state (s = {s}, ṡ = {sd}) is not on leg {leg} (s from {s0} to {s1}, ṡ ≥ 0)"
+            ));
+        }
+        // The segment the state is on, and the state there.
+        let from = (first + samples[first..=end].partition_point(|p| p.s <= s))
+            .saturating_sub(1)
+            .clamp(first, end);
+        let (a, b) = (&samples[from], &samples[(from + 1).min(end)]);
+        let (q, dq, ddq) = plan_format::interp::between_samples(a, b, s - a.s);
+        // A poisoned lock only means another query panicked: the workspace is rewritten
+        // from q by every query.
+        let mut guard = self.stop_ctx.lock().unwrap_or_else(|e| e.into_inner());
+        let c = &mut *guard;
+        forward_kinematics(&c.robot, &mut c.ws, &q);
+        let w = model::wrench_at(a, c.ws.tool_pose(&c.robot).translation.vector);
+        let v2 = sd * sd;
+        let mut jac = Jacobian6::zeros();
+        tool_jacobian(&c.robot, &c.ws, &mut jac);
+        let gain = (jac.fixed_rows::<3>(0) * dq).norm();
+        let d = model::stop_distance(self.plan.limits.stop_distance_m, gain, s, s1);
+        if v2 == 0.0 || d <= 0.0 {
+            // Standing still (or at the leg's end): the pose's own margins.
+            let zero = JointVector::zeros();
+            let m = c.evaluate_at_current_pose(&zero, &zero, &w).margins;
+            return Ok(model::StopFrom {
+                margins: m,
+                distance: 0.0,
+                duration_s: 0.0,
+                end_s: s,
+            });
+        }
+        let sdd = -v2 / (2.0 * d);
+        let mut worst = c
+            .evaluate_at_current_pose(&(dq * sd), &(dq * sdd + ddq * v2), &w)
+            .margins;
+        drop(guard);
+        let polygon = &self.ctx.polygon;
+        for j in from + 1..=end {
+            let x = (samples[j].s - s).min(d);
+            let t = self.rows[j].zmp.terms_at(sdd, v2 * (1.0 - x / d));
+            worst = worst.worst(&t.zmp().map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)));
+            if x >= d {
+                break;
+            }
+        }
+        Ok(model::StopFrom {
+            margins: worst,
+            distance: d,
+            // Constant deceleration from ṡ to rest over d: mean speed ṡ/2.
+            duration_s: 2.0 * d / sd,
+            end_s: s + d,
+        })
+    }
+}
