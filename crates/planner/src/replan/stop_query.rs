@@ -61,9 +61,10 @@ impl Base {
             .margins;
         drop(guard);
         let polygon = &self.ctx.polygon;
-        for j in from + 1..=end {
-            let x = (samples[j].s - s).min(d);
-            let t = self.rows[j].zmp.terms_at(sdd, v2 * (1.0 - x / d));
+        let passed = samples[from + 1..=end].iter().zip(&self.rows[from + 1..=end]);
+        for (p, r) in passed {
+            let x = (p.s - s).min(d);
+            let t = r.zmp.terms_at(sdd, v2 * (1.0 - x / d));
             worst = worst.worst(&t.zmp().map_or(Margins::LIFT_OFF, |z| polygon.margins(&z)));
             if x >= d {
                 break;
