@@ -60,6 +60,14 @@ pub fn static_torques(robot: &Robot, ws: &KinState, ext: &ExternalWrench) -> Joi
     })
 }
 
+/// −Jᵀw: the torques the tool wrench `ext` alone takes at the pose in `ws` (the share of
+/// `ext` in [`static_torques`], without gravity).
+pub fn wrench_torques(robot: &Robot, ws: &KinState, ext: &ExternalWrench) -> JointVector {
+    backward_pass(robot, ws, Some(ext), |_, _| {
+        (Vector3::zeros(), Vector3::zeros())
+    })
+}
+
 /// Full inverse dynamics, [`inertial_torques`] + [`static_torques`], in one pass. Locked
 /// joints get their torque too: their brake or actuator still carries it.
 pub fn joint_torques(robot: &Robot, ws: &KinState, ext: &ExternalWrench) -> JointVector {

@@ -24,7 +24,9 @@ mod urdf;
 
 pub use collision::{CollisionHit, CollisionModel, Disc, Part, Plane};
 pub use description::RobotDescription;
-pub use dynamics::{inertial_torques, joint_torques, static_torques, ExternalWrench, GRAVITY};
+pub use dynamics::{
+    inertial_torques, joint_torques, static_torques, wrench_torques, ExternalWrench, GRAVITY,
+};
 pub use error::ModelError;
 pub use files::{read_file, read_text_file, MAX_MODEL_FILE_BYTES};
 pub use fk::{

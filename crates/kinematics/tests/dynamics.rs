@@ -5,7 +5,8 @@ use approx::assert_relative_eq;
 use common::{hand_robot, load, q, random_q, rng, HAND_URDF};
 use kinematics::{
     forward_kinematics, inertial_torques, joint_torques, motion, point_jacobian, static_torques,
-    tool_jacobian, ExternalWrench, Jacobian6, JointVector, KinState, Robot, GRAVITY,
+    tool_jacobian, wrench_torques, ExternalWrench, Jacobian6, JointVector, KinState, Robot,
+    GRAVITY,
 };
 use nalgebra::Vector3;
 use rand::Rng;
@@ -213,6 +214,8 @@ fn tool_wrench_torques_are_minus_jacobian_transpose() {
             let scale = 1.0 + by_tool.amax();
             worst = worst.max((tau - by_tool).amax() / scale);
             worst = worst.max((tau - by_point).amax() / scale);
+            // The wrench's share alone, without gravity.
+            worst = worst.max((wrench_torques(r, &ws, &w) - by_tool).amax() / scale);
         }
         eprintln!("{name}: relative |τ_ext + Jᵀw|: {worst:.1e}");
         assert!(worst < 1e-12, "{name}: wrench torque vs −Jᵀw: {worst:e}");

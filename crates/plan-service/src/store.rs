@@ -12,7 +12,8 @@ use planner::Plan;
 /// A kept plan; its `Base` is made once (by the preparer thread, or by the first replan
 /// that needs it, whichever comes first: the other waits for it).
 pub(crate) struct Kept {
-    pub plan: Plan,
+    /// Shared with its `Base` (not copied into it).
+    pub plan: Arc<Plan>,
     /// The scenario the plan was planned from (a replan's: its original's), for the air
     /// moves of a skip.
     pub scenario: Option<Arc<planner::Scenario>>,
@@ -22,7 +23,7 @@ pub(crate) struct Kept {
 impl Kept {
     pub(crate) fn new(plan: Plan, scenario: Option<Arc<planner::Scenario>>) -> Kept {
         Kept {
-            plan,
+            plan: Arc::new(plan),
             scenario,
             base: OnceLock::new(),
         }
@@ -31,7 +32,7 @@ impl Kept {
     /// The prepared plan (made now if it is not yet).
     pub(crate) fn base(&self) -> Result<&Base, &str> {
         self.base
-            .get_or_init(|| Base::new(&self.plan).map_err(|e| e.to_string()))
+            .get_or_init(|| Base::shared(Arc::clone(&self.plan)).map_err(|e| e.to_string()))
             .as_ref()
             .map_err(String::as_str)
     }

@@ -46,7 +46,12 @@ fn replan(c: &mut Criterion) {
     g.bench_function("rest_of_plan_from_middle_force_change", |bch| {
         bch.iter(|| base.replan(From::At(black_box(t)), &force).expect("replan"))
     });
+    // As a service prepares the plan it keeps (shared, not copied), and from a copy.
+    let kept = std::sync::Arc::new(plan.clone());
     g.bench_function("prepare_base_once_per_plan", |bch| {
+        bch.iter(|| Base::shared(black_box(std::sync::Arc::clone(&kept))).expect("base"))
+    });
+    g.bench_function("prepare_base_from_a_copy", |bch| {
         bch.iter(|| Base::new(black_box(&plan)).expect("base"))
     });
     let s = a.s + 0.5 * (b.s - a.s);

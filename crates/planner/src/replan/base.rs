@@ -3,9 +3,11 @@
 //! and from these the rows of a sample, or of a state between two, under new conditions.
 
 use std::ops::Range;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
-use kinematics::{forward_kinematics, static_torques, JointVector, KinState, Robot};
+use rayon::prelude::*;
+
+use kinematics::{forward_kinematics, wrench_torques, JointVector, KinState, Robot};
 use nalgebra::Vector3;
 use zmp::rows::rows_from_terms;
 use zmp::{wrench_terms, Wrench, ZmpTerms};
@@ -23,7 +25,8 @@ use plan_format::LegKind;
 
 /// Everything a plan's replans share.
 pub struct Base {
-    pub(crate) plan: Plan,
+    /// The plan, shared with whoever keeps it (a service's store).
+    pub(crate) plan: Arc<Plan>,
     pub(super) ctx: model::Ctx,
     /// The evaluator of the stop queries (they move its workspace).
     pub(super) stop_ctx: Mutex<model::Ctx>,
@@ -51,42 +54,48 @@ struct SampleRows {
 impl Trajectory {
     /// Prepared for replanning from a moving state ([`crate::replan`]) on the shared robot.
     pub fn replan_base(&self) -> Result<Base, ReplanError> {
-        Base::with_model(self.model(), self.plan())
+        Base::with_model(self.model(), Arc::new(self.plan().clone()))
     }
 }
 
 impl Base {
     /// Prepares `plan` for replanning: loads its robot from the files it names (as verify
-    /// does) and makes the rows of every sample.
+    /// does) and makes the rows of every sample (on a copy of the plan: [`Base::shared`]
+    /// keeps the caller's).
     pub fn new(plan: &Plan) -> Result<Base, ReplanError> {
-        Base::with_model(&model::Model::load(plan)?, plan)
+        Base::shared(Arc::new(plan.clone()))
+    }
+
+    /// [`Base::new`] on a plan the caller keeps too (a service's store): not copied.
+    pub fn shared(plan: Arc<Plan>) -> Result<Base, ReplanError> {
+        Base::with_model(&model::Model::load(&plan)?, plan)
     }
 
     /// [`Base::new`] on a robot already loaded (a [`crate::Trajectory`]'s): no file is read.
-    fn with_model(model: &model::Model, plan: &Plan) -> Result<Base, ReplanError> {
+    fn with_model(model: &model::Model, plan: Arc<Plan>) -> Result<Base, ReplanError> {
         if plan.mode != crate::settings::Mode::Optimal {
             return Err(ReplanError::Mode);
         }
         if plan.resampled_rate_hz.is_some() {
             // Replanned from its knots: the planner's own samples it was resampled from.
-            return Base::with_model(model, &knots_plan(plan)?);
+            return Base::with_model(model, Arc::new(knots_plan(&plan)?));
         }
-        let ctx = model::Ctx::new(model, plan)?;
+        let ctx = model::Ctx::new(model, &plan)?;
         let actuators = ActuatorLimits::of(&ctx.robot);
-        let (legs, leg_ds) = leg_ranges(plan)?;
+        let (legs, leg_ds) = leg_ranges(&plan)?;
         let normal = Vector3::from(plan.surface.normal).normalize();
-        let friction_dir = friction_dirs(plan, &legs, normal);
+        let friction_dir = friction_dirs(&plan, &legs, normal);
         let at_plan = SampleRows::of(
             &ctx,
             &actuators,
-            plan,
+            &plan,
             (&legs, &leg_ds),
             &friction_dir,
             normal,
         );
-        let stop_ctx = Mutex::new(model::Ctx::new(model, plan)?);
+        let stop_ctx = Mutex::new(model::Ctx::new(model, &plan)?);
         Ok(Base {
-            plan: plan.clone(),
+            plan,
             ctx,
             stop_ctx,
             actuators,
@@ -309,32 +318,36 @@ impl SampleRows {
             tool_speed_m_s: plan.limits.tool_speed_m_s,
             lambda: (plan.limits.critical_percent + GUARD_BAND_PERCENT).min(99.9),
         };
-        let mut ws = KinState::new(robot);
-        let n = plan.samples.len();
-        let mut out = SampleRows {
-            points: Vec::with_capacity(n),
-            rows: Vec::with_capacity(n),
-            unit_tau: Vec::with_capacity(n),
-        };
-        for (leg, r) in legs.iter().enumerate() {
-            for i in r.clone() {
-                let s = &plan.samples[i];
-                let ds = leg_ds.get(leg).copied().unwrap_or(0.0);
-                let p = point_of(s, leg, near_blend_of(plan, leg, s.s, ds));
-                let w = model::wrench_at(s, Vector3::from(s.contact_point));
-                let row = rc.point_rows(&mut ws, &p, w);
-                // point_rows leaves ws at p's poses: the unit wrenches' torques there.
-                let unit = if s.contact {
-                    unit_torques(robot, &ws, p.tool, normal, friction_dir[i])
-                } else {
-                    [JointVector::zeros(); 3]
-                };
-                out.points.push(p);
-                out.rows.push(row);
-                out.unit_tau.push(unit);
-            }
+        let at: Vec<(usize, usize)> = (legs.iter().enumerate())
+            .flat_map(|(leg, r)| r.clone().map(move |i| (leg, i)))
+            .collect();
+        // One sample's forward kinematics and dynamics each, on the pool.
+        let (points, (rows, unit_tau)) = at
+            .par_iter()
+            .with_min_len(64)
+            .map_init(
+                || KinState::new(robot),
+                |ws, &(leg, i)| {
+                    let s = &plan.samples[i];
+                    let ds = leg_ds.get(leg).copied().unwrap_or(0.0);
+                    let p = point_of(s, leg, near_blend_of(plan, leg, s.s, ds));
+                    let w = model::wrench_at(s, Vector3::from(s.contact_point));
+                    let row = rc.point_rows(ws, &p, w);
+                    // point_rows leaves ws at p's poses: the unit wrenches' torques there.
+                    let unit = if s.contact {
+                        unit_torques(robot, ws, p.tool, normal, friction_dir[i])
+                    } else {
+                        [JointVector::zeros(); 3]
+                    };
+                    (p, (row, unit))
+                },
+            )
+            .unzip();
+        SampleRows {
+            points,
+            rows,
+            unit_tau,
         }
-        out
     }
 }
 
@@ -353,13 +366,12 @@ fn unit_torques(
             torque,
             point: tool,
         };
-        static_torques(robot, ws, &w.external())
+        wrench_torques(robot, ws, &w.external())
     };
-    let zero = at(Vector3::zeros(), Vector3::zeros());
     [
-        at(normal, Vector3::zeros()) - zero,
-        at(d, Vector3::zeros()) - zero,
-        at(Vector3::zeros(), normal) - zero,
+        at(normal, Vector3::zeros()),
+        at(d, Vector3::zeros()),
+        at(Vector3::zeros(), normal),
     ]
 }
 

@@ -61,7 +61,9 @@ impl Base {
             .margins;
         drop(guard);
         let polygon = &self.ctx.polygon;
-        let passed = samples[from + 1..=end].iter().zip(&self.rows[from + 1..=end]);
+        let passed = samples[from + 1..=end]
+            .iter()
+            .zip(&self.rows[from + 1..=end]);
         for (p, r) in passed {
             let x = (p.s - s).min(d);
             let t = r.zmp.terms_at(sdd, v2 * (1.0 - x / d));
