@@ -45,6 +45,7 @@ fn bench(c: &mut Criterion) {
     let opts = ServerOptions {
         prefix: Some(prefix.clone()),
         stop: Some(stop.clone()),
+        workers: 2,
         ..ServerOptions::new(root.join("examples"))
     };
     let server = std::thread::spawn(move || serve(&opts, None));
@@ -75,6 +76,7 @@ fn bench(c: &mut Criterion) {
         })
     });
     replan_round_trip(c, &root, &mut client);
+    replan_under_load(c, &root, &prefix, &mut client);
     stop.store(true, Ordering::Relaxed);
     let _ = server.join();
 }
@@ -148,6 +150,100 @@ fn replan_round_trip(c: &mut Criterion, root: &std::path::Path, client: &mut Pla
     c.bench_function("service/replan_round_trip_rest_of_leg", |b| {
         b.iter(|| ask(client))
     });
+}
+
+/// The controller scenario: the whole demo wall replanned from t = 1 s after the
+/// normal force changes to 100 N, over IPC to the server (2 plan workers), while a second
+/// client keeps the workers busy with walls not in the cache; next to the same replan in
+/// process with nothing else running.
+fn replan_under_load(
+    c: &mut Criterion,
+    root: &std::path::Path,
+    prefix: &str,
+    client: &mut PlanClient,
+) {
+    use plan_service::wire::ReplanRequest;
+    use planner::replan::{Base, Changes, From};
+    let path = root.join("examples/wall.yaml");
+    let text = std::fs::read_to_string(&path).expect("example");
+    let wall = PlanRequest::new(client.next_request_id(), &text).expect("fits");
+    let reply = client
+        .request(&wall, Duration::from_secs(60))
+        .expect("reply");
+    assert_eq!(reply.status(), Some(Status::Ok));
+    let plan_id = reply.header.plan_id;
+    let force = Changes {
+        normal_force_n: Some(100.0),
+        ..Default::default()
+    };
+    let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
+    let plan = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .expect("plan");
+    let base = Base::new(&plan).expect("base");
+    let n = 200;
+    let mut local: Vec<Duration> = (0..n)
+        .map(|_| {
+            let started = Instant::now();
+            let _ = base.replan(From::At(1.0), &force).expect("replan");
+            started.elapsed()
+        })
+        .collect();
+    local.sort();
+    let mut req = ReplanRequest::at_time(0, plan_id, 1.0).with_changes(&force);
+    let mut computed = Vec::new();
+    let mut ask = |client: &mut PlanClient| {
+        req.request_id = client.next_request_id();
+        let r = client.replan(&req, Duration::from_secs(30)).expect("reply");
+        assert_eq!(r.status(), Some(Status::Ok), "{}", r.header.message());
+        computed.push(r.header.compute_time_s);
+        r.samples.len()
+    };
+    ask(client); // waits for the plan's preparation
+                 // The second client: a wall the cache has not seen (a comment makes it new), again and
+                 // again, until the measurement is over.
+    let loading = Arc::new(AtomicBool::new(true));
+    let loader = {
+        let (loading, prefix, text) = (Arc::clone(&loading), prefix.to_string(), text.clone());
+        std::thread::spawn(move || {
+            let mut other = PlanClient::connect(Some(&prefix)).expect("second client");
+            let mut planned = 0u64;
+            while loading.load(Ordering::Relaxed) {
+                let yaml = format!("{text}\n# load {planned}\n");
+                let r = PlanRequest::new(other.next_request_id(), &yaml).expect("fits");
+                let reply = other.request(&r, Duration::from_secs(60)).expect("reply");
+                assert_eq!(reply.status(), Some(Status::Ok));
+                planned += 1;
+            }
+            planned
+        })
+    };
+    std::thread::sleep(Duration::from_millis(200));
+    let mut ipc = Vec::with_capacity(n);
+    let mut samples = 0;
+    for _ in 0..n {
+        let started = Instant::now();
+        samples = ask(client);
+        ipc.push(started.elapsed());
+    }
+    ipc.sort();
+    c.bench_function("service/replan_round_trip_whole_wall_under_load", |b| {
+        b.iter(|| ask(client))
+    });
+    loading.store(false, Ordering::Relaxed);
+    let planned = loader.join().expect("second client");
+    computed.sort_by(f64::total_cmp);
+    let ms = |q: usize| computed[computed.len() * q / 100] * 1e3;
+    println!(
+        "replan round trip, the demo wall from t = 1 s at 100 N ({samples} samples) while a second client planned {planned} uncached walls: p50 {:?}, p99 {:?} (the server's compute time p50 {:.2} ms, p99 {:.2} ms); the same replan in process, alone: p50 {:?}, p99 {:?}",
+        ipc[n / 2],
+        ipc[n * 99 / 100],
+        ms(50),
+        ms(99),
+        local[n / 2],
+        local[n * 99 / 100]
+    );
 }
 
 /// The group `criterion_main!` runs (a module of its own: `criterion_group!` defines a public

@@ -1075,6 +1075,10 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
             l.strip_prefix("request ")?
                 .strip_suffix(": computing on worker 1")
         }))
+        .chain(lines.iter().filter_map(|l| {
+            l.strip_prefix("request ")?
+                .strip_suffix(": computing on the replan worker")
+        }))
         .collect();
     assert_eq!(
         computed.len(),
@@ -1084,7 +1088,9 @@ fn replans_over_ipc_equal_the_in_process_replans_bit_for_bit() {
     let resent = lines
         .iter()
         .filter(|l| {
-            l.ends_with(": computing on worker 0") || l.ends_with(": computing on worker 1")
+            l.ends_with(": computing on worker 0")
+                || l.ends_with(": computing on worker 1")
+                || l.ends_with(": computing on the replan worker")
         })
         .count()
         - computed.len();

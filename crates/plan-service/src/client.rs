@@ -219,12 +219,24 @@ fn exchange<Req: std::fmt::Debug + ZeroCopySend + Copy, R>(
             let _ = node.try_cleanup_dead_nodes();
             last_reap = Instant::now();
         }
-        if started.elapsed() > timeout {
+        let waited = started.elapsed();
+        if waited > timeout {
             return Err(ClientError::Timeout(timeout));
         }
-        std::thread::yield_now();
+        // A fast reply is read within microseconds; past SPIN the wait sleeps, so that a
+        // client waiting for a plan does not take a core from the server computing it.
+        if waited < SPIN {
+            std::thread::yield_now();
+        } else {
+            std::thread::sleep(NAP);
+        }
     }
 }
+
+/// How long a waiting client spins for its reply before it sleeps between looks.
+const SPIN: Duration = Duration::from_micros(200);
+/// How long it sleeps between looks after that (at most this late to read a reply).
+const NAP: Duration = Duration::from_micros(50);
 
 fn send<Req: std::fmt::Debug + ZeroCopySend + Copy>(
     port: &Port<Req>,

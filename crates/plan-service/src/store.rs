@@ -29,12 +29,26 @@ impl Kept {
         }
     }
 
-    /// The prepared plan (made now if it is not yet).
+    /// The prepared plan (made now if it is not yet, on the shared thread pool).
     pub(crate) fn base(&self) -> Result<&Base, &str> {
         self.base
-            .get_or_init(|| Base::shared(Arc::clone(&self.plan)).map_err(|e| e.to_string()))
+            .get_or_init(|| self.prepared())
             .as_ref()
             .map_err(String::as_str)
+    }
+
+    /// [`Kept::base`], made on `pool` if it is not yet. Called outside the pool: a thread of
+    /// the pool must never wait for another's preparation (it could hold, lower on its
+    /// stack, work the preparation waits for).
+    pub(crate) fn base_on(&self, pool: &rayon::ThreadPool) -> Result<&Base, &str> {
+        self.base
+            .get_or_init(|| pool.install(|| self.prepared()))
+            .as_ref()
+            .map_err(String::as_str)
+    }
+
+    fn prepared(&self) -> Result<Base, String> {
+        Base::shared(Arc::clone(&self.plan)).map_err(|e| e.to_string())
     }
 
     pub(crate) fn is_prepared(&self) -> bool {

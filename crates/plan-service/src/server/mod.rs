@@ -15,7 +15,11 @@
 //! replies out), `work` (the worker and preparer threads), `compute` (a worker's job on
 //! one request), `reply` (replies and their ports), `memory` (the allocator).
 
+/// The index the replan worker reports its results under (the plan workers count from 0).
+pub(super) const REPLAN_WORKER: usize = usize::MAX;
+
 mod compute;
+mod lanes;
 mod memory;
 mod reply;
 mod requests;
@@ -39,7 +43,7 @@ use crate::{
 pub use compute::{answer_replan_bytes, KeptPlan};
 pub use memory::tune_allocator;
 use state::State;
-use work::{spawn_preparer, spawn_worker, Done, Ending, Keep};
+use work::{spawn_preparer, spawn_worker, Done, Ending, Keep, Lane};
 
 /// Default compute budget of one request (`serve --max-compute-ms`).
 pub(crate) const DEFAULT_MAX_COMPUTE: Duration = Duration::from_millis(2000);
@@ -172,27 +176,47 @@ pub fn serve(
         .allocation_strategy(AllocationStrategy::PowerOfTwo)
         .create()
         .map_err(|e| ServiceError::Port(format!("{e:?}")))?;
-    let (preparer_tx, preparer) = spawn_preparer(opts.log_requests)?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let lanes = lanes::Lanes::new(cores)?;
+    let (preparer_tx, preparer) = spawn_preparer(opts.log_requests, Arc::clone(&lanes.planning))?;
     let worker_count = match opts.workers {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        0 => cores,
         n => n,
     };
     let (done_tx, done_rx) = mpsc::channel::<Done>();
     let mut workers = Vec::with_capacity(worker_count);
     let computing = Arc::new(AtomicUsize::new(0));
+    let keep = Keep {
+        sent: on_plan.is_some(),
+        own: opts.keep_plans > 0,
+    };
     for index in 0..worker_count {
-        let keep = Keep {
-            sent: on_plan.is_some(),
-            own: opts.keep_plans > 0,
+        let lane = Lane {
+            pool: Arc::clone(&lanes.planning),
+            planning: true,
         };
+        let (root, computing) = (opts.root.clone(), Arc::clone(&computing));
         workers.push(spawn_worker(
             index,
-            opts.root.clone(),
+            root,
             keep,
-            Arc::clone(&computing),
+            computing,
             done_tx.clone(),
+            lane,
         )?);
     }
+    let lane = Lane {
+        pool: Arc::clone(&lanes.replanning),
+        planning: false,
+    };
+    let replan_worker = spawn_worker(
+        REPLAN_WORKER,
+        opts.root.clone(),
+        keep,
+        Arc::clone(&computing),
+        done_tx.clone(),
+        lane,
+    )?;
     drop(done_tx);
     let mut state = State {
         opts,
@@ -201,6 +225,8 @@ pub fn serve(
         jobs: HashMap::new(),
         queue: VecDeque::new(),
         workers,
+        replan_queue: VecDeque::new(),
+        replan_worker,
         next_job: 0,
         on_plan,
         store: Store::new(opts.keep_plans, first_id_of_this_run()),
@@ -212,13 +238,13 @@ pub fn serve(
     for (_, job) in state.jobs.drain() {
         job.cancel.store(true, Ordering::Relaxed);
     }
-    for w in &mut state.workers {
+    for w in state.workers.iter_mut().chain([&mut state.replan_worker]) {
         w.tx = None;
     }
     state.preparer = None;
     // The preparer finishes the plan it prepares (a fraction of a second), skips the rest.
     let _ = preparer.join();
-    for w in &mut state.workers {
+    for w in state.workers.iter_mut().chain([&mut state.replan_worker]) {
         if let Some(h) = w.handle.take() {
             // A worker's panic is contained per request; one escaping is a bug in this file.
             let _ = h.join();

@@ -1,6 +1,7 @@
 //! Requests in, replies out: a request is answered at once, joined to an identical
 //! computation, or queued; a worker's result is replied to everyone waiting and cached.
 
+use super::REPLAN_WORKER;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -146,12 +147,17 @@ impl State<'_, '_> {
                 queued: Some(work),
             },
         );
-        self.queue.push_back(job);
+        match self.jobs[&job].queued.as_ref().map(|w| &w.task) {
+            Some(Task::Replan { .. }) => self.replan_queue.push_back(job),
+            _ => self.queue.push_back(job),
+        }
     }
 
     /// A worker's result: replied to every client waiting for it, cached if deterministic.
     pub(super) fn finish(&mut self, mut done: Done) -> Result<(), ServiceError> {
-        if let Some(w) = self.workers.get_mut(done.worker) {
+        if done.worker == REPLAN_WORKER {
+            self.replan_worker.busy = None;
+        } else if let Some(w) = self.workers.get_mut(done.worker) {
             w.busy = None;
         }
         if done.ending == Ending::Cancelled {

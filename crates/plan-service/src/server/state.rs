@@ -2,6 +2,7 @@
 //! for them, the queue for free workers, the cache of replies, and the loop that polls the
 //! ports, hands out work, collects results and polices budgets and clients.
 
+use super::REPLAN_WORKER;
 use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
@@ -54,15 +55,22 @@ pub(super) struct State<'a, 'p> {
     pub(super) stats: ServeStats,
     pub(super) cache: Vec<Cached>,
     pub(super) jobs: HashMap<u64, Job>,
-    /// Jobs waiting for a free worker, oldest first.
+    /// Plan jobs waiting for a free plan worker, oldest first.
     pub(super) queue: VecDeque<u64>,
     pub(super) workers: Vec<Worker>,
+    /// Replan jobs waiting for the replan worker, oldest first: they never wait behind plans.
+    pub(super) replan_queue: VecDeque<u64>,
+    pub(super) replan_worker: Worker,
     pub(super) next_job: u64,
     pub(super) on_plan: Option<OnPlan<'p>>,
     pub(super) store: Store,
     /// To the preparer thread (None once stopping).
     pub(super) preparer: Option<mpsc::Sender<(u64, Arc<Kept>)>>,
 }
+
+/// How often the ports are polled while the workers compute: a tenth of a millisecond keeps
+/// a replan's wait to start well inside the controller's budget, at a few percent of a core.
+const POLL_WHILE_COMPUTING: Duration = Duration::from_micros(100);
 
 impl State<'_, '_> {
     pub(super) fn run(
@@ -135,13 +143,19 @@ impl State<'_, '_> {
                     .as_ref()
                     .is_some_and(|s| s.load(Ordering::Relaxed))
             };
-            if !self.jobs.is_empty() || self.workers.iter().any(|w| w.busy.is_some()) {
+            let busy = self
+                .workers
+                .iter()
+                .chain([&self.replan_worker])
+                .any(|w| w.busy.is_some());
+            if !self.jobs.is_empty() || busy {
                 // Computing: sleep on the workers' channel (a result wakes at once), poll the
-                // port every millisecond; no spinning that would take a core from them.
+                // ports every POLL_WHILE_COMPUTING (a replan arriving meanwhile waits no
+                // longer to start); no spinning that would take a core from the workers.
                 if node.wait(Duration::ZERO).is_err() || stop_requested() {
                     return Ok(());
                 }
-                match done_rx.recv_timeout(Duration::from_millis(1)) {
+                match done_rx.recv_timeout(POLL_WHILE_COMPUTING) {
                     Ok(done) => {
                         last_activity = Instant::now();
                         self.finish(done)?;
@@ -174,37 +188,70 @@ impl State<'_, '_> {
         }
     }
 
-    /// Hands queued jobs to free workers.
+    /// Hands queued jobs to free workers: replans to the replan worker, plans to the plan
+    /// workers.
     pub(super) fn dispatch(&mut self) {
+        while let Some(&next) = self.replan_queue.front() {
+            if self.replan_worker.busy.is_some() {
+                break;
+            }
+            self.replan_queue.pop_front();
+            if !Self::hand_over(&mut self.jobs, &mut self.replan_worker, next) {
+                self.replan_queue.push_front(next);
+                break;
+            }
+            self.started(next, REPLAN_WORKER);
+        }
         while let Some(&next) = self.queue.front() {
             let Some(free) = self.workers.iter().position(|w| w.busy.is_none()) else {
                 return;
             };
             self.queue.pop_front();
-            let Some(job) = self.jobs.get_mut(&next) else {
-                continue;
-            };
-            let Some(work) = job.queued.take() else {
-                continue;
-            };
-            let Some(tx) = &self.workers[free].tx else {
-                return;
-            };
-            if let Err(mpsc::SendError(work)) = tx.send(work) {
-                // The worker's thread ended (it cannot, short of a bug outside the contained
-                // computation): never use it again, the job waits for another.
-                job.queued = Some(work);
+            if !Self::hand_over(&mut self.jobs, &mut self.workers[free], next) {
                 self.queue.push_front(next);
-                self.workers[free].tx = None;
-                self.workers[free].busy = Some(u64::MAX);
                 continue;
             }
-            self.stats.computed += 1;
-            job.started = Some(Instant::now());
-            self.workers[free].busy = Some(next);
-            let ids: Vec<u64> = job.waiters.iter().map(|w| w.request_id).collect();
-            for id in ids {
-                self.log(id, format_args!("computing on worker {free}"));
+            self.started(next, free);
+        }
+    }
+
+    /// Sends job `next` (if it still waits) to `worker`; false if the worker's thread is
+    /// gone (it cannot end, short of a bug outside the contained computation): it is never
+    /// used again, and the job waits for another.
+    fn hand_over(jobs: &mut HashMap<u64, Job>, worker: &mut Worker, next: u64) -> bool {
+        let Some(job) = jobs.get_mut(&next) else {
+            return true;
+        };
+        let Some(work) = job.queued.take() else {
+            return true;
+        };
+        let Some(tx) = &worker.tx else {
+            job.queued = Some(work);
+            return false;
+        };
+        if let Err(mpsc::SendError(work)) = tx.send(work) {
+            job.queued = Some(work);
+            worker.tx = None;
+            worker.busy = Some(u64::MAX);
+            return false;
+        }
+        job.started = Some(Instant::now());
+        worker.busy = Some(next);
+        true
+    }
+
+    /// Job `job` (if it was handed over) computes on `worker`: counted and logged.
+    fn started(&mut self, job: u64, worker: usize) {
+        let Some(j) = self.jobs.get(&job).filter(|j| j.started.is_some()) else {
+            return;
+        };
+        self.stats.computed += 1;
+        let ids: Vec<u64> = j.waiters.iter().map(|w| w.request_id).collect();
+        for id in ids {
+            if worker == REPLAN_WORKER {
+                self.log(id, "computing on the replan worker");
+            } else {
+                self.log(id, format_args!("computing on worker {worker}"));
             }
         }
     }
@@ -248,6 +295,7 @@ impl State<'_, '_> {
         for id in finished {
             self.jobs.remove(&id);
             self.queue.retain(|&j| j != id);
+            self.replan_queue.retain(|&j| j != id);
         }
         for (id, what) in log {
             self.log(id, what);

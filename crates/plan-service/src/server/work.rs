@@ -96,22 +96,26 @@ pub(super) type PrepareQueue = mpsc::Sender<(u64, Arc<Kept>)>;
 /// The thread that prepares every kept plan for replanning (`replan::Base::new`: ~0.1 s for
 /// the wall demo) right after its reply is sent, so that the first replan of a plan does not
 /// pay for it. It skips plans the store dropped meanwhile; a replan arriving before it is
-/// done waits for it or, if it has not started, prepares the plan itself. It runs at the
-/// workers' priority: a replan may wait for it, so a lower one would be a priority inversion.
+/// done waits for it or, if it has not started, prepares the plan itself (on the replan
+/// lane). It computes on the planning lane, at its priority: every plan served is prepared,
+/// and the preparations must not take the cores from the replans of plans prepared long
+/// since (a replan of a plan still being prepared waits for it at that priority).
 pub(super) fn spawn_preparer(
     log: bool,
+    pool: Arc<rayon::ThreadPool>,
 ) -> Result<(PrepareQueue, std::thread::JoinHandle<()>), ServiceError> {
     let (tx, rx) = mpsc::channel::<(u64, Arc<Kept>)>();
     let handle = std::thread::Builder::new()
         .name("zmpath-replan-preparer".into())
         .spawn(move || {
+            super::lanes::lower_this_threads_priority();
             while let Ok((id, kept)) = rx.recv() {
                 // Only the channel's copy and the store's: not dropped yet.
                 if Arc::strong_count(&kept) < 2 || kept.is_prepared() {
                     continue;
                 }
                 let started = Instant::now();
-                let result = kinematics::contain::contain_panic(|| kept.base().map(|_| ()));
+                let result = kinematics::contain::contain_panic(|| kept.base_on(&pool).map(|_| ()));
                 if log {
                     let ms = started.elapsed().as_secs_f64() * 1e3;
                     match result {
@@ -126,20 +130,42 @@ pub(super) fn spawn_preparer(
     Ok((tx, handle))
 }
 
+/// The lane a worker computes on: its pool, whether it runs at the planning priority, and
+/// whether it gives freed memory back (the plan workers, after the last computation running;
+/// a replan's memory is small and its latency counts).
+pub(super) struct Lane {
+    pub(super) pool: Arc<rayon::ThreadPool>,
+    pub(super) planning: bool,
+}
+
 pub(super) fn spawn_worker(
     index: usize,
     root: PathBuf,
     keep: Keep,
     computing: Arc<AtomicUsize>,
     done: mpsc::Sender<Done>,
+    lane: Lane,
 ) -> Result<Worker, ServiceError> {
     let (tx, rx) = mpsc::channel::<Box<Work>>();
+    let name = if lane.planning {
+        format!("zmpath-plan-worker-{index}")
+    } else {
+        "zmpath-replan-worker".to_string()
+    };
     let handle = std::thread::Builder::new()
-        .name(format!("zmpath-plan-worker-{index}"))
+        .name(name)
         .spawn(move || {
+            if lane.planning {
+                super::lanes::lower_this_threads_priority();
+            }
             while let Ok(work) = rx.recv() {
                 computing.fetch_add(1, Ordering::SeqCst);
-                let mut finished = compute(&root, work, index);
+                if let Task::Replan { kept, .. } = &work.task {
+                    // Prepared (or waited for) here, outside the pool (see Kept::base_on);
+                    // its error, if any, is the replan's answer below.
+                    let _ = kinematics::contain::contain_panic(|| kept.base_on(&lane.pool).is_ok());
+                }
+                let mut finished = lane.pool.install(|| compute(&root, work, index));
                 if !keep.sent {
                     finished.plan = None;
                 }
@@ -150,7 +176,7 @@ pub(super) fn spawn_worker(
                 // After the reply is on its way, and only when no other computation runs
                 // (trimming takes the allocator's locks from it for milliseconds): the plans'
                 // memory is freed by now (unless kept for the log; then after the next one).
-                if computing.fetch_sub(1, Ordering::SeqCst) == 1 {
+                if computing.fetch_sub(1, Ordering::SeqCst) == 1 && lane.planning {
                     give_back_freed_memory();
                 }
                 if sent.is_err() {
