@@ -44,6 +44,8 @@ mod window;
 
 pub(crate) use caps::leg_stop_caps;
 pub(crate) use margins::leg_stop_margins;
+#[cfg(test)]
+pub(crate) use margins::leg_stop_margins_on;
 
 /// Cap on ṡ² at point `i` (at most `cap`: the point's speed cap, or a replan's lifted one
 /// where a faster state is still braking towards it) so that a category-1 stop (constant

@@ -15,7 +15,7 @@ pub(super) struct LegWindows {
     /// For each point j, the first point whose stop may reach j.
     lo: Vec<usize>,
     /// Each point's path position.
-    s: Vec<f64>,
+    pub(super) s: Vec<f64>,
 }
 
 impl LegWindows {
@@ -28,21 +28,6 @@ impl LegWindows {
         let lo = window_starts(points, &d);
         let s = points.iter().map(|p| p.s).collect();
         LegWindows { d, lo, s }
-    }
-
-    /// The points of the stop from point `i` ([`super::stop_points`], the same arithmetic):
-    /// (distance from `i` at which the state is evaluated, point).
-    pub(super) fn stop(&self, i: usize) -> impl Iterator<Item = (f64, usize)> + '_ {
-        let (s_i, d) = (self.s[i], self.d[i]);
-        let mut done = false;
-        (i..self.s.len()).map_while(move |j| {
-            if done {
-                return None;
-            }
-            let x = (self.s[j] - s_i).min(d);
-            done = x >= d;
-            Some((x, j))
-        })
     }
 
     /// 1/(2d) of the stop from point `i`, none where no stop is evaluated (d ≤ 0).

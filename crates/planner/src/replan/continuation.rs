@@ -250,7 +250,7 @@ impl Base {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estop::{estop_cap, estop_margins, leg_stop_margins, stop_distance};
+    use crate::estop::{estop_cap, estop_margins, leg_stop_margins_on, stop_distance};
     use plan_format::plan::Changes;
 
     /// The demo wall's plan and its base.
@@ -360,8 +360,9 @@ mod tests {
     }
 
     /// Every leg's stop margins of the demo wall at its planned speeds, and at speeds that
-    /// vary from point to point: [`leg_stop_margins`] evaluates the ZMP's margins from sums
-    /// projected on the edges and must give [`estop_margins`]'s within rounding.
+    /// vary from point to point: [`crate::estop::leg_stop_margins`] evaluates the ZMP's
+    /// margins from sums projected on the edges, four points at a time where it can (and one
+    /// at a time), and must give [`estop_margins`]'s within rounding.
     #[test]
     fn leg_stop_margins_equal_the_stop_by_stop_margins() {
         let (plan, base) = demo_wall();
@@ -374,8 +375,9 @@ mod tests {
                 .map(|(i, x)| x * (1.0 + 0.5 * ((i % 13) as f64 / 13.0 - 0.5)))
                 .collect();
             let s_end = points[points.len() - 1].s;
-            for x in [planned, uneven] {
-                let got = leg_stop_margins(&base.ctx.polygon, &rows, points, c.stop_distance, &x);
+            for (x, simd) in [(planned.clone(), true), (uneven, true), (planned, false)] {
+                let polygon = &base.ctx.polygon;
+                let got = leg_stop_margins_on(polygon, &rows, points, c.stop_distance, &x, simd);
                 for (i, m) in got.iter().enumerate() {
                     let d =
                         stop_distance(c.stop_distance, rows[i].tool_dir.norm(), points[i].s, s_end);
