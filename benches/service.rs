@@ -1,7 +1,9 @@
-//! Plan service round trips through shared memory, with the server in a thread of this
-//! process (its own iceoryx2 domain): a 1-sample reply and a cached 10 000-sample plan
-//! (transport and copy-out only; the plan is computed once and then served from the cache).
-//! Prints p50 / p99 over 2 000 round trips each, then criterion's estimate.
+//! Plan service round trips through shared memory, with the server (2 plan workers) in a
+//! thread of this process (its own iceoryx2 domain): a 1-sample reply and a cached 10 000-
+//! sample plan (transport and copy-out only; the plan is computed once and then served from
+//! the cache), 2 000 round trips each; a replan of the rest of the demo wall's current leg; and
+//! the whole wall replanned from t = 1 s at 100 N while a second client keeps the plan
+//! workers busy. Prints p50 / p99 of each, then criterion's estimates.
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
