@@ -83,25 +83,30 @@ fn bench(c: &mut Criterion) {
     let _ = server.join();
 }
 
+/// The demo wall planned by the server (its plan id) and in process (the plan), and its text.
+fn demo_wall(root: &std::path::Path, client: &mut PlanClient) -> (u64, planner::Plan, String) {
+    let path = root.join("examples/wall.yaml");
+    let text = std::fs::read_to_string(&path).expect("example");
+    let wall = PlanRequest::new(client.next_request_id(), &text).expect("fits");
+    let reply = client
+        .request(&wall, Duration::from_secs(60))
+        .expect("reply");
+    assert_eq!(reply.status(), Some(Status::Ok));
+    let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
+    let plan = sc
+        .solve()
+        .map(planner::Trajectory::into_plan)
+        .expect("plan");
+    (reply.header.plan_id, plan, text)
+}
+
 /// A replan over IPC of the rest of the current leg of the demo wall after a force change
 /// (the state and change of the planner's `replan` bench), next to the same replan in
 /// process: the difference is the service's share.
 fn replan_round_trip(c: &mut Criterion, root: &std::path::Path, client: &mut PlanClient) {
     use plan_service::wire::{scope, ReplanRequest};
     use planner::replan::{Base, Changes, From, Scope};
-    let text = std::fs::read_to_string(root.join("examples/wall.yaml")).expect("example");
-    let wall = PlanRequest::new(client.next_request_id(), &text).expect("fits");
-    let reply = client
-        .request(&wall, Duration::from_secs(60))
-        .expect("reply");
-    assert_eq!(reply.status(), Some(Status::Ok));
-    let plan_id = reply.header.plan_id;
-    let path = root.join("examples/wall.yaml");
-    let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
-    let plan = sc
-        .solve()
-        .map(planner::Trajectory::into_plan)
-        .expect("plan");
+    let (plan_id, plan, _) = demo_wall(root, client);
     let base = Base::new(&plan).expect("base");
     // Mid-plan, moving, between two samples (as crates/planner/benches/replan.rs).
     let mut k = plan.samples.len() / 2;
@@ -166,23 +171,11 @@ fn replan_under_load(
 ) {
     use plan_service::wire::ReplanRequest;
     use planner::replan::{Base, Changes, From};
-    let path = root.join("examples/wall.yaml");
-    let text = std::fs::read_to_string(&path).expect("example");
-    let wall = PlanRequest::new(client.next_request_id(), &text).expect("fits");
-    let reply = client
-        .request(&wall, Duration::from_secs(60))
-        .expect("reply");
-    assert_eq!(reply.status(), Some(Status::Ok));
-    let plan_id = reply.header.plan_id;
+    let (plan_id, plan, text) = demo_wall(root, client);
     let force = Changes {
         normal_force_n: Some(100.0),
         ..Default::default()
     };
-    let sc = planner::Scenario::from_str(&text, &path).expect("scenario");
-    let plan = sc
-        .solve()
-        .map(planner::Trajectory::into_plan)
-        .expect("plan");
     let base = Base::new(&plan).expect("base");
     let n = 200;
     let mut local: Vec<Duration> = (0..n)

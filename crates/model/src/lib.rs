@@ -25,4 +25,4 @@ pub use ctx::{load, vec3, wrench_at, Ctx};
 pub use error::ModelError;
 pub use robot_model::Model;
 pub use stop::{stop_distance, stop_worst, Stop, StopHook, StopWorst, STOP_POINTS};
-pub use stop_query::{stop_query, StopFrom};
+pub use stop_query::{state_on_leg, stop_query, OnLeg, StopFrom};

@@ -21,15 +21,19 @@ pub struct StopFrom {
     pub end_s: f64,
 }
 
-/// The stop from path position `s` at speed `sd` on leg `leg` of `plan` (its own samples,
-/// not a resampled plan's). Allocates nothing.
-pub fn stop_query(
-    c: &mut Ctx,
-    plan: &Plan,
-    leg: usize,
-    s: f64,
-    sd: f64,
-) -> Result<StopFrom, String> {
+/// Where a state (s, ṡ) on a leg of a plan is: the sample starting the segment it is on
+/// and the leg's last sample.
+#[derive(Debug, Clone, Copy)]
+pub struct OnLeg {
+    /// The sample that starts the segment the state is on.
+    pub from: usize,
+    /// The leg's last sample.
+    pub end: usize,
+}
+
+/// The state at path position `s` and speed `sd` on leg `leg` of `plan` (its own samples,
+/// not a resampled plan's), or why it is not one.
+pub fn state_on_leg(plan: &Plan, leg: usize, s: f64, sd: f64) -> Result<OnLeg, String> {
     let l = plan
         .legs
         .get(leg)
@@ -48,10 +52,24 @@ pub fn stop_query(
             "state (s = {s}, ṡ = {sd}) is not on leg {leg} (s from {s0} to {s1}, ṡ ≥ 0)"
         ));
     }
-    // The segment the state is on.
     let from = (first + samples[first..=end].partition_point(|p| p.s <= s))
         .saturating_sub(1)
         .clamp(first, end);
+    Ok(OnLeg { from, end })
+}
+
+/// The stop from path position `s` at speed `sd` on leg `leg` of `plan` (its own samples,
+/// not a resampled plan's). Allocates nothing.
+pub fn stop_query(
+    c: &mut Ctx,
+    plan: &Plan,
+    leg: usize,
+    s: f64,
+    sd: f64,
+) -> Result<StopFrom, String> {
+    let OnLeg { from, end } = state_on_leg(plan, leg, s, sd)?;
+    let samples = &plan.samples;
+    let s1 = samples[end].s;
     let (a, b) = (&samples[from], &samples[(from + 1).min(end)]);
     let (q, dq, _) = plan_format::interp::between_samples(a, b, s - a.s);
     forward_kinematics(&c.robot, &mut c.ws, &q);

@@ -16,21 +16,9 @@ impl Base {
     /// distance, duration and end. Allocates nothing.
     pub fn stop_query(&self, leg: usize, s: f64, sd: f64) -> Result<model::StopFrom, String> {
         let samples = &self.plan.samples;
-        let r = self
-            .legs
-            .get(leg)
-            .ok_or_else(|| format!("leg {leg} is not in the plan ({} legs)", self.legs.len()))?;
-        let (first, end) = (r.start, r.end - 1);
-        let (s0, s1) = (samples[first].s, samples[end].s);
-        if !((s0..=s1).contains(&s) && sd.is_finite() && sd >= 0.0) {
-            return Err(format!(
-                "state (s = {s}, ṡ = {sd}) is not on leg {leg} (s from {s0} to {s1}, ṡ ≥ 0)"
-            ));
-        }
-        // The segment the state is on, and the state there.
-        let from = (first + samples[first..=end].partition_point(|p| p.s <= s))
-            .saturating_sub(1)
-            .clamp(first, end);
+        let model::OnLeg { from, end } = model::state_on_leg(&self.plan, leg, s, sd)?;
+        let s1 = samples[end].s;
+        // The state on its segment.
         let (a, b) = (&samples[from], &samples[(from + 1).min(end)]);
         let (q, dq, ddq) = plan_format::interp::between_samples(a, b, s - a.s);
         // A poisoned lock only means another query panicked: the workspace is rewritten
