@@ -143,7 +143,7 @@ impl<'a> LegStops<'a> {
     }
 }
 
-/// Whether row `r` can lower a stop cap of at most `cap` at 1/(2d) in [`h_lo`, `h_hi`]: its
+/// Whether row `r` can lower a stop cap of at most `cap` at 1/(2d) from `h_lo` to `h_hi`: its
 /// v² coefficient −a/(2d) + b·f (f in [0, 1]) is at most `coef` below, in floating point
 /// too (rounding is monotone), so a row that holds at rest with −c ≥ cap·coef never does.
 /// Any NaN keeps the row.
