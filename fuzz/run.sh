@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every fuzz target for SECONDS each (default 300) on nightly, from the bundled seeds,
-# and prints each target's executions. No sanitizer (-s none): zmpath has no unsafe code
-# outside one test, and uninstrumented runs are ~10x faster. Crashes land in
+# and prints each target's executions. No sanitizer (-s none): zmpath's unsafe code is a few
+# libc calls (allocator tuning, thread priority) and the AVX2 loads of the stop margins from
+# bounds-checked slices, and uninstrumented runs are ~10x faster. Crashes land in
 # fuzz/artifacts/<target>/.
 # Usage: fuzz/run.sh [SECONDS] [TARGET...]
 set -euo pipefail
