@@ -130,11 +130,13 @@ pub(super) fn spawn_preparer(
     Ok((tx, handle))
 }
 
-/// The lane a worker computes on: its pool, whether it runs at the planning priority, and
-/// whether it gives freed memory back (the plan workers, after the last computation running;
-/// a replan's memory is small and its latency counts).
+/// The lane a worker computes on.
 pub(super) struct Lane {
+    /// The thread pool its computations run on.
     pub(super) pool: Arc<rayon::ThreadPool>,
+    /// A plan worker: it runs at the planning priority, and gives freed memory back after
+    /// the last computation running (the replan worker does neither: a replan's memory is
+    /// small and its latency counts).
     pub(super) planning: bool,
 }
 
