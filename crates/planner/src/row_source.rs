@@ -161,13 +161,9 @@ impl<'a> RowSet<'a> {
         &self.eager[self.first[k]..self.first[k + 1]]
     }
 
-    /// The rows at point `k`: every source's, or (`with_lazy` false) only those without a
-    /// slack.
-    pub(crate) fn rows(&self, k: usize, with_lazy: bool, out: &mut RowBuf) {
-        if !with_lazy {
-            out.extend_from_slice(self.eager_rows(k));
-            return;
-        }
+    /// Every source's rows at point `k`, in the sources' order (those without a slack alone
+    /// are [`RowSet::eager_rows`]).
+    pub(crate) fn all_rows(&self, k: usize, out: &mut RowBuf) {
         for s in &self.sources {
             s.rows(k, out);
         }
@@ -225,7 +221,7 @@ mod tests {
         let c = Many(1);
         let set = RowSet::new(vec![&a, &c], 3).expect("fits exactly");
         let mut buf = RowBuf::default();
-        set.rows(0, true, &mut buf);
+        set.all_rows(0, &mut buf);
         assert_eq!(buf.as_slice().len(), POINT_ROWS);
     }
 

@@ -65,7 +65,7 @@ fn segment_rows(
     for (end, k) in [i, i + 1].into_iter().enumerate() {
         let rows = if with_lazy {
             buf.point.clear();
-            set.rows(k, true, &mut buf.point);
+            set.all_rows(k, &mut buf.point);
             buf.point.as_slice()
         } else {
             set.eager_rows(k)
